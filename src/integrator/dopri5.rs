@@ -1,0 +1,265 @@
+//! Dormand-Prince 5(4) with first-same-as-last, PI step-size control and a step size
+//! carried from one advance to the next (Hairer, Norsett and Wanner, *Solving ODEs I*,
+//! section II.4 and the DOPRI5 code's controller).
+
+use super::{IntegrationError, MAX_STEPS_PER_ADVANCE, Stats, all_finite};
+
+// Butcher tableau (Dormand and Prince 1980).
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+// Fifth-order weights minus embedded fourth-order weights.
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+
+// Step-size controller of DOPRI5: safety factor, bounds on the change per step, and
+// the PI exponent beta (the integral exponent is 1/5 - 0.75 beta).
+const SAFETY: f64 = 0.9;
+const MAX_GROWTH: f64 = 10.0;
+const MAX_SHRINK: f64 = 0.2;
+const BETA: f64 = 0.04;
+const EXPO1: f64 = 0.2 - BETA * 0.75;
+
+/// Stage derivatives and scratch vectors of one DP5(4) step, caller-owned.
+#[derive(Debug, Clone)]
+pub struct Dopri5Workspace {
+    /// Stage derivatives k1..k7; k1 is f(t, y), k7 is f(t + h, y_new).
+    pub k: [Vec<f64>; 7],
+    tmp: Vec<f64>,
+}
+
+impl Dopri5Workspace {
+    /// Workspace for `n` states.
+    pub fn new(n: usize) -> Self {
+        Dopri5Workspace { k: std::array::from_fn(|_| vec![0.0; n]), tmp: vec![0.0; n] }
+    }
+}
+
+/// One DP5(4) step of size `h` from (`t`, `y`) into `y_out`, with `ws.k[0]` already
+/// holding f(t, y). Leaves f(`t_out`, `y_out`) in `ws.k[6]` and returns the scaled
+/// RMS error estimate (`atol[i] + rtol * max(|y|, |y_out|)` per component).
+/// `t_out` is the time the last stage is evaluated at: t + h, or the exact end time.
+#[allow(clippy::too_many_arguments)]
+pub fn dopri5_step<F: FnMut(f64, &[f64], &mut [f64])>(
+    f: &mut F,
+    t: f64,
+    y: &[f64],
+    h: f64,
+    t_out: f64,
+    rtol: f64,
+    atol: &[f64],
+    ws: &mut Dopri5Workspace,
+    y_out: &mut [f64],
+) -> f64 {
+    let n = y.len();
+    let [k1, k2, k3, k4, k5, k6, k7] = &mut ws.k;
+    let tmp = &mut ws.tmp;
+    for i in 0..n {
+        tmp[i] = y[i] + h * A21 * k1[i];
+    }
+    f(t + C2 * h, tmp, k2);
+    for i in 0..n {
+        tmp[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
+    }
+    f(t + C3 * h, tmp, k3);
+    for i in 0..n {
+        tmp[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
+    }
+    f(t + C4 * h, tmp, k4);
+    for i in 0..n {
+        tmp[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
+    }
+    f(t + C5 * h, tmp, k5);
+    for i in 0..n {
+        tmp[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+    }
+    f(t + h, tmp, k6);
+    for i in 0..n {
+        y_out[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
+    }
+    f(t_out, y_out, k7);
+    let mut sum = 0.0;
+    for i in 0..n {
+        let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+        let scale = atol[i] + rtol * y[i].abs().max(y_out[i].abs());
+        sum += (e / scale) * (e / scale);
+    }
+    (sum / n as f64).sqrt()
+}
+
+/// What DP5(4) remembers between advances: the next step size and the PI
+/// controller's previous error. Plain data, so a snapshot is a copy.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Dopri5Memory {
+    /// Step size to try next [s]; 0 means "choose one" (Hairer's initial-step rule).
+    pub next_step: f64,
+    /// Previous accepted error norm, for the PI controller.
+    pub previous_error: f64,
+}
+
+impl Default for Dopri5Memory {
+    fn default() -> Self {
+        Dopri5Memory { next_step: 0.0, previous_error: 1e-4 }
+    }
+}
+
+/// Adaptive DP5(4) integrator with its workspace.
+#[derive(Debug, Clone)]
+pub struct Dopri5 {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance per state.
+    pub atol: Vec<f64>,
+    /// Controller memory carried across advances.
+    pub memory: Dopri5Memory,
+    ws: Dopri5Workspace,
+    y_next: Vec<f64>,
+    /// Work done so far.
+    pub stats: Stats,
+}
+
+impl Dopri5 {
+    /// An integrator with relative tolerance `rtol` and absolute tolerances `atol`.
+    pub fn new(rtol: f64, atol: Vec<f64>) -> Self {
+        let n = atol.len();
+        Dopri5 { rtol, atol, memory: Dopri5Memory::default(), ws: Dopri5Workspace::new(n), y_next: vec![0.0; n], stats: Stats::default() }
+    }
+
+    fn error_norm(&self, v: &[f64], y: &[f64]) -> f64 {
+        let n = v.len();
+        let mut sum = 0.0;
+        for i in 0..n {
+            let s = v[i] / (self.atol[i] + self.rtol * y[i].abs());
+            sum += s * s;
+        }
+        (sum / n as f64).sqrt()
+    }
+
+    /// Hairer's initial step-size guess (one extra evaluation); k1 holds f(t, y).
+    fn initial_step<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &[f64], h_max: f64) -> f64 {
+        let d0 = self.error_norm(y, y);
+        let d1 = self.error_norm(&self.ws.k[0], y);
+        let mut h0 = if d0 < 1e-10 || d1 < 1e-10 { 1e-6 } else { 0.01 * d0 / d1 };
+        h0 = h0.min(h_max);
+        let n = y.len();
+        for i in 0..n {
+            self.y_next[i] = y[i] + h0 * self.ws.k[0][i];
+        }
+        let (k1, rest) = self.ws.k.split_at_mut(1);
+        f(t + h0, &self.y_next, &mut rest[0]);
+        self.stats.evaluations += 1;
+        let mut sum = 0.0;
+        for i in 0..n {
+            let s = (rest[0][i] - k1[0][i]) / (self.atol[i] + self.rtol * y[i].abs());
+            sum += s * s;
+        }
+        let d2 = (sum / n as f64).sqrt() / h0;
+        let d = d1.max(d2);
+        let h1 = if d <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d).powf(0.2) };
+        (100.0 * h0).min(h1).min(h_max)
+    }
+
+    /// Advances `y` from `t` to exactly `t_end` (> `t`). `k1_valid` says that the
+    /// first-same-as-last derivative left by the previous advance is f(t, y) with the
+    /// current inputs, so it need not be evaluated again. On error the caller restores
+    /// `y` and the memory (the simulator does).
+    pub fn advance<F: FnMut(f64, &[f64], &mut [f64])>(
+        &mut self,
+        f: &mut F,
+        t_start: f64,
+        y: &mut [f64],
+        t_end: f64,
+        k1_valid: bool,
+    ) -> Result<(), IntegrationError> {
+        let mut t = t_start;
+        if !k1_valid {
+            f(t, y, &mut self.ws.k[0]);
+            self.stats.evaluations += 1;
+        }
+        if !all_finite(&self.ws.k[0]) {
+            return Err(IntegrationError::NonFiniteDerivative { time: t });
+        }
+        let mut h = self.memory.next_step;
+        if h <= 0.0 {
+            h = self.initial_step(f, t, y, t_end - t);
+        }
+        let mut rejected_last = false;
+        let mut steps: u64 = 0;
+        loop {
+            steps += 1;
+            if steps > MAX_STEPS_PER_ADVANCE {
+                return Err(IntegrationError::TooManySteps { time: t, max_steps: MAX_STEPS_PER_ADVANCE });
+            }
+            if h.abs() <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
+                return Err(IntegrationError::StepSizeUnderflow { time: t, step: h });
+            }
+            let proposed = h;
+            // Stretch or shorten the last step to land exactly on t_end.
+            let last = t + 1.01 * h >= t_end;
+            if last {
+                h = t_end - t;
+            }
+            let t_new = if last { t_end } else { t + h };
+            let err = dopri5_step(f, t, y, h, t_new, self.rtol, &self.atol, &mut self.ws, &mut self.y_next);
+            self.stats.evaluations += 6;
+            if !err.is_finite() {
+                // A stage blew up: shrink hard and try again (underflow ends it).
+                self.stats.rejected += 1;
+                h *= MAX_SHRINK;
+                rejected_last = true;
+                continue;
+            }
+            let fac11 = err.powf(EXPO1);
+            let fac = (fac11 / self.memory.previous_error.powf(BETA) / SAFETY).clamp(1.0 / MAX_GROWTH, 1.0 / MAX_SHRINK);
+            if err <= 1.0 {
+                self.memory.previous_error = err.max(1e-4);
+                let mut h_new = h / fac;
+                if rejected_last {
+                    h_new = h_new.min(h);
+                }
+                y.copy_from_slice(&self.y_next);
+                let (k1, rest) = self.ws.k.split_at_mut(6);
+                k1[0].copy_from_slice(&rest[0]);
+                self.stats.accepted += 1;
+                t = t_new;
+                if last {
+                    // A step shortened only to hit t_end says nothing against the longer
+                    // step proposed before it; keep the longer one for the next advance.
+                    self.memory.next_step = if rejected_last { h_new } else { h_new.max(proposed) };
+                    return Ok(());
+                }
+                rejected_last = false;
+                h = h_new;
+            } else {
+                self.stats.rejected += 1;
+                h /= (1.0 / MAX_SHRINK).min(fac11 / SAFETY);
+                rejected_last = true;
+            }
+        }
+    }
+}

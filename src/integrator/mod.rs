@@ -1,0 +1,75 @@
+//! Integrators that advance a state exactly to a given time with inputs held.
+//!
+//! Both are written against a right-hand side `f(t, x, dx)` and caller-owned
+//! workspaces, so an advance allocates nothing. They are ours rather than a crate's
+//! because the step size must survive from one communication step to the next, the
+//! hot path must not allocate, and a snapshot must be plain data
+//! (`shared/notes/simulator-anchors-and-oracles.md`, section 6).
+
+mod dopri5;
+mod rk4;
+
+pub use dopri5::{Dopri5, Dopri5Memory, dopri5_step};
+pub use rk4::{Rk4, rk4_step};
+
+/// Which integrator a simulator uses, with its settings.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Method {
+    /// Adaptive Dormand-Prince 5(4) with relative tolerance `rtol`; the absolute
+    /// tolerance of state i is `rtol * nominal_i`.
+    Dopri5 {
+        /// Relative tolerance (> 0).
+        rtol: f64,
+    },
+    /// Classical fixed-step Runge-Kutta 4 with at most `max_step` seconds per step;
+    /// each communication step is split into equal steps no longer than that.
+    Rk4 {
+        /// Longest internal step [s] (> 0).
+        max_step: f64,
+    },
+}
+
+/// Why an advance failed. The caller's state is unchanged when this is returned.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum IntegrationError {
+    /// The right-hand side returned a value that is not finite.
+    #[error("the derivative is not finite at t = {time} s")]
+    NonFiniteDerivative {
+        /// Time of the evaluation [s].
+        time: f64,
+    },
+    /// The step size fell below what the time resolution allows.
+    #[error("the step size {step} s at t = {time} s is too small for the tolerance")]
+    StepSizeUnderflow {
+        /// Time at which it happened [s].
+        time: f64,
+        /// The step size [s].
+        step: f64,
+    },
+    /// More internal steps were needed than allowed in one advance.
+    #[error("more than {max_steps} internal steps were needed before t = {time} s")]
+    TooManySteps {
+        /// Time reached [s].
+        time: f64,
+        /// The limit.
+        max_steps: u64,
+    },
+}
+
+/// Counters of work done, for tests and benchmarks.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Accepted internal steps.
+    pub accepted: u64,
+    /// Rejected internal steps.
+    pub rejected: u64,
+    /// Right-hand-side evaluations.
+    pub evaluations: u64,
+}
+
+/// Largest number of internal steps in one advance before it gives up.
+pub const MAX_STEPS_PER_ADVANCE: u64 = 1_000_000;
+
+pub(crate) fn all_finite(x: &[f64]) -> bool {
+    x.iter().all(|v| v.is_finite())
+}

@@ -1,0 +1,21 @@
+//! attitude: attitude-dynamics plants for spacecraft and aircraft.
+//!
+//! One model core ([`model`], [`models`]) and one stepping engine ([`simulator`]),
+//! with thin adapters over them: the command line in this crate, the FMI 2.0 FMU in
+//! `fmu/` and the iceoryx2 plant server in `ipc/`. SI units and radians throughout;
+//! conventions are those of `shared/MODELS.md` and are restated in [`kinematics`].
+
+pub mod csv;
+pub mod inertia;
+pub mod integrator;
+pub mod jacobian;
+pub mod kinematics;
+pub mod model;
+pub mod models;
+pub mod plot;
+pub mod scalar;
+pub mod scenario;
+pub mod simulator;
+
+pub use model::{Model, ModelDescription, Variable};
+pub use simulator::{Plant, PlantError, PlantSnapshot, Simulator};

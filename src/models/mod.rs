@@ -1,0 +1,37 @@
+//! The model catalog. Adding a model means one file here and one line in
+//! [`catalog`]; the adapters find it through this list.
+
+mod rigid_spacecraft;
+
+pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
+
+use crate::model::{Model, ModelDescription};
+
+use crate::simulator::{Plant, PlantError, Simulator};
+
+/// One entry of the catalog: a description and a way to build a plant of it.
+#[derive(Clone, Copy)]
+pub struct CatalogEntry {
+    /// The model's static description.
+    pub description: &'static ModelDescription,
+    /// Builds a plant at the model's defaults.
+    pub create: fn() -> Result<Box<dyn Plant>, PlantError>,
+}
+
+fn create<M: Model + Default>() -> Result<Box<dyn Plant>, PlantError> {
+    Ok(Box::new(Simulator::new(M::default())?))
+}
+
+/// Every model, in a fixed order.
+pub static CATALOG: &[CatalogEntry] =
+    &[CatalogEntry { description: &rigid_spacecraft::DESCRIPTION, create: create::<RigidSpacecraft> }];
+
+/// The catalog entry of the model called `name`.
+pub fn find(name: &str) -> Option<CatalogEntry> {
+    CATALOG.iter().find(|e| e.description.name == name).copied()
+}
+
+/// A plant of the model called `name` at its defaults.
+pub fn create_plant(name: &str) -> Option<Result<Box<dyn Plant>, PlantError>> {
+    find(name).map(|e| (e.create)())
+}

@@ -1,0 +1,531 @@
+//! The stepping engine: a model, its state and an integrator, advanced exactly to
+//! t + h with inputs held over the step.
+//!
+//! Every adapter (FMU, plant server, command line) drives models through the
+//! object-safe [`Plant`] trait, implemented once by [`Simulator`] for every [`Model`].
+//! A step allocates nothing, is deterministic, and leaves the plant exactly as it was
+//! when it fails, whether by bad arguments, a non-finite result or a panicking model.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use crate::integrator::{Dopri5, Dopri5Memory, IntegrationError, Method, Rk4, Stats};
+use crate::kinematics::unwrap_angle;
+use crate::model::{Model, ModelDescription, ParameterError, VariableGroup};
+
+/// Default relative tolerance when a caller gives none.
+pub const DEFAULT_TOLERANCE: f64 = 1e-10;
+
+/// Why a plant refused a call. The plant is unchanged whenever one is returned.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlantError {
+    /// A value given for a variable is NaN or infinite.
+    #[error("the value {value} for {name} is not finite")]
+    NonFiniteValue {
+        /// Variable name.
+        name: String,
+        /// The rejected value.
+        value: f64,
+    },
+    /// A slice had the wrong number of values.
+    #[error("expected {expected} values for the {what} but got {got}")]
+    WrongLength {
+        /// Which group of values.
+        what: &'static str,
+        /// Length the model needs.
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
+    /// An index past the end of a group of variables.
+    #[error("there is no {what} number {index}; the model has {len}")]
+    IndexOutOfRange {
+        /// Which group.
+        what: &'static str,
+        /// The index asked for.
+        index: usize,
+        /// How many there are.
+        len: usize,
+    },
+    /// The model has no variable of that name.
+    #[error("the model {model} has no variable named {name}")]
+    UnknownVariable {
+        /// Model name.
+        model: &'static str,
+        /// The name asked for.
+        name: String,
+    },
+    /// The variable exists but cannot be set.
+    #[error("{name} is an output of {model} and cannot be set")]
+    NotSettable {
+        /// Model name.
+        model: &'static str,
+        /// Variable name.
+        name: String,
+    },
+    /// The parameters are not physically admissible.
+    #[error("{0}")]
+    Parameter(#[from] ParameterError),
+    /// The state is not admissible (a zero quaternion, say).
+    #[error("{0}")]
+    InvalidState(String),
+    /// The integration tolerance or step is not a positive finite number.
+    #[error("the integrator setting {0} is not a positive finite number")]
+    InvalidMethod(f64),
+    /// The target time is not after the current time.
+    #[error("the step must end after the current time {time} s, but it ends at {end} s")]
+    StepNotForward {
+        /// Current time [s].
+        time: f64,
+        /// Requested end time [s].
+        end: f64,
+    },
+    /// The integration failed.
+    #[error("{0}")]
+    Integration(#[from] IntegrationError),
+    /// The model panicked while stepping.
+    #[error("the model panicked during the step from t = {time} s: {message}")]
+    ModelPanicked {
+        /// Time at the start of the step [s].
+        time: f64,
+        /// The panic message.
+        message: String,
+    },
+}
+
+/// Everything that determines a plant's future, as plain data (for FMU snapshots).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PlantSnapshot {
+    /// Model name, checked on restore.
+    pub model: String,
+    /// Time [s].
+    pub time: f64,
+    /// State vector.
+    pub state: Vec<f64>,
+    /// Input vector.
+    pub inputs: Vec<f64>,
+    /// Parameter vector.
+    pub parameters: Vec<f64>,
+    /// Integrator and its settings.
+    pub method: Method,
+    /// DP5(4) controller memory.
+    pub dopri5: Dopri5Memory,
+    /// Last unwrapped value of every output (None before the first evaluation).
+    pub angle_reference: Option<Vec<f64>>,
+}
+
+/// The object-safe face of a simulator, which every adapter drives.
+pub trait Plant: Send {
+    /// The model's description.
+    fn description(&self) -> &'static ModelDescription;
+    /// Current time [s].
+    fn time(&self) -> f64;
+    /// Sets the current time [s] (an FMU's start time).
+    fn set_time(&mut self, time: f64) -> Result<(), PlantError>;
+    /// Current state, in description order.
+    fn state(&self) -> &[f64];
+    /// Replaces the state; checks it is finite and admissible.
+    fn set_state(&mut self, state: &[f64]) -> Result<(), PlantError>;
+    /// Sets one state by index.
+    fn set_state_value(&mut self, index: usize, value: f64) -> Result<(), PlantError>;
+    /// Current inputs, in description order.
+    fn inputs(&self) -> &[f64];
+    /// Replaces all inputs.
+    fn set_inputs(&mut self, inputs: &[f64]) -> Result<(), PlantError>;
+    /// Sets one input by index.
+    fn set_input(&mut self, index: usize, value: f64) -> Result<(), PlantError>;
+    /// Current parameters, in description order.
+    fn parameters(&self) -> &[f64];
+    /// Sets one parameter by index. It takes effect, after the whole set is checked,
+    /// at [`Plant::apply_parameters`] or at the next step, whichever comes first.
+    fn set_parameter(&mut self, index: usize, value: f64) -> Result<(), PlantError>;
+    /// Checks the parameter set and makes it take effect; on error the previous set
+    /// stays in effect and the new values stay pending.
+    fn apply_parameters(&mut self) -> Result<(), PlantError>;
+    /// Sets a parameter, a state or an input by name.
+    fn set_by_name(&mut self, name: &str, value: f64) -> Result<(), PlantError>;
+    /// Chooses the integrator.
+    fn set_method(&mut self, method: Method) -> Result<(), PlantError>;
+    /// The integrator in use.
+    fn method(&self) -> Method;
+    /// Advances exactly to `t_end` [s] with the inputs held.
+    fn advance_to(&mut self, t_end: f64) -> Result<(), PlantError>;
+    /// Advances by `h` [s]: `advance_to(time + h)`.
+    fn step(&mut self, h: f64) -> Result<(), PlantError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(PlantError::StepNotForward { time: self.time(), end: self.time() + h });
+        }
+        self.advance_to(self.time() + h)
+    }
+    /// Writes the calculated outputs (unwrapped angles continue from the last call).
+    fn outputs(&mut self, y: &mut [f64]);
+    /// Writes the state and then the calculated outputs: every value FMI calls an output.
+    fn all_outputs(&mut self, y: &mut [f64]) {
+        let n = self.state().len();
+        y[..n].copy_from_slice(self.state());
+        self.outputs(&mut y[n..]);
+    }
+    /// Work the integrator has done.
+    fn stats(&self) -> Stats;
+    /// Everything that determines the future of this plant.
+    fn snapshot(&self) -> PlantSnapshot;
+    /// Restores a snapshot of a plant of the same model.
+    fn restore(&mut self, snapshot: &PlantSnapshot) -> Result<(), PlantError>;
+}
+
+enum Integrator {
+    Dopri5(Dopri5),
+    Rk4(Rk4),
+}
+
+/// A model with its parameters, state, inputs and integrator.
+pub struct Simulator<M: Model> {
+    model: M,
+    parameters: Vec<f64>,
+    data: M::Data,
+    time: f64,
+    state: Vec<f64>,
+    inputs: Vec<f64>,
+    method: Method,
+    integrator: Integrator,
+    /// f(time, state, inputs) is in the integrator's first stage.
+    derivative_current: bool,
+    /// Parameters were set but not yet checked and applied.
+    parameters_pending: bool,
+    backup_state: Vec<f64>,
+    raw_outputs: Vec<f64>,
+    angle_reference: Vec<f64>,
+    has_angle_reference: bool,
+}
+
+fn check_finite(name: &str, value: f64) -> Result<(), PlantError> {
+    if value.is_finite() { Ok(()) } else { Err(PlantError::NonFiniteValue { name: name.to_string(), value }) }
+}
+
+fn check_length(what: &'static str, expected: usize, got: usize) -> Result<(), PlantError> {
+    if expected == got { Ok(()) } else { Err(PlantError::WrongLength { what, expected, got }) }
+}
+
+fn check_index(what: &'static str, index: usize, len: usize) -> Result<(), PlantError> {
+    if index < len { Ok(()) } else { Err(PlantError::IndexOutOfRange { what, index, len }) }
+}
+
+fn check_method(method: Method) -> Result<(), PlantError> {
+    let setting = match method {
+        Method::Dopri5 { rtol } => rtol,
+        Method::Rk4 { max_step } => max_step,
+    };
+    if setting.is_finite() && setting > 0.0 { Ok(()) } else { Err(PlantError::InvalidMethod(setting)) }
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "a panic without a message".to_string()
+    }
+}
+
+impl<M: Model> Simulator<M> {
+    /// A simulator at the model's defaults, at t = 0, with DP5(4) at the default tolerance.
+    pub fn new(model: M) -> Result<Self, PlantError> {
+        let d = model.description();
+        let parameters = d.default_parameters();
+        let data = model.data(&parameters)?;
+        let state = d.default_state();
+        model.check_state(&state).map_err(PlantError::InvalidState)?;
+        let method = Method::Dopri5 { rtol: d.default_experiment.tolerance };
+        let n = state.len();
+        let mut sim = Simulator {
+            integrator: Self::build_integrator(d, method),
+            model,
+            parameters,
+            data,
+            time: d.default_experiment.start_time,
+            inputs: d.default_inputs(),
+            method,
+            derivative_current: false,
+            parameters_pending: false,
+            backup_state: vec![0.0; n],
+            raw_outputs: vec![0.0; d.outputs.len()],
+            angle_reference: vec![0.0; d.outputs.len()],
+            has_angle_reference: false,
+            state,
+        };
+        sim.set_method(method)?;
+        Ok(sim)
+    }
+
+    /// The model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The data derived from the current parameters.
+    pub fn data(&self) -> &M::Data {
+        &self.data
+    }
+
+    fn build_integrator(d: &ModelDescription, method: Method) -> Integrator {
+        match method {
+            Method::Dopri5 { rtol } => Integrator::Dopri5(Dopri5::new(rtol, d.states.iter().map(|v| rtol * v.nominal).collect())),
+            Method::Rk4 { max_step } => Integrator::Rk4(Rk4::new(d.states.len(), max_step)),
+        }
+    }
+
+    fn state_changed(&mut self) {
+        self.derivative_current = false;
+        self.has_angle_reference = false;
+    }
+
+    fn try_advance(&mut self, t_end: f64) -> Result<(), PlantError> {
+        let Simulator { model, data, inputs, state, integrator, time, derivative_current, .. } = self;
+        let k1_valid = *derivative_current;
+        let mut rhs = |t: f64, x: &[f64], dx: &mut [f64]| model.derivatives(data, t, x, inputs, dx);
+        match integrator {
+            Integrator::Dopri5(ig) => ig.advance(&mut rhs, *time, state, t_end, k1_valid)?,
+            Integrator::Rk4(ig) => ig.advance(&mut rhs, *time, state, t_end)?,
+        }
+        Ok(())
+    }
+}
+
+impl<M: Model> Plant for Simulator<M> {
+    fn description(&self) -> &'static ModelDescription {
+        self.model.description()
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn set_time(&mut self, time: f64) -> Result<(), PlantError> {
+        check_finite("time", time)?;
+        self.time = time;
+        self.derivative_current = false;
+        Ok(())
+    }
+
+    fn state(&self) -> &[f64] {
+        &self.state
+    }
+
+    fn set_state(&mut self, state: &[f64]) -> Result<(), PlantError> {
+        let d = self.model.description();
+        check_length("states", d.states.len(), state.len())?;
+        for (v, x) in d.states.iter().zip(state) {
+            check_finite(v.name, *x)?;
+        }
+        self.model.check_state(state).map_err(PlantError::InvalidState)?;
+        self.state.copy_from_slice(state);
+        self.state_changed();
+        Ok(())
+    }
+
+    fn set_state_value(&mut self, index: usize, value: f64) -> Result<(), PlantError> {
+        let d = self.model.description();
+        check_index("state", index, d.states.len())?;
+        check_finite(d.states[index].name, value)?;
+        // A single component may leave the state inadmissible until the others are set
+        // (a quaternion set one element at a time), so it is checked when stepping.
+        self.state[index] = value;
+        self.state_changed();
+        Ok(())
+    }
+
+    fn inputs(&self) -> &[f64] {
+        &self.inputs
+    }
+
+    fn set_inputs(&mut self, inputs: &[f64]) -> Result<(), PlantError> {
+        let d = self.model.description();
+        check_length("inputs", d.inputs.len(), inputs.len())?;
+        for (v, u) in d.inputs.iter().zip(inputs) {
+            check_finite(v.name, *u)?;
+        }
+        // Compare bits: an unchanged input keeps the first-same-as-last derivative valid.
+        if self.inputs.iter().zip(inputs).any(|(a, b)| a.to_bits() != b.to_bits()) {
+            self.inputs.copy_from_slice(inputs);
+            self.derivative_current = false;
+        }
+        Ok(())
+    }
+
+    fn set_input(&mut self, index: usize, value: f64) -> Result<(), PlantError> {
+        let d = self.model.description();
+        check_index("input", index, d.inputs.len())?;
+        check_finite(d.inputs[index].name, value)?;
+        if self.inputs[index].to_bits() != value.to_bits() {
+            self.inputs[index] = value;
+            self.derivative_current = false;
+        }
+        Ok(())
+    }
+
+    fn parameters(&self) -> &[f64] {
+        &self.parameters
+    }
+
+    fn set_parameter(&mut self, index: usize, value: f64) -> Result<(), PlantError> {
+        let d = self.model.description();
+        check_index("parameter", index, d.parameters.len())?;
+        check_finite(d.parameters[index].name, value)?;
+        // Checked as a whole by apply_parameters (or the next step): a tensor set one
+        // entry at a time may pass through inadmissible values on the way.
+        if self.parameters[index].to_bits() != value.to_bits() {
+            self.parameters[index] = value;
+            self.parameters_pending = true;
+        }
+        Ok(())
+    }
+
+    fn apply_parameters(&mut self) -> Result<(), PlantError> {
+        if self.parameters_pending {
+            self.data = self.model.data(&self.parameters)?;
+            self.parameters_pending = false;
+            self.state_changed();
+        }
+        Ok(())
+    }
+
+    fn set_by_name(&mut self, name: &str, value: f64) -> Result<(), PlantError> {
+        let d = self.model.description();
+        match d.find(name) {
+            Some((VariableGroup::Parameter, i)) => self.set_parameter(i, value),
+            Some((VariableGroup::State, i)) => self.set_state_value(i, value),
+            Some((VariableGroup::Input, i)) => self.set_input(i, value),
+            Some((VariableGroup::Output, _)) => Err(PlantError::NotSettable { model: d.name, name: name.to_string() }),
+            None => Err(PlantError::UnknownVariable { model: d.name, name: name.to_string() }),
+        }
+    }
+
+    fn set_method(&mut self, method: Method) -> Result<(), PlantError> {
+        check_method(method)?;
+        self.integrator = Self::build_integrator(self.model.description(), method);
+        self.method = method;
+        self.derivative_current = false;
+        Ok(())
+    }
+
+    fn method(&self) -> Method {
+        self.method
+    }
+
+    fn advance_to(&mut self, t_end: f64) -> Result<(), PlantError> {
+        if !(t_end.is_finite() && t_end > self.time) {
+            return Err(PlantError::StepNotForward { time: self.time, end: t_end });
+        }
+        self.apply_parameters()?;
+        self.model.check_state(&self.state).map_err(PlantError::InvalidState)?;
+        // A state set one component at a time (a quaternion) is projected once here.
+        if self.model.project(&mut self.state) {
+            self.derivative_current = false;
+        }
+        // Keep what a failed step must restore; copies, not allocations.
+        self.backup_state.copy_from_slice(&self.state);
+        let backup_memory = match &self.integrator {
+            Integrator::Dopri5(ig) => ig.memory,
+            Integrator::Rk4(_) => Dopri5Memory::default(),
+        };
+        let start = self.time;
+        let outcome = catch_unwind(AssertUnwindSafe(|| self.try_advance(t_end)));
+        let result = match outcome {
+            Ok(r) => r,
+            Err(payload) => Err(PlantError::ModelPanicked { time: start, message: panic_message(payload.as_ref()) }),
+        };
+        match result {
+            Ok(()) => {
+                self.time = t_end;
+                // Renormalise; a projected state invalidates the stored derivative.
+                self.derivative_current = !self.model.project(&mut self.state);
+                Ok(())
+            }
+            Err(e) => {
+                self.state.copy_from_slice(&self.backup_state);
+                if let Integrator::Dopri5(ig) = &mut self.integrator {
+                    ig.memory = backup_memory;
+                }
+                self.time = start;
+                self.derivative_current = false;
+                Err(e)
+            }
+        }
+    }
+
+    fn outputs(&mut self, y: &mut [f64]) {
+        let d = self.model.description();
+        let n = d.outputs.len();
+        self.model.outputs(&self.data, self.time, &self.state, &self.inputs, &mut self.raw_outputs);
+        for i in 0..n {
+            let raw = self.raw_outputs[i];
+            let value = if d.outputs[i].unwrapped_angle && self.has_angle_reference {
+                unwrap_angle(self.angle_reference[i], raw)
+            } else {
+                raw
+            };
+            self.angle_reference[i] = value;
+            y[i] = value;
+        }
+        self.has_angle_reference = true;
+    }
+
+    fn stats(&self) -> Stats {
+        match &self.integrator {
+            Integrator::Dopri5(ig) => ig.stats,
+            Integrator::Rk4(ig) => ig.stats,
+        }
+    }
+
+    fn snapshot(&self) -> PlantSnapshot {
+        PlantSnapshot {
+            model: self.model.description().name.to_string(),
+            time: self.time,
+            state: self.state.clone(),
+            inputs: self.inputs.clone(),
+            parameters: self.parameters.clone(),
+            method: self.method,
+            dopri5: match &self.integrator {
+                Integrator::Dopri5(ig) => ig.memory,
+                Integrator::Rk4(_) => Dopri5Memory::default(),
+            },
+            angle_reference: self.has_angle_reference.then(|| self.angle_reference.clone()),
+        }
+    }
+
+    fn restore(&mut self, s: &PlantSnapshot) -> Result<(), PlantError> {
+        let d = self.model.description();
+        if s.model != d.name {
+            return Err(PlantError::InvalidState(format!("the snapshot is of model {} but this plant is {}", s.model, d.name)));
+        }
+        check_length("states", d.states.len(), s.state.len())?;
+        check_length("inputs", d.inputs.len(), s.inputs.len())?;
+        check_length("parameters", d.parameters.len(), s.parameters.len())?;
+        check_length("outputs", d.outputs.len(), s.angle_reference.as_ref().map_or(d.outputs.len(), Vec::len))?;
+        let all = [s.time].into_iter().chain(s.state.iter().copied()).chain(s.inputs.iter().copied()).chain(s.parameters.iter().copied());
+        for v in all {
+            check_finite("snapshot value", v)?;
+        }
+        check_method(s.method)?;
+        let data = self.model.data(&s.parameters)?;
+        self.data = data;
+        self.parameters.copy_from_slice(&s.parameters);
+        self.parameters_pending = false;
+        self.set_method(s.method)?;
+        if let Integrator::Dopri5(ig) = &mut self.integrator {
+            ig.memory = s.dopri5;
+        }
+        self.time = s.time;
+        self.state.copy_from_slice(&s.state);
+        self.inputs.copy_from_slice(&s.inputs);
+        self.derivative_current = false;
+        match &s.angle_reference {
+            Some(r) => {
+                self.angle_reference.copy_from_slice(r);
+                self.has_angle_reference = true;
+            }
+            None => self.has_angle_reference = false,
+        }
+        Ok(())
+    }
+}
