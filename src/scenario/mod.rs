@@ -1,0 +1,310 @@
+//! Scenarios as data: a model, parameter values, an initial state, a piecewise-constant
+//! input schedule, a stop time and an output interval, written in TOML.
+//!
+//! ```toml
+//! name = "ex13_4"
+//! model = "RigidSpacecraft"
+//! stop_time = 10.0          # s
+//! output_interval = 0.01    # s
+//! tolerance = 1e-10         # optional relative tolerance (DP5(4))
+//! # integrator = { method = "rk4", max_step = 0.001 }   # optional
+//! [parameters]
+//! J_xx = 400.0
+//! [initial]                 # states by name; attitude also as Euler angles:
+//! omega_x = 0.0             # euler_313 / euler_321 = [psi, theta, phi] in rad,
+//! euler_313 = [0.0, 1.5707963267948966, 0.0]   # or euler_313_deg / euler_321_deg
+//! [[inputs]]                # from `at` (s) on, the named inputs take these values
+//! at = 0.0
+//! M_x = 1000.0
+//! [[plot]]                  # panels of `attitude run --plot`
+//! variables = ["omega_x", "omega_y", "omega_z"]
+//! unit = "deg/s"            # optional display unit: deg or deg/s for angles and rates
+//! ```
+//!
+//! An input keeps its value until a later entry names it; each `at` is an exact
+//! breakpoint the integrator stops on, so a step in the input lands on its edge.
+
+mod builtin;
+mod run;
+
+pub use builtin::{BUILTIN, builtin};
+pub use run::{Column, Trajectory, initial_plant, output_times, run};
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+
+use crate::integrator::Method;
+use crate::kinematics::{quaternion_from_euler313, quaternion_from_euler321};
+use crate::model::VariableGroup;
+use crate::models::{self, CatalogEntry};
+
+/// Why a scenario cannot be read or run.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The text is not valid TOML of the scenario format.
+    #[error("the scenario is not valid: {0}")]
+    Format(String),
+    /// A value is out of its range or names something that does not exist.
+    #[error("{0}")]
+    Invalid(String),
+    /// The plant refused a setting or a step.
+    #[error("{0}")]
+    Plant(#[from] crate::simulator::PlantError),
+    /// A file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The error.
+        source: std::io::Error,
+    },
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct IntegratorSpec {
+    method: String,
+    max_step: Option<f64>,
+}
+
+// No deny_unknown_fields here: serde cannot combine it with `flatten`; unknown
+// names are caught when each is looked up among the model's inputs.
+#[derive(Debug, Clone, Deserialize)]
+struct InputEntry {
+    at: f64,
+    #[serde(flatten)]
+    values: BTreeMap<String, f64>,
+}
+
+/// One panel of a scenario's figure.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PlotPanel {
+    /// Variables drawn against time.
+    pub variables: Vec<String>,
+    /// Display unit: `deg` or `deg/s` converts from radians; absent keeps SI.
+    pub unit: Option<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    name: String,
+    title: Option<String>,
+    description: Option<String>,
+    model: String,
+    stop_time: f64,
+    output_interval: f64,
+    tolerance: Option<f64>,
+    integrator: Option<IntegratorSpec>,
+    #[serde(default)]
+    parameters: BTreeMap<String, f64>,
+    #[serde(default)]
+    initial: BTreeMap<String, toml::Value>,
+    #[serde(default)]
+    inputs: Vec<InputEntry>,
+    #[serde(default)]
+    plot: Vec<PlotPanel>,
+}
+
+/// A breakpoint of the input schedule: from `time` on, input `index` is `value`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InputChange {
+    /// Time of the edge [s].
+    pub time: f64,
+    /// Input index in the model's description.
+    pub index: usize,
+    /// New value, in the input's unit.
+    pub value: f64,
+}
+
+/// A scenario checked against its model, ready to run.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Short name (`ex13_2`).
+    pub name: String,
+    /// One-line title.
+    pub title: String,
+    /// Longer description.
+    pub description: String,
+    /// The model.
+    pub model: CatalogEntry,
+    /// Parameter values by index, over the model defaults.
+    pub parameters: Vec<f64>,
+    /// Initial state, complete.
+    pub initial_state: Vec<f64>,
+    /// Input schedule, sorted by time (stable for equal times).
+    pub schedule: Vec<InputChange>,
+    /// Stop time [s]; the run starts at 0.
+    pub stop_time: f64,
+    /// Output interval [s].
+    pub output_interval: f64,
+    /// Integrator.
+    pub method: Method,
+    /// Figure panels.
+    pub plot: Vec<PlotPanel>,
+}
+
+impl std::fmt::Debug for CatalogEntry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.description.name)
+    }
+}
+
+fn positive(name: &str, value: f64) -> Result<f64, ScenarioError> {
+    if value.is_finite() && value > 0.0 { Ok(value) } else { Err(ScenarioError::Invalid(format!("{name} must be a positive finite number but is {value}"))) }
+}
+
+fn euler_angles(key: &str, value: &toml::Value) -> Result<[f64; 3], ScenarioError> {
+    let bad = || ScenarioError::Invalid(format!("initial.{key} must be an array of three numbers [psi, theta, phi]"));
+    let array = value.as_array().ok_or_else(bad)?;
+    if array.len() != 3 {
+        return Err(bad());
+    }
+    let mut out = [0.0; 3];
+    for (o, v) in out.iter_mut().zip(array) {
+        *o = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).ok_or_else(bad)?;
+    }
+    if key.ends_with("_deg") {
+        out.iter_mut().for_each(|a| *a = a.to_radians());
+    }
+    Ok(out)
+}
+
+impl Scenario {
+    /// Reads a scenario from TOML text.
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Format(e.to_string()))?;
+        let model = models::find(&file.model).ok_or_else(|| {
+            let known: Vec<_> = models::CATALOG.iter().map(|e| e.description.name).collect();
+            ScenarioError::Invalid(format!("unknown model {}; the models are {}", file.model, known.join(", ")))
+        })?;
+        let d = model.description;
+        let mut parameters = d.default_parameters();
+        for (name, value) in &file.parameters {
+            match d.find(name) {
+                Some((VariableGroup::Parameter, i)) => parameters[i] = *value,
+                _ => return Err(ScenarioError::Invalid(format!("{} has no parameter named {name}", d.name))),
+            }
+        }
+        let mut initial_state = d.default_state();
+        for (key, value) in &file.initial {
+            let attitude: Option<fn(f64, f64, f64) -> [f64; 4]> = match key.as_str() {
+                "euler_313" | "euler_313_deg" => Some(quaternion_from_euler313),
+                "euler_321" | "euler_321_deg" => Some(quaternion_from_euler321),
+                _ => None,
+            };
+            if let Some(to_quaternion) = attitude {
+                let [psi, theta, phi] = euler_angles(key, value)?;
+                let q = to_quaternion(psi, theta, phi);
+                for (name, v) in ["q1", "q2", "q3", "q4"].iter().zip(q) {
+                    match d.find(name) {
+                        Some((VariableGroup::State, i)) => initial_state[i] = v,
+                        _ => return Err(ScenarioError::Invalid(format!("{} has no quaternion state, so initial.{key} cannot be used", d.name))),
+                    }
+                }
+                continue;
+            }
+            let number = value.as_float().or_else(|| value.as_integer().map(|i| i as f64));
+            match (d.find(key), number) {
+                (Some((VariableGroup::State, i)), Some(v)) => initial_state[i] = v,
+                (Some((VariableGroup::State, _)), None) => return Err(ScenarioError::Invalid(format!("initial.{key} must be a number"))),
+                _ => return Err(ScenarioError::Invalid(format!("{} has no state named {key}", d.name))),
+            }
+        }
+        let stop_time = positive("stop_time", file.stop_time)?;
+        let output_interval = positive("output_interval", file.output_interval)?;
+        let mut schedule = Vec::new();
+        for entry in &file.inputs {
+            if !(entry.at.is_finite() && entry.at >= 0.0) {
+                return Err(ScenarioError::Invalid(format!("an input entry has at = {}, which is not a time >= 0", entry.at)));
+            }
+            for (name, value) in &entry.values {
+                match d.find(name) {
+                    Some((VariableGroup::Input, index)) => schedule.push(InputChange { time: entry.at, index, value: *value }),
+                    _ => return Err(ScenarioError::Invalid(format!("{} has no input named {name}", d.name))),
+                }
+            }
+        }
+        schedule.sort_by(|a, b| a.time.total_cmp(&b.time));
+        let rtol = match file.tolerance {
+            Some(t) => positive("tolerance", t)?,
+            None => d.default_experiment.tolerance,
+        };
+        let method = match &file.integrator {
+            None => Method::Dopri5 { rtol },
+            Some(spec) => match spec.method.as_str() {
+                "dopri5" => Method::Dopri5 { rtol },
+                "rk4" => Method::Rk4 { max_step: positive("integrator.max_step", spec.max_step.unwrap_or(output_interval))? },
+                other => return Err(ScenarioError::Invalid(format!("unknown integrator {other}; use dopri5 or rk4"))),
+            },
+        };
+        for panel in &file.plot {
+            for v in &panel.variables {
+                if v != "time" && d.find(v).is_none() {
+                    return Err(ScenarioError::Invalid(format!("plot variable {v} is not a variable of {}", d.name)));
+                }
+            }
+        }
+        Ok(Scenario {
+            name: file.name,
+            title: file.title.unwrap_or_default(),
+            description: file.description.unwrap_or_default().trim().to_string(),
+            model,
+            parameters,
+            initial_state,
+            schedule,
+            stop_time,
+            output_interval,
+            method,
+            plot: file.plot,
+        })
+    }
+
+    /// A built-in scenario by name, or a scenario file by path.
+    pub fn load(name_or_path: &str) -> Result<Self, ScenarioError> {
+        if let Some(text) = builtin(name_or_path) {
+            return Scenario::from_toml(text);
+        }
+        let text = std::fs::read_to_string(name_or_path).map_err(|source| ScenarioError::Io { path: name_or_path.to_string(), source })?;
+        Scenario::from_toml(&text)
+    }
+
+    /// Overrides a parameter, an initial state or (for the whole run) an input by name.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), ScenarioError> {
+        if !value.is_finite() {
+            return Err(ScenarioError::Invalid(format!("the value {value} for {name} is not finite")));
+        }
+        let d = self.model.description;
+        match d.find(name) {
+            Some((VariableGroup::Parameter, i)) => self.parameters[i] = value,
+            Some((VariableGroup::State, i)) => self.initial_state[i] = value,
+            Some((VariableGroup::Input, index)) => {
+                self.schedule.retain(|c| c.index != index);
+                self.schedule.insert(0, InputChange { time: 0.0, index, value });
+            }
+            Some((VariableGroup::Output, _)) => return Err(ScenarioError::Invalid(format!("{name} is an output of {} and cannot be set", d.name))),
+            None => return Err(ScenarioError::Invalid(format!("{} has no variable named {name}", d.name))),
+        }
+        Ok(())
+    }
+
+    /// Sets the relative tolerance (switching to DP5(4)).
+    pub fn set_tolerance(&mut self, rtol: f64) -> Result<(), ScenarioError> {
+        self.method = Method::Dopri5 { rtol: positive("tolerance", rtol)? };
+        Ok(())
+    }
+
+    /// Sets the stop time [s].
+    pub fn set_stop_time(&mut self, t: f64) -> Result<(), ScenarioError> {
+        self.stop_time = positive("stop time", t)?;
+        Ok(())
+    }
+
+    /// Sets the output interval [s].
+    pub fn set_output_interval(&mut self, dt: f64) -> Result<(), ScenarioError> {
+        self.output_interval = positive("output interval", dt)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,103 @@
+//! `attitude fmu`: one `.fmu` per model, from the FMU shared library.
+//!
+//! The library (`fmu/`, built as `libattitude_fmu.so`) serves every model and writes
+//! each model's modelDescription.xml itself, so the description always matches the
+//! binary; this command only asks it for them and zips each with a copy of it.
+
+use std::ffi::{CStr, c_char};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args)]
+pub struct FmuArgs {
+    /// Directory to write the FMUs into (created if missing).
+    #[arg(long)]
+    out: PathBuf,
+    /// The FMU shared library (default: libattitude_fmu.so beside this executable).
+    #[arg(long)]
+    lib: Option<PathBuf>,
+    /// Package only this model.
+    #[arg(long)]
+    model: Option<String>,
+}
+
+type CountFn = unsafe extern "C" fn() -> u32;
+type NameFn = unsafe extern "C" fn(u32) -> *const c_char;
+type DescriptionFn = unsafe extern "C" fn(u32, *mut u8, usize) -> usize;
+
+fn default_library() -> Result<PathBuf, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot locate this executable: {e}"))?;
+    Ok(exe.with_file_name("libattitude_fmu.so"))
+}
+
+/// A model name and its modelDescription.xml, read from the FMU library.
+pub fn descriptions(lib_path: &Path) -> Result<Vec<(String, String)>, String> {
+    // SAFETY: loading our own cdylib, whose initialisers are Rust's and have no side effects.
+    let lib = unsafe { libloading::Library::new(lib_path) }
+        .map_err(|e| format!("cannot load {} ({e}); build it with `cargo build --release --workspace`", lib_path.display()))?;
+    // SAFETY: the signatures are those the fmu crate exports (fmu/src/metadata.rs).
+    unsafe {
+        let count: libloading::Symbol<CountFn> = lib.get(b"attitude_fmu_model_count").map_err(|e| e.to_string())?;
+        let name: libloading::Symbol<NameFn> = lib.get(b"attitude_fmu_model_name").map_err(|e| e.to_string())?;
+        let describe: libloading::Symbol<DescriptionFn> = lib.get(b"attitude_fmu_model_description").map_err(|e| e.to_string())?;
+        let mut out = Vec::new();
+        for i in 0..count() {
+            let p = name(i);
+            if p.is_null() {
+                return Err(format!("the library gave no name for model {i}"));
+            }
+            let model = CStr::from_ptr(p).to_string_lossy().into_owned();
+            let len = describe(i, std::ptr::null_mut(), 0);
+            let mut buf = vec![0u8; len];
+            let written = describe(i, buf.as_mut_ptr(), buf.len());
+            if written != len {
+                return Err(format!("the description of {model} changed length while being read"));
+            }
+            out.push((model, String::from_utf8(buf).map_err(|e| e.to_string())?));
+        }
+        Ok(out)
+    }
+}
+
+/// Writes `<out>/<model>.fmu` holding the description and the library as
+/// `binaries/linux64/<model>.so`; returns the path.
+pub fn write_fmu(out: &Path, model: &str, xml: &str, library: &[u8]) -> Result<PathBuf, String> {
+    let path = out.join(format!("{model}.fmu"));
+    let file = std::fs::File::create(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated).unix_permissions(0o644);
+    let entries: [(String, &[u8]); 2] = [("modelDescription.xml".to_string(), xml.as_bytes()), (format!("binaries/linux64/{model}.so"), library)];
+    for (name, bytes) in entries {
+        let options = if name.ends_with(".so") { options.unix_permissions(0o755) } else { options };
+        zip.start_file(name, options).map_err(|e| e.to_string())?;
+        zip.write_all(bytes).map_err(|e| e.to_string())?;
+    }
+    zip.finish().map_err(|e| e.to_string())?;
+    Ok(path)
+}
+
+pub fn run(args: FmuArgs) -> Result<(), String> {
+    let lib_path = match args.lib {
+        Some(p) => p,
+        None => default_library()?,
+    };
+    let library = std::fs::read(&lib_path).map_err(|e| format!("cannot read {} ({e}); build it with `cargo build --release --workspace`", lib_path.display()))?;
+    let all = descriptions(&lib_path)?;
+    std::fs::create_dir_all(&args.out).map_err(|e| format!("cannot create {}: {e}", args.out.display()))?;
+    let mut written = 0;
+    for (model, xml) in &all {
+        if args.model.as_ref().is_some_and(|m| m != model) {
+            continue;
+        }
+        let path = write_fmu(&args.out, model, xml, &library)?;
+        println!("{}", path.display());
+        written += 1;
+    }
+    if written == 0 {
+        return Err(match args.model {
+            Some(m) => format!("the library has no model {m}"),
+            None => "the library has no models".to_string(),
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,70 @@
+//! `attitude`: run the chapter's examples as scenarios, print CSV, draw figures,
+//! compute principal axes, and package the models as FMUs.
+
+mod fmu_package;
+mod inertia_command;
+mod run_command;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "attitude", version, about = "Attitude-dynamics plants: scenarios, figures, inertia, FMUs")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the built-in scenarios and the models.
+    List,
+    /// Run a built-in scenario or a scenario file, writing CSV and/or a figure.
+    Run(run_command::RunArgs),
+    /// Principal moments and axes C_p of an inertia tensor (eq. 13.31), optionally
+    /// moved to another point by the parallel-axes theorem first.
+    Inertia(inertia_command::InertiaArgs),
+    /// Write one FMI 2.0 co-simulation FMU per model (after `cargo build --release --workspace`).
+    Fmu(fmu_package::FmuArgs),
+}
+
+fn list() {
+    println!("Scenarios:");
+    for (name, text) in attitude::scenario::BUILTIN {
+        let title = attitude::scenario::Scenario::from_toml(text).map(|s| s.title).unwrap_or_else(|e| format!("(invalid: {e})"));
+        println!("  {name:<10} {title}");
+    }
+    println!("Models:");
+    for e in attitude::models::CATALOG {
+        let d = e.description;
+        println!(
+            "  {:<18} {} states, {} inputs, {} parameters, {} outputs",
+            d.name,
+            d.states.len(),
+            d.inputs.len(),
+            d.parameters.len(),
+            d.outputs.len()
+        );
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::List => {
+            list();
+            Ok(())
+        }
+        Command::Run(args) => run_command::run(args),
+        Command::Inertia(args) => inertia_command::run(args),
+        Command::Fmu(args) => fmu_package::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("attitude: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,13 @@
+//! The chapter's examples that ship as built-in scenarios.
+
+/// (name, TOML text) of every built-in scenario.
+pub static BUILTIN: &[(&str, &str)] = &[
+    ("ex13_1", include_str!("builtin/ex13_1.toml")),
+    ("ex13_2", include_str!("builtin/ex13_2.toml")),
+    ("ex13_4", include_str!("builtin/ex13_4.toml")),
+];
+
+/// The TOML text of a built-in scenario.
+pub fn builtin(name: &str) -> Option<&'static str> {
+    BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, text)| *text)
+}

@@ -1,0 +1,100 @@
+//! Running a scenario: output rows at exact multiples of the output interval, and the
+//! integrator stopped on every input breakpoint.
+
+use super::{Scenario, ScenarioError};
+use crate::simulator::Plant;
+
+/// A column of a trajectory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// Variable name (`time` first).
+    pub name: String,
+    /// Unit.
+    pub unit: String,
+}
+
+/// The result of a run: `time`, the states, the calculated outputs and the inputs,
+/// one row per output time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// Column names and units.
+    pub columns: Vec<Column>,
+    /// Rows, each as long as `columns`.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Trajectory {
+    /// Index of the column called `name`.
+    pub fn column_index(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c.name == name)
+    }
+
+    /// The values of the column called `name`.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        self.column_index(name).map(|i| self.rows.iter().map(|r| r[i]).collect())
+    }
+}
+
+/// Output times: k * dt for k = 0, 1, ... while below the stop time, then the stop
+/// time itself. Computed by multiplication so no rounding accumulates.
+pub fn output_times(stop_time: f64, dt: f64) -> Vec<f64> {
+    let n = (stop_time / dt * (1.0 + 1e-12)).floor() as u64;
+    let mut times: Vec<f64> = (0..=n).map(|k| k as f64 * dt).filter(|&t| t < stop_time * (1.0 - 1e-12)).collect();
+    times.push(stop_time);
+    times
+}
+
+/// Builds the scenario's plant at its initial condition, with inputs at t = 0 applied.
+pub fn initial_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> {
+    let mut plant = (s.model.create)()?;
+    for (i, v) in s.parameters.iter().enumerate() {
+        plant.set_parameter(i, *v)?;
+    }
+    plant.apply_parameters()?;
+    plant.set_method(s.method)?;
+    plant.set_state(&s.initial_state)?;
+    plant.set_time(0.0)?;
+    for c in s.schedule.iter().filter(|c| c.time <= 0.0) {
+        plant.set_input(c.index, c.value)?;
+    }
+    Ok(plant)
+}
+
+/// Runs a scenario from t = 0 to its stop time.
+pub fn run(s: &Scenario) -> Result<Trajectory, ScenarioError> {
+    let d = s.model.description;
+    let mut plant = initial_plant(s)?;
+    let mut columns = vec![Column { name: "time".into(), unit: "s".into() }];
+    for v in d.states.iter().chain(d.outputs).chain(d.inputs) {
+        columns.push(Column { name: v.name.into(), unit: v.unit.into() });
+    }
+    let times = output_times(s.stop_time, s.output_interval);
+    let edges: Vec<_> = s.schedule.iter().filter(|c| c.time > 0.0 && c.time < s.stop_time).collect();
+    let n_all = d.states.len() + d.outputs.len();
+    let mut values = vec![0.0; n_all];
+    let mut rows = Vec::with_capacity(times.len());
+    let mut next_edge = 0;
+    for &t_out in &times {
+        // Stop on every breakpoint before this output time, switching inputs there.
+        while next_edge < edges.len() && edges[next_edge].time <= t_out {
+            let t_edge = edges[next_edge].time;
+            if t_edge > plant.time() {
+                plant.advance_to(t_edge)?;
+            }
+            while next_edge < edges.len() && edges[next_edge].time == t_edge {
+                plant.set_input(edges[next_edge].index, edges[next_edge].value)?;
+                next_edge += 1;
+            }
+        }
+        if t_out > plant.time() {
+            plant.advance_to(t_out)?;
+        }
+        plant.all_outputs(&mut values);
+        let mut row = Vec::with_capacity(columns.len());
+        row.push(t_out);
+        row.extend_from_slice(&values);
+        row.extend_from_slice(plant.inputs());
+        rows.push(row);
+    }
+    Ok(Trajectory { columns, rows })
+}
