@@ -13,7 +13,7 @@ pub struct InertiaArgs {
     #[arg(long, requires = "offset")]
     mass: Option<f64>,
     /// Displacement DX,DY,DZ [m] of the new reference point from the centre of mass.
-    #[arg(long, requires = "mass", value_delimiter = ',', num_args = 3, allow_negative_numbers = true)]
+    #[arg(long, requires = "mass", value_delimiter = ',', allow_negative_numbers = true)]
     offset: Vec<f64>,
 }
 
@@ -21,6 +21,9 @@ pub fn run(args: InertiaArgs) -> Result<(), String> {
     let e = if args.entries.is_empty() { vec![100.0, 250.0, 300.0, 10.0, 35.0, 50.0] } else { args.entries };
     let mut j = tensor(e[0], e[1], e[2], e[3], e[4], e[5]);
     if let Some(mass) = args.mass {
+        if args.offset.len() != 3 {
+            return Err(format!("--offset takes three components DX,DY,DZ but got {}", args.offset.len()));
+        }
         let d = Vector3::new(args.offset[0], args.offset[1], args.offset[2]);
         j = parallel_axes(&j, mass, &d);
         println!("J about the displaced point (parallel axes, m = {mass} kg, d = ({}, {}, {}) m):", d.x, d.y, d.z);
