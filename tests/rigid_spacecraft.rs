@@ -251,3 +251,25 @@ fn ex13_2_initial_angles_and_nutation_outputs() {
     let n: f64 = p.state()[3..7].iter().map(|v| v * v).sum::<f64>().sqrt();
     assert!((n - 1.0).abs() < 1e-12);
 }
+
+#[test]
+fn ex13_3_direct_method_deflects_the_spin_axis_by_120_deg() {
+    let s = Scenario::from_toml(builtin("ex13_3").unwrap()).unwrap();
+    let tr = run(&s).unwrap();
+    let (t, beta) = (tr.column("time").unwrap(), tr.column("beta_z").unwrap());
+    let (wx, wy) = (tr.column("omega_x").unwrap(), tr.column("omega_y").unwrap());
+    let at = |time: f64| t.iter().position(|&v| (v - time).abs() < 1e-9).unwrap();
+    // After the first pulse: omega_y = M T / J_xx = 86602.54 0.01 / 1500 = 0.5774 rad/s
+    // (33 deg/s, Fig. 13.8), and the spin axis cones about H at theta_d/2 = 60 deg.
+    let k = at(0.5);
+    let w_xy = (wx[k] * wx[k] + wy[k] * wy[k]).sqrt();
+    assert!((w_xy - 0.577_350_269).abs() < 2e-3, "lateral rate {w_xy}");
+    // Half a precession period later the axis is 2 x 60 = 120 deg away (eq. 13.64) ...
+    let k = at(4.72);
+    assert!((beta[k].to_degrees() - 120.0).abs() < 1.0, "beta at t_1/2 {}", beta[k].to_degrees());
+    // ... where the second pulse stops the precession and the axis stays (Fig. 13.9).
+    let k = at(6.0);
+    assert!((beta[k].to_degrees() - 120.0).abs() < 1.0, "final beta {}", beta[k].to_degrees());
+    let w_xy_end = (wx[k] * wx[k] + wy[k] * wy[k]).sqrt();
+    assert!(w_xy_end < 0.05 * w_xy, "precession left: {w_xy_end} rad/s");
+}
