@@ -207,3 +207,24 @@ fn dual_number_jacobian_equals_finite_differences_and_eq_13_46() {
     let t_rot = model.description().outputs.iter().position(|v| v.name == "T_rot").unwrap();
     assert!((lin.c[(t_rot, 2)] - 8500.0 * n).abs() < 1e-9);
 }
+
+#[test]
+fn the_step_size_is_carried_across_communication_steps() {
+    let mut p = create_plant("RigidSpacecraft").unwrap().unwrap();
+    p.set_method(Method::Dopri5 { rtol: 1e-8 }).unwrap();
+    // One long advance lets the controller find its natural step ...
+    p.advance_to(5.0).unwrap();
+    let natural = p.snapshot().dopri5.next_step;
+    assert!(natural > 0.01 && natural < 5.0, "natural step {natural}");
+    // ... which short communication steps neither reset nor shrink to their own length.
+    for k in 1..=100 {
+        p.advance_to(5.0 + 1e-3 * k as f64).unwrap();
+    }
+    let carried = p.snapshot().dopri5.next_step;
+    assert!(carried > 0.5 * natural, "carried {carried} vs natural {natural}");
+    // A 1 ms step costs one internal step (six new stages), not a restart.
+    let before = p.stats();
+    p.advance_to(5.101).unwrap();
+    assert_eq!(p.stats().accepted - before.accepted, 1);
+    assert_eq!(p.stats().evaluations - before.evaluations, 6);
+}
