@@ -104,3 +104,42 @@ fn inertia_prints_ex13_1_and_applies_parallel_axes() {
     let (ok, _, err) = attitude(&["inertia", "1", "1", "-3", "0", "0", "0"]);
     assert!(!ok && err.contains("positive definite"), "{err}");
 }
+
+/// The FMU library built beside the `attitude` binary (by `cargo build --release
+/// --workspace`, or into deps/ by `cargo test --workspace`).
+fn fmu_library() -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_BIN_EXE_attitude")).parent().unwrap().to_path_buf();
+    [dir.join("libattitude_fmu.so"), dir.join("deps/libattitude_fmu.so")]
+        .into_iter()
+        .find(|p| p.exists())
+        .unwrap_or_else(|| panic!("no libattitude_fmu.so in {}; run `cargo build --release --workspace` (tests/run.sh does)", dir.display()))
+}
+
+#[test]
+fn fmu_writes_one_archive_per_model_with_its_description_and_binary() {
+    let dir = temp_dir("fmu");
+    let lib = fmu_library();
+    let (ok, out, err) = attitude(&["fmu", "--out", dir.to_str().unwrap(), "--lib", lib.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    for entry in attitude::models::CATALOG {
+        let name = entry.description.name;
+        let path = dir.join(format!("{name}.fmu"));
+        assert!(out.contains(path.to_str().unwrap()), "{out}");
+        let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
+        let mut names: Vec<String> = (0..zip.len()).map(|i| zip.by_index(i).unwrap().name().unwrap().to_string()).collect();
+        names.sort();
+        assert_eq!(names, vec![format!("binaries/linux64/{name}.so"), "modelDescription.xml".to_string()]);
+        let mut xml = String::new();
+        std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml).unwrap();
+        assert!(xml.contains(&format!("modelIdentifier=\"{name}\"")), "{xml}");
+        for v in entry.description.states.iter().chain(entry.description.inputs).chain(entry.description.parameters).chain(entry.description.outputs) {
+            assert!(xml.contains(&format!("name=\"{}\"", v.name)), "{} missing", v.name);
+        }
+        let mut so = Vec::new();
+        std::io::Read::read_to_end(&mut zip.by_name(&format!("binaries/linux64/{name}.so")).unwrap(), &mut so).unwrap();
+        assert_eq!(so, std::fs::read(&lib).unwrap(), "the packaged binary is the library");
+    }
+    let (ok, _, err) = attitude(&["fmu", "--out", dir.to_str().unwrap(), "--lib", "/nonexistent/lib.so"]);
+    assert!(!ok && err.contains("cargo build --release --workspace"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

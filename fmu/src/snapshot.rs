@@ -1,0 +1,127 @@
+//! The byte format of a serialized FMU state. bincode appears in this module only,
+//! so the payload encoding can be swapped without touching anything else.
+//!
+//! Layout (little endian):
+//!
+//! | offset    | size | content                                    |
+//! |-----------|------|--------------------------------------------|
+//! | 0         | 8    | magic `ATTFMUS\0`                          |
+//! | 8         | 4    | format version (u32)                       |
+//! | 12        | 4    | GUID length g (u32)                        |
+//! | 16        | g    | model GUID, ASCII                          |
+//! | 16+g      | 8    | payload length p (u64)                     |
+//! | 24+g      | p    | payload: [`Saved`], bincode 2 standard     |
+//!
+//! The total size is exactly 24 + g + p; anything else is refused.
+
+use crate::fmu_state::Saved;
+
+/// First bytes of every serialized state.
+pub const MAGIC: [u8; 8] = *b"ATTFMUS\0";
+/// Bumped whenever [`Saved`] or its encoding changes.
+pub const FORMAT_VERSION: u32 = 1;
+/// Largest payload accepted (bytes): far above any model's state, and it bounds
+/// what a corrupted length prefix can make the decoder allocate.
+const LIMIT: usize = 16 * 1024 * 1024;
+
+fn config() -> impl bincode::config::Config {
+    bincode::config::standard().with_little_endian().with_limit::<LIMIT>()
+}
+
+/// Serializes a saved state of the model with GUID `guid`.
+pub fn serialize(guid: &str, saved: &Saved) -> Result<Vec<u8>, String> {
+    let payload = bincode::serde::encode_to_vec(saved, config()).map_err(|e| format!("the FMU state cannot be encoded ({e})."))?;
+    let mut out = Vec::with_capacity(24 + guid.len() + payload.len());
+    out.extend_from_slice(&MAGIC);
+    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&(guid.len() as u32).to_le_bytes());
+    out.extend_from_slice(guid.as_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&payload);
+    Ok(out)
+}
+
+fn take<'a>(bytes: &'a [u8], at: usize, n: usize, what: &str) -> Result<&'a [u8], String> {
+    bytes.get(at..at + n).ok_or_else(|| {
+        format!("expected at least {} bytes to hold the {what} of the serialized FMU state but the size was {}.", at + n, bytes.len())
+    })
+}
+
+/// Reads a serialized state, checking it was made by this format for the model
+/// with GUID `guid`. The error is the one sentence to log.
+pub fn deserialize(guid: &str, bytes: &[u8]) -> Result<Saved, String> {
+    let magic = take(bytes, 0, 8, "header")?;
+    if magic != MAGIC {
+        return Err(format!("expected the serialized FMU state to start with {:?} but it starts with {:?}.", MAGIC, magic));
+    }
+    let version = u32::from_le_bytes(take(bytes, 8, 4, "format version")?.try_into().expect("4 bytes"));
+    if version != FORMAT_VERSION {
+        return Err(format!("expected serialized FMU state format version {FORMAT_VERSION} but it was {version}."));
+    }
+    let g = u32::from_le_bytes(take(bytes, 12, 4, "GUID length")?.try_into().expect("4 bytes")) as usize;
+    let found = take(bytes, 16, g, "GUID")?;
+    if found != guid.as_bytes() {
+        return Err(format!("expected a serialized FMU state of the model with GUID {guid} but it is of {}.", String::from_utf8_lossy(found)));
+    }
+    let p = u64::from_le_bytes(take(bytes, 16 + g, 8, "payload length")?.try_into().expect("8 bytes"));
+    let expected = (24 + g) as u64 + p;
+    if expected != bytes.len() as u64 {
+        return Err(format!("expected a serialized FMU state of {expected} bytes but the size was {}.", bytes.len()));
+    }
+    let payload = &bytes[24 + g..];
+    let (saved, used): (Saved, usize) =
+        bincode::serde::decode_from_slice(payload, config()).map_err(|e| format!("the serialized FMU state cannot be decoded ({e}).").replace(". ", "; "))?;
+    if used != payload.len() {
+        return Err(format!("expected a payload of {} bytes in the serialized FMU state but it decoded from {used}.", payload.len()));
+    }
+    Ok(saved)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Saved {
+        let mut plant = (attitude::models::CATALOG[0].create)().unwrap();
+        plant.step(0.25).unwrap();
+        let mut values = vec![0.0; plant.state().len() + plant.description().outputs.len()];
+        plant.all_outputs(&mut values);
+        Saved { state: 8, stop_time: Some(3.5), values, values_stale: false, plant: plant.snapshot() }
+    }
+
+    #[test]
+    fn round_trip_is_exact() {
+        let s = sample();
+        let bytes = serialize("{guid}", &s).unwrap();
+        assert_eq!(&bytes[..8], &MAGIC);
+        assert_eq!(deserialize("{guid}", &bytes).unwrap(), s);
+    }
+
+    #[test]
+    fn wrong_guid_size_magic_and_version_are_refused_with_one_sentence() {
+        let bytes = serialize("{guid}", &sample()).unwrap();
+        let check = |r: Result<Saved, String>, needle: &str| {
+            let e = r.unwrap_err();
+            assert!(e.contains(needle), "{e}");
+            assert!(e.ends_with('.') && !e.trim_end_matches('.').contains(". "), "{e}");
+        };
+        check(deserialize("{other}", &bytes), "GUID {other}");
+        check(deserialize("{guid}", &bytes[..bytes.len() - 1]), "bytes but the size was");
+        let mut longer = bytes.clone();
+        longer.push(0);
+        check(deserialize("{guid}", &longer), "bytes but the size was");
+        check(deserialize("{guid}", &bytes[..5]), "at least 8 bytes");
+        let mut bad = bytes.clone();
+        bad[0] = b'X';
+        check(deserialize("{guid}", &bad), "start with");
+        let mut bad = bytes.clone();
+        bad[8] = 99;
+        check(deserialize("{guid}", &bad), "format version 1 but it was 99");
+        // A payload cut short, with a header that agrees with the cut: the decoder refuses.
+        let g = "{guid}".len();
+        let mut cut = bytes[..bytes.len() - 10].to_vec();
+        let p = (cut.len() - 24 - g) as u64;
+        cut[16 + g..24 + g].copy_from_slice(&p.to_le_bytes());
+        check(deserialize("{guid}", &cut), "cannot be decoded");
+    }
+}

@@ -1,0 +1,385 @@
+//! What the integration tests share: finding and loading the built .so as an
+//! importer would, a capturing logger (a real C-variadic function compiled from
+//! tests/c/capture_logger.c), and an in-process reference run.
+
+#![allow(dead_code, non_snake_case)]
+
+use std::ffi::{CStr, CString, c_char, c_void};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Mutex;
+
+pub use attitude_fmu::fmi2::types::*;
+use libloading::Library;
+
+pub const OK: fmi2Status = fmi2Status::fmi2OK;
+pub const ERROR: fmi2Status = fmi2Status::fmi2Error;
+pub const DISCARD: fmi2Status = fmi2Status::fmi2Discard;
+
+/// target/<profile>: the test executable is target/<profile>/deps/<test>-<hash>.
+pub fn profile_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("the test executable's path");
+    exe.parent().and_then(Path::parent).expect("target/<profile>/deps/<test>").to_path_buf()
+}
+
+/// The cdylib under test.
+///
+/// Measured with cargo 1.95: `cargo test` builds the library target of the package
+/// under test with all its crate types, so the cdylib is rebuilt for every test run,
+/// but into target/<profile>/deps/ (next to the test executable); only `cargo
+/// build` copies it up to target/<profile>/. The deps/ one is therefore preferred
+/// (it always matches the sources under test), the uplifted one is the fallback.
+pub fn library_path() -> PathBuf {
+    let exe = std::env::current_exe().expect("the test executable's path");
+    let deps = exe.parent().expect("target/<profile>/deps").join("libattitude_fmu.so");
+    if deps.exists() {
+        return deps;
+    }
+    let dir = profile_dir();
+    let path = dir.join("libattitude_fmu.so");
+    if !path.exists() {
+        let release = if dir.ends_with("release") { " --release" } else { "" };
+        panic!(
+            "neither {} nor {} exists: build the FMU binary first with `cargo build{release} -p attitude-fmu` \
+             (same target directory and profile as this test)",
+            deps.display(),
+            path.display()
+        );
+    }
+    path
+}
+
+/// The GUID written in a modelDescription.xml.
+pub fn guid_of(xml: &str) -> String {
+    let doc = roxmltree::Document::parse(xml).expect("well-formed XML");
+    doc.root_element().attribute("guid").expect("a guid attribute").to_string()
+}
+
+/// Name -> value reference, read from the XML as an importer does.
+pub fn value_references(xml: &str) -> Vec<(String, u32)> {
+    let doc = roxmltree::Document::parse(xml).expect("well-formed XML");
+    doc.descendants()
+        .filter(|n| n.has_tag_name("ScalarVariable"))
+        .map(|n| (n.attribute("name").unwrap().to_string(), n.attribute("valueReference").unwrap().parse().unwrap()))
+        .collect()
+}
+
+/// Every exported function, resolved from the .so with libloading.
+pub struct Fmu {
+    _lib: Library,
+    pub path: PathBuf,
+    pub model_count: unsafe extern "C" fn() -> u32,
+    pub model_name: unsafe extern "C" fn(u32) -> *const c_char,
+    pub model_description: unsafe extern "C" fn(u32, *mut u8, usize) -> usize,
+    pub GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
+    pub GetVersion: unsafe extern "C" fn() -> *const c_char,
+    pub SetDebugLogging: unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status,
+    pub Instantiate: unsafe extern "C" fn(
+        fmi2String,
+        fmi2Type,
+        fmi2String,
+        fmi2String,
+        *const fmi2CallbackFunctions,
+        fmi2Boolean,
+        fmi2Boolean,
+    ) -> fmi2Component,
+    pub FreeInstance: unsafe extern "C" fn(fmi2Component),
+    pub SetupExperiment: unsafe extern "C" fn(fmi2Component, fmi2Boolean, f64, f64, fmi2Boolean, f64) -> fmi2Status,
+    pub EnterInitializationMode: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
+    pub ExitInitializationMode: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
+    pub Terminate: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
+    pub Reset: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
+    pub GetReal: unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut f64) -> fmi2Status,
+    pub GetInteger: unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut i32) -> fmi2Status,
+    pub GetBoolean: unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut i32) -> fmi2Status,
+    pub GetString: unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut fmi2String) -> fmi2Status,
+    pub SetReal: unsafe extern "C" fn(fmi2Component, *const u32, usize, *const f64) -> fmi2Status,
+    pub SetInteger: unsafe extern "C" fn(fmi2Component, *const u32, usize, *const i32) -> fmi2Status,
+    pub SetBoolean: unsafe extern "C" fn(fmi2Component, *const u32, usize, *const i32) -> fmi2Status,
+    pub SetString: unsafe extern "C" fn(fmi2Component, *const u32, usize, *const fmi2String) -> fmi2Status,
+    pub GetFMUstate: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
+    pub SetFMUstate: unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status,
+    pub FreeFMUstate: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
+    pub SerializedFMUstateSize: unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status,
+    pub SerializeFMUstate: unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status,
+    pub DeSerializeFMUstate: unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status,
+    pub GetDirectionalDerivative:
+        unsafe extern "C" fn(fmi2Component, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> fmi2Status,
+    pub SetRealInputDerivatives: unsafe extern "C" fn(fmi2Component, *const u32, usize, *const i32, *const f64) -> fmi2Status,
+    pub GetRealOutputDerivatives: unsafe extern "C" fn(fmi2Component, *const u32, usize, *const i32, *mut f64) -> fmi2Status,
+    pub DoStep: unsafe extern "C" fn(fmi2Component, f64, f64, fmi2Boolean) -> fmi2Status,
+    pub CancelStep: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
+    pub GetStatus: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Status) -> fmi2Status,
+    pub GetRealStatus: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut f64) -> fmi2Status,
+    pub GetIntegerStatus: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut i32) -> fmi2Status,
+    pub GetBooleanStatus: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut i32) -> fmi2Status,
+    pub GetStringStatus: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> fmi2Status,
+}
+
+macro_rules! sym {
+    ($lib:expr, $name:literal) => {
+        *$lib.get($name.as_bytes()).unwrap_or_else(|e| panic!("symbol {} is not exported: {e}", $name))
+    };
+}
+
+impl Fmu {
+    /// Loads the built .so (dlopen, as an importer does).
+    pub fn load() -> Fmu {
+        let path = library_path();
+        unsafe {
+            let lib = Library::new(&path).unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+            Fmu {
+                model_count: sym!(lib, "attitude_fmu_model_count"),
+                model_name: sym!(lib, "attitude_fmu_model_name"),
+                model_description: sym!(lib, "attitude_fmu_model_description"),
+                GetTypesPlatform: sym!(lib, "fmi2GetTypesPlatform"),
+                GetVersion: sym!(lib, "fmi2GetVersion"),
+                SetDebugLogging: sym!(lib, "fmi2SetDebugLogging"),
+                Instantiate: sym!(lib, "fmi2Instantiate"),
+                FreeInstance: sym!(lib, "fmi2FreeInstance"),
+                SetupExperiment: sym!(lib, "fmi2SetupExperiment"),
+                EnterInitializationMode: sym!(lib, "fmi2EnterInitializationMode"),
+                ExitInitializationMode: sym!(lib, "fmi2ExitInitializationMode"),
+                Terminate: sym!(lib, "fmi2Terminate"),
+                Reset: sym!(lib, "fmi2Reset"),
+                GetReal: sym!(lib, "fmi2GetReal"),
+                GetInteger: sym!(lib, "fmi2GetInteger"),
+                GetBoolean: sym!(lib, "fmi2GetBoolean"),
+                GetString: sym!(lib, "fmi2GetString"),
+                SetReal: sym!(lib, "fmi2SetReal"),
+                SetInteger: sym!(lib, "fmi2SetInteger"),
+                SetBoolean: sym!(lib, "fmi2SetBoolean"),
+                SetString: sym!(lib, "fmi2SetString"),
+                GetFMUstate: sym!(lib, "fmi2GetFMUstate"),
+                SetFMUstate: sym!(lib, "fmi2SetFMUstate"),
+                FreeFMUstate: sym!(lib, "fmi2FreeFMUstate"),
+                SerializedFMUstateSize: sym!(lib, "fmi2SerializedFMUstateSize"),
+                SerializeFMUstate: sym!(lib, "fmi2SerializeFMUstate"),
+                DeSerializeFMUstate: sym!(lib, "fmi2DeSerializeFMUstate"),
+                GetDirectionalDerivative: sym!(lib, "fmi2GetDirectionalDerivative"),
+                SetRealInputDerivatives: sym!(lib, "fmi2SetRealInputDerivatives"),
+                GetRealOutputDerivatives: sym!(lib, "fmi2GetRealOutputDerivatives"),
+                DoStep: sym!(lib, "fmi2DoStep"),
+                CancelStep: sym!(lib, "fmi2CancelStep"),
+                GetStatus: sym!(lib, "fmi2GetStatus"),
+                GetRealStatus: sym!(lib, "fmi2GetRealStatus"),
+                GetIntegerStatus: sym!(lib, "fmi2GetIntegerStatus"),
+                GetBooleanStatus: sym!(lib, "fmi2GetBooleanStatus"),
+                GetStringStatus: sym!(lib, "fmi2GetStringStatus"),
+                _lib: lib,
+                path,
+            }
+        }
+    }
+
+    /// The index of the model called `name` in the binary.
+    pub fn model_index(&self, name: &str) -> u32 {
+        (0..unsafe { (self.model_count)() })
+            .find(|i| unsafe { CStr::from_ptr((self.model_name)(*i)) }.to_str().unwrap() == name)
+            .unwrap_or_else(|| panic!("the binary serves no model {name}"))
+    }
+
+    /// modelDescription.xml of the model called `name`, through the metadata symbols.
+    pub fn xml(&self, name: &str) -> String {
+        let i = self.model_index(name);
+        let len = unsafe { (self.model_description)(i, std::ptr::null_mut(), 0) };
+        let mut buf = vec![0u8; len];
+        assert_eq!(unsafe { (self.model_description)(i, buf.as_mut_ptr(), len) }, len);
+        String::from_utf8(buf).unwrap()
+    }
+}
+
+// ------------------------------------------------------------ capturing logger
+
+/// One logged message.
+#[derive(Debug, Clone)]
+pub struct Record {
+    pub instance: String,
+    pub status: i32,
+    pub category: String,
+    pub message: String,
+}
+
+const CAPTURE_MAGIC: u64 = 0x4341_5054_5552_4531;
+
+#[repr(C)]
+struct Sink {
+    magic: u64,
+    sink: extern "C" fn(*mut c_void, *const c_char, i32, *const c_char, *const c_char),
+    context: *const Mutex<Vec<Record>>,
+}
+
+unsafe fn lossy(s: *const c_char) -> String {
+    if s.is_null() { "<NULL>".into() } else { unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned() }
+}
+
+extern "C" fn sink(context: *mut c_void, instance: *const c_char, status: i32, category: *const c_char, message: *const c_char) {
+    let records = unsafe { &*(context as *const Mutex<Vec<Record>>) };
+    let r = unsafe { Record { instance: lossy(instance), status, category: lossy(category), message: lossy(message) } };
+    records.lock().unwrap().push(r);
+}
+
+/// Compiles tests/c/capture_logger.c once per test process into target/<profile>/.
+fn capture_library() -> &'static Library {
+    static LIB: std::sync::OnceLock<Library> = std::sync::OnceLock::new();
+    LIB.get_or_init(|| {
+        let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/c/capture_logger.c");
+        let dir = profile_dir().join("fmu-test-c");
+        std::fs::create_dir_all(&dir).unwrap();
+        let exe = std::env::current_exe().unwrap();
+        let stem = exe.file_stem().unwrap().to_string_lossy().into_owned();
+        let out = dir.join(format!("libcapture-{stem}-{}.so", std::process::id()));
+        let status = Command::new("gcc")
+            .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC", "-shared", "-o"])
+            .arg(&out)
+            .arg(&source)
+            .status()
+            .expect("gcc must be installed to build the capturing logger");
+        assert!(status.success(), "gcc failed on {}", source.display());
+        let lib = unsafe { Library::new(&out).unwrap() };
+        // Loaded (mapped) now; the file itself is not needed any more.
+        let _ = std::fs::remove_file(&out);
+        lib
+    })
+}
+
+/// A capturing logger and the callbacks struct that points at it. Boxed so the
+/// addresses handed to the FMU stay put.
+pub struct Capture {
+    records: Box<Mutex<Vec<Record>>>,
+    sink: Box<Sink>,
+    pub callbacks: Box<fmi2CallbackFunctions>,
+}
+
+impl Capture {
+    pub fn new() -> Capture {
+        let records = Box::new(Mutex::new(Vec::new()));
+        let sink = Box::new(Sink { magic: CAPTURE_MAGIC, sink, context: &*records });
+        let logger: *mut c_void = unsafe { *capture_library().get(b"capture_logger").unwrap() };
+        let logger: unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...) =
+            unsafe { std::mem::transmute(logger) };
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: Some(logger),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: (&*sink as *const Sink).cast_mut().cast(),
+        });
+        Capture { records, sink, callbacks }
+    }
+
+    /// Callbacks with a NULL logger (and a NULL environment).
+    pub fn null_logger() -> Box<fmi2CallbackFunctions> {
+        Box::new(fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        })
+    }
+
+    pub fn take(&self) -> Vec<Record> {
+        std::mem::take(&mut *self.records.lock().unwrap())
+    }
+}
+
+/// Asserts `records` is exactly one error sentence, and returns it.
+pub fn one_error_sentence(what: &str, records: &[Record]) -> String {
+    assert_eq!(records.len(), 1, "{what}: expected exactly one logged message but got {records:#?}");
+    let r = &records[0];
+    assert_eq!(r.status, ERROR as i32, "{what}: {r:?}");
+    assert_eq!(r.category, "logStatusError", "{what}: {r:?}");
+    let m = &r.message;
+    assert!(m.ends_with('.'), "{what}: not a sentence: {m}");
+    assert!(!m[..m.len() - 1].contains(". "), "{what}: more than one sentence: {m}");
+    assert!(!m.contains('\n'), "{what}: more than one line: {m}");
+    m.clone()
+}
+
+// ------------------------------------------------------------ an instance
+
+/// An instance of a model, with its capturing logger.
+pub struct Instance<'a> {
+    pub fmu: &'a Fmu,
+    pub c: fmi2Component,
+    pub log: Capture,
+    pub xml: String,
+    pub vrs: Vec<(String, u32)>,
+}
+
+impl<'a> Instance<'a> {
+    pub fn new(fmu: &'a Fmu, model: &str) -> Instance<'a> {
+        let xml = fmu.xml(model);
+        let log = Capture::new();
+        let name = CString::new(format!("test-{model}")).unwrap();
+        let guid = CString::new(guid_of(&xml)).unwrap();
+        let c = unsafe { (fmu.Instantiate)(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &*log.callbacks, 0, 0) };
+        assert!(!c.is_null(), "fmi2Instantiate failed: {:?}", log.take());
+        let vrs = value_references(&xml);
+        Instance { fmu, c, log, xml, vrs }
+    }
+
+    pub fn vr(&self, name: &str) -> u32 {
+        self.vrs.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no variable {name}")).1
+    }
+
+    pub fn all_vrs(&self) -> Vec<u32> {
+        self.vrs.iter().map(|(_, v)| *v).collect()
+    }
+
+    pub fn set(&self, name: &str, value: f64) {
+        let vr = self.vr(name);
+        let s = unsafe { (self.fmu.SetReal)(self.c, &vr, 1, &value) };
+        assert_eq!(s, OK, "fmi2SetReal {name} = {value}: {:?}", self.log.take());
+    }
+
+    pub fn get_all(&self) -> Vec<f64> {
+        let vrs = self.all_vrs();
+        let mut v = vec![0.0; vrs.len()];
+        let s = unsafe { (self.fmu.GetReal)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
+        assert_eq!(s, OK, "fmi2GetReal: {:?}", self.log.take());
+        v
+    }
+
+    pub fn get(&self, vrs: &[u32]) -> Vec<f64> {
+        let mut v = vec![0.0; vrs.len()];
+        let s = unsafe { (self.fmu.GetReal)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
+        assert_eq!(s, OK, "fmi2GetReal: {:?}", self.log.take());
+        v
+    }
+
+    pub fn ok(&self, what: &str, s: fmi2Status) {
+        assert_eq!(s, OK, "{what}: {:?}", self.log.take());
+    }
+
+    /// The serialized FMU state: every bit that determines the instance's future,
+    /// including its state machine state.
+    pub fn serialized(&self) -> Vec<u8> {
+        unsafe {
+            let mut s: fmi2FMUstate = std::ptr::null_mut();
+            self.ok("fmi2GetFMUstate", (self.fmu.GetFMUstate)(self.c, &mut s));
+            let mut size = 0usize;
+            self.ok("fmi2SerializedFMUstateSize", (self.fmu.SerializedFMUstateSize)(self.c, s, &mut size));
+            let mut bytes = vec![0u8; size];
+            self.ok("fmi2SerializeFMUstate", (self.fmu.SerializeFMUstate)(self.c, s, bytes.as_mut_ptr().cast(), size));
+            self.ok("fmi2FreeFMUstate", (self.fmu.FreeFMUstate)(self.c, &mut s));
+            assert!(s.is_null());
+            bytes
+        }
+    }
+}
+
+impl Drop for Instance<'_> {
+    fn drop(&mut self) {
+        unsafe { (self.fmu.FreeInstance)(self.c) };
+    }
+}
+
+/// Bitwise equality of two runs, with the first difference in the message.
+pub fn assert_bits_eq(what: &str, a: &[f64], b: &[f64]) {
+    assert_eq!(a.len(), b.len(), "{what}: lengths differ");
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert_eq!(x.to_bits(), y.to_bits(), "{what}: element {i} differs: {x:e} vs {y:e}");
+    }
+}

@@ -1,0 +1,92 @@
+"""Checks an attitude FMU with FMPy: validation, then a co-simulation compared with
+the library's in-process run.
+
+Called by fmu/tests/fmpy.rs, which builds the .fmu and writes the reference CSV
+(Dopri5 at the same tolerance, the same communication points, every output).
+
+usage: fmpy_check.py FMU REFERENCE_CSV --stop-time T --output-interval H
+           --tolerance TOL [--start NAME=VALUE ...] [--ramp NAME=V0,V1 ...]
+
+A ramp is an input signal linear from V0 at t = 0 to V1 at the stop time.
+Prints one summary line of key=value pairs; exits 0 when FMPy finds no problems
+and every value agrees to 1e-12 relative (to the variable's largest magnitude).
+"""
+
+import argparse
+import csv
+import sys
+
+import numpy as np
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+
+REL_TOL = 1e-12
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("fmu")
+    p.add_argument("reference")
+    p.add_argument("--stop-time", type=float, required=True)
+    p.add_argument("--output-interval", type=float, required=True)
+    p.add_argument("--tolerance", type=float, required=True)
+    p.add_argument("--start", action="append", default=[])
+    p.add_argument("--ramp", action="append", default=[])
+    a = p.parse_args()
+
+    problems = validate_fmu(a.fmu)
+    for problem in problems:
+        print("validation problem:", problem, file=sys.stderr)
+    if problems:
+        print(f"problems={len(problems)}")
+        return 1
+
+    start_values = {k: float(v) for k, v in (s.split("=", 1) for s in a.start)}
+    ramps = [(k, [float(x) for x in v.split(",")]) for k, v in (r.split("=", 1) for r in a.ramp)]
+    signals = None
+    if ramps:
+        dtype = [("time", np.float64)] + [(k, np.float64) for k, _ in ramps]
+        rows = [tuple([0.0] + [v[0] for _, v in ramps]), tuple([a.stop_time] + [v[1] for _, v in ramps])]
+        signals = np.array(rows, dtype=dtype)
+
+    result = simulate_fmu(
+        a.fmu,
+        fmi_type="CoSimulation",
+        start_time=0.0,
+        stop_time=a.stop_time,
+        output_interval=a.output_interval,
+        relative_tolerance=a.tolerance,
+        start_values=start_values,
+        input=signals,
+    )
+
+    with open(a.reference, newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        reference = [[float(x) for x in row] for row in reader]
+
+    if len(reference) != len(result):
+        print(f"rows differ: reference {len(reference)} FMPy {len(result)}", file=sys.stderr)
+        print(f"problems=0 rows_reference={len(reference)} rows_fmpy={len(result)}")
+        return 1
+
+    worst = 0.0
+    inexact = 0
+    worst_name = ""
+    for j, name in enumerate(header):
+        ours = np.array([row[j] for row in reference])
+        theirs = np.asarray(result[name], dtype=np.float64)
+        scale = max(np.max(np.abs(ours)), np.finfo(float).tiny)
+        rel = float(np.max(np.abs(ours - theirs)) / scale)
+        inexact += int(np.count_nonzero(ours != theirs))
+        if rel > worst:
+            worst, worst_name = rel, name
+    print(
+        f"problems=0 rows={len(result)} variables={len(header) - 1} "
+        f"max_rel={worst:.3e} worst={worst_name or '-'} inexact={inexact}"
+    )
+    return 0 if worst <= REL_TOL else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
