@@ -167,6 +167,9 @@ pub trait Model: Send + Sync + 'static {
     /// Values computed once from the parameters (an inverse inertia tensor, say).
     type Data: Clone + Send + Sync + 'static;
 
+    /// The state vector, `[f64; N]` with N the number of states in the description.
+    type State: crate::integrator::StateArray;
+
     /// The static description of this model.
     fn description(&self) -> &'static ModelDescription;
 

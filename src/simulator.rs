@@ -8,7 +8,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use crate::integrator::{Dopri5, Dopri5Memory, IntegrationError, Method, Rk4, Stats};
+use crate::integrator::{Dopri5, Dopri5Memory, IntegrationError, Method, Rk4, StateArray, Stats};
 use crate::kinematics::unwrap_angle;
 use crate::model::{Model, ModelDescription, ParameterError, VariableGroup};
 
@@ -172,8 +172,8 @@ pub trait Plant: Send {
     fn restore(&mut self, snapshot: &PlantSnapshot) -> Result<(), PlantError>;
 }
 
-enum Integrator {
-    Dopri5(Dopri5),
+enum Integrator<V: StateArray> {
+    Dopri5(Dopri5<V>),
     Rk4(Rk4),
 }
 
@@ -183,15 +183,15 @@ pub struct Simulator<M: Model> {
     parameters: Vec<f64>,
     data: M::Data,
     time: f64,
-    state: Vec<f64>,
+    state: M::State,
     inputs: Vec<f64>,
     method: Method,
-    integrator: Integrator,
+    integrator: Integrator<M::State>,
     /// f(time, state, inputs) is in the integrator's first stage.
     derivative_current: bool,
     /// Parameters were set but not yet checked and applied.
     parameters_pending: bool,
-    backup_state: Vec<f64>,
+    backup_state: M::State,
     raw_outputs: Vec<f64>,
     angle_reference: Vec<f64>,
     has_angle_reference: bool,
@@ -233,10 +233,11 @@ impl<M: Model> Simulator<M> {
         let d = model.description();
         let parameters = d.default_parameters();
         let data = model.data(&parameters)?;
-        let state = d.default_state();
-        model.check_state(&state).map_err(PlantError::InvalidState)?;
+        assert_eq!(M::State::LEN, d.states.len(), "the State type of {} must have one entry per described state", d.name);
+        let mut state = M::State::zeros();
+        state.as_mut().copy_from_slice(&d.default_state());
+        model.check_state(state.as_ref()).map_err(PlantError::InvalidState)?;
         let method = Method::Dopri5 { rtol: d.default_experiment.tolerance };
-        let n = state.len();
         let mut sim = Simulator {
             integrator: Self::build_integrator(d, method),
             model,
@@ -247,7 +248,7 @@ impl<M: Model> Simulator<M> {
             method,
             derivative_current: false,
             parameters_pending: false,
-            backup_state: vec![0.0; n],
+            backup_state: state,
             raw_outputs: vec![0.0; d.outputs.len()],
             angle_reference: vec![0.0; d.outputs.len()],
             has_angle_reference: false,
@@ -267,9 +268,15 @@ impl<M: Model> Simulator<M> {
         &self.data
     }
 
-    fn build_integrator(d: &ModelDescription, method: Method) -> Integrator {
+    fn build_integrator(d: &ModelDescription, method: Method) -> Integrator<M::State> {
         match method {
-            Method::Dopri5 { rtol } => Integrator::Dopri5(Dopri5::new(rtol, d.states.iter().map(|v| rtol * v.nominal).collect())),
+            Method::Dopri5 { rtol } => {
+                let mut atol = M::State::zeros();
+                for (a, v) in atol.as_mut().iter_mut().zip(d.states) {
+                    *a = rtol * v.nominal;
+                }
+                Integrator::Dopri5(Dopri5::new(rtol, atol))
+            }
             Method::Rk4 { max_step } => Integrator::Rk4(Rk4::new(d.states.len(), max_step)),
         }
     }
@@ -285,7 +292,7 @@ impl<M: Model> Simulator<M> {
         let mut rhs = |t: f64, x: &[f64], dx: &mut [f64]| model.derivatives(data, t, x, inputs, dx);
         match integrator {
             Integrator::Dopri5(ig) => ig.advance(&mut rhs, *time, state, t_end, k1_valid)?,
-            Integrator::Rk4(ig) => ig.advance(&mut rhs, *time, state, t_end)?,
+            Integrator::Rk4(ig) => ig.advance(&mut rhs, *time, state.as_mut(), t_end)?,
         }
         Ok(())
     }
@@ -308,7 +315,7 @@ impl<M: Model> Plant for Simulator<M> {
     }
 
     fn state(&self) -> &[f64] {
-        &self.state
+        self.state.as_ref()
     }
 
     fn set_state(&mut self, state: &[f64]) -> Result<(), PlantError> {
@@ -318,7 +325,7 @@ impl<M: Model> Plant for Simulator<M> {
             check_finite(v.name, *x)?;
         }
         self.model.check_state(state).map_err(PlantError::InvalidState)?;
-        self.state.copy_from_slice(state);
+        self.state.as_mut().copy_from_slice(state);
         self.state_changed();
         Ok(())
     }
@@ -329,7 +336,7 @@ impl<M: Model> Plant for Simulator<M> {
         check_finite(d.states[index].name, value)?;
         // A single component may leave the state inadmissible until the others are set
         // (a quaternion set one element at a time), so it is checked when stepping.
-        self.state[index] = value;
+        self.state.as_mut()[index] = value;
         self.state_changed();
         Ok(())
     }
@@ -417,13 +424,13 @@ impl<M: Model> Plant for Simulator<M> {
             return Err(PlantError::StepNotForward { time: self.time, end: t_end });
         }
         self.apply_parameters()?;
-        self.model.check_state(&self.state).map_err(PlantError::InvalidState)?;
+        self.model.check_state(self.state.as_ref()).map_err(PlantError::InvalidState)?;
         // A state set one component at a time (a quaternion) is projected once here.
-        if self.model.project(&mut self.state) {
+        if self.model.project(self.state.as_mut()) {
             self.derivative_current = false;
         }
         // Keep what a failed step must restore; copies, not allocations.
-        self.backup_state.copy_from_slice(&self.state);
+        self.backup_state = self.state;
         let backup_memory = match &self.integrator {
             Integrator::Dopri5(ig) => ig.memory,
             Integrator::Rk4(_) => Dopri5Memory::default(),
@@ -438,11 +445,11 @@ impl<M: Model> Plant for Simulator<M> {
             Ok(()) => {
                 self.time = t_end;
                 // Renormalise; a projected state invalidates the stored derivative.
-                self.derivative_current = !self.model.project(&mut self.state);
+                self.derivative_current = !self.model.project(self.state.as_mut());
                 Ok(())
             }
             Err(e) => {
-                self.state.copy_from_slice(&self.backup_state);
+                self.state = self.backup_state;
                 if let Integrator::Dopri5(ig) = &mut self.integrator {
                     ig.memory = backup_memory;
                 }
@@ -456,7 +463,7 @@ impl<M: Model> Plant for Simulator<M> {
     fn outputs(&mut self, y: &mut [f64]) {
         let d = self.model.description();
         let n = d.outputs.len();
-        self.model.outputs(&self.data, self.time, &self.state, &self.inputs, &mut self.raw_outputs);
+        self.model.outputs(&self.data, self.time, self.state.as_ref(), &self.inputs, &mut self.raw_outputs);
         for i in 0..n {
             let raw = self.raw_outputs[i];
             let value = if d.outputs[i].unwrapped_angle && self.has_angle_reference {
@@ -481,7 +488,7 @@ impl<M: Model> Plant for Simulator<M> {
         PlantSnapshot {
             model: self.model.description().name.to_string(),
             time: self.time,
-            state: self.state.clone(),
+            state: self.state.as_ref().to_vec(),
             inputs: self.inputs.clone(),
             parameters: self.parameters.clone(),
             method: self.method,
@@ -516,7 +523,7 @@ impl<M: Model> Plant for Simulator<M> {
             ig.memory = s.dopri5;
         }
         self.time = s.time;
-        self.state.copy_from_slice(&s.state);
+        self.state.as_mut().copy_from_slice(&s.state);
         self.inputs.copy_from_slice(&s.inputs);
         self.derivative_current = false;
         match &s.angle_reference {

@@ -28,6 +28,7 @@ static MISBEHAVING: ModelDescription = ModelDescription {
 
 impl Model for Misbehaving {
     type Data = f64;
+    type State = [f64; 1];
     fn description(&self) -> &'static ModelDescription {
         &MISBEHAVING
     }

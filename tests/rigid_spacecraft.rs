@@ -149,15 +149,15 @@ fn dopri5_step_converges_with_order_five() {
     let t_end: f64 = 20.0;
     let mut errors = Vec::new();
     for &h in &[0.4, 0.2, 0.1] {
-        let mut ws = attitude::integrator::Dopri5Workspace::new(7);
-        let mut y = vec![w0[0], w0[1], w0[2], 0.0, 0.0, 0.0, 1.0];
-        let mut y_next = y.clone();
+        let mut ws = attitude::integrator::Dopri5Workspace::<[f64; 7]>::default();
+        let mut y = [w0[0], w0[1], w0[2], 0.0, 0.0, 0.0, 1.0];
+        let mut y_next = y;
         let n = (t_end / h).round() as usize;
         for k in 0..n {
             let t = k as f64 * h;
             f(t, &y, &mut ws.k[0]);
             dopri5_step(&mut f, t, &y, h, t + h, 1e-6, &[1e-6; 7], &mut ws, &mut y_next);
-            y.copy_from_slice(&y_next);
+            y = y_next;
         }
         let exact = torque_free_rates([4000.0, 7500.0, 8500.0], w0, t_end);
         errors.push((0..3).map(|i| (y[i] - exact[i]).abs()).fold(0.0, f64::max));

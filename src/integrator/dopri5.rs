@@ -2,7 +2,7 @@
 //! carried from one advance to the next (Hairer, Norsett and Wanner, *Solving ODEs I*,
 //! section II.4 and the DOPRI5 code's controller).
 
-use super::{IntegrationError, MAX_STEPS_PER_ADVANCE, Stats, all_finite};
+use super::{IntegrationError, MAX_STEPS_PER_ADVANCE, StateArray, Stats, all_finite};
 
 // Butcher tableau (Dormand and Prince 1980).
 const C2: f64 = 1.0 / 5.0;
@@ -45,18 +45,17 @@ const MAX_SHRINK: f64 = 0.2;
 const BETA: f64 = 0.04;
 const EXPO1: f64 = 0.2 - BETA * 0.75;
 
-/// Stage derivatives and scratch vectors of one DP5(4) step, caller-owned.
-#[derive(Debug, Clone)]
-pub struct Dopri5Workspace {
+/// Stage derivatives and scratch state of one DP5(4) step, caller-owned.
+#[derive(Debug, Clone, Copy)]
+pub struct Dopri5Workspace<V: StateArray> {
     /// Stage derivatives k1..k7; k1 is f(t, y), k7 is f(t + h, y_new).
-    pub k: [Vec<f64>; 7],
-    tmp: Vec<f64>,
+    pub k: [V; 7],
+    tmp: V,
 }
 
-impl Dopri5Workspace {
-    /// Workspace for `n` states.
-    pub fn new(n: usize) -> Self {
-        Dopri5Workspace { k: std::array::from_fn(|_| vec![0.0; n]), tmp: vec![0.0; n] }
+impl<V: StateArray> Default for Dopri5Workspace<V> {
+    fn default() -> Self {
+        Dopri5Workspace { k: [V::zeros(); 7], tmp: V::zeros() }
     }
 }
 
@@ -65,23 +64,23 @@ impl Dopri5Workspace {
 /// RMS error estimate (`atol[i] + rtol * max(|y|, |y_out|)` per component).
 /// `t_out` is the time the last stage is evaluated at: t + h, or the exact end time.
 #[allow(clippy::too_many_arguments)]
-pub fn dopri5_step<F: FnMut(f64, &[f64], &mut [f64])>(
+pub fn dopri5_step<V: StateArray, F: FnMut(f64, &[f64], &mut [f64])>(
     f: &mut F,
     t: f64,
-    y: &[f64],
+    y: &V,
     h: f64,
     t_out: f64,
     rtol: f64,
-    atol: &[f64],
-    ws: &mut Dopri5Workspace,
-    y_out: &mut [f64],
+    atol: &V,
+    ws: &mut Dopri5Workspace<V>,
+    y_out: &mut V,
 ) -> f64 {
-    let n = y.len();
+    // The length is a constant of the state type, so the stage loops below unroll
+    // and carry no bounds checks: they dominate a step of a small model.
+    let n = V::LEN;
     let [k1, k2, k3, k4, k5, k6, k7] = &mut ws.k;
-    // Slicing everything to n up front lets the compiler drop the bounds checks
-    // inside the stage loops (they dominate a step of a small model).
-    let (k1, k2, k3, k4, k5, k6, k7) = (&mut k1[..n], &mut k2[..n], &mut k3[..n], &mut k4[..n], &mut k5[..n], &mut k6[..n], &mut k7[..n]);
-    let (tmp, y_out, atol) = (&mut ws.tmp[..n], &mut y_out[..n], &atol[..n]);
+    let (k1, k2, k3, k4, k5, k6, k7) = (k1.as_mut(), k2.as_mut(), k3.as_mut(), k4.as_mut(), k5.as_mut(), k6.as_mut(), k7.as_mut());
+    let (y, tmp, y_out, atol) = (y.as_ref(), ws.tmp.as_mut(), y_out.as_mut(), atol.as_ref());
     for i in 0..n {
         tmp[i] = y[i] + h * A21 * k1[i];
     }
@@ -121,64 +120,70 @@ pub fn dopri5_step<F: FnMut(f64, &[f64], &mut [f64])>(
 pub struct Dopri5Memory {
     /// Step size to try next [s]; 0 means "choose one" (Hairer's initial-step rule).
     pub next_step: f64,
-    /// Previous accepted error norm, for the PI controller.
-    pub previous_error: f64,
+    /// Natural logarithm of the previous accepted error norm (at least 1e-4), for
+    /// the PI controller; kept as a logarithm so a step needs one `ln`, not two `powf`.
+    pub ln_previous_error: f64,
 }
 
 impl Default for Dopri5Memory {
     fn default() -> Self {
-        Dopri5Memory { next_step: 0.0, previous_error: 1e-4 }
+        Dopri5Memory { next_step: 0.0, ln_previous_error: MIN_ERROR.ln() }
     }
 }
 
-/// Adaptive DP5(4) integrator with its workspace.
+/// Floor on the error norm remembered by the PI controller (Hairer's DOPRI5).
+const MIN_ERROR: f64 = 1e-4;
+
+/// Adaptive DP5(4) integrator with its workspace, for states of type `V`.
 #[derive(Debug, Clone)]
-pub struct Dopri5 {
+pub struct Dopri5<V: StateArray> {
     /// Relative tolerance.
     pub rtol: f64,
     /// Absolute tolerance per state.
-    pub atol: Vec<f64>,
+    pub atol: V,
     /// Controller memory carried across advances.
     pub memory: Dopri5Memory,
-    ws: Dopri5Workspace,
-    y_next: Vec<f64>,
+    ws: Dopri5Workspace<V>,
+    y_next: V,
     /// Work done so far.
     pub stats: Stats,
 }
 
-impl Dopri5 {
+impl<V: StateArray> Dopri5<V> {
     /// An integrator with relative tolerance `rtol` and absolute tolerances `atol`.
-    pub fn new(rtol: f64, atol: Vec<f64>) -> Self {
-        let n = atol.len();
-        Dopri5 { rtol, atol, memory: Dopri5Memory::default(), ws: Dopri5Workspace::new(n), y_next: vec![0.0; n], stats: Stats::default() }
+    pub fn new(rtol: f64, atol: V) -> Self {
+        Dopri5 { rtol, atol, memory: Dopri5Memory::default(), ws: Dopri5Workspace::default(), y_next: V::zeros(), stats: Stats::default() }
     }
 
     fn error_norm(&self, v: &[f64], y: &[f64]) -> f64 {
-        let n = v.len();
+        let n = V::LEN;
+        let atol = self.atol.as_ref();
         let mut sum = 0.0;
         for i in 0..n {
-            let s = v[i] / (self.atol[i] + self.rtol * y[i].abs());
+            let s = v[i] / (atol[i] + self.rtol * y[i].abs());
             sum += s * s;
         }
         (sum / n as f64).sqrt()
     }
 
     /// Hairer's initial step-size guess (one extra evaluation); k1 holds f(t, y).
-    fn initial_step<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &[f64], h_max: f64) -> f64 {
+    fn initial_step<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &V, h_max: f64) -> f64 {
+        let y = y.as_ref();
         let d0 = self.error_norm(y, y);
-        let d1 = self.error_norm(&self.ws.k[0], y);
+        let d1 = self.error_norm(self.ws.k[0].as_ref(), y);
         let mut h0 = if d0 < 1e-10 || d1 < 1e-10 { 1e-6 } else { 0.01 * d0 / d1 };
         h0 = h0.min(h_max);
-        let n = y.len();
+        let n = V::LEN;
         for i in 0..n {
-            self.y_next[i] = y[i] + h0 * self.ws.k[0][i];
+            self.y_next.as_mut()[i] = y[i] + h0 * self.ws.k[0].as_ref()[i];
         }
         let (k1, rest) = self.ws.k.split_at_mut(1);
-        f(t + h0, &self.y_next, &mut rest[0]);
+        f(t + h0, self.y_next.as_ref(), rest[0].as_mut());
         self.stats.evaluations += 1;
+        let (k1, k2, atol) = (k1[0].as_ref(), rest[0].as_ref(), self.atol.as_ref());
         let mut sum = 0.0;
         for i in 0..n {
-            let s = (rest[0][i] - k1[0][i]) / (self.atol[i] + self.rtol * y[i].abs());
+            let s = (k2[i] - k1[i]) / (atol[i] + self.rtol * y[i].abs());
             sum += s * s;
         }
         let d2 = (sum / n as f64).sqrt() / h0;
@@ -195,16 +200,16 @@ impl Dopri5 {
         &mut self,
         f: &mut F,
         t_start: f64,
-        y: &mut [f64],
+        y: &mut V,
         t_end: f64,
         k1_valid: bool,
     ) -> Result<(), IntegrationError> {
         let mut t = t_start;
         if !k1_valid {
-            f(t, y, &mut self.ws.k[0]);
+            f(t, y.as_ref(), self.ws.k[0].as_mut());
             self.stats.evaluations += 1;
         }
-        if !all_finite(&self.ws.k[0]) {
+        if !all_finite(self.ws.k[0].as_ref()) {
             return Err(IntegrationError::NonFiniteDerivative { time: t });
         }
         let mut h = self.memory.next_step;
@@ -237,19 +242,17 @@ impl Dopri5 {
                 rejected_last = true;
                 continue;
             }
-            // fac = err^EXPO1 / previous^BETA / SAFETY, as one exp of logarithms: the
-            // logarithm of the previous error is kept, which saves two powf per step.
+            // fac = err^EXPO1 / previous^BETA / SAFETY, as one exp of logarithms.
             let ln_err = err.max(1e-300).ln();
-            let fac = ((EXPO1 * ln_err - BETA * self.memory.previous_error.ln()).exp() / SAFETY).clamp(1.0 / MAX_GROWTH, 1.0 / MAX_SHRINK);
+            let fac = ((EXPO1 * ln_err - BETA * self.memory.ln_previous_error).exp() / SAFETY).clamp(1.0 / MAX_GROWTH, 1.0 / MAX_SHRINK);
             if err <= 1.0 {
-                self.memory.previous_error = err.max(1e-4);
+                self.memory.ln_previous_error = ln_err.max(MIN_ERROR.ln());
                 let mut h_new = h / fac;
                 if rejected_last {
                     h_new = h_new.min(h);
                 }
-                y.copy_from_slice(&self.y_next);
-                let (k1, rest) = self.ws.k.split_at_mut(6);
-                k1[0].copy_from_slice(&rest[0]);
+                *y = self.y_next;
+                self.ws.k[0] = self.ws.k[6];
                 self.stats.accepted += 1;
                 t = t_new;
                 if last {

@@ -70,6 +70,23 @@ pub struct Stats {
 /// Largest number of internal steps in one advance before it gives up.
 pub const MAX_STEPS_PER_ADVANCE: u64 = 1_000_000;
 
+/// A state vector of fixed length: `[f64; N]`. Integrators are generic over it so
+/// that their loops have a constant trip count (unrolled, no bounds checks) and
+/// their workspaces are plain `Copy` data that never touch the heap.
+pub trait StateArray: Copy + Send + Sync + std::fmt::Debug + AsRef<[f64]> + AsMut<[f64]> + 'static {
+    /// Number of states.
+    const LEN: usize;
+    /// The zero state.
+    fn zeros() -> Self;
+}
+
+impl<const N: usize> StateArray for [f64; N] {
+    const LEN: usize = N;
+    fn zeros() -> Self {
+        [0.0; N]
+    }
+}
+
 pub(crate) fn all_finite(x: &[f64]) -> bool {
     x.iter().all(|v| v.is_finite())
 }

@@ -76,6 +76,7 @@ pub(super) static DESCRIPTION: ModelDescription = ModelDescription {
 
 impl Model for RigidSpacecraft {
     type Data = RigidSpacecraftData;
+    type State = [f64; 7];
 
     fn description(&self) -> &'static ModelDescription {
         &DESCRIPTION
@@ -89,14 +90,19 @@ impl Model for RigidSpacecraft {
     }
 
     fn derivatives<S: Scalar>(&self, d: &RigidSpacecraftData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
-        let j = d.j.map(c::<S>);
-        let j_inv = d.j_inv.map(c::<S>);
+        // Fixed-length views: one bounds check each instead of one per element.
+        let (x, u, dx) = (&x[..7], &u[..3], &mut dx[..7]);
         let w = Vector3::new(x[0], x[1], x[2]);
         let m = Vector3::new(u[0], u[1], u[2]);
-        let dw = j_inv * (m - w.cross(&(j * w)));
+        let dw = mat_vec(&d.j_inv, &(m - w.cross(&mat_vec(&d.j, &w))));
         let dq = quaternion_derivative(&[x[3], x[4], x[5], x[6]], &w);
-        dx[..3].copy_from_slice(dw.as_slice());
-        dx[3..7].copy_from_slice(&dq);
+        dx[0] = dw.x;
+        dx[1] = dw.y;
+        dx[2] = dw.z;
+        dx[3] = dq[0];
+        dx[4] = dq[1];
+        dx[5] = dq[2];
+        dx[6] = dq[3];
     }
 
     fn outputs<S: Scalar>(&self, d: &RigidSpacecraftData, _t: S, x: &[S], _u: &[S], y: &mut [S]) {
@@ -126,6 +132,14 @@ impl Model for RigidSpacecraft {
     fn check_state(&self, x: &[f64]) -> Result<(), String> {
         check_quaternion(&x[3..7])
     }
+}
+
+/// m v for a constant matrix and a vector of any scalar, without first converting
+/// the whole matrix (this is the hot path of every step).
+#[inline(always)]
+fn mat_vec<S: Scalar>(m: &Matrix3<f64>, v: &Vector3<S>) -> Vector3<S> {
+    let row = |r: usize| c::<S>(m[(r, 0)]) * v.x + c::<S>(m[(r, 1)]) * v.y + c::<S>(m[(r, 2)]) * v.z;
+    Vector3::new(row(0), row(1), row(2))
 }
 
 /// Renormalises a quaternion whose norm has drifted by more than 1e-13; returns
