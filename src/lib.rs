@@ -5,6 +5,9 @@
 //! `fmu/` and the iceoryx2 plant server in `ipc/`. SI units and radians throughout;
 //! conventions are those of `shared/MODELS.md` and are restated in [`kinematics`].
 
+// Numerical loops index several arrays in lockstep; an index reads better than zips.
+#![allow(clippy::needless_range_loop)]
+
 pub mod csv;
 pub mod inertia;
 pub mod integrator;

@@ -152,6 +152,9 @@ impl std::fmt::Debug for CatalogEntry {
     }
 }
 
+/// A conversion from Euler angles (psi, theta, phi) [rad] to a quaternion.
+type EulerToQuaternion = fn(f64, f64, f64) -> [f64; 4];
+
 fn positive(name: &str, value: f64) -> Result<f64, ScenarioError> {
     if value.is_finite() && value > 0.0 { Ok(value) } else { Err(ScenarioError::Invalid(format!("{name} must be a positive finite number but is {value}"))) }
 }
@@ -190,7 +193,7 @@ impl Scenario {
         }
         let mut initial_state = d.default_state();
         for (key, value) in &file.initial {
-            let attitude: Option<fn(f64, f64, f64) -> [f64; 4]> = match key.as_str() {
+            let attitude: Option<EulerToQuaternion> = match key.as_str() {
                 "euler_313" | "euler_313_deg" => Some(quaternion_from_euler313),
                 "euler_321" | "euler_321_deg" => Some(quaternion_from_euler321),
                 _ => None,
