@@ -55,8 +55,10 @@ pub fn parallel_axes(j_cm: &Matrix3<f64>, mass: f64, offset: &Vector3<f64>) -> M
     j_cm + (Matrix3::identity() * offset.norm_squared() - offset * offset.transpose()) * mass
 }
 
-/// Says why a tensor cannot be a rigid body's inertia, if it cannot: it must be
-/// finite and positive definite.
+/// Says why a tensor cannot be used as a rigid body's inertia, if it cannot: it must
+/// be finite and positive definite. The triangle inequality J1 + J2 >= J3 of real mass
+/// distributions is not required (see [`violates_triangle_inequality`]): the chapter's
+/// own Ex. 13.1 tensor violates it, and Euler's equations do not need it.
 pub fn check_tensor(j: &Matrix3<f64>) -> Result<(), String> {
     if j.iter().any(|v| !v.is_finite()) {
         return Err("the inertia tensor has an entry that is not finite".to_string());
@@ -69,4 +71,11 @@ pub fn check_tensor(j: &Matrix3<f64>) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// Whether the principal moments break J1 + J2 >= J3, which every real mass
+/// distribution satisfies (equality for a lamina). Ex. 13.1's tensor does break it
+/// (94.04 + 219.85 < 336.12 kg m^2).
+pub fn violates_triangle_inequality(moments: &Vector3<f64>) -> bool {
+    moments[0] + moments[1] < moments[2] * (1.0 - 1e-9)
 }

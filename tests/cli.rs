@@ -97,6 +97,7 @@ fn inertia_prints_ex13_1_and_applies_parallel_axes() {
     assert!(ok);
     assert!(out.contains("94.0366 219.8462 336.1172"), "{out}");
     assert!(out.contains("0.9862") && out.contains("-0.5039") && out.contains("0.8479"), "{out}");
+    assert!(out.contains("no real mass distribution"), "Ex. 13.1 breaks J1 + J2 >= J3: {out}");
     let (ok, out, _) = attitude(&["inertia", "2", "2", "2", "0", "0", "0", "--mass", "1", "--offset", "0,0,1"]);
     assert!(ok);
     // A unit mass 1 m along z adds 1 kg m^2 about x and y: moments 2, 3, 3.

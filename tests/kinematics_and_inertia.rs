@@ -2,7 +2,7 @@
 
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, PI};
 
-use attitude::inertia::{check_tensor, parallel_axes, principal_axes, tensor};
+use attitude::inertia::{check_tensor, parallel_axes, principal_axes, tensor, violates_triangle_inequality};
 use attitude::kinematics::*;
 use nalgebra::{Matrix3, Vector3};
 
@@ -165,4 +165,8 @@ fn parallel_axes_equal_the_tensor_of_point_masses() {
     assert!(check_tensor(&j_cm).is_ok());
     assert!(check_tensor(&tensor(1.0, 1.0, -1.0, 0.0, 0.0, 0.0)).is_err());
     assert!(check_tensor(&tensor(1.0, 1.0, 1.0, 0.0, f64::NAN, 0.0)).is_err());
+    // No mass distribution has J1 + J2 < J3 (a lamina has equality), and Ex. 13.1's does.
+    assert!(violates_triangle_inequality(&principal_axes(&tensor(100.0, 250.0, 300.0, 10.0, 35.0, 50.0)).moments));
+    assert!(!violates_triangle_inequality(&Vector3::new(0.5, 0.5, 1.0)));
+    assert!(!violates_triangle_inequality(&principal_axes(&j_cm).moments));
 }

@@ -1,6 +1,7 @@
 //! `attitude inertia`: principal moments and C_p of a tensor given on the command line.
 
 use attitude::inertia::{parallel_axes, principal_axes, tensor};
+
 use nalgebra::Vector3;
 
 #[derive(clap::Args)]
@@ -34,6 +35,12 @@ pub fn run(args: InertiaArgs) -> Result<(), String> {
     println!("principal moments (kg m^2): {:.4} {:.4} {:.4}", p.moments[0], p.moments[1], p.moments[2]);
     println!("C_p (columns are the principal axes in body components; J_p = C_p^T J C_p):");
     print_matrix(&p.c_p);
+    if attitude::inertia::violates_triangle_inequality(&p.moments) {
+        println!(
+            "note: {:.4} + {:.4} < {:.4}: no real mass distribution has these moments (J1 + J2 >= J3); the equations run all the same",
+            p.moments[0], p.moments[1], p.moments[2]
+        );
+    }
     Ok(())
 }
 
