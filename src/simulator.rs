@@ -217,7 +217,8 @@ fn check_method(method: Method) -> Result<(), PlantError> {
     if setting.is_finite() && setting > 0.0 { Ok(()) } else { Err(PlantError::InvalidMethod(setting)) }
 }
 
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+/// The message of a caught panic's payload (`&str` or `String`), for error sentences.
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = payload.downcast_ref::<&str>() {
         (*s).to_string()
     } else if let Some(s) = payload.downcast_ref::<String>() {

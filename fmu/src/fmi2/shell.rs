@@ -2,7 +2,6 @@
 //! `catch_unwind`, legality guard, call, status. Like Reference-FMUs'
 //! `BEGIN_FUNCTION`/`END_FUNCTION`, so each exported function is a few lines.
 
-use std::any::Any;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::slice;
 
@@ -13,16 +12,7 @@ use crate::legality::{Mask, State, guard};
 /// What a body returns: a status, or the sentence to log with fmi2Error.
 pub type Outcome = Result<fmi2Status, String>;
 
-/// The message of a panic payload.
-pub fn panic_message(payload: &(dyn Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "a panic without a message".to_string()
-    }
-}
+pub use attitude::simulator::panic_message;
 
 /// Runs `body` on the instance behind `c` if `function` is legal in its state.
 ///
