@@ -1,5 +1,5 @@
 //! All 34 FMI 2.0 co-simulation functions and the packager's metadata symbols are
-//! exported from the built .so: checked with libloading (what an importer's loader
+//! exported from the .so packaged in the FMU: checked with libloading (what an importer's loader
 //! does) and with `nm -D --defined-only` (what the dynamic symbol table says).
 
 mod common;
@@ -13,7 +13,7 @@ const METADATA: [&str; 3] = ["attitude_fmu_model_count", "attitude_fmu_model_nam
 
 #[test]
 fn every_function_resolves_with_libloading() {
-    let path = library_path();
+    let path = packaged_library_path();
     let lib = unsafe { libloading::Library::new(&path) }.unwrap();
     assert_eq!(FUNCTION_NAMES.len(), 34);
     for name in FUNCTION_NAMES.iter().chain(&METADATA) {
@@ -30,7 +30,7 @@ fn every_function_resolves_with_libloading() {
 
 #[test]
 fn every_function_is_in_the_dynamic_symbol_table() {
-    let path = library_path();
+    let path = packaged_library_path();
     let out = Command::new("nm").args(["-D", "--defined-only"]).arg(&path).output().expect("nm (binutils) must be installed");
     assert!(out.status.success(), "nm failed: {}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();

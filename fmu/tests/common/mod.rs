@@ -49,6 +49,50 @@ pub fn library_path() -> PathBuf {
     path
 }
 
+/// The .so as an importer gets it: the built library packaged into
+/// RigidSpacecraft.fmu by the project's packager (`attitude fmu`, built beside this
+/// test by `cargo build --workspace`) and extracted from the archive again. The
+/// importer-facing tests load this one, so they test what users are given.
+pub fn packaged_library_path() -> PathBuf {
+    static PATH: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PATH.get_or_init(|| {
+        let packager = profile_dir().join("attitude");
+        assert!(
+            packager.exists(),
+            "the packager {} does not exist: build the workspace first with `cargo build --release --workspace` (tests/run.sh does)",
+            packager.display()
+        );
+        let parent = profile_dir().join("fmu-tests");
+        // Earlier test processes leave their copies behind; drop those whose process is gone.
+        for old in std::fs::read_dir(&parent).into_iter().flatten().flatten() {
+            let name = old.file_name().to_string_lossy().into_owned();
+            if let Some(pid) = name.strip_prefix("packaged-") {
+                if !Path::new("/proc").join(pid).exists() {
+                    let _ = std::fs::remove_dir_all(old.path());
+                }
+            }
+        }
+        let dir = parent.join(format!("packaged-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = std::process::Command::new(&packager)
+            .args(["fmu", "--model", "RigidSpacecraft", "--out"])
+            .arg(&dir)
+            .arg("--lib")
+            .arg(library_path())
+            .output()
+            .expect("the packager runs");
+        assert!(out.status.success(), "attitude fmu failed: {}", String::from_utf8_lossy(&out.stderr));
+        let mut archive = zip::ZipArchive::new(std::fs::File::open(dir.join("RigidSpacecraft.fmu")).unwrap()).unwrap();
+        let mut so = Vec::new();
+        std::io::Read::read_to_end(&mut archive.by_name("binaries/linux64/RigidSpacecraft.so").expect("the binary is in the FMU"), &mut so)
+            .unwrap();
+        let path = dir.join("RigidSpacecraft.so");
+        std::fs::write(&path, so).unwrap();
+        path
+    })
+    .clone()
+}
+
 /// The GUID written in a modelDescription.xml.
 pub fn guid_of(xml: &str) -> String {
     let doc = roxmltree::Document::parse(xml).expect("well-formed XML");
@@ -123,9 +167,9 @@ macro_rules! sym {
 }
 
 impl Fmu {
-    /// Loads the built .so (dlopen, as an importer does).
+    /// Loads the packaged .so (dlopen, as an importer does).
     pub fn load() -> Fmu {
-        let path = library_path();
+        let path = packaged_library_path();
         unsafe {
             let lib = Library::new(&path).unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
             Fmu {
