@@ -129,7 +129,12 @@ fn fmu_writes_one_archive_per_model_with_its_description_and_binary() {
         let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
         let mut names: Vec<String> = (0..zip.len()).map(|i| zip.by_index(i).unwrap().name().unwrap().to_string()).collect();
         names.sort();
-        assert_eq!(names, vec![format!("binaries/linux64/{name}.so"), "modelDescription.xml".to_string()]);
+        assert_eq!(names, vec![format!("binaries/linux64/{name}.so"), "documentation/index.html".to_string(), "modelDescription.xml".to_string()]);
+        let mut html = String::new();
+        std::io::Read::read_to_string(&mut zip.by_name("documentation/index.html").unwrap(), &mut html).unwrap();
+        for v in entry.description.states.iter().chain(entry.description.inputs).chain(entry.description.parameters).chain(entry.description.outputs) {
+            assert!(html.contains(&format!("<code>{}</code>", v.name)), "{} missing from the documentation", v.name);
+        }
         let mut xml = String::new();
         std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml).unwrap();
         assert!(xml.contains(&format!("modelIdentifier=\"{name}\"")), "{xml}");

@@ -59,14 +59,63 @@ pub fn descriptions(lib_path: &Path) -> Result<Vec<(String, String)>, String> {
     }
 }
 
-/// Writes `<out>/<model>.fmu` holding the description and the library as
-/// `binaries/linux64/<model>.so`; returns the path.
+fn escape_html(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+/// documentation/index.html: what the model is and a table of its variables, from
+/// the same description the library's XML is generated from.
+fn documentation(model: &str) -> String {
+    let Some(entry) = attitude::models::find(model) else {
+        return format!("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{0}</title></head><body><h1>{0}</h1></body></html>\n", escape_html(model));
+    };
+    let d = entry.description;
+    let mut rows = String::new();
+    let groups = [("parameter", d.parameters), ("input", d.inputs), ("state (output, initial exact)", d.states), ("output", d.outputs)];
+    for (kind, vars) in groups {
+        for v in vars {
+            let start = if kind == "output" { String::new() } else { format!("{:?}", v.start) };
+            rows += &format!(
+                "<tr><td><code>{}</code></td><td>{kind}</td><td>{}</td><td>{start}</td><td>{}</td></tr>\n",
+                escape_html(v.name),
+                escape_html(v.unit),
+                escape_html(v.description)
+            );
+        }
+    }
+    let e = d.default_experiment;
+    format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{name}</title></head><body>\n<h1>{name}</h1>\n<p>{about}</p>\n\
+         <p>FMI 2.0 co-simulation. Default experiment: {} s to {} s, step {} s, relative tolerance {:e}. \
+         DoStep integrates exactly to t + h with the inputs held (Dormand-Prince 5(4)).{quaternion}</p>\n\
+         <table border=\"1\" cellpadding=\"3\"><tr><th>name</th><th>kind</th><th>unit</th><th>start</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
+        e.start_time,
+        e.stop_time,
+        e.step_size,
+        e.tolerance,
+        name = escape_html(d.name),
+        about = escape_html(d.description),
+        quaternion = if d.states.iter().any(|v| v.name == "q4") {
+            " The quaternion q1..q4 (q4 scalar) rotates the reference frame into the body frame."
+        } else {
+            ""
+        },
+    )
+}
+
+/// Writes `<out>/<model>.fmu` holding the description, the library as
+/// `binaries/linux64/<model>.so` and `documentation/index.html`; returns the path.
 pub fn write_fmu(out: &Path, model: &str, xml: &str, library: &[u8]) -> Result<PathBuf, String> {
     let path = out.join(format!("{model}.fmu"));
     let file = std::fs::File::create(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated).unix_permissions(0o644);
-    let entries: [(String, &[u8]); 2] = [("modelDescription.xml".to_string(), xml.as_bytes()), (format!("binaries/linux64/{model}.so"), library)];
+    let docs = documentation(model);
+    let entries: [(String, &[u8]); 3] = [
+        ("modelDescription.xml".to_string(), xml.as_bytes()),
+        (format!("binaries/linux64/{model}.so"), library),
+        ("documentation/index.html".to_string(), docs.as_bytes()),
+    ];
     for (name, bytes) in entries {
         let options = if name.ends_with(".so") { options.unix_permissions(0o755) } else { options };
         zip.start_file(name, options).map_err(|e| e.to_string())?;
