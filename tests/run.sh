@@ -14,4 +14,8 @@ fi
 export ATTITUDE_PYTHON="$venv/bin/python"
 
 cargo build --release --workspace --all-targets
-cargo test --release --workspace
+log="$PWD/target/test-output.log"
+cargo test --release --workspace 2>&1 | tee "$log"
+# One closing line for the whole run: cargo prints one summary per test binary, and
+# the last of them (doc-tests) counts none.
+awk '/^test result:/ { passed += $4; failed += $6 } END { printf "%d passed, %d failed\n", passed, failed }' "$log"
