@@ -18,6 +18,19 @@ pub const DEFAULT_SERVICE: &str = "attitude/plant";
 /// it names this project so that unrelated iceoryx2 users do not share our namespace.
 pub const IOX2_PREFIX: &str = "attitude_iox2v0_10_";
 
+/// Where to meet, as both binaries take it on the command line (`--service`,
+/// `--iox2-prefix`); one definition so server and controllers cannot drift apart.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ServiceArgs {
+    /// iceoryx2 service name shared by the server and its controllers.
+    #[arg(long, default_value = DEFAULT_SERVICE)]
+    pub service: String,
+    /// iceoryx2 file prefix, to isolate from other installations (server and
+    /// controllers must agree; keep it specific to the iceoryx2 version).
+    #[arg(long, default_value = IOX2_PREFIX)]
+    pub iox2_prefix: String,
+}
+
 /// The server port type.
 pub type PlantServerPort = Server<ipc::Service, PlantRequest, (), PlantResponse, ()>;
 /// The client port type.

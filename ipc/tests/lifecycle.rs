@@ -10,6 +10,24 @@ use attitude_ipc::PlantClient;
 use attitude_ipc::payload::{PlantRequest, RequestKind, Status};
 use common::{CONTROLLER, ProcessGuard, SERVER, unique_service};
 
+/// Whether plant 1 (the first id a fresh server gives out) exists, by a probe that
+/// changes nothing: a step with no inputs, refused as "wrong input count" if it does.
+fn first_plant_exists(client: &mut PlantClient) -> bool {
+    let mut probe = PlantRequest::new(RequestKind::Step);
+    probe.plant_id = 1;
+    probe.h_s = 0.01;
+    Status::from_code(client.raw_request(&probe).unwrap().status) != Some(Status::UnknownPlant)
+}
+
+/// Waits until the controller has created its plant.
+fn wait_for_first_plant(client: &mut PlantClient) {
+    let start = Instant::now();
+    while !first_plant_exists(client) {
+        assert!(start.elapsed() < Duration::from_secs(20), "the controller never created its plant");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
 #[test]
 fn a_second_server_on_the_same_service_refuses_to_start() {
     let service = unique_service("second");
@@ -35,25 +53,12 @@ fn plants_of_a_killed_controller_are_destroyed() {
         .unwrap();
     let mut controller = ProcessGuard::of(controller);
     let mut client = PlantClient::connect(&service).expect("connects");
-
-    // A probe that changes nothing: a step with no inputs for plant 1, the first id a
-    // fresh server gives out. "Wrong input count" means the plant exists.
-    let mut probe = PlantRequest::new(RequestKind::Step);
-    probe.plant_id = 1;
-    probe.h_s = 0.01;
-    let mut plant_exists =
-        || Status::from_code(client.raw_request(&probe).unwrap().status) != Some(Status::UnknownPlant);
-
-    let start = Instant::now();
-    while !plant_exists() {
-        assert!(start.elapsed() < Duration::from_secs(20), "the controller never created its plant");
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    wait_for_first_plant(&mut client);
 
     // The controller dies; the server notices within a cleanup interval (1 s).
     controller.kill_hard();
     let killed = Instant::now();
-    while plant_exists() {
+    while first_plant_exists(&mut client) {
         assert!(killed.elapsed() < Duration::from_secs(10), "the dead controller's plant was never destroyed");
         std::thread::sleep(Duration::from_millis(20));
     }
@@ -74,14 +79,7 @@ fn sigterm_stops_a_busy_server_cleanly_and_the_controller_reports_it() {
     let mut controller = ProcessGuard::of(controller);
     // Wait until the controller is stepping (its plant exists), then stop the server.
     let mut client = PlantClient::connect(&service).expect("connects");
-    let mut probe = PlantRequest::new(RequestKind::Step);
-    probe.plant_id = 1;
-    probe.h_s = 0.01;
-    let start = Instant::now();
-    while Status::from_code(client.raw_request(&probe).unwrap().status) == Some(Status::UnknownPlant) {
-        assert!(start.elapsed() < Duration::from_secs(20), "the controller never created its plant");
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    wait_for_first_plant(&mut client);
     drop(client);
     let stopping = Instant::now();
     let (status, stderr) = server.terminate(Duration::from_secs(5)).expect("the busy server stops on SIGTERM");

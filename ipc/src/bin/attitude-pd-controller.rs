@@ -16,8 +16,8 @@ use attitude::model::VariableGroup;
 use attitude::models;
 use attitude_ipc::controller::{PdController, attitude_error_rad};
 use attitude_ipc::record::RecordWriter;
-use attitude_ipc::service::IOX2_PREFIX;
-use attitude_ipc::{ClientOptions, DEFAULT_SERVICE, PlantClient};
+use attitude_ipc::service::ServiceArgs;
+use attitude_ipc::{ClientOptions, PlantClient};
 use clap::Parser;
 
 /// The model this controller is written for.
@@ -27,13 +27,8 @@ const MODEL: &str = "RigidSpacecraft";
 #[derive(Debug, Parser)]
 #[command(version)]
 struct Args {
-    /// iceoryx2 service name of the plant server.
-    #[arg(long, default_value = DEFAULT_SERVICE)]
-    service: String,
-    /// iceoryx2 file prefix, to isolate from other installations (server and
-    /// controllers must agree; keep it specific to the iceoryx2 version).
-    #[arg(long, default_value = IOX2_PREFIX)]
-    iox2_prefix: String,
+    #[command(flatten)]
+    meet: ServiceArgs,
     /// Initial attitude as 3-1-3 Euler angles PSI,THETA,PHI [deg]; the body starts at rest.
     #[arg(long, value_name = "PSI,THETA,PHI", default_value = "40,60,30", allow_hyphen_values = true)]
     initial_euler313_deg: String,
@@ -133,10 +128,10 @@ fn run(args: &Args) -> Result<String, String> {
         deadline: Duration::from_millis(args.deadline_ms),
         connect_timeout: Duration::try_from_secs_f64(args.connect_timeout)
             .map_err(|_| "--connect-timeout must be a non-negative number of seconds".to_string())?,
-        iox2_prefix: args.iox2_prefix.clone(),
+        iox2_prefix: args.meet.iox2_prefix.clone(),
         ..ClientOptions::default()
     };
-    let mut client = PlantClient::connect_with(&args.service, options).map_err(|e| e.to_string())?;
+    let mut client = PlantClient::connect_with(&args.meet.service, options).map_err(|e| e.to_string())?;
     let mut plant = client.create_plant(MODEL, &overrides, None).map_err(|e| e.to_string())?;
 
     let mut record = match &args.record {

@@ -7,20 +7,15 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use attitude_ipc::server::{ServerOptions, StopReason, serve};
-use attitude_ipc::service::{DEFAULT_SERVICE, IOX2_PREFIX, limits};
+use attitude_ipc::service::{ServiceArgs, limits};
 use clap::Parser;
 
 /// Serve attitude-dynamics plants over an iceoryx2 request-response service.
 #[derive(Debug, Parser)]
 #[command(version)]
 struct Args {
-    /// iceoryx2 service name shared with the controllers.
-    #[arg(long, default_value = DEFAULT_SERVICE)]
-    service: String,
-    /// iceoryx2 file prefix, to isolate from other installations (server and
-    /// controllers must agree; keep it specific to the iceoryx2 version).
-    #[arg(long, default_value = IOX2_PREFIX)]
-    iox2_prefix: String,
+    #[command(flatten)]
+    meet: ServiceArgs,
     /// Most controllers connected at once.
     #[arg(long, default_value_t = limits::DEFAULT_CLIENTS)]
     max_clients: usize,
@@ -48,10 +43,10 @@ fn main() -> ExitCode {
     // unless IOX2_LOG_LEVEL asks for more.
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     let args = Args::parse();
-    let mut options = ServerOptions::new(&args.service);
+    let mut options = ServerOptions::new(&args.meet.service);
     options.max_clients = args.max_clients.max(1);
     options.max_plants = args.max_plants;
-    options.iox2_prefix = args.iox2_prefix.clone();
+    options.iox2_prefix = args.meet.iox2_prefix.clone();
     let durations = (|| -> Result<(), String> {
         options.exit_after_idle = args.exit_after_idle.map(|s| seconds(s, "--exit-after-idle")).transpose()?;
         options.spin_before_sleep = seconds(args.spin_ms / 1e3, "--spin-ms")?;
@@ -65,7 +60,7 @@ fn main() -> ExitCode {
     let ready = || {
         eprintln!(
             "attitude-plant-server: serving on service \"{}\" (iceoryx2 0.10, prefix {}, up to {} clients)",
-            args.service, args.iox2_prefix, options.max_clients
+            args.meet.service, args.meet.iox2_prefix, options.max_clients
         )
     };
     match serve(&options, ready) {
