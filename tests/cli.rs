@@ -1,5 +1,7 @@
 //! The `attitude` command line as a user runs it.
 
+mod support;
+
 use std::process::Command;
 
 use attitude::csv::read_csv;
@@ -106,20 +108,10 @@ fn inertia_prints_ex13_1_and_applies_parallel_axes() {
     assert!(!ok && err.contains("positive definite"), "{err}");
 }
 
-/// The FMU library built beside the `attitude` binary (by `cargo build --release
-/// --workspace`, or into deps/ by `cargo test --workspace`).
-fn fmu_library() -> std::path::PathBuf {
-    let dir = std::path::Path::new(env!("CARGO_BIN_EXE_attitude")).parent().unwrap().to_path_buf();
-    [dir.join("libattitude_fmu.so"), dir.join("deps/libattitude_fmu.so")]
-        .into_iter()
-        .find(|p| p.exists())
-        .unwrap_or_else(|| panic!("no libattitude_fmu.so in {}; run `cargo build --release --workspace` (tests/run.sh does)", dir.display()))
-}
-
 #[test]
 fn fmu_writes_one_archive_per_model_with_its_description_and_binary() {
     let dir = temp_dir("fmu");
-    let lib = fmu_library();
+    let lib = support::fmu_library();
     let (ok, out, err) = attitude(&["fmu", "--out", dir.to_str().unwrap(), "--lib", lib.to_str().unwrap()]);
     assert!(ok, "{err}");
     for entry in attitude::models::CATALOG {

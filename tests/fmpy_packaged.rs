@@ -3,7 +3,9 @@
 //! `$ATTITUDE_PYTHON`, else `target/venv/bin/python` (tests/run.sh installs FMPy there);
 //! without one the test fails rather than passing silently.
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use std::path::PathBuf;
 use std::process::Command;
 
 use attitude::csv::{format_number, read_csv};
@@ -18,14 +20,6 @@ fn python() -> PathBuf {
     p
 }
 
-fn fmu_library() -> PathBuf {
-    let dir = Path::new(env!("CARGO_BIN_EXE_attitude")).parent().unwrap().to_path_buf();
-    [dir.join("libattitude_fmu.so"), dir.join("deps/libattitude_fmu.so")]
-        .into_iter()
-        .find(|p| p.exists())
-        .unwrap_or_else(|| panic!("no libattitude_fmu.so in {}; run `cargo build --release --workspace`", dir.display()))
-}
-
 fn attitude(args: &[&str]) {
     let out = Command::new(env!("CARGO_BIN_EXE_attitude")).args(args).output().unwrap();
     assert!(out.status.success(), "attitude {args:?}: {}", String::from_utf8_lossy(&out.stderr));
@@ -35,7 +29,7 @@ fn attitude(args: &[&str]) {
 fn fmpy_simulating_the_packaged_fmu_reproduces_attitude_run() {
     let dir = std::env::temp_dir().join(format!("attitude-fmpy-packaged-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    attitude(&["fmu", "--out", dir.to_str().unwrap(), "--lib", fmu_library().to_str().unwrap()]);
+    attitude(&["fmu", "--out", dir.to_str().unwrap(), "--lib", support::fmu_library().to_str().unwrap()]);
     let fmu = dir.join("RigidSpacecraft.fmu");
     let (stop, interval, tolerance) = ("8", "0.01", "1e-10");
     let csv = dir.join("ex13_2.csv");

@@ -1,12 +1,11 @@
 //! The model catalog. Adding a model means one file here and one line in
-//! [`catalog`]; the adapters find it through this list.
+//! [`CATALOG`]; the adapters find it through this list.
 
 mod rigid_spacecraft;
 
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
 
 use crate::model::{Model, ModelDescription};
-
 use crate::simulator::{Plant, PlantError, Simulator};
 
 /// One entry of the catalog: a description and a way to build a plant of it.
@@ -16,6 +15,13 @@ pub struct CatalogEntry {
     pub description: &'static ModelDescription,
     /// Builds a plant at the model's defaults.
     pub create: fn() -> Result<Box<dyn Plant>, PlantError>,
+}
+
+impl std::fmt::Debug for CatalogEntry {
+    /// A catalog entry shows as its model's name (the function pointer says nothing).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.description.name)
+    }
 }
 
 fn create<M: Model + Default>() -> Result<Box<dyn Plant>, PlantError> {

@@ -146,12 +146,6 @@ pub struct Scenario {
     pub plot: Vec<PlotPanel>,
 }
 
-impl std::fmt::Debug for CatalogEntry {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.description.name)
-    }
-}
-
 /// A conversion from Euler angles (psi, theta, phi) [rad] to a quaternion.
 type EulerToQuaternion = fn(f64, f64, f64) -> [f64; 4];
 
