@@ -239,7 +239,8 @@ impl<M: Model> Simulator<M> {
         state.as_mut().copy_from_slice(&d.default_state());
         model.check_state(state.as_ref()).map_err(PlantError::InvalidState)?;
         let method = Method::Dopri5 { rtol: d.default_experiment.tolerance };
-        let mut sim = Simulator {
+        check_method(method)?;
+        Ok(Simulator {
             integrator: Self::build_integrator(d, method),
             model,
             parameters,
@@ -254,9 +255,7 @@ impl<M: Model> Simulator<M> {
             angle_reference: vec![0.0; d.outputs.len()],
             has_angle_reference: false,
             state,
-        };
-        sim.set_method(method)?;
-        Ok(sim)
+        })
     }
 
     /// The model.
