@@ -125,8 +125,13 @@ pub trait Plant: Send {
     fn state(&self) -> &[f64];
     /// Replaces the state; checks it is finite and admissible.
     fn set_state(&mut self, state: &[f64]) -> Result<(), PlantError>;
-    /// Sets one state by index.
+    /// Sets one state by index; the state as a whole is checked by
+    /// [`Plant::check_state`] or at the next step.
     fn set_state_value(&mut self, index: usize, value: f64) -> Result<(), PlantError>;
+    /// Says why the current state cannot be stepped from (a zero quaternion, say),
+    /// without changing it: for adapters that check an initial condition set one
+    /// component at a time before the first step.
+    fn check_state(&self) -> Result<(), PlantError>;
     /// Current inputs, in description order.
     fn inputs(&self) -> &[f64];
     /// Replaces all inputs.
@@ -341,6 +346,10 @@ impl<M: Model> Plant for Simulator<M> {
         Ok(())
     }
 
+    fn check_state(&self) -> Result<(), PlantError> {
+        self.model.check_state(self.state.as_ref()).map_err(PlantError::InvalidState)
+    }
+
     fn inputs(&self) -> &[f64] {
         &self.inputs
     }
@@ -424,7 +433,7 @@ impl<M: Model> Plant for Simulator<M> {
             return Err(PlantError::StepNotForward { time: self.time, end: t_end });
         }
         self.apply_parameters()?;
-        self.model.check_state(self.state.as_ref()).map_err(PlantError::InvalidState)?;
+        self.check_state()?;
         // A state set one component at a time (a quaternion) is projected once here.
         if self.model.project(self.state.as_mut()) {
             self.derivative_current = false;

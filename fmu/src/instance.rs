@@ -105,9 +105,7 @@ impl Instance {
     /// as a whole and take effect; the outputs at the start time are computed.
     pub fn exit_initialization_mode(&mut self) -> Result<(), String> {
         self.plant.apply_parameters().map_err(|e| format!("the parameters are not admissible: {e}."))?;
-        // set_state checks admissibility (a zero quaternion, say) without changing values.
-        let x = self.plant.state().to_vec();
-        self.plant.set_state(&x).map_err(|e| format!("the initial state is not admissible: {e}."))?;
+        self.plant.check_state().map_err(|e| format!("the initial state is not admissible: {e}."))?;
         self.plant.all_outputs(&mut self.values);
         self.values_stale = false;
         Ok(())

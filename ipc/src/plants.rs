@@ -230,10 +230,7 @@ impl PlantTable {
         }
         // States set one by one (a quaternion) are only checked when stepping; check
         // the whole state now so a bad initial condition fails here, not at step 1.
-        let mut state = [0.0; MAX_VALUES];
-        let n = d.states.len();
-        state[..n].copy_from_slice(plant.state());
-        if let Err(e) = plant.set_state(&state[..n]) {
+        if let Err(e) = plant.check_state() {
             reject!(response, status_of(&e), "The initial state was refused: {e}.");
         }
         let id = self.next_id;
