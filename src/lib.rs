@@ -8,6 +8,7 @@
 // Numerical loops index several arrays in lockstep; an index reads better than zips.
 #![allow(clippy::needless_range_loop)]
 
+pub mod controllers;
 pub mod csv;
 pub mod inertia;
 pub mod integrator;

@@ -8,7 +8,8 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use crate::integrator::{Dopri5, Dopri5Memory, IntegrationError, Method, Rk4, StateArray, Stats};
+use crate::integrator::{Dopri5, Dopri5Memory, IntegrationError, MIN_RELATIVE_TOLERANCE, Method, Rk4, StateArray, Stats};
+use crate::jacobian::{Linearization, linearize};
 use crate::kinematics::unwrap_angle;
 use crate::model::{Model, ModelDescription, ParameterError, VariableGroup};
 
@@ -19,7 +20,7 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-10;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlantError {
     /// A value given for a variable is NaN or infinite.
-    #[error("the value {value} for {name} is not finite")]
+    #[error("the value {value:?} for {name} is not finite")]
     NonFiniteValue {
         /// Variable name.
         name: String,
@@ -68,11 +69,11 @@ pub enum PlantError {
     /// The state is not admissible (a zero quaternion, say).
     #[error("{0}")]
     InvalidState(String),
-    /// The integration tolerance or step is not a positive finite number.
-    #[error("the integrator setting {0} is not a positive finite number")]
-    InvalidMethod(f64),
+    /// The integration tolerance or step cannot be used.
+    #[error("{0}")]
+    InvalidMethod(MethodError),
     /// The target time is not after the current time.
-    #[error("the step must end after the current time {time} s, but it ends at {end} s")]
+    #[error("the step must end after the current time {time:?} s, but it ends at {end:?} s")]
     StepNotForward {
         /// Current time [s].
         time: f64,
@@ -83,12 +84,28 @@ pub enum PlantError {
     #[error("{0}")]
     Integration(#[from] IntegrationError),
     /// The model panicked while stepping.
-    #[error("the model panicked during the step from t = {time} s: {message}")]
+    #[error("the model panicked during the step from t = {time:?} s: {message}")]
     ModelPanicked {
         /// Time at the start of the step [s].
         time: f64,
         /// The panic message.
         message: String,
+    },
+}
+
+/// Why an integrator setting cannot be used.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum MethodError {
+    /// A tolerance or step that is zero, negative or not finite.
+    #[error("the integrator setting {0:?} is not a positive finite number")]
+    NotPositive(f64),
+    /// A relative tolerance below what double precision can resolve.
+    #[error("the relative tolerance {rtol:e} is below {min:e}, so no step in double precision can meet it")]
+    ToleranceTooSmall {
+        /// The tolerance asked for.
+        rtol: f64,
+        /// The smallest one accepted ([`MIN_RELATIVE_TOLERANCE`]).
+        min: f64,
     },
 }
 
@@ -163,6 +180,17 @@ pub trait Plant: Send {
     }
     /// Writes the calculated outputs (unwrapped angles continue from the last call).
     fn outputs(&mut self, y: &mut [f64]);
+    /// Writes the calculated outputs at the current time, state and inputs with the
+    /// angles unwrapped against the reference the last [`Plant::outputs`] call left,
+    /// without moving that reference: a pure function of (t, x, u, p) between two
+    /// `outputs` calls (Model Exchange evaluates outputs this way).
+    fn peek_outputs(&self, y: &mut [f64]);
+    /// Writes dx/dt at the current time, state and inputs, with the parameters in
+    /// effect ([`Plant::apply_parameters`]).
+    fn derivatives(&self, dx: &mut [f64]);
+    /// The exact linearisation (dual numbers) of the derivatives and the calculated
+    /// outputs about the current time, state and inputs.
+    fn linearize(&self) -> Linearization;
     /// Writes the state and then the calculated outputs: every value FMI calls an output.
     fn all_outputs(&mut self, y: &mut [f64]) {
         let n = self.state().len();
@@ -197,7 +225,6 @@ pub struct Simulator<M: Model> {
     /// Parameters were set but not yet checked and applied.
     parameters_pending: bool,
     backup_state: M::State,
-    raw_outputs: Vec<f64>,
     angle_reference: Vec<f64>,
     has_angle_reference: bool,
 }
@@ -219,7 +246,38 @@ fn check_method(method: Method) -> Result<(), PlantError> {
         Method::Dopri5 { rtol } => rtol,
         Method::Rk4 { max_step } => max_step,
     };
-    if setting.is_finite() && setting > 0.0 { Ok(()) } else { Err(PlantError::InvalidMethod(setting)) }
+    if !(setting.is_finite() && setting > 0.0) {
+        return Err(PlantError::InvalidMethod(MethodError::NotPositive(setting)));
+    }
+    if let Method::Dopri5 { rtol } = method
+        && rtol < MIN_RELATIVE_TOLERANCE
+    {
+        return Err(PlantError::InvalidMethod(MethodError::ToleranceTooSmall { rtol, min: MIN_RELATIVE_TOLERANCE }));
+    }
+    Ok(())
+}
+
+/// Every number of a snapshot is finite and the step-size memory is one DP5(4) can
+/// continue from; the error names the first field that is not.
+fn check_snapshot_values(d: &ModelDescription, s: &PlantSnapshot) -> Result<(), PlantError> {
+    check_finite("the snapshot's time", s.time)?;
+    let groups = [(d.states, &s.state), (d.inputs, &s.inputs), (d.parameters, &s.parameters)];
+    for (vars, values) in groups {
+        for (v, x) in vars.iter().zip(values.iter()) {
+            check_finite(v.name, *x)?;
+        }
+    }
+    if let Some(reference) = &s.angle_reference {
+        for (v, x) in d.outputs.iter().zip(reference) {
+            check_finite(&format!("the angle reference of {}", v.name), *x)?;
+        }
+    }
+    let m = s.dopri5;
+    if !(m.next_step.is_finite() && m.next_step >= 0.0) {
+        return Err(PlantError::InvalidState(format!("the snapshot's next step size {:?} s is not a finite number >= 0", m.next_step)));
+    }
+    check_finite("the snapshot's step-size controller memory", m.ln_previous_error)?;
+    Ok(())
 }
 
 /// The message of a caught panic's payload (`&str` or `String`), for error sentences.
@@ -256,7 +314,6 @@ impl<M: Model> Simulator<M> {
             derivative_current: false,
             parameters_pending: false,
             backup_state: state,
-            raw_outputs: vec![0.0; d.outputs.len()],
             angle_reference: vec![0.0; d.outputs.len()],
             has_angle_reference: false,
             state,
@@ -292,6 +349,10 @@ impl<M: Model> Simulator<M> {
     }
 
     fn try_advance(&mut self, t_end: f64) -> Result<(), PlantError> {
+        if M::State::LEN == 0 {
+            // Nothing to integrate (a controller's pure output map): time only moves.
+            return Ok(());
+        }
         let Simulator { model, data, inputs, state, integrator, time, derivative_current, .. } = self;
         let k1_valid = *derivative_current;
         let mut rhs = |t: f64, x: &[f64], dx: &mut [f64]| model.derivatives(data, t, x, inputs, dx);
@@ -470,20 +531,29 @@ impl<M: Model> Plant for Simulator<M> {
     }
 
     fn outputs(&mut self, y: &mut [f64]) {
-        let d = self.model.description();
-        let n = d.outputs.len();
-        self.model.outputs(&self.data, self.time, self.state.as_ref(), &self.inputs, &mut self.raw_outputs);
-        for i in 0..n {
-            let raw = self.raw_outputs[i];
-            let value = if d.outputs[i].unwrapped_angle && self.has_angle_reference {
-                unwrap_angle(self.angle_reference[i], raw)
-            } else {
-                raw
-            };
-            self.angle_reference[i] = value;
-            y[i] = value;
-        }
+        self.peek_outputs(y);
+        self.angle_reference.copy_from_slice(y);
         self.has_angle_reference = true;
+    }
+
+    fn peek_outputs(&self, y: &mut [f64]) {
+        let d = self.model.description();
+        self.model.outputs(&self.data, self.time, self.state.as_ref(), &self.inputs, y);
+        if self.has_angle_reference {
+            for i in 0..d.outputs.len() {
+                if d.outputs[i].unwrapped_angle {
+                    y[i] = unwrap_angle(self.angle_reference[i], y[i]);
+                }
+            }
+        }
+    }
+
+    fn derivatives(&self, dx: &mut [f64]) {
+        self.model.derivatives(&self.data, self.time, self.state.as_ref(), &self.inputs, dx);
+    }
+
+    fn linearize(&self) -> Linearization {
+        linearize(&self.model, &self.data, self.time, self.state.as_ref(), &self.inputs)
     }
 
     fn stats(&self) -> Stats {
@@ -518,11 +588,9 @@ impl<M: Model> Plant for Simulator<M> {
         check_length("inputs", d.inputs.len(), s.inputs.len())?;
         check_length("parameters", d.parameters.len(), s.parameters.len())?;
         check_length("outputs", d.outputs.len(), s.angle_reference.as_ref().map_or(d.outputs.len(), Vec::len))?;
-        let all = [s.time].into_iter().chain(s.state.iter().copied()).chain(s.inputs.iter().copied()).chain(s.parameters.iter().copied());
-        for v in all {
-            check_finite("snapshot value", v)?;
-        }
+        check_snapshot_values(d, s)?;
         check_method(s.method)?;
+        self.model.check_state(&s.state).map_err(|e| PlantError::InvalidState(format!("the snapshot's state is not admissible: {e}")))?;
         let data = self.model.data(&s.parameters)?;
         self.data = data;
         self.parameters.copy_from_slice(&s.parameters);

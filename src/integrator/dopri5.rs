@@ -167,10 +167,15 @@ impl<V: StateArray> Dopri5<V> {
     }
 
     /// Hairer's initial step-size guess (one extra evaluation); k1 holds f(t, y).
-    fn initial_step<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &V, h_max: f64) -> f64 {
+    /// An infinite scaled derivative (finite, but beyond f64 once divided by the
+    /// tolerance) is an overflow: no step size can be derived from it.
+    fn initial_step<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &V, h_max: f64) -> Result<f64, IntegrationError> {
         let y = y.as_ref();
         let d0 = self.error_norm(y, y);
         let d1 = self.error_norm(self.ws.k[0].as_ref(), y);
+        if !d1.is_finite() {
+            return Err(IntegrationError::Overflow { time: t });
+        }
         let mut h0 = if d0 < 1e-10 || d1 < 1e-10 { 1e-6 } else { 0.01 * d0 / d1 };
         h0 = h0.min(h_max);
         let n = V::LEN;
@@ -189,7 +194,7 @@ impl<V: StateArray> Dopri5<V> {
         let d2 = (sum / n as f64).sqrt() / h0;
         let d = d1.max(d2);
         let h1 = if d <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d).powf(0.2) };
-        (100.0 * h0).min(h1).min(h_max)
+        Ok((100.0 * h0).min(h1).min(h_max))
     }
 
     /// Advances `y` from `t` to exactly `t_end` (> `t`). `k1_valid` says that the
@@ -214,9 +219,12 @@ impl<V: StateArray> Dopri5<V> {
         }
         let mut h = self.memory.next_step;
         if h <= 0.0 {
-            h = self.initial_step(f, t, y, t_end - t);
+            h = self.initial_step(f, t, y, t_end - t)?;
         }
         let mut rejected_last = false;
+        // The last rejection was for a non-finite stage (an overflow), not for a
+        // finite error too large: it decides which cause an underflow reports.
+        let mut overflowed_last = false;
         let mut steps: u64 = 0;
         loop {
             steps += 1;
@@ -224,7 +232,11 @@ impl<V: StateArray> Dopri5<V> {
                 return Err(IntegrationError::TooManySteps { time: t, max_steps: MAX_STEPS_PER_ADVANCE });
             }
             if h.abs() <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
-                return Err(IntegrationError::StepSizeUnderflow { time: t, step: h });
+                return Err(if overflowed_last {
+                    IntegrationError::Overflow { time: t }
+                } else {
+                    IntegrationError::StepSizeUnderflow { time: t, step: h }
+                });
             }
             let proposed = h;
             // Stretch or shorten the last step to land exactly on t_end.
@@ -240,8 +252,10 @@ impl<V: StateArray> Dopri5<V> {
                 self.stats.rejected += 1;
                 h *= MAX_SHRINK;
                 rejected_last = true;
+                overflowed_last = true;
                 continue;
             }
+            overflowed_last = false;
             // fac = err^EXPO1 / previous^BETA / SAFETY, as one exp of logarithms.
             let ln_err = err.max(1e-300).ln();
             let fac = ((EXPO1 * ln_err - BETA * self.memory.ln_previous_error).exp() / SAFETY).clamp(1.0 / MAX_GROWTH, 1.0 / MAX_SHRINK);

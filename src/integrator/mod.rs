@@ -33,13 +33,23 @@ pub enum Method {
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum IntegrationError {
     /// The right-hand side returned a value that is not finite.
-    #[error("the derivative is not finite at t = {time} s")]
+    #[error("the derivative is not finite at t = {time:?} s")]
     NonFiniteDerivative {
         /// Time of the evaluation [s].
         time: f64,
     },
-    /// The step size fell below what the time resolution allows.
-    #[error("the step size {step} s at t = {time} s is too small for the tolerance")]
+    /// The solution leaves the range of f64: its scaled derivative is infinite, or
+    /// every attempt at the next step, down to the time resolution, gave non-finite
+    /// stage values.
+    #[error("the solution overflows the range of double precision at t = {time:?} s")]
+    Overflow {
+        /// Time at which it happened [s].
+        time: f64,
+    },
+    /// The step size fell below the time resolution while the error estimate stayed
+    /// finite but too large: the solution changes faster than the tolerance allows
+    /// steps at that resolution to follow.
+    #[error("the step size fell to {step:?} s at t = {time:?} s, below the time resolution there, before the error met the tolerance")]
     StepSizeUnderflow {
         /// Time at which it happened [s].
         time: f64,
@@ -47,7 +57,7 @@ pub enum IntegrationError {
         step: f64,
     },
     /// More internal steps were needed than allowed in one advance.
-    #[error("more than {max_steps} internal steps were needed before t = {time} s")]
+    #[error("more than {max_steps} internal steps were needed before t = {time:?} s")]
     TooManySteps {
         /// Time reached [s].
         time: f64,
@@ -66,6 +76,12 @@ pub struct Stats {
     /// Right-hand-side evaluations.
     pub evaluations: u64,
 }
+
+/// Smallest relative tolerance DP5(4) accepts: 100 ulps of 1. The rounding errors of
+/// one step's seven stages are a few ulps of the state, so an error estimate below
+/// this says nothing and a step-size controller chasing it only shrinks the step
+/// until the time resolution runs out.
+pub const MIN_RELATIVE_TOLERANCE: f64 = 100.0 * f64::EPSILON;
 
 /// Largest number of internal steps in one advance before it gives up.
 pub const MAX_STEPS_PER_ADVANCE: u64 = 1_000_000;

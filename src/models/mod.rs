@@ -24,7 +24,8 @@ impl std::fmt::Debug for CatalogEntry {
     }
 }
 
-fn create<M: Model + Default>() -> Result<Box<dyn Plant>, PlantError> {
+/// Builds a plant of `M` at its defaults (a catalog entry's `create`).
+pub fn create<M: Model + Default>() -> Result<Box<dyn Plant>, PlantError> {
     Ok(Box::new(Simulator::new(M::default())?))
 }
 

@@ -1,0 +1,177 @@
+//! AttitudePdController: quaternion-feedback PD attitude control with gains scaled
+//! by the spacecraft's inertia tensor.
+//!
+//! M = -J (Kp sign(e4) e + Kd omega), with e (vector part) and e4 (scalar part) the
+//! error quaternion, the rotation from the reference attitude to the body attitude
+//! (C(e) = C(q) C(q_ref)^T), omega the body rate [rad/s] and M the body-axis torque
+//! [N.m], all in body axes. For small errors e ≈ theta/2 about each body axis, so
+//! with Kp = 2 omega_n^2 and Kd = 2 zeta omega_n every axis obeys
+//! theta'' + 2 zeta omega_n theta' + omega_n^2 theta = 0 (gyroscopic coupling is
+//! not cancelled). The sign(e4) factor takes the short way round.
+//!
+//! Defaults: Ex. 13.2's inertia, omega_n = 0.3 rad/s and zeta = 0.9 (settling time
+//! 4/(zeta omega_n) ≈ 15 s) and the identity reference, so Ex. 13.2's tumbling body
+//! (90 deg away, 0.55 rad/s) comes to rest at the reference well within a minute.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::inertia::tensor;
+use crate::model::{DefaultExperiment, Model, ModelDescription, ParameterError, Variable};
+use crate::scalar::{Scalar, c};
+
+/// The PD attitude controller.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AttitudePdController;
+
+/// Gains and reference derived from the parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AttitudePdData {
+    /// J Kp [N.m]: the torque per unit error-quaternion component.
+    pub j_kp: Matrix3<f64>,
+    /// J Kd [N.m.s]: the torque per unit body rate.
+    pub j_kd: Matrix3<f64>,
+    /// Conjugate of the unit reference quaternion [q1, q2, q3, q4].
+    pub reference_conjugate: [f64; 4],
+}
+
+pub(super) static DESCRIPTION: ModelDescription = ModelDescription {
+    name: "AttitudePdController",
+    description: "Quaternion-feedback PD attitude controller M = -J (Kp sign(e4) e + Kd omega) with the error quaternion \
+                  e of the body relative to the reference attitude, Kp = 2 omega_n^2 and Kd = 2 zeta omega_n. \
+                  Its inputs are the plant's body rates and quaternion; its outputs M_x M_y M_z are the plant's torque inputs.",
+    parameters: &[
+        Variable::new("J_xx", "kg.m2", 4000.0, "Inertia tensor entry (x, x) of the controlled body, which scales the gains"),
+        Variable::new("J_yy", "kg.m2", 7500.0, "Inertia tensor entry (y, y) of the controlled body"),
+        Variable::new("J_zz", "kg.m2", 8500.0, "Inertia tensor entry (z, z) of the controlled body"),
+        Variable::new("J_xy", "kg.m2", 0.0, "Inertia tensor entry (x, y) of the controlled body, as in eq. 13.16"),
+        Variable::new("J_xz", "kg.m2", 0.0, "Inertia tensor entry (x, z) of the controlled body, as in eq. 13.16"),
+        Variable::new("J_yz", "kg.m2", 0.0, "Inertia tensor entry (y, z) of the controlled body, as in eq. 13.16"),
+        Variable::new("omega_n", "rad/s", 0.3, "Natural frequency of each axis' linearised closed loop"),
+        Variable::new("zeta", "1", 0.9, "Damping ratio of each axis' linearised closed loop"),
+        Variable::new("q1_ref", "1", 0.0, "Reference attitude quaternion, vector part 1 (reference frame to desired body)"),
+        Variable::new("q2_ref", "1", 0.0, "Reference attitude quaternion, vector part 2"),
+        Variable::new("q3_ref", "1", 0.0, "Reference attitude quaternion, vector part 3"),
+        Variable::new("q4_ref", "1", 1.0, "Reference attitude quaternion, scalar part"),
+    ],
+    inputs: &[
+        Variable::new("omega_x", "rad/s", 0.0, "Measured body rate relative to the reference frame, body x component"),
+        Variable::new("omega_y", "rad/s", 0.0, "Measured body rate, body y component"),
+        Variable::new("omega_z", "rad/s", 0.0, "Measured body rate, body z component"),
+        Variable::new("q1", "1", 0.0, "Measured attitude quaternion, vector part 1 (reference to body)"),
+        Variable::new("q2", "1", 0.0, "Measured attitude quaternion, vector part 2"),
+        Variable::new("q3", "1", 0.0, "Measured attitude quaternion, vector part 3"),
+        Variable::new("q4", "1", 1.0, "Measured attitude quaternion, scalar part"),
+    ],
+    states: &[],
+    outputs: &[
+        Variable::new("M_x", "N.m", 0.0, "Commanded torque about the body x axis"),
+        Variable::new("M_y", "N.m", 0.0, "Commanded torque about the body y axis"),
+        Variable::new("M_z", "N.m", 0.0, "Commanded torque about the body z axis"),
+    ],
+    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 60.0, step_size: 0.01, tolerance: 1e-10 },
+};
+
+impl Model for AttitudePdController {
+    type Data = AttitudePdData;
+    type State = [f64; 0];
+
+    fn description(&self) -> &'static ModelDescription {
+        &DESCRIPTION
+    }
+
+    fn data(&self, p: &[f64]) -> Result<AttitudePdData, ParameterError> {
+        let j = tensor(p[0], p[1], p[2], p[3], p[4], p[5]);
+        let (omega_n, zeta) = (p[6], p[7]);
+        if !(omega_n > 0.0) {
+            return Err(ParameterError(format!("omega_n must be > 0 rad/s but is {omega_n:?}")));
+        }
+        if !(zeta >= 0.0) {
+            return Err(ParameterError(format!("zeta must be >= 0 but is {zeta:?}")));
+        }
+        let r = [p[8], p[9], p[10], p[11]];
+        let norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(norm > 1e-6) {
+            return Err(ParameterError(format!("the reference quaternion ({:?}, {:?}, {:?}, {:?}) is not a rotation", r[0], r[1], r[2], r[3])));
+        }
+        let kp = 2.0 * omega_n * omega_n;
+        let kd = 2.0 * zeta * omega_n;
+        Ok(AttitudePdData { j_kp: j * kp, j_kd: j * kd, reference_conjugate: [-r[0] / norm, -r[1] / norm, -r[2] / norm, r[3] / norm] })
+    }
+
+    fn derivatives<S: Scalar>(&self, _d: &AttitudePdData, _t: S, _x: &[S], _u: &[S], _dx: &mut [S]) {}
+
+    fn outputs<S: Scalar>(&self, d: &AttitudePdData, _t: S, _x: &[S], u: &[S], y: &mut [S]) {
+        let w = Vector3::new(u[0], u[1], u[2]);
+        let (e, e4) = error_quaternion(&d.reference_conjugate, &[u[3], u[4], u[5], u[6]]);
+        let e = if e4 < S::zero() { -e } else { e };
+        let m = -(mat_vec(&d.j_kp, &e) + mat_vec(&d.j_kd, &w));
+        y[0] = m.x;
+        y[1] = m.y;
+        y[2] = m.z;
+    }
+}
+
+/// Vector and scalar part of conj(q_ref) ⊗ q, with `a` = conj(q_ref), in the
+/// product convention of [`crate::kinematics::quaternion_multiply`] (C(a ⊗ b) = C(b) C(a)),
+/// here C(e) = C(q) C(q_ref)^T.
+fn error_quaternion<S: Scalar>(a: &[f64; 4], q: &[S; 4]) -> (Vector3<S>, S) {
+    let va = Vector3::new(c::<S>(a[0]), c::<S>(a[1]), c::<S>(a[2]));
+    let vq = Vector3::new(q[0], q[1], q[2]);
+    let a4 = c::<S>(a[3]);
+    let v = va * q[3] + vq * a4 - vq.cross(&va);
+    (v, a4 * q[3] - va.dot(&vq))
+}
+
+fn mat_vec<S: Scalar>(m: &Matrix3<f64>, v: &Vector3<S>) -> Vector3<S> {
+    let row = |r: usize| c::<S>(m[(r, 0)]) * v.x + c::<S>(m[(r, 1)]) * v.y + c::<S>(m[(r, 2)]) * v.z;
+    Vector3::new(row(0), row(1), row(2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::{quaternion_conjugate, quaternion_from_euler313, quaternion_multiply};
+
+    #[test]
+    fn error_quaternion_matches_the_kinematics_product() {
+        let r = quaternion_from_euler313(0.3, 1.1, -0.4);
+        let q = quaternion_from_euler313(-0.2, 0.7, 2.0);
+        let (v, s) = error_quaternion(&quaternion_conjugate(&r), &q);
+        let expected = quaternion_multiply(&quaternion_conjugate(&r), &q);
+        for (a, b) in [v.x, v.y, v.z, s].iter().zip(expected) {
+            assert!((a - b).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn torque_is_zero_at_rest_at_the_reference_and_opposes_a_small_error() {
+        let ctl = AttitudePdController;
+        let d = ctl.data(&DESCRIPTION.default_parameters()).unwrap();
+        let mut y = [0.0; 3];
+        ctl.outputs(&d, 0.0, &[], &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0], &mut y);
+        assert_eq!(y, [0.0; 3]);
+        // A small rotation about body x (theta = 0.01 rad), at rest: M_x = -J_xx Kp theta/2.
+        let theta: f64 = 0.01;
+        let u = [0.0, 0.0, 0.0, (theta / 2.0).sin(), 0.0, 0.0, (theta / 2.0).cos()];
+        ctl.outputs(&d, 0.0, &[], &u, &mut y);
+        let kp = 2.0 * 0.3 * 0.3;
+        assert!((y[0] + 4000.0 * kp * (theta / 2.0).sin()).abs() < 1e-9, "{y:?}");
+        assert!(y[1].abs() < 1e-12 && y[2].abs() < 1e-12);
+        // The same error with the quaternion's sign flipped gives the same torque.
+        let flipped = u.map(|v| -v);
+        let mut y2 = [0.0; 3];
+        ctl.outputs(&d, 0.0, &[], &[0.0, 0.0, 0.0, flipped[3], flipped[4], flipped[5], flipped[6]], &mut y2);
+        assert_eq!(y, y2);
+    }
+
+    #[test]
+    fn inadmissible_gains_and_references_are_refused() {
+        let ctl = AttitudePdController;
+        let mut p = DESCRIPTION.default_parameters();
+        p[6] = 0.0;
+        assert!(ctl.data(&p).unwrap_err().0.contains("omega_n"));
+        let mut p = DESCRIPTION.default_parameters();
+        p[8..12].copy_from_slice(&[0.0; 4]);
+        assert!(ctl.data(&p).unwrap_err().0.contains("reference quaternion"));
+    }
+}

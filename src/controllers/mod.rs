@@ -1,0 +1,23 @@
+//! The controller catalog: attitude control laws declared as models, so the FMU
+//! layer packages them exactly as it packages plants.
+//!
+//! A controller is a [`crate::Model`] without states whose calculated outputs are
+//! its commands and whose inputs are the plant signals it measures. Each is named
+//! so that connecting every controller output to the plant input of the same name,
+//! and every plant output to the controller input of the same name, closes a loop
+//! (`attitude fmu --system` writes such loops as SSP packages).
+
+mod attitude_pd;
+
+pub use attitude_pd::{AttitudePdController, AttitudePdData};
+
+use crate::models::{CatalogEntry, create};
+
+/// Every controller, in a fixed order.
+pub static CATALOG: &[CatalogEntry] =
+    &[CatalogEntry { description: &attitude_pd::DESCRIPTION, create: create::<AttitudePdController> }];
+
+/// The controller called `name`.
+pub fn find(name: &str) -> Option<CatalogEntry> {
+    CATALOG.iter().find(|e| e.description.name == name).copied()
+}
