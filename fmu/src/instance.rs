@@ -1,66 +1,88 @@
-//! One FMU instance: a plant of a catalog model, the state machine state, the
-//! importer's logger and a preallocated output buffer.
+//! One FMU instance, shared by both standards and both interfaces: a plant of a
+//! catalog model, the experiment, the calculated values read by importers and the
+//! importer's logger. The state machine is the standard's (`fmi2/`, `fmi3/`), which
+//! wraps this and decides which calls reach it.
 //!
 //! Every method either succeeds or returns the sentence to log and leaves the
 //! instance exactly as it was: arguments are checked completely before anything is
-//! changed, and the plant's own operations are atomic. The C shells in
-//! [`crate::fmi2::functions`] add NULL checks, the legality guard and panics.
+//! changed, and the plant's own operations are atomic.
+//!
+//! Co-Simulation reads calculated outputs through `Plant::outputs`, which moves the
+//! unwrapped-angle reference at each read after a step (the engine's rule). Model
+//! Exchange reads them through `Plant::peek_outputs`, a pure function of (t, x, u, p)
+//! and a reference that moves only at `CompletedIntegratorStep`.
+
+use std::path::PathBuf;
 
 use attitude::integrator::Method;
-use attitude::model::ModelDescription;
 use attitude::models::CatalogEntry;
-use attitude::{Plant, PlantError};
+use attitude::{ModelDescription, Plant, PlantError};
 
 use crate::fmu_state::Saved;
-use crate::legality::{self, State};
+use crate::interface::Interface;
 use crate::log::Logger;
-use crate::variables::{self, Slot};
+use crate::status::Failure;
+use crate::variables::{Layout, Slot};
 
-/// Relative tolerance for comparing times [s]: a communication point computed as
-/// `n * h` rather than as a running sum differs by a few ulps, never by 1e-12.
-pub const TIME_REL_TOL: f64 = 1e-12;
+/// How many ulps of the larger time two times may differ by and still be the same
+/// communication point: the importer's `t + h` and its `(n + 1) h` differ by one or
+/// two, never more, so at t = 1e9 s a 1e-4 s mismatch is refused.
+pub const TIME_ULPS: f64 = 8.0;
 
-/// `a` and `b` are the same time up to [`TIME_REL_TOL`] (relative).
-pub fn is_close(a: f64, b: f64) -> bool {
-    a == b || (a - b).abs() <= TIME_REL_TOL * a.abs().max(b.abs())
+/// `a` and `b` are the same time up to [`TIME_ULPS`] ulps.
+pub fn same_time(a: f64, b: f64) -> bool {
+    (a - b).abs() <= TIME_ULPS * f64::EPSILON * a.abs().max(b.abs())
 }
 
 /// One instance of one model.
 pub struct Instance {
-    /// State machine state.
-    pub state: State,
+    /// The interface it was created for.
+    pub interface: Interface,
     /// The importer's logger.
     pub log: Logger,
-    entry: CatalogEntry,
+    entry: &'static CatalogEntry,
+    layout: Layout,
     guid: String,
     plant: Box<dyn Plant>,
-    /// States then calculated outputs, filled by `Plant::all_outputs`; allocated
-    /// once so that GetReal and DoStep do not allocate.
-    values: Vec<f64>,
-    /// `values` no longer matches the plant and must be recomputed before a read.
-    values_stale: bool,
-    /// `stopTime` [s] when SetupExperiment defined one.
+    /// Calculated outputs as last computed; allocated once so reads do not allocate.
+    outputs: Vec<f64>,
+    outputs_valid: bool,
+    /// dx/dt as last computed.
+    derivatives: Vec<f64>,
+    derivatives_valid: bool,
+    start_time: f64,
     stop_time: Option<f64>,
+    resources: Option<PathBuf>,
 }
 
 fn plant_of(entry: &CatalogEntry) -> Result<Box<dyn Plant>, String> {
     (entry.create)().map_err(|e| format!("the model {} cannot be created at its defaults: {e}.", entry.description.name))
 }
 
+/// A plant error as the sentence to log.
+fn sentence(e: PlantError) -> String {
+    format!("{e}.")
+}
+
 impl Instance {
     /// A just-instantiated instance of `entry`, at the XML defaults.
-    pub fn new(entry: CatalogEntry, guid: String, log: Logger) -> Result<Self, String> {
-        let plant = plant_of(&entry)?;
+    pub fn new(entry: &'static CatalogEntry, layout: Layout, guid: String, interface: Interface, log: Logger, resources: Option<PathBuf>) -> Result<Self, String> {
+        let plant = plant_of(entry)?;
         let d = entry.description;
         Ok(Instance {
-            state: State::Instantiated,
+            interface,
             log,
             entry,
+            layout,
             guid,
             plant,
-            values: vec![0.0; d.states.len() + d.outputs.len()],
-            values_stale: true,
+            outputs: vec![0.0; d.outputs.len()],
+            outputs_valid: false,
+            derivatives: vec![0.0; d.states.len()],
+            derivatives_valid: false,
+            start_time: d.default_experiment.start_time,
             stop_time: None,
+            resources,
         })
     }
 
@@ -69,9 +91,19 @@ impl Instance {
         self.entry.description
     }
 
-    /// The model's GUID.
+    /// The value-reference layout.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// The model's GUID (instantiation token).
     pub fn guid(&self) -> &str {
         &self.guid
+    }
+
+    /// The resources folder the importer named, if it named one.
+    pub fn resources(&self) -> Option<&PathBuf> {
+        self.resources.as_ref()
     }
 
     /// The instance time [s].
@@ -79,12 +111,14 @@ impl Instance {
         self.plant.time()
     }
 
-    /// fmi2SetupExperiment: integrator tolerance, start time [s] and stop time [s].
+    fn invalidate(&mut self) {
+        self.outputs_valid = false;
+        self.derivatives_valid = false;
+    }
+
+    /// The experiment: integrator tolerance, start time [s] and stop time [s].
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Result<(), String> {
         let rtol = tolerance.unwrap_or(self.description().default_experiment.tolerance);
-        if !(rtol.is_finite() && rtol > 0.0) {
-            return Err(format!("expected a tolerance > 0 but it was {rtol:?}."));
-        }
         if !start_time.is_finite() {
             return Err(format!("expected a finite startTime but it was {start_time:?}."));
         }
@@ -93,181 +127,371 @@ impl Instance {
         {
             return Err(format!("expected stopTime >= startTime = {start_time:?} but it was {stop:?}."));
         }
-        // Checked above, so neither can fail; the plant refuses nothing it accepted here.
-        self.plant.set_method(Method::Dopri5 { rtol }).map_err(sentence)?;
+        // The plant refuses a tolerance that is not positive, or that no step in
+        // double precision can meet, with the reason.
+        self.plant.set_method(Method::Dopri5 { rtol }).map_err(|e| format!("the tolerance cannot be used: {e}."))?;
         self.plant.set_time(start_time).map_err(sentence)?;
+        self.start_time = start_time;
         self.stop_time = stop_time;
-        self.values_stale = true;
+        self.invalidate();
         Ok(())
     }
 
-    /// fmi2ExitInitializationMode: the parameters and the initial state are checked
-    /// as a whole and take effect; the outputs at the start time are computed.
+    /// Leaving initialization: the parameters and the initial state are checked as a
+    /// whole and take effect; the outputs at the start time set the angle reference.
     pub fn exit_initialization_mode(&mut self) -> Result<(), String> {
         self.plant.apply_parameters().map_err(|e| format!("the parameters are not admissible: {e}."))?;
         self.plant.check_state().map_err(|e| format!("the initial state is not admissible: {e}."))?;
-        self.plant.all_outputs(&mut self.values);
-        self.values_stale = false;
+        self.plant.outputs(&mut self.outputs);
+        self.outputs_valid = true;
+        self.derivatives_valid = false;
         Ok(())
     }
 
-    /// fmi2Reset: back to just instantiated, every variable at its XML default.
+    /// Back to just instantiated, every variable at its XML default.
     pub fn reset(&mut self) -> Result<(), String> {
-        self.plant = plant_of(&self.entry)?;
-        self.state = State::Instantiated;
+        self.plant = plant_of(self.entry)?;
+        self.start_time = self.description().default_experiment.start_time;
         self.stop_time = None;
-        self.values_stale = true;
+        self.invalidate();
         Ok(())
     }
 
-    fn refresh_values(&mut self) -> Result<(), String> {
-        if self.values_stale {
-            // In initialization mode, parameters set since instantiation must be in
-            // effect for the calculated outputs (InitialUnknowns) to be right.
-            self.plant.apply_parameters().map_err(|e| format!("the outputs cannot be computed because the parameters are not admissible: {e}."))?;
-            self.plant.all_outputs(&mut self.values);
-            self.values_stale = false;
+    fn apply_parameters(&mut self) -> Result<(), String> {
+        self.plant.apply_parameters().map_err(|e| format!("the values cannot be computed because the parameters are not admissible: {e}."))
+    }
+
+    fn refresh_outputs(&mut self) -> Result<(), String> {
+        if !self.outputs_valid {
+            // Parameters set since instantiation must be in effect for the values
+            // read in initialization mode to be right.
+            self.apply_parameters()?;
+            match self.interface {
+                Interface::CoSimulation => self.plant.outputs(&mut self.outputs),
+                Interface::ModelExchange => self.plant.peek_outputs(&mut self.outputs),
+            }
+            self.outputs_valid = true;
         }
         Ok(())
     }
 
-    fn slot(&self, vrs: &[u32], k: usize) -> Result<Slot, String> {
-        let d = self.description();
-        variables::slot(d, vrs[k]).ok_or_else(|| {
-            format!("expected value references below {} but vr[{k}] was {}.", variables::count(d), vrs[k])
-        })
+    fn refresh_derivatives(&mut self) -> Result<(), String> {
+        if !self.derivatives_valid {
+            self.apply_parameters()?;
+            self.plant.derivatives(&mut self.derivatives);
+            self.derivatives_valid = true;
+        }
+        Ok(())
     }
 
-    /// fmi2GetReal: `values[k]` is the value of `vrs[k]`.
-    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), String> {
-        let mut needs_outputs = false;
+    /// The slot of `vrs[k]`, or the sentence saying there is none.
+    pub fn slot(&self, vrs: &[u32], k: usize) -> Result<Slot, String> {
+        self.layout.slot(vrs[k]).ok_or_else(|| format!("expected value references below {} but vr[{k}] was {}.", self.layout.count(), vrs[k]))
+    }
+
+    /// Reads Float64/Real variables: `values[k]` is the value of `vrs[k]`. A value
+    /// that is not finite is a Discard (never OK with NaN).
+    pub fn get_f64(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), Failure> {
+        let (mut outputs, mut derivatives) = (false, false);
         for k in 0..vrs.len() {
-            needs_outputs |= matches!(self.slot(vrs, k)?, Slot::Output(_));
+            match self.slot(vrs, k)? {
+                Slot::Output(_) => outputs = true,
+                Slot::Derivative(_) => derivatives = true,
+                _ => {}
+            }
         }
-        if needs_outputs {
-            self.refresh_values()?;
+        if outputs {
+            self.refresh_outputs()?;
         }
-        let ns = self.description().states.len();
+        if derivatives {
+            self.refresh_derivatives()?;
+        }
         for (k, value) in values.iter_mut().enumerate() {
-            *value = match self.slot(vrs, k)? {
-                Slot::State(i) => self.plant.state()[i],
-                Slot::Output(i) => self.values[ns + i],
-                Slot::Input(i) => self.plant.inputs()[i],
+            let slot = self.slot(vrs, k)?;
+            *value = match slot {
                 Slot::Parameter(i) => self.plant.parameters()[i],
+                Slot::Input(i) => self.plant.inputs()[i],
+                Slot::State(i) => self.plant.state()[i],
+                Slot::Output(i) => self.outputs[i],
+                Slot::Derivative(i) => self.derivatives[i],
+                Slot::Time => self.plant.time(),
             };
+            if !value.is_finite() {
+                return Err(Failure::discard(format!("{} (vr {}) is {value:?} at t = {:?} s.", self.layout.name(slot), vrs[k], self.time())));
+            }
         }
         Ok(())
     }
 
-    /// fmi2SetReal: sets `vrs[k]` to `values[k]`, all or none.
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
-        let d = self.description();
+    /// Writes Float64/Real variables, all or none; `may_set` is the standard's rule
+    /// for which variables may be set in the current state.
+    pub fn set_f64(&mut self, vrs: &[u32], values: &[f64], may_set: impl Fn(Slot) -> Result<(), String>) -> Result<(), String> {
         for (k, value) in values.iter().enumerate() {
             let slot = self.slot(vrs, k)?;
-            let v = variables::variable(d, slot);
-            let allowed = legality::settable_in(slot.set_kind());
-            if self.state as u32 & allowed == 0 {
-                return Err(format!(
-                    "{} (vr {}) is {} and cannot be set in state {}; expected {}.",
-                    v.name,
-                    vrs[k],
-                    slot.kind_name(),
-                    self.state,
-                    legality::describe(allowed)
-                ));
+            may_set(slot).map_err(|why| format!("{} (vr {}) is {} and {why}", self.layout.name(slot), vrs[k], slot.kind_name()))?;
+            if !matches!(slot, Slot::Parameter(_) | Slot::Input(_) | Slot::State(_)) {
+                return Err(format!("{} (vr {}) is {} and is never set.", self.layout.name(slot), vrs[k], slot.kind_name()));
             }
             if !value.is_finite() {
-                return Err(format!("expected a finite value for {} (vr {}) but it was {value:?}.", v.name, vrs[k]));
+                return Err(format!("expected a finite value for {} (vr {}) but it was {value:?}.", self.layout.name(slot), vrs[k]));
             }
         }
         for (k, value) in values.iter().enumerate() {
-            // Cannot fail: index and finiteness were checked above.
+            // Cannot fail: index, kind and finiteness were checked above.
             match self.slot(vrs, k)? {
-                Slot::State(i) => self.plant.set_state_value(i, *value),
-                Slot::Input(i) => self.plant.set_input(i, *value),
                 Slot::Parameter(i) => self.plant.set_parameter(i, *value),
-                Slot::Output(_) => unreachable!("calculated outputs are never settable"),
+                Slot::Input(i) => self.plant.set_input(i, *value),
+                Slot::State(i) => self.plant.set_state_value(i, *value),
+                _ => unreachable!("checked above"),
             }
             .map_err(sentence)?;
         }
         if !values.is_empty() {
-            self.values_stale = true;
+            self.invalidate();
         }
         Ok(())
     }
 
-    /// fmi2DoStep: integrates exactly to `t + h` [s] with the inputs held.
-    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+    /// Co-Simulation: integrates exactly to `t + h` [s] with the inputs held. A step
+    /// that cannot be taken is a Discard and leaves the instance at `t`, which is
+    /// then the last successful time.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), Failure> {
         let time = self.plant.time();
         if !(h.is_finite() && h > 0.0) {
-            return Err(format!("expected communicationStepSize > 0 but it was {h:?}."));
+            return Err(Failure::error(format!("expected communicationStepSize > 0 but it was {h:?}.")));
         }
-        if !is_close(t, time) {
-            return Err(format!("expected currentCommunicationPoint = {time:?} (the instance time) but it was {t:?}."));
+        if !same_time(t, time) {
+            return Err(Failure::error(format!(
+                "expected currentCommunicationPoint = {time:?} (the instance time, to {TIME_ULPS} ulps) but it was {t:?}."
+            )));
         }
         let end = t + h;
+        if end <= time {
+            return Err(Failure::error(format!("expected a communicationStepSize above the time resolution at t = {time:?} s but it was {h:?}.")));
+        }
         if let Some(stop) = self.stop_time
             && end > stop
-            && !is_close(end, stop)
+            && !same_time(end, stop)
         {
-            return Err(format!("expected currentCommunicationPoint + communicationStepSize <= stopTime = {stop:?} but it was {end:?}."));
+            return Err(Failure::error(format!(
+                "expected currentCommunicationPoint + communicationStepSize <= stopTime = {stop:?} but it was {end:?}."
+            )));
         }
-        self.plant.advance_to(end).map_err(|e| format!("the step from t = {time:?} s to {end:?} s failed: {e}."))?;
-        // Calculated outputs are computed when first read after the step, so an
-        // importer that reads only states pays only for the step. Unwrapped angles
-        // continue from the previous read (the engine's rule; read at least every
-        // half turn, as every importer that samples each step does).
-        self.values_stale = true;
-        self.log.debug(|| format!("fmi2DoStep: advanced from t = {time:?} s to {end:?} s."));
+        self.plant.advance_to(end).map_err(|e| {
+            Failure::discard(format!("the step from t = {time:?} s to {end:?} s was not taken because {e}; the instance stays at t = {time:?} s."))
+        })?;
+        self.invalidate();
         Ok(())
     }
 
-    /// Everything fmi2GetFMUstate saves.
-    pub fn save(&self) -> Saved {
+    /// Model Exchange: the independent variable [s].
+    pub fn set_time(&mut self, t: f64) -> Result<(), String> {
+        if !t.is_finite() {
+            return Err(format!("expected a finite time but it was {t:?}."));
+        }
+        self.plant.set_time(t).map_err(sentence)?;
+        self.invalidate();
+        Ok(())
+    }
+
+    fn check_state_count(&self, n: usize) -> Result<(), String> {
+        let expected = self.description().states.len();
+        if n == expected { Ok(()) } else { Err(format!("expected {expected} continuous states but the array has {n}.")) }
+    }
+
+    /// Model Exchange: the continuous states; values the model cannot use (not
+    /// finite, a zero quaternion) are a Discard, so the solver can try again.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Failure> {
+        self.check_state_count(x.len())?;
+        self.plant.set_state(x).map_err(|e| Failure::discard(format!("the states were not set because {e}.")))?;
+        self.invalidate();
+        Ok(())
+    }
+
+    /// Model Exchange: the continuous states now.
+    pub fn get_continuous_states(&self, x: &mut [f64]) -> Result<(), String> {
+        self.check_state_count(x.len())?;
+        x.copy_from_slice(self.plant.state());
+        Ok(())
+    }
+
+    /// Model Exchange: dx/dt now; a derivative that is not finite is a Discard.
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), Failure> {
+        self.check_state_count(dx.len())?;
+        self.refresh_derivatives()?;
+        if let Some(i) = self.derivatives.iter().position(|v| !v.is_finite()) {
+            return Err(Failure::discard(format!(
+                "der({}) is {:?} at t = {:?} s.",
+                self.description().states[i].name,
+                self.derivatives[i],
+                self.time()
+            )));
+        }
+        dx.copy_from_slice(&self.derivatives);
+        Ok(())
+    }
+
+    /// Model Exchange: the nominal magnitude of each state.
+    pub fn nominals(&self, nominals: &mut [f64]) -> Result<(), String> {
+        self.check_state_count(nominals.len())?;
+        for (n, v) in nominals.iter_mut().zip(self.description().states) {
+            *n = v.nominal;
+        }
+        Ok(())
+    }
+
+    /// Model Exchange: an accepted integrator step; the unwrapped angles continue
+    /// from here.
+    pub fn completed_integrator_step(&mut self) -> Result<(), String> {
+        self.apply_parameters()?;
+        self.plant.outputs(&mut self.outputs);
+        self.outputs_valid = true;
+        Ok(())
+    }
+
+    /// d(unknown)/d(known): unknowns are state derivatives, calculated outputs or
+    /// states; knowns are states or inputs.
+    fn jacobian_entry(&self, lin: &attitude::jacobian::Linearization, unknown: Slot, known: Slot) -> f64 {
+        let nx = self.description().states.len();
+        let column = match known {
+            Slot::State(j) => j,
+            Slot::Input(j) => nx + j,
+            _ => unreachable!("knowns are checked"),
+        };
+        let pick = |a: &nalgebra::DMatrix<f64>, b: &nalgebra::DMatrix<f64>, i: usize| if column < nx { a[(i, column)] } else { b[(i, column - nx)] };
+        match unknown {
+            Slot::Derivative(i) => pick(&lin.a, &lin.b, i),
+            Slot::Output(i) => pick(&lin.c, &lin.d, i),
+            Slot::State(i) => f64::from(u8::from(column == i)),
+            _ => unreachable!("unknowns are checked"),
+        }
+    }
+
+    /// Directional (`adjoint` false: out = J seed) or adjoint (`adjoint` true:
+    /// out = J^T seed) derivative of `unknowns` with respect to `knowns`, exact from
+    /// dual numbers.
+    pub fn partial_derivatives(&mut self, unknowns: &[u32], knowns: &[u32], seed: &[f64], out: &mut [f64], adjoint: bool) -> Result<(), Failure> {
+        for k in 0..unknowns.len() {
+            let s = self.slot(unknowns, k)?;
+            if !matches!(s, Slot::Derivative(_) | Slot::Output(_) | Slot::State(_)) {
+                return Err(Failure::error(format!(
+                    "expected a state derivative, an output or a state as unknown but {} (vr {}) is {}.",
+                    self.layout.name(s),
+                    unknowns[k],
+                    s.kind_name()
+                )));
+            }
+        }
+        for k in 0..knowns.len() {
+            let s = self.slot(knowns, k)?;
+            if !matches!(s, Slot::State(_) | Slot::Input(_)) {
+                return Err(Failure::error(format!(
+                    "expected a state or an input as known but {} (vr {}) is {}.",
+                    self.layout.name(s),
+                    knowns[k],
+                    s.kind_name()
+                )));
+            }
+        }
+        for (k, v) in seed.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(Failure::error(format!("expected a finite seed but seed[{k}] was {v:?}.")));
+            }
+        }
+        self.apply_parameters()?;
+        let lin = self.plant.linearize();
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for (i, u) in unknowns.iter().enumerate() {
+            let u = self.layout.slot(*u).expect("checked");
+            for (j, k) in knowns.iter().enumerate() {
+                let entry = self.jacobian_entry(&lin, u, self.layout.slot(*k).expect("checked"));
+                if adjoint {
+                    out[j] += entry * seed[i];
+                } else {
+                    out[i] += entry * seed[j];
+                }
+            }
+        }
+        if let Some(k) = out.iter().position(|v| !v.is_finite()) {
+            return Err(Failure::discard(format!("the partial derivative {k} is {:?} at t = {:?} s.", out[k], self.time())));
+        }
+        Ok(())
+    }
+
+    /// Everything an FMU state saves, with the standard's state-machine state.
+    pub fn save(&self, standard: u32, machine_state: u32, set_since_step: bool) -> Saved {
         Saved {
-            state: self.state as u32,
+            standard,
+            interface: self.interface,
+            machine_state,
+            set_since_step,
+            start_time: self.start_time,
             stop_time: self.stop_time,
-            values: self.values.clone(),
-            values_stale: self.values_stale,
+            outputs: self.outputs.clone(),
+            outputs_valid: self.outputs_valid,
             plant: self.plant.snapshot(),
         }
     }
 
-    /// Checks that a saved state can be restored into this instance.
-    pub fn check_saved(&self, saved: &Saved) -> Result<State, String> {
-        let restorable = State::Instantiated as u32
-            | State::InitializationMode as u32
-            | State::StepComplete as u32
-            | State::StepFailed as u32
-            | State::StepCanceled as u32
-            | State::Terminated as u32;
-        let state = State::from_bits(saved.state).filter(|s| *s as u32 & restorable != 0).ok_or_else(|| {
-            format!("expected an FMU state saved in {} but its state bits were {:#x}.", legality::describe(restorable), saved.state)
-        })?;
-        if saved.values.len() != self.values.len() {
-            return Err(format!("expected an FMU state with {} output values but it has {}.", self.values.len(), saved.values.len()));
+    /// Checks that a saved state can be restored into this instance, every field of
+    /// it, so nothing accepted here fails later. The state-machine bits are the
+    /// standard's to check.
+    pub fn check_saved(&self, saved: &Saved, standard: u32) -> Result<(), String> {
+        if saved.standard != standard {
+            return Err(format!("expected an FMU state of FMI {standard} but it is of FMI {}.", saved.standard));
+        }
+        if saved.interface != self.interface {
+            return Err(format!("expected an FMU state of a {:?} instance but it is of a {:?} one.", self.interface, saved.interface));
+        }
+        if saved.outputs.len() != self.outputs.len() {
+            return Err(format!("expected an FMU state with {} outputs but it has {}.", self.outputs.len(), saved.outputs.len()));
+        }
+        if saved.outputs_valid
+            && let Some(i) = saved.outputs.iter().position(|v| !v.is_finite())
+        {
+            return Err(format!("expected finite saved outputs but {} is {:?}.", self.description().outputs[i].name, saved.outputs[i]));
+        }
+        let time = saved.plant.time;
+        if !(saved.start_time.is_finite() && saved.start_time <= time) {
+            return Err(format!("expected a finite start time <= the saved time {time:?} s but it was {:?}.", saved.start_time));
         }
         if let Some(stop) = saved.stop_time
-            && !stop.is_finite()
+            && !(stop.is_finite() && (stop >= time || same_time(stop, time)))
         {
-            return Err(format!("expected a finite stopTime in the FMU state but it was {stop:?}."));
+            return Err(format!("expected a stop time >= the saved time {time:?} s but it was {stop:?}."));
         }
-        Ok(state)
+        // The plant checks its own snapshot completely; try it on a scratch plant.
+        let mut scratch = plant_of(self.entry)?;
+        scratch.restore(&saved.plant).map_err(|e| format!("the FMU state's plant cannot be restored: {e}."))
     }
 
-    /// fmi2SetFMUstate: all or nothing.
-    pub fn restore(&mut self, saved: &Saved) -> Result<(), String> {
-        let state = self.check_saved(saved)?;
-        self.plant.restore(&saved.plant).map_err(|e| format!("the FMU state cannot be restored: {e}."))?;
-        self.state = state;
+    /// Restores a saved state checked by [`Instance::check_saved`]; all or nothing.
+    pub fn restore(&mut self, saved: &Saved, standard: u32) -> Result<(), String> {
+        self.check_saved(saved, standard)?;
+        self.plant.restore(&saved.plant).map_err(|e| format!("the FMU state's plant cannot be restored: {e}."))?;
+        self.start_time = saved.start_time;
         self.stop_time = saved.stop_time;
-        self.values.copy_from_slice(&saved.values);
-        self.values_stale = saved.values_stale;
+        self.outputs.copy_from_slice(&saved.outputs);
+        self.outputs_valid = saved.outputs_valid;
+        self.derivatives_valid = false;
         Ok(())
     }
 }
 
-/// A plant error as the sentence to log.
-fn sentence(e: PlantError) -> String {
-    format!("{e}.")
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_same_time_allows_a_few_ulps_only() {
+        assert!(same_time(0.0, 0.0));
+        assert!(same_time(0.1 + 0.2, 0.3));
+        let t: f64 = 1e9;
+        assert!(same_time(t, t + 4.0 * t * f64::EPSILON));
+        assert!(!same_time(t, t + 1e-4));
+        assert!(!same_time(0.01, 0.010000001));
+        // A hundred steps of 0.01 summed against 100 * 0.01.
+        let sum = (0..100).fold(0.0, |s, _| s + 0.01);
+        assert!(!same_time(sum, 1.0) || (sum - 1.0).abs() < 1e-15);
+    }
 }

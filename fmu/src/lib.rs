@@ -1,26 +1,39 @@
-//! attitude-fmu: one FMI 2.0 co-simulation binary for every model of the catalog.
+//! attitude-fmu: one FMI 2.0 and FMI 3.0 binary for every model and controller of the
+//! catalog, each offering Model Exchange and Co-Simulation.
 //!
-//! `fmi2Instantiate` picks the model whose GUID ([`guid::guid`], derived from the
-//! description's fingerprint and this crate's version) equals `fmuGUID`, so the same
-//! `.so` is copied into each FMU as `binaries/linux64/<ModelName>.so`. The XML comes
-//! from [`model_description::model_description_xml`], exposed to the packager by the
-//! [`metadata`] symbols.
+//! Instantiation picks the model whose GUID / instantiation token ([`guid::guid`],
+//! derived from the description's fingerprint and this crate's version) equals the
+//! one passed in, so the same `.so` is copied into every FMU as
+//! `binaries/linux64/<Model>.so` (FMI 2.0) or `binaries/x86_64-linux/<Model>.so`
+//! (FMI 3.0). The XML comes from each standard's writer, exposed to the packager by
+//! the [`metadata`] symbols.
 //!
-//! Conduct, as Reference-FMUs: the legality of every call per state is a table of
-//! masks ([`legality`]); every refused call returns fmi2Error, logs exactly one
-//! sentence with the expected and actual values, and leaves the instance exactly as
-//! it was (plant and state machine), so the instance stays usable. A panic never
-//! crosses the C ABI: it becomes fmi2Fatal. There is no mutable global state.
-//! Units are SI with radians; times are in seconds.
+//! Layout: what the standards share ([`instance`], [`variables`], [`units`],
+//! [`snapshot`], [`guid`], [`log`], [`resources`]) beside one module per standard
+//! ([`fmi2`], [`fmi3`]), each with its own types, legality table, functions and XML
+//! writer. No module knows any model by name.
+//!
+//! Conduct, as Reference-FMUs: the legality of every call per state is a table;
+//! every refused call logs exactly one sentence with the expected and actual values
+//! and leaves the model exactly as it was, while the state machine moves as the
+//! standard says (FMI 2.0: to the error state; FMI 3.0: to Terminated). A step that
+//! cannot be taken is a Discard at the last successful time, never OK with NaN. A
+//! panic never crosses the C ABI: it becomes Fatal. There is no mutable global
+//! state. Units are SI with radians; times are in seconds.
 
+pub mod catalog;
+pub mod ffi;
 pub mod fmi2;
+pub mod fmi3;
 pub mod fmu_state;
 pub mod guid;
 pub mod instance;
-pub mod legality;
+pub mod interface;
 pub mod log;
 pub mod metadata;
-pub mod model_description;
+pub mod resources;
 pub mod snapshot;
+pub mod status;
 pub mod units;
 pub mod variables;
+pub mod xml;

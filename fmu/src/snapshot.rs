@@ -19,7 +19,7 @@ use crate::fmu_state::Saved;
 /// First bytes of every serialized state.
 pub const MAGIC: [u8; 8] = *b"ATTFMUS\0";
 /// Bumped whenever [`Saved`] or its encoding changes.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 /// Largest payload accepted (bytes): far above any model's state, and it bounds
 /// what a corrupted length prefix can make the decoder allocate.
 const LIMIT: usize = 16 * 1024 * 1024;
@@ -84,9 +84,19 @@ mod tests {
     fn sample() -> Saved {
         let mut plant = (attitude::models::CATALOG[0].create)().unwrap();
         plant.step(0.25).unwrap();
-        let mut values = vec![0.0; plant.state().len() + plant.description().outputs.len()];
-        plant.all_outputs(&mut values);
-        Saved { state: 8, stop_time: Some(3.5), values, values_stale: false, plant: plant.snapshot() }
+        let mut outputs = vec![0.0; plant.description().outputs.len()];
+        plant.outputs(&mut outputs);
+        Saved {
+            standard: 2,
+            interface: crate::interface::Interface::CoSimulation,
+            machine_state: 32,
+            set_since_step: false,
+            start_time: 0.0,
+            stop_time: Some(3.5),
+            outputs,
+            outputs_valid: true,
+            plant: plant.snapshot(),
+        }
     }
 
     #[test]
@@ -116,7 +126,7 @@ mod tests {
         check(deserialize("{guid}", &bad), "start with");
         let mut bad = bytes.clone();
         bad[8] = 99;
-        check(deserialize("{guid}", &bad), "format version 1 but it was 99");
+        check(deserialize("{guid}", &bad), "format version 2 but it was 99");
         // A payload cut short, with a header that agrees with the cut: the decoder refuses.
         let g = "{guid}".len();
         let mut cut = bytes[..bytes.len() - 10].to_vec();

@@ -31,8 +31,10 @@ pub const UNITS: &[(&str, BaseUnit)] = &[
     ("kg", unit(1, 0, 0, 0)),
     ("rad", unit(0, 0, 0, 1)),
     ("rad/s", unit(0, 0, -1, 1)),
+    ("rad/s2", unit(0, 0, -2, 1)),
     ("1/s", unit(0, 0, -1, 0)),
     ("m/s", unit(0, 1, -1, 0)),
+    ("m/s2", unit(0, 1, -2, 0)),
     ("N", unit(1, 1, -2, 0)),
     ("N.m", unit(1, 2, -2, 0)),
     ("kg.m2", unit(1, 2, 0, 0)),
@@ -74,7 +76,7 @@ mod tests {
 
     #[test]
     fn every_catalog_unit_is_known() {
-        for e in attitude::models::CATALOG {
+        for e in crate::catalog::entries() {
             let d = e.description;
             for v in d.parameters.iter().chain(d.inputs).chain(d.states).chain(d.outputs) {
                 assert!(v.unit == DIMENSIONLESS || base_unit(v.unit).is_some(), "{}.{} has unknown unit {}", d.name, v.name, v.unit);

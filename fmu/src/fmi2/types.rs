@@ -55,7 +55,7 @@ pub enum fmi2Status {
 
 /// `fmi2Type`: which interface an instance is created for.
 pub type fmi2Type = c_int;
-/// Model exchange (not provided by this binary).
+/// Model exchange.
 pub const fmi2ModelExchange: fmi2Type = 0;
 /// Co-simulation.
 pub const fmi2CoSimulation: fmi2Type = 1;
@@ -73,16 +73,16 @@ pub const fmi2Terminated: fmi2StatusKind = 3;
 
 /// The logger: C-variadic and printf-like. It is always called with the format
 /// `"%s"` and the message, so a `%` in a message is never interpreted.
-pub type fmi2CallbackLogger = Option<
-    unsafe extern "C" fn(
-        componentEnvironment: fmi2ComponentEnvironment,
-        instanceName: fmi2String,
-        status: fmi2Status,
-        category: fmi2String,
-        message: fmi2String,
-        ...
-    ),
->;
+pub type fmi2CallbackLoggerFn = unsafe extern "C" fn(
+    componentEnvironment: fmi2ComponentEnvironment,
+    instanceName: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    message: fmi2String,
+    ...
+);
+/// The logger as the callbacks struct holds it (NULL allowed).
+pub type fmi2CallbackLogger = Option<fmi2CallbackLoggerFn>;
 /// `calloc`-like allocator (unused: `canNotUseMemoryManagementFunctions="true"`).
 pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
 /// `free`-like deallocator (unused).
@@ -104,4 +104,22 @@ pub struct fmi2CallbackFunctions {
     pub stepFinished: fmi2StepFinished,
     /// Passed back unchanged as the logger's first argument.
     pub componentEnvironment: fmi2ComponentEnvironment,
+}
+
+/// What `fmi2NewDiscreteStates` reports about the event just handled.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct fmi2EventInfo {
+    /// Another event iteration is needed.
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    /// The FMU asks to end the simulation.
+    pub terminateSimulation: fmi2Boolean,
+    /// The nominal values of the states changed.
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    /// The values of the states changed (re-initialised).
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    /// `nextEventTime` is defined.
+    pub nextEventTimeDefined: fmi2Boolean,
+    /// The next time event [s].
+    pub nextEventTime: fmi2Real,
 }

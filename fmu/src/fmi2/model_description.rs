@@ -1,0 +1,191 @@
+//! modelDescription.xml of FMI 2.0, generated from the model's description, offering
+//! Model Exchange and Co-Simulation from one set of variables.
+//!
+//! Variables come in value-reference order ([`crate::variables`]), so the XML index
+//! (1-based) of value reference `vr` is `vr + 1`. Parameters are `fixed` with
+//! `initial="exact"`; inputs are continuous with a start; states are outputs with
+//! `initial="exact"`, so importers set initial conditions by the state's own name;
+//! calculated outputs have no start; `der(x)` are calculated locals with
+//! `derivative` naming their state. `<InitialUnknowns>` lists exactly what FMPy
+//! derives: the calculated outputs and the derivatives.
+
+use attitude::ModelDescription;
+
+use super::common::layout;
+use crate::guid::guid;
+use crate::variables::{Layout, Slot};
+use crate::xml::{description, escape, generation_tool, log_categories, number, unit_attribute, unit_definitions};
+
+fn attributes(slot: Slot) -> &'static str {
+    match slot {
+        Slot::Parameter(_) => r#"causality="parameter" variability="fixed" initial="exact""#,
+        Slot::Input(_) => r#"causality="input" variability="continuous""#,
+        Slot::State(_) => r#"causality="output" variability="continuous" initial="exact""#,
+        Slot::Output(_) => r#"causality="output" variability="continuous" initial="calculated""#,
+        Slot::Derivative(_) => r#"causality="local" variability="continuous" initial="calculated""#,
+        Slot::Time => unreachable!("FMI 2.0 declares no time variable"),
+    }
+}
+
+fn real_element(l: &Layout, slot: Slot) -> String {
+    let unit = unit_attribute(l, slot);
+    let start = match l.variable(slot) {
+        Some(v) if !matches!(slot, Slot::Output(_)) => format!(r#" start="{}""#, number(v.start)),
+        _ => String::new(),
+    };
+    let nominal = match l.variable(slot) {
+        Some(v) if v.nominal != 1.0 => format!(r#" nominal="{}""#, number(v.nominal)),
+        _ => String::new(),
+    };
+    let derivative = match slot {
+        Slot::Derivative(i) => format!(r#" derivative="{}""#, l.vr(Slot::State(i)) + 1),
+        _ => String::new(),
+    };
+    format!("<Real{unit}{start}{nominal}{derivative}/>")
+}
+
+fn unknowns(tag: &str, indices: &[u32]) -> String {
+    if indices.is_empty() {
+        return String::new();
+    }
+    let mut x = format!("    <{tag}>\n");
+    for i in indices {
+        x += &format!("      <Unknown index=\"{i}\"/>\n");
+    }
+    x + &format!("    </{tag}>\n")
+}
+
+/// The modelDescription.xml of one model.
+pub fn model_description_xml(d: &'static ModelDescription) -> String {
+    let l = layout(d);
+    let name = escape(d.name);
+    let e = &d.default_experiment;
+    let capabilities = r#"canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true""#;
+    let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    x += &format!(
+        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{name}\" guid=\"{}\" description=\"{}\" generationTool=\"{}\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">\n",
+        guid(d),
+        escape(d.description),
+        escape(&generation_tool()),
+    );
+    x += &format!("  <ModelExchange modelIdentifier=\"{name}\" {capabilities}/>\n");
+    x += &format!("  <CoSimulation modelIdentifier=\"{name}\" canHandleVariableCommunicationStepSize=\"true\" {capabilities}/>\n");
+    x += &unit_definitions(&l);
+    x += &log_categories();
+    x += &format!(
+        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" tolerance=\"{}\" stepSize=\"{}\"/>\n",
+        number(e.start_time),
+        number(e.stop_time),
+        number(e.tolerance),
+        number(e.step_size)
+    );
+    x += "  <ModelVariables>\n";
+    for (vr, slot) in l.all() {
+        x += &format!("    <!-- Index {} -->\n", vr + 1);
+        x += &format!(
+            "    <ScalarVariable name=\"{}\" valueReference=\"{vr}\" description=\"{}\" {}>\n",
+            escape(&l.name(slot)),
+            escape(&description(&l, slot)),
+            attributes(slot)
+        );
+        x += &format!("      {}\n    </ScalarVariable>\n", real_element(&l, slot));
+    }
+    x += "  </ModelVariables>\n  <ModelStructure>\n";
+    let index_of = |pred: fn(Slot) -> bool| -> Vec<u32> { l.all().filter(|(_, s)| pred(*s)).map(|(vr, _)| vr + 1).collect() };
+    x += &unknowns("Outputs", &index_of(|s| matches!(s, Slot::State(_) | Slot::Output(_))));
+    x += &unknowns("Derivatives", &index_of(|s| matches!(s, Slot::Derivative(_))));
+    x += &unknowns("InitialUnknowns", &index_of(|s| matches!(s, Slot::Output(_) | Slot::Derivative(_))));
+    x += "  </ModelStructure>\n</fmiModelDescription>\n";
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::units::DIMENSIONLESS;
+
+    fn parse_each(f: impl Fn(&Layout, &roxmltree::Document)) {
+        for entry in crate::catalog::entries() {
+            let xml = model_description_xml(entry.description);
+            let doc = roxmltree::Document::parse(&xml).unwrap_or_else(|e| panic!("{} XML is not well formed: {e}", entry.description.name));
+            f(&layout(entry.description), &doc);
+        }
+    }
+
+    fn elements<'a>(doc: &'a roxmltree::Document, tag: &str) -> Vec<roxmltree::Node<'a, 'a>> {
+        doc.descendants().filter(|n| n.has_tag_name(tag)).collect()
+    }
+
+    #[test]
+    fn root_attributes_and_both_interfaces() {
+        parse_each(|l, doc| {
+            let d = l.description;
+            let root = doc.root_element();
+            assert_eq!(root.attribute("fmiVersion"), Some("2.0"));
+            assert_eq!(root.attribute("modelName"), Some(d.name));
+            assert_eq!(root.attribute("guid"), Some(guid(d).as_str()));
+            for tag in ["ModelExchange", "CoSimulation"] {
+                let el = elements(doc, tag);
+                assert_eq!(el.len(), 1, "{tag}");
+                assert_eq!(el[0].attribute("modelIdentifier"), Some(d.name));
+                for flag in ["canNotUseMemoryManagementFunctions", "canGetAndSetFMUstate", "canSerializeFMUstate", "providesDirectionalDerivative"] {
+                    assert_eq!(el[0].attribute(flag), Some("true"), "{tag} {flag}");
+                }
+            }
+            let de = &elements(doc, "DefaultExperiment")[0];
+            assert_eq!(de.attribute("stepSize").unwrap().parse::<f64>().unwrap(), d.default_experiment.step_size);
+        });
+    }
+
+    #[test]
+    fn variables_follow_the_layout_and_round_trip_starts() {
+        parse_each(|l, doc| {
+            let vars = elements(doc, "ScalarVariable");
+            assert_eq!(vars.len(), l.count());
+            for (node, (vr, slot)) in vars.iter().zip(l.all()) {
+                assert_eq!(node.attribute("valueReference").unwrap().parse::<u32>().unwrap(), vr);
+                assert_eq!(node.attribute("name"), Some(l.name(slot).as_str()));
+                let real = node.children().find(|n| n.has_tag_name("Real")).expect("Real element");
+                let start = real.attribute("start").map(|s| s.parse::<f64>().unwrap());
+                match (slot, l.variable(slot)) {
+                    (Slot::Output(_) | Slot::Derivative(_), _) => assert_eq!(start, None),
+                    (_, Some(v)) => assert_eq!(start.map(f64::to_bits), Some(v.start.to_bits()), "{}", v.name),
+                    _ => unreachable!(),
+                }
+                if let Slot::Derivative(i) = slot {
+                    assert_eq!(real.attribute("derivative").unwrap().parse::<u32>().unwrap(), l.vr(Slot::State(i)) + 1);
+                }
+            }
+        });
+    }
+
+    #[test]
+    fn every_unit_used_is_defined() {
+        parse_each(|l, doc| {
+            let defined: Vec<&str> = elements(doc, "Unit").iter().map(|u| u.attribute("name").unwrap()).collect();
+            for real in elements(doc, "Real") {
+                if let Some(u) = real.attribute("unit") {
+                    assert!(defined.contains(&u), "{} uses undefined unit {u}", l.description.name);
+                }
+            }
+            assert!(!defined.contains(&DIMENSIONLESS));
+        });
+    }
+
+    #[test]
+    fn model_structure_lists_outputs_derivatives_and_fmpys_initial_unknowns() {
+        parse_each(|l, doc| {
+            let d = l.description;
+            let listed = |tag: &str| -> Vec<u32> {
+                elements(doc, tag).first().map_or(vec![], |n| {
+                    n.children().filter(|c| c.has_tag_name("Unknown")).map(|c| c.attribute("index").unwrap().parse().unwrap()).collect()
+                })
+            };
+            assert_eq!(listed("Outputs").len(), d.states.len() + d.outputs.len());
+            assert_eq!(listed("Derivatives"), (0..d.states.len()).map(|i| l.vr(Slot::Derivative(i)) + 1).collect::<Vec<_>>());
+            let mut expected: Vec<u32> = (0..d.outputs.len()).map(|i| l.vr(Slot::Output(i)) + 1).collect();
+            expected.extend(listed("Derivatives"));
+            assert_eq!(listed("InitialUnknowns"), expected);
+        });
+    }
+}

@@ -1,0 +1,120 @@
+//! modelDescription.xml of FMI 3.0, generated from the model's description, offering
+//! Model Exchange and Co-Simulation from one set of typed variables.
+//!
+//! The variables and their value references are those of FMI 2.0 ([`crate::variables`]),
+//! declared as `<Float64>`, plus the one independent variable `time`. The model
+//! structure lists every output, every state derivative and the initial unknowns
+//! (calculated outputs and derivatives), by value reference.
+
+use attitude::ModelDescription;
+
+use super::common::layout;
+use crate::guid::guid;
+use crate::variables::{Layout, Slot};
+use crate::xml::{description, escape, generation_tool, log_categories, number, unit_attribute, unit_definitions};
+
+fn attributes(slot: Slot) -> &'static str {
+    match slot {
+        Slot::Parameter(_) => r#"causality="parameter" variability="fixed" initial="exact""#,
+        Slot::Input(_) => r#"causality="input" variability="continuous""#,
+        Slot::State(_) => r#"causality="output" variability="continuous" initial="exact""#,
+        Slot::Output(_) => r#"causality="output" variability="continuous" initial="calculated""#,
+        Slot::Derivative(_) => r#"causality="local" variability="continuous" initial="calculated""#,
+        Slot::Time => r#"causality="independent" variability="continuous""#,
+    }
+}
+
+fn variable(l: &Layout, vr: u32, slot: Slot) -> String {
+    let mut extra = String::new();
+    if let Some(v) = l.variable(slot) {
+        if !matches!(slot, Slot::Output(_)) {
+            extra += &format!(r#" start="{}""#, number(v.start));
+        }
+        if v.nominal != 1.0 {
+            extra += &format!(r#" nominal="{}""#, number(v.nominal));
+        }
+    }
+    if let Slot::Derivative(i) = slot {
+        extra += &format!(r#" derivative="{}""#, l.vr(Slot::State(i)));
+    }
+    format!(
+        "    <Float64 name=\"{}\" valueReference=\"{vr}\" description=\"{}\" {}{}{extra}/>\n",
+        escape(&l.name(slot)),
+        escape(&description(l, slot)),
+        attributes(slot),
+        unit_attribute(l, slot),
+    )
+}
+
+/// The modelDescription.xml of one model.
+pub fn model_description_xml(d: &'static ModelDescription) -> String {
+    let l = layout(d);
+    let name = escape(d.name);
+    let e = &d.default_experiment;
+    let capabilities = r#"canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true""#;
+    let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    x += &format!(
+        "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"{name}\" instantiationToken=\"{}\" description=\"{}\" generationTool=\"{}\" variableNamingConvention=\"flat\">\n",
+        guid(d),
+        escape(d.description),
+        escape(&generation_tool()),
+    );
+    x += &format!("  <ModelExchange modelIdentifier=\"{name}\" needsCompletedIntegratorStep=\"true\" {capabilities}/>\n");
+    x += &format!(
+        "  <CoSimulation modelIdentifier=\"{name}\" canHandleVariableCommunicationStepSize=\"true\" hasEventMode=\"false\" {capabilities}/>\n"
+    );
+    x += &unit_definitions(&l);
+    x += &log_categories();
+    x += &format!(
+        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" tolerance=\"{}\" stepSize=\"{}\"/>\n",
+        number(e.start_time),
+        number(e.stop_time),
+        number(e.tolerance),
+        number(e.step_size)
+    );
+    x += "  <ModelVariables>\n";
+    for (vr, slot) in l.all() {
+        x += &variable(&l, vr, slot);
+    }
+    x += "  </ModelVariables>\n  <ModelStructure>\n";
+    for (tag, pred) in [
+        ("Output", (|s| matches!(s, Slot::State(_) | Slot::Output(_))) as fn(Slot) -> bool),
+        ("ContinuousStateDerivative", |s| matches!(s, Slot::Derivative(_))),
+        ("InitialUnknown", |s| matches!(s, Slot::Output(_) | Slot::Derivative(_))),
+    ] {
+        for (vr, _) in l.all().filter(|(_, s)| pred(*s)) {
+            x += &format!("    <{tag} valueReference=\"{vr}\"/>\n");
+        }
+    }
+    x += "  </ModelStructure>\n</fmiModelDescription>\n";
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn typed_variables_one_independent_and_unique_value_references() {
+        for entry in crate::catalog::entries() {
+            let d = entry.description;
+            let xml = model_description_xml(d);
+            let doc = roxmltree::Document::parse(&xml).unwrap();
+            let root = doc.root_element();
+            assert_eq!(root.attribute("fmiVersion"), Some("3.0"));
+            assert_eq!(root.attribute("instantiationToken"), Some(guid(d).as_str()));
+            let vars: Vec<_> = doc.descendants().filter(|n| n.has_tag_name("Float64")).collect();
+            let l = layout(d);
+            assert_eq!(vars.len(), l.count());
+            assert_eq!(vars.iter().filter(|v| v.attribute("causality") == Some("independent")).count(), 1);
+            let mut vrs: Vec<u32> = vars.iter().map(|v| v.attribute("valueReference").unwrap().parse().unwrap()).collect();
+            vrs.dedup();
+            assert_eq!(vrs.len(), vars.len());
+            let derivatives = doc.descendants().filter(|n| n.has_tag_name("ContinuousStateDerivative")).count();
+            assert_eq!(derivatives, d.states.len());
+            for tag in ["ModelExchange", "CoSimulation"] {
+                assert!(doc.descendants().any(|n| n.has_tag_name(tag)), "{tag}");
+            }
+        }
+    }
+}

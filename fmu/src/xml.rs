@@ -1,0 +1,129 @@
+//! What both standards' XML writers share: escaping, numbers that read back to the
+//! same bits, and the unit definitions of a layout.
+
+use crate::units::{BaseUnit, DIMENSIONLESS, base_unit};
+use crate::variables::{Layout, Slot};
+
+/// Escapes text for an XML attribute value.
+pub fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            '\n' => out.push_str("&#10;"),
+            '\r' => out.push_str("&#13;"),
+            '\t' => out.push_str("&#9;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// A number that reads back to the same `f64` (shortest round-trip form).
+pub fn number(x: f64) -> String {
+    assert!(x.is_finite(), "a model description holds the non-finite number {x}");
+    format!("{x:?}")
+}
+
+/// The base-unit exponents of a slot's unit: a derivative's are its state's with one
+/// more 1/s, so they are right whatever the state's unit is.
+fn slot_base_unit(layout: &Layout, slot: Slot) -> Option<BaseUnit> {
+    match slot {
+        Slot::Derivative(i) => {
+            let unit = layout.description.states[i].unit;
+            let base = if unit == DIMENSIONLESS { Some(BaseUnit::default()) } else { base_unit(unit) };
+            base.map(|b| BaseUnit { s: b.s - 1, ..b })
+        }
+        s => base_unit(&layout.unit(s)),
+    }
+}
+
+/// The units a layout uses, in order of first use, without the dimensionless one,
+/// with their base-unit exponents where known.
+pub fn units_used(layout: &Layout) -> Vec<(String, Option<BaseUnit>)> {
+    let mut units: Vec<(String, Option<BaseUnit>)> = Vec::new();
+    for (_, slot) in layout.all() {
+        let u = layout.unit(slot);
+        if u != DIMENSIONLESS && !units.iter().any(|(n, _)| *n == u) {
+            units.push((u, slot_base_unit(layout, slot)));
+        }
+    }
+    units
+}
+
+/// `<UnitDefinitions>` (empty string when nothing has a unit).
+pub fn unit_definitions(layout: &Layout) -> String {
+    let units = units_used(layout);
+    if units.is_empty() {
+        return String::new();
+    }
+    let mut x = String::from("  <UnitDefinitions>\n");
+    for (u, base) in units {
+        match base {
+            Some(b) => x += &format!("    <Unit name=\"{}\"><BaseUnit{}/></Unit>\n", escape(&u), b.xml_attributes()),
+            // Still defined (validators require it), only without exponents.
+            None => x += &format!("    <Unit name=\"{}\"/>\n", escape(&u)),
+        }
+    }
+    x + "  </UnitDefinitions>\n"
+}
+
+/// `<LogCategories>`.
+pub fn log_categories() -> String {
+    let mut x = String::from("  <LogCategories>\n");
+    for (_, name, description) in crate::log::CATEGORIES {
+        x += &format!("    <Category name=\"{}\" description=\"{}\"/>\n", name.to_string_lossy(), escape(description));
+    }
+    x + "  </LogCategories>\n"
+}
+
+/// The ` unit="..."` attribute of a slot (none for dimensionless).
+pub fn unit_attribute(layout: &Layout, slot: Slot) -> String {
+    let u = layout.unit(slot);
+    if u == DIMENSIONLESS { String::new() } else { format!(" unit=\"{}\"", escape(&u)) }
+}
+
+/// The description of a slot's variable.
+pub fn description(layout: &Layout, slot: Slot) -> String {
+    match slot {
+        Slot::Derivative(i) => format!("Time derivative of {}", layout.description.states[i].name),
+        Slot::Time => "Simulation time".to_string(),
+        s => layout.variable(s).map(|v| v.description.to_string()).unwrap_or_default(),
+    }
+}
+
+/// `generationTool`: this crate and its version.
+pub fn generation_tool() -> String {
+    format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn text_is_escaped_and_numbers_round_trip() {
+        assert_eq!(escape(r#"a<b & "c" 'd'>"#), "a&lt;b &amp; &quot;c&quot; &apos;d&apos;&gt;");
+        for x in [0.1, 1e-10, std::f64::consts::FRAC_1_SQRT_2, -2.5e300, 4000.0, 0.0] {
+            assert_eq!(number(x).parse::<f64>().unwrap().to_bits(), x.to_bits());
+        }
+    }
+
+    #[test]
+    fn derivative_units_have_one_more_inverse_second() {
+        for e in crate::catalog::entries() {
+            let l = Layout { description: e.description, with_time: true };
+            for (i, v) in e.description.states.iter().enumerate() {
+                let base = slot_base_unit(&l, Slot::Derivative(i));
+                let state = if v.unit == DIMENSIONLESS { Some(BaseUnit::default()) } else { base_unit(v.unit) };
+                if let (Some(b), Some(s)) = (base, state) {
+                    assert_eq!(b.s, s.s - 1, "{}", v.name);
+                }
+            }
+        }
+    }
+}
