@@ -25,7 +25,8 @@ enum Command {
     /// Principal moments and axes C_p of an inertia tensor (eq. 13.31), optionally
     /// moved to another point by the parallel-axes theorem first.
     Inertia(inertia_command::InertiaArgs),
-    /// Write one FMI 2.0 co-simulation FMU per model (after `cargo build --release --workspace`).
+    /// Write FMI 2.0 / 3.0 FMUs (Model Exchange and Co-Simulation) of every model and
+    /// controller, closed loops as SSP packages, cross-check artifacts (after `cargo build --release --workspace`).
     Fmu(fmu_package::FmuArgs),
 }
 
