@@ -47,8 +47,8 @@ fn c_abi(fmu: &Fmu, with_io: bool) -> Vec<f64> {
     let callbacks = Capture::null_logger();
     let vrs = value_references(&fmu.xml(MODEL));
     let d = attitude::models::find(MODEL).unwrap().description;
-    // Value references 0.. are the states then the calculated outputs.
-    let outputs: Vec<u32> = (0..(d.states.len() + d.outputs.len()) as u32).collect();
+    // The states and the calculated outputs, by name from the XML.
+    let outputs: Vec<u32> = d.states.iter().chain(d.outputs).map(|v| vrs.iter().find(|(n, _)| n == v.name).unwrap().1).collect();
     let inputs: Vec<u32> = ["M_x", "M_y", "M_z"].iter().map(|n| vrs.iter().find(|(v, _)| v == n).unwrap().1).collect();
     unsafe {
         let c = (fmu.Instantiate)(c"bench".as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &*callbacks, 0, 0);

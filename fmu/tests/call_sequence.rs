@@ -26,13 +26,18 @@ fn plant_values(plant: &mut dyn Plant, names: &[(String, u32)]) -> Vec<f64> {
     let d = plant.description();
     let mut y = vec![0.0; d.states.len() + d.outputs.len()];
     plant.all_outputs(&mut y);
+    let mut dx = vec![0.0; d.states.len()];
+    plant.derivatives(&mut dx);
     names
         .iter()
-        .map(|(n, _)| match d.find(n).unwrap() {
+        .map(|(n, _)| match n.strip_prefix("der(").and_then(|s| s.strip_suffix(')')) {
+            Some(state) => dx[d.find(state).unwrap().1],
+            None => match d.find(n).unwrap() {
             (VariableGroup::State, i) => y[i],
             (VariableGroup::Output, i) => y[d.states.len() + i],
             (VariableGroup::Input, i) => plant.inputs()[i],
             (VariableGroup::Parameter, i) => plant.parameters()[i],
+            },
         })
         .collect()
 }
@@ -58,6 +63,15 @@ fn in_process(steps: usize, names: &[(String, u32)]) -> Result<Vec<Vec<f64>>, Pl
         rows.push(plant_values(plant.as_mut(), names));
     }
     Ok(rows)
+}
+
+/// An instance created with loggingOn = true, initialized.
+fn initialized_with_logging(fmu: &Fmu) -> Instance<'_> {
+    let inst = Instance::new_logging(fmu, MODEL, true);
+    inst.ok("fmi2SetupExperiment", unsafe { (fmu.SetupExperiment)(inst.c, 1, TOL, T0, 0, 0.0) });
+    inst.ok("fmi2EnterInitializationMode", unsafe { (fmu.EnterInitializationMode)(inst.c) });
+    inst.ok("fmi2ExitInitializationMode", unsafe { (fmu.ExitInitializationMode)(inst.c) });
+    inst
 }
 
 /// Instantiate, SetupExperiment, start values, initialization: as FMPy does it.
@@ -104,12 +118,14 @@ fn fmpy_like_sequence_equals_the_in_process_run_bit_for_bit() {
     let mut terminated = 1;
     inst.ok("fmi2GetBooleanStatus", unsafe { (fmu.GetBooleanStatus)(inst.c, fmi2Terminated, &mut terminated) });
     assert_eq!(terminated, 0);
+    assert!(inst.log.take().is_empty(), "successful calls log nothing");
     let mut status = OK;
     assert_eq!(unsafe { (fmu.GetStatus)(inst.c, fmi2DoStepStatus, &mut status) }, DISCARD);
     let mut r = 0.0;
     assert_eq!(unsafe { (fmu.GetRealStatus)(inst.c, fmi2DoStepStatus, &mut r) }, DISCARD);
     inst.ok("fmi2Terminate", unsafe { (fmu.Terminate)(inst.c) });
-    assert!(inst.log.take().is_empty(), "nothing is logged with loggingOn = false");
+    let discards = inst.log.take();
+    assert_eq!(discards.len(), 2, "each Discard says why: {discards:?}");
 }
 
 #[test]
@@ -118,9 +134,11 @@ fn reset_returns_to_the_xml_defaults_and_runs_again_identically() {
     let inst = initialized(&fmu, None);
     let first: Vec<Vec<f64>> = (0..20).map(|k| step(&inst, k)).collect();
     inst.ok("fmi2Reset", unsafe { (fmu.Reset)(inst.c) });
-    // Just instantiated: DoStep is illegal, parameters settable, defaults back.
+    // Just instantiated: DoStep is illegal (and puts the instance in the error state,
+    // from which Reset comes back), parameters settable, defaults back.
     assert_eq!(unsafe { (fmu.DoStep)(inst.c, T0, H, 1) }, ERROR);
     inst.log.take();
+    inst.ok("fmi2Reset after the error", unsafe { (fmu.Reset)(inst.c) });
     let d = attitude::models::find(MODEL).unwrap().description;
     inst.ok("fmi2EnterInitializationMode", unsafe { (fmu.EnterInitializationMode)(inst.c) });
     let (j, w) = (inst.vr("J_xx"), inst.vr("omega_x"));
@@ -218,32 +236,41 @@ fn a_null_logger_is_accepted_and_misuse_still_fails_cleanly() {
         let vr = [9999u32];
         let mut v = [0.0];
         assert_eq!((fmu.SetReal)(c, vr.as_ptr(), 1, v.as_ptr()), ERROR);
+        assert_eq!((fmu.Reset)(c), OK);
+        assert_eq!((fmu.SetReal)(c, vr.as_ptr(), 1, v.as_ptr()), ERROR);
+        assert_eq!((fmu.Reset)(c), OK);
         assert_eq!((fmu.SetupExperiment)(c, 1, 1e-8, 0.0, 0, 0.0), OK);
         assert_eq!((fmu.EnterInitializationMode)(c), OK);
         assert_eq!((fmu.ExitInitializationMode)(c), OK);
         assert_eq!((fmu.DoStep)(c, 0.0, H, 1), OK);
         assert_eq!((fmu.GetReal)(c, [0u32].as_ptr(), 1, v.as_mut_ptr()), OK);
-        assert_eq!((fmu.GetDirectionalDerivative)(c, std::ptr::null(), 0, std::ptr::null(), 0, std::ptr::null(), std::ptr::null_mut()), ERROR);
+        assert_eq!((fmu.GetDirectionalDerivative)(c, std::ptr::null(), 0, std::ptr::null(), 0, std::ptr::null(), std::ptr::null_mut()), OK);
+        assert_eq!((fmu.GetDirectionalDerivative)(c, std::ptr::null(), 1, std::ptr::null(), 0, std::ptr::null(), std::ptr::null_mut()), ERROR);
         (fmu.FreeInstance)(c);
     }
 }
 
 #[test]
-fn debug_messages_appear_only_with_logging_on() {
+fn debug_messages_appear_only_when_switched_on_by_set_debug_logging() {
     let fmu = Fmu::load();
-    let inst = initialized(&fmu, None);
+    // loggingOn at instantiation (as libcosim passes it) switches on no debug category.
+    let inst = initialized_with_logging(&fmu);
     step(&inst, 0);
     assert!(inst.log.take().is_empty());
     inst.ok("fmi2SetDebugLogging", unsafe { (fmu.SetDebugLogging)(inst.c, 1, 0, std::ptr::null()) });
     step(&inst, 1);
     let records = inst.log.take();
     assert_eq!(records.len(), 1, "{records:?}");
-    assert_eq!((records[0].status, records[0].category.as_str()), (0, "logDebug"));
+    assert_eq!((records[0].status, records[0].category.as_str()), (0, "logSteps"));
     assert_eq!(records[0].instance, "test-RigidSpacecraft");
     let cats = [c"logStatusError".as_ptr()];
     inst.ok("fmi2SetDebugLogging", unsafe { (fmu.SetDebugLogging)(inst.c, 1, 1, cats.as_ptr()) });
     step(&inst, 2);
-    assert!(inst.log.take().is_empty(), "logDebug is not among the enabled categories");
+    assert!(inst.log.take().is_empty(), "logSteps is not among the enabled categories");
+    // Switched off: the status categories stay, debug ones go.
+    inst.ok("fmi2SetDebugLogging", unsafe { (fmu.SetDebugLogging)(inst.c, 0, 0, std::ptr::null()) });
+    step(&inst, 3);
+    assert!(inst.log.take().is_empty());
 }
 
 #[test]

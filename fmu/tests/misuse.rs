@@ -1,33 +1,42 @@
 //! Every misuse returns fmi2Error, logs exactly one sentence with the expected and
-//! actual values (through a real C-variadic logger), and leaves the instance
-//! exactly as it was: the serialized FMU state (plant, state machine state, output
-//! buffer) and every value read back are bit-identical before and after, and the
-//! instance goes on working.
+//! actual values (through a real C-variadic logger), and leaves the model exactly as
+//! it was while the state machine moves to the error state, as the standard says:
+//! the saved FMU state (plant, experiment, outputs) is bit-identical before and
+//! after except for its state bits, every value read back (in the error state, for
+//! debugging) is the same, and restoring the FMU state saved before the call, the
+//! standard's way back, lets the instance go on.
 
 mod common;
 
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 
+use attitude_fmu::fmu_state::Saved;
 use common::*;
 
 const MODEL: &str = "RigidSpacecraft";
 const H: f64 = 0.01;
 
-/// Runs `call`, which must be refused, and checks the one sentence and that nothing
-/// changed. Returns the sentence.
+/// Runs `call`, which must be refused, and checks the one sentence, that the model
+/// did not change and that the instance is in the error state; then restores the
+/// FMU state saved before the call. Returns the sentence.
 fn refused(inst: &Instance, what: &str, readable: bool, call: impl FnOnce() -> fmi2Status) -> String {
     let values_before = readable.then(|| inst.get_all());
-    let before = inst.serialized();
+    let before = inst.saved();
+    let handle = inst.save();
     inst.log.take();
     let status = call();
     let records = inst.log.take();
     assert_eq!(status, ERROR, "{what}: status (log: {records:?})");
     let sentence = one_error_sentence(what, &records);
+    let after = inst.saved();
+    assert_eq!(after.machine_state, attitude_fmu::fmi2::legality::State::Error as u32, "{what}: the error state follows an fmi2Error");
+    assert_eq!(Saved { machine_state: before.machine_state, ..after }, before, "{what}: the model changed");
     if let Some(v) = values_before {
         assert_bits_eq(what, &inst.get_all(), &v);
     }
-    assert_eq!(inst.serialized(), before, "{what}: the instance changed");
+    inst.restore(handle);
+    assert_eq!(inst.saved(), before, "{what}: restoring the FMU state did not bring the instance back");
     sentence
 }
 
@@ -92,7 +101,7 @@ fn instantiate_refuses_a_wrong_guid_type_or_name_with_one_sentence() {
         // A '%' in the GUID proves the message is never used as a format string.
         ("wrong GUID", c"inst".as_ptr(), fmi2CoSimulation, c"{%s%n%s-bogus}".as_ptr(), &["{%s%n%s-bogus}", "expected fmuGUID", &guid_of(&xml)]),
         ("NULL GUID", c"inst".as_ptr(), fmi2CoSimulation, null(), &["fmuGUID"]),
-        ("model exchange", c"inst".as_ptr(), fmi2ModelExchange, guid.as_ptr(), &["fmuType", "but it was 0"]),
+        ("unknown interface", c"inst".as_ptr(), 7, guid.as_ptr(), &["fmuType", "but it was 7"]),
         ("empty name", c"".as_ptr(), fmi2CoSimulation, guid.as_ptr(), &["instanceName"]),
     ];
     for (what, name, kind, g, parts) in cases {
@@ -198,7 +207,7 @@ fn set_rules_follow_causality_and_state() {
     inst.ok("J_xx in Instantiated", set(j, 5000.0));
     inst.ok("omega_x in Instantiated", set(w, 0.2));
     let m = refused(&inst, "input in Instantiated", false, || set(m_x, 1.0));
-    contains(&m, &["M_x", "an input", "state Instantiated", "expected InitializationMode or StepComplete"]);
+    contains(&m, &["M_x", "an input", "state Instantiated", "expected InitializationMode, EventMode, ContinuousTimeMode or StepComplete"]);
     refused(&inst, "output in Instantiated", false, || set(t_rot, 1.0));
     setup(&inst, None);
     inst.ok("enter", unsafe { (f.EnterInitializationMode)(c) });
@@ -207,6 +216,8 @@ fn set_rules_follow_causality_and_state() {
     inst.ok("M_x in InitializationMode", set(m_x, 1.0));
     let m = refused(&inst, "output in InitializationMode", true, || set(t_rot, 1.0));
     contains(&m, &["T_rot", "a calculated output", "expected no state"]);
+    let m = refused(&inst, "derivative in InitializationMode", true, || set(inst.vr("der(omega_x)"), 1.0));
+    contains(&m, &["der(omega_x)", "a state derivative"]);
     // The calculated outputs in initialization mode already use the parameters set.
     let t = inst.get(&[t_rot])[0];
     let d = attitude::models::find(MODEL).unwrap().description;
@@ -214,11 +225,17 @@ fn set_rules_follow_causality_and_state() {
     let expected = 0.5 * (4500.0 * w0 * w0 + 7500.0 * w1 * w1 + 8500.0 * w2 * w2);
     assert!((t - expected).abs() <= 1e-12 * expected, "T_rot = {t}, expected {expected}");
     inst.ok("exit", unsafe { (f.ExitInitializationMode)(c) });
-    // StepComplete: inputs only (parameters are fixed).
+    // StepComplete: inputs only (parameters are fixed); a Get right after a Set is
+    // illegal until the next step.
     inst.ok("M_x in StepComplete", set(m_x, 2.0));
+    let mut v = [0.0];
+    let m = refused(&inst, "Get right after Set", false, || unsafe { (f.GetReal)(c, [m_x].as_ptr(), 1, v.as_mut_ptr()) });
+    contains(&m, &["fmi2GetReal right after a Set", "expected an fmi2DoStep in between"]);
+    inst.ok("step", unsafe { (f.DoStep)(c, 0.0, 0.01, 1) });
     let m = refused(&inst, "parameter in StepComplete", true, || set(j, 1.0));
     contains(&m, &["J_xx", "a parameter", "state StepComplete", "expected Instantiated or InitializationMode"]);
-    refused(&inst, "state in StepComplete", true, || set(w, 1.0));
+    let m = refused(&inst, "state in StepComplete", true, || set(w, 1.0));
+    contains(&m, &["omega_x", "a state", "expected Instantiated, InitializationMode or ContinuousTimeMode"]);
 }
 
 #[test]
@@ -247,24 +264,52 @@ fn a_failing_step_and_bad_parameters_leave_the_instance_usable() {
     let fmu = Fmu::load();
     let inst = stepping(&fmu, None);
     let (f, c) = (&fmu, inst.c);
-    // A torque so large the rates overflow within the step: the integration fails.
+    inst.ok("a first step", unsafe { (f.DoStep)(c, 0.0, H, 1) });
+    // A torque so large the rates overflow within the step: Discard, with the
+    // instance at its last successful time and the real cause named.
     inst.set("M_x", 1e308);
     inst.set("M_y", 1e308);
-    let m = refused(&inst, "failing step", true, || unsafe { (f.DoStep)(c, 0.0, H, 1) });
-    contains(&m, &["the step from t = 0.0 s to 0.01 s failed"]);
+    let before = inst.saved();
+    let handle = inst.save();
+    inst.log.take();
+    assert_eq!(unsafe { (f.DoStep)(c, H, H, 1) }, DISCARD);
+    let records = inst.log.take();
+    assert_eq!(records.len(), 1, "{records:?}");
+    assert_eq!((records[0].status, records[0].category.as_str()), (DISCARD as i32, "logStatusDiscard"));
+    let m = one_sentence("failing step", &records[0].message);
+    contains(&m, &["the step from t = 0.01 s to 0.02 s was not taken", "overflows", "stays at t = 0.01 s"]);
+    assert!(!m.contains("too small"), "{m}");
+    let mut t = 0.0;
+    inst.ok("last successful time", unsafe { (f.GetRealStatus)(c, fmi2LastSuccessfulTime, &mut t) });
+    assert_eq!(t, H);
+    let mut terminated = 0;
+    inst.ok("terminated", unsafe { (f.GetBooleanStatus)(c, fmi2Terminated, &mut terminated) });
+    assert_eq!(terminated, fmi2True, "after a Discard the slave cannot step on from stepFailed");
+    let after = inst.saved();
+    assert_eq!(after.machine_state, attitude_fmu::fmi2::legality::State::StepFailed as u32);
+    assert_eq!(Saved { machine_state: before.machine_state, set_since_step: before.set_since_step, ..after }, before);
+    let y = inst.get_all();
+    assert!(y.iter().all(|v| v.is_finite()), "never NaN after a Discard");
+    // Restoring the state before the step, with a sane torque, goes on.
+    inst.restore(handle);
     inst.set("M_x", 0.0);
     inst.set("M_y", 0.0);
-    inst.ok("step after the failure", unsafe { (f.DoStep)(c, 0.0, H, 1) });
+    inst.ok("step after the failure", unsafe { (f.DoStep)(c, H, H, 1) });
 
-    // Parameters are checked as a whole when initialization ends.
+    // Parameters are checked as a whole when initialization ends. An FMU state holding
+    // them could not be restored (restore checks every field), so Reset is the way back.
     let inst = Instance::new(&fmu, MODEL);
     setup(&inst, None);
     inst.set("J_xx", -4000.0);
     inst.ok("enter", unsafe { (f.EnterInitializationMode)(inst.c) });
-    let m = refused(&inst, "inadmissible parameters", false, || unsafe { (f.ExitInitializationMode)(inst.c) });
+    inst.log.take();
+    assert_eq!(unsafe { (f.ExitInitializationMode)(inst.c) }, ERROR);
+    let m = one_error_sentence("inadmissible parameters", &inst.log.take());
     contains(&m, &["fmi2ExitInitializationMode", "parameters are not admissible", "positive definite"]);
+    inst.ok("reset", unsafe { (f.Reset)(inst.c) });
+    setup(&inst, None);
     inst.set("J_xx", 4000.0);
-    inst.ok("exit after fixing", unsafe { (f.ExitInitializationMode)(inst.c) });
+    initialize(&inst);
 
     // So is the initial state.
     let inst = Instance::new(&fmu, MODEL);
@@ -272,9 +317,34 @@ fn a_failing_step_and_bad_parameters_leave_the_instance_usable() {
         inst.set(q, 0.0);
     }
     inst.ok("enter", unsafe { (f.EnterInitializationMode)(inst.c) });
-    let m = refused(&inst, "zero quaternion", false, || unsafe { (f.ExitInitializationMode)(inst.c) });
+    inst.log.take();
+    assert_eq!(unsafe { (f.ExitInitializationMode)(inst.c) }, ERROR);
+    let m = one_error_sentence("zero quaternion", &inst.log.take());
     contains(&m, &["initial state is not admissible", "quaternion"]);
+    inst.ok("reset", unsafe { (f.Reset)(inst.c) });
     refused(&inst, "bad tolerance", false, || unsafe { (f.SetupExperiment)(inst.c, 1, 0.0, 0.0, 0, 0.0) });
+}
+
+#[test]
+fn a_tolerance_no_step_can_meet_is_refused_when_set() {
+    let fmu = Fmu::load();
+    let inst = Instance::new(&fmu, MODEL);
+    let m = refused(&inst, "tolerance 1e-300", false, || unsafe { (fmu.SetupExperiment)(inst.c, 1, 1e-300, 0.0, 0, 0.0) });
+    contains(&m, &["1e-300", "double precision"]);
+}
+
+#[test]
+fn a_communication_point_may_differ_by_a_few_ulps_only() {
+    let fmu = Fmu::load();
+    let inst = Instance::new(&fmu, MODEL);
+    let t0 = 1e9;
+    inst.ok("setup", unsafe { (fmu.SetupExperiment)(inst.c, 1, 1e-10, t0, 0, 0.0) });
+    initialize(&inst);
+    let m = refused(&inst, "1e-4 s off at 1e9 s", true, || unsafe { (fmu.DoStep)(inst.c, t0 + 1e-4, H, 1) });
+    contains(&m, &["expected currentCommunicationPoint = 1000000000.0", "but it was 1000000000.0001"]);
+    // Two ulps are the same point.
+    let close = f64::from_bits(t0.to_bits() + 2);
+    inst.ok("two ulps off", unsafe { (fmu.DoStep)(inst.c, close, H, 1) });
 }
 
 #[test]
@@ -284,7 +354,7 @@ fn setup_experiment_arguments_are_checked() {
     let (f, c) = (&fmu, inst.c);
     for tol in [0.0, -1e-6, f64::NAN] {
         let m = refused(&inst, "bad tolerance", false, || unsafe { (f.SetupExperiment)(c, 1, tol, 0.0, 0, 0.0) });
-        contains(&m, &["expected a tolerance > 0"]);
+        contains(&m, &["the tolerance cannot be used", "positive"]);
     }
     let m = refused(&inst, "stop before start", false, || unsafe { (f.SetupExperiment)(c, 0, 0.0, 2.0, 1, 1.0) });
     contains(&m, &["expected stopTime >= startTime = 2.0", "but it was 1.0"]);
@@ -301,16 +371,21 @@ fn unsupported_functions_log_one_sentence() {
     let m = refused(&inst, "directional derivative", true, || unsafe {
         (f.GetDirectionalDerivative)(c, vr.as_ptr(), 1, vr.as_ptr(), 1, [1.0].as_ptr(), v.as_mut_ptr())
     });
-    contains(&m, &["providesDirectionalDerivative"]);
+    contains(&m, &["expected a state derivative, an output or a state as unknown", "J_xx"]);
     refused(&inst, "input derivatives", true, || unsafe { (f.SetRealInputDerivatives)(c, vr.as_ptr(), 1, [1].as_ptr(), [1.0].as_ptr()) });
     refused(&inst, "output derivatives", true, || unsafe { (f.GetRealOutputDerivatives)(c, vr.as_ptr(), 1, [1].as_ptr(), v.as_mut_ptr()) });
     refused(&inst, "cancel step", true, || unsafe { (f.CancelStep)(c) });
     let mut i = 0;
-    assert_eq!(unsafe { (f.GetIntegerStatus)(c, fmi2DoStepStatus, &mut i) }, DISCARD);
     let mut s = null();
+    inst.log.take();
+    assert_eq!(unsafe { (f.GetIntegerStatus)(c, fmi2DoStepStatus, &mut i) }, DISCARD);
     assert_eq!(unsafe { (f.GetStringStatus)(c, fmi2PendingStatus, &mut s) }, DISCARD);
     assert_eq!(unsafe { (f.GetBooleanStatus)(c, fmi2DoStepStatus, &mut i) }, DISCARD);
-    assert!(inst.log.take().is_empty(), "Discard is not an error and logs nothing with loggingOn = false");
+    // A Discard is not an error: the state stays, and each one says why.
+    let records = inst.log.take();
+    assert_eq!(records.len(), 3, "{records:?}");
+    assert!(records.iter().all(|r| r.category == "logStatusDiscard" && r.status == DISCARD as i32));
+    inst.ok("still stepping", unsafe { (f.DoStep)(c, 0.0, H, 1) });
 }
 
 #[test]

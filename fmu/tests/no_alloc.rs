@@ -6,7 +6,9 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::ffi::CString;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use attitude_fmu::fmi2::functions::*;
+use attitude_fmu::fmi2::co_simulation::*;
+use attitude_fmu::fmi2::common::*;
+use attitude_fmu::variables::Slot;
 use attitude_fmu::fmi2::types::*;
 
 struct Counting;
@@ -45,7 +47,7 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn set_step_get_do_not_allocate() {
     COUNTED.with(|c| c.set(true));
-    for entry in attitude::models::CATALOG {
+    for entry in attitude_fmu::catalog::entries() {
         let d = entry.description;
         let guid = CString::new(attitude_fmu::guid::guid(d)).unwrap();
         let callbacks = fmi2CallbackFunctions {
@@ -65,10 +67,9 @@ fn set_step_get_do_not_allocate() {
             assert_eq!(fmi2SetupExperiment(c, 1, 1e-10, 0.0, 0, 0.0), ok);
             assert_eq!(fmi2EnterInitializationMode(c), ok);
             assert_eq!(fmi2ExitInitializationMode(c), ok);
-            let n = attitude_fmu::variables::count(d) as u32;
-            let all: Vec<u32> = (0..n).collect();
-            let first_input = (d.states.len() + d.outputs.len()) as u32;
-            let inputs: Vec<u32> = (first_input..first_input + d.inputs.len() as u32).collect();
+            let layout = attitude_fmu::fmi2::common::layout(d);
+            let all: Vec<u32> = (0..layout.count() as u32).collect();
+            let inputs: Vec<u32> = (0..d.inputs.len()).map(|i| layout.vr(Slot::Input(i))).collect();
             let mut y = vec![0.0; all.len()];
             let u = vec![0.25; inputs.len()];
             // Warm up once (first-use initialization is not the hot path).

@@ -1,22 +1,27 @@
-//! All 34 FMI 2.0 co-simulation functions and the packager's metadata symbols are
-//! exported from the .so packaged in the FMU: checked with libloading (what an importer's loader
-//! does) and with `nm -D --defined-only` (what the dynamic symbol table says).
+//! All 44 FMI 2.0 functions (Model Exchange and Co-Simulation), all 75 FMI 3.0
+//! functions and the packager's metadata symbols are exported from the .so packaged
+//! in the FMU: checked with libloading (what an importer's loader does) and with
+//! `nm -D --defined-only` (what the dynamic symbol table says).
 
 mod common;
 
 use std::process::Command;
 
-use attitude_fmu::fmi2::functions::FUNCTION_NAMES;
 use common::*;
 
-const METADATA: [&str; 3] = ["attitude_fmu_model_count", "attitude_fmu_model_name", "attitude_fmu_model_description"];
+const METADATA: [&str; 3] = ["attitude_fmu_model_count", "attitude_fmu_model_name", "attitude_fmu_model_description_xml"];
+
+fn all_names() -> Vec<&'static str> {
+    attitude_fmu::fmi2::function_names().chain(attitude_fmu::fmi3::function_names()).chain(METADATA).collect()
+}
 
 #[test]
 fn every_function_resolves_with_libloading() {
     let path = packaged_library_path();
     let lib = unsafe { libloading::Library::new(&path) }.unwrap();
-    assert_eq!(FUNCTION_NAMES.len(), 34);
-    for name in FUNCTION_NAMES.iter().chain(&METADATA) {
+    assert_eq!(attitude_fmu::fmi2::function_names().count(), 44);
+    assert_eq!(attitude_fmu::fmi3::function_names().count(), 75);
+    for name in all_names() {
         let sym: Result<libloading::Symbol<*const std::ffi::c_void>, _> = unsafe { lib.get(name.as_bytes()) };
         assert!(sym.is_ok(), "{name} is not exported from {}", path.display());
     }
@@ -43,9 +48,11 @@ fn every_function_is_in_the_dynamic_symbol_table() {
             (kind == "T").then_some(name)
         })
         .collect();
-    for name in FUNCTION_NAMES.iter().chain(&METADATA) {
-        assert!(exported.contains(name), "{name} is not a defined text symbol of {}", path.display());
+    for name in all_names() {
+        assert!(exported.contains(&name), "{name} is not a defined text symbol of {}", path.display());
     }
     let fmi2: Vec<&&str> = exported.iter().filter(|n| n.starts_with("fmi2")).collect();
-    assert_eq!(fmi2.len(), 34, "exactly the 34 fmi2 functions, no more: {fmi2:?}");
+    assert_eq!(fmi2.len(), 44, "exactly the 44 fmi2 functions, no more: {fmi2:?}");
+    let fmi3: Vec<&&str> = exported.iter().filter(|n| n.starts_with("fmi3")).collect();
+    assert_eq!(fmi3.len(), 75, "exactly the 75 fmi3 functions, no more: {fmi3:?}");
 }

@@ -41,6 +41,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, f
 fmi2Status fmi2EnterInitializationMode(fmi2Component);
 fmi2Status fmi2ExitInitializationMode(fmi2Component);
 fmi2Status fmi2Terminate(fmi2Component);
+fmi2Status fmi2Reset(fmi2Component);
 fmi2Status fmi2GetReal(fmi2Component, const fmi2ValueReference[], size_t, fmi2Real[]);
 fmi2Status fmi2SetReal(fmi2Component, const fmi2ValueReference[], size_t, const fmi2Real[]);
 fmi2Status fmi2DoStep(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
@@ -119,6 +120,11 @@ int main(int argc, char **argv)
     before = log.messages;
     if (fmi2DoStep(c, 0.0, h, fmi2OK) != fmi2Error || !one_sentence(&log, before)) {
         fprintf(stderr, "check failed: fmi2DoStep before initialization must be one fmi2Error sentence\n");
+        failures++;
+    }
+    /* The error put the instance in the error state; fmi2Reset comes back from it. */
+    if (fmi2Reset(c) != fmi2OK) {
+        fprintf(stderr, "check failed: fmi2Reset after an error\n");
         failures++;
     }
 

@@ -114,7 +114,7 @@ pub struct Fmu {
     pub path: PathBuf,
     pub model_count: unsafe extern "C" fn() -> u32,
     pub model_name: unsafe extern "C" fn(u32) -> *const c_char,
-    pub model_description: unsafe extern "C" fn(u32, *mut u8, usize) -> usize,
+    pub model_description_xml: unsafe extern "C" fn(u32, u32, *mut u8, usize) -> usize,
     pub GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
     pub GetVersion: unsafe extern "C" fn() -> *const c_char,
     pub SetDebugLogging: unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status,
@@ -175,7 +175,7 @@ impl Fmu {
             Fmu {
                 model_count: sym!(lib, "attitude_fmu_model_count"),
                 model_name: sym!(lib, "attitude_fmu_model_name"),
-                model_description: sym!(lib, "attitude_fmu_model_description"),
+                model_description_xml: sym!(lib, "attitude_fmu_model_description_xml"),
                 GetTypesPlatform: sym!(lib, "fmi2GetTypesPlatform"),
                 GetVersion: sym!(lib, "fmi2GetVersion"),
                 SetDebugLogging: sym!(lib, "fmi2SetDebugLogging"),
@@ -223,12 +223,17 @@ impl Fmu {
             .unwrap_or_else(|| panic!("the binary serves no model {name}"))
     }
 
-    /// modelDescription.xml of the model called `name`, through the metadata symbols.
+    /// FMI 2.0 modelDescription.xml of the model called `name`, through the metadata symbols.
     pub fn xml(&self, name: &str) -> String {
+        self.xml_of(2, name)
+    }
+
+    /// modelDescription.xml of FMI `version` of the model called `name`.
+    pub fn xml_of(&self, version: u32, name: &str) -> String {
         let i = self.model_index(name);
-        let len = unsafe { (self.model_description)(i, std::ptr::null_mut(), 0) };
+        let len = unsafe { (self.model_description_xml)(version, i, std::ptr::null_mut(), 0) };
         let mut buf = vec![0u8; len];
-        assert_eq!(unsafe { (self.model_description)(i, buf.as_mut_ptr(), len) }, len);
+        assert_eq!(unsafe { (self.model_description_xml)(version, i, buf.as_mut_ptr(), len) }, len);
         String::from_utf8(buf).unwrap()
     }
 }
@@ -334,11 +339,16 @@ pub fn one_error_sentence(what: &str, records: &[Record]) -> String {
     let r = &records[0];
     assert_eq!(r.status, ERROR as i32, "{what}: {r:?}");
     assert_eq!(r.category, "logStatusError", "{what}: {r:?}");
-    let m = &r.message;
+    one_sentence(what, &r.message)
+}
+
+/// Asserts `m` is one sentence on one line, and returns it.
+pub fn one_sentence(what: &str, m: &str) -> String {
     assert!(m.ends_with('.'), "{what}: not a sentence: {m}");
     assert!(!m[..m.len() - 1].contains(". "), "{what}: more than one sentence: {m}");
     assert!(!m.contains('\n'), "{what}: more than one line: {m}");
-    m.clone()
+    assert!(m.len() < 400, "{what}: numbers are printed short: {m}");
+    m.to_string()
 }
 
 // ------------------------------------------------------------ an instance
@@ -354,11 +364,18 @@ pub struct Instance<'a> {
 
 impl<'a> Instance<'a> {
     pub fn new(fmu: &'a Fmu, model: &str) -> Instance<'a> {
+        Self::new_logging(fmu, model, false)
+    }
+
+    /// A Co-Simulation instance instantiated with `loggingOn`.
+    pub fn new_logging(fmu: &'a Fmu, model: &str, logging_on: bool) -> Instance<'a> {
         let xml = fmu.xml(model);
         let log = Capture::new();
         let name = CString::new(format!("test-{model}")).unwrap();
         let guid = CString::new(guid_of(&xml)).unwrap();
-        let c = unsafe { (fmu.Instantiate)(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &*log.callbacks, 0, 0) };
+        let c = unsafe {
+            (fmu.Instantiate)(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &*log.callbacks, 0, i32::from(logging_on))
+        };
         assert!(!c.is_null(), "fmi2Instantiate failed: {:?}", log.take());
         let vrs = value_references(&xml);
         Instance { fmu, c, log, xml, vrs }
@@ -395,6 +412,26 @@ impl<'a> Instance<'a> {
 
     pub fn ok(&self, what: &str, s: fmi2Status) {
         assert_eq!(s, OK, "{what}: {:?}", self.log.take());
+    }
+
+    /// The saved FMU state, as a handle to restore later (the standard's way back
+    /// after an fmi2Error).
+    pub fn save(&self) -> fmi2FMUstate {
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        self.ok("fmi2GetFMUstate", unsafe { (self.fmu.GetFMUstate)(self.c, &mut s) });
+        s
+    }
+
+    /// Restores and frees a handle from [`Instance::save`].
+    pub fn restore(&self, mut s: fmi2FMUstate) {
+        self.ok("fmi2SetFMUstate", unsafe { (self.fmu.SetFMUstate)(self.c, s) });
+        self.ok("fmi2FreeFMUstate", unsafe { (self.fmu.FreeFMUstate)(self.c, &mut s) });
+    }
+
+    /// The saved state, decoded: what a refusal must leave unchanged.
+    pub fn saved(&self) -> attitude_fmu::fmu_state::Saved {
+        let guid = guid_of(&self.xml);
+        attitude_fmu::snapshot::deserialize(&guid, &self.serialized()).expect("our own serialized state decodes")
     }
 
     /// The serialized FMU state: every bit that determines the instance's future,
