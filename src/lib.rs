@@ -3,12 +3,14 @@
 //! One model core ([`model`], [`models`]) and one stepping engine ([`simulator`]),
 //! with thin adapters over them: the command line in this crate, the FMI 2.0 FMU in
 //! `fmu/` and the iceoryx2 plant server in `ipc/`. SI units and radians throughout;
-//! conventions are those of `shared/MODELS.md` and are restated in [`kinematics`].
+//! conventions are stated in [`kinematics`] and in each model's documentation.
 
 // Numerical loops index several arrays in lockstep; an index reads better than zips.
 #![allow(clippy::needless_range_loop)]
 
 pub mod csv;
+pub mod declare;
+pub mod format;
 pub mod inertia;
 pub mod integrator;
 pub mod jacobian;
@@ -19,6 +21,7 @@ pub mod plot;
 pub mod scalar;
 pub mod scenario;
 pub mod simulator;
+pub mod units;
 
 pub use model::{Model, ModelDescription, Variable};
 pub use simulator::{Plant, PlantError, PlantSnapshot, Simulator};

@@ -1,17 +1,49 @@
 //! What a model is: a description the adapters read, and a derivative function.
 //!
-//! A model file holds physics only. The FMU, the plant server and the command line
-//! read [`ModelDescription`] to name and document variables and drive the model
-//! through [`crate::simulator::Simulator`]; none of them knows any model by name.
+//! A model file holds physics only. Its variables are declared once, with
+//! [`crate::declare_model!`], which writes the [`ModelDescription`] the FMU, the
+//! plant server and the command line read, a `Parameters` struct the physics reads
+//! by name, index constants (`state::omega_x`) and the fixed-size state type. None of
+//! the adapters knows any model by name.
+//!
+//! Every value travels as an `f64` through the core and the [`crate::Plant`] slices:
+//! an [`VariableType::Integer`] variable holds an integral value and a
+//! [`VariableType::Boolean`] one 0.0 or 1.0; [`Variable::check_value`] says whether a
+//! value is one the variable can take.
 
+use crate::format::Short;
 use crate::scalar::Scalar;
+
+/// The type of a variable, as importers see it (FMI Real/Integer/Boolean).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum VariableType {
+    /// A real number (`f64`); the only type a state can have.
+    Real,
+    /// A 32-bit signed integer, carried as an integral `f64`.
+    Integer,
+    /// A Boolean, carried as 0.0 (false) or 1.0 (true).
+    Boolean,
+}
+
+impl VariableType {
+    /// "Real", "Integer" or "Boolean": the FMI 2 element name, and for messages.
+    pub const fn name(self) -> &'static str {
+        match self {
+            VariableType::Real => "Real",
+            VariableType::Integer => "Integer",
+            VariableType::Boolean => "Boolean",
+        }
+    }
+}
 
 /// One named scalar of a model: a parameter, an input, a state or an output.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Variable {
-    /// ASCII `snake_case` name, the one importers rely on (MODELS.md).
+    /// ASCII `snake_case` name, the one importers rely on (set by `declare_model!`).
     pub name: &'static str,
-    /// Unit in FMI/Modelica notation (`rad/s`, `N.m`, `kg.m2`); `"1"` for dimensionless.
+    /// Unit in FMI/Modelica notation (`rad/s`, `N.m`, `kg.m2`, see [`crate::units`]);
+    /// `"1"` for dimensionless.
     pub unit: &'static str,
     /// One sentence saying what the variable is, with its frame.
     pub description: &'static str,
@@ -21,12 +53,48 @@ pub struct Variable {
     pub nominal: f64,
     /// The variable is an angle that is unwrapped continuously from one evaluation to the next.
     pub unwrapped_angle: bool,
+    /// Real, Integer or Boolean.
+    pub ty: VariableType,
+    /// Smallest admissible value (`-inf` when unbounded), in the variable's unit.
+    pub min: f64,
+    /// Largest admissible value (`+inf` when unbounded), in the variable's unit.
+    pub max: f64,
 }
 
 impl Variable {
-    /// A variable with nominal magnitude 1 that is not an unwrapped angle.
-    pub const fn new(name: &'static str, unit: &'static str, start: f64, description: &'static str) -> Self {
-        Variable { name, unit, description, start, nominal: 1.0, unwrapped_angle: false }
+    const fn of_type(ty: VariableType, unit: &'static str, start: f64, description: &'static str) -> Self {
+        Variable {
+            name: "",
+            unit,
+            description,
+            start,
+            nominal: 1.0,
+            unwrapped_angle: false,
+            ty,
+            min: f64::NEG_INFINITY,
+            max: f64::INFINITY,
+        }
+    }
+
+    /// A real variable in `unit` with default `start`; `declare_model!` names it.
+    pub const fn real(unit: &'static str, start: f64, description: &'static str) -> Self {
+        Variable::of_type(VariableType::Real, unit, start, description)
+    }
+
+    /// An integer variable (dimensionless) with default `start`.
+    pub const fn integer(start: i32, description: &'static str) -> Self {
+        Variable::of_type(VariableType::Integer, "1", start as f64, description)
+    }
+
+    /// A Boolean variable with default `start`.
+    pub const fn boolean(start: bool, description: &'static str) -> Self {
+        Variable::of_type(VariableType::Boolean, "1", if start { 1.0 } else { 0.0 }, description)
+    }
+
+    /// The same variable called `name`.
+    pub const fn named(mut self, name: &'static str) -> Self {
+        self.name = name;
+        self
     }
 
     /// The same variable, unwrapped continuously instead of wrapped into (-pi, pi].
@@ -40,6 +108,54 @@ impl Variable {
         self.nominal = nominal;
         self
     }
+
+    /// The same variable restricted to `min ..= max` (either may be infinite).
+    pub const fn with_range(mut self, min: f64, max: f64) -> Self {
+        self.min = min;
+        self.max = max;
+        self
+    }
+
+    /// Says why `value` is not one this variable can take: not finite, not an
+    /// integer, not 0 or 1 for a Boolean, or outside `min ..= max`.
+    pub fn check_value(&self, value: f64) -> Result<(), ValueError> {
+        if !value.is_finite() {
+            return Err(ValueError::NotFinite);
+        }
+        match self.ty {
+            VariableType::Real => {}
+            VariableType::Integer if value.fract() != 0.0 || value.abs() > i32::MAX as f64 => return Err(ValueError::NotInteger),
+            VariableType::Integer => {}
+            VariableType::Boolean if value != 0.0 && value != 1.0 => return Err(ValueError::NotBoolean),
+            VariableType::Boolean => {}
+        }
+        if value < self.min || value > self.max {
+            return Err(ValueError::OutOfRange { min: self.min, max: self.max });
+        }
+        Ok(())
+    }
+}
+
+/// Why a value is not one a variable can take ([`Variable::check_value`]).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ValueError {
+    /// NaN or infinite.
+    #[error("not finite")]
+    NotFinite,
+    /// An Integer variable given a fractional or out-of-range value.
+    #[error("not a 32-bit integer")]
+    NotInteger,
+    /// A Boolean variable given something other than 0 or 1.
+    #[error("not a Boolean (0 or 1)")]
+    NotBoolean,
+    /// Outside the variable's declared range.
+    #[error("outside the range [{}, {}]", Short(*min), Short(*max))]
+    OutOfRange {
+        /// Smallest admissible value.
+        min: f64,
+        /// Largest admissible value.
+        max: f64,
+    },
 }
 
 /// The experiment a model runs with when nobody sets anything.
@@ -62,13 +178,16 @@ pub struct ModelDescription {
     pub name: &'static str,
     /// One paragraph saying what the model is, with the chapter's equation numbers.
     pub description: &'static str,
+    /// The model's reference text in Markdown: its equations, the chapter's numbers it
+    /// reproduces, and where it differs from the chapter and why (for `attitude docs`).
+    pub documentation: &'static str,
     /// Parameters, fixed for a run.
     pub parameters: &'static [Variable],
     /// Inputs, held constant over each communication step.
     pub inputs: &'static [Variable],
     /// Continuous states; also outputs with an exact initial value.
     pub states: &'static [Variable],
-    /// Calculated outputs (invariants, angles).
+    /// Calculated outputs (invariants, angles, flags).
     pub outputs: &'static [Variable],
     /// The experiment that reproduces the model's default example.
     pub default_experiment: DefaultExperiment,
@@ -87,18 +206,41 @@ pub enum VariableGroup {
     Output,
 }
 
+impl VariableGroup {
+    /// The one order of the groups in every adapter: FMU value references, the plant
+    /// server's layout and Describe index, CSV columns (which leave parameters out)
+    /// and the reference pages all count parameters, then inputs, states, outputs.
+    pub const ORDER: [VariableGroup; 4] = [VariableGroup::Parameter, VariableGroup::Input, VariableGroup::State, VariableGroup::Output];
+
+    /// "parameter", "input", "state" or "output": for messages and documents.
+    pub const fn name(self) -> &'static str {
+        match self {
+            VariableGroup::Parameter => "parameter",
+            VariableGroup::Input => "input",
+            VariableGroup::State => "state",
+            VariableGroup::Output => "output",
+        }
+    }
+}
+
+/// A variable with its place in the model: its index over all groups (in
+/// [`VariableGroup::ORDER`]), its group and its index in that group.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placed {
+    /// Index over all variables, in [`VariableGroup::ORDER`].
+    pub index: usize,
+    /// The group.
+    pub group: VariableGroup,
+    /// Index within the group.
+    pub index_in_group: usize,
+    /// The variable.
+    pub variable: &'static Variable,
+}
+
 impl ModelDescription {
     /// Finds a variable by name in every group, returning its group and index in it.
     pub fn find(&self, name: &str) -> Option<(VariableGroup, usize)> {
-        let groups = [
-            (VariableGroup::Parameter, self.parameters),
-            (VariableGroup::Input, self.inputs),
-            (VariableGroup::State, self.states),
-            (VariableGroup::Output, self.outputs),
-        ];
-        groups
-            .iter()
-            .find_map(|(group, vars)| vars.iter().position(|v| v.name == name).map(|i| (*group, i)))
+        self.variables().find(|p| p.variable.name == name).map(|p| (p.group, p.index_in_group))
     }
 
     /// The variables of one group.
@@ -109,6 +251,35 @@ impl ModelDescription {
             VariableGroup::State => self.states,
             VariableGroup::Output => self.outputs,
         }
+    }
+
+    /// How many variables the model has, over all groups.
+    pub fn variable_count(&self) -> usize {
+        VariableGroup::ORDER.iter().map(|g| self.group(*g).len()).sum()
+    }
+
+    /// The index over all groups of variable `index_in_group` of `group`.
+    pub fn index_of(&self, group: VariableGroup, index_in_group: usize) -> usize {
+        let before: usize = VariableGroup::ORDER.iter().take_while(|g| **g != group).map(|g| self.group(*g).len()).sum();
+        before + index_in_group
+    }
+
+    /// The variable at `index` over all groups, if there is one. No allocation.
+    pub fn locate(&self, index: usize) -> Option<Placed> {
+        let mut i = index;
+        for group in VariableGroup::ORDER {
+            let vars = self.group(group);
+            if i < vars.len() {
+                return Some(Placed { index, group, index_in_group: i, variable: &vars[i] });
+            }
+            i -= vars.len();
+        }
+        None
+    }
+
+    /// Every variable in [`VariableGroup::ORDER`], with its place.
+    pub fn variables(&self) -> impl Iterator<Item = Placed> + '_ {
+        (0..self.variable_count()).map(move |i| self.locate(i).expect("index below the count"))
     }
 
     /// Default parameter values, in description order.
@@ -126,8 +297,8 @@ impl ModelDescription {
         self.inputs.iter().map(|v| v.start).collect()
     }
 
-    /// A 64-bit fingerprint of everything an importer depends on (names, units,
-    /// starts, order), so that a changed interface gets a new FMI GUID.
+    /// A 64-bit fingerprint of everything an importer depends on (names, types,
+    /// units, starts, ranges, order), so that a changed interface gets a new FMI GUID.
     pub fn fingerprint(&self) -> u64 {
         // FNV-1a: stable across platforms and Rust versions, unlike `DefaultHasher`.
         let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
@@ -140,13 +311,15 @@ impl ModelDescription {
             hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
         };
         feed(self.name.as_bytes());
-        for vars in [self.parameters, self.inputs, self.states, self.outputs] {
-            feed(b"|");
-            for v in vars {
+        for group in VariableGroup::ORDER {
+            feed(group.name().as_bytes());
+            for v in self.group(group) {
                 feed(v.name.as_bytes());
                 feed(v.unit.as_bytes());
-                feed(&v.start.to_bits().to_le_bytes());
-                feed(&[u8::from(v.unwrapped_angle)]);
+                feed(&[v.ty as u8, u8::from(v.unwrapped_angle)]);
+                for x in [v.start, v.min, v.max, v.nominal] {
+                    feed(&x.to_bits().to_le_bytes());
+                }
             }
         }
         hash
@@ -158,23 +331,82 @@ impl ModelDescription {
 #[error("{0}")]
 pub struct ParameterError(pub String);
 
+/// A Rust type a parameter can be read as: `f64` (Real), `i32` (Integer) or `bool`
+/// (Boolean). Values have been checked against their variable before conversion.
+pub trait ParameterValue: Copy {
+    /// The variable type this Rust type stands for.
+    const TYPE: VariableType;
+    /// Converts a checked value.
+    fn from_value(value: f64) -> Self;
+}
+
+impl ParameterValue for f64 {
+    const TYPE: VariableType = VariableType::Real;
+    fn from_value(value: f64) -> Self {
+        value
+    }
+}
+
+impl ParameterValue for i32 {
+    const TYPE: VariableType = VariableType::Integer;
+    fn from_value(value: f64) -> Self {
+        value as i32
+    }
+}
+
+impl ParameterValue for bool {
+    const TYPE: VariableType = VariableType::Boolean;
+    fn from_value(value: f64) -> Self {
+        value != 0.0
+    }
+}
+
+/// The struct `declare_model!` writes for a model's parameters, one named field each.
+pub trait ParameterSet: Copy + std::fmt::Debug + Send + Sync + 'static {
+    /// Reads the fields from values in description order (checked, as many as declared).
+    fn from_values(values: &[f64]) -> Self;
+}
+
+/// What `declare_model!` writes for a model: its description, its parameter struct
+/// and its state type, all from one declaration.
+pub trait ModelVariables {
+    /// The static description.
+    const DESCRIPTION: &'static ModelDescription;
+    /// The parameters as a struct with one named field each.
+    type Parameters: ParameterSet;
+    /// The state vector, `[f64; N]` with N the number of declared states.
+    type State: crate::integrator::StateArray;
+}
+
+/// A linear mode, for a model to name: its eigenvalue and how much each state takes
+/// part in it.
+#[derive(Debug, Clone, Copy)]
+pub struct ModeShape<'a> {
+    /// Real part of the eigenvalue [1/s].
+    pub re: f64,
+    /// Imaginary part of the eigenvalue, >= 0 for the pair's representative [rad/s].
+    pub im: f64,
+    /// |v_i| of the eigenvector, scaled so the largest is 1, per state of the
+    /// description (0 for states held out of the linearisation).
+    pub participation: &'a [f64],
+}
+
 /// Physics of one model: data derived from the parameters, a derivative function and
 /// an output function, all written over a generic scalar.
 ///
 /// Slices are laid out in the order of the model's [`ModelDescription`]. Implementations
 /// must not allocate in `derivatives` or `outputs`: they run on the stepping hot path.
-pub trait Model: Send + Sync + 'static {
+pub trait Model: ModelVariables + Send + Sync + 'static {
     /// Values computed once from the parameters (an inverse inertia tensor, say).
     type Data: Clone + Send + Sync + 'static;
 
-    /// The state vector, `[f64; N]` with N the number of states in the description.
-    type State: crate::integrator::StateArray;
-
     /// The static description of this model.
-    fn description(&self) -> &'static ModelDescription;
+    fn description(&self) -> &'static ModelDescription {
+        Self::DESCRIPTION
+    }
 
     /// Checks the parameters and derives the model's data from them.
-    fn data(&self, parameters: &[f64]) -> Result<Self::Data, ParameterError>;
+    fn data(&self, parameters: &Self::Parameters) -> Result<Self::Data, ParameterError>;
 
     /// Writes dx/dt at time `t` [s] for state `x` and inputs `u` held constant.
     fn derivatives<S: Scalar>(&self, data: &Self::Data, t: S, x: &[S], u: &[S], dx: &mut [S]);
@@ -191,5 +423,11 @@ pub trait Model: Send + Sync + 'static {
     /// Says why a state cannot be used as an initial condition, if it cannot.
     fn check_state(&self, _x: &[f64]) -> Result<(), String> {
         Ok(())
+    }
+
+    /// The name of a linear mode of this model about its current point ("nutation",
+    /// "pitch libration", "phugoid" ...), where the model can tell.
+    fn mode_name(&self, _data: &Self::Data, _mode: &ModeShape) -> Option<&'static str> {
+        None
     }
 }

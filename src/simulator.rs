@@ -8,9 +8,13 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
+use num_dual::Dual64;
+
+use crate::format::Short;
 use crate::integrator::{Dopri5, Dopri5Memory, IntegrationError, Method, Rk4, StateArray, Stats};
+use crate::jacobian::{Linearization, linearize};
 use crate::kinematics::unwrap_angle;
-use crate::model::{Model, ModelDescription, ParameterError, VariableGroup};
+use crate::model::{ModeShape, Model, ModelDescription, ParameterError, ParameterSet, ValueError, Variable, VariableGroup};
 
 /// Default relative tolerance when a caller gives none.
 pub const DEFAULT_TOLERANCE: f64 = 1e-10;
@@ -19,12 +23,23 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-10;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlantError {
     /// A value given for a variable is NaN or infinite.
-    #[error("the value {value} for {name} is not finite")]
+    #[error("the value {} for {name} is not finite", Short(*value))]
     NonFiniteValue {
         /// Variable name.
         name: String,
         /// The rejected value.
         value: f64,
+    },
+    /// A finite value the variable cannot take: a fraction for an Integer, 2 for a
+    /// Boolean, a value outside the declared range.
+    #[error("the value {} for {name} is {reason}", Short(*value))]
+    InvalidValue {
+        /// Variable name.
+        name: String,
+        /// The rejected value.
+        value: f64,
+        /// Why.
+        reason: ValueError,
     },
     /// A slice had the wrong number of values.
     #[error("expected {expected} values for the {what} but got {got}")]
@@ -69,10 +84,10 @@ pub enum PlantError {
     #[error("{0}")]
     InvalidState(String),
     /// The integration tolerance or step is not a positive finite number.
-    #[error("the integrator setting {0} is not a positive finite number")]
+    #[error("the integrator setting {} is not a positive finite number", Short(*.0))]
     InvalidMethod(f64),
     /// The target time is not after the current time.
-    #[error("the step must end after the current time {time} s, but it ends at {end} s")]
+    #[error("the step must end after the current time {} s, but it ends at {} s", Short(*time), Short(*end))]
     StepNotForward {
         /// Current time [s].
         time: f64,
@@ -82,8 +97,8 @@ pub enum PlantError {
     /// The integration failed.
     #[error("{0}")]
     Integration(#[from] IntegrationError),
-    /// The model panicked while stepping.
-    #[error("the model panicked during the step from t = {time} s: {message}")]
+    /// The model panicked while stepping or being evaluated.
+    #[error("the model panicked at t = {} s: {message}", Short(*time))]
     ModelPanicked {
         /// Time at the start of the step [s].
         time: f64,
@@ -169,6 +184,24 @@ pub trait Plant: Send {
         y[..n].copy_from_slice(self.state());
         self.outputs(&mut y[n..]);
     }
+    /// Writes dx/dt at the current time, state and inputs, with the parameters in
+    /// effect (applying pending ones first). Changes nothing else.
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), PlantError>;
+    /// The exact linearisation (dual numbers) at the current time, state and inputs:
+    /// A, B of the derivatives and C, D of the calculated outputs.
+    fn linearize(&mut self) -> Result<Linearization, PlantError>;
+    /// One exact directional derivative at the current point: for a direction
+    /// (`seed_state`, `seed_inputs`) writes d(dx/dt) into `d_derivatives` and d(y) of
+    /// the calculated outputs into `d_outputs`. Allocates nothing.
+    fn directional_derivative(
+        &mut self,
+        seed_state: &[f64],
+        seed_inputs: &[f64],
+        d_derivatives: &mut [f64],
+        d_outputs: &mut [f64],
+    ) -> Result<(), PlantError>;
+    /// The model's name for a linear mode about the current point, if it has one.
+    fn mode_name(&self, mode: &ModeShape) -> Option<&'static str>;
     /// Work the integrator has done.
     fn stats(&self) -> Stats;
     /// Everything that determines the future of this plant.
@@ -200,6 +233,23 @@ pub struct Simulator<M: Model> {
     raw_outputs: Vec<f64>,
     angle_reference: Vec<f64>,
     has_angle_reference: bool,
+    dual: DualScratch,
+}
+
+/// Dual-number copies of the state, inputs, derivatives and outputs, allocated once
+/// so that a directional derivative allocates nothing.
+struct DualScratch {
+    x: Vec<Dual64>,
+    u: Vec<Dual64>,
+    dx: Vec<Dual64>,
+    y: Vec<Dual64>,
+}
+
+impl DualScratch {
+    fn new(d: &ModelDescription) -> Self {
+        let zeros = |n: usize| vec![Dual64::from_re(0.0); n];
+        DualScratch { x: zeros(d.states.len()), u: zeros(d.inputs.len()), dx: zeros(d.states.len()), y: zeros(d.outputs.len()) }
+    }
 }
 
 fn check_finite(name: &str, value: f64) -> Result<(), PlantError> {
@@ -208,6 +258,15 @@ fn check_finite(name: &str, value: f64) -> Result<(), PlantError> {
 
 fn check_length(what: &'static str, expected: usize, got: usize) -> Result<(), PlantError> {
     if expected == got { Ok(()) } else { Err(PlantError::WrongLength { what, expected, got }) }
+}
+
+/// A value checked against its variable: finite, of its type, in its range.
+fn check_value(v: &Variable, value: f64) -> Result<(), PlantError> {
+    match v.check_value(value) {
+        Ok(()) => Ok(()),
+        Err(ValueError::NotFinite) => Err(PlantError::NonFiniteValue { name: v.name.to_string(), value }),
+        Err(reason) => Err(PlantError::InvalidValue { name: v.name.to_string(), value, reason }),
+    }
 }
 
 fn check_index(what: &'static str, index: usize, len: usize) -> Result<(), PlantError> {
@@ -233,13 +292,21 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
+/// Runs one evaluation of the model, turning a panic into an error.
+fn guarded<T>(time: f64, f: impl FnOnce() -> T) -> Result<T, PlantError> {
+    catch_unwind(AssertUnwindSafe(f)).map_err(|payload| PlantError::ModelPanicked { time, message: panic_message(payload.as_ref()) })
+}
+
 impl<M: Model> Simulator<M> {
     /// A simulator at the model's defaults, at t = 0, with DP5(4) at the default tolerance.
     pub fn new(model: M) -> Result<Self, PlantError> {
         let d = model.description();
         let parameters = d.default_parameters();
-        let data = model.data(&parameters)?;
-        assert_eq!(M::State::LEN, d.states.len(), "the State type of {} must have one entry per described state", d.name);
+        for (v, p) in d.parameters.iter().zip(&parameters) {
+            check_value(v, *p)?;
+        }
+        let data = model.data(&M::Parameters::from_values(&parameters))?;
+        debug_assert_eq!(M::State::LEN, d.states.len(), "declare_model! makes the State type one entry per state");
         let mut state = M::State::zeros();
         state.as_mut().copy_from_slice(&d.default_state());
         model.check_state(state.as_ref()).map_err(PlantError::InvalidState)?;
@@ -259,6 +326,7 @@ impl<M: Model> Simulator<M> {
             raw_outputs: vec![0.0; d.outputs.len()],
             angle_reference: vec![0.0; d.outputs.len()],
             has_angle_reference: false,
+            dual: DualScratch::new(d),
             state,
         })
     }
@@ -294,6 +362,7 @@ impl<M: Model> Simulator<M> {
     fn try_advance(&mut self, t_end: f64) -> Result<(), PlantError> {
         let Simulator { model, data, inputs, state, integrator, time, derivative_current, .. } = self;
         let k1_valid = *derivative_current;
+        let inputs: &[f64] = inputs;
         let mut rhs = |t: f64, x: &[f64], dx: &mut [f64]| model.derivatives(data, t, x, inputs, dx);
         match integrator {
             Integrator::Dopri5(ig) => ig.advance(&mut rhs, *time, state, t_end, k1_valid)?,
@@ -358,7 +427,7 @@ impl<M: Model> Plant for Simulator<M> {
         let d = self.model.description();
         check_length("inputs", d.inputs.len(), inputs.len())?;
         for (v, u) in d.inputs.iter().zip(inputs) {
-            check_finite(v.name, *u)?;
+            check_value(v, *u)?;
         }
         // Compare bits: an unchanged input keeps the first-same-as-last derivative valid.
         if self.inputs.iter().zip(inputs).any(|(a, b)| a.to_bits() != b.to_bits()) {
@@ -371,7 +440,7 @@ impl<M: Model> Plant for Simulator<M> {
     fn set_input(&mut self, index: usize, value: f64) -> Result<(), PlantError> {
         let d = self.model.description();
         check_index("input", index, d.inputs.len())?;
-        check_finite(d.inputs[index].name, value)?;
+        check_value(&d.inputs[index], value)?;
         if self.inputs[index].to_bits() != value.to_bits() {
             self.inputs[index] = value;
             self.derivative_current = false;
@@ -386,7 +455,7 @@ impl<M: Model> Plant for Simulator<M> {
     fn set_parameter(&mut self, index: usize, value: f64) -> Result<(), PlantError> {
         let d = self.model.description();
         check_index("parameter", index, d.parameters.len())?;
-        check_finite(d.parameters[index].name, value)?;
+        check_value(&d.parameters[index], value)?;
         // Checked as a whole by apply_parameters (or the next step): a tensor set one
         // entry at a time may pass through inadmissible values on the way.
         if self.parameters[index].to_bits() != value.to_bits() {
@@ -398,7 +467,7 @@ impl<M: Model> Plant for Simulator<M> {
 
     fn apply_parameters(&mut self) -> Result<(), PlantError> {
         if self.parameters_pending {
-            self.data = self.model.data(&self.parameters)?;
+            self.data = self.model.data(&M::Parameters::from_values(&self.parameters))?;
             self.parameters_pending = false;
             self.state_changed();
         }
@@ -486,6 +555,62 @@ impl<M: Model> Plant for Simulator<M> {
         self.has_angle_reference = true;
     }
 
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), PlantError> {
+        let d = self.model.description();
+        check_length("derivatives", d.states.len(), dx.len())?;
+        self.apply_parameters()?;
+        let Simulator { model, data, time, state, inputs, .. } = self;
+        let inputs: &[f64] = inputs;
+        guarded(*time, || model.derivatives(data, *time, state.as_ref(), inputs, dx))
+    }
+
+    fn linearize(&mut self) -> Result<Linearization, PlantError> {
+        self.apply_parameters()?;
+        let Simulator { model, data, time, state, inputs, .. } = self;
+        guarded(*time, || linearize(model, data, *time, state.as_ref(), inputs))
+    }
+
+    fn directional_derivative(
+        &mut self,
+        seed_state: &[f64],
+        seed_inputs: &[f64],
+        d_derivatives: &mut [f64],
+        d_outputs: &mut [f64],
+    ) -> Result<(), PlantError> {
+        let d = self.model.description();
+        check_length("state seeds", d.states.len(), seed_state.len())?;
+        check_length("input seeds", d.inputs.len(), seed_inputs.len())?;
+        check_length("derivative sensitivities", d.states.len(), d_derivatives.len())?;
+        check_length("output sensitivities", d.outputs.len(), d_outputs.len())?;
+        for seed in seed_state.iter().chain(seed_inputs) {
+            check_finite("seed", *seed)?;
+        }
+        self.apply_parameters()?;
+        let Simulator { model, data, time, state, inputs, dual, .. } = self;
+        for (xd, (x, s)) in dual.x.iter_mut().zip(state.as_ref().iter().zip(seed_state)) {
+            *xd = Dual64::new(*x, *s);
+        }
+        for (ud, (u, s)) in dual.u.iter_mut().zip(inputs.iter().zip(seed_inputs)) {
+            *ud = Dual64::new(*u, *s);
+        }
+        let t = Dual64::from_re(*time);
+        guarded(*time, || {
+            model.derivatives(data, t, &dual.x, &dual.u, &mut dual.dx);
+            model.outputs(data, t, &dual.x, &dual.u, &mut dual.y);
+        })?;
+        for (out, v) in d_derivatives.iter_mut().zip(&dual.dx) {
+            *out = v.eps;
+        }
+        for (out, v) in d_outputs.iter_mut().zip(&dual.y) {
+            *out = v.eps;
+        }
+        Ok(())
+    }
+
+    fn mode_name(&self, mode: &ModeShape) -> Option<&'static str> {
+        self.model.mode_name(&self.data, mode)
+    }
+
     fn stats(&self) -> Stats {
         match &self.integrator {
             Integrator::Dopri5(ig) => ig.stats,
@@ -522,8 +647,17 @@ impl<M: Model> Plant for Simulator<M> {
         for v in all {
             check_finite("snapshot value", v)?;
         }
+        for (v, p) in d.parameters.iter().zip(&s.parameters).chain(d.inputs.iter().zip(&s.inputs)) {
+            check_value(v, *p)?;
+        }
+        if let Some(reference) = &s.angle_reference {
+            for v in reference {
+                check_finite("saved output", *v)?;
+            }
+        }
+        self.model.check_state(&s.state).map_err(PlantError::InvalidState)?;
         check_method(s.method)?;
-        let data = self.model.data(&s.parameters)?;
+        let data = self.model.data(&M::Parameters::from_values(&s.parameters))?;
         self.data = data;
         self.parameters.copy_from_slice(&s.parameters);
         self.parameters_pending = false;

@@ -31,7 +31,7 @@ fn list_names_every_builtin_scenario_and_model() {
 fn run_prints_csv_that_reads_back_to_the_library_run() {
     let (ok, out, err) = attitude(&["run", "ex13_2", "--stop-time", "2", "--output-interval", "0.5"]);
     assert!(ok, "{err}");
-    assert!(out.starts_with("\"time\",\"omega_x\""), "{out}");
+    assert!(out.starts_with("\"time\",\"M_x\",\"M_y\",\"M_z\",\"omega_x\""), "{out}");
     let (names, rows) = read_csv(&out).unwrap();
     assert_eq!(rows.len(), 5);
     assert_eq!(rows.iter().map(|r| r[0]).collect::<Vec<_>>(), vec![0.0, 0.5, 1.0, 1.5, 2.0]);

@@ -6,45 +6,50 @@ mod support;
 
 use attitude::integrator::Method;
 use attitude::jacobian::linearize;
-use attitude::model::{DefaultExperiment, Model, ModelDescription, ParameterError, Variable};
+use attitude::model::{Model, ParameterSet};
+use attitude::models::rigid_spacecraft::Parameters;
 use attitude::models::{RigidSpacecraft, create_plant};
-use attitude::scalar::{Scalar, c};
 use attitude::simulator::{Plant, PlantError, Simulator};
 use nalgebra::DMatrix;
 
 /// dx/dt = -k x + u, which panics for u > 1 and returns NaN for u < -1.
-#[derive(Default)]
-struct Misbehaving;
+mod misbehaving {
+    use attitude::model::{DefaultExperiment, Model, ParameterError, Variable};
+    use attitude::scalar::{Scalar, c};
 
-static MISBEHAVING: ModelDescription = ModelDescription {
-    name: "Misbehaving",
-    description: "First-order lag that panics or returns NaN on purpose",
-    parameters: &[Variable::new("k", "1/s", 0.5, "Rate constant")],
-    inputs: &[Variable::new("u", "1", 0.0, "Input")],
-    states: &[Variable::new("x", "1", 1.0, "State")],
-    outputs: &[Variable::new("y", "1", 0.0, "Twice the state")],
-    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1, tolerance: 1e-10 },
-};
+    #[derive(Default)]
+    pub struct Misbehaving;
 
-impl Model for Misbehaving {
-    type Data = f64;
-    type State = [f64; 1];
-    fn description(&self) -> &'static ModelDescription {
-        &MISBEHAVING
+    attitude::declare_model! {
+        model: Misbehaving,
+        name: "Misbehaving",
+        description: "First-order lag that panics or returns NaN on purpose",
+        documentation: "",
+        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1, tolerance: 1e-10 },
+        parameters { k: f64 = Variable::real("1/s", 0.5, "Rate constant") }
+        inputs { u = Variable::real("1", 0.0, "Input") }
+        states { x = Variable::real("1", 1.0, "State") }
+        outputs { y = Variable::real("1", 0.0, "Twice the state") }
     }
-    fn data(&self, p: &[f64]) -> Result<f64, ParameterError> {
-        if p[0] > 0.0 { Ok(p[0]) } else { Err(ParameterError(format!("k must be positive but is {}", p[0]))) }
-    }
-    fn derivatives<S: Scalar>(&self, k: &f64, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
-        if u[0] > c(1.0) {
-            panic!("the input is above 1");
+
+    impl Model for Misbehaving {
+        type Data = f64;
+        fn data(&self, p: &Parameters) -> Result<f64, ParameterError> {
+            if p.k > 0.0 { Ok(p.k) } else { Err(ParameterError(format!("k must be positive but is {}", p.k))) }
         }
-        dx[0] = if u[0] < c(-1.0) { c(f64::NAN) } else { -c::<S>(*k) * x[0] + u[0] };
-    }
-    fn outputs<S: Scalar>(&self, _k: &f64, _t: S, x: &[S], _u: &[S], y: &mut [S]) {
-        y[0] = x[0] * c(2.0);
+        fn derivatives<S: Scalar>(&self, k: &f64, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
+            if u[input::u] > c(1.0) {
+                panic!("the input is above 1");
+            }
+            dx[state::x] = if u[input::u] < c(-1.0) { c(f64::NAN) } else { -c::<S>(*k) * x[state::x] + u[input::u] };
+        }
+        fn outputs<S: Scalar>(&self, _k: &f64, _t: S, x: &[S], _u: &[S], y: &mut [S]) {
+            y[output::y] = x[state::x] * c(2.0);
+        }
     }
 }
+
+use misbehaving::Misbehaving;
 
 fn assert_unchanged(p: &dyn Plant, time: f64, state: &[f64]) {
     assert_eq!(p.time().to_bits(), time.to_bits());
@@ -167,7 +172,7 @@ fn unchanged_inputs_reuse_the_last_derivative() {
 fn dual_number_jacobian_equals_finite_differences_and_eq_13_46() {
     let model = RigidSpacecraft;
     let p = [4000.0, 7500.0, 8500.0, 30.0, -20.0, 10.0];
-    let data = model.data(&p).unwrap();
+    let data = model.data(&Parameters::from_values(&p)).unwrap();
     let x = [0.1, -0.2, 0.5, 0.3, 0.1, -0.2, 0.927];
     let u = [10.0, -5.0, 2.0];
     let lin = linearize(&model, &data, 0.0, &x, &u);
@@ -196,7 +201,7 @@ fn dual_number_jacobian_equals_finite_differences_and_eq_13_46() {
     assert!((&exact - &fd).abs().max() < 1e-8, "{exact}\n{fd}");
     // Torque-free pure spin n about z of a principal body: the omega_x, omega_y block
     // is [[0, -k1], [k2, 0]] with k1 = n (Jzz - Jyy)/Jxx, k2 = n (Jzz - Jxx)/Jyy (eq. 13.46).
-    let data = model.data(&[4000.0, 7500.0, 8500.0, 0.0, 0.0, 0.0]).unwrap();
+    let data = model.data(&Parameters::from_values(&[4000.0, 7500.0, 8500.0, 0.0, 0.0, 0.0])).unwrap();
     let n = 0.5;
     let lin = linearize(&model, &data, 0.0, &[0.0, 0.0, n, 0.0, 0.0, 0.0, 1.0], &[0.0; 3]);
     let (k1, k2) = (n * (8500.0 - 7500.0) / 4000.0, n * (8500.0 - 4000.0) / 7500.0);

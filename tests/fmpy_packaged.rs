@@ -55,7 +55,7 @@ fn fmpy_simulating_the_packaged_fmu_reproduces_attitude_run() {
         format!("--output-interval={interval}"),
         format!("--tolerance={tolerance}"),
     ];
-    for (v, x) in d.parameters.iter().zip(&scenario.parameters).chain(d.states.iter().zip(&scenario.initial_state)) {
+    for (v, x) in d.parameters.iter().zip(&scenario.parameters).chain(d.states.iter().zip(&scenario.initial_state())) {
         args.push(format!("--start={}={:?}", v.name, x));
     }
     let out = Command::new(python()).args(&args).output().unwrap();

@@ -6,8 +6,9 @@
 //! changed, and the plant's own operations are atomic. The C shells in
 //! [`crate::fmi2::functions`] add NULL checks, the legality guard and panics.
 
+use attitude::format::Short;
 use attitude::integrator::Method;
-use attitude::model::ModelDescription;
+use attitude::model::{ModelDescription, VariableType};
 use attitude::models::CatalogEntry;
 use attitude::{Plant, PlantError};
 
@@ -138,32 +139,49 @@ impl Instance {
         })
     }
 
-    /// fmi2GetReal: `values[k]` is the value of `vrs[k]`.
-    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), String> {
+    /// The slot of `vrs[k]`, which must be a variable of type `ty`.
+    fn typed_slot(&self, vrs: &[u32], k: usize, ty: VariableType) -> Result<Slot, String> {
+        let slot = self.slot(vrs, k)?;
+        let v = variables::variable(self.description(), slot);
+        if v.ty != ty {
+            return Err(format!("expected {} variable but {} (vr {}) is {}.", article(ty), v.name, vrs[k], v.ty.name()));
+        }
+        Ok(slot)
+    }
+
+    /// fmi2Get{Real,Integer,Boolean}: `put(k, value)` for each `vrs[k]`, all of type `ty`.
+    pub fn get(&mut self, vrs: &[u32], ty: VariableType, mut put: impl FnMut(usize, f64)) -> Result<(), String> {
         let mut needs_outputs = false;
         for k in 0..vrs.len() {
-            needs_outputs |= matches!(self.slot(vrs, k)?, Slot::Output(_));
+            needs_outputs |= matches!(self.typed_slot(vrs, k, ty)?, Slot::Output(_));
         }
         if needs_outputs {
             self.refresh_values()?;
         }
         let ns = self.description().states.len();
-        for (k, value) in values.iter_mut().enumerate() {
-            *value = match self.slot(vrs, k)? {
+        for k in 0..vrs.len() {
+            let value = match self.slot(vrs, k)? {
                 Slot::State(i) => self.plant.state()[i],
                 Slot::Output(i) => self.values[ns + i],
                 Slot::Input(i) => self.plant.inputs()[i],
                 Slot::Parameter(i) => self.plant.parameters()[i],
             };
+            put(k, value);
         }
         Ok(())
     }
 
-    /// fmi2SetReal: sets `vrs[k]` to `values[k]`, all or none.
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
+    /// fmi2GetReal: `values[k]` is the value of `vrs[k]`.
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), String> {
+        self.get(vrs, VariableType::Real, |k, v| values[k] = v)
+    }
+
+    /// fmi2Set{Real,Integer,Boolean}: sets each `vrs[k]` (of type `ty`) to
+    /// `value(k)`, all or none.
+    pub fn set(&mut self, vrs: &[u32], ty: VariableType, value: impl Fn(usize) -> f64) -> Result<(), String> {
         let d = self.description();
-        for (k, value) in values.iter().enumerate() {
-            let slot = self.slot(vrs, k)?;
+        for k in 0..vrs.len() {
+            let slot = self.typed_slot(vrs, k, ty)?;
             let v = variables::variable(d, slot);
             let allowed = legality::settable_in(slot.set_kind());
             if self.state as u32 & allowed == 0 {
@@ -176,24 +194,29 @@ impl Instance {
                     legality::describe(allowed)
                 ));
             }
-            if !value.is_finite() {
-                return Err(format!("expected a finite value for {} (vr {}) but it was {value:?}.", v.name, vrs[k]));
+            if let Err(e) = v.check_value(value(k)) {
+                return Err(format!("the value {} for {} (vr {}) is {e}.", Short(value(k)), v.name, vrs[k]));
             }
         }
-        for (k, value) in values.iter().enumerate() {
-            // Cannot fail: index and finiteness were checked above.
+        for k in 0..vrs.len() {
+            // Cannot fail: index, type and value were checked above.
             match self.slot(vrs, k)? {
-                Slot::State(i) => self.plant.set_state_value(i, *value),
-                Slot::Input(i) => self.plant.set_input(i, *value),
-                Slot::Parameter(i) => self.plant.set_parameter(i, *value),
+                Slot::State(i) => self.plant.set_state_value(i, value(k)),
+                Slot::Input(i) => self.plant.set_input(i, value(k)),
+                Slot::Parameter(i) => self.plant.set_parameter(i, value(k)),
                 Slot::Output(_) => unreachable!("calculated outputs are never settable"),
             }
             .map_err(sentence)?;
         }
-        if !values.is_empty() {
+        if !vrs.is_empty() {
             self.values_stale = true;
         }
         Ok(())
+    }
+
+    /// fmi2SetReal: sets `vrs[k]` to `values[k]`, all or none.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
+        self.set(vrs, VariableType::Real, |k| values[k])
     }
 
     /// fmi2DoStep: integrates exactly to `t + h` [s] with the inputs held.
@@ -270,4 +293,13 @@ impl Instance {
 /// A plant error as the sentence to log.
 fn sentence(e: PlantError) -> String {
     format!("{e}.")
+}
+
+/// "a Real", "an Integer", "a Boolean": for messages.
+fn article(ty: VariableType) -> &'static str {
+    match ty {
+        VariableType::Real => "a Real",
+        VariableType::Integer => "an Integer",
+        VariableType::Boolean => "a Boolean",
+    }
 }

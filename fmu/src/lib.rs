@@ -22,5 +22,5 @@ pub mod log;
 pub mod metadata;
 pub mod model_description;
 pub mod snapshot;
-pub mod units;
+
 pub mod variables;

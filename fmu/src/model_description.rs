@@ -1,19 +1,22 @@
 //! modelDescription.xml (FMI 2.0, co-simulation) generated from a [`ModelDescription`].
 //!
-//! Variables come in value-reference order ([`crate::variables`]): states are
-//! outputs with `initial="exact"` so importers set initial conditions by the state's
-//! own name; calculated outputs have no start; inputs are continuous with a start;
-//! parameters are `fixed` with `initial="exact"`. `<InitialUnknowns>` lists exactly
+//! Variables come in value-reference order ([`crate::variables`]: parameters,
+//! inputs, states, calculated outputs), each with its FMI type (Real, Integer or
+//! Boolean): states are outputs with `initial="exact"` so importers set initial
+//! conditions by the state's own name; calculated outputs have no start; inputs have
+//! a start, continuous when Real and discrete otherwise; parameters are `fixed` with
+//! `initial="exact"`. `<InitialUnknowns>` lists exactly
 //! what FMPy derives: the outputs with `initial="calculated"` (the states, being
 //! exact, are known at initialization and are not listed).
 
 use std::fmt::Write as _;
 
+use attitude::model::VariableType;
+use attitude::units::{DIMENSIONLESS, base_unit};
 use attitude::{ModelDescription, Variable};
 
 use crate::guid::guid;
 use crate::log::CATEGORIES;
-use crate::units::{DIMENSIONLESS, base_unit};
 use crate::variables::{self, Slot};
 
 /// Escapes text for an XML attribute value.
@@ -52,23 +55,45 @@ pub fn units_used(d: &ModelDescription) -> Vec<&'static str> {
     units
 }
 
-fn attributes(slot: Slot) -> &'static str {
+/// `causality`, `variability` and `initial` of a variable; only a Real may be
+/// continuous, so Integer and Boolean inputs and outputs are discrete.
+fn attributes(slot: Slot, v: &Variable) -> String {
+    let variability = if v.ty == VariableType::Real { "continuous" } else { "discrete" };
     match slot {
-        Slot::State(_) => r#"causality="output" variability="continuous" initial="exact""#,
-        Slot::Output(_) => r#"causality="output" variability="continuous" initial="calculated""#,
-        Slot::Input(_) => r#"causality="input" variability="continuous""#,
-        Slot::Parameter(_) => r#"causality="parameter" variability="fixed" initial="exact""#,
+        Slot::State(_) => format!(r#"causality="output" variability="{variability}" initial="exact""#),
+        Slot::Output(_) => format!(r#"causality="output" variability="{variability}" initial="calculated""#),
+        Slot::Input(_) => format!(r#"causality="input" variability="{variability}""#),
+        Slot::Parameter(_) => r#"causality="parameter" variability="fixed" initial="exact""#.to_string(),
     }
 }
 
-fn real_element(slot: Slot, v: &Variable) -> String {
-    let unit = if v.unit == DIMENSIONLESS { String::new() } else { format!(r#" unit="{}""#, escape(v.unit)) };
-    let start = match slot {
-        Slot::Output(_) => String::new(),
-        _ => format!(r#" start="{}""#, number(v.start)),
+/// The type element (`<Real .../>`, `<Integer .../>`, `<Boolean .../>`) of a variable.
+pub fn type_element(slot: Slot, v: &Variable) -> String {
+    let start = match (slot, v.ty) {
+        (Slot::Output(_), _) => String::new(),
+        (_, VariableType::Boolean) => format!(r#" start="{}""#, v.start != 0.0),
+        (_, VariableType::Integer) => format!(r#" start="{}""#, v.start as i64),
+        (_, VariableType::Real) => format!(r#" start="{}""#, number(v.start)),
     };
-    let nominal = if v.nominal != 1.0 { format!(r#" nominal="{}""#, number(v.nominal)) } else { String::new() };
-    format!("<Real{unit}{start}{nominal}/>")
+    let range = |as_text: fn(f64) -> String| {
+        let mut r = String::new();
+        if v.min.is_finite() {
+            r.push_str(&format!(r#" min="{}""#, as_text(v.min)));
+        }
+        if v.max.is_finite() {
+            r.push_str(&format!(r#" max="{}""#, as_text(v.max)));
+        }
+        r
+    };
+    match v.ty {
+        VariableType::Real => {
+            let unit = if v.unit == DIMENSIONLESS { String::new() } else { format!(r#" unit="{}""#, escape(v.unit)) };
+            let nominal = if v.nominal != 1.0 { format!(r#" nominal="{}""#, number(v.nominal)) } else { String::new() };
+            format!("<Real{unit}{start}{nominal}{}/>", range(number))
+        }
+        VariableType::Integer => format!("<Integer{start}{}/>", range(|x| format!("{}", x as i64))),
+        VariableType::Boolean => format!("<Boolean{start}/>"),
+    }
 }
 
 /// The modelDescription.xml of one model.
@@ -127,24 +152,29 @@ pub fn model_description_xml(d: &ModelDescription) -> String {
             r#"    <ScalarVariable name="{}" valueReference="{vr}" description="{}" {}>"#,
             escape(v.name),
             escape(v.description),
-            attributes(slot)
+            attributes(slot, v)
         );
-        let _ = writeln!(x, "      {}", real_element(slot, v));
+        let _ = writeln!(x, "      {}", type_element(slot, v));
         let _ = writeln!(x, "    </ScalarVariable>");
     }
     let _ = writeln!(x, "  </ModelVariables>");
     let _ = writeln!(x, "  <ModelStructure>");
-    let outputs = d.states.len() + d.outputs.len();
-    if outputs > 0 {
+    // XML indices are 1-based value references; states and calculated outputs are
+    // the outputs, and the calculated ones are also the initial unknowns.
+    let index_of = |slot: Slot| variables::value_reference(d, slot) + 1;
+    let states = (0..d.states.len()).map(|i| index_of(Slot::State(i)));
+    let calculated: Vec<u32> = (0..d.outputs.len()).map(|i| index_of(Slot::Output(i))).collect();
+    let outputs: Vec<u32> = states.chain(calculated.iter().copied()).collect();
+    if !outputs.is_empty() {
         let _ = writeln!(x, "    <Outputs>");
-        for index in 1..=outputs {
+        for index in &outputs {
             let _ = writeln!(x, r#"      <Unknown index="{index}"/>"#);
         }
         let _ = writeln!(x, "    </Outputs>");
     }
-    if !d.outputs.is_empty() {
+    if !calculated.is_empty() {
         let _ = writeln!(x, "    <InitialUnknowns>");
-        for index in d.states.len() + 1..=outputs {
+        for index in &calculated {
             let _ = writeln!(x, r#"      <Unknown index="{index}"/>"#);
         }
         let _ = writeln!(x, "    </InitialUnknowns>");
@@ -205,8 +235,12 @@ mod tests {
                 assert_eq!(vr as usize, i);
                 assert_eq!(node.attribute("name"), Some(v.name));
                 assert_eq!(node.attribute("description"), Some(v.description));
-                let real = node.children().find(|n| n.has_tag_name("Real")).expect("Real element");
-                let start = real.attribute("start").map(|s| s.parse::<f64>().unwrap());
+                let element = node.children().find(|n| n.has_tag_name(v.ty.name())).expect("type element");
+                let start = element.attribute("start").map(|s| match s {
+                    "true" => 1.0,
+                    "false" => 0.0,
+                    s => s.parse::<f64>().unwrap(),
+                });
                 match slot {
                     Slot::Output(_) => {
                         assert_eq!(start, None);

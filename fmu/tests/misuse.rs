@@ -165,7 +165,8 @@ fn bad_values_and_value_references_are_refused() {
     let m_x = inst.vr("M_x");
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let m = refused(&inst, "SetReal non-finite", true, || unsafe { (f.SetReal)(c, [m_x].as_ptr(), 1, [bad].as_ptr()) });
-        contains(&m, &["expected a finite value for M_x", &format!("{bad:?}")]);
+        contains(&m, &["the value", "for M_x (vr", "is not finite."]);
+        assert!(m.len() < 80, "short numbers: {m}");
     }
     // All or nothing: a good value before a bad one is not applied either.
     let m_y = inst.vr("M_y");
@@ -174,9 +175,11 @@ fn bad_values_and_value_references_are_refused() {
     let mut v = [0.0; 2];
     let m = refused(&inst, "GetReal unknown vr", true, || unsafe { (f.GetReal)(c, [0, n + 7].as_ptr(), 2, v.as_mut_ptr()) });
     contains(&m, &[&format!("below {n}"), &format!("vr[1] was {}", n + 7)]);
+    // A Real variable through the Integer and Boolean functions: refused by type.
     let mut i = [0i32];
-    refused(&inst, "GetInteger", true, || unsafe { (f.GetInteger)(c, [0].as_ptr(), 1, i.as_mut_ptr()) });
-    refused(&inst, "SetBoolean", true, || unsafe { (f.SetBoolean)(c, [0].as_ptr(), 1, [1].as_ptr()) });
+    let m = refused(&inst, "GetInteger of a Real", true, || unsafe { (f.GetInteger)(c, [0].as_ptr(), 1, i.as_mut_ptr()) });
+    contains(&m, &["expected an Integer variable", "is Real."]);
+    refused(&inst, "SetBoolean of a Real", true, || unsafe { (f.SetBoolean)(c, [0].as_ptr(), 1, [1].as_ptr()) });
     let mut s = [null()];
     refused(&inst, "GetString", true, || unsafe { (f.GetString)(c, [0].as_ptr(), 1, s.as_mut_ptr()) });
     // Empty requests are fine.

@@ -6,6 +6,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::ffi::CString;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use attitude_fmu::variables::Slot;
 use attitude_fmu::fmi2::functions::*;
 use attitude_fmu::fmi2::types::*;
 
@@ -65,10 +66,12 @@ fn set_step_get_do_not_allocate() {
             assert_eq!(fmi2SetupExperiment(c, 1, 1e-10, 0.0, 0, 0.0), ok);
             assert_eq!(fmi2EnterInitializationMode(c), ok);
             assert_eq!(fmi2ExitInitializationMode(c), ok);
-            let n = attitude_fmu::variables::count(d) as u32;
-            let all: Vec<u32> = (0..n).collect();
-            let first_input = (d.states.len() + d.outputs.len()) as u32;
-            let inputs: Vec<u32> = (first_input..first_input + d.inputs.len() as u32).collect();
+            let real = |v: &attitude::Variable| v.ty == attitude::model::VariableType::Real;
+            let all: Vec<u32> = attitude_fmu::variables::all(d).filter(|(_, _, v)| real(v)).map(|(vr, _, _)| vr).collect();
+            let inputs: Vec<u32> = attitude_fmu::variables::all(d)
+                .filter(|(_, s, v)| matches!(s, Slot::Input(_)) && real(v))
+                .map(|(vr, _, _)| vr)
+                .collect();
             let mut y = vec![0.0; all.len()];
             let u = vec![0.25; inputs.len()];
             // Warm up once (first-use initialization is not the hot path).

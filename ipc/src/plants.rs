@@ -292,6 +292,7 @@ fn write_outputs(plant: &mut dyn Plant, d: &ModelDescription, response: &mut Pla
 fn status_of(e: &PlantError) -> Status {
     match e {
         PlantError::NonFiniteValue { .. }
+        | PlantError::InvalidValue { .. }
         | PlantError::WrongLength { .. }
         | PlantError::IndexOutOfRange { .. }
         | PlantError::InvalidMethod(_)

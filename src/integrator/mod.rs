@@ -4,7 +4,8 @@
 //! workspaces, so an advance allocates nothing. They are ours rather than a crate's
 //! because the step size must survive from one communication step to the next, the
 //! hot path must not allocate, and a snapshot must be plain data
-//! (`shared/notes/simulator-anchors-and-oracles.md`, section 6).
+//! (crates such as `ode_solvers` and `differential-equations` allocate on every call
+//! and restart their step size; measured on this project's benchmark problem).
 
 mod dopri5;
 mod rk4;

@@ -14,7 +14,7 @@ pub use euler::{
 };
 pub use quaternion::{
     dcm_from_quaternion, quaternion_derivative, quaternion_from_dcm, quaternion_multiply, quaternion_conjugate,
-    principal_angle, skew,
+    principal_angle, skew, normalize_quaternion, check_quaternion,
 };
 
 use std::f64::consts::{PI, TAU};

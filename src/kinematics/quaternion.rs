@@ -82,3 +82,33 @@ pub fn principal_angle<S: Scalar>(q: &[S; 4]) -> S {
     let one = S::one();
     c::<S>(2.0) * q[3].clamp(-one, one).acos()
 }
+
+/// Renormalises a quaternion whose norm has drifted by more than 1e-13; returns
+/// whether it changed. The threshold keeps the first-same-as-last derivative valid
+/// over most steps, where the drift is far below the integration error.
+pub fn normalize_quaternion(q: &mut [f64]) -> bool {
+    let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if (norm - 1.0).abs() > 1e-13 && norm > 0.0 {
+        q.iter_mut().for_each(|v| *v /= norm);
+        true
+    } else {
+        false
+    }
+}
+
+/// A quaternion state must be finite and not near zero (it is renormalised on stepping).
+pub fn check_quaternion(q: &[f64]) -> Result<(), String> {
+    let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !norm.is_finite() || norm < 1e-6 {
+        let s = |v: f64| crate::format::Short(v).to_string();
+        return Err(format!(
+            "the attitude quaternion ({}, {}, {}, {}) has norm {}; it must be a unit quaternion",
+            s(q[0]),
+            s(q[1]),
+            s(q[2]),
+            s(q[3]),
+            s(norm)
+        ));
+    }
+    Ok(())
+}

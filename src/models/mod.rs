@@ -1,7 +1,11 @@
-//! The model catalog. Adding a model means one file here and one line in
-//! [`CATALOG`]; the adapters find it through this list.
+//! The model catalog. Adding a model means one file here (its declaration and its
+//! physics) and one line in [`CATALOG`]; the adapters and the conformance tests find
+//! it through this list. Each model's module also holds what `declare_model!`
+//! wrote for it: `DESCRIPTION`, `Parameters`, `State` and the index modules
+//! (`rigid_spacecraft::state::omega_x` ...).
 
-mod rigid_spacecraft;
+pub mod rigid_spacecraft;
+pub mod shared;
 
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
 
@@ -28,9 +32,12 @@ fn create<M: Model + Default>() -> Result<Box<dyn Plant>, PlantError> {
     Ok(Box::new(Simulator::new(M::default())?))
 }
 
+const fn entry<M: Model + Default>() -> CatalogEntry {
+    CatalogEntry { description: M::DESCRIPTION, create: create::<M> }
+}
+
 /// Every model, in a fixed order.
-pub static CATALOG: &[CatalogEntry] =
-    &[CatalogEntry { description: &rigid_spacecraft::DESCRIPTION, create: create::<RigidSpacecraft> }];
+pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>()];
 
 /// The catalog entry of the model called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {

@@ -8,11 +8,13 @@
 //! output_interval = 0.01    # s
 //! tolerance = 1e-10         # optional relative tolerance (DP5(4))
 //! # integrator = { method = "rk4", max_step = 0.001 }   # optional
-//! [parameters]
+//! [parameters]             # Real, Integer (n_wheels = 2) or Boolean (true/false)
 //! J_xx = 400.0
-//! [initial]                 # states by name; attitude also as Euler angles:
+//! [initial]                 # the equilibrium (trim): states by name; attitude also as Euler angles:
 //! omega_x = 0.0             # euler_313 / euler_321 = [psi, theta, phi] in rad,
 //! euler_313 = [0.0, 1.5707963267948966, 0.0]   # or euler_313_deg / euler_321_deg
+//! [disturbance]             # optional: added to the [initial] states at t = 0
+//! omega_z = 1e-5
 //! [[inputs]]                # from `at` (s) on, the named inputs take these values
 //! at = 0.0
 //! M_x = 1000.0
@@ -23,12 +25,16 @@
 //!
 //! An input keeps its value until a later entry names it; each `at` is an exact
 //! breakpoint the integrator stops on, so a step in the input lands on its edge.
+//!
+//! The equilibrium (`[initial]`, with the inputs at t = 0) and the disturbance are
+//! kept apart, so `attitude modes` linearises at the equilibrium while `attitude run`
+//! starts from the disturbed state.
 
 mod builtin;
 mod run;
 
 pub use builtin::{BUILTIN, builtin};
-pub use run::{Column, Trajectory, initial_plant, output_times, run};
+pub use run::{Column, Trajectory, equilibrium_plant, initial_plant, output_times, run};
 
 use std::collections::BTreeMap;
 
@@ -99,9 +105,11 @@ struct ScenarioFile {
     tolerance: Option<f64>,
     integrator: Option<IntegratorSpec>,
     #[serde(default)]
-    parameters: BTreeMap<String, f64>,
+    parameters: BTreeMap<String, toml::Value>,
     #[serde(default)]
     initial: BTreeMap<String, toml::Value>,
+    #[serde(default)]
+    disturbance: BTreeMap<String, f64>,
     #[serde(default)]
     inputs: Vec<InputEntry>,
     #[serde(default)]
@@ -132,8 +140,11 @@ pub struct Scenario {
     pub model: CatalogEntry,
     /// Parameter values by index, over the model defaults.
     pub parameters: Vec<f64>,
-    /// Initial state, complete.
-    pub initial_state: Vec<f64>,
+    /// The equilibrium (trim) state of `[initial]`, complete: where `attitude modes`
+    /// linearises.
+    pub equilibrium_state: Vec<f64>,
+    /// The disturbance added to the equilibrium at t = 0, one entry per state.
+    pub disturbance: Vec<f64>,
     /// Input schedule, sorted by time (stable for equal times).
     pub schedule: Vec<InputChange>,
     /// Stop time [s]; the run starts at 0.
@@ -148,6 +159,17 @@ pub struct Scenario {
 
 /// A conversion from Euler angles (psi, theta, phi) [rad] to a quaternion.
 type EulerToQuaternion = fn(f64, f64, f64) -> [f64; 4];
+
+/// A TOML number or Boolean as the f64 the core carries (true = 1, false = 0).
+fn toml_number(value: &toml::Value) -> Option<f64> {
+    value.as_float().or_else(|| value.as_integer().map(|i| i as f64)).or_else(|| value.as_bool().map(|b| if b { 1.0 } else { 0.0 }))
+}
+
+/// `value` checked against variable `name` of `d`: a sentence if it cannot take it.
+fn checked(d: &crate::model::ModelDescription, group: VariableGroup, index: usize, value: f64) -> Result<f64, ScenarioError> {
+    let v = &d.group(group)[index];
+    v.check_value(value).map(|()| value).map_err(|e| ScenarioError::Invalid(format!("the value {} for {} is {e}", crate::format::Short(value), v.name)))
+}
 
 fn positive(name: &str, value: f64) -> Result<f64, ScenarioError> {
     if value.is_finite() && value > 0.0 { Ok(value) } else { Err(ScenarioError::Invalid(format!("{name} must be a positive finite number but is {value}"))) }
@@ -180,8 +202,9 @@ impl Scenario {
         let d = model.description;
         let mut parameters = d.default_parameters();
         for (name, value) in &file.parameters {
-            match d.find(name) {
-                Some((VariableGroup::Parameter, i)) => parameters[i] = *value,
+            match (d.find(name), toml_number(value)) {
+                (Some((VariableGroup::Parameter, i)), Some(v)) => parameters[i] = checked(d, VariableGroup::Parameter, i, v)?,
+                (Some((VariableGroup::Parameter, _)), None) => return Err(ScenarioError::Invalid(format!("parameters.{name} must be a number or a Boolean"))),
                 _ => return Err(ScenarioError::Invalid(format!("{} has no parameter named {name}", d.name))),
             }
         }
@@ -210,6 +233,13 @@ impl Scenario {
                 _ => return Err(ScenarioError::Invalid(format!("{} has no state named {key}", d.name))),
             }
         }
+        let mut disturbance = vec![0.0; d.states.len()];
+        for (name, value) in &file.disturbance {
+            match d.find(name) {
+                Some((VariableGroup::State, i)) => disturbance[i] = checked(d, VariableGroup::State, i, *value)?,
+                _ => return Err(ScenarioError::Invalid(format!("{} has no state named {name} to disturb", d.name))),
+            }
+        }
         let stop_time = positive("stop_time", file.stop_time)?;
         let output_interval = positive("output_interval", file.output_interval)?;
         let mut schedule = Vec::new();
@@ -219,7 +249,9 @@ impl Scenario {
             }
             for (name, value) in &entry.values {
                 match d.find(name) {
-                    Some((VariableGroup::Input, index)) => schedule.push(InputChange { time: entry.at, index, value: *value }),
+                    Some((VariableGroup::Input, index)) => {
+                        schedule.push(InputChange { time: entry.at, index, value: checked(d, VariableGroup::Input, index, *value)? })
+                    }
                     _ => return Err(ScenarioError::Invalid(format!("{} has no input named {name}", d.name))),
                 }
             }
@@ -250,7 +282,8 @@ impl Scenario {
             description: file.description.unwrap_or_default().trim().to_string(),
             model,
             parameters,
-            initial_state,
+            equilibrium_state: initial_state,
+            disturbance,
             schedule,
             stop_time,
             output_interval,
@@ -268,16 +301,21 @@ impl Scenario {
         Scenario::from_toml(&text)
     }
 
-    /// Overrides a parameter, an initial state or (for the whole run) an input by name.
+    /// The state at t = 0: the equilibrium plus the disturbance.
+    pub fn initial_state(&self) -> Vec<f64> {
+        self.equilibrium_state.iter().zip(&self.disturbance).map(|(x, dx)| x + dx).collect()
+    }
+
+    /// Overrides a parameter, an equilibrium state (the disturbance is still added)
+    /// or (for the whole run) an input by name; the value must be one the variable
+    /// can take (an integer for an Integer, 0 or 1 for a Boolean).
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ScenarioError> {
-        if !value.is_finite() {
-            return Err(ScenarioError::Invalid(format!("the value {value} for {name} is not finite")));
-        }
         let d = self.model.description;
         match d.find(name) {
-            Some((VariableGroup::Parameter, i)) => self.parameters[i] = value,
-            Some((VariableGroup::State, i)) => self.initial_state[i] = value,
+            Some((VariableGroup::Parameter, i)) => self.parameters[i] = checked(d, VariableGroup::Parameter, i, value)?,
+            Some((VariableGroup::State, i)) => self.equilibrium_state[i] = checked(d, VariableGroup::State, i, value)?,
             Some((VariableGroup::Input, index)) => {
+                let value = checked(d, VariableGroup::Input, index, value)?;
                 self.schedule.retain(|c| c.index != index);
                 self.schedule.insert(0, InputChange { time: 0.0, index, value });
             }

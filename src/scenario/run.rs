@@ -13,8 +13,9 @@ pub struct Column {
     pub unit: String,
 }
 
-/// The result of a run: `time`, the states, the calculated outputs and the inputs,
-/// one row per output time.
+/// The result of a run: `time`, then the inputs, the states and the calculated
+/// outputs (the one group order of every adapter, parameters left out), one row per
+/// output time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
     /// Column names and units.
@@ -44,15 +45,24 @@ pub fn output_times(stop_time: f64, dt: f64) -> Vec<f64> {
     times
 }
 
-/// Builds the scenario's plant at its initial condition, with inputs at t = 0 applied.
+/// Builds the scenario's plant at its initial condition (the equilibrium plus the
+/// disturbance), with inputs at t = 0 applied.
 pub fn initial_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> {
+    let mut plant = equilibrium_plant(s)?;
+    plant.set_state(&s.initial_state())?;
+    Ok(plant)
+}
+
+/// Builds the scenario's plant at its equilibrium (no disturbance), with inputs at
+/// t = 0 applied: the point `attitude modes` linearises about.
+pub fn equilibrium_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> {
     let mut plant = (s.model.create)()?;
     for (i, v) in s.parameters.iter().enumerate() {
         plant.set_parameter(i, *v)?;
     }
     plant.apply_parameters()?;
     plant.set_method(s.method)?;
-    plant.set_state(&s.initial_state)?;
+    plant.set_state(&s.equilibrium_state)?;
     plant.set_time(0.0)?;
     for c in s.schedule.iter().filter(|c| c.time <= 0.0) {
         plant.set_input(c.index, c.value)?;
@@ -65,7 +75,7 @@ pub fn run(s: &Scenario) -> Result<Trajectory, ScenarioError> {
     let d = s.model.description;
     let mut plant = initial_plant(s)?;
     let mut columns = vec![Column { name: "time".into(), unit: "s".into() }];
-    for v in d.states.iter().chain(d.outputs).chain(d.inputs) {
+    for v in d.inputs.iter().chain(d.states).chain(d.outputs) {
         columns.push(Column { name: v.name.into(), unit: v.unit.into() });
     }
     let times = output_times(s.stop_time, s.output_interval);
@@ -92,8 +102,8 @@ pub fn run(s: &Scenario) -> Result<Trajectory, ScenarioError> {
         plant.all_outputs(&mut values);
         let mut row = Vec::with_capacity(columns.len());
         row.push(t_out);
-        row.extend_from_slice(&values);
         row.extend_from_slice(plant.inputs());
+        row.extend_from_slice(&values);
         rows.push(row);
     }
     Ok(Trajectory { columns, rows })

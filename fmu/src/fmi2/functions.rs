@@ -11,6 +11,7 @@ use std::ptr;
 
 use super::shell::{Outcome, call, input, non_null, output, panic_message};
 use super::types::*;
+use attitude::model::VariableType;
 use crate::fmu_state::FmuState;
 use crate::guid::guid;
 use crate::instance::Instance;
@@ -255,30 +256,32 @@ pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueRefer
     }
 }
 
-/// No Integer variables: only an empty request succeeds.
+/// Reads Integer variables by value reference.
 ///
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status {
     unsafe {
-        call(c, MASK_fmi2GetInteger, "fmi2GetInteger", |_| {
-            output(value, nvr, "value")?;
-            no_variables(input(vr, nvr, "vr")?, "Integer")
+        call(c, MASK_fmi2GetInteger, "fmi2GetInteger", |inst| {
+            let vr = input(vr, nvr, "vr")?;
+            let value = output(value, nvr, "value")?;
+            inst.get(vr, VariableType::Integer, |k, v| value[k] = v as fmi2Integer).map(|()| fmi2OK)
         })
     }
 }
 
-/// No Boolean variables: only an empty request succeeds.
+/// Reads Boolean variables by value reference.
 ///
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status {
     unsafe {
-        call(c, MASK_fmi2GetBoolean, "fmi2GetBoolean", |_| {
-            output(value, nvr, "value")?;
-            no_variables(input(vr, nvr, "vr")?, "Boolean")
+        call(c, MASK_fmi2GetBoolean, "fmi2GetBoolean", |inst| {
+            let vr = input(vr, nvr, "vr")?;
+            let value = output(value, nvr, "value")?;
+            inst.get(vr, VariableType::Boolean, |k, v| value[k] = if v != 0.0 { fmi2True } else { fmi2False }).map(|()| fmi2OK)
         })
     }
 }
@@ -313,30 +316,33 @@ pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueRefer
     }
 }
 
-/// No Integer variables: only an empty request succeeds.
+/// Writes Integer variables by value reference, all or none (see [`fmi2SetReal`]).
 ///
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status {
     unsafe {
-        call(c, MASK_fmi2SetInteger, "fmi2SetInteger", |_| {
-            input(value, nvr, "value")?;
-            no_variables(input(vr, nvr, "vr")?, "Integer")
+        call(c, MASK_fmi2SetInteger, "fmi2SetInteger", |inst| {
+            let vr = input(vr, nvr, "vr")?;
+            let value = input(value, nvr, "value")?;
+            inst.set(vr, VariableType::Integer, |k| f64::from(value[k])).map(|()| fmi2OK)
         })
     }
 }
 
-/// No Boolean variables: only an empty request succeeds.
+/// Writes Boolean variables by value reference, all or none (see [`fmi2SetReal`]);
+/// any nonzero fmi2Boolean is true.
 ///
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status {
     unsafe {
-        call(c, MASK_fmi2SetBoolean, "fmi2SetBoolean", |_| {
-            input(value, nvr, "value")?;
-            no_variables(input(vr, nvr, "vr")?, "Boolean")
+        call(c, MASK_fmi2SetBoolean, "fmi2SetBoolean", |inst| {
+            let vr = input(vr, nvr, "vr")?;
+            let value = input(value, nvr, "value")?;
+            inst.set(vr, VariableType::Boolean, |k| if value[k] != fmi2False { 1.0 } else { 0.0 }).map(|()| fmi2OK)
         })
     }
 }
