@@ -6,7 +6,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::quaternion::quaternion_from_dcm;
-use crate::scalar::Scalar;
+use crate::scalar::{Scalar, atan2};
 
 /// Frame rotation about axis 1 by `a` [rad].
 fn c1(a: f64) -> Matrix3<f64> {
@@ -52,8 +52,8 @@ pub fn quaternion_from_euler321(psi: f64, theta: f64, phi: f64) -> [f64; 4] {
 pub fn euler313_from_dcm<S: Scalar>(m: &Matrix3<S>) -> [S; 3] {
     let one = S::one();
     let theta = m[(2, 2)].clamp(-one, one).acos();
-    let psi = m[(2, 0)].atan2(-m[(2, 1)]);
-    let phi = m[(0, 2)].atan2(m[(1, 2)]);
+    let psi = atan2(m[(2, 0)], -m[(2, 1)]);
+    let phi = atan2(m[(0, 2)], m[(1, 2)]);
     [psi, theta, phi]
 }
 
@@ -63,8 +63,8 @@ pub fn euler313_from_dcm<S: Scalar>(m: &Matrix3<S>) -> [S; 3] {
 pub fn euler321_from_dcm<S: Scalar>(m: &Matrix3<S>) -> [S; 3] {
     let one = S::one();
     let theta = -(m[(0, 2)].clamp(-one, one)).asin();
-    let psi = m[(0, 1)].atan2(m[(0, 0)]);
-    let phi = m[(1, 2)].atan2(m[(2, 2)]);
+    let psi = atan2(m[(0, 1)], m[(0, 0)]);
+    let phi = atan2(m[(1, 2)], m[(2, 2)]);
     [psi, theta, phi]
 }
 
