@@ -26,9 +26,11 @@
 //! An input keeps its value until a later entry names it; each `at` is an exact
 //! breakpoint the integrator stops on, so a step in the input lands on its edge.
 //!
-//! The equilibrium (`[initial]`, with the inputs at t = 0) and the disturbance are
-//! kept apart, so `attitude modes` linearises at the equilibrium while `attitude run`
-//! starts from the disturbed state.
+//! The equilibrium and the disturbance are kept apart, so `attitude modes`
+//! linearises at the equilibrium while `attitude run` starts from the disturbed
+//! state: the equilibrium is the `[initial]` state with the inputs at their defaults
+//! (or held by `--set`); the `[disturbance]` and the `[[inputs]]` schedule are what
+//! a run adds to it.
 
 mod builtin;
 mod run;
@@ -145,8 +147,11 @@ pub struct Scenario {
     pub equilibrium_state: Vec<f64>,
     /// The disturbance added to the equilibrium at t = 0, one entry per state.
     pub disturbance: Vec<f64>,
-    /// Input schedule, sorted by time (stable for equal times).
+    /// Input schedule, sorted by time (stable for equal times): the forcing of a
+    /// run, not part of the equilibrium.
     pub schedule: Vec<InputChange>,
+    /// Inputs held at a value for the whole run and at the equilibrium (`set`).
+    pub held_inputs: Vec<(usize, f64)>,
     /// Stop time [s]; the run starts at 0.
     pub stop_time: f64,
     /// Output interval [s].
@@ -285,6 +290,7 @@ impl Scenario {
             equilibrium_state: initial_state,
             disturbance,
             schedule,
+            held_inputs: Vec::new(),
             stop_time,
             output_interval,
             method,
@@ -317,7 +323,8 @@ impl Scenario {
             Some((VariableGroup::Input, index)) => {
                 let value = checked(d, VariableGroup::Input, index, value)?;
                 self.schedule.retain(|c| c.index != index);
-                self.schedule.insert(0, InputChange { time: 0.0, index, value });
+                self.held_inputs.retain(|(i, _)| *i != index);
+                self.held_inputs.push((index, value));
             }
             Some((VariableGroup::Output, _)) => return Err(ScenarioError::Invalid(format!("{name} is an output of {} and cannot be set", d.name))),
             None => return Err(ScenarioError::Invalid(format!("{} has no variable named {name}", d.name))),

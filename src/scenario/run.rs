@@ -45,16 +45,20 @@ pub fn output_times(stop_time: f64, dt: f64) -> Vec<f64> {
     times
 }
 
-/// Builds the scenario's plant at its initial condition (the equilibrium plus the
-/// disturbance), with inputs at t = 0 applied.
+/// Builds the scenario's plant at its initial condition: the equilibrium plus the
+/// disturbance, with the schedule's inputs at t = 0 applied.
 pub fn initial_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> {
     let mut plant = equilibrium_plant(s)?;
     plant.set_state(&s.initial_state())?;
+    for c in s.schedule.iter().filter(|c| c.time <= 0.0) {
+        plant.set_input(c.index, c.value)?;
+    }
     Ok(plant)
 }
 
-/// Builds the scenario's plant at its equilibrium (no disturbance), with inputs at
-/// t = 0 applied: the point `attitude modes` linearises about.
+/// Builds the scenario's plant at its equilibrium: the `[initial]` state, the inputs
+/// at their defaults or held by `Scenario::set`, no disturbance and no schedule. The
+/// point `attitude modes` linearises about.
 pub fn equilibrium_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> {
     let mut plant = (s.model.create)()?;
     for (i, v) in s.parameters.iter().enumerate() {
@@ -64,8 +68,8 @@ pub fn equilibrium_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> 
     plant.set_method(s.method)?;
     plant.set_state(&s.equilibrium_state)?;
     plant.set_time(0.0)?;
-    for c in s.schedule.iter().filter(|c| c.time <= 0.0) {
-        plant.set_input(c.index, c.value)?;
+    for &(index, value) in &s.held_inputs {
+        plant.set_input(index, value)?;
     }
     Ok(plant)
 }

@@ -3,6 +3,7 @@
 
 mod fmu_package;
 mod inertia_command;
+mod modes_command;
 mod run_command;
 
 use std::process::ExitCode;
@@ -27,6 +28,10 @@ enum Command {
     Inertia(inertia_command::InertiaArgs),
     /// Write one FMI 2.0 co-simulation FMU per model (after `cargo build --release --workspace`).
     Fmu(fmu_package::FmuArgs),
+    /// Linear modes of a scenario's model about its equilibrium: eigenvalues, natural
+    /// frequency, damping, period, time constant and settling time, named where the
+    /// model can tell.
+    Modes(modes_command::ModesArgs),
 }
 
 fn list() {
@@ -59,6 +64,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run_command::run(args),
         Command::Inertia(args) => inertia_command::run(args),
         Command::Fmu(args) => fmu_package::run(args),
+        Command::Modes(args) => modes_command::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -11,7 +11,8 @@ use attitude::scenario::{Scenario, run as run_scenario};
 pub struct RunArgs {
     /// Built-in scenario name (see `attitude list`) or path to a scenario TOML file.
     scenario: String,
-    /// Override a parameter, an initial state or (for the whole run) an input, e.g. `J_xx=500`.
+    /// Override a parameter, an equilibrium state or (for the whole run) an input, e.g.
+    /// `J_xx=500`, `n_wheels=2`, `flag=true`.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
     /// Stop time [s].
@@ -31,9 +32,14 @@ pub struct RunArgs {
     plot: Option<PathBuf>,
 }
 
-fn parse_assignment(text: &str) -> Result<(String, f64), String> {
+/// `NAME=VALUE`, the value a number or (for a Boolean) `true`/`false`.
+pub fn parse_assignment(text: &str) -> Result<(String, f64), String> {
     let (name, value) = text.split_once('=').ok_or_else(|| format!("--set {text}: expected NAME=VALUE"))?;
-    let value: f64 = value.trim().parse().map_err(|_| format!("--set {text}: {value} is not a number"))?;
+    let value = match value.trim() {
+        "true" => 1.0,
+        "false" => 0.0,
+        v => v.parse().map_err(|_| format!("--set {text}: {value} is not a number, true or false"))?,
+    };
     Ok((name.trim().to_string(), value))
 }
 

@@ -1,0 +1,121 @@
+//! Linear modes: Euler's stability of a steady spin against its closed form, the
+//! chapter's definitions, refusals, and the `attitude modes` command.
+
+mod support;
+
+use std::process::Command;
+
+use attitude::modes::{ModesError, analyse, state_indices};
+use attitude::models::CATALOG;
+use support::rigid;
+
+/// Rates of a spin `n` [rad/s] about body axis `axis` of a principal body `j`.
+fn spin(j: [f64; 3], axis: usize, n: f64) -> Box<dyn attitude::Plant> {
+    let mut w = [0.0; 3];
+    w[axis] = n;
+    rigid(j, w, 1e-10)
+}
+
+#[test]
+fn a_spin_about_the_major_or_minor_axis_nutates_at_the_closed_form_frequency() {
+    let j: [f64; 3] = [400.0, 750.0, 850.0];
+    let n: f64 = 0.7;
+    for axis in [0, 2] {
+        let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
+        // Linearised Euler equations about the spin: λ² = −n² (J_s − J_a)(J_s − J_b)/(J_a J_b).
+        let frequency = n * ((j[axis] - j[a]) * (j[axis] - j[b]) / (j[a] * j[b])).sqrt();
+        let mut p = spin(j, axis, n);
+        let rates = state_indices(p.as_ref(), &["omega_x", "omega_y", "omega_z"]).unwrap();
+        let modes = analyse(p.as_mut(), Some(&rates)).unwrap();
+        let oscillating: Vec<_> = modes.modes.iter().filter(|m| m.im > 0.0).collect();
+        assert_eq!(oscillating.len(), 1, "{modes:?}");
+        let m = oscillating[0];
+        assert!(m.re.abs() < 1e-12 && (m.im - frequency).abs() < 1e-12 * frequency, "axis {axis}: {m:?} vs {frequency}");
+        assert!((m.period.unwrap() - std::f64::consts::TAU / frequency).abs() < 1e-9);
+        assert_eq!(m.zeta, Some(0.0));
+        assert_eq!(m.settling_time, None);
+        // The third eigenvalue is the spin itself: neutral.
+        assert!(modes.eigenvalues.iter().any(|&(re, im)| re.abs() < 1e-12 && im == 0.0));
+    }
+}
+
+#[test]
+fn a_spin_about_the_intermediate_axis_diverges_at_the_closed_form_rate() {
+    let j: [f64; 3] = [400.0, 750.0, 850.0];
+    let n: f64 = 0.7;
+    let rate = n * ((j[1] - j[0]) * (j[2] - j[1]) / (j[0] * j[2])).sqrt();
+    let mut p = spin(j, 1, n);
+    let rates = state_indices(p.as_ref(), &["omega_x", "omega_y", "omega_z"]).unwrap();
+    let modes = analyse(p.as_mut(), Some(&rates)).unwrap();
+    let growing: Vec<_> = modes.modes.iter().filter(|m| m.re > 1e-9).collect();
+    assert_eq!(growing.len(), 1, "{modes:?}");
+    let m = growing[0];
+    assert!(m.im == 0.0 && (m.re - rate).abs() < 1e-12 * rate, "{m:?} vs {rate}");
+    assert_eq!((m.zeta, m.period, m.settling_time), (Some(-1.0), None, None));
+    assert!((m.time_constant.unwrap() - 1.0 / rate).abs() < 1e-9);
+    assert!(modes.eigenvalues.iter().any(|&(re, im)| (re + rate).abs() < 1e-12 * rate && im == 0.0));
+}
+
+#[test]
+fn a_point_that_is_not_steady_is_refused_naming_the_largest_derivative() {
+    // Tumbling (Ex. 13.2's rates): omega is not steady; nor is the attitude of a spin.
+    let mut p = rigid([4000.0, 7500.0, 8500.0], [0.1, -0.2, 0.5], 1e-10);
+    let err = analyse(p.as_mut(), None).unwrap_err();
+    assert!(matches!(err, ModesError::NotAnEquilibrium { .. }), "{err}");
+    let mut p = spin([400.0, 750.0, 850.0], 2, 0.7);
+    let err = analyse(p.as_mut(), None).unwrap_err().to_string();
+    assert!(err.contains("dq") && err.contains("--states"), "{err}");
+    let err = state_indices(p.as_ref(), &["omega_w"]).unwrap_err().to_string();
+    assert!(err.contains("omega_w") && err.contains("omega_x"), "{err}");
+}
+
+#[test]
+fn every_scenario_is_analysed_or_refused_with_a_sentence() {
+    for (name, _) in attitude::scenario::BUILTIN {
+        let s = attitude::scenario::Scenario::load(name).unwrap();
+        let mut p = attitude::scenario::equilibrium_plant(&s).unwrap();
+        match analyse(p.as_mut(), None) {
+            Ok(a) => {
+                assert_eq!(a.eigenvalues.len(), p.description().states.len(), "{name}");
+                assert!(a.modes.iter().all(|m| m.omega_n.is_finite()), "{name}");
+            }
+            Err(ModesError::NotAnEquilibrium { .. }) => {}
+            Err(e) => panic!("{name}: {e}"),
+        }
+    }
+    assert!(!CATALOG.is_empty());
+}
+
+fn attitude(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_attitude")).args(args).output().unwrap();
+    (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn the_command_prints_a_table_json_and_a_figure() {
+    let rates = "omega_x,omega_y,omega_z";
+    let (ok, out, err) = attitude(&["modes", "ex13_3", "--states", rates]);
+    assert!(ok, "{err}");
+    assert!(out.contains("0.6666666667") && out.contains("9.424777961"), "{out}");
+    let (ok, out, err) = attitude(&["modes", "ex13_3", "--states", rates, "--json", "--set", "J_zz=2000"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let eigenvalues = v["eigenvalues"].as_array().unwrap();
+    assert_eq!(eigenvalues.len(), 3);
+    // J_zz = 2000 about a transverse 1500: λ = ±i n (J3 − JT)/JT = ±i/3.
+    let modes = v["modes"].as_array().unwrap();
+    let nutation = modes.iter().find(|m| m["period"].is_number()).unwrap();
+    assert!((nutation["omega_n"].as_f64().unwrap() - 1.0 / 3.0).abs() < 1e-12, "{out}");
+    for key in ["name", "omega_n", "zeta", "period", "time_constant", "settling_time"] {
+        assert!(nutation.get(key).is_some(), "{key} missing: {out}");
+    }
+    let png = std::env::temp_dir().join(format!("attitude-modes-{}.png", std::process::id()));
+    let (ok, _, err) = attitude(&["modes", "ex13_3", "--states", rates, "--plot", png.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let _ = std::fs::remove_file(&png);
+    let (ok, _, err) = attitude(&["modes", "ex13_2"]);
+    assert!(!ok && err.contains("not an equilibrium"), "{err}");
+    let (ok, _, err) = attitude(&["modes", "ex13_3", "--states", "omega_q"]);
+    assert!(!ok && err.contains("no state named omega_q"), "{err}");
+}
