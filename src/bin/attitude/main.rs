@@ -1,6 +1,7 @@
 //! `attitude`: run the chapter's examples as scenarios, print CSV, draw figures,
 //! compute principal axes, and package the models as FMUs.
 
+mod docs_command;
 mod fmu_package;
 mod inertia_command;
 mod modes_command;
@@ -32,6 +33,8 @@ enum Command {
     /// frequency, damping, period, time constant and settling time, named where the
     /// model can tell.
     Modes(modes_command::ModesArgs),
+    /// Write the models' reference pages (docs/models/<Model>.md) from their declarations.
+    Docs(docs_command::DocsArgs),
 }
 
 fn list() {
@@ -65,6 +68,7 @@ fn main() -> ExitCode {
         Command::Inertia(args) => inertia_command::run(args),
         Command::Fmu(args) => fmu_package::run(args),
         Command::Modes(args) => modes_command::run(args),
+        Command::Docs(args) => docs_command::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
