@@ -56,7 +56,7 @@ fn derivatives_are_the_integrators_right_hand_side() {
         let n = entry.description.states.len();
         let x0 = p.state().to_vec();
         let mut dx = vec![0.0; n];
-        p.derivatives(&mut dx);
+        p.derivatives(&mut dx).unwrap();
         assert!(dx.iter().all(|v| v.is_finite()), "{entry:?}");
         let h = 1e-4;
         p.set_method(Method::Dopri5 { rtol: 1e-12 }).unwrap();
@@ -72,16 +72,16 @@ fn derivatives_are_the_integrators_right_hand_side() {
 #[test]
 fn linearize_agrees_with_central_differences() {
     for entry in every_entry() {
-        let p = perturbed(entry);
+        let mut p = perturbed(entry);
         let d = entry.description;
-        let lin = p.linearize();
+        let lin = p.linearize().unwrap();
         let (nx, nu, ny) = (d.states.len(), d.inputs.len(), d.outputs.len());
         let eval = |x: &[f64], u: &[f64]| {
             let mut q = (entry.create)().unwrap();
             q.set_state(x).unwrap();
             q.set_inputs(u).unwrap();
             let (mut dx, mut y) = (vec![0.0; nx], vec![0.0; ny]);
-            q.derivatives(&mut dx);
+            q.derivatives(&mut dx).unwrap();
             q.peek_outputs(&mut y);
             (dx, y)
         };
@@ -132,7 +132,7 @@ fn a_tolerance_no_step_can_meet_is_refused_when_set() {
     for rtol in [1e-300, 1e-16, MIN_RELATIVE_TOLERANCE / 2.0] {
         let e = p.set_method(Method::Dopri5 { rtol }).unwrap_err();
         let m = e.to_string();
-        assert!(m.contains("double precision") && m.contains(&format!("{rtol:e}")), "{m}");
+        assert!(m.contains("double precision") && m.contains(&attitude::format::Short(rtol).to_string()), "{m}");
         assert!(m.len() < 160, "short numbers: {m}");
     }
     p.set_method(Method::Dopri5 { rtol: MIN_RELATIVE_TOLERANCE }).unwrap();

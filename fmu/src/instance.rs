@@ -14,7 +14,9 @@
 
 use std::path::PathBuf;
 
+use attitude::format::Short;
 use attitude::integrator::Method;
+use attitude::model::VariableType;
 use attitude::models::CatalogEntry;
 use attitude::{ModelDescription, Plant, PlantError};
 
@@ -62,6 +64,15 @@ fn plant_of(entry: &CatalogEntry) -> Result<Box<dyn Plant>, String> {
 /// A plant error as the sentence to log.
 fn sentence(e: PlantError) -> String {
     format!("{e}.")
+}
+
+/// "a Real", "an Integer", "a Boolean": for messages.
+fn article(ty: VariableType) -> &'static str {
+    match ty {
+        VariableType::Real => "a Real",
+        VariableType::Integer => "an Integer",
+        VariableType::Boolean => "a Boolean",
+    }
 }
 
 impl Instance {
@@ -178,7 +189,7 @@ impl Instance {
     fn refresh_derivatives(&mut self) -> Result<(), String> {
         if !self.derivatives_valid {
             self.apply_parameters()?;
-            self.plant.derivatives(&mut self.derivatives);
+            self.plant.derivatives(&mut self.derivatives).map_err(|e| format!("the derivatives cannot be computed: {e}."))?;
             self.derivatives_valid = true;
         }
         Ok(())
@@ -189,12 +200,23 @@ impl Instance {
         self.layout.slot(vrs[k]).ok_or_else(|| format!("expected value references below {} but vr[{k}] was {}.", self.layout.count(), vrs[k]))
     }
 
-    /// Reads Float64/Real variables: `values[k]` is the value of `vrs[k]`. A value
-    /// that is not finite is a Discard (never OK with NaN).
-    pub fn get_f64(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), Failure> {
+    /// The slot of `vrs[k]`, which must be a variable of type `ty`.
+    fn typed_slot(&self, vrs: &[u32], k: usize, ty: VariableType) -> Result<Slot, String> {
+        let slot = self.slot(vrs, k)?;
+        let actual = self.layout.ty(slot);
+        if actual != ty {
+            return Err(format!("expected {} variable but {} (vr {}) is {}.", article(ty), self.layout.name(slot), vrs[k], actual.name()));
+        }
+        Ok(slot)
+    }
+
+    /// Reads variables of type `ty` (all as f64: an Integer integral, a Boolean 0 or
+    /// 1): `put(k, value)` for each `vrs[k]`. A value that is not finite is a Discard
+    /// (never OK with NaN).
+    pub fn get(&mut self, vrs: &[u32], ty: VariableType, mut put: impl FnMut(usize, f64)) -> Result<(), Failure> {
         let (mut outputs, mut derivatives) = (false, false);
         for k in 0..vrs.len() {
-            match self.slot(vrs, k)? {
+            match self.typed_slot(vrs, k, ty)? {
                 Slot::Output(_) => outputs = true,
                 Slot::Derivative(_) => derivatives = true,
                 _ => {}
@@ -206,9 +228,9 @@ impl Instance {
         if derivatives {
             self.refresh_derivatives()?;
         }
-        for (k, value) in values.iter_mut().enumerate() {
+        for k in 0..vrs.len() {
             let slot = self.slot(vrs, k)?;
-            *value = match slot {
+            let value = match slot {
                 Slot::Parameter(i) => self.plant.parameters()[i],
                 Slot::Input(i) => self.plant.inputs()[i],
                 Slot::State(i) => self.plant.state()[i],
@@ -217,39 +239,53 @@ impl Instance {
                 Slot::Time => self.plant.time(),
             };
             if !value.is_finite() {
-                return Err(Failure::discard(format!("{} (vr {}) is {value:?} at t = {:?} s.", self.layout.name(slot), vrs[k], self.time())));
+                return Err(Failure::discard(format!("{} (vr {}) is {} at t = {} s.", self.layout.name(slot), vrs[k], Short(value), Short(self.time()))));
             }
+            put(k, value);
         }
         Ok(())
     }
 
-    /// Writes Float64/Real variables, all or none; `may_set` is the standard's rule
-    /// for which variables may be set in the current state.
-    pub fn set_f64(&mut self, vrs: &[u32], values: &[f64], may_set: impl Fn(Slot) -> Result<(), String>) -> Result<(), String> {
-        for (k, value) in values.iter().enumerate() {
-            let slot = self.slot(vrs, k)?;
-            may_set(slot).map_err(|why| format!("{} (vr {}) is {} and {why}", self.layout.name(slot), vrs[k], slot.kind_name()))?;
-            if !matches!(slot, Slot::Parameter(_) | Slot::Input(_) | Slot::State(_)) {
-                return Err(format!("{} (vr {}) is {} and is never set.", self.layout.name(slot), vrs[k], slot.kind_name()));
-            }
-            if !value.is_finite() {
-                return Err(format!("expected a finite value for {} (vr {}) but it was {value:?}.", self.layout.name(slot), vrs[k]));
+    /// Reads Real variables: `values[k]` is the value of `vrs[k]`.
+    pub fn get_f64(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), Failure> {
+        self.get(vrs, VariableType::Real, |k, v| values[k] = v)
+    }
+
+    /// Writes variables of type `ty`, all or none: `value(k)` for each `vrs[k]`,
+    /// checked against the variable (finite, integral, 0 or 1, in range); `may_set`
+    /// is the standard's rule for which variables may be set in the current state.
+    pub fn set(&mut self, vrs: &[u32], ty: VariableType, value: impl Fn(usize) -> f64, may_set: impl Fn(Slot) -> Result<(), String>) -> Result<(), String> {
+        for k in 0..vrs.len() {
+            let slot = self.typed_slot(vrs, k, ty)?;
+            // Names are formatted only on refusal: a Set on the hot path allocates nothing.
+            let name = || self.layout.name(slot);
+            may_set(slot).map_err(|why| format!("{} (vr {}) is {} and {why}", name(), vrs[k], slot.kind_name()))?;
+            let Some(v) = self.layout.variable(slot).filter(|_| matches!(slot, Slot::Parameter(_) | Slot::Input(_) | Slot::State(_))) else {
+                return Err(format!("{} (vr {}) is {} and is never set.", name(), vrs[k], slot.kind_name()));
+            };
+            if let Err(e) = v.check_value(value(k)) {
+                return Err(format!("the value {} for {} (vr {}) is {e}.", Short(value(k)), name(), vrs[k]));
             }
         }
-        for (k, value) in values.iter().enumerate() {
-            // Cannot fail: index, kind and finiteness were checked above.
+        for k in 0..vrs.len() {
+            // Cannot fail: index, kind and value were checked above.
             match self.slot(vrs, k)? {
-                Slot::Parameter(i) => self.plant.set_parameter(i, *value),
-                Slot::Input(i) => self.plant.set_input(i, *value),
-                Slot::State(i) => self.plant.set_state_value(i, *value),
+                Slot::Parameter(i) => self.plant.set_parameter(i, value(k)),
+                Slot::Input(i) => self.plant.set_input(i, value(k)),
+                Slot::State(i) => self.plant.set_state_value(i, value(k)),
                 _ => unreachable!("checked above"),
             }
             .map_err(sentence)?;
         }
-        if !values.is_empty() {
+        if !vrs.is_empty() {
             self.invalidate();
         }
         Ok(())
+    }
+
+    /// Writes Real variables, all or none.
+    pub fn set_f64(&mut self, vrs: &[u32], values: &[f64], may_set: impl Fn(Slot) -> Result<(), String>) -> Result<(), String> {
+        self.set(vrs, VariableType::Real, |k| values[k], may_set)
     }
 
     /// Co-Simulation: integrates exactly to `t + h` [s] with the inputs held. A step
@@ -399,7 +435,7 @@ impl Instance {
             }
         }
         self.apply_parameters()?;
-        let lin = self.plant.linearize();
+        let lin = self.plant.linearize().map_err(|e| Failure::discard(format!("the Jacobian cannot be computed: {e}.")))?;
         out.iter_mut().for_each(|v| *v = 0.0);
         for (i, u) in unknowns.iter().enumerate() {
             let u = self.layout.slot(*u).expect("checked");

@@ -8,8 +8,8 @@
 //! (FMI 3.0). The XML comes from each standard's writer, exposed to the packager by
 //! the [`metadata`] symbols.
 //!
-//! Layout: what the standards share ([`instance`], [`variables`], [`units`],
-//! [`snapshot`], [`guid`], [`log`], [`resources`]) beside one module per standard
+//! Layout: what the standards share ([`instance`], [`variables`], the units of
+//! `attitude::units`, [`snapshot`], [`guid`], [`log`], [`resources`]) beside one module per standard
 //! ([`fmi2`], [`fmi3`]), each with its own types, legality table, functions and XML
 //! writer. No module knows any model by name.
 //!
@@ -34,6 +34,5 @@ pub mod metadata;
 pub mod resources;
 pub mod snapshot;
 pub mod status;
-pub mod units;
 pub mod variables;
 pub mod xml;

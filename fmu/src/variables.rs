@@ -7,6 +7,7 @@
 //! Simulation reads them too), and in FMI 3.0 the independent variable `time`. The
 //! XML writers and the instance both read this module, so they cannot disagree.
 
+use attitude::model::VariableType;
 use attitude::{ModelDescription, Variable};
 
 /// Which variable a value reference names, with its index in its group.
@@ -120,6 +121,16 @@ impl Layout {
         }
     }
 
+    /// The type of a slot's variable (derivatives and `time` are Real).
+    pub fn ty(&self, slot: Slot) -> VariableType {
+        self.variable(slot).map_or(VariableType::Real, |v| v.ty)
+    }
+
+    /// Whether a slot's variable varies continuously (Real, not a parameter).
+    pub fn continuous(&self, slot: Slot) -> bool {
+        !matches!(slot, Slot::Parameter(_)) && self.ty(slot) == VariableType::Real
+    }
+
     /// The unit of a slot's variable (`1` for dimensionless).
     pub fn unit(&self, slot: Slot) -> String {
         match slot {
@@ -178,6 +189,10 @@ mod tests {
             assert_eq!(l.slot(u32::MAX), None);
             for (vr, s) in l.all() {
                 assert_eq!(l.vr(s), vr, "{s:?}");
+                // The model's own variables have the core's global index as value reference.
+                if let Some(p) = d.locate(vr as usize) {
+                    assert_eq!(l.variable(s).map(|v| v.name), Some(p.variable.name));
+                }
                 if let Some(v) = l.variable(s) {
                     assert_eq!(d.find(v.name).map(|(_, i)| i).is_some(), true);
                 }

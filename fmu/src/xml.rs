@@ -1,7 +1,7 @@
 //! What both standards' XML writers share: escaping, numbers that read back to the
 //! same bits, and the unit definitions of a layout.
 
-use crate::units::{BaseUnit, DIMENSIONLESS, base_unit};
+use attitude::units::{BaseUnit, DIMENSIONLESS, base_unit};
 use crate::variables::{Layout, Slot};
 
 /// Escapes text for an XML attribute value.
@@ -79,6 +79,29 @@ pub fn log_categories() -> String {
         x += &format!("    <Category name=\"{}\" description=\"{}\"/>\n", name.to_string_lossy(), escape(description));
     }
     x + "  </LogCategories>\n"
+}
+
+/// The ` min` and ` max` attributes of a slot's variable, where finite.
+pub fn range_attributes(layout: &Layout, slot: Slot) -> String {
+    let Some(v) = layout.variable(slot) else { return String::new() };
+    let mut x = String::new();
+    if v.min.is_finite() {
+        x += &format!(" min=\"{}\"", number(v.min));
+    }
+    if v.max.is_finite() {
+        x += &format!(" max=\"{}\"", number(v.max));
+    }
+    x
+}
+
+/// A start value as the XML writes it for the variable's type (`true`/`false`,
+/// integers without a fraction).
+pub fn start_value(ty: attitude::model::VariableType, start: f64) -> String {
+    match ty {
+        attitude::model::VariableType::Real => number(start),
+        attitude::model::VariableType::Integer => format!("{}", start as i64),
+        attitude::model::VariableType::Boolean => (if start != 0.0 { "true" } else { "false" }).to_string(),
+    }
 }
 
 /// The ` unit="..."` attribute of a slot (none for dimensionless).

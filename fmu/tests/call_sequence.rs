@@ -27,7 +27,7 @@ fn plant_values(plant: &mut dyn Plant, names: &[(String, u32)]) -> Vec<f64> {
     let mut y = vec![0.0; d.states.len() + d.outputs.len()];
     plant.all_outputs(&mut y);
     let mut dx = vec![0.0; d.states.len()];
-    plant.derivatives(&mut dx);
+    plant.derivatives(&mut dx).expect("derivatives");
     names
         .iter()
         .map(|(n, _)| match n.strip_prefix("der(").and_then(|s| s.strip_suffix(')')) {

@@ -16,7 +16,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::inertia::tensor;
-use crate::model::{DefaultExperiment, Model, ModelDescription, ParameterError, Variable};
+use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
 use crate::scalar::{Scalar, c};
 
 /// The PD attitude controller.
@@ -34,61 +34,58 @@ pub struct AttitudePdData {
     pub reference_conjugate: [f64; 4],
 }
 
-pub(super) static DESCRIPTION: ModelDescription = ModelDescription {
+crate::declare_model! {
+    model: AttitudePdController,
     name: "AttitudePdController",
     description: "Quaternion-feedback PD attitude controller M = -J (Kp sign(e4) e + Kd omega) with the error quaternion \
                   e of the body relative to the reference attitude, Kp = 2 omega_n^2 and Kd = 2 zeta omega_n. \
                   Its inputs are the plant's body rates and quaternion; its outputs M_x M_y M_z are the plant's torque inputs.",
-    parameters: &[
-        Variable::new("J_xx", "kg.m2", 4000.0, "Inertia tensor entry (x, x) of the controlled body, which scales the gains"),
-        Variable::new("J_yy", "kg.m2", 7500.0, "Inertia tensor entry (y, y) of the controlled body"),
-        Variable::new("J_zz", "kg.m2", 8500.0, "Inertia tensor entry (z, z) of the controlled body"),
-        Variable::new("J_xy", "kg.m2", 0.0, "Inertia tensor entry (x, y) of the controlled body, as in eq. 13.16"),
-        Variable::new("J_xz", "kg.m2", 0.0, "Inertia tensor entry (x, z) of the controlled body, as in eq. 13.16"),
-        Variable::new("J_yz", "kg.m2", 0.0, "Inertia tensor entry (y, z) of the controlled body, as in eq. 13.16"),
-        Variable::new("omega_n", "rad/s", 0.3, "Natural frequency of each axis' linearised closed loop"),
-        Variable::new("zeta", "1", 0.9, "Damping ratio of each axis' linearised closed loop"),
-        Variable::new("q1_ref", "1", 0.0, "Reference attitude quaternion, vector part 1 (reference frame to desired body)"),
-        Variable::new("q2_ref", "1", 0.0, "Reference attitude quaternion, vector part 2"),
-        Variable::new("q3_ref", "1", 0.0, "Reference attitude quaternion, vector part 3"),
-        Variable::new("q4_ref", "1", 1.0, "Reference attitude quaternion, scalar part"),
-    ],
-    inputs: &[
-        Variable::new("omega_x", "rad/s", 0.0, "Measured body rate relative to the reference frame, body x component"),
-        Variable::new("omega_y", "rad/s", 0.0, "Measured body rate, body y component"),
-        Variable::new("omega_z", "rad/s", 0.0, "Measured body rate, body z component"),
-        Variable::new("q1", "1", 0.0, "Measured attitude quaternion, vector part 1 (reference to body)"),
-        Variable::new("q2", "1", 0.0, "Measured attitude quaternion, vector part 2"),
-        Variable::new("q3", "1", 0.0, "Measured attitude quaternion, vector part 3"),
-        Variable::new("q4", "1", 1.0, "Measured attitude quaternion, scalar part"),
-    ],
-    states: &[],
-    outputs: &[
-        Variable::new("M_x", "N.m", 0.0, "Commanded torque about the body x axis"),
-        Variable::new("M_y", "N.m", 0.0, "Commanded torque about the body y axis"),
-        Variable::new("M_z", "N.m", 0.0, "Commanded torque about the body z axis"),
-    ],
+    documentation: include_str!("attitude_pd.md"),
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 60.0, step_size: 0.01, tolerance: 1e-10 },
-};
+    parameters {
+        J_xx: f64 = Variable::real("kg.m2", 4000.0, "Inertia tensor entry (x, x) of the controlled body, which scales the gains"),
+        J_yy: f64 = Variable::real("kg.m2", 7500.0, "Inertia tensor entry (y, y) of the controlled body"),
+        J_zz: f64 = Variable::real("kg.m2", 8500.0, "Inertia tensor entry (z, z) of the controlled body"),
+        J_xy: f64 = Variable::real("kg.m2", 0.0, "Inertia tensor entry (x, y) of the controlled body, as in eq. 13.16"),
+        J_xz: f64 = Variable::real("kg.m2", 0.0, "Inertia tensor entry (x, z) of the controlled body, as in eq. 13.16"),
+        J_yz: f64 = Variable::real("kg.m2", 0.0, "Inertia tensor entry (y, z) of the controlled body, as in eq. 13.16"),
+        omega_n: f64 = Variable::real("rad/s", 0.3, "Natural frequency of each axis' linearised closed loop").with_range(0.0, f64::INFINITY),
+        zeta: f64 = Variable::real("1", 0.9, "Damping ratio of each axis' linearised closed loop").with_range(0.0, f64::INFINITY),
+        q1_ref: f64 = Variable::real("1", 0.0, "Reference attitude quaternion, vector part 1 (reference frame to desired body)"),
+        q2_ref: f64 = Variable::real("1", 0.0, "Reference attitude quaternion, vector part 2"),
+        q3_ref: f64 = Variable::real("1", 0.0, "Reference attitude quaternion, vector part 3"),
+        q4_ref: f64 = Variable::real("1", 1.0, "Reference attitude quaternion, scalar part"),
+    }
+    inputs {
+        omega_x = Variable::real("rad/s", 0.0, "Measured body rate relative to the reference frame, body x component"),
+        omega_y = Variable::real("rad/s", 0.0, "Measured body rate, body y component"),
+        omega_z = Variable::real("rad/s", 0.0, "Measured body rate, body z component"),
+        q1 = Variable::real("1", 0.0, "Measured attitude quaternion, vector part 1 (reference to body)"),
+        q2 = Variable::real("1", 0.0, "Measured attitude quaternion, vector part 2"),
+        q3 = Variable::real("1", 0.0, "Measured attitude quaternion, vector part 3"),
+        q4 = Variable::real("1", 1.0, "Measured attitude quaternion, scalar part"),
+    }
+    states {}
+    outputs {
+        M_x = Variable::real("N.m", 0.0, "Commanded torque about the body x axis"),
+        M_y = Variable::real("N.m", 0.0, "Commanded torque about the body y axis"),
+        M_z = Variable::real("N.m", 0.0, "Commanded torque about the body z axis"),
+    }
+}
 
 impl Model for AttitudePdController {
     type Data = AttitudePdData;
-    type State = [f64; 0];
 
-    fn description(&self) -> &'static ModelDescription {
-        &DESCRIPTION
-    }
-
-    fn data(&self, p: &[f64]) -> Result<AttitudePdData, ParameterError> {
-        let j = tensor(p[0], p[1], p[2], p[3], p[4], p[5]);
-        let (omega_n, zeta) = (p[6], p[7]);
+    fn data(&self, p: &Parameters) -> Result<AttitudePdData, ParameterError> {
+        let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
+        let (omega_n, zeta) = (p.omega_n, p.zeta);
         if !(omega_n > 0.0) {
             return Err(ParameterError(format!("omega_n must be > 0 rad/s but is {omega_n:?}")));
         }
         if !(zeta >= 0.0) {
             return Err(ParameterError(format!("zeta must be >= 0 but is {zeta:?}")));
         }
-        let r = [p[8], p[9], p[10], p[11]];
+        let r = [p.q1_ref, p.q2_ref, p.q3_ref, p.q4_ref];
         let norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(norm > 1e-6) {
             return Err(ParameterError(format!("the reference quaternion ({:?}, {:?}, {:?}, {:?}) is not a rotation", r[0], r[1], r[2], r[3])));
@@ -131,6 +128,7 @@ fn mat_vec<S: Scalar>(m: &Matrix3<f64>, v: &Vector3<S>) -> Vector3<S> {
 mod tests {
     use super::*;
     use crate::kinematics::{quaternion_conjugate, quaternion_from_euler313, quaternion_multiply};
+    use crate::model::ParameterSet;
 
     #[test]
     fn error_quaternion_matches_the_kinematics_product() {
@@ -146,7 +144,7 @@ mod tests {
     #[test]
     fn torque_is_zero_at_rest_at_the_reference_and_opposes_a_small_error() {
         let ctl = AttitudePdController;
-        let d = ctl.data(&DESCRIPTION.default_parameters()).unwrap();
+        let d = ctl.data(&Parameters::from_values(&DESCRIPTION.default_parameters())).unwrap();
         let mut y = [0.0; 3];
         ctl.outputs(&d, 0.0, &[], &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0], &mut y);
         assert_eq!(y, [0.0; 3]);
@@ -168,10 +166,10 @@ mod tests {
     fn inadmissible_gains_and_references_are_refused() {
         let ctl = AttitudePdController;
         let mut p = DESCRIPTION.default_parameters();
-        p[6] = 0.0;
-        assert!(ctl.data(&p).unwrap_err().0.contains("omega_n"));
+        p[parameter::omega_n] = 0.0;
+        assert!(ctl.data(&Parameters::from_values(&p)).unwrap_err().0.contains("omega_n"));
         let mut p = DESCRIPTION.default_parameters();
-        p[8..12].copy_from_slice(&[0.0; 4]);
-        assert!(ctl.data(&p).unwrap_err().0.contains("reference quaternion"));
+        p[parameter::q1_ref..=parameter::q4_ref].copy_from_slice(&[0.0; 4]);
+        assert!(ctl.data(&Parameters::from_values(&p)).unwrap_err().0.contains("reference quaternion"));
     }
 }

@@ -7,15 +7,14 @@
 //! and every plant output to the controller input of the same name, closes a loop
 //! (`attitude fmu --system` writes such loops as SSP packages).
 
-mod attitude_pd;
+pub mod attitude_pd;
 
 pub use attitude_pd::{AttitudePdController, AttitudePdData};
 
-use crate::models::{CatalogEntry, create};
+use crate::models::{CatalogEntry, entry};
 
 /// Every controller, in a fixed order.
-pub static CATALOG: &[CatalogEntry] =
-    &[CatalogEntry { description: &attitude_pd::DESCRIPTION, create: create::<AttitudePdController> }];
+pub static CATALOG: &[CatalogEntry] = &[entry::<AttitudePdController>()];
 
 /// The controller called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {

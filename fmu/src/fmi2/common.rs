@@ -7,6 +7,8 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
 
+use attitude::model::VariableType;
+
 use super::legality::{Function, State, may_set};
 use super::shell::{Component, call, input, non_null, output, panic_message};
 use super::types::*;
@@ -247,15 +249,6 @@ fn check_get_after_set(comp: &Component, function: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// Checks that every value reference of a typed request names a variable of that
-/// type: every variable of these models is Real, so a non-empty Integer, Boolean
-/// or String request is refused with the variable it names.
-fn no_variables_of_type(comp: &Component, vr: &[fmi2ValueReference], ty: &str) -> Outcome {
-    let Some(k) = (0..vr.len()).next() else { return OK };
-    let slot = comp.instance.slot(vr, k)?;
-    Err(Failure::error(format!("expected a {ty} variable but vr[{k}] = {} is {} of type Real.", vr[k], comp.instance.layout().name(slot))))
-}
-
 /// Reads Real variables by value reference.
 ///
 /// # Safety
@@ -267,13 +260,13 @@ pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueRefer
             let vr = input(vr, nvr, "vr")?;
             let value = output(value, nvr, "value")?;
             check_get_after_set(comp, "fmi2GetReal")?;
-            comp.instance.get_f64(vr, value)?;
+            comp.instance.get(vr, VariableType::Real, |k, v| value[k] = v)?;
             OK
         })
     }
 }
 
-/// Integer variables: none, so only an empty request succeeds.
+/// Reads Integer variables by value reference.
 ///
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
@@ -281,14 +274,17 @@ pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueRefer
 pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status {
     unsafe {
         call(c, Function::GetInteger, |comp| {
-            output(value, nvr, "value")?;
+            let vr = input(vr, nvr, "vr")?;
+            let value = output(value, nvr, "value")?;
             check_get_after_set(comp, "fmi2GetInteger")?;
-            no_variables_of_type(comp, input(vr, nvr, "vr")?, "Integer")
+            // An Integer variable holds an integral value within i32 (checked when set).
+            comp.instance.get(vr, VariableType::Integer, |k, v| value[k] = v as fmi2Integer)?;
+            OK
         })
     }
 }
 
-/// Boolean variables: none, so only an empty request succeeds.
+/// Reads Boolean variables by value reference (fmi2True or fmi2False).
 ///
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
@@ -296,9 +292,11 @@ pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueRe
 pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status {
     unsafe {
         call(c, Function::GetBoolean, |comp| {
-            output(value, nvr, "value")?;
+            let vr = input(vr, nvr, "vr")?;
+            let value = output(value, nvr, "value")?;
             check_get_after_set(comp, "fmi2GetBoolean")?;
-            no_variables_of_type(comp, input(vr, nvr, "vr")?, "Boolean")
+            comp.instance.get(vr, VariableType::Boolean, |k, v| value[k] = if v != 0.0 { fmi2True } else { fmi2False })?;
+            OK
         })
     }
 }
@@ -313,9 +311,17 @@ pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueRef
         call(c, Function::GetString, |comp| {
             output(value, nvr, "value")?;
             check_get_after_set(comp, "fmi2GetString")?;
-            no_variables_of_type(comp, input(vr, nvr, "vr")?, "String")
+            no_strings(comp, input(vr, nvr, "vr")?)
         })
     }
+}
+
+/// Writes variables of type `ty`, all or none, by the rules of the current state.
+fn set(comp: &mut Component, vr: &[fmi2ValueReference], ty: VariableType, value: impl Fn(usize) -> f64) -> Outcome {
+    let (state, layout) = (comp.state, *comp.instance.layout());
+    comp.instance.set(vr, ty, value, |slot| may_set(slot, layout.continuous(slot), state))?;
+    comp.set_since_step |= state == State::StepComplete && !vr.is_empty();
+    OK
 }
 
 /// Writes Real variables by value reference, all or none; which ones may be set
@@ -329,15 +335,12 @@ pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueRefer
         call(c, Function::SetReal, |comp| {
             let vr = input(vr, nvr, "vr")?;
             let value = input(value, nvr, "value")?;
-            let state = comp.state;
-            comp.instance.set_f64(vr, value, |slot| may_set(slot, state))?;
-            comp.set_since_step |= state == State::StepComplete && nvr > 0;
-            OK
+            set(comp, vr, VariableType::Real, |k| value[k])
         })
     }
 }
 
-/// Integer variables: none, so only an empty request succeeds.
+/// Writes Integer variables by value reference, all or none.
 ///
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
@@ -345,13 +348,14 @@ pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueRefer
 pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status {
     unsafe {
         call(c, Function::SetInteger, |comp| {
-            input(value, nvr, "value")?;
-            no_variables_of_type(comp, input(vr, nvr, "vr")?, "Integer")
+            let vr = input(vr, nvr, "vr")?;
+            let value = input(value, nvr, "value")?;
+            set(comp, vr, VariableType::Integer, |k| f64::from(value[k]))
         })
     }
 }
 
-/// Boolean variables: none, so only an empty request succeeds.
+/// Writes Boolean variables by value reference, all or none (any nonzero is true).
 ///
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
@@ -359,8 +363,9 @@ pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueRe
 pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status {
     unsafe {
         call(c, Function::SetBoolean, |comp| {
-            input(value, nvr, "value")?;
-            no_variables_of_type(comp, input(vr, nvr, "vr")?, "Boolean")
+            let vr = input(vr, nvr, "vr")?;
+            let value = input(value, nvr, "value")?;
+            set(comp, vr, VariableType::Boolean, |k| if value[k] != fmi2False { 1.0 } else { 0.0 })
         })
     }
 }
@@ -374,9 +379,17 @@ pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueRef
     unsafe {
         call(c, Function::SetString, |comp| {
             input(value, nvr, "value")?;
-            no_variables_of_type(comp, input(vr, nvr, "vr")?, "String")
+            no_strings(comp, input(vr, nvr, "vr")?)
         })
     }
+}
+
+/// No variable is a String: a non-empty request is refused with the variable it names.
+fn no_strings(comp: &Component, vr: &[fmi2ValueReference]) -> Outcome {
+    let Some(k) = (0..vr.len()).next() else { return OK };
+    let slot = comp.instance.slot(vr, k)?;
+    let l = comp.instance.layout();
+    Err(Failure::error(format!("expected a String variable but {} (vr {}) is {}.", l.name(slot), vr[k], l.ty(slot).name())))
 }
 
 // ---------------------------------------------------------------- FMU state

@@ -229,9 +229,10 @@ pub const fn settable_in(slot: Slot) -> Mask {
 }
 
 /// Whether a variable may be set in `state`; the error completes the sentence
-/// "X (vr n) is a ... and ".
-pub fn may_set(slot: Slot, state: State) -> Result<(), String> {
-    let allowed = settable_in(slot);
+/// "X (vr n) is a ... and ". Only continuous (Real) inputs may be set in
+/// Continuous-Time Mode; Integer and Boolean inputs are discrete.
+pub fn may_set(slot: Slot, continuous: bool, state: State) -> Result<(), String> {
+    let allowed = if continuous { settable_in(slot) } else { settable_in(slot) & !C };
     if state as Mask & allowed != 0 {
         Ok(())
     } else {
@@ -380,10 +381,12 @@ mod tests {
 
     #[test]
     fn set_footnotes_by_kind_of_variable() {
-        let kinds = |s: Slot| ALL_STATES.iter().copied().filter(|st| may_set(s, *st).is_ok()).collect::<Vec<_>>();
+        let kinds = |s: Slot| ALL_STATES.iter().copied().filter(|st| may_set(s, true, *st).is_ok()).collect::<Vec<_>>();
+        let discrete = |s: Slot| ALL_STATES.iter().copied().filter(|st| may_set(s, false, *st).is_ok()).collect::<Vec<_>>();
         assert_eq!(kinds(Slot::Parameter(0)), [Inst, Init]);
         assert_eq!(kinds(Slot::State(0)), [Inst, Init, Cont]);
         assert_eq!(kinds(Slot::Input(0)), [Init, Ev, Cont, Comp]);
+        assert_eq!(discrete(Slot::Input(0)), [Init, Ev, Comp], "footnote 5: continuous inputs only");
         assert!(kinds(Slot::Output(0)).is_empty() && kinds(Slot::Derivative(0)).is_empty());
         // Every per-variable rule lies inside the SetReal row of its interface.
         for s in [Slot::Parameter(0), Slot::State(0), Slot::Input(0)] {

@@ -10,38 +10,50 @@
 //! derives: the calculated outputs and the derivatives.
 
 use attitude::ModelDescription;
+use attitude::model::VariableType;
 
 use super::common::layout;
 use crate::guid::guid;
 use crate::variables::{Layout, Slot};
-use crate::xml::{description, escape, generation_tool, log_categories, number, unit_attribute, unit_definitions};
+use crate::xml::{description, escape, generation_tool, log_categories, number, range_attributes, start_value, unit_attribute, unit_definitions};
 
-fn attributes(slot: Slot) -> &'static str {
+fn attributes(l: &Layout, slot: Slot) -> &'static str {
+    let continuous = l.continuous(slot);
     match slot {
         Slot::Parameter(_) => r#"causality="parameter" variability="fixed" initial="exact""#,
-        Slot::Input(_) => r#"causality="input" variability="continuous""#,
+        Slot::Input(_) if continuous => r#"causality="input" variability="continuous""#,
+        Slot::Input(_) => r#"causality="input" variability="discrete""#,
         Slot::State(_) => r#"causality="output" variability="continuous" initial="exact""#,
-        Slot::Output(_) => r#"causality="output" variability="continuous" initial="calculated""#,
+        Slot::Output(_) if continuous => r#"causality="output" variability="continuous" initial="calculated""#,
+        Slot::Output(_) => r#"causality="output" variability="discrete" initial="calculated""#,
         Slot::Derivative(_) => r#"causality="local" variability="continuous" initial="calculated""#,
         Slot::Time => unreachable!("FMI 2.0 declares no time variable"),
     }
 }
 
-fn real_element(l: &Layout, slot: Slot) -> String {
-    let unit = unit_attribute(l, slot);
+/// The type element: `<Real unit start nominal derivative min max/>`, `<Integer start
+/// min max/>` or `<Boolean start/>` (calculated outputs have no start).
+fn type_element(l: &Layout, slot: Slot) -> String {
+    let ty = l.ty(slot);
     let start = match l.variable(slot) {
-        Some(v) if !matches!(slot, Slot::Output(_)) => format!(r#" start="{}""#, number(v.start)),
+        Some(v) if !matches!(slot, Slot::Output(_)) => format!(r#" start="{}""#, start_value(ty, v.start)),
         _ => String::new(),
     };
-    let nominal = match l.variable(slot) {
-        Some(v) if v.nominal != 1.0 => format!(r#" nominal="{}""#, number(v.nominal)),
-        _ => String::new(),
-    };
-    let derivative = match slot {
-        Slot::Derivative(i) => format!(r#" derivative="{}""#, l.vr(Slot::State(i)) + 1),
-        _ => String::new(),
-    };
-    format!("<Real{unit}{start}{nominal}{derivative}/>")
+    match ty {
+        VariableType::Real => {
+            let nominal = match l.variable(slot) {
+                Some(v) if v.nominal != 1.0 => format!(r#" nominal="{}""#, number(v.nominal)),
+                _ => String::new(),
+            };
+            let derivative = match slot {
+                Slot::Derivative(i) => format!(r#" derivative="{}""#, l.vr(Slot::State(i)) + 1),
+                _ => String::new(),
+            };
+            format!("<Real{}{start}{nominal}{derivative}{}/>", unit_attribute(l, slot), range_attributes(l, slot))
+        }
+        VariableType::Integer => format!("<Integer{start}{}/>", range_attributes(l, slot)),
+        VariableType::Boolean => format!("<Boolean{start}/>"),
+    }
 }
 
 fn unknowns(tag: &str, indices: &[u32]) -> String {
@@ -86,9 +98,9 @@ pub fn model_description_xml(d: &'static ModelDescription) -> String {
             "    <ScalarVariable name=\"{}\" valueReference=\"{vr}\" description=\"{}\" {}>\n",
             escape(&l.name(slot)),
             escape(&description(&l, slot)),
-            attributes(slot)
+            attributes(&l, slot)
         );
-        x += &format!("      {}\n    </ScalarVariable>\n", real_element(&l, slot));
+        x += &format!("      {}\n    </ScalarVariable>\n", type_element(&l, slot));
     }
     x += "  </ModelVariables>\n  <ModelStructure>\n";
     let index_of = |pred: fn(Slot) -> bool| -> Vec<u32> { l.all().filter(|(_, s)| pred(*s)).map(|(vr, _)| vr + 1).collect() };
@@ -102,7 +114,7 @@ pub fn model_description_xml(d: &'static ModelDescription) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::units::DIMENSIONLESS;
+    use attitude::units::DIMENSIONLESS;
 
     fn parse_each(f: impl Fn(&Layout, &roxmltree::Document)) {
         for entry in crate::catalog::entries() {
@@ -145,8 +157,12 @@ mod tests {
             for (node, (vr, slot)) in vars.iter().zip(l.all()) {
                 assert_eq!(node.attribute("valueReference").unwrap().parse::<u32>().unwrap(), vr);
                 assert_eq!(node.attribute("name"), Some(l.name(slot).as_str()));
-                let real = node.children().find(|n| n.has_tag_name("Real")).expect("Real element");
-                let start = real.attribute("start").map(|s| s.parse::<f64>().unwrap());
+                let real = node.children().find(|n| n.has_tag_name(l.ty(slot).name())).expect("a type element");
+                let start = real.attribute("start").map(|s| match s {
+                    "true" => 1.0,
+                    "false" => 0.0,
+                    s => s.parse::<f64>().unwrap(),
+                });
                 match (slot, l.variable(slot)) {
                     (Slot::Output(_) | Slot::Derivative(_), _) => assert_eq!(start, None),
                     (_, Some(v)) => assert_eq!(start.map(f64::to_bits), Some(v.start.to_bits()), "{}", v.name),

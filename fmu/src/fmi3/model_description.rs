@@ -7,42 +7,53 @@
 //! (calculated outputs and derivatives), by value reference.
 
 use attitude::ModelDescription;
+use attitude::model::VariableType;
 
 use super::common::layout;
 use crate::guid::guid;
 use crate::variables::{Layout, Slot};
-use crate::xml::{description, escape, generation_tool, log_categories, number, unit_attribute, unit_definitions};
+use super::values::fmi3_type;
+use crate::xml::{description, escape, generation_tool, log_categories, number, range_attributes, start_value, unit_attribute, unit_definitions};
 
-fn attributes(slot: Slot) -> &'static str {
+fn attributes(l: &Layout, slot: Slot) -> &'static str {
+    let continuous = l.continuous(slot);
     match slot {
         Slot::Parameter(_) => r#"causality="parameter" variability="fixed" initial="exact""#,
-        Slot::Input(_) => r#"causality="input" variability="continuous""#,
+        Slot::Input(_) if continuous => r#"causality="input" variability="continuous""#,
+        Slot::Input(_) => r#"causality="input" variability="discrete""#,
         Slot::State(_) => r#"causality="output" variability="continuous" initial="exact""#,
-        Slot::Output(_) => r#"causality="output" variability="continuous" initial="calculated""#,
+        Slot::Output(_) if continuous => r#"causality="output" variability="continuous" initial="calculated""#,
+        Slot::Output(_) => r#"causality="output" variability="discrete" initial="calculated""#,
         Slot::Derivative(_) => r#"causality="local" variability="continuous" initial="calculated""#,
         Slot::Time => r#"causality="independent" variability="continuous""#,
     }
 }
 
 fn variable(l: &Layout, vr: u32, slot: Slot) -> String {
+    let ty = l.ty(slot);
     let mut extra = String::new();
     if let Some(v) = l.variable(slot) {
         if !matches!(slot, Slot::Output(_)) {
-            extra += &format!(r#" start="{}""#, number(v.start));
+            extra += &format!(r#" start="{}""#, start_value(ty, v.start));
         }
-        if v.nominal != 1.0 {
+        if ty == VariableType::Real && v.nominal != 1.0 {
             extra += &format!(r#" nominal="{}""#, number(v.nominal));
         }
     }
     if let Slot::Derivative(i) = slot {
         extra += &format!(r#" derivative="{}""#, l.vr(Slot::State(i)));
     }
+    let (unit, range) = match ty {
+        VariableType::Real => (unit_attribute(l, slot), range_attributes(l, slot)),
+        VariableType::Integer => (String::new(), range_attributes(l, slot)),
+        VariableType::Boolean => (String::new(), String::new()),
+    };
     format!(
-        "    <Float64 name=\"{}\" valueReference=\"{vr}\" description=\"{}\" {}{}{extra}/>\n",
+        "    <{tag} name=\"{}\" valueReference=\"{vr}\" description=\"{}\" {}{unit}{range}{extra}/>\n",
         escape(&l.name(slot)),
         escape(&description(l, slot)),
-        attributes(slot),
-        unit_attribute(l, slot),
+        attributes(l, slot),
+        tag = fmi3_type(ty),
     )
 }
 
@@ -103,7 +114,7 @@ mod tests {
             let root = doc.root_element();
             assert_eq!(root.attribute("fmiVersion"), Some("3.0"));
             assert_eq!(root.attribute("instantiationToken"), Some(guid(d).as_str()));
-            let vars: Vec<_> = doc.descendants().filter(|n| n.has_tag_name("Float64")).collect();
+            let vars: Vec<_> = doc.descendants().filter(|n| n.attribute("valueReference").is_some() && n.parent().is_some_and(|p| p.has_tag_name("ModelVariables"))).collect();
             let l = layout(d);
             assert_eq!(vars.len(), l.count());
             assert_eq!(vars.iter().filter(|v| v.attribute("causality") == Some("independent")).count(), 1);
