@@ -156,6 +156,11 @@ pub trait Plant: Send {
     fn state(&self) -> &[f64];
     /// Replaces the state; checks it is finite and admissible.
     fn set_state(&mut self, state: &[f64]) -> Result<(), PlantError>;
+    /// Replaces the state as an integrator moving it continuously does (Model
+    /// Exchange: the importer's solver): checked as [`Plant::set_state`], but the
+    /// unwrapped-angle reference stays, so the angles continue from the last
+    /// [`Plant::outputs`] instead of starting again in (-pi, pi].
+    fn set_state_continuous(&mut self, state: &[f64]) -> Result<(), PlantError>;
     /// Sets one state by index; the state as a whole is checked by
     /// [`Plant::check_state`] or at the next step.
     fn set_state_value(&mut self, index: usize, value: f64) -> Result<(), PlantError>;
@@ -455,6 +460,13 @@ impl<M: Model> Plant for Simulator<M> {
         self.model.check_state(state).map_err(PlantError::InvalidState)?;
         self.state.as_mut().copy_from_slice(state);
         self.state_changed();
+        Ok(())
+    }
+
+    fn set_state_continuous(&mut self, state: &[f64]) -> Result<(), PlantError> {
+        let reference = self.has_angle_reference;
+        self.set_state(state)?;
+        self.has_angle_reference = reference;
         Ok(())
     }
 

@@ -339,7 +339,7 @@ impl Instance {
     /// finite, a zero quaternion) are a Discard, so the solver can try again.
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Failure> {
         self.check_state_count(x.len())?;
-        self.plant.set_state(x).map_err(|e| Failure::discard(format!("the states were not set because {e}.")))?;
+        self.plant.set_state_continuous(x).map_err(|e| Failure::discard(format!("the states were not set because {e}.")))?;
         self.invalidate();
         Ok(())
     }

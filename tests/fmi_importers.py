@@ -1,0 +1,180 @@
+"""Drives this project's FMUs and SSP packages through importers nobody here wrote:
+libcosim (libcosimpy, Open Simulation Platform) and FMPy's SSP and cross-check
+support. Called by fmu/tests/importers.rs, one subcommand per check; each prints one
+line of key=value pairs and exits 0 only when its check passed.
+
+  libcosim-loops PLANT_FMU CONTROLLER_FMU      two loops wired by hand in one execution
+  libcosim-ssp SSP                             a loop loaded from an .ssp
+  fmpy-ssp SSP                                 the same package through fmpy.ssp
+  cross-check VENDOR_DIR                       FMPy's vendor-repository validation, and a
+                                               simulation of every FMU against its _ref.csv
+
+A loop converges when, after the experiment, the attitude error (the principal angle of
+the quaternion relative to the identity reference) and the body rates are small.
+"""
+
+import math
+import os
+import shutil
+import sys
+import tempfile
+import zipfile
+
+STEP_NS = 10_000_000  # 10 ms
+STOP_S = 60.0
+ERROR_MAX_RAD = 1e-3
+RATE_MAX_RAD_S = 1e-3
+
+
+def attitude_error(q):
+    n = math.sqrt(sum(v * v for v in q))
+    vec = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2) / n
+    return 2.0 * math.atan2(vec, abs(q[3]) / n)
+
+
+def converged(prefix, q, w):
+    err = attitude_error(q)
+    rate = math.sqrt(sum(v * v for v in w))
+    ok = err < ERROR_MAX_RAD and rate < RATE_MAX_RAD_S
+    print(f"{prefix}error_rad={err:.3e} {prefix}rate_rad_s={rate:.3e}", end=" ")
+    return ok
+
+
+def quiet_libcosim():
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    log_output_level(CosimLogLevel.WARNING)
+
+
+def variables(execution, index):
+    return {v.name.decode(): v.reference for v in execution.slave_variables(index)}
+
+
+def libcosim_loops(plant_fmu, controller_fmu):
+    """Two plants of one FMU and two controllers of another in one execution, each pair
+    connected output to input by name; the second plant starts elsewhere."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    quiet_libcosim()
+    ex = CosimExecution.from_step_size(step_size=STEP_NS)
+    observer = CosimObserver.create_last_value()
+    ex.add_observer(observer)
+    loops = []
+    for k in range(2):
+        p = ex.add_local_slave(CosimLocalSlave(fmu_path=plant_fmu, instance_name=f"plant{k}"))
+        c = ex.add_local_slave(CosimLocalSlave(fmu_path=controller_fmu, instance_name=f"controller{k}"))
+        pv, cv = variables(ex, p), variables(ex, c)
+        inputs_c = [v.name.decode() for v in ex.slave_variables(c) if v.causality == 0]
+        outputs_c = [v.name.decode() for v in ex.slave_variables(c) if v.causality == 2]
+        for name in inputs_c:
+            ex.connect_real_variables(p, pv[name], c, cv[name])
+        for name in outputs_c:
+            ex.connect_real_variables(c, cv[name], p, pv[name])
+        loops.append((p, pv))
+    # The second loop starts from other rates.
+    p1, pv1 = loops[1]
+    for name, value in [("omega_x", -0.3), ("omega_y", 0.25), ("omega_z", 0.1)]:
+        ex.real_initial_value(p1, pv1[name], value)
+    ex.simulate_until(int(STOP_S * 1e9))
+    ok = True
+    finals = []
+    for k, (p, pv) in enumerate(loops):
+        q = observer.last_real_values(p, [pv[n] for n in ["q1", "q2", "q3", "q4"]])
+        w = observer.last_real_values(p, [pv[n] for n in ["omega_x", "omega_y", "omega_z"]])
+        ok &= converged(f"loop{k}_", q, w)
+        finals.append(w)
+    print(f"instances={ex.num_slaves()} distinct={int(finals[0] != finals[1])}")
+    return 0 if ok and finals[0] != finals[1] else 1
+
+
+def libcosim_ssp(ssp):
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+
+    quiet_libcosim()
+    ex = CosimExecution.from_ssp_file(ssp_path=ssp, step_size=STEP_NS)
+    observer = CosimObserver.create_last_value()
+    ex.add_observer(observer)
+    ex.simulate_until(int(STOP_S * 1e9))
+    plant = None
+    for info in ex.slave_infos():
+        names = variables(ex, info.index)
+        if "q4" in names and "M_x" in names and any(v.causality == 2 and v.name == b"q4" for v in ex.slave_variables(info.index)):
+            plant = (info.index, names)
+    index, pv = plant
+    q = observer.last_real_values(index, [pv[n] for n in ["q1", "q2", "q3", "q4"]])
+    w = observer.last_real_values(index, [pv[n] for n in ["omega_x", "omega_y", "omega_z"]])
+    ok = converged("", q, w)
+    print(f"instances={ex.num_slaves()}")
+    return 0 if ok else 1
+
+
+def fmpy_ssp(ssp):
+    from fmpy.ssp.simulation import simulate_ssp
+
+    r = simulate_ssp(ssp, stop_time=STOP_S, step_size=STEP_NS * 1e-9)
+    names = r.dtype.names
+    plant = next(n.split(".")[0] for n in names if n.endswith(".M_x") and any(m == n.split(".")[0] + ".q4" for m in names))
+    last = r[-1]
+    q = [last[f"{plant}.q{i}"] for i in range(1, 5)]
+    w = [last[f"{plant}.omega_{a}"] for a in "xyz"]
+    ok = converged("", q, w)
+    print(f"rows={len(r)}")
+    return 0 if ok else 1
+
+
+def cross_check(vendor_dir):
+    """FMPy's own validation of the vendor repository, then every FMU simulated as a
+    cross-check importer would, compared with its reference by the rules' signal test."""
+    import numpy as np
+    from fmpy import simulate_fmu
+    from fmpy.cross_check import validate_result
+    from fmpy.cross_check.validate_vendor_repo import read_csv, validate_repo, validate_test_fmu
+    from fmpy.util import read_ref_opt_file
+
+    _fmus, _results, problems = validate_repo(vendor_dir)
+    checked = 0
+    for root, _dirs, files in os.walk(os.path.join(vendor_dir, "fmus")):
+        model = os.path.basename(root)
+        if model + ".fmu" not in files:
+            continue
+        problems += validate_test_fmu(root)
+        opt = read_ref_opt_file(os.path.join(root, model + "_ref.opt"))
+        reference = read_csv(os.path.join(root, model + "_ref.csv"))
+        in_csv = os.path.join(root, model + "_in.csv")
+        signals = read_csv(in_csv) if os.path.isfile(in_csv) else None
+        kind = "ModelExchange" if os.sep + "me" + os.sep in root else "CoSimulation"
+        result = simulate_fmu(
+            os.path.join(root, model + ".fmu"),
+            fmi_type=kind,
+            start_time=opt["StartTime"],
+            stop_time=opt["StopTime"],
+            output_interval=opt["StepSize"],
+            relative_tolerance=opt["RelTol"],
+            input=signals,
+            output=list(reference.dtype.names[1:]),
+        )
+        problem = validate_result(result=result, reference=reference, t_start=opt["StartTime"], t_stop=opt["StopTime"])
+        if problem is not None:
+            problems.append(f"{root}: {problem}")
+        checked += 1
+    for p in problems:
+        print("problem:", p, file=sys.stderr)
+    print(f"problems={len(problems)} simulated={checked}")
+    return 0 if not problems and checked > 0 else 1
+
+
+def main():
+    command, args = sys.argv[1], sys.argv[2:]
+    return {
+        "libcosim-loops": libcosim_loops,
+        "libcosim-ssp": libcosim_ssp,
+        "fmpy-ssp": fmpy_ssp,
+        "cross-check": cross_check,
+    }[command](*args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
