@@ -3,6 +3,7 @@ libcosim (libcosimpy, Open Simulation Platform) and FMPy's SSP and cross-check
 support. Called by fmu/tests/importers.rs, one subcommand per check; each prints one
 line of key=value pairs and exits 0 only when its check passed.
 
+  validate FMU...                              fmpy.validation.validate_fmu on each
   libcosim-loops PLANT_FMU CONTROLLER_FMU      two loops wired by hand in one execution
   libcosim-ssp SSP                             a loop loaded from an .ssp
   fmpy-ssp SSP                                 the same package through fmpy.ssp
@@ -166,9 +167,23 @@ def cross_check(vendor_dir):
     return 0 if not problems and checked > 0 else 1
 
 
+def validate(*fmus):
+    from fmpy.validation import validate_fmu
+
+    problems = 0
+    for fmu in fmus:
+        found = validate_fmu(fmu)
+        for p in found:
+            print(f"problem in {fmu}: {p}", file=sys.stderr)
+        problems += len(found)
+    print(f"problems={problems} fmus={len(fmus)}")
+    return 0 if problems == 0 else 1
+
+
 def main():
     command, args = sys.argv[1], sys.argv[2:]
     return {
+        "validate": validate,
         "libcosim-loops": libcosim_loops,
         "libcosim-ssp": libcosim_ssp,
         "fmpy-ssp": fmpy_ssp,

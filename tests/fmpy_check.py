@@ -6,10 +6,13 @@ Called by fmu/tests/fmpy.rs, which builds the .fmu and writes the reference CSV
 
 usage: fmpy_check.py FMU REFERENCE_CSV --stop-time T --output-interval H
            --tolerance TOL [--start NAME=VALUE ...] [--ramp NAME=V0,V1 ...]
+           [--fmi-type CoSimulation|ModelExchange] [--max-rel R]
 
-A ramp is an input signal linear from V0 at t = 0 to V1 at the stop time.
+A ramp is an input signal linear from V0 at t = 0 to V1 at the stop time (V0 = V1
+for a constant input). Model Exchange runs FMPy's CVODE at the tolerance given.
 Prints one summary line of key=value pairs; exits 0 when FMPy finds no problems
-and every value agrees to 1e-12 relative (to the variable's largest magnitude).
+and every value agrees to --max-rel (default 1e-12) relative to the variable's
+largest magnitude.
 """
 
 import argparse
@@ -32,6 +35,8 @@ def main():
     p.add_argument("--tolerance", type=float, required=True)
     p.add_argument("--start", action="append", default=[])
     p.add_argument("--ramp", action="append", default=[])
+    p.add_argument("--fmi-type", default="CoSimulation", choices=["CoSimulation", "ModelExchange"])
+    p.add_argument("--max-rel", type=float, default=REL_TOL)
     a = p.parse_args()
 
     problems = validate_fmu(a.fmu)
@@ -49,15 +54,20 @@ def main():
         rows = [tuple([0.0] + [v[0] for _, v in ramps]), tuple([a.stop_time] + [v[1] for _, v in ramps])]
         signals = np.array(rows, dtype=dtype)
 
+    with open(a.reference, newline="") as f:
+        outputs = [name for name in next(csv.reader(f))[1:]]
+
     result = simulate_fmu(
         a.fmu,
-        fmi_type="CoSimulation",
+        fmi_type=a.fmi_type,
+        solver="CVode",
         start_time=0.0,
         stop_time=a.stop_time,
         output_interval=a.output_interval,
         relative_tolerance=a.tolerance,
         start_values=start_values,
         input=signals,
+        output=outputs,
     )
 
     with open(a.reference, newline="") as f:
@@ -85,7 +95,7 @@ def main():
         f"problems=0 rows={len(result)} variables={len(header) - 1} "
         f"max_rel={worst:.3e} worst={worst_name or '-'} inexact={inexact}"
     )
-    return 0 if worst <= REL_TOL else 1
+    return 0 if worst <= a.max_rel else 1
 
 
 if __name__ == "__main__":

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Runs every test of the project, as CI does: builds the whole workspace (the FMU
 # shared library and the plant-server binaries are used by the tests as an importer
-# or a controller would), installs FMPy into a venv for the FMI checks, then runs
-# `cargo test`. Needs only the Rust toolchain, gcc and Python 3.
+# or a controller would), installs the FMI importers the tests drive into a venv
+# (FMPy, with SciPy for its cross-check validation, and libcosimpy, the Open
+# Simulation Platform's libcosim), then runs `cargo test`. Needs only the Rust
+# toolchain, gcc, g++ and Python 3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,7 +12,7 @@ venv="$PWD/target/venv"
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "fmpy==0.3.32"
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "fmpy==0.3.32" "libcosimpy==0.0.6" scipy
 export ATTITUDE_PYTHON="$venv/bin/python"
 
 cargo build --release --workspace --all-targets

@@ -1,64 +1,40 @@
-//! FMPy as an independent importer: an .fmu is built here from the .so and the
-//! generated XML, `fmpy.validate_fmu` must find no problems, and `simulate_fmu`
-//! (co-simulation, start values, input ramps, 10 ms output interval) must agree
-//! with the library's in-process run to 1e-12 relative (it is in fact bit-exact).
+//! FMPy as an independent importer, for every model and controller in both
+//! standards: `validate_fmu` finds no problems in any FMU; `simulate_fmu` in
+//! Co-Simulation (start values, input ramps, 10 ms output interval) agrees with the
+//! library's in-process run to 1e-12 relative (it is in fact bit-exact); and in Model
+//! Exchange FMPy's CVODE, an independent integrator, agrees with a tight in-process
+//! run to 1e-6 relative, the tolerance asked for here.
 //!
-//! The interpreter is `$ATTITUDE_PYTHON`, else `<workspace>/target/venv/bin/python`,
-//! which the project's test script creates with `pip install fmpy`. Without either
-//! the test fails: a missing oracle must not pass silently.
+//! The FMUs are the ones `attitude fmu --fmi all` packaged from the library under
+//! test. The interpreter is `$ATTITUDE_PYTHON`, else target/venv (tests/run.sh).
 
 mod common;
 
-use std::collections::HashMap;
-use std::fs::File;
-use std::io::Write;
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use attitude::Plant;
 use attitude::integrator::Method;
 use attitude::model::VariableGroup;
+use attitude::models::CatalogEntry;
 use common::*;
 
-const MODEL: &str = "RigidSpacecraft";
 const STOP: f64 = 3.0;
 const INTERVAL: f64 = 0.01;
-const TOL: f64 = 1e-9;
-const START: [(&str, f64); 7] =
-    [("J_xx", 1200.0), ("J_yy", 1500.0), ("J_zz", 900.0), ("J_xy", 25.0), ("omega_x", 0.4), ("omega_y", -0.3), ("omega_z", 0.9)];
-const RAMPS: [(&str, f64, f64); 3] = [("M_x", 0.5, 0.5), ("M_y", -1.0, 2.0), ("M_z", 0.0, 3.0)];
+/// Co-Simulation tolerance (our integrator, in the FMU and in process alike).
+const CS_TOL: f64 = 1e-9;
+/// Model Exchange: CVODE's relative tolerance, the in-process reference's, and the
+/// agreement asked for.
+const ME_TOL: f64 = 1e-10;
+const REFERENCE_TOL: f64 = 1e-13;
+const ME_AGREEMENT: f64 = 1e-6;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
-}
-
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("ATTITUDE_PYTHON") {
-        let p = PathBuf::from(p);
-        assert!(p.exists(), "ATTITUDE_PYTHON = {} does not exist", p.display());
-        return p;
-    }
-    let venv = workspace().join("target/venv/bin/python");
-    assert!(
-        venv.exists(),
-        "no Python with FMPy: {} does not exist and ATTITUDE_PYTHON is not set; run the project's test script \
-         (it creates target/venv with `pip install fmpy`), or set ATTITUDE_PYTHON to an interpreter that has fmpy",
-        venv.display()
-    );
-    venv
-}
-
-/// modelDescription.xml at the root and binaries/linux64/<model>.so, as the packager lays them out.
-fn build_fmu(fmu: &Fmu, dir: &Path) -> PathBuf {
-    let path = dir.join(format!("{MODEL}.fmu"));
-    let mut zip = zip::ZipWriter::new(File::create(&path).unwrap());
-    let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    zip.start_file("modelDescription.xml", options).unwrap();
-    zip.write_all(fmu.xml(MODEL).as_bytes()).unwrap();
-    zip.start_file(format!("binaries/linux64/{MODEL}.so"), options).unwrap();
-    zip.write_all(&std::fs::read(&fmu.path).unwrap()).unwrap();
-    zip.finish().unwrap();
-    path
+/// Each input ramps from start + a tenth of its scale to start - a tenth; in Model
+/// Exchange it is held at the first value.
+fn ramp(entry: &CatalogEntry, i: usize) -> (f64, f64) {
+    let v = &entry.description.inputs[i];
+    let a = 0.1 * v.start.abs().max(v.nominal);
+    (v.start + a, v.start - a)
 }
 
 /// FMPy's input interpolation (`fmpy.simulation.Input.interpolate`), operation for
@@ -80,22 +56,29 @@ fn isclose(a: f64, b: f64) -> bool {
     a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
+/// The names FMPy records: every state and calculated output.
+fn recorded(entry: &CatalogEntry) -> Vec<&'static str> {
+    let d = entry.description;
+    d.states.iter().chain(d.outputs).map(|v| v.name).collect()
+}
+
 /// The in-process run on FMPy's communication grid (`simulateCS`), as CSV text.
-fn reference_csv(names: &[String]) -> String {
-    let mut plant = attitude::models::create_plant(MODEL).unwrap().unwrap();
-    let d = plant.description();
-    plant.set_method(Method::Dopri5 { rtol: TOL }).unwrap();
+fn reference_csv(entry: &CatalogEntry, model_exchange: bool) -> String {
+    let d = entry.description;
+    let mut plant = (entry.create)().unwrap();
+    let tol = if model_exchange { REFERENCE_TOL } else { CS_TOL };
+    plant.set_method(Method::Dopri5 { rtol: tol }).unwrap();
     plant.set_time(0.0).unwrap();
-    for (n, v) in START {
-        plant.set_by_name(n, v).unwrap();
-    }
     let apply_inputs = |plant: &mut Box<dyn Plant>, time: f64| {
-        for (n, v0, v1) in RAMPS {
-            plant.set_by_name(n, fmpy_ramp(time, v0, v1)).unwrap();
+        for i in 0..d.inputs.len() {
+            let (v0, v1) = ramp(entry, i);
+            let value = if model_exchange { v0 } else { fmpy_ramp(time, v0, v1) };
+            plant.set_input(i, value).unwrap();
         }
     };
     apply_inputs(&mut plant, 0.0);
     plant.apply_parameters().unwrap();
+    let names = recorded(entry);
     let mut y = vec![0.0; d.states.len() + d.outputs.len()];
     let mut csv = format!("time,{}\n", names.join(","));
     let mut row = |plant: &mut Box<dyn Plant>, time: f64, csv: &mut String| {
@@ -105,7 +88,7 @@ fn reference_csv(names: &[String]) -> String {
             .map(|n| match d.find(n).unwrap() {
                 (VariableGroup::State, i) => format!("{:?}", y[i]),
                 (VariableGroup::Output, i) => format!("{:?}", y[d.states.len() + i]),
-                g => panic!("{n} is not an output: {g:?}"),
+                g => panic!("{n} is not recorded: {g:?}"),
             })
             .collect();
         csv.push_str(&format!("{time:?},{}\n", values.join(",")));
@@ -128,43 +111,61 @@ fn reference_csv(names: &[String]) -> String {
     csv
 }
 
-#[test]
-fn fmpy_validates_and_simulates_like_the_library() {
-    let python = python();
-    let fmu = Fmu::load();
-    let dir = profile_dir().join(format!("fmu-test-fmpy-{}", std::process::id()));
+fn fmu_path(version: u32, model: &str) -> PathBuf {
+    packaged_all().join(format!("fmus/fmi{version}/{model}.fmu"))
+}
+
+fn check(entry: &CatalogEntry, version: u32, model_exchange: bool, dir: &Path) {
+    let d = entry.description;
+    let kind = if model_exchange { "ModelExchange" } else { "CoSimulation" };
+    let reference = dir.join(format!("{}-fmi{version}-{kind}.csv", d.name));
+    std::fs::write(&reference, reference_csv(entry, model_exchange)).unwrap();
+    let mut args: Vec<String> = vec![
+        fmu_path(version, d.name).display().to_string(),
+        reference.display().to_string(),
+        format!("--stop-time={STOP:?}"),
+        format!("--output-interval={INTERVAL:?}"),
+        format!("--tolerance={:?}", if model_exchange { ME_TOL } else { CS_TOL }),
+        format!("--fmi-type={kind}"),
+        format!("--max-rel={:?}", if model_exchange { ME_AGREEMENT } else { 1e-12 }),
+    ];
+    for (i, v) in d.inputs.iter().enumerate() {
+        let (v0, v1) = ramp(entry, i);
+        args.push(if model_exchange { format!("--ramp={}={v0:?},{v0:?}", v.name) } else { format!("--ramp={}={v0:?},{v1:?}", v.name) });
+    }
+    let args: Vec<&OsStr> = args.iter().map(OsStr::new).collect();
+    let stdout = run_python("fmpy_check.py", &args);
+    let s = summary(&stdout);
+    println!("{} FMI {version} {kind}: {stdout}", d.name);
+    assert_eq!(s["problems"], "0");
+    assert_eq!(s["rows"].parse::<usize>().unwrap(), (STOP / INTERVAL).round() as usize + 1);
+    assert_eq!(s["variables"].parse::<usize>().unwrap(), recorded(entry).len());
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = profile_dir().join(format!("fmu-test-fmpy-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let fmu_path = build_fmu(&fmu, &dir);
+    dir
+}
 
-    let xml = fmu.xml(MODEL);
-    let doc = roxmltree::Document::parse(&xml).unwrap();
-    let outputs: Vec<String> = doc
-        .descendants()
-        .filter(|n| n.has_tag_name("ScalarVariable") && n.attribute("causality") == Some("output"))
-        .map(|n| n.attribute("name").unwrap().to_string())
-        .collect();
-    let reference = dir.join("reference.csv");
-    std::fs::write(&reference, reference_csv(&outputs)).unwrap();
+#[test]
+fn fmpy_co_simulation_of_every_fmu_equals_the_library() {
+    let dir = scratch("cs");
+    for entry in attitude_fmu::catalog::entries() {
+        for version in [2, 3] {
+            check(entry, version, false, &dir);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
 
-    let script = workspace().join("tests/fmpy_check.py");
-    let mut cmd = Command::new(&python);
-    cmd.arg(&script).arg(&fmu_path).arg(&reference);
-    cmd.args(["--stop-time", &format!("{STOP:?}"), "--output-interval", &format!("{INTERVAL:?}"), "--tolerance", &format!("{TOL:?}")]);
-    for (n, v) in START {
-        cmd.args(["--start", &format!("{n}={v:?}")]);
+#[test]
+fn fmpy_model_exchange_with_cvode_agrees_with_the_library() {
+    let dir = scratch("me");
+    for entry in attitude_fmu::catalog::entries() {
+        for version in [2, 3] {
+            check(entry, version, true, &dir);
+        }
     }
-    for (n, v0, v1) in RAMPS {
-        cmd.args(["--ramp", &format!("{n}={v0:?},{v1:?}")]);
-    }
-    let out = cmd.output().unwrap_or_else(|e| panic!("cannot run {}: {e}", python.display()));
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{} failed ({:?})\nstdout: {stdout}\nstderr: {stderr}", script.display(), out.status);
-    println!("{stdout}");
-    let summary: HashMap<&str, &str> = stdout.split_whitespace().filter_map(|kv| kv.split_once('=')).collect();
-    assert_eq!(summary["problems"], "0");
-    assert_eq!(summary["rows"].parse::<usize>().unwrap(), (STOP / INTERVAL).round() as usize + 1);
-    assert_eq!(summary["variables"].parse::<usize>().unwrap(), outputs.len());
-    assert!(summary["max_rel"].parse::<f64>().unwrap() <= 1e-12, "{stdout}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -93,6 +93,71 @@ pub fn packaged_library_path() -> PathBuf {
     .clone()
 }
 
+/// What `attitude fmu --fmi all --system --cross-check` wrote, once per test process:
+/// `<dir>/fmus/fmi2/<Model>.fmu`, `<dir>/fmus/fmi3/<Model>.fmu`, `<dir>/ssp/*.ssp` and
+/// `<dir>/cross-check/fmus/...`, all from the library under test.
+pub fn packaged_all() -> PathBuf {
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        let packager = profile_dir().join("attitude");
+        assert!(packager.exists(), "the packager {} does not exist: run `cargo build --release --workspace` (tests/run.sh does)", packager.display());
+        let dir = profile_dir().join("fmu-tests").join(format!("all-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = Command::new(&packager)
+            .args(["fmu", "--fmi", "all", "--out"])
+            .arg(dir.join("fmus"))
+            .arg("--system")
+            .arg(dir.join("ssp"))
+            .arg("--cross-check")
+            .arg(dir.join("cross-check"))
+            .arg("--lib")
+            .arg(library_path())
+            .output()
+            .expect("the packager runs");
+        assert!(out.status.success(), "attitude fmu failed: {}", String::from_utf8_lossy(&out.stderr));
+        dir
+    })
+    .clone()
+}
+
+/// Every model the binary serves, by name (plants, then controllers).
+pub fn model_names() -> Vec<&'static str> {
+    attitude_fmu::catalog::entries().map(|e| e.description.name).collect()
+}
+
+/// The Python with FMPy and libcosimpy: `$ATTITUDE_PYTHON`, else the project's venv;
+/// without one the test fails (a missing oracle must not pass silently).
+pub fn python() -> PathBuf {
+    if let Some(p) = std::env::var_os("ATTITUDE_PYTHON") {
+        let p = PathBuf::from(p);
+        assert!(p.exists(), "ATTITUDE_PYTHON = {} does not exist", p.display());
+        return p;
+    }
+    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/venv/bin/python");
+    assert!(
+        venv.exists(),
+        "no Python with FMPy: {} does not exist and ATTITUDE_PYTHON is not set; run tests/run.sh (it creates target/venv)",
+        venv.display()
+    );
+    venv
+}
+
+/// Runs a Python script of tests/ with arguments; returns stdout, asserting exit 0.
+pub fn run_python(script: &str, args: &[&std::ffi::OsStr]) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests").join(script);
+    let out = Command::new(python()).arg(&path).args(args).output().unwrap_or_else(|e| panic!("cannot run Python: {e}"));
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{script} {args:?} failed ({:?})\nstdout: {stdout}\nstderr: {stderr}", out.status);
+    stdout
+}
+
+/// The key=value pairs of a summary line.
+pub fn summary(stdout: &str) -> std::collections::HashMap<String, String> {
+    stdout.split_whitespace().filter_map(|kv| kv.split_once('=')).map(|(k, v)| (k.to_string(), v.to_string())).collect()
+}
+
 /// The GUID written in a modelDescription.xml.
 pub fn guid_of(xml: &str) -> String {
     let doc = roxmltree::Document::parse(xml).expect("well-formed XML");
