@@ -394,8 +394,10 @@ fn no_strings(comp: &Component, vr: &[fmi2ValueReference]) -> Outcome {
 
 // ---------------------------------------------------------------- FMU state
 
-/// The states a saved FMU state may put an instance back in.
-const RESTORABLE: u32 = State::Instantiated as u32
+/// The states a saved FMU state may put an instance back in: every state where
+/// fmi2GetFMUstate may be called (one saved in the error state restores into it).
+const RESTORABLE: u32 = State::Error as u32
+    | State::Instantiated as u32
     | State::InitializationMode as u32
     | State::EventMode as u32
     | State::ContinuousTimeMode as u32
