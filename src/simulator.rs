@@ -229,6 +229,9 @@ pub struct Simulator<M: Model> {
     derivative_current: bool,
     /// Parameters were set but not yet checked and applied.
     parameters_pending: bool,
+    /// The state was checked and projected since it was last set from outside (a
+    /// state the integrator produced needs neither), so a step can skip both.
+    state_verified: bool,
     backup_state: M::State,
     raw_outputs: Vec<f64>,
     angle_reference: Vec<f64>,
@@ -322,6 +325,7 @@ impl<M: Model> Simulator<M> {
             method,
             derivative_current: false,
             parameters_pending: false,
+            state_verified: false,
             backup_state: state,
             raw_outputs: vec![0.0; d.outputs.len()],
             angle_reference: vec![0.0; d.outputs.len()],
@@ -357,6 +361,7 @@ impl<M: Model> Simulator<M> {
     fn state_changed(&mut self) {
         self.derivative_current = false;
         self.has_angle_reference = false;
+        self.state_verified = false;
     }
 
     fn try_advance(&mut self, t_end: f64) -> Result<(), PlantError> {
@@ -502,10 +507,13 @@ impl<M: Model> Plant for Simulator<M> {
             return Err(PlantError::StepNotForward { time: self.time, end: t_end });
         }
         self.apply_parameters()?;
-        self.check_state()?;
-        // A state set one component at a time (a quaternion) is projected once here.
-        if self.model.project(self.state.as_mut()) {
-            self.derivative_current = false;
+        if !self.state_verified {
+            self.check_state()?;
+            // A state set one component at a time (a quaternion) is projected once here.
+            if self.model.project(self.state.as_mut()) {
+                self.derivative_current = false;
+            }
+            self.state_verified = true;
         }
         // Keep what a failed step must restore; copies, not allocations.
         self.backup_state = self.state;
@@ -669,6 +677,7 @@ impl<M: Model> Plant for Simulator<M> {
         self.state.as_mut().copy_from_slice(&s.state);
         self.inputs.copy_from_slice(&s.inputs);
         self.derivative_current = false;
+        self.state_verified = false;
         match &s.angle_reference {
             Some(r) => {
                 self.angle_reference.copy_from_slice(r);

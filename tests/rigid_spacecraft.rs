@@ -276,3 +276,24 @@ fn ex13_3_direct_method_deflects_the_spin_axis_by_120_deg() {
     let w_xy_end = (wx[k] * wx[k] + wy[k] * wy[k]).sqrt();
     assert!(w_xy_end < 0.05 * w_xy, "precession left: {w_xy_end} rad/s");
 }
+
+#[test]
+fn the_principal_form_equals_the_full_tensor_form_for_a_diagonal_tensor() {
+    use attitude::model::{Model, ParameterSet};
+    use attitude::models::RigidSpacecraft;
+    use attitude::models::rigid_spacecraft::{Parameters, RigidSpacecraftData};
+    let model = RigidSpacecraft;
+    let fast = model.data(&Parameters::from_values(&[400.0, 750.0, 850.0, 0.0, 0.0, 0.0])).unwrap();
+    assert!(fast.principal.is_some());
+    let full = RigidSpacecraftData { principal: None, ..fast };
+    // Not principal once a product of inertia is set.
+    assert!(model.data(&Parameters::from_values(&[400.0, 750.0, 850.0, 1.0, 0.0, 0.0])).unwrap().principal.is_none());
+    let x = [0.3, -0.2, 0.7, 0.1, 0.5, -0.3, 0.8];
+    let u = [12.0, -3.0, 4.5];
+    let (mut a, mut b) = ([0.0f64; 7], [0.0f64; 7]);
+    model.derivatives(&fast, 0.0, &x, &u, &mut a);
+    model.derivatives(&full, 0.0, &x, &u, &mut b);
+    for i in 0..7 {
+        assert!((a[i] - b[i]).abs() <= 1e-15 * (1.0 + b[i].abs()), "{i}: {} vs {}", a[i], b[i]);
+    }
+}

@@ -25,6 +25,20 @@ pub struct RigidSpacecraftData {
     pub j: Matrix3<f64>,
     /// Its inverse [1/(kg m^2)].
     pub j_inv: Matrix3<f64>,
+    /// The coefficients of Euler's equations in principal form when the tensor is
+    /// diagonal (the body axes are principal axes), which a step evaluates with a
+    /// third of the arithmetic of the full tensor.
+    pub principal: Option<PrincipalForm>,
+}
+
+/// Euler's equations about principal axes (eq. 13.32) with torque:
+/// dω_x/dt = M_x / J_xx + (J_yy − J_zz)/J_xx ω_y ω_z, and cyclically.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PrincipalForm {
+    /// 1/J_xx, 1/J_yy, 1/J_zz [1/(kg m^2)].
+    pub inverse: [f64; 3],
+    /// (J_yy − J_zz)/J_xx, (J_zz − J_xx)/J_yy, (J_xx − J_yy)/J_zz [1].
+    pub coupling: [f64; 3],
 }
 
 crate::declare_model! {
@@ -84,7 +98,12 @@ impl Model for RigidSpacecraft {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
         check_tensor(&j).map_err(ParameterError)?;
         let j_inv = j.try_inverse().ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
-        Ok(RigidSpacecraftData { j, j_inv })
+        let diagonal = p.J_xy == 0.0 && p.J_xz == 0.0 && p.J_yz == 0.0;
+        let principal = diagonal.then(|| PrincipalForm {
+            inverse: [1.0 / p.J_xx, 1.0 / p.J_yy, 1.0 / p.J_zz],
+            coupling: [(p.J_yy - p.J_zz) / p.J_xx, (p.J_zz - p.J_xx) / p.J_yy, (p.J_xx - p.J_yy) / p.J_zz],
+        });
+        Ok(RigidSpacecraftData { j, j_inv, principal })
     }
 
     fn derivatives<S: Scalar>(&self, d: &RigidSpacecraftData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
@@ -92,7 +111,13 @@ impl Model for RigidSpacecraft {
         let (x, u, dx) = (&x[..state::COUNT], &u[..input::COUNT], &mut dx[..state::COUNT]);
         let w = Vector3::new(x[state::omega_x], x[state::omega_y], x[state::omega_z]);
         let m = Vector3::new(u[input::M_x], u[input::M_y], u[input::M_z]);
-        let dw = mat_vec(&d.j_inv, &(m - w.cross(&mat_vec(&d.j, &w))));
+        let dw = match &d.principal {
+            Some(p) => {
+                let (inv, k) = (p.inverse.map(c::<S>), p.coupling.map(c::<S>));
+                Vector3::new(m.x * inv[0] + k[0] * w.y * w.z, m.y * inv[1] + k[1] * w.z * w.x, m.z * inv[2] + k[2] * w.x * w.y)
+            }
+            None => mat_vec(&d.j_inv, &(m - w.cross(&mat_vec(&d.j, &w)))),
+        };
         let dq = quaternion_derivative(&quaternion(x), &w);
         dx[state::omega_x] = dw.x;
         dx[state::omega_y] = dw.y;
