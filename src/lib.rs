@@ -9,6 +9,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod csv;
+pub mod environment;
 pub mod inertia;
 pub mod integrator;
 pub mod jacobian;
