@@ -8,6 +8,7 @@
 // Numerical loops index several arrays in lockstep; an index reads better than zips.
 #![allow(clippy::needless_range_loop)]
 
+pub mod closed_forms;
 pub mod csv;
 pub mod environment;
 pub mod inertia;
