@@ -63,9 +63,8 @@ fn check_precession_against_simulation(spin: AxisymmetricSpin) {
         let t = 0.05 * k as f64;
         p.advance_to(t).unwrap();
         let y = outputs(p.as_mut());
-        let rates = spin.rates(t);
-        for i in 0..3 {
-            worst_rate = worst_rate.max((p.state()[i] - rates[i]).abs());
+        for (w, exact) in p.state().iter().zip(spin.rates(t)) {
+            worst_rate = worst_rate.max((w - exact).abs());
         }
         let angles = spin.euler313(psi0, t);
         for (got, want) in [(y[i_psi], angles[0]), (y[i_theta], angles[1]), (y[i_phi], angles[2]), (y[i_beta], spin.nutation_angle())] {
@@ -211,6 +210,7 @@ fn simulate_spin_axis(design: &SpinAxisManeuver) -> (f64, f64) {
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // 1.0472 is the chapter's printed value, not pi/3.
 fn ex13_3_design_gives_the_chapter_numbers() {
     let d = SpinAxisManeuver::design(1500.0, 500.0, 1.0, 120f64.to_radians(), 0.01).unwrap();
     // spacesymmthrust.m prints thd2 = 1.0472 and Ts = 4.7124; the text My = 86,602.54.

@@ -257,7 +257,7 @@ fn gravity_matches_the_known_equatorial_and_polar_values() {
     assert!(gravity(a, 0.6).g_delta < -0.01);
     assert!(equator.g_delta != 0.0 && equator.g_delta.abs() < 1e-4);
     assert!(equator.magnitude() < pole.magnitude());
-    assert!((EARTH_ROTATION_RATE * 86_164.0905 / std::f64::consts::TAU - 1.0).abs() < 1e-6, "one sidereal day per turn");
+    assert!((EARTH_ROTATION_RATE * 86_164.090_5 / std::f64::consts::TAU - 1.0).abs() < 1e-6, "one sidereal day per turn");
 }
 
 #[test]

@@ -1,8 +1,12 @@
 //! `attitude`: run the chapter's examples as scenarios, print CSV, draw figures,
-//! compute principal axes, and package the models as FMUs.
+//! compute principal axes, design impulsive maneuvers, evaluate the atmosphere and
+//! gravity, and package the models as FMUs.
 
+mod atmosphere_command;
 mod fmu_package;
+mod gravity_command;
 mod inertia_command;
+mod maneuver_command;
 mod run_command;
 
 use std::process::ExitCode;
@@ -25,6 +29,16 @@ enum Command {
     /// Principal moments and axes C_p of an inertia tensor (eq. 13.31), optionally
     /// moved to another point by the parallel-axes theorem first.
     Inertia(inertia_command::InertiaArgs),
+    /// Design an impulsive maneuver in closed form: spin-axis (eq. 13.60-13.64) or
+    /// rest-to-rest (eq. 13.56-13.59).
+    #[command(subcommand_required = true)]
+    Maneuver(maneuver_command::ManeuverArgs),
+    /// U.S. Standard Atmosphere 1976 at geometric altitudes [m]: temperature, pressure,
+    /// density, speed of sound.
+    Atmosphere(atmosphere_command::AtmosphereArgs),
+    /// Oblate-Earth gravity (zonal J2-J4) at a radius [m] and geocentric latitude [deg]:
+    /// g_c (down) and g_delta (north).
+    Gravity(gravity_command::GravityArgs),
     /// Write one FMI 2.0 co-simulation FMU per model (after `cargo build --release --workspace`).
     Fmu(fmu_package::FmuArgs),
 }
@@ -58,6 +72,9 @@ fn main() -> ExitCode {
         }
         Command::Run(args) => run_command::run(args),
         Command::Inertia(args) => inertia_command::run(args),
+        Command::Maneuver(args) => maneuver_command::run(args),
+        Command::Atmosphere(args) => atmosphere_command::run(args),
+        Command::Gravity(args) => gravity_command::run(args),
         Command::Fmu(args) => fmu_package::run(args),
     };
     match result {
