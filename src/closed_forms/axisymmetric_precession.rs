@@ -10,6 +10,8 @@
 //! Eq. 13.40's PDF text lost the squares: H = sqrt(J_xx^2 omega_xy^2 + J_zz^2 n^2), so
 //! the precession rate of eq. 13.43 is H / J_xx.
 
+use crate::format::Short;
+
 /// An axisymmetric body in torque-free motion, given at t = 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AxisymmetricSpin {
@@ -29,7 +31,7 @@ impl AxisymmetricSpin {
     pub fn new(j_transverse: f64, j_axial: f64, spin_rate: f64, lateral_rate: [f64; 2]) -> Result<Self, String> {
         for (name, value) in [("J_xx", j_transverse), ("J_zz", j_axial)] {
             if !(value.is_finite() && value > 0.0) {
-                return Err(format!("the moment of inertia {name} must be a positive finite number but is {value}"));
+                return Err(format!("the moment of inertia {name} must be a positive finite number but is {}", Short(value)));
             }
         }
         if !(spin_rate.is_finite() && lateral_rate.iter().all(|w| w.is_finite())) {

@@ -12,6 +12,8 @@
 //! M has adjacent pulses, Delta t = tau = sqrt(theta_d J / M): full torque for the first
 //! half, full reverse torque for the second.
 
+use crate::format::Short;
+
 /// A designed rest-to-rest maneuver about one principal axis, starting at t = 0 at rest.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RestToRest {
@@ -28,11 +30,11 @@ pub struct RestToRest {
 }
 
 fn check_positive(name: &str, value: f64) -> Result<f64, String> {
-    if value.is_finite() && value > 0.0 { Ok(value) } else { Err(format!("{name} must be a positive finite number but is {value}")) }
+    if value.is_finite() && value > 0.0 { Ok(value) } else { Err(format!("{name} must be a positive finite number but is {}", Short(value))) }
 }
 
 fn check_angle(angle: f64) -> Result<f64, String> {
-    if angle.is_finite() && angle != 0.0 { Ok(angle) } else { Err(format!("the rotation angle must be finite and not zero but is {angle}")) }
+    if angle.is_finite() && angle != 0.0 { Ok(angle) } else { Err(format!("the rotation angle must be finite and not zero but is {}", Short(angle))) }
 }
 
 impl RestToRest {
@@ -64,7 +66,11 @@ impl RestToRest {
         let tau = angle.abs() * j / (m * width);
         if width > tau * (1.0 + 1e-12) {
             let longest = (angle.abs() * j / m).sqrt();
-            return Err(format!("a pulse width of {width} s overlaps the pulses; at this torque it can be at most the bang-bang switching time {longest:.6} s"));
+            return Err(format!(
+                "a pulse width of {} s overlaps the pulses; at this torque it can be at most the bang-bang switching time {} s",
+                Short(width),
+                Short(longest)
+            ));
         }
         Ok(RestToRest { inertia: j, angle, torque: m.copysign(angle), pulse_width: width, switch_time: tau.max(width) })
     }

@@ -34,6 +34,8 @@
 
 use std::f64::consts::PI;
 
+use crate::format::Short;
+
 /// Largest nutation angle the design searches [rad] (89.9 deg: the impulse is already
 /// 573 times the spin momentum J_zz n).
 const MAX_NUTATION_ANGLE: f64 = 89.9 * PI / 180.0;
@@ -57,7 +59,7 @@ pub struct SpinAxisManeuver {
 }
 
 fn check_positive(name: &str, value: f64) -> Result<f64, String> {
-    if value.is_finite() && value > 0.0 { Ok(value) } else { Err(format!("{name} must be a positive finite number but is {value}")) }
+    if value.is_finite() && value > 0.0 { Ok(value) } else { Err(format!("{name} must be a positive finite number but is {}", Short(value))) }
 }
 
 impl SpinAxisManeuver {
@@ -70,14 +72,14 @@ impl SpinAxisManeuver {
         let n = check_positive("the spin rate n", spin_rate)?;
         let width = check_positive("the pulse width", pulse_width)?;
         if (j_t - j_a).abs() <= 1e-12 * j_t {
-            return Err(format!("J_xx = J_zz = {j_t} kg m^2: the lateral rate does not turn in the body, so no second pulse about the same axis can stop the precession"));
+            return Err(format!("J_xx = J_zz = {} kg m^2: the lateral rate does not turn in the body, so no second pulse about the same axis can stop the precession", Short(j_t)));
         }
         if !(deflection.is_finite() && deflection > 0.0 && deflection < PI) {
-            return Err(format!("the deflection must be between 0 and 180 deg but is {} deg", deflection.to_degrees()));
+            return Err(format!("the deflection must be between 0 and 180 deg but is {} deg", Short(deflection.to_degrees())));
         }
         let mut maneuver = SpinAxisManeuver { j_transverse: j_t, j_axial: j_a, spin_rate: n, deflection, pulse_width: width, nutation_angle: 0.0 };
         if width >= maneuver.half_spin_time() {
-            return Err(format!("the pulse width {width} s must be shorter than half an inertial spin, t_1/2 = {:.6} s", maneuver.half_spin_time()));
+            return Err(format!("the pulse width {} s must be shorter than half an inertial spin, t_1/2 = {} s", Short(width), Short(maneuver.half_spin_time())));
         }
         maneuver.nutation_angle = maneuver.solve_nutation_angle()?;
         Ok(maneuver)
@@ -113,7 +115,7 @@ impl SpinAxisManeuver {
                 return Err(format!(
                     "no nutation angle below {:.1} deg reaches a deflection of {} deg with the second pulse after half an inertial spin",
                     MAX_NUTATION_ANGLE.to_degrees(),
-                    self.deflection.to_degrees()
+                    Short(self.deflection.to_degrees())
                 ));
             }
             lo = hi;

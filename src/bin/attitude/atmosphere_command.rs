@@ -1,6 +1,7 @@
 //! `attitude atmosphere`: the U.S. Standard Atmosphere 1976 at given geometric altitudes.
 
 use attitude::environment::standard_atmosphere;
+use attitude::format::Short;
 
 #[derive(clap::Args)]
 pub struct AtmosphereArgs {
@@ -36,10 +37,10 @@ const LOWEST_ALTITUDE: f64 = -5000.0;
 pub fn run(args: AtmosphereArgs) -> Result<(), String> {
     let altitudes = if args.altitudes.is_empty() { vec![0.0] } else { args.altitudes };
     if let Some(&z) = altitudes.iter().find(|z| !(z.is_finite() && **z >= LOWEST_ALTITUDE)) {
-        return Err(format!("the altitude {z} m is not a finite number of at least {LOWEST_ALTITUDE} m, where the standard starts"));
+        return Err(format!("the altitude {} m is not a finite number of at least {LOWEST_ALTITUDE} m, where the standard starts", Short(z)));
     }
     if let Some(v) = args.airspeed.filter(|v| !v.is_finite()) {
-        return Err(format!("the airspeed {v} m/s is not finite"));
+        return Err(format!("the airspeed {} m/s is not finite", Short(v)));
     }
     let rows: Vec<Row> = altitudes
         .iter()
@@ -66,7 +67,7 @@ pub fn run(args: AtmosphereArgs) -> Result<(), String> {
     }
     println!();
     for r in &rows {
-        print!("{:>12} {:>16.3} {:>14.5e} {:>17.5e} {:>21.2}", r.altitude, r.temperature, r.pressure, r.density, r.speed_of_sound);
+        print!("{:>12} {:>16.3} {:>14.5e} {:>17.5e} {:>21.2}", Short(r.altitude).to_string(), r.temperature, r.pressure, r.density, r.speed_of_sound);
         if let (Some(mach), Some(q)) = (r.mach, r.dynamic_pressure) {
             print!(" {mach:>8.4} {q:>22.5e}");
         }

@@ -3,6 +3,7 @@
 //! single-axis rest-to-rest maneuver (eq. 13.56-13.59).
 
 use attitude::closed_forms::{RestToRest, SpinAxisManeuver};
+use attitude::format::Short;
 
 #[derive(clap::Args)]
 pub struct ManeuverArgs {
@@ -133,13 +134,17 @@ fn spin_axis(a: SpinAxisArgs) -> Result<(), String> {
     }
     println!(
         "spin-axis maneuver: J_xx = J_yy = {} kg m^2, J_zz = {} kg m^2, n = {} rad/s, deflection {} deg, pulses of {} s",
-        r.j_xx, r.j_zz, r.spin_rate, a.deflection_deg, r.pulse_width
+        Short(r.j_xx),
+        Short(r.j_zz),
+        Short(r.spin_rate),
+        Short(a.deflection_deg),
+        Short(r.pulse_width)
     );
     println!("  half-angle (nutation angle beta)      {:.4} rad ({:.4} deg)", r.nutation_angle, r.nutation_angle.to_degrees());
     println!("  half inertial spin t_1/2 (eq. 13.63)  {:.4} s", r.half_spin_time);
     println!("  impulse J_zz n tan(beta) (eq. 13.60)  {:.4} N m s", r.impulse);
     println!("  pulse torque about body y             {:.2} N m", r.pulse_torque);
-    println!("  pulses on [0, {}] s and [{:.4}, {:.4}] s", r.pulse_width, r.second_pulse_start, r.second_pulse_start + r.pulse_width);
+    println!("  pulses on [0, {}] s and [{:.4}, {:.4}] s", Short(r.pulse_width), r.second_pulse_start, r.second_pulse_start + r.pulse_width);
     println!(
         "  precession {:.4} rad/s, inertial spin {:.4} rad/s, precession angle between pulses {:.2} deg",
         r.precession_rate,
@@ -173,7 +178,7 @@ fn rest_to_rest(a: RestToRestArgs) -> Result<(), String> {
     if a.json {
         return print_json(&r);
     }
-    println!("rest-to-rest maneuver about a principal axis: J = {} kg m^2, angle {} deg", r.inertia, a.angle_deg);
+    println!("rest-to-rest maneuver about a principal axis: J = {} kg m^2, angle {} deg", Short(r.inertia), Short(a.angle_deg));
     println!("  torque                     {:.4} N m, then {:.4} N m", r.torque, -r.torque);
     println!("  pulse width                {:.6} s", r.pulse_width);
     println!("  switching time tau         {:.6} s (start of the braking pulse)", r.switch_time);
