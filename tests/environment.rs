@@ -2,6 +2,9 @@
 //! U.S. Standard Atmosphere 1976's printed table, hydrostatic and ideal-gas consistency,
 //! and a zonal potential differentiated numerically.
 
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
 use attitude::environment::atmosphere::{GEOPOTENTIAL_EARTH_RADIUS, HEAT_CAPACITY_RATIO, STANDARD_GRAVITY};
 use attitude::environment::{EARTH_ROTATION_RATE, ZonalGravity, geopotential_altitude, gravity, mach_number, standard_atmosphere};
 use num_dual::Dual64;
@@ -292,4 +295,56 @@ fn gravity_on_dual_numbers_gives_the_exact_derivatives() {
         assert!((by_latitude.g_delta.eps - fd_l).abs() < 1e-6 * fd_l.abs().max(1e-6), "dg_delta/d(delta) at {r}, {lat_deg}");
         assert_eq!(by_radius.g_c.re, gravity(r, lat).g_c);
     }
+}
+
+// ---- No allocation (models call these inside their derivative functions) ----
+
+/// Counts heap allocations made on the counting thread only (tests run in parallel).
+struct Counting;
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<u64> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.with(|c| c.get()) {
+            COUNT.with(|n| n.set(n.get() + 1));
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+fn allocations_during(f: impl FnOnce()) -> u64 {
+    COUNT.with(|n| n.set(0));
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    COUNT.with(|n| n.get())
+}
+
+#[test]
+fn atmosphere_and_gravity_allocate_nothing_on_f64_and_on_dual_numbers() {
+    let n = allocations_during(|| {
+        let mut sum = 0.0;
+        for k in 0..2000 {
+            let z = -4000.0 + 60.0 * k as f64;
+            let s = standard_atmosphere(z);
+            let d = standard_atmosphere(Dual64::new(z, 1.0));
+            let g = gravity(6.4e6 + z, 0.001 * k as f64);
+            let gd = gravity(Dual64::new(6.4e6 + z, 1.0), Dual64::from_re(0.3));
+            sum += s.density + d.pressure.eps + g.g_delta + gd.g_c.eps + s.mach_number(250.0);
+        }
+        std::hint::black_box(sum);
+    });
+    assert_eq!(n, 0, "{n} allocations");
+    // The counter works: a Vec allocates.
+    assert_eq!(allocations_during(|| drop(std::hint::black_box(vec![1u8; 10]))), 1);
 }
