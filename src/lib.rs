@@ -11,6 +11,7 @@
 pub mod closed_forms;
 pub mod csv;
 pub mod declare;
+pub mod docs;
 pub mod environment;
 pub mod format;
 pub mod inertia;
@@ -18,8 +19,10 @@ pub mod integrator;
 pub mod jacobian;
 pub mod kinematics;
 pub mod model;
+pub mod modes;
 pub mod models;
 pub mod plot;
+pub mod plot_modes;
 pub mod scalar;
 pub mod scenario;
 pub mod simulator;
