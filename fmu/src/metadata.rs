@@ -53,6 +53,17 @@ pub unsafe extern "C" fn attitude_fmu_model_description_xml(fmi_version: u32, in
     xml.len()
 }
 
+/// The FMI 2.0 modelDescription.xml of model `index`, as
+/// [`attitude_fmu_model_description_xml`] with version 2 (the packager's first
+/// symbol, kept for the tools that call it).
+///
+/// # Safety
+/// A non-NULL `buf` must be writable for `capacity` bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn attitude_fmu_model_description(index: u32, buf: *mut u8, capacity: usize) -> usize {
+    unsafe { attitude_fmu_model_description_xml(2, index, buf, capacity) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -70,8 +70,8 @@ fn fmi2_in(state: S2, interface: Interface, log: &Capture) -> Option<fmi2Compone
                 init();
                 ok(fmi2ExitInitializationMode(c));
                 let d = entry().description;
-                let layout = attitude_fmu::fmi2::common::layout(d);
-                let inputs: Vec<u32> = (0..d.inputs.len()).map(|i| layout.vr(attitude_fmu::variables::Slot::Input(i))).collect();
+                let l = attitude_fmu::fmi2::common::layout(d);
+                let inputs: Vec<u32> = (0..d.inputs.len()).map(|i| l.vr(attitude_fmu::variables::Slot::Input(i))).collect();
                 ok(fmi2SetReal(c, inputs.as_ptr(), inputs.len(), vec![1e308; inputs.len()].as_ptr()));
                 assert_eq!(fmi2DoStep(c, 0.0, 0.01, 1), DISCARD, "an overflowing step is a Discard: {:?}", log.take());
             }

@@ -9,7 +9,8 @@ use std::process::Command;
 
 use common::*;
 
-const METADATA: [&str; 3] = ["attitude_fmu_model_count", "attitude_fmu_model_name", "attitude_fmu_model_description_xml"];
+const METADATA: [&str; 4] =
+    ["attitude_fmu_model_count", "attitude_fmu_model_name", "attitude_fmu_model_description", "attitude_fmu_model_description_xml"];
 
 fn all_names() -> Vec<&'static str> {
     attitude_fmu::fmi2::function_names().chain(attitude_fmu::fmi3::function_names()).chain(METADATA).collect()
