@@ -15,6 +15,10 @@ use attitude_fmu::variables::Slot;
 use common::*;
 use libloading::Library;
 
+/// The two tests load the same file: one at a time, so the cycles really load and
+/// unload it rather than count references to a copy the other test holds.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 const INSTANCES: usize = 100;
 const THREADS: usize = 8;
 const STEPS: usize = 60;
@@ -194,6 +198,7 @@ fn run(api: &Api, standard: u32, interface: Interface, model: usize, seed: usize
 
 #[test]
 fn a_hundred_instances_on_eight_threads_equal_one_at_a_time() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let lib = unsafe { Library::new(packaged_library_path()) }.unwrap();
     let api = Api::new(&lib);
     let models = attitude_fmu::catalog::count();
@@ -259,6 +264,7 @@ fn cycle(path: &std::path::Path) {
 
 #[test]
 fn a_thousand_load_instantiate_free_unload_cycles_leak_nothing() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let path = packaged_library_path();
     // Warm up: the first loads fill caches of the dynamic loader and of this process.
     for _ in 0..50 {
@@ -269,7 +275,9 @@ fn a_thousand_load_instantiate_free_unload_cycles_leak_nothing() {
         cycle(&path);
     }
     let (grown, fds_after) = (allocated().saturating_sub(bytes), open_fds());
-    println!("after 1000 cycles: {grown} bytes more allocated, {fds} -> {fds_after} open files");
+    let maps = std::fs::read_to_string("/proc/self/maps").unwrap();
+    let mapped = maps.lines().filter(|l| l.ends_with(path.to_str().unwrap())).count();
+    println!("after 1000 cycles: {grown} bytes more allocated, {fds} -> {fds_after} open files, {mapped} mappings of the library left");
     assert!(grown < 64 * 1024, "1000 cycles leaked {grown} bytes");
     assert_eq!(fds_after, fds, "file descriptors leaked");
 }
