@@ -59,9 +59,14 @@ pub fn deserialize(guid: &str, bytes: &[u8]) -> Result<Saved, String> {
         return Err(format!("expected serialized FMU state format version {FORMAT_VERSION} but it was {version}."));
     }
     let g = u32::from_le_bytes(take(bytes, 12, 4, "GUID length")?.try_into().expect("4 bytes")) as usize;
+    if g != guid.len() {
+        return Err(format!("expected a serialized FMU state of the model with GUID {guid} but its GUID field is {g} bytes long, not {}.", guid.len()));
+    }
     let found = take(bytes, 16, g, "GUID")?;
     if found != guid.as_bytes() {
-        return Err(format!("expected a serialized FMU state of the model with GUID {guid} but it is of {}.", String::from_utf8_lossy(found)));
+        // Printed escaped: a corrupt state may hold any bytes there.
+        let shown: String = String::from_utf8_lossy(found).chars().flat_map(char::escape_default).take(60).collect();
+        return Err(format!("expected a serialized FMU state of the model with GUID {guid} but it is of \"{shown}\"."));
     }
     let p = u64::from_le_bytes(take(bytes, 16 + g, 8, "payload length")?.try_into().expect("8 bytes"));
     let expected = (24 + g) as u64 + p;
@@ -115,7 +120,8 @@ mod tests {
             assert!(e.contains(needle), "{e}");
             assert!(e.ends_with('.') && !e.trim_end_matches('.').contains(". "), "{e}");
         };
-        check(deserialize("{other}", &bytes), "GUID {other}");
+        check(deserialize("{other!}", &bytes), "GUID field is 6 bytes long, not 8");
+        check(deserialize("{guix}", &bytes), "it is of \"{guid}\"");
         check(deserialize("{guid}", &bytes[..bytes.len() - 1]), "bytes but the size was");
         let mut longer = bytes.clone();
         longer.push(0);
