@@ -1,6 +1,6 @@
-//! Figures of a trajectory: one panel per group of variables against time, like the
-//! chapter's figures, as a PNG. The font is embedded (DejaVu Sans), so drawing needs
-//! no system fonts.
+//! Figures of a trajectory: one panel per group of variables against time (or against
+//! another variable), like the chapter's figures, as a PNG. The font is embedded
+//! (DejaVu Sans), so drawing needs no system fonts.
 
 use std::path::Path;
 use std::sync::Once;
@@ -23,14 +23,42 @@ fn register_font() {
     });
 }
 
-/// The factor from a variable's SI unit to a display unit, and the label to show.
+/// Display units a panel may ask for: (SI unit, display unit, factor from SI).
+const DISPLAY_UNITS: [(&str, &str, f64); 3] = [("rad", "deg", 180.0 / std::f64::consts::PI), ("rad/s", "deg/s", 180.0 / std::f64::consts::PI), ("m", "km", 1e-3)];
+
+/// The factor from a variable's SI unit to a display unit, and the unit to show.
 fn display_scale(si_unit: &str, display: Option<&str>) -> Result<(f64, String), String> {
-    match (si_unit, display) {
-        (u, None) => Ok((1.0, u.to_string())),
-        ("rad", Some("deg")) | ("rad/s", Some("deg/s")) => Ok((1.0_f64.to_degrees(), display.unwrap_or_default().to_string())),
-        (u, Some(d)) if u == d => Ok((1.0, u.to_string())),
-        (u, Some(d)) => Err(format!("cannot show a variable in {u} as {d}")),
+    match display {
+        None => Ok((1.0, si_unit.to_string())),
+        Some(d) if d == si_unit => Ok((1.0, si_unit.to_string())),
+        Some(d) => DISPLAY_UNITS
+            .iter()
+            .find(|(si, shown, _)| *si == si_unit && *shown == d)
+            .map(|(_, shown, factor)| (*factor, shown.to_string()))
+            .ok_or_else(|| format!("cannot show a variable in {si_unit} as {d}")),
     }
+}
+
+/// One axis's values: a column of the trajectory in a display unit, with its label.
+fn axis(trajectory: &Trajectory, name: &str, display: Option<&str>, rows: &[usize]) -> Result<(Vec<f64>, String), String> {
+    let i = trajectory.column_index(name).ok_or_else(|| format!("no variable {name} in the trajectory"))?;
+    let (scale, unit) = display_scale(&trajectory.columns[i].unit, display)?;
+    Ok((rows.iter().map(|&k| trajectory.rows[k][i] * scale).collect(), unit))
+}
+
+/// The smallest and largest of `values`, padded by 5 % (and never empty).
+fn padded_range<'a>(values: impl Iterator<Item = &'a f64>) -> Result<(f64, f64), String> {
+    let (lo, hi) = values.fold((f64::MAX, f64::MIN), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Err("a plotted value is not finite".to_string());
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0));
+    Ok((lo - pad, hi + pad))
+}
+
+/// The axis text "label (unit)", without the parentheses of a dimensionless unit.
+fn axis_text(label: &str, unit: &str) -> String {
+    if unit == crate::units::DIMENSIONLESS { label.to_string() } else { format!("{label} ({unit})") }
 }
 
 /// Draws `panels` of `trajectory` into a PNG at `path`; `title` heads the figure.
@@ -39,39 +67,51 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
     if panels.is_empty() {
         return Err("the scenario names no variables to plot".to_string());
     }
+    if trajectory.rows.is_empty() {
+        return Err("the trajectory has no rows".to_string());
+    }
     let time = trajectory.column("time").ok_or("the trajectory has no time column")?;
     let height = PANEL_HEIGHT_PX * panels.len() as u32 + 40;
     let root = BitMapBackend::new(path, (PANEL_WIDTH_PX, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
     let areas = root.split_evenly((panels.len(), 1));
-    let (t0, t1) = (time[0], *time.last().unwrap_or(&1.0));
     for (panel, area) in panels.iter().zip(areas.iter()) {
+        let [start, end] = panel.time_range.unwrap_or([time[0], time[time.len() - 1]]);
+        let rows: Vec<usize> = (0..time.len()).filter(|&k| time[k] >= start && time[k] <= end).collect();
+        if rows.is_empty() {
+            return Err(format!("no output time lies in the time range [{start}, {end}] s"));
+        }
+        let (xs, x_text) = match &panel.x {
+            Some(name) => {
+                let (xs, unit) = axis(trajectory, name, panel.x_unit.as_deref(), &rows)?;
+                (xs, axis_text(panel.x_label.as_deref().unwrap_or(name), &unit))
+            }
+            None => (rows.iter().map(|&k| time[k]).collect(), "Time (s)".to_string()),
+        };
         let mut series = Vec::new();
-        let mut unit_label = String::new();
+        let mut unit = String::new();
         for name in &panel.variables {
-            let i = trajectory.column_index(name).ok_or_else(|| format!("no variable {name} in the trajectory"))?;
-            let (scale, label) = display_scale(&trajectory.columns[i].unit, panel.unit.as_deref())?;
-            unit_label = label;
-            series.push((name.clone(), trajectory.rows.iter().map(|r| (r[0], r[i] * scale)).collect::<Vec<_>>()));
+            let (ys, shown) = axis(trajectory, name, panel.unit.as_deref(), &rows)?;
+            unit = shown;
+            series.push((name.clone(), xs.iter().copied().zip(ys).collect::<Vec<_>>()));
         }
-        let (mut lo, mut hi) = series.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.1)).fold((f64::MAX, f64::MIN), |(lo, hi), v| (lo.min(v), hi.max(v)));
-        if !(lo.is_finite() && hi.is_finite()) {
-            return Err("a plotted value is not finite".to_string());
-        }
-        let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0));
-        lo -= pad;
-        hi += pad;
+        let (x0, x1) = match &panel.x {
+            Some(_) => padded_range(xs.iter())?,
+            None => (xs[0], xs[xs.len() - 1].max(xs[0] + 1e-9)),
+        };
+        let (lo, hi) = padded_range(series.iter().flat_map(|(_, pts)| pts.iter().map(|p| &p.1)))?;
+        let label = panel.label.clone().unwrap_or_else(|| panel.variables.join(", "));
         let mut chart = ChartBuilder::on(area)
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(80)
-            .build_cartesian_2d(t0..t1, lo..hi)
+            .build_cartesian_2d(x0..x1, lo..hi)
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
-            .x_desc("Time (s)")
-            .y_desc(format!("({unit_label})"))
+            .x_desc(x_text)
+            .y_desc(axis_text(&label, &unit))
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(|e| e.to_string())?;

@@ -20,7 +20,10 @@
 //! M_x = 1000.0
 //! [[plot]]                  # panels of `attitude run --plot`
 //! variables = ["omega_x", "omega_y", "omega_z"]
-//! unit = "deg/s"            # optional display unit: deg or deg/s for angles and rates
+//! unit = "deg/s"            # optional display unit: deg or deg/s for angles and rates, km for lengths
+//! label = "Body rate"       # optional text of the vertical axis
+//! time_range = [0.0, 2.0]   # optional: only this part of the run (s)
+//! # x = "h"                 # optional: against this variable instead of time (x_unit, x_label)
 //! ```
 //!
 //! An input keeps its value until a later entry names it; each `at` is an exact
@@ -87,10 +90,20 @@ struct InputEntry {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PlotPanel {
-    /// Variables drawn against time.
+    /// Variables drawn against time (or against `x`).
     pub variables: Vec<String>,
-    /// Display unit: `deg` or `deg/s` converts from radians; absent keeps SI.
+    /// Display unit: `deg` or `deg/s` converts from radians, `km` from metres; absent keeps SI.
     pub unit: Option<String>,
+    /// Text of the vertical axis, before the unit (the variable names when absent).
+    pub label: Option<String>,
+    /// The variable of the horizontal axis, when it is not time (a speed against altitude).
+    pub x: Option<String>,
+    /// Display unit of `x`, as `unit`.
+    pub x_unit: Option<String>,
+    /// Text of the horizontal axis, before its unit (the name of `x` when absent).
+    pub x_label: Option<String>,
+    /// Draws only the rows with time in [start, end] [s] (a short transient of a long run).
+    pub time_range: Option<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -270,9 +283,14 @@ impl Scenario {
             },
         };
         for panel in &file.plot {
-            for v in &panel.variables {
+            for v in panel.variables.iter().chain(&panel.x) {
                 if v != "time" && d.find(v).is_none() {
                     return Err(ScenarioError::Invalid(format!("plot variable {v} is not a variable of {}", d.name)));
+                }
+            }
+            if let Some([start, end]) = panel.time_range {
+                if !(start.is_finite() && end.is_finite() && start < end) {
+                    return Err(ScenarioError::Invalid(format!("a plot's time_range [{start}, {end}] is not an interval")));
                 }
             }
         }
