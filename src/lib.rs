@@ -12,6 +12,7 @@ pub mod closed_forms;
 pub mod csv;
 pub mod declare;
 pub mod environment;
+pub mod flight_modes;
 pub mod format;
 pub mod inertia;
 pub mod integrator;

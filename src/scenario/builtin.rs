@@ -6,6 +6,10 @@ pub static BUILTIN: &[(&str, &str)] = &[
     ("ex13_2", include_str!("builtin/ex13_2.toml")),
     ("ex13_3", include_str!("builtin/ex13_3.toml")),
     ("ex13_4", include_str!("builtin/ex13_4.toml")),
+    ("ex13_7a", include_str!("builtin/ex13_7a.toml")),
+    ("ex13_7b", include_str!("builtin/ex13_7b.toml")),
+    ("ex13_8", include_str!("builtin/ex13_8.toml")),
+    ("ex13_9", include_str!("builtin/ex13_9.toml")),
 ];
 
 /// The TOML text of a built-in scenario.

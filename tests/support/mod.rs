@@ -2,6 +2,9 @@
 #![allow(dead_code)]
 
 pub mod elliptic;
+pub mod flight;
+pub mod modes;
+pub mod reference;
 
 use attitude::integrator::Method;
 use attitude::models::create_plant;
