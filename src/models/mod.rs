@@ -4,10 +4,12 @@
 //! wrote for it: `DESCRIPTION`, `Parameters`, `State` and the index modules
 //! (`rigid_spacecraft::state::omega_x` ...).
 
+pub mod aircraft_lateral;
 pub mod aircraft_longitudinal;
 pub mod rigid_spacecraft;
 pub mod shared;
 
+pub use aircraft_lateral::{AircraftLateral, AircraftLateralData};
 pub use aircraft_longitudinal::{AircraftLongitudinal, AircraftLongitudinalData};
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
 
@@ -39,7 +41,7 @@ const fn entry<M: Model + Default>() -> CatalogEntry {
 }
 
 /// Every model, in a fixed order.
-pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>(), entry::<AircraftLongitudinal>()];
+pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>(), entry::<AircraftLongitudinal>(), entry::<AircraftLateral>()];
 
 /// The catalog entry of the model called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {

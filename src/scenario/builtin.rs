@@ -10,6 +10,7 @@ pub static BUILTIN: &[(&str, &str)] = &[
     ("ex13_7b", include_str!("builtin/ex13_7b.toml")),
     ("ex13_8", include_str!("builtin/ex13_8.toml")),
     ("ex13_9", include_str!("builtin/ex13_9.toml")),
+    ("ex13_10", include_str!("builtin/ex13_10.toml")),
 ];
 
 /// The TOML text of a built-in scenario.
