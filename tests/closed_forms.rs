@@ -20,6 +20,7 @@ fn torque_scenario(j: [f64; 3], input: &str, schedule: &[(f64, f64)], stop_time:
         s.set(name, v).unwrap();
     }
     s.equilibrium_state = vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+    s.disturbance = vec![0.0; 7];
     let index = match s.model.description.find(input) {
         Some((VariableGroup::Input, i)) => i,
         other => panic!("{input} is no input: {other:?}"),

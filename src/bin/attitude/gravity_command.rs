@@ -2,6 +2,7 @@
 //! radius and geocentric latitude.
 
 use attitude::environment::{EARTH_ROTATION_RATE, ZonalGravity};
+use attitude::format::Short;
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum Constants {
@@ -62,10 +63,10 @@ pub fn run(args: GravityArgs) -> Result<(), String> {
     let radius = args.radius.unwrap_or(ZonalGravity::EGM96.radius);
     let latitude_deg = args.latitude_deg.unwrap_or(45.0);
     if !(radius.is_finite() && radius > 0.0) {
-        return Err(format!("the radius {radius} m is not a positive finite distance from the Earth's centre"));
+        return Err(format!("the radius {} m is not a positive finite distance from the Earth's centre", Short(radius)));
     }
     if !(latitude_deg.is_finite() && latitude_deg.abs() <= 90.0) {
-        return Err(format!("the latitude {latitude_deg} deg is not between -90 and 90 deg"));
+        return Err(format!("the latitude {} deg is not between -90 and 90 deg", Short(latitude_deg)));
     }
     let latitude = latitude_deg.to_radians();
     let g = model.gravity(radius, latitude);
@@ -88,7 +89,7 @@ pub fn run(args: GravityArgs) -> Result<(), String> {
         println!("{}", serde_json::to_string_pretty(&report).map_err(|e| format!("cannot write JSON: {e}"))?);
         return Ok(());
     }
-    println!("gravity at r = {radius} m, geocentric latitude {latitude_deg} deg ({name} zonal field up to J4)");
+    println!("gravity at r = {} m, geocentric latitude {} deg ({name} zonal field up to J4)", Short(radius), Short(latitude_deg));
     println!("  g_c (radial, down)        {:.9} m/s^2", report.g_c);
     println!("  g_delta (latitudinal, N)  {:.6e} m/s^2", report.g_delta);
     println!("  |g|                       {:.9} m/s^2", report.g_magnitude);

@@ -3,10 +3,12 @@
 //! gravity, and package the models as FMUs.
 
 mod atmosphere_command;
+mod docs_command;
 mod fmu_package;
 mod gravity_command;
 mod inertia_command;
 mod maneuver_command;
+mod modes_command;
 mod run_command;
 
 use std::process::ExitCode;
@@ -41,6 +43,12 @@ enum Command {
     Gravity(gravity_command::GravityArgs),
     /// Write one FMI 2.0 co-simulation FMU per model (after `cargo build --release --workspace`).
     Fmu(fmu_package::FmuArgs),
+    /// Linear modes of a scenario's model about its equilibrium: eigenvalues, natural
+    /// frequency, damping, period, time constant and settling time, named where the
+    /// model can tell.
+    Modes(modes_command::ModesArgs),
+    /// Write the models' reference pages (docs/models/<Model>.md) from their declarations.
+    Docs(docs_command::DocsArgs),
 }
 
 fn list() {
@@ -76,6 +84,8 @@ fn main() -> ExitCode {
         Command::Atmosphere(args) => atmosphere_command::run(args),
         Command::Gravity(args) => gravity_command::run(args),
         Command::Fmu(args) => fmu_package::run(args),
+        Command::Modes(args) => modes_command::run(args),
+        Command::Docs(args) => docs_command::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
