@@ -9,14 +9,14 @@ mod support;
 
 use attitude::environment::{EARTH_ROTATION_RATE, gravity, standard_atmosphere};
 use attitude::flight_modes::{LateralCoefficients, SecondOrderMode, dutch_roll, roll_subsidence, spiral_criterion};
-use attitude::model::{ModeShape, Model, ParameterSet};
+use attitude::model::{Model, ParameterSet};
+use attitude::modes::{Mode, analyse, state_indices};
 use attitude::models::AircraftLateral;
 use attitude::models::aircraft_lateral::{AircraftLateralData, Parameters, input, state};
 use attitude::models::shared::EARTH_RADIUS;
 use attitude::scenario::{Scenario, equilibrium_plant, run};
 use nalgebra::{Matrix2, Vector2, Vector3};
 use support::flight::{Frame, body_acceleration, jacobian_at_zero, ned_to_body};
-use support::modes::{Mode, modes};
 use support::reference::integrate;
 
 fn scenario(name: &str) -> Scenario {
@@ -206,23 +206,19 @@ fn f94() -> Scenario {
     s
 }
 
-/// The modes of a scenario's plant at its equilibrium, with the model's names.
-fn named_modes(s: &Scenario) -> Vec<(Mode, Option<&'static str>)> {
+/// The modes of a scenario's plant at its equilibrium in its `mode_states` (the lateral
+/// states), as `attitude modes` finds and names them.
+fn named_modes(s: &Scenario) -> Vec<Mode> {
     let mut plant = equilibrium_plant(s).unwrap();
-    let a = plant.linearize().unwrap().a;
-    modes(&a)
-        .into_iter()
-        .map(|m| {
-            let name = plant.mode_name(&ModeShape { re: m.re, im: m.im, participation: &m.participation });
-            (m, name)
-        })
-        .collect()
+    let names: Vec<&str> = s.mode_states.iter().map(String::as_str).collect();
+    let states = state_indices(plant.as_ref(), &names).unwrap();
+    analyse(plant.as_mut(), Some(&states)).unwrap().modes
 }
 
-fn the_mode<'a>(all: &'a [(Mode, Option<&'static str>)], name: &str) -> &'a Mode {
-    let found: Vec<_> = all.iter().filter(|(_, n)| *n == Some(name)).collect();
+fn the_mode<'a>(all: &'a [Mode], name: &str) -> &'a Mode {
+    let found: Vec<_> = all.iter().filter(|m| m.name == Some(name)).collect();
     assert_eq!(found.len(), 1, "one {name}: {all:?}");
-    &found[0].0
+    found[0]
 }
 
 fn coefficients(s: &Scenario) -> LateralCoefficients {
@@ -250,10 +246,9 @@ fn ex13_10_modes_are_the_roll_subsidence_and_dutch_roll_of_the_approximations() 
     let side = -k.q_bar * p.S * p.Cy_beta / (2.0 * p.m * p.v_e) - d.beta_beta / 2.0;
     let damping = full.zeta * full.omega;
     assert!((damping / (approx.zeta * approx.omega + side) - 1.0).abs() < 0.01, "{damping} vs {} + {side}", approx.zeta * approx.omega);
-    // The slow real mode of bank and heading is the spiral; the neutral heading and the
-    // trajectory's altitude-speed oscillation have no name.
+    // The slow real mode of bank and heading is the spiral; the neutral heading has no name.
     assert!(the_mode(&all, "spiral").re < 0.0);
-    assert_eq!(all.iter().filter(|(_, n)| n.is_none()).count(), all.len() - 3, "{all:?}");
+    assert_eq!(all.iter().filter(|m| m.name.is_none()).count(), all.len() - 3, "{all:?}");
 }
 
 #[test]

@@ -9,14 +9,13 @@ mod support;
 use attitude::environment::{EARTH_ROTATION_RATE, gravity, standard_atmosphere};
 use attitude::flight_modes::{LongitudinalCoefficients, SecondOrderMode, phugoid, short_period, short_period_matrix};
 use attitude::model::{ModeShape, Model, ParameterSet};
+use attitude::modes::{Mode, analyse, state_indices};
 use attitude::models::AircraftLongitudinal;
 use attitude::models::aircraft_longitudinal::{AircraftLongitudinalData, Parameters, state};
 use attitude::models::shared::EARTH_RADIUS;
 use attitude::scenario::{Scenario, equilibrium_plant, run};
-use attitude::simulator::Plant;
 use nalgebra::{Matrix2, Vector2, Vector3};
 use support::flight::{Frame, body_acceleration, jacobian_at_zero, ned_to_body};
-use support::modes::{Mode, modes};
 use support::reference::integrate;
 
 fn scenario(name: &str) -> Scenario {
@@ -210,39 +209,28 @@ fn ex13_9_short_period_matrix_and_mode_are_the_printed_ones() {
     assert!((re - eig[2].re).abs() < 1e-12 && (im - eig[2].im).abs() < 1e-12);
 }
 
-/// The modes of a scenario's plant at its equilibrium, with the model's names.
-fn named_modes(s: &Scenario) -> Vec<(Mode, Option<&'static str>)> {
+/// The modes of a scenario's plant at its equilibrium in its `mode_states`, as
+/// `attitude modes` finds and names them.
+fn named_modes(s: &Scenario) -> Vec<Mode> {
     let mut plant = equilibrium_plant(s).unwrap();
-    named(plant.as_mut())
+    let names: Vec<&str> = s.mode_states.iter().map(String::as_str).collect();
+    let states = state_indices(plant.as_ref(), &names).unwrap();
+    analyse(plant.as_mut(), Some(&states)).unwrap().modes
 }
 
-fn named(plant: &mut dyn Plant) -> Vec<(Mode, Option<&'static str>)> {
-    let a = plant.linearize().unwrap().a;
-    modes(&a)
-        .into_iter()
-        .map(|m| {
-            let name = plant.mode_name(&ModeShape { re: m.re, im: m.im, participation: &m.participation });
-            (m, name)
-        })
-        .collect()
-}
-
-fn the_mode(all: &[(Mode, Option<&'static str>)], name: &str) -> SecondOrderMode {
-    let found: Vec<_> = all.iter().filter(|(_, n)| *n == Some(name)).collect();
+fn the_mode(all: &[Mode], name: &str) -> SecondOrderMode {
+    let found: Vec<_> = all.iter().filter(|m| m.name == Some(name)).collect();
     assert_eq!(found.len(), 1, "one {name}: {all:?}");
-    SecondOrderMode::from_eigenvalue(found[0].0.re, found[0].0.im)
+    SecondOrderMode::from_eigenvalue(found[0].re, found[0].im)
 }
 
 #[test]
 fn the_full_model_of_the_transport_has_both_modes_close_to_the_approximations() {
     let s = scenario("ex13_8");
     let all = named_modes(&s);
-    // Two oscillatory modes with names; the zero modes of altitude and latitude without.
-    assert_eq!(all.len(), 4, "{all:?}");
-    assert_eq!(all.iter().filter(|(_, n)| n.is_none()).count(), 2);
-    for (m, n) in &all {
-        assert_eq!(n.is_some(), m.im > 0.0, "{m:?} {n:?}");
-    }
+    // Two oscillatory modes, both named.
+    assert_eq!(all.len(), 2, "{all:?}");
+    assert!(all.iter().all(|m| m.im > 0.0 && m.name.is_some()), "{all:?}");
     let k = data(&parameters(&s)).approximation_coefficients();
     let (full_sp, approx_sp) = (the_mode(&all, "short period"), short_period(&k));
     assert!((full_sp.omega / approx_sp.omega - 1.0).abs() < 0.005, "{full_sp:?} vs {approx_sp:?}");
@@ -254,6 +242,34 @@ fn the_full_model_of_the_transport_has_both_modes_close_to_the_approximations() 
     // Both as the chapter prints them for this airplane, to its two digits.
     assert_eq!(significant(full_sp.omega, 2), 1.1);
     assert_eq!(significant(full_sp.zeta, 2), 0.35);
+}
+
+#[test]
+fn the_scenarios_linearise_the_states_that_are_steady() {
+    // h and latitude move in steady flight (the latitude whenever the heading is not
+    // east or west), so `attitude modes` linearises u, alpha, Theta, Q.
+    for name in ["ex13_7a", "ex13_7b", "ex13_8", "ex13_9"] {
+        assert_eq!(scenario(name).mode_states, ["u", "alpha", "Theta", "Q"], "{name}");
+    }
+    let text = attitude::scenario::builtin("ex13_9").unwrap().replace("mode_states = [\"u\"", "mode_states = [\"speed\"");
+    let e = Scenario::from_toml(&text).unwrap_err().to_string();
+    assert!(e.contains("speed") && e.contains("not a state"), "{e}");
+}
+
+#[test]
+fn modes_of_altitude_or_latitude_alone_have_no_name() {
+    let d = data(&parameters(&scenario("ex13_7a")));
+    for i in [state::h, state::latitude] {
+        let mut w = [0.0; state::COUNT];
+        w[i] = 1.0;
+        assert_eq!(AircraftLongitudinal.mode_name(&d, &ModeShape { re: 0.0, im: 0.0, participation: &w }), None);
+    }
+    // The altitude dominates both oscillations' eigenvectors (metres against radians);
+    // the names follow from u against alpha.
+    let w = [1.0, 3e-4, 1e-5, 4e-4, 3e-5, 1e-7];
+    assert_eq!(AircraftLongitudinal.mode_name(&d, &ModeShape { re: -0.002, im: 0.07, participation: &w }), Some("phugoid"));
+    let w = [1.0, 5e-4, 2e-2, 2e-2, 2e-2, 1e-8];
+    assert_eq!(AircraftLongitudinal.mode_name(&d, &ModeShape { re: -0.4, im: 1.07, participation: &w }), Some("short period"));
 }
 
 #[test]

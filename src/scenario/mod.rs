@@ -7,6 +7,7 @@
 //! stop_time = 10.0          # s
 //! output_interval = 0.01    # s
 //! tolerance = 1e-10         # optional relative tolerance (DP5(4))
+//! mode_states = ["u", "alpha"]  # optional: the states `attitude modes` linearises (default all)
 //! # integrator = { method = "rk4", max_step = 0.001 }   # optional
 //! [parameters]             # Real, Integer (n_wheels = 2) or Boolean (true/false)
 //! J_xx = 400.0
@@ -129,6 +130,8 @@ struct ScenarioFile {
     inputs: Vec<InputEntry>,
     #[serde(default)]
     plot: Vec<PlotPanel>,
+    #[serde(default)]
+    mode_states: Vec<String>,
 }
 
 /// A breakpoint of the input schedule: from `time` on, input `index` is `value`.
@@ -173,6 +176,9 @@ pub struct Scenario {
     pub method: Method,
     /// Figure panels.
     pub plot: Vec<PlotPanel>,
+    /// The states `attitude modes` linearises when it is given none (all when empty):
+    /// the others, such as a position that moves in steady flight, are held.
+    pub mode_states: Vec<String>,
 }
 
 /// A conversion from Euler angles (psi, theta, phi) [rad] to a quaternion.
@@ -293,10 +299,15 @@ impl Scenario {
                     return Err(ScenarioError::Invalid(format!("plot variable {v} is not a variable of {}", d.name)));
                 }
             }
-            if let Some([start, end]) = panel.time_range {
-                if !(start.is_finite() && end.is_finite() && start < end) {
-                    return Err(ScenarioError::Invalid(format!("a plot's time_range [{start}, {end}] is not an interval")));
-                }
+            if let Some([start, end]) = panel.time_range
+                && !(start.is_finite() && end.is_finite() && start < end)
+            {
+                return Err(ScenarioError::Invalid(format!("a plot's time_range [{start}, {end}] is not an interval")));
+            }
+        }
+        for name in &file.mode_states {
+            if !matches!(d.find(name), Some((VariableGroup::State, _))) {
+                return Err(ScenarioError::Invalid(format!("mode_states names {name}, which is not a state of {}", d.name)));
             }
         }
         Ok(Scenario {
@@ -313,6 +324,7 @@ impl Scenario {
             output_interval,
             method,
             plot: file.plot,
+            mode_states: file.mode_states,
         })
     }
 

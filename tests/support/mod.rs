@@ -3,7 +3,6 @@
 
 pub mod elliptic;
 pub mod flight;
-pub mod modes;
 pub mod reference;
 
 use attitude::integrator::Method;

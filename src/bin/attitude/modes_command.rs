@@ -18,7 +18,8 @@ pub struct ModesArgs {
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
     /// Linearise only these states (comma separated), holding the others, e.g. the
-    /// body rates of a steady spin whose attitude keeps turning.
+    /// body rates of a steady spin whose attitude keeps turning (default: the
+    /// scenario's `mode_states`, else all).
     #[arg(long, value_name = "NAMES", value_delimiter = ',')]
     states: Vec<String>,
     /// Print JSON: {"eigenvalues": [[re, im], ...], "modes": [{"name", "omega_n", "zeta",
@@ -37,7 +38,11 @@ pub fn run(args: ModesArgs) -> Result<(), String> {
         scenario.set(&name, value).map_err(|e| e.to_string())?;
     }
     let mut plant = equilibrium_plant(&scenario).map_err(|e| e.to_string())?;
-    let names: Vec<&str> = args.states.iter().map(|s| s.trim()).filter(|s| !s.is_empty()).collect();
+    let mut names: Vec<&str> = args.states.iter().map(|s| s.trim()).filter(|s| !s.is_empty()).collect();
+    if names.is_empty() {
+        // The scenario's own choice: the states that are steady at its equilibrium.
+        names = scenario.mode_states.iter().map(String::as_str).collect();
+    }
     let selected = if names.is_empty() { None } else { Some(state_indices(plant.as_ref(), &names).map_err(|e| e.to_string())?) };
     let analysis = analyse(plant.as_mut(), selected.as_deref()).map_err(|e| format!("{}: {e}", scenario.name))?;
     if args.json {
