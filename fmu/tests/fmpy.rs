@@ -24,8 +24,9 @@ const INTERVAL: f64 = 0.01;
 /// Co-Simulation tolerance (our integrator, in the FMU and in process alike).
 const CS_TOL: f64 = 1e-9;
 /// Model Exchange: CVODE's relative tolerance, the in-process reference's, and the
-/// agreement asked for.
-const ME_TOL: f64 = 1e-10;
+/// agreement asked for. CVODE's global error is some hundred times its tolerance
+/// (1.3e-6 on AircraftLateral's yaw rate at 1e-10), so it runs at 1e-12.
+const ME_TOL: f64 = 1e-12;
 const REFERENCE_TOL: f64 = 1e-13;
 const ME_AGREEMENT: f64 = 1e-6;
 

@@ -9,7 +9,7 @@
 
 mod common;
 
-use std::ffi::{CString, c_char, c_void};
+use std::ffi::{CString, c_void};
 use std::ptr::{null, null_mut};
 
 use attitude_fmu::fmi2::co_simulation::*;
@@ -169,7 +169,7 @@ fn fmi2_random_call_sequences_never_crash_and_refusals_change_nothing() {
         let kind = rng.pick(&[fmi2CoSimulation, fmi2ModelExchange]);
         let c = unsafe { fmi2Instantiate(c"fuzz".as_ptr(), kind, token.as_ptr(), null(), &*log.callbacks, 0, rng.below(2) as i32) };
         assert!(!c.is_null());
-        let layout = attitude_fmu::fmi2::common::layout(e.description);
+        let vars = attitude_fmu::fmi2::common::layout(e.description);
         let mut kept: fmi2FMUstate = null_mut();
         // Running again after a refusal, most of the time, so the calls reach the
         // running states and not only the error state.
@@ -187,7 +187,7 @@ fn fmi2_random_call_sequences_never_crash_and_refusals_change_nothing() {
         }
         for k in 0..CALLS {
             let before = unsafe { saved2(c, &guid) };
-            let (status, name) = unsafe { call2(&mut rng, c, &mut kept, layout.count(), e.description.states.len(), &guid) };
+            let (status, name) = unsafe { call2(&mut rng, c, &mut kept, vars.count(), e.description.states.len(), &guid) };
             let code = status as i32;
             assert!((0..=4).contains(&code), "sequence {sequence} call {k} {name}: status {code} is not one of FMI 2.0's");
             counts[code as usize] += 1;
@@ -314,7 +314,7 @@ fn fmi3_random_call_sequences_never_crash_and_refusals_change_nothing() {
             }
         };
         assert!(!c.is_null());
-        let layout = attitude_fmu::fmi3::common::layout(e.description);
+        let vars = attitude_fmu::fmi3::common::layout(e.description);
         let mut kept: fmi3FMUState = null_mut();
         let run = || unsafe {
             assert_eq!(fmi3Reset(c), fmi3Status::fmi3OK);
@@ -328,7 +328,7 @@ fn fmi3_random_call_sequences_never_crash_and_refusals_change_nothing() {
         }
         for k in 0..CALLS {
             let before = unsafe { saved3(c, &guid) };
-            let (status, name) = unsafe { call3(&mut rng, c, &mut kept, layout.count(), e.description.states.len()) };
+            let (status, name) = unsafe { call3(&mut rng, c, &mut kept, vars.count(), e.description.states.len()) };
             let code = status as i32;
             assert!((0..=4).contains(&code), "sequence {sequence} call {k} {name}: status {code} is not one of FMI 3.0's");
             counts[code as usize] += 1;
