@@ -1,103 +1,167 @@
-//! The cost of one 10 ms communication step of RigidSpacecraft at tolerance 1e-10:
-//! through the C ABI (dlopen the built .so, fmi2DoStep) and in process
-//! (`attitude::models::create_plant`, `advance_to`). Not a test; prints numbers.
+//! The cost of the FMU through the C ABI of the packaged `.so`, for every model and
+//! controller: one Co-Simulation communication step (`fmi2DoStep`, `fmi3DoStep`) and
+//! one Model Exchange right-hand side as a solver asks for it (SetTime,
+//! SetContinuousStates, GetDerivatives / GetContinuousStateDerivatives), beside the
+//! in-process step (`Plant::advance_to`). Each at the model's default experiment
+//! (its step size and tolerance). Not a test; prints numbers (median of batches).
 //!
-//! Run: `cargo bench -p attitude-fmu --bench c_abi_step`
+//! Run: `cargo build --release --workspace && cargo bench -p attitude-fmu --bench c_abi_step`
 
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use std::ffi::CString;
+use std::ffi::{CString, c_void};
 use std::hint::black_box;
+use std::ptr::{null, null_mut};
 use std::time::Instant;
 
 use attitude::integrator::Method;
+use attitude::models::CatalogEntry;
+use attitude_fmu::variables::Slot;
 use common::*;
+use libloading::Library;
 
-const MODEL: &str = "RigidSpacecraft";
-const H: f64 = 0.01;
-const TOL: f64 = 1e-10;
-const STEPS: usize = 200_000;
-const BATCH: usize = 1_000;
+const BATCH: usize = 2_000;
+const BATCHES: usize = 60;
 
-/// Mean ns per step over all steps, and the median of the per-batch means.
-fn report(what: &str, batches: &[f64]) {
-    let mean = batches.iter().sum::<f64>() / batches.len() as f64;
-    let mut sorted = batches.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let p50 = sorted[sorted.len() / 2];
-    let (min, max) = (sorted[0], sorted[sorted.len() - 1]);
-    println!("{what:<44} mean {mean:8.1} ns/step   p50 {p50:8.1}   min {min:8.1}   max {max:8.1}   ({} steps)", batches.len() * BATCH);
-}
-
-fn time_batches(mut step: impl FnMut(usize)) -> Vec<f64> {
-    let mut batches = Vec::with_capacity(STEPS / BATCH);
-    for b in 0..STEPS / BATCH {
-        let start = Instant::now();
-        for k in b * BATCH..(b + 1) * BATCH {
-            step(k);
-        }
-        batches.push(start.elapsed().as_nanos() as f64 / BATCH as f64);
+/// Median ns per call over the batches.
+fn median_ns(mut call: impl FnMut(usize)) -> f64 {
+    let mut k = 0;
+    for _ in 0..BATCH {
+        call(k);
+        k += 1;
     }
-    batches
+    let mut samples: Vec<f64> = (0..BATCHES)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..BATCH {
+                call(k);
+                k += 1;
+            }
+            start.elapsed().as_nanos() as f64 / BATCH as f64
+        })
+        .collect();
+    samples.sort_by(f64::total_cmp);
+    samples[samples.len() / 2]
 }
 
-fn c_abi(fmu: &Fmu, with_io: bool) -> Vec<f64> {
-    let guid = CString::new(guid_of(&fmu.xml(MODEL))).unwrap();
-    let callbacks = Capture::null_logger();
-    let vrs = value_references(&fmu.xml(MODEL));
-    let d = attitude::models::find(MODEL).unwrap().description;
-    // The states and the calculated outputs, by name from the XML.
-    let outputs: Vec<u32> = d.states.iter().chain(d.outputs).map(|v| vrs.iter().find(|(n, _)| n == v.name).unwrap().1).collect();
-    let inputs: Vec<u32> = ["M_x", "M_y", "M_z"].iter().map(|n| vrs.iter().find(|(v, _)| v == n).unwrap().1).collect();
+type Inst2 = unsafe extern "C" fn(*const i8, i32, *const i8, *const i8, *const fmi2CallbackFunctions, i32, i32) -> *mut c_void;
+type Setup2 = unsafe extern "C" fn(*mut c_void, i32, f64, f64, i32, f64) -> i32;
+type Simple = unsafe extern "C" fn(*mut c_void) -> i32;
+type Free = unsafe extern "C" fn(*mut c_void);
+type Step2 = unsafe extern "C" fn(*mut c_void, f64, f64, i32) -> i32;
+type SetTime = unsafe extern "C" fn(*mut c_void, f64) -> i32;
+type Vector = unsafe extern "C" fn(*mut c_void, *mut f64, usize) -> i32;
+type InstCs3 = unsafe extern "C" fn(*const i8, *const i8, *const i8, u8, u8, u8, u8, *const u32, usize, *mut c_void, *const c_void, *const c_void) -> *mut c_void;
+type InstMe3 = unsafe extern "C" fn(*const i8, *const i8, *const i8, u8, u8, *mut c_void, *const c_void) -> *mut c_void;
+type Enter3 = unsafe extern "C" fn(*mut c_void, u8, f64, f64, u8, f64) -> i32;
+type Step3 = unsafe extern "C" fn(*mut c_void, f64, f64, u8, *mut u8, *mut u8, *mut u8, *mut f64) -> i32;
+
+/// A function of the library by name, as type `T`.
+///
+/// # Safety
+/// `T` must be the function's type.
+unsafe fn sym<T: Copy>(lib: &Library, name: &str) -> T {
+    unsafe { *lib.get::<T>(name.as_bytes()).unwrap_or_else(|e| panic!("{name}: {e}")) }
+}
+
+/// Instantiates and initializes through FMI `standard`; returns the instance.
+unsafe fn instance(lib: &Library, standard: u32, me: bool, e: &CatalogEntry) -> *mut c_void {
+    let token = CString::new(attitude_fmu::guid::guid(e.description)).unwrap();
+    let tol = e.description.default_experiment.tolerance;
+    let callbacks = Box::leak(Capture::null_logger());
     unsafe {
-        let c = (fmu.Instantiate)(c"bench".as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &*callbacks, 0, 0);
-        assert!(!c.is_null());
-        assert_eq!((fmu.SetupExperiment)(c, 1, TOL, 0.0, 0, 0.0), OK);
-        assert_eq!((fmu.EnterInitializationMode)(c), OK);
-        assert_eq!((fmu.ExitInitializationMode)(c), OK);
-        let mut y = vec![0.0; outputs.len()];
-        let u = [0.0; 3];
-        let batches = time_batches(|k| {
-            if with_io {
-                assert_eq!((fmu.SetReal)(c, inputs.as_ptr(), 3, u.as_ptr()), OK);
+        if standard == 2 {
+            let inst: Inst2 = sym(lib, "fmi2Instantiate");
+            let c = inst(c"bench".as_ptr(), i32::from(!me), token.as_ptr(), null(), callbacks, 0, 0);
+            let setup: Setup2 = sym(lib, "fmi2SetupExperiment");
+            assert_eq!(setup(c, 1, tol, 0.0, 0, 0.0), 0);
+            for f in [b"fmi2EnterInitializationMode".as_slice(), b"fmi2ExitInitializationMode"] {
+                assert_eq!((*lib.get::<Simple>(f).unwrap())(c), 0);
             }
-            assert_eq!((fmu.DoStep)(c, k as f64 * H, H, 1), OK);
-            if with_io {
-                assert_eq!((fmu.GetReal)(c, outputs.as_ptr(), outputs.len(), y.as_mut_ptr()), OK);
+            if me {
+                assert_eq!(sym::<Simple>(lib, "fmi2EnterContinuousTimeMode")(c), 0);
             }
-        });
-        black_box(&y);
-        (fmu.FreeInstance)(c);
-        batches
+            c
+        } else {
+            let c = if me {
+                sym::<InstMe3>(lib, "fmi3InstantiateModelExchange")(c"bench".as_ptr(), token.as_ptr(), null(), 0, 0, null_mut(), null())
+            } else {
+                sym::<InstCs3>(lib, "fmi3InstantiateCoSimulation")(c"bench".as_ptr(), token.as_ptr(), null(), 0, 0, 0, 0, null(), 0, null_mut(), null(), null())
+            };
+            assert_eq!(sym::<Enter3>(lib, "fmi3EnterInitializationMode")(c, 1, tol, 0.0, 0, 0.0), 0);
+            assert_eq!(sym::<Simple>(lib, "fmi3ExitInitializationMode")(c), 0);
+            if me {
+                assert_eq!(sym::<Simple>(lib, "fmi3EnterContinuousTimeMode")(c), 0);
+            }
+            c
+        }
     }
 }
 
-fn in_process(with_outputs: bool) -> Vec<f64> {
-    let mut plant = attitude::models::create_plant(MODEL).unwrap().unwrap();
-    plant.set_method(Method::Dopri5 { rtol: TOL }).unwrap();
-    let d = plant.description();
-    let mut y = vec![0.0; d.states.len() + d.outputs.len()];
-    let batches = time_batches(|k| {
-        plant.advance_to(k as f64 * H + H).unwrap();
-        if with_outputs {
-            plant.all_outputs(&mut y);
-        }
-    });
-    black_box(&y);
-    batches
+fn do_step(lib: &Library, standard: u32, e: &CatalogEntry) -> f64 {
+    let h = e.description.default_experiment.step_size;
+    unsafe {
+        let c = instance(lib, standard, false, e);
+        let ns = if standard == 2 {
+            let step: Step2 = sym(lib, "fmi2DoStep");
+            median_ns(|k| assert_eq!(step(c, k as f64 * h, h, 1), 0))
+        } else {
+            let step: Step3 = sym(lib, "fmi3DoStep");
+            let (mut a, mut b, mut d, mut last) = (0, 0, 0, 0.0);
+            median_ns(|k| assert_eq!(step(c, k as f64 * h, h, 1, &mut a, &mut b, &mut d, &mut last), 0))
+        };
+        let free: Free = if standard == 2 { sym(lib, "fmi2FreeInstance") } else { sym(lib, "fmi3FreeInstance") };
+        free(c);
+        ns
+    }
+}
+
+/// SetTime + SetContinuousStates + GetDerivatives: one right-hand side for a solver.
+fn rhs(lib: &Library, standard: u32, e: &CatalogEntry) -> f64 {
+    let d = e.description;
+    let mut x = d.default_state();
+    let mut dx = vec![0.0; x.len()];
+    unsafe {
+        let c = instance(lib, standard, true, e);
+        let (time, states, derivatives): (SetTime, Vector, Vector) = if standard == 2 {
+            (sym(lib, "fmi2SetTime"), sym(lib, "fmi2SetContinuousStates"), sym(lib, "fmi2GetDerivatives"))
+        } else {
+            (sym(lib, "fmi3SetTime"), sym(lib, "fmi3SetContinuousStates"), sym(lib, "fmi3GetContinuousStateDerivatives"))
+        };
+        let ns = median_ns(|k| {
+            assert_eq!(time(c, k as f64 * 1e-6), 0);
+            if let Some(v) = x.first_mut() {
+                *v += 1e-12;
+            }
+            assert_eq!(states(c, x.as_mut_ptr(), x.len()), 0);
+            assert_eq!(derivatives(c, dx.as_mut_ptr(), dx.len()), 0);
+        });
+        black_box(&dx);
+        let free: Free = if standard == 2 { sym(lib, "fmi2FreeInstance") } else { sym(lib, "fmi3FreeInstance") };
+        free(c);
+        ns
+    }
+}
+
+fn in_process(e: &CatalogEntry) -> f64 {
+    let mut plant = (e.create)().unwrap();
+    let x = e.description.default_experiment;
+    plant.set_method(Method::Dopri5 { rtol: x.tolerance }).unwrap();
+    median_ns(|k| plant.advance_to((k + 1) as f64 * x.step_size).unwrap())
 }
 
 fn main() {
-    // `cargo bench` passes --bench; nothing to filter here.
-    let fmu = Fmu::load();
-    println!("RigidSpacecraft, Dopri5 rtol {TOL:e}, communication step {H} s, batches of {BATCH} steps; library {}", fmu.path.display());
-    // A warm-up pass of each, then the measured ones.
-    for _ in 0..2 {
-        let _ = in_process(true);
+    let path = packaged_library_path();
+    let lib = unsafe { Library::new(&path) }.unwrap();
+    let _ = Slot::Time;
+    println!("median ns per call, batches of {BATCH}; each model at its default experiment; library {}", path.display());
+    println!("{:<22} {:>9} {:>10} {:>10} {:>12} {:>12} {:>10}", "model", "step [s]", "in process", "fmi2DoStep", "fmi3DoStep", "fmi2 ME rhs", "fmi3 ME rhs");
+    for e in attitude_fmu::catalog::entries() {
+        let row = (in_process(e), do_step(&lib, 2, e), do_step(&lib, 3, e), rhs(&lib, 2, e), rhs(&lib, 3, e));
+        println!(
+            "{:<22} {:>9} {:>10.0} {:>10.0} {:>12.0} {:>12.0} {:>10.0}",
+            e.description.name, e.description.default_experiment.step_size, row.0, row.1, row.2, row.3, row.4
+        );
     }
-    report("C ABI: fmi2DoStep", &c_abi(&fmu, false));
-    report("C ABI: SetReal(3) + fmi2DoStep + GetReal(all)", &c_abi(&fmu, true));
-    report("in process: advance_to", &in_process(false));
-    report("in process: advance_to + all_outputs", &in_process(true));
 }
