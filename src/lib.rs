@@ -8,8 +8,10 @@
 // Numerical loops index several arrays in lockstep; an index reads better than zips.
 #![allow(clippy::needless_range_loop)]
 
+pub mod closed_forms;
 pub mod csv;
 pub mod declare;
+pub mod environment;
 pub mod format;
 pub mod inertia;
 pub mod integrator;
