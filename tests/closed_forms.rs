@@ -19,7 +19,7 @@ fn torque_scenario(j: [f64; 3], input: &str, schedule: &[(f64, f64)], stop_time:
     for (name, v) in ["J_xx", "J_yy", "J_zz"].iter().zip(j) {
         s.set(name, v).unwrap();
     }
-    s.initial_state = vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+    s.equilibrium_state = vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
     let index = match s.model.description.find(input) {
         Some((VariableGroup::Input, i)) => i,
         other => panic!("{input} is no input: {other:?}"),
