@@ -4,9 +4,11 @@
 //! wrote for it: `DESCRIPTION`, `Parameters`, `State` and the index modules
 //! (`rigid_spacecraft::state::omega_x` ...).
 
+pub mod launch_vehicle_tvc;
 pub mod rigid_spacecraft;
 pub mod shared;
 
+pub use launch_vehicle_tvc::{LaunchVehicleTvc, LaunchVehicleTvcData};
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
 
 use crate::model::{Model, ModelDescription};
@@ -37,7 +39,7 @@ const fn entry<M: Model + Default>() -> CatalogEntry {
 }
 
 /// Every model, in a fixed order.
-pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>()];
+pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>(), entry::<LaunchVehicleTvc>()];
 
 /// The catalog entry of the model called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {

@@ -6,6 +6,7 @@ pub static BUILTIN: &[(&str, &str)] = &[
     ("ex13_2", include_str!("builtin/ex13_2.toml")),
     ("ex13_3", include_str!("builtin/ex13_3.toml")),
     ("ex13_4", include_str!("builtin/ex13_4.toml")),
+    ("ex13_11", include_str!("builtin/ex13_11.toml")),
 ];
 
 /// The TOML text of a built-in scenario.
