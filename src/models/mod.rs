@@ -4,10 +4,12 @@
 //! wrote for it: `DESCRIPTION`, `Parameters`, `State` and the index modules
 //! (`rigid_spacecraft::state::omega_x` ...).
 
+pub mod inertia_coupled_aircraft;
 pub mod launch_vehicle_tvc;
 pub mod rigid_spacecraft;
 pub mod shared;
 
+pub use inertia_coupled_aircraft::{InertiaCoupledAircraft, InertiaCoupledAircraftData};
 pub use launch_vehicle_tvc::{LaunchVehicleTvc, LaunchVehicleTvcData};
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
 
@@ -39,7 +41,7 @@ const fn entry<M: Model + Default>() -> CatalogEntry {
 }
 
 /// Every model, in a fixed order.
-pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>(), entry::<LaunchVehicleTvc>()];
+pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>(), entry::<LaunchVehicleTvc>(), entry::<InertiaCoupledAircraft>()];
 
 /// The catalog entry of the model called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {

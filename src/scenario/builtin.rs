@@ -7,6 +7,7 @@ pub static BUILTIN: &[(&str, &str)] = &[
     ("ex13_3", include_str!("builtin/ex13_3.toml")),
     ("ex13_4", include_str!("builtin/ex13_4.toml")),
     ("ex13_11", include_str!("builtin/ex13_11.toml")),
+    ("ex13_12", include_str!("builtin/ex13_12.toml")),
 ];
 
 /// The TOML text of a built-in scenario.
