@@ -160,16 +160,17 @@ fn defaults_and_the_scenario_are_the_printed_data_of_ex13_11() {
     assert!((value("Theta_e") - c.theta_e).abs() < 1e-15);
     // b/(2v) Cm_q = -0.321 s, to the printed digits and beyond.
     assert!((value("b") / (2.0 * value("v")) * value("Cm_q") - c.b2v_cm_q).abs() < 1e-15);
-    // The model's defaults are the scenario: its default experiment is Ex. 13.11.
+    // The model's defaults are the scenario's equilibrium; the scenario's forcing is the
+    // example's 1 deg step in both deflections at t = 0.
     assert_eq!(s.parameters, d.default_parameters());
     assert_eq!(s.initial_state(), d.default_state());
+    assert!(d.default_inputs().iter().all(|u| *u == 0.0));
     let mut inputs = d.default_inputs();
     for change in &s.schedule {
+        assert_eq!(change.time, 0.0);
         inputs[change.index] = change.value;
     }
-    assert_eq!(inputs, d.default_inputs());
-    assert_eq!(inputs[input::epsilon], 1.0 * DEG);
-    assert_eq!(inputs[input::mu], 1.0 * DEG);
+    assert_eq!((inputs[input::epsilon], inputs[input::mu], inputs[input::delta_roll]), (1.0 * DEG, 1.0 * DEG, 0.0));
     assert_eq!(d.default_experiment.stop_time, 0.1);
 }
 

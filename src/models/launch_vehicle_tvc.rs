@@ -7,7 +7,7 @@
 //! Theta_e (13.163-13.164 with Theta' = Q), and the short-period angle-of-attack and
 //! sideslip equations (13.177-13.178) with the sideslip's gravity term corrected (see
 //! the documentation). Defaults are the Vanguard of Ex. 13.11 at maximum dynamic
-//! pressure with 1 deg in both thrust deflections.
+//! pressure, at its equilibrium (the inputs zero).
 
 use std::f64::consts::PI;
 
@@ -24,8 +24,6 @@ const V_EX13_11: f64 = 392.0;
 const B_EX13_11: f64 = 1.1433;
 /// Ex. 13.11's mass [kg], which also gives the estimated roll inertia.
 const M_EX13_11: f64 = 6513.2;
-/// 1 deg [rad]: the example's step in both thrust deflections.
-const ONE_DEGREE: f64 = PI / 180.0;
 
 crate::declare_model! {
     model: LaunchVehicleTvc,
@@ -34,7 +32,7 @@ crate::declare_model! {
                   climb at pitch angle Theta_e: Euler's equations (13.174) under the thrust-deflection and \
                   roll torques (13.175-13.176), linearised 3-2-1 kinematics and the angle-of-attack and \
                   sideslip equations (13.177-13.178). Defaults are the Vanguard of Example 13.11 at maximum \
-                  dynamic pressure with 1 deg steps in both thrust deflections.",
+                  dynamic pressure (scenario ex13_11 adds its 1 deg steps in both thrust deflections).",
     documentation: include_str!("launch_vehicle_tvc.md"),
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 0.1, step_size: 0.001, tolerance: 1e-10 },
     parameters {
@@ -64,8 +62,8 @@ crate::declare_model! {
         Cl_delta: f64 = Variable::real("1/rad", 0.0, "Rolling moment per radian of roll control deflection"),
     }
     inputs {
-        epsilon = Variable::real("rad", ONE_DEGREE, "Thrust deflection in pitch: torque l_x f_T epsilon about body y (eq. 13.175)"),
-        mu = Variable::real("rad", ONE_DEGREE, "Thrust deflection in yaw: torque -l_x f_T mu about body z (eq. 13.175)"),
+        epsilon = Variable::real("rad", 0.0, "Thrust deflection in pitch: torque l_x f_T epsilon about body y (eq. 13.175)"),
+        mu = Variable::real("rad", 0.0, "Thrust deflection in yaw: torque -l_x f_T mu about body z (eq. 13.175)"),
         delta_roll = Variable::real("rad", 0.0, "Roll control deflection (eq. 13.176)"),
     }
     states {
