@@ -457,7 +457,7 @@ fn without_aerodynamic_torques_energy_and_angular_momentum_are_conserved() {
 fn modes_at_the_trim_are_the_f94s_lateral_and_longitudinal_modes() {
     let s = ex13_12();
     let mut plant = equilibrium_plant(&s).unwrap();
-    let modes = support::modes::modes(plant.as_mut());
+    let modes = attitude::modes::analyse(plant.as_mut(), None).unwrap().modes;
     let named = |name: &str| {
         let found: Vec<_> = modes.iter().filter(|m| m.name == Some(name)).collect();
         assert_eq!(found.len(), 1, "{name}: {modes:?}");
@@ -465,13 +465,20 @@ fn modes_at_the_trim_are_the_f94s_lateral_and_longitudinal_modes() {
     };
     let (roll, dutch, spiral) = (named("roll subsidence"), named("Dutch roll"), named("spiral"));
     let (short, phugoid) = (named("short period"), named("phugoid"));
-    assert!(modes.iter().any(|m| m.name == Some("heading") && m.eigenvalue.norm() < 1e-9));
-    // Each lateral mode moves the lateral states, each longitudinal one the longitudinal.
-    for m in [&roll, &dutch, &spiral] {
-        assert!(m.of(plant.as_ref(), "alpha").max(m.of(plant.as_ref(), "u")) < 1e-3, "{m:?}");
-    }
-    for m in [&short, &phugoid] {
-        assert!(m.of(plant.as_ref(), "P").max(m.of(plant.as_ref(), "beta")) < 1e-9, "{m:?}");
+    // The two zero roots: a turn about the gravity vector, and the quaternion's norm
+    // (which the eigenvector cannot tell apart from it).
+    assert_eq!(modes.iter().filter(|m| m.name == Some("heading") && m.omega_n < 1e-9).count(), 2, "{modes:?}");
+    assert_eq!(modes.len(), 7);
+    // At the trim the longitudinal states (Q, q2, alpha, u) and the lateral ones (P, R,
+    // q1, q3, beta) decouple, but for g_delta's and the Earth rate's terms below 1e-4.
+    let a = plant.linearize().unwrap().a;
+    let (lon, lat) = ([1, 4, 7, 9], [0, 2, 3, 5, 8]);
+    for (rows, cols) in [(&lon[..], &lat[..]), (&lat[..], &lon[..])] {
+        for &i in rows {
+            for &j in cols {
+                assert!(a[(i, j)].abs() < 1e-4, "A[{i}][{j}] = {:e}", a[(i, j)]);
+            }
+        }
     }
     // The chapter's lateral approximations at this flight point.
     let a = Airplane::of(&s);
@@ -480,21 +487,21 @@ fn modes_at_the_trim_are_the_f94s_lateral_and_longitudinal_modes() {
     let d = |n: &str| a.d[n];
     // Roll subsidence (13.166): lambda = q S b^2 Cl_p / (2 v_e J_xx) = -6.20 1/s; full model -6.28.
     let roll_166 = q_s * a.b * a.b * d("Cl_p") / (2.0 * a.v_e * jxx);
-    assert!((roll_166 + 6.2014).abs() < 1e-3 && roll.eigenvalue.im == 0.0, "{roll_166}");
-    assert!(((roll.eigenvalue.re - roll_166) / roll_166).abs() < 0.02, "{:?} vs {roll_166}", roll.eigenvalue);
+    assert!((roll_166 + 6.2014).abs() < 1e-3 && roll.im == 0.0, "{roll_166}");
+    assert!(((roll.re - roll_166) / roll_166).abs() < 0.02, "{} vs {roll_166}", roll.re);
     // Dutch roll (13.169): omega = sqrt(q S b Cn_beta / J_zz) = 4.768 rad/s; full 4.780.
     let omega_169 = (q_s * a.b * d("Cn_beta") / jzz).sqrt();
-    assert!((omega_169 - 4.768).abs() < 1e-3 && ((dutch.frequency() - omega_169) / omega_169).abs() < 0.01, "{} vs {omega_169}", dutch.frequency());
+    assert!((omega_169 - 4.768).abs() < 1e-3 && ((dutch.omega_n - omega_169) / omega_169).abs() < 0.01, "{} vs {omega_169}", dutch.omega_n);
     // Its damping (13.170, from 13.168: 2 zeta omega = -q S b^2 Cn_r / (2 v_e J_zz), that is
     // zeta = -Cn_r sqrt(rho S b^3 / (32 J_zz Cn_beta))) is 0.067; the full model's 0.092
     // adds the side force's damping Cy_beta, which 13.168 leaves out.
     let zeta_170 = -d("Cn_r") * (a.rho * a.s * a.b.powi(3) / (32.0 * jzz * d("Cn_beta"))).sqrt();
-    assert!((zeta_170 - 0.0670).abs() < 1e-3 && dutch.damping() > zeta_170 && dutch.damping() < 1.5 * zeta_170, "{} vs {zeta_170}", dutch.damping());
+    assert!((zeta_170 - 0.0670).abs() < 1e-3 && dutch.zeta.unwrap() > zeta_170 && dutch.zeta.unwrap() < 1.5 * zeta_170, "{:?} vs {zeta_170}", dutch.zeta);
     // Spiral criterion (13.173): Cl_beta Cn_r - Cn_beta Cl_r = 0.00446 > 0, so the spiral is stable.
     let criterion = d("Cl_beta") * d("Cn_r") - d("Cn_beta") * d("Cl_r");
-    assert!((criterion - 0.004464).abs() < 1e-6 && spiral.eigenvalue.re < 0.0 && spiral.eigenvalue.re > -0.01, "{spiral:?}");
+    assert!((criterion - 0.004464).abs() < 1e-6 && spiral.re < 0.0 && spiral.re > -0.01, "{spiral:?}");
     // The longitudinal pair: a short period faster than the Dutch roll and a slow phugoid.
-    assert!(short.frequency() > 4.0 && short.damping() > 0.3 && phugoid.frequency() < 0.1 && phugoid.damping() > 0.0, "{short:?} {phugoid:?}");
+    assert!(short.omega_n > 4.0 && short.zeta.unwrap() > 0.3 && phugoid.omega_n < 0.1 && phugoid.zeta.unwrap() > 0.0, "{short:?} {phugoid:?}");
 }
 
 #[test]

@@ -3,8 +3,6 @@
 //! (partial fractions over the exact roots of the pitch-plane cubic), the unstable
 //! root and its growth rate, the axisymmetry of the two planes, and the modes.
 
-mod support;
-
 use std::f64::consts::PI;
 
 use attitude::models::create_plant;
@@ -355,11 +353,11 @@ fn roll_responds_to_roll_control_as_a_first_order_lag() {
 #[test]
 fn modes_are_named_divergence_subsidence_gravity_turn_and_heading() {
     let mut plant = equilibrium_plant(&ex13_11()).unwrap();
-    let modes = support::modes::modes(plant.as_mut());
+    let modes = attitude::modes::analyse(plant.as_mut(), None).unwrap().modes;
     let pp = PitchPlane::of(&VANGUARD);
     let [stable, slow, unstable] = pp.roots();
     let name_of = |root: f64| {
-        let names: Vec<_> = modes.iter().filter(|m| (m.eigenvalue.re - root).abs() < 1e-7).map(|m| m.name).collect();
+        let names: Vec<_> = modes.iter().filter(|m| (m.re - root).abs() < 1e-7).map(|m| m.name).collect();
         assert_eq!(names.len(), 2, "root {root} twice in {modes:?}");
         assert_eq!(names[0], names[1]);
         names[0]
@@ -371,13 +369,13 @@ fn modes_are_named_divergence_subsidence_gravity_turn_and_heading() {
     // With damping in roll the roll mode is a subsidence of its own.
     let mut damped = create_plant("LaunchVehicleTvc").unwrap().unwrap();
     damped.set_by_name("Cl_p", -5.0).unwrap();
-    let modes = support::modes::modes(damped.as_mut());
-    assert!(modes.iter().any(|m| m.name == Some("roll subsidence") && m.eigenvalue.re < 0.0), "{modes:?}");
+    let modes = attitude::modes::analyse(damped.as_mut(), None).unwrap().modes;
+    assert!(modes.iter().any(|m| m.name == Some("roll subsidence") && m.re < 0.0), "{modes:?}");
     // A statically stable vehicle (Cm_alpha < 0) has a weathercock oscillation instead.
     let mut stable_vehicle = create_plant("LaunchVehicleTvc").unwrap().unwrap();
     stable_vehicle.set_by_name("Cm_alpha", -11.27).unwrap();
-    let modes = support::modes::modes(stable_vehicle.as_mut());
-    let oscillation: Vec<_> = modes.iter().filter(|m| m.eigenvalue.im > 0.1).collect();
+    let modes = attitude::modes::analyse(stable_vehicle.as_mut(), None).unwrap().modes;
+    let oscillation: Vec<_> = modes.iter().filter(|m| m.im > 0.1).collect();
     assert_eq!(oscillation.len(), 2, "{modes:?}");
     assert!(oscillation.iter().all(|m| m.name == Some("short period (weathercock oscillation)")));
 }

@@ -2,7 +2,6 @@
 #![allow(dead_code)]
 
 pub mod elliptic;
-pub mod modes;
 
 use attitude::integrator::Method;
 use attitude::models::create_plant;
