@@ -362,7 +362,7 @@ fn modes_are_named_divergence_subsidence_gravity_turn_and_heading() {
         assert_eq!(names[0], names[1]);
         names[0]
     };
-    assert_eq!(name_of(unstable), Some("static divergence (pitch/yaw)"));
+    assert_eq!(name_of(unstable), Some("static divergence"));
     assert_eq!(name_of(stable), Some("pitch/yaw subsidence"));
     assert_eq!(name_of(slow), Some("gravity turn divergence"));
     assert_eq!(name_of(0.0), Some("heading (neutral)"));
@@ -377,7 +377,7 @@ fn modes_are_named_divergence_subsidence_gravity_turn_and_heading() {
     let modes = attitude::modes::analyse(stable_vehicle.as_mut(), None).unwrap().modes;
     let oscillation: Vec<_> = modes.iter().filter(|m| m.im > 0.1).collect();
     assert_eq!(oscillation.len(), 2, "{modes:?}");
-    assert!(oscillation.iter().all(|m| m.name == Some("short period (weathercock oscillation)")));
+    assert!(oscillation.iter().all(|m| m.name == Some("weathercock oscillation")));
 }
 
 #[test]

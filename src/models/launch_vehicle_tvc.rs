@@ -197,12 +197,12 @@ fn name_mode(mode: &ModeShape) -> Option<&'static str> {
         return Some("heading (neutral)");
     }
     if mode.im > 0.0 {
-        return Some("short period (weathercock oscillation)");
+        return Some("weathercock oscillation");
     }
     // Real roots of the pitch/yaw planes: the aerodynamic pair has rates comparable to
     // the angles; the slow gravity root turns the flight path with little rate.
     if rates >= 0.1 * attitude {
-        Some(if mode.re > 0.0 { "static divergence (pitch/yaw)" } else { "pitch/yaw subsidence" })
+        Some(if mode.re > 0.0 { "static divergence" } else { "pitch/yaw subsidence" })
     } else {
         Some(if mode.re > 0.0 { "gravity turn divergence" } else { "gravity turn" })
     }
