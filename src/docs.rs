@@ -128,8 +128,20 @@ fn remarks(v: &Variable) -> String {
     r
 }
 
+/// The text up to the first full stop that ends a sentence (not the one of "eq." or
+/// "Ex.").
 fn first_sentence(text: &str) -> &str {
-    text.split(". ").next().unwrap_or(text).trim_end_matches('.')
+    let abbreviations = ["eq", "Eq", "Ex", "Fig", "Figs", "e.g", "i.e", "cf", "U.S", "vs"];
+    let mut search = 0;
+    while let Some(found) = text[search..].find(". ") {
+        let end = search + found;
+        let word = text[..end].rsplit(|c: char| c.is_whitespace() || c == '(').next().unwrap_or("");
+        if !abbreviations.contains(&word) {
+            return &text[..end];
+        }
+        search = end + 2;
+    }
+    text.trim_end_matches('.')
 }
 
 /// (name, title) of each built-in scenario of the model.

@@ -11,6 +11,10 @@ pub mod shared;
 
 pub use aircraft_lateral::{AircraftLateral, AircraftLateralData};
 pub use aircraft_longitudinal::{AircraftLongitudinal, AircraftLongitudinalData};
+pub mod inertia_coupled_aircraft;
+pub mod launch_vehicle_tvc;
+pub use inertia_coupled_aircraft::{InertiaCoupledAircraft, InertiaCoupledAircraftData};
+pub use launch_vehicle_tvc::{LaunchVehicleTvc, LaunchVehicleTvcData};
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
 
 use crate::model::{Model, ModelDescription};
@@ -41,7 +45,13 @@ const fn entry<M: Model + Default>() -> CatalogEntry {
 }
 
 /// Every model, in a fixed order.
-pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>(), entry::<AircraftLongitudinal>(), entry::<AircraftLateral>()];
+pub static CATALOG: &[CatalogEntry] = &[
+    entry::<RigidSpacecraft>(),
+    entry::<AircraftLongitudinal>(),
+    entry::<AircraftLateral>(),
+    entry::<LaunchVehicleTvc>(),
+    entry::<InertiaCoupledAircraft>(),
+];
 
 /// The catalog entry of the model called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {

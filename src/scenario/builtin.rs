@@ -11,6 +11,8 @@ pub static BUILTIN: &[(&str, &str)] = &[
     ("ex13_8", include_str!("builtin/ex13_8.toml")),
     ("ex13_9", include_str!("builtin/ex13_9.toml")),
     ("ex13_10", include_str!("builtin/ex13_10.toml")),
+    ("ex13_11", include_str!("builtin/ex13_11.toml")),
+    ("ex13_12", include_str!("builtin/ex13_12.toml")),
 ];
 
 /// The TOML text of a built-in scenario.
