@@ -71,17 +71,20 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
         chart
             .configure_mesh()
             .x_desc("Time (s)")
-            .y_desc(format!("({unit_label})"))
+            .y_desc(if unit_label == crate::units::DIMENSIONLESS { String::new() } else { format!("({unit_label})") })
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(|e| e.to_string())?;
         for (k, (name, pts)) in series.into_iter().enumerate() {
             let color = COLORS[k % COLORS.len()];
-            chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                .map_err(|e| e.to_string())?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            let pixels: Vec<(i32, i32)> = pts.iter().map(|p| chart.backend_coord(p)).collect();
+            let runs = smooth_runs(&pixels);
+            for (r, run) in runs.iter().enumerate() {
+                let drawn = chart.draw_series(LineSeries::new(pts[run.clone()].iter().copied(), color.stroke_width(2))).map_err(|e| e.to_string())?;
+                if r == 0 {
+                    drawn.label(name.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                }
+            }
         }
         chart
             .configure_series_labels()
@@ -93,4 +96,43 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
     }
     root.present().map_err(|e| e.to_string())?;
     Ok(())
+}
+
+/// Index ranges of a polyline (in pixels) that turn by at most 90 degrees at every
+/// vertex, overlapping by one point. A line wider than one pixel is drawn as a
+/// polygon with mitred joins, and a sharper turn (a fast oscillation sampled a few
+/// times per pixel) would mitre into a spike far outside the panel.
+fn smooth_runs(pixels: &[(i32, i32)]) -> Vec<std::ops::Range<usize>> {
+    let mut runs = Vec::new();
+    let mut start = 0;
+    let mut previous: Option<(i64, i64)> = None;
+    for i in 1..pixels.len() {
+        let step = (i64::from(pixels[i].0 - pixels[i - 1].0), i64::from(pixels[i].1 - pixels[i - 1].1));
+        if step == (0, 0) {
+            continue;
+        }
+        if let Some(p) = previous
+            && p.0 * step.0 + p.1 * step.1 < 0
+        {
+            runs.push(start..i);
+            start = i - 1;
+        }
+        previous = Some(step);
+    }
+    runs.push(start..pixels.len());
+    runs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::smooth_runs;
+
+    #[test]
+    fn a_polyline_breaks_where_it_turns_back() {
+        // Right, right, then back left: two runs sharing the turning point.
+        assert_eq!(smooth_runs(&[(0, 0), (5, 0), (10, 1), (4, 1)]), vec![0..3, 2..4]);
+        // A right-angle turn and repeated points do not break it.
+        assert_eq!(smooth_runs(&[(0, 0), (5, 0), (5, 0), (5, 5)]), vec![0..4]);
+        assert_eq!(smooth_runs(&[(0, 0)]), vec![0..1]);
+    }
 }
