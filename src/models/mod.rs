@@ -6,8 +6,10 @@
 
 pub mod rigid_spacecraft;
 pub mod shared;
+pub mod vscmg_spacecraft;
 
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
+pub use vscmg_spacecraft::{VscmgSpacecraft, VscmgSpacecraftData};
 
 use crate::model::{Model, ModelDescription};
 use crate::simulator::{Plant, PlantError, Simulator};
@@ -37,7 +39,7 @@ const fn entry<M: Model + Default>() -> CatalogEntry {
 }
 
 /// Every model, in a fixed order.
-pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>()];
+pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>(), entry::<VscmgSpacecraft>()];
 
 /// The catalog entry of the model called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {

@@ -12,3 +12,11 @@ pub fn mat_vec<S: Scalar>(m: &Matrix3<f64>, v: &Vector3<S>) -> Vector3<S> {
     let row = |r: usize| c::<S>(m[(r, 0)]) * v.x + c::<S>(m[(r, 1)]) * v.y + c::<S>(m[(r, 2)]) * v.z;
     Vector3::new(row(0), row(1), row(2))
 }
+
+/// |v|, with a zero derivative where v = 0: the norm has no derivative there, and a
+/// dual-number sqrt(0) would give NaN to every Jacobian that reads it.
+#[inline(always)]
+pub fn norm_or_zero<S: Scalar>(v: &Vector3<S>) -> S {
+    let squared = v.dot(v);
+    if squared > S::zero() { squared.sqrt() } else { S::zero() }
+}

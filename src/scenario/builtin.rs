@@ -6,6 +6,10 @@ pub static BUILTIN: &[(&str, &str)] = &[
     ("ex13_2", include_str!("builtin/ex13_2.toml")),
     ("ex13_3", include_str!("builtin/ex13_3.toml")),
     ("ex13_4", include_str!("builtin/ex13_4.toml")),
+    ("ex13_5", include_str!("builtin/ex13_5.toml")),
+    ("ex13_5_400", include_str!("builtin/ex13_5_400.toml")),
+    ("ex13_5_text", include_str!("builtin/ex13_5_text.toml")),
+    ("ex13_5_text_400", include_str!("builtin/ex13_5_text_400.toml")),
 ];
 
 /// The TOML text of a built-in scenario.

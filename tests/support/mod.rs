@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod elliptic;
+pub mod reference;
 
 use attitude::integrator::Method;
 use attitude::models::create_plant;
