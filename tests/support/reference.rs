@@ -46,6 +46,7 @@ pub fn integrate_piecewise<const N: usize>(mut f: impl FnMut(usize, f64, &[f64],
 /// 2, 4, ..., 2 `levels` substeps and extrapolates to zero substep (order 2 `levels`).
 /// Returns the state and the largest difference, relative to the state's norm, between
 /// the last two extrapolations of any macro step: the method's own error estimate.
+#[allow(clippy::needless_range_loop)] // three tables indexed in lockstep
 pub fn integrate_extrapolated<const N: usize>(mut f: impl FnMut(f64, &[f64], &mut [f64]), y0: [f64; N], t0: f64, t1: f64, h: f64, levels: usize) -> ([f64; N], f64) {
     let steps = ((t1 - t0) / h).ceil().max(1.0) as usize;
     let big_h = (t1 - t0) / steps as f64;
