@@ -52,8 +52,18 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
         for name in &panel.variables {
             let i = trajectory.column_index(name).ok_or_else(|| format!("no variable {name} in the trajectory"))?;
             let (scale, label) = display_scale(&trajectory.columns[i].unit, panel.unit.as_deref())?;
-            unit_label = label;
-            series.push((name.clone(), trajectory.rows.iter().map(|r| (r[0], r[i] * scale)).collect::<Vec<_>>()));
+            let (offset, scale) = if panel.relative {
+                let start = trajectory.rows.first().map_or(0.0, |r| r[i]);
+                if start == 0.0 || !start.is_finite() {
+                    return Err(format!("{name} starts at {start}, so its relative change cannot be drawn"));
+                }
+                unit_label = "change relative to the start".to_string();
+                (start, 1.0 / start.abs())
+            } else {
+                unit_label = format!("({label})");
+                (0.0, scale)
+            };
+            series.push((name.clone(), trajectory.rows.iter().map(|r| (r[0], (r[i] - offset) * scale)).collect::<Vec<_>>()));
         }
         let (mut lo, mut hi) = series.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.1)).fold((f64::MAX, f64::MIN), |(lo, hi), v| (lo.min(v), hi.max(v)));
         if !(lo.is_finite() && hi.is_finite()) {
@@ -71,7 +81,8 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
         chart
             .configure_mesh()
             .x_desc("Time (s)")
-            .y_desc(if unit_label == crate::units::DIMENSIONLESS { String::new() } else { format!("({unit_label})") })
+            .y_label_formatter(&|v| tick_label(*v, lo, hi))
+            .y_desc(if unit_label == format!("({})", crate::units::DIMENSIONLESS) { String::new() } else { unit_label })
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(|e| e.to_string())?;
@@ -96,6 +107,23 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
     }
     root.present().map_err(|e| e.to_string())?;
     Ok(())
+}
+
+/// A y tick label with as many digits as ticks about a tenth of `lo..hi` apart need
+/// (more if the tick itself has them), in scientific notation for very small or very
+/// large values, so that a panel of relative changes near 1e-5 does not read "-0.0" on
+/// every tick.
+fn tick_label(v: f64, lo: f64, hi: f64) -> String {
+    let step = ((hi - lo) / 10.0).abs().max(f64::MIN_POSITIVE);
+    if v.abs() <= 1e-6 * step {
+        return "0".to_string();
+    }
+    let magnitude = lo.abs().max(hi.abs());
+    let scientific = magnitude > 0.0 && !(1e-3..1e6).contains(&magnitude);
+    let first = if scientific { magnitude.log10().floor() - step.log10().floor() } else { -step.log10().floor() };
+    let label = |digits: usize| if scientific { format!("{v:.digits$e}") } else { format!("{v:.digits$}") };
+    let first = first.clamp(0.0, 12.0) as usize;
+    (first..=12).map(label).find(|s| s.parse::<f64>().is_ok_and(|p| (p - v).abs() <= 1e-6 * step)).unwrap_or_else(|| label(12))
 }
 
 /// Index ranges of a polyline (in pixels) that turn by at most 90 degrees at every
@@ -125,7 +153,17 @@ fn smooth_runs(pixels: &[(i32, i32)]) -> Vec<std::ops::Range<usize>> {
 
 #[cfg(test)]
 mod tests {
-    use super::smooth_runs;
+    use super::{smooth_runs, tick_label};
+
+    #[test]
+    fn tick_labels_show_the_digits_the_range_needs() {
+        assert_eq!(tick_label(15126.2, 15126.05, 15126.25), "15126.20");
+        assert_eq!(tick_label(-1.2e-5, -1.4e-5, 1e-6), "-1.2e-5");
+        assert_eq!(tick_label(40.0, 0.0, 45.0), "40");
+        assert_eq!(tick_label(0.25, 0.0, 0.5), "0.25");
+        assert_eq!(tick_label(2.5, 0.0, 25.0), "2.5");
+        assert_eq!(tick_label(3.4e-21, -1.4e-5, 1e-6), "0");
+    }
 
     #[test]
     fn a_polyline_breaks_where_it_turns_back() {

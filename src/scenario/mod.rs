@@ -21,6 +21,9 @@
 //! [[plot]]                  # panels of `attitude run --plot`
 //! variables = ["omega_x", "omega_y", "omega_z"]
 //! unit = "deg/s"            # optional display unit: deg or deg/s for angles and rates
+//! [[plot]]
+//! variables = ["T_rot", "H_norm"]
+//! relative = true           # optional: (v - v(0)) / |v(0)| instead of v
 //! ```
 //!
 //! An input keeps its value until a later entry names it; each `at` is an exact
@@ -91,6 +94,11 @@ pub struct PlotPanel {
     pub variables: Vec<String>,
     /// Display unit: `deg` or `deg/s` converts from radians; absent keeps SI.
     pub unit: Option<String>,
+    /// Draw each variable's change relative to its start, (v - v(0)) / |v(0)|, so that
+    /// quantities of different units share a panel (an energy that falls beside an
+    /// angular momentum that stays).
+    #[serde(default)]
+    pub relative: bool,
 }
 
 #[derive(Debug, Clone, Deserialize)]
