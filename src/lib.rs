@@ -10,6 +10,7 @@
 
 pub mod csv;
 pub mod declare;
+pub mod energy_sink;
 pub mod format;
 pub mod inertia;
 pub mod integrator;

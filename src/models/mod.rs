@@ -4,10 +4,12 @@
 //! wrote for it: `DESCRIPTION`, `Parameters`, `State` and the index modules
 //! (`rigid_spacecraft::state::omega_x` ...).
 
+pub mod dual_spin_spacecraft;
 pub mod rigid_spacecraft;
 pub mod shared;
 pub mod vscmg_spacecraft;
 
+pub use dual_spin_spacecraft::{DualSpinSpacecraft, DualSpinSpacecraftData};
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
 pub use vscmg_spacecraft::{VscmgSpacecraft, VscmgSpacecraftData};
 
@@ -39,7 +41,7 @@ const fn entry<M: Model + Default>() -> CatalogEntry {
 }
 
 /// Every model, in a fixed order.
-pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>(), entry::<VscmgSpacecraft>()];
+pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>(), entry::<VscmgSpacecraft>(), entry::<DualSpinSpacecraft>()];
 
 /// The catalog entry of the model called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {
