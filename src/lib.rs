@@ -8,17 +8,22 @@
 // Numerical loops index several arrays in lockstep; an index reads better than zips.
 #![allow(clippy::needless_range_loop)]
 
+pub mod closed_forms;
 pub mod csv;
 pub mod declare;
+pub mod docs;
 pub mod energy_sink;
+pub mod environment;
 pub mod format;
 pub mod inertia;
 pub mod integrator;
 pub mod jacobian;
 pub mod kinematics;
 pub mod model;
+pub mod modes;
 pub mod models;
 pub mod plot;
+pub mod plot_modes;
 pub mod scalar;
 pub mod scenario;
 pub mod simulator;
