@@ -10,7 +10,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::inertia::{check_tensor, tensor};
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, euler313_from_dcm, euler321_from_dcm, normalize_quaternion, principal_angle, quaternion_derivative};
-use crate::models::shared::mat_vec;
+use crate::models::shared::{PrincipalForm, euler_rate};
 use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
 use crate::scalar::{Scalar, c};
 
@@ -29,16 +29,6 @@ pub struct RigidSpacecraftData {
     /// diagonal (the body axes are principal axes), which a step evaluates with a
     /// third of the arithmetic of the full tensor.
     pub principal: Option<PrincipalForm>,
-}
-
-/// Euler's equations about principal axes (eq. 13.32) with torque:
-/// dω_x/dt = M_x / J_xx + (J_yy − J_zz)/J_xx ω_y ω_z, and cyclically.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PrincipalForm {
-    /// 1/J_xx, 1/J_yy, 1/J_zz [1/(kg m^2)].
-    pub inverse: [f64; 3],
-    /// (J_yy − J_zz)/J_xx, (J_zz − J_xx)/J_yy, (J_xx − J_yy)/J_zz [1].
-    pub coupling: [f64; 3],
 }
 
 crate::declare_model! {
@@ -98,12 +88,7 @@ impl Model for RigidSpacecraft {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
         check_tensor(&j).map_err(ParameterError)?;
         let j_inv = j.try_inverse().ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
-        let diagonal = p.J_xy == 0.0 && p.J_xz == 0.0 && p.J_yz == 0.0;
-        let principal = diagonal.then(|| PrincipalForm {
-            inverse: [1.0 / p.J_xx, 1.0 / p.J_yy, 1.0 / p.J_zz],
-            coupling: [(p.J_yy - p.J_zz) / p.J_xx, (p.J_zz - p.J_xx) / p.J_yy, (p.J_xx - p.J_yy) / p.J_zz],
-        });
-        Ok(RigidSpacecraftData { j, j_inv, principal })
+        Ok(RigidSpacecraftData { j, j_inv, principal: PrincipalForm::of(&j) })
     }
 
     fn derivatives<S: Scalar>(&self, d: &RigidSpacecraftData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
@@ -111,13 +96,7 @@ impl Model for RigidSpacecraft {
         let (x, u, dx) = (&x[..state::COUNT], &u[..input::COUNT], &mut dx[..state::COUNT]);
         let w = Vector3::new(x[state::omega_x], x[state::omega_y], x[state::omega_z]);
         let m = Vector3::new(u[input::M_x], u[input::M_y], u[input::M_z]);
-        let dw = match &d.principal {
-            Some(p) => {
-                let (inv, k) = (p.inverse.map(c::<S>), p.coupling.map(c::<S>));
-                Vector3::new(m.x * inv[0] + k[0] * w.y * w.z, m.y * inv[1] + k[1] * w.z * w.x, m.z * inv[2] + k[2] * w.x * w.y)
-            }
-            None => mat_vec(&d.j_inv, &(m - w.cross(&mat_vec(&d.j, &w)))),
-        };
+        let dw = euler_rate(&d.j, &d.j_inv, d.principal.as_ref(), &m, &w);
         let dq = quaternion_derivative(&quaternion(x), &w);
         dx[state::omega_x] = dw.x;
         dx[state::omega_y] = dw.y;

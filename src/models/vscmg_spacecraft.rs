@@ -15,7 +15,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::inertia::{check_tensor, tensor};
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, normalize_quaternion, principal_angle, quaternion_derivative};
 use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
-use crate::models::shared::{mat_vec, norm_or_zero};
+use crate::models::shared::{PrincipalForm, euler_rate, mat_vec, norm_or_zero};
 use crate::scalar::{Scalar, c};
 
 /// The spacecraft with a VSCMG (S3 of the catalog).
@@ -29,6 +29,8 @@ pub struct VscmgSpacecraftData {
     pub j: Matrix3<f64>,
     /// Its inverse [1/(kg m^2)].
     pub j_inv: Matrix3<f64>,
+    /// Euler's equations of the spacecraft in principal form, where J is diagonal.
+    pub principal: Option<PrincipalForm>,
     /// Rotor inertia tensor in rotor axes (= body axes when q_r is the identity) [kg m^2].
     pub j_r: Matrix3<f64>,
     /// Its inverse, zero when there is no rotor [1/(kg m^2)].
@@ -113,7 +115,7 @@ impl Model for VscmgSpacecraft {
         } else {
             Matrix3::zeros()
         };
-        Ok(VscmgSpacecraftData { j, j_inv, j_r, j_r_inv, has_rotor })
+        Ok(VscmgSpacecraftData { j, j_inv, principal: PrincipalForm::of(&j), j_r, j_r_inv, has_rotor })
     }
 
     fn derivatives<S: Scalar>(&self, d: &VscmgSpacecraftData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
@@ -123,7 +125,7 @@ impl Model for VscmgSpacecraft {
         let m_r = Vector3::new(u[input::Mr_x], u[input::Mr_y], u[input::Mr_z]);
         let to_rotor = dcm_from_quaternion(&rotor_quaternion(x));
         // The spacecraft: Euler's equations under the motor's reaction -M_r.
-        let dw = mat_vec(&d.j_inv, &(-m_r - w.cross(&mat_vec(&d.j, &w))));
+        let dw = euler_rate(&d.j, &d.j_inv, d.principal.as_ref(), &(-m_r), &w);
         let dw_r = if d.has_rotor {
             // The rotor: Euler's equations in its own axes, where its tensor is constant,
             // for its absolute rate Omega = C_r omega + omega_r under +M_r ...
