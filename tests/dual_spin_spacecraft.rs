@@ -218,6 +218,29 @@ fn the_energy_sink_criterion_predicts_every_scenario() {
 }
 
 #[test]
+fn the_linear_nutation_mode_grows_or_decays_as_the_runs_do() {
+    // The exact Jacobian about each equilibrium has one nutation mode, at the frequency
+    // the transverse rate turns at in the platform (|lambda_p|), with a real part equal
+    // to the growth rate of ln(theta) the nonlinear run shows.
+    for name in STABLE.iter().chain(&UNSTABLE) {
+        let s = scenario(name);
+        let mut p = attitude::scenario::equilibrium_plant(&s).unwrap();
+        // Explorer 1's attitude turns with its spin, so only its rates are an equilibrium.
+        let rates = ["omega_x", "omega_y", "omega_z", "Omega_r", "omega_dp_x", "omega_dp_y", "omega_dp_z", "omega_dr_x", "omega_dr_y", "omega_dr_z"];
+        let states = attitude::modes::state_indices(p.as_ref(), &rates).unwrap();
+        let analysis = attitude::modes::analyse(p.as_mut(), Some(&states)).unwrap();
+        let nutation: Vec<_> = analysis.modes.iter().filter(|m| m.name == Some("nutation")).collect();
+        assert_eq!(nutation.len(), 1, "{name}: modes {:?}", analysis.modes);
+        let craft = dual_spin(&s, &s.equilibrium_state);
+        let lambda_p = craft.platform_nutation_frequency().abs();
+        assert!((nutation[0].im - lambda_p).abs() < 0.05 * lambda_p, "{name}: nutation at {} rad/s, |lambda_p| = {lambda_p}", nutation[0].im);
+        let (_, _, _, simulated) = prediction(&s, 10.0, 40.0);
+        assert!((nutation[0].re - simulated).abs() < 0.02 * simulated.abs(), "{name}: Re {} vs the run's {simulated:e}", nutation[0].re);
+        assert_eq!(nutation[0].re < 0.0, STABLE.contains(name), "{name}");
+    }
+}
+
+#[test]
 fn a_prolate_rotor_needs_the_platform_to_dissipate_fast_enough() {
     // Both dampers on the prolate-rotor craft; the rotor's viscosity sets the share.
     // Eq. 13.86 decides, from the dissipation the run shows, and the run agrees.

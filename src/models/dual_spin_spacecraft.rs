@@ -11,7 +11,7 @@
 use nalgebra::Vector3;
 
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, normalize_quaternion, quaternion_derivative};
-use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
 use crate::models::shared::norm_or_zero;
 use crate::scalar::{Scalar, atan2, c};
 
@@ -195,6 +195,26 @@ impl Model for DualSpinSpacecraft {
 
     fn check_state(&self, x: &[f64]) -> Result<(), String> {
         check_quaternion(&x[state::q1..=state::q4])
+    }
+
+    /// About a steady spin: the oscillation of the lateral rates is the nutation, and a
+    /// mode carried mostly by a sphere's relative rate is that damper's own decay.
+    fn mode_name(&self, _data: &DualSpinSpacecraftData, mode: &ModeShape) -> Option<&'static str> {
+        let p = mode.participation;
+        let largest = |from: usize| p[from].max(p[from + 1]).max(p[from + 2]);
+        let (body, platform_damper, rotor_damper) = (p[state::omega_x].max(p[state::omega_y]), largest(state::omega_dp_x), largest(state::omega_dr_x));
+        let significant = mode.re.hypot(mode.im) > 1e-9;
+        if !significant {
+            None
+        } else if mode.im > 0.0 && body >= platform_damper.max(rotor_damper) {
+            Some("nutation")
+        } else if platform_damper > body.max(rotor_damper) {
+            Some("platform damper")
+        } else if rotor_damper > body.max(platform_damper) {
+            Some("rotor damper")
+        } else {
+            None
+        }
     }
 }
 
