@@ -57,6 +57,24 @@ fn total_angular_momentum_is_constant_and_energy_too_once_the_motor_stops() {
 }
 
 #[test]
+fn ex13_5_starts_as_the_chapters_call_and_text_say() {
+    // ">> q0=quaternion(C)  q0 = 0.707106781186547 0 0 0.707106781186547", and
+    // "[0.1 -0.2 0.5 0 0 0 q0]" in the order (omega_r, omega, q).
+    let printed = [0.707106781186547, 0.0, 0.0, 0.707106781186547];
+    for (name, w_r, w) in [("ex13_5", [0.1, -0.2, 0.5], [0.0; 3]), ("ex13_5_text", [0.0; 3], [0.1, -0.2, 0.5])] {
+        let x = scenario(name).initial_state();
+        assert_eq!(&x[0..3], &w_r, "{name}");
+        assert_eq!(&x[3..6], &w, "{name}");
+        assert!(x[6..10].iter().zip(printed).all(|(a, b)| (a - b).abs() < 1e-15), "{name}: q0 {:?}", &x[6..10]);
+        assert_eq!(&x[10..14], &[0.0, 0.0, 0.0, 1.0], "{name}: the rotor axes start as the body axes");
+    }
+    // The model's defaults are the call's start.
+    let d = attitude::models::find("VscmgSpacecraft").unwrap().description;
+    let x = scenario("ex13_5").initial_state();
+    assert!(d.default_state().iter().zip(&x).all(|(a, b)| (a - b).abs() < 1e-15), "{:?} vs {x:?}", d.default_state());
+}
+
+#[test]
 fn the_energy_gained_is_the_motor_work() {
     // dT/dt = M_r . omega_r: integrate the motor power over the fine output grid by
     // Simpson's rule on each torque phase (the phases end on grid points).
