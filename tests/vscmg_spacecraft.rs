@@ -60,6 +60,7 @@ fn total_angular_momentum_is_constant_and_energy_too_once_the_motor_stops() {
 fn ex13_5_starts_as_the_chapters_call_and_text_say() {
     // ">> q0=quaternion(C)  q0 = 0.707106781186547 0 0 0.707106781186547", and
     // "[0.1 -0.2 0.5 0 0 0 q0]" in the order (omega_r, omega, q).
+    #[allow(clippy::approx_constant)] // the chapter's printed digits, not FRAC_1_SQRT_2
     let printed = [0.707106781186547, 0.0, 0.0, 0.707106781186547];
     for (name, w_r, w) in [("ex13_5", [0.1, -0.2, 0.5], [0.0; 3]), ("ex13_5_text", [0.0; 3], [0.1, -0.2, 0.5])] {
         let x = scenario(name).initial_state();
