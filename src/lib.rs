@@ -14,6 +14,7 @@ pub mod declare;
 pub mod docs;
 pub mod energy_sink;
 pub mod environment;
+pub mod flight_modes;
 pub mod format;
 pub mod inertia;
 pub mod integrator;

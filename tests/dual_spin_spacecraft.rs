@@ -11,7 +11,7 @@ use attitude::models::dual_spin_spacecraft::{output, state};
 use attitude::scenario::{Scenario, Trajectory, builtin, initial_plant, run};
 use attitude::simulator::Plant;
 use nalgebra::Vector3;
-use support::reference::extrapolated_piecewise;
+use support::extrapolation::extrapolated_piecewise;
 
 const STABLE: [&str; 2] = ["dualspin_oblate_rotor", "dualspin_prolate_rotor_platform_damped"];
 const UNSTABLE: [&str; 2] = ["dualspin_prolate_rotor_rotor_damped", "explorer1"];

@@ -9,7 +9,8 @@ mod support;
 use attitude::integrator::Method;
 use attitude::scenario::{Scenario, Trajectory, builtin, run};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-use support::reference::{extrapolated_piecewise, integrate_piecewise};
+use support::extrapolation::extrapolated_piecewise;
+use support::reference::integrate;
 
 const SCENARIOS: [&str; 4] = ["ex13_5", "ex13_5_text", "ex13_5_400", "ex13_5_text_400"];
 /// Motor torque of Table 13.6 on [0, 5), [5, 10) and after 10 s, body axes [N m].
@@ -237,36 +238,38 @@ fn ex13_5_relative_rates_have_the_means_the_text_describes() {
 }
 
 /// The chapter's listing (Table 13.6) as printed: eq. 13.70 without the spacecraft's
-/// rate, J_r fixed in body axes. State (omega_r, omega, q) as the call orders it.
-fn table_13_6(t: f64, x: &[f64], dx: &mut [f64]) {
+/// rate, J_r fixed in body axes. State (omega_r, omega, q) as the call orders it, then
+/// the integral of omega_r [deg] for its mean.
+fn table_13_6(mr: Vector3<f64>, x: &[f64]) -> Vec<f64> {
     let j = Matrix3::from_diagonal(&Vector3::from(J));
     let jr = Matrix3::new(50.0, -10.0, 0.0, -10.0, 100.0, 15.0, 0.0, 15.0, 250.0);
-    let mr = if t < 5.0 { Vector3::from(MOTOR[0]) } else if t < 10.0 { Vector3::from(MOTOR[1]) } else { Vector3::zeros() };
     let wr = Vector3::new(x[0], x[1], x[2]);
     let w = Vector3::new(x[3], x[4], x[5]);
     let dwr = jr.try_inverse().unwrap() * (mr - wr.cross(&(jr * wr)));
     let dw = -(j + jr).try_inverse().unwrap() * (w.cross(&(j * w)) + jr * (dwr + w.cross(&wr)) + (w + wr).cross(&(jr * (w + wr))));
     let q = [x[6], x[7], x[8], x[9]];
+    let mut dx = vec![0.0; 13];
     dx[..3].copy_from_slice(dwr.as_slice());
     dx[3..6].copy_from_slice(dw.as_slice());
     dx[6..10].copy_from_slice(&omega_matrix_times(&w, &q));
+    (0..3).for_each(|i| dx[10 + i] = x[i].to_degrees());
+    dx
 }
 
 #[test]
 fn the_described_means_are_those_of_the_chapters_listing_from_the_texts_start() {
     let s = std::f64::consts::FRAC_1_SQRT_2;
+    // Means over 5 s < t < 40 s, and the state at 40 s.
     let means = |x0: [f64; 10]| {
-        let mut x = x0;
-        let mut sum = [0.0; 3];
-        let n = 35_000;
-        for k in 0..5000 + n {
-            let t = k as f64 * 1e-3;
-            x = integrate_piecewise(|_, t, y, dy| table_13_6(t, y, dy), x, &[t, t + 1e-3], 1e-10);
-            if k >= 5000 {
-                (0..3).for_each(|i| sum[i] += x[i].to_degrees() / n as f64);
+        let mut x: Vec<f64> = x0.iter().copied().chain([0.0; 3]).collect();
+        let mut at_5 = vec![];
+        for (k, (t0, t1)) in [(0.0, 5.0), (5.0, 10.0), (10.0, 40.0)].into_iter().enumerate() {
+            x = integrate(|_, y| table_13_6(Vector3::from(MOTOR[k]), y), t0, &x, t1, 1e-11, &[1e-11; 13]);
+            if k == 0 {
+                at_5 = x[10..13].to_vec();
             }
         }
-        (sum, x)
+        ([0, 1, 2].map(|i| (x[10 + i] - at_5[i]) / 35.0), x)
     };
     let (text, x_end) = means([0.0, 0.0, 0.0, 0.1, -0.2, 0.5, s, 0.0, 0.0, s]);
     assert!((text[2] + 225.0).abs() < 1.0 && (text[1] + 22.5).abs() < 0.5 && text[0].abs() < 1.5, "listing, text's start: {text:?}");

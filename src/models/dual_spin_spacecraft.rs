@@ -12,7 +12,7 @@ use nalgebra::Vector3;
 
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, normalize_quaternion, quaternion_derivative};
 use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
-use crate::models::shared::norm_or_zero;
+use crate::models::shared::{check_positive, norm_or_zero};
 use crate::scalar::{Scalar, atan2, c};
 
 /// The dual-spin spacecraft with nutation dampers (S5 of the catalog).
@@ -50,7 +50,7 @@ crate::declare_model! {
     name: "DualSpinSpacecraft",
     description: "Dual-spin spacecraft: a platform and an axisymmetric rotor spinning about body z, with bearing \
                   friction, a bearing motor and an isotropic viscous (Kane) nutation damper on each body \
-                  (eq. 13.73-13.86). Defaults: a prolate craft with a prolate rotor and a despun, damped platform.",
+                  (13.73-13.86). Defaults: a prolate craft with a prolate rotor and a despun, damped platform.",
     documentation: include_str!("dual_spin_spacecraft.md"),
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 300.0, step_size: 0.1, tolerance: 1e-12 },
     parameters {
@@ -105,9 +105,7 @@ impl Model for DualSpinSpacecraft {
 
     fn data(&self, p: &Parameters) -> Result<DualSpinSpacecraftData, ParameterError> {
         for (name, v) in [("J_xx", p.J_xx), ("J_yy", p.J_yy), ("Jp_zz", p.Jp_zz)] {
-            if v <= 0.0 {
-                return Err(ParameterError(format!("{name} must be positive but is {}", crate::format::Short(v))));
-            }
+            check_positive(name, v)?;
         }
         if p.Jr_zz == 0.0 && p.Jd_r > 0.0 {
             return Err(ParameterError("a rotor damper (Jd_r > 0) needs a rotor (Jr_zz > 0)".to_string()));

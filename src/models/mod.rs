@@ -4,11 +4,15 @@
 //! wrote for it: `DESCRIPTION`, `Parameters`, `State` and the index modules
 //! (`rigid_spacecraft::state::omega_x` ...).
 
+pub mod aircraft_lateral;
+pub mod aircraft_longitudinal;
 pub mod dual_spin_spacecraft;
 pub mod rigid_spacecraft;
 pub mod shared;
 pub mod vscmg_spacecraft;
 
+pub use aircraft_lateral::{AircraftLateral, AircraftLateralData};
+pub use aircraft_longitudinal::{AircraftLongitudinal, AircraftLongitudinalData};
 pub use dual_spin_spacecraft::{DualSpinSpacecraft, DualSpinSpacecraftData};
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
 pub use vscmg_spacecraft::{VscmgSpacecraft, VscmgSpacecraftData};
@@ -41,7 +45,13 @@ const fn entry<M: Model + Default>() -> CatalogEntry {
 }
 
 /// Every model, in a fixed order.
-pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>(), entry::<VscmgSpacecraft>(), entry::<DualSpinSpacecraft>()];
+pub static CATALOG: &[CatalogEntry] = &[
+    entry::<RigidSpacecraft>(),
+    entry::<VscmgSpacecraft>(),
+    entry::<DualSpinSpacecraft>(),
+    entry::<AircraftLongitudinal>(),
+    entry::<AircraftLateral>(),
+];
 
 /// The catalog entry of the model called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {

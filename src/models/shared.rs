@@ -13,6 +13,19 @@ pub fn mat_vec<S: Scalar>(m: &Matrix3<f64>, v: &Vector3<S>) -> Vector3<S> {
     Vector3::new(row(0), row(1), row(2))
 }
 
+/// Radius of the sphere the aircraft models measure altitude from [m]: the EGM96
+/// reference (equatorial) radius, 6 378 136.3 m (the chapter's `rm` is 6378.14 km).
+pub const EARTH_RADIUS: f64 = crate::environment::ZonalGravity::EGM96.radius;
+
+/// Says why a parameter that must be a positive length, mass, area or speed is not.
+pub fn check_positive(name: &str, value: f64) -> Result<(), crate::model::ParameterError> {
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(crate::model::ParameterError(format!("{name} must be positive but is {}", crate::format::Short(value))))
+    }
+}
+
 /// |v|, with a zero derivative where v = 0: the norm has no derivative there, and a
 /// dual-number sqrt(0) would give NaN to every Jacobian that reads it.
 #[inline(always)]

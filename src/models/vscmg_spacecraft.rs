@@ -43,7 +43,7 @@ crate::declare_model! {
     model: VscmgSpacecraft,
     name: "VscmgSpacecraft",
     description: "Rigid spacecraft with a fully gimballed rigid rotor (variable-speed control moment gyroscope) \
-                  at its centre of mass, driven by a body-axis motor torque on the rotor (eq. 13.67-13.72). \
+                  at its centre of mass, driven by a body-axis motor torque on the rotor (13.67-13.72). \
                   Total angular momentum is conserved. Defaults are Example 13.5 as the chapter's call runs it, \
                   over its first torque phase (0-5 s).",
     documentation: include_str!("vscmg_spacecraft.md"),

@@ -14,6 +14,11 @@ pub static BUILTIN: &[(&str, &str)] = &[
     ("dualspin_oblate_rotor", include_str!("builtin/dualspin_oblate_rotor.toml")),
     ("dualspin_prolate_rotor_platform_damped", include_str!("builtin/dualspin_prolate_rotor_platform_damped.toml")),
     ("dualspin_prolate_rotor_rotor_damped", include_str!("builtin/dualspin_prolate_rotor_rotor_damped.toml")),
+    ("ex13_7a", include_str!("builtin/ex13_7a.toml")),
+    ("ex13_7b", include_str!("builtin/ex13_7b.toml")),
+    ("ex13_8", include_str!("builtin/ex13_8.toml")),
+    ("ex13_9", include_str!("builtin/ex13_9.toml")),
+    ("ex13_10", include_str!("builtin/ex13_10.toml")),
 ];
 
 /// The TOML text of a built-in scenario.

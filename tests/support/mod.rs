@@ -2,6 +2,8 @@
 #![allow(dead_code)]
 
 pub mod elliptic;
+pub mod extrapolation;
+pub mod flight;
 pub mod reference;
 
 use attitude::integrator::Method;
