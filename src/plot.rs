@@ -61,6 +61,15 @@ fn axis_text(label: &str, unit: &str) -> String {
     if unit == crate::units::DIMENSIONLESS { label.to_string() } else { format!("{label} ({unit})") }
 }
 
+/// (v - v(0)) / |v(0)| of a panel's values: how much a variable changed from the start.
+fn relative_change(name: &str, values: Vec<f64>) -> Result<Vec<f64>, String> {
+    let start = values[0];
+    if start == 0.0 || !start.is_finite() {
+        return Err(format!("{name} starts at {start}, so its relative change cannot be drawn"));
+    }
+    Ok(values.iter().map(|v| (v - start) / start.abs()).collect())
+}
+
 /// Draws `panels` of `trajectory` into a PNG at `path`; `title` heads the figure.
 pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[PlotPanel]) -> Result<(), String> {
     register_font();
@@ -93,7 +102,8 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
         let mut unit = String::new();
         for name in &panel.variables {
             let (ys, shown) = axis(trajectory, name, panel.unit.as_deref(), &rows)?;
-            unit = shown;
+            let ys = if panel.relative { relative_change(name, ys)? } else { ys };
+            unit = if panel.relative { crate::units::DIMENSIONLESS.to_string() } else { shown };
             series.push((name.clone(), xs.iter().copied().zip(ys).collect::<Vec<_>>()));
         }
         let (x0, x1) = match &panel.x {
@@ -101,7 +111,10 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
             None => (xs[0], xs[xs.len() - 1].max(xs[0] + 1e-9)),
         };
         let (lo, hi) = padded_range(series.iter().flat_map(|(_, pts)| pts.iter().map(|p| &p.1)))?;
-        let label = panel.label.clone().unwrap_or_else(|| panel.variables.join(", "));
+        let mut label = panel.label.clone().unwrap_or_else(|| panel.variables.join(", "));
+        if panel.relative {
+            label.push_str(", change relative to the start");
+        }
         let mut chart = ChartBuilder::on(area)
             .margin(12)
             .x_label_area_size(40)
@@ -111,17 +124,21 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
         chart
             .configure_mesh()
             .x_desc(x_text)
+            .y_label_formatter(&|v| tick_label(*v, lo, hi))
             .y_desc(axis_text(&label, &unit))
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(|e| e.to_string())?;
         for (k, (name, pts)) in series.into_iter().enumerate() {
             let color = COLORS[k % COLORS.len()];
-            chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                .map_err(|e| e.to_string())?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            let pixels: Vec<(i32, i32)> = pts.iter().map(|p| chart.backend_coord(p)).collect();
+            let runs = smooth_runs(&pixels);
+            for (r, run) in runs.iter().enumerate() {
+                let drawn = chart.draw_series(LineSeries::new(pts[run.clone()].iter().copied(), color.stroke_width(2))).map_err(|e| e.to_string())?;
+                if r == 0 {
+                    drawn.label(name.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                }
+            }
         }
         chart
             .configure_series_labels()
@@ -133,4 +150,70 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
     }
     root.present().map_err(|e| e.to_string())?;
     Ok(())
+}
+
+/// A y tick label with as many digits as ticks about a tenth of `lo..hi` apart need
+/// (more if the tick itself has them), in scientific notation for very small or very
+/// large values, so that a panel of relative changes near 1e-5 does not read "-0.0" on
+/// every tick.
+fn tick_label(v: f64, lo: f64, hi: f64) -> String {
+    let step = ((hi - lo) / 10.0).abs().max(f64::MIN_POSITIVE);
+    if v.abs() <= 1e-6 * step {
+        return "0".to_string();
+    }
+    let magnitude = lo.abs().max(hi.abs());
+    let scientific = magnitude > 0.0 && !(1e-3..1e6).contains(&magnitude);
+    let first = if scientific { magnitude.log10().floor() - step.log10().floor() } else { -step.log10().floor() };
+    let label = |digits: usize| if scientific { format!("{v:.digits$e}") } else { format!("{v:.digits$}") };
+    let first = first.clamp(0.0, 12.0) as usize;
+    (first..=12).map(label).find(|s| s.parse::<f64>().is_ok_and(|p| (p - v).abs() <= 1e-6 * step)).unwrap_or_else(|| label(12))
+}
+
+/// Index ranges of a polyline (in pixels) that turn by at most 90 degrees at every
+/// vertex, overlapping by one point. A line wider than one pixel is drawn as a
+/// polygon with mitred joins, and a sharper turn (a fast oscillation sampled a few
+/// times per pixel) would mitre into a spike far outside the panel.
+fn smooth_runs(pixels: &[(i32, i32)]) -> Vec<std::ops::Range<usize>> {
+    let mut runs = Vec::new();
+    let mut start = 0;
+    let mut previous: Option<(i64, i64)> = None;
+    for i in 1..pixels.len() {
+        let step = (i64::from(pixels[i].0 - pixels[i - 1].0), i64::from(pixels[i].1 - pixels[i - 1].1));
+        if step == (0, 0) {
+            continue;
+        }
+        if let Some(p) = previous
+            && p.0 * step.0 + p.1 * step.1 < 0
+        {
+            runs.push(start..i);
+            start = i - 1;
+        }
+        previous = Some(step);
+    }
+    runs.push(start..pixels.len());
+    runs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{smooth_runs, tick_label};
+
+    #[test]
+    fn tick_labels_show_the_digits_the_range_needs() {
+        assert_eq!(tick_label(15126.2, 15126.05, 15126.25), "15126.20");
+        assert_eq!(tick_label(-1.2e-5, -1.4e-5, 1e-6), "-1.2e-5");
+        assert_eq!(tick_label(40.0, 0.0, 45.0), "40");
+        assert_eq!(tick_label(0.25, 0.0, 0.5), "0.25");
+        assert_eq!(tick_label(2.5, 0.0, 25.0), "2.5");
+        assert_eq!(tick_label(3.4e-21, -1.4e-5, 1e-6), "0");
+    }
+
+    #[test]
+    fn a_polyline_breaks_where_it_turns_back() {
+        // Right, right, then back left: two runs sharing the turning point.
+        assert_eq!(smooth_runs(&[(0, 0), (5, 0), (10, 1), (4, 1)]), vec![0..3, 2..4]);
+        // A right-angle turn and repeated points do not break it.
+        assert_eq!(smooth_runs(&[(0, 0), (5, 0), (5, 0), (5, 5)]), vec![0..4]);
+        assert_eq!(smooth_runs(&[(0, 0)]), vec![0..1]);
+    }
 }

@@ -6,16 +6,20 @@
 
 pub mod aircraft_lateral;
 pub mod aircraft_longitudinal;
+pub mod dual_spin_spacecraft;
+pub mod inertia_coupled_aircraft;
+pub mod launch_vehicle_tvc;
 pub mod rigid_spacecraft;
 pub mod shared;
+pub mod vscmg_spacecraft;
 
 pub use aircraft_lateral::{AircraftLateral, AircraftLateralData};
 pub use aircraft_longitudinal::{AircraftLongitudinal, AircraftLongitudinalData};
-pub mod inertia_coupled_aircraft;
-pub mod launch_vehicle_tvc;
+pub use dual_spin_spacecraft::{DualSpinSpacecraft, DualSpinSpacecraftData};
 pub use inertia_coupled_aircraft::{InertiaCoupledAircraft, InertiaCoupledAircraftData};
 pub use launch_vehicle_tvc::{LaunchVehicleTvc, LaunchVehicleTvcData};
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
+pub use vscmg_spacecraft::{VscmgSpacecraft, VscmgSpacecraftData};
 
 use crate::model::{Model, ModelDescription};
 use crate::simulator::{Plant, PlantError, Simulator};
@@ -47,6 +51,8 @@ const fn entry<M: Model + Default>() -> CatalogEntry {
 /// Every model, in a fixed order.
 pub static CATALOG: &[CatalogEntry] = &[
     entry::<RigidSpacecraft>(),
+    entry::<VscmgSpacecraft>(),
+    entry::<DualSpinSpacecraft>(),
     entry::<AircraftLongitudinal>(),
     entry::<AircraftLateral>(),
     entry::<LaunchVehicleTvc>(),

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod elliptic;
+pub mod extrapolation;
 pub mod flight;
 pub mod reference;
 
