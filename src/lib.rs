@@ -13,6 +13,7 @@ pub mod controllers;
 pub mod csv;
 pub mod declare;
 pub mod docs;
+pub mod energy_sink;
 pub mod environment;
 pub mod flight_modes;
 pub mod format;

@@ -25,6 +25,9 @@
 //! label = "Body rate"       # optional text of the vertical axis
 //! time_range = [0.0, 2.0]   # optional: only this part of the run (s)
 //! # x = "h"                 # optional: against this variable instead of time (x_unit, x_label)
+//! [[plot]]
+//! variables = ["T_rot", "H_norm"]
+//! relative = true           # optional: (v - v(0)) / |v(0)| instead of v
 //! ```
 //!
 //! An input keeps its value until a later entry names it; each `at` is an exact
@@ -97,6 +100,11 @@ pub struct PlotPanel {
     pub variables: Vec<String>,
     /// Display unit: `deg` or `deg/s` converts from radians, `km` from metres; absent keeps SI.
     pub unit: Option<String>,
+    /// Draw each variable's change relative to its start, (v - v(0)) / |v(0)|, so that
+    /// quantities of different units share a panel (an energy that falls beside an
+    /// angular momentum that stays).
+    #[serde(default)]
+    pub relative: bool,
     /// Text of the vertical axis, before the unit (the variable names when absent).
     pub label: Option<String>,
     /// The variable of the horizontal axis, when it is not time (a speed against altitude).
