@@ -85,11 +85,12 @@ pub fn log_categories() -> String {
 pub fn range_attributes(layout: &Layout, slot: Slot) -> String {
     let Some(v) = layout.variable(slot) else { return String::new() };
     let mut x = String::new();
+    // An Integer's bounds are written as integers (xs:int), a Real's round-trip.
     if v.min.is_finite() {
-        x += &format!(" min=\"{}\"", number(v.min));
+        x += &format!(" min=\"{}\"", start_value(v.ty, v.min));
     }
     if v.max.is_finite() {
-        x += &format!(" max=\"{}\"", number(v.max));
+        x += &format!(" max=\"{}\"", start_value(v.ty, v.max));
     }
     x
 }

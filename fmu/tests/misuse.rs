@@ -99,7 +99,7 @@ fn instantiate_refuses_a_wrong_guid_type_or_name_with_one_sentence() {
     let log = Capture::new();
     let cases: [(&str, fmi2String, fmi2Type, fmi2String, &[&str]); 4] = [
         // A '%' in the GUID proves the message is never used as a format string.
-        ("wrong GUID", c"inst".as_ptr(), fmi2CoSimulation, c"{%s%n%s-bogus}".as_ptr(), &["{%s%n%s-bogus}", "expected fmuGUID", &guid_of(&xml)]),
+        ("wrong GUID", c"inst".as_ptr(), fmi2CoSimulation, c"{%s%n%s-bogus}".as_ptr(), &["{%s%n%s-bogus}", "expected fmuGUID to be the GUID of one of", MODEL]),
         ("NULL GUID", c"inst".as_ptr(), fmi2CoSimulation, null(), &["fmuGUID"]),
         ("unknown interface", c"inst".as_ptr(), 7, guid.as_ptr(), &["fmuType", "but it was 7"]),
         ("empty name", c"".as_ptr(), fmi2CoSimulation, guid.as_ptr(), &["instanceName"]),

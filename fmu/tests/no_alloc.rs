@@ -68,7 +68,7 @@ fn set_step_get_do_not_allocate() {
             assert_eq!(fmi2EnterInitializationMode(c), ok);
             assert_eq!(fmi2ExitInitializationMode(c), ok);
             let layout = attitude_fmu::fmi2::common::layout(d);
-            let all: Vec<u32> = (0..layout.count() as u32).collect();
+            let all: Vec<u32> = layout.all().filter(|(_, s)| layout.ty(*s) == attitude::model::VariableType::Real).map(|(vr, _)| vr).collect();
             let inputs: Vec<u32> = (0..d.inputs.len()).map(|i| layout.vr(Slot::Input(i))).collect();
             let mut y = vec![0.0; all.len()];
             let u = vec![0.25; inputs.len()];

@@ -4,7 +4,7 @@
 //! serialized state with any corrupt field is refused with one sentence when it is
 //! read, never accepted to fail later; directional and adjoint derivatives are the
 //! exact Jacobian, checked against central differences of the FMU's own
-//! evaluations to 1e-6 relative.
+//! evaluations (fourth order) to 1e-6 relative.
 
 mod common;
 
@@ -412,22 +412,31 @@ fn directional_and_adjoint_derivatives_are_the_exact_jacobian() {
                     d.derivatives_at(t, x);
                     d.get(&unknowns)
                 };
+                // Fourth-order central differences (truncation O(h^4), so 1e-6 is the
+                // Jacobian's error, not the difference scheme's).
                 for j in 0..knowns.len() {
                     let nominal = if j < xs.len() { dd.states[j].nominal } else { dd.inputs[j - xs.len()].nominal };
-                    let step = 1e-6 * nominal;
-                    let (mut xp, mut xm, mut up, mut um) = (x0.clone(), x0.clone(), u0.clone(), u0.clone());
-                    if j < xs.len() {
-                        xp[j] += step;
-                        xm[j] -= step;
-                    } else {
-                        up[j - xs.len()] += step;
-                        um[j - xs.len()] -= step;
-                    }
-                    let (fp, fm) = (eval(&xp, &up), eval(&xm, &um));
+                    let value = if j < xs.len() { x0[j] } else { u0[j - xs.len()] };
+                    // Small against the value itself too: a norm of a near-zero vector
+                    // curves on the scale of the vector.
+                    let step = 1e-4 * value.abs().clamp(1e-2 * nominal, nominal);
+                    let at = |k: f64| {
+                        let (mut x, mut u) = (x0.clone(), u0.clone());
+                        if j < xs.len() { x[j] += k * step } else { u[j - xs.len()] += k * step }
+                        eval(&x, &u)
+                    };
+                    let (p2, p1, m1, m2) = (at(2.0), at(1.0), at(-1.0), at(-2.0));
                     for i in 0..unknowns.len() {
-                        let fd = (fp[i] - fm[i]) / (2.0 * step);
+                        let fd = (-p2[i] + 8.0 * p1[i] - 8.0 * m1[i] + m2[i]) / (12.0 * step);
                         let ex = exact[j][i];
-                        assert!((ex - fd).abs() <= 1e-6 * ex.abs().max(1e-3), "{what}: d(vr {})/d(vr {}) = {ex:e}, central difference {fd:e}", unknowns[i], knowns[j]);
+                        // 1e-6 relative, plus the rounding of the four evaluations.
+                        let rounding = 10.0 * f64::EPSILON * p1[i].abs().max(m1[i].abs()).max(1.0) / step;
+                        assert!(
+                            (ex - fd).abs() <= 1e-6 * ex.abs().max(1e-3) + rounding,
+                            "{what}: d(vr {})/d(vr {}) = {ex:e}, central difference {fd:e}",
+                            unknowns[i],
+                            knowns[j]
+                        );
                     }
                 }
                 eval(&x0, &u0);

@@ -77,22 +77,7 @@ impl Model for AttitudePdController {
     type Data = AttitudePdData;
 
     fn data(&self, p: &Parameters) -> Result<AttitudePdData, ParameterError> {
-        let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
-        let (omega_n, zeta) = (p.omega_n, p.zeta);
-        if !(omega_n > 0.0) {
-            return Err(ParameterError(format!("omega_n must be > 0 rad/s but is {omega_n:?}")));
-        }
-        if !(zeta >= 0.0) {
-            return Err(ParameterError(format!("zeta must be >= 0 but is {zeta:?}")));
-        }
-        let r = [p.q1_ref, p.q2_ref, p.q3_ref, p.q4_ref];
-        let norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if !(norm > 1e-6) {
-            return Err(ParameterError(format!("the reference quaternion ({:?}, {:?}, {:?}, {:?}) is not a rotation", r[0], r[1], r[2], r[3])));
-        }
-        let kp = 2.0 * omega_n * omega_n;
-        let kd = 2.0 * zeta * omega_n;
-        Ok(AttitudePdData { j_kp: j * kp, j_kd: j * kd, reference_conjugate: [-r[0] / norm, -r[1] / norm, -r[2] / norm, r[3] / norm] })
+        gains(tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz), p.omega_n, p.zeta, [p.q1_ref, p.q2_ref, p.q3_ref, p.q4_ref])
     }
 
     fn derivatives<S: Scalar>(&self, _d: &AttitudePdData, _t: S, _x: &[S], _u: &[S], _dx: &mut [S]) {}
@@ -108,10 +93,28 @@ impl Model for AttitudePdController {
     }
 }
 
+/// The PD law's gains and unit reference from its parameters (shared with the
+/// reaction-wheel controller).
+pub(super) fn gains(j: Matrix3<f64>, omega_n: f64, zeta: f64, r: [f64; 4]) -> Result<AttitudePdData, ParameterError> {
+    if !(omega_n > 0.0) {
+        return Err(ParameterError(format!("omega_n must be > 0 rad/s but is {omega_n:?}")));
+    }
+    if !(zeta >= 0.0) {
+        return Err(ParameterError(format!("zeta must be >= 0 but is {zeta:?}")));
+    }
+    let norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !(norm > 1e-6) {
+        return Err(ParameterError(format!("the reference quaternion ({:?}, {:?}, {:?}, {:?}) is not a rotation", r[0], r[1], r[2], r[3])));
+    }
+    let kp = 2.0 * omega_n * omega_n;
+    let kd = 2.0 * zeta * omega_n;
+    Ok(AttitudePdData { j_kp: j * kp, j_kd: j * kd, reference_conjugate: [-r[0] / norm, -r[1] / norm, -r[2] / norm, r[3] / norm] })
+}
+
 /// Vector and scalar part of conj(q_ref) ⊗ q, with `a` = conj(q_ref), in the
 /// product convention of [`crate::kinematics::quaternion_multiply`] (C(a ⊗ b) = C(b) C(a)),
 /// here C(e) = C(q) C(q_ref)^T.
-fn error_quaternion<S: Scalar>(a: &[f64; 4], q: &[S; 4]) -> (Vector3<S>, S) {
+pub(super) fn error_quaternion<S: Scalar>(a: &[f64; 4], q: &[S; 4]) -> (Vector3<S>, S) {
     let va = Vector3::new(c::<S>(a[0]), c::<S>(a[1]), c::<S>(a[2]));
     let vq = Vector3::new(q[0], q[1], q[2]);
     let a4 = c::<S>(a[3]);
@@ -119,7 +122,7 @@ fn error_quaternion<S: Scalar>(a: &[f64; 4], q: &[S; 4]) -> (Vector3<S>, S) {
     (v, a4 * q[3] - va.dot(&vq))
 }
 
-fn mat_vec<S: Scalar>(m: &Matrix3<f64>, v: &Vector3<S>) -> Vector3<S> {
+pub(super) fn mat_vec<S: Scalar>(m: &Matrix3<f64>, v: &Vector3<S>) -> Vector3<S> {
     let row = |r: usize| c::<S>(m[(r, 0)]) * v.x + c::<S>(m[(r, 1)]) * v.y + c::<S>(m[(r, 2)]) * v.z;
     Vector3::new(row(0), row(1), row(2))
 }

@@ -8,13 +8,15 @@
 //! (`attitude fmu --system` writes such loops as SSP packages).
 
 pub mod attitude_pd;
+pub mod reaction_wheel;
 
 pub use attitude_pd::{AttitudePdController, AttitudePdData};
+pub use reaction_wheel::{ReactionWheelController, ReactionWheelData};
 
 use crate::models::{CatalogEntry, entry};
 
 /// Every controller, in a fixed order.
-pub static CATALOG: &[CatalogEntry] = &[entry::<AttitudePdController>()];
+pub static CATALOG: &[CatalogEntry] = &[entry::<AttitudePdController>(), entry::<ReactionWheelController>()];
 
 /// The controller called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {

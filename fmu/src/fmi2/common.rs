@@ -102,7 +102,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         };
         let wanted = unsafe { text(fmuGUID) }.ok_or("expected an fmuGUID but it was NULL.")?;
         let entry = catalog::find_by_token(&wanted)
-            .ok_or_else(|| format!("expected fmuGUID to be one of {} but it was {wanted}.", catalog::known_tokens()))?;
+            .ok_or_else(|| format!("expected fmuGUID to be {} but it was {wanted}.", catalog::known_tokens()))?;
         let log = logger();
         let location = unsafe { text(fmuResourceLocation) };
         let resources = resources::from_fmi2_uri(location.as_deref()).unwrap_or_else(|warning| {

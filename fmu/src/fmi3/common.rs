@@ -76,7 +76,7 @@ unsafe fn instantiate(
         }
         let token = unsafe { text(instantiationToken) }.ok_or("expected an instantiationToken but it was NULL.")?;
         let entry = catalog::find_by_token(&token)
-            .ok_or_else(|| format!("expected instantiationToken to be one of {} but it was {token}.", catalog::known_tokens()))?;
+            .ok_or_else(|| format!("expected instantiationToken to be {} but it was {token}.", catalog::known_tokens()))?;
         extra()?;
         let resources = resources::from_fmi3_path(unsafe { text(resourcePath) }.as_deref());
         let instance = Instance::new(entry, layout(entry.description), token, interface, logger(), resources)?;
