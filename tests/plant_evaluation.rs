@@ -1,12 +1,14 @@
-//! The evaluations Model Exchange and directional derivatives are built on, for every
-//! model and controller: `peek_outputs` is a pure function of (t, x, u, p) that does
-//! not move the unwrapped-angle reference, `derivatives` is the integrator's
-//! right-hand side, `linearize` agrees with central differences, a model without
-//! states steps in time only, and the refusals name their real cause.
+//! What the FMU's Model Exchange and FMU states rely on, for every model and
+//! controller: `peek_outputs` is a pure function of (t, x, u, p) that does not move
+//! the unwrapped-angle reference, a model without states steps in time only, the
+//! refusals name their real cause, and a restore checks every field. (Derivatives and
+//! Jacobians are checked against differences by tests/conformance.rs and, through the
+//! FMU, by fmu/tests/states_and_derivatives.rs.)
 
 use attitude::integrator::{MIN_RELATIVE_TOLERANCE, Method};
 use attitude::models::CatalogEntry;
 use attitude::{Plant, PlantError};
+
 
 fn every_entry() -> impl Iterator<Item = &'static CatalogEntry> {
     attitude::models::CATALOG.iter().chain(attitude::controllers::CATALOG)
@@ -45,73 +47,6 @@ fn peek_outputs_is_pure_and_outputs_moves_the_reference() {
 }
 
 #[test]
-fn derivatives_are_the_integrators_right_hand_side() {
-    // One explicit Euler step of the derivative agrees with the integrated state to
-    // second order in h.
-    for entry in every_entry() {
-        let mut p = perturbed(entry);
-        // A first tiny step projects the state onto its manifold (a unit quaternion),
-        // which the next step would otherwise do before integrating.
-        p.step(1e-9).unwrap();
-        let n = entry.description.states.len();
-        let x0 = p.state().to_vec();
-        let mut dx = vec![0.0; n];
-        p.derivatives(&mut dx).unwrap();
-        assert!(dx.iter().all(|v| v.is_finite()), "{entry:?}");
-        let h = 1e-4;
-        p.set_method(Method::Dopri5 { rtol: 1e-12 }).unwrap();
-        p.step(h).unwrap();
-        for i in 0..n {
-            let euler = x0[i] + h * dx[i];
-            let scale = entry.description.states[i].nominal;
-            assert!((p.state()[i] - euler).abs() <= 1e-6 * scale, "{entry:?} state {i}: {} vs {euler}", p.state()[i]);
-        }
-    }
-}
-
-#[test]
-fn linearize_agrees_with_central_differences() {
-    for entry in every_entry() {
-        let mut p = perturbed(entry);
-        let d = entry.description;
-        let lin = p.linearize().unwrap();
-        let (nx, nu, ny) = (d.states.len(), d.inputs.len(), d.outputs.len());
-        let eval = |x: &[f64], u: &[f64]| {
-            let mut q = (entry.create)().unwrap();
-            q.set_state(x).unwrap();
-            q.set_inputs(u).unwrap();
-            let (mut dx, mut y) = (vec![0.0; nx], vec![0.0; ny]);
-            q.derivatives(&mut dx).unwrap();
-            q.peek_outputs(&mut y);
-            (dx, y)
-        };
-        for k in 0..nx + nu {
-            let (mut xp, mut xm, mut up, mut um) = (p.state().to_vec(), p.state().to_vec(), p.inputs().to_vec(), p.inputs().to_vec());
-            let step = if k < nx { 1e-6 * d.states[k].nominal } else { 1e-6 * d.inputs[k - nx].nominal };
-            if k < nx {
-                xp[k] += step;
-                xm[k] -= step;
-            } else {
-                up[k - nx] += step;
-                um[k - nx] -= step;
-            }
-            let ((fp, yp), (fm, ym)) = (eval(&xp, &up), eval(&xm, &um));
-            let column = |i: usize, plus: &[f64], minus: &[f64]| (plus[i] - minus[i]) / (2.0 * step);
-            for i in 0..nx {
-                let exact = if k < nx { lin.a[(i, k)] } else { lin.b[(i, k - nx)] };
-                let fd = column(i, &fp, &fm);
-                assert!((exact - fd).abs() <= 1e-6 * exact.abs().max(1e-3), "{entry:?} d(dx{i})/d({k}): {exact} vs {fd}");
-            }
-            for i in 0..ny {
-                let exact = if k < nx { lin.c[(i, k)] } else { lin.d[(i, k - nx)] };
-                let fd = column(i, &yp, &ym);
-                assert!((exact - fd).abs() <= 1e-6 * exact.abs().max(1e-3), "{entry:?} d(y{i})/d({k}): {exact} vs {fd}");
-            }
-        }
-    }
-}
-
-#[test]
 fn a_model_without_states_steps_in_time_only() {
     for entry in every_entry().filter(|e| e.description.states.is_empty()) {
         let mut p = perturbed(entry);
@@ -140,18 +75,25 @@ fn a_tolerance_no_step_can_meet_is_refused_when_set() {
 
 #[test]
 fn an_overflowing_step_says_it_overflows() {
+    // Torques of 1e308 overflow a rigid body's rates within a step; a model whose
+    // inputs saturate or enter only through bounded functions may take the step.
+    let mut failed = 0;
     for entry in attitude::models::CATALOG.iter().filter(|e| !e.description.inputs.is_empty()) {
         let mut p = (entry.create)().unwrap();
         let u = vec![1e308; entry.description.inputs.len()];
-        p.set_inputs(&u).unwrap();
+        if p.set_inputs(&u).is_err() {
+            continue;
+        }
         let before = p.snapshot();
-        let e = p.step(0.01).unwrap_err();
+        let Err(e) = p.step(0.01) else { continue };
+        failed += 1;
         let m = e.to_string();
         assert!(matches!(e, PlantError::Integration(_)), "{entry:?}: {m}");
         assert!(m.contains("overflow") || m.contains("not finite"), "{entry:?}: {m}");
         assert!(!m.contains("too small"), "{m}");
         assert_eq!(p.snapshot(), before, "{entry:?}: a failed step changed the plant");
     }
+    assert!(failed > 0, "no model overflowed, so nothing was checked");
 }
 
 #[test]

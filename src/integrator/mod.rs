@@ -78,11 +78,11 @@ pub struct Stats {
     pub evaluations: u64,
 }
 
-/// Smallest relative tolerance DP5(4) accepts: 100 ulps of 1. The rounding errors of
-/// one step's seven stages are a few ulps of the state, so an error estimate below
-/// this says nothing and a step-size controller chasing it only shrinks the step
-/// until the time resolution runs out.
-pub const MIN_RELATIVE_TOLERANCE: f64 = 100.0 * f64::EPSILON;
+/// Smallest relative tolerance DP5(4) accepts: 10 ulps of 1, the limit of Hairer's
+/// DOPRI5. The rounding errors of one step's seven stages are a few ulps of the
+/// state, so an error estimate below this says nothing and a step-size controller
+/// chasing it only shrinks the step until the time resolution runs out.
+pub const MIN_RELATIVE_TOLERANCE: f64 = 10.0 * f64::EPSILON;
 
 /// Largest number of internal steps in one advance before it gives up.
 pub const MAX_STEPS_PER_ADVANCE: u64 = 1_000_000;
