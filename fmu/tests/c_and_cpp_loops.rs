@@ -54,8 +54,9 @@ fn loops() -> Vec<(&'static CatalogEntry, &'static CatalogEntry)> {
     found
 }
 
-/// The 20 value references the programs take: the plant's measured signals and
-/// torques, the controller's inputs and outputs, by name (the same in FMI 2 and 3).
+/// The arguments after STEPS: the number of commands N, then the plant's measured
+/// signals and commanded inputs, the controller's inputs and outputs, by name (the same
+/// in FMI 2 and 3), then every state of the plant (the C++ program integrates them).
 fn value_references(plant: &CatalogEntry, controller: &CatalogEntry) -> Vec<String> {
     let (pl, cl) = (attitude_fmu::fmi2::common::layout(plant.description), attitude_fmu::fmi2::common::layout(controller.description));
     let by_name = |l: &attitude_fmu::variables::Layout, name: &str| l.all().find(|(_, s)| l.name(*s) == name).map(|(vr, _)| vr).unwrap();
@@ -64,8 +65,9 @@ fn value_references(plant: &CatalogEntry, controller: &CatalogEntry) -> Vec<Stri
     v.extend(cd.outputs.iter().map(|x| by_name(&pl, x.name)));
     v.extend((0..cd.inputs.len()).map(|i| cl.vr(Slot::Input(i))));
     v.extend((0..cd.outputs.len()).map(|i| cl.vr(Slot::Output(i))));
-    assert_eq!(v.len(), 20, "the programs are written for 7 measured signals and 3 commands");
-    v.iter().map(u32::to_string).collect()
+    assert_eq!(cd.inputs.len(), 7, "the programs are written for 7 measured signals (rates and quaternion)");
+    v.extend((0..plant.description.states.len()).map(|i| pl.vr(Slot::State(i))));
+    std::iter::once(cd.outputs.len().to_string()).chain(v.iter().map(u32::to_string)).collect()
 }
 
 fn run(exe: &Path) {

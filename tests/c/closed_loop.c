@@ -8,8 +8,10 @@
  * into fresh instances and runs the second half again: the two ends must be equal
  * bit for bit. The loop must bring the attitude to the reference.
  *
- * usage: closed_loop LIB PLANT_GUID CONTROLLER_GUID STEPS
- *            PLANT_MEASURED_VR x7 PLANT_TORQUE_VR x3 CTRL_INPUT_VR x7 CTRL_OUTPUT_VR x3
+ * usage: closed_loop LIB PLANT_GUID CONTROLLER_GUID STEPS N
+ *            PLANT_MEASURED_VR x7 PLANT_COMMAND_VR xN CTRL_INPUT_VR x7 CTRL_OUTPUT_VR xN
+ * (7 measured signals: the body rates and the quaternion; N <= 4 commands; further
+ * arguments are ignored.)
  * prints: fmi2_... and fmi3_... key=value pairs; exit 0 when every check passed.
  */
 
@@ -153,20 +155,21 @@ static void load3(ptr c, const char *buffer, size_t n)
 }
 static void release3(ptr c) { ((free_t)sym("fmi3FreeInstance"))(c); }
 
-static unsigned plant_measured[7], plant_torque[3], ctrl_in[7], ctrl_out[3];
+static unsigned plant_measured[7], plant_torque[4], ctrl_in[7], ctrl_out[4];
+static size_t commands;
 
 /* Steps `from` to `to` of the loop; the plant's measured values end in `y`. */
 static void run(const api *a, ptr plant, ptr ctrl, int from, int to, double y[7])
 {
-    double m[3];
+    double m[4];
     int k;
     for (k = from; k < to; k++) {
         double t = k * 0.01;
         a->get(plant, plant_measured, 7, y);
         a->set(ctrl, ctrl_in, 7, y);
         a->step(ctrl, t, 0.01);
-        a->get(ctrl, ctrl_out, 3, m);
-        a->set(plant, plant_torque, 3, m);
+        a->get(ctrl, ctrl_out, commands, m);
+        a->set(plant, plant_torque, commands, m);
         a->step(plant, t, 0.01);
     }
     a->get(plant, plant_measured, 7, y);
@@ -219,8 +222,9 @@ int main(int argc, char **argv)
     static const api fmi3 = {3, create3, get3, set3, step3, save3, load3, release3};
     int i, steps;
 
-    if (argc != 5 + 20) {
-        fprintf(stderr, "usage: %s LIB PLANT_GUID CONTROLLER_GUID STEPS VR x20\n", argv[0]);
+    commands = argc > 5 ? (size_t)atoi(argv[5]) : 0;
+    if (commands < 1 || commands > 4 || argc < 6 + 14 + 2 * (int)commands) {
+        fprintf(stderr, "usage: %s LIB PLANT_GUID CONTROLLER_GUID STEPS N VR x(14 + 2N)\n", argv[0]);
         return 2;
     }
     lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
@@ -230,12 +234,12 @@ int main(int argc, char **argv)
     }
     steps = atoi(argv[4]);
     for (i = 0; i < 7; i++) {
-        plant_measured[i] = (unsigned)strtoul(argv[5 + i], NULL, 10);
-        ctrl_in[i] = (unsigned)strtoul(argv[15 + i], NULL, 10);
+        plant_measured[i] = (unsigned)strtoul(argv[6 + i], NULL, 10);
+        ctrl_in[i] = (unsigned)strtoul(argv[13 + (int)commands + i], NULL, 10);
     }
-    for (i = 0; i < 3; i++) {
-        plant_torque[i] = (unsigned)strtoul(argv[12 + i], NULL, 10);
-        ctrl_out[i] = (unsigned)strtoul(argv[22 + i], NULL, 10);
+    for (i = 0; i < (int)commands; i++) {
+        plant_torque[i] = (unsigned)strtoul(argv[13 + i], NULL, 10);
+        ctrl_out[i] = (unsigned)strtoul(argv[20 + (int)commands + i], NULL, 10);
     }
     loop(&fmi2, argv[2], argv[3], steps);
     loop(&fmi3, argv[2], argv[3], steps);

@@ -8,8 +8,10 @@
 // to the end, restores both and runs the second half again: the ends must be
 // equal bit for bit. The loop must bring the attitude to the reference.
 //
-// usage: me_loop LIB PLANT_GUID CONTROLLER_GUID STEPS PLANT_STATES_VR x7
-//            PLANT_TORQUE_VR x3 CTRL_INPUT_VR x7 CTRL_OUTPUT_VR x3
+// usage: me_loop LIB PLANT_GUID CONTROLLER_GUID STEPS N PLANT_MEASURED_VR x7
+//            PLANT_COMMAND_VR xN CTRL_INPUT_VR x7 CTRL_OUTPUT_VR xN
+// (7 measured signals, the body rates and the quaternion, which must be the plant's
+// first seven states; N <= 4 commands.)
 // prints: key=value pairs per standard; exit 0 when every check passed.
 
 #include <dlfcn.h>
@@ -170,6 +172,7 @@ class Fmi3 : public Instance {
 
 struct Signals {
     Vrs plant_states, plant_torque, ctrl_in, ctrl_out;
+    Vrs states;  // every continuous state of the plant, in its order
 };
 
 constexpr double kH = 0.01;
@@ -178,25 +181,26 @@ constexpr int kSubsteps = 10;
 // One communication step: the controller from the measured states, then the
 // plant's states by RK4 under the torque held over the step.
 void step(Instance &plant, Instance &ctrl, const Signals &s, double t) {
-    std::array<double, 7> x{}, k1{}, k2{}, k3{}, k4{}, tmp{};
-    std::array<double, 3> m{};
-    plant.get(s.plant_states, x.data());
-    ctrl.set(s.ctrl_in, x.data());
+    const size_t n = s.states.size();
+    std::vector<double> x(n), k1(n), k2(n), k3(n), k4(n), tmp(n), y(7), m(s.ctrl_out.size());
+    plant.get(s.states, x.data());
+    plant.get(s.plant_states, y.data());
+    ctrl.set(s.ctrl_in, y.data());
     ctrl.do_step(t, kH);
     ctrl.get(s.ctrl_out, m.data());
     plant.set(s.plant_torque, m.data());
     const double dt = kH / kSubsteps;
     for (int j = 0; j < kSubsteps; ++j) {
         const double tj = t + j * dt;
-        plant.derivatives(tj, x.data(), k1.data(), 7);
-        for (int i = 0; i < 7; ++i) tmp[i] = x[i] + 0.5 * dt * k1[i];
-        plant.derivatives(tj + 0.5 * dt, tmp.data(), k2.data(), 7);
-        for (int i = 0; i < 7; ++i) tmp[i] = x[i] + 0.5 * dt * k2[i];
-        plant.derivatives(tj + 0.5 * dt, tmp.data(), k3.data(), 7);
-        for (int i = 0; i < 7; ++i) tmp[i] = x[i] + dt * k3[i];
-        plant.derivatives(tj + dt, tmp.data(), k4.data(), 7);
-        for (int i = 0; i < 7; ++i) x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        plant.derivatives(tj + dt, x.data(), k1.data(), 7);
+        plant.derivatives(tj, x.data(), k1.data(), n);
+        for (size_t i = 0; i < n; ++i) tmp[i] = x[i] + 0.5 * dt * k1[i];
+        plant.derivatives(tj + 0.5 * dt, tmp.data(), k2.data(), n);
+        for (size_t i = 0; i < n; ++i) tmp[i] = x[i] + 0.5 * dt * k2[i];
+        plant.derivatives(tj + 0.5 * dt, tmp.data(), k3.data(), n);
+        for (size_t i = 0; i < n; ++i) tmp[i] = x[i] + dt * k3[i];
+        plant.derivatives(tj + dt, tmp.data(), k4.data(), n);
+        for (size_t i = 0; i < n; ++i) x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        plant.derivatives(tj + dt, x.data(), k1.data(), n);
         plant.completed();
     }
 }
@@ -239,13 +243,15 @@ Vrs vrs(char **argv, int first, int n) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    if (argc != 5 + 20) {
-        std::fprintf(stderr, "usage: %s LIB PLANT_GUID CONTROLLER_GUID STEPS VR x20\n", argv[0]);
+    const int n = argc > 5 ? std::atoi(argv[5]) : 0;
+    if (n < 1 || n > 4 || argc < 6 + 14 + 2 * n + 1) {
+        std::fprintf(stderr, "usage: %s LIB PLANT_GUID CONTROLLER_GUID STEPS N VR x(14 + 2N) STATE_VR...\n", argv[0]);
         return 2;
     }
     try {
         Library lib(argv[1]);
-        const Signals s{vrs(argv, 5, 7), vrs(argv, 12, 3), vrs(argv, 15, 7), vrs(argv, 22, 3)};
+        const int first_state = 6 + 14 + 2 * n;
+        const Signals s{vrs(argv, 6, 7), vrs(argv, 13, n), vrs(argv, 13 + n, 7), vrs(argv, 20 + n, n), vrs(argv, first_state, argc - first_state)};
         const int steps = std::atoi(argv[4]);
         const bool ok2 = loop<Fmi2>(lib, 2, argv[2], argv[3], steps, s);
         const bool ok3 = loop<Fmi3>(lib, 3, argv[2], argv[3], steps, s);
