@@ -15,6 +15,10 @@ use crate::format::Short;
 use crate::model::ModeShape;
 use crate::simulator::{Plant, PlantError};
 
+/// Eigenvalues closer to the origin than this (relative to the largest |λ|) are taken
+/// as neutral: about 7 sqrt(eps), the split rounding gives a defective double root.
+const NEUTRAL_TOLERANCE: f64 = 1e-7;
+
 /// Eigenvalues closer to the real axis than this (relative to |λ|) are taken as real.
 const REAL_AXIS_TOLERANCE: f64 = 1e-9;
 
@@ -126,12 +130,20 @@ pub fn analyse(plant: &mut dyn Plant, states: Option<&[usize]>) -> Result<ModalA
     let lin = plant.linearize()?;
     let n = selected.len();
     let a = DMatrix::from_fn(n, n, |i, j| lin.a[(selected[i], selected[j])]);
-    let mut eigenvalues: Vec<(f64, f64)> = a.complex_eigenvalues().iter().map(|z| snap_to_real_axis(z.re, z.im)).collect();
+    let raw = a.complex_eigenvalues();
+    // Rounding leaves a neutral root at about 1e-15 of the spectrum's scale, and splits
+    // a defective double one (a free heading and its rate) by about sqrt(eps) of it:
+    // call both 0.
+    let scale = raw.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let mut eigenvalues: Vec<(f64, f64)> = raw.iter().map(|z| snap_to_zero(snap_to_real_axis(z.re, z.im), scale)).collect();
     eigenvalues.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
-    let mut modes = Vec::new();
+    let mut modes: Vec<Mode> = Vec::new();
     for &(re, im) in eigenvalues.iter().filter(|(_, im)| *im >= 0.0) {
         let mut mode = Mode::of(re, im);
-        let participation = participation(&a, re, im, selected, d.states.len());
+        // A repeated eigenvalue (two neutral directions, say) gets one direction of
+        // its eigenspace per occurrence.
+        let occurrence = modes.iter().filter(|m| m.re == re && m.im == im).count();
+        let participation = participation(&a, re, im, occurrence, selected, d.states.len());
         mode.name = plant.mode_name(&ModeShape { re, im, participation: &participation });
         modes.push(mode);
     }
@@ -175,24 +187,33 @@ fn check_equilibrium(plant: &mut dyn Plant, selected: &[usize]) -> Result<(), Mo
     }
 }
 
+/// An eigenvalue within rounding of the origin (relative to the largest), put on it.
+fn snap_to_zero((re, im): (f64, f64), scale: f64) -> (f64, f64) {
+    let tiny = NEUTRAL_TOLERANCE * scale;
+    (if re.abs() <= tiny { 0.0 } else { re }, if im.abs() <= tiny { 0.0 } else { im })
+}
+
 /// An eigenvalue whose imaginary part is rounding noise, put on the real axis.
 fn snap_to_real_axis(re: f64, im: f64) -> (f64, f64) {
     if im.abs() <= REAL_AXIS_TOLERANCE * re.hypot(im).max(f64::MIN_POSITIVE) { (re, 0.0) } else { (re, im) }
 }
 
-/// |v_i| of the eigenvector of `a` for λ = re + i im, scaled so the largest is 1,
+/// |v_i| of an eigenvector of `a` for λ = re + i im, scaled so the largest is 1,
 /// spread over all `n_states` of the model (0 for the states held).
 ///
 /// The eigenvector is the right singular vector of A − λI for its smallest singular
-/// value, which stays well defined for repeated and defective eigenvalues.
-fn participation(a: &DMatrix<f64>, re: f64, im: f64, selected: &[usize], n_states: usize) -> Vec<f64> {
+/// value (the `occurrence`-th smallest for the further occurrences of a repeated
+/// eigenvalue), which stays well defined for repeated and defective eigenvalues.
+fn participation(a: &DMatrix<f64>, re: f64, im: f64, occurrence: usize, selected: &[usize], n_states: usize) -> Vec<f64> {
     let n = a.nrows();
     let lambda = Complex::new(re, im);
     let shifted = DMatrix::from_fn(n, n, |i, j| Complex::new(a[(i, j)], 0.0) - if i == j { lambda } else { Complex::new(0.0, 0.0) });
     let mut out = vec![0.0; n_states];
     let svd = shifted.svd(false, true);
     let Some(v_t) = svd.v_t else { return out };
-    let smallest = (0..n).min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j])).unwrap_or(0);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]));
+    let smallest = order.get(occurrence).copied().unwrap_or(order[0]);
     let v: DVector<f64> = DVector::from_fn(n, |k, _| v_t[(smallest, k)].norm());
     let largest = v.amax();
     if largest > 0.0 {
@@ -227,10 +248,10 @@ mod tests {
     fn an_eigenvector_shows_which_states_move() {
         // Two decoupled oscillators and a decay: the pair at ±2i lives in states 0, 1.
         let a = DMatrix::from_row_slice(3, 3, &[0.0, 4.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -3.0]);
-        let p = participation(&a, 0.0, 2.0, &[0, 1, 2], 4);
+        let p = participation(&a, 0.0, 2.0, 0, &[0, 1, 2], 4);
         assert!((p[0] - 1.0).abs() < 1e-12 && (p[1] - 0.5).abs() < 1e-12, "{p:?}");
         assert!(p[2] < 1e-12 && p[3] == 0.0);
-        let p = participation(&a, -3.0, 0.0, &[0, 1, 2], 4);
+        let p = participation(&a, -3.0, 0.0, 0, &[0, 1, 2], 4);
         assert!(p[0] < 1e-12 && p[1] < 1e-12 && (p[2] - 1.0).abs() < 1e-12, "{p:?}");
     }
 }

@@ -49,11 +49,22 @@ pub fn plot_eigenvalues(path: &Path, title: &str, analysis: &ModalAnalysis) -> R
             Cross::new((re, im), 7, color.stroke_width(3))
         }))
         .map_err(|e| e.to_string())?;
+    // Labels beside their points; a label that would overlap one already placed
+    // (modes clustered near the origin) moves down a line, with a leader to its point.
+    let line = 0.045 * (y.end - y.start);
+    let mut placed: Vec<(f64, f64)> = Vec::new();
     for mode in analysis.modes.iter() {
         let Some(name) = mode.name else { continue };
-        chart
-            .draw_series(std::iter::once(Text::new(name.to_string(), (mode.re + 0.02 * span, mode.im + 0.02 * span), ("sans-serif", 16).into_font())))
-            .map_err(|e| e.to_string())?;
+        let anchor = (mode.re + 0.02 * span, mode.im + 0.01 * span);
+        let mut at = anchor;
+        while placed.iter().any(|p| (p.1 - at.1).abs() < line && (p.0 - at.0).abs() < 0.25 * (x.end - x.start)) {
+            at.1 -= line;
+        }
+        placed.push(at);
+        if at != anchor {
+            chart.draw_series(LineSeries::new([(mode.re, mode.im), at], BLACK.mix(0.4))).map_err(|e| e.to_string())?;
+        }
+        chart.draw_series(std::iter::once(Text::new(name.to_string(), at, ("sans-serif", 16).into_font()))).map_err(|e| e.to_string())?;
     }
     root.present().map_err(|e| e.to_string())?;
     Ok(())

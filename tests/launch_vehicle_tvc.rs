@@ -365,7 +365,10 @@ fn modes_are_named_divergence_subsidence_gravity_turn_and_heading() {
     assert_eq!(name_of(unstable), Some("static divergence"));
     assert_eq!(name_of(stable), Some("pitch/yaw subsidence"));
     assert_eq!(name_of(slow), Some("gravity turn divergence"));
-    assert_eq!(name_of(0.0), Some("heading (neutral)"));
+    // The double zero (free roll and heading, Cl_p = 0) gets one direction each.
+    let mut neutral: Vec<_> = modes.iter().filter(|m| m.re == 0.0 && m.im == 0.0).map(|m| m.name).collect();
+    neutral.sort();
+    assert_eq!(neutral, [Some("heading (neutral)"), Some("roll (neutral)")], "{modes:?}");
     // With damping in roll the roll mode is a subsidence of its own.
     let mut damped = create_plant("LaunchVehicleTvc").unwrap().unwrap();
     damped.set_by_name("Cl_p", -5.0).unwrap();
