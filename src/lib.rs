@@ -11,6 +11,7 @@
 pub mod csv;
 pub mod declare;
 pub mod format;
+pub mod gravity_gradient;
 pub mod inertia;
 pub mod integrator;
 pub mod jacobian;

@@ -33,6 +33,36 @@ fn display_scale(si_unit: &str, display: Option<&str>) -> Result<(f64, String), 
     }
 }
 
+/// The spacing of the ticks on an axis spanning `span`: the smallest 1, 2 or 5 times a
+/// power of ten that gives at most about ten ticks.
+fn tick_step(span: f64) -> f64 {
+    let raw = (span / 10.0).abs().max(f64::MIN_POSITIVE);
+    let power = 10f64.powf(raw.log10().floor());
+    let mantissa = raw / power;
+    let nice = if mantissa <= 1.0 { 1.0 } else if mantissa <= 2.0 { 2.0 } else if mantissa <= 5.0 { 5.0 } else { 10.0 };
+    nice * power
+}
+
+/// A tick label for `value` on an axis spanning `lo..hi`: as many digits as the tick
+/// spacing needs and no more, in exponent form for very small or large magnitudes,
+/// so that a panel of 1e-5 rad/s or of a value that varies in its sixth digit reads.
+fn tick_label(value: f64, lo: f64, hi: f64) -> String {
+    let step = tick_step(hi - lo);
+    let magnitude = lo.abs().max(hi.abs());
+    if value.abs() < step * 1e-6 {
+        return "0".to_string();
+    }
+    let step_digit = step.log10().floor();
+    let decimals = (-step_digit).max(0.0) as usize;
+    if magnitude < 1e6 && decimals <= 4 {
+        format!("{value:.decimals$}")
+    } else {
+        // Mantissa digits: from the value's own exponent down to the step's.
+        let digits = (value.abs().log10().floor() - step_digit).max(0.0) as usize;
+        format!("{value:.digits$e}")
+    }
+}
+
 /// Draws `panels` of `trajectory` into a PNG at `path`; `title` heads the figure.
 pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[PlotPanel]) -> Result<(), String> {
     register_font();
@@ -65,13 +95,14 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
         let mut chart = ChartBuilder::on(area)
             .margin(12)
             .x_label_area_size(40)
-            .y_label_area_size(80)
+            .y_label_area_size(100)
             .build_cartesian_2d(t0..t1, lo..hi)
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
             .x_desc("Time (s)")
             .y_desc(format!("({unit_label})"))
+            .y_label_formatter(&|v| tick_label(*v, lo, hi))
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(|e| e.to_string())?;
@@ -93,4 +124,21 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
     }
     root.present().map_err(|e| e.to_string())?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick_label;
+
+    #[test]
+    fn tick_labels_carry_the_digits_the_spacing_needs() {
+        assert_eq!(tick_label(0.5, -1.0, 1.0), "0.5");
+        assert_eq!(tick_label(300.0, -300.0, 600.0), "300");
+        assert_eq!(tick_label(1.2e-5, -2e-5, 2e-5), "1.2e-5");
+        assert_eq!(tick_label(0.0, -2e-5, 2e-5), "0");
+        // A value that varies in its sixth digit keeps the digits that change.
+        assert_eq!(tick_label(1.12598e-3, 1.12594e-3, 1.12602e-3), "1.12598e-3");
+        assert_eq!(tick_label(0.08, -0.1, 0.11), "0.08");
+        assert_eq!(tick_label(-0.004, -0.005, 0.004), "-0.004");
+    }
 }

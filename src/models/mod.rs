@@ -4,9 +4,13 @@
 //! wrote for it: `DESCRIPTION`, `Parameters`, `State` and the index modules
 //! (`rigid_spacecraft::state::omega_x` ...).
 
+pub mod gravity_gradient_spacecraft;
+pub mod reaction_wheel_spacecraft;
 pub mod rigid_spacecraft;
 pub mod shared;
 
+pub use gravity_gradient_spacecraft::{GravityGradientData, GravityGradientSpacecraft};
+pub use reaction_wheel_spacecraft::{ReactionWheelData, ReactionWheelSpacecraft};
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
 
 use crate::model::{Model, ModelDescription};
@@ -37,7 +41,7 @@ const fn entry<M: Model + Default>() -> CatalogEntry {
 }
 
 /// Every model, in a fixed order.
-pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>()];
+pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>(), entry::<ReactionWheelSpacecraft>(), entry::<GravityGradientSpacecraft>()];
 
 /// The catalog entry of the model called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {

@@ -11,7 +11,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::inertia::{check_tensor, tensor};
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, euler313_from_dcm, euler321_from_dcm, normalize_quaternion, principal_angle, quaternion_derivative};
 use crate::models::shared::mat_vec;
-use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
 use crate::scalar::{Scalar, c};
 
 /// The rigid spacecraft model (S1 of the catalog).
@@ -126,6 +126,16 @@ impl Model for RigidSpacecraft {
 
     fn check_state(&self, x: &[f64]) -> Result<(), String> {
         check_quaternion(&x[state::q1..=state::q4])
+    }
+
+    /// "nutation" for an oscillatory mode carried by the body rates: about a steady
+    /// spin the rates, linearised alone (the attitude held), have one such pair at
+    /// the nutation frequency (a real pair instead for a spin about the intermediate
+    /// axis, which is left unnamed, as is the zero eigenvalue along the spin axis).
+    fn mode_name(&self, _data: &RigidSpacecraftData, mode: &ModeShape) -> Option<&'static str> {
+        let oscillatory = mode.im > 1e-9 * mode.re.abs().max(mode.im);
+        let rates = mode.participation.get(state::omega_x..=state::omega_z)?.iter().fold(0.0_f64, |a, v| a.max(*v));
+        (oscillatory && rates >= 1.0 - 1e-12).then_some("nutation")
     }
 }
 

@@ -6,6 +6,9 @@ pub static BUILTIN: &[(&str, &str)] = &[
     ("ex13_2", include_str!("builtin/ex13_2.toml")),
     ("ex13_3", include_str!("builtin/ex13_3.toml")),
     ("ex13_4", include_str!("builtin/ex13_4.toml")),
+    ("ex13_6", include_str!("builtin/ex13_6.toml")),
+    ("ex13_6_full_tensor", include_str!("builtin/ex13_6_full_tensor.toml")),
+    ("rw_spinup", include_str!("builtin/rw_spinup.toml")),
 ];
 
 /// The TOML text of a built-in scenario.

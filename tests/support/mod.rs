@@ -2,6 +2,8 @@
 #![allow(dead_code)]
 
 pub mod elliptic;
+pub mod modes;
+pub mod reference;
 
 use attitude::integrator::Method;
 use attitude::models::create_plant;
