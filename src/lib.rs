@@ -10,6 +10,7 @@
 
 pub mod csv;
 pub mod declare;
+pub mod docs;
 pub mod format;
 pub mod gravity_gradient;
 pub mod inertia;
@@ -17,8 +18,10 @@ pub mod integrator;
 pub mod jacobian;
 pub mod kinematics;
 pub mod model;
+pub mod modes;
 pub mod models;
 pub mod plot;
+pub mod plot_modes;
 pub mod scalar;
 pub mod scenario;
 pub mod simulator;
