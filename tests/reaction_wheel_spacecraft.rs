@@ -335,7 +335,11 @@ fn compare_with_mass_matrix_reference(s: &Scenario) -> (f64, f64, f64) {
     let mut y = vec![x0[0], x0[1], x0[2]];
     y.extend((0..9).map(|k| c0[(k / 3, k % 3)]));
     y.extend((0..n).map(|i| x0[state::Omega_1 + i]));
-    let mut inputs = vec![0.0; d.inputs.len()];
+    // Inputs held for the whole run (Scenario::set), then the schedule's changes.
+    let mut inputs = d.default_inputs();
+    for &(index, value) in &s.held_inputs {
+        inputs[index] = value;
+    }
     let mut t = 0.0;
     let mut edges: Vec<f64> = s.schedule.iter().map(|c| c.time).filter(|&e| e > 0.0 && e < s.stop_time).collect();
     edges.push(s.stop_time);

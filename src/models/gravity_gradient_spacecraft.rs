@@ -15,7 +15,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::inertia::{check_tensor, tensor};
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, euler321_from_dcm, normalize_quaternion, quaternion_derivative};
-use crate::models::shared::mat_vec;
+use crate::models::shared::{mat_vec, norm};
 use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
 use crate::scalar::{Scalar, c};
 
@@ -169,7 +169,7 @@ impl Model for GravityGradientSpacecraft {
         y[output::M_gg_x..=output::M_gg_z].copy_from_slice(f.torque.as_slice());
         y[output::T_rot] = f.omega.dot(&h) * half;
         y[output::H_x..=output::H_z].copy_from_slice(h.as_slice());
-        y[output::H_norm] = h.norm();
+        y[output::H_norm] = norm(&h);
         y[output::E_jacobi] = jacobi;
     }
 

@@ -16,7 +16,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::inertia::{check_tensor, tensor};
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, euler321_from_dcm, normalize_quaternion, quaternion_derivative};
-use crate::models::shared::mat_vec;
+use crate::models::shared::{mat_vec, norm};
 use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
 use crate::scalar::{Scalar, c};
 
@@ -126,7 +126,7 @@ crate::declare_model! {
         q2 = Variable::real("1", 0.0, "Attitude quaternion, vector part 2 (reference to body)"),
         q3 = Variable::real("1", 0.0, "Attitude quaternion, vector part 3 (reference to body)"),
         q4 = Variable::real("1", 1.0, "Attitude quaternion, scalar part (reference to body)"),
-        Omega_1 = Variable::real("rad/s", 0.0, "Speed of wheel 1 relative to the body, about its axis").with_nominal(100.0),
+        Omega_1 = Variable::real("rad/s", -300.0, "Speed of wheel 1 relative to the body, about its axis (rw_spinup's momentum bias)").with_nominal(100.0),
         Omega_2 = Variable::real("rad/s", 0.0, "Speed of wheel 2 relative to the body, about its axis").with_nominal(100.0),
         Omega_3 = Variable::real("rad/s", 0.0, "Speed of wheel 3 relative to the body, about its axis").with_nominal(100.0),
         Omega_4 = Variable::real("rad/s", 0.0, "Speed of wheel 4 relative to the body, about its axis (frozen when unused)").with_nominal(100.0),
@@ -293,7 +293,7 @@ impl Model for ReactionWheelSpacecraft {
         y[output::phi_321] = phi;
         y[output::T_rot] = energy;
         y[output::H_x..=output::H_z].copy_from_slice(motion.total.as_slice());
-        y[output::H_norm] = motion.total.norm();
+        y[output::H_norm] = norm(&motion.total);
         y[output::H_ref_x..=output::H_ref_z].copy_from_slice((dcm.transpose() * motion.total).as_slice());
     }
 

@@ -12,3 +12,10 @@ pub fn mat_vec<S: Scalar>(m: &Matrix3<f64>, v: &Vector3<S>) -> Vector3<S> {
     let row = |r: usize| c::<S>(m[(r, 0)]) * v.x + c::<S>(m[(r, 1)]) * v.y + c::<S>(m[(r, 2)]) * v.z;
     Vector3::new(row(0), row(1), row(2))
 }
+
+/// |v|, with the derivative at v = 0 taken as zero rather than 0/0: a magnitude output
+/// (|H| of a spacecraft at rest) then has a finite Jacobian there, the one a central
+/// difference gives.
+pub fn norm<S: Scalar>(v: &Vector3<S>) -> S {
+    if crate::scalar::re(v.norm_squared()) == 0.0 { S::zero() } else { v.norm() }
+}
