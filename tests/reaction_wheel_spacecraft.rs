@@ -219,9 +219,10 @@ fn spin_axes_must_be_unit_vectors() {
     assert_eq!(err, "the spin axis of wheel 2 has length 1.414213562; it must be a unit vector");
     // The model keeps the previous (valid) set and refuses to step with the pending one.
     assert!(p.step(0.1).is_err());
-    // Within 1e-6 of unit length an axis is accepted (and normalised): 1/sqrt(2) to 6 digits.
-    p.set_by_name("a2_x", 0.707107).unwrap();
-    p.set_by_name("a2_y", 0.707107).unwrap();
+    // Within 1e-6 of unit length an axis is accepted (and normalised): |(0.6, 0.8000004)|
+    // is 1 + 3.2e-7, as an axis typed to six digits may be.
+    p.set_by_name("a2_x", 0.6).unwrap();
+    p.set_by_name("a2_y", 0.800_000_4).unwrap();
     p.apply_parameters().unwrap();
     p.step(0.1).unwrap();
     // n_wheels is an integer from 1 to 4.

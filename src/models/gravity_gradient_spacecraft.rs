@@ -189,7 +189,7 @@ impl Model for GravityGradientSpacecraft {
     /// quaternion-norm direction, a divergence) stay unnamed.
     fn mode_name(&self, _data: &GravityGradientData, mode: &ModeShape) -> Option<&'static str> {
         let p = mode.participation;
-        if p.len() != state::COUNT || !(mode.im > 1e-9 * mode.re.abs().max(mode.im)) {
+        if p.len() != state::COUNT || mode.im <= 1e-9 * mode.re.abs().max(mode.im) {
             return None;
         }
         let largest = |indices: &[usize]| indices.iter().fold(0.0_f64, |a, i| a.max(p[*i]));

@@ -167,7 +167,7 @@ impl Wheel {
     fn from_parameters(axis: [f64; 3], inertia: f64, friction: f64, speed_limit: f64, slot: usize) -> Result<Wheel, ParameterError> {
         let axis = Vector3::from(axis);
         let length = axis.norm();
-        if !((length - 1.0).abs() <= AXIS_TOLERANCE) {
+        if (length - 1.0).abs() > AXIS_TOLERANCE {
             return Err(ParameterError(format!(
                 "the spin axis of wheel {slot} has length {}; it must be a unit vector",
                 crate::format::Short(length)
