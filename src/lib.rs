@@ -13,6 +13,7 @@ pub mod csv;
 pub mod declare;
 pub mod docs;
 pub mod environment;
+pub mod flight_modes;
 pub mod format;
 pub mod gravity_gradient;
 pub mod inertia;

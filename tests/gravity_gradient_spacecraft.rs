@@ -310,7 +310,7 @@ fn inertial_reference(j: Matrix3<f64>, omega0: Vector3<f64>, c0: Matrix3<f64>, t
     let mu = 3.986004e14;
     let r = (mu / (N * N)).cbrt();
     let lu = j.lu();
-    let mut f = |t: f64, y: &[f64]| -> Vec<f64> {
+    let f = |t: f64, y: &[f64]| -> Vec<f64> {
         let w = Vector3::new(y[0], y[1], y[2]);
         let c_bi = Matrix3::from_row_slice(&y[3..12]);
         // The orbit frame turns at n about o2 = Y: the vertical is (sin nt, 0, cos nt).
@@ -327,7 +327,7 @@ fn inertial_reference(j: Matrix3<f64>, omega0: Vector3<f64>, c0: Matrix3<f64>, t
     y0.extend((0..9).map(|k| c0[(k / 3, k % 3)]));
     let mut atol = vec![1e-17; 3];
     atol.extend([1e-14; 9]);
-    let y = integrate(&mut f, 0.0, &y0, t_end, 1e-12, &atol);
+    let y = integrate(f, 0.0, &y0, t_end, 1e-12, &atol);
     let c_bi = Matrix3::from_row_slice(&y[3..12]);
     // Back to the orbit frame at t_end: C_BO = C_BI C_OI^T, C_OI = C2(n t).
     let (s, co) = (N * t_end).sin_cos();
@@ -432,7 +432,7 @@ fn table_13_8_as_printed_has_the_chapters_roll_frequency_but_no_orbit() {
     let (mut t, mut roll, mut yaw) = (vec![0.0], vec![0.0], vec![0.0]);
     for k in 1..=1116 {
         let t1 = k as f64 * 10.0;
-        x = integrate(&mut table_13_8, t1 - 10.0, &x, t1, 1e-12, &[1e-17, 1e-17, 1e-17, 1e-14, 1e-14, 1e-14]);
+        x = integrate(table_13_8, t1 - 10.0, &x, t1, 1e-12, &[1e-17, 1e-17, 1e-17, 1e-14, 1e-14, 1e-14]);
         t.push(t1);
         roll.push(x[3]);
         yaw.push(x[5]);

@@ -354,7 +354,7 @@ fn compare_with_mass_matrix_reference(s: &Scenario) -> (f64, f64, f64) {
         }
         let u: Vec<f64> = inputs[..n].to_vec();
         let m = Vector3::new(inputs[4], inputs[5], inputs[6]);
-        y = integrate(&mut |_t, y| rig.derivative(y, &u, m), t, &y, edge, 1e-12, &atol);
+        y = integrate(|_t, y| rig.derivative(y, &u, m), t, &y, edge, 1e-12, &atol);
         t = edge;
     }
     let mut p = initial_plant(s).unwrap();

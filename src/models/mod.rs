@@ -4,11 +4,15 @@
 //! wrote for it: `DESCRIPTION`, `Parameters`, `State` and the index modules
 //! (`rigid_spacecraft::state::omega_x` ...).
 
+pub mod aircraft_lateral;
+pub mod aircraft_longitudinal;
 pub mod gravity_gradient_spacecraft;
 pub mod reaction_wheel_spacecraft;
 pub mod rigid_spacecraft;
 pub mod shared;
 
+pub use aircraft_lateral::{AircraftLateral, AircraftLateralData};
+pub use aircraft_longitudinal::{AircraftLongitudinal, AircraftLongitudinalData};
 pub use gravity_gradient_spacecraft::{GravityGradientData, GravityGradientSpacecraft};
 pub use reaction_wheel_spacecraft::{ReactionWheelData, ReactionWheelSpacecraft};
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
@@ -41,7 +45,13 @@ const fn entry<M: Model + Default>() -> CatalogEntry {
 }
 
 /// Every model, in a fixed order.
-pub static CATALOG: &[CatalogEntry] = &[entry::<RigidSpacecraft>(), entry::<ReactionWheelSpacecraft>(), entry::<GravityGradientSpacecraft>()];
+pub static CATALOG: &[CatalogEntry] = &[
+    entry::<RigidSpacecraft>(),
+    entry::<ReactionWheelSpacecraft>(),
+    entry::<GravityGradientSpacecraft>(),
+    entry::<AircraftLongitudinal>(),
+    entry::<AircraftLateral>(),
+];
 
 /// The catalog entry of the model called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {

@@ -9,6 +9,11 @@ pub static BUILTIN: &[(&str, &str)] = &[
     ("ex13_6", include_str!("builtin/ex13_6.toml")),
     ("ex13_6_full_tensor", include_str!("builtin/ex13_6_full_tensor.toml")),
     ("rw_spinup", include_str!("builtin/rw_spinup.toml")),
+    ("ex13_7a", include_str!("builtin/ex13_7a.toml")),
+    ("ex13_7b", include_str!("builtin/ex13_7b.toml")),
+    ("ex13_8", include_str!("builtin/ex13_8.toml")),
+    ("ex13_9", include_str!("builtin/ex13_9.toml")),
+    ("ex13_10", include_str!("builtin/ex13_10.toml")),
 ];
 
 /// The TOML text of a built-in scenario.

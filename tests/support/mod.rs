@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod elliptic;
+pub mod flight;
 pub mod modes;
 pub mod reference;
 
