@@ -16,6 +16,7 @@ pub mod energy_sink;
 pub mod environment;
 pub mod flight_modes;
 pub mod format;
+pub mod gravity_gradient;
 pub mod inertia;
 pub mod integrator;
 pub mod jacobian;

@@ -12,7 +12,7 @@ use nalgebra::Vector3;
 
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, normalize_quaternion, quaternion_derivative};
 use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
-use crate::models::shared::{check_positive, norm_or_zero};
+use crate::models::shared::{check_positive, norm};
 use crate::scalar::{Scalar, atan2, c};
 
 /// The dual-spin spacecraft with nutation dampers (S5 of the catalog).
@@ -176,7 +176,7 @@ impl Model for DualSpinSpacecraft {
             }
         }
         let h_ref = dcm_from_quaternion(&quaternion(x)).transpose() * h;
-        y[output::nutation_angle] = atan2(norm_or_zero(&Vector3::new(h.x, h.y, S::zero())), h.z);
+        y[output::nutation_angle] = atan2(norm(&Vector3::new(h.x, h.y, S::zero())), h.z);
         y[output::T_rot] = t_rot;
         y[output::H_x..=output::H_z].copy_from_slice(h.as_slice());
         y[output::H_norm] = h.norm();

@@ -7,8 +7,10 @@
 pub mod aircraft_lateral;
 pub mod aircraft_longitudinal;
 pub mod dual_spin_spacecraft;
+pub mod gravity_gradient_spacecraft;
 pub mod inertia_coupled_aircraft;
 pub mod launch_vehicle_tvc;
+pub mod reaction_wheel_spacecraft;
 pub mod rigid_spacecraft;
 pub mod shared;
 pub mod vscmg_spacecraft;
@@ -16,8 +18,10 @@ pub mod vscmg_spacecraft;
 pub use aircraft_lateral::{AircraftLateral, AircraftLateralData};
 pub use aircraft_longitudinal::{AircraftLongitudinal, AircraftLongitudinalData};
 pub use dual_spin_spacecraft::{DualSpinSpacecraft, DualSpinSpacecraftData};
+pub use gravity_gradient_spacecraft::{GravityGradientData, GravityGradientSpacecraft};
 pub use inertia_coupled_aircraft::{InertiaCoupledAircraft, InertiaCoupledAircraftData};
 pub use launch_vehicle_tvc::{LaunchVehicleTvc, LaunchVehicleTvcData};
+pub use reaction_wheel_spacecraft::{ReactionWheelData, ReactionWheelSpacecraft};
 pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
 pub use vscmg_spacecraft::{VscmgSpacecraft, VscmgSpacecraftData};
 
@@ -52,7 +56,9 @@ const fn entry<M: Model + Default>() -> CatalogEntry {
 pub static CATALOG: &[CatalogEntry] = &[
     entry::<RigidSpacecraft>(),
     entry::<VscmgSpacecraft>(),
+    entry::<ReactionWheelSpacecraft>(),
     entry::<DualSpinSpacecraft>(),
+    entry::<GravityGradientSpacecraft>(),
     entry::<AircraftLongitudinal>(),
     entry::<AircraftLateral>(),
     entry::<LaunchVehicleTvc>(),
