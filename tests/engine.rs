@@ -130,7 +130,7 @@ fn a_panicking_model_is_an_error_and_the_plant_is_unchanged() {
 fn snapshots_continue_bit_for_bit() {
     let mut a = create_plant("RigidSpacecraft").unwrap().unwrap();
     a.set_inputs(&[1.0, -2.0, 0.5]).unwrap();
-    let mut y = vec![0.0; 23];
+    let mut y = vec![0.0; 24];
     for _ in 0..37 {
         a.step(0.01).unwrap();
         a.all_outputs(&mut y);
@@ -138,7 +138,7 @@ fn snapshots_continue_bit_for_bit() {
     let snap = a.snapshot();
     let mut b = create_plant("RigidSpacecraft").unwrap().unwrap();
     b.restore(&snap).unwrap();
-    let mut yb = vec![0.0; 23];
+    let mut yb = vec![0.0; 24];
     for _ in 0..200 {
         a.step(0.01).unwrap();
         b.step(0.01).unwrap();

@@ -297,3 +297,22 @@ fn the_principal_form_equals_the_full_tensor_form_for_a_diagonal_tensor() {
         assert!((a[i] - b[i]).abs() <= 1e-15 * (1.0 + b[i].abs()), "{i}: {} vs {}", a[i], b[i]);
     }
 }
+
+#[test]
+fn ex13_3a_precesses_and_spins_in_step_to_180_deg_by_t_half() {
+    // Table 13.2's initial response: psi and phi both reach 180 deg at t_1/2 = pi/|n (1 - J3/J1)|
+    // (the chapter's synchronisation), with the nutation angle fixed at theta_d/2 = 60 deg and
+    // the transverse rate constant (Figs. 13.6-13.7).
+    let s = attitude::scenario::Scenario::load("ex13_3a").unwrap();
+    let t = attitude::scenario::run(&s).unwrap();
+    let col = |name: &str| t.column(name).unwrap();
+    let t_half = std::f64::consts::PI / (1.0f64 - 500.0 / 1500.0);
+    assert!((s.stop_time - t_half).abs() < 1e-12);
+    let (psi, phi, theta, w_xy) = (col("psi_313"), col("phi_313"), col("theta_313"), col("omega_xy"));
+    let last = psi.len() - 1;
+    assert!((psi[last].to_degrees() - 180.0).abs() < 1e-6 && (phi[last].to_degrees() - 180.0).abs() < 1e-6, "{} {}", psi[last], phi[last]);
+    assert!(theta.iter().all(|th| (th.to_degrees() - 60.0).abs() < 1e-7));
+    assert!(w_xy.iter().all(|w| (w - 500.0 * 3f64.sqrt() / 1500.0).abs() < 1e-9));
+    // omega_y has turned to its opposite: the second pulse of Ex. 13.3 cancels it.
+    assert!((col("omega_y")[last] + 500.0 * 3f64.sqrt() / 1500.0).abs() < 1e-9 && col("omega_x")[last].abs() < 1e-9);
+}

@@ -11,7 +11,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::inertia::{check_tensor, tensor};
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, euler313_from_dcm, euler321_from_dcm, normalize_quaternion, principal_angle, quaternion_derivative};
 use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
-use crate::models::shared::{PrincipalForm, euler_rate};
+use crate::models::shared::{PrincipalForm, euler_rate, norm};
 use crate::scalar::{Scalar, c};
 
 /// The rigid spacecraft model (S1 of the catalog).
@@ -75,6 +75,7 @@ crate::declare_model! {
         H_y = Variable::real("N.m.s", 0.0, "Angular momentum J w, body y component"),
         H_z = Variable::real("N.m.s", 0.0, "Angular momentum J w, body z component"),
         H_norm = Variable::real("N.m.s", 0.0, "Magnitude of the angular momentum"),
+        omega_xy = Variable::real("rad/s", 0.0, "Transverse body rate sqrt(omega_x^2 + omega_y^2): the precession rate of Figs. 13.6 and 13.8"),
         H_ref_x = Variable::real("N.m.s", 0.0, "Angular momentum in reference-frame components, X (constant without torque)"),
         H_ref_y = Variable::real("N.m.s", 0.0, "Angular momentum in reference-frame components, Y (constant without torque)"),
         H_ref_z = Variable::real("N.m.s", 0.0, "Angular momentum in reference-frame components, Z (constant without torque)"),
@@ -120,7 +121,8 @@ impl Model for RigidSpacecraft {
         y[output::beta_z] = dcm[(2, 2)].clamp(-one, one).acos();
         y[output::T_rot] = w.dot(&h) * c::<S>(0.5);
         y[output::H_x..=output::H_z].copy_from_slice(h.as_slice());
-        y[output::H_norm] = h.norm();
+        y[output::H_norm] = norm(&h);
+        y[output::omega_xy] = norm(&Vector3::new(w.x, w.y, S::zero()));
         y[output::H_ref_x..=output::H_ref_z].copy_from_slice(h_ref.as_slice());
     }
 

@@ -5,6 +5,7 @@ pub static BUILTIN: &[(&str, &str)] = &[
     ("ex13_1", include_str!("builtin/ex13_1.toml")),
     ("ex13_2", include_str!("builtin/ex13_2.toml")),
     ("ex13_3", include_str!("builtin/ex13_3.toml")),
+    ("ex13_3a", include_str!("builtin/ex13_3a.toml")),
     ("ex13_4", include_str!("builtin/ex13_4.toml")),
     ("ex13_5", include_str!("builtin/ex13_5.toml")),
     ("ex13_5_400", include_str!("builtin/ex13_5_400.toml")),
