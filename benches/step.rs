@@ -91,8 +91,9 @@ impl Fmu {
         Some(xml[start..start + xml[start..].find('"')?].to_string())
     }
 
-    /// A stepper calling fmi2DoStep on an initialised co-simulation instance.
-    fn stepper(&self, index: usize, h: f64) -> Option<(Stepper<'_>, impl FnOnce() + '_)> {
+    /// A stepper calling fmi2DoStep on an initialised co-simulation instance, starting
+    /// the experiment again (fmi2Reset) every `per_run` steps.
+    fn stepper(&self, index: usize, h: f64, per_run: u64) -> Option<(Stepper<'_>, impl FnOnce() + '_)> {
         let guid = CString::new(self.guid(index)?).ok()?;
         let callbacks = Box::leak(Box::new(Callbacks {
             logger: std::ptr::null(),
@@ -109,12 +110,18 @@ impl Fmu {
             let exit: libloading::Symbol<Simple> = self.lib.get(b"fmi2ExitInitializationMode").ok()?;
             let do_step: DoStep = *self.lib.get::<DoStep>(b"fmi2DoStep").ok()?;
             let free: Free = *self.lib.get::<Free>(b"fmi2FreeInstance").ok()?;
+            let reset: Simple = *self.lib.get::<Simple>(b"fmi2Reset").ok()?;
+            let (setup, enter, exit) = (*setup, *enter, *exit);
             let c = instantiate(c"bench".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), callbacks, 0, 0);
-            if c.is_null() || setup(c, 0, 0.0, 0.0, 0, 0.0) != 0 || enter(c) != 0 || exit(c) != 0 {
+            let start = move || setup(c, 0, 0.0, 0.0, 0, 0.0) == 0 && enter(c) == 0 && exit(c) == 0;
+            if c.is_null() || !start() {
                 return None;
             }
             let step: Stepper<'_> = Box::new(move |k| {
-                let status = do_step(c, k as f64 * h, h, 1);
+                if k % per_run == 0 && k > 0 {
+                    assert!(reset(c) == 0 && start(), "the FMU restarts its experiment");
+                }
+                let status = do_step(c, (k % per_run) as f64 * h, h, 1);
                 assert_eq!(status, 0, "fmi2DoStep failed at step {k}");
             });
             Some((step, move || free(c)))
@@ -158,10 +165,25 @@ impl Bare {
     }
 }
 
-/// A stepper owning a plant of catalog model `index` at its defaults.
-fn in_process(index: usize, h: f64) -> Stepper<'static> {
-    let mut plant: Box<dyn Plant> = (CATALOG[index].create)().expect("a catalog model builds at its defaults");
-    Box::new(move |_| plant.step(black_box(h)).expect("a default step succeeds"))
+/// Communication steps of length `h` in model `index`'s default experiment: a
+/// stepper starts the experiment again when it reaches the stop time, so every
+/// model is measured over its own example rather than beyond it.
+fn steps_per_experiment(index: usize, h: f64) -> u64 {
+    let x = CATALOG[index].description.default_experiment;
+    (((x.stop_time - x.start_time) / h).floor() as u64).max(1)
+}
+
+/// A stepper owning a plant of catalog model `index` at its defaults, starting the
+/// experiment again every `per_run` steps.
+fn in_process(index: usize, h: f64, per_run: u64) -> Stepper<'static> {
+    let create = CATALOG[index].create;
+    let mut plant: Box<dyn Plant> = create().expect("a catalog model builds at its defaults");
+    Box::new(move |k| {
+        if k % per_run == 0 && k > 0 {
+            plant = create().expect("a catalog model builds at its defaults");
+        }
+        plant.step(black_box(h)).expect("a default step succeeds")
+    })
 }
 
 /// `--count bare|process|fmu N`: only N RigidSpacecraft steps of one stepper, for
@@ -177,10 +199,10 @@ fn count(which: &str, n: u64) {
             bare = Bare::build().expect("gcc builds the yardstick");
             bare.stepper(h).0
         }
-        "process" => in_process(index, h),
+        "process" => in_process(index, h, u64::MAX),
         "fmu" => {
             fmu = Fmu::load().expect("the FMU library is built");
-            fmu.stepper(index, h).expect("an instance").0
+            fmu.stepper(index, h, u64::MAX).expect("an instance").0
         }
         other => panic!("--count takes bare, process or fmu, not {other}"),
     };
@@ -198,16 +220,17 @@ fn main() {
     let quick = args.iter().any(|a| a == "--quick");
     let batches = if quick { 5 } else { 31 };
     let fmu = Fmu::load();
-    println!("10 ms (or the model's default) communication step at the default experiment's tolerance,");
+    println!("Each model's default experiment (communication step, tolerance), restarted at its stop time;");
     println!("ns per step: p50 (min-max) over {batches} interleaved batches of {STEPS_PER_BATCH}\n");
     println!("{:<28} {:>26} {:>26}", "model", "in process (dyn Plant)", "fmi2DoStep (C ABI)");
     for (index, entry) in CATALOG.iter().enumerate() {
         let d = entry.description;
         let h = d.default_experiment.step_size;
-        let process = in_process(index, h);
+        let per_run = steps_per_experiment(index, h);
+        let process = in_process(index, h, per_run);
         let mut steppers = vec![process];
         let mut free = None;
-        if let Some((step, f)) = fmu.as_ref().and_then(|f| f.stepper(index, h)) {
+        if let Some((step, f)) = fmu.as_ref().and_then(|f| f.stepper(index, h, per_run)) {
             steppers.push(step);
             free = Some(f);
         }
@@ -236,11 +259,12 @@ fn yardstick(fmu: Option<&Fmu>, batches: usize) {
         }
     };
     let h = 0.01;
+    // Torque-free Ex. 13.2 is periodic: every stepper runs on past 40 s, none restarts.
     let (bare_step, bare_omega_x) = bare.stepper(h);
-    let process = in_process(index, h);
+    let process = in_process(index, h, u64::MAX);
     let mut steppers = vec![bare_step, process];
     let mut free = None;
-    if let Some((step, f)) = fmu.and_then(|f| f.stepper(index, h)) {
+    if let Some((step, f)) = fmu.and_then(|f| f.stepper(index, h, u64::MAX)) {
         steppers.push(step);
         free = Some(f);
     }
