@@ -13,6 +13,14 @@ pub fn mat_vec<S: Scalar>(m: &Matrix3<f64>, v: &Vector3<S>) -> Vector3<S> {
     Vector3::new(row(0), row(1), row(2))
 }
 
+/// |v|, with the derivative at v = 0 taken as zero rather than 0/0: the norm has no
+/// derivative there, and a dual-number sqrt(0) would give NaN to every Jacobian that
+/// reads it (|H| of a spacecraft at rest, say); zero is what a central difference gives.
+#[inline(always)]
+pub fn norm<S: Scalar>(v: &Vector3<S>) -> S {
+    if crate::scalar::re(v.norm_squared()) == 0.0 { S::zero() } else { v.norm() }
+}
+
 /// Radius of the sphere the aircraft models measure altitude from [m]: the EGM96
 /// reference (equatorial) radius, 6 378 136.3 m (the chapter's `rm` is 6378.14 km).
 pub const EARTH_RADIUS: f64 = crate::environment::ZonalGravity::EGM96.radius;
@@ -24,14 +32,6 @@ pub fn check_positive(name: &str, value: f64) -> Result<(), crate::model::Parame
     } else {
         Err(crate::model::ParameterError(format!("{name} must be positive but is {}", crate::format::Short(value))))
     }
-}
-
-/// |v|, with a zero derivative where v = 0: the norm has no derivative there, and a
-/// dual-number sqrt(0) would give NaN to every Jacobian that reads it.
-#[inline(always)]
-pub fn norm_or_zero<S: Scalar>(v: &Vector3<S>) -> S {
-    let squared = v.dot(v);
-    if squared > S::zero() { squared.sqrt() } else { S::zero() }
 }
 
 /// Euler's equations about principal axes (eq. 13.32) with torque:

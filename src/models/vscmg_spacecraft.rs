@@ -15,7 +15,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::inertia::{check_tensor, tensor};
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, normalize_quaternion, principal_angle, quaternion_derivative};
 use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
-use crate::models::shared::{PrincipalForm, euler_rate, mat_vec, norm_or_zero};
+use crate::models::shared::{PrincipalForm, euler_rate, mat_vec, norm};
 use crate::scalar::{Scalar, c};
 
 /// The spacecraft with a VSCMG (S3 of the catalog).
@@ -162,7 +162,7 @@ impl Model for VscmgSpacecraft {
         let h_ref = dcm_from_quaternion(&q).transpose() * h;
         let w_r_body = to_rotor.transpose() * w_r;
         let half = c::<S>(0.5);
-        y[output::omega_norm] = norm_or_zero(&w);
+        y[output::omega_norm] = norm(&w);
         y[output::Phi_principal] = principal_angle(&q);
         y[output::omega_r_body_x..=output::omega_r_body_z].copy_from_slice(w_r_body.as_slice());
         y[output::T_rot] = w.dot(&h_body) * half + big_omega.dot(&mat_vec(&d.j_r, &big_omega)) * half;

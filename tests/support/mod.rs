@@ -4,6 +4,7 @@
 pub mod elliptic;
 pub mod extrapolation;
 pub mod flight;
+pub mod modes;
 pub mod reference;
 
 use attitude::integrator::Method;
