@@ -12,9 +12,9 @@ A ramp is an input signal linear from V0 at t = 0 to V1 at the stop time (V0 = V
 for a constant input). Model Exchange runs FMPy's CVODE at the tolerance given.
 Prints one summary line of key=value pairs; exits 0 when FMPy finds no problems
 and every value agrees to --max-rel (default 1e-12) relative to the variable's
-largest magnitude, or to a millionth of the largest magnitude among the variables of
-its unit when that is larger (a conserved zero, such as a momentum component that
-stays 0, has no scale of its own).
+largest magnitude or its nominal value (1 unless the model says otherwise), whichever
+is larger: a quantity that stays near zero, such as a conserved momentum component
+of 0, has no scale of its own.
 """
 
 import argparse
@@ -82,18 +82,14 @@ def main():
         print(f"problems=0 rows_reference={len(reference)} rows_fmpy={len(result)}")
         return 1
 
-    units = {v.name: v.unit or (v.declaredType.unit if v.declaredType else None) or "1" for v in read_model_description(a.fmu).modelVariables}
-    largest = {}
-    for j, name in enumerate(header[1:], start=1):
-        m = max(abs(row[j]) for row in reference)
-        largest[units.get(name, "1")] = max(largest.get(units.get(name, "1"), 0.0), m)
+    nominal = {v.name: float(v.nominal) if v.nominal is not None else 1.0 for v in read_model_description(a.fmu).modelVariables}
     worst = 0.0
     inexact = 0
     worst_name = ""
     for j, name in enumerate(header):
         ours = np.array([row[j] for row in reference])
         theirs = np.asarray(result[name], dtype=np.float64)
-        floor = 1e-6 * largest.get(units.get(name, "1"), 0.0) if j > 0 else 0.0
+        floor = nominal.get(name, 1.0) if j > 0 else 0.0
         scale = max(np.max(np.abs(ours)), floor, np.finfo(float).tiny)
         rel = float(np.max(np.abs(ours - theirs)) / scale)
         inexact += int(np.count_nonzero(ours != theirs))

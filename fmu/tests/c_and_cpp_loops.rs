@@ -6,8 +6,8 @@
 //! restore them (the C program into fresh instances, from the serialized bytes), and
 //! must reach the reference attitude with the restored run bit-identical.
 //!
-//! Every loop the catalogs close is run: plants and controllers whose signal names
-//! match (the same rule as `attitude fmu --system`).
+//! Every loop the catalogs close is run: each controller with every plant it is
+//! designed for, connected by name (the same rule as `attitude fmu --system`).
 
 mod common;
 
@@ -37,17 +37,25 @@ fn compile(compiler: &str, source: &str, flags: &[&str]) -> std::path::PathBuf {
     exe
 }
 
-/// Plant/controller pairs closing a loop, as the SSP writer finds them.
+/// Plant/controller pairs closing a loop, as the SSP writer finds them; every pair a
+/// controller is designed for must close by names.
 fn loops() -> Vec<(&'static CatalogEntry, &'static CatalogEntry)> {
     let mut found = Vec::new();
     for p in attitude::models::CATALOG {
         for c in attitude::controllers::CATALOG {
             let (pd, cd) = (p.description, c.description);
+            if !attitude::controllers::designed_for(cd.name, pd.name) {
+                continue;
+            }
             let measured = |n: &str| pd.states.iter().chain(pd.outputs).any(|v| v.name == n);
             let actuated = |n: &str| pd.inputs.iter().any(|v| v.name == n);
-            if cd.inputs.iter().all(|v| measured(v.name)) && !cd.outputs.is_empty() && cd.outputs.iter().all(|v| actuated(v.name)) {
-                found.push((p, c));
-            }
+            assert!(
+                cd.inputs.iter().all(|v| measured(v.name)) && !cd.outputs.is_empty() && cd.outputs.iter().all(|v| actuated(v.name)),
+                "{} is designed for {} but their names do not close the loop",
+                cd.name,
+                pd.name
+            );
+            found.push((p, c));
         }
     }
     assert!(!found.is_empty());

@@ -45,10 +45,15 @@ fn fmpy_validates_every_fmu_of_both_standards() {
 }
 
 #[test]
-fn every_plant_and_controller_pair_whose_names_match_is_a_system() {
-    // The PD controller's signals are RigidSpacecraft's: that loop must be there.
+fn every_plant_a_controller_is_designed_for_is_a_system() {
+    // One system per pair a controller is designed for, all of them there.
     let names: Vec<String> = systems().iter().map(|(_, p, c)| format!("{p}_{c}")).collect();
-    assert!(names.contains(&"RigidSpacecraft_AttitudePdController".to_string()), "{names:?}");
+    let designed: Vec<String> =
+        attitude::controllers::DESIGNED_FOR.iter().flat_map(|(c, plants)| plants.iter().map(move |p| format!("{p}_{c}"))).collect();
+    for d in &designed {
+        assert!(names.contains(d), "no system {d} among {names:?}");
+    }
+    assert_eq!(names.len(), designed.len(), "{names:?}");
     for (ssp, plant, controller) in systems() {
         let mut archive = zip::ZipArchive::new(std::fs::File::open(&ssp).unwrap()).unwrap();
         for entry in ["SystemStructure.ssd".to_string(), format!("resources/{plant}.fmu"), format!("resources/{controller}.fmu")] {

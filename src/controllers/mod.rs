@@ -18,6 +18,20 @@ use crate::models::{CatalogEntry, entry};
 /// Every controller, in a fixed order.
 pub static CATALOG: &[CatalogEntry] = &[entry::<AttitudePdController>(), entry::<ReactionWheelController>()];
 
+/// The plants each controller is designed for: its law assumes their attitude is
+/// relative to an inertial frame (GravityGradientSpacecraft's quaternion is relative
+/// to the orbiting frame, so although its names match, the PD law is not for it).
+/// For each pair the names close the loop (tested).
+pub static DESIGNED_FOR: &[(&str, &[&str])] = &[
+    ("AttitudePdController", &["RigidSpacecraft", "ReactionWheelSpacecraft"]),
+    ("ReactionWheelController", &["ReactionWheelSpacecraft"]),
+];
+
+/// Whether the controller called `controller` is designed for the plant called `plant`.
+pub fn designed_for(controller: &str, plant: &str) -> bool {
+    DESIGNED_FOR.iter().any(|(c, plants)| *c == controller && plants.contains(&plant))
+}
+
 /// The controller called `name`.
 pub fn find(name: &str) -> Option<CatalogEntry> {
     CATALOG.iter().find(|e| e.description.name == name).copied()

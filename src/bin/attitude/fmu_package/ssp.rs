@@ -1,8 +1,9 @@
 //! `attitude fmu --system DIR`: every closed loop as an SSP 1.0 package.
 //!
 //! A loop is a plant of the model catalog and a controller of the controller
-//! catalog whose names match: every controller input is a plant state or output of
-//! the same name, and every controller output a plant input of the same name. The
+//! catalog designed for it (`attitude::controllers::designed_for`) whose names match:
+//! every controller input is a plant state or output of the same name, and every
+//! controller output a plant input of the same name. The
 //! package holds `SystemStructure.ssd` (the two components, their connectors and
 //! connections, the start values of every parameter and state as inline parameter
 //! sets, and the default experiment) and both FMUs (FMI 2.0, which every SSP tool
@@ -33,9 +34,13 @@ impl Loop {
     }
 }
 
-/// The loop of `plant` and `controller`, if their names close one.
+/// The loop of `plant` and `controller`, if the controller is designed for the plant
+/// and their names close one.
 fn close(plant: &'static CatalogEntry, controller: &'static CatalogEntry) -> Option<Loop> {
     let (p, c) = (plant.description, controller.description);
+    if !attitude::controllers::designed_for(c.name, p.name) {
+        return None;
+    }
     let measured = |name: &str| p.states.iter().chain(p.outputs).any(|v| v.name == name);
     let actuated = |name: &str| p.inputs.iter().any(|v| v.name == name);
     let closes = !c.outputs.is_empty() && c.inputs.iter().all(|v| measured(v.name)) && c.outputs.iter().all(|v| actuated(v.name));
