@@ -1,17 +1,13 @@
-//! The client's errors: one enum per operation, all `Copy` (no heap), each variant
-//! one sentence. A server's refusal carries its status and its own sentence in a
-//! fixed buffer ([`Rejection`]).
+//! The client's errors, all `Copy` (no heap), each variant one sentence. A server's
+//! refusal carries its status and its own sentence in a fixed buffer ([`Rejection`]).
 
 use std::fmt;
 use std::time::Duration;
 
-use iceoryx2::node::NodeCreationFailure;
 use iceoryx2::port::ReceiveError;
 use iceoryx2::port::client::RequestSendError;
-use iceoryx2::service::builder::request_response::RequestResponseOpenError;
-use iceoryx2::service::port_factory::client::ClientCreateError;
 
-use crate::payload::{MESSAGE_LEN, PlantResponse, Status, fixed_str};
+use crate::payload::{MESSAGE_LEN, Status, message_str};
 
 /// A request the server answered with an error status.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -22,9 +18,9 @@ pub struct Rejection {
 }
 
 impl Rejection {
-    /// The rejection a response carries.
-    pub fn of(response: &PlantResponse) -> Self {
-        Rejection { code: response.status, message: response.message }
+    /// The rejection of a response's status and message.
+    pub fn new(code: u32, message: &[u8; MESSAGE_LEN]) -> Self {
+        Rejection { code, message: *message }
     }
     /// The status, if it is one this client knows.
     pub fn status(&self) -> Option<Status> {
@@ -32,60 +28,36 @@ impl Rejection {
     }
     /// The server's sentence.
     pub fn message(&self) -> &str {
-        fixed_str(&self.message)
+        message_str(&self.message)
     }
 }
 
 impl fmt::Debug for Rejection {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Rejection")
-            .field("status", &self.status())
-            .field("code", &self.code)
-            .field("message", &self.message())
-            .finish()
+        f.debug_struct("Rejection").field("status", &self.status()).field("code", &self.code).field("message", &self.message()).finish()
     }
 }
 
 impl fmt::Display for Rejection {
+    /// The server's sentence without its period, so it can end a longer sentence.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "the server refused the request ({:?}): {}", self.status(), self.message())
+        let status = self.status().map_or_else(|| format!("status {}", self.code), |s| format!("{s:?}"));
+        write!(f, "the server refused the request ({status}): {}", self.message().trim_end_matches('.'))
     }
 }
 
-/// Why a client could not connect.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ConnectError {
-    /// The service name is not a valid iceoryx2 service name.
-    InvalidServiceName,
-    /// The iceoryx2 prefix is not a valid file name.
-    InvalidPrefix,
-    /// The iceoryx2 node could not be created.
-    Node(NodeCreationFailure),
-    /// The service exists but cannot be opened (other payload types or iceoryx2 version).
-    Open(RequestResponseOpenError),
-    /// No server appeared on the service within the connect timeout.
-    NoServer {
-        /// How long the client waited.
-        waited: Duration,
-    },
-    /// The client port could not be created (the server's client limit is reached).
-    Client(ClientCreateError),
-}
+/// Why a client could not connect. Each is a sentence without its period, ending
+/// with what to do.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ConnectError(pub String);
 
 impl fmt::Display for ConnectError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ConnectError::InvalidServiceName => write!(f, "the service name is not a valid iceoryx2 service name"),
-            ConnectError::InvalidPrefix => write!(f, "the iceoryx2 prefix is not a valid file name"),
-            ConnectError::Node(e) => write!(f, "the iceoryx2 node could not be created: {e:?}"),
-            ConnectError::Open(e) => write!(f, "the service exists but cannot be opened: {e:?}"),
-            ConnectError::NoServer { waited } => write!(f, "no plant server appeared on the service within {waited:?}"),
-            ConnectError::Client(e) => write!(f, "the client port could not be created (too many clients?): {e:?}"),
-        }
+        f.write_str(&self.0)
     }
 }
 
-/// Why a request got no usable response. Shared by every operation's error.
+/// Why a request got no usable response.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TransportError {
     /// The request could not be sent.
@@ -112,21 +84,24 @@ pub enum TransportError {
         /// The seq in the response.
         received: u64,
     },
-    /// The response is inconsistent with the request (counts, plant id or version).
+    /// The response is inconsistent with the request (counts, handle or version).
     Malformed,
 }
 
 impl fmt::Display for TransportError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            TransportError::Send(e) => write!(f, "the request could not be sent: {e:?}"),
-            TransportError::NoServer => write!(f, "no plant server is connected to the service"),
-            TransportError::ServerGone => write!(f, "the plant server dropped the request without answering"),
+            TransportError::Send(e) => write!(f, "the request could not be sent ({e:?})"),
+            TransportError::NoServer => write!(f, "no plant server is connected to the service; start attitude-plant-server"),
+            TransportError::ServerGone => {
+                write!(f, "the plant server dropped the request without answering (it stopped); start it again and reconnect")
+            }
             TransportError::Deadline { waited, dead_nodes_removed } => write!(
                 f,
-                "no response within {waited:?}; the server may have crashed ({dead_nodes_removed} dead nodes cleaned up)"
+                "no response within {} ms, so the server is gone or stuck ({dead_nodes_removed} dead nodes cleaned up); restart it and reconnect, or allow a longer deadline",
+                waited.as_millis()
             ),
-            TransportError::Receive(e) => write!(f, "the response could not be received: {e:?}"),
+            TransportError::Receive(e) => write!(f, "the response could not be received ({e:?})"),
             TransportError::SeqMismatch { sent, received } => {
                 write!(f, "the response carries seq {received} but the request had seq {sent}")
             }
@@ -135,115 +110,56 @@ impl fmt::Display for TransportError {
     }
 }
 
-/// Why a plant could not be created.
+/// Why a request failed. Whatever the cause, the plant is unchanged on the server.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CreateError {
+pub enum RequestError {
+    /// More values than one message carries, or the wrong number for the plant.
+    Count {
+        /// What was counted.
+        what: &'static str,
+        /// How many were given.
+        got: usize,
+        /// How many are allowed or needed.
+        want: usize,
+    },
     /// A model or variable name is longer than the protocol's name field.
     NameTooLong {
         /// Its length in bytes.
         len: usize,
     },
-    /// More overrides than one request carries.
-    TooManyOverrides {
-        /// How many were given.
-        got: usize,
-    },
-    /// A longer initial state than one request carries.
-    TooManyValues {
-        /// How many were given.
-        got: usize,
-    },
     /// The request got no usable response.
     Transport(TransportError),
-    /// The server refused (unknown model, bad parameter, bad state, ...).
+    /// The server refused it.
     Rejected(Rejection),
 }
 
-impl fmt::Display for CreateError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl RequestError {
+    /// The server's status, if the server refused.
+    pub fn status(&self) -> Option<Status> {
         match self {
-            CreateError::NameTooLong { len } => write!(f, "a name of {len} bytes is longer than the protocol allows"),
-            CreateError::TooManyOverrides { got } => write!(f, "{got} overrides are more than one request carries"),
-            CreateError::TooManyValues { got } => {
-                write!(f, "an initial state of {got} values is more than one request carries")
-            }
-            CreateError::Transport(e) => write!(f, "creating the plant failed: {e}"),
-            CreateError::Rejected(r) => write!(f, "creating the plant failed: {r}"),
+            RequestError::Rejected(r) => r.status(),
+            _ => None,
         }
     }
 }
 
-/// Why a step failed. The plant is unchanged on the server.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StepError {
-    /// More inputs than one request carries.
-    TooManyInputs {
-        /// How many were given.
-        got: usize,
-    },
-    /// The request got no usable response.
-    Transport(TransportError),
-    /// The server refused (wrong input count, non-finite input, h <= 0, failed step).
-    Rejected(Rejection),
-}
-
-impl fmt::Display for StepError {
+impl fmt::Display for RequestError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            StepError::TooManyInputs { got } => write!(f, "{got} inputs are more than one request carries"),
-            StepError::Transport(e) => write!(f, "the step failed: {e}"),
-            StepError::Rejected(r) => write!(f, "the step failed: {r}"),
+            RequestError::Count { what, got, want } => write!(f, "{got} {what} were given but {want} are allowed"),
+            RequestError::NameTooLong { len } => write!(f, "a name of {len} bytes is longer than the protocol's 32"),
+            RequestError::Transport(e) => write!(f, "{e}"),
+            RequestError::Rejected(r) => write!(f, "{r}"),
         }
     }
 }
 
-/// Why a plant could not be destroyed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum DestroyError {
-    /// The request got no usable response.
-    Transport(TransportError),
-    /// The server refused (no such plant).
-    Rejected(Rejection),
-}
-
-impl fmt::Display for DestroyError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            DestroyError::Transport(e) => write!(f, "destroying the plant failed: {e}"),
-            DestroyError::Rejected(r) => write!(f, "destroying the plant failed: {r}"),
-        }
-    }
-}
-
-/// Why a variable could not be described.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum DescribeError {
-    /// The model name is longer than the protocol's name field.
-    NameTooLong {
-        /// Its length in bytes.
-        len: usize,
-    },
-    /// The request got no usable response.
-    Transport(TransportError),
-    /// The server refused (unknown model, index out of range).
-    Rejected(Rejection),
-}
-
-impl fmt::Display for DescribeError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            DescribeError::NameTooLong { len } => {
-                write!(f, "a model name of {len} bytes is longer than the protocol allows")
-            }
-            DescribeError::Transport(e) => write!(f, "describing the variable failed: {e}"),
-            DescribeError::Rejected(r) => write!(f, "describing the variable failed: {r}"),
-        }
+impl From<TransportError> for RequestError {
+    fn from(e: TransportError) -> Self {
+        RequestError::Transport(e)
     }
 }
 
 impl std::error::Error for ConnectError {}
 impl std::error::Error for TransportError {}
-impl std::error::Error for CreateError {}
-impl std::error::Error for StepError {}
-impl std::error::Error for DestroyError {}
-impl std::error::Error for DescribeError {}
+impl std::error::Error for RequestError {}

@@ -1,24 +1,34 @@
 //! attitude-ipc: the attitude plants as an iceoryx2 service.
 //!
 //! A plant server ([`server`], bin `attitude-plant-server`) holds any number of plants
-//! of any catalog model and steps them in lockstep for any number of controllers
-//! over one request-response service; [`client`] is the Rust client and
-//! `attitude-pd-controller` an example controller. The wire format is in [`payload`],
-//! its meaning in [`plants`]. Nothing here names a model except the example controller.
+//! of any catalog model and steps them in lockstep for any number of controllers; the
+//! wire format is in [`payload`], its meaning in [`plants`]. Clients: [`client`] in
+//! Rust, the C ABI in [`ffi`] (header `include/attitude_plant.h`, C++ wrapper
+//! `include/attitude_plant.hpp`), and `python/attitude_plant.py`. Telemetry
+//! ([`telemetry`]) follows every step; [`remote`] offers the lockstep protocol over a
+//! publish-subscribe pair for iceoryx2's zenoh tunnel. Nothing here names a model
+//! except the example controllers.
 //!
-//! iceoryx2 is pinned to 0.10 and uses its own file prefix ([`service::IOX2_PREFIX`]):
-//! processes of different iceoryx2 versions must never share one.
+//! iceoryx2 is pinned to 0.10, and every user has a private session ([`session`]):
+//! its own root directory and a prefix with its uid, a random token and the iceoryx2
+//! version (processes of different iceoryx2 versions must never share one).
 
 pub mod client;
 pub mod client_error;
 pub mod controller;
+pub mod ffi;
+pub mod message;
 pub mod payload;
 pub mod plants;
 pub mod record;
+pub mod remote;
 pub mod server;
 pub mod service;
+pub mod session;
+pub mod snapshot;
+pub mod telemetry;
 
-pub use client::{ClientOptions, PlantClient, PlantHandle, PlantSpec};
-pub use client_error::{ConnectError, CreateError, DescribeError, DestroyError, Rejection, StepError, TransportError};
+pub use client::{ClientOptions, PlantClient, PlantHandle, PlantLayout, PlantSpec, Snapshot, VariableInfo};
+pub use client_error::{ConnectError, Rejection, RequestError, TransportError};
 pub use server::{ServerOptions, serve};
-pub use service::DEFAULT_SERVICE;
+pub use service::{DEFAULT_SERVICE, WaitMode};

@@ -1,71 +1,130 @@
-//! The wire format of the plant service, protocol version 1.
+//! The wire format of the plant service, protocol version 2.
 //!
-//! One request-response service carries every operation: a [`PlantRequest`] says
-//! which one in [`PlantRequest::kind`] and the server answers with one
-//! [`PlantResponse`]. Both are plain `#[repr(C)]` data with fixed-size arrays only,
-//! so C, C++ and Python clients can declare the same layout. iceoryx2 checks the type
-//! name, size and alignment when a service is opened but not the field layout, so the
-//! layout is written out below, pinned by static assertions, and versioned twice: in
-//! the type name (`...V1`) and in the `version` field of every message.
+//! Two request-response services carry it (names in [`crate::service`]):
+//!
+//! - the **step** service, the hot path, carries [`StepRequest`] and [`StepResponse`]
+//!   (set inputs and step, set inputs, get outputs) with messages small enough for a
+//!   round trip of a few microseconds;
+//! - the **control** service carries [`ControlRequest`] and [`ControlResponse`]:
+//!   create (the reply holds the handle and the variable layout by name), destroy,
+//!   reset, describe, save and restore a state, and a batch step of several plants.
+//!
+//! Every message is plain `#[repr(C)]` data with fixed-size arrays only, so C, C++ and
+//! Python clients declare the same layout (`include/attitude_plant.h`,
+//! `python/attitude_plant.py`; tests compare both with this file field by field).
+//! iceoryx2 checks the type name, size and alignment when a service is opened but
+//! not the field layout, so the layout is pinned by static assertions and versioned
+//! twice: in the type names (`...V2`) and in the `version` field of every message.
 //!
 //! Enumerations travel as `u32` codes, never as Rust enums: a foreign client may send
 //! any bit pattern, and an invalid discriminant of a Rust enum would be undefined
-//! behaviour. [`RequestKind::from_code`] and [`Status::from_code`] decode them.
+//! behaviour. Names travel as NUL-padded UTF-8; a name that is not valid UTF-8 is
+//! refused with [`Status::InvalidArgument`] (see [`decode_name`]).
 //!
-//! Values are in the units of the model description (SI, radians): inputs in the
-//! units of `ModelDescription::inputs`, outputs in those of `states` then `outputs`.
+//! Values are in the units of the model description (SI, radians). Variables are
+//! counted in one group order everywhere: parameters, inputs, states, outputs. A step
+//! returns the *outputs* in the FMI sense: the states, then the calculated outputs.
+//!
+//! # Limits
+//!
+//! Sized for the largest catalog model with room to spare (an aircraft model of
+//! about 30 parameters, 10 states and 30 outputs; a reaction-wheel spacecraft of
+//! about 45 parameters) and checked when a plant is created ([`Status::ModelTooLarge`]):
+//!
+//! | limit | value | what |
+//! |---|---:|---|
+//! | [`MAX_INPUTS`] | 32 | inputs of one model |
+//! | [`MAX_OUTPUTS`] | 128 | states plus calculated outputs of one model |
+//! | [`MAX_VARIABLES`] | 256 | all variables of one model (the layout) |
+//! | [`MAX_OVERRIDES`] | 128 | values set by name in one create request |
+//! | [`MAX_BATCH`] | 64 | plants in one batch step |
+//! | [`MAX_BULK_VALUES`] | 4096 | values in one control message (batch, snapshot) |
+//! | [`NAME_LEN`] | 32 | bytes of a name |
+//! | [`MESSAGE_LEN`] | 256 | bytes of a message |
 
 use core::fmt;
-use core::mem::{align_of, size_of};
+use core::mem::{align_of, offset_of, size_of};
 
 use iceoryx2::prelude::ZeroCopySend;
 
 /// The protocol version in every message; a server rejects any other.
-pub const PROTOCOL_VERSION: u32 = 1;
-/// Most values one message carries: inputs, an initial state, or all outputs.
-pub const MAX_VALUES: usize = 64;
-/// Most named overrides one create request carries.
-pub const MAX_OVERRIDES: usize = 32;
+pub const PROTOCOL_VERSION: u32 = 2;
+/// Most inputs of a model.
+pub const MAX_INPUTS: usize = 32;
+/// Most outputs (states plus calculated outputs) of a model.
+pub const MAX_OUTPUTS: usize = 128;
+/// Most variables of a model, all four groups together.
+pub const MAX_VARIABLES: usize = 256;
+/// Most named values one create request carries.
+pub const MAX_OVERRIDES: usize = 128;
+/// Most plants one batch step carries.
+pub const MAX_BATCH: usize = 64;
+/// Most values one control message carries.
+pub const MAX_BULK_VALUES: usize = 4096;
 /// Bytes of a variable or model name, UTF-8, NUL-padded (no terminator when full).
 pub const NAME_LEN: usize = 32;
-/// Bytes of an error message, UTF-8, NUL-padded.
-pub const MESSAGE_LEN: usize = 160;
+/// Bytes of a message, UTF-8, NUL-padded.
+pub const MESSAGE_LEN: usize = 256;
 
-/// What a request asks for, as carried in [`PlantRequest::kind`].
+/// What a [`StepRequest`] asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
-pub enum RequestKind {
-    /// Create a plant of `model` with `overrides`, an optional full initial state in
-    /// `values[..n_values]` and an optional tolerance `rtol`. The reply carries the
-    /// new `plant_id`, the variable counts, the start time and all outputs at it.
-    CreatePlant = 1,
-    /// Hold `values[..n_values]` as inputs and advance plant `plant_id` by `h_s`. The
-    /// reply carries the new time and all outputs (states, then calculated outputs).
-    Step = 2,
-    /// Destroy plant `plant_id`.
-    DestroyPlant = 3,
-    /// Describe variable `index` of `model`, counting parameters, inputs, states and
-    /// calculated outputs in that order. The reply carries the counts, the start value
-    /// in `values[0]` and `"name<TAB>unit<TAB>description"` in `message`.
+pub enum StepKind {
+    /// Hold `inputs[..n_inputs]` over `h_s` seconds and advance; reply with the outputs.
+    Step = 1,
+    /// Set `inputs[..n_inputs]` without stepping; reply with the outputs.
+    SetInputs = 2,
+    /// Reply with the outputs at the current time; change nothing.
+    GetOutputs = 3,
+}
+
+/// What a [`ControlRequest`] asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum ControlKind {
+    /// Create a plant of `model` with `overrides[..n_overrides]` (parameters, initial
+    /// states and inputs by name, applied in order), an optional full initial state
+    /// in `values[..n_values]` and an optional tolerance `rtol`. The reply carries the
+    /// `handle`, the counts, every variable's name in `names` and its value in
+    /// `values` (parameters, inputs, states, outputs).
+    Create = 1,
+    /// Destroy plant `handle`.
+    Destroy = 2,
+    /// Put plant `handle` back to the state it was created in; reply as Create.
+    Reset = 3,
+    /// Describe variable `index` of `model` (counted over the four groups in order):
+    /// `names[0]` is its name, `values[0]` its start value, `message` holds
+    /// `name<TAB>unit<TAB>group<TAB>description` and `truncated` says if that was cut.
     Describe = 4,
+    /// Save everything that determines plant `handle`'s future into `values`
+    /// (an opaque snapshot of `n_values` words, see [`crate::snapshot`]).
+    Save = 5,
+    /// Restore plant `handle` from a snapshot in `values[..n_values]` saved from a plant
+    /// of the same model; reply with the outputs.
+    Restore = 6,
+    /// Step the plants `handles[..n_handles]` by `h_s`, each with its inputs taken in
+    /// turn from `values`; reply with every plant's outputs in turn in `values`, one
+    /// status per plant in `statuses` and the time of each in `times_s`.
+    BatchStep = 7,
 }
 
-impl RequestKind {
-    /// Decodes a wire code.
-    pub fn from_code(code: u32) -> Option<Self> {
-        match code {
-            1 => Some(RequestKind::CreatePlant),
-            2 => Some(RequestKind::Step),
-            3 => Some(RequestKind::DestroyPlant),
-            4 => Some(RequestKind::Describe),
-            _ => None,
+macro_rules! from_code {
+    ($ty:ident { $($variant:ident),+ }) => {
+        impl $ty {
+            /// Decodes a wire code.
+            pub fn from_code(code: u32) -> Option<Self> {
+                [$($ty::$variant),+].into_iter().find(|k| *k as u32 == code)
+            }
         }
-    }
+    };
 }
 
-/// The outcome of a request, as carried in [`PlantResponse::status`]. Every status
-/// other than `Ok` comes with one sentence in [`PlantResponse::message`], and the
-/// plant the request named is exactly as it was before.
+from_code!(StepKind { Step, SetInputs, GetOutputs });
+from_code!(ControlKind { Create, Destroy, Reset, Describe, Save, Restore, BatchStep });
+
+/// The outcome of a request, as carried in the `status` of a response. Every status
+/// other than `Ok` comes with one sentence in `message`, and the plant the request
+/// named is exactly as it was before.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
 pub enum Status {
@@ -73,16 +132,17 @@ pub enum Status {
     Ok = 0,
     /// The request's `version` is not [`PROTOCOL_VERSION`].
     WrongVersion = 1,
-    /// The request's `kind` is not a [`RequestKind`].
+    /// The request's `kind` is not one of its service's kinds.
     UnknownKind = 2,
     /// No model of that name is in the catalog.
     UnknownModel = 3,
-    /// No plant has that id (never created, or destroyed).
+    /// No plant of this client has that handle (never created, destroyed, or another
+    /// client's: the answer is the same, so handles cannot be probed).
     UnknownPlant = 4,
     /// An argument is malformed: a count out of range, a non-finite value, a step
     /// that is not positive, a name that is not UTF-8.
     InvalidArgument = 5,
-    /// An override names no variable of the model, or one that cannot be set.
+    /// A named value names no variable of the model, or one that cannot be set.
     UnknownVariable = 6,
     /// The parameters are not admissible (a singular inertia tensor, say).
     InvalidParameters = 7,
@@ -90,43 +150,59 @@ pub enum Status {
     InvalidState = 8,
     /// The integration failed or the model panicked; the step was undone.
     StepFailed = 9,
-    /// The server holds as many plants as it was started to allow.
+    /// The server, or this client's share of it, holds as many plants as allowed.
     TooManyPlants = 10,
-    /// The model has more variables than one message can carry.
+    /// The model has more variables than one message carries.
     ModelTooLarge = 11,
     /// The server hit a bug while answering (it caught the panic and carries on).
     Internal = 12,
+    /// The request asks for more work than the server does in one request (a step
+    /// longer than its limit, a tolerance tighter than its limit).
+    TooMuchWork = 13,
+    /// A snapshot is corrupted, of another model, or of another layout.
+    InvalidSnapshot = 14,
 }
 
-impl Status {
-    /// Decodes a wire code.
-    pub fn from_code(code: u32) -> Option<Self> {
-        use Status::*;
-        [
-            Ok,
-            WrongVersion,
-            UnknownKind,
-            UnknownModel,
-            UnknownPlant,
-            InvalidArgument,
-            UnknownVariable,
-            InvalidParameters,
-            InvalidState,
-            StepFailed,
-            TooManyPlants,
-            ModelTooLarge,
-            Internal,
-        ]
-        .into_iter()
-        .find(|s| *s as u32 == code)
-    }
+from_code!(Status {
+    Ok,
+    WrongVersion,
+    UnknownKind,
+    UnknownModel,
+    UnknownPlant,
+    InvalidArgument,
+    UnknownVariable,
+    InvalidParameters,
+    InvalidState,
+    StepFailed,
+    TooManyPlants,
+    ModelTooLarge,
+    Internal,
+    TooMuchWork,
+    InvalidSnapshot
+});
+
+/// Who wants to be woken when a response is sent, carried in every request.
+///
+/// A client that blocks instead of spinning sets `wake` to 1 and `client_tag` to the
+/// tag of its wake event service ([`crate::service::wake_service_name`]); the server
+/// notifies that service after sending the response.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
+#[type_name("AttitudeWakeV2")]
+#[repr(C)]
+pub struct Wake {
+    /// 1: notify the client's wake event after answering; 0: the client spins.
+    pub wake: u32,
+    /// Zero.
+    pub reserved: u32,
+    /// The client's wake tag (random, nonzero).
+    pub client_tag: u64,
 }
 
-/// A value for a variable given by name (a parameter, a state or an input).
+/// A value for a variable given by name.
 ///
 /// Layout (40 bytes, align 8): `name` at 0 (32 B, UTF-8, NUL-padded), `value` at 32.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("AttitudeNamedValueV1")]
+#[type_name("AttitudeNamedValueV2")]
 #[repr(C)]
 pub struct NamedValue {
     /// Variable name, UTF-8, NUL-padded.
@@ -140,179 +216,335 @@ impl NamedValue {
     pub const ZERO: NamedValue = NamedValue { name: [0; NAME_LEN], value: 0.0 };
 }
 
-/// A request to the plant server.
+/// A request on the step service.
 ///
-/// Layout (1880 bytes, align 8, no padding; offsets in bytes):
-///
-/// | offset | field         | type              | used by                      |
-/// |-------:|---------------|-------------------|------------------------------|
-/// |      0 | `version`     | u32               | all                          |
-/// |      4 | `kind`        | u32               | all ([`RequestKind`])        |
-/// |      8 | `seq`         | u64               | all (echoed in the response) |
-/// |     16 | `plant_id`    | u64               | Step, DestroyPlant           |
-/// |     24 | `h_s`         | f64               | Step                         |
-/// |     32 | `rtol`        | f64               | CreatePlant (0 = default)    |
-/// |     40 | `n_values`    | u32               | Step, CreatePlant            |
-/// |     44 | `n_overrides` | u32               | CreatePlant                  |
-/// |     48 | `index`       | u32               | Describe                     |
-/// |     52 | `reserved`    | u32               | zero                         |
-/// |     56 | `model`       | [u8; 32]          | CreatePlant, Describe        |
-/// |     88 | `values`      | [f64; 64]         | Step, CreatePlant            |
-/// |    600 | `overrides`   | [NamedValue; 32]  | CreatePlant                  |
+/// Layout (312 bytes, align 8, no padding; offsets in bytes): `version` u32 @0,
+/// `kind` u32 @4, `seq` u64 @8, `handle` u64 @16, `h_s` f64 @24, `n_inputs` u32 @32,
+/// `reserved` u32 @36, `wake` [`Wake`] @40, `inputs` [f64; 32] @56.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("AttitudePlantRequestV1")]
+#[type_name("AttitudeStepRequestV2")]
 #[repr(C)]
-pub struct PlantRequest {
+pub struct StepRequest {
     /// [`PROTOCOL_VERSION`].
     pub version: u32,
-    /// A [`RequestKind`] code.
+    /// A [`StepKind`] code.
     pub kind: u32,
-    /// Chosen by the client, echoed in the response, and checked there: a response to
-    /// any other request is detected rather than used (iceoryx2 #1905).
+    /// Chosen by the client, echoed in the response and checked there, so that a
+    /// response to any other request is detected rather than used (iceoryx2 #1905).
     pub seq: u64,
-    /// The plant a Step or DestroyPlant is for.
-    pub plant_id: u64,
-    /// Step length [s]: finite and > 0.
+    /// The plant's handle, as the create reply gave it.
+    pub handle: u64,
+    /// Step length [s]: finite, > 0 and at most the server's limit (Step only).
     pub h_s: f64,
-    /// CreatePlant: relative tolerance of the DP5(4) integrator [1]; 0 keeps the
-    /// model's default.
-    pub rtol: f64,
-    /// Step: the number of inputs in `values`, which must equal the model's.
-    /// CreatePlant: 0, or the number of states for a full initial state.
-    pub n_values: u32,
-    /// CreatePlant: the number of entries used in `overrides`.
-    pub n_overrides: u32,
-    /// Describe: the variable's index over parameters, inputs, states, outputs.
-    pub index: u32,
-    /// Zero; keeps every byte of the message defined.
+    /// The number of inputs in `inputs`: the model's, or 0 to keep the current inputs.
+    pub n_inputs: u32,
+    /// Zero.
     pub reserved: u32,
-    /// CreatePlant, Describe: the model name, UTF-8, NUL-padded.
-    pub model: [u8; NAME_LEN],
-    /// Step: inputs in description order, in their units. CreatePlant: the full
-    /// initial state in description order; applied after `overrides`.
-    pub values: [f64; MAX_VALUES],
-    /// CreatePlant: parameters, initial states and initial inputs set by name,
-    /// applied in order before `values`.
-    pub overrides: [NamedValue; MAX_OVERRIDES],
+    /// Whom to wake after answering.
+    pub wake: Wake,
+    /// Inputs in description order, in their units.
+    pub inputs: [f64; MAX_INPUTS],
 }
 
-/// A response from the plant server.
+/// A response on the step service.
 ///
-/// Layout (728 bytes, align 8, no padding; offsets in bytes):
-///
-/// | offset | field          | type       | meaning                                 |
-/// |-------:|----------------|------------|-----------------------------------------|
-/// |      0 | `version`      | u32        | [`PROTOCOL_VERSION`]                    |
-/// |      4 | `status`       | u32        | [`Status`] code                         |
-/// |      8 | `seq`          | u64        | the request's `seq`                     |
-/// |     16 | `plant_id`     | u64        | the plant (new id for CreatePlant)      |
-/// |     24 | `t_s`          | f64        | plant time after the request [s]        |
-/// |     32 | `kind`         | u32        | the request's `kind`                    |
-/// |     36 | `n_values`     | u32        | entries used in `values`                |
-/// |     40 | `n_parameters` | u32        | model counts (CreatePlant, Describe)    |
-/// |     44 | `n_inputs`     | u32        |                                         |
-/// |     48 | `n_states`     | u32        |                                         |
-/// |     52 | `n_outputs`    | u32        | calculated outputs (not states)         |
-/// |     56 | `values`       | [f64; 64]  | all outputs: states, then calculated    |
-/// |    568 | `message`      | [u8; 160]  | one sentence when `status` is not Ok    |
+/// Layout (1336 bytes, align 8, no padding): `version` u32 @0, `status` u32 @4,
+/// `seq` u64 @8, `handle` u64 @16, `t_s` f64 @24, `kind` u32 @32, `n_outputs` u32 @36,
+/// `served` u64 @40, `outputs` [f64; 128] @48, `message` [u8; 256] @1072,
+/// `reserved` u64 @1328.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("AttitudePlantResponseV1")]
+#[type_name("AttitudeStepResponseV2")]
 #[repr(C)]
-pub struct PlantResponse {
+pub struct StepResponse {
     /// [`PROTOCOL_VERSION`].
     pub version: u32,
     /// A [`Status`] code.
     pub status: u32,
     /// The `seq` of the request this answers.
     pub seq: u64,
-    /// The plant the request was for; the new plant's id after CreatePlant.
-    pub plant_id: u64,
+    /// The request's handle.
+    pub handle: u64,
     /// Plant time after the request [s].
     pub t_s: f64,
     /// The request's `kind`.
     pub kind: u32,
-    /// The number of entries used in `values`.
-    pub n_values: u32,
-    /// Number of parameters of the model.
-    pub n_parameters: u32,
-    /// Number of inputs of the model.
-    pub n_inputs: u32,
-    /// Number of states of the model.
-    pub n_states: u32,
-    /// Number of calculated outputs of the model (states not included).
+    /// The number of entries used in `outputs`.
     pub n_outputs: u32,
-    /// CreatePlant, Step: every output, states first, in their units. Describe: the
-    /// variable's start value in `values[0]`.
-    pub values: [f64; MAX_VALUES],
-    /// UTF-8, NUL-padded: one sentence saying what was wrong (or, for Describe,
-    /// `name<TAB>unit<TAB>description`).
+    /// How many requests the server had answered before this one, over both services
+    /// (lets a client see how many others were served between two of its requests).
+    pub served: u64,
+    /// The states, then the calculated outputs, in their units.
+    pub outputs: [f64; MAX_OUTPUTS],
+    /// One sentence when `status` is not Ok; UTF-8, NUL-padded.
+    pub message: [u8; MESSAGE_LEN],
+    /// Zero.
+    pub reserved: u64,
+}
+
+/// A request on the control service.
+///
+/// Layout (38712 bytes, align 8, no padding): `version` u32 @0, `kind` u32 @4,
+/// `seq` u64 @8, `handle` u64 @16, `h_s` f64 @24, `rtol` f64 @32, `wake` [`Wake`] @40,
+/// `n_overrides` u32 @56, `n_values` u32 @60, `n_handles` u32 @64, `index` u32 @68,
+/// `model` [u8; 32] @72, `handles` [u64; 64] @104, `overrides` [NamedValue; 128] @616,
+/// `values` [f64; 4096] @5736.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("AttitudeControlRequestV2")]
+#[repr(C)]
+pub struct ControlRequest {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// A [`ControlKind`] code.
+    pub kind: u32,
+    /// Chosen by the client, echoed and checked as in [`StepRequest::seq`].
+    pub seq: u64,
+    /// The plant (Destroy, Reset, Save, Restore).
+    pub handle: u64,
+    /// Step length [s] (BatchStep).
+    pub h_s: f64,
+    /// Relative tolerance of the DP5(4) integrator (Create); 0 keeps the model's.
+    pub rtol: f64,
+    /// Whom to wake after answering.
+    pub wake: Wake,
+    /// Entries used in `overrides` (Create).
+    pub n_overrides: u32,
+    /// Entries used in `values`: 0 or the number of states (Create), the snapshot's
+    /// length (Restore), the sum of the plants' inputs (BatchStep).
+    pub n_values: u32,
+    /// Entries used in `handles` (BatchStep).
+    pub n_handles: u32,
+    /// The variable's index over the four groups (Describe).
+    pub index: u32,
+    /// The model name (Create, Describe), UTF-8, NUL-padded.
+    pub model: [u8; NAME_LEN],
+    /// The plants of a batch step, in order.
+    pub handles: [u64; MAX_BATCH],
+    /// Values set by name (Create).
+    pub overrides: [NamedValue; MAX_OVERRIDES],
+    /// A full initial state (Create), a snapshot (Restore), inputs (BatchStep).
+    pub values: [f64; MAX_BULK_VALUES],
+}
+
+/// A response on the control service.
+///
+/// Layout (42312 bytes, align 8, no padding): `version` u32 @0, `status` u32 @4,
+/// `seq` u64 @8, `handle` u64 @16, `t_s` f64 @24, `served` u64 @32, `kind` u32 @40,
+/// `n_values` u32 @44, `n_parameters` u32 @48, `n_inputs` u32 @52, `n_states` u32 @56,
+/// `n_outputs` u32 @60, `n_handles` u32 @64, `truncated` u32 @68,
+/// `statuses` [u32; 64] @72, `times_s` [f64; 64] @328, `names` [[u8; 32]; 256] @840,
+/// `values` [f64; 4096] @9032, `message` [u8; 256] @41800.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("AttitudeControlResponseV2")]
+#[repr(C)]
+pub struct ControlResponse {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// A [`Status`] code.
+    pub status: u32,
+    /// The `seq` of the request this answers.
+    pub seq: u64,
+    /// The plant: the new handle after Create.
+    pub handle: u64,
+    /// Plant time after the request [s].
+    pub t_s: f64,
+    /// As [`StepResponse::served`].
+    pub served: u64,
+    /// The request's `kind`.
+    pub kind: u32,
+    /// Entries used in `values`.
+    pub n_values: u32,
+    /// The model's number of parameters (Create, Reset, Describe).
+    pub n_parameters: u32,
+    /// The model's number of inputs.
+    pub n_inputs: u32,
+    /// The model's number of states.
+    pub n_states: u32,
+    /// The model's number of calculated outputs (states not included).
+    pub n_outputs: u32,
+    /// Entries used in `statuses` and `times_s` (BatchStep).
+    pub n_handles: u32,
+    /// 1 if the Describe text in `message` was cut to fit.
+    pub truncated: u32,
+    /// One [`Status`] per plant of a batch step.
+    pub statuses: [u32; MAX_BATCH],
+    /// Each batch plant's time after the step [s].
+    pub times_s: [f64; MAX_BATCH],
+    /// Create, Reset: every variable's name in the one group order. Describe: the name.
+    pub names: [[u8; NAME_LEN]; MAX_VARIABLES],
+    /// Create, Reset: every variable's value in the one group order. Save: the
+    /// snapshot. Restore: the outputs. BatchStep: every plant's outputs in turn.
+    pub values: [f64; MAX_BULK_VALUES],
+    /// One sentence when `status` is not Ok (for a batch: the first failure).
     pub message: [u8; MESSAGE_LEN],
 }
 
-// The layout tables above are part of the protocol: fail the build if they drift.
+// The layout is part of the protocol, declared again in C and Python: fail the build
+// if it drifts.
+const _: () = assert!(size_of::<Wake>() == 16 && align_of::<Wake>() == 8);
 const _: () = assert!(size_of::<NamedValue>() == 40 && align_of::<NamedValue>() == 8);
-const _: () = assert!(size_of::<PlantRequest>() == 1880 && align_of::<PlantRequest>() == 8);
-const _: () = assert!(size_of::<PlantResponse>() == 728 && align_of::<PlantResponse>() == 8);
-const _: () = assert!(core::mem::offset_of!(PlantRequest, values) == 88);
-const _: () = assert!(core::mem::offset_of!(PlantRequest, overrides) == 600);
-const _: () = assert!(core::mem::offset_of!(PlantResponse, values) == 56);
-const _: () = assert!(core::mem::offset_of!(PlantResponse, message) == 568);
+const _: () = assert!(size_of::<StepRequest>() == 312 && align_of::<StepRequest>() == 8);
+const _: () = assert!(offset_of!(StepRequest, wake) == 40 && offset_of!(StepRequest, inputs) == 56);
+const _: () = assert!(size_of::<StepResponse>() == 1336 && align_of::<StepResponse>() == 8);
+const _: () = assert!(offset_of!(StepResponse, outputs) == 48 && offset_of!(StepResponse, message) == 1072);
+const _: () = assert!(size_of::<ControlRequest>() == 38504 && align_of::<ControlRequest>() == 8);
+const _: () = assert!(offset_of!(ControlRequest, handles) == 104 && offset_of!(ControlRequest, overrides) == 616);
+const _: () = assert!(offset_of!(ControlRequest, values) == 5736);
+const _: () = assert!(size_of::<ControlResponse>() == 42056 && align_of::<ControlResponse>() == 8);
+const _: () = assert!(offset_of!(ControlResponse, statuses) == 72 && offset_of!(ControlResponse, times_s) == 328);
+const _: () = assert!(offset_of!(ControlResponse, names) == 840 && offset_of!(ControlResponse, values) == 9032);
+const _: () = assert!(offset_of!(ControlResponse, message) == 41800);
 
-impl PlantRequest {
+impl StepRequest {
     /// A request of `kind` with every other field zero.
-    pub const fn new(kind: RequestKind) -> Self {
-        PlantRequest {
+    pub const fn new(kind: StepKind) -> Self {
+        StepRequest {
             version: PROTOCOL_VERSION,
             kind: kind as u32,
             seq: 0,
-            plant_id: 0,
+            handle: 0,
             h_s: 0.0,
-            rtol: 0.0,
-            n_values: 0,
-            n_overrides: 0,
-            index: 0,
+            n_inputs: 0,
             reserved: 0,
-            model: [0; NAME_LEN],
-            values: [0.0; MAX_VALUES],
-            overrides: [NamedValue::ZERO; MAX_OVERRIDES],
+            wake: Wake { wake: 0, reserved: 0, client_tag: 0 },
+            inputs: [0.0; MAX_INPUTS],
         }
     }
 }
 
-impl PlantResponse {
-    /// A successful, empty answer to `request` (version, kind and seq filled in).
-    pub const fn answering(request: &PlantRequest) -> Self {
-        PlantResponse {
+impl StepResponse {
+    /// A successful, empty answer to `request` (version, kind, seq and handle filled in).
+    pub const fn answering(request: &StepRequest) -> Self {
+        StepResponse {
             version: PROTOCOL_VERSION,
             status: Status::Ok as u32,
             seq: request.seq,
-            plant_id: request.plant_id,
+            handle: request.handle,
             t_s: 0.0,
+            kind: request.kind,
+            n_outputs: 0,
+            served: 0,
+            outputs: [0.0; MAX_OUTPUTS],
+            message: [0; MESSAGE_LEN],
+            reserved: 0,
+        }
+    }
+
+    /// The message as text (up to the first NUL; invalid UTF-8 cut).
+    pub fn message(&self) -> &str {
+        message_str(&self.message)
+    }
+
+    /// The used part of `outputs`.
+    pub fn outputs(&self) -> &[f64] {
+        &self.outputs[..(self.n_outputs as usize).min(MAX_OUTPUTS)]
+    }
+}
+
+impl ControlRequest {
+    /// A request of `kind` with every other field zero.
+    pub const fn new(kind: ControlKind) -> Self {
+        ControlRequest {
+            version: PROTOCOL_VERSION,
+            kind: kind as u32,
+            seq: 0,
+            handle: 0,
+            h_s: 0.0,
+            rtol: 0.0,
+            wake: Wake { wake: 0, reserved: 0, client_tag: 0 },
+            n_overrides: 0,
+            n_values: 0,
+            n_handles: 0,
+            index: 0,
+            model: [0; NAME_LEN],
+            handles: [0; MAX_BATCH],
+            overrides: [NamedValue::ZERO; MAX_OVERRIDES],
+            values: [0.0; MAX_BULK_VALUES],
+        }
+    }
+}
+
+impl ControlResponse {
+    /// A successful, empty answer to `request`.
+    pub const fn answering(request: &ControlRequest) -> Self {
+        ControlResponse {
+            version: PROTOCOL_VERSION,
+            status: Status::Ok as u32,
+            seq: request.seq,
+            handle: request.handle,
+            t_s: 0.0,
+            served: 0,
             kind: request.kind,
             n_values: 0,
             n_parameters: 0,
             n_inputs: 0,
             n_states: 0,
             n_outputs: 0,
-            values: [0.0; MAX_VALUES],
+            n_handles: 0,
+            truncated: 0,
+            statuses: [0; MAX_BATCH],
+            times_s: [0.0; MAX_BATCH],
+            names: [[0; NAME_LEN]; MAX_VARIABLES],
+            values: [0.0; MAX_BULK_VALUES],
             message: [0; MESSAGE_LEN],
         }
     }
 
-    /// The message as text, up to the first NUL.
+    /// The message as text.
     pub fn message(&self) -> &str {
-        fixed_str(&self.message)
+        message_str(&self.message)
     }
 
     /// The used part of `values`.
     pub fn values(&self) -> &[f64] {
-        &self.values[..(self.n_values as usize).min(MAX_VALUES)]
+        &self.values[..(self.n_values as usize).min(MAX_BULK_VALUES)]
+    }
+
+    /// Number of variables the counts add up to.
+    pub fn n_variables(&self) -> usize {
+        [self.n_parameters, self.n_inputs, self.n_states, self.n_outputs].iter().map(|n| *n as usize).sum()
     }
 }
 
-/// The text of a NUL-padded UTF-8 field, up to the first NUL; invalid UTF-8 is cut
-/// at the last valid character.
-pub fn fixed_str(bytes: &[u8]) -> &str {
+/// Why a name field cannot be read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NameError {
+    /// The field is all NUL.
+    Empty,
+    /// The bytes before the first NUL are not UTF-8; the first bad byte is at `at`.
+    NotUtf8 {
+        /// Offset of the first invalid byte.
+        at: usize,
+    },
+    /// A NUL is followed by something other than NUL padding.
+    BadPadding,
+}
+
+impl fmt::Display for NameError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            NameError::Empty => write!(f, "is empty"),
+            NameError::NotUtf8 { at } => write!(f, "is not valid UTF-8 (byte {at} is wrong)"),
+            NameError::BadPadding => write!(f, "has bytes after its terminating NUL"),
+        }
+    }
+}
+
+/// The text of a NUL-padded UTF-8 name field, strictly: it must be valid UTF-8 up to
+/// the first NUL, nonempty, and padded with NULs only.
+pub fn decode_name(bytes: &[u8]) -> Result<&str, NameError> {
+    let end = bytes.iter().position(|b| *b == 0).unwrap_or(bytes.len());
+    if end == 0 {
+        return Err(NameError::Empty);
+    }
+    if bytes[end..].iter().any(|b| *b != 0) {
+        return Err(NameError::BadPadding);
+    }
+    core::str::from_utf8(&bytes[..end]).map_err(|e| NameError::NotUtf8 { at: e.valid_up_to() })
+}
+
+/// The text of a NUL-padded message field, for display: up to the first NUL, cut at
+/// the last valid character if the bytes are not UTF-8 (a message is never parsed).
+pub fn message_str(bytes: &[u8]) -> &str {
     let end = bytes.iter().position(|b| *b == 0).unwrap_or(bytes.len());
     match core::str::from_utf8(&bytes[..end]) {
         Ok(s) => s,
@@ -320,7 +552,7 @@ pub fn fixed_str(bytes: &[u8]) -> &str {
     }
 }
 
-/// Why a name does not fit a fixed name field.
+/// A name that does not fit a name field.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct NameTooLong {
     /// Its length in bytes.
@@ -345,67 +577,32 @@ pub fn encode_name(name: &str) -> Result<[u8; NAME_LEN], NameTooLong> {
     Ok(out)
 }
 
-/// A `fmt::Write` into a fixed message field that truncates at a character boundary,
-/// so the server formats error sentences without allocating.
-pub struct MessageWriter<'a> {
-    buffer: &'a mut [u8; MESSAGE_LEN],
-    len: usize,
-}
-
-impl<'a> MessageWriter<'a> {
-    /// Clears `buffer` and writes into it from the start.
-    pub fn new(buffer: &'a mut [u8; MESSAGE_LEN]) -> Self {
-        buffer.fill(0);
-        MessageWriter { buffer, len: 0 }
-    }
-}
-
-impl fmt::Write for MessageWriter<'_> {
-    fn write_str(&mut self, s: &str) -> fmt::Result {
-        for c in s.chars() {
-            let mut tmp = [0u8; 4];
-            let encoded = c.encode_utf8(&mut tmp).as_bytes();
-            if self.len + encoded.len() > MESSAGE_LEN {
-                // Truncate silently: a cut sentence is better than a failed reply.
-                return Ok(());
-            }
-            self.buffer[self.len..self.len + encoded.len()].copy_from_slice(encoded);
-            self.len += encoded.len();
-        }
-        Ok(())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use core::fmt::Write;
 
     #[test]
     fn codes_round_trip() {
-        for k in [RequestKind::CreatePlant, RequestKind::Step, RequestKind::DestroyPlant, RequestKind::Describe] {
-            assert_eq!(RequestKind::from_code(k as u32), Some(k));
+        for k in [StepKind::Step, StepKind::SetInputs, StepKind::GetOutputs] {
+            assert_eq!(StepKind::from_code(k as u32), Some(k));
         }
-        assert_eq!(RequestKind::from_code(0), None);
-        assert_eq!(Status::from_code(Status::ModelTooLarge as u32), Some(Status::ModelTooLarge));
+        assert_eq!(ControlKind::from_code(7), Some(ControlKind::BatchStep));
+        assert_eq!(ControlKind::from_code(0), None);
+        assert_eq!(Status::from_code(Status::InvalidSnapshot as u32), Some(Status::InvalidSnapshot));
         assert_eq!(Status::from_code(99), None);
     }
 
     #[test]
-    fn message_writer_truncates_on_char_boundary() {
-        let mut buf = [0u8; MESSAGE_LEN];
-        let mut w = MessageWriter::new(&mut buf);
-        for _ in 0..100 {
-            write!(w, "é").unwrap();
-        }
-        let s = fixed_str(&buf);
-        assert_eq!(s.chars().count(), MESSAGE_LEN / 2);
-    }
-
-    #[test]
-    fn names_encode() {
-        assert_eq!(fixed_str(&encode_name("RigidSpacecraft").unwrap()), "RigidSpacecraft");
+    fn names_encode_and_decode_strictly() {
+        assert_eq!(decode_name(&encode_name("RigidSpacecraft").unwrap()), Ok("RigidSpacecraft"));
         assert!(encode_name(&"x".repeat(33)).is_err());
-        assert_eq!(fixed_str(&encode_name(&"x".repeat(32)).unwrap()).len(), 32);
+        assert_eq!(decode_name(&encode_name(&"x".repeat(32)).unwrap()).unwrap().len(), 32);
+        let mut bad = encode_name("J_xx").unwrap();
+        bad[4] = 0xff;
+        assert_eq!(decode_name(&bad), Err(NameError::NotUtf8 { at: 4 }));
+        bad = encode_name("J_xx").unwrap();
+        bad[10] = b'y';
+        assert_eq!(decode_name(&bad), Err(NameError::BadPadding));
+        assert_eq!(decode_name(&[0; NAME_LEN]), Err(NameError::Empty));
     }
 }

@@ -1,50 +1,71 @@
-//! The plant server: one iceoryx2 request-response service, busy-polled, answering
-//! every client in lockstep from one [`PlantTable`].
+//! The plant server: the step and control services answered from one
+//! [`PlantTable`], round robin, with signals and housekeeping in bounded time under
+//! any load.
 //!
-//! Busy polling is what makes iceoryx2 fast here (≈3 µs round trips against ≈20-30 µs
-//! with event wake-ups), but an idle spinner burns a core. So the loop spins while
-//! requests arrive and, after [`ServerOptions::spin_before_sleep`] without one, sleeps
-//! [`ServerOptions::idle_sleep`] between polls. The first request after an idle spell
-//! pays that sleep once; a controller stepping in lockstep keeps the server spinning.
+//! Each turn of the loop first *sweeps*: it takes every request that is waiting on
+//! both services (at most [`limits::ACTIVE_REQUESTS_PER_CLIENT`] per client, so a
+//! sweep is bounded), then answers them starting from a position that moves by one
+//! every turn, so no client is always first; iceoryx2 itself hands requests out by
+//! connection index, which alone would let low-index clients starve the others. One
+//! request's work is bounded by the table's [`Limits`]. So a turn takes a bounded time,
+//! and after each turn the server looks at the clock: every millisecond it checks for
+//! SIGINT/SIGTERM, every [`ServerOptions::cleanup_interval`] it removes dead nodes'
+//! resources and destroys the plants of clients that are gone.
 //!
-//! The loop checks for SIGINT/SIGTERM through `node.wait` (which installs iceoryx2's
-//! handler), so the server ends cleanly and removes its resources; and it
-//! periodically removes the resources of dead nodes (crashed clients) and destroys the
-//! plants of clients that are gone.
+//! Waiting ([`WaitMode`]): busy polling spins for the lowest latency (it yields the
+//! CPU after [`ServerOptions::spin`] without a request so an idle server does not
+//! starve a small machine); blocking sleeps on the `wake-server` event, which clients
+//! notify; the hybrid spins for [`ServerOptions::spin`] after the last request and
+//! then blocks. A blocked server also wakes every [`SERVER_BLOCK_TIMEOUT`] for signals
+//! and housekeeping.
+//!
+//! After answering a client that asked to be woken ([`crate::payload::Wake`]) the
+//! server notifies that client's wake event; after each step it publishes the plant's
+//! outputs on the telemetry topic while anyone subscribes.
 
-use std::fmt::Write;
+use std::collections::HashMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::{Duration, Instant};
 
-use iceoryx2::node::{NodeCreationFailure, NodeWaitFailure};
-use iceoryx2::port::ReceiveError;
+use iceoryx2::node::NodeWaitFailure;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
-use iceoryx2::service::builder::request_response::RequestResponseOpenOrCreateError;
-use iceoryx2::service::port_factory::server::ServerCreateError;
 
-use crate::payload::{MessageWriter, PlantRequest, PlantResponse, Status};
-use crate::plants::PlantTable;
-use crate::service::{IOX2_PREFIX, PlantServerPort, iceoryx2_config_with_prefix, limits};
+use crate::message::write_sentence;
+use crate::payload::{ControlKind, ControlRequest, ControlResponse, Status, StepKind, StepRequest, StepResponse, Wake};
+use crate::plants::{Limits, PlantTable};
+use crate::service::{
+    ControlServerPort, SERVER_BLOCK_TIMEOUT, StepServerPort, WaitMode, control_service_name, create_node,
+    limits, resolve_session, server_wake_name, step_service_name, telemetry_service_name, wake_service_name,
+};
+use crate::telemetry::TelemetrySample;
 
 /// How a server runs.
 #[derive(Debug, Clone)]
 pub struct ServerOptions {
     /// iceoryx2 service name.
     pub service: String,
-    /// Most clients (controllers) connected at once.
+    /// iceoryx2 prefix; `None` for the user's own session prefix.
+    pub iox2_prefix: Option<String>,
+    /// Most clients (controllers) connected at once, per service.
     pub max_clients: usize,
-    /// Most plants alive at once.
-    pub max_plants: usize,
-    /// Spin this long after the last request before sleeping between polls.
-    pub spin_before_sleep: Duration,
-    /// Sleep between polls once idle.
-    pub idle_sleep: Duration,
-    /// Remove dead nodes' resources this often.
+    /// What one server and one client may ask for.
+    pub limits: Limits,
+    /// How to wait for requests.
+    pub wait: WaitMode,
+    /// Busy poll: spin this long without a request before yielding the CPU between
+    /// polls. Hybrid: spin this long before blocking.
+    pub spin: Duration,
+    /// Remove dead nodes' resources and orphaned plants this often.
     pub cleanup_interval: Duration,
     /// Exit (cleanly) after this long without a request; `None` runs until a signal.
     pub exit_after_idle: Option<Duration>,
-    /// iceoryx2 file prefix; clients must use the same one.
-    pub iox2_prefix: String,
+    /// Publish telemetry after every step.
+    pub telemetry: bool,
+    /// Also answer the lockstep protocol over the publish-subscribe pair ([`crate::remote`]).
+    pub remote: bool,
 }
 
 impl ServerOptions {
@@ -52,44 +73,26 @@ impl ServerOptions {
     pub fn new(service: &str) -> Self {
         ServerOptions {
             service: service.to_string(),
+            iox2_prefix: None,
             max_clients: limits::DEFAULT_CLIENTS,
-            max_plants: 1024,
-            spin_before_sleep: Duration::from_millis(10),
-            idle_sleep: Duration::from_micros(50),
+            limits: Limits::default(),
+            wait: WaitMode::Hybrid,
+            spin: Duration::from_millis(10),
             cleanup_interval: Duration::from_secs(1),
             exit_after_idle: None,
-            iox2_prefix: IOX2_PREFIX.to_string(),
+            telemetry: true,
+            remote: false,
         }
     }
 }
 
-/// Why the server could not start or had to stop.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ServeError {
-    /// The service name is not a valid iceoryx2 service name.
-    InvalidServiceName,
-    /// The iceoryx2 prefix is not a valid file name.
-    InvalidPrefix,
-    /// The iceoryx2 node could not be created.
-    Node(NodeCreationFailure),
-    /// The service could not be created or opened (another iceoryx2 version, or a
-    /// service of the same name with other types or too few client slots).
-    Service(RequestResponseOpenOrCreateError),
-    /// The server port could not be created (another server is already serving).
-    Port(ServerCreateError),
-}
+/// Why the server could not start: one sentence (without its period) saying what to do.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ServeError(pub String);
 
 impl std::fmt::Display for ServeError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ServeError::InvalidServiceName => write!(f, "the service name is not a valid iceoryx2 service name"),
-            ServeError::InvalidPrefix => write!(f, "the iceoryx2 prefix is not a valid file name"),
-            ServeError::Node(e) => write!(f, "the iceoryx2 node could not be created: {e:?}"),
-            ServeError::Service(e) => write!(f, "the service could not be created or opened: {e:?}"),
-            ServeError::Port(e) => {
-                write!(f, "the server port could not be created (is another server running?): {e:?}")
-            }
-        }
+        f.write_str(&self.0)
     }
 }
 
@@ -107,7 +110,7 @@ pub enum StopReason {
 /// Counters a server keeps, reported when it stops.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct ServerStats {
-    /// Requests answered (including rejected ones).
+    /// Requests answered (including refused ones).
     pub requests: u64,
     /// Responses that could not be sent (the client was gone).
     pub send_failures: u64,
@@ -117,117 +120,410 @@ pub struct ServerStats {
     pub cleanups: u64,
     /// Plants destroyed because the client that created them was gone.
     pub orphans_released: u64,
+    /// Telemetry samples published.
+    pub telemetry_samples: u64,
 }
 
-/// Serves until a signal or idleness stops it. `on_ready` runs once the server port
-/// exists, so a caller can tell clients to start.
-pub fn serve(options: &ServerOptions, on_ready: impl FnOnce()) -> Result<(StopReason, ServerStats), ServeError> {
-    let name: ServiceName = options.service.as_str().try_into().map_err(|_| ServeError::InvalidServiceName)?;
-    let node = NodeBuilder::new()
-        .config(&iceoryx2_config_with_prefix(&options.iox2_prefix).ok_or(ServeError::InvalidPrefix)?)
-        .name(&"attitude-plant-server".try_into().expect("a valid node name"))
-        .create::<ipc::Service>()
-        .map_err(ServeError::Node)?;
-    let service = node
-        .service_builder(&name)
-        .request_response::<PlantRequest, PlantResponse>()
+type StepActive = iceoryx2::active_request::ActiveRequest<ipc::Service, StepRequest, (), StepResponse, ()>;
+type ControlActive = iceoryx2::active_request::ActiveRequest<ipc::Service, ControlRequest, (), ControlResponse, ()>;
+
+/// Everything a running server owns besides the table.
+struct Ports {
+    prefix: String,
+    node: Node<ipc::Service>,
+    step: StepServerPort,
+    control: ControlServerPort,
+    step_service: iceoryx2::service::port_factory::request_response::PortFactory<
+        ipc::Service,
+        StepRequest,
+        (),
+        StepResponse,
+        (),
+    >,
+    control_service: iceoryx2::service::port_factory::request_response::PortFactory<
+        ipc::Service,
+        ControlRequest,
+        (),
+        ControlResponse,
+        (),
+    >,
+    wake_listener: Listener<ipc::Service>,
+    telemetry_service: iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, TelemetrySample, ()>,
+    telemetry: Publisher<ipc::Service, TelemetrySample, ()>,
+}
+
+/// Notifiers of clients that block, by their wake tag, with the owner that uses it.
+struct Wakers {
+    service: String,
+    by_tag: HashMap<u64, (u128, Option<Notifier<ipc::Service>>)>,
+    capacity: usize,
+}
+
+impl Wakers {
+    /// Notifies the client behind `wake`, opening its wake event on first use.
+    fn wake(&mut self, node: &Node<ipc::Service>, owner: u128, wake: &Wake) {
+        if wake.wake == 0 || wake.client_tag == 0 {
+            return;
+        }
+        if !self.by_tag.contains_key(&wake.client_tag) {
+            if self.by_tag.len() >= self.capacity {
+                return; // a client making up tags cannot grow this without bound
+            }
+            let notifier = ServiceName::new(&wake_service_name(&self.service, wake.client_tag))
+                .ok()
+                .and_then(|name| node.service_builder(&name).event().open().ok())
+                .and_then(|event| event.notifier_builder().create().ok());
+            self.by_tag.insert(wake.client_tag, (owner, notifier));
+        }
+        if let Some((tag_owner, Some(notifier))) = self.by_tag.get(&wake.client_tag)
+            && *tag_owner == owner
+        {
+            let _ = notifier.notify();
+        }
+    }
+}
+
+fn open_ports(options: &ServerOptions) -> Result<Ports, ServeError> {
+    let e = |s: String| ServeError(s);
+    let session = resolve_session(options.iox2_prefix.as_deref()).map_err(e)?;
+    let node = create_node(&session, "attitude-plant-server").map_err(e)?;
+    let name = |s: String| ServiceName::new(&s).map_err(|_| ServeError(format!("\"{s}\" is not a valid iceoryx2 service name")));
+    let clients = options.max_clients.max(1);
+    let nodes = clients + limits::EXTRA_NODES;
+    let service_error =
+        |what: &str, err: &dyn std::fmt::Debug| ServeError(format!("the {what} service could not be created or opened ({err:?}); is a server of another version or with other limits running?"));
+    let step_service = node
+        .service_builder(&name(step_service_name(&options.service))?)
+        .request_response::<StepRequest, StepResponse>()
         .max_active_requests_per_client(limits::ACTIVE_REQUESTS_PER_CLIENT)
         .max_response_buffer_size(limits::RESPONSE_BUFFER)
         .max_servers(limits::SERVERS)
-        .max_clients(options.max_clients)
-        .max_nodes(options.max_clients + limits::EXTRA_NODES)
+        .max_clients(clients)
+        .max_nodes(nodes)
         .open_or_create()
-        .map_err(ServeError::Service)?;
-    let server: PlantServerPort = service.server_builder().create().map_err(ServeError::Port)?;
-    let mut table = PlantTable::new(options.max_plants);
-    let mut live_clients: Vec<u128> = Vec::with_capacity(options.max_clients);
-    let mut stats = ServerStats::default();
-    // Installs iceoryx2's SIGINT/SIGTERM handler before the first request.
-    if node.wait(Duration::ZERO).is_err() {
-        return Ok((StopReason::Signal, stats));
-    }
-    on_ready();
+        .map_err(|err| service_error("step", &err))?;
+    let control_service = node
+        .service_builder(&name(control_service_name(&options.service))?)
+        .request_response::<ControlRequest, ControlResponse>()
+        .max_active_requests_per_client(limits::ACTIVE_REQUESTS_PER_CLIENT)
+        .max_response_buffer_size(limits::RESPONSE_BUFFER)
+        .max_servers(limits::SERVERS)
+        .max_clients(clients)
+        .max_nodes(nodes)
+        .open_or_create()
+        .map_err(|err| service_error("control", &err))?;
+    let another = |err: &dyn std::fmt::Debug| ServeError(format!("the server port could not be created ({err:?}); is another server running on this service?"));
+    let step = step_service.server_builder().create().map_err(|err| another(&err))?;
+    let control = control_service.server_builder().create().map_err(|err| another(&err))?;
+    let wake_event = node
+        .service_builder(&name(server_wake_name(&options.service))?)
+        .event()
+        .max_notifiers(2 * clients + limits::EXTRA_NODES)
+        .max_listeners(2)
+        .max_nodes(nodes)
+        .open_or_create()
+        .map_err(|err| service_error("wake-server event", &err))?;
+    let wake_listener = wake_event.listener_builder().create().map_err(|err| service_error("wake-server listener", &err))?;
+    let telemetry_service = node
+        .service_builder(&name(telemetry_service_name(&options.service))?)
+        .publish_subscribe::<TelemetrySample>()
+        .enable_safe_overflow(true)
+        .subscriber_max_buffer_size(limits::TELEMETRY_BUFFER)
+        .history_size(0)
+        .max_publishers(1)
+        .max_subscribers(limits::TELEMETRY_SUBSCRIBERS)
+        .max_nodes(nodes)
+        .open_or_create()
+        .map_err(|err| service_error("telemetry", &err))?;
+    let telemetry = telemetry_service.publisher_builder().create().map_err(|err| service_error("telemetry publisher", &err))?;
+    Ok(Ports { prefix: session.prefix, node, step, control, step_service, control_service, wake_listener, telemetry_service, telemetry })
+}
 
-    let mut last_request = Instant::now();
-    let mut last_cleanup = Instant::now();
-    let mut polls: u32 = 0;
-    loop {
-        let mut answered = false;
+/// Serves until a signal or idleness stops it. `on_ready` runs once the services
+/// exist, with the session's prefix, so a caller can tell clients to start.
+pub fn serve(options: &ServerOptions, on_ready: impl FnOnce(&str)) -> Result<(StopReason, ServerStats), ServeError> {
+    let ports = open_ports(options)?;
+    let mut server = Running {
+        table: PlantTable::new(options.limits),
+        owners: HashMap::with_capacity(4 * options.max_clients.max(1)),
+        wakers: Wakers { service: options.service.clone(), by_tag: HashMap::new(), capacity: 4 * options.max_clients.max(1) },
+        stats: ServerStats::default(),
+        subscribers: 0,
+        telemetry: options.telemetry,
+        rotation: 0,
+        ports,
+    };
+    // Installs iceoryx2's SIGINT/SIGTERM handler before the first request.
+    if server.ports.node.wait(Duration::ZERO).is_err() {
+        return Ok((StopReason::Signal, server.stats));
+    }
+    server.refresh_subscribers();
+    on_ready(&server.ports.prefix);
+    let reason = server.run(options);
+    Ok((reason, server.stats))
+}
+
+struct Running {
+    table: PlantTable,
+    /// Client port id to node id (the owner key), for the clients seen so far.
+    owners: HashMap<u128, u128>,
+    wakers: Wakers,
+    stats: ServerStats,
+    subscribers: usize,
+    telemetry: bool,
+    rotation: usize,
+    ports: Ports,
+}
+
+impl Running {
+    fn run(&mut self, options: &ServerOptions) -> StopReason {
+        let sweep_capacity = limits::ACTIVE_REQUESTS_PER_CLIENT * options.max_clients.max(1);
+        let mut steps: Vec<StepActive> = Vec::with_capacity(sweep_capacity);
+        let mut controls: Vec<ControlActive> = Vec::with_capacity(sweep_capacity);
+        let mut last_request = Instant::now();
+        let mut last_signal_check = last_request;
+        let mut last_cleanup = last_request;
+        let mut idle_polls: u32 = 0;
         loop {
-            match server.receive() {
-                Ok(Some(active)) => {
-                    let request: &PlantRequest = &active;
-                    let mut response = PlantResponse::answering(request);
-                    let owner = active.origin().value();
-                    // Plants catch model panics themselves; this catches our own bugs, so
-                    // that one bad request cannot take every controller's plant down.
-                    let handled = catch_unwind(AssertUnwindSafe(|| table.handle_from(owner, request, &mut response)));
-                    if handled.is_err() {
-                        response = PlantResponse::answering(request);
-                        response.status = Status::Internal as u32;
-                        let _ = write!(
-                            MessageWriter::new(&mut response.message),
-                            "The server failed internally while answering this request."
-                        );
-                    }
-                    // A client that vanished mid-request is its own problem, not the server's.
-                    if active.send_copy(response).is_err() {
-                        stats.send_failures += 1;
-                    }
-                    stats.requests += 1;
-                    answered = true;
+            self.sweep(&mut steps, &mut controls, sweep_capacity);
+            let answered = !steps.is_empty() || !controls.is_empty();
+            self.answer(&mut steps, &mut controls);
+            if !answered {
+                idle_polls = idle_polls.wrapping_add(1);
+                // An idle poll is ~100 ns; read the clock only now and then.
+                if !idle_polls.is_multiple_of(64) {
+                    core::hint::spin_loop();
+                    continue;
                 }
+            }
+            let now = Instant::now();
+            if answered {
+                last_request = now;
+            }
+            if now - last_signal_check >= Duration::from_millis(1) {
+                last_signal_check = now;
+                if let Err(NodeWaitFailure::TerminationRequest | NodeWaitFailure::Interrupt) =
+                    self.ports.node.wait(Duration::ZERO)
+                {
+                    return StopReason::Signal;
+                }
+            }
+            if now - last_cleanup >= options.cleanup_interval {
+                last_cleanup = now;
+                self.housekeeping();
+            }
+            let idle = now - last_request;
+            if let Some(limit) = options.exit_after_idle
+                && idle >= limit
+            {
+                return StopReason::Idle;
+            }
+            if answered || idle < options.spin {
+                continue;
+            }
+            match options.wait {
+                WaitMode::BusyPoll => std::thread::yield_now(),
+                WaitMode::Blocking | WaitMode::Hybrid => {
+                    let until_cleanup = options.cleanup_interval.saturating_sub(now - last_cleanup);
+                    let timeout = SERVER_BLOCK_TIMEOUT.min(until_cleanup).max(Duration::from_micros(100));
+                    // Events are only a doorbell: drain them all and look at the services.
+                    let _ = self.ports.wake_listener.timed_wait(|_| {}, timeout);
+                }
+            }
+        }
+    }
+
+    /// Takes every waiting request of both services, up to `capacity` each.
+    fn sweep(&mut self, steps: &mut Vec<StepActive>, controls: &mut Vec<ControlActive>, capacity: usize) {
+        while steps.len() < capacity {
+            match self.ports.step.receive() {
+                Ok(Some(a)) => steps.push(a),
                 Ok(None) => break,
-                Err(ReceiveError::ExceedsMaxBorrows | ReceiveError::ConnectionFailure(_)) => {
-                    stats.receive_failures += 1;
+                Err(_) => {
+                    self.stats.receive_failures += 1;
                     break;
                 }
             }
         }
-        polls = polls.wrapping_add(1);
-        if answered {
-            // Reading the clock costs ~25 ns; only do it when something changed.
-            last_request = Instant::now();
-        }
-        // Signals, idleness and cleanup every 64 polls (a few µs when idle, every 64
-        // requests when busy, so a controller that never pauses cannot block SIGTERM).
-        if !polls.is_multiple_of(64) {
-            if !answered {
-                core::hint::spin_loop();
-            }
-            continue;
-        }
-        match node.wait(Duration::ZERO) {
-            Ok(()) => {}
-            Err(NodeWaitFailure::TerminationRequest | NodeWaitFailure::Interrupt) => {
-                return Ok((StopReason::Signal, stats));
+        while controls.len() < capacity {
+            match self.ports.control.receive() {
+                Ok(Some(a)) => controls.push(a),
+                Ok(None) => break,
+                Err(_) => {
+                    self.stats.receive_failures += 1;
+                    break;
+                }
             }
         }
-        let now = Instant::now();
-        let idle = now - last_request;
-        if let Some(limit) = options.exit_after_idle
-            && idle >= limit
+    }
+
+    /// Answers the swept requests, starting at a position that moves every turn.
+    fn answer(&mut self, steps: &mut Vec<StepActive>, controls: &mut Vec<ControlActive>) {
+        self.rotation = self.rotation.wrapping_add(1);
+        let n = steps.len();
+        for i in 0..n {
+            let k = (self.rotation + i) % n;
+            self.answer_step(&steps[k]);
+        }
+        steps.clear();
+        let n = controls.len();
+        for i in 0..n {
+            let k = (self.rotation + i) % n;
+            self.answer_control(&controls[k]);
+        }
+        controls.clear();
+    }
+
+    fn answer_step(&mut self, active: &StepActive) {
+        let request: &StepRequest = active;
+        let owner = self.owner_of(active.origin().value());
+        let Ok(mut loan) = active.loan_uninit() else {
+            self.stats.send_failures += 1;
+            return;
+        };
+        // Written in place in the shared segment: no copy of the response.
+        let response = loan.payload_mut().write(StepResponse::answering(request));
+        response.served = self.stats.requests;
+        let table = &mut self.table;
+        // Plants catch model panics themselves; this catches our own bugs, so that one
+        // bad request cannot take every controller's plant down.
+        if catch_unwind(AssertUnwindSafe(|| table.handle_step(owner, request, response))).is_err() {
+            *response = StepResponse::answering(request);
+            response.status = Status::Internal as u32;
+            write_sentence(&mut response.message, format_args!("The server failed internally while answering this request"));
+        }
+        let published = (response.status == Status::Ok as u32 && request.kind == StepKind::Step as u32)
+            .then(|| (response.handle, response.t_s));
+        // SAFETY: the payload was fully written by `write` above.
+        let loan = unsafe { loan.assume_init() };
+        if self.telemetry
+            && self.subscribers > 0
+            && let Some((handle, t_s)) = published
         {
-            return Ok((StopReason::Idle, stats));
+            let sample = self.sample(handle, t_s, loan.payload().outputs());
+            self.send_and_wake(loan, owner, &request.wake);
+            self.publish(sample);
+        } else {
+            self.send_and_wake(loan, owner, &request.wake);
         }
-        if now - last_cleanup >= options.cleanup_interval {
-            let state = node.try_cleanup_dead_nodes();
-            stats.cleanups += state.cleanups;
-            // Clients that crashed are gone from the service after the cleanup above;
-            // clients that disconnected are gone already. Their plants go with them.
-            live_clients.clear();
-            service.dynamic_config().list_clients(|c| {
-                live_clients.push(c.client_id.value());
-                CallbackProgression::Continue
-            });
-            stats.orphans_released += table.release_orphans(|owner| live_clients.contains(&owner)) as u64;
-            last_cleanup = now;
+    }
+
+    fn answer_control(&mut self, active: &ControlActive) {
+        let request: &ControlRequest = active;
+        let owner = self.owner_of(active.origin().value());
+        let Ok(mut loan) = active.loan_uninit() else {
+            self.stats.send_failures += 1;
+            return;
+        };
+        let response = loan.payload_mut().write(ControlResponse::answering(request));
+        response.served = self.stats.requests;
+        let table = &mut self.table;
+        if catch_unwind(AssertUnwindSafe(|| table.handle_control(owner, request, response))).is_err() {
+            *response = ControlResponse::answering(request);
+            response.status = Status::Internal as u32;
+            write_sentence(&mut response.message, format_args!("The server failed internally while answering this request"));
         }
-        if idle >= options.spin_before_sleep {
-            // Sleeping through node.wait also wakes on SIGINT (EINTR).
-            if node.wait(options.idle_sleep).is_err() {
-                return Ok((StopReason::Signal, stats));
+        // SAFETY: the payload was fully written by `write` above.
+        let loan = unsafe { loan.assume_init() };
+        let batch = request.kind == ControlKind::BatchStep as u32 && self.telemetry && self.subscribers > 0;
+        let mut pending: Vec<TelemetrySample> = Vec::new();
+        if batch {
+            let r = loan.payload();
+            let mut at = 0;
+            for k in 0..(r.n_handles as usize) {
+                let handle = request.handles[k];
+                let n = self.table.public_name(handle).map_or(0, |(_, m)| {
+                    let d = attitude::models::find(m).map(|e| e.description);
+                    d.map_or(0, |d| d.states.len() + d.outputs.len())
+                });
+                if r.statuses[k] == Status::Ok as u32 {
+                    pending.push(self.sample(handle, r.times_s[k], &r.values[at..at + n]));
+                }
+                at += n;
             }
         }
+        self.send_and_wake(loan, owner, &request.wake);
+        for s in pending {
+            self.publish(s);
+        }
+    }
+
+    fn send_and_wake<R: std::fmt::Debug + ZeroCopySend>(
+        &mut self,
+        loan: iceoryx2::response_mut::ResponseMut<ipc::Service, R, ()>,
+        owner: u128,
+        wake: &Wake,
+    ) {
+        if loan.send().is_err() {
+            // A client that vanished mid-request is its own problem, not the server's.
+            self.stats.send_failures += 1;
+        }
+        self.stats.requests += 1;
+        self.wakers.wake(&self.ports.node, owner, wake);
+    }
+
+    fn sample(&mut self, handle: u64, t_s: f64, outputs: &[f64]) -> TelemetrySample {
+        let (number, model) = self.table.public_name(handle).unwrap_or((0, ""));
+        TelemetrySample::new(number, self.stats.telemetry_samples, model, t_s, outputs)
+    }
+
+    fn publish(&mut self, sample: TelemetrySample) {
+        // Safe overflow: a full subscriber loses its oldest sample, the loop never waits.
+        if self.ports.telemetry.send_copy(sample).is_ok() {
+            self.stats.telemetry_samples += 1;
+        }
+    }
+
+    fn refresh_subscribers(&mut self) {
+        self.subscribers = self.ports.telemetry_service.dynamic_config().number_of_subscribers();
+    }
+
+    /// The owner key of a client port: the id of the node it belongs to, so that a
+    /// client's step port and control port (two iceoryx2 clients) count as one owner.
+    fn owner_of(&mut self, client_id: u128) -> u128 {
+        if let Some(node) = self.owners.get(&client_id) {
+            return *node;
+        }
+        let mut found = None;
+        for service in [self.ports.step_service.dynamic_config(), self.ports.control_service.dynamic_config()] {
+            service.list_clients(|c| {
+                if c.client_id.value() == client_id {
+                    found = Some(c.node_id.value());
+                    CallbackProgression::Stop
+                } else {
+                    CallbackProgression::Continue
+                }
+            });
+            if found.is_some() {
+                break;
+            }
+        }
+        // A client not listed (yet) owns nothing it could reach again: key it by itself.
+        let node = found.unwrap_or(client_id);
+        if found.is_some() && self.owners.len() < self.wakers.capacity {
+            self.owners.insert(client_id, node);
+        }
+        node
+    }
+
+    /// Dead nodes, departed clients' plants and wakers, telemetry subscribers.
+    fn housekeeping(&mut self) {
+        let state = self.ports.node.try_cleanup_dead_nodes();
+        self.stats.cleanups += state.cleanups;
+        // Clients that crashed are gone from the services after the cleanup above;
+        // clients that disconnected are gone already. Their plants go with them.
+        let mut live_nodes: Vec<u128> = Vec::with_capacity(self.wakers.capacity);
+        let mut live_clients: Vec<u128> = Vec::with_capacity(self.wakers.capacity);
+        let mut collect = |c: &iceoryx2::service::dynamic_config::request_response::ClientDetails| {
+            live_nodes.push(c.node_id.value());
+            live_clients.push(c.client_id.value());
+            CallbackProgression::Continue
+        };
+        self.ports.control_service.dynamic_config().list_clients(&mut collect);
+        self.ports.step_service.dynamic_config().list_clients(&mut collect);
+        self.stats.orphans_released += self.table.release_orphans(|owner| live_nodes.contains(&owner)) as u64;
+        self.wakers.by_tag.retain(|_, (owner, _)| live_nodes.contains(owner));
+        self.owners.retain(|client, _| live_clients.contains(client));
+        self.refresh_subscribers();
     }
 }

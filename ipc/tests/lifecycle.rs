@@ -1,32 +1,17 @@
-//! Server and client lifecycle: one server per service, and the plants of a
-//! controller that crashed are destroyed by the server.
+//! Server and client lifecycle: one server per service; the plants of a controller
+//! that crashed are destroyed by the server; SIGINT and SIGTERM stop a busy server
+//! cleanly, leaving nothing of its own in /dev/shm or the iceoryx2 root.
 
 mod common;
 
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use attitude_ipc::PlantClient;
-use attitude_ipc::payload::{PlantRequest, RequestKind, Status};
-use common::{CONTROLLER, ProcessGuard, SERVER, unique_service};
+use attitude_ipc::session::{euid, remove_prefix_leftovers, session_with_prefix};
+use attitude_ipc::{ClientOptions, PlantClient, PlantSpec};
+use common::{CONTROLLER, ProcessGuard, SERVER, unique_prefix, unique_service};
 
-/// Whether plant 1 (the first id a fresh server gives out) exists, by a probe that
-/// changes nothing: a step with no inputs, refused as "wrong input count" if it does.
-fn first_plant_exists(client: &mut PlantClient) -> bool {
-    let mut probe = PlantRequest::new(RequestKind::Step);
-    probe.plant_id = 1;
-    probe.h_s = 0.01;
-    Status::from_code(client.raw_request(&probe).unwrap().status) != Some(Status::UnknownPlant)
-}
-
-/// Waits until the controller has created its plant.
-fn wait_for_first_plant(client: &mut PlantClient) {
-    let start = Instant::now();
-    while !first_plant_exists(client) {
-        assert!(start.elapsed() < Duration::from_secs(20), "the controller never created its plant");
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
+const MODEL: &str = "RigidSpacecraft";
 
 #[test]
 fn a_second_server_on_the_same_service_refuses_to_start() {
@@ -41,8 +26,18 @@ fn a_second_server_on_the_same_service_refuses_to_start() {
     drop(client);
 }
 
+/// Waits until a create is refused because the server is full.
+fn wait_until_full(client: &mut PlantClient) {
+    let start = Instant::now();
+    while let Ok(p) = client.create_plant(&PlantSpec::model(MODEL)) {
+        client.destroy(p).unwrap();
+        assert!(start.elapsed() < Duration::from_secs(20), "the controller never created its plant");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
 #[test]
-fn plants_of_a_killed_controller_are_destroyed() {
+fn plants_of_a_killed_controller_are_reclaimed_within_two_cleanup_intervals() {
     let service = unique_service("orphan");
     let _server = ProcessGuard::server_with(&service, &["--max-plants", "1"]);
     let controller = Command::new(CONTROLLER)
@@ -53,44 +48,92 @@ fn plants_of_a_killed_controller_are_destroyed() {
         .unwrap();
     let mut controller = ProcessGuard::of(controller);
     let mut client = PlantClient::connect(&service).expect("connects");
-    wait_for_first_plant(&mut client);
+    wait_until_full(&mut client);
 
-    // The controller dies; the server notices within a cleanup interval (1 s).
+    // The controller dies; the server notices within a cleanup interval (1 s): its
+    // dead node is removed at the next cleanup and its plant at the same time.
     controller.kill_hard();
     let killed = Instant::now();
-    while first_plant_exists(&mut client) {
-        assert!(killed.elapsed() < Duration::from_secs(10), "the dead controller's plant was never destroyed");
+    let plant = loop {
+        if let Ok(p) = client.create_plant(&PlantSpec::model(MODEL)) {
+            break p;
+        }
+        assert!(killed.elapsed() < Duration::from_secs(3), "the dead controller's plant was not reclaimed within 3 s");
         std::thread::sleep(Duration::from_millis(20));
+    };
+    client.destroy(plant).unwrap();
+}
+
+/// The files of `prefix` in /dev/shm.
+fn shm_files(prefix: &str) -> Vec<String> {
+    std::fs::read_dir("/dev/shm")
+        .map(|d| d.flatten().map(|e| e.file_name().to_string_lossy().to_string()).filter(|n| n.starts_with(prefix)).collect())
+        .unwrap_or_default()
+}
+
+/// The files under the session root that belong to `prefix`.
+fn root_files(prefix: &str) -> Vec<String> {
+    let root = session_with_prefix(prefix).unwrap().root;
+    let mut found = Vec::new();
+    let mut stack = vec![root];
+    while let Some(dir) = stack.pop() {
+        for e in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p.clone());
+            }
+            if e.file_name().to_string_lossy().starts_with(prefix) {
+                found.push(p.display().to_string());
+            }
+        }
     }
-    // Its slot is free again.
-    client.create_plant("RigidSpacecraft", &[], None).expect("the released slot can be used");
+    found
 }
 
 #[test]
-fn sigterm_stops_a_busy_server_cleanly_and_the_controller_reports_it() {
-    let service = unique_service("sigterm");
-    let mut server = ProcessGuard::server(&service);
-    let controller = Command::new(CONTROLLER)
-        .args(["--service", &service, "--duration", "100000", "--deadline-ms", "500"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut controller = ProcessGuard::of(controller);
-    // Wait until the controller is stepping (its plant exists), then stop the server.
-    let mut client = PlantClient::connect(&service).expect("connects");
-    wait_for_first_plant(&mut client);
-    drop(client);
-    let stopping = Instant::now();
-    let (status, stderr) = server.terminate(Duration::from_secs(5)).expect("the busy server stops on SIGTERM");
-    assert!(status.success(), "server exit {status:?}: {stderr}");
-    assert!(stderr.contains("stopped on a signal"), "{stderr}");
-    assert!(stopping.elapsed() < Duration::from_secs(2), "stopping took {:?}", stopping.elapsed());
+fn sigterm_and_sigint_stop_a_busy_server_cleanly_and_leave_nothing_behind() {
+    for signal in ["-TERM", "-INT"] {
+        let service = unique_service("signal");
+        let prefix = unique_prefix("signal");
+        let mut server = ProcessGuard::server_with(&service, &["--iox2-prefix", &prefix]);
+        let controller = Command::new(CONTROLLER)
+            .args(["--service", &service, "--iox2-prefix", &prefix, "--duration", "100000", "--deadline-ms", "500"])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut controller = ProcessGuard::of(controller);
+        let options = ClientOptions { iox2_prefix: Some(prefix.clone()), ..ClientOptions::default() };
+        let mut probe = PlantClient::connect_with(&service, options).expect("connects");
+        // Wait until the controller steps: the server then sends telemetry-free steps.
+        std::thread::sleep(Duration::from_millis(300));
+        let _ = probe.create_plant(&PlantSpec::model(MODEL)).unwrap();
+        drop(probe);
+        let stopping = Instant::now();
+        let (status, stderr) = server.signal(signal, Duration::from_secs(5)).expect("the busy server stops on the signal");
+        assert!(status.success(), "server exit {status:?}: {stderr}");
+        assert!(stderr.contains("stopped on a signal"), "{stderr}");
+        assert!(stopping.elapsed() < Duration::from_secs(1), "stopping took {:?}", stopping.elapsed());
 
-    // The controller's next step fails with a sentence instead of hanging.
-    let child = controller.child.take().unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("attitude-pd-controller: the step failed"), "{err}");
+        // The controller's next step fails with a sentence instead of hanging.
+        let out = controller.child.take().unwrap().wait_with_output().unwrap();
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("attitude-pd-controller: the step failed") && err.trim_end().ends_with('.'), "{err}");
+        assert!(!err.contains(".."), "{err}");
+
+        // Nothing is left but iceoryx2's management segment of the prefix (kept by
+        // design: it numbers the nodes of every later process of the prefix).
+        let left: Vec<String> = shm_files(&prefix).into_iter().filter(|n| !n.ends_with(".global_mgmt")).collect();
+        assert!(left.is_empty(), "left in /dev/shm: {left:?}");
+        let left = root_files(&prefix);
+        assert!(left.is_empty(), "left in the iceoryx2 root: {left:?}");
+        let mgmt = shm_files(&prefix);
+        for name in &mgmt {
+            use std::os::unix::fs::MetadataExt;
+            let m = std::fs::metadata(format!("/dev/shm/{name}")).unwrap();
+            assert_eq!((m.mode() & 0o077, m.uid()), (0, euid()), "{name} is open to other users");
+        }
+        remove_prefix_leftovers(&prefix);
+    }
 }

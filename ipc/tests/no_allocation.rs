@@ -13,10 +13,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
-use attitude_ipc::payload::{PlantRequest, PlantResponse, RequestKind, encode_name};
-use attitude_ipc::plants::PlantTable;
+use attitude_ipc::payload::{ControlKind, ControlRequest, ControlResponse, StepKind, StepRequest, StepResponse, encode_name};
+use attitude_ipc::plants::{Limits, PlantTable};
 use attitude_ipc::server::{ServerOptions, serve};
-use attitude_ipc::{ClientOptions, PlantClient};
+use attitude_ipc::{ClientOptions, PlantClient, PlantSpec};
 
 struct Counting;
 
@@ -63,21 +63,21 @@ fn torque(k: usize) -> [f64; 3] {
 
 #[test]
 fn the_request_handler_steps_without_allocating() {
-    let mut table = PlantTable::new(2);
-    let mut create = PlantRequest::new(RequestKind::CreatePlant);
+    let mut table = PlantTable::new(Limits::default());
+    let mut create = ControlRequest::new(ControlKind::Create);
     create.model = encode_name("RigidSpacecraft").unwrap();
-    let mut resp = PlantResponse::answering(&create);
-    table.handle(&create, &mut resp);
-    let mut step = PlantRequest::new(RequestKind::Step);
-    step.plant_id = resp.plant_id;
+    let mut resp = Box::new(ControlResponse::answering(&create));
+    table.handle_control(1, &create, &mut resp);
+    let mut step = StepRequest::new(StepKind::Step);
+    step.handle = resp.handle;
     step.h_s = 0.01;
-    step.n_values = 3;
+    step.n_inputs = 3;
     start_counting();
     for k in 0..1000 {
-        step.values[..3].copy_from_slice(&torque(k));
-        let mut resp = PlantResponse::answering(&step);
-        table.handle(&step, &mut resp);
-        assert_eq!(resp.status, 0);
+        step.inputs[..3].copy_from_slice(&torque(k));
+        let mut resp = StepResponse::answering(&step);
+        table.handle_step(1, &step, &mut resp);
+        assert_eq!(resp.status, 0, "{}", resp.message());
     }
     assert_eq!(stop_counting(), 0);
 }
@@ -96,7 +96,7 @@ fn server_and_client_allocations(warmup: usize, steps: usize) -> (u64, u64) {
         options.exit_after_idle = Some(Duration::from_millis(300));
         // No dead-node cleanup during the run: it is periodic housekeeping, not a step.
         options.cleanup_interval = Duration::from_secs(3600);
-        serve(&options, || {
+        serve(&options, |_| {
             SERVER_THREAD.with(|c| c.set(true));
             ready_tx.send(()).unwrap();
         })
@@ -104,7 +104,7 @@ fn server_and_client_allocations(warmup: usize, steps: usize) -> (u64, u64) {
     });
     ready_rx.recv().unwrap();
     let mut client = PlantClient::connect_with(&service, ClientOptions::default()).unwrap();
-    let mut plant = client.create_plant("RigidSpacecraft", &[], None).unwrap();
+    let mut plant = client.create_plant(&PlantSpec::model("RigidSpacecraft")).unwrap();
     for k in 0..warmup {
         client.step(&mut plant, &torque(k), 0.01).unwrap();
     }
@@ -116,7 +116,7 @@ fn server_and_client_allocations(warmup: usize, steps: usize) -> (u64, u64) {
     }
     let client_count = stop_counting();
     let server_count = SERVER_COUNT.load(Ordering::SeqCst) - server_before;
-    client.destroy_plant(plant).unwrap();
+    client.destroy(plant).unwrap();
     drop(client);
     server.join().unwrap();
     (server_count, client_count)

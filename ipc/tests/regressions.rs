@@ -8,14 +8,16 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use attitude_ipc::PlantClient;
-use attitude_ipc::payload::{NamedValue, PlantRequest, PlantResponse, RequestKind, Status, encode_name};
+use attitude_ipc::payload::{
+    ControlKind, ControlRequest, ControlResponse, NamedValue, Status, StepKind, StepRequest, StepResponse, encode_name,
+};
+use attitude_ipc::{PlantClient, PlantSpec};
 use common::{CONTROLLER, ProcessGuard, unique_service};
 
 const MODEL: &str = "RigidSpacecraft";
 
-fn create_request(model: &[u8], overrides: &[(&[u8], f64)]) -> PlantRequest {
-    let mut r = PlantRequest::new(RequestKind::CreatePlant);
+fn create_request(model: &[u8], overrides: &[(&[u8], f64)]) -> ControlRequest {
+    let mut r = ControlRequest::new(ControlKind::Create);
     r.model[..model.len()].copy_from_slice(model);
     for (slot, (name, value)) in r.overrides.iter_mut().zip(overrides) {
         let mut n = [0u8; 32];
@@ -41,32 +43,29 @@ fn signals_and_cleanup_run_while_six_clients_keep_the_server_busy() {
             std::thread::spawn(move || pipelining_client(&service, &stop))
         })
         .collect();
-    std::thread::sleep(Duration::from_millis(300));
+    std::thread::sleep(Duration::from_millis(500));
     // A controller takes the last plant and dies; its plant must come back under load.
     let mut controller = ProcessGuard::of(
         Command::new(CONTROLLER)
             .args(["--service", &service, "--duration", "100000"])
             .stdout(Stdio::null())
-            .stderr(Stdio::null())
+            .stderr(Stdio::piped())
             .spawn()
             .unwrap(),
     );
+    // The controller's plant is the server's seventh: wait for its telemetry.
+    wait_for_telemetry_of_plant(&service, 7, &mut controller);
     let mut probe = PlantClient::connect(&service).unwrap();
-    let start = Instant::now();
-    while probe.create_plant(MODEL, &[], None).is_ok_and(|p| probe.destroy_plant(p).is_ok()) {
-        assert!(start.elapsed() < Duration::from_secs(10), "the controller never created its plant");
-        std::thread::sleep(Duration::from_millis(10));
-    }
     controller.kill_hard();
     let killed = Instant::now();
     let plant = loop {
-        if let Ok(p) = probe.create_plant(MODEL, &[], None) {
+        if let Ok(p) = probe.create_plant(&PlantSpec::model(MODEL)) {
             break p;
         }
         assert!(killed.elapsed() < Duration::from_secs(5), "the dead controller's plant was not released under load");
         std::thread::sleep(Duration::from_millis(20));
     };
-    probe.destroy_plant(plant).unwrap();
+    probe.destroy(plant).unwrap();
     drop(probe);
 
     let stopping = Instant::now();
@@ -78,29 +77,59 @@ fn signals_and_cleanup_run_while_six_clients_keep_the_server_busy() {
     assert!(took < Duration::from_secs(1), "SIGTERM took {took:?} under load");
 }
 
+/// Waits until the server publishes a step of plant `number`.
+fn wait_for_telemetry_of_plant(service: &str, number: u64, controller: &mut ProcessGuard) {
+    use attitude_ipc::service::{create_node, resolve_session, telemetry_service_name};
+    use attitude_ipc::telemetry::TelemetrySample;
+    use iceoryx2::prelude::*;
+    let node = create_node(&resolve_session(None).unwrap(), "telemetry-probe").unwrap();
+    let name = ServiceName::new(&telemetry_service_name(service)).unwrap();
+    let topic = node.service_builder(&name).publish_subscribe::<TelemetrySample>().open().unwrap();
+    let subscriber = topic.subscriber_builder().create().unwrap();
+    let start = Instant::now();
+    loop {
+        while let Some(s) = subscriber.receive().unwrap() {
+            if s.plant == number {
+                return;
+            }
+        }
+        if start.elapsed() > Duration::from_secs(10) {
+            let (_, err) = controller.terminate(Duration::from_secs(1)).unwrap_or_default();
+            panic!("plant {number} never stepped: {err}");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
 /// A client that keeps two requests in flight (the service allows two per client),
 /// so the server always finds one pending, for at most 20 s.
 fn pipelining_client(service: &str, stop: &AtomicBool) {
+    use attitude_ipc::service::{control_service_name, create_node, resolve_session, step_service_name};
     use iceoryx2::prelude::*;
-    let node = NodeBuilder::new().config(&attitude_ipc::service::iceoryx2_config()).create::<ipc::Service>().unwrap();
-    let name: ServiceName = service.try_into().unwrap();
-    let svc = node.service_builder(&name).request_response::<PlantRequest, PlantResponse>().open().unwrap();
-    let client = svc.client_builder().create().unwrap();
-    let mut create = PlantRequest::new(RequestKind::CreatePlant);
-    create.model = encode_name(MODEL).unwrap();
-    let pending = client.send_copy(create).unwrap();
-    let plant_id = loop {
+    let node = create_node(&resolve_session(None).unwrap(), "pipelining-client").unwrap();
+    let open = |name: String| ServiceName::new(&name).unwrap();
+    let control = node
+        .service_builder(&open(control_service_name(service)))
+        .request_response::<ControlRequest, ControlResponse>()
+        .open()
+        .unwrap();
+    let step_service =
+        node.service_builder(&open(step_service_name(service))).request_response::<StepRequest, StepResponse>().open().unwrap();
+    let control_client = control.client_builder().create().unwrap();
+    let client = step_service.client_builder().create().unwrap();
+    let create = create_request(MODEL.as_bytes(), &[]);
+    let pending = control_client.send_copy(create).unwrap();
+    let handle = loop {
         if let Some(r) = pending.receive().unwrap() {
-            break r.plant_id;
+            break r.handle;
         }
     };
     drop(pending);
-    let mut step = PlantRequest::new(RequestKind::Step);
-    step.plant_id = plant_id;
+    let mut step = StepRequest::new(StepKind::Step);
+    step.handle = handle;
     // Long enough steps (about 1 ms each) that the other clients' next requests are
     // always waiting when one is answered.
     step.h_s = 10.0;
-    step.n_values = 3;
     let mut in_flight = std::collections::VecDeque::new();
     let start = Instant::now();
     while !stop.load(Ordering::Relaxed) && start.elapsed() < Duration::from_secs(20) {
@@ -131,21 +160,19 @@ fn plant_handles_are_unguessable_and_checked_against_their_owner() {
     let _server = ProcessGuard::server(&service);
     let mut alice = PlantClient::connect(&service).unwrap();
     let mut mallory = PlantClient::connect(&service).unwrap();
-    let a = alice.create_plant(MODEL, &[], None).unwrap();
-    let b = alice.create_plant(MODEL, &[], None).unwrap();
+    let mut a = alice.create_plant(&PlantSpec::model(MODEL)).unwrap();
+    let b = alice.create_plant(&PlantSpec::model(MODEL)).unwrap();
     // Neither small nor consecutive: the high half of the handles differ.
-    assert!((a.id() ^ b.id()) >> 32 != 0, "handles {} and {} are guessable", a.id(), b.id());
-    let mut step = PlantRequest::new(RequestKind::Step);
-    step.plant_id = a.id();
+    assert!((a.handle() ^ b.handle()) >> 32 != 0, "handles {} and {} are guessable", a.handle(), b.handle());
+    let mut step = StepRequest::new(StepKind::Step);
+    step.handle = a.handle();
     step.h_s = 0.01;
-    step.n_values = 3;
-    let r = mallory.raw_request(&step).unwrap();
+    let r = mallory.raw_step(&step).unwrap();
     assert_eq!(Status::from_code(r.status), Some(Status::UnknownPlant), "a foreign client stepped the plant");
-    let mut destroy = PlantRequest::new(RequestKind::DestroyPlant);
-    destroy.plant_id = a.id();
-    let r = mallory.raw_request(&destroy).unwrap();
+    let mut destroy = ControlRequest::new(ControlKind::Destroy);
+    destroy.handle = a.handle();
+    let r = mallory.raw_control(&destroy).unwrap();
     assert_eq!(Status::from_code(r.status), Some(Status::UnknownPlant), "a foreign client destroyed the plant");
-    let mut a = a;
     alice.step(&mut a, &[0.0; 3], 0.01).expect("the owner still steps it");
 }
 
@@ -156,9 +183,9 @@ fn the_work_of_one_request_and_the_plants_of_one_client_are_bounded() {
     let service = unique_service("bounds");
     let _server = ProcessGuard::server_with(&service, &["--max-plants-per-client", "2", "--max-step-s", "10"]);
     let mut client = PlantClient::connect(&service).unwrap();
-    let mut p = client.create_plant(MODEL, &[], None).unwrap();
-    let _q = client.create_plant(MODEL, &[], None).unwrap();
-    let err = client.create_plant(MODEL, &[], None).expect_err("a third plant is over the quota");
+    let mut p = client.create_plant(&PlantSpec::model(MODEL)).unwrap();
+    let _q = client.create_plant(&PlantSpec::model(MODEL)).unwrap();
+    let err = client.create_plant(&PlantSpec::model(MODEL)).expect_err("a third plant is over the quota");
     assert!(err.to_string().contains("2 plants"), "{err}");
     let err = client.step(&mut p, &[0.0; 3], 1e5).expect_err("a step of 1e5 s is beyond the bound");
     assert!(err.to_string().contains("10 s"), "{err}");
@@ -170,14 +197,14 @@ fn names_that_are_not_utf8_are_invalid_arguments() {
     let service = unique_service("utf8");
     let _server = ProcessGuard::server(&service);
     let mut client = PlantClient::connect(&service).unwrap();
-    let r = client.raw_request(&create_request(b"RigidSpacecraft\xff", &[])).unwrap();
+    let r = client.raw_control(&create_request(b"RigidSpacecraft\xff", &[])).unwrap();
     assert_eq!(Status::from_code(r.status), Some(Status::InvalidArgument), "{}", r.message());
-    let r = client.raw_request(&create_request(b"RigidSpacecraft", &[(b"J_xx\xff", 4000.0)])).unwrap();
+    let r = client.raw_control(&create_request(b"RigidSpacecraft", &[(b"J_xx\xff", 4000.0)])).unwrap();
     assert_eq!(Status::from_code(r.status), Some(Status::InvalidArgument), "{}", r.message());
-    let mut describe = PlantRequest::new(RequestKind::Describe);
+    let mut describe = ControlRequest::new(ControlKind::Describe);
     describe.model = encode_name("RigidSpacecraft").unwrap();
     describe.model[3] = 0xc3; // a lone lead byte
-    let r = client.raw_request(&describe).unwrap();
+    let r = client.raw_control(&describe).unwrap();
     assert_eq!(Status::from_code(r.status), Some(Status::InvalidArgument), "{}", r.message());
 }
 
@@ -189,7 +216,7 @@ fn messages_print_short_numbers_and_end_as_a_sentence() {
     let _server = ProcessGuard::server(&service);
     let mut client = PlantClient::connect(&service).unwrap();
     let overrides: &[(&[u8], f64)] = &[(b"q1", 1e-300), (b"q2", 0.0), (b"q3", 0.0), (b"q4", -2.5e-301)];
-    let r = client.raw_request(&create_request(b"RigidSpacecraft", overrides)).unwrap();
+    let r = client.raw_control(&create_request(b"RigidSpacecraft", overrides)).unwrap();
     let m = r.message();
     assert_eq!(Status::from_code(r.status), Some(Status::InvalidState), "{m}");
     assert!(m.contains("1e-300") && m.contains("-2.5e-301"), "{m}");
@@ -203,14 +230,14 @@ fn small_ones() {
     let service = unique_service("small");
     let _server = ProcessGuard::server_with(&service, &["--max-plants", "1"]);
     let mut client = PlantClient::connect(&service).unwrap();
-    let _p = client.create_plant(MODEL, &[], None).unwrap();
-    let err = client.create_plant(MODEL, &[], None).unwrap_err().to_string();
+    let _p = client.create_plant(&PlantSpec::model(MODEL)).unwrap();
+    let err = client.create_plant(&PlantSpec::model(MODEL)).unwrap_err().to_string();
     assert!(err.contains("1 plant") && !err.contains("1 plants"), "{err}");
 
     let out = Command::new(CONTROLLER).args(["--service", &service, "--deadline-ms", "0"]).output().unwrap();
     assert!(!out.status.success(), "--deadline-ms 0 was accepted");
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("--deadline-ms") && err.trim_end().ends_with('.') && !err.contains(".."), "{err}");
+    assert!(err.contains("--deadline-ms") && err.contains("not in 1.."), "{err}");
 
     let out = Command::new(CONTROLLER).args(["--service", &service, "--duration", "0"]).output().unwrap();
     let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));

@@ -16,8 +16,8 @@ use attitude::model::VariableGroup;
 use attitude::models;
 use attitude_ipc::controller::{PdController, attitude_error_rad};
 use attitude_ipc::record::RecordWriter;
-use attitude_ipc::service::ServiceArgs;
-use attitude_ipc::{ClientOptions, PlantClient};
+use attitude_ipc::service::{ServiceArgs, WaitMode};
+use attitude_ipc::{ClientOptions, PlantClient, PlantSpec};
 use clap::Parser;
 
 /// The model this controller is written for.
@@ -50,9 +50,12 @@ struct Args {
     /// Write every step (time, inputs, all outputs) to this CSV file.
     #[arg(long, value_name = "FILE")]
     record: Option<std::path::PathBuf>,
-    /// Give up on a response after this many milliseconds.
-    #[arg(long, default_value_t = 1000)]
+    /// Give up on a response after this many milliseconds (at least 1).
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
     deadline_ms: u64,
+    /// How to wait for each response: busy-poll, blocking or hybrid.
+    #[arg(long, value_enum, default_value_t = WaitMode::BusyPoll)]
+    wait: WaitMode,
     /// Wait this many seconds for the server to appear.
     #[arg(long, default_value_t = 10.0)]
     connect_timeout: f64,
@@ -70,12 +73,10 @@ fn parse_angles(text: &str, what: &str) -> Result<[f64; 3], String> {
     }
 }
 
-fn percentile_us(sorted_ns: &[u64], p: f64) -> f64 {
-    if sorted_ns.is_empty() {
-        return f64::NAN;
-    }
-    let rank = ((p * sorted_ns.len() as f64).ceil() as usize).clamp(1, sorted_ns.len());
-    sorted_ns[rank - 1] as f64 / 1e3
+/// The p-quantile of sorted round trips [us]; `None` when there are none.
+fn percentile_us(sorted_ns: &[u64], p: f64) -> Option<f64> {
+    let n = sorted_ns.len();
+    (n > 0).then(|| sorted_ns[((p * n as f64).ceil() as usize).clamp(1, n) - 1] as f64 / 1e3)
 }
 
 fn run(args: &Args) -> Result<String, String> {
@@ -89,17 +90,10 @@ fn run(args: &Args) -> Result<String, String> {
     }
     let entry = models::find(MODEL).ok_or_else(|| format!("the model {MODEL} is not in the catalog"))?;
     let d = entry.description;
-    let output_index = |name: &str| match d.find(name) {
-        Some((VariableGroup::State, i)) => Ok(i),
-        Some((VariableGroup::Output, i)) => Ok(d.states.len() + i),
-        _ => Err(format!("the model {MODEL} has no output named {name}")),
-    };
     let parameter = |name: &str| match d.find(name) {
         Some((VariableGroup::Parameter, i)) => Ok(d.parameters[i].start),
         _ => Err(format!("the model {MODEL} has no parameter named {name}")),
     };
-    let omega_at = [output_index("omega_x")?, output_index("omega_y")?, output_index("omega_z")?];
-    let q_at = [output_index("q1")?, output_index("q2")?, output_index("q3")?, output_index("q4")?];
     // The controller's model of the plant: the catalog defaults, which the plant uses.
     let j = tensor(
         parameter("J_xx")?,
@@ -129,17 +123,25 @@ fn run(args: &Args) -> Result<String, String> {
         connect_timeout: Duration::try_from_secs_f64(args.connect_timeout)
             .map_err(|_| "--connect-timeout must be a non-negative number of seconds".to_string())?,
         iox2_prefix: args.meet.iox2_prefix.clone(),
+        wait: args.wait,
         ..ClientOptions::default()
     };
     let mut client = PlantClient::connect_with(&args.meet.service, options).map_err(|e| e.to_string())?;
-    let mut plant = client.create_plant(MODEL, &overrides, None).map_err(|e| e.to_string())?;
+    let spec = PlantSpec { model: MODEL, overrides: overrides.to_vec(), ..PlantSpec::default() };
+    let mut plant = client.create_plant(&spec).map_err(|e| format!("creating the plant failed: {e}"))?;
+    // Where the controller's variables are, from the layout the server sent back.
+    let at = |name: &str| {
+        plant.layout().output_index(name).ok_or_else(|| format!("the server's {MODEL} has no output named {name}"))
+    };
+    let omega_at = [at("omega_x")?, at("omega_y")?, at("omega_z")?];
+    let q_at = [at("q1")?, at("q2")?, at("q3")?, at("q4")?];
 
     let mut record = match &args.record {
         Some(path) => {
             let file =
                 File::create(path).map_err(|e| format!("the record file {} cannot be created: {e}", path.display()))?;
-            let inputs: Vec<&str> = d.inputs.iter().map(|v| v.name).collect();
-            let outputs: Vec<&str> = d.states.iter().chain(d.outputs).map(|v| v.name).collect();
+            let inputs: Vec<&str> = plant.layout().input_names().iter().map(String::as_str).collect();
+            let outputs: Vec<&str> = plant.layout().output_names().iter().map(String::as_str).collect();
             let w = RecordWriter::new(BufWriter::new(file), MODEL, &overrides, args.step, &inputs, &outputs)
                 .map_err(|e| format!("the record file cannot be written: {e}"))?;
             Some(w)
@@ -149,7 +151,7 @@ fn run(args: &Args) -> Result<String, String> {
 
     let steps = (args.duration / args.step).round() as usize;
     let mut rtt_ns: Vec<u64> = Vec::with_capacity(steps);
-    let mut y = [0.0; 64];
+    let mut y = [0.0; attitude_ipc::payload::MAX_OUTPUTS];
     let n = plant.outputs().len();
     y[..n].copy_from_slice(plant.outputs());
     for _ in 0..steps {
@@ -157,7 +159,7 @@ fn run(args: &Args) -> Result<String, String> {
         let omega = omega_at.map(|i| y[i]);
         let torque = control.torque(&q, &omega);
         let start = Instant::now();
-        let outputs = client.step(&mut plant, &torque, args.step).map_err(|e| e.to_string())?;
+        let outputs = client.step(&mut plant, &torque, args.step).map_err(|e| format!("the step failed: {e}"))?;
         rtt_ns.push(start.elapsed().as_nanos() as u64);
         y[..n].copy_from_slice(outputs);
         if let Some(w) = record.as_mut() {
@@ -167,15 +169,16 @@ fn run(args: &Args) -> Result<String, String> {
     if let Some(w) = record {
         w.finish().map_err(|e| format!("the record file cannot be written: {e}"))?;
     }
-    let _ = client.destroy_plant(plant);
+    let _ = client.destroy(plant);
 
     let error = attitude_error_rad(&reference, &q_at.map(|i| y[i]));
     rtt_ns.sort_unstable();
-    Ok(format!(
-        "final attitude error: {error:.3e} rad, steps: {steps}, rtt p50: {:.2} us, p99: {:.2} us",
-        percentile_us(&rtt_ns, 0.50),
-        percentile_us(&rtt_ns, 0.99)
-    ))
+    Ok(match (percentile_us(&rtt_ns, 0.50), percentile_us(&rtt_ns, 0.99)) {
+        (Some(p50), Some(p99)) => {
+            format!("final attitude error: {error:.3e} rad, steps: {steps}, rtt p50: {p50:.2} us, p99: {p99:.2} us")
+        }
+        _ => format!("final attitude error: {error:.3e} rad, steps: 0 (no round trips to time)"),
+    })
 }
 
 fn main() -> ExitCode {

@@ -1,41 +1,87 @@
 //! attitude-plant-server: serves every catalog model over iceoryx2 until SIGINT/SIGTERM.
 //!
-//! Started without arguments it serves on the default service, where
-//! `attitude-pd-controller` started without arguments finds it.
+//! Started without arguments it serves on the default service in the user's own
+//! session, where `attitude-pd-controller` started without arguments finds it.
 
 use std::process::ExitCode;
 use std::time::Duration;
 
+use attitude_ipc::plants::Limits;
 use attitude_ipc::server::{ServerOptions, StopReason, serve};
-use attitude_ipc::service::{ServiceArgs, limits};
+use attitude_ipc::service::{ServiceArgs, WaitMode, limits};
 use clap::Parser;
 
-/// Serve attitude-dynamics plants over an iceoryx2 request-response service.
+/// Serve attitude-dynamics plants over iceoryx2 (request-response, with telemetry).
 #[derive(Debug, Parser)]
 #[command(version)]
 struct Args {
     #[command(flatten)]
     meet: ServiceArgs,
     /// Most controllers connected at once.
-    #[arg(long, default_value_t = limits::DEFAULT_CLIENTS)]
+    #[arg(long, default_value_t = limits::DEFAULT_CLIENTS, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     max_clients: usize,
     /// Most plants alive at once.
     #[arg(long, default_value_t = 1024)]
     max_plants: usize,
+    /// Most plants one controller may hold at once.
+    #[arg(long, default_value_t = 256)]
+    max_plants_per_client: usize,
+    /// Longest step one request may ask for [s] (bounds the work of one request).
+    #[arg(long, default_value_t = 10.0)]
+    max_step_s: f64,
+    /// Tightest integration tolerance a plant may use.
+    #[arg(long, default_value_t = 1e-14)]
+    min_rtol: f64,
+    /// How to wait for requests: busy-poll (lowest latency, one core), blocking (no
+    /// CPU when idle, clients ring a doorbell) or hybrid (spin, then block).
+    #[arg(long, value_enum, default_value_t = WaitMode::Hybrid)]
+    wait: WaitMode,
+    /// Spin this many microseconds after the last request before blocking (hybrid) or
+    /// yielding the CPU between polls (busy-poll).
+    #[arg(long, default_value_t = 10_000.0, value_name = "US")]
+    spin_us: f64,
     /// Exit cleanly after this many seconds without a request (for tests and scripts).
     #[arg(long, value_name = "SECONDS")]
     exit_after_idle: Option<f64>,
-    /// Spin this many milliseconds after the last request before sleeping between polls.
-    #[arg(long, default_value_t = 10.0, value_name = "MS")]
-    spin_ms: f64,
-    /// Sleep between polls when idle, in microseconds.
-    #[arg(long, default_value_t = 50.0, value_name = "US")]
-    idle_sleep_us: f64,
+    /// Do not publish telemetry.
+    #[arg(long)]
+    no_telemetry: bool,
+    /// Also serve the lockstep protocol over a publish-subscribe pair, for controllers
+    /// on other hosts behind iceoryx2's zenoh tunnel.
+    #[arg(long)]
+    remote: bool,
 }
 
 fn seconds(value: f64, what: &str) -> Result<Duration, String> {
-    Duration::try_from_secs_f64(value)
-        .map_err(|_| format!("{what} must be a non-negative number of seconds but is {value}"))
+    Duration::try_from_secs_f64(value).map_err(|_| format!("{what} must be a non-negative number of seconds but is {value}"))
+}
+
+fn options(args: &Args) -> Result<ServerOptions, String> {
+    let mut options = ServerOptions::new(&args.meet.service);
+    options.iox2_prefix = args.meet.iox2_prefix.clone();
+    options.max_clients = args.max_clients;
+    if !(args.max_step_s.is_finite() && args.max_step_s > 0.0) {
+        return Err(format!("--max-step-s must be a positive number of seconds but is {}", args.max_step_s));
+    }
+    if !(args.min_rtol.is_finite() && args.min_rtol > 0.0) {
+        return Err(format!("--min-rtol must be a positive number but is {}", args.min_rtol));
+    }
+    if args.max_plants == 0 || args.max_plants_per_client == 0 {
+        return Err("--max-plants and --max-plants-per-client must be at least 1".into());
+    }
+    options.limits = Limits {
+        max_plants: args.max_plants,
+        max_plants_per_client: args.max_plants_per_client,
+        max_step_s: args.max_step_s,
+        min_rtol: args.min_rtol,
+        ..Limits::default()
+    };
+    options.wait = args.wait;
+    options.spin = seconds(args.spin_us / 1e6, "--spin-us")?;
+    options.exit_after_idle = args.exit_after_idle.map(|s| seconds(s, "--exit-after-idle")).transpose()?;
+    options.telemetry = !args.no_telemetry;
+    options.remote = args.remote;
+    Ok(options)
 }
 
 fn main() -> ExitCode {
@@ -43,24 +89,17 @@ fn main() -> ExitCode {
     // unless IOX2_LOG_LEVEL asks for more.
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     let args = Args::parse();
-    let mut options = ServerOptions::new(&args.meet.service);
-    options.max_clients = args.max_clients.max(1);
-    options.max_plants = args.max_plants;
-    options.iox2_prefix = args.meet.iox2_prefix.clone();
-    let durations = (|| -> Result<(), String> {
-        options.exit_after_idle = args.exit_after_idle.map(|s| seconds(s, "--exit-after-idle")).transpose()?;
-        options.spin_before_sleep = seconds(args.spin_ms / 1e3, "--spin-ms")?;
-        options.idle_sleep = seconds(args.idle_sleep_us / 1e6, "--idle-sleep-us")?;
-        Ok(())
-    })();
-    if let Err(e) = durations {
-        eprintln!("attitude-plant-server: {e}.");
-        return ExitCode::from(2);
-    }
-    let ready = || {
+    let options = match options(&args) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("attitude-plant-server: {e}.");
+            return ExitCode::from(2);
+        }
+    };
+    let ready = |prefix: &str| {
         eprintln!(
-            "attitude-plant-server: serving on service \"{}\" (iceoryx2 0.10, prefix {}, up to {} clients)",
-            args.meet.service, args.meet.iox2_prefix, options.max_clients
+            "attitude-plant-server: serving on service \"{}\" (iceoryx2 0.10, prefix {prefix}, up to {} clients, wait {:?})",
+            options.service, options.max_clients, options.wait
         )
     };
     match serve(&options, ready) {
@@ -70,9 +109,8 @@ fn main() -> ExitCode {
                 StopReason::Idle => "after being idle",
             };
             eprintln!(
-                "attitude-plant-server: stopped {why}; {} requests, {} unsendable responses, {} dead nodes cleaned up, \
-                 {} plants of departed clients destroyed",
-                stats.requests, stats.send_failures, stats.cleanups, stats.orphans_released
+                "attitude-plant-server: stopped {why}; {} requests, {} unsendable responses, {} dead nodes cleaned up, {} plants of departed clients destroyed, {} telemetry samples.",
+                stats.requests, stats.send_failures, stats.cleanups, stats.orphans_released, stats.telemetry_samples
             );
             ExitCode::SUCCESS
         }

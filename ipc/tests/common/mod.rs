@@ -15,6 +15,8 @@ use attitude::simulator::Plant;
 pub const SERVER: &str = env!("CARGO_BIN_EXE_attitude-plant-server");
 /// The controller binary cargo built for these tests.
 pub const CONTROLLER: &str = env!("CARGO_BIN_EXE_attitude-pd-controller");
+/// The telemetry monitor binary.
+pub const MONITOR: &str = env!("CARGO_BIN_EXE_attitude-plant-monitor");
 
 static COUNTER: AtomicU32 = AtomicU32::new(0);
 
@@ -32,16 +34,9 @@ pub fn unique_prefix(tag: &str) -> String {
     format!("attitude_test_{tag}_{}_{n}_", std::process::id())
 }
 
-/// Removes what iceoryx2 keeps for a prefix after its last node is gone (the global
-/// management segment, by design never removed by iceoryx2).
+/// Removes what iceoryx2 keeps for a prefix after its last node is gone.
 pub fn remove_prefix_leftovers(prefix: &str) {
-    if let Ok(entries) = std::fs::read_dir("/dev/shm") {
-        for e in entries.flatten() {
-            if e.file_name().to_string_lossy().starts_with(prefix) {
-                let _ = std::fs::remove_file(e.path());
-            }
-        }
-    }
+    attitude_ipc::session::remove_prefix_leftovers(prefix);
 }
 
 /// A temporary file path unique like [`unique_service`].
@@ -89,8 +84,14 @@ impl ProcessGuard {
 
     /// Sends SIGTERM and waits up to `timeout`; returns the exit status and stderr.
     pub fn terminate(&mut self, timeout: Duration) -> Option<(ExitStatus, String)> {
+        self.signal("-TERM", timeout)
+    }
+
+    /// Sends `signal` (`-TERM`, `-INT`) and waits up to `timeout`; returns the exit
+    /// status and stderr.
+    pub fn signal(&mut self, signal: &str, timeout: Duration) -> Option<(ExitStatus, String)> {
         let mut child = self.child.take()?;
-        let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
+        let _ = Command::new("kill").args([signal, &child.id().to_string()]).status();
         let start = Instant::now();
         let status = loop {
             if let Ok(Some(status)) = child.try_wait() {

@@ -1,0 +1,141 @@
+//! attitude-plant-monitor: follows a plant server's telemetry and prints or records
+//! every plant's outputs after every step.
+//!
+//! It never slows the server down: the topic drops a slow subscriber's oldest
+//! samples, and the monitor counts what it lost from the samples' serial numbers.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use attitude::models;
+use attitude_ipc::message::Short;
+use attitude_ipc::service::{ServiceArgs, create_node, limits, telemetry_service_name};
+use attitude_ipc::telemetry::TelemetrySample;
+use clap::Parser;
+use iceoryx2::prelude::*;
+
+/// Print or record the outputs a plant server publishes after every step.
+#[derive(Debug, Parser)]
+#[command(version)]
+struct Args {
+    #[command(flatten)]
+    meet: ServiceArgs,
+    /// Only this plant (its public number, 1 for the server's first plant).
+    #[arg(long)]
+    plant: Option<u64>,
+    /// Stop after this many samples.
+    #[arg(long)]
+    count: Option<u64>,
+    /// Stop after this many seconds.
+    #[arg(long, default_value_t = f64::INFINITY)]
+    duration: f64,
+    /// Write every sample to this CSV file (plant, model, time, then the outputs by
+    /// name) instead of printing it.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<std::path::PathBuf>,
+    /// Wait this many seconds for the server's telemetry topic to appear.
+    #[arg(long, default_value_t = 10.0)]
+    connect_timeout: f64,
+}
+
+fn names_of(model: &str) -> Vec<&'static str> {
+    models::find(model).map_or_else(Vec::new, |e| e.description.states.iter().chain(e.description.outputs).map(|v| v.name).collect())
+}
+
+fn run(args: &Args) -> Result<String, String> {
+    if !(args.duration > 0.0) {
+        return Err(format!("--duration must be a positive number of seconds but is {}", args.duration));
+    }
+    let session = args.meet.session()?;
+    let node = create_node(&session, "attitude-plant-monitor")?;
+    let name = ServiceName::new(&telemetry_service_name(&args.meet.service)).map_err(|_| "the service name is not valid".to_string())?;
+    let start = Instant::now();
+    let service = loop {
+        match node.service_builder(&name).publish_subscribe::<TelemetrySample>().open() {
+            Ok(s) => break s,
+            Err(_) if start.elapsed().as_secs_f64() < args.connect_timeout => std::thread::sleep(Duration::from_millis(10)),
+            Err(e) => {
+                return Err(format!(
+                    "no telemetry appeared on the service \"{}\" ({e:?}); start attitude-plant-server with the same --service and --iox2-prefix",
+                    args.meet.service
+                ));
+            }
+        }
+    };
+    let subscriber = service
+        .subscriber_builder()
+        .buffer_size(limits::TELEMETRY_BUFFER)
+        .create()
+        .map_err(|e| format!("the telemetry subscriber could not be created ({e:?})"))?;
+    let mut csv = match &args.csv {
+        Some(p) => Some(BufWriter::new(File::create(p).map_err(|e| format!("{} cannot be created: {e}", p.display()))?)),
+        None => None,
+    };
+    let out = std::io::stdout();
+    let mut out = out.lock();
+    let (mut seen, mut lost, mut last_sample): (u64, u64, Option<u64>) = (0, 0, None);
+    let mut header_written = false;
+    let begun = Instant::now();
+    while begun.elapsed().as_secs_f64() < args.duration && args.count.is_none_or(|c| seen < c) {
+        if node.wait(Duration::ZERO).is_err() {
+            break; // SIGINT/SIGTERM
+        }
+        let Some(sample) = subscriber.receive().map_err(|e| format!("telemetry could not be received ({e:?})"))? else {
+            std::thread::sleep(Duration::from_micros(200));
+            continue;
+        };
+        if let Some(prev) = last_sample {
+            lost += sample.sample.saturating_sub(prev + 1);
+        }
+        last_sample = Some(sample.sample);
+        if args.plant.is_some_and(|p| p != sample.plant) {
+            continue;
+        }
+        seen += 1;
+        let names = names_of(sample.model());
+        let write = |w: &mut dyn Write| -> std::io::Result<()> {
+            write!(w, "{},{},{:?}", sample.plant, sample.model(), sample.t_s)?;
+            for v in sample.outputs() {
+                write!(w, ",{v:?}")?;
+            }
+            writeln!(w)
+        };
+        match csv.as_mut() {
+            Some(w) => {
+                if !header_written {
+                    write!(w, "plant,model,time_s").and_then(|_| names.iter().try_for_each(|n| write!(w, ",{n}"))).and_then(|_| writeln!(w)).map_err(|e| e.to_string())?;
+                    header_written = true;
+                }
+                write(w).map_err(|e| format!("the CSV file cannot be written: {e}"))?;
+            }
+            None => {
+                let mut line = format!("plant {} {} t = {} s:", sample.plant, sample.model(), Short(sample.t_s));
+                for (i, v) in sample.outputs().iter().enumerate() {
+                    line.push_str(&format!(" {}={}", names.get(i).unwrap_or(&"?"), Short(*v)));
+                }
+                let _ = writeln!(out, "{line}");
+            }
+        }
+    }
+    if let Some(mut w) = csv {
+        w.flush().map_err(|e| format!("the CSV file cannot be written: {e}"))?;
+    }
+    Ok(format!("monitor: {seen} samples received, {lost} lost"))
+}
+
+fn main() -> ExitCode {
+    iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
+    let args = Args::parse();
+    match run(&args) {
+        Ok(summary) => {
+            eprintln!("{summary}.");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("attitude-plant-monitor: {e}.");
+            ExitCode::FAILURE
+        }
+    }
+}

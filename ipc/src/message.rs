@@ -1,0 +1,208 @@
+//! Error sentences for fixed-size message fields: short numbers, and a message that
+//! always ends as one sentence, even when it has to be cut.
+//!
+//! A sentence is formatted into a scratch buffer four times the field's size, then
+//! fitted: if it is too long it is cut at the last word boundary before the limit and
+//! marked `[cut]`, so it never ends mid-number. Exactly one period ends it (texts
+//! relayed from the model core may bring their own). Nothing here allocates.
+
+use core::fmt::{self, Write};
+
+use crate::payload::MESSAGE_LEN;
+
+/// An f64 printed short: the shortest text that reads back as the same number, in
+/// exponent form outside [1e-4, 1e16) so that 1e-300 is `1e-300`, not 300 digits.
+#[derive(Clone, Copy, PartialEq)]
+pub struct Short(pub f64);
+
+impl fmt::Display for Short {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        let magnitude = v.abs();
+        if v == 0.0 || !v.is_finite() || (1e-4..1e16).contains(&magnitude) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
+impl fmt::Debug for Short {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(self, f)
+    }
+}
+
+/// A text from elsewhere (the model core's error messages) with every long number in
+/// it printed short: a run of number characters longer than 24 bytes that parses as
+/// an f64 is printed as [`Short`].
+pub struct Relay<'a>(pub &'a str);
+
+impl fmt::Display for Relay<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let text = self.0;
+        let bytes = text.as_bytes();
+        let is_number_byte = |b: u8| b.is_ascii_digit() || matches!(b, b'.' | b'e' | b'E' | b'-' | b'+');
+        let mut i = 0;
+        while i < bytes.len() {
+            if bytes[i].is_ascii_digit() || (bytes[i] == b'-' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit)) {
+                let start = i;
+                i += 1;
+                while i < bytes.len() && is_number_byte(bytes[i]) {
+                    i += 1;
+                }
+                let token = &text[start..i];
+                match token.parse::<f64>() {
+                    Ok(v) if token.len() > 24 => write!(f, "{}", Short(v))?,
+                    _ => f.write_str(token)?,
+                }
+            } else {
+                let start = i;
+                while i < bytes.len() && !bytes[i].is_ascii_digit() && bytes[i] != b'-' {
+                    i += 1;
+                }
+                if i == start {
+                    i += 1;
+                }
+                f.write_str(&text[start..i])?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `n thing` or `n things`.
+pub struct Count(pub usize, pub &'static str);
+
+impl fmt::Display for Count {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Count(n, noun) = *self;
+        if n == 1 { write!(f, "1 {noun}") } else { write!(f, "{n} {noun}s") }
+    }
+}
+
+/// Marks a message that was cut to fit its field.
+pub const CUT_MARK: &str = " [cut]";
+
+/// Scratch space for formatting: a message longer than this is cut here first.
+const SCRATCH: usize = 4 * MESSAGE_LEN;
+
+struct Scratch {
+    bytes: [u8; SCRATCH],
+    len: usize,
+    overflowed: bool,
+}
+
+impl Write for Scratch {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        for c in s.chars() {
+            let mut tmp = [0u8; 4];
+            let encoded = c.encode_utf8(&mut tmp).as_bytes();
+            if self.len + encoded.len() > SCRATCH {
+                self.overflowed = true;
+                return Ok(());
+            }
+            self.bytes[self.len..self.len + encoded.len()].copy_from_slice(encoded);
+            self.len += encoded.len();
+        }
+        Ok(())
+    }
+}
+
+/// Writes `args` into `field` as one sentence: trailing periods and spaces are
+/// trimmed and one period is put at the end; a text too long for the field is cut at
+/// a word boundary and marked [`CUT_MARK`]. Returns whether it was cut.
+pub fn write_sentence(field: &mut [u8; MESSAGE_LEN], args: fmt::Arguments<'_>) -> bool {
+    write_text(field, args, true)
+}
+
+/// Writes `args` into `field` as it is (a Describe line), cut at a character boundary
+/// if it does not fit. Returns whether it was cut.
+pub fn write_line(field: &mut [u8; MESSAGE_LEN], args: fmt::Arguments<'_>) -> bool {
+    write_text(field, args, false)
+}
+
+fn write_text(field: &mut [u8; MESSAGE_LEN], args: fmt::Arguments<'_>, sentence: bool) -> bool {
+    let mut s = Scratch { bytes: [0; SCRATCH], len: 0, overflowed: false };
+    let _ = s.write_fmt(args);
+    // The scratch holds whole characters only, so it is valid UTF-8.
+    let text = core::str::from_utf8(&s.bytes[..s.len]).unwrap_or("");
+    let text = if sentence { text.trim_end_matches(['.', ' ', '\n', '\t']) } else { text };
+    let end = if sentence { "." } else { "" };
+    field.fill(0);
+    if !s.overflowed && text.len() + end.len() <= MESSAGE_LEN {
+        field[..text.len()].copy_from_slice(text.as_bytes());
+        field[text.len()..text.len() + end.len()].copy_from_slice(end.as_bytes());
+        return false;
+    }
+    let room = MESSAGE_LEN - CUT_MARK.len() - end.len();
+    let mut cut = floor_char_boundary(text, room);
+    if sentence {
+        // Back up to a word boundary so no number or name is cut in half.
+        if let Some(space) = text[..cut].rfind(' ') {
+            cut = space;
+        }
+    }
+    let kept = text[..cut].trim_end_matches([',', ';', ':', '.', ' ']);
+    let mut at = 0;
+    for part in [kept, CUT_MARK, end] {
+        field[at..at + part.len()].copy_from_slice(part.as_bytes());
+        at += part.len();
+    }
+    true
+}
+
+fn floor_char_boundary(text: &str, index: usize) -> usize {
+    if index >= text.len() {
+        return text.len();
+    }
+    (0..=index).rev().find(|i| text.is_char_boundary(*i)).unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::payload::message_str;
+
+    fn sentence(args: fmt::Arguments<'_>) -> (String, bool) {
+        let mut field = [0u8; MESSAGE_LEN];
+        let cut = write_sentence(&mut field, args);
+        (message_str(&field).to_string(), cut)
+    }
+
+    #[test]
+    fn numbers_are_short() {
+        assert_eq!(Short(1e-300).to_string(), "1e-300");
+        assert_eq!(Short(-2.5e-301).to_string(), "-2.5e-301");
+        assert_eq!(Short(0.1 + 0.2).to_string(), "0.30000000000000004");
+        assert_eq!(Short(1e300).to_string(), "1e300");
+        assert_eq!(Short(12.5).to_string(), "12.5");
+        assert_eq!(Short(0.0).to_string(), "0");
+        assert_eq!(Short(f64::NAN).to_string(), "NaN");
+        assert_eq!(Short(f64::NEG_INFINITY).to_string(), "-inf");
+        let long = format!("the quaternion ({}, 0, -{}) is bad", 1e-300, 2.5e-301);
+        assert_eq!(Relay(&long).to_string(), "the quaternion (1e-300, 0, -2.5e-301) is bad");
+        assert_eq!(Relay("x-1 at t = 0.25 s, 12 steps").to_string(), "x-1 at t = 0.25 s, 12 steps");
+    }
+
+    #[test]
+    fn a_message_is_one_sentence_even_when_cut() {
+        assert_eq!(sentence(format_args!("It failed: the value is wrong.")), ("It failed: the value is wrong.".into(), false));
+        assert_eq!(sentence(format_args!("It failed: {}..", "x")).0, "It failed: x.");
+        let long = format!("Values {}", (0..200).map(|i| format!("{}", 1.0 / (i as f64 + 3.0))).collect::<Vec<_>>().join(" "));
+        let (m, cut) = sentence(format_args!("{long}"));
+        assert!(cut && m.len() <= MESSAGE_LEN && m.ends_with(" [cut]."), "{m}");
+        // The last number before the mark is whole.
+        let last = m.trim_end_matches(" [cut].").rsplit(' ').next().unwrap();
+        assert!(long.split(' ').any(|w| w == last), "{last} was cut mid-number");
+        let (m, _) = sentence(format_args!("{}", "é".repeat(300)));
+        assert!(m.len() <= MESSAGE_LEN && m.ends_with('.'));
+    }
+
+    #[test]
+    fn counts_agree() {
+        assert_eq!(Count(1, "plant").to_string(), "1 plant");
+        assert_eq!(Count(2, "plant").to_string(), "2 plants");
+        assert_eq!(Count(0, "input").to_string(), "0 inputs");
+    }
+}
