@@ -1,0 +1,168 @@
+//! The C ABI: the header's wire structs match `payload.rs` offset by offset (checked
+//! with `offsetof` in a C program), the library refuses NULL pointers with a sentence,
+//! and the C and C++ examples compile against the header and `libattitude_ipc.so`
+//! and close their loops on a running server.
+
+mod common;
+
+use std::mem::{offset_of, size_of};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use attitude_ipc::ffi::*;
+use attitude_ipc::payload::*;
+use common::{ProcessGuard, unique_service};
+
+/// target/release, where cargo put `libattitude_ipc.so`.
+fn target_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    exe.parent().unwrap().parent().unwrap().to_path_buf()
+}
+
+fn ipc_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Compiles `sources` with `compiler` into `name` under target/release/c-tests.
+fn compile(compiler: &str, sources: &[&Path], name: &str, extra: &[&str]) -> PathBuf {
+    let out_dir = target_dir().join("c-tests");
+    std::fs::create_dir_all(&out_dir).unwrap();
+    let out = out_dir.join(name);
+    let lib_dir = target_dir();
+    assert!(lib_dir.join("libattitude_ipc.so").exists(), "libattitude_ipc.so is not in {}", lib_dir.display());
+    let status = Command::new(compiler)
+        .args(["-O2", "-Wall", "-Wextra", "-Werror"])
+        .arg("-I")
+        .arg(ipc_dir().join("include"))
+        .args(sources)
+        .arg("-o")
+        .arg(&out)
+        .arg(format!("-L{}", lib_dir.display()))
+        .arg(format!("-Wl,-rpath,{}", lib_dir.display()))
+        .args(extra)
+        .status()
+        .unwrap_or_else(|e| panic!("{compiler} could not be run: {e}"));
+    assert!(status.success(), "{compiler} failed on {sources:?}");
+    out
+}
+
+macro_rules! rust_layout {
+    ($($c:literal => $ty:ty { $($field:ident),* }),* $(,)?) => {{
+        let mut v: Vec<(String, usize)> = Vec::new();
+        $(
+            v.push((format!("{}.size", $c), size_of::<$ty>()));
+            $( v.push((format!("{}.{}", $c, stringify!($field)), offset_of!($ty, $field))); )*
+        )*
+        v
+    }};
+}
+
+#[test]
+fn the_header_matches_payload_rs_field_by_field() {
+    let exe = compile("gcc", &[&ipc_dir().join("tests/c/layout.c")], "layout", &[]);
+    let out = Command::new(&exe).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let c: std::collections::HashMap<&str, usize> =
+        text.lines().map(|l| l.split_once(' ').map(|(k, v)| (k, v.parse().unwrap())).unwrap()).collect();
+    let rust = rust_layout! {
+        "attitude_wake" => Wake { wake, reserved, client_tag },
+        "attitude_wire_named_value" => NamedValue { name, value },
+        "attitude_step_request" => StepRequest { version, kind, seq, handle, h_s, n_inputs, reserved, wake, inputs },
+        "attitude_step_response" => StepResponse { version, status, seq, handle, t_s, kind, n_outputs, served, outputs, message, reserved },
+        "attitude_control_request" => ControlRequest {
+            version, kind, seq, handle, h_s, rtol, wake, n_overrides, n_values, n_handles, index, model, handles, overrides, values
+        },
+        "attitude_control_response" => ControlResponse {
+            version, status, seq, handle, t_s, served, kind, n_values, n_parameters, n_inputs, n_states, n_outputs,
+            n_handles, truncated, statuses, times_s, names, values, message
+        },
+    };
+    for (key, offset) in &rust {
+        assert_eq!(c.get(key.as_str()), Some(offset), "{key}: C says {:?}, payload.rs says {offset}", c.get(key.as_str()));
+    }
+    let constants = [
+        ("ATTITUDE_PROTOCOL_VERSION", PROTOCOL_VERSION as usize),
+        ("ATTITUDE_MAX_INPUTS", MAX_INPUTS),
+        ("ATTITUDE_MAX_OUTPUTS", MAX_OUTPUTS),
+        ("ATTITUDE_MAX_VARIABLES", MAX_VARIABLES),
+        ("ATTITUDE_MAX_OVERRIDES", MAX_OVERRIDES),
+        ("ATTITUDE_MAX_BATCH", MAX_BATCH),
+        ("ATTITUDE_MAX_BULK_VALUES", MAX_BULK_VALUES),
+        ("ATTITUDE_NAME_LEN", NAME_LEN),
+        ("ATTITUDE_MESSAGE_LEN", MESSAGE_LEN),
+    ];
+    for (name, value) in constants {
+        assert_eq!(c.get(name), Some(&value), "{name}");
+    }
+    // Every C line was compared: nothing in the header is left unchecked.
+    assert_eq!(c.len(), rust.len() + constants.len());
+    // The status codes of the header are payload.rs's.
+    let header = std::fs::read_to_string(ipc_dir().join("include/attitude_plant.h")).unwrap();
+    for code in 0..=14u32 {
+        let status = Status::from_code(code).unwrap();
+        let name = format!("{status:?}");
+        let snake: String = name.chars().enumerate().flat_map(|(i, ch)| {
+            let sep = (i > 0 && ch.is_uppercase()).then_some('_');
+            sep.into_iter().chain(ch.to_uppercase())
+        }).collect();
+        assert!(header.contains(&format!("#define ATTITUDE_STATUS_{snake} {code}\n")), "{snake} = {code}");
+    }
+}
+
+#[test]
+fn the_library_refuses_null_pointers_with_a_sentence() {
+    let mut err = attitude_error { status: 0, message: [0; MESSAGE_LEN] };
+    let message = |e: &attitude_error| unsafe { std::ffi::CStr::from_ptr(e.message.as_ptr()) }.to_string_lossy().to_string();
+    let s = unsafe { attitude_client_connect(std::ptr::null(), std::ptr::null_mut(), &mut err) };
+    assert_eq!((s, err.status), (ATTITUDE_ERROR_ARGUMENT, ATTITUDE_ERROR_ARGUMENT));
+    assert!(message(&err).ends_with('.') && message(&err).starts_with("The"), "{}", message(&err));
+    let s = unsafe { attitude_plant_step(std::ptr::null_mut(), std::ptr::null_mut(), std::ptr::null(), 0, 0.01, &mut err) };
+    assert_eq!(s, ATTITUDE_ERROR_ARGUMENT);
+    let s = unsafe { attitude_plant_step(std::ptr::null_mut(), std::ptr::null_mut(), std::ptr::null(), 3, 0.01, std::ptr::null_mut()) };
+    assert_eq!(s, ATTITUDE_ERROR_ARGUMENT);
+    assert_eq!(attitude_plant_count(std::ptr::null(), 1), 0);
+    assert!(attitude_plant_outputs(std::ptr::null()).is_null());
+    assert!(attitude_plant_time(std::ptr::null()).is_nan());
+    unsafe { attitude_client_free(std::ptr::null_mut()) };
+    unsafe { attitude_plant_free(std::ptr::null_mut()) };
+    let name = unsafe { std::ffi::CStr::from_ptr(attitude_status_name(13)) };
+    assert_eq!(name.to_str().unwrap(), "TooMuchWork");
+}
+
+#[test]
+fn the_c_attitude_controller_closes_its_loop() {
+    let exe = compile("gcc", &[&ipc_dir().join("examples/c/attitude_controller.c")], "attitude_controller", &["-lattitude_ipc", "-lm"]);
+    let service = unique_service("c-loop");
+    let _server = ProcessGuard::server(&service);
+    for wait in ["busy", "hybrid"] {
+        let out = Command::new(&exe).args(["--service", &service, "--duration", "20", "--wait", wait]).output().unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+        let last = stdout.lines().last().unwrap();
+        let error: f64 = last.strip_prefix("final attitude error: ").unwrap().split(' ').next().unwrap().parse().unwrap();
+        assert!(error < 1e-3, "{last}");
+        assert!(last.contains("steps: 2000"), "{last}");
+    }
+}
+
+#[test]
+fn the_cpp_pitch_damper_closes_its_loop() {
+    let exe = compile("g++", &[&ipc_dir().join("examples/cpp/pitch_damper.cpp")], "pitch_damper", &["-std=c++17", "-lattitude_ipc"]);
+    let service = unique_service("cpp-loop");
+    let _server = ProcessGuard::server(&service);
+    let out = Command::new(&exe)
+        .args(["--service", &service, "--duration", "5", "--set", "omega_x=0", "--set", "omega_z=0"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    let last = stdout.lines().last().unwrap();
+    let rate: f64 = last.strip_prefix("final pitch rate: ").unwrap().split(' ').next().unwrap().parse().unwrap();
+    // Five time constants (J_yy / K = 1 s) take the rate to e^-5 of its start.
+    assert!(rate.abs() < 0.01 * 0.2 && rate.abs() > 1e-4 * 0.2, "{last}");
+    // A wrong name is an error in one sentence, not a crash.
+    let out = Command::new(&exe).args(["--service", &service, "--control", "no_such_input", "--duration", "0.1"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && stderr.contains("no input named no_such_input."), "{stderr}");
+}
