@@ -2,7 +2,10 @@
 # Runs every test of the project, as CI does: builds the whole workspace (the FMU
 # shared library and the plant-server binaries are used by the tests as an importer
 # or a controller would), installs FMPy into a venv for the FMI checks, then runs
-# `cargo test`. Needs only the Rust toolchain, gcc and Python 3.
+# `cargo test`; the plant server's tests also install the Python client's iceoryx2
+# (the same 0.10.0 release as the Rust crate) and matplotlib for its example plot,
+# and compile C and C++ examples with gcc and g++. Needs only the Rust toolchain,
+# gcc/g++ and Python 3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,7 +13,7 @@ venv="$PWD/target/venv"
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "fmpy==0.3.32"
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "fmpy==0.3.32" "iceoryx2==0.10.0" "matplotlib==3.11.2"
 export ATTITUDE_PYTHON="$venv/bin/python"
 
 cargo build --release --workspace --all-targets
