@@ -9,6 +9,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# The plant server's C++ example needs g++ (CI images may ship only gcc).
+if ! command -v g++ >/dev/null 2>&1; then
+    apt-get update -qq && apt-get install -y -qq g++ >/dev/null
+fi
+
 venv="$PWD/target/venv"
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
