@@ -108,7 +108,7 @@ fn bench_server(warmup: usize, steps: usize, server_wait: WaitMode, client_wait:
         serve(&options, |_| ready_tx.send(()).unwrap()).expect("the server runs");
     });
     ready_rx.recv().unwrap();
-    let options = ClientOptions { wait: client_wait, spin: Duration::from_micros(50), ..ClientOptions::default() };
+    let options = ClientOptions { wait: client_wait, ..ClientOptions::default() };
     let mut client = PlantClient::connect_with(&service, options).expect("connects");
     let mut plant = client.create_plant(&PlantSpec::model(MODEL)).expect("creates");
     let mut ns = Vec::with_capacity(steps);
@@ -169,17 +169,15 @@ fn bench_bare_iceoryx2(warmup: usize, steps: usize) -> Summary {
         .unwrap();
     let client = svc.client_builder().create().unwrap();
     let mut ns = Vec::with_capacity(steps);
-    let mut out = StepResponse::answering(&StepRequest::new(StepKind::Step));
     for k in 0..total {
         let req = step_request(1, k);
         let start = Instant::now();
         let pending = client.send_copy(req).unwrap();
-        loop {
+        let out: StepResponse = loop {
             if let Some(r) = pending.receive().unwrap() {
-                out = *r;
-                break;
+                break *r;
             }
-        }
+        };
         std::hint::black_box(&out);
         if k >= warmup {
             ns.push(start.elapsed().as_nanos() as u64);

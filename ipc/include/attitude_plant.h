@@ -90,7 +90,7 @@ typedef struct attitude_client_options {
     double deadline_s;       /* of one request, > 0 */
     double connect_timeout_s;
     int wait_mode; /* ATTITUDE_WAIT_* */
-    double spin_s; /* busy poll: spin before yielding; hybrid: spin before blocking */
+    double spin_s; /* hybrid: spin this long before blocking */
 } attitude_client_options;
 
 typedef struct attitude_named_value {

@@ -49,7 +49,7 @@ struct Options {
     double deadline_s = 1.0;
     double connect_timeout_s = 10.0;
     int wait_mode = ATTITUDE_WAIT_BUSY_POLL;
-    double spin_s = 200e-6;
+    double spin_s = 20e-6;  // hybrid: spin before blocking
 };
 
 /// A saved plant state.

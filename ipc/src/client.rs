@@ -64,10 +64,12 @@ pub struct ClientOptions {
     pub connect_timeout: Duration,
     /// How to wait for a response.
     pub wait: WaitMode,
+    /// Hybrid: spin this long before blocking (long enough for a round trip with a
+    /// spinning server, short enough not to crowd a small machine).
+    pub spin: Duration,
     /// Busy poll: spin this long before yielding the CPU between polls (so a client
     /// waiting on a descheduled server does not starve it on a small machine).
-    /// Hybrid: spin this long before blocking.
-    pub spin: Duration,
+    pub yield_after: Duration,
     /// Busy poll: ring the server's doorbell if no response came within this long
     /// (a blocking or hybrid server may be asleep).
     pub nudge_after: Duration,
@@ -81,7 +83,8 @@ impl Default for ClientOptions {
             deadline: Duration::from_secs(1),
             connect_timeout: Duration::from_secs(10),
             wait: WaitMode::BusyPoll,
-            spin: Duration::from_micros(200),
+            spin: Duration::from_micros(20),
+            yield_after: Duration::from_micros(200),
             nudge_after: Duration::from_micros(50),
             iox2_prefix: None,
         }
@@ -738,7 +741,7 @@ fn exchange<Q: Debug + ZeroCopySend + Copy, R: Debug + ZeroCopySend + Copy>(
                     waiter.ring();
                     rang = true;
                 }
-                if waited >= options.spin {
+                if waited >= options.yield_after {
                     std::thread::yield_now();
                 }
             }

@@ -58,7 +58,7 @@ pub struct attitude_client_options {
     pub connect_timeout_s: f64,
     /// 0 busy-poll, 1 blocking, 2 hybrid.
     pub wait_mode: c_int,
-    /// Busy poll: spin before yielding; hybrid: spin before blocking [s].
+    /// Hybrid: spin before blocking [s].
     pub spin_s: f64,
 }
 
@@ -146,7 +146,7 @@ macro_rules! require {
 }
 
 /// Fills `options` with the defaults (default service, own session, 1 s deadline,
-/// 10 s connect timeout, busy poll, 200 us spin).
+/// 10 s connect timeout, busy poll, 20 us hybrid spin).
 #[unsafe(no_mangle)]
 pub extern "C" fn attitude_client_options_default(options: *mut attitude_client_options) {
     if options.is_null() {

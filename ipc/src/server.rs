@@ -77,7 +77,7 @@ impl ServerOptions {
             max_clients: limits::DEFAULT_CLIENTS,
             limits: Limits::default(),
             wait: WaitMode::Hybrid,
-            spin: Duration::from_millis(10),
+            spin: Duration::from_micros(200),
             cleanup_interval: Duration::from_secs(1),
             exit_after_idle: None,
             telemetry: true,

@@ -38,7 +38,7 @@ struct Args {
     wait: WaitMode,
     /// Spin this many microseconds after the last request before blocking (hybrid) or
     /// yielding the CPU between polls (busy-poll).
-    #[arg(long, default_value_t = 10_000.0, value_name = "US")]
+    #[arg(long, default_value_t = 200.0, value_name = "US")]
     spin_us: f64,
     /// Exit cleanly after this many seconds without a request (for tests and scripts).
     #[arg(long, value_name = "SECONDS")]
