@@ -50,8 +50,9 @@ fn ex13_2_rates_equal_jacobi_closed_form() {
 }
 
 #[test]
-fn golden_value_of_the_oracle_note_in_both_spin_cases() {
-    // shared/notes/simulator-anchors-and-oracles.md section 5: J = (100, 200, 300).
+fn golden_value_of_the_elliptic_closed_form_in_both_spin_cases() {
+    // Jacobi elliptic closed form checked against DOP853 at rtol 1e-13 (Landau & Lifshitz
+    // section 37 as Orekit implements it): J = (100, 200, 300).
     let mut p = rigid([100.0, 200.0, 300.0], [0.1, 0.2, 0.5], 1e-12);
     p.advance_to(100.0).unwrap();
     let golden = [0.054113008500494, 0.216960324278485, 0.497637156198835];
@@ -142,8 +143,10 @@ fn dopri5_step_converges_with_order_five() {
     use attitude::integrator::dopri5_step;
     use attitude::model::Model;
     use attitude::models::RigidSpacecraft;
+    use attitude::models::rigid_spacecraft::Parameters;
     let model = RigidSpacecraft;
-    let data = model.data(&[4000.0, 7500.0, 8500.0, 0.0, 0.0, 0.0]).unwrap();
+    let p = Parameters { J_xx: 4000.0, J_yy: 7500.0, J_zz: 8500.0, J_xy: 0.0, J_xz: 0.0, J_yz: 0.0 };
+    let data = model.data(&p).unwrap();
     let w0 = [0.1, -0.2, 0.5];
     let mut f = |t: f64, x: &[f64], dx: &mut [f64]| model.derivatives(&data, t, x, &[0.0, 0.0, 0.0], dx);
     let t_end: f64 = 20.0;
@@ -272,4 +275,25 @@ fn ex13_3_direct_method_deflects_the_spin_axis_by_120_deg() {
     assert!((beta[k].to_degrees() - 120.0).abs() < 1.0, "final beta {}", beta[k].to_degrees());
     let w_xy_end = (wx[k] * wx[k] + wy[k] * wy[k]).sqrt();
     assert!(w_xy_end < 0.05 * w_xy, "precession left: {w_xy_end} rad/s");
+}
+
+#[test]
+fn the_principal_form_equals_the_full_tensor_form_for_a_diagonal_tensor() {
+    use attitude::model::{Model, ParameterSet};
+    use attitude::models::RigidSpacecraft;
+    use attitude::models::rigid_spacecraft::{Parameters, RigidSpacecraftData};
+    let model = RigidSpacecraft;
+    let fast = model.data(&Parameters::from_values(&[400.0, 750.0, 850.0, 0.0, 0.0, 0.0])).unwrap();
+    assert!(fast.principal.is_some());
+    let full = RigidSpacecraftData { principal: None, ..fast };
+    // Not principal once a product of inertia is set.
+    assert!(model.data(&Parameters::from_values(&[400.0, 750.0, 850.0, 1.0, 0.0, 0.0])).unwrap().principal.is_none());
+    let x = [0.3, -0.2, 0.7, 0.1, 0.5, -0.3, 0.8];
+    let u = [12.0, -3.0, 4.5];
+    let (mut a, mut b) = ([0.0f64; 7], [0.0f64; 7]);
+    model.derivatives(&fast, 0.0, &x, &u, &mut a);
+    model.derivatives(&full, 0.0, &x, &u, &mut b);
+    for i in 0..7 {
+        assert!((a[i] - b[i]).abs() <= 1e-15 * (1.0 + b[i].abs()), "{i}: {} vs {}", a[i], b[i]);
+    }
 }

@@ -657,6 +657,7 @@ impl core::fmt::Display for Explain<'_> {
 fn status_of(e: &PlantError) -> Status {
     match e {
         PlantError::NonFiniteValue { .. }
+        | PlantError::InvalidValue { .. }
         | PlantError::WrongLength { .. }
         | PlantError::IndexOutOfRange { .. }
         | PlantError::InvalidMethod(_)
