@@ -64,6 +64,12 @@ extern "C" {
 #define ATTITUDE_GROUP_OUTPUTS 4 /* what a step returns: states, then calculated outputs */
 #define ATTITUDE_GROUP_ALL 5
 
+/* Variable types (all values travel as double: an Integer holds an integral value,
+ * a Boolean 0 or 1); attitude_plant_variable_type returns one. */
+#define ATTITUDE_VARIABLE_REAL 0
+#define ATTITUDE_VARIABLE_INTEGER 1
+#define ATTITUDE_VARIABLE_BOOLEAN 2
+
 #define ATTITUDE_WAIT_BUSY_POLL 0
 #define ATTITUDE_WAIT_BLOCKING 1
 #define ATTITUDE_WAIT_HYBRID 2
@@ -110,6 +116,7 @@ int attitude_plant_create(attitude_client *client, const char *model, const atti
 void attitude_plant_free(attitude_plant *plant);
 size_t attitude_plant_count(const attitude_plant *plant, int group);
 const char *attitude_plant_variable_name(const attitude_plant *plant, size_t index);
+int attitude_plant_variable_type(const attitude_plant *plant, size_t index); /* -1 past the end */
 int attitude_plant_index(const attitude_plant *plant, int group, const char *name);
 const double *attitude_plant_outputs(const attitude_plant *plant);
 const double *attitude_plant_start_values(const attitude_plant *plant);
@@ -203,6 +210,7 @@ typedef struct attitude_control_response {
     uint32_t statuses[ATTITUDE_MAX_BATCH];
     double times_s[ATTITUDE_MAX_BATCH];
     uint8_t names[ATTITUDE_MAX_VARIABLES][ATTITUDE_NAME_LEN];
+    uint8_t types[ATTITUDE_MAX_VARIABLES]; /* ATTITUDE_VARIABLE_* */
     double values[ATTITUDE_MAX_BULK_VALUES];
     uint8_t message[ATTITUDE_MESSAGE_LEN];
 } attitude_control_response;
@@ -211,12 +219,12 @@ typedef struct attitude_control_response {
 static_assert(sizeof(attitude_step_request) == 312, "layout of payload.rs");
 static_assert(sizeof(attitude_step_response) == 1336, "layout of payload.rs");
 static_assert(sizeof(attitude_control_request) == 38504, "layout of payload.rs");
-static_assert(sizeof(attitude_control_response) == 42056, "layout of payload.rs");
+static_assert(sizeof(attitude_control_response) == 42312, "layout of payload.rs");
 #else
 _Static_assert(sizeof(attitude_step_request) == 312, "layout of payload.rs");
 _Static_assert(sizeof(attitude_step_response) == 1336, "layout of payload.rs");
 _Static_assert(sizeof(attitude_control_request) == 38504, "layout of payload.rs");
-_Static_assert(sizeof(attitude_control_response) == 42056, "layout of payload.rs");
+_Static_assert(sizeof(attitude_control_response) == 42312, "layout of payload.rs");
 #endif
 
 int attitude_client_raw_step(attitude_client *client, const attitude_step_request *request,

@@ -42,6 +42,7 @@ STATUS_NAMES = [
     "ModelTooLarge", "Internal", "TooMuchWork", "InvalidSnapshot",
 ]
 IOX2_VERSION_TAG = "iox2v0_10"
+TYPE_NAMES = ["Real", "Integer", "Boolean"]  # ControlResponse.types; every value travels as a double
 
 
 class Wake(ctypes.Structure):
@@ -141,6 +142,7 @@ class ControlResponse(ctypes.Structure):
         ("statuses", ctypes.c_uint32 * MAX_BATCH),
         ("times_s", ctypes.c_double * MAX_BATCH),
         ("names", (ctypes.c_uint8 * NAME_LEN) * MAX_VARIABLES),
+        ("types", ctypes.c_uint8 * MAX_VARIABLES),
         ("values", ctypes.c_double * MAX_BULK_VALUES),
         ("message", ctypes.c_uint8 * MESSAGE_LEN),
     ]
@@ -230,6 +232,7 @@ class Plant:
         self.counts = [r.n_parameters, r.n_inputs, r.n_states, r.n_outputs]
         n = sum(self.counts)
         self.names = [_text(r.names[i]) for i in range(n)]
+        self.types = [TYPE_NAMES[r.types[i]] if r.types[i] < len(TYPE_NAMES) else "?" for i in range(n)]
         self.start_values = list(r.values[:n])
         first = self.counts[0] + self.counts[1]
         self.outputs = list(r.values[first:n])

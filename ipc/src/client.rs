@@ -96,6 +96,7 @@ impl Default for ClientOptions {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlantLayout {
     names: Vec<String>,
+    types: Vec<u8>,
     counts: [usize; 4],
 }
 
@@ -103,6 +104,12 @@ impl PlantLayout {
     /// Every variable name: parameters, inputs, states, outputs.
     pub fn names(&self) -> &[String] {
         &self.names
+    }
+    /// Every variable's type code in layout order ([`crate::payload::VARIABLE_REAL`],
+    /// `VARIABLE_INTEGER`, `VARIABLE_BOOLEAN`): every value travels as f64, an
+    /// Integer holding an integral value and a Boolean 0 or 1.
+    pub fn types(&self) -> &[u8] {
+        &self.types
     }
     /// Number of parameters.
     pub fn n_parameters(&self) -> usize {
@@ -241,6 +248,12 @@ pub struct VariableInfo {
     pub unit: String,
     /// `parameter`, `input`, `state` or `output`.
     pub group: String,
+    /// `Real`, `Integer` or `Boolean`.
+    pub ty: String,
+    /// Smallest admissible value (-inf when unbounded).
+    pub min: f64,
+    /// Largest admissible value (+inf when unbounded).
+    pub max: f64,
     /// One sentence (cut if `truncated`).
     pub description: String,
     /// Start value.
@@ -370,7 +383,7 @@ impl PlantClient {
             .map(|b| decode_name(b).map(str::to_string))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|_| TransportError::Malformed)?;
-        let layout = PlantLayout { names, counts };
+        let layout = PlantLayout { names, types: resp.types[..n].to_vec(), counts };
         let mut outputs = [0.0; MAX_OUTPUTS];
         let first_output = counts[0] + counts[1];
         outputs[..layout.n_outputs()].copy_from_slice(&resp.values[first_output..first_output + layout.n_outputs()]);
@@ -537,10 +550,11 @@ impl PlantClient {
         r.index = index;
         self.control_exchange()?;
         let resp = &*self.control_response;
-        let mut fields = resp.message().splitn(4, '\t');
+        let mut fields = resp.message().splitn(5, '\t');
         let mut next = || fields.next().unwrap_or("").to_string();
-        let (name, unit, group, description) = (next(), next(), next(), next());
-        Ok(VariableInfo { name, unit, group, description, start: resp.values[0], truncated: resp.truncated != 0 })
+        let (name, unit, group, ty, description) = (next(), next(), next(), next(), next());
+        let [start, min, max] = [resp.values[0], resp.values[1], resp.values[2]];
+        Ok(VariableInfo { name, unit, group, ty, description, start, min, max, truncated: resp.truncated != 0 })
     }
 
     /// Sends `request` on the step service as it is (its `seq` and wake fields are

@@ -331,6 +331,12 @@ pub extern "C" fn attitude_plant_variable_name(plant: *const attitude_plant, ind
     plant_ref(plant).and_then(|p| p.names.get(index)).map_or(std::ptr::null(), |n| n.as_ptr())
 }
 
+/// The type of variable `index` in layout order (`ATTITUDE_VARIABLE_*`), or -1.
+#[unsafe(no_mangle)]
+pub extern "C" fn attitude_plant_variable_type(plant: *const attitude_plant, index: usize) -> c_int {
+    plant_ref(plant).and_then(|p| p.plant.layout().types().get(index)).map_or(-1, |t| c_int::from(*t))
+}
+
 /// Looks a name up: `group` 1 gives its index among the inputs, 4 among a step's
 /// outputs, 0 among the parameters; -1 if there is none.
 ///

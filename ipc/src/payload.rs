@@ -65,6 +65,12 @@ pub const MAX_BULK_VALUES: usize = 4096;
 pub const NAME_LEN: usize = 32;
 /// Bytes of a message, UTF-8, NUL-padded.
 pub const MESSAGE_LEN: usize = 256;
+/// [`ControlResponse::types`]: a real number.
+pub const VARIABLE_REAL: u8 = 0;
+/// [`ControlResponse::types`]: an integer (carried as an integral f64).
+pub const VARIABLE_INTEGER: u8 = 1;
+/// [`ControlResponse::types`]: a Boolean (carried as 0.0 or 1.0).
+pub const VARIABLE_BOOLEAN: u8 = 2;
 
 /// What a [`StepRequest`] asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -85,16 +91,18 @@ pub enum ControlKind {
     /// Create a plant of `model` with `overrides[..n_overrides]` (parameters, initial
     /// states and inputs by name, applied in order), an optional full initial state
     /// in `values[..n_values]` and an optional tolerance `rtol`. The reply carries the
-    /// `handle`, the counts, every variable's name in `names` and its value in
-    /// `values` (parameters, inputs, states, outputs).
+    /// `handle`, the counts, every variable's name in `names`, its type in `types`
+    /// and its value in `values` (parameters, inputs, states, outputs).
     Create = 1,
     /// Destroy plant `handle`.
     Destroy = 2,
     /// Put plant `handle` back to the state it was created in; reply as Create.
     Reset = 3,
     /// Describe variable `index` of `model` (counted over the four groups in order):
-    /// `names[0]` is its name, `values[0]` its start value, `message` holds
-    /// `name<TAB>unit<TAB>group<TAB>description` and `truncated` says if that was cut.
+    /// `names[0]` is its name, `types[0]` its type, `values[..3]` its start value,
+    /// minimum and maximum (+-infinity when unbounded), `message` holds
+    /// `name<TAB>unit<TAB>group<TAB>type<TAB>description` and `truncated` says if
+    /// that was cut.
     Describe = 4,
     /// Save everything that determines plant `handle`'s future into `values`
     /// (an opaque snapshot of `n_values` words, see [`crate::snapshot`]).
@@ -332,7 +340,7 @@ pub struct ControlRequest {
 /// `n_values` u32 @44, `n_parameters` u32 @48, `n_inputs` u32 @52, `n_states` u32 @56,
 /// `n_outputs` u32 @60, `n_handles` u32 @64, `truncated` u32 @68,
 /// `statuses` [u32; 64] @72, `times_s` [f64; 64] @328, `names` [[u8; 32]; 256] @840,
-/// `values` [f64; 4096] @9032, `message` [u8; 256] @41800.
+/// `types` [u8; 256] @9032, `values` [f64; 4096] @9288, `message` [u8; 256] @42056.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
 #[type_name("AttitudeControlResponseV2")]
 #[repr(C)]
@@ -371,6 +379,11 @@ pub struct ControlResponse {
     pub times_s: [f64; MAX_BATCH],
     /// Create, Reset: every variable's name in the one group order. Describe: the name.
     pub names: [[u8; NAME_LEN]; MAX_VARIABLES],
+    /// Create, Reset: every variable's type in the one group order, as
+    /// [`VARIABLE_REAL`], [`VARIABLE_INTEGER`] or [`VARIABLE_BOOLEAN`] (all values
+    /// travel as f64: an Integer holds an integral value, a Boolean 0 or 1).
+    /// Describe: the type in `types[0]`.
+    pub types: [u8; MAX_VARIABLES],
     /// Create, Reset: every variable's value in the one group order. Save: the
     /// snapshot. Restore: the outputs. BatchStep: every plant's outputs in turn.
     pub values: [f64; MAX_BULK_VALUES],
@@ -389,10 +402,10 @@ const _: () = assert!(offset_of!(StepResponse, outputs) == 48 && offset_of!(Step
 const _: () = assert!(size_of::<ControlRequest>() == 38504 && align_of::<ControlRequest>() == 8);
 const _: () = assert!(offset_of!(ControlRequest, handles) == 104 && offset_of!(ControlRequest, overrides) == 616);
 const _: () = assert!(offset_of!(ControlRequest, values) == 5736);
-const _: () = assert!(size_of::<ControlResponse>() == 42056 && align_of::<ControlResponse>() == 8);
+const _: () = assert!(size_of::<ControlResponse>() == 42312 && align_of::<ControlResponse>() == 8);
 const _: () = assert!(offset_of!(ControlResponse, statuses) == 72 && offset_of!(ControlResponse, times_s) == 328);
-const _: () = assert!(offset_of!(ControlResponse, names) == 840 && offset_of!(ControlResponse, values) == 9032);
-const _: () = assert!(offset_of!(ControlResponse, message) == 41800);
+const _: () = assert!(offset_of!(ControlResponse, names) == 840 && offset_of!(ControlResponse, types) == 9032);
+const _: () = assert!(offset_of!(ControlResponse, values) == 9288 && offset_of!(ControlResponse, message) == 42056);
 
 impl StepRequest {
     /// A request of `kind` with every other field zero.
@@ -484,6 +497,7 @@ impl ControlResponse {
             statuses: [0; MAX_BATCH],
             times_s: [0.0; MAX_BATCH],
             names: [[0; NAME_LEN]; MAX_VARIABLES],
+            types: [0; MAX_VARIABLES],
             values: [0.0; MAX_BULK_VALUES],
             message: [0; MESSAGE_LEN],
         }

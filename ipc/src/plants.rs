@@ -18,7 +18,7 @@ use std::collections::HashMap;
 use std::hash::BuildHasher;
 
 use attitude::integrator::Method;
-use attitude::model::{ModelDescription, VariableGroup};
+use attitude::model::{ModelDescription, VariableType};
 use attitude::models;
 use attitude::simulator::{Plant, PlantError, PlantSnapshot};
 
@@ -574,8 +574,8 @@ fn describe(request: &ControlRequest, response: &mut ControlResponse) {
     };
     let d = entry.description;
     write_counts(d, response);
-    let total = d.parameters.len() + d.inputs.len() + d.states.len() + d.outputs.len();
-    let Some((group, v)) = groups(d).flat_map(|(g, vars)| vars.iter().map(move |v| (g, v))).nth(request.index as usize) else {
+    let total = d.variable_count();
+    let Some(placed) = d.locate(request.index as usize) else {
         reject!(
             response,
             Status::InvalidArgument,
@@ -585,31 +585,24 @@ fn describe(request: &ControlRequest, response: &mut ControlResponse) {
             request.index
         );
     };
-    response.values[0] = v.start;
-    response.n_values = 1;
+    let v = placed.variable;
+    response.values[..3].copy_from_slice(&[v.start, v.min, v.max]);
+    response.n_values = 3;
     response.names[0] = crate::payload::encode_name(v.name).unwrap_or([0; crate::payload::NAME_LEN]);
-    let cut = write_line(&mut response.message, format_args!("{}\t{}\t{}\t{}", v.name, v.unit, group_name(group), v.description));
+    response.types[0] = type_code(v.ty);
+    let cut = write_line(
+        &mut response.message,
+        format_args!("{}\t{}\t{}\t{}\t{}", v.name, v.unit, placed.group.name(), v.ty.name(), v.description),
+    );
     response.truncated = u32::from(cut);
 }
 
-/// The four groups in the one order of the catalog.
-fn groups(d: &ModelDescription) -> impl Iterator<Item = (VariableGroup, &'static [attitude::model::Variable])> + Clone {
-    [
-        (VariableGroup::Parameter, d.parameters),
-        (VariableGroup::Input, d.inputs),
-        (VariableGroup::State, d.states),
-        (VariableGroup::Output, d.outputs),
-    ]
-    .into_iter()
-}
-
-/// The group's name on the wire (Describe).
-pub fn group_name(group: VariableGroup) -> &'static str {
-    match group {
-        VariableGroup::Parameter => "parameter",
-        VariableGroup::Input => "input",
-        VariableGroup::State => "state",
-        VariableGroup::Output => "output",
+/// The wire code of a variable type ([`ControlResponse::types`]).
+pub fn type_code(ty: VariableType) -> u8 {
+    match ty {
+        VariableType::Real => crate::payload::VARIABLE_REAL,
+        VariableType::Integer => crate::payload::VARIABLE_INTEGER,
+        VariableType::Boolean => crate::payload::VARIABLE_BOOLEAN,
     }
 }
 
@@ -625,8 +618,10 @@ fn write_counts(d: &ModelDescription, response: &mut ControlResponse) {
 fn write_layout(plant: &mut dyn Plant, response: &mut ControlResponse) {
     let d = plant.description();
     write_counts(d, response);
-    for (slot, v) in response.names.iter_mut().zip(groups(d).flat_map(|(_, vars)| vars.iter())) {
-        *slot = crate::payload::encode_name(v.name).unwrap_or([0; crate::payload::NAME_LEN]);
+    for placed in d.variables() {
+        let v = placed.variable;
+        response.names[placed.index] = crate::payload::encode_name(v.name).unwrap_or([0; crate::payload::NAME_LEN]);
+        response.types[placed.index] = type_code(v.ty);
     }
     let (np, ni) = (d.parameters.len(), d.inputs.len());
     let n_out = d.states.len() + d.outputs.len();

@@ -75,7 +75,7 @@ fn the_header_matches_payload_rs_field_by_field() {
         },
         "attitude_control_response" => ControlResponse {
             version, status, seq, handle, t_s, served, kind, n_values, n_parameters, n_inputs, n_states, n_outputs,
-            n_handles, truncated, statuses, times_s, names, values, message
+            n_handles, truncated, statuses, times_s, names, types, values, message
         },
     };
     for (key, offset) in &rust {
@@ -91,6 +91,9 @@ fn the_header_matches_payload_rs_field_by_field() {
         ("ATTITUDE_MAX_BULK_VALUES", MAX_BULK_VALUES),
         ("ATTITUDE_NAME_LEN", NAME_LEN),
         ("ATTITUDE_MESSAGE_LEN", MESSAGE_LEN),
+        ("ATTITUDE_VARIABLE_REAL", VARIABLE_REAL as usize),
+        ("ATTITUDE_VARIABLE_INTEGER", VARIABLE_INTEGER as usize),
+        ("ATTITUDE_VARIABLE_BOOLEAN", VARIABLE_BOOLEAN as usize),
     ];
     for (name, value) in constants {
         assert_eq!(c.get(name), Some(&value), "{name}");

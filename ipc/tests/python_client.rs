@@ -54,7 +54,7 @@ fn the_ctypes_payloads_match_payload_rs_field_by_field() {
         },
         "ControlResponse" => ControlResponse {
             version, status, seq, handle, t_s, served, kind, n_values, n_parameters, n_inputs, n_states, n_outputs,
-            n_handles, truncated, statuses, times_s, names, values, message
+            n_handles, truncated, statuses, times_s, names, types, values, message
         },
     };
     for (key, offset) in &rust {

@@ -60,8 +60,10 @@ fn every_model_steps_like_in_process_and_its_layout_is_in_the_one_group_order() 
         let created = control(&mut table, ALICE, &create_request(d.name, &[]));
         ok(created.status, created.message(), ());
         let names: Vec<&str> = created.names[..created.n_variables()].iter().map(|n| decode_name(n).unwrap()).collect();
-        let want: Vec<&str> = d.parameters.iter().chain(d.inputs).chain(d.states).chain(d.outputs).map(|v| v.name).collect();
+        let want: Vec<&str> = d.variables().map(|p| p.variable.name).collect();
         assert_eq!(names, want, "{}", d.name);
+        let types: Vec<u8> = d.variables().map(|p| type_code(p.variable.ty)).collect();
+        assert_eq!(&created.types[..types.len()], &types[..], "{}", d.name);
         let mut reference = a_reference(d.name);
         let n_out = d.states.len() + d.outputs.len();
         let mut y = vec![0.0; n_out];
@@ -250,9 +252,11 @@ fn describe_counts_over_the_four_groups_and_flags_a_cut_line() {
             let resp = control(&mut table, ALICE, &r);
             ok(resp.status, resp.message(), ());
             assert_eq!(decode_name(&resp.names[0]).unwrap(), v.name);
+            assert_eq!(resp.values(), &[v.start, v.min, v.max]);
+            assert_eq!(resp.types[0], type_code(v.ty));
             let line = format!("{}\t{}", v.name, v.unit);
             assert!(message_str(&resp.message).starts_with(&line));
-            let full = line.len() + v.description.len() + 2 + 9 > crate::payload::MESSAGE_LEN;
+            let full = line.len() + v.description.len() + 4 + 9 + 7 > crate::payload::MESSAGE_LEN;
             assert!(resp.truncated == 0 || full, "{} flagged as cut", v.name);
         }
         let mut r = ControlRequest::new(ControlKind::Describe);

@@ -73,6 +73,7 @@ int main(void) {
     FIELD(attitude_control_response, statuses);
     FIELD(attitude_control_response, times_s);
     FIELD(attitude_control_response, names);
+    FIELD(attitude_control_response, types);
     FIELD(attitude_control_response, values);
     FIELD(attitude_control_response, message);
     printf("ATTITUDE_PROTOCOL_VERSION %d\n", ATTITUDE_PROTOCOL_VERSION);
@@ -81,5 +82,7 @@ int main(void) {
     printf("ATTITUDE_MAX_OVERRIDES %d\nATTITUDE_MAX_BATCH %d\nATTITUDE_MAX_BULK_VALUES %d\n", ATTITUDE_MAX_OVERRIDES,
            ATTITUDE_MAX_BATCH, ATTITUDE_MAX_BULK_VALUES);
     printf("ATTITUDE_NAME_LEN %d\nATTITUDE_MESSAGE_LEN %d\n", ATTITUDE_NAME_LEN, ATTITUDE_MESSAGE_LEN);
+    printf("ATTITUDE_VARIABLE_REAL %d\nATTITUDE_VARIABLE_INTEGER %d\nATTITUDE_VARIABLE_BOOLEAN %d\n", ATTITUDE_VARIABLE_REAL,
+           ATTITUDE_VARIABLE_INTEGER, ATTITUDE_VARIABLE_BOOLEAN);
     return 0;
 }
