@@ -302,6 +302,8 @@ impl Running {
             }
             if now - last_signal_check >= Duration::from_millis(1) {
                 last_signal_check = now;
+                // A monitor that just subscribed gets the next step.
+                self.refresh_subscribers();
                 if let Err(NodeWaitFailure::TerminationRequest | NodeWaitFailure::Interrupt) =
                     self.ports.node.wait(Duration::ZERO)
                 {
