@@ -201,6 +201,18 @@ impl PlantHandle {
     pub fn output(&self, name: &str) -> Option<f64> {
         self.layout.output_index(name).map(|i| self.outputs[i])
     }
+
+    /// Takes a step's outputs (for transports other than [`PlantClient`]); refuses a
+    /// count that is not the layout's.
+    pub(crate) fn set_outputs(&mut self, time_s: f64, outputs: &[f64]) -> Result<(), ()> {
+        let n = self.layout.n_outputs();
+        if outputs.len() != n {
+            return Err(());
+        }
+        self.outputs[..n].copy_from_slice(outputs);
+        self.time_s = time_s;
+        Ok(())
+    }
 }
 
 /// What a plant is created with.
@@ -372,29 +384,7 @@ impl PlantClient {
     }
 
     fn handle_from_layout(&self, model: &str) -> Result<PlantHandle, RequestError> {
-        let resp = &*self.control_response;
-        let counts = [resp.n_parameters, resp.n_inputs, resp.n_states, resp.n_outputs].map(|n| n as usize);
-        let n = resp.n_variables();
-        if n != resp.n_values as usize || n > resp.names.len() || counts[1] > MAX_INPUTS || counts[2] + counts[3] > MAX_OUTPUTS {
-            return Err(TransportError::Malformed.into());
-        }
-        let names = resp.names[..n]
-            .iter()
-            .map(|b| decode_name(b).map(str::to_string))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|_| TransportError::Malformed)?;
-        let layout = PlantLayout { names, types: resp.types[..n].to_vec(), counts };
-        let mut outputs = [0.0; MAX_OUTPUTS];
-        let first_output = counts[0] + counts[1];
-        outputs[..layout.n_outputs()].copy_from_slice(&resp.values[first_output..first_output + layout.n_outputs()]);
-        Ok(PlantHandle {
-            handle: resp.handle,
-            model: model.to_string(),
-            layout,
-            start_values: resp.values().to_vec(),
-            time_s: resp.t_s,
-            outputs,
-        })
+        handle_from_create(&self.control_response, model)
     }
 
     /// Holds `inputs` over `h_s` seconds and advances `plant`; returns all outputs at
@@ -611,6 +601,32 @@ impl PlantClient {
         }
         Ok(())
     }
+}
+
+/// The handle a Create (or Reset) reply describes.
+pub(crate) fn handle_from_create(resp: &ControlResponse, model: &str) -> Result<PlantHandle, RequestError> {
+        let counts = [resp.n_parameters, resp.n_inputs, resp.n_states, resp.n_outputs].map(|n| n as usize);
+        let n = resp.n_variables();
+        if n != resp.n_values as usize || n > resp.names.len() || counts[1] > MAX_INPUTS || counts[2] + counts[3] > MAX_OUTPUTS {
+            return Err(TransportError::Malformed.into());
+        }
+        let names = resp.names[..n]
+            .iter()
+            .map(|b| decode_name(b).map(str::to_string))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|_| TransportError::Malformed)?;
+        let layout = PlantLayout { names, types: resp.types[..n].to_vec(), counts };
+        let mut outputs = [0.0; MAX_OUTPUTS];
+        let first_output = counts[0] + counts[1];
+        outputs[..layout.n_outputs()].copy_from_slice(&resp.values[first_output..first_output + layout.n_outputs()]);
+        Ok(PlantHandle {
+            handle: resp.handle,
+            model: model.to_string(),
+            layout,
+            start_values: resp.values().to_vec(),
+            time_s: resp.t_s,
+            outputs,
+        })
 }
 
 fn check_seq(sent: u64, received: u64) -> Result<(), TransportError> {

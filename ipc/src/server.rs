@@ -40,6 +40,7 @@ use crate::service::{
     ControlServerPort, SERVER_BLOCK_TIMEOUT, StepServerPort, WaitMode, control_service_name, create_node,
     limits, resolve_session, server_wake_name, step_service_name, telemetry_service_name, wake_service_name,
 };
+use crate::remote::{REMOTE_IDLE, REMOTE_OWNER_BIT, RemotePorts, RemoteControlResponse, RemoteStepResponse};
 use crate::telemetry::TelemetrySample;
 
 /// How a server runs.
@@ -150,6 +151,7 @@ struct Ports {
     wake_listener: Listener<ipc::Service>,
     telemetry_service: iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, TelemetrySample, ()>,
     telemetry: Publisher<ipc::Service, TelemetrySample, ()>,
+    remote: Option<RemotePorts>,
 }
 
 /// Notifiers of clients that block, by their wake tag, with the owner that uses it.
@@ -236,7 +238,8 @@ fn open_ports(options: &ServerOptions) -> Result<Ports, ServeError> {
         .open_or_create()
         .map_err(|err| service_error("telemetry", &err))?;
     let telemetry = telemetry_service.publisher_builder().create().map_err(|err| service_error("telemetry publisher", &err))?;
-    Ok(Ports { prefix: session.prefix, node, step, control, step_service, control_service, wake_listener, telemetry_service, telemetry })
+    let remote = if options.remote { Some(RemotePorts::open(&node, &options.service).map_err(ServeError)?) } else { None };
+    Ok(Ports { remote, prefix: session.prefix, node, step, control, step_service, control_service, wake_listener, telemetry_service, telemetry })
 }
 
 /// Serves until a signal or idleness stops it. `on_ready` runs once the services
@@ -246,6 +249,7 @@ pub fn serve(options: &ServerOptions, on_ready: impl FnOnce(&str)) -> Result<(St
     let mut server = Running {
         table: PlantTable::new(options.limits),
         owners: HashMap::with_capacity(4 * options.max_clients.max(1)),
+        remote_seen: HashMap::new(),
         wakers: Wakers { service: options.service.clone(), by_tag: HashMap::new(), capacity: 4 * options.max_clients.max(1) },
         stats: ServerStats::default(),
         subscribers: 0,
@@ -267,6 +271,8 @@ struct Running {
     table: PlantTable,
     /// Client port id to node id (the owner key), for the clients seen so far.
     owners: HashMap<u128, u128>,
+    /// Remote clients (publish-subscribe protocol) and when each last asked something.
+    remote_seen: HashMap<u64, Instant>,
     wakers: Wakers,
     stats: ServerStats,
     subscribers: usize,
@@ -286,8 +292,9 @@ impl Running {
         let mut idle_polls: u32 = 0;
         loop {
             self.sweep(&mut steps, &mut controls, sweep_capacity);
-            let answered = !steps.is_empty() || !controls.is_empty();
+            let mut answered = !steps.is_empty() || !controls.is_empty();
             self.answer(&mut steps, &mut controls);
+            answered |= self.serve_remote(options.max_clients.max(1));
             if !answered {
                 idle_polls = idle_polls.wrapping_add(1);
                 // An idle poll is ~100 ns; read the clock only now and then.
@@ -480,6 +487,51 @@ impl Running {
         self.subscribers = self.ports.telemetry_service.dynamic_config().number_of_subscribers();
     }
 
+    /// Answers up to `limit` requests of each remote topic; returns whether any came.
+    fn serve_remote(&mut self, limit: usize) -> bool {
+        let Running { ports, remote_seen, wakers, table, stats, .. } = self;
+        let Some(remote) = ports.remote.as_ref() else { return false };
+        let capacity = wakers.capacity;
+        let mut any = false;
+        for _ in 0..limit {
+            let Ok(Some(sample)) = remote.step_requests.receive() else { break };
+            any = true;
+            let Some(owner) = remote_owner(remote_seen, capacity, sample.client) else { continue };
+            let Ok(mut loan) = remote.step_responses.loan_uninit() else { break };
+            let out = loan.payload_mut().write(RemoteStepResponse {
+                client: sample.client,
+                reserved: 0,
+                response: StepResponse::answering(&sample.request),
+            });
+            out.response.served = stats.requests;
+            if catch_unwind(AssertUnwindSafe(|| table.handle_step(owner, &sample.request, &mut out.response))).is_err() {
+                out.response.status = Status::Internal as u32;
+            }
+            // SAFETY: written in full above.
+            let _ = unsafe { loan.assume_init() }.send();
+            stats.requests += 1;
+        }
+        for _ in 0..limit {
+            let Ok(Some(sample)) = remote.control_requests.receive() else { break };
+            any = true;
+            let Some(owner) = remote_owner(remote_seen, capacity, sample.client) else { continue };
+            let Ok(mut loan) = remote.control_responses.loan_uninit() else { break };
+            let out = loan.payload_mut().write(RemoteControlResponse {
+                client: sample.client,
+                reserved: 0,
+                response: ControlResponse::answering(&sample.request),
+            });
+            out.response.served = stats.requests;
+            if catch_unwind(AssertUnwindSafe(|| table.handle_control(owner, &sample.request, &mut out.response))).is_err() {
+                out.response.status = Status::Internal as u32;
+            }
+            // SAFETY: written in full above.
+            let _ = unsafe { loan.assume_init() }.send();
+            stats.requests += 1;
+        }
+        any
+    }
+
     /// The owner key of a client port: the id of the node it belongs to, so that a
     /// client's step port and control port (two iceoryx2 clients) count as one owner.
     fn owner_of(&mut self, client_id: u128) -> u128 {
@@ -523,9 +575,29 @@ impl Running {
         };
         self.ports.control_service.dynamic_config().list_clients(&mut collect);
         self.ports.step_service.dynamic_config().list_clients(&mut collect);
-        self.stats.orphans_released += self.table.release_orphans(|owner| live_nodes.contains(&owner)) as u64;
+        let now = Instant::now();
+        self.remote_seen.retain(|_, seen| now - *seen < REMOTE_IDLE);
+        let remote_seen = &self.remote_seen;
+        let alive = |owner: u128| {
+            if owner & REMOTE_OWNER_BIT != 0 {
+                remote_seen.contains_key(&(owner as u64))
+            } else {
+                live_nodes.contains(&owner)
+            }
+        };
+        self.stats.orphans_released += self.table.release_orphans(alive) as u64;
         self.wakers.by_tag.retain(|_, (owner, _)| live_nodes.contains(owner));
         self.owners.retain(|client, _| live_clients.contains(client));
         self.refresh_subscribers();
     }
+}
+
+/// The owner key of remote client `client`, noting that it is alive; `None` for id 0
+/// or when the server already knows `capacity` remote clients.
+fn remote_owner(seen: &mut HashMap<u64, Instant>, capacity: usize, client: u64) -> Option<u128> {
+    if client == 0 || (!seen.contains_key(&client) && seen.len() >= capacity) {
+        return None;
+    }
+    seen.insert(client, Instant::now());
+    Some(REMOTE_OWNER_BIT | u128::from(client))
 }
