@@ -12,7 +12,9 @@ use std::os::unix::net::{UnixListener, UnixStream};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use attitude_ipc::payload::{ControlKind, ControlRequest, ControlResponse, StepKind, StepRequest, StepResponse, encode_name};
+use attitude_ipc::payload::{
+    ControlKind, ControlRequest, ControlResponse, StepKind, StepRequest, StepResponse, encode_name,
+};
 use attitude_ipc::plants::{Limits, PlantTable};
 use attitude_ipc::server::{ServerOptions, serve};
 use attitude_ipc::service::{WaitMode, create_node, resolve_session};
@@ -47,7 +49,11 @@ fn summarize(name: impl Into<String>, mut ns: Vec<u64>) -> Summary {
 }
 
 fn unique(tag: &str) -> String {
-    format!("attitude/bench/{tag}/{}-{}", std::process::id(), std::time::SystemTime::now().elapsed().map_or(0, |d| d.as_nanos()))
+    format!(
+        "attitude/bench/{tag}/{}-{}",
+        std::process::id(),
+        std::time::SystemTime::now().elapsed().map_or(0, |d| d.as_nanos())
+    )
 }
 
 // The payloads are #[repr(C)] with only integers, floats and byte arrays and no
@@ -316,7 +322,10 @@ fn main() {
         bench_uds(warmup, steps, true, "UDS stream, busy-poll / busy-poll"),
     ];
     println!();
-    println!("| {:<44} | {:>8} | {:>8} | {:>9} | {:>9} |", "round trip (server / client)", "p50 us", "p99 us", "p99.9 us", "max us");
+    println!(
+        "| {:<44} | {:>8} | {:>8} | {:>9} | {:>9} |",
+        "round trip (server / client)", "p50 us", "p99 us", "p99.9 us", "max us"
+    );
     println!("|{:-<46}|{:->10}|{:->10}|{:->11}|{:->11}|", "", "", "", "", "");
     for r in &results {
         println!("| {:<44} | {:>8.2} | {:>8.2} | {:>9.2} | {:>9.1} |", r.name, r.p50, r.p99, r.p999, r.max);

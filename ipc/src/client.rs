@@ -47,12 +47,12 @@ use iceoryx2::prelude::*;
 
 use crate::client_error::{ConnectError, Rejection, RequestError, TransportError};
 use crate::payload::{
-    ControlKind, ControlRequest, ControlResponse, MAX_BATCH, MAX_BULK_VALUES, MAX_INPUTS, MAX_OUTPUTS,
-    MAX_OVERRIDES, NamedValue, Status, StepKind, StepRequest, StepResponse, Wake, decode_name, encode_name,
+    ControlKind, ControlRequest, ControlResponse, MAX_BATCH, MAX_BULK_VALUES, MAX_INPUTS, MAX_OUTPUTS, MAX_OVERRIDES,
+    NamedValue, Status, StepKind, StepRequest, StepResponse, Wake, decode_name, encode_name,
 };
 use crate::service::{
-    ControlClientPort, StepClientPort, WaitMode, control_service_name, create_node, resolve_session,
-    server_wake_name, step_service_name, wake_service_name,
+    ControlClientPort, StepClientPort, WaitMode, control_service_name, create_node, resolve_session, server_wake_name,
+    step_service_name, wake_service_name,
 };
 
 /// How a client connects and waits.
@@ -308,16 +308,21 @@ impl PlantClient {
         let session = resolve_session(options.iox2_prefix.as_deref()).map_err(err)?;
         let node = create_node(&session, "attitude-plant-client").map_err(err)?;
         let start = Instant::now();
-        let step_service = open_service::<StepRequest, StepResponse>(&node, &step_service_name(service), &options, start)?;
+        let step_service =
+            open_service::<StepRequest, StepResponse>(&node, &step_service_name(service), &options, start)?;
         let control_service =
             open_service::<ControlRequest, ControlResponse>(&node, &control_service_name(service), &options, start)?;
-        while step_service.dynamic_config().number_of_servers() == 0 || control_service.dynamic_config().number_of_servers() == 0 {
+        while step_service.dynamic_config().number_of_servers() == 0
+            || control_service.dynamic_config().number_of_servers() == 0
+        {
             if start.elapsed() >= options.connect_timeout {
                 return Err(no_server(service, start.elapsed()));
             }
             std::thread::sleep(Duration::from_millis(5));
         }
-        let port_error = |e: &dyn Debug| err(format!("the client port could not be created ({e:?}); the server may be at its --max-clients"));
+        let port_error = |e: &dyn Debug| {
+            err(format!("the client port could not be created ({e:?}); the server may be at its --max-clients"))
+        };
         let step_port = step_service.client_builder().create().map_err(|e| port_error(&e))?;
         let control_port = control_service.client_builder().create().map_err(|e| port_error(&e))?;
         let doorbell = ServiceName::new(&server_wake_name(service))
@@ -368,7 +373,10 @@ impl PlantClient {
         *r = ControlRequest::new(ControlKind::Create);
         r.model = encode_name(spec.model).map_err(|e| RequestError::NameTooLong { len: e.len })?;
         for (slot, (name, value)) in r.overrides.iter_mut().zip(&spec.overrides) {
-            *slot = NamedValue { name: encode_name(name).map_err(|e| RequestError::NameTooLong { len: e.len })?, value: *value };
+            *slot = NamedValue {
+                name: encode_name(name).map_err(|e| RequestError::NameTooLong { len: e.len })?,
+                value: *value,
+            };
         }
         r.n_overrides = spec.overrides.len() as u32;
         if let Some(x) = spec.initial_state {
@@ -389,7 +397,12 @@ impl PlantClient {
 
     /// Holds `inputs` over `h_s` seconds and advances `plant`; returns all outputs at
     /// the new time (states, then calculated outputs). Allocates nothing itself.
-    pub fn step<'h>(&mut self, plant: &'h mut PlantHandle, inputs: &[f64], h_s: f64) -> Result<&'h [f64], RequestError> {
+    pub fn step<'h>(
+        &mut self,
+        plant: &'h mut PlantHandle,
+        inputs: &[f64],
+        h_s: f64,
+    ) -> Result<&'h [f64], RequestError> {
         self.step_kind(plant, StepKind::Step, inputs, h_s)
     }
 
@@ -436,7 +449,12 @@ impl PlantClient {
     /// Steps every plant of `plants` by `h_s` in one request, each with its own
     /// inputs (`inputs[k]`, or the current inputs if `inputs` is empty). On a refusal
     /// of one plant the others are still stepped; the error names the first.
-    pub fn batch_step(&mut self, plants: &mut [&mut PlantHandle], inputs: &[&[f64]], h_s: f64) -> Result<(), RequestError> {
+    pub fn batch_step(
+        &mut self,
+        plants: &mut [&mut PlantHandle],
+        inputs: &[&[f64]],
+        h_s: f64,
+    ) -> Result<(), RequestError> {
         if plants.is_empty() || plants.len() > MAX_BATCH {
             return Err(RequestError::Count { what: "plants in a batch", got: plants.len(), want: MAX_BATCH });
         }
@@ -513,7 +531,11 @@ impl PlantClient {
     /// server or another); the plant then continues bit for bit as the saved one would.
     pub fn restore(&mut self, plant: &mut PlantHandle, snapshot: &Snapshot) -> Result<(), RequestError> {
         if snapshot.words.len() > MAX_BULK_VALUES {
-            return Err(RequestError::Count { what: "snapshot words", got: snapshot.words.len(), want: MAX_BULK_VALUES });
+            return Err(RequestError::Count {
+                what: "snapshot words",
+                got: snapshot.words.len(),
+                want: MAX_BULK_VALUES,
+            });
         }
         let r = &mut *self.control_request;
         *r = ControlRequest::new(ControlKind::Restore);
@@ -579,7 +601,12 @@ impl PlantClient {
         let seq = self.next_seq();
         self.step_request.seq = seq;
         self.step_request.wake = self.wake_field();
-        let mut waiter = Waiter { node: &self.node, doorbell: self.doorbell.as_ref(), wake: self.wake.as_ref().map(|w| &w.0), options: &self.options };
+        let mut waiter = Waiter {
+            node: &self.node,
+            doorbell: self.doorbell.as_ref(),
+            wake: self.wake.as_ref().map(|w| &w.0),
+            options: &self.options,
+        };
         exchange(&self.step_port, &self.step_request, &mut self.step_response, &mut waiter)?;
         check_seq(seq, self.step_response.seq)
     }
@@ -588,7 +615,12 @@ impl PlantClient {
         let seq = self.next_seq();
         self.control_request.seq = seq;
         self.control_request.wake = self.wake_field();
-        let mut waiter = Waiter { node: &self.node, doorbell: self.doorbell.as_ref(), wake: self.wake.as_ref().map(|w| &w.0), options: &self.options };
+        let mut waiter = Waiter {
+            node: &self.node,
+            doorbell: self.doorbell.as_ref(),
+            wake: self.wake.as_ref().map(|w| &w.0),
+            options: &self.options,
+        };
         exchange(&self.control_port, &self.control_request, &mut self.control_response, &mut waiter)?;
         check_seq(seq, self.control_response.seq)
     }
@@ -605,28 +637,32 @@ impl PlantClient {
 
 /// The handle a Create (or Reset) reply describes.
 pub(crate) fn handle_from_create(resp: &ControlResponse, model: &str) -> Result<PlantHandle, RequestError> {
-        let counts = [resp.n_parameters, resp.n_inputs, resp.n_states, resp.n_outputs].map(|n| n as usize);
-        let n = resp.n_variables();
-        if n != resp.n_values as usize || n > resp.names.len() || counts[1] > MAX_INPUTS || counts[2] + counts[3] > MAX_OUTPUTS {
-            return Err(TransportError::Malformed.into());
-        }
-        let names = resp.names[..n]
-            .iter()
-            .map(|b| decode_name(b).map(str::to_string))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|_| TransportError::Malformed)?;
-        let layout = PlantLayout { names, types: resp.types[..n].to_vec(), counts };
-        let mut outputs = [0.0; MAX_OUTPUTS];
-        let first_output = counts[0] + counts[1];
-        outputs[..layout.n_outputs()].copy_from_slice(&resp.values[first_output..first_output + layout.n_outputs()]);
-        Ok(PlantHandle {
-            handle: resp.handle,
-            model: model.to_string(),
-            layout,
-            start_values: resp.values().to_vec(),
-            time_s: resp.t_s,
-            outputs,
-        })
+    let counts = [resp.n_parameters, resp.n_inputs, resp.n_states, resp.n_outputs].map(|n| n as usize);
+    let n = resp.n_variables();
+    if n != resp.n_values as usize
+        || n > resp.names.len()
+        || counts[1] > MAX_INPUTS
+        || counts[2] + counts[3] > MAX_OUTPUTS
+    {
+        return Err(TransportError::Malformed.into());
+    }
+    let names = resp.names[..n]
+        .iter()
+        .map(|b| decode_name(b).map(str::to_string))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|_| TransportError::Malformed)?;
+    let layout = PlantLayout { names, types: resp.types[..n].to_vec(), counts };
+    let mut outputs = [0.0; MAX_OUTPUTS];
+    let first_output = counts[0] + counts[1];
+    outputs[..layout.n_outputs()].copy_from_slice(&resp.values[first_output..first_output + layout.n_outputs()]);
+    Ok(PlantHandle {
+        handle: resp.handle,
+        model: model.to_string(),
+        layout,
+        start_values: resp.values().to_vec(),
+        time_s: resp.t_s,
+        outputs,
+    })
 }
 
 fn check_seq(sent: u64, received: u64) -> Result<(), TransportError> {
@@ -649,17 +685,22 @@ fn open_service<Q: Debug + ZeroCopySend, R: Debug + ZeroCopySend>(
     start: Instant,
 ) -> Result<RrFactory<Q, R>, ConnectError> {
     use iceoryx2::service::builder::request_response::RequestResponseOpenError as E;
-    let service_name = ServiceName::new(name).map_err(|_| ConnectError(format!("\"{name}\" is not a valid iceoryx2 service name")))?;
+    let service_name =
+        ServiceName::new(name).map_err(|_| ConnectError(format!("\"{name}\" is not a valid iceoryx2 service name")))?;
     loop {
         // The client only opens: the server creates the service with its limits, and no
         // limit is requested here so any server configuration is accepted.
         match node.service_builder(&service_name).request_response::<Q, R>().open() {
             Ok(s) => return Ok(s),
             // Not there yet, or being cleaned up or created concurrently (#1578): retry.
-            Err(e @ (E::DoesNotExist | E::IsMarkedForDestruction | E::ServiceInCorruptedState | E::HangsInCreation)) => {
+            Err(
+                e @ (E::DoesNotExist | E::IsMarkedForDestruction | E::ServiceInCorruptedState | E::HangsInCreation),
+            ) => {
                 if start.elapsed() >= options.connect_timeout {
                     return Err(match e {
-                        E::DoesNotExist => no_server(name.trim_end_matches("/step").trim_end_matches("/control"), start.elapsed()),
+                        E::DoesNotExist => {
+                            no_server(name.trim_end_matches("/step").trim_end_matches("/control"), start.elapsed())
+                        }
                         other => ConnectError(format!(
                             "the service {name} exists but stays unusable ({other:?}); a process of another iceoryx2 version may share the prefix, so stop it or choose another --iox2-prefix"
                         )),
@@ -688,7 +729,9 @@ fn create_wake(node: &Node<ipc::Service>, service: &str) -> Result<(Listener<ipc
             return Ok((listener, tag));
         }
     }
-    Err(ConnectError("the client's wake event could not be created; use --wait busy-poll or check the session directory".into()))
+    Err(ConnectError(
+        "the client's wake event could not be created; use --wait busy-poll or check the session directory".into(),
+    ))
 }
 
 /// What one exchange waits with.

@@ -34,7 +34,11 @@ impl Rejection {
 
 impl fmt::Debug for Rejection {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Rejection").field("status", &self.status()).field("code", &self.code).field("message", &self.message()).finish()
+        f.debug_struct("Rejection")
+            .field("status", &self.status())
+            .field("code", &self.code)
+            .field("message", &self.message())
+            .finish()
     }
 }
 
@@ -92,9 +96,14 @@ impl fmt::Display for TransportError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             TransportError::Send(e) => write!(f, "the request could not be sent ({e:?})"),
-            TransportError::NoServer => write!(f, "no plant server is connected to the service; start attitude-plant-server"),
+            TransportError::NoServer => {
+                write!(f, "no plant server is connected to the service; start attitude-plant-server")
+            }
             TransportError::ServerGone => {
-                write!(f, "the plant server dropped the request without answering (it stopped); start it again and reconnect")
+                write!(
+                    f,
+                    "the plant server dropped the request without answering (it stopped); start it again and reconnect"
+                )
             }
             TransportError::Deadline { waited, dead_nodes_removed } => write!(
                 f,

@@ -124,7 +124,11 @@ fn capital(s: &str) -> String {
 fn guarded(err: *mut attitude_error, f: impl FnOnce() -> c_int) -> c_int {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(status) => status,
-        Err(_) => fill(err, ATTITUDE_ERROR_PANIC, format_args!("The attitude client library failed internally (a caught panic)")),
+        Err(_) => fill(
+            err,
+            ATTITUDE_ERROR_PANIC,
+            format_args!("The attitude client library failed internally (a caught panic)"),
+        ),
     }
 }
 
@@ -206,9 +210,13 @@ pub unsafe extern "C" fn attitude_client_connect(
                     o.spin = s;
                 }
                 _ => {
-                    return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!(
-                        "The deadline must be positive and the connect timeout and spin non-negative numbers of seconds"
-                    ));
+                    return fill(
+                        err,
+                        ATTITUDE_ERROR_ARGUMENT,
+                        format_args!(
+                            "The deadline must be positive and the connect timeout and spin non-negative numbers of seconds"
+                        ),
+                    );
                 }
             }
             o.wait = match c.wait_mode {
@@ -259,7 +267,11 @@ pub unsafe extern "C" fn attitude_plant_create(
 ) -> c_int {
     guarded(err, || {
         require!(err, !client.is_null() && !out.is_null(), "The client or the output pointer is NULL");
-        require!(err, n_overrides == 0 || !overrides.is_null(), "The overrides are NULL but their count is {n_overrides}");
+        require!(
+            err,
+            n_overrides == 0 || !overrides.is_null(),
+            "The overrides are NULL but their count is {n_overrides}"
+        );
         // SAFETY: checked non-NULL.
         unsafe { *out = std::ptr::null_mut() };
         let c = unsafe { &mut *client };
@@ -269,7 +281,8 @@ pub unsafe extern "C" fn attitude_plant_create(
         };
         let mut spec = PlantSpec::model(model);
         spec.rtol = (rtol != 0.0).then_some(rtol);
-        let given = if n_overrides == 0 { &[][..] } else { unsafe { std::slice::from_raw_parts(overrides, n_overrides) } };
+        let given =
+            if n_overrides == 0 { &[][..] } else { unsafe { std::slice::from_raw_parts(overrides, n_overrides) } };
         for (i, o) in given.iter().enumerate() {
             match unsafe { text(o.name, "An override's name") } {
                 Ok(n) => spec.overrides.push((n, o.value)),
@@ -278,7 +291,8 @@ pub unsafe extern "C" fn attitude_plant_create(
         }
         match c.client.create_plant(&spec) {
             Ok(plant) => {
-                let names = plant.layout().names().iter().map(|n| CString::new(n.as_str()).unwrap_or_default()).collect();
+                let names =
+                    plant.layout().names().iter().map(|n| CString::new(n.as_str()).unwrap_or_default()).collect();
                 unsafe { *out = Box::into_raw(Box::new(attitude_plant { plant, names })) };
                 0
             }
@@ -343,7 +357,11 @@ pub extern "C" fn attitude_plant_variable_type(plant: *const attitude_plant, ind
 /// # Safety
 /// `name` is NULL or NUL-terminated.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn attitude_plant_index(plant: *const attitude_plant, group: c_int, name: *const c_char) -> c_int {
+pub unsafe extern "C" fn attitude_plant_index(
+    plant: *const attitude_plant,
+    group: c_int,
+    name: *const c_char,
+) -> c_int {
     let (Some(p), Ok(name)) = (plant_ref(plant), unsafe { text(name, "name") }) else { return -1 };
     let l = p.plant.layout();
     let found = match group {
@@ -428,7 +446,11 @@ pub unsafe extern "C" fn attitude_plant_step(
 /// # Safety
 /// Pointers are live objects.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn attitude_plant_get_outputs(client: *mut attitude_client, plant: *mut attitude_plant, err: *mut attitude_error) -> c_int {
+pub unsafe extern "C" fn attitude_plant_get_outputs(
+    client: *mut attitude_client,
+    plant: *mut attitude_plant,
+    err: *mut attitude_error,
+) -> c_int {
     with_both(client, plant, err, |c, p| c.get_outputs(p).map(|_| ()))
 }
 
@@ -437,7 +459,11 @@ pub unsafe extern "C" fn attitude_plant_get_outputs(client: *mut attitude_client
 /// # Safety
 /// Pointers are live objects.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn attitude_plant_reset(client: *mut attitude_client, plant: *mut attitude_plant, err: *mut attitude_error) -> c_int {
+pub unsafe extern "C" fn attitude_plant_reset(
+    client: *mut attitude_client,
+    plant: *mut attitude_plant,
+    err: *mut attitude_error,
+) -> c_int {
     with_both(client, plant, err, |c, p| c.reset(p))
 }
 
@@ -446,7 +472,11 @@ pub unsafe extern "C" fn attitude_plant_reset(client: *mut attitude_client, plan
 /// # Safety
 /// Pointers are live objects.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn attitude_plant_destroy(client: *mut attitude_client, plant: *mut attitude_plant, err: *mut attitude_error) -> c_int {
+pub unsafe extern "C" fn attitude_plant_destroy(
+    client: *mut attitude_client,
+    plant: *mut attitude_plant,
+    err: *mut attitude_error,
+) -> c_int {
     with_both(client, plant, err, |c, p| c.destroy(p.clone()))
 }
 
@@ -476,7 +506,11 @@ pub unsafe extern "C" fn attitude_plant_save(
     // SAFETY: checked non-NULL.
     unsafe { *n_words = s.words.len() };
     if s.words.len() > capacity {
-        return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("The snapshot takes {} words but the buffer holds {capacity}", s.words.len()));
+        return fill(
+            err,
+            ATTITUDE_ERROR_ARGUMENT,
+            format_args!("The snapshot takes {} words but the buffer holds {capacity}", s.words.len()),
+        );
     }
     // SAFETY: the caller gives room for `capacity` >= len doubles.
     unsafe { std::ptr::copy_nonoverlapping(s.words.as_ptr(), words, s.words.len()) };
@@ -520,9 +554,17 @@ pub unsafe extern "C" fn attitude_plant_batch_step(
     err: *mut attitude_error,
 ) -> c_int {
     guarded(err, || {
-        require!(err, !client.is_null() && !plants.is_null() && n_plants > 0, "The client or the plants are NULL, or there are none");
+        require!(
+            err,
+            !client.is_null() && !plants.is_null() && n_plants > 0,
+            "The client or the plants are NULL, or there are none"
+        );
         let Some(u) = inputs_slice(inputs, n_inputs) else {
-            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("The inputs are NULL but their count is {n_inputs}"));
+            return fill(
+                err,
+                ATTITUDE_ERROR_ARGUMENT,
+                format_args!("The inputs are NULL but their count is {n_inputs}"),
+            );
         };
         // SAFETY: the caller passes n_plants live, distinct plant pointers.
         let ptrs = unsafe { std::slice::from_raw_parts(plants, n_plants) };

@@ -187,9 +187,13 @@ mod tests {
 
     #[test]
     fn a_message_is_one_sentence_even_when_cut() {
-        assert_eq!(sentence(format_args!("It failed: the value is wrong.")), ("It failed: the value is wrong.".into(), false));
+        assert_eq!(
+            sentence(format_args!("It failed: the value is wrong.")),
+            ("It failed: the value is wrong.".into(), false)
+        );
         assert_eq!(sentence(format_args!("It failed: {}..", "x")).0, "It failed: x.");
-        let long = format!("Values {}", (0..200).map(|i| format!("{}", 1.0 / (i as f64 + 3.0))).collect::<Vec<_>>().join(" "));
+        let long =
+            format!("Values {}", (0..200).map(|i| format!("{}", 1.0 / (i as f64 + 3.0))).collect::<Vec<_>>().join(" "));
         let (m, cut) = sentence(format_args!("{long}"));
         assert!(cut && m.len() <= MESSAGE_LEN && m.ends_with(" [cut]."), "{m}");
         // The last number before the mark is whole.

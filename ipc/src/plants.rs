@@ -24,8 +24,8 @@ use attitude::simulator::{Plant, PlantError, PlantSnapshot};
 
 use crate::message::{Count, Relay, Short, write_line, write_sentence};
 use crate::payload::{
-    ControlKind, ControlRequest, ControlResponse, MAX_BATCH, MAX_BULK_VALUES, MAX_INPUTS, MAX_OUTPUTS,
-    MAX_OVERRIDES, MAX_VARIABLES, PROTOCOL_VERSION, Status, StepKind, StepRequest, StepResponse, decode_name,
+    ControlKind, ControlRequest, ControlResponse, MAX_BATCH, MAX_BULK_VALUES, MAX_INPUTS, MAX_OUTPUTS, MAX_OVERRIDES,
+    MAX_VARIABLES, PROTOCOL_VERSION, Status, StepKind, StepRequest, StepResponse, decode_name,
 };
 use crate::snapshot;
 
@@ -153,7 +153,12 @@ impl PlantTable {
             );
         }
         let Some(kind) = StepKind::from_code(request.kind) else {
-            reject!(response, Status::UnknownKind, "The step request kind {} is not one this server knows", request.kind);
+            reject!(
+                response,
+                Status::UnknownKind,
+                "The step request kind {} is not one this server knows",
+                request.kind
+            );
         };
         let limits = self.limits;
         let handle = request.handle;
@@ -176,7 +181,13 @@ impl PlantTable {
             }
             let inputs = &request.inputs[..n];
             if let Some(i) = inputs.iter().position(|u| !u.is_finite()) {
-                reject!(response, Status::InvalidArgument, "The input {} is {}, which is not finite", d.inputs[i].name, Short(inputs[i]));
+                reject!(
+                    response,
+                    Status::InvalidArgument,
+                    "The input {} is {}, which is not finite",
+                    d.inputs[i].name,
+                    Short(inputs[i])
+                );
             }
             if kind == StepKind::Step && step_refused(&limits, plant, request.h_s, response) {
                 return;
@@ -193,7 +204,13 @@ impl PlantTable {
                 && let Err(e) = plant.step(request.h_s)
             {
                 let _ = plant.set_inputs(&previous[..d.inputs.len()]);
-                reject!(response, status_of(&e), "The step from t = {} s was undone: {}", Short(plant.time()), Explain(&e));
+                reject!(
+                    response,
+                    status_of(&e),
+                    "The step from t = {} s was undone: {}",
+                    Short(plant.time()),
+                    Explain(&e)
+                );
             }
         }
         let n_outputs = d.states.len() + d.outputs.len();
@@ -257,7 +274,12 @@ impl PlantTable {
         };
         let d = entry.description;
         if let Err(why) = fits_the_wire(d) {
-            reject!(response, Status::ModelTooLarge, "The model {} is too large for protocol version {PROTOCOL_VERSION}: {why}", d.name);
+            reject!(
+                response,
+                Status::ModelTooLarge,
+                "The model {} is too large for protocol version {PROTOCOL_VERSION}: {why}",
+                d.name
+            );
         }
         let n_overrides = request.n_overrides as usize;
         if n_overrides > MAX_OVERRIDES {
@@ -297,7 +319,13 @@ impl PlantTable {
         }
         let mut plant = match (entry.create)() {
             Ok(p) => p,
-            Err(e) => reject!(response, status_of(&e), "The model {} cannot be created at its defaults: {}", d.name, Explain(&e)),
+            Err(e) => reject!(
+                response,
+                status_of(&e),
+                "The model {} cannot be created at its defaults: {}",
+                d.name,
+                Explain(&e)
+            ),
         };
         // The new plant is dropped on any error below, so nothing needs undoing.
         for o in &request.overrides[..n_overrides] {
@@ -339,7 +367,11 @@ impl PlantTable {
     fn destroy(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
         let handle = request.handle;
         if self.owned(owner, handle).is_none() {
-            reject!(response, Status::UnknownPlant, "There is no plant with handle {handle:#x} to destroy: {NO_SUCH_PLANT}");
+            reject!(
+                response,
+                Status::UnknownPlant,
+                "There is no plant with handle {handle:#x} to destroy: {NO_SUCH_PLANT}"
+            );
         }
         self.plants.remove(&handle);
     }
@@ -347,7 +379,11 @@ impl PlantTable {
     fn reset(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
         let handle = request.handle;
         let Some(entry) = self.owned(owner, handle) else {
-            reject!(response, Status::UnknownPlant, "There is no plant with handle {handle:#x} to reset: {NO_SUCH_PLANT}");
+            reject!(
+                response,
+                Status::UnknownPlant,
+                "There is no plant with handle {handle:#x} to reset: {NO_SUCH_PLANT}"
+            );
         };
         if let Err(e) = entry.plant.restore(&entry.created) {
             reject!(response, Status::Internal, "The plant could not be reset: {}", Explain(&e));
@@ -358,7 +394,11 @@ impl PlantTable {
     fn save(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
         let handle = request.handle;
         let Some(entry) = self.owned(owner, handle) else {
-            reject!(response, Status::UnknownPlant, "There is no plant with handle {handle:#x} to save: {NO_SUCH_PLANT}");
+            reject!(
+                response,
+                Status::UnknownPlant,
+                "There is no plant with handle {handle:#x} to save: {NO_SUCH_PLANT}"
+            );
         };
         let d = entry.plant.description();
         let n = snapshot::encode(d, &entry.plant.snapshot(), &mut response.values);
@@ -371,7 +411,11 @@ impl PlantTable {
         let handle = request.handle;
         let limits = self.limits;
         let Some(entry) = self.owned(owner, handle) else {
-            reject!(response, Status::UnknownPlant, "There is no plant with handle {handle:#x} to restore: {NO_SUCH_PLANT}");
+            reject!(
+                response,
+                Status::UnknownPlant,
+                "There is no plant with handle {handle:#x} to restore: {NO_SUCH_PLANT}"
+            );
         };
         let d = entry.plant.description();
         let n = (request.n_values as usize).min(MAX_BULK_VALUES);
@@ -403,7 +447,11 @@ impl PlantTable {
     fn batch_step(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
         let n = request.n_handles as usize;
         if n == 0 || n > MAX_BATCH {
-            reject!(response, Status::InvalidArgument, "A batch holds 1 to {MAX_BATCH} plants but the request names {n}");
+            reject!(
+                response,
+                Status::InvalidArgument,
+                "A batch holds 1 to {MAX_BATCH} plants but the request names {n}"
+            );
         }
         let handles = &request.handles[..n];
         // Check everything first: a batch that cannot be stepped as a whole changes nothing.
@@ -413,7 +461,11 @@ impl PlantTable {
                 reject!(response, Status::InvalidArgument, "Plant {k} of the batch repeats handle {handle:#x}");
             }
             let Some(entry) = self.plants.get(handle).filter(|e| e.owner == owner) else {
-                reject!(response, Status::UnknownPlant, "Plant {k} of the batch has handle {handle:#x}, which names no plant: {NO_SUCH_PLANT}");
+                reject!(
+                    response,
+                    Status::UnknownPlant,
+                    "Plant {k} of the batch has handle {handle:#x}, which names no plant: {NO_SUCH_PLANT}"
+                );
             };
             let d = entry.plant.description();
             n_inputs += d.inputs.len();
@@ -437,7 +489,12 @@ impl PlantTable {
             );
         }
         if let Some(i) = request.values[..given].iter().position(|v| !v.is_finite()) {
-            reject!(response, Status::InvalidArgument, "Input value {i} of the batch is {}, which is not finite", Short(request.values[i]));
+            reject!(
+                response,
+                Status::InvalidArgument,
+                "Input value {i} of the batch is {}, which is not finite",
+                Short(request.values[i])
+            );
         }
         let limits = self.limits;
         let (mut at_in, mut at_out) = (0usize, 0usize);
@@ -547,7 +604,13 @@ fn step_one(limits: &Limits, plant: &mut dyn Plant, request: &StepRequest, respo
 pub fn fits_the_wire(d: &ModelDescription) -> Result<(), String> {
     let n_out = d.states.len() + d.outputs.len();
     let n_all = d.parameters.len() + d.inputs.len() + n_out;
-    let too_long = d.parameters.iter().chain(d.inputs).chain(d.states).chain(d.outputs).find(|v| v.name.len() > crate::payload::NAME_LEN);
+    let too_long = d
+        .parameters
+        .iter()
+        .chain(d.inputs)
+        .chain(d.states)
+        .chain(d.outputs)
+        .find(|v| v.name.len() > crate::payload::NAME_LEN);
     if d.inputs.len() > MAX_INPUTS {
         Err(format!("it has {} but a step carries at most {MAX_INPUTS}", Count(d.inputs.len(), "input")))
     } else if n_out > MAX_OUTPUTS {
@@ -555,7 +618,10 @@ pub fn fits_the_wire(d: &ModelDescription) -> Result<(), String> {
     } else if n_all > MAX_VARIABLES {
         Err(format!("it has {} but a layout carries at most {MAX_VARIABLES}", Count(n_all, "variable")))
     } else if snapshot::snapshot_len(d) > MAX_BULK_VALUES {
-        Err(format!("its snapshot takes {} words but a message carries at most {MAX_BULK_VALUES}", snapshot::snapshot_len(d)))
+        Err(format!(
+            "its snapshot takes {} words but a message carries at most {MAX_BULK_VALUES}",
+            snapshot::snapshot_len(d)
+        ))
     } else if let Some(v) = too_long {
         Err(format!("the name {} is longer than {} bytes", v.name, crate::payload::NAME_LEN))
     } else {
@@ -638,10 +704,19 @@ struct Explain<'a>(&'a PlantError);
 impl core::fmt::Display for Explain<'_> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self.0 {
-            PlantError::NonFiniteValue { name, value } => write!(f, "the value {} for {name} is not finite", Short(*value)),
-            PlantError::InvalidMethod(v) => write!(f, "the integrator setting {} is not a positive finite number", Short(*v)),
+            PlantError::NonFiniteValue { name, value } => {
+                write!(f, "the value {} for {name} is not finite", Short(*value))
+            }
+            PlantError::InvalidMethod(v) => {
+                write!(f, "the integrator setting {} is not a positive finite number", Short(*v))
+            }
             PlantError::StepNotForward { time, end } => {
-                write!(f, "the step must end after the current time {} s, but it ends at {} s", Short(*time), Short(*end))
+                write!(
+                    f,
+                    "the step must end after the current time {} s, but it ends at {} s",
+                    Short(*time),
+                    Short(*end)
+                )
             }
             other => write!(f, "{}", Relay(&other.to_string())),
         }

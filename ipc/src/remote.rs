@@ -66,7 +66,8 @@ pub fn topic<T: Debug + ZeroCopySend>(
     node: &Node<ipc::Service>,
     name: &str,
 ) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>, String> {
-    let service_name = ServiceName::new(name).map_err(|_| format!("\"{name}\" is not a valid iceoryx2 service name"))?;
+    let service_name =
+        ServiceName::new(name).map_err(|_| format!("\"{name}\" is not a valid iceoryx2 service name"))?;
     node.service_builder(&service_name)
         .publish_subscribe::<T>()
         .enable_safe_overflow(true)
@@ -97,9 +98,18 @@ impl RemotePorts {
         let [sq, sr, cq, cr] = topic_names(service);
         let e = |what: &str, err: &dyn Debug| format!("the remote {what} port could not be created ({err:?})");
         Ok(RemotePorts {
-            step_requests: topic::<RemoteStepRequest>(node, &sq)?.subscriber_builder().create().map_err(|x| e("step", &x))?,
-            step_responses: topic::<RemoteStepResponse>(node, &sr)?.publisher_builder().create().map_err(|x| e("step", &x))?,
-            control_requests: topic::<RemoteControlRequest>(node, &cq)?.subscriber_builder().create().map_err(|x| e("control", &x))?,
+            step_requests: topic::<RemoteStepRequest>(node, &sq)?
+                .subscriber_builder()
+                .create()
+                .map_err(|x| e("step", &x))?,
+            step_responses: topic::<RemoteStepResponse>(node, &sr)?
+                .publisher_builder()
+                .create()
+                .map_err(|x| e("step", &x))?,
+            control_requests: topic::<RemoteControlRequest>(node, &cq)?
+                .subscriber_builder()
+                .create()
+                .map_err(|x| e("control", &x))?,
             control_responses: topic::<RemoteControlResponse>(node, &cr)?
                 .publisher_builder()
                 .create()
@@ -134,13 +144,21 @@ impl RemoteClient {
         let node = create_node(&session, "attitude-remote-client").map_err(err)?;
         let [sq, sr, cq, cr] = topic_names(service);
         let e = |err: &dyn Debug| ConnectError(format!("a remote port could not be created ({err:?})"));
-        let step_requests = topic::<RemoteStepRequest>(&node, &sq).map_err(err)?.publisher_builder().create().map_err(|x| e(&x))?;
-        let step_responses = topic::<RemoteStepResponse>(&node, &sr).map_err(err)?.subscriber_builder().create().map_err(|x| e(&x))?;
+        let step_requests =
+            topic::<RemoteStepRequest>(&node, &sq).map_err(err)?.publisher_builder().create().map_err(|x| e(&x))?;
+        let step_responses =
+            topic::<RemoteStepResponse>(&node, &sr).map_err(err)?.subscriber_builder().create().map_err(|x| e(&x))?;
         let control_requests =
             topic::<RemoteControlRequest>(&node, &cq).map_err(err)?.publisher_builder().create().map_err(|x| e(&x))?;
-        let control_responses =
-            topic::<RemoteControlResponse>(&node, &cr).map_err(err)?.subscriber_builder().create().map_err(|x| e(&x))?;
-        let id = std::hash::BuildHasher::hash_one(&std::collections::hash_map::RandomState::new(), (std::process::id(), Instant::now())) | 1;
+        let control_responses = topic::<RemoteControlResponse>(&node, &cr)
+            .map_err(err)?
+            .subscriber_builder()
+            .create()
+            .map_err(|x| e(&x))?;
+        let id = std::hash::BuildHasher::hash_one(
+            &std::collections::hash_map::RandomState::new(),
+            (std::process::id(), Instant::now()),
+        ) | 1;
         Ok(RemoteClient {
             step_requests,
             step_responses,
@@ -151,7 +169,11 @@ impl RemoteClient {
             seq: 0,
             deadline: options.deadline,
             step: Box::new(RemoteStepRequest { client: id, reserved: 0, request: StepRequest::new(StepKind::Step) }),
-            control: Box::new(RemoteControlRequest { client: id, reserved: 0, request: ControlRequest::new(ControlKind::Create) }),
+            control: Box::new(RemoteControlRequest {
+                client: id,
+                reserved: 0,
+                request: ControlRequest::new(ControlKind::Create),
+            }),
             control_reply: Box::new(ControlResponse::answering(&ControlRequest::new(ControlKind::Create))),
         })
     }
@@ -179,7 +201,9 @@ impl RemoteClient {
             }
             if start.elapsed() >= self.deadline {
                 let cleanup = self.node.try_cleanup_dead_nodes();
-                return Err(TransportError::Deadline { waited: start.elapsed(), dead_nodes_removed: cleanup.cleanups }.into());
+                return Err(
+                    TransportError::Deadline { waited: start.elapsed(), dead_nodes_removed: cleanup.cleanups }.into()
+                );
             }
             std::thread::yield_now();
         }
@@ -191,7 +215,10 @@ impl RemoteClient {
         *r = ControlRequest::new(ControlKind::Create);
         r.model = encode_name(spec.model).map_err(|e| RequestError::NameTooLong { len: e.len })?;
         for (slot, (name, value)) in r.overrides.iter_mut().zip(&spec.overrides) {
-            *slot = NamedValue { name: encode_name(name).map_err(|e| RequestError::NameTooLong { len: e.len })?, value: *value };
+            *slot = NamedValue {
+                name: encode_name(name).map_err(|e| RequestError::NameTooLong { len: e.len })?,
+                value: *value,
+            };
         }
         r.n_overrides = spec.overrides.len().min(r.overrides.len()) as u32;
         r.rtol = spec.rtol.unwrap_or(0.0);
@@ -207,7 +234,12 @@ impl RemoteClient {
     }
 
     /// Holds `inputs` over `h_s` seconds and advances `plant`; returns its outputs.
-    pub fn step<'h>(&mut self, plant: &'h mut PlantHandle, inputs: &[f64], h_s: f64) -> Result<&'h [f64], RequestError> {
+    pub fn step<'h>(
+        &mut self,
+        plant: &'h mut PlantHandle,
+        inputs: &[f64],
+        h_s: f64,
+    ) -> Result<&'h [f64], RequestError> {
         if inputs.len() > MAX_INPUTS {
             return Err(RequestError::Count { what: "inputs", got: inputs.len(), want: MAX_INPUTS });
         }
@@ -236,7 +268,9 @@ impl RemoteClient {
             polls = polls.wrapping_add(1);
             if polls.is_multiple_of(64) && start.elapsed() >= self.deadline {
                 let cleanup = self.node.try_cleanup_dead_nodes();
-                return Err(TransportError::Deadline { waited: start.elapsed(), dead_nodes_removed: cleanup.cleanups }.into());
+                return Err(
+                    TransportError::Deadline { waited: start.elapsed(), dead_nodes_removed: cleanup.cleanups }.into()
+                );
             }
             core::hint::spin_loop();
         }

@@ -36,11 +36,11 @@ use iceoryx2::prelude::*;
 use crate::message::write_sentence;
 use crate::payload::{ControlKind, ControlRequest, ControlResponse, Status, StepKind, StepRequest, StepResponse, Wake};
 use crate::plants::{Limits, PlantTable};
+use crate::remote::{REMOTE_IDLE, REMOTE_OWNER_BIT, RemoteControlResponse, RemotePorts, RemoteStepResponse};
 use crate::service::{
-    ControlServerPort, SERVER_BLOCK_TIMEOUT, StepServerPort, WaitMode, control_service_name, create_node,
-    limits, resolve_session, server_wake_name, step_service_name, telemetry_service_name, wake_service_name,
+    ControlServerPort, SERVER_BLOCK_TIMEOUT, StepServerPort, WaitMode, control_service_name, create_node, limits,
+    resolve_session, server_wake_name, step_service_name, telemetry_service_name, wake_service_name,
 };
-use crate::remote::{REMOTE_IDLE, REMOTE_OWNER_BIT, RemotePorts, RemoteControlResponse, RemoteStepResponse};
 use crate::telemetry::TelemetrySample;
 
 /// How a server runs.
@@ -134,13 +134,8 @@ struct Ports {
     node: Node<ipc::Service>,
     step: StepServerPort,
     control: ControlServerPort,
-    step_service: iceoryx2::service::port_factory::request_response::PortFactory<
-        ipc::Service,
-        StepRequest,
-        (),
-        StepResponse,
-        (),
-    >,
+    step_service:
+        iceoryx2::service::port_factory::request_response::PortFactory<ipc::Service, StepRequest, (), StepResponse, ()>,
     control_service: iceoryx2::service::port_factory::request_response::PortFactory<
         ipc::Service,
         ControlRequest,
@@ -149,7 +144,8 @@ struct Ports {
         (),
     >,
     wake_listener: Listener<ipc::Service>,
-    telemetry_service: iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, TelemetrySample, ()>,
+    telemetry_service:
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, TelemetrySample, ()>,
     telemetry: Publisher<ipc::Service, TelemetrySample, ()>,
     remote: Option<RemotePorts>,
 }
@@ -189,11 +185,16 @@ fn open_ports(options: &ServerOptions) -> Result<Ports, ServeError> {
     let e = |s: String| ServeError(s);
     let session = resolve_session(options.iox2_prefix.as_deref()).map_err(e)?;
     let node = create_node(&session, "attitude-plant-server").map_err(e)?;
-    let name = |s: String| ServiceName::new(&s).map_err(|_| ServeError(format!("\"{s}\" is not a valid iceoryx2 service name")));
+    let name = |s: String| {
+        ServiceName::new(&s).map_err(|_| ServeError(format!("\"{s}\" is not a valid iceoryx2 service name")))
+    };
     let clients = options.max_clients.max(1);
     let nodes = clients + limits::EXTRA_NODES;
-    let service_error =
-        |what: &str, err: &dyn std::fmt::Debug| ServeError(format!("the {what} service could not be created or opened ({err:?}); is a server of another version or with other limits running?"));
+    let service_error = |what: &str, err: &dyn std::fmt::Debug| {
+        ServeError(format!(
+            "the {what} service could not be created or opened ({err:?}); is a server of another version or with other limits running?"
+        ))
+    };
     let step_service = node
         .service_builder(&name(step_service_name(&options.service))?)
         .request_response::<StepRequest, StepResponse>()
@@ -214,7 +215,11 @@ fn open_ports(options: &ServerOptions) -> Result<Ports, ServeError> {
         .max_nodes(nodes)
         .open_or_create()
         .map_err(|err| service_error("control", &err))?;
-    let another = |err: &dyn std::fmt::Debug| ServeError(format!("the server port could not be created ({err:?}); is another server running on this service?"));
+    let another = |err: &dyn std::fmt::Debug| {
+        ServeError(format!(
+            "the server port could not be created ({err:?}); is another server running on this service?"
+        ))
+    };
     let step = step_service.server_builder().create().map_err(|err| another(&err))?;
     let control = control_service.server_builder().create().map_err(|err| another(&err))?;
     let wake_event = node
@@ -225,7 +230,8 @@ fn open_ports(options: &ServerOptions) -> Result<Ports, ServeError> {
         .max_nodes(nodes)
         .open_or_create()
         .map_err(|err| service_error("wake-server event", &err))?;
-    let wake_listener = wake_event.listener_builder().create().map_err(|err| service_error("wake-server listener", &err))?;
+    let wake_listener =
+        wake_event.listener_builder().create().map_err(|err| service_error("wake-server listener", &err))?;
     let telemetry_service = node
         .service_builder(&name(telemetry_service_name(&options.service))?)
         .publish_subscribe::<TelemetrySample>()
@@ -237,9 +243,22 @@ fn open_ports(options: &ServerOptions) -> Result<Ports, ServeError> {
         .max_nodes(nodes)
         .open_or_create()
         .map_err(|err| service_error("telemetry", &err))?;
-    let telemetry = telemetry_service.publisher_builder().create().map_err(|err| service_error("telemetry publisher", &err))?;
-    let remote = if options.remote { Some(RemotePorts::open(&node, &options.service).map_err(ServeError)?) } else { None };
-    Ok(Ports { remote, prefix: session.prefix, node, step, control, step_service, control_service, wake_listener, telemetry_service, telemetry })
+    let telemetry =
+        telemetry_service.publisher_builder().create().map_err(|err| service_error("telemetry publisher", &err))?;
+    let remote =
+        if options.remote { Some(RemotePorts::open(&node, &options.service).map_err(ServeError)?) } else { None };
+    Ok(Ports {
+        remote,
+        prefix: session.prefix,
+        node,
+        step,
+        control,
+        step_service,
+        control_service,
+        wake_listener,
+        telemetry_service,
+        telemetry,
+    })
 }
 
 /// Serves until a signal or idleness stops it. `on_ready` runs once the services
@@ -250,7 +269,11 @@ pub fn serve(options: &ServerOptions, on_ready: impl FnOnce(&str)) -> Result<(St
         table: PlantTable::new(options.limits),
         owners: HashMap::with_capacity(4 * options.max_clients.max(1)),
         remote_seen: HashMap::new(),
-        wakers: Wakers { service: options.service.clone(), by_tag: HashMap::new(), capacity: 4 * options.max_clients.max(1) },
+        wakers: Wakers {
+            service: options.service.clone(),
+            by_tag: HashMap::new(),
+            capacity: 4 * options.max_clients.max(1),
+        },
         stats: ServerStats::default(),
         subscribers: 0,
         telemetry: options.telemetry,
@@ -399,7 +422,10 @@ impl Running {
         if catch_unwind(AssertUnwindSafe(|| table.handle_step(owner, request, response))).is_err() {
             *response = StepResponse::answering(request);
             response.status = Status::Internal as u32;
-            write_sentence(&mut response.message, format_args!("The server failed internally while answering this request"));
+            write_sentence(
+                &mut response.message,
+                format_args!("The server failed internally while answering this request"),
+            );
         }
         let published = (response.status == Status::Ok as u32 && request.kind == StepKind::Step as u32)
             .then(|| (response.handle, response.t_s));
@@ -430,7 +456,10 @@ impl Running {
         if catch_unwind(AssertUnwindSafe(|| table.handle_control(owner, request, response))).is_err() {
             *response = ControlResponse::answering(request);
             response.status = Status::Internal as u32;
-            write_sentence(&mut response.message, format_args!("The server failed internally while answering this request"));
+            write_sentence(
+                &mut response.message,
+                format_args!("The server failed internally while answering this request"),
+            );
         }
         // SAFETY: the payload was fully written by `write` above.
         let loan = unsafe { loan.assume_init() };
@@ -504,7 +533,8 @@ impl Running {
                 response: StepResponse::answering(&sample.request),
             });
             out.response.served = stats.requests;
-            if catch_unwind(AssertUnwindSafe(|| table.handle_step(owner, &sample.request, &mut out.response))).is_err() {
+            if catch_unwind(AssertUnwindSafe(|| table.handle_step(owner, &sample.request, &mut out.response))).is_err()
+            {
                 out.response.status = Status::Internal as u32;
             }
             // SAFETY: written in full above.
@@ -522,7 +552,9 @@ impl Running {
                 response: ControlResponse::answering(&sample.request),
             });
             out.response.served = stats.requests;
-            if catch_unwind(AssertUnwindSafe(|| table.handle_control(owner, &sample.request, &mut out.response))).is_err() {
+            if catch_unwind(AssertUnwindSafe(|| table.handle_control(owner, &sample.request, &mut out.response)))
+                .is_err()
+            {
                 out.response.status = Status::Internal as u32;
             }
             // SAFETY: written in full above.

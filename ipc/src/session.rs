@@ -78,7 +78,8 @@ pub fn ensure_private_dir(root: &Path) -> Result<(), String> {
             ));
         }
     }
-    let m = fs::symlink_metadata(root).map_err(|e| format!("the session directory {} cannot be read ({e})", root.display()))?;
+    let m = fs::symlink_metadata(root)
+        .map_err(|e| format!("the session directory {} cannot be read ({e})", root.display()))?;
     let uid = euid();
     if !m.is_dir() {
         return Err(format!(
@@ -150,9 +151,14 @@ fn session_token(root: &Path) -> Result<String, String> {
     // hard_link fails if the token exists already: then the other process's wins.
     let _ = fs::hard_link(&tmp, &path);
     let _ = fs::remove_file(&tmp);
-    let text = fs::read_to_string(&path).map_err(|e| format!("the session token {} cannot be read ({e})", path.display()))?;
+    let text =
+        fs::read_to_string(&path).map_err(|e| format!("the session token {} cannot be read ({e})", path.display()))?;
     let t = text.trim();
-    if valid(t) { Ok(t.to_string()) } else { Err(format!("the session token {} is damaged; remove it", path.display())) }
+    if valid(t) {
+        Ok(t.to_string())
+    } else {
+        Err(format!("the session token {} is damaged; remove it", path.display()))
+    }
 }
 
 /// Checks every /dev/shm file of `prefix`: each must belong to this user, and the
@@ -208,7 +214,9 @@ pub fn remove_prefix_leftovers(prefix: &str) {
     let uid = euid();
     let Ok(entries) = fs::read_dir("/dev/shm") else { return };
     for e in entries.flatten() {
-        if e.file_name().to_string_lossy().starts_with(prefix) && fs::symlink_metadata(e.path()).is_ok_and(|m| m.uid() == uid) {
+        if e.file_name().to_string_lossy().starts_with(prefix)
+            && fs::symlink_metadata(e.path()).is_ok_and(|m| m.uid() == uid)
+        {
             let _ = fs::remove_file(e.path());
         }
     }

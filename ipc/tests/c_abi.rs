@@ -79,7 +79,12 @@ fn the_header_matches_payload_rs_field_by_field() {
         },
     };
     for (key, offset) in &rust {
-        assert_eq!(c.get(key.as_str()), Some(offset), "{key}: C says {:?}, payload.rs says {offset}", c.get(key.as_str()));
+        assert_eq!(
+            c.get(key.as_str()),
+            Some(offset),
+            "{key}: C says {:?}, payload.rs says {offset}",
+            c.get(key.as_str())
+        );
     }
     let constants = [
         ("ATTITUDE_PROTOCOL_VERSION", PROTOCOL_VERSION as usize),
@@ -105,10 +110,14 @@ fn the_header_matches_payload_rs_field_by_field() {
     for code in 0..=14u32 {
         let status = Status::from_code(code).unwrap();
         let name = format!("{status:?}");
-        let snake: String = name.chars().enumerate().flat_map(|(i, ch)| {
-            let sep = (i > 0 && ch.is_uppercase()).then_some('_');
-            sep.into_iter().chain(ch.to_uppercase())
-        }).collect();
+        let snake: String = name
+            .chars()
+            .enumerate()
+            .flat_map(|(i, ch)| {
+                let sep = (i > 0 && ch.is_uppercase()).then_some('_');
+                sep.into_iter().chain(ch.to_uppercase())
+            })
+            .collect();
         assert!(header.contains(&format!("#define ATTITUDE_STATUS_{snake} {code}\n")), "{snake} = {code}");
     }
 }
@@ -116,13 +125,17 @@ fn the_header_matches_payload_rs_field_by_field() {
 #[test]
 fn the_library_refuses_null_pointers_with_a_sentence() {
     let mut err = attitude_error { status: 0, message: [0; MESSAGE_LEN] };
-    let message = |e: &attitude_error| unsafe { std::ffi::CStr::from_ptr(e.message.as_ptr()) }.to_string_lossy().to_string();
+    let message =
+        |e: &attitude_error| unsafe { std::ffi::CStr::from_ptr(e.message.as_ptr()) }.to_string_lossy().to_string();
     let s = unsafe { attitude_client_connect(std::ptr::null(), std::ptr::null_mut(), &mut err) };
     assert_eq!((s, err.status), (ATTITUDE_ERROR_ARGUMENT, ATTITUDE_ERROR_ARGUMENT));
     assert!(message(&err).ends_with('.') && message(&err).starts_with("The"), "{}", message(&err));
-    let s = unsafe { attitude_plant_step(std::ptr::null_mut(), std::ptr::null_mut(), std::ptr::null(), 0, 0.01, &mut err) };
+    let s =
+        unsafe { attitude_plant_step(std::ptr::null_mut(), std::ptr::null_mut(), std::ptr::null(), 0, 0.01, &mut err) };
     assert_eq!(s, ATTITUDE_ERROR_ARGUMENT);
-    let s = unsafe { attitude_plant_step(std::ptr::null_mut(), std::ptr::null_mut(), std::ptr::null(), 3, 0.01, std::ptr::null_mut()) };
+    let s = unsafe {
+        attitude_plant_step(std::ptr::null_mut(), std::ptr::null_mut(), std::ptr::null(), 3, 0.01, std::ptr::null_mut())
+    };
     assert_eq!(s, ATTITUDE_ERROR_ARGUMENT);
     assert_eq!(attitude_plant_count(std::ptr::null(), 1), 0);
     assert!(attitude_plant_outputs(std::ptr::null()).is_null());
@@ -135,15 +148,22 @@ fn the_library_refuses_null_pointers_with_a_sentence() {
 
 #[test]
 fn the_c_attitude_controller_closes_its_loop() {
-    let exe = compile("gcc", &[&ipc_dir().join("examples/c/attitude_controller.c")], "attitude_controller", &["-lattitude_ipc", "-lm"]);
+    let exe = compile(
+        "gcc",
+        &[&ipc_dir().join("examples/c/attitude_controller.c")],
+        "attitude_controller",
+        &["-lattitude_ipc", "-lm"],
+    );
     let service = unique_service("c-loop");
     let _server = ProcessGuard::server(&service);
     for wait in ["busy", "hybrid"] {
-        let out = Command::new(&exe).args(["--service", &service, "--duration", "20", "--wait", wait]).output().unwrap();
+        let out =
+            Command::new(&exe).args(["--service", &service, "--duration", "20", "--wait", wait]).output().unwrap();
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
         let last = stdout.lines().last().unwrap();
-        let error: f64 = last.strip_prefix("final attitude error: ").unwrap().split(' ').next().unwrap().parse().unwrap();
+        let error: f64 =
+            last.strip_prefix("final attitude error: ").unwrap().split(' ').next().unwrap().parse().unwrap();
         assert!(error < 1e-3, "{last}");
         assert!(last.contains("steps: 2000"), "{last}");
     }
@@ -151,7 +171,12 @@ fn the_c_attitude_controller_closes_its_loop() {
 
 #[test]
 fn the_cpp_pitch_damper_closes_its_loop() {
-    let exe = compile("g++", &[&ipc_dir().join("examples/cpp/pitch_damper.cpp")], "pitch_damper", &["-std=c++17", "-lattitude_ipc"]);
+    let exe = compile(
+        "g++",
+        &[&ipc_dir().join("examples/cpp/pitch_damper.cpp")],
+        "pitch_damper",
+        &["-std=c++17", "-lattitude_ipc"],
+    );
     let service = unique_service("cpp-loop");
     let _server = ProcessGuard::server(&service);
     let out = Command::new(&exe)
@@ -165,7 +190,10 @@ fn the_cpp_pitch_damper_closes_its_loop() {
     // Five time constants (J_yy / K = 1 s) take the rate to e^-5 of its start.
     assert!(rate.abs() < 0.01 * 0.2 && rate.abs() > 1e-4 * 0.2, "{last}");
     // A wrong name is an error in one sentence, not a crash.
-    let out = Command::new(&exe).args(["--service", &service, "--control", "no_such_input", "--duration", "0.1"]).output().unwrap();
+    let out = Command::new(&exe)
+        .args(["--service", &service, "--control", "no_such_input", "--duration", "0.1"])
+        .output()
+        .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && stderr.contains("no input named no_such_input."), "{stderr}");
 }

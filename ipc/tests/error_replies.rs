@@ -55,10 +55,18 @@ fn hostile_requests_get_error_replies_and_leave_plant_and_server_alive() {
             "unknown variable",
         );
         if let Some(out) = d.outputs.first() {
-            check(refused(client.create_plant(&PlantSpec::model(d.name).with(out.name, 1.0))), Status::UnknownVariable, "output set");
+            check(
+                refused(client.create_plant(&PlantSpec::model(d.name).with(out.name, 1.0))),
+                Status::UnknownVariable,
+                "output set",
+            );
         }
         let p = d.parameters[0].name;
-        check(refused(client.create_plant(&PlantSpec::model(d.name).with(p, f64::NAN))), Status::InvalidArgument, "NaN value");
+        check(
+            refused(client.create_plant(&PlantSpec::model(d.name).with(p, f64::NAN))),
+            Status::InvalidArgument,
+            "NaN value",
+        );
         let short = vec![0.0; d.states.len() - 1];
         check(
             refused(client.create_plant(&PlantSpec { initial_state: Some(&short), ..PlantSpec::model(d.name) })),
@@ -66,9 +74,17 @@ fn hostile_requests_get_error_replies_and_leave_plant_and_server_alive() {
             "short initial state",
         );
         for rtol in [-1.0, f64::INFINITY] {
-            check(refused(client.create_plant(&PlantSpec { rtol: Some(rtol), ..PlantSpec::model(d.name) })), Status::InvalidArgument, "bad tolerance");
+            check(
+                refused(client.create_plant(&PlantSpec { rtol: Some(rtol), ..PlantSpec::model(d.name) })),
+                Status::InvalidArgument,
+                "bad tolerance",
+            );
         }
-        check(refused(client.create_plant(&PlantSpec { rtol: Some(1e-300), ..PlantSpec::model(d.name) })), Status::TooMuchWork, "absurd tolerance");
+        check(
+            refused(client.create_plant(&PlantSpec { rtol: Some(1e-300), ..PlantSpec::model(d.name) })),
+            Status::TooMuchWork,
+            "absurd tolerance",
+        );
         let mut bad_name = raw_create(d.name.as_bytes());
         bad_name.overrides[0] = NamedValue { name: encode_name(p).unwrap(), value: 1.0 };
         bad_name.overrides[0].name[p.len()] = 0xc3;
@@ -93,14 +109,26 @@ fn hostile_requests_get_error_replies_and_leave_plant_and_server_alive() {
         let with = |i: usize, v: f64| (0..n_in).map(|j| if j == i { v } else { 0.0 }).collect::<Vec<f64>>();
         for k in 0..3 {
             if n_in > 0 {
-                check(refused(client.step(&mut plant, &with(n_in - 1, f64::NAN), 0.01)), Status::InvalidArgument, "NaN input");
-                check(refused(client.step(&mut plant, &with(0, f64::NEG_INFINITY), 0.01)), Status::InvalidArgument, "inf input");
+                check(
+                    refused(client.step(&mut plant, &with(n_in - 1, f64::NAN), 0.01)),
+                    Status::InvalidArgument,
+                    "NaN input",
+                );
+                check(
+                    refused(client.step(&mut plant, &with(0, f64::NEG_INFINITY), 0.01)),
+                    Status::InvalidArgument,
+                    "inf input",
+                );
             }
             for h in [0.0, -0.01, f64::NAN, f64::INFINITY] {
                 check(refused(client.step(&mut plant, &good(k), h)), Status::InvalidArgument, "bad h");
             }
             check(refused(client.step(&mut plant, &good(k), 1e9)), Status::TooMuchWork, "absurd h");
-            check(refused(client.step(&mut plant, &vec![0.0; n_in + 1], 0.01)), Status::InvalidArgument, "one input too many");
+            check(
+                refused(client.step(&mut plant, &vec![0.0; n_in + 1], 0.01)),
+                Status::InvalidArgument,
+                "one input too many",
+            );
             // A foreign client cannot step, save, reset or destroy it, nor tell it exists.
             let mut stolen = plant.clone();
             check(refused(other.step(&mut stolen, &good(k), 0.01)), Status::UnknownPlant, "foreign step");
@@ -169,7 +197,11 @@ fn several_clients_with_several_plants_interleaved_match_in_process() {
                     .collect();
                 let mut remote: Vec<PlantHandle> = specs
                     .iter()
-                    .map(|(m, o)| client.create_plant(&PlantSpec { model: m, overrides: o.clone(), ..PlantSpec::default() }).expect("creates"))
+                    .map(|(m, o)| {
+                        client
+                            .create_plant(&PlantSpec { model: m, overrides: o.clone(), ..PlantSpec::default() })
+                            .expect("creates")
+                    })
                     .collect();
                 let mut local: Vec<_> = specs.iter().map(|(m, o)| reference_plant(m, o)).collect();
                 for k in 0..STEPS {

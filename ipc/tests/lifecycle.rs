@@ -67,7 +67,9 @@ fn plants_of_a_killed_controller_are_reclaimed_within_two_cleanup_intervals() {
 /// The files of `prefix` in /dev/shm.
 fn shm_files(prefix: &str) -> Vec<String> {
     std::fs::read_dir("/dev/shm")
-        .map(|d| d.flatten().map(|e| e.file_name().to_string_lossy().to_string()).filter(|n| n.starts_with(prefix)).collect())
+        .map(|d| {
+            d.flatten().map(|e| e.file_name().to_string_lossy().to_string()).filter(|n| n.starts_with(prefix)).collect()
+        })
         .unwrap_or_default()
 }
 
@@ -110,7 +112,8 @@ fn sigterm_and_sigint_stop_a_busy_server_cleanly_and_leave_nothing_behind() {
         let _ = probe.create_plant(&PlantSpec::model(MODEL)).unwrap();
         drop(probe);
         let stopping = Instant::now();
-        let (status, stderr) = server.signal(signal, Duration::from_secs(5)).expect("the busy server stops on the signal");
+        let (status, stderr) =
+            server.signal(signal, Duration::from_secs(5)).expect("the busy server stops on the signal");
         assert!(status.success(), "server exit {status:?}: {stderr}");
         assert!(stderr.contains("stopped on a signal"), "{stderr}");
         assert!(stopping.elapsed() < Duration::from_secs(1), "stopping took {:?}", stopping.elapsed());

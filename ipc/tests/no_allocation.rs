@@ -13,7 +13,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
-use attitude_ipc::payload::{ControlKind, ControlRequest, ControlResponse, StepKind, StepRequest, StepResponse, encode_name};
+use attitude_ipc::payload::{
+    ControlKind, ControlRequest, ControlResponse, StepKind, StepRequest, StepResponse, encode_name,
+};
 use attitude_ipc::plants::{Limits, PlantTable};
 use attitude_ipc::server::{ServerOptions, serve};
 use attitude_ipc::{ClientOptions, PlantClient, PlantSpec};

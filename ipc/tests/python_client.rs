@@ -16,7 +16,9 @@ use common::{ProcessGuard, unique_path, unique_service};
 
 fn python() -> PathBuf {
     let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf();
-    let p = std::env::var_os("ATTITUDE_PYTHON").map(PathBuf::from).unwrap_or_else(|| workspace.join("target/venv/bin/python"));
+    let p = std::env::var_os("ATTITUDE_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace.join("target/venv/bin/python"));
     assert!(p.exists(), "no Python with iceoryx2 at {}; run `bash tests/run.sh`, which installs it", p.display());
     p
 }
@@ -115,7 +117,15 @@ fn the_python_example_controller_closes_its_loop_and_plots_it() {
     let service = unique_service("python-loop");
     let _server = ProcessGuard::server(&service);
     let png = unique_path("python-loop", "png");
-    let out = run_python(&["example_controller.py", "--service", &service, "--duration", "20", "--plot", png.to_str().unwrap()]);
+    let out = run_python(&[
+        "example_controller.py",
+        "--service",
+        &service,
+        "--duration",
+        "20",
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
     let last = stdout.lines().last().unwrap();

@@ -113,8 +113,11 @@ fn pipelining_client(service: &str, stop: &AtomicBool) {
         .request_response::<ControlRequest, ControlResponse>()
         .open()
         .unwrap();
-    let step_service =
-        node.service_builder(&open(step_service_name(service))).request_response::<StepRequest, StepResponse>().open().unwrap();
+    let step_service = node
+        .service_builder(&open(step_service_name(service)))
+        .request_response::<StepRequest, StepResponse>()
+        .open()
+        .unwrap();
     let control_client = control.client_builder().create().unwrap();
     let client = step_service.client_builder().create().unwrap();
     let create = create_request(MODEL.as_bytes(), &[]);

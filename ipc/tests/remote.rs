@@ -19,7 +19,9 @@ use attitude_ipc::payload::Status;
 use attitude_ipc::remote::RemoteClient;
 use attitude_ipc::session::euid;
 use attitude_ipc::{ClientOptions, PlantSpec};
-use common::{ProcessGuard, assert_bits_equal, reference_plant, remove_prefix_leftovers, unique_prefix, unique_service};
+use common::{
+    ProcessGuard, assert_bits_equal, reference_plant, remove_prefix_leftovers, unique_prefix, unique_service,
+};
 
 #[test]
 fn every_model_steps_over_the_publish_subscribe_pair_as_in_process() {

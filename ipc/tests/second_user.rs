@@ -34,7 +34,9 @@ impl ThrowawayUser {
         static N: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
         let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let name = format!("attitude-t{}-{n}", std::process::id());
-        let status = Command::new("useradd").args(["--no-create-home", "--shell", "/usr/sbin/nologin", "--user-group", &name]).status();
+        let status = Command::new("useradd")
+            .args(["--no-create-home", "--shell", "/usr/sbin/nologin", "--user-group", &name])
+            .status();
         assert!(status.is_ok_and(|s| s.success()), "useradd {name} failed");
         let id = |flag: &str| -> u32 {
             let out = Command::new("id").args([flag, &name]).output().unwrap();
@@ -55,10 +57,15 @@ impl ThrowawayUser {
     /// A command run as this user (no supplementary groups, no XDG_RUNTIME_DIR).
     fn command(&self, program: &str) -> Command {
         let mut c = Command::new("setpriv");
-        c.args([format!("--reuid={}", self.uid), format!("--regid={}", self.gid), "--clear-groups".into(), "--".into()])
-            .arg(program)
-            .env_remove("XDG_RUNTIME_DIR")
-            .env("HOME", "/tmp");
+        c.args([
+            format!("--reuid={}", self.uid),
+            format!("--regid={}", self.gid),
+            "--clear-groups".into(),
+            "--".into(),
+        ])
+        .arg(program)
+        .env_remove("XDG_RUNTIME_DIR")
+        .env("HOME", "/tmp");
         c
     }
 
@@ -138,7 +145,9 @@ fn another_user_can_neither_read_nor_block_roots_session() {
     let user = ThrowawayUser::create();
     let service = unique_service("guarded");
     let _server = ProcessGuard::server(&service);
-    let run = |args: &[&str]| Command::new(CONTROLLER).args(["--service", &service, "--duration", "1"]).args(args).output().unwrap();
+    let run = |args: &[&str]| {
+        Command::new(CONTROLLER).args(["--service", &service, "--duration", "1"]).args(args).output().unwrap()
+    };
     let first = run(&[]);
     assert!(first.status.success(), "{}", text(&first));
     let session = user_session().unwrap();
@@ -182,10 +191,16 @@ fn a_foreign_or_truncated_segment_is_refused_at_once_with_a_sentence() {
     let out = user.command("/usr/bin/touch").arg(&squat).output().unwrap();
     assert!(out.status.success(), "{}", text(&out));
     let start = Instant::now();
-    let out = Command::new(SERVER).args(["--service", &unique_service("squat"), "--iox2-prefix", &prefix]).output().unwrap();
+    let out =
+        Command::new(SERVER).args(["--service", &unique_service("squat"), "--iox2-prefix", &prefix]).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && start.elapsed() < Duration::from_secs(5), "{err}");
-    assert!(err.contains(&format!("belongs to uid {}", user.uid)) && err.contains("remove") && err.trim_end().ends_with('.'), "{err}");
+    assert!(
+        err.contains(&format!("belongs to uid {}", user.uid))
+            && err.contains("remove")
+            && err.trim_end().ends_with('.'),
+        "{err}"
+    );
     let _ = std::fs::remove_file(&squat);
 
     // A truncated management segment of root's own.
@@ -199,7 +214,10 @@ fn a_foreign_or_truncated_segment_is_refused_at_once_with_a_sentence() {
         .unwrap()
         .flatten()
         .map(|e| e.path())
-        .find(|p| p.file_name().unwrap().to_string_lossy().starts_with(&prefix) && p.to_string_lossy().ends_with(".global_mgmt"))
+        .find(|p| {
+            p.file_name().unwrap().to_string_lossy().starts_with(&prefix)
+                && p.to_string_lossy().ends_with(".global_mgmt")
+        })
         .expect("a management segment");
     std::fs::OpenOptions::new().write(true).open(&mgmt).unwrap().set_len(0).unwrap();
     let start = Instant::now();

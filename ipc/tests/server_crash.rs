@@ -21,8 +21,11 @@ fn killed_server_is_reported_within_the_deadline_and_a_restart_continues_bit_for
     let prefix = unique_prefix("crash");
     let model = CATALOG[0].description.name;
     let mut server = ProcessGuard::server_with(&service, &["--iox2-prefix", &prefix]);
-    let options =
-        ClientOptions { deadline: Duration::from_millis(300), iox2_prefix: Some(prefix.clone()), ..ClientOptions::default() };
+    let options = ClientOptions {
+        deadline: Duration::from_millis(300),
+        iox2_prefix: Some(prefix.clone()),
+        ..ClientOptions::default()
+    };
     let mut client = PlantClient::connect_with(&service, options).expect("connects");
     let mut plant = client.create_plant(&PlantSpec::model(model)).expect("creates");
     let u: Vec<f64> = (0..plant.layout().n_inputs()).map(|i| 0.01 * (i as f64 + 1.0)).collect();
@@ -55,7 +58,10 @@ fn killed_server_is_reported_within_the_deadline_and_a_restart_continues_bit_for
     let mut restarted = ProcessGuard::server_with(&service, &["--iox2-prefix", &prefix]);
     let deadline = Instant::now() + Duration::from_secs(10);
     let mut fresh = loop {
-        let attempt = client.reconnect().map_err(|e| e.to_string()).and_then(|()| client.create_plant(&PlantSpec::model(model)).map_err(|e| e.to_string()));
+        let attempt = client
+            .reconnect()
+            .map_err(|e| e.to_string())
+            .and_then(|()| client.create_plant(&PlantSpec::model(model)).map_err(|e| e.to_string()));
         match attempt {
             Ok(p) => break p,
             Err(_) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(20)),

@@ -9,7 +9,10 @@ const SOAK: &str = env!("CARGO_BIN_EXE_attitude-soak");
 
 #[test]
 fn sixteen_plants_at_one_kilohertz_by_four_controllers_for_thirty_seconds() {
-    let out = Command::new(SOAK).args(["--duration", "30", "--wait", "blocking", "--server-wait", "blocking"]).output().unwrap();
+    let out = Command::new(SOAK)
+        .args(["--duration", "30", "--wait", "blocking", "--server-wait", "blocking"])
+        .output()
+        .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
     let line = stdout.lines().last().unwrap();

@@ -49,7 +49,11 @@ fn the_monitor_records_every_step_the_controller_saw() {
         .unwrap();
     let mut monitor = ProcessGuard::of(monitor);
     wait_for_subscribers(&service, 1);
-    let out = Command::new(CONTROLLER).args(["--service", &service, "--duration", "5", "--record"]).arg(&record).output().unwrap();
+    let out = Command::new(CONTROLLER)
+        .args(["--service", &service, "--duration", "5", "--record"])
+        .arg(&record)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let out = monitor.child.take().unwrap().wait_with_output().unwrap();
     let summary = String::from_utf8_lossy(&out.stderr);

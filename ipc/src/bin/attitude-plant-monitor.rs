@@ -41,7 +41,8 @@ struct Args {
 }
 
 fn names_of(model: &str) -> Vec<&'static str> {
-    models::find(model).map_or_else(Vec::new, |e| e.description.states.iter().chain(e.description.outputs).map(|v| v.name).collect())
+    models::find(model)
+        .map_or_else(Vec::new, |e| e.description.states.iter().chain(e.description.outputs).map(|v| v.name).collect())
 }
 
 fn run(args: &Args) -> Result<String, String> {
@@ -50,12 +51,15 @@ fn run(args: &Args) -> Result<String, String> {
     }
     let session = args.meet.session()?;
     let node = create_node(&session, "attitude-plant-monitor")?;
-    let name = ServiceName::new(&telemetry_service_name(&args.meet.service)).map_err(|_| "the service name is not valid".to_string())?;
+    let name = ServiceName::new(&telemetry_service_name(&args.meet.service))
+        .map_err(|_| "the service name is not valid".to_string())?;
     let start = Instant::now();
     let service = loop {
         match node.service_builder(&name).publish_subscribe::<TelemetrySample>().open() {
             Ok(s) => break s,
-            Err(_) if start.elapsed().as_secs_f64() < args.connect_timeout => std::thread::sleep(Duration::from_millis(10)),
+            Err(_) if start.elapsed().as_secs_f64() < args.connect_timeout => {
+                std::thread::sleep(Duration::from_millis(10))
+            }
             Err(e) => {
                 return Err(format!(
                     "no telemetry appeared on the service \"{}\" ({e:?}); start attitude-plant-server with the same --service and --iox2-prefix",
@@ -70,7 +74,9 @@ fn run(args: &Args) -> Result<String, String> {
         .create()
         .map_err(|e| format!("the telemetry subscriber could not be created ({e:?})"))?;
     let mut csv = match &args.csv {
-        Some(p) => Some(BufWriter::new(File::create(p).map_err(|e| format!("{} cannot be created: {e}", p.display()))?)),
+        Some(p) => {
+            Some(BufWriter::new(File::create(p).map_err(|e| format!("{} cannot be created: {e}", p.display()))?))
+        }
         None => None,
     };
     let out = std::io::stdout();
@@ -105,7 +111,10 @@ fn run(args: &Args) -> Result<String, String> {
         match csv.as_mut() {
             Some(w) => {
                 if !header_written {
-                    write!(w, "plant,model,time_s").and_then(|_| names.iter().try_for_each(|n| write!(w, ",{n}"))).and_then(|_| writeln!(w)).map_err(|e| e.to_string())?;
+                    write!(w, "plant,model,time_s")
+                        .and_then(|_| names.iter().try_for_each(|n| write!(w, ",{n}")))
+                        .and_then(|_| writeln!(w))
+                        .map_err(|e| e.to_string())?;
                     header_written = true;
                 }
                 write(w).map_err(|e| format!("the CSV file cannot be written: {e}"))?;

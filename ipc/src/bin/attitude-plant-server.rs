@@ -53,7 +53,8 @@ struct Args {
 }
 
 fn seconds(value: f64, what: &str) -> Result<Duration, String> {
-    Duration::try_from_secs_f64(value).map_err(|_| format!("{what} must be a non-negative number of seconds but is {value}"))
+    Duration::try_from_secs_f64(value)
+        .map_err(|_| format!("{what} must be a non-negative number of seconds but is {value}"))
 }
 
 fn options(args: &Args) -> Result<ServerOptions, String> {

@@ -71,7 +71,8 @@ fn controller(args: &Args, index: usize, service: &str) -> Result<String, String
     let mut twins = Vec::new();
     for _ in &share {
         plants.push(client.create_plant(&PlantSpec::model(&args.model)).map_err(|e| e.to_string())?);
-        let mut twin = models::create_plant(&args.model).ok_or("the model is not in the catalog")?.map_err(|e| e.to_string())?;
+        let mut twin =
+            models::create_plant(&args.model).ok_or("the model is not in the catalog")?.map_err(|e| e.to_string())?;
         twin.apply_parameters().map_err(|e| e.to_string())?;
         let mut y = vec![0.0; plants[0].layout().n_outputs()];
         twin.all_outputs(&mut y);
@@ -155,7 +156,16 @@ fn run(args: &Args) -> Result<String, String> {
         WaitMode::Hybrid => "hybrid",
     };
     let server = Command::new(&server_bin)
-        .args(["--service", &service, "--wait", wait_name(args.server_wait), "--spin-us", "200", "--exit-after-idle", "30"])
+        .args([
+            "--service",
+            &service,
+            "--wait",
+            wait_name(args.server_wait),
+            "--spin-us",
+            "200",
+            "--exit-after-idle",
+            "30",
+        ])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -167,7 +177,14 @@ fn run(args: &Args) -> Result<String, String> {
     for k in 0..args.controllers {
         let child = Command::new(&me)
             .args(["--duration", &args.duration.to_string(), "--controllers", &args.controllers.to_string()])
-            .args(["--plants", &args.plants.to_string(), "--rate-hz", &args.rate_hz.to_string(), "--model", &args.model])
+            .args([
+                "--plants",
+                &args.plants.to_string(),
+                "--rate-hz",
+                &args.rate_hz.to_string(),
+                "--model",
+                &args.model,
+            ])
             .args(["--wait", wait_name(args.wait), "--controller", &k.to_string(), &service])
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())

@@ -156,7 +156,9 @@ fn a_snapshot_continues_bit_for_bit_here_and_in_another_plant() {
         ok(saved.status, saved.message(), ());
         let run = |table: &mut PlantTable, handle: u64| -> Vec<Vec<u64>> {
             (7..30)
-                .map(|k| step(table, ALICE, handle, &inputs_for(d, k), 0.013).outputs().iter().map(|v| v.to_bits()).collect())
+                .map(|k| {
+                    step(table, ALICE, handle, &inputs_for(d, k), 0.013).outputs().iter().map(|v| v.to_bits()).collect()
+                })
                 .collect()
         };
         let first = run(&mut table, h);
@@ -207,7 +209,8 @@ fn a_batch_steps_each_plant_as_a_single_step_would() {
     let mut table = PlantTable::new(Limits::default());
     let mut twin_table = PlantTable::new(Limits::default());
     let handles: Vec<u64> = (0..5).map(|_| control(&mut table, ALICE, &create_request(d.name, &[])).handle).collect();
-    let twins: Vec<u64> = (0..5).map(|_| control(&mut twin_table, ALICE, &create_request(d.name, &[])).handle).collect();
+    let twins: Vec<u64> =
+        (0..5).map(|_| control(&mut twin_table, ALICE, &create_request(d.name, &[])).handle).collect();
     let mut batch = ControlRequest::new(ControlKind::BatchStep);
     batch.n_handles = 5;
     batch.handles[..5].copy_from_slice(&handles);
@@ -275,7 +278,9 @@ fn bad_steps_leave_the_plant_unchanged() {
     let mut reference = a_reference(d.name);
     let n_in = d.inputs.len();
     let nan: Vec<f64> = (0..n_in).map(|i| if i == 0 { f64::NAN } else { 0.0 }).collect();
-    for (inputs, h_s) in [(nan.clone(), 0.01), (vec![0.0; n_in], 0.0), (vec![0.0; n_in], -1.0), (vec![0.0; n_in + 1], 0.01)] {
+    for (inputs, h_s) in
+        [(nan.clone(), 0.01), (vec![0.0; n_in], 0.0), (vec![0.0; n_in], -1.0), (vec![0.0; n_in + 1], 0.01)]
+    {
         let r = step(&mut table, ALICE, h, &inputs, h_s);
         assert_ne!(r.status, Status::Ok as u32);
         assert!(r.message().ends_with('.') && !r.message().ends_with(".."), "{}", r.message());
