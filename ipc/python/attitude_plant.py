@@ -23,6 +23,10 @@ import time
 
 import iceoryx2 as iox2
 
+# iceoryx2 warns on every start that no config file exists; show only errors unless
+# IOX2_LOG_LEVEL asks for more.
+iox2.set_log_level_from_env_or(iox2.LogLevel.Error)
+
 PROTOCOL_VERSION = 2
 MAX_INPUTS = 32
 MAX_OUTPUTS = 128
