@@ -36,6 +36,9 @@
 //! (iceoryx2 0.10 itself allocates one small `Rc` per loan; `tests/no_allocation.rs`
 //! pins that).
 
+// The errors carry the server's sentence inline (256 B) so they stay `Copy` and a
+// failed step allocates nothing; returning them by value is the price.
+#![allow(clippy::result_large_err)]
 use std::fmt::Debug;
 use std::hash::BuildHasher;
 use std::time::{Duration, Instant};

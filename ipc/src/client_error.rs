@@ -121,6 +121,8 @@ impl fmt::Display for TransportError {
 
 /// Why a request failed. Whatever the cause, the plant is unchanged on the server.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+// The refusal carries its sentence inline so the error is Copy and allocates nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum RequestError {
     /// More values than one message carries, or the wrong number for the plant.
     Count {

@@ -1,4 +1,6 @@
 #![allow(non_camel_case_types)]
+// Errors carry the server's sentence inline (Copy, no heap); see client.rs.
+#![allow(clippy::result_large_err)]
 //! The C ABI of the Rust client (`libattitude_ipc.so`), declared in
 //! `include/attitude_plant.h` and wrapped for C++ in `include/attitude_plant.hpp`.
 //!
@@ -151,8 +153,11 @@ macro_rules! require {
 
 /// Fills `options` with the defaults (default service, own session, 1 s deadline,
 /// 10 s connect timeout, busy poll, 20 us hybrid spin).
+///
+/// # Safety
+/// `options` is NULL or points to a writable `attitude_client_options`.
 #[unsafe(no_mangle)]
-pub extern "C" fn attitude_client_options_default(options: *mut attitude_client_options) {
+pub unsafe extern "C" fn attitude_client_options_default(options: *mut attitude_client_options) {
     if options.is_null() {
         return;
     }

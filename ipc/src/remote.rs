@@ -14,6 +14,9 @@
 //! handle stays the capability. The tunnel itself does no authentication: run it only
 //! between trusted hosts.
 
+// The errors carry the server's sentence inline (256 B) so they stay `Copy` and a
+// failed step allocates nothing; returning them by value is the price.
+#![allow(clippy::result_large_err)]
 use std::fmt::Debug;
 use std::time::{Duration, Instant};
 

@@ -428,7 +428,7 @@ impl Running {
             );
         }
         let published = (response.status == Status::Ok as u32 && request.kind == StepKind::Step as u32)
-            .then(|| (response.handle, response.t_s));
+            .then_some((response.handle, response.t_s));
         // SAFETY: the payload was fully written by `write` above.
         let loan = unsafe { loan.assume_init() };
         if self.telemetry

@@ -109,19 +109,24 @@ pub fn decode(d: &ModelDescription, words: &[f64]) -> Result<PlantSnapshot, Stri
     if words[3..7].iter().zip(counts).any(|(w, n)| *w != n as f64) {
         return Err(format!("the snapshot's variable counts are not those of {}", d.name));
     }
-    let method = match (words[8], words[9]) {
-        (m, rtol) if m == 1.0 => Method::Dopri5 { rtol },
-        (m, max_step) if m == 2.0 => Method::Rk4 { max_step },
-        (m, _) => return Err(format!("the snapshot names integrator {} which does not exist", Short(m))),
+    let (kind, setting) = (words[8], words[9]);
+    let method = if kind == 1.0 {
+        Method::Dopri5 { rtol: setting }
+    } else if kind == 2.0 {
+        Method::Rk4 { max_step: setting }
+    } else {
+        return Err(format!("the snapshot names integrator {} which does not exist", Short(kind)));
     };
     let dopri5 = Dopri5Memory { next_step: words[10], ln_previous_error: words[11] };
     if !(dopri5.next_step.is_finite() && dopri5.next_step >= 0.0 && dopri5.ln_previous_error.is_finite()) {
         return Err("the snapshot's integrator memory is not finite".into());
     }
-    let has_reference = match words[12] {
-        w if w == 0.0 => false,
-        w if w == 1.0 => true,
-        _ => return Err("the snapshot's unwrapping flag is neither 0 nor 1".into()),
+    let has_reference = if words[12] == 0.0 {
+        false
+    } else if words[12] == 1.0 {
+        true
+    } else {
+        return Err("the snapshot's unwrapping flag is neither 0 nor 1".into());
     };
     let mut at = HEADER;
     let mut take = |n: usize| {

@@ -46,7 +46,7 @@ fn names_of(model: &str) -> Vec<&'static str> {
 }
 
 fn run(args: &Args) -> Result<String, String> {
-    if !(args.duration > 0.0) {
+    if args.duration.is_nan() || args.duration <= 0.0 {
         return Err(format!("--duration must be a positive number of seconds but is {}", args.duration));
     }
     let session = args.meet.session()?;

@@ -206,7 +206,7 @@ fn run(args: &Args) -> Result<String, String> {
             }
             server_late = rss_kb(server_pid).unwrap_or(0);
         }
-        let out = std::mem::replace(&mut c.0.stdout, None).ok_or("no controller output")?;
+        let out = c.0.stdout.take().ok_or("no controller output")?;
         let mut line = String::new();
         BufReader::new(out).read_line(&mut line).map_err(|e| e.to_string())?;
         let status = c.0.wait().map_err(|e| e.to_string())?;
