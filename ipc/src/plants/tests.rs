@@ -294,3 +294,22 @@ fn bad_steps_leave_the_plant_unchanged() {
     reference.all_outputs(&mut y);
     assert_eq!(got.outputs(), &y[..]);
 }
+
+#[test]
+fn a_model_too_large_for_the_wire_is_named_with_the_limit_it_breaks() {
+    let base = *CATALOG[0].description;
+    let many = |n: usize| -> &'static [attitude::model::Variable] {
+        let v = base.outputs.first().copied().unwrap_or(base.states[0]);
+        Box::leak(vec![v.named("x"); n].into_boxed_slice())
+    };
+    assert!(fits_the_wire(&base).is_ok(), "{}", base.name);
+    let cases = [
+        (ModelDescription { inputs: many(MAX_INPUTS + 1), ..base }, "a step carries at most 32"),
+        (ModelDescription { outputs: many(MAX_OUTPUTS), ..base }, "a step reply carries at most 128"),
+        (ModelDescription { parameters: many(MAX_VARIABLES), ..base }, "a layout carries at most 256"),
+    ];
+    for (d, limit) in cases {
+        let why = fits_the_wire(&d).unwrap_err();
+        assert!(why.contains(limit), "{why}");
+    }
+}
