@@ -34,6 +34,10 @@ use crate::service::{create_node, resolve_session};
 
 /// How long a remote client may stay silent before its plants are released.
 pub const REMOTE_IDLE: Duration = Duration::from_secs(60);
+/// How often a blocked server started with `--remote` looks at the remote topics.
+pub const REMOTE_POLL: Duration = Duration::from_millis(1);
+/// How long a remote client spins on a response before it sleeps between polls.
+pub const SPIN_BEFORE_SLEEP: Duration = Duration::from_micros(100);
 /// Set in the owner key of a remote client, so it never equals a node id's.
 pub const REMOTE_OWNER_BIT: u128 = 1 << 127;
 
@@ -74,7 +78,9 @@ pub fn topic<T: Debug + ZeroCopySend>(
     node.service_builder(&service_name)
         .publish_subscribe::<T>()
         .enable_safe_overflow(true)
-        .history_size(0)
+        // A subscriber connects to a new publisher lazily; the history hands it what
+        // was sent before (a remote client's first request, a response to it).
+        .history_size(4)
         .subscriber_max_buffer_size(16)
         .max_publishers(16)
         .max_subscribers(16)
@@ -208,7 +214,7 @@ impl RemoteClient {
                     TransportError::Deadline { waited: start.elapsed(), dead_nodes_removed: cleanup.cleanups }.into()
                 );
             }
-            std::thread::yield_now();
+            std::thread::sleep(Duration::from_micros(50));
         }
     }
 
@@ -269,13 +275,20 @@ impl RemoteClient {
                 return Ok(plant.outputs());
             }
             polls = polls.wrapping_add(1);
-            if polls.is_multiple_of(64) && start.elapsed() >= self.deadline {
-                let cleanup = self.node.try_cleanup_dead_nodes();
-                return Err(
-                    TransportError::Deadline { waited: start.elapsed(), dead_nodes_removed: cleanup.cleanups }.into()
-                );
+            if !polls.is_multiple_of(64) {
+                core::hint::spin_loop();
+                continue;
             }
-            core::hint::spin_loop();
+            let waited = start.elapsed();
+            if waited >= self.deadline {
+                let cleanup = self.node.try_cleanup_dead_nodes();
+                return Err(TransportError::Deadline { waited, dead_nodes_removed: cleanup.cleanups }.into());
+            }
+            // Beyond a local round trip the answer comes through a tunnel (milliseconds):
+            // leave the CPU to it.
+            if waited >= SPIN_BEFORE_SLEEP {
+                std::thread::sleep(Duration::from_micros(50));
+            }
         }
     }
 }

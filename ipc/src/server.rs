@@ -36,7 +36,7 @@ use iceoryx2::prelude::*;
 use crate::message::write_sentence;
 use crate::payload::{ControlKind, ControlRequest, ControlResponse, Status, StepKind, StepRequest, StepResponse, Wake};
 use crate::plants::{Limits, PlantTable};
-use crate::remote::{REMOTE_IDLE, REMOTE_OWNER_BIT, RemoteControlResponse, RemotePorts, RemoteStepResponse};
+use crate::remote::{REMOTE_POLL, REMOTE_IDLE, REMOTE_OWNER_BIT, RemoteControlResponse, RemotePorts, RemoteStepResponse};
 use crate::service::{
     ControlServerPort, SERVER_BLOCK_TIMEOUT, StepServerPort, WaitMode, control_service_name, create_node, limits,
     resolve_session, server_wake_name, step_service_name, telemetry_service_name, wake_service_name,
@@ -357,7 +357,10 @@ impl Running {
                 WaitMode::BusyPoll => std::thread::yield_now(),
                 WaitMode::Blocking | WaitMode::Hybrid => {
                     let until_cleanup = options.cleanup_interval.saturating_sub(now - last_cleanup);
-                    let timeout = SERVER_BLOCK_TIMEOUT.min(until_cleanup).max(Duration::from_micros(100));
+                    // Remote requests come without a doorbell: look at their topics every
+                    // millisecond (a tunnel adds milliseconds anyway).
+                    let longest = if options.remote { REMOTE_POLL } else { SERVER_BLOCK_TIMEOUT };
+                    let timeout = longest.min(until_cleanup).max(Duration::from_micros(100));
                     // Events are only a doorbell: drain them all and look at the services.
                     let _ = self.ports.wake_listener.timed_wait(|_| {}, timeout);
                 }

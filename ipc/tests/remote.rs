@@ -123,23 +123,25 @@ fn tunnel_between_two_network_namespaces() {
         .spawn()
         .unwrap();
     let _server = ProcessGuard::of(server);
-    let tunnel_args = |prefix: &str, endpoint: &str, listen: bool| -> Vec<String> {
-        let mut v = vec!["--poll".into(), "1".into(), "--reactive".into()];
-        let _ = prefix;
-        v.push(if listen { "--listen".into() } else { "--connect".into() });
-        v.push(endpoint.into());
-        v
-    };
-    let spawn_tunnel = |ns_name: &str, prefix: &str, listen: bool| {
+    // Each tunnel reads its iceoryx2 configuration (the session's root, its host's
+    // prefix) from ./config/iceoryx2.toml and its zenoh configuration from -z.
+    let root = attitude_ipc::session::session_with_prefix(&prefix_a).unwrap().root;
+    let spawn_tunnel = |ns_name: &str, prefix: &str, zenoh: &str| {
+        let dir = common::unique_path("tunnel", "d");
+        std::fs::create_dir_all(dir.join("config")).unwrap();
+        let iox2 = format!("[global]\nroot-path = \"{}\"\nprefix = \"{prefix}\"\n", root.display());
+        std::fs::write(dir.join("config/iceoryx2.toml"), iox2).unwrap();
+        std::fs::write(dir.join("zenoh.json5"), zenoh).unwrap();
         let mut c = ns.run(ns_name, tunnel.to_str().unwrap());
-        c.args(tunnel_args(prefix, "tcp/10.231.0.1:7447", listen))
-            .env("IOX2_GLOBAL_PREFIX", prefix)
+        c.args(["-z", "zenoh.json5", "--allow", &format!("{service}/*"), "--reactive", "--poll", "1"])
+            .current_dir(&dir)
             .stdout(Stdio::null())
-            .stderr(Stdio::piped());
+            .stderr(Stdio::null());
         ProcessGuard::of(c.spawn().unwrap())
     };
-    let _tunnel_a = spawn_tunnel(&ns.a, &prefix_a, true);
-    let _tunnel_b = spawn_tunnel(&ns.b, &prefix_b, false);
+    let scouting = "scouting: { multicast: { enabled: false } }";
+    let _tunnel_a = spawn_tunnel(&ns.a, &prefix_a, &format!("{{ mode: \"peer\", listen: {{ endpoints: [\"tcp/10.231.0.1:7447\"] }}, {scouting} }}"));
+    let _tunnel_b = spawn_tunnel(&ns.b, &prefix_b, &format!("{{ mode: \"peer\", connect: {{ endpoints: [\"tcp/10.231.0.1:7447\"] }}, {scouting} }}"));
     let options = ClientOptions {
         iox2_prefix: Some(prefix_b.clone()),
         deadline: Duration::from_secs(2),
