@@ -49,11 +49,9 @@ fn summarize(name: impl Into<String>, mut ns: Vec<u64>) -> Summary {
 }
 
 fn unique(tag: &str) -> String {
-    format!(
-        "attitude/bench/{tag}/{}-{}",
-        std::process::id(),
-        std::time::SystemTime::now().elapsed().map_or(0, |d| d.as_nanos())
-    )
+    static N: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    format!("attitude/bench/{tag}/{}-{n}", std::process::id())
 }
 
 // The payloads are #[repr(C)] with only integers, floats and byte arrays and no
