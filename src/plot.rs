@@ -1,6 +1,6 @@
-//! Figures of a trajectory: one panel per group of variables against time, like the
-//! chapter's figures, as a PNG. The font is embedded (DejaVu Sans), so drawing needs
-//! no system fonts.
+//! Figures of a trajectory: one panel per group of variables against time (or against
+//! another variable), like the chapter's figures, as a PNG. The font is embedded
+//! (DejaVu Sans), so drawing needs no system fonts.
 
 use std::path::Path;
 use std::sync::Once;
@@ -23,14 +23,51 @@ pub(crate) fn register_font() {
     });
 }
 
-/// The factor from a variable's SI unit to a display unit, and the label to show.
+/// Display units a panel may ask for: (SI unit, display unit, factor from SI).
+const DISPLAY_UNITS: [(&str, &str, f64); 3] = [("rad", "deg", 180.0 / std::f64::consts::PI), ("rad/s", "deg/s", 180.0 / std::f64::consts::PI), ("m", "km", 1e-3)];
+
+/// The factor from a variable's SI unit to a display unit, and the unit to show.
 fn display_scale(si_unit: &str, display: Option<&str>) -> Result<(f64, String), String> {
-    match (si_unit, display) {
-        (u, None) => Ok((1.0, u.to_string())),
-        ("rad", Some("deg")) | ("rad/s", Some("deg/s")) => Ok((1.0_f64.to_degrees(), display.unwrap_or_default().to_string())),
-        (u, Some(d)) if u == d => Ok((1.0, u.to_string())),
-        (u, Some(d)) => Err(format!("cannot show a variable in {u} as {d}")),
+    match display {
+        None => Ok((1.0, si_unit.to_string())),
+        Some(d) if d == si_unit => Ok((1.0, si_unit.to_string())),
+        Some(d) => DISPLAY_UNITS
+            .iter()
+            .find(|(si, shown, _)| *si == si_unit && *shown == d)
+            .map(|(_, shown, factor)| (*factor, shown.to_string()))
+            .ok_or_else(|| format!("cannot show a variable in {si_unit} as {d}")),
     }
+}
+
+/// One axis's values: a column of the trajectory in a display unit, with its label.
+fn axis(trajectory: &Trajectory, name: &str, display: Option<&str>, rows: &[usize]) -> Result<(Vec<f64>, String), String> {
+    let i = trajectory.column_index(name).ok_or_else(|| format!("no variable {name} in the trajectory"))?;
+    let (scale, unit) = display_scale(&trajectory.columns[i].unit, display)?;
+    Ok((rows.iter().map(|&k| trajectory.rows[k][i] * scale).collect(), unit))
+}
+
+/// The smallest and largest of `values`, padded by 5 % (and never empty).
+fn padded_range<'a>(values: impl Iterator<Item = &'a f64>) -> Result<(f64, f64), String> {
+    let (lo, hi) = values.fold((f64::MAX, f64::MIN), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Err("a plotted value is not finite".to_string());
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0));
+    Ok((lo - pad, hi + pad))
+}
+
+/// The axis text "label (unit)", without the parentheses of a dimensionless unit.
+fn axis_text(label: &str, unit: &str) -> String {
+    if unit == crate::units::DIMENSIONLESS { label.to_string() } else { format!("{label} ({unit})") }
+}
+
+/// (v - v(0)) / |v(0)| of a panel's values: how much a variable changed from the start.
+fn relative_change(name: &str, values: Vec<f64>) -> Result<Vec<f64>, String> {
+    let start = values[0];
+    if start == 0.0 || !start.is_finite() {
+        return Err(format!("{name} starts at {start}, so its relative change cannot be drawn"));
+    }
+    Ok(values.iter().map(|v| (v - start) / start.abs()).collect())
 }
 
 /// Draws `panels` of `trajectory` into a PNG at `path`; `title` heads the figure.
@@ -39,49 +76,69 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
     if panels.is_empty() {
         return Err("the scenario names no variables to plot".to_string());
     }
+    if trajectory.rows.is_empty() {
+        return Err("the trajectory has no rows".to_string());
+    }
     let time = trajectory.column("time").ok_or("the trajectory has no time column")?;
     let height = PANEL_HEIGHT_PX * panels.len() as u32 + 40;
     let root = BitMapBackend::new(path, (PANEL_WIDTH_PX, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
     let areas = root.split_evenly((panels.len(), 1));
-    let (t0, t1) = (time[0], *time.last().unwrap_or(&1.0));
     for (panel, area) in panels.iter().zip(areas.iter()) {
+        let [start, end] = panel.time_range.unwrap_or([time[0], time[time.len() - 1]]);
+        let rows: Vec<usize> = (0..time.len()).filter(|&k| time[k] >= start && time[k] <= end).collect();
+        if rows.is_empty() {
+            return Err(format!("no output time lies in the time range [{start}, {end}] s"));
+        }
+        let (xs, x_text) = match &panel.x {
+            Some(name) => {
+                let (xs, unit) = axis(trajectory, name, panel.x_unit.as_deref(), &rows)?;
+                (xs, axis_text(panel.x_label.as_deref().unwrap_or(name), &unit))
+            }
+            None => (rows.iter().map(|&k| time[k]).collect(), "Time (s)".to_string()),
+        };
         let mut series = Vec::new();
-        let mut unit_label = String::new();
+        let mut unit = String::new();
         for name in &panel.variables {
-            let i = trajectory.column_index(name).ok_or_else(|| format!("no variable {name} in the trajectory"))?;
-            let (scale, label) = display_scale(&trajectory.columns[i].unit, panel.unit.as_deref())?;
-            unit_label = label;
-            series.push((name.clone(), trajectory.rows.iter().map(|r| (r[0], r[i] * scale)).collect::<Vec<_>>()));
+            let (ys, shown) = axis(trajectory, name, panel.unit.as_deref(), &rows)?;
+            let ys = if panel.relative { relative_change(name, ys)? } else { ys };
+            unit = if panel.relative { crate::units::DIMENSIONLESS.to_string() } else { shown };
+            series.push((name.clone(), xs.iter().copied().zip(ys).collect::<Vec<_>>()));
         }
-        let (mut lo, mut hi) = series.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.1)).fold((f64::MAX, f64::MIN), |(lo, hi), v| (lo.min(v), hi.max(v)));
-        if !(lo.is_finite() && hi.is_finite()) {
-            return Err("a plotted value is not finite".to_string());
+        let (x0, x1) = match &panel.x {
+            Some(_) => padded_range(xs.iter())?,
+            None => (xs[0], xs[xs.len() - 1].max(xs[0] + 1e-9)),
+        };
+        let (lo, hi) = padded_range(series.iter().flat_map(|(_, pts)| pts.iter().map(|p| &p.1)))?;
+        let mut label = panel.label.clone().unwrap_or_else(|| panel.variables.join(", "));
+        if panel.relative {
+            label.push_str(", change relative to the start");
         }
-        let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0));
-        lo -= pad;
-        hi += pad;
         let mut chart = ChartBuilder::on(area)
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(80)
-            .build_cartesian_2d(t0..t1, lo..hi)
+            .build_cartesian_2d(x0..x1, lo..hi)
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
-            .x_desc("Time (s)")
-            .y_desc(format!("({unit_label})"))
+            .x_desc(x_text)
+            .y_label_formatter(&|v| tick_label(*v, lo, hi))
+            .y_desc(axis_text(&label, &unit))
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(|e| e.to_string())?;
         for (k, (name, pts)) in series.into_iter().enumerate() {
             let color = COLORS[k % COLORS.len()];
-            chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                .map_err(|e| e.to_string())?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            let pixels: Vec<(i32, i32)> = pts.iter().map(|p| chart.backend_coord(p)).collect();
+            let runs = smooth_runs(&pixels);
+            for (r, run) in runs.iter().enumerate() {
+                let drawn = chart.draw_series(LineSeries::new(pts[run.clone()].iter().copied(), color.stroke_width(2))).map_err(|e| e.to_string())?;
+                if r == 0 {
+                    drawn.label(name.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                }
+            }
         }
         chart
             .configure_series_labels()
@@ -93,4 +150,70 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
     }
     root.present().map_err(|e| e.to_string())?;
     Ok(())
+}
+
+/// A y tick label with as many digits as ticks about a tenth of `lo..hi` apart need
+/// (more if the tick itself has them), in scientific notation for very small or very
+/// large values, so that a panel of relative changes near 1e-5 does not read "-0.0" on
+/// every tick.
+fn tick_label(v: f64, lo: f64, hi: f64) -> String {
+    let step = ((hi - lo) / 10.0).abs().max(f64::MIN_POSITIVE);
+    if v.abs() <= 1e-6 * step {
+        return "0".to_string();
+    }
+    let magnitude = lo.abs().max(hi.abs());
+    let scientific = magnitude > 0.0 && !(1e-3..1e6).contains(&magnitude);
+    let first = if scientific { magnitude.log10().floor() - step.log10().floor() } else { -step.log10().floor() };
+    let label = |digits: usize| if scientific { format!("{v:.digits$e}") } else { format!("{v:.digits$}") };
+    let first = first.clamp(0.0, 12.0) as usize;
+    (first..=12).map(label).find(|s| s.parse::<f64>().is_ok_and(|p| (p - v).abs() <= 1e-6 * step)).unwrap_or_else(|| label(12))
+}
+
+/// Index ranges of a polyline (in pixels) that turn by at most 90 degrees at every
+/// vertex, overlapping by one point. A line wider than one pixel is drawn as a
+/// polygon with mitred joins, and a sharper turn (a fast oscillation sampled a few
+/// times per pixel) would mitre into a spike far outside the panel.
+fn smooth_runs(pixels: &[(i32, i32)]) -> Vec<std::ops::Range<usize>> {
+    let mut runs = Vec::new();
+    let mut start = 0;
+    let mut previous: Option<(i64, i64)> = None;
+    for i in 1..pixels.len() {
+        let step = (i64::from(pixels[i].0 - pixels[i - 1].0), i64::from(pixels[i].1 - pixels[i - 1].1));
+        if step == (0, 0) {
+            continue;
+        }
+        if let Some(p) = previous
+            && p.0 * step.0 + p.1 * step.1 < 0
+        {
+            runs.push(start..i);
+            start = i - 1;
+        }
+        previous = Some(step);
+    }
+    runs.push(start..pixels.len());
+    runs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{smooth_runs, tick_label};
+
+    #[test]
+    fn tick_labels_show_the_digits_the_range_needs() {
+        assert_eq!(tick_label(15126.2, 15126.05, 15126.25), "15126.20");
+        assert_eq!(tick_label(-1.2e-5, -1.4e-5, 1e-6), "-1.2e-5");
+        assert_eq!(tick_label(40.0, 0.0, 45.0), "40");
+        assert_eq!(tick_label(0.25, 0.0, 0.5), "0.25");
+        assert_eq!(tick_label(2.5, 0.0, 25.0), "2.5");
+        assert_eq!(tick_label(3.4e-21, -1.4e-5, 1e-6), "0");
+    }
+
+    #[test]
+    fn a_polyline_breaks_where_it_turns_back() {
+        // Right, right, then back left: two runs sharing the turning point.
+        assert_eq!(smooth_runs(&[(0, 0), (5, 0), (10, 1), (4, 1)]), vec![0..3, 2..4]);
+        // A right-angle turn and repeated points do not break it.
+        assert_eq!(smooth_runs(&[(0, 0), (5, 0), (5, 0), (5, 5)]), vec![0..4]);
+        assert_eq!(smooth_runs(&[(0, 0)]), vec![0..1]);
+    }
 }

@@ -10,8 +10,8 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::inertia::{check_tensor, tensor};
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, euler313_from_dcm, euler321_from_dcm, normalize_quaternion, principal_angle, quaternion_derivative};
-use crate::models::shared::mat_vec;
-use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::models::shared::{PrincipalForm, euler_rate, norm};
 use crate::scalar::{Scalar, c};
 
 /// The rigid spacecraft model (S1 of the catalog).
@@ -29,16 +29,6 @@ pub struct RigidSpacecraftData {
     /// diagonal (the body axes are principal axes), which a step evaluates with a
     /// third of the arithmetic of the full tensor.
     pub principal: Option<PrincipalForm>,
-}
-
-/// Euler's equations about principal axes (eq. 13.32) with torque:
-/// dω_x/dt = M_x / J_xx + (J_yy − J_zz)/J_xx ω_y ω_z, and cyclically.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PrincipalForm {
-    /// 1/J_xx, 1/J_yy, 1/J_zz [1/(kg m^2)].
-    pub inverse: [f64; 3],
-    /// (J_yy − J_zz)/J_xx, (J_zz − J_xx)/J_yy, (J_xx − J_yy)/J_zz [1].
-    pub coupling: [f64; 3],
 }
 
 crate::declare_model! {
@@ -85,6 +75,7 @@ crate::declare_model! {
         H_y = Variable::real("N.m.s", 0.0, "Angular momentum J w, body y component"),
         H_z = Variable::real("N.m.s", 0.0, "Angular momentum J w, body z component"),
         H_norm = Variable::real("N.m.s", 0.0, "Magnitude of the angular momentum"),
+        omega_xy = Variable::real("rad/s", 0.0, "Transverse body rate sqrt(omega_x^2 + omega_y^2): the precession rate of Figs. 13.6 and 13.8"),
         H_ref_x = Variable::real("N.m.s", 0.0, "Angular momentum in reference-frame components, X (constant without torque)"),
         H_ref_y = Variable::real("N.m.s", 0.0, "Angular momentum in reference-frame components, Y (constant without torque)"),
         H_ref_z = Variable::real("N.m.s", 0.0, "Angular momentum in reference-frame components, Z (constant without torque)"),
@@ -98,12 +89,7 @@ impl Model for RigidSpacecraft {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
         check_tensor(&j).map_err(ParameterError)?;
         let j_inv = j.try_inverse().ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
-        let diagonal = p.J_xy == 0.0 && p.J_xz == 0.0 && p.J_yz == 0.0;
-        let principal = diagonal.then(|| PrincipalForm {
-            inverse: [1.0 / p.J_xx, 1.0 / p.J_yy, 1.0 / p.J_zz],
-            coupling: [(p.J_yy - p.J_zz) / p.J_xx, (p.J_zz - p.J_xx) / p.J_yy, (p.J_xx - p.J_yy) / p.J_zz],
-        });
-        Ok(RigidSpacecraftData { j, j_inv, principal })
+        Ok(RigidSpacecraftData { j, j_inv, principal: PrincipalForm::of(&j) })
     }
 
     fn derivatives<S: Scalar>(&self, d: &RigidSpacecraftData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
@@ -111,13 +97,7 @@ impl Model for RigidSpacecraft {
         let (x, u, dx) = (&x[..state::COUNT], &u[..input::COUNT], &mut dx[..state::COUNT]);
         let w = Vector3::new(x[state::omega_x], x[state::omega_y], x[state::omega_z]);
         let m = Vector3::new(u[input::M_x], u[input::M_y], u[input::M_z]);
-        let dw = match &d.principal {
-            Some(p) => {
-                let (inv, k) = (p.inverse.map(c::<S>), p.coupling.map(c::<S>));
-                Vector3::new(m.x * inv[0] + k[0] * w.y * w.z, m.y * inv[1] + k[1] * w.z * w.x, m.z * inv[2] + k[2] * w.x * w.y)
-            }
-            None => mat_vec(&d.j_inv, &(m - w.cross(&mat_vec(&d.j, &w)))),
-        };
+        let dw = euler_rate(&d.j, &d.j_inv, d.principal.as_ref(), &m, &w);
         let dq = quaternion_derivative(&quaternion(x), &w);
         dx[state::omega_x] = dw.x;
         dx[state::omega_y] = dw.y;
@@ -141,7 +121,8 @@ impl Model for RigidSpacecraft {
         y[output::beta_z] = dcm[(2, 2)].clamp(-one, one).acos();
         y[output::T_rot] = w.dot(&h) * c::<S>(0.5);
         y[output::H_x..=output::H_z].copy_from_slice(h.as_slice());
-        y[output::H_norm] = h.norm();
+        y[output::H_norm] = norm(&h);
+        y[output::omega_xy] = norm(&Vector3::new(w.x, w.y, S::zero()));
         y[output::H_ref_x..=output::H_ref_z].copy_from_slice(h_ref.as_slice());
     }
 
@@ -151,6 +132,16 @@ impl Model for RigidSpacecraft {
 
     fn check_state(&self, x: &[f64]) -> Result<(), String> {
         check_quaternion(&x[state::q1..=state::q4])
+    }
+
+    /// "nutation" for an oscillatory mode carried by the body rates: about a steady
+    /// spin the rates, linearised alone (the attitude held), have one such pair at
+    /// the nutation frequency (a real pair instead for a spin about the intermediate
+    /// axis, which is left unnamed, as is the zero eigenvalue along the spin axis).
+    fn mode_name(&self, _data: &RigidSpacecraftData, mode: &ModeShape) -> Option<&'static str> {
+        let oscillatory = mode.im > 1e-9 * mode.re.abs().max(mode.im);
+        let rates = mode.participation.get(state::omega_x..=state::omega_z)?.iter().fold(0.0_f64, |a, v| a.max(*v));
+        (oscillatory && rates >= 1.0 - 1e-12).then_some("nutation")
     }
 }
 

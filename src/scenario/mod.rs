@@ -7,6 +7,7 @@
 //! stop_time = 10.0          # s
 //! output_interval = 0.01    # s
 //! tolerance = 1e-10         # optional relative tolerance (DP5(4))
+//! mode_states = ["u", "alpha"]  # optional: the states `attitude modes` linearises (default all)
 //! # integrator = { method = "rk4", max_step = 0.001 }   # optional
 //! [parameters]             # Real, Integer (n_wheels = 2) or Boolean (true/false)
 //! J_xx = 400.0
@@ -20,7 +21,13 @@
 //! M_x = 1000.0
 //! [[plot]]                  # panels of `attitude run --plot`
 //! variables = ["omega_x", "omega_y", "omega_z"]
-//! unit = "deg/s"            # optional display unit: deg or deg/s for angles and rates
+//! unit = "deg/s"            # optional display unit: deg or deg/s for angles and rates, km for lengths
+//! label = "Body rate"       # optional text of the vertical axis
+//! time_range = [0.0, 2.0]   # optional: only this part of the run (s)
+//! # x = "h"                 # optional: against this variable instead of time (x_unit, x_label)
+//! [[plot]]
+//! variables = ["T_rot", "H_norm"]
+//! relative = true           # optional: (v - v(0)) / |v(0)| instead of v
 //! ```
 //!
 //! An input keeps its value until a later entry names it; each `at` is an exact
@@ -89,10 +96,25 @@ struct InputEntry {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PlotPanel {
-    /// Variables drawn against time.
+    /// Variables drawn against time (or against `x`).
     pub variables: Vec<String>,
-    /// Display unit: `deg` or `deg/s` converts from radians; absent keeps SI.
+    /// Display unit: `deg` or `deg/s` converts from radians, `km` from metres; absent keeps SI.
     pub unit: Option<String>,
+    /// Draw each variable's change relative to its start, (v - v(0)) / |v(0)|, so that
+    /// quantities of different units share a panel (an energy that falls beside an
+    /// angular momentum that stays).
+    #[serde(default)]
+    pub relative: bool,
+    /// Text of the vertical axis, before the unit (the variable names when absent).
+    pub label: Option<String>,
+    /// The variable of the horizontal axis, when it is not time (a speed against altitude).
+    pub x: Option<String>,
+    /// Display unit of `x`, as `unit`.
+    pub x_unit: Option<String>,
+    /// Text of the horizontal axis, before its unit (the name of `x` when absent).
+    pub x_label: Option<String>,
+    /// Draws only the rows with time in [start, end] [s] (a short transient of a long run).
+    pub time_range: Option<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -116,6 +138,8 @@ struct ScenarioFile {
     inputs: Vec<InputEntry>,
     #[serde(default)]
     plot: Vec<PlotPanel>,
+    #[serde(default)]
+    mode_states: Vec<String>,
 }
 
 /// A breakpoint of the input schedule: from `time` on, input `index` is `value`.
@@ -160,6 +184,9 @@ pub struct Scenario {
     pub method: Method,
     /// Figure panels.
     pub plot: Vec<PlotPanel>,
+    /// The states `attitude modes` linearises when it is given none (all when empty):
+    /// the others, such as a position that moves in steady flight, are held.
+    pub mode_states: Vec<String>,
 }
 
 /// A conversion from Euler angles (psi, theta, phi) [rad] to a quaternion.
@@ -275,10 +302,20 @@ impl Scenario {
             },
         };
         for panel in &file.plot {
-            for v in &panel.variables {
+            for v in panel.variables.iter().chain(&panel.x) {
                 if v != "time" && d.find(v).is_none() {
                     return Err(ScenarioError::Invalid(format!("plot variable {v} is not a variable of {}", d.name)));
                 }
+            }
+            if let Some([start, end]) = panel.time_range
+                && !(start.is_finite() && end.is_finite() && start < end)
+            {
+                return Err(ScenarioError::Invalid(format!("a plot's time_range [{start}, {end}] is not an interval")));
+            }
+        }
+        for name in &file.mode_states {
+            if !matches!(d.find(name), Some((VariableGroup::State, _))) {
+                return Err(ScenarioError::Invalid(format!("mode_states names {name}, which is not a state of {}", d.name)));
             }
         }
         Ok(Scenario {
@@ -295,6 +332,7 @@ impl Scenario {
             output_interval,
             method,
             plot: file.plot,
+            mode_states: file.mode_states,
         })
     }
 

@@ -2,6 +2,10 @@
 #![allow(dead_code)]
 
 pub mod elliptic;
+pub mod extrapolation;
+pub mod flight;
+pub mod modes;
+pub mod reference;
 
 use attitude::integrator::Method;
 use attitude::models::create_plant;
