@@ -191,8 +191,14 @@ fn several_clients_with_several_plants_interleaved_match_in_process() {
                 let specs: Vec<(&str, Vec<(&str, f64)>)> = CATALOG
                     .iter()
                     .map(|e| {
-                        let p = &e.description.parameters[0];
-                        (e.description.name, vec![(p.name, p.start * (1.0 + 0.01 * c as f64))])
+                        // A Real parameter nudged by 1 % per client, where the nudge stays
+                        // admissible (Integer and Boolean ones keep their values).
+                        let nudged = e.description.parameters.iter().find_map(|p| {
+                            let v = p.start * (1.0 + 0.01 * c as f64);
+                            (p.ty == attitude::model::VariableType::Real && p.start != 0.0 && p.check_value(v).is_ok())
+                                .then_some((p.name, v))
+                        });
+                        (e.description.name, nudged.into_iter().collect())
                     })
                     .collect();
                 let mut remote: Vec<PlantHandle> = specs
