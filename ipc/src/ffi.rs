@@ -186,6 +186,9 @@ pub unsafe extern "C" fn attitude_client_connect(
     out: *mut *mut attitude_client,
     err: *mut attitude_error,
 ) -> c_int {
+    // iceoryx2 warns on every start that no config file exists; show only errors
+    // unless IOX2_LOG_LEVEL asks for more.
+    iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     guarded(err, || {
         require!(err, !out.is_null(), "The output pointer is NULL");
         // SAFETY: checked; the caller passes a valid pointer.

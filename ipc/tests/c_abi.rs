@@ -169,6 +169,52 @@ fn the_c_attitude_controller_closes_its_loop() {
     }
 }
 
+/// The last line's first number after `prefix`.
+fn final_number(stdout: &str, prefix: &str) -> f64 {
+    let last = stdout.lines().last().unwrap();
+    last.strip_prefix(prefix).unwrap_or_else(|| panic!("{last}")).split(' ').next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn the_c_controller_closes_a_reaction_wheel_attitude_loop() {
+    let exe = compile("gcc", &[&ipc_dir().join("examples/c/attitude_controller.c")], "attitude_controller", &["-lattitude_ipc", "-lm"]);
+    let service = unique_service("c-wheels");
+    let _server = ProcessGuard::server(&service);
+    // Wheel motor torques react on the body with the opposite sign; a 2-degree slew at
+    // a bandwidth the wheels' momentum (0.05 kg.m2 x 600 rad/s) can hold.
+    let out = Command::new(&exe)
+        .args(["--service", &service, "--model", "ReactionWheelSpacecraft", "--torque", "u_1,u_2,u_3", "--torque-sign", "-1"])
+        .args(["--angles", "1,2,1", "--wn", "0.05", "--zeta", "1", "--step", "0.1", "--duration", "600", "--wait", "hybrid"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    // From 0.035 rad to well under a tenth of it.
+    let error = final_number(&stdout, "final attitude error: ");
+    assert!(error < 2e-3, "{stdout}");
+}
+
+#[test]
+fn the_cpp_pitch_damper_damps_the_aircraft_pitch_rate() {
+    let exe = compile("g++", &[&ipc_dir().join("examples/cpp/pitch_damper.cpp")], "pitch_damper", &["-std=c++17", "-lattitude_ipc"]);
+    let service = unique_service("cpp-aircraft");
+    let _server = ProcessGuard::server(&service);
+    // The elevator moves the nose only with an elevator derivative (the chapter's
+    // examples give none): Cm_de = -1 /rad. delta_e = +K Q then opposes the rate.
+    let run = |gain: &str| {
+        let out = Command::new(&exe)
+            .args(["--service", &service, "--model", "AircraftLongitudinal", "--rate", "Q", "--control", "delta_e"])
+            .args(["--gain", gain, "--set", "Cm_de=-1.0", "--initial-rate", "0.05", "--duration", "3"])
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+        assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+        final_number(&stdout, "final pitch rate: ").abs()
+    };
+    let (free, damped) = (run("0"), run("-1"));
+    assert!(damped < 0.5 * free, "damped {damped} rad/s, free {free} rad/s");
+}
+
 #[test]
 fn the_cpp_pitch_damper_closes_its_loop() {
     let exe = compile(

@@ -8,11 +8,15 @@
  * quaternion q1..q4 (reference to body, scalar last) and the inertia entries J_xx..
  * J_yz [kg.m2] (read from the plant's start values; missing products count as 0).
  *
- * It slews from 3-1-3 Euler angles (40, 60, 30) deg at rest to the reference
- * attitude and prints, as its last line,
+ * It slews from 3-1-3 Euler angles (--angles, default 40, 60, 30 deg) at rest to the
+ * reference attitude and prints, as its last line,
  *   final attitude error: E rad, steps: N, rtt p50: A us, p99: B us
  * Options: --service S --prefix P --model M --torque A,B,C --torque-sign S
- *          --duration S --step S --wn W --zeta Z --wait busy|blocking|hybrid
+ *          --angles PSI,THETA,PHI --duration S --step S --wn W --zeta Z
+ *          --wait busy|blocking|hybrid
+ * On ReactionWheelSpacecraft: --torque u_1,u_2,u_3 --torque-sign -1 (a motor torque on
+ * a wheel acts on the body with the opposite sign; the default wheels lie along the
+ * body axes), with a small slew and a low bandwidth the wheels' momentum can hold.
  */
 #include <math.h>
 #include <stdio.h>
@@ -53,6 +57,7 @@ int main(int argc, char **argv) {
     const char *service = "attitude/plant", *prefix = NULL, *model = "RigidSpacecraft";
     char torque_names[256] = "M_x,M_y,M_z";
     double torque_sign = 1.0, duration = 20.0, h = 0.01, wn = 0.6, zeta = 0.9;
+    double angles_deg[3] = {40, 60, 30};
     int wait = ATTITUDE_WAIT_BUSY_POLL;
     for (int i = 1; i + 1 < argc; i += 2) {
         const char *k = argv[i], *v = argv[i + 1];
@@ -65,6 +70,7 @@ int main(int argc, char **argv) {
         else if (!strcmp(k, "--step")) h = atof(v);
         else if (!strcmp(k, "--wn")) wn = atof(v);
         else if (!strcmp(k, "--zeta")) zeta = atof(v);
+        else if (!strcmp(k, "--angles")) sscanf(v, "%lf,%lf,%lf", &angles_deg[0], &angles_deg[1], &angles_deg[2]);
         else if (!strcmp(k, "--wait")) wait = !strcmp(v, "blocking") ? ATTITUDE_WAIT_BLOCKING : !strcmp(v, "hybrid") ? ATTITUDE_WAIT_HYBRID : ATTITUDE_WAIT_BUSY_POLL;
         else {
             fprintf(stderr, "attitude_controller: unknown option %s.\n", k);
@@ -88,8 +94,8 @@ int main(int argc, char **argv) {
         return 1;
     }
 
-    /* Start at rest at 3-1-3 Euler angles (40, 60, 30) deg. */
-    const double d2r = M_PI / 180.0, psi = 40 * d2r, theta = 60 * d2r, phi = 30 * d2r;
+    /* Start at rest at 3-1-3 Euler angles (--angles, default 40, 60, 30 deg). */
+    const double d2r = M_PI / 180.0, psi = angles_deg[0] * d2r, theta = angles_deg[1] * d2r, phi = angles_deg[2] * d2r;
     double q0[4] = {sin(theta / 2) * cos((psi - phi) / 2), sin(theta / 2) * sin((psi - phi) / 2),
                     cos(theta / 2) * sin((psi + phi) / 2), cos(theta / 2) * cos((psi + phi) / 2)};
     attitude_named_value init[7] = {{"omega_x", 0}, {"omega_y", 0}, {"omega_z", 0}, {"q1", q0[0]},
