@@ -177,7 +177,7 @@ fn final_number(stdout: &str, prefix: &str) -> f64 {
 
 #[test]
 fn the_c_controller_closes_a_reaction_wheel_attitude_loop() {
-    let exe = compile("gcc", &[&ipc_dir().join("examples/c/attitude_controller.c")], "attitude_controller", &["-lattitude_ipc", "-lm"]);
+    let exe = compile("gcc", &[&ipc_dir().join("examples/c/attitude_controller.c")], "attitude_controller_wheels", &["-lattitude_ipc", "-lm"]);
     let service = unique_service("c-wheels");
     let _server = ProcessGuard::server(&service);
     // Wheel motor torques react on the body with the opposite sign; a 2-degree slew at
@@ -196,7 +196,7 @@ fn the_c_controller_closes_a_reaction_wheel_attitude_loop() {
 
 #[test]
 fn the_cpp_pitch_damper_damps_the_aircraft_pitch_rate() {
-    let exe = compile("g++", &[&ipc_dir().join("examples/cpp/pitch_damper.cpp")], "pitch_damper", &["-std=c++17", "-lattitude_ipc"]);
+    let exe = compile("g++", &[&ipc_dir().join("examples/cpp/pitch_damper.cpp")], "pitch_damper_aircraft", &["-std=c++17", "-lattitude_ipc"]);
     let service = unique_service("cpp-aircraft");
     let _server = ProcessGuard::server(&service);
     // The elevator moves the nose only with an elevator derivative (the chapter's
