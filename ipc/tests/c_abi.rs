@@ -151,7 +151,7 @@ fn the_c_attitude_controller_closes_its_loop() {
     let exe = compile(
         "gcc",
         &[&ipc_dir().join("examples/c/attitude_controller.c")],
-        "attitude_controller",
+        "attitude_controller_rigid",
         &["-lattitude_ipc", "-lm"],
     );
     let service = unique_service("c-loop");
@@ -177,14 +177,41 @@ fn final_number(stdout: &str, prefix: &str) -> f64 {
 
 #[test]
 fn the_c_controller_closes_a_reaction_wheel_attitude_loop() {
-    let exe = compile("gcc", &[&ipc_dir().join("examples/c/attitude_controller.c")], "attitude_controller_wheels", &["-lattitude_ipc", "-lm"]);
+    let exe = compile(
+        "gcc",
+        &[&ipc_dir().join("examples/c/attitude_controller.c")],
+        "attitude_controller_wheels",
+        &["-lattitude_ipc", "-lm"],
+    );
     let service = unique_service("c-wheels");
     let _server = ProcessGuard::server(&service);
     // Wheel motor torques react on the body with the opposite sign; a 2-degree slew at
     // a bandwidth the wheels' momentum (0.05 kg.m2 x 600 rad/s) can hold.
     let out = Command::new(&exe)
-        .args(["--service", &service, "--model", "ReactionWheelSpacecraft", "--torque", "u_1,u_2,u_3", "--torque-sign", "-1"])
-        .args(["--angles", "1,2,1", "--wn", "0.05", "--zeta", "1", "--step", "0.1", "--duration", "600", "--wait", "hybrid"])
+        .args([
+            "--service",
+            &service,
+            "--model",
+            "ReactionWheelSpacecraft",
+            "--torque",
+            "u_1,u_2,u_3",
+            "--torque-sign",
+            "-1",
+        ])
+        .args([
+            "--angles",
+            "1,2,1",
+            "--wn",
+            "0.05",
+            "--zeta",
+            "1",
+            "--step",
+            "0.1",
+            "--duration",
+            "600",
+            "--wait",
+            "hybrid",
+        ])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -196,7 +223,12 @@ fn the_c_controller_closes_a_reaction_wheel_attitude_loop() {
 
 #[test]
 fn the_cpp_pitch_damper_damps_the_aircraft_pitch_rate() {
-    let exe = compile("g++", &[&ipc_dir().join("examples/cpp/pitch_damper.cpp")], "pitch_damper_aircraft", &["-std=c++17", "-lattitude_ipc"]);
+    let exe = compile(
+        "g++",
+        &[&ipc_dir().join("examples/cpp/pitch_damper.cpp")],
+        "pitch_damper_aircraft",
+        &["-std=c++17", "-lattitude_ipc"],
+    );
     let service = unique_service("cpp-aircraft");
     let _server = ProcessGuard::server(&service);
     // The elevator moves the nose only with an elevator derivative (the chapter's
@@ -220,7 +252,7 @@ fn the_cpp_pitch_damper_closes_its_loop() {
     let exe = compile(
         "g++",
         &[&ipc_dir().join("examples/cpp/pitch_damper.cpp")],
-        "pitch_damper",
+        "pitch_damper_rigid",
         &["-std=c++17", "-lattitude_ipc"],
     );
     let service = unique_service("cpp-loop");
