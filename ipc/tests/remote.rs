@@ -126,12 +126,14 @@ fn tunnel_between_two_network_namespaces() {
     // Each tunnel reads its iceoryx2 configuration (the session's root, its host's
     // prefix) from ./config/iceoryx2.toml and its zenoh configuration from -z.
     let root = attitude_ipc::session::session_with_prefix(&prefix_a).unwrap().root;
+    let dirs = RemovedOnDrop(std::cell::RefCell::new(Vec::new()));
     let spawn_tunnel = |ns_name: &str, prefix: &str, zenoh: &str| {
         let dir = common::unique_path("tunnel", "d");
         std::fs::create_dir_all(dir.join("config")).unwrap();
         let iox2 = format!("[global]\nroot-path = \"{}\"\nprefix = \"{prefix}\"\n", root.display());
         std::fs::write(dir.join("config/iceoryx2.toml"), iox2).unwrap();
         std::fs::write(dir.join("zenoh.json5"), zenoh).unwrap();
+        dirs.0.borrow_mut().push(dir.clone());
         let mut c = ns.run(ns_name, tunnel.to_str().unwrap());
         c.args(["-z", "zenoh.json5", "--allow", &format!("{service}/*"), "--reactive", "--poll", "1"])
             .current_dir(&dir)
@@ -177,4 +179,15 @@ fn tunnel_between_two_network_namespaces() {
     drop(client);
     remove_prefix_leftovers(&prefix_a);
     remove_prefix_leftovers(&prefix_b);
+}
+
+/// Directories removed when the test ends, also when it fails.
+struct RemovedOnDrop(std::cell::RefCell<Vec<PathBuf>>);
+
+impl Drop for RemovedOnDrop {
+    fn drop(&mut self) {
+        for d in self.0.borrow().iter() {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
 }
