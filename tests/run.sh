@@ -1,18 +1,25 @@
 #!/usr/bin/env bash
 # Runs every test of the project, as CI does: builds the whole workspace (the FMU
 # shared library and the plant-server binaries are used by the tests as an importer
-# or a controller would), installs the FMI importers the tests drive into a venv
+# or a controller would), installs into a venv the FMI importers the tests drive
 # (FMPy, with SciPy for its cross-check validation, and libcosimpy, the Open
-# Simulation Platform's libcosim), then runs `cargo test`. Needs only the Rust
-# toolchain, gcc, g++ and Python 3.
+# Simulation Platform's libcosim) and the plant server's Python client (iceoryx2, the
+# same 0.10.0 release as the Rust crate) with matplotlib for its example plot, then
+# runs `cargo test`; tests compile C and C++ importers and examples with gcc and g++.
+# Needs only the Rust toolchain, gcc/g++ and Python 3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+# The plant server's C++ example needs g++ (CI images may ship only gcc).
+if ! command -v g++ >/dev/null 2>&1; then
+    apt-get update -qq && apt-get install -y -qq g++ >/dev/null
+fi
 
 venv="$PWD/target/venv"
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "fmpy==0.3.32" "libcosimpy==0.0.6" scipy
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "fmpy==0.3.32" "libcosimpy==0.0.6" scipy "iceoryx2==0.10.0" "matplotlib==3.11.2"
 export ATTITUDE_PYTHON="$venv/bin/python"
 
 cargo build --release --workspace --all-targets
