@@ -118,7 +118,7 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
         let mut chart = ChartBuilder::on(area)
             .margin(12)
             .x_label_area_size(40)
-            .y_label_area_size(80)
+            .y_label_area_size(110)
             .build_cartesian_2d(x0..x1, lo..hi)
             .map_err(|e| e.to_string())?;
         chart
