@@ -6,6 +6,8 @@
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
+use crate::format::Short;
+
 /// The six independent entries of a symmetric inertia tensor, as a matrix [kg m^2].
 pub fn tensor(j_xx: f64, j_yy: f64, j_zz: f64, j_xy: f64, j_xz: f64, j_yz: f64) -> Matrix3<f64> {
     Matrix3::new(j_xx, j_xy, j_xz, j_xy, j_yy, j_yz, j_xz, j_yz, j_zz)
@@ -66,8 +68,10 @@ pub fn check_tensor(j: &Matrix3<f64>) -> Result<(), String> {
     let moments = principal_axes(j).moments;
     if moments[0] <= 0.0 {
         return Err(format!(
-            "the inertia tensor is not positive definite: its principal moments are {:.6e}, {:.6e}, {:.6e} kg m^2",
-            moments[0], moments[1], moments[2]
+            "the inertia tensor is not positive definite: its principal moments are {}, {}, {} kg m^2",
+            Short(moments[0]),
+            Short(moments[1]),
+            Short(moments[2])
         ));
     }
     Ok(())

@@ -8,6 +8,7 @@ use std::sync::Once;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+use crate::format::Short;
 use crate::scenario::{PlotPanel, Trajectory};
 
 const PANEL_WIDTH_PX: u32 = 1000;
@@ -65,7 +66,7 @@ fn axis_text(label: &str, unit: &str) -> String {
 fn relative_change(name: &str, values: Vec<f64>) -> Result<Vec<f64>, String> {
     let start = values[0];
     if start == 0.0 || !start.is_finite() {
-        return Err(format!("{name} starts at {start}, so its relative change cannot be drawn"));
+        return Err(format!("{name} starts at {}, so its relative change cannot be drawn", Short(start)));
     }
     Ok(values.iter().map(|v| (v - start) / start.abs()).collect())
 }
@@ -89,7 +90,7 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
         let [start, end] = panel.time_range.unwrap_or([time[0], time[time.len() - 1]]);
         let rows: Vec<usize> = (0..time.len()).filter(|&k| time[k] >= start && time[k] <= end).collect();
         if rows.is_empty() {
-            return Err(format!("no output time lies in the time range [{start}, {end}] s"));
+            return Err(format!("no output time lies in the time range [{}, {}] s", Short(start), Short(end)));
         }
         let (xs, x_text) = match &panel.x {
             Some(name) => {

@@ -13,6 +13,8 @@ mod rk4;
 pub use dopri5::{Dopri5, Dopri5Memory, Dopri5Workspace, dopri5_step};
 pub use rk4::{Rk4, rk4_step};
 
+use crate::format::Short;
+
 /// Which integrator a simulator uses, with its settings.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Method {
@@ -34,13 +36,13 @@ pub enum Method {
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum IntegrationError {
     /// The right-hand side returned a value that is not finite.
-    #[error("the derivative is not finite at t = {time} s")]
+    #[error("the derivative is not finite at t = {} s", Short(*time))]
     NonFiniteDerivative {
         /// Time of the evaluation [s].
         time: f64,
     },
     /// The step size fell below what the time resolution allows.
-    #[error("the step size {step} s at t = {time} s is too small for the tolerance")]
+    #[error("the step size {} s at t = {} s is too small for the tolerance", Short(*step), Short(*time))]
     StepSizeUnderflow {
         /// Time at which it happened [s].
         time: f64,
@@ -48,7 +50,7 @@ pub enum IntegrationError {
         step: f64,
     },
     /// More internal steps were needed than allowed in one advance.
-    #[error("more than {max_steps} internal steps were needed before t = {time} s")]
+    #[error("more than {max_steps} internal steps were needed before t = {} s", Short(*time))]
     TooManySteps {
         /// Time reached [s].
         time: f64,

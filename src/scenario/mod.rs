@@ -49,6 +49,7 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
+use crate::format::Short;
 use crate::integrator::Method;
 use crate::kinematics::{quaternion_from_euler313, quaternion_from_euler321};
 use crate::model::VariableGroup;
@@ -200,11 +201,11 @@ fn toml_number(value: &toml::Value) -> Option<f64> {
 /// `value` checked against variable `name` of `d`: a sentence if it cannot take it.
 fn checked(d: &crate::model::ModelDescription, group: VariableGroup, index: usize, value: f64) -> Result<f64, ScenarioError> {
     let v = &d.group(group)[index];
-    v.check_value(value).map(|()| value).map_err(|e| ScenarioError::Invalid(format!("the value {} for {} is {e}", crate::format::Short(value), v.name)))
+    v.check_value(value).map(|()| value).map_err(|e| ScenarioError::Invalid(format!("the value {} for {} is {e}", Short(value), v.name)))
 }
 
 fn positive(name: &str, value: f64) -> Result<f64, ScenarioError> {
-    if value.is_finite() && value > 0.0 { Ok(value) } else { Err(ScenarioError::Invalid(format!("{name} must be a positive finite number but is {value}"))) }
+    if value.is_finite() && value > 0.0 { Ok(value) } else { Err(ScenarioError::Invalid(format!("{name} must be a positive finite number but is {}", Short(value)))) }
 }
 
 fn euler_angles(key: &str, value: &toml::Value) -> Result<[f64; 3], ScenarioError> {
@@ -277,7 +278,7 @@ impl Scenario {
         let mut schedule = Vec::new();
         for entry in &file.inputs {
             if !(entry.at.is_finite() && entry.at >= 0.0) {
-                return Err(ScenarioError::Invalid(format!("an input entry has at = {}, which is not a time >= 0", entry.at)));
+                return Err(ScenarioError::Invalid(format!("an input entry has at = {}, which is not a time >= 0", Short(entry.at))));
             }
             for (name, value) in &entry.values {
                 match d.find(name) {
@@ -310,7 +311,7 @@ impl Scenario {
             if let Some([start, end]) = panel.time_range
                 && !(start.is_finite() && end.is_finite() && start < end)
             {
-                return Err(ScenarioError::Invalid(format!("a plot's time_range [{start}, {end}] is not an interval")));
+                return Err(ScenarioError::Invalid(format!("a plot's time_range [{}, {}] is not an interval", Short(start), Short(end))));
             }
         }
         for name in &file.mode_states {

@@ -6,6 +6,7 @@ pub mod extrapolation;
 pub mod flight;
 pub mod modes;
 pub mod reference;
+pub mod sentence;
 
 use attitude::integrator::Method;
 use attitude::models::create_plant;
