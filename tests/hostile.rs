@@ -63,3 +63,24 @@ fn refused_parameters_are_refused_in_one_short_sentence() {
         }
     }
 }
+
+#[test]
+fn a_step_shorter_than_the_time_resolution_is_taken_exactly() {
+    for e in CATALOG {
+        let name = e.description.name;
+        let mut p = plant(e);
+        let h = p.description().default_experiment.step_size;
+        for tiny in [1e-300, 1e-16, 1e-15] {
+            let t = p.time() + tiny;
+            p.advance_to(t).unwrap_or_else(|err| panic!("{name}: a step of {tiny:e} s was refused: {err}"));
+            assert_eq!(p.time().to_bits(), t.to_bits(), "{name}");
+        }
+        // At t = 1e6 s, below its resolution of about 3.6e-9 s.
+        p.set_time(1e6).unwrap();
+        p.advance_to(1e6 + 1e-9).unwrap_or_else(|err| panic!("{name}: a step of 1e-9 s at t = 1e6 s was refused: {err}"));
+        // The step size carried to the next ordinary step is still an ordinary one.
+        let accepted = p.stats().accepted;
+        p.step(h).unwrap_or_else(|err| panic!("{name}: {err}"));
+        assert!(p.stats().accepted - accepted < 20, "{name}: {} steps after a tiny one", p.stats().accepted - accepted);
+    }
+}

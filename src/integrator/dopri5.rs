@@ -134,6 +134,12 @@ impl Default for Dopri5Memory {
 /// Floor on the error norm remembered by the PI controller (Hairer's DOPRI5).
 const MIN_ERROR: f64 = 1e-4;
 
+/// A step `h` [s] at time `t` [s] too short for the controller to shrink any further:
+/// within 16 rounding errors of the time (or of 1 s near t = 0).
+fn below_resolution(h: f64, t: f64) -> bool {
+    h.abs() <= 16.0 * f64::EPSILON * t.abs().max(1.0)
+}
+
 /// Adaptive DP5(4) integrator with its workspace, for states of type `V`.
 #[derive(Debug, Clone)]
 pub struct Dopri5<V: StateArray> {
@@ -192,6 +198,24 @@ impl<V: StateArray> Dopri5<V> {
         (100.0 * h0).min(h1).min(h_max)
     }
 
+    /// One step over a span too short for the step-size controller (an FMU master's
+    /// tiny step, an input edge just after an output time): exactly the span asked
+    /// for, kept if its error is within the tolerance, and the controller's memory
+    /// left as it was, since a step that short says nothing about the next one.
+    fn short_advance<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &mut V, t_end: f64) -> Result<(), IntegrationError> {
+        let h = t_end - t;
+        let err = dopri5_step(f, t, y, h, t_end, self.rtol, &self.atol, &mut self.ws, &mut self.y_next);
+        self.stats.evaluations += 6;
+        if !(err <= 1.0) {
+            self.stats.rejected += 1;
+            return Err(IntegrationError::StepSizeUnderflow { time: t, step: h });
+        }
+        *y = self.y_next;
+        self.ws.k[0] = self.ws.k[6];
+        self.stats.accepted += 1;
+        Ok(())
+    }
+
     /// Advances `y` from `t` to exactly `t_end` (> `t`). `k1_valid` says that the
     /// first-same-as-last derivative left by the previous advance is f(t, y) with the
     /// current inputs, so it need not be evaluated again. On error the caller restores
@@ -212,6 +236,9 @@ impl<V: StateArray> Dopri5<V> {
         if !all_finite(self.ws.k[0].as_ref()) {
             return Err(IntegrationError::NonFiniteDerivative { time: t });
         }
+        if below_resolution(t_end - t, t) {
+            return self.short_advance(f, t, y, t_end);
+        }
         let mut h = self.memory.next_step;
         if h <= 0.0 {
             h = self.initial_step(f, t, y, t_end - t);
@@ -223,7 +250,7 @@ impl<V: StateArray> Dopri5<V> {
             if steps > MAX_STEPS_PER_ADVANCE {
                 return Err(IntegrationError::TooManySteps { time: t, max_steps: MAX_STEPS_PER_ADVANCE });
             }
-            if h.abs() <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
+            if below_resolution(h, t) {
                 return Err(IntegrationError::StepSizeUnderflow { time: t, step: h });
             }
             let proposed = h;
