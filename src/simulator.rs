@@ -83,8 +83,14 @@ pub enum PlantError {
     /// The state is not admissible (a zero quaternion, say).
     #[error("{0}")]
     InvalidState(String),
-    /// The integration tolerance or step is not a positive finite number.
-    #[error("the integrator setting {} is not a positive finite number", Short(*.0))]
+    /// The relative tolerance is outside [`MIN_TOLERANCE`, `MAX_TOLERANCE`], or the
+    /// RK4 step is not a positive finite number.
+    #[error(
+        "the integrator setting {} is out of range: a relative tolerance must be from {} to {}, a step positive and finite",
+        Short(*.0),
+        Short(MIN_TOLERANCE),
+        Short(MAX_TOLERANCE)
+    )]
     InvalidMethod(f64),
     /// The target time is not after the current time.
     #[error("the step must end after the current time {} s, but it ends at {} s", Short(*time), Short(*end))]
@@ -129,6 +135,11 @@ pub struct PlantSnapshot {
 }
 
 /// The object-safe face of a simulator, which every adapter drives.
+///
+/// Slices are as long as the description says (the adapters size their buffers from
+/// it). A method that can fail refuses a slice of another length with
+/// [`PlantError::WrongLength`]; the two reads that cannot fail, [`Plant::outputs`] and
+/// [`Plant::all_outputs`], panic instead, as a slice copy of the wrong length does.
 pub trait Plant: Send {
     /// The model's description.
     fn description(&self) -> &'static ModelDescription;
@@ -143,9 +154,10 @@ pub trait Plant: Send {
     /// Sets one state by index; the state as a whole is checked by
     /// [`Plant::check_state`] or at the next step.
     fn set_state_value(&mut self, index: usize, value: f64) -> Result<(), PlantError>;
-    /// Says why the current state cannot be stepped from (a zero quaternion, say),
+    /// Says why the current state cannot be stepped from (a zero quaternion, say, or a
+    /// point where a derivative or an output is not finite or the model panics),
     /// without changing it: for adapters that check an initial condition set one
-    /// component at a time before the first step.
+    /// component at a time before the first step. Allocates (it is for set-up).
     fn check_state(&self) -> Result<(), PlantError>;
     /// Current inputs, in description order.
     fn inputs(&self) -> &[f64];
@@ -167,7 +179,9 @@ pub trait Plant: Send {
     fn set_method(&mut self, method: Method) -> Result<(), PlantError>;
     /// The integrator in use.
     fn method(&self) -> Method;
-    /// Advances exactly to `t_end` [s] with the inputs held.
+    /// Advances exactly to `t_end` [s] with the inputs held. The step is accepted
+    /// only if every output at `t_end` is finite (it evaluates them, so reading them
+    /// next costs nothing); otherwise, and on any other failure, the plant is as it was.
     fn advance_to(&mut self, t_end: f64) -> Result<(), PlantError>;
     /// Advances by `h` [s]: `advance_to(time + h)`.
     fn step(&mut self, h: f64) -> Result<(), PlantError> {
@@ -176,23 +190,41 @@ pub trait Plant: Send {
         }
         self.advance_to(self.time() + h)
     }
-    /// Writes the calculated outputs (unwrapped angles continue from the last call).
+    /// Writes the calculated outputs (unwrapped angles continue from the last call:
+    /// read them at least every half turn, or they lose whole turns).
+    ///
+    /// After a successful step they are the ones the step evaluated, all finite (a
+    /// step that would leave an output that is not finite is refused). At a point
+    /// set from outside they are evaluated now; if [`Plant::check_state`] refuses the
+    /// point, some may not be finite (NaN where the model panicked).
+    ///
+    /// # Panics
+    /// If `y` is not exactly as long as the model's calculated outputs.
     fn outputs(&mut self, y: &mut [f64]);
     /// Writes the state and then the calculated outputs: every value FMI calls an output.
+    ///
+    /// # Panics
+    /// If `y` is not exactly as long as the states and calculated outputs together.
     fn all_outputs(&mut self, y: &mut [f64]) {
-        let n = self.state().len();
+        let d = self.description();
+        let n = d.states.len();
+        assert_eq!(y.len(), n + d.outputs.len(), "{} has {n} states and {} calculated outputs but the buffer for them holds {}", d.name, d.outputs.len(), y.len());
         y[..n].copy_from_slice(self.state());
         self.outputs(&mut y[n..]);
     }
     /// Writes dx/dt at the current time, state and inputs, with the parameters in
-    /// effect (applying pending ones first). Changes nothing else.
+    /// effect (applying pending ones first), or says which is not finite. Changes
+    /// nothing else.
     fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), PlantError>;
     /// The exact linearisation (dual numbers) at the current time, state and inputs:
-    /// A, B of the derivatives and C, D of the calculated outputs.
+    /// A, B of the derivatives and C, D of the calculated outputs; refused, naming
+    /// the state, where an entry of A or B is not finite. A row of C or D is not
+    /// finite where its output has no derivative (theta_313 = acos(C33) at C33 = 1).
     fn linearize(&mut self) -> Result<Linearization, PlantError>;
     /// One exact directional derivative at the current point: for a direction
     /// (`seed_state`, `seed_inputs`) writes d(dx/dt) into `d_derivatives` and d(y) of
-    /// the calculated outputs into `d_outputs`. Allocates nothing.
+    /// the calculated outputs into `d_outputs` (not finite for an output without a
+    /// derivative at the point; refused where d(dx/dt) is not). Allocates nothing.
     fn directional_derivative(
         &mut self,
         seed_state: &[f64],
@@ -233,7 +265,10 @@ pub struct Simulator<M: Model> {
     /// state the integrator produced needs neither), so a step can skip both.
     state_verified: bool,
     backup_state: M::State,
+    /// The calculated outputs before unwrapping, at the current time, state, inputs
+    /// and parameters when `outputs_current` says so (a step leaves them there).
     raw_outputs: Vec<f64>,
+    outputs_current: bool,
     angle_reference: Vec<f64>,
     has_angle_reference: bool,
     dual: DualScratch,
@@ -276,12 +311,24 @@ fn check_index(what: &'static str, index: usize, len: usize) -> Result<(), Plant
     if index < len { Ok(()) } else { Err(PlantError::IndexOutOfRange { what, index, len }) }
 }
 
+/// The tightest relative tolerance DP5(4) is given: ten rounding errors, as Hairer's
+/// DOPRI5 requires (below it the controller asks for steps the arithmetic cannot
+/// resolve and fails only after its whole step budget).
+pub const MIN_TOLERANCE: f64 = 10.0 * f64::EPSILON;
+
+/// The loosest: a relative error of 1 is no accuracy at all.
+pub const MAX_TOLERANCE: f64 = 1.0;
+
 fn check_method(method: Method) -> Result<(), PlantError> {
+    let usable = match method {
+        Method::Dopri5 { rtol } => (MIN_TOLERANCE..=MAX_TOLERANCE).contains(&rtol),
+        Method::Rk4 { max_step } => max_step.is_finite() && max_step > 0.0,
+    };
     let setting = match method {
         Method::Dopri5 { rtol } => rtol,
         Method::Rk4 { max_step } => max_step,
     };
-    if setting.is_finite() && setting > 0.0 { Ok(()) } else { Err(PlantError::InvalidMethod(setting)) }
+    if usable { Ok(()) } else { Err(PlantError::InvalidMethod(setting)) }
 }
 
 /// The message of a caught panic's payload (`&str` or `String`), for error sentences.
@@ -328,6 +375,7 @@ impl<M: Model> Simulator<M> {
             state_verified: false,
             backup_state: state,
             raw_outputs: vec![0.0; d.outputs.len()],
+            outputs_current: false,
             angle_reference: vec![0.0; d.outputs.len()],
             has_angle_reference: false,
             dual: DualScratch::new(d),
@@ -358,10 +406,54 @@ impl<M: Model> Simulator<M> {
         }
     }
 
-    fn state_changed(&mut self) {
+    /// The time or an input changed: the stored derivative and outputs are stale.
+    fn point_changed(&mut self) {
         self.derivative_current = false;
+        self.outputs_current = false;
+    }
+
+    fn state_changed(&mut self) {
+        self.point_changed();
         self.has_angle_reference = false;
         self.state_verified = false;
+    }
+
+    /// Evaluates the calculated outputs at the current point into `raw_outputs`,
+    /// refusing a panic or a value that is not finite. Allocates nothing.
+    fn evaluate_outputs(&mut self) -> Result<(), PlantError> {
+        let d = self.model.description();
+        let Simulator { model, data, time, state, inputs, raw_outputs, .. } = self;
+        let inputs: &[f64] = inputs;
+        guarded(*time, || model.outputs(data, *time, state.as_ref(), inputs, raw_outputs))?;
+        if let Some(i) = raw_outputs.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteOutput { name: d.outputs[i].name, time: *time }.into());
+        }
+        self.outputs_current = true;
+        Ok(())
+    }
+
+    /// Says why the current point cannot be stepped from or read: the model refuses
+    /// the state, or a derivative or an output there is not finite (or panics).
+    /// Allocates the outputs' scratch, so it is for set-up, not for a step.
+    fn check_point(&self) -> Result<(), PlantError> {
+        Self::check_point_of(&self.model, &self.data, self.time, self.state.as_ref(), &self.inputs)
+    }
+
+    /// [`Self::check_point`] at a point given apart from the plant's own (a snapshot's).
+    fn check_point_of(model: &M, data: &M::Data, time: f64, x: &[f64], u: &[f64]) -> Result<(), PlantError> {
+        let d = model.description();
+        model.check_state(x).map_err(PlantError::InvalidState)?;
+        let mut dx = M::State::zeros();
+        guarded(time, || model.derivatives(data, time, x, u, dx.as_mut()))?;
+        if let Some(i) = dx.as_ref().iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteRate { name: d.states[i].name, time }.into());
+        }
+        let mut y = vec![0.0; d.outputs.len()];
+        guarded(time, || model.outputs(data, time, x, u, &mut y))?;
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteOutput { name: d.outputs[i].name, time }.into());
+        }
+        Ok(())
     }
 
     fn try_advance(&mut self, t_end: f64) -> Result<(), PlantError> {
@@ -389,7 +481,7 @@ impl<M: Model> Plant for Simulator<M> {
     fn set_time(&mut self, time: f64) -> Result<(), PlantError> {
         check_finite("time", time)?;
         self.time = time;
-        self.derivative_current = false;
+        self.point_changed();
         Ok(())
     }
 
@@ -421,7 +513,7 @@ impl<M: Model> Plant for Simulator<M> {
     }
 
     fn check_state(&self) -> Result<(), PlantError> {
-        self.model.check_state(self.state.as_ref()).map_err(PlantError::InvalidState)
+        self.check_point()
     }
 
     fn inputs(&self) -> &[f64] {
@@ -437,7 +529,7 @@ impl<M: Model> Plant for Simulator<M> {
         // Compare bits: an unchanged input keeps the first-same-as-last derivative valid.
         if self.inputs.iter().zip(inputs).any(|(a, b)| a.to_bits() != b.to_bits()) {
             self.inputs.copy_from_slice(inputs);
-            self.derivative_current = false;
+            self.point_changed();
         }
         Ok(())
     }
@@ -448,7 +540,7 @@ impl<M: Model> Plant for Simulator<M> {
         check_value(&d.inputs[index], value)?;
         if self.inputs[index].to_bits() != value.to_bits() {
             self.inputs[index] = value;
-            self.derivative_current = false;
+            self.point_changed();
         }
         Ok(())
     }
@@ -508,7 +600,7 @@ impl<M: Model> Plant for Simulator<M> {
         }
         self.apply_parameters()?;
         if !self.state_verified {
-            self.check_state()?;
+            self.model.check_state(self.state.as_ref()).map_err(PlantError::InvalidState)?;
             // A state set one component at a time (a quaternion) is projected once here.
             if self.model.project(self.state.as_mut()) {
                 self.derivative_current = false;
@@ -522,34 +614,36 @@ impl<M: Model> Plant for Simulator<M> {
             Integrator::Rk4(_) => Dopri5Memory::default(),
         };
         let start = self.time;
-        let outcome = catch_unwind(AssertUnwindSafe(|| self.try_advance(t_end)));
-        let result = match outcome {
-            Ok(r) => r,
-            Err(payload) => Err(PlantError::ModelPanicked { time: start, message: panic_message(payload.as_ref()) }),
-        };
-        match result {
-            Ok(()) => {
-                self.time = t_end;
-                // Renormalise; a projected state invalidates the stored derivative.
-                self.derivative_current = !self.model.project(self.state.as_mut());
-                Ok(())
+        let result = guarded(start, || self.try_advance(t_end)).and_then(|advanced| advanced).and_then(|()| {
+            self.time = t_end;
+            // Renormalise; a projected state invalidates the stored derivative.
+            self.derivative_current = !self.model.project(self.state.as_mut());
+            // A step is accepted only where every output is finite; the outputs it
+            // evaluates are the ones the caller reads next.
+            self.evaluate_outputs()
+        });
+        if result.is_err() {
+            self.state = self.backup_state;
+            if let Integrator::Dopri5(ig) = &mut self.integrator {
+                ig.memory = backup_memory;
             }
-            Err(e) => {
-                self.state = self.backup_state;
-                if let Integrator::Dopri5(ig) = &mut self.integrator {
-                    ig.memory = backup_memory;
-                }
-                self.time = start;
-                self.derivative_current = false;
-                Err(e)
-            }
+            self.time = start;
+            self.derivative_current = false;
+            self.outputs_current = false;
         }
+        result
     }
 
     fn outputs(&mut self, y: &mut [f64]) {
         let d = self.model.description();
         let n = d.outputs.len();
-        self.model.outputs(&self.data, self.time, self.state.as_ref(), &self.inputs, &mut self.raw_outputs);
+        assert_eq!(y.len(), n, "{} has {n} calculated outputs but the buffer for them holds {}", d.name, y.len());
+        if !self.outputs_current
+            && let Err(PlantError::ModelPanicked { .. }) = self.evaluate_outputs()
+        {
+            // Only at a point check_state refuses; NaN rather than a half-written set.
+            self.raw_outputs.fill(f64::NAN);
+        }
         for i in 0..n {
             let raw = self.raw_outputs[i];
             let value = if d.outputs[i].unwrapped_angle && self.has_angle_reference {
@@ -569,13 +663,26 @@ impl<M: Model> Plant for Simulator<M> {
         self.apply_parameters()?;
         let Simulator { model, data, time, state, inputs, .. } = self;
         let inputs: &[f64] = inputs;
-        guarded(*time, || model.derivatives(data, *time, state.as_ref(), inputs, dx))
+        guarded(*time, || model.derivatives(data, *time, state.as_ref(), inputs, dx))?;
+        match dx.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(IntegrationError::NonFiniteRate { name: d.states[i].name, time: self.time }.into()),
+            None => Ok(()),
+        }
     }
 
     fn linearize(&mut self) -> Result<Linearization, PlantError> {
         self.apply_parameters()?;
+        let d = self.model.description();
         let Simulator { model, data, time, state, inputs, .. } = self;
-        guarded(*time, || linearize(model, data, *time, state.as_ref(), inputs))
+        let lin = guarded(*time, || linearize(model, data, *time, state.as_ref(), inputs))?;
+        // A row of A or B that is not finite would reach an eigenvalue solver as NaN
+        // (which need not return); name the first one instead. C and D keep theirs:
+        // an output can lack a derivative where the dynamics have one.
+        let bad_row = |m: &nalgebra::DMatrix<f64>| (0..m.nrows()).find(|&i| m.row(i).iter().any(|v| !v.is_finite()));
+        if let Some(i) = bad_row(&lin.a).or_else(|| bad_row(&lin.b)) {
+            return Err(IntegrationError::NonFiniteSensitivity { name: d.states[i].name, time: *time }.into());
+        }
+        Ok(lin)
     }
 
     fn directional_derivative(
@@ -611,6 +718,9 @@ impl<M: Model> Plant for Simulator<M> {
         }
         for (out, v) in d_outputs.iter_mut().zip(&dual.y) {
             *out = v.eps;
+        }
+        if let Some(i) = d_derivatives.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteSensitivity { name: d.states[i].name, time: *time }.into());
         }
         Ok(())
     }
@@ -663,9 +773,13 @@ impl<M: Model> Plant for Simulator<M> {
                 check_finite("saved output", *v)?;
             }
         }
-        self.model.check_state(&s.state).map_err(PlantError::InvalidState)?;
         check_method(s.method)?;
+        s.dopri5.check().map_err(PlantError::InvalidState)?;
         let data = self.model.data(&M::Parameters::from_values(&s.parameters))?;
+        // A snapshot that passes every check above can still describe a point the
+        // plant could never have reached (outputs that overflow); refuse it now
+        // rather than at the next step.
+        Self::check_point_of(&self.model, &data, s.time, &s.state, &s.inputs)?;
         self.data = data;
         self.parameters.copy_from_slice(&s.parameters);
         self.parameters_pending = false;
@@ -677,6 +791,7 @@ impl<M: Model> Plant for Simulator<M> {
         self.state.as_mut().copy_from_slice(&s.state);
         self.inputs.copy_from_slice(&s.inputs);
         self.derivative_current = false;
+        self.outputs_current = false;
         self.state_verified = false;
         match &s.angle_reference {
             Some(r) => {

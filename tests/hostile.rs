@@ -7,9 +7,10 @@
 
 mod support;
 
-use attitude::model::VariableType;
+use attitude::integrator::Method;
+use attitude::model::{VariableGroup, VariableType};
 use attitude::models::{CATALOG, CatalogEntry};
-use attitude::simulator::{Plant, PlantError};
+use attitude::simulator::{MAX_TOLERANCE, MIN_TOLERANCE, Plant, PlantError, PlantSnapshot};
 
 fn plant(e: &CatalogEntry) -> Box<dyn Plant> {
     (e.create)().unwrap_or_else(|err| panic!("{} cannot be created at its defaults: {err}", e.description.name))
@@ -19,7 +20,7 @@ use support::sentence::assert_sentence;
 
 /// The plant refused and is exactly as it was (its snapshot compares bit for bit:
 /// `PlantSnapshot` compares f64 values, so NaN-free snapshots compare by value).
-fn assert_refused_unchanged(context: &str, p: &dyn Plant, before: &attitude::simulator::PlantSnapshot, result: Result<(), PlantError>) {
+fn assert_refused_unchanged(context: &str, p: &dyn Plant, before: &PlantSnapshot, result: Result<(), PlantError>) {
     let err = match result {
         Ok(()) => panic!("{context}: accepted"),
         Err(e) => e,
@@ -82,5 +83,176 @@ fn a_step_shorter_than_the_time_resolution_is_taken_exactly() {
         let accepted = p.stats().accepted;
         p.step(h).unwrap_or_else(|err| panic!("{name}: {err}"));
         assert!(p.stats().accepted - accepted < 20, "{name}: {} steps after a tiny one", p.stats().accepted - accepted);
+    }
+}
+
+/// States and calculated outputs of a plant now.
+fn all_outputs(p: &mut dyn Plant) -> Vec<f64> {
+    let d = p.description();
+    let mut y = vec![0.0; d.states.len() + d.outputs.len()];
+    p.all_outputs(&mut y);
+    y
+}
+
+/// The plant at its defaults with one parameter, state or input set to `x`, if the
+/// setter and the parameter check take it.
+fn with_value(e: &CatalogEntry, group: VariableGroup, i: usize, x: f64) -> Option<Box<dyn Plant>> {
+    let mut p = plant(e);
+    let set = match group {
+        VariableGroup::Parameter => p.set_parameter(i, x).and_then(|()| p.apply_parameters()),
+        VariableGroup::State => p.set_state_value(i, x),
+        VariableGroup::Input => p.set_input(i, x),
+        VariableGroup::Output => unreachable!(),
+    };
+    set.ok().map(|()| p)
+}
+
+#[test]
+fn an_accepted_step_never_leaves_an_output_that_is_not_finite() {
+    for e in CATALOG {
+        let d = e.description;
+        let h = d.default_experiment.step_size;
+        for group in [VariableGroup::Parameter, VariableGroup::State, VariableGroup::Input] {
+            for (i, v) in d.group(group).iter().enumerate() {
+                for x in [1e300, -1e300, 1e-300] {
+                    let Some(mut p) = with_value(e, group, i, x) else { continue };
+                    let context = format!("{}.{} = {x:e}", d.name, v.name);
+                    let before = p.snapshot();
+                    match p.step(h) {
+                        Ok(()) => {
+                            let y = all_outputs(p.as_mut());
+                            assert!(y.iter().all(|v| v.is_finite()), "{context}: an accepted step left {y:?}");
+                        }
+                        Err(err) => {
+                            assert_sentence(&context, &err.to_string());
+                            assert_eq!(p.snapshot(), before, "{context}: the refused step changed the plant");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_point_whose_outputs_are_not_finite_fails_the_state_check() {
+    for e in CATALOG {
+        let d = e.description;
+        for (i, v) in d.parameters.iter().enumerate() {
+            let Some(mut p) = with_value(e, VariableGroup::Parameter, i, 1e300) else { continue };
+            let y = all_outputs(p.as_mut());
+            if y.iter().any(|v| !v.is_finite()) {
+                // What an adapter asks before its first step (FMI's exit from
+                // initialisation, the plant server's create) must say so.
+                let err = p.check_state().expect_err(&format!("{}.{} = 1e300 leaves outputs {y:?} but passes check_state", d.name, v.name));
+                assert_sentence(v.name, &err.to_string());
+            }
+        }
+    }
+}
+
+#[test]
+fn derivatives_and_linearisations_that_are_not_finite_are_refused() {
+    for e in CATALOG {
+        let d = e.description;
+        for group in [VariableGroup::Parameter, VariableGroup::State] {
+            for (i, v) in d.group(group).iter().enumerate() {
+                for x in [1e300, -1e300] {
+                    let Some(mut p) = with_value(e, group, i, x) else { continue };
+                    let context = format!("{}.{} = {x:e}", d.name, v.name);
+                    let mut dx = vec![0.0; d.states.len()];
+                    match p.derivatives(&mut dx) {
+                        Ok(()) => assert!(dx.iter().all(|v| v.is_finite()), "{context}: derivatives {dx:?}"),
+                        Err(err) => assert_sentence(&context, &err.to_string()),
+                    }
+                    // (Rows of C and D may be infinite: an output can lack a derivative.)
+                    match p.linearize() {
+                        Ok(lin) => assert!(lin.a.iter().chain(lin.b.iter()).all(|v| v.is_finite()), "{context}: A or B not finite"),
+                        Err(err) => assert_sentence(&context, &err.to_string()),
+                    }
+                    let (mut ddx, mut dy) = (vec![0.0; d.states.len()], vec![0.0; d.outputs.len()]);
+                    let seed_x = vec![1.0; d.states.len()];
+                    let seed_u = vec![1.0; d.inputs.len()];
+                    match p.directional_derivative(&seed_x, &seed_u, &mut ddx, &mut dy) {
+                        Ok(()) => assert!(ddx.iter().all(|v| v.is_finite()), "{context}: a directional derivative that is not finite"),
+                        Err(err) => assert_sentence(&context, &err.to_string()),
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_corrupted_snapshot_is_refused_at_restore_and_changes_nothing() {
+    type Corruption = (&'static str, fn(&mut PlantSnapshot));
+    let corruptions: [Corruption; 14] = [
+        ("a NaN step size", |s| s.dopri5.next_step = f64::NAN),
+        ("an infinite step size", |s| s.dopri5.next_step = f64::INFINITY),
+        ("a negative step size", |s| s.dopri5.next_step = -1.0),
+        ("a NaN error memory", |s| s.dopri5.ln_previous_error = f64::NAN),
+        ("an infinite error memory", |s| s.dopri5.ln_previous_error = f64::INFINITY),
+        ("an error memory below its floor", |s| s.dopri5.ln_previous_error = -1e300),
+        ("an error memory above an accepted step's", |s| s.dopri5.ln_previous_error = 1.0),
+        ("a zero tolerance", |s| s.method = Method::Dopri5 { rtol: 0.0 }),
+        ("a tolerance below rounding", |s| s.method = Method::Dopri5 { rtol: 1e-300 }),
+        ("a tolerance of 1e300", |s| s.method = Method::Dopri5 { rtol: 1e300 }),
+        ("a NaN RK4 step", |s| s.method = Method::Rk4 { max_step: f64::NAN }),
+        ("states of 1e300", |s| s.state.iter_mut().for_each(|x| *x = 1e300)),
+        ("a NaN saved output", |s| s.angle_reference = s.angle_reference.take().map(|r| r.iter().map(|_| f64::NAN).collect())),
+        ("another model's name", |s| s.model.push('X')),
+    ];
+    for e in CATALOG {
+        let mut p = plant(e);
+        p.step(p.description().default_experiment.step_size).unwrap();
+        all_outputs(p.as_mut());
+        let good = p.snapshot();
+        for (what, corrupt) in corruptions {
+            let mut bad = good.clone();
+            corrupt(&mut bad);
+            if bad == good {
+                continue;
+            }
+            let context = format!("{}: {what}", e.description.name);
+            let result = p.restore(&bad);
+            if result.is_ok() && what == "states of 1e300" {
+                // A linear model can take such a state, but only with finite outputs.
+                assert!(all_outputs(p.as_mut()).iter().all(|v| v.is_finite()), "{context}");
+                p.restore(&good).unwrap();
+                continue;
+            }
+            // Accepted, the others would fail later and far from their cause.
+            let err = result.expect_err(&context);
+            assert_sentence(&context, &err.to_string());
+            assert_eq!(p.snapshot(), good, "{context}: the refusal changed the plant");
+        }
+    }
+}
+
+#[test]
+fn a_remembered_step_below_the_time_resolution_is_chosen_afresh() {
+    for e in CATALOG {
+        let mut p = plant(e);
+        let h = p.description().default_experiment.step_size;
+        p.step(h).unwrap();
+        let mut s = p.snapshot();
+        s.dopri5.next_step = 1e-300;
+        p.restore(&s).unwrap_or_else(|err| panic!("{}: a tiny step size is a valid hint: {err}", e.description.name));
+        p.step(h).unwrap_or_else(|err| panic!("{}: {err}", e.description.name));
+    }
+}
+
+#[test]
+fn tolerances_the_controller_cannot_meet_are_refused_when_set() {
+    for e in CATALOG {
+        let mut p = plant(e);
+        let before = p.snapshot();
+        for rtol in [0.0, -1e-10, 1e-300, MIN_TOLERANCE / 2.0, 2.0, 1e300, f64::NAN, f64::INFINITY] {
+            let result = p.set_method(Method::Dopri5 { rtol });
+            assert_refused_unchanged(&format!("{} rtol {rtol:e}", e.description.name), p.as_ref(), &before, result);
+        }
+        for rtol in [MIN_TOLERANCE, 1e-14, MAX_TOLERANCE] {
+            p.set_method(Method::Dopri5 { rtol }).unwrap_or_else(|err| panic!("{} rtol {rtol:e}: {err}", e.description.name));
+        }
     }
 }

@@ -131,6 +131,25 @@ impl Default for Dopri5Memory {
     }
 }
 
+impl Dopri5Memory {
+    /// Says why a memory (from a saved state) is not one an advance can leave: the
+    /// step size must be finite and not negative, the error logarithm finite and in
+    /// [ln 1e-4, 0] (the floor, and the largest error an accepted step has).
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.next_step.is_finite() && self.next_step >= 0.0) {
+            return Err(format!("the saved step size {} s is not a finite number >= 0", crate::format::Short(self.next_step)));
+        }
+        if !(self.ln_previous_error >= MIN_ERROR.ln() && self.ln_previous_error <= 0.0) {
+            return Err(format!(
+                "the saved error logarithm {} is outside [{}, 0]",
+                crate::format::Short(self.ln_previous_error),
+                crate::format::Short(MIN_ERROR.ln())
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Floor on the error norm remembered by the PI controller (Hairer's DOPRI5).
 const MIN_ERROR: f64 = 1e-4;
 
@@ -240,7 +259,9 @@ impl<V: StateArray> Dopri5<V> {
             return self.short_advance(f, t, y, t_end);
         }
         let mut h = self.memory.next_step;
-        if h <= 0.0 {
+        // 0 asks for a first guess; so does a remembered step the controller could not
+        // take at this time (one rejected down to the resolution, or from a snapshot).
+        if h <= 0.0 || below_resolution(h, t) {
             h = self.initial_step(f, t, y, t_end - t);
         }
         let mut rejected_last = false;

@@ -49,6 +49,31 @@ pub enum IntegrationError {
         /// The step size [s].
         step: f64,
     },
+    /// The derivative of a named state is not finite at a point given from outside.
+    #[error("the derivative of {name} is not finite at t = {} s", Short(*time))]
+    NonFiniteRate {
+        /// The state.
+        name: &'static str,
+        /// Time [s].
+        time: f64,
+    },
+    /// A calculated output is not finite (so the step that led there is refused).
+    #[error("the output {name} is not finite at t = {} s", Short(*time))]
+    NonFiniteOutput {
+        /// The output.
+        name: &'static str,
+        /// Time [s].
+        time: f64,
+    },
+    /// A sensitivity of the derivative of a state (a row of a linearisation's A or B,
+    /// or of a directional derivative) is not finite.
+    #[error("the sensitivity of the derivative of {name} is not finite at t = {} s", Short(*time))]
+    NonFiniteSensitivity {
+        /// The state.
+        name: &'static str,
+        /// Time [s].
+        time: f64,
+    },
     /// More internal steps were needed than allowed in one advance.
     #[error("more than {max_steps} internal steps were needed before t = {} s", Short(*time))]
     TooManySteps {
