@@ -256,3 +256,72 @@ fn tolerances_the_controller_cannot_meet_are_refused_when_set() {
         }
     }
 }
+
+/// The panic message of `f`, if it panics.
+fn panic_of(f: impl FnOnce()) -> Option<String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).err().map(|payload| attitude::simulator::panic_message(payload.as_ref()))
+}
+
+#[test]
+fn buffers_of_the_wrong_length_are_refused_or_panic_saying_so() {
+    for e in CATALOG {
+        let d = e.description;
+        let (nx, nu, ny) = (d.states.len(), d.inputs.len(), d.outputs.len());
+        let mut p = plant(e);
+        let before = p.snapshot();
+        for delta in [-1_isize, 1] {
+            let len = |n: usize| (n as isize + delta).max(0) as usize;
+            let context = format!("{} with buffers off by {delta}", d.name);
+            // The methods that can fail refuse with a sentence and change nothing.
+            for result in [
+                p.set_state(&vec![0.5; len(nx)]),
+                p.set_inputs(&vec![0.0; len(nu)]),
+                p.derivatives(&mut vec![0.0; len(nx)]),
+                p.directional_derivative(&vec![0.0; len(nx)], &vec![0.0; nu], &mut vec![0.0; nx], &mut vec![0.0; ny]),
+                p.directional_derivative(&vec![0.0; nx], &vec![0.0; nu], &mut vec![0.0; nx], &mut vec![0.0; len(ny)]),
+            ] {
+                assert!(matches!(result, Err(PlantError::WrongLength { .. })), "{context}: {result:?}");
+                assert_sentence(&context, &result.unwrap_err().to_string());
+            }
+            assert_eq!(p.snapshot(), before, "{context}");
+            // The reads that cannot fail panic, naming the lengths, rather than
+            // writing part of the buffer.
+            let message = panic_of(|| p.outputs(&mut vec![0.0; len(ny)])).unwrap_or_else(|| panic!("{context}: outputs took it"));
+            assert!(message.contains(d.name) && message.contains(&len(ny).to_string()), "{context}: {message}");
+            let message = panic_of(|| p.all_outputs(&mut vec![0.0; len(nx + ny)])).unwrap_or_else(|| panic!("{context}: all_outputs took it"));
+            assert!(message.contains(d.name) && message.contains(&len(nx + ny).to_string()), "{context}: {message}");
+        }
+    }
+}
+
+#[test]
+fn unwrapped_angles_read_rarely_are_the_same_angle_less_whole_turns() {
+    use std::f64::consts::TAU;
+    for e in CATALOG {
+        let d = e.description;
+        let x = d.default_experiment;
+        let unwrapped: Vec<usize> = (0..d.outputs.len()).filter(|&i| d.outputs[i].unwrapped_angle).collect();
+        if unwrapped.is_empty() {
+            continue;
+        }
+        let steps = (((x.stop_time - x.start_time) / x.step_size).round() as usize).min(4000);
+        let end = x.start_time + steps as f64 * x.step_size;
+        let (mut often, mut rarely) = (plant(e), plant(e));
+        let mut y = vec![0.0; d.outputs.len()];
+        for k in 1..=steps {
+            let t = if k == steps { end } else { x.start_time + k as f64 * x.step_size };
+            often.advance_to(t).unwrap();
+            rarely.advance_to(t).unwrap();
+            often.outputs(&mut y);
+        }
+        let mut y_rarely = vec![0.0; d.outputs.len()];
+        rarely.outputs(&mut y_rarely);
+        for i in unwrapped {
+            let (a, b) = (y[i], y_rarely[i]);
+            let turns = (a - b) / TAU;
+            // The plant read every step has counted the turns in between; the other
+            // reads the angle as the model computes it, congruent to that.
+            assert!((turns - turns.round()).abs() < 1e-9, "{}.{}: {a} and {b} are not the same angle", d.name, d.outputs[i].name);
+        }
+    }
+}
