@@ -31,6 +31,22 @@ impl fmt::Display for Short {
     }
 }
 
+/// An `f64` with a fixed number of decimals, as a table column prints it (`{:.4}`),
+/// where that is short: a magnitude from 10^-decimals to 1e9 (and zero). Outside
+/// that range, where `{:.4}` would print 300 digits or a bare 0.0000, it is [`Short`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fixed(pub f64, pub usize);
+
+impl fmt::Display for Fixed {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Fixed(v, decimals) = *self;
+        let smallest = 10f64.powi(-(decimals.min(300) as i32));
+        let text = if v == 0.0 || (smallest..1e9).contains(&v.abs()) { format!("{v:.decimals$}") } else { Short(v).to_string() };
+        // Honour a width and alignment given to the whole number (`{:>12}`).
+        f.pad(&text)
+    }
+}
+
 /// Ten significant digits without trailing zeros.
 struct Trimmed(f64);
 
@@ -63,6 +79,18 @@ mod tests {
         assert_eq!(s(6.02214076e23), "6.02214076e23");
         assert_eq!(s(f64::NAN), "NaN");
         assert_eq!(s(f64::NEG_INFINITY), "-inf");
+    }
+
+    #[test]
+    fn fixed_decimals_where_short_and_short_form_beyond() {
+        let f = |v: f64, d: usize| super::Fixed(v, d).to_string();
+        assert_eq!(f(1.5, 4), "1.5000");
+        assert_eq!(f(0.0, 2), "0.00");
+        assert_eq!(f(-123456.0, 1), "-123456.0");
+        assert_eq!(f(1e300, 4), "1e300");
+        assert_eq!(f(2.5e-7, 4), "2.5e-7");
+        assert_eq!(f(f64::INFINITY, 4), "inf");
+        assert_eq!(format!("{:>8}", super::Fixed(1.5, 2)), "    1.50");
     }
 
     #[test]

@@ -12,6 +12,8 @@ use crate::format::Short;
 use crate::scenario::{PlotPanel, Trajectory};
 
 const PANEL_WIDTH_PX: u32 = 1000;
+/// The most panels a figure holds (one is 380 px high, so the bitmap stays small).
+pub const MAX_PANELS: usize = 16;
 const PANEL_HEIGHT_PX: u32 = 380;
 const COLORS: [RGBColor; 6] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(255, 127, 14), RGBColor(23, 190, 207)];
 
@@ -28,7 +30,7 @@ pub(crate) fn register_font() {
 const DISPLAY_UNITS: [(&str, &str, f64); 3] = [("rad", "deg", 180.0 / std::f64::consts::PI), ("rad/s", "deg/s", 180.0 / std::f64::consts::PI), ("m", "km", 1e-3)];
 
 /// The factor from a variable's SI unit to a display unit, and the unit to show.
-fn display_scale(si_unit: &str, display: Option<&str>) -> Result<(f64, String), String> {
+pub(crate) fn display_scale(si_unit: &str, display: Option<&str>) -> Result<(f64, String), String> {
     match display {
         None => Ok((1.0, si_unit.to_string())),
         Some(d) if d == si_unit => Ok((1.0, si_unit.to_string())),
@@ -47,14 +49,23 @@ fn axis(trajectory: &Trajectory, name: &str, display: Option<&str>, rows: &[usiz
     Ok((rows.iter().map(|&k| trajectory.rows[k][i] * scale).collect(), unit))
 }
 
-/// The smallest and largest of `values`, padded by 5 % (and never empty).
+/// The smallest and largest of `values`, padded by 5 % (and never empty): refused for
+/// no values, a value that is not finite, or a span beyond what f64 can draw (a
+/// reversed or infinite range sends the tick search into an endless loop).
 fn padded_range<'a>(values: impl Iterator<Item = &'a f64>) -> Result<(f64, f64), String> {
-    let (lo, hi) = values.fold((f64::MAX, f64::MIN), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+    if lo > hi {
+        return Err("a panel has nothing to draw".to_string());
+    }
     if !(lo.is_finite() && hi.is_finite()) {
         return Err("a plotted value is not finite".to_string());
     }
     let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0));
-    Ok((lo - pad, hi + pad))
+    let (lo, hi) = (lo - pad, hi + pad);
+    if !(lo.is_finite() && hi.is_finite() && (hi - lo).is_finite()) {
+        return Err(format!("the values of a panel span {} to {}, more than a figure can draw", Short(lo + pad), Short(hi - pad)));
+    }
+    Ok((lo, hi))
 }
 
 /// The axis text "label (unit)", without the parentheses of a dimensionless unit.
@@ -76,6 +87,12 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
     register_font();
     if panels.is_empty() {
         return Err("the scenario names no variables to plot".to_string());
+    }
+    if panels.len() > MAX_PANELS {
+        return Err(format!("a figure holds at most {MAX_PANELS} panels but the scenario has {}", panels.len()));
+    }
+    if let Some(k) = panels.iter().position(|p| p.variables.is_empty()) {
+        return Err(format!("plot panel {} names no variables", k + 1));
     }
     if trajectory.rows.is_empty() {
         return Err("the trajectory has no rows".to_string());

@@ -44,7 +44,7 @@ impl RestToRest {
         let (j, m) = (check_positive("the moment of inertia", inertia)?, check_positive("the torque", torque)?);
         let angle = check_angle(angle)?;
         let tau = (angle.abs() * j / m).sqrt();
-        Ok(RestToRest { inertia: j, angle, torque: m.copysign(angle), pulse_width: tau, switch_time: tau })
+        RestToRest { inertia: j, angle, torque: m.copysign(angle), pulse_width: tau, switch_time: tau }.representable()
     }
 
     /// The time-optimal maneuver by `angle` [rad] that takes `total_time` [s]: torque
@@ -53,7 +53,32 @@ impl RestToRest {
         let j = check_positive("the moment of inertia", inertia)?;
         let t = check_positive("the maneuver time", total_time)?;
         let angle = check_angle(angle)?;
-        Self::bang_bang(j, angle, 4.0 * angle.abs() * j / (t * t))
+        let torque = 4.0 * angle.abs() * j / (t * t);
+        if !(torque.is_finite() && torque > 0.0) {
+            return Err(format!(
+                "a maneuver by {} rad in {} s about {} kg m^2 needs a torque of {} N m, beyond floating point",
+                Short(angle),
+                Short(t),
+                Short(j),
+                Short(torque)
+            ));
+        }
+        Self::bang_bang(j, angle, torque)
+    }
+
+    /// The maneuver, if its times, rate and impulse are all positive finite numbers
+    /// (extreme ratios of inertia to torque overflow or underflow them).
+    fn representable(self) -> Result<Self, String> {
+        let derived = [self.pulse_width, self.switch_time, self.total_time(), self.peak_rate().abs(), self.impulse().abs()];
+        if derived.iter().all(|v| v.is_finite() && *v > 0.0) {
+            Ok(self)
+        } else {
+            Err(format!(
+                "a moment of inertia of {} kg m^2 and a torque of {} N m give maneuver times or rates beyond floating point",
+                Short(self.inertia),
+                Short(self.torque.abs())
+            ))
+        }
     }
 
     /// Two pulses of `torque` [N m] magnitude and `pulse_width` [s] each: the braking
@@ -72,7 +97,7 @@ impl RestToRest {
                 Short(longest)
             ));
         }
-        Ok(RestToRest { inertia: j, angle, torque: m.copysign(angle), pulse_width: width, switch_time: tau.max(width) })
+        RestToRest { inertia: j, angle, torque: m.copysign(angle), pulse_width: width, switch_time: tau.max(width) }.representable()
     }
 
     /// Time at which the body is at rest at the target angle, tau + Delta t [s].

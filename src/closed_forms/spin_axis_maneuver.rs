@@ -78,10 +78,24 @@ impl SpinAxisManeuver {
             return Err(format!("the deflection must be between 0 and 180 deg but is {} deg", Short(deflection.to_degrees())));
         }
         let mut maneuver = SpinAxisManeuver { j_transverse: j_t, j_axial: j_a, spin_rate: n, deflection, pulse_width: width, nutation_angle: 0.0 };
+        if !(maneuver.half_spin_time().is_finite() && maneuver.half_spin_time() > 0.0) {
+            return Err(format!("a spin of {} rad/s about moments of {} and {} kg m^2 has no representable half spin time", Short(n), Short(j_t), Short(j_a)));
+        }
         if width >= maneuver.half_spin_time() {
             return Err(format!("the pulse width {} s must be shorter than half an inertial spin, t_1/2 = {} s", Short(width), Short(maneuver.half_spin_time())));
         }
         maneuver.nutation_angle = maneuver.solve_nutation_angle()?;
+        // Extreme ratios of the inputs overflow or underflow what is derived from them.
+        let derived = [maneuver.half_spin_time(), maneuver.impulse(), maneuver.pulse_torque(), maneuver.second_pulse_start(), maneuver.lateral_rate()];
+        if !derived.iter().all(|v| v.is_finite() && *v > 0.0) {
+            return Err(format!(
+                "moments of {} and {} kg m^2, a spin of {} rad/s and pulses of {} s give times or torques beyond floating point",
+                Short(j_t),
+                Short(j_a),
+                Short(n),
+                Short(width)
+            ));
+        }
         Ok(maneuver)
     }
 

@@ -33,6 +33,13 @@
 //! An input keeps its value until a later entry names it; each `at` is an exact
 //! breakpoint the integrator stops on, so a step in the input lands on its edge.
 //!
+//! Refused when read, each with one sentence: TOML errors (as "line L, column C:
+//! ..."), unknown names, values a variable cannot take, the attitude given twice
+//! (Euler angles and q1..q4, or two sets of angles), a `tolerance` with `rk4` or a
+//! `max_step` with `dopri5`, more than [`MAX_ROWS`] output rows, more than
+//! [`crate::plot::MAX_PANELS`] plot panels, an empty panel, a plotted parameter (a
+//! run does not record them) and a display unit the variable cannot be shown in.
+//!
 //! The equilibrium and the disturbance are kept apart, so `attitude modes`
 //! linearises at the equilibrium while `attitude run` starts from the disturbed
 //! state: the equilibrium is the `[initial]` state with the inputs at their defaults
@@ -43,7 +50,7 @@ mod builtin;
 mod run;
 
 pub use builtin::{BUILTIN, builtin};
-pub use run::{Column, Trajectory, equilibrium_plant, initial_plant, output_times, run};
+pub use run::{Column, MAX_ROWS, Trajectory, equilibrium_plant, initial_plant, output_times, run};
 
 use std::collections::BTreeMap;
 
@@ -190,6 +197,57 @@ pub struct Scenario {
     pub mode_states: Vec<String>,
 }
 
+/// Says why the figure's panels cannot be drawn from a run of model `d`: too many,
+/// an empty one, a variable a run does not record (a parameter, an unknown name),
+/// or a display unit its variable cannot be shown in. Checked before the run.
+fn check_plot(d: &crate::model::ModelDescription, panels: &[PlotPanel]) -> Result<(), ScenarioError> {
+    if panels.len() > crate::plot::MAX_PANELS {
+        return Err(ScenarioError::Invalid(format!("a figure holds at most {} panels but the scenario has {}", crate::plot::MAX_PANELS, panels.len())));
+    }
+    for (k, panel) in panels.iter().enumerate() {
+        if panel.variables.is_empty() {
+            return Err(ScenarioError::Invalid(format!("plot panel {} names no variables", k + 1)));
+        }
+        let axes = panel.variables.iter().map(|v| (v, &panel.unit)).chain(panel.x.iter().map(|x| (x, &panel.x_unit)));
+        for (name, unit) in axes {
+            let si_unit = match d.find(name) {
+                _ if name == "time" => "s",
+                Some((VariableGroup::Parameter, _)) => {
+                    return Err(ScenarioError::Invalid(format!("plot variable {name} is a parameter of {}, which a run does not record", d.name)));
+                }
+                Some((group, i)) => d.group(group)[i].unit,
+                None => return Err(ScenarioError::Invalid(format!("plot variable {name} is not a variable of {}", d.name))),
+            };
+            crate::plot::display_scale(si_unit, unit.as_deref()).map_err(ScenarioError::Invalid)?;
+        }
+        if let Some([start, end]) = panel.time_range
+            && !(start.is_finite() && end.is_finite() && start < end)
+        {
+            return Err(ScenarioError::Invalid(format!("a plot's time_range [{}, {}] is not an interval", Short(start), Short(end))));
+        }
+    }
+    Ok(())
+}
+
+/// A TOML error as one line, "line L, column C: message" (the parser's own text
+/// quotes the offending line under it, which a one-line message cannot hold).
+fn one_line(text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+    match e.span() {
+        Some(span) => {
+            let mut start = span.start.min(text.len());
+            while !text.is_char_boundary(start) {
+                start -= 1;
+            }
+            let before = &text[..start];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            format!("line {line}, column {column}: {message}")
+        }
+        None => message,
+    }
+}
+
 /// A conversion from Euler angles (psi, theta, phi) [rad] to a quaternion.
 type EulerToQuaternion = fn(f64, f64, f64) -> [f64; 4];
 
@@ -218,16 +276,34 @@ fn euler_angles(key: &str, value: &toml::Value) -> Result<[f64; 3], ScenarioErro
     for (o, v) in out.iter_mut().zip(array) {
         *o = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).ok_or_else(bad)?;
     }
+    if out.iter().any(|a| !a.is_finite()) {
+        return Err(ScenarioError::Invalid(format!("initial.{key} has an angle that is not finite")));
+    }
     if key.ends_with("_deg") {
         out.iter_mut().for_each(|a| *a = a.to_radians());
     }
     Ok(out)
 }
 
+/// The keys of `[initial]` that set the attitude quaternion q1..q4.
+const ATTITUDE_KEYS: [&str; 8] = ["euler_313", "euler_313_deg", "euler_321", "euler_321_deg", "q1", "q2", "q3", "q4"];
+
+/// Refuses an `[initial]` table that gives the attitude two ways (Euler angles and
+/// quaternion components, or two sets of angles): one would silently overwrite the
+/// other, in the alphabetical order of their names.
+fn check_one_attitude(initial: &BTreeMap<String, toml::Value>) -> Result<(), ScenarioError> {
+    let given: Vec<&str> = ATTITUDE_KEYS.iter().copied().filter(|k| initial.contains_key(*k)).collect();
+    let angles = given.iter().filter(|k| k.starts_with("euler")).count();
+    if angles > 1 || (angles == 1 && given.len() > 1) {
+        return Err(ScenarioError::Invalid(format!("initial gives the attitude more than once ({}); give one of them", given.join(", "))));
+    }
+    Ok(())
+}
+
 impl Scenario {
     /// Reads a scenario from TOML text.
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Format(e.to_string()))?;
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Format(one_line(text, &e)))?;
         let model = models::find(&file.model).ok_or_else(|| {
             let known: Vec<_> = models::CATALOG.iter().map(|e| e.description.name).collect();
             ScenarioError::Invalid(format!("unknown model {}; the models are {}", file.model, known.join(", ")))
@@ -242,6 +318,7 @@ impl Scenario {
             }
         }
         let mut initial_state = d.default_state();
+        check_one_attitude(&file.initial)?;
         for (key, value) in &file.initial {
             let attitude: Option<EulerToQuaternion> = match key.as_str() {
                 "euler_313" | "euler_313_deg" => Some(quaternion_from_euler313),
@@ -275,6 +352,7 @@ impl Scenario {
         }
         let stop_time = positive("stop_time", file.stop_time)?;
         let output_interval = positive("output_interval", file.output_interval)?;
+        run::check_row_count(stop_time, output_interval)?;
         let mut schedule = Vec::new();
         for entry in &file.inputs {
             if !(entry.at.is_finite() && entry.at >= 0.0) {
@@ -297,23 +375,18 @@ impl Scenario {
         let method = match &file.integrator {
             None => Method::Dopri5 { rtol },
             Some(spec) => match spec.method.as_str() {
+                "dopri5" if spec.max_step.is_some() => {
+                    return Err(ScenarioError::Invalid("integrator.max_step is the step of rk4; dopri5 chooses its own".to_string()));
+                }
                 "dopri5" => Method::Dopri5 { rtol },
+                "rk4" if file.tolerance.is_some() => {
+                    return Err(ScenarioError::Invalid("tolerance is the relative tolerance of dopri5; rk4 takes a max_step".to_string()));
+                }
                 "rk4" => Method::Rk4 { max_step: positive("integrator.max_step", spec.max_step.unwrap_or(output_interval))? },
                 other => return Err(ScenarioError::Invalid(format!("unknown integrator {other}; use dopri5 or rk4"))),
             },
         };
-        for panel in &file.plot {
-            for v in panel.variables.iter().chain(&panel.x) {
-                if v != "time" && d.find(v).is_none() {
-                    return Err(ScenarioError::Invalid(format!("plot variable {v} is not a variable of {}", d.name)));
-                }
-            }
-            if let Some([start, end]) = panel.time_range
-                && !(start.is_finite() && end.is_finite() && start < end)
-            {
-                return Err(ScenarioError::Invalid(format!("a plot's time_range [{}, {}] is not an interval", Short(start), Short(end))));
-            }
-        }
+        check_plot(d, &file.plot)?;
         for name in &file.mode_states {
             if !matches!(d.find(name), Some((VariableGroup::State, _))) {
                 return Err(ScenarioError::Invalid(format!("mode_states names {name}, which is not a state of {}", d.name)));

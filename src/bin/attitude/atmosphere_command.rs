@@ -1,7 +1,7 @@
 //! `attitude atmosphere`: the U.S. Standard Atmosphere 1976 at given geometric altitudes.
 
 use attitude::environment::standard_atmosphere;
-use attitude::format::Short;
+use attitude::format::{Fixed, Short};
 
 #[derive(clap::Args)]
 pub struct AtmosphereArgs {
@@ -9,7 +9,7 @@ pub struct AtmosphereArgs {
     #[arg(value_name = "ALTITUDE_M", allow_negative_numbers = true)]
     altitudes: Vec<f64>,
     /// Also give the Mach number and the dynamic pressure at this airspeed [m/s].
-    #[arg(long, value_name = "M_PER_S")]
+    #[arg(long, value_name = "M_PER_S", allow_negative_numbers = true)]
     airspeed: Option<f64>,
     /// Print JSON: a list of objects with altitude, temperature, pressure, density,
     /// speed_of_sound (and mach, dynamic_pressure with --airspeed), SI units.
@@ -57,6 +57,9 @@ pub fn run(args: AtmosphereArgs) -> Result<(), String> {
             }
         })
         .collect();
+    if let Some(r) = rows.iter().find(|r| r.dynamic_pressure.is_some_and(|q| !q.is_finite())) {
+        return Err(format!("the dynamic pressure at {} m/s and {} m is beyond floating point", Short(args.airspeed.unwrap_or(0.0)), Short(r.altitude)));
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows).map_err(|e| format!("cannot write JSON: {e}"))?);
         return Ok(());
@@ -67,9 +70,9 @@ pub fn run(args: AtmosphereArgs) -> Result<(), String> {
     }
     println!();
     for r in &rows {
-        print!("{:>12} {:>16.3} {:>14.5e} {:>17.5e} {:>21.2}", Short(r.altitude).to_string(), r.temperature, r.pressure, r.density, r.speed_of_sound);
+        print!("{:>12} {:>16} {:>14.5e} {:>17.5e} {:>21}", Short(r.altitude).to_string(), Fixed(r.temperature, 3), r.pressure, r.density, Fixed(r.speed_of_sound, 2));
         if let (Some(mach), Some(q)) = (r.mach, r.dynamic_pressure) {
-            print!(" {mach:>8.4} {q:>22.5e}");
+            print!(" {:>8} {q:>22.5e}", Fixed(mach, 4));
         }
         println!();
     }

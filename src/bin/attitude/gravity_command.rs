@@ -2,7 +2,7 @@
 //! radius and geocentric latitude.
 
 use attitude::environment::{EARTH_ROTATION_RATE, ZonalGravity};
-use attitude::format::Short;
+use attitude::format::{Fixed, Short};
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum Constants {
@@ -27,7 +27,7 @@ impl Constants {
 #[derive(clap::Args)]
 pub struct GravityArgs {
     /// Distance from the Earth's centre [m] (default: the EGM96 equatorial radius 6378136.3 m).
-    #[arg(value_name = "RADIUS_M")]
+    #[arg(value_name = "RADIUS_M", allow_negative_numbers = true)]
     radius: Option<f64>,
     /// Geocentric latitude [deg] (default: 45, Ex. 13.12's delta).
     #[arg(value_name = "LATITUDE_DEG", allow_negative_numbers = true)]
@@ -85,14 +85,17 @@ pub fn run(args: GravityArgs) -> Result<(), String> {
         j3: model.j3,
         j4: model.j4,
     };
+    if ![report.g_c, report.g_delta, report.g_magnitude, report.potential].iter().all(|v| v.is_finite()) {
+        return Err(format!("gravity at r = {} m is beyond floating point (the zonal series holds outside the Earth)", Short(radius)));
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report).map_err(|e| format!("cannot write JSON: {e}"))?);
         return Ok(());
     }
     println!("gravity at r = {} m, geocentric latitude {} deg ({name} zonal field up to J4)", Short(radius), Short(latitude_deg));
-    println!("  g_c (radial, down)        {:.9} m/s^2", report.g_c);
+    println!("  g_c (radial, down)        {} m/s^2", Fixed(report.g_c, 9));
     println!("  g_delta (latitudinal, N)  {:.6e} m/s^2", report.g_delta);
-    println!("  |g|                       {:.9} m/s^2", report.g_magnitude);
+    println!("  |g|                       {} m/s^2", Fixed(report.g_magnitude, 9));
     println!("  potential U               {:.9e} m^2/s^2", report.potential);
     println!("  Earth rotation rate Omega {:e} rad/s", report.earth_rotation_rate);
     Ok(())

@@ -1,6 +1,7 @@
 //! `attitude inertia`: principal moments and C_p of a tensor given on the command line.
 
 use attitude::inertia::{parallel_axes, principal_axes, tensor};
+use attitude::format::{Fixed, Short};
 
 use nalgebra::Vector3;
 
@@ -11,7 +12,7 @@ pub struct InertiaArgs {
     #[arg(num_args = 6, value_names = ["J_XX", "J_YY", "J_ZZ", "J_XY", "J_XZ", "J_YZ"], allow_negative_numbers = true)]
     entries: Vec<f64>,
     /// Mass [kg] for moving the tensor with the parallel-axes theorem (with --offset).
-    #[arg(long, requires = "offset")]
+    #[arg(long, requires = "offset", allow_negative_numbers = true)]
     mass: Option<f64>,
     /// Displacement DX,DY,DZ [m] of the new reference point from the centre of mass.
     #[arg(long, requires = "mass", value_delimiter = ',', allow_negative_numbers = true)]
@@ -27,18 +28,21 @@ pub fn run(args: InertiaArgs) -> Result<(), String> {
         }
         let d = Vector3::new(args.offset[0], args.offset[1], args.offset[2]);
         j = parallel_axes(&j, mass, &d);
-        println!("J about the displaced point (parallel axes, m = {mass} kg, d = ({}, {}, {}) m):", d.x, d.y, d.z);
+        attitude::inertia::check_tensor(&j)?;
+        println!("J about the displaced point (parallel axes, m = {} kg, d = ({}, {}, {}) m):", Short(mass), Short(d.x), Short(d.y), Short(d.z));
         print_matrix(&j);
     }
     attitude::inertia::check_tensor(&j)?;
     let p = principal_axes(&j);
-    println!("principal moments (kg m^2): {:.4} {:.4} {:.4}", p.moments[0], p.moments[1], p.moments[2]);
+    println!("principal moments (kg m^2): {} {} {}", Fixed(p.moments[0], 4), Fixed(p.moments[1], 4), Fixed(p.moments[2], 4));
     println!("C_p (columns are the principal axes in body components; J_p = C_p^T J C_p):");
     print_matrix(&p.c_p);
     if attitude::inertia::violates_triangle_inequality(&p.moments) {
         println!(
-            "note: {:.4} + {:.4} < {:.4}: no real mass distribution has these moments (J1 + J2 >= J3); the equations run all the same",
-            p.moments[0], p.moments[1], p.moments[2]
+            "note: {} + {} < {}: no real mass distribution has these moments (J1 + J2 >= J3); the equations run all the same",
+            Fixed(p.moments[0], 4),
+            Fixed(p.moments[1], 4),
+            Fixed(p.moments[2], 4)
         );
     }
     Ok(())
@@ -46,6 +50,6 @@ pub fn run(args: InertiaArgs) -> Result<(), String> {
 
 fn print_matrix(m: &nalgebra::Matrix3<f64>) {
     for r in 0..3 {
-        println!("  {:>12.4} {:>12.4} {:>12.4}", m[(r, 0)], m[(r, 1)], m[(r, 2)]);
+        println!("  {:>12} {:>12} {:>12}", Fixed(m[(r, 0)], 4), Fixed(m[(r, 1)], 4), Fixed(m[(r, 2)], 4));
     }
 }

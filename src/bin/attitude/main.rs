@@ -71,8 +71,47 @@ fn list() {
     }
 }
 
+/// A usage error as one line, "attitude: <what clap says>; see <command> --help", with
+/// clap's own kind of exit status (help and version print as clap prints them).
+fn parse() -> Result<Cli, ExitCode> {
+    use clap::error::ErrorKind;
+    Cli::try_parse().map_err(|e| match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            let _ = e.print();
+            ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2))
+        }
+        _ => {
+            // clap's first paragraph is the error (a list of missing arguments runs
+            // on over indented lines); usage and tips follow a blank line.
+            let text = e.render().to_string();
+            let paragraph: Vec<&str> = text.lines().take_while(|l| !l.trim().is_empty()).map(str::trim).collect();
+            let what = paragraph.join(" ");
+            let what = what.trim_start_matches("error:").trim();
+            eprintln!("attitude: {what}; see {} --help", command_path());
+            ExitCode::from(2)
+        }
+    })
+}
+
+/// "attitude run", "attitude maneuver spin-axis": the subcommands named on the
+/// command line, for pointing at the right --help.
+fn command_path() -> String {
+    use clap::CommandFactory;
+    let mut command = Cli::command();
+    let mut path = vec!["attitude".to_string()];
+    for arg in std::env::args().skip(1) {
+        let Some(sub) = command.find_subcommand(&arg).cloned() else { break };
+        path.push(arg);
+        command = sub;
+    }
+    path.join(" ")
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match parse() {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
     let result = match cli.command {
         Command::List => {
             list();

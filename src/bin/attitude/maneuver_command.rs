@@ -3,7 +3,7 @@
 //! single-axis rest-to-rest maneuver (eq. 13.56-13.59).
 
 use attitude::closed_forms::{RestToRest, SpinAxisManeuver};
-use attitude::format::Short;
+use attitude::format::{Fixed, Short};
 
 #[derive(clap::Args)]
 pub struct ManeuverArgs {
@@ -24,19 +24,19 @@ enum ManeuverKind {
 #[derive(clap::Args)]
 struct SpinAxisArgs {
     /// Transverse moment of inertia J_xx = J_yy [kg m^2].
-    #[arg(long, default_value_t = 1500.0)]
+    #[arg(long, default_value_t = 1500.0, allow_negative_numbers = true)]
     j_xx: f64,
     /// Axial moment of inertia J_zz [kg m^2].
-    #[arg(long, default_value_t = 500.0)]
+    #[arg(long, default_value_t = 500.0, allow_negative_numbers = true)]
     j_zz: f64,
     /// Spin rate n about +z [rad/s].
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     spin_rate: f64,
     /// Desired angle between the spin axis before and after [deg].
-    #[arg(long, default_value_t = 120.0)]
+    #[arg(long, default_value_t = 120.0, allow_negative_numbers = true)]
     deflection_deg: f64,
     /// Duration of each torque pulse [s].
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     pulse_width: f64,
     /// Print JSON (SI units, angles in rad).
     #[arg(long)]
@@ -46,19 +46,19 @@ struct SpinAxisArgs {
 #[derive(clap::Args)]
 struct RestToRestArgs {
     /// Moment of inertia about the rotation axis [kg m^2].
-    #[arg(long, default_value_t = 850.0)]
+    #[arg(long, default_value_t = 850.0, allow_negative_numbers = true)]
     inertia: f64,
     /// Rotation angle [deg], signed.
     #[arg(long, default_value_t = 90.0, allow_negative_numbers = true)]
     angle_deg: f64,
     /// Torque magnitude [N m] (default 1000 unless --time is given).
-    #[arg(long, conflicts_with = "time")]
+    #[arg(long, conflicts_with = "time", allow_negative_numbers = true)]
     torque: Option<f64>,
     /// Total maneuver time [s] of a bang-bang maneuver; the torque follows from it.
-    #[arg(long, conflicts_with = "pulse_width")]
+    #[arg(long, conflicts_with = "pulse_width", allow_negative_numbers = true)]
     time: Option<f64>,
     /// Width of each pulse [s]; without it the pulses are adjacent (bang-bang, time-optimal).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pulse_width: Option<f64>,
     /// Print JSON (SI units, angles in rad).
     #[arg(long)]
@@ -140,19 +140,19 @@ fn spin_axis(a: SpinAxisArgs) -> Result<(), String> {
         Short(a.deflection_deg),
         Short(r.pulse_width)
     );
-    println!("  half-angle (nutation angle beta)      {:.4} rad ({:.4} deg)", r.nutation_angle, r.nutation_angle.to_degrees());
-    println!("  half inertial spin t_1/2 (eq. 13.63)  {:.4} s", r.half_spin_time);
-    println!("  impulse J_zz n tan(beta) (eq. 13.60)  {:.4} N m s", r.impulse);
-    println!("  pulse torque about body y             {:.2} N m", r.pulse_torque);
-    println!("  pulses on [0, {}] s and [{:.4}, {:.4}] s", Short(r.pulse_width), r.second_pulse_start, r.second_pulse_start + r.pulse_width);
+    println!("  half-angle (nutation angle beta)      {} rad ({} deg)", Fixed(r.nutation_angle, 4), Fixed(r.nutation_angle.to_degrees(), 4));
+    println!("  half inertial spin t_1/2 (eq. 13.63)  {} s", Fixed(r.half_spin_time, 4));
+    println!("  impulse J_zz n tan(beta) (eq. 13.60)  {} N m s", Fixed(r.impulse, 4));
+    println!("  pulse torque about body y             {} N m", Fixed(r.pulse_torque, 2));
+    println!("  pulses on [0, {}] s and [{}, {}] s", Short(r.pulse_width), Fixed(r.second_pulse_start, 4), Fixed(r.second_pulse_start + r.pulse_width, 4));
     println!(
-        "  precession {:.4} rad/s, inertial spin {:.4} rad/s, precession angle between pulses {:.2} deg",
-        r.precession_rate,
-        r.inertial_spin_rate,
-        r.precession_angle.to_degrees()
+        "  precession {} rad/s, inertial spin {} rad/s, precession angle between pulses {} deg",
+        Fixed(r.precession_rate, 4),
+        Fixed(r.inertial_spin_rate, 4),
+        Fixed(r.precession_angle.to_degrees(), 2)
     );
     match r.synchronous_deflection {
-        Some(s) => println!("  largest (synchronous) deflection of eq. 13.64: {:.4} deg", s.to_degrees()),
+        Some(s) => println!("  largest (synchronous) deflection of eq. 13.64: {} deg", Fixed(s.to_degrees(), 4)),
         None => println!("  no synchronous deflection (eq. 13.64 needs J_xx > 2 J_zz)"),
     }
     Ok(())
@@ -179,11 +179,11 @@ fn rest_to_rest(a: RestToRestArgs) -> Result<(), String> {
         return print_json(&r);
     }
     println!("rest-to-rest maneuver about a principal axis: J = {} kg m^2, angle {} deg", Short(r.inertia), Short(a.angle_deg));
-    println!("  torque                     {:.4} N m, then {:.4} N m", r.torque, -r.torque);
-    println!("  pulse width                {:.6} s", r.pulse_width);
-    println!("  switching time tau         {:.6} s (start of the braking pulse)", r.switch_time);
-    println!("  total time                 {:.6} s", r.total_time);
-    println!("  peak rate                  {:.6} rad/s ({:.4} deg/s)", r.peak_rate, r.peak_rate.to_degrees());
-    println!("  impulse M dt (eq. 13.59)   {:.4} N m s", r.impulse);
+    println!("  torque                     {} N m, then {} N m", Fixed(r.torque, 4), Fixed(-r.torque, 4));
+    println!("  pulse width                {} s", Fixed(r.pulse_width, 6));
+    println!("  switching time tau         {} s (start of the braking pulse)", Fixed(r.switch_time, 6));
+    println!("  total time                 {} s", Fixed(r.total_time, 6));
+    println!("  peak rate                  {} rad/s ({} deg/s)", Fixed(r.peak_rate, 6), Fixed(r.peak_rate.to_degrees(), 4));
+    println!("  impulse M dt (eq. 13.59)   {} N m s", Fixed(r.impulse, 4));
     Ok(())
 }

@@ -16,13 +16,13 @@ pub struct RunArgs {
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
     /// Stop time [s].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     stop_time: Option<f64>,
     /// Output interval [s].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     output_interval: Option<f64>,
     /// Relative integration tolerance (DP5(4)).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     tolerance: Option<f64>,
     /// Write CSV to FILE, or `-` for standard output (the default when no --plot is given).
     #[arg(long, value_name = "FILE|-")]
