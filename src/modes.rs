@@ -131,10 +131,13 @@ pub fn analyse(plant: &mut dyn Plant, states: Option<&[usize]>) -> Result<ModalA
     let n = selected.len();
     let a = DMatrix::from_fn(n, n, |i, j| lin.a[(selected[i], selected[j])]);
     let raw = a.complex_eigenvalues();
-    // Rounding leaves a neutral root at about 1e-15 of the spectrum's scale, and splits
-    // a defective double one (a free heading and its rate) by about sqrt(eps) of it:
-    // call both 0.
-    let scale = raw.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    // Rounding leaves a neutral root at about 1e-15 of the scale, and splits a
+    // defective double one (a free heading and its rate) by about sqrt(eps) of it:
+    // call both 0. The scale is the matrix's as well as its spectrum's: a spacecraft
+    // at rest has only zero roots, so its spectrum is nothing but that split (1e-9
+    // beside A's 0.5 per rad/s), which would otherwise pass for modes of 1e9 s.
+    let row_sum = (0..n).map(|i| a.row(i).iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let scale = raw.iter().map(|z| z.norm()).fold(row_sum, f64::max);
     let mut eigenvalues: Vec<(f64, f64)> = raw.iter().map(|z| snap_to_zero(snap_to_real_axis(z.re, z.im), scale)).collect();
     eigenvalues.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
     let mut modes: Vec<Mode> = Vec::new();

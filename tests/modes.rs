@@ -70,6 +70,17 @@ fn a_point_that_is_not_steady_is_refused_naming_the_largest_derivative() {
 }
 
 #[test]
+fn a_body_at_rest_has_only_neutral_roots() {
+    // At rest every root is 0 (A is nilpotent: the rates drive the quaternion and
+    // nothing drives the rates). Rounding splits them by 1e-9 rad/s, which once
+    // printed as an unstable mode with a time constant of 5e8 s (ex13_4's equilibrium).
+    let mut p = rigid([400.0, 750.0, 850.0], [0.0, 0.0, 0.0], 1e-10);
+    let modes = analyse(p.as_mut(), None).unwrap();
+    assert!(modes.eigenvalues.iter().all(|&(re, im)| re == 0.0 && im == 0.0), "{:?}", modes.eigenvalues);
+    assert!(modes.modes.iter().all(|m| m.time_constant.is_none() && m.period.is_none()), "{:?}", modes.modes);
+}
+
+#[test]
 fn every_scenario_is_analysed_or_refused_with_a_sentence() {
     for (name, _) in attitude::scenario::BUILTIN {
         let s = attitude::scenario::Scenario::load(name).unwrap();
