@@ -325,3 +325,38 @@ fn unwrapped_angles_read_rarely_are_the_same_angle_less_whole_turns() {
         }
     }
 }
+
+#[test]
+fn refused_and_read_only_calls_between_steps_do_not_change_the_trajectory() {
+    for e in CATALOG {
+        for method in [Method::Dopri5 { rtol: 1e-10 }, Method::Rk4 { max_step: 1e-3 }] {
+            let run = |meddle: bool| {
+                let mut p = plant(e);
+                p.set_method(method).unwrap();
+                let d = p.description();
+                let h = d.default_experiment.step_size;
+                let mut bits = Vec::new();
+                for _ in 0..50 {
+                    if meddle {
+                        // Every one of these is refused or reads only.
+                        let t = p.time();
+                        assert!(p.step(0.0).is_err() && p.step(-h).is_err() && p.step(f64::NAN).is_err() && p.advance_to(t).is_err());
+                        assert!(p.set_state(&vec![f64::NAN; d.states.len()]).is_err());
+                        assert!(p.set_inputs(&vec![f64::INFINITY; d.inputs.len()]).is_err() || d.inputs.is_empty());
+                        assert!(p.set_method(Method::Dopri5 { rtol: 0.0 }).is_err());
+                        let _ = p.check_state();
+                        let _ = p.derivatives(&mut vec![0.0; d.states.len()]);
+                        let _ = p.linearize();
+                        let _ = p.directional_derivative(&vec![1.0; d.states.len()], &vec![0.0; d.inputs.len()], &mut vec![0.0; d.states.len()], &mut vec![0.0; d.outputs.len()]);
+                        let _ = p.snapshot();
+                    }
+                    p.step(h).unwrap();
+                    bits.extend(p.state().iter().map(|v| v.to_bits()));
+                }
+                bits.extend(all_outputs(p.as_mut()).iter().map(|v| v.to_bits()));
+                bits
+            };
+            assert_eq!(run(false), run(true), "{} {method:?}", e.description.name);
+        }
+    }
+}
