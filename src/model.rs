@@ -149,13 +149,22 @@ pub enum ValueError {
     #[error("not a Boolean (0 or 1)")]
     NotBoolean,
     /// Outside the variable's declared range.
-    #[error("outside the range [{}, {}]", Short(*min), Short(*max))]
+    #[error("{}", range_text(*min, *max))]
     OutOfRange {
         /// Smallest admissible value.
         min: f64,
         /// Largest admissible value.
         max: f64,
     },
+}
+
+/// "below its minimum 0", "above its maximum 4" or "outside the range [1, 4]".
+fn range_text(min: f64, max: f64) -> String {
+    match (min.is_finite(), max.is_finite()) {
+        (true, false) => format!("below its minimum {}", Short(min)),
+        (false, true) => format!("above its maximum {}", Short(max)),
+        _ => format!("outside the range [{}, {}]", Short(min), Short(max)),
+    }
 }
 
 /// The experiment a model runs with when nobody sets anything.

@@ -348,3 +348,17 @@ fn inadmissible_parameters_and_states_are_refused_with_a_sentence() {
     x[state::h] = -1e7;
     assert!(AircraftLateral.check_state(&x).is_err());
 }
+
+#[test]
+fn a_trim_at_the_pole_or_off_the_globe_is_refused_when_set() {
+    // The heading kinematics divide by cos(lat_e): accepted, a trim at the pole needed
+    // a million internal steps before the first communication step failed.
+    let mut plant = attitude::models::create_plant("AircraftLateral").unwrap().unwrap();
+    plant.set_by_name("lat_e", std::f64::consts::FRAC_PI_2).unwrap();
+    let err = plant.apply_parameters().unwrap_err().to_string();
+    assert!(err.contains("lat_e") && err.contains("poles"), "{err}");
+    for (name, value) in [("lat_e", 10.0), ("lat_e", -2.0), ("h_e", -10_000.0)] {
+        let err = plant.set_by_name(name, value).unwrap_err().to_string();
+        assert!(err.contains(name), "{err}");
+    }
+}

@@ -395,3 +395,12 @@ fn inadmissible_parameters_and_states_are_refused_with_a_sentence() {
     x[state::u] = -1.0;
     assert!(AircraftLongitudinal.check_state(&x).is_err());
 }
+
+#[test]
+fn a_latitude_off_the_globe_or_an_altitude_below_the_atmosphere_is_refused_when_set() {
+    let mut plant = attitude::models::create_plant("AircraftLongitudinal").unwrap().unwrap();
+    for (name, value) in [("lat_e", 10.0), ("lat_e", -2.0), ("h_e", -10_000.0)] {
+        let err = plant.set_by_name(name, value).unwrap_err().to_string();
+        assert!(err.contains(name) && (err.contains("range") || err.contains("minimum")), "{err}");
+    }
+}

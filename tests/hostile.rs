@@ -360,3 +360,23 @@ fn refused_and_read_only_calls_between_steps_do_not_change_the_trajectory() {
         }
     }
 }
+
+#[test]
+fn parameters_at_the_ends_of_their_declared_ranges_step_or_are_refused_at_once() {
+    for e in CATALOG {
+        let d = e.description;
+        let h = d.default_experiment.step_size;
+        for (i, v) in d.parameters.iter().enumerate() {
+            for bound in [v.min, v.max].into_iter().filter(|b| b.is_finite()) {
+                let context = format!("{}.{} = {}", d.name, v.name, bound);
+                let mut p = plant(e);
+                p.set_parameter(i, bound).unwrap_or_else(|err| panic!("{context}: the declared bound is refused: {err}"));
+                // Refused by the model as a whole (a zero inertia, a pole), or good
+                // for steps: not accepted only to fail at the first one.
+                if p.apply_parameters().and_then(|()| p.check_state()).is_ok() {
+                    p.step(h).unwrap_or_else(|err| panic!("{context}: accepted, then the first step failed: {err}"));
+                }
+            }
+        }
+    }
+}

@@ -73,8 +73,8 @@ crate::declare_model! {
         Cn_dr: f64 = Variable::real("1/rad", 0.0, "Yawing moment per rudder deflection"),
         CD: f64 = Variable::real("1", 0.1, "Drag coefficient not balanced by thrust (Ex. 13.10: 0.1; 0 for a thrust-trimmed airplane)"),
         v_e: f64 = Variable::real("m/s", 5000.0, "Equilibrium airspeed"),
-        h_e: f64 = Variable::real("m", 25000.0, "Equilibrium altitude, where gravity, curvature and Earth rotation are taken"),
-        lat_e: f64 = Variable::real("rad", std::f64::consts::FRAC_PI_4, "Equilibrium geocentric latitude (held)"),
+        h_e: f64 = Variable::real("m", 25000.0, "Equilibrium altitude, where gravity, curvature and Earth rotation are taken").with_range(-5000.0, f64::INFINITY),
+        lat_e: f64 = Variable::real("rad", std::f64::consts::FRAC_PI_4, "Equilibrium geocentric latitude (held)").with_range(-0.5 * std::f64::consts::PI, 0.5 * std::f64::consts::PI),
         Theta_e: f64 = Variable::real("rad", -1.483_529_864_195_180_2, "Equilibrium pitch = flight-path angle (Ex. 13.10: -85 deg)").with_range(-1.5, 1.5),
         Psi_e: f64 = Variable::real("rad", 3.316_125_578_789_226_3, "Equilibrium heading = velocity azimuth from north (Ex. 13.10: 190 deg)"),
     }
@@ -119,6 +119,11 @@ impl Model for AircraftLateral {
             .try_inverse()
             .filter(|_| p.J_xx * p.J_zz > p.J_xz * p.J_xz)
             .ok_or_else(|| ParameterError("J_xx J_zz must exceed J_xz^2 (a positive-definite roll-yaw inertia)".to_string()))?;
+        // The lateral kinematics divide by cos(lat_e) (the heading rate of a great
+        // circle): a trim at the pole is singular.
+        if p.lat_e.cos() < 1e-3 {
+            return Err(ParameterError("lat_e must be within 89.9 deg of the equator: the heading kinematics are singular at the poles".to_string()));
+        }
         let r_e = EARTH_RADIUS + p.h_e;
         let g = gravity(r_e, p.lat_e);
         let drag = standard_atmosphere(p.h_e).dynamic_pressure(p.v_e) * p.S * p.CD / p.m;
