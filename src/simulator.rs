@@ -342,6 +342,16 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
+/// The model's data for `parameters`, its panic (at `time` [s]) an error.
+fn model_data<M: Model>(model: &M, parameters: &[f64], time: f64) -> Result<M::Data, PlantError> {
+    Ok(guarded(time, || model.data(&M::Parameters::from_values(parameters)))??)
+}
+
+/// The model's verdict on state `x`, its panic (at `time` [s]) an error.
+fn model_check_state<M: Model>(model: &M, x: &[f64], time: f64) -> Result<(), PlantError> {
+    guarded(time, || model.check_state(x))?.map_err(PlantError::InvalidState)
+}
+
 /// Runs one evaluation of the model, turning a panic into an error.
 fn guarded<T>(time: f64, f: impl FnOnce() -> T) -> Result<T, PlantError> {
     catch_unwind(AssertUnwindSafe(f)).map_err(|payload| PlantError::ModelPanicked { time, message: panic_message(payload.as_ref()) })
@@ -355,11 +365,11 @@ impl<M: Model> Simulator<M> {
         for (v, p) in d.parameters.iter().zip(&parameters) {
             check_value(v, *p)?;
         }
-        let data = model.data(&M::Parameters::from_values(&parameters))?;
+        let data = model_data(&model, &parameters, d.default_experiment.start_time)?;
         debug_assert_eq!(M::State::LEN, d.states.len(), "declare_model! makes the State type one entry per state");
         let mut state = M::State::zeros();
         state.as_mut().copy_from_slice(&d.default_state());
-        model.check_state(state.as_ref()).map_err(PlantError::InvalidState)?;
+        model_check_state(&model, state.as_ref(), d.default_experiment.start_time)?;
         let method = Method::Dopri5 { rtol: d.default_experiment.tolerance };
         check_method(method)?;
         Ok(Simulator {
@@ -442,7 +452,7 @@ impl<M: Model> Simulator<M> {
     /// [`Self::check_point`] at a point given apart from the plant's own (a snapshot's).
     fn check_point_of(model: &M, data: &M::Data, time: f64, x: &[f64], u: &[f64]) -> Result<(), PlantError> {
         let d = model.description();
-        model.check_state(x).map_err(PlantError::InvalidState)?;
+        model_check_state(model, x, time)?;
         let mut dx = M::State::zeros();
         guarded(time, || model.derivatives(data, time, x, u, dx.as_mut()))?;
         if let Some(i) = dx.as_ref().iter().position(|v| !v.is_finite()) {
@@ -495,7 +505,7 @@ impl<M: Model> Plant for Simulator<M> {
         for (v, x) in d.states.iter().zip(state) {
             check_finite(v.name, *x)?;
         }
-        self.model.check_state(state).map_err(PlantError::InvalidState)?;
+        model_check_state(&self.model, state, self.time)?;
         self.state.as_mut().copy_from_slice(state);
         self.state_changed();
         Ok(())
@@ -564,7 +574,7 @@ impl<M: Model> Plant for Simulator<M> {
 
     fn apply_parameters(&mut self) -> Result<(), PlantError> {
         if self.parameters_pending {
-            self.data = self.model.data(&M::Parameters::from_values(&self.parameters))?;
+            self.data = model_data(&self.model, &self.parameters, self.time)?;
             self.parameters_pending = false;
             self.state_changed();
         }
@@ -600,9 +610,12 @@ impl<M: Model> Plant for Simulator<M> {
         }
         self.apply_parameters()?;
         if !self.state_verified {
-            self.model.check_state(self.state.as_ref()).map_err(PlantError::InvalidState)?;
-            // A state set one component at a time (a quaternion) is projected once here.
-            if self.model.project(self.state.as_mut()) {
+            model_check_state(&self.model, self.state.as_ref(), self.time)?;
+            // A state set one component at a time (a quaternion) is projected once
+            // here, on a copy so that a panic in the projection changes nothing.
+            let mut projected = self.state;
+            if guarded(self.time, || self.model.project(projected.as_mut()))? {
+                self.state = projected;
                 self.derivative_current = false;
             }
             self.state_verified = true;
@@ -614,14 +627,16 @@ impl<M: Model> Plant for Simulator<M> {
             Integrator::Rk4(_) => Dopri5Memory::default(),
         };
         let start = self.time;
-        let result = guarded(start, || self.try_advance(t_end)).and_then(|advanced| advanced).and_then(|()| {
+        let advanced = guarded(start, || {
+            self.try_advance(t_end)?;
             self.time = t_end;
             // Renormalise; a projected state invalidates the stored derivative.
             self.derivative_current = !self.model.project(self.state.as_mut());
-            // A step is accepted only where every output is finite; the outputs it
-            // evaluates are the ones the caller reads next.
-            self.evaluate_outputs()
+            Ok(())
         });
+        // A step is accepted only where every output is finite; the outputs it
+        // evaluates are the ones the caller reads next.
+        let result = advanced.and_then(|advanced: Result<(), PlantError>| advanced).and_then(|()| self.evaluate_outputs());
         if result.is_err() {
             self.state = self.backup_state;
             if let Integrator::Dopri5(ig) = &mut self.integrator {
@@ -726,7 +741,8 @@ impl<M: Model> Plant for Simulator<M> {
     }
 
     fn mode_name(&self, mode: &ModeShape) -> Option<&'static str> {
-        self.model.mode_name(&self.data, mode)
+        // A name is a courtesy: a model that panics naming a mode gets none.
+        catch_unwind(AssertUnwindSafe(|| self.model.mode_name(&self.data, mode))).unwrap_or(None)
     }
 
     fn stats(&self) -> Stats {
@@ -775,7 +791,7 @@ impl<M: Model> Plant for Simulator<M> {
         }
         check_method(s.method)?;
         s.dopri5.check().map_err(PlantError::InvalidState)?;
-        let data = self.model.data(&M::Parameters::from_values(&s.parameters))?;
+        let data = model_data(&self.model, &s.parameters, s.time)?;
         // A snapshot that passes every check above can still describe a point the
         // plant could never have reached (outputs that overflow); refuse it now
         // rather than at the next step.

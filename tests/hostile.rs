@@ -380,3 +380,111 @@ fn parameters_at_the_ends_of_their_declared_ranges_step_or_are_refused_at_once()
         }
     }
 }
+
+/// dx/dt = -x + u, which panics in every function a model supplies, each on its cue.
+mod tantrum {
+    use attitude::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+    use attitude::scalar::{Scalar, c, re};
+
+    #[derive(Default)]
+    pub struct Tantrum;
+
+    attitude::declare_model! {
+        model: Tantrum,
+        name: "Tantrum",
+        description: "First-order lag that panics on cue in each of its functions",
+        documentation: "",
+        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1, tolerance: 1e-10 },
+        parameters { sulk: bool = Variable::boolean(false, "The parameter check panics") }
+        inputs { u = Variable::real("1", 0.0, "Input: above 1 the outputs panic, below -1 the derivatives") }
+        states { x = Variable::real("1", 1.0, "State: above 1000 the state check panics, below -1000 the projection") }
+        outputs { y = Variable::real("1", 0.0, "Twice the state") }
+    }
+
+    impl Model for Tantrum {
+        type Data = ();
+        fn data(&self, p: &Parameters) -> Result<(), ParameterError> {
+            assert!(!p.sulk, "data sulks");
+            Ok(())
+        }
+        fn derivatives<S: Scalar>(&self, _: &(), _t: S, x: &[S], u: &[S], dx: &mut [S]) {
+            assert!(re(u[input::u]) >= -1.0, "derivatives sulk");
+            dx[state::x] = u[input::u] - x[state::x];
+        }
+        fn outputs<S: Scalar>(&self, _: &(), _t: S, x: &[S], u: &[S], y: &mut [S]) {
+            assert!(re(u[input::u]) <= 1.0, "outputs sulk");
+            y[output::y] = x[state::x] * c(2.0);
+        }
+        fn project(&self, x: &mut [f64]) -> bool {
+            assert!(x[state::x] >= -1000.0, "the projection sulks");
+            false
+        }
+        fn check_state(&self, x: &[f64]) -> Result<(), String> {
+            assert!(x[state::x] <= 1000.0, "the state check sulks");
+            Ok(())
+        }
+        fn mode_name(&self, _: &(), _: &ModeShape) -> Option<&'static str> {
+            panic!("naming sulks")
+        }
+    }
+}
+
+#[test]
+fn a_model_that_panics_anywhere_gets_a_refusal_and_an_unchanged_plant() {
+    use attitude::model::ModeShape;
+    use attitude::simulator::Simulator;
+    use tantrum::{Tantrum, input, parameter, state};
+    let fresh = || -> Box<dyn Plant> { Box::new(Simulator::new(Tantrum).unwrap()) };
+    let panicked = |r: Result<(), PlantError>| matches!(r, Err(PlantError::ModelPanicked { .. }));
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        // The parameter check.
+        let mut p = fresh();
+        p.set_parameter(parameter::sulk, 1.0).unwrap();
+        let before = p.snapshot();
+        assert!(panicked(p.apply_parameters()));
+        assert!(panicked(p.step(0.1)));
+        assert_eq!(p.snapshot(), before);
+        // The state check, whole or at the next step.
+        let mut p = fresh();
+        let before = p.snapshot();
+        assert!(panicked(p.set_state(&[2000.0])));
+        assert_eq!(p.snapshot(), before);
+        p.set_state_value(state::x, 2000.0).unwrap();
+        let before = p.snapshot();
+        assert!(panicked(p.check_state()) && panicked(p.step(0.1)));
+        assert_eq!(p.snapshot(), before);
+        // The projection, before a step and after it.
+        let mut p = fresh();
+        p.set_state_value(state::x, -2000.0).unwrap();
+        let before = p.snapshot();
+        assert!(panicked(p.step(0.1)));
+        assert_eq!(p.snapshot(), before);
+        // The outputs: the step that would end on them is refused; a read does not panic.
+        let mut p = fresh();
+        p.set_input(input::u, 2.0).unwrap();
+        let before = p.snapshot();
+        assert!(panicked(p.step(0.1)) && panicked(p.check_state()));
+        assert_eq!(p.snapshot(), before);
+        let mut y = [0.0];
+        p.outputs(&mut y);
+        assert!(y[0].is_nan());
+        // The derivatives, stepped or evaluated.
+        let mut p = fresh();
+        p.set_input(input::u, -2.0).unwrap();
+        let before = p.snapshot();
+        assert!(panicked(p.step(0.1)) && panicked(p.derivatives(&mut [0.0])));
+        assert!(matches!(p.linearize(), Err(PlantError::ModelPanicked { .. })));
+        assert!(panicked(p.directional_derivative(&[1.0], &[0.0], &mut [0.0], &mut [0.0])));
+        assert_eq!(p.snapshot(), before);
+        // A snapshot whose state the check panics on.
+        let mut p = fresh();
+        let mut bad = p.snapshot();
+        bad.state[0] = 5000.0;
+        let before = p.snapshot();
+        assert!(panicked(p.restore(&bad)));
+        assert_eq!(p.snapshot(), before);
+        // A name is optional: the panic gives none.
+        assert_eq!(p.mode_name(&ModeShape { re: -1.0, im: 0.0, participation: &[1.0] }), None);
+    }));
+    assert!(outcome.is_ok(), "a panic escaped the plant: {:?}", outcome.err().map(|e| attitude::simulator::panic_message(e.as_ref())));
+}
