@@ -530,3 +530,15 @@ fn the_quaternion_norm_changes_nothing_and_bad_parameters_are_refused() {
         assert!(err.contains(name), "{name}: {err}");
     }
 }
+
+#[test]
+fn a_speed_disturbance_that_leaves_no_forward_speed_is_refused() {
+    // u = -2 is v = -v_e: accepted, it flew backwards through the aerodynamic terms.
+    for u in [-1.0, -2.0, -1e6] {
+        let mut plant = create_plant("InertiaCoupledAircraft").unwrap().unwrap();
+        let mut x = plant.state().to_vec();
+        x[attitude::models::inertia_coupled_aircraft::state::u] = u;
+        let err = plant.set_state(&x).unwrap_err().to_string();
+        assert!(err.contains("forward speed"), "{err}");
+    }
+}

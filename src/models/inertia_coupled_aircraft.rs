@@ -239,7 +239,13 @@ impl Model for InertiaCoupledAircraft {
     }
 
     fn check_state(&self, x: &[f64]) -> Result<(), String> {
-        check_quaternion(&x[state::q1..=state::q4])
+        check_quaternion(&x[state::q1..=state::q4])?;
+        // As AircraftLongitudinal: v = v_e (1 + u) must stay a forward speed (the
+        // aerodynamic rate terms divide by it; u = -2 flew backwards, accepted).
+        if x[state::u] <= -1.0 {
+            return Err(format!("the speed disturbance u = {} leaves no forward speed", crate::format::Short(x[state::u])));
+        }
+        Ok(())
     }
 
     fn mode_name(&self, _d: &InertiaCoupledAircraftData, mode: &ModeShape) -> Option<&'static str> {
