@@ -16,6 +16,10 @@ use crate::jacobian::{Linearization, linearize};
 use crate::kinematics::unwrap_angle;
 use crate::model::{ModeShape, Model, ModelDescription, ParameterError, ParameterSet, ValueError, Variable, VariableGroup};
 
+/// The largest magnitude a saved unwrapped angle may have [rad]: 2^50, where the
+/// spacing of f64 values is 0.25 rad.
+const MAX_UNWRAPPED_ANGLE: f64 = 1_125_899_906_842_624.0;
+
 /// Default relative tolerance when a caller gives none.
 pub const DEFAULT_TOLERANCE: f64 = 1e-10;
 
@@ -179,9 +183,11 @@ pub trait Plant: Send {
     fn set_method(&mut self, method: Method) -> Result<(), PlantError>;
     /// The integrator in use.
     fn method(&self) -> Method;
-    /// Advances exactly to `t_end` [s] with the inputs held. The step is accepted
-    /// only if every output at `t_end` is finite (it evaluates them, so reading them
-    /// next costs nothing); otherwise, and on any other failure, the plant is as it was.
+    /// Advances exactly to `t_end` [s] with the inputs held; on any failure the plant
+    /// is as it was. The first step after the time, the state, an input or a
+    /// parameter was set from outside is accepted only if every output at `t_end` is
+    /// finite (it evaluates them, so reading them next costs nothing); later steps
+    /// leave the outputs to the read.
     fn advance_to(&mut self, t_end: f64) -> Result<(), PlantError>;
     /// Advances by `h` [s]: `advance_to(time + h)`.
     fn step(&mut self, h: f64) -> Result<(), PlantError> {
@@ -193,10 +199,10 @@ pub trait Plant: Send {
     /// Writes the calculated outputs (unwrapped angles continue from the last call:
     /// read them at least every half turn, or they lose whole turns).
     ///
-    /// After a successful step they are the ones the step evaluated, all finite (a
-    /// step that would leave an output that is not finite is refused). At a point
-    /// set from outside they are evaluated now; if [`Plant::check_state`] refuses the
-    /// point, some may not be finite (NaN where the model panicked).
+    /// They are evaluated at the current point unless a step already did (the first
+    /// step from a point set from outside checks that they are finite and refuses
+    /// otherwise). At a point [`Plant::check_state`] refuses, some may not be finite
+    /// (NaN where the model panicked).
     ///
     /// # Panics
     /// If `y` is not exactly as long as the model's calculated outputs.
@@ -266,9 +272,14 @@ pub struct Simulator<M: Model> {
     state_verified: bool,
     backup_state: M::State,
     /// The calculated outputs before unwrapping, at the current time, state, inputs
-    /// and parameters when `outputs_current` says so (a step leaves them there).
+    /// and parameters when `outputs_current` says so.
     raw_outputs: Vec<f64>,
     outputs_current: bool,
+    /// The outputs were found finite at the end of a step since the time, the
+    /// state, an input or a parameter was last set from outside. Until then a step
+    /// evaluates them and is refused where one is not finite; after it, a step
+    /// leaves them to the read, so a step costs what the integration costs.
+    outputs_vetted: bool,
     angle_reference: Vec<f64>,
     has_angle_reference: bool,
     dual: DualScratch,
@@ -386,6 +397,7 @@ impl<M: Model> Simulator<M> {
             backup_state: state,
             raw_outputs: vec![0.0; d.outputs.len()],
             outputs_current: false,
+            outputs_vetted: false,
             angle_reference: vec![0.0; d.outputs.len()],
             has_angle_reference: false,
             dual: DualScratch::new(d),
@@ -416,10 +428,12 @@ impl<M: Model> Simulator<M> {
         }
     }
 
-    /// The time or an input changed: the stored derivative and outputs are stale.
+    /// The time or an input changed: the stored derivative and outputs are stale,
+    /// and the next step checks the outputs again.
     fn point_changed(&mut self) {
         self.derivative_current = false;
         self.outputs_current = false;
+        self.outputs_vetted = false;
     }
 
     fn state_changed(&mut self) {
@@ -634,9 +648,15 @@ impl<M: Model> Plant for Simulator<M> {
             self.derivative_current = !self.model.project(self.state.as_mut());
             Ok(())
         });
-        // A step is accepted only where every output is finite; the outputs it
-        // evaluates are the ones the caller reads next.
-        let result = advanced.and_then(|advanced: Result<(), PlantError>| advanced).and_then(|()| self.evaluate_outputs());
+        self.outputs_current = false;
+        let mut result = advanced.and_then(|advanced: Result<(), PlantError>| advanced);
+        // The first step from a point set from outside is accepted only where every
+        // output is finite (a parameter of 1e300 can make one infinite while the
+        // states stay finite); the outputs it evaluates are the ones read next.
+        if result.is_ok() && !self.outputs_vetted {
+            result = self.evaluate_outputs();
+            self.outputs_vetted = result.is_ok();
+        }
         if result.is_err() {
             self.state = self.backup_state;
             if let Integrator::Dopri5(ig) = &mut self.integrator {
@@ -785,8 +805,17 @@ impl<M: Model> Plant for Simulator<M> {
             check_value(v, *p)?;
         }
         if let Some(reference) = &s.angle_reference {
-            for v in reference {
-                check_finite("saved output", *v)?;
+            for (v, value) in d.outputs.iter().zip(reference) {
+                check_finite(v.name, *value)?;
+                // Beyond 2^50 rad an f64 cannot tell a quarter turn from the next, so
+                // no angle unwrapped from one read to the next gets there.
+                if v.unwrapped_angle && value.abs() > MAX_UNWRAPPED_ANGLE {
+                    return Err(PlantError::InvalidState(format!(
+                        "the saved value {} rad of {} is beyond what an unwrapped angle can reach",
+                        Short(*value),
+                        v.name
+                    )));
+                }
             }
         }
         check_method(s.method)?;
@@ -806,8 +835,7 @@ impl<M: Model> Plant for Simulator<M> {
         self.time = s.time;
         self.state.as_mut().copy_from_slice(&s.state);
         self.inputs.copy_from_slice(&s.inputs);
-        self.derivative_current = false;
-        self.outputs_current = false;
+        self.point_changed();
         self.state_verified = false;
         match &s.angle_reference {
             Some(r) => {

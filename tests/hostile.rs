@@ -186,7 +186,7 @@ fn derivatives_and_linearisations_that_are_not_finite_are_refused() {
 #[test]
 fn a_corrupted_snapshot_is_refused_at_restore_and_changes_nothing() {
     type Corruption = (&'static str, fn(&mut PlantSnapshot));
-    let corruptions: [Corruption; 14] = [
+    let corruptions: [Corruption; 15] = [
         ("a NaN step size", |s| s.dopri5.next_step = f64::NAN),
         ("an infinite step size", |s| s.dopri5.next_step = f64::INFINITY),
         ("a negative step size", |s| s.dopri5.next_step = -1.0),
@@ -201,6 +201,16 @@ fn a_corrupted_snapshot_is_refused_at_restore_and_changes_nothing() {
         ("states of 1e300", |s| s.state.iter_mut().for_each(|x| *x = 1e300)),
         ("a NaN saved output", |s| s.angle_reference = s.angle_reference.take().map(|r| r.iter().map(|_| f64::NAN).collect())),
         ("another model's name", |s| s.model.push('X')),
+        ("an unwrapped angle of 1e300 rad", |s| {
+            let d = attitude::models::find(&s.model).unwrap().description;
+            if let Some(r) = &mut s.angle_reference {
+                for (v, value) in d.outputs.iter().zip(r.iter_mut()) {
+                    if v.unwrapped_angle {
+                        *value = 1e300;
+                    }
+                }
+            }
+        }),
     ];
     for e in CATALOG {
         let mut p = plant(e);
