@@ -11,10 +11,14 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use num_dual::Dual64;
 
 use crate::format::Short;
-use crate::integrator::{Dopri5, Dopri5Memory, IntegrationError, MIN_RELATIVE_TOLERANCE, Method, Rk4, StateArray, Stats};
+use crate::integrator::{Dopri5, Dopri5Memory, IntegrationError, MAX_RELATIVE_TOLERANCE, MIN_RELATIVE_TOLERANCE, Method, Rk4, StateArray, Stats};
 use crate::jacobian::{Linearization, linearize};
 use crate::kinematics::unwrap_angle;
 use crate::model::{ModeShape, Model, ModelDescription, ParameterError, ParameterSet, ValueError, Variable, VariableGroup};
+
+/// The largest magnitude a saved unwrapped angle may have [rad]: 2^50, where the
+/// spacing of f64 values is 0.25 rad.
+const MAX_UNWRAPPED_ANGLE: f64 = 1_125_899_906_842_624.0;
 
 /// Default relative tolerance when a caller gives none.
 pub const DEFAULT_TOLERANCE: f64 = 1e-10;
@@ -121,6 +125,14 @@ pub enum MethodError {
         /// The smallest one accepted ([`MIN_RELATIVE_TOLERANCE`]).
         min: f64,
     },
+    /// A relative tolerance above 1, which is no accuracy at all.
+    #[error("the relative tolerance {} is above {}: a relative error that large is no accuracy at all", Short(*rtol), Short(*max))]
+    ToleranceTooLarge {
+        /// The tolerance asked for.
+        rtol: f64,
+        /// The largest one accepted ([`MAX_RELATIVE_TOLERANCE`]).
+        max: f64,
+    },
 }
 
 /// Everything that determines a plant's future, as plain data (for FMU snapshots).
@@ -145,6 +157,11 @@ pub struct PlantSnapshot {
 }
 
 /// The object-safe face of a simulator, which every adapter drives.
+///
+/// Slices are as long as the description says (the adapters size their buffers from
+/// it). A method that can fail refuses a slice of another length with
+/// [`PlantError::WrongLength`]; the two reads that cannot fail, [`Plant::outputs`] and
+/// [`Plant::all_outputs`], panic instead, as a slice copy of the wrong length does.
 pub trait Plant: Send {
     /// The model's description.
     fn description(&self) -> &'static ModelDescription;
@@ -164,9 +181,10 @@ pub trait Plant: Send {
     /// Sets one state by index; the state as a whole is checked by
     /// [`Plant::check_state`] or at the next step.
     fn set_state_value(&mut self, index: usize, value: f64) -> Result<(), PlantError>;
-    /// Says why the current state cannot be stepped from (a zero quaternion, say),
+    /// Says why the current state cannot be stepped from (a zero quaternion, say, or a
+    /// point where a derivative or an output is not finite or the model panics),
     /// without changing it: for adapters that check an initial condition set one
-    /// component at a time before the first step.
+    /// component at a time before the first step. Allocates (it is for set-up).
     fn check_state(&self) -> Result<(), PlantError>;
     /// Current inputs, in description order.
     fn inputs(&self) -> &[f64];
@@ -188,7 +206,11 @@ pub trait Plant: Send {
     fn set_method(&mut self, method: Method) -> Result<(), PlantError>;
     /// The integrator in use.
     fn method(&self) -> Method;
-    /// Advances exactly to `t_end` [s] with the inputs held.
+    /// Advances exactly to `t_end` [s] with the inputs held; on any failure the plant
+    /// is as it was. The first step after the time, the state, an input or a
+    /// parameter was set from outside is accepted only if every output at `t_end` is
+    /// finite (it evaluates them, so reading them next costs nothing); later steps
+    /// leave the outputs to the read.
     fn advance_to(&mut self, t_end: f64) -> Result<(), PlantError>;
     /// Advances by `h` [s]: `advance_to(time + h)`.
     fn step(&mut self, h: f64) -> Result<(), PlantError> {
@@ -197,7 +219,16 @@ pub trait Plant: Send {
         }
         self.advance_to(self.time() + h)
     }
-    /// Writes the calculated outputs (unwrapped angles continue from the last call).
+    /// Writes the calculated outputs (unwrapped angles continue from the last call:
+    /// read them at least every half turn, or they lose whole turns).
+    ///
+    /// They are evaluated at the current point unless a step already did (the first
+    /// step from a point set from outside checks that they are finite and refuses
+    /// otherwise). At a point [`Plant::check_state`] refuses, some may not be finite
+    /// (NaN where the model panicked).
+    ///
+    /// # Panics
+    /// If `y` is not exactly as long as the model's calculated outputs.
     fn outputs(&mut self, y: &mut [f64]);
     /// Writes the calculated outputs at the current time, state and inputs with the
     /// angles unwrapped against the reference the last [`Plant::outputs`] call left,
@@ -205,20 +236,29 @@ pub trait Plant: Send {
     /// `outputs` calls (Model Exchange evaluates outputs this way).
     fn peek_outputs(&self, y: &mut [f64]);
     /// Writes the state and then the calculated outputs: every value FMI calls an output.
+    ///
+    /// # Panics
+    /// If `y` is not exactly as long as the states and calculated outputs together.
     fn all_outputs(&mut self, y: &mut [f64]) {
-        let n = self.state().len();
+        let d = self.description();
+        let n = d.states.len();
+        assert_eq!(y.len(), n + d.outputs.len(), "{} has {n} states and {} calculated outputs but the buffer for them holds {}", d.name, d.outputs.len(), y.len());
         y[..n].copy_from_slice(self.state());
         self.outputs(&mut y[n..]);
     }
     /// Writes dx/dt at the current time, state and inputs, with the parameters in
-    /// effect (applying pending ones first). Changes nothing else.
+    /// effect (applying pending ones first), or says which is not finite. Changes
+    /// nothing else.
     fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), PlantError>;
     /// The exact linearisation (dual numbers) at the current time, state and inputs:
-    /// A, B of the derivatives and C, D of the calculated outputs.
+    /// A, B of the derivatives and C, D of the calculated outputs; refused, naming
+    /// the state, where an entry of A or B is not finite. A row of C or D is not
+    /// finite where its output has no derivative (theta_313 = acos(C33) at C33 = 1).
     fn linearize(&mut self) -> Result<Linearization, PlantError>;
     /// One exact directional derivative at the current point: for a direction
     /// (`seed_state`, `seed_inputs`) writes d(dx/dt) into `d_derivatives` and d(y) of
-    /// the calculated outputs into `d_outputs`. Allocates nothing.
+    /// the calculated outputs into `d_outputs` (not finite for an output without a
+    /// derivative at the point; refused where d(dx/dt) is not). Allocates nothing.
     fn directional_derivative(
         &mut self,
         seed_state: &[f64],
@@ -259,6 +299,15 @@ pub struct Simulator<M: Model> {
     /// state the integrator produced needs neither), so a step can skip both.
     state_verified: bool,
     backup_state: M::State,
+    /// The calculated outputs before unwrapping, at the current time, state, inputs
+    /// and parameters when `outputs_current` says so.
+    raw_outputs: Vec<f64>,
+    outputs_current: bool,
+    /// The outputs were found finite at the end of a step since the time, the
+    /// state, an input or a parameter was last set from outside. Until then a step
+    /// evaluates them and is refused where one is not finite; after it, a step
+    /// leaves them to the read, so a step costs what the integration costs.
+    outputs_vetted: bool,
     angle_reference: Vec<f64>,
     has_angle_reference: bool,
     dual: DualScratch,
@@ -314,6 +363,11 @@ fn check_method(method: Method) -> Result<(), PlantError> {
     {
         return Err(PlantError::InvalidMethod(MethodError::ToleranceTooSmall { rtol, min: MIN_RELATIVE_TOLERANCE }));
     }
+    if let Method::Dopri5 { rtol } = method
+        && rtol > MAX_RELATIVE_TOLERANCE
+    {
+        return Err(PlantError::InvalidMethod(MethodError::ToleranceTooLarge { rtol, max: MAX_RELATIVE_TOLERANCE }));
+    }
     Ok(())
 }
 
@@ -330,11 +384,20 @@ fn check_snapshot_values(d: &ModelDescription, s: &PlantSnapshot) -> Result<(), 
     if let Some(reference) = &s.angle_reference {
         for (v, x) in d.outputs.iter().zip(reference) {
             check_finite(&format!("the angle reference of {}", v.name), *x)?;
+            // Beyond 2^50 rad an f64 cannot tell a quarter turn from the next, so no
+            // angle unwrapped from one read to the next gets there.
+            if v.unwrapped_angle && x.abs() > MAX_UNWRAPPED_ANGLE {
+                return Err(PlantError::InvalidState(format!(
+                    "the saved value {} rad of {} is beyond what an unwrapped angle can reach",
+                    Short(*x),
+                    v.name
+                )));
+            }
         }
     }
     let m = s.dopri5;
     if !(m.next_step.is_finite() && m.next_step >= 0.0) {
-        return Err(PlantError::InvalidState(format!("the snapshot's next step size {:?} s is not a finite number >= 0", m.next_step)));
+        return Err(PlantError::InvalidState(format!("the snapshot's next step size {} s is not a finite number >= 0", Short(m.next_step))));
     }
     check_finite("the snapshot's step-size controller memory", m.ln_previous_error)?;
     Ok(())
@@ -351,6 +414,16 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
+/// The model's data for `parameters`, its panic (at `time` [s]) an error.
+fn model_data<M: Model>(model: &M, parameters: &[f64], time: f64) -> Result<M::Data, PlantError> {
+    Ok(guarded(time, || model.data(&M::Parameters::from_values(parameters)))??)
+}
+
+/// The model's verdict on state `x`, its panic (at `time` [s]) an error.
+fn model_check_state<M: Model>(model: &M, x: &[f64], time: f64) -> Result<(), PlantError> {
+    guarded(time, || model.check_state(x))?.map_err(PlantError::InvalidState)
+}
+
 /// Runs one evaluation of the model, turning a panic into an error.
 fn guarded<T>(time: f64, f: impl FnOnce() -> T) -> Result<T, PlantError> {
     catch_unwind(AssertUnwindSafe(f)).map_err(|payload| PlantError::ModelPanicked { time, message: panic_message(payload.as_ref()) })
@@ -364,11 +437,11 @@ impl<M: Model> Simulator<M> {
         for (v, p) in d.parameters.iter().zip(&parameters) {
             check_value(v, *p)?;
         }
-        let data = model.data(&M::Parameters::from_values(&parameters))?;
+        let data = model_data(&model, &parameters, d.default_experiment.start_time)?;
         debug_assert_eq!(M::State::LEN, d.states.len(), "declare_model! makes the State type one entry per state");
         let mut state = M::State::zeros();
         state.as_mut().copy_from_slice(&d.default_state());
-        model.check_state(state.as_ref()).map_err(PlantError::InvalidState)?;
+        model_check_state(&model, state.as_ref(), d.default_experiment.start_time)?;
         let method = Method::Dopri5 { rtol: d.default_experiment.tolerance };
         check_method(method)?;
         Ok(Simulator {
@@ -383,6 +456,9 @@ impl<M: Model> Simulator<M> {
             parameters_pending: false,
             state_verified: false,
             backup_state: state,
+            raw_outputs: vec![0.0; d.outputs.len()],
+            outputs_current: false,
+            outputs_vetted: false,
             angle_reference: vec![0.0; d.outputs.len()],
             has_angle_reference: false,
             dual: DualScratch::new(d),
@@ -413,10 +489,56 @@ impl<M: Model> Simulator<M> {
         }
     }
 
-    fn state_changed(&mut self) {
+    /// The time or an input changed: the stored derivative and outputs are stale,
+    /// and the next step checks the outputs again.
+    fn point_changed(&mut self) {
         self.derivative_current = false;
+        self.outputs_current = false;
+        self.outputs_vetted = false;
+    }
+
+    fn state_changed(&mut self) {
+        self.point_changed();
         self.has_angle_reference = false;
         self.state_verified = false;
+    }
+
+    /// Evaluates the calculated outputs at the current point into `raw_outputs`,
+    /// refusing a panic or a value that is not finite. Allocates nothing.
+    fn evaluate_outputs(&mut self) -> Result<(), PlantError> {
+        let d = self.model.description();
+        let Simulator { model, data, time, state, inputs, raw_outputs, .. } = self;
+        let inputs: &[f64] = inputs;
+        guarded(*time, || model.outputs(data, *time, state.as_ref(), inputs, raw_outputs))?;
+        if let Some(i) = raw_outputs.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteOutput { name: d.outputs[i].name, time: *time }.into());
+        }
+        self.outputs_current = true;
+        Ok(())
+    }
+
+    /// Says why the current point cannot be stepped from or read: the model refuses
+    /// the state, or a derivative or an output there is not finite (or panics).
+    /// Allocates the outputs' scratch, so it is for set-up, not for a step.
+    fn check_point(&self) -> Result<(), PlantError> {
+        Self::check_point_of(&self.model, &self.data, self.time, self.state.as_ref(), &self.inputs)
+    }
+
+    /// [`Self::check_point`] at a point given apart from the plant's own (a snapshot's).
+    fn check_point_of(model: &M, data: &M::Data, time: f64, x: &[f64], u: &[f64]) -> Result<(), PlantError> {
+        let d = model.description();
+        model_check_state(model, x, time)?;
+        let mut dx = M::State::zeros();
+        guarded(time, || model.derivatives(data, time, x, u, dx.as_mut()))?;
+        if let Some(i) = dx.as_ref().iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteRate { name: d.states[i].name, time }.into());
+        }
+        let mut y = vec![0.0; d.outputs.len()];
+        guarded(time, || model.outputs(data, time, x, u, &mut y))?;
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteOutput { name: d.outputs[i].name, time }.into());
+        }
+        Ok(())
     }
 
     fn try_advance(&mut self, t_end: f64) -> Result<(), PlantError> {
@@ -448,7 +570,7 @@ impl<M: Model> Plant for Simulator<M> {
     fn set_time(&mut self, time: f64) -> Result<(), PlantError> {
         check_finite("time", time)?;
         self.time = time;
-        self.derivative_current = false;
+        self.point_changed();
         Ok(())
     }
 
@@ -462,7 +584,7 @@ impl<M: Model> Plant for Simulator<M> {
         for (v, x) in d.states.iter().zip(state) {
             check_finite(v.name, *x)?;
         }
-        self.model.check_state(state).map_err(PlantError::InvalidState)?;
+        model_check_state(&self.model, state, self.time)?;
         self.state.as_mut().copy_from_slice(state);
         self.state_changed();
         Ok(())
@@ -487,7 +609,7 @@ impl<M: Model> Plant for Simulator<M> {
     }
 
     fn check_state(&self) -> Result<(), PlantError> {
-        self.model.check_state(self.state.as_ref()).map_err(PlantError::InvalidState)
+        self.check_point()
     }
 
     fn inputs(&self) -> &[f64] {
@@ -503,7 +625,7 @@ impl<M: Model> Plant for Simulator<M> {
         // Compare bits: an unchanged input keeps the first-same-as-last derivative valid.
         if self.inputs.iter().zip(inputs).any(|(a, b)| a.to_bits() != b.to_bits()) {
             self.inputs.copy_from_slice(inputs);
-            self.derivative_current = false;
+            self.point_changed();
         }
         Ok(())
     }
@@ -514,7 +636,7 @@ impl<M: Model> Plant for Simulator<M> {
         check_value(&d.inputs[index], value)?;
         if self.inputs[index].to_bits() != value.to_bits() {
             self.inputs[index] = value;
-            self.derivative_current = false;
+            self.point_changed();
         }
         Ok(())
     }
@@ -538,7 +660,7 @@ impl<M: Model> Plant for Simulator<M> {
 
     fn apply_parameters(&mut self) -> Result<(), PlantError> {
         if self.parameters_pending {
-            self.data = self.model.data(&M::Parameters::from_values(&self.parameters))?;
+            self.data = model_data(&self.model, &self.parameters, self.time)?;
             self.parameters_pending = false;
             self.state_changed();
         }
@@ -574,9 +696,12 @@ impl<M: Model> Plant for Simulator<M> {
         }
         self.apply_parameters()?;
         if !self.state_verified {
-            self.check_state()?;
-            // A state set one component at a time (a quaternion) is projected once here.
-            if self.model.project(self.state.as_mut()) {
+            model_check_state(&self.model, self.state.as_ref(), self.time)?;
+            // A state set one component at a time (a quaternion) is projected once
+            // here, on a copy so that a panic in the projection changes nothing.
+            let mut projected = self.state;
+            if guarded(self.time, || self.model.project(projected.as_mut()))? {
+                self.state = projected;
                 self.derivative_current = false;
             }
             self.state_verified = true;
@@ -588,39 +713,66 @@ impl<M: Model> Plant for Simulator<M> {
             Integrator::Rk4(_) => Dopri5Memory::default(),
         };
         let start = self.time;
-        let outcome = catch_unwind(AssertUnwindSafe(|| self.try_advance(t_end)));
-        let result = match outcome {
-            Ok(r) => r,
-            Err(payload) => Err(PlantError::ModelPanicked { time: start, message: panic_message(payload.as_ref()) }),
-        };
-        match result {
-            Ok(()) => {
-                self.time = t_end;
-                // Renormalise; a projected state invalidates the stored derivative.
-                self.derivative_current = !self.model.project(self.state.as_mut());
-                Ok(())
-            }
-            Err(e) => {
-                self.state = self.backup_state;
-                if let Integrator::Dopri5(ig) = &mut self.integrator {
-                    ig.memory = backup_memory;
-                }
-                self.time = start;
-                self.derivative_current = false;
-                Err(e)
-            }
+        let advanced = guarded(start, || {
+            self.try_advance(t_end)?;
+            self.time = t_end;
+            // Renormalise; a projected state invalidates the stored derivative.
+            self.derivative_current = !self.model.project(self.state.as_mut());
+            Ok(())
+        });
+        self.outputs_current = false;
+        let mut result = advanced.and_then(|advanced: Result<(), PlantError>| advanced);
+        // The first step from a point set from outside is accepted only where every
+        // output is finite (a parameter of 1e300 can make one infinite while the
+        // states stay finite); the outputs it evaluates are the ones read next.
+        if result.is_ok() && !self.outputs_vetted {
+            result = self.evaluate_outputs();
+            self.outputs_vetted = result.is_ok();
         }
+        if result.is_err() {
+            self.state = self.backup_state;
+            if let Integrator::Dopri5(ig) = &mut self.integrator {
+                ig.memory = backup_memory;
+            }
+            self.time = start;
+            self.derivative_current = false;
+            self.outputs_current = false;
+        }
+        result
     }
 
     fn outputs(&mut self, y: &mut [f64]) {
-        self.peek_outputs(y);
-        self.angle_reference.copy_from_slice(y);
+        let d = self.model.description();
+        let n = d.outputs.len();
+        assert_eq!(y.len(), n, "{} has {n} calculated outputs but the buffer for them holds {}", d.name, y.len());
+        if !self.outputs_current
+            && let Err(PlantError::ModelPanicked { .. }) = self.evaluate_outputs()
+        {
+            // Only at a point check_state refuses; NaN rather than a half-written set.
+            self.raw_outputs.fill(f64::NAN);
+        }
+        for i in 0..n {
+            let raw = self.raw_outputs[i];
+            let value = if d.outputs[i].unwrapped_angle && self.has_angle_reference {
+                unwrap_angle(self.angle_reference[i], raw)
+            } else {
+                raw
+            };
+            self.angle_reference[i] = value;
+            y[i] = value;
+        }
         self.has_angle_reference = true;
     }
 
     fn peek_outputs(&self, y: &mut [f64]) {
         let d = self.model.description();
-        self.model.outputs(&self.data, self.time, self.state.as_ref(), &self.inputs, y);
+        assert_eq!(y.len(), d.outputs.len(), "{} has {} calculated outputs but the buffer for them holds {}", d.name, d.outputs.len(), y.len());
+        if self.outputs_current {
+            y.copy_from_slice(&self.raw_outputs);
+        } else if guarded(self.time, || self.model.outputs(&self.data, self.time, self.state.as_ref(), &self.inputs, y)).is_err() {
+            // Only at a point check_state refuses; NaN rather than a half-written set.
+            y.fill(f64::NAN);
+        }
         if self.has_angle_reference {
             for i in 0..d.outputs.len() {
                 if d.outputs[i].unwrapped_angle {
@@ -636,13 +788,26 @@ impl<M: Model> Plant for Simulator<M> {
         self.apply_parameters()?;
         let Simulator { model, data, time, state, inputs, .. } = self;
         let inputs: &[f64] = inputs;
-        guarded(*time, || model.derivatives(data, *time, state.as_ref(), inputs, dx))
+        guarded(*time, || model.derivatives(data, *time, state.as_ref(), inputs, dx))?;
+        match dx.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(IntegrationError::NonFiniteRate { name: d.states[i].name, time: self.time }.into()),
+            None => Ok(()),
+        }
     }
 
     fn linearize(&mut self) -> Result<Linearization, PlantError> {
         self.apply_parameters()?;
+        let d = self.model.description();
         let Simulator { model, data, time, state, inputs, .. } = self;
-        guarded(*time, || linearize(model, data, *time, state.as_ref(), inputs))
+        let lin = guarded(*time, || linearize(model, data, *time, state.as_ref(), inputs))?;
+        // A row of A or B that is not finite would reach an eigenvalue solver as NaN
+        // (which need not return); name the first one instead. C and D keep theirs:
+        // an output can lack a derivative where the dynamics have one.
+        let bad_row = |m: &nalgebra::DMatrix<f64>| (0..m.nrows()).find(|&i| m.row(i).iter().any(|v| !v.is_finite()));
+        if let Some(i) = bad_row(&lin.a).or_else(|| bad_row(&lin.b)) {
+            return Err(IntegrationError::NonFiniteSensitivity { name: d.states[i].name, time: *time }.into());
+        }
+        Ok(lin)
     }
 
     fn directional_derivative(
@@ -679,11 +844,15 @@ impl<M: Model> Plant for Simulator<M> {
         for (out, v) in d_outputs.iter_mut().zip(&dual.y) {
             *out = v.eps;
         }
+        if let Some(i) = d_derivatives.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteSensitivity { name: d.states[i].name, time: *time }.into());
+        }
         Ok(())
     }
 
     fn mode_name(&self, mode: &ModeShape) -> Option<&'static str> {
-        self.model.mode_name(&self.data, mode)
+        // A name is a courtesy: a model that panics naming a mode gets none.
+        catch_unwind(AssertUnwindSafe(|| self.model.mode_name(&self.data, mode))).unwrap_or(None)
     }
 
     fn stats(&self) -> Stats {
@@ -723,8 +892,12 @@ impl<M: Model> Plant for Simulator<M> {
             check_value(v, *p)?;
         }
         check_method(s.method)?;
-        self.model.check_state(&s.state).map_err(|e| PlantError::InvalidState(format!("the snapshot's state is not admissible: {e}")))?;
-        let data = self.model.data(&M::Parameters::from_values(&s.parameters))?;
+        s.dopri5.check().map_err(PlantError::InvalidState)?;
+        let data = model_data(&self.model, &s.parameters, s.time)?;
+        // A snapshot that passes every check above can still describe a point the
+        // plant could never have reached (outputs that overflow); refuse it now
+        // rather than at the next step.
+        Self::check_point_of(&self.model, &data, s.time, &s.state, &s.inputs)?;
         self.data = data;
         self.parameters.copy_from_slice(&s.parameters);
         self.parameters_pending = false;
@@ -735,7 +908,7 @@ impl<M: Model> Plant for Simulator<M> {
         self.time = s.time;
         self.state.as_mut().copy_from_slice(&s.state);
         self.inputs.copy_from_slice(&s.inputs);
-        self.derivative_current = false;
+        self.point_changed();
         self.state_verified = false;
         match &s.angle_reference {
             Some(r) => {

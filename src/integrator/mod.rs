@@ -13,6 +13,8 @@ mod rk4;
 pub use dopri5::{Dopri5, Dopri5Memory, Dopri5Workspace, dopri5_step};
 pub use rk4::{Rk4, rk4_step};
 
+use crate::format::Short;
+
 /// Which integrator a simulator uses, with its settings.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Method {
@@ -34,7 +36,7 @@ pub enum Method {
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum IntegrationError {
     /// The right-hand side returned a value that is not finite.
-    #[error("the derivative is not finite at t = {time:?} s")]
+    #[error("the derivative is not finite at t = {} s", Short(*time))]
     NonFiniteDerivative {
         /// Time of the evaluation [s].
         time: f64,
@@ -42,7 +44,7 @@ pub enum IntegrationError {
     /// The solution leaves the range of f64: its scaled derivative is infinite, or
     /// every attempt at the next step, down to the time resolution, gave non-finite
     /// stage values.
-    #[error("the solution overflows the range of double precision at t = {time:?} s")]
+    #[error("the solution overflows the range of double precision at t = {} s", Short(*time))]
     Overflow {
         /// Time at which it happened [s].
         time: f64,
@@ -50,15 +52,40 @@ pub enum IntegrationError {
     /// The step size fell below the time resolution while the error estimate stayed
     /// finite but too large: the solution changes faster than the tolerance allows
     /// steps at that resolution to follow.
-    #[error("the step size fell to {step:?} s at t = {time:?} s, below the time resolution there, before the error met the tolerance")]
+    #[error("the step size fell to {} s at t = {} s, below the time resolution there, before the error met the tolerance", Short(*step), Short(*time))]
     StepSizeUnderflow {
         /// Time at which it happened [s].
         time: f64,
         /// The step size [s].
         step: f64,
     },
+    /// The derivative of a named state is not finite at a point given from outside.
+    #[error("the derivative of {name} is not finite at t = {} s", Short(*time))]
+    NonFiniteRate {
+        /// The state.
+        name: &'static str,
+        /// Time [s].
+        time: f64,
+    },
+    /// A calculated output is not finite (so the step that led there is refused).
+    #[error("the output {name} is not finite at t = {} s", Short(*time))]
+    NonFiniteOutput {
+        /// The output.
+        name: &'static str,
+        /// Time [s].
+        time: f64,
+    },
+    /// A sensitivity of the derivative of a state (a row of a linearisation's A or B,
+    /// or of a directional derivative) is not finite.
+    #[error("the sensitivity of the derivative of {name} is not finite at t = {} s", Short(*time))]
+    NonFiniteSensitivity {
+        /// The state.
+        name: &'static str,
+        /// Time [s].
+        time: f64,
+    },
     /// More internal steps were needed than allowed in one advance.
-    #[error("more than {max_steps} internal steps were needed before t = {time:?} s")]
+    #[error("more than {max_steps} internal steps were needed before t = {} s", Short(*time))]
     TooManySteps {
         /// Time reached [s].
         time: f64,
@@ -83,6 +110,9 @@ pub struct Stats {
 /// state, so an error estimate below this says nothing and a step-size controller
 /// chasing it only shrinks the step until the time resolution runs out.
 pub const MIN_RELATIVE_TOLERANCE: f64 = 10.0 * f64::EPSILON;
+
+/// Largest relative tolerance DP5(4) accepts: a relative error of 1 is no accuracy.
+pub const MAX_RELATIVE_TOLERANCE: f64 = 1.0;
 
 /// Largest number of internal steps in one advance before it gives up.
 pub const MAX_STEPS_PER_ADVANCE: u64 = 1_000_000;
