@@ -20,7 +20,9 @@
  *
  * The wire structs at the end mirror ipc/src/payload.rs field by field (the tests
  * compare every offset); they are only needed for attitude_client_raw_*.
- * A client is one connection, used from one thread at a time.
+ * A client is one connection, used from one thread at a time (so is a plant): a call
+ * on an object another thread is using returns ATTITUDE_ERROR_ARGUMENT at once.
+ * Counts beyond the protocol's limits are refused before a buffer is read.
  */
 #ifndef ATTITUDE_PLANT_H
 #define ATTITUDE_PLANT_H

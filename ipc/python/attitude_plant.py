@@ -19,6 +19,7 @@ dead nodes (a crashed server is only noticed that way) and raises PlantError.
 
 import ctypes
 import os
+import stat
 import time
 
 import iceoryx2 as iox2
@@ -199,10 +200,20 @@ def user_session():
     if runtime:
         try:
             st = os.lstat(runtime)
-            if os.path.isdir(runtime) and not os.path.islink(runtime) and st.st_uid == uid and st.st_mode & 0o077 == 0:
-                root = os.path.join(runtime, "attitude-iox2")
+            candidate = os.path.join(runtime, "attitude-iox2")
+            # iceoryx2's event sockets live there: their paths must fit a Unix socket's
+            # 107 bytes (root, "/", a prefix of this length, 39 digits, ".event").
+            fits = len(candidate) + 1 + len(f"attitude_{IOX2_VERSION_TAG}_u{uid}_00000000_") + 45 <= 107
+            if os.path.isdir(runtime) and not os.path.islink(runtime) and st.st_uid == uid and st.st_mode & 0o077 == 0 and fits:
+                root = candidate
         except OSError:
             pass
+    try:
+        st = os.lstat(root)
+    except OSError:
+        raise PlantError("Connect", f"No session directory {root} exists; start attitude-plant-server first.")
+    if not os.path.isdir(root) or os.path.islink(root) or st.st_uid != uid or st.st_mode & 0o077:
+        raise PlantError("Connect", f"The session directory {root} is not a private directory of uid {uid}, so another user could read or block the session; remove it or set XDG_RUNTIME_DIR.")
     try:
         with open(os.path.join(root, "prefix-token")) as f:
             token = f.read().strip()
@@ -212,15 +223,21 @@ def user_session():
 
 
 def _check_segments(prefix):
-    """Refuses a session another user could block (see ipc/src/session.rs)."""
+    """Refuses a session another user could block, as ipc/src/session.rs does: only the
+    management segment has a name known in advance, so only it is checked."""
     uid = os.geteuid()
     for name in os.listdir("/dev/shm"):
-        if name.startswith(prefix):
+        if not (name.startswith(prefix) and name.endswith(".global_mgmt")):
+            continue
+        try:
             st = os.lstat("/dev/shm/" + name)
-            if st.st_uid != uid:
-                raise PlantError("Connect", f"/dev/shm/{name} belongs to uid {st.st_uid}; have root remove it or choose another prefix.")
-            if name.endswith(".global_mgmt") and st.st_size == 0:
-                raise PlantError("Connect", f"/dev/shm/{name} is empty (truncated); stop the session's processes and remove it.")
+        except OSError:
+            continue
+        if st.st_uid != uid:
+            raise PlantError("Connect", f"/dev/shm/{name} belongs to uid {st.st_uid}; start attitude-plant-server, which moves the default session to a new prefix, or choose another prefix.")
+        being_created = st.st_mode & 0o444 == 0
+        if not stat.S_ISREG(st.st_mode) or (st.st_size == 0 and not being_created):
+            raise PlantError("Connect", f"/dev/shm/{name} is empty (truncated); stop the session's processes and remove it.")
 
 
 class Plant:

@@ -10,19 +10,27 @@
 //! refusal, or one of the client-side codes below. Whenever it returns nonzero and
 //! `err` is not NULL, `err` holds the status and one sentence.
 //!
-//! Objects are opaque: an `attitude_client` (a connection, not thread-safe: one per
-//! thread) and an `attitude_plant` (a plant on the server, with its layout and latest
-//! outputs). Strings passed in are NUL-terminated UTF-8; strings returned live as
-//! long as their object.
+//! Objects are opaque: an `attitude_client` (a connection) and an `attitude_plant` (a
+//! plant on the server, with its layout and latest outputs). Each is used by one
+//! thread at a time: a call that finds its object in use by another thread returns
+//! `ATTITUDE_ERROR_ARGUMENT` at once (a flag claimed for the call's duration) instead
+//! of racing on it. Counts are checked against the protocol's limits before any
+//! buffer is read. Strings passed in are NUL-terminated UTF-8; strings returned live
+//! as long as their object.
 
+use std::cell::UnsafeCell;
 use std::ffi::{CStr, CString, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use crate::client::{ClientOptions, PlantClient, PlantHandle, PlantSpec, Snapshot};
 use crate::client_error::{RequestError, TransportError};
 use crate::message::write_sentence;
-use crate::payload::{ControlRequest, ControlResponse, MESSAGE_LEN, StepRequest, StepResponse};
+use crate::payload::{
+    ControlRequest, ControlResponse, MAX_BATCH, MAX_BULK_VALUES, MAX_INPUTS, MAX_OVERRIDES, MESSAGE_LEN, StepRequest,
+    StepResponse,
+};
 use crate::service::WaitMode;
 
 /// A NULL pointer, a bad count or an option out of range.
@@ -75,13 +83,48 @@ pub struct attitude_named_value {
 
 /// A connection to a plant server.
 pub struct attitude_client {
-    client: PlantClient,
+    /// Reached only while `busy` is claimed.
+    client: UnsafeCell<PlantClient>,
+    busy: AtomicBool,
 }
 
 /// A plant on the server.
 pub struct attitude_plant {
-    plant: PlantHandle,
+    /// Reached only while `busy` is claimed.
+    plant: UnsafeCell<PlantHandle>,
     names: Vec<CString>,
+    busy: AtomicBool,
+}
+
+/// An object's flag, claimed for one call: the C caller may share an object between
+/// threads by mistake, and two calls at once would race on it.
+struct Claim<'a>(&'a AtomicBool);
+
+impl<'a> Claim<'a> {
+    fn take(flag: &'a AtomicBool) -> Option<Self> {
+        flag.compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed).ok().map(|_| Claim(flag))
+    }
+}
+
+impl Drop for Claim<'_> {
+    fn drop(&mut self) {
+        self.0.store(false, Ordering::Release);
+    }
+}
+
+const CLIENT_IN_USE: &str =
+    "The client is in use by another thread at the same time; use one client per thread or a lock around it";
+const PLANT_IN_USE: &str = "The plant is in use by another thread at the same time, or named twice in one call";
+
+/// Runs `f` on the plant object behind `p` while claiming it; `None` for NULL or a
+/// plant in use by another thread.
+fn with_plant<T>(p: *const attitude_plant, f: impl FnOnce(&PlantHandle, &[CString]) -> T) -> Option<T> {
+    // SAFETY: the caller passes NULL or a live plant; only the flag is read before it
+    // is claimed.
+    let p = unsafe { p.as_ref() }?;
+    let _claim = Claim::take(&p.busy)?;
+    // SAFETY: claimed, so no other call reaches the handle now.
+    Some(f(unsafe { &*p.plant.get() }, &p.names))
 }
 
 fn fill(err: *mut attitude_error, status: c_int, args: std::fmt::Arguments<'_>) -> c_int {
@@ -210,23 +253,23 @@ pub unsafe extern "C" fn attitude_client_connect(
                     Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
                 }
             }
-            let seconds = |v: f64| Duration::try_from_secs_f64(v).ok();
-            match (seconds(c.deadline_s), seconds(c.connect_timeout_s), seconds(c.spin_s)) {
-                (Some(d), Some(t), Some(s)) if !d.is_zero() => {
-                    o.deadline = d;
-                    o.connect_timeout = t;
-                    o.spin = s;
-                }
-                _ => {
-                    return fill(
-                        err,
-                        ATTITUDE_ERROR_ARGUMENT,
-                        format_args!(
-                            "The deadline must be positive and the connect timeout and spin non-negative numbers of seconds"
-                        ),
-                    );
-                }
+            for (what, v, zero_ok) in
+                [("deadline", c.deadline_s, false), ("connect timeout", c.connect_timeout_s, true), ("spin", c.spin_s, true)]
+            {
+                let fits = Duration::try_from_secs_f64(v).is_ok_and(|d| zero_ok || !d.is_zero());
+                let least = if zero_ok { "at least 0" } else { "more than 0" };
+                require!(
+                    err,
+                    fits,
+                    "The {what} must be {least} and at most 1e19 seconds but is {}",
+                    crate::message::Short(v)
+                );
             }
+            // Checked just above.
+            let seconds = |v: f64| Duration::try_from_secs_f64(v).unwrap_or_default();
+            o.deadline = seconds(c.deadline_s);
+            o.connect_timeout = seconds(c.connect_timeout_s);
+            o.spin = seconds(c.spin_s);
             o.wait = match c.wait_mode {
                 0 => WaitMode::BusyPoll,
                 1 => WaitMode::Blocking,
@@ -237,7 +280,8 @@ pub unsafe extern "C" fn attitude_client_connect(
         match PlantClient::connect_with(&service, o) {
             Ok(client) => {
                 // SAFETY: checked non-NULL above.
-                unsafe { *out = Box::into_raw(Box::new(attitude_client { client })) };
+                let object = attitude_client { client: UnsafeCell::new(client), busy: AtomicBool::new(false) };
+                unsafe { *out = Box::into_raw(Box::new(object)) };
                 0
             }
             Err(e) => fill(err, ATTITUDE_ERROR_CONNECT, format_args!("{}", capital(&e.to_string()))),
@@ -251,8 +295,14 @@ pub unsafe extern "C" fn attitude_client_connect(
 /// `client` is NULL or from `attitude_client_connect`, not freed before.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn attitude_client_free(client: *mut attitude_client) {
-    if !client.is_null() {
-        // SAFETY: the caller passes a pointer from attitude_client_connect.
+    // A client in use by another thread is left alone (leaked) rather than freed
+    // under that thread's feet.
+    // SAFETY: the caller passes NULL or a pointer from attitude_client_connect.
+    if let Some(c) = unsafe { client.as_ref() }
+        && let Some(claim) = Claim::take(&c.busy)
+    {
+        std::mem::forget(claim);
+        // SAFETY: claimed for good: no call reaches it any more.
         let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(client) })));
     }
 }
@@ -280,9 +330,18 @@ pub unsafe extern "C" fn attitude_plant_create(
             n_overrides == 0 || !overrides.is_null(),
             "The overrides are NULL but their count is {n_overrides}"
         );
+        require!(
+            err,
+            n_overrides <= MAX_OVERRIDES,
+            "The request carries at most {MAX_OVERRIDES} overrides but their count is {n_overrides}"
+        );
         // SAFETY: checked non-NULL.
         unsafe { *out = std::ptr::null_mut() };
-        let c = unsafe { &mut *client };
+        // SAFETY: the caller passes a live client; only its flag is read before the claim.
+        let c = unsafe { &*client };
+        let Some(_claim) = Claim::take(&c.busy) else {
+            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{CLIENT_IN_USE}"));
+        };
         let model = match unsafe { text(model, "The model name") } {
             Ok(m) => m,
             Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
@@ -297,11 +356,13 @@ pub unsafe extern "C" fn attitude_plant_create(
                 Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e} (override {i})")),
             }
         }
-        match c.client.create_plant(&spec) {
+        // SAFETY: claimed above.
+        match unsafe { &mut *c.client.get() }.create_plant(&spec) {
             Ok(plant) => {
                 let names =
                     plant.layout().names().iter().map(|n| CString::new(n.as_str()).unwrap_or_default()).collect();
-                unsafe { *out = Box::into_raw(Box::new(attitude_plant { plant, names })) };
+                let object = attitude_plant { plant: UnsafeCell::new(plant), names, busy: AtomicBool::new(false) };
+                unsafe { *out = Box::into_raw(Box::new(object)) };
                 0
             }
             Err(e) => request_error(err, &e),
@@ -316,15 +377,15 @@ pub unsafe extern "C" fn attitude_plant_create(
 /// `plant` is NULL or from `attitude_plant_create`, not freed before.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn attitude_plant_free(plant: *mut attitude_plant) {
-    if !plant.is_null() {
-        // SAFETY: the caller passes a pointer from attitude_plant_create.
+    // As attitude_client_free: a plant in use by another thread is left alone.
+    // SAFETY: the caller passes NULL or a pointer from attitude_plant_create.
+    if let Some(p) = unsafe { plant.as_ref() }
+        && let Some(claim) = Claim::take(&p.busy)
+    {
+        std::mem::forget(claim);
+        // SAFETY: claimed for good: no call reaches it any more.
         drop(unsafe { Box::from_raw(plant) });
     }
-}
-
-fn plant_ref<'a>(p: *const attitude_plant) -> Option<&'a attitude_plant> {
-    // SAFETY: the caller passes NULL or a live plant.
-    unsafe { p.as_ref() }
 }
 
 /// Counts of the plant's model: `group` 0 parameters, 1 inputs, 2 states, 3
@@ -332,8 +393,8 @@ fn plant_ref<'a>(p: *const attitude_plant) -> Option<&'a attitude_plant> {
 /// variables. 0 for NULL or another group.
 #[unsafe(no_mangle)]
 pub extern "C" fn attitude_plant_count(plant: *const attitude_plant, group: c_int) -> usize {
-    plant_ref(plant).map_or(0, |p| {
-        let l = p.plant.layout();
+    with_plant(plant, |p, _| {
+        let l = p.layout();
         match group {
             0 => l.n_parameters(),
             1 => l.n_inputs(),
@@ -344,19 +405,20 @@ pub extern "C" fn attitude_plant_count(plant: *const attitude_plant, group: c_in
             _ => 0,
         }
     })
+    .unwrap_or(0)
 }
 
 /// The name of variable `index` in layout order (parameters, inputs, states,
 /// outputs), or NULL past the end.
 #[unsafe(no_mangle)]
 pub extern "C" fn attitude_plant_variable_name(plant: *const attitude_plant, index: usize) -> *const c_char {
-    plant_ref(plant).and_then(|p| p.names.get(index)).map_or(std::ptr::null(), |n| n.as_ptr())
+    with_plant(plant, |_, names| names.get(index).map(|n| n.as_ptr())).flatten().unwrap_or(std::ptr::null())
 }
 
 /// The type of variable `index` in layout order (`ATTITUDE_VARIABLE_*`), or -1.
 #[unsafe(no_mangle)]
 pub extern "C" fn attitude_plant_variable_type(plant: *const attitude_plant, index: usize) -> c_int {
-    plant_ref(plant).and_then(|p| p.plant.layout().types().get(index)).map_or(-1, |t| c_int::from(*t))
+    with_plant(plant, |p, _| p.layout().types().get(index).map(|t| c_int::from(*t))).flatten().unwrap_or(-1)
 }
 
 /// Looks a name up: `group` 1 gives its index among the inputs, 4 among a step's
@@ -370,34 +432,36 @@ pub unsafe extern "C" fn attitude_plant_index(
     group: c_int,
     name: *const c_char,
 ) -> c_int {
-    let (Some(p), Ok(name)) = (plant_ref(plant), unsafe { text(name, "name") }) else { return -1 };
-    let l = p.plant.layout();
-    let found = match group {
-        0 => l.parameter_index(name),
-        1 => l.input_index(name),
-        4 => l.output_index(name),
-        _ => None,
-    };
-    found.map_or(-1, |i| i as c_int)
+    let Ok(name) = (unsafe { text(name, "name") }) else { return -1 };
+    let found = with_plant(plant, |p, _| {
+        let l = p.layout();
+        match group {
+            0 => l.parameter_index(name),
+            1 => l.input_index(name),
+            4 => l.output_index(name),
+            _ => None,
+        }
+    });
+    found.flatten().map_or(-1, |i| i as c_int)
 }
 
 /// The latest outputs (states, then calculated outputs; `attitude_plant_count(p, 4)`
 /// of them), valid until the next request on this plant; NULL for NULL.
 #[unsafe(no_mangle)]
 pub extern "C" fn attitude_plant_outputs(plant: *const attitude_plant) -> *const f64 {
-    plant_ref(plant).map_or(std::ptr::null(), |p| p.plant.outputs().as_ptr())
+    with_plant(plant, |p, _| p.outputs().as_ptr()).unwrap_or(std::ptr::null())
 }
 
 /// Every variable's value at creation (or the last reset), in layout order.
 #[unsafe(no_mangle)]
 pub extern "C" fn attitude_plant_start_values(plant: *const attitude_plant) -> *const f64 {
-    plant_ref(plant).map_or(std::ptr::null(), |p| p.plant.start_values().as_ptr())
+    with_plant(plant, |p, _| p.start_values().as_ptr()).unwrap_or(std::ptr::null())
 }
 
 /// The plant time of the latest outputs [s]; NaN for NULL.
 #[unsafe(no_mangle)]
 pub extern "C" fn attitude_plant_time(plant: *const attitude_plant) -> f64 {
-    plant_ref(plant).map_or(f64::NAN, |p| p.plant.time_s())
+    with_plant(plant, |p, _| p.time_s()).unwrap_or(f64::NAN)
 }
 
 fn with_both(
@@ -408,23 +472,35 @@ fn with_both(
 ) -> c_int {
     guarded(err, || {
         require!(err, !client.is_null() && !plant.is_null(), "The client or the plant is NULL");
-        // SAFETY: checked non-NULL; the caller passes live objects.
-        let (c, p) = unsafe { (&mut *client, &mut *plant) };
-        match f(&mut c.client, &mut p.plant) {
+        // SAFETY: checked non-NULL; the caller passes live objects. Only their flags are
+        // read before they are claimed.
+        let (c, p) = unsafe { (&*client, &*plant) };
+        let Some(_client) = Claim::take(&c.busy) else {
+            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{CLIENT_IN_USE}"));
+        };
+        let Some(_plant) = Claim::take(&p.busy) else {
+            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{PLANT_IN_USE}"));
+        };
+        // SAFETY: both claimed, so no other call reaches them now.
+        match f(unsafe { &mut *c.client.get() }, unsafe { &mut *p.plant.get() }) {
             Ok(()) => 0,
             Err(e) => request_error(err, &e),
         }
     })
 }
 
-fn inputs_slice<'a>(inputs: *const f64, n: usize) -> Option<&'a [f64]> {
+/// `n` doubles at `values`, or why not: NULL with a count, or more than `limit`.
+/// The count is checked before the memory is touched.
+fn doubles<'a>(values: *const f64, n: usize, limit: usize, what: &str) -> Result<&'a [f64], String> {
     if n == 0 {
-        Some(&[])
-    } else if inputs.is_null() {
-        None
+        Ok(&[])
+    } else if n > limit {
+        Err(format!("The {what} count is {n} but a request carries at most {limit}"))
+    } else if values.is_null() {
+        Err(format!("The {what} are NULL but their count is {n}"))
     } else {
-        // SAFETY: the caller passes n readable doubles.
-        Some(unsafe { std::slice::from_raw_parts(inputs, n) })
+        // SAFETY: the caller passes n readable doubles; n is small (checked above).
+        Ok(unsafe { std::slice::from_raw_parts(values, n) })
     }
 }
 
@@ -443,8 +519,9 @@ pub unsafe extern "C" fn attitude_plant_step(
     h_s: f64,
     err: *mut attitude_error,
 ) -> c_int {
-    let Some(u) = inputs_slice(inputs, n_inputs) else {
-        return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("The inputs are NULL but their count is {n_inputs}"));
+    let u = match doubles(inputs, n_inputs, MAX_INPUTS, "input") {
+        Ok(u) => u,
+        Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
     };
     with_both(client, plant, err, |c, p| c.step(p, u, h_s).map(|_| ()))
 }
@@ -538,12 +615,14 @@ pub unsafe extern "C" fn attitude_plant_restore(
     n_words: usize,
     err: *mut attitude_error,
 ) -> c_int {
-    let Some(w) = inputs_slice(words, n_words) else {
-        return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("The snapshot is NULL but its length is {n_words}"));
+    let w = match doubles(words, n_words, MAX_BULK_VALUES, "snapshot word") {
+        Ok(w) => w,
+        Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
     };
-    let model = plant_ref(plant).map(|p| p.plant.model().to_string()).unwrap_or_default();
-    let snapshot = Snapshot { model, time_s: f64::NAN, words: w.to_vec() };
-    with_both(client, plant, err, |c, p| c.restore(p, &snapshot))
+    with_both(client, plant, err, |c, p| {
+        let snapshot = Snapshot { model: p.model().to_string(), time_s: f64::NAN, words: w.to_vec() };
+        c.restore(p, &snapshot)
+    })
 }
 
 /// Steps `n_plants` plants of this client by `h_s` in one request; `inputs` holds
@@ -567,17 +646,32 @@ pub unsafe extern "C" fn attitude_plant_batch_step(
             !client.is_null() && !plants.is_null() && n_plants > 0,
             "The client or the plants are NULL, or there are none"
         );
-        let Some(u) = inputs_slice(inputs, n_inputs) else {
-            return fill(
-                err,
-                ATTITUDE_ERROR_ARGUMENT,
-                format_args!("The inputs are NULL but their count is {n_inputs}"),
-            );
+        require!(err, n_plants <= MAX_BATCH, "A batch holds at most {MAX_BATCH} plants but {n_plants} were given");
+        let u = match doubles(inputs, n_inputs, MAX_BULK_VALUES, "input") {
+            Ok(u) => u,
+            Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
         };
-        // SAFETY: the caller passes n_plants live, distinct plant pointers.
+        // SAFETY: the caller passes n_plants plant pointers (n_plants is small).
         let ptrs = unsafe { std::slice::from_raw_parts(plants, n_plants) };
         require!(err, ptrs.iter().all(|p| !p.is_null()), "A plant of the batch is NULL");
-        let mut handles: Vec<&mut PlantHandle> = ptrs.iter().map(|p| unsafe { &mut (**p).plant }).collect();
+        for (k, p) in ptrs.iter().enumerate() {
+            require!(err, !ptrs[..k].contains(p), "Plant {k} of the batch is the same object as an earlier one");
+        }
+        // SAFETY: the caller passes a live client; only its flag is read before the claim.
+        let c = unsafe { &*client };
+        let Some(_client) = Claim::take(&c.busy) else {
+            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{CLIENT_IN_USE}"));
+        };
+        let mut claims = Vec::with_capacity(n_plants);
+        for p in ptrs {
+            // SAFETY: live plants (the caller's promise); only the flag is read.
+            match Claim::take(unsafe { &(**p).busy }) {
+                Some(claim) => claims.push(claim),
+                None => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{PLANT_IN_USE}")),
+            }
+        }
+        // SAFETY: every plant is claimed and distinct, so these are the only references.
+        let mut handles: Vec<&mut PlantHandle> = ptrs.iter().map(|p| unsafe { &mut *(**p).plant.get() }).collect();
         let mut split: Vec<&[f64]> = Vec::new();
         if !u.is_empty() {
             let mut at = 0;
@@ -589,8 +683,8 @@ pub unsafe extern "C" fn attitude_plant_batch_step(
             }
             require!(err, at == u.len(), "The batch's plants take {at} inputs but {n_inputs} were given");
         }
-        let c = unsafe { &mut *client };
-        match c.client.batch_step(&mut handles, &split, h_s) {
+        // SAFETY: claimed above.
+        match unsafe { &mut *c.client.get() }.batch_step(&mut handles, &split, h_s) {
             Ok(()) => 0,
             Err(e) => request_error(err, &e),
         }
@@ -611,8 +705,13 @@ pub unsafe extern "C" fn attitude_client_raw_step(
 ) -> c_int {
     guarded(err, || {
         require!(err, !client.is_null() && !request.is_null() && !response.is_null(), "A pointer is NULL");
-        let c = unsafe { &mut *client };
-        match c.client.raw_step(unsafe { &*request }) {
+        // SAFETY: the caller passes a live client; only its flag is read before the claim.
+        let c = unsafe { &*client };
+        let Some(_claim) = Claim::take(&c.busy) else {
+            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{CLIENT_IN_USE}"));
+        };
+        // SAFETY: claimed.
+        match unsafe { &mut *c.client.get() }.raw_step(unsafe { &*request }) {
             Ok(r) => {
                 unsafe { *response = r };
                 0
@@ -635,8 +734,13 @@ pub unsafe extern "C" fn attitude_client_raw_control(
 ) -> c_int {
     guarded(err, || {
         require!(err, !client.is_null() && !request.is_null() && !response.is_null(), "A pointer is NULL");
-        let c = unsafe { &mut *client };
-        match c.client.raw_control(unsafe { &*request }) {
+        // SAFETY: the caller passes a live client; only its flag is read before the claim.
+        let c = unsafe { &*client };
+        let Some(_claim) = Claim::take(&c.busy) else {
+            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{CLIENT_IN_USE}"));
+        };
+        // SAFETY: claimed.
+        match unsafe { &mut *c.client.get() }.raw_control(unsafe { &*request }) {
             Ok(r) => {
                 unsafe { std::ptr::copy_nonoverlapping(r, response, 1) };
                 0

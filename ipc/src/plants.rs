@@ -42,11 +42,23 @@ pub struct Limits {
     pub min_rtol: f64,
     /// Most internal steps a fixed-step (RK4) plant may take in one step request.
     pub max_rk4_steps: f64,
+    /// Most internal integrator steps the plants of one batch may take together: once
+    /// they have, the rest of the batch is refused unstepped. One plant's step is
+    /// bounded by the integrator itself (a million internal steps, a fraction of a
+    /// second); without this a batch of 64 would take 64 times that.
+    pub max_batch_steps: u64,
 }
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_plants: 1024, max_plants_per_client: 256, max_step_s: 10.0, min_rtol: 1e-14, max_rk4_steps: 1e5 }
+        Limits {
+            max_plants: 1024,
+            max_plants_per_client: 256,
+            max_step_s: 10.0,
+            min_rtol: 1e-14,
+            max_rk4_steps: 1e5,
+            max_batch_steps: 1_000_000,
+        }
     }
 }
 
@@ -499,6 +511,8 @@ impl PlantTable {
         let limits = self.limits;
         let (mut at_in, mut at_out) = (0usize, 0usize);
         let mut first_failure: Option<usize> = None;
+        // Internal integrator steps the batch's plants have taken so far.
+        let mut work: u64 = 0;
         for (k, handle) in handles.iter().enumerate() {
             let entry = self.plants.get_mut(handle).expect("checked above");
             let plant = entry.plant.as_mut();
@@ -511,7 +525,20 @@ impl PlantTable {
                 one.inputs[..ni].copy_from_slice(&request.values[at_in..at_in + ni]);
             }
             let mut out = StepResponse::answering(&one);
-            step_one(&limits, plant, &one, &mut out);
+            if work >= limits.max_batch_steps {
+                out.status = Status::TooMuchWork as u32;
+                write_sentence(
+                    &mut out.message,
+                    format_args!(
+                        "it was not stepped, as the plants before it took {work} internal steps, which reaches this server's limit of {} per batch; step it in another request",
+                        limits.max_batch_steps
+                    ),
+                );
+            } else {
+                let before = internal_steps(plant);
+                step_one(&limits, plant, &one, &mut out);
+                work += internal_steps(plant).saturating_sub(before);
+            }
             response.statuses[k] = out.status;
             response.times_s[k] = plant.time();
             if out.status == Status::Ok as u32 {
@@ -522,7 +549,10 @@ impl PlantTable {
                 if first_failure.is_none() {
                     first_failure = Some(k);
                     response.status = out.status;
-                    write_sentence(&mut response.message, format_args!("Plant {k} of the batch: {}", out.message()));
+                    write_sentence(
+                        &mut response.message,
+                        format_args!("Plant {k} of the batch: {}", Uncapitalised(out.message())),
+                    );
                 }
             }
             at_in += if given != 0 { ni } else { 0 };
@@ -574,6 +604,30 @@ fn step_refused(limits: &Limits, plant: &dyn Plant, h: f64, response: &mut StepR
         );
     }
     false
+}
+
+/// The internal integrator steps (accepted and rejected) `plant` has taken.
+fn internal_steps(plant: &dyn Plant) -> u64 {
+    let s = plant.stats();
+    s.accepted + s.rejected
+}
+
+/// A sentence continued after a colon: its first letter in lower case (unless the
+/// first word is a name such as `J_xx` or an acronym).
+struct Uncapitalised<'a>(&'a str);
+
+impl core::fmt::Display for Uncapitalised<'_> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let text = self.0;
+        let first_word = text.split(' ').next().unwrap_or("");
+        let plain_word = first_word.chars().skip(1).all(|c| c.is_ascii_lowercase());
+        match text.chars().next() {
+            Some(c) if c.is_ascii_uppercase() && plain_word => {
+                write!(f, "{}{}", c.to_ascii_lowercase(), &text[1..])
+            }
+            _ => f.write_str(text),
+        }
+    }
 }
 
 /// One step of one plant, as the step service does it (used by batches).

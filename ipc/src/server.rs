@@ -157,15 +157,29 @@ struct Wakers {
     capacity: usize,
 }
 
+/// Wake tags one owner may register. A client uses one for both of its ports; the
+/// limit keeps a client that makes tags up from taking the table from the others
+/// (their blocking requests would then wait for their own timeouts, milliseconds).
+const WAKE_TAGS_PER_OWNER: usize = 2;
+
 impl Wakers {
-    /// Notifies the client behind `wake`, opening its wake event on first use.
-    fn wake(&mut self, node: &Node<ipc::Service>, owner: u128, wake: &Wake) {
+    /// Notifies the client behind `wake`, opening its wake event on first use. When
+    /// the table is full, `live_owners` names the owners still connected, and the
+    /// tags of the others make room.
+    fn wake(&mut self, node: &Node<ipc::Service>, owner: u128, wake: &Wake, live_owners: impl FnOnce() -> Vec<u128>) {
         if wake.wake == 0 || wake.client_tag == 0 {
             return;
         }
         if !self.by_tag.contains_key(&wake.client_tag) {
+            if self.by_tag.values().filter(|(o, _)| *o == owner).count() >= WAKE_TAGS_PER_OWNER {
+                return;
+            }
             if self.by_tag.len() >= self.capacity {
-                return; // a client making up tags cannot grow this without bound
+                let live = live_owners();
+                self.by_tag.retain(|_, (o, _)| live.contains(o));
+                if self.by_tag.len() >= self.capacity {
+                    return;
+                }
             }
             let notifier = ServiceName::new(&wake_service_name(&self.service, wake.client_tag))
                 .ok()
@@ -183,6 +197,13 @@ impl Wakers {
 
 fn open_ports(options: &ServerOptions) -> Result<Ports, ServeError> {
     let e = |s: String| ServeError(s);
+    if !(1..=limits::MAX_CLIENTS).contains(&options.max_clients) {
+        return Err(ServeError(format!(
+            "a server serves 1 to {} clients but {} were asked for",
+            limits::MAX_CLIENTS,
+            options.max_clients
+        )));
+    }
     let session = resolve_session(options.iox2_prefix.as_deref()).map_err(e)?;
     let node = create_node(&session, "attitude-plant-server").map_err(e)?;
     let name = |s: String| {
@@ -290,6 +311,18 @@ pub fn serve(options: &ServerOptions, on_ready: impl FnOnce(&str)) -> Result<(St
     Ok((reason, server.stats))
 }
 
+/// When the clock-driven work last ran.
+struct Clock {
+    last_signal_check: Instant,
+    last_cleanup: Instant,
+}
+
+/// The sentence of an `Internal` reply: the server caught a panic of its own.
+const INTERNAL_FAILURE: &str = "The server failed internally while answering this request";
+
+/// How often the server looks for SIGINT/SIGTERM.
+const SIGNAL_CHECK_INTERVAL: Duration = Duration::from_millis(1);
+
 struct Running {
     table: PlantTable,
     /// Client port id to node id (the owner key), for the clients seen so far.
@@ -310,14 +343,19 @@ impl Running {
         let mut steps: Vec<StepActive> = Vec::with_capacity(sweep_capacity);
         let mut controls: Vec<ControlActive> = Vec::with_capacity(sweep_capacity);
         let mut last_request = Instant::now();
-        let mut last_signal_check = last_request;
-        let mut last_cleanup = last_request;
+        let mut clock = Clock { last_signal_check: last_request, last_cleanup: last_request };
         let mut idle_polls: u32 = 0;
         loop {
             self.sweep(&mut steps, &mut controls, sweep_capacity);
             let mut answered = !steps.is_empty() || !controls.is_empty();
-            self.answer(&mut steps, &mut controls);
-            answered |= self.serve_remote(options.max_clients.max(1));
+            if let Some(reason) = self.answer(&mut steps, &mut controls, &mut clock, options) {
+                return reason;
+            }
+            let (remote_answered, stop) = self.serve_remote(options.max_clients.max(1), &mut clock, options);
+            if let Some(reason) = stop {
+                return reason;
+            }
+            answered |= remote_answered;
             if !answered {
                 idle_polls = idle_polls.wrapping_add(1);
                 // An idle poll is ~100 ns; read the clock only now and then.
@@ -330,19 +368,8 @@ impl Running {
             if answered {
                 last_request = now;
             }
-            if now - last_signal_check >= Duration::from_millis(1) {
-                last_signal_check = now;
-                // A monitor that just subscribed gets the next step.
-                self.refresh_subscribers();
-                if let Err(NodeWaitFailure::TerminationRequest | NodeWaitFailure::Interrupt) =
-                    self.ports.node.wait(Duration::ZERO)
-                {
-                    return StopReason::Signal;
-                }
-            }
-            if now - last_cleanup >= options.cleanup_interval {
-                last_cleanup = now;
-                self.housekeeping();
+            if let Some(reason) = self.on_the_clock(now, &mut clock, options) {
+                return reason;
             }
             let idle = now - last_request;
             if let Some(limit) = options.exit_after_idle
@@ -356,7 +383,7 @@ impl Running {
             match options.wait {
                 WaitMode::BusyPoll => std::thread::yield_now(),
                 WaitMode::Blocking | WaitMode::Hybrid => {
-                    let until_cleanup = options.cleanup_interval.saturating_sub(now - last_cleanup);
+                    let until_cleanup = options.cleanup_interval.saturating_sub(now - clock.last_cleanup);
                     // Remote requests come without a doorbell: look at their topics every
                     // millisecond (a tunnel adds milliseconds anyway).
                     let longest = if options.remote { REMOTE_POLL } else { SERVER_BLOCK_TIMEOUT };
@@ -366,6 +393,27 @@ impl Running {
                 }
             }
         }
+    }
+
+    /// What runs by the clock, between turns and between the requests of one turn (a
+    /// turn of heavy requests may take long): every millisecond the signal check, every
+    /// cleanup interval the housekeeping. Returns why to stop, if the server must.
+    fn on_the_clock(&mut self, now: Instant, clock: &mut Clock, options: &ServerOptions) -> Option<StopReason> {
+        if now - clock.last_signal_check >= SIGNAL_CHECK_INTERVAL {
+            clock.last_signal_check = now;
+            // A monitor that just subscribed gets the next step.
+            self.refresh_subscribers();
+            if let Err(NodeWaitFailure::TerminationRequest | NodeWaitFailure::Interrupt) =
+                self.ports.node.wait(Duration::ZERO)
+            {
+                return Some(StopReason::Signal);
+            }
+        }
+        if now - clock.last_cleanup >= options.cleanup_interval {
+            clock.last_cleanup = now;
+            self.housekeeping();
+        }
+        None
     }
 
     /// Takes every waiting request of both services, up to `capacity` each.
@@ -392,21 +440,39 @@ impl Running {
         }
     }
 
-    /// Answers the swept requests, starting at a position that moves every turn.
-    fn answer(&mut self, steps: &mut Vec<StepActive>, controls: &mut Vec<ControlActive>) {
+    /// Answers the swept requests, starting at a position that moves every turn, and
+    /// looks at the clock after each one. On a signal the rest are dropped unanswered
+    /// (their clients see the server go) and the reason is returned.
+    fn answer(
+        &mut self,
+        steps: &mut Vec<StepActive>,
+        controls: &mut Vec<ControlActive>,
+        clock: &mut Clock,
+        options: &ServerOptions,
+    ) -> Option<StopReason> {
         self.rotation = self.rotation.wrapping_add(1);
+        let mut stop = None;
         let n = steps.len();
         for i in 0..n {
             let k = (self.rotation + i) % n;
             self.answer_step(&steps[k]);
+            stop = self.on_the_clock(Instant::now(), clock, options);
+            if stop.is_some() {
+                break;
+            }
         }
         steps.clear();
-        let n = controls.len();
+        let n = if stop.is_some() { 0 } else { controls.len() };
         for i in 0..n {
             let k = (self.rotation + i) % n;
             self.answer_control(&controls[k]);
+            stop = self.on_the_clock(Instant::now(), clock, options);
+            if stop.is_some() {
+                break;
+            }
         }
         controls.clear();
+        stop
     }
 
     fn answer_step(&mut self, active: &StepActive) {
@@ -425,10 +491,7 @@ impl Running {
         if catch_unwind(AssertUnwindSafe(|| table.handle_step(owner, request, response))).is_err() {
             *response = StepResponse::answering(request);
             response.status = Status::Internal as u32;
-            write_sentence(
-                &mut response.message,
-                format_args!("The server failed internally while answering this request"),
-            );
+            write_sentence(&mut response.message, format_args!("{INTERNAL_FAILURE}"));
         }
         let published = (response.status == Status::Ok as u32 && request.kind == StepKind::Step as u32)
             .then_some((response.handle, response.t_s));
@@ -459,10 +522,7 @@ impl Running {
         if catch_unwind(AssertUnwindSafe(|| table.handle_control(owner, request, response))).is_err() {
             *response = ControlResponse::answering(request);
             response.status = Status::Internal as u32;
-            write_sentence(
-                &mut response.message,
-                format_args!("The server failed internally while answering this request"),
-            );
+            write_sentence(&mut response.message, format_args!("{INTERNAL_FAILURE}"));
         }
         // SAFETY: the payload was fully written by `write` above.
         let loan = unsafe { loan.assume_init() };
@@ -500,7 +560,8 @@ impl Running {
             self.stats.send_failures += 1;
         }
         self.stats.requests += 1;
-        self.wakers.wake(&self.ports.node, owner, wake);
+        let Running { wakers, ports, .. } = self;
+        wakers.wake(&ports.node, owner, wake, || live_client_nodes(ports).0);
     }
 
     fn sample(&mut self, handle: u64, t_s: f64, outputs: &[f64]) -> TelemetrySample {
@@ -519,52 +580,92 @@ impl Running {
         self.subscribers = self.ports.telemetry_service.dynamic_config().number_of_subscribers();
     }
 
-    /// Answers up to `limit` requests of each remote topic; returns whether any came.
-    fn serve_remote(&mut self, limit: usize) -> bool {
+    /// Answers up to `limit` requests of each remote topic, looking at the clock after
+    /// each; returns whether any came, and why to stop if the server must.
+    fn serve_remote(&mut self, limit: usize, clock: &mut Clock, options: &ServerOptions) -> (bool, Option<StopReason>) {
+        if self.ports.remote.is_none() {
+            return (false, None);
+        }
+        let mut any = false;
+        for step in [true, false] {
+            for _ in 0..limit {
+                let came = if step { self.serve_remote_step() } else { self.serve_remote_control() };
+                if !came {
+                    break;
+                }
+                any = true;
+                if let Some(reason) = self.on_the_clock(Instant::now(), clock, options) {
+                    return (any, Some(reason));
+                }
+            }
+        }
+        (any, None)
+    }
+
+    /// Answers one request of the remote step topic; returns whether one came.
+    fn serve_remote_step(&mut self) -> bool {
         let Running { ports, remote_seen, wakers, table, stats, .. } = self;
         let Some(remote) = ports.remote.as_ref() else { return false };
-        let capacity = wakers.capacity;
-        let mut any = false;
-        for _ in 0..limit {
-            let Ok(Some(sample)) = remote.step_requests.receive() else { break };
-            any = true;
-            let Some(owner) = remote_owner(remote_seen, capacity, sample.client) else { continue };
-            let Ok(mut loan) = remote.step_responses.loan_uninit() else { break };
-            let out = loan.payload_mut().write(RemoteStepResponse {
-                client: sample.client,
-                reserved: 0,
-                response: StepResponse::answering(&sample.request),
-            });
-            out.response.served = stats.requests;
-            if catch_unwind(AssertUnwindSafe(|| table.handle_step(owner, &sample.request, &mut out.response))).is_err()
-            {
-                out.response.status = Status::Internal as u32;
+        let Ok(Some(sample)) = remote.step_requests.receive() else { return false };
+        let Ok(mut loan) = remote.step_responses.loan_uninit() else { return true };
+        let out = loan.payload_mut().write(RemoteStepResponse {
+            client: sample.client,
+            reserved: 0,
+            response: StepResponse::answering(&sample.request),
+        });
+        out.response.served = stats.requests;
+        match remote_owner(remote_seen, wakers.capacity, sample.client) {
+            Ok(owner) => {
+                if catch_unwind(AssertUnwindSafe(|| table.handle_step(owner, &sample.request, &mut out.response)))
+                    .is_err()
+                {
+                    out.response = StepResponse::answering(&sample.request);
+                    out.response.status = Status::Internal as u32;
+                    write_sentence(&mut out.response.message, format_args!("{INTERNAL_FAILURE}"));
+                }
             }
-            // SAFETY: written in full above.
-            let _ = unsafe { loan.assume_init() }.send();
-            stats.requests += 1;
-        }
-        for _ in 0..limit {
-            let Ok(Some(sample)) = remote.control_requests.receive() else { break };
-            any = true;
-            let Some(owner) = remote_owner(remote_seen, capacity, sample.client) else { continue };
-            let Ok(mut loan) = remote.control_responses.loan_uninit() else { break };
-            let out = loan.payload_mut().write(RemoteControlResponse {
-                client: sample.client,
-                reserved: 0,
-                response: ControlResponse::answering(&sample.request),
-            });
-            out.response.served = stats.requests;
-            if catch_unwind(AssertUnwindSafe(|| table.handle_control(owner, &sample.request, &mut out.response)))
-                .is_err()
-            {
-                out.response.status = Status::Internal as u32;
+            Err(why) => {
+                out.response.status = why.status as u32;
+                write_sentence(&mut out.response.message, format_args!("{}", why.sentence));
             }
-            // SAFETY: written in full above.
-            let _ = unsafe { loan.assume_init() }.send();
-            stats.requests += 1;
         }
-        any
+        // SAFETY: written in full above.
+        let _ = unsafe { loan.assume_init() }.send();
+        stats.requests += 1;
+        true
+    }
+
+    /// Answers one request of the remote control topic; returns whether one came.
+    fn serve_remote_control(&mut self) -> bool {
+        let Running { ports, remote_seen, wakers, table, stats, .. } = self;
+        let Some(remote) = ports.remote.as_ref() else { return false };
+        let Ok(Some(sample)) = remote.control_requests.receive() else { return false };
+        let Ok(mut loan) = remote.control_responses.loan_uninit() else { return true };
+        let out = loan.payload_mut().write(RemoteControlResponse {
+            client: sample.client,
+            reserved: 0,
+            response: ControlResponse::answering(&sample.request),
+        });
+        out.response.served = stats.requests;
+        match remote_owner(remote_seen, wakers.capacity, sample.client) {
+            Ok(owner) => {
+                if catch_unwind(AssertUnwindSafe(|| table.handle_control(owner, &sample.request, &mut out.response)))
+                    .is_err()
+                {
+                    out.response = ControlResponse::answering(&sample.request);
+                    out.response.status = Status::Internal as u32;
+                    write_sentence(&mut out.response.message, format_args!("{INTERNAL_FAILURE}"));
+                }
+            }
+            Err(why) => {
+                out.response.status = why.status as u32;
+                write_sentence(&mut out.response.message, format_args!("{}", why.sentence));
+            }
+        }
+        // SAFETY: written in full above.
+        let _ = unsafe { loan.assume_init() }.send();
+        stats.requests += 1;
+        true
     }
 
     /// The owner key of a client port: the id of the node it belongs to, so that a
@@ -601,15 +702,7 @@ impl Running {
         self.stats.cleanups += state.cleanups;
         // Clients that crashed are gone from the services after the cleanup above;
         // clients that disconnected are gone already. Their plants go with them.
-        let mut live_nodes: Vec<u128> = Vec::with_capacity(self.wakers.capacity);
-        let mut live_clients: Vec<u128> = Vec::with_capacity(self.wakers.capacity);
-        let mut collect = |c: &iceoryx2::service::dynamic_config::request_response::ClientDetails| {
-            live_nodes.push(c.node_id.value());
-            live_clients.push(c.client_id.value());
-            CallbackProgression::Continue
-        };
-        self.ports.control_service.dynamic_config().list_clients(&mut collect);
-        self.ports.step_service.dynamic_config().list_clients(&mut collect);
+        let (live_nodes, live_clients) = live_client_nodes(&self.ports);
         let now = Instant::now();
         self.remote_seen.retain(|_, seen| now - *seen < REMOTE_IDLE);
         let remote_seen = &self.remote_seen;
@@ -627,12 +720,41 @@ impl Running {
     }
 }
 
-/// The owner key of remote client `client`, noting that it is alive; `None` for id 0
-/// or when the server already knows `capacity` remote clients.
-fn remote_owner(seen: &mut HashMap<u64, Instant>, capacity: usize, client: u64) -> Option<u128> {
-    if client == 0 || (!seen.contains_key(&client) && seen.len() >= capacity) {
-        return None;
+/// The node ids and the client port ids of every client connected to either service.
+fn live_client_nodes(ports: &Ports) -> (Vec<u128>, Vec<u128>) {
+    let mut live_nodes: Vec<u128> = Vec::new();
+    let mut live_clients: Vec<u128> = Vec::new();
+    let mut collect = |c: &iceoryx2::service::dynamic_config::request_response::ClientDetails| {
+        live_nodes.push(c.node_id.value());
+        live_clients.push(c.client_id.value());
+        CallbackProgression::Continue
+    };
+    ports.control_service.dynamic_config().list_clients(&mut collect);
+    ports.step_service.dynamic_config().list_clients(&mut collect);
+    (live_nodes, live_clients)
+}
+
+/// Why a remote request cannot be answered for its client.
+struct RemoteRefusal {
+    status: Status,
+    sentence: &'static str,
+}
+
+/// The owner key of remote client `client`, noting that it is alive; a refusal for
+/// id 0 or when the server already knows `capacity` remote clients.
+fn remote_owner(seen: &mut HashMap<u64, Instant>, capacity: usize, client: u64) -> Result<u128, RemoteRefusal> {
+    if client == 0 {
+        return Err(RemoteRefusal {
+            status: Status::InvalidArgument,
+            sentence: "The remote request carries client id 0, which no client may use",
+        });
+    }
+    if !seen.contains_key(&client) && seen.len() >= capacity {
+        return Err(RemoteRefusal {
+            status: Status::TooManyPlants,
+            sentence: "The server already serves as many remote clients as it can; try again after another has been silent for a minute",
+        });
     }
     seen.insert(client, Instant::now());
-    Some(REMOTE_OWNER_BIT | u128::from(client))
+    Ok(REMOTE_OWNER_BIT | u128::from(client))
 }

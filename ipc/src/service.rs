@@ -131,6 +131,11 @@ pub mod limits {
     pub const SERVERS: usize = 1;
     /// Default number of clients (controllers) at once; `--max-clients` overrides it.
     pub const DEFAULT_CLIENTS: usize = 64;
+    /// Most clients a server may be configured for. iceoryx2 sizes its shared memory
+    /// by this number when it creates the services (about 1 MB per client, mapped
+    /// sparsely), and a size beyond /dev/shm crashed the server with SIGBUS when the
+    /// pages were touched.
+    pub const MAX_CLIENTS: usize = 1024;
     /// Nodes besides the clients: the server, monitors, tools that open the service.
     pub const EXTRA_NODES: usize = 8;
     /// Telemetry subscribers (monitors, loggers) at once.

@@ -5,9 +5,12 @@
 //!   exists with mode 0750 (before the fix: "InternalError");
 //! - that user can neither read root's session directory nor open, truncate or
 //!   write any of root's /dev/shm files, and root's loop runs on afterwards;
-//! - a file of another user under the prefix, or a truncated management segment,
-//!   makes the server refuse to start at once with a sentence saying what to remove
-//!   (before the fix: a hang in node creation, ignoring every timeout).
+//! - another user's management segment under an explicit prefix, or a truncated one,
+//!   makes the server refuse to start at once with a sentence saying what to do
+//!   (before the fix: a hang in node creation, ignoring every timeout);
+//! - another user's file of any other name under the prefix blocks nothing, and the
+//!   default session moves to a new prefix away from a foreign management segment
+//!   (before: one `touch` by anyone stopped every new process of the session).
 //!
 //! Not run as root, it prints why and passes: creating a user needs root.
 
@@ -18,7 +21,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use attitude_ipc::session::{euid, remove_prefix_leftovers, user_session};
+use attitude_ipc::session::{IOX2_VERSION_TAG, euid, remove_prefix_leftovers, user_session};
 use common::{CONTROLLER, ProcessGuard, SERVER, unique_prefix, unique_service};
 
 /// A user that exists for the test's duration.
@@ -197,7 +200,7 @@ fn a_foreign_or_truncated_segment_is_refused_at_once_with_a_sentence() {
     assert!(!out.status.success() && start.elapsed() < Duration::from_secs(5), "{err}");
     assert!(
         err.contains(&format!("belongs to uid {}", user.uid))
-            && err.contains("remove")
+            && err.contains("another --iox2-prefix")
             && err.trim_end().ends_with('.'),
         "{err}"
     );
@@ -227,4 +230,99 @@ fn a_foreign_or_truncated_segment_is_refused_at_once_with_a_sentence() {
     };
     assert!(start.elapsed() < Duration::from_secs(5) && err.contains("is empty") && err.contains("remove"), "{err}");
     remove_prefix_leftovers(&prefix);
+}
+
+/// The prefix is no secret (anyone can list /dev/shm) and anyone can create files
+/// there: every new process of the session refused to start once another user had
+/// put any file under its prefix. Only the management segment's name is known before
+/// it exists; files of other names can never be ones iceoryx2 opens.
+#[test]
+fn another_users_file_under_the_prefix_does_not_block_the_session() {
+    if not_root() {
+        return;
+    }
+    let user = ThrowawayUser::create();
+    let prefix = unique_prefix("junk");
+    let service = unique_service("junk");
+    let mut server = ProcessGuard::server_with(&service, &["--iox2-prefix", &prefix]);
+    let run = || {
+        Command::new(CONTROLLER)
+            .args(["--service", &service, "--iox2-prefix", &prefix, "--duration", "0.5"])
+            .output()
+            .unwrap()
+    };
+    let first = run();
+    assert!(first.status.success(), "{}", text(&first));
+    // Names like iceoryx2's (its data and dynamic segments), and one of no meaning.
+    let junk: Vec<String> = ["junk", "0354a209029e7d094a819e2d4030ea331e6caaf0_1.data", "112437a1_2.dynamic"]
+        .iter()
+        .map(|j| format!("/dev/shm/{prefix}{j}"))
+        .collect();
+    for path in &junk {
+        let out = user.command("/usr/bin/touch").arg(path).output().unwrap();
+        assert!(out.status.success(), "{}", text(&out));
+    }
+    let again = run();
+    // A restarted server on the same prefix starts too.
+    server.terminate(Duration::from_secs(5));
+    let restarted = Command::new(SERVER)
+        .args(["--service", &service, "--iox2-prefix", &prefix, "--exit-after-idle", "0.2"])
+        .output()
+        .unwrap();
+    for path in &junk {
+        let _ = std::fs::remove_file(path);
+    }
+    remove_prefix_leftovers(&prefix);
+    assert!(again.status.success(), "another user's file blocked the session: {}", text(&again));
+    assert!(restarted.status.success(), "another user's file blocked a server: {}", text(&restarted));
+}
+
+/// A management segment of another user under the default session's prefix (left
+/// once the user's own was removed, at a logout say) blocked the session until root
+/// removed it. The default session now draws a new token instead.
+#[test]
+fn the_default_session_moves_away_from_a_foreign_management_segment() {
+    if not_root() {
+        return;
+    }
+    let user = ThrowawayUser::create();
+    // A default session of its own: a private XDG_RUNTIME_DIR with a known token (a
+    // short path: iceoryx2's event sockets live in it).
+    let runtime = PathBuf::from(format!("/tmp/atm-{}", std::process::id()));
+    let root = runtime.join("attitude-iox2");
+    std::fs::create_dir_all(&root).unwrap();
+    for dir in [&runtime, &root] {
+        std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    let token_file = root.join("prefix-token");
+    std::fs::write(&token_file, "0badc0de\n").unwrap();
+    std::fs::set_permissions(&token_file, std::fs::Permissions::from_mode(0o600)).unwrap();
+    let squatted = format!("attitude_{IOX2_VERSION_TAG}_u{}_0badc0de_", euid());
+    let squat = format!("/dev/shm/{squatted}squat_node.0_10_0.global_mgmt");
+    let out = user.command("/usr/bin/touch").arg(&squat).output().unwrap();
+    assert!(out.status.success(), "{}", text(&out));
+
+    let service = unique_service("moving");
+    let in_session = |program: &str| {
+        let mut c = Command::new(program);
+        c.env("XDG_RUNTIME_DIR", &runtime).arg("--service").arg(&service);
+        c
+    };
+    let server = in_session(SERVER)
+        .args(["--exit-after-idle", "20"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut server = ProcessGuard::of(server);
+    let out = in_session(CONTROLLER).args(["--duration", "0.5"]).output().unwrap();
+    let stopped = server.terminate(Duration::from_secs(5));
+    let token = std::fs::read_to_string(&token_file).unwrap_or_default();
+    let _ = std::fs::remove_file(&squat);
+    remove_prefix_leftovers(&format!("attitude_{IOX2_VERSION_TAG}_u{}_{}_", euid(), token.trim()));
+    let _ = std::fs::remove_dir_all(&runtime);
+    let (status, stderr) = stopped.expect("the server stops");
+    assert!(status.success(), "the server did not start beside a foreign management segment: {stderr}");
+    assert!(out.status.success(), "the controller did not run: {}\nserver: {stderr}", text(&out));
+    assert_ne!(token.trim(), "0badc0de", "the session kept the squatted prefix");
 }

@@ -18,7 +18,7 @@ struct Args {
     #[command(flatten)]
     meet: ServiceArgs,
     /// Most controllers connected at once.
-    #[arg(long, default_value_t = limits::DEFAULT_CLIENTS, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    #[arg(long, default_value_t = limits::DEFAULT_CLIENTS, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=limits::MAX_CLIENTS as u64))]
     max_clients: usize,
     /// Most plants alive at once.
     #[arg(long, default_value_t = 1024)]
@@ -29,6 +29,10 @@ struct Args {
     /// Longest step one request may ask for [s] (bounds the work of one request).
     #[arg(long, default_value_t = 10.0)]
     max_step_s: f64,
+    /// Most internal integrator steps the plants of one batch request may take
+    /// together; the rest of the batch is refused unstepped (bounds a batch's work).
+    #[arg(long, default_value_t = 1_000_000)]
+    max_batch_steps: u64,
     /// Tightest integration tolerance a plant may use.
     #[arg(long, default_value_t = 1e-14)]
     min_rtol: f64,
@@ -75,6 +79,7 @@ fn options(args: &Args) -> Result<ServerOptions, String> {
         max_plants_per_client: args.max_plants_per_client,
         max_step_s: args.max_step_s,
         min_rtol: args.min_rtol,
+        max_batch_steps: args.max_batch_steps,
         ..Limits::default()
     };
     options.wait = args.wait;
