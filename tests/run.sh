@@ -24,7 +24,10 @@ export ATTITUDE_PYTHON="$venv/bin/python"
 
 cargo build --release --workspace --all-targets
 log="$PWD/target/test-output.log"
-cargo test --release --workspace 2>&1 | tee "$log"
+# --no-fail-fast: a failure in one test binary still lets the others run and report.
+status=0
+cargo test --release --workspace --no-fail-fast 2>&1 | tee "$log" || status=$?
 # One closing line for the whole run: cargo prints one summary per test binary, and
 # the last of them (doc-tests) counts none.
 awk '/^test result:/ { passed += $4; failed += $6 } END { printf "%d passed, %d failed\n", passed, failed }' "$log"
+exit "$status"

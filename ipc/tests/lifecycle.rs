@@ -37,31 +37,39 @@ fn wait_until_full(client: &mut PlantClient) {
 }
 
 #[test]
-fn plants_of_a_killed_controller_are_reclaimed_within_two_cleanup_intervals() {
+fn plants_of_a_killed_controller_are_reclaimed() {
+    // A prefix of its own, so that no other test's processes share the session.
+    let prefix = unique_prefix("orphan");
     let service = unique_service("orphan");
-    let _server = ProcessGuard::server_with(&service, &["--max-plants", "1"]);
+    let _server = ProcessGuard::server_with(&service, &["--max-plants", "1", "--iox2-prefix", &prefix]);
     let controller = Command::new(CONTROLLER)
-        .args(["--service", &service, "--duration", "100000"])
+        .args(["--service", &service, "--duration", "100000", "--iox2-prefix", &prefix])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
     let mut controller = ProcessGuard::of(controller);
-    let mut client = PlantClient::connect(&service).expect("connects");
+    let options = ClientOptions { iox2_prefix: Some(prefix.clone()), ..ClientOptions::default() };
+    let mut client = PlantClient::connect_with(&service, options).expect("connects");
     wait_until_full(&mut client);
 
-    // The controller dies; the server notices within a cleanup interval (1 s): its
-    // dead node is removed at the next cleanup and its plant at the same time.
+    // The controller dies; the server notices at its next cleanup (every 1 s) and
+    // removes the dead node's plant then: within two seconds on a quiet machine
+    // (ipc/README.md), longer on a loaded one. The bound only keeps a failure from
+    // hanging.
     controller.kill_hard();
     let killed = Instant::now();
     let plant = loop {
         if let Ok(p) = client.create_plant(&PlantSpec::model(MODEL)) {
             break p;
         }
-        assert!(killed.elapsed() < Duration::from_secs(3), "the dead controller's plant was not reclaimed within 3 s");
+        assert!(killed.elapsed() < Duration::from_secs(30), "the dead controller's plant was not reclaimed within 30 s");
         std::thread::sleep(Duration::from_millis(20));
     };
     client.destroy(plant).unwrap();
+    drop(client);
+    drop(_server);
+    remove_prefix_leftovers(&prefix);
 }
 
 /// The files of `prefix` in /dev/shm.

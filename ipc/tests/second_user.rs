@@ -166,12 +166,16 @@ fn another_user_can_neither_read_nor_block_roots_session() {
         let Ok(m) = std::fs::metadata(path) else { continue };
         assert_eq!(m.mode() & 0o077, 0, "{} is open to other users", path.display());
         // Opening for writing (what truncation needs) is refused to the other user.
-        let out = user.command("/bin/sh").args(["-c", &format!("exec 3<>'{}'", path.display())]).output().unwrap();
+        // Neither command may create the file: other tests' connections on this
+        // prefix come and go, and a file created after one is gone would be the
+        // other user's own, not root's opened.
+        let target = format!("of={}", path.display());
+        let out = user.command("/bin/dd").args(["if=/dev/null", &target, "conv=nocreat,notrunc", "status=none"]).output().unwrap();
         assert!(!out.status.success(), "the other user opened {}", path.display());
         let why = String::from_utf8_lossy(&out.stderr);
         assert!(why.contains("ermission denied") || !path.exists(), "{}: {why}", path.display());
-        let out = user.command("/usr/bin/truncate").args(["-s", "0", &path.display().to_string()]).output().unwrap();
-        assert!(!out.status.success(), "the other user truncated {}", path.display());
+        let out = user.command("/usr/bin/truncate").args(["--no-create", "-s", "0", &path.display().to_string()]).output().unwrap();
+        assert!(!out.status.success() || !path.exists(), "the other user truncated {}", path.display());
     }
     let out = user.command("/bin/ls").arg(&session.root).output().unwrap();
     assert!(!out.status.success(), "the other user listed the session directory");

@@ -41,7 +41,7 @@ fn the_monitor_records_every_step_the_controller_saw() {
     let csv = unique_path("telemetry", "csv");
     let record = unique_path("telemetry-record", "csv");
     let monitor = Command::new(MONITOR)
-        .args(["--service", &service, "--count", "500", "--duration", "60", "--csv"])
+        .args(["--service", &service, "--count", "200", "--duration", "60", "--csv"])
         .arg(&csv)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -49,8 +49,12 @@ fn the_monitor_records_every_step_the_controller_saw() {
         .unwrap();
     let mut monitor = ProcessGuard::of(monitor);
     wait_for_subscribers(&service, 1);
+    // 200 steps of 10 ms, fewer than the monitor's buffer holds: the loop never waits
+    // for telemetry, so a monitor given no CPU during a longer run (a loaded CI
+    // machine) would lose the oldest by design, which another test covers.
+    assert!(200 < attitude_ipc::service::limits::TELEMETRY_BUFFER);
     let out = Command::new(CONTROLLER)
-        .args(["--service", &service, "--duration", "5", "--record"])
+        .args(["--service", &service, "--duration", "2", "--step", "0.01", "--record"])
         .arg(&record)
         .output()
         .unwrap();
@@ -58,7 +62,7 @@ fn the_monitor_records_every_step_the_controller_saw() {
     let out = monitor.child.take().unwrap().wait_with_output().unwrap();
     let summary = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{summary}");
-    assert!(summary.contains("500 samples received, 0 lost."), "{summary}");
+    assert!(summary.contains("200 samples received, 0 lost."), "{summary}");
 
     let steps = read_record(BufReader::new(File::open(&record).unwrap())).unwrap();
     let text = std::fs::read_to_string(&csv).unwrap();
@@ -67,7 +71,7 @@ fn the_monitor_records_every_step_the_controller_saw() {
     let n_in = 3;
     assert_eq!(&header[3..], &steps.columns[n_in..].iter().map(String::as_str).collect::<Vec<_>>()[..]);
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 500);
+    assert_eq!(rows.len(), 200);
     for (k, row) in rows.iter().enumerate() {
         assert_eq!(row[1], "RigidSpacecraft");
         let t: f64 = row[2].parse().unwrap();
