@@ -418,6 +418,11 @@ pub trait Model: ModelVariables + Send + Sync + 'static {
     fn data(&self, parameters: &Self::Parameters) -> Result<Self::Data, ParameterError>;
 
     /// Writes dx/dt at time `t` [s] for state `x` and inputs `u` held constant.
+    ///
+    /// Implementations are marked `#[inline(always)]`: the integrator calls this
+    /// in each of its seven stages, and where the compiler leaves it a call, every
+    /// stage stores the state for the model to load straight back (a store-forward
+    /// stall), which measured 30-45% of a step (BENCHMARKS.md).
     fn derivatives<S: Scalar>(&self, data: &Self::Data, t: S, x: &[S], u: &[S], dx: &mut [S]);
 
     /// Writes the calculated outputs (not the states) at time `t` [s].

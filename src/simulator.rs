@@ -11,7 +11,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use num_dual::Dual64;
 
 use crate::format::Short;
-use crate::integrator::{Dopri5, Dopri5Memory, IntegrationError, MAX_RELATIVE_TOLERANCE, MIN_RELATIVE_TOLERANCE, Method, Rk4, StateArray, Stats};
+use crate::integrator::{Dopri5, Dopri5Memory, IntegrationError, MAX_RELATIVE_TOLERANCE, MIN_RELATIVE_TOLERANCE, Method, RightHandSide, Rk4, StateArray, Stats};
 use crate::jacobian::{Linearization, linearize};
 use crate::kinematics::unwrap_angle;
 use crate::model::{ModeShape, Model, ModelDescription, ParameterError, ParameterSet, ValueError, Variable, VariableGroup};
@@ -549,12 +549,27 @@ impl<M: Model> Simulator<M> {
         let Simulator { model, data, inputs, state, integrator, time, derivative_current, .. } = self;
         let k1_valid = *derivative_current;
         let inputs: &[f64] = inputs;
-        let mut rhs = |t: f64, x: &[f64], dx: &mut [f64]| model.derivatives(data, t, x, inputs, dx);
+        let mut rhs = ModelStages { model: &*model, data: &*data, inputs };
         match integrator {
             Integrator::Dopri5(ig) => ig.advance(&mut rhs, *time, state, t_end, k1_valid)?,
             Integrator::Rk4(ig) => ig.advance(&mut rhs, *time, state.as_mut(), t_end)?,
         }
         Ok(())
+    }
+}
+
+/// A model's derivatives with its data and held inputs, as the integrator's stages
+/// call them: inlined into every stage, whatever the model's size.
+struct ModelStages<'a, M: Model> {
+    model: &'a M,
+    data: &'a M::Data,
+    inputs: &'a [f64],
+}
+
+impl<M: Model> RightHandSide for ModelStages<'_, M> {
+    #[inline(always)]
+    fn eval(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.model.derivatives(self.data, t, x, self.inputs, dx);
     }
 }
 

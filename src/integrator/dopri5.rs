@@ -2,7 +2,7 @@
 //! carried from one advance to the next (Hairer, Norsett and Wanner, *Solving ODEs I*,
 //! section II.4 and the DOPRI5 code's controller).
 
-use super::{IntegrationError, MAX_STEPS_PER_ADVANCE, StateArray, Stats, all_finite};
+use super::{IntegrationError, MAX_STEPS_PER_ADVANCE, RightHandSide, StateArray, Stats, all_finite};
 
 // Butcher tableau (Dormand and Prince 1980).
 const C2: f64 = 1.0 / 5.0;
@@ -64,7 +64,7 @@ impl<V: StateArray> Default for Dopri5Workspace<V> {
 /// RMS error estimate (`atol[i] + rtol * max(|y|, |y_out|)` per component).
 /// `t_out` is the time the last stage is evaluated at: t + h, or the exact end time.
 #[allow(clippy::too_many_arguments)]
-pub fn dopri5_step<V: StateArray, F: FnMut(f64, &[f64], &mut [f64])>(
+pub fn dopri5_step<V: StateArray, F: RightHandSide>(
     f: &mut F,
     t: f64,
     y: &V,
@@ -84,27 +84,27 @@ pub fn dopri5_step<V: StateArray, F: FnMut(f64, &[f64], &mut [f64])>(
     for i in 0..n {
         tmp[i] = y[i] + h * A21 * k1[i];
     }
-    f(t + C2 * h, tmp, k2);
+    f.eval(t + C2 * h, tmp, k2);
     for i in 0..n {
         tmp[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
     }
-    f(t + C3 * h, tmp, k3);
+    f.eval(t + C3 * h, tmp, k3);
     for i in 0..n {
         tmp[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
     }
-    f(t + C4 * h, tmp, k4);
+    f.eval(t + C4 * h, tmp, k4);
     for i in 0..n {
         tmp[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
     }
-    f(t + C5 * h, tmp, k5);
+    f.eval(t + C5 * h, tmp, k5);
     for i in 0..n {
         tmp[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
     }
-    f(t + h, tmp, k6);
+    f.eval(t + h, tmp, k6);
     for i in 0..n {
         y_out[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
     }
-    f(t_out, y_out, k7);
+    f.eval(t_out, y_out, k7);
     let mut sum = 0.0;
     for i in 0..n {
         let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
@@ -194,7 +194,7 @@ impl<V: StateArray> Dopri5<V> {
     /// Hairer's initial step-size guess (one extra evaluation); k1 holds f(t, y).
     /// An infinite scaled derivative (finite, but beyond f64 once divided by the
     /// tolerance) is an overflow: no step size can be derived from it.
-    fn initial_step<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &V, h_max: f64) -> Result<f64, IntegrationError> {
+    fn initial_step<F: RightHandSide>(&mut self, f: &mut F, t: f64, y: &V, h_max: f64) -> Result<f64, IntegrationError> {
         let y = y.as_ref();
         let d0 = self.error_norm(y, y);
         let d1 = self.error_norm(self.ws.k[0].as_ref(), y);
@@ -208,7 +208,7 @@ impl<V: StateArray> Dopri5<V> {
             self.y_next.as_mut()[i] = y[i] + h0 * self.ws.k[0].as_ref()[i];
         }
         let (k1, rest) = self.ws.k.split_at_mut(1);
-        f(t + h0, self.y_next.as_ref(), rest[0].as_mut());
+        f.eval(t + h0, self.y_next.as_ref(), rest[0].as_mut());
         self.stats.evaluations += 1;
         let (k1, k2, atol) = (k1[0].as_ref(), rest[0].as_ref(), self.atol.as_ref());
         let mut sum = 0.0;
@@ -226,7 +226,7 @@ impl<V: StateArray> Dopri5<V> {
     /// tiny step, an input edge just after an output time): exactly the span asked
     /// for, kept if its error is within the tolerance, and the controller's memory
     /// left as it was, since a step that short says nothing about the next one.
-    fn short_advance<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, y: &mut V, t_end: f64) -> Result<(), IntegrationError> {
+    fn short_advance<F: RightHandSide>(&mut self, f: &mut F, t: f64, y: &mut V, t_end: f64) -> Result<(), IntegrationError> {
         let h = t_end - t;
         let err = dopri5_step(f, t, y, h, t_end, self.rtol, &self.atol, &mut self.ws, &mut self.y_next);
         self.stats.evaluations += 6;
@@ -244,7 +244,7 @@ impl<V: StateArray> Dopri5<V> {
     /// first-same-as-last derivative left by the previous advance is f(t, y) with the
     /// current inputs, so it need not be evaluated again. On error the caller restores
     /// `y` and the memory (the simulator does).
-    pub fn advance<F: FnMut(f64, &[f64], &mut [f64])>(
+    pub fn advance<F: RightHandSide>(
         &mut self,
         f: &mut F,
         t_start: f64,
@@ -254,7 +254,7 @@ impl<V: StateArray> Dopri5<V> {
     ) -> Result<(), IntegrationError> {
         let mut t = t_start;
         if !k1_valid {
-            f(t, y.as_ref(), self.ws.k[0].as_mut());
+            f.eval(t, y.as_ref(), self.ws.k[0].as_mut());
             self.stats.evaluations += 1;
         }
         if !all_finite(self.ws.k[0].as_ref()) {

@@ -15,6 +15,26 @@ pub use rk4::{Rk4, rk4_step};
 
 use crate::format::Short;
 
+/// The right-hand side an integrator evaluates at each stage: writes dx/dt [state
+/// units per s] at time `t` [s] and state `x`.
+///
+/// Any `FnMut(t, x, dx)` closure is one. The simulator passes its own type instead,
+/// whose `eval` is `#[inline(always)]`: a closure's body is inlined into the seven
+/// stages only when the compiler's size heuristic allows, and when it is not, each
+/// stage stores the state and the model loads it straight back through a call,
+/// which costed a RigidSpacecraft step about a quarter of its time.
+pub trait RightHandSide {
+    /// dx/dt at (t, x).
+    fn eval(&mut self, t: f64, x: &[f64], dx: &mut [f64]);
+}
+
+impl<F: FnMut(f64, &[f64], &mut [f64])> RightHandSide for F {
+    #[inline(always)]
+    fn eval(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self(t, x, dx)
+    }
+}
+
 /// Which integrator a simulator uses, with its settings.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Method {

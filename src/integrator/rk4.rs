@@ -1,10 +1,10 @@
 //! Classical fourth-order Runge-Kutta with a fixed step.
 
-use super::{IntegrationError, Stats, all_finite};
+use super::{IntegrationError, RightHandSide, Stats, all_finite};
 
 /// One classical RK4 step of size `h` from (`t`, `y`) into `y_out`.
 /// `k` holds four stage derivatives and `tmp` one stage state, each as long as `y`.
-pub fn rk4_step<F: FnMut(f64, &[f64], &mut [f64])>(
+pub fn rk4_step<F: RightHandSide>(
     f: &mut F,
     t: f64,
     y: &[f64],
@@ -15,19 +15,19 @@ pub fn rk4_step<F: FnMut(f64, &[f64], &mut [f64])>(
 ) {
     let n = y.len();
     let [k1, k2, k3, k4] = k;
-    f(t, y, k1);
+    f.eval(t, y, k1);
     for i in 0..n {
         tmp[i] = y[i] + 0.5 * h * k1[i];
     }
-    f(t + 0.5 * h, tmp, k2);
+    f.eval(t + 0.5 * h, tmp, k2);
     for i in 0..n {
         tmp[i] = y[i] + 0.5 * h * k2[i];
     }
-    f(t + 0.5 * h, tmp, k3);
+    f.eval(t + 0.5 * h, tmp, k3);
     for i in 0..n {
         tmp[i] = y[i] + h * k3[i];
     }
-    f(t + h, tmp, k4);
+    f.eval(t + h, tmp, k4);
     for i in 0..n {
         y_out[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     }
@@ -59,7 +59,7 @@ impl Rk4 {
 
     /// Advances `y` from `t` to exactly `t_end` (> `t`). On error `y` is unchanged
     /// only if the caller restores it; the simulator does.
-    pub fn advance<F: FnMut(f64, &[f64], &mut [f64])>(
+    pub fn advance<F: RightHandSide>(
         &mut self,
         f: &mut F,
         t: f64,

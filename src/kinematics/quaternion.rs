@@ -87,8 +87,11 @@ pub fn principal_angle<S: Scalar>(q: &[S; 4]) -> S {
 /// whether it changed. The threshold keeps the first-same-as-last derivative valid
 /// over most steps, where the drift is far below the integration error.
 pub fn normalize_quaternion(q: &mut [f64]) -> bool {
-    let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if (norm - 1.0).abs() > 1e-13 && norm > 0.0 {
+    // Decided on the squared norm (|q|^2 - 1 = 2 (|q| - 1) to first order), so the
+    // step that needs no renormalisation, the usual one, waits for no square root.
+    let norm_squared = q.iter().map(|v| v * v).sum::<f64>();
+    if (norm_squared - 1.0).abs() > 2e-13 && norm_squared > 0.0 {
+        let norm = norm_squared.sqrt();
         q.iter_mut().for_each(|v| *v /= norm);
         true
     } else {

@@ -144,6 +144,7 @@ impl Model for AircraftLateral {
         })
     }
 
+    #[inline(always)]
     fn derivatives<S: Scalar>(&self, d: &AircraftLateralData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
         let (x, u, dx) = (&x[..state::COUNT], &u[..input::COUNT], &mut dx[..state::COUNT]);
         let p = &d.p;

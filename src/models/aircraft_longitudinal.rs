@@ -130,6 +130,7 @@ impl Model for AircraftLongitudinal {
         })
     }
 
+    #[inline(always)]
     fn derivatives<S: Scalar>(&self, d: &AircraftLongitudinalData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
         let (x, u, dx) = (&x[..state::COUNT], &u[..input::COUNT], &mut dx[..state::COUNT]);
         let p = &d.p;

@@ -121,6 +121,7 @@ impl Model for DualSpinSpacecraft {
         })
     }
 
+    #[inline(always)]
     fn derivatives<S: Scalar>(&self, d: &DualSpinSpacecraftData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
         let (x, u, dx) = (&x[..state::COUNT], &u[..input::COUNT], &mut dx[..state::COUNT]);
         let w = body_rate(x);

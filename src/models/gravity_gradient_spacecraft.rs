@@ -140,6 +140,7 @@ impl Model for GravityGradientSpacecraft {
         Ok(GravityGradientData { j, j_inv, n: p.n, r, k: 3.0 * p.mu / (r * r * r) })
     }
 
+    #[inline(always)]
     fn derivatives<S: Scalar>(&self, d: &GravityGradientData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
         let (x, u, dx) = (&x[..state::COUNT], &u[..input::COUNT], &mut dx[..state::COUNT]);
         let f = Frame::new(d, x);

@@ -174,6 +174,7 @@ impl Model for InertiaCoupledAircraft {
         })
     }
 
+    #[inline(always)]
     fn derivatives<S: Scalar>(&self, d: &InertiaCoupledAircraftData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
         let (x, u, dx) = (&x[..state::COUNT], &u[..input::COUNT], &mut dx[..state::COUNT]);
         let k = |v: f64| c::<S>(v);

@@ -142,6 +142,7 @@ impl Model for LaunchVehicleTvc {
         })
     }
 
+    #[inline(always)]
     fn derivatives<S: Scalar>(&self, d: &LaunchVehicleTvcData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
         let (x, u, dx) = (&x[..state::COUNT], &u[..input::COUNT], &mut dx[..state::COUNT]);
         let k = |v: f64| c::<S>(v);

@@ -251,6 +251,7 @@ impl Model for ReactionWheelSpacecraft {
         Ok(ReactionWheelData { j, j_inv, wheels, count })
     }
 
+    #[inline(always)]
     fn derivatives<S: Scalar>(&self, d: &ReactionWheelData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
         let (x, u, dx) = (&x[..state::COUNT], &u[..input::COUNT], &mut dx[..state::COUNT]);
         let motion = Motion::new(d, x, u);

@@ -92,6 +92,7 @@ impl Model for RigidSpacecraft {
         Ok(RigidSpacecraftData { j, j_inv, principal: PrincipalForm::of(&j) })
     }
 
+    #[inline(always)]
     fn derivatives<S: Scalar>(&self, d: &RigidSpacecraftData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
         // Fixed-length views: one bounds check each instead of one per element.
         let (x, u, dx) = (&x[..state::COUNT], &u[..input::COUNT], &mut dx[..state::COUNT]);

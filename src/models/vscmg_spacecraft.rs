@@ -118,6 +118,7 @@ impl Model for VscmgSpacecraft {
         Ok(VscmgSpacecraftData { j, j_inv, principal: PrincipalForm::of(&j), j_r, j_r_inv, has_rotor })
     }
 
+    #[inline(always)]
     fn derivatives<S: Scalar>(&self, d: &VscmgSpacecraftData, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
         let (x, u, dx) = (&x[..state::COUNT], &u[..input::COUNT], &mut dx[..state::COUNT]);
         let w_r = relative_rate(x);
