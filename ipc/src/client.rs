@@ -777,7 +777,10 @@ fn exchange<Q: Debug + ZeroCopySend + Copy, R: Debug + ZeroCopySend + Copy>(
     if pending.number_of_server_connections() == 0 {
         return Err(TransportError::NoServer);
     }
-    let start = Instant::now();
+    // The deadline's clock starts at the first clock check, not here: a response
+    // that comes within the first polls then costs no clock read (~20 ns), and the
+    // deadline runs a few microseconds late at most.
+    let mut started: Option<Instant> = None;
     let mut rang = false;
     if options.wait == WaitMode::Blocking {
         waiter.ring();
@@ -804,6 +807,7 @@ fn exchange<Q: Debug + ZeroCopySend + Copy, R: Debug + ZeroCopySend + Copy>(
             }
             return Err(TransportError::ServerGone);
         }
+        let start = *started.get_or_insert_with(Instant::now);
         let waited = start.elapsed();
         if waited >= options.deadline {
             // A crashed server is only noticed through its dead node; removing it lets

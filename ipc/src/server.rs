@@ -345,8 +345,16 @@ impl Running {
         let mut last_request = Instant::now();
         let mut clock = Clock { last_signal_check: last_request, last_cleanup: last_request };
         let mut idle_polls: u32 = 0;
+        let mut polls: u32 = 0;
         loop {
-            self.sweep(&mut steps, &mut controls, sweep_capacity);
+            polls = polls.wrapping_add(1);
+            // The control service is looked at on every fourth turn only, busy or idle
+            // (so a stream of steps cannot starve it): each look costs as much as the
+            // step service's, and a step request arriving while the server looks
+            // elsewhere waits for it. Control requests (create, describe, batches)
+            // wait at most three turns longer, ~0.3 us when idle.
+            let look_at_control = polls.is_multiple_of(4);
+            self.sweep(&mut steps, &mut controls, sweep_capacity, look_at_control);
             let mut answered = !steps.is_empty() || !controls.is_empty();
             if let Some(reason) = self.answer(&mut steps, &mut controls, &mut clock, options) {
                 return reason;
@@ -417,7 +425,7 @@ impl Running {
     }
 
     /// Takes every waiting request of both services, up to `capacity` each.
-    fn sweep(&mut self, steps: &mut Vec<StepActive>, controls: &mut Vec<ControlActive>, capacity: usize) {
+    fn sweep(&mut self, steps: &mut Vec<StepActive>, controls: &mut Vec<ControlActive>, capacity: usize, control: bool) {
         while steps.len() < capacity {
             match self.ports.step.receive() {
                 Ok(Some(a)) => steps.push(a),
@@ -428,7 +436,7 @@ impl Running {
                 }
             }
         }
-        while controls.len() < capacity {
+        while control && controls.len() < capacity {
             match self.ports.control.receive() {
                 Ok(Some(a)) => controls.push(a),
                 Ok(None) => break,
@@ -452,24 +460,29 @@ impl Running {
     ) -> Option<StopReason> {
         self.rotation = self.rotation.wrapping_add(1);
         let mut stop = None;
-        let n = steps.len();
-        for i in 0..n {
-            let k = (self.rotation + i) % n;
-            self.answer_step(&steps[k]);
-            stop = self.on_the_clock(Instant::now(), clock, options);
-            if stop.is_some() {
-                break;
+        // The clock is read between requests, not after the last one: the loop reads
+        // it right after the turn (a read costs ~20 ns, a tenth of the overhead the
+        // server adds to a round trip).
+        let (n_steps, n_controls) = (steps.len(), controls.len());
+        for i in 0..n_steps {
+            if i > 0 {
+                stop = self.on_the_clock(Instant::now(), clock, options);
+                if stop.is_some() {
+                    break;
+                }
             }
+            self.answer_step(&steps[(self.rotation + i) % n_steps]);
         }
         steps.clear();
-        let n = if stop.is_some() { 0 } else { controls.len() };
+        let n = if stop.is_some() { 0 } else { n_controls };
         for i in 0..n {
-            let k = (self.rotation + i) % n;
-            self.answer_control(&controls[k]);
-            stop = self.on_the_clock(Instant::now(), clock, options);
-            if stop.is_some() {
-                break;
+            if i > 0 || n_steps > 0 {
+                stop = self.on_the_clock(Instant::now(), clock, options);
+                if stop.is_some() {
+                    break;
+                }
             }
+            self.answer_control(&controls[(self.rotation + i) % n]);
         }
         controls.clear();
         stop
