@@ -6,6 +6,8 @@ line of key=value pairs and exits 0 only when its check passed.
   validate FMU...                              fmpy.validation.validate_fmu on each
   libcosim-loops PLANT_FMU CONTROLLER_FMU      two loops wired by hand in one execution
   libcosim-ssp SSP                             a loop loaded from an .ssp
+  libcosim-ssp-binding SSP                     the package's parameter value reaches the
+                                               plant: a copy with one changed runs apart
   fmpy-ssp SSP                                 the same package through fmpy.ssp
   cross-check VENDOR_DIR                       FMPy's vendor-repository validation, and a
                                                simulation of every FMU against its _ref.csv
@@ -134,6 +136,52 @@ def libcosim_ssp(ssp):
     return 0 if ok else 1
 
 
+def libcosim_ssp_binding(ssp):
+    """Runs the package for 1 s as it is and as a copy whose plant's first nonzero
+    parameter (an inertia, say) is doubled in the .ssd's ParameterBindings: the two
+    runs differ only if libcosim applied the binding."""
+    import re
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+
+    quiet_libcosim()
+    plant = plant_of(ssp)
+
+    def final_state(path):
+        ex = CosimExecution.from_ssp_file(ssp_path=path, step_size=STEP_NS)
+        observer = CosimObserver.create_last_value()
+        ex.add_observer(observer)
+        index = ex.slave_index_from_instance_name(plant)
+        pv = variables(ex, index)
+        ex.simulate_until(1_000_000_000)
+        names = ["omega_x", "omega_y", "omega_z", "q1", "q2", "q3", "q4"]
+        return observer.last_real_values(index, [pv[n] for n in names if n in pv])
+
+    with zipfile.ZipFile(ssp) as z:
+        ssd = z.read("SystemStructure.ssd").decode()
+        members = {n: z.read(n) for n in z.namelist()}
+    own = ssd[ssd.index(f'<ssv:ParameterSet version="1.0" name="{plant}">'):]
+    own = own[: own.index("</ssv:ParameterSet>")]
+    # States come after parameters in every package; the first nonzero value is a
+    # parameter of the plant.
+    name, value = next((n, float(v)) for n, v in re.findall(r'<ssv:Parameter name="([^"]+)"><ssv:Real value="([^"]+)"/>', own) if float(v) != 0.0)
+    pattern = r'(<ssv:Parameter name="' + re.escape(name) + r'"><ssv:Real value=")[^"]+"'
+    changed = ssd.replace(own, re.sub(pattern, lambda m: f'{m.group(1)}{2.0 * value!r}"', own, count=1), 1)
+    assert changed != ssd
+    tmp = tempfile.mkdtemp(prefix="ssp-binding-")
+    try:
+        copy = os.path.join(tmp, os.path.basename(ssp))
+        with zipfile.ZipFile(copy, "w") as z:
+            for n, data in members.items():
+                z.writestr(n, changed.encode() if n == "SystemStructure.ssd" else data)
+        a, b = final_state(ssp), final_state(copy)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    distance = math.sqrt(sum((x - y) ** 2 for x, y in zip(a, b)))
+    print(f"parameter={name} value={value!r} doubled_state_distance={distance:.3e}")
+    return 0 if distance > 0.0 else 1
+
+
 def fmpy_ssp(ssp):
     import numpy as np
     from fmpy.ssp.simulation import simulate_ssp
@@ -209,6 +257,7 @@ def main():
         "validate": validate,
         "libcosim-loops": libcosim_loops,
         "libcosim-ssp": libcosim_ssp,
+        "libcosim-ssp-binding": libcosim_ssp_binding,
         "fmpy-ssp": fmpy_ssp,
         "cross-check": cross_check,
     }[command](*args)

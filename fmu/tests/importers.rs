@@ -84,6 +84,21 @@ fn libcosim_runs_every_ssp_package_as_it_is() {
     }
 }
 
+/// The package's parameter values reach libcosim's plant: a copy with one inertia
+/// doubled runs apart from the package as it is. (libcosim applies a ParameterSet to
+/// parameters and inputs only; the states' start values it skips with a warning
+/// "Non-input causality", so a package starts from the FMUs' own start values, which
+/// are what it holds.)
+#[test]
+fn libcosim_applies_every_packages_parameter_values() {
+    for (ssp, ..) in systems() {
+        let stdout = run_python("fmi_importers.py", &[OsStr::new("libcosim-ssp-binding"), ssp.as_os_str()]);
+        println!("{}: {stdout}", ssp.display());
+        let distance: f64 = summary(&stdout)["doubled_state_distance"].parse().unwrap();
+        assert!(distance > 0.0, "{}: the doubled parameter changed nothing", ssp.display());
+    }
+}
+
 #[test]
 fn fmpy_runs_every_ssp_package_as_it_is() {
     for (ssp, ..) in systems() {

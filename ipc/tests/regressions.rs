@@ -11,8 +11,8 @@ use std::time::{Duration, Instant};
 use attitude_ipc::payload::{
     ControlKind, ControlRequest, ControlResponse, NamedValue, Status, StepKind, StepRequest, StepResponse, encode_name,
 };
-use attitude_ipc::{PlantClient, PlantSpec};
-use common::{CONTROLLER, ProcessGuard, unique_service};
+use attitude_ipc::{ClientOptions, PlantClient, PlantSpec};
+use common::{CONTROLLER, ProcessGuard, remove_prefix_leftovers, unique_prefix, unique_service};
 
 const MODEL: &str = "RigidSpacecraft";
 
@@ -32,30 +32,33 @@ fn create_request(model: &[u8], overrides: &[(&[u8], f64)]) -> ControlRequest {
 /// SIGTERM, dead-node cleanup and orphan release waited until they stopped.
 #[test]
 fn signals_and_cleanup_run_while_six_clients_keep_the_server_busy() {
+    // A prefix of its own: a process is killed here, and no other test's nodes share it.
+    let prefix = unique_prefix("busy");
     let service = unique_service("busy");
+    let options = ClientOptions { iox2_prefix: Some(prefix.clone()), ..ClientOptions::default() };
     // Room for the six busy clients' plants and the controller's, and no more.
-    let mut server = ProcessGuard::server_with(&service, &["--max-plants", "7"]);
-    drop(PlantClient::connect(&service).expect("the server is up"));
+    let mut server = ProcessGuard::server_with(&service, &["--max-plants", "7", "--iox2-prefix", &prefix]);
+    drop(PlantClient::connect_with(&service, options.clone()).expect("the server is up"));
     let stop = Arc::new(AtomicBool::new(false));
     let busy: Vec<_> = (0..6)
         .map(|_| {
-            let (service, stop) = (service.clone(), stop.clone());
-            std::thread::spawn(move || pipelining_client(&service, &stop))
+            let (service, prefix, stop) = (service.clone(), prefix.clone(), stop.clone());
+            std::thread::spawn(move || pipelining_client(&service, &prefix, &stop))
         })
         .collect();
     std::thread::sleep(Duration::from_millis(500));
     // A controller takes the last plant and dies; its plant must come back under load.
     let mut controller = ProcessGuard::of(
         Command::new(CONTROLLER)
-            .args(["--service", &service, "--duration", "100000"])
+            .args(["--service", &service, "--duration", "100000", "--iox2-prefix", &prefix])
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap(),
     );
     // The controller's plant is the server's seventh: wait for its telemetry.
-    wait_for_telemetry_of_plant(&service, 7, &mut controller);
-    let mut probe = PlantClient::connect(&service).unwrap();
+    wait_for_telemetry_of_plant(&service, &prefix, 7, &mut controller);
+    let mut probe = PlantClient::connect_with(&service, options).unwrap();
     controller.kill_hard();
     let killed = Instant::now();
     let plant = loop {
@@ -73,16 +76,17 @@ fn signals_and_cleanup_run_while_six_clients_keep_the_server_busy() {
     let took = stopping.elapsed();
     stop.store(true, Ordering::Relaxed);
     busy.into_iter().for_each(|t| t.join().unwrap());
+    remove_prefix_leftovers(&prefix);
     assert!(status.success(), "{stderr}");
     assert!(took < Duration::from_secs(1), "SIGTERM took {took:?} under load");
 }
 
 /// Waits until the server publishes a step of plant `number`.
-fn wait_for_telemetry_of_plant(service: &str, number: u64, controller: &mut ProcessGuard) {
+fn wait_for_telemetry_of_plant(service: &str, prefix: &str, number: u64, controller: &mut ProcessGuard) {
     use attitude_ipc::service::{create_node, resolve_session, telemetry_service_name};
     use attitude_ipc::telemetry::TelemetrySample;
     use iceoryx2::prelude::*;
-    let node = create_node(&resolve_session(None).unwrap(), "telemetry-probe").unwrap();
+    let node = create_node(&resolve_session(Some(prefix)).unwrap(), "telemetry-probe").unwrap();
     let name = ServiceName::new(&telemetry_service_name(service)).unwrap();
     let topic = node.service_builder(&name).publish_subscribe::<TelemetrySample>().open().unwrap();
     let subscriber = topic.subscriber_builder().create().unwrap();
@@ -103,10 +107,10 @@ fn wait_for_telemetry_of_plant(service: &str, number: u64, controller: &mut Proc
 
 /// A client that keeps two requests in flight (the service allows two per client),
 /// so the server always finds one pending, for at most 20 s.
-fn pipelining_client(service: &str, stop: &AtomicBool) {
+fn pipelining_client(service: &str, prefix: &str, stop: &AtomicBool) {
     use attitude_ipc::service::{control_service_name, create_node, resolve_session, step_service_name};
     use iceoryx2::prelude::*;
-    let node = create_node(&resolve_session(None).unwrap(), "pipelining-client").unwrap();
+    let node = create_node(&resolve_session(Some(prefix)).unwrap(), "pipelining-client").unwrap();
     let open = |name: String| ServiceName::new(&name).unwrap();
     let control = node
         .service_builder(&open(control_service_name(service)))

@@ -13,6 +13,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use attitude::ModelDescription;
+use attitude::model::VariableType;
 use attitude::models::CatalogEntry;
 
 use super::Library;
@@ -75,7 +76,14 @@ fn component(d: &ModelDescription, connected: &[(&str, &str)]) -> String {
     x += "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>\n";
     x += &format!("              <ssv:ParameterSet version=\"1.0\" name=\"{}\">\n                <ssv:Parameters>\n", d.name);
     for v in d.parameters.iter().chain(d.states) {
-        x += &format!("                  <ssv:Parameter name=\"{}\"><ssv:Real value=\"{:?}\"/></ssv:Parameter>\n", v.name, v.start);
+        // Each value in the SSV type of its FMI type (n_wheels is an Integer, a flag
+        // a Boolean): an importer checks the two agree.
+        let value = match v.ty {
+            VariableType::Real => format!("<ssv:Real value=\"{:?}\"/>", v.start),
+            VariableType::Integer => format!("<ssv:Integer value=\"{}\"/>", v.start as i64),
+            VariableType::Boolean => format!("<ssv:Boolean value=\"{}\"/>", v.start != 0.0),
+        };
+        x += &format!("                  <ssv:Parameter name=\"{}\">{value}</ssv:Parameter>\n", v.name);
     }
     x += "                </ssv:Parameters>\n              </ssv:ParameterSet>\n";
     x + "            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        </ssd:ParameterBindings>\n      </ssd:Component>\n"
