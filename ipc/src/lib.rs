@@ -16,6 +16,7 @@
 pub mod client;
 pub mod client_error;
 pub mod controller;
+pub(crate) mod exchange;
 pub mod ffi;
 pub mod message;
 pub mod payload;

@@ -24,19 +24,19 @@
 //! outputs on the telemetry topic while anyone subscribes.
 
 use std::collections::HashMap;
-use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::{Duration, Instant};
 
 use iceoryx2::node::NodeWaitFailure;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
-use crate::message::write_sentence;
+use crate::exchange::{Controls, Exchange, Steps, handle_guarded};
 use crate::payload::{ControlKind, ControlRequest, ControlResponse, Status, StepKind, StepRequest, StepResponse, Wake};
 use crate::plants::{Limits, PlantTable};
-use crate::remote::{REMOTE_POLL, REMOTE_IDLE, REMOTE_OWNER_BIT, RemoteControlResponse, RemotePorts, RemoteStepResponse};
+use crate::remote::{REMOTE_IDLE, REMOTE_OWNER_BIT, REMOTE_POLL, RemotePorts};
 use crate::service::{
     ControlServerPort, SERVER_BLOCK_TIMEOUT, StepServerPort, WaitMode, control_service_name, create_node, limits,
     resolve_session, server_wake_name, step_service_name, telemetry_service_name, wake_service_name,
@@ -317,9 +317,6 @@ struct Clock {
     last_cleanup: Instant,
 }
 
-/// The sentence of an `Internal` reply: the server caught a panic of its own.
-const INTERNAL_FAILURE: &str = "The server failed internally while answering this request";
-
 /// How often the server looks for SIGINT/SIGTERM.
 const SIGNAL_CHECK_INTERVAL: Duration = Duration::from_millis(1);
 
@@ -496,16 +493,8 @@ impl Running {
             return;
         };
         // Written in place in the shared segment: no copy of the response.
-        let response = loan.payload_mut().write(StepResponse::answering(request));
-        response.served = self.stats.requests;
-        let table = &mut self.table;
-        // Plants catch model panics themselves; this catches our own bugs, so that one
-        // bad request cannot take every controller's plant down.
-        if catch_unwind(AssertUnwindSafe(|| table.handle_step(owner, request, response))).is_err() {
-            *response = StepResponse::answering(request);
-            response.status = Status::Internal as u32;
-            write_sentence(&mut response.message, format_args!("{INTERNAL_FAILURE}"));
-        }
+        let response = loan.payload_mut().write(Steps::answering(request, self.stats.requests));
+        handle_guarded::<Steps>(&mut self.table, owner, request, response);
         let published = (response.status == Status::Ok as u32 && request.kind == StepKind::Step as u32)
             .then_some((response.handle, response.t_s));
         // SAFETY: the payload was fully written by `write` above.
@@ -529,14 +518,8 @@ impl Running {
             self.stats.send_failures += 1;
             return;
         };
-        let response = loan.payload_mut().write(ControlResponse::answering(request));
-        response.served = self.stats.requests;
-        let table = &mut self.table;
-        if catch_unwind(AssertUnwindSafe(|| table.handle_control(owner, request, response))).is_err() {
-            *response = ControlResponse::answering(request);
-            response.status = Status::Internal as u32;
-            write_sentence(&mut response.message, format_args!("{INTERNAL_FAILURE}"));
-        }
+        let response = loan.payload_mut().write(Controls::answering(request, self.stats.requests));
+        handle_guarded::<Controls>(&mut self.table, owner, request, response);
         // SAFETY: the payload was fully written by `write` above.
         let loan = unsafe { loan.assume_init() };
         let batch = request.kind == ControlKind::BatchStep as u32 && self.telemetry && self.subscribers > 0;
@@ -602,7 +585,11 @@ impl Running {
         let mut any = false;
         for step in [true, false] {
             for _ in 0..limit {
-                let came = if step { self.serve_remote_step() } else { self.serve_remote_control() };
+                let came = if step {
+                    self.serve_remote_one::<Steps>(|r| (&r.step_requests, &r.step_responses))
+                } else {
+                    self.serve_remote_one::<Controls>(|r| (&r.control_requests, &r.control_responses))
+                };
                 if !came {
                     break;
                 }
@@ -615,65 +602,23 @@ impl Running {
         (any, None)
     }
 
-    /// Answers one request of the remote step topic; returns whether one came.
-    fn serve_remote_step(&mut self) -> bool {
-        let Running { ports, remote_seen, wakers, table, stats, .. } = self;
-        let Some(remote) = ports.remote.as_ref() else { return false };
-        let Ok(Some(sample)) = remote.step_requests.receive() else { return false };
-        let Ok(mut loan) = remote.step_responses.loan_uninit() else { return true };
-        let out = loan.payload_mut().write(RemoteStepResponse {
-            client: sample.client,
-            reserved: 0,
-            response: StepResponse::answering(&sample.request),
-        });
-        out.response.served = stats.requests;
-        match remote_owner(remote_seen, wakers.capacity, sample.client) {
-            Ok(owner) => {
-                if catch_unwind(AssertUnwindSafe(|| table.handle_step(owner, &sample.request, &mut out.response)))
-                    .is_err()
-                {
-                    out.response = StepResponse::answering(&sample.request);
-                    out.response.status = Status::Internal as u32;
-                    write_sentence(&mut out.response.message, format_args!("{INTERNAL_FAILURE}"));
-                }
-            }
-            Err(why) => {
-                out.response.status = why.status as u32;
-                write_sentence(&mut out.response.message, format_args!("{}", why.sentence));
-            }
-        }
-        // SAFETY: written in full above.
-        let _ = unsafe { loan.assume_init() }.send();
-        stats.requests += 1;
-        true
-    }
-
-    /// Answers one request of the remote control topic; returns whether one came.
-    fn serve_remote_control(&mut self) -> bool {
-        let Running { ports, remote_seen, wakers, table, stats, .. } = self;
-        let Some(remote) = ports.remote.as_ref() else { return false };
-        let Ok(Some(sample)) = remote.control_requests.receive() else { return false };
-        let Ok(mut loan) = remote.control_responses.loan_uninit() else { return true };
-        let out = loan.payload_mut().write(RemoteControlResponse {
-            client: sample.client,
-            reserved: 0,
-            response: ControlResponse::answering(&sample.request),
-        });
-        out.response.served = stats.requests;
-        match remote_owner(remote_seen, wakers.capacity, sample.client) {
-            Ok(owner) => {
-                if catch_unwind(AssertUnwindSafe(|| table.handle_control(owner, &sample.request, &mut out.response)))
-                    .is_err()
-                {
-                    out.response = ControlResponse::answering(&sample.request);
-                    out.response.status = Status::Internal as u32;
-                    write_sentence(&mut out.response.message, format_args!("{INTERNAL_FAILURE}"));
-                }
-            }
-            Err(why) => {
-                out.response.status = why.status as u32;
-                write_sentence(&mut out.response.message, format_args!("{}", why.sentence));
-            }
+    /// Answers one request of a remote topic (`ports` picks the step or the control
+    /// pair); returns whether one came.
+    fn serve_remote_one<E: Exchange>(
+        &mut self,
+        ports: impl FnOnce(&RemotePorts) -> (&Subscriber<ipc::Service, E::RemoteRequest, ()>, &Publisher<ipc::Service, E::RemoteResponse, ()>),
+    ) -> bool {
+        let Running { ports: own, remote_seen, wakers, table, stats, .. } = self;
+        let Some(remote) = own.remote.as_ref() else { return false };
+        let (requests, responses) = ports(remote);
+        let Ok(Some(sample)) = requests.receive() else { return false };
+        let (client, request) = E::open(&sample);
+        let Ok(mut loan) = responses.loan_uninit() else { return true };
+        let envelope = loan.payload_mut().write(E::seal(client, E::answering(request, stats.requests)));
+        let response = E::reply_in(envelope);
+        match remote_owner(remote_seen, wakers.capacity, client) {
+            Ok(owner) => handle_guarded::<E>(table, owner, request, response),
+            Err(why) => E::refuse(response, why.status, format_args!("{}", why.sentence)),
         }
         // SAFETY: written in full above.
         let _ = unsafe { loan.assume_init() }.send();

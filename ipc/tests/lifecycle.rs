@@ -26,13 +26,28 @@ fn a_second_server_on_the_same_service_refuses_to_start() {
     drop(client);
 }
 
-/// Waits until a create is refused because the server is full.
-fn wait_until_full(client: &mut PlantClient) {
+/// Waits until the server publishes a step of any plant of `service` in the session
+/// of `prefix`: the controller has created its plant and steps it. (Probing by
+/// creating plants of our own would take the one free slot just when the controller
+/// asks for it, and the controller then exits refused.)
+fn wait_for_a_step(service: &str, prefix: &str) {
+    use attitude_ipc::service::{create_node, resolve_session, telemetry_service_name};
+    use attitude_ipc::telemetry::TelemetrySample;
+    use iceoryx2::prelude::*;
+    let node = create_node(&resolve_session(Some(prefix)).unwrap(), "telemetry-probe").unwrap();
+    let name = ServiceName::new(&telemetry_service_name(service)).unwrap();
     let start = Instant::now();
-    while let Ok(p) = client.create_plant(&PlantSpec::model(MODEL)) {
-        client.destroy(p).unwrap();
-        assert!(start.elapsed() < Duration::from_secs(20), "the controller never created its plant");
+    let topic = loop {
+        if let Ok(t) = node.service_builder(&name).publish_subscribe::<TelemetrySample>().open() {
+            break t;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "the server never offered telemetry");
         std::thread::sleep(Duration::from_millis(10));
+    };
+    let subscriber = topic.subscriber_builder().create().unwrap();
+    while subscriber.receive().unwrap().is_none() {
+        assert!(start.elapsed() < Duration::from_secs(20), "the controller never stepped its plant");
+        std::thread::sleep(Duration::from_millis(5));
     }
 }
 
@@ -51,7 +66,7 @@ fn plants_of_a_killed_controller_are_reclaimed() {
     let mut controller = ProcessGuard::of(controller);
     let options = ClientOptions { iox2_prefix: Some(prefix.clone()), ..ClientOptions::default() };
     let mut client = PlantClient::connect_with(&service, options).expect("connects");
-    wait_until_full(&mut client);
+    wait_for_a_step(&service, &prefix);
 
     // The controller dies; the server notices at its next cleanup (every 1 s) and
     // removes the dead node's plant then: within two seconds on a quiet machine

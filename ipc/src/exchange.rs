@@ -1,0 +1,113 @@
+//! The two kinds of request, step and control, answered the same way whatever
+//! carried them (the request-response services or the remote publish-subscribe
+//! topics): the reply starts as `answering(request)`, the plant table's handler
+//! fills it in, and a panic of the server's own becomes an Internal reply, so that
+//! one bad request cannot take every controller's plant down.
+
+use std::fmt::{self, Debug};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use iceoryx2::prelude::ZeroCopySend;
+
+use crate::message::write_sentence;
+use crate::payload::{ControlRequest, ControlResponse, Status, StepRequest, StepResponse};
+use crate::plants::PlantTable;
+use crate::remote::{RemoteControlRequest, RemoteControlResponse, RemoteStepRequest, RemoteStepResponse};
+
+/// What the server needs to know of one kind of request.
+pub(crate) trait Exchange {
+    /// The request as the request-response service carries it.
+    type Request: Debug + Copy;
+    /// Its reply.
+    type Response: Debug + Copy;
+    /// The request in its remote envelope (the remote client's id beside it).
+    type RemoteRequest: Debug + Copy + ZeroCopySend + 'static;
+    /// The reply in its remote envelope.
+    type RemoteResponse: Debug + Copy + ZeroCopySend + 'static;
+
+    /// A reply to `request` that says nothing yet but how many requests the server
+    /// had served before it.
+    fn answering(request: &Self::Request, served: u64) -> Self::Response;
+    /// The plant table's handler for this kind.
+    fn handle(table: &mut PlantTable, owner: u128, request: &Self::Request, response: &mut Self::Response);
+    /// Makes `response` a refusal with `status` and one sentence.
+    fn refuse(response: &mut Self::Response, status: Status, sentence: fmt::Arguments<'_>);
+    /// The remote client's id and the request inside an envelope.
+    fn open(envelope: &Self::RemoteRequest) -> (u64, &Self::Request);
+    /// A reply in the envelope for remote client `client`.
+    fn seal(client: u64, response: Self::Response) -> Self::RemoteResponse;
+    /// The reply inside an envelope.
+    fn reply_in(envelope: &mut Self::RemoteResponse) -> &mut Self::Response;
+}
+
+/// Step requests.
+pub(crate) struct Steps;
+
+/// Control requests (create, describe, set, save, restore, batches, ...).
+pub(crate) struct Controls;
+
+/// The sentence of a reply whose handler panicked.
+pub(crate) const INTERNAL_FAILURE: &str = "The server failed internally while answering this request";
+
+/// Runs the handler of `E` on `request`; a panic leaves an Internal reply instead.
+pub(crate) fn handle_guarded<E: Exchange>(table: &mut PlantTable, owner: u128, request: &E::Request, response: &mut E::Response) {
+    // Plants catch model panics themselves; this catches the server's own bugs.
+    if catch_unwind(AssertUnwindSafe(|| E::handle(table, owner, request, response))).is_err() {
+        *response = E::answering(request, 0);
+        E::refuse(response, Status::Internal, format_args!("{INTERNAL_FAILURE}"));
+    }
+}
+
+impl Exchange for Steps {
+    type Request = StepRequest;
+    type Response = StepResponse;
+    type RemoteRequest = RemoteStepRequest;
+    type RemoteResponse = RemoteStepResponse;
+
+    fn answering(request: &StepRequest, served: u64) -> StepResponse {
+        StepResponse { served, ..StepResponse::answering(request) }
+    }
+    fn handle(table: &mut PlantTable, owner: u128, request: &StepRequest, response: &mut StepResponse) {
+        table.handle_step(owner, request, response);
+    }
+    fn refuse(response: &mut StepResponse, status: Status, sentence: fmt::Arguments<'_>) {
+        response.status = status as u32;
+        write_sentence(&mut response.message, sentence);
+    }
+    fn open(envelope: &RemoteStepRequest) -> (u64, &StepRequest) {
+        (envelope.client, &envelope.request)
+    }
+    fn seal(client: u64, response: StepResponse) -> RemoteStepResponse {
+        RemoteStepResponse { client, reserved: 0, response }
+    }
+    fn reply_in(envelope: &mut RemoteStepResponse) -> &mut StepResponse {
+        &mut envelope.response
+    }
+}
+
+impl Exchange for Controls {
+    type Request = ControlRequest;
+    type Response = ControlResponse;
+    type RemoteRequest = RemoteControlRequest;
+    type RemoteResponse = RemoteControlResponse;
+
+    fn answering(request: &ControlRequest, served: u64) -> ControlResponse {
+        ControlResponse { served, ..ControlResponse::answering(request) }
+    }
+    fn handle(table: &mut PlantTable, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
+        table.handle_control(owner, request, response);
+    }
+    fn refuse(response: &mut ControlResponse, status: Status, sentence: fmt::Arguments<'_>) {
+        response.status = status as u32;
+        write_sentence(&mut response.message, sentence);
+    }
+    fn open(envelope: &RemoteControlRequest) -> (u64, &ControlRequest) {
+        (envelope.client, &envelope.request)
+    }
+    fn seal(client: u64, response: ControlResponse) -> RemoteControlResponse {
+        RemoteControlResponse { client, reserved: 0, response }
+    }
+    fn reply_in(envelope: &mut RemoteControlResponse) -> &mut ControlResponse {
+        &mut envelope.response
+    }
+}
