@@ -172,3 +172,21 @@ fn closed_forms_and_the_environment_refuse_results_beyond_floating_point() {
     let longest = out.split(|c: char| !c.is_ascii_digit()).map(str::len).max().unwrap_or(0);
     assert!(longest <= 12, "{out}");
 }
+
+/// A closed standard output (`attitude fmu | head -1`) was a panic with a backtrace
+/// for every command but `run --csv -`; it is one line and a failure status.
+#[test]
+fn a_closed_standard_output_is_one_line() {
+    let out_dir = std::env::temp_dir().join(format!("attitude-closed-stdout-{}", std::process::id()));
+    let out = out_dir.to_str().unwrap();
+    for args in [&["list"][..], &["fmu", "--out", out, "--model", "RigidSpacecraft"], &["atmosphere", "1000"]] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let result = Command::new(env!("CARGO_BIN_EXE_attitude")).args(args).stdout(writer).stderr(Stdio::piped()).output().unwrap();
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert!(!result.status.success(), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked") && stderr.trim().lines().count() == 1, "{args:?}: {stderr}");
+        assert!(stderr.starts_with("attitude: cannot write to standard output"), "{args:?}: {stderr}");
+    }
+    let _ = std::fs::remove_dir_all(&out_dir);
+}

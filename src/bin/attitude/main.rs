@@ -108,12 +108,8 @@ fn command_path() -> String {
     path.join(" ")
 }
 
-fn main() -> ExitCode {
-    let cli = match parse() {
-        Ok(cli) => cli,
-        Err(code) => return code,
-    };
-    let result = match cli.command {
+fn dispatch(command: Command) -> Result<(), String> {
+    match command {
         Command::List => {
             list();
             Ok(())
@@ -126,8 +122,41 @@ fn main() -> ExitCode {
         Command::Fmu(args) => fmu_package::run(args),
         Command::Modes(args) => modes_command::run(args),
         Command::Docs(args) => docs_command::run(args),
+    }
+}
+
+/// What `println!` panics with when standard output is closed or full.
+const STDOUT_FAILURE: &str = "failed printing to stdout";
+
+fn is_stdout_failure(payload: &(dyn std::any::Any + Send)) -> bool {
+    attitude::simulator::panic_message(payload).starts_with(STDOUT_FAILURE)
+}
+
+/// Runs `command`, turning a failed write to standard output (`attitude fmu | head`
+/// closes the pipe; `println!` then panics) into the one-line error every other
+/// failure is, instead of a panic message and a backtrace.
+fn with_stdout_failures_as_errors(command: impl FnOnce() -> Result<(), String>) -> Result<(), String> {
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !is_stdout_failure(info.payload()) {
+            default_hook(info);
+        }
+    }));
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(command)).unwrap_or_else(|payload| {
+        if !is_stdout_failure(payload.as_ref()) {
+            std::panic::resume_unwind(payload);
+        }
+        let why = attitude::simulator::panic_message(payload.as_ref());
+        Err(format!("cannot write to standard output{}", why.strip_prefix(STDOUT_FAILURE).unwrap_or_default()))
+    })
+}
+
+fn main() -> ExitCode {
+    let cli = match parse() {
+        Ok(cli) => cli,
+        Err(code) => return code,
     };
-    match result {
+    match with_stdout_failures_as_errors(|| dispatch(cli.command)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("attitude: {message}");
