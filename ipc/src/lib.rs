@@ -18,6 +18,7 @@ pub mod client_error;
 pub mod controller;
 pub(crate) mod exchange;
 pub mod ffi;
+pub(crate) mod key_hash;
 pub mod message;
 pub mod payload;
 pub mod plants;

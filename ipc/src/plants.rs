@@ -22,6 +22,7 @@ use attitude::model::{ModelDescription, VariableType};
 use attitude::models;
 use attitude::simulator::{Plant, PlantError, PlantSnapshot};
 
+use crate::key_hash::KeyHash;
 use crate::message::{Count, Relay, Short, write_line, write_sentence};
 use crate::payload::{
     ControlKind, ControlRequest, ControlResponse, MAX_BATCH, MAX_BULK_VALUES, MAX_INPUTS, MAX_OUTPUTS, MAX_OVERRIDES,
@@ -64,7 +65,7 @@ impl Default for Limits {
 
 /// Every plant of one server, by handle.
 pub struct PlantTable {
-    plants: HashMap<u64, Entry>,
+    plants: HashMap<u64, Entry, KeyHash>,
     limits: Limits,
     /// Keyed SipHash over a counter: unpredictable without the key, which std draws
     /// from the operating system's random source.
@@ -99,7 +100,7 @@ impl PlantTable {
     /// An empty table with these limits.
     pub fn new(limits: Limits) -> Self {
         PlantTable {
-            plants: HashMap::with_capacity(limits.max_plants.min(1024)),
+            plants: HashMap::with_capacity_and_hasher(limits.max_plants.min(1024), KeyHash::default()),
             limits,
             handle_keys: std::collections::hash_map::RandomState::new(),
             handle_counter: 0,

@@ -22,6 +22,7 @@ use std::time::{Duration, Instant};
 
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 
 use crate::client::{ClientOptions, PlantHandle, PlantSpec, handle_from_create};
@@ -87,6 +88,17 @@ pub fn topic<T: Debug + ZeroCopySend>(
         .max_nodes(32)
         .open_or_create()
         .map_err(|e| format!("the topic {name} could not be opened or created ({e:?})"))
+}
+
+/// Hands a request still in `publisher`'s history to a subscriber that appeared after
+/// it was sent: iceoryx2 delivers its history to a new subscriber only when the
+/// publisher next updates its connections, and a client that waits for its answer
+/// sends nothing more. Without this, a request sent before the server's subscriber
+/// existed (a server still starting, a tunnel that relays lazily) was never
+/// delivered and its client waited out its deadline.
+pub fn deliver_to_late_subscribers<T: Debug + ZeroCopySend>(publisher: &Publisher<ipc::Service, T, ()>) {
+    // A failure is a connection not made yet; the next call tries again.
+    let _ = publisher.update_connections();
 }
 
 /// The server's side: subscribers for requests, publishers for responses.
@@ -214,6 +226,7 @@ impl RemoteClient {
                     TransportError::Deadline { waited: start.elapsed(), dead_nodes_removed: cleanup.cleanups }.into()
                 );
             }
+            deliver_to_late_subscribers(&self.control_requests);
             std::thread::sleep(Duration::from_micros(50));
         }
     }
@@ -284,6 +297,7 @@ impl RemoteClient {
                 let cleanup = self.node.try_cleanup_dead_nodes();
                 return Err(TransportError::Deadline { waited, dead_nodes_removed: cleanup.cleanups }.into());
             }
+            deliver_to_late_subscribers(&self.step_requests);
             // Beyond a local round trip the answer comes through a tunnel (milliseconds):
             // leave the CPU to it.
             if waited >= SPIN_BEFORE_SLEEP {

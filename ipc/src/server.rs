@@ -34,6 +34,7 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
 use crate::exchange::{Controls, Exchange, Steps, handle_guarded};
+use crate::key_hash::KeyHash;
 use crate::payload::{ControlKind, ControlRequest, ControlResponse, Status, StepKind, StepRequest, StepResponse, Wake};
 use crate::plants::{Limits, PlantTable};
 use crate::remote::{REMOTE_IDLE, REMOTE_OWNER_BIT, REMOTE_POLL, RemotePorts};
@@ -288,7 +289,7 @@ pub fn serve(options: &ServerOptions, on_ready: impl FnOnce(&str)) -> Result<(St
     let ports = open_ports(options)?;
     let mut server = Running {
         table: PlantTable::new(options.limits),
-        owners: HashMap::with_capacity(4 * options.max_clients.max(1)),
+        owners: HashMap::with_capacity_and_hasher(4 * options.max_clients.max(1), KeyHash::default()),
         remote_seen: HashMap::new(),
         wakers: Wakers {
             service: options.service.clone(),
@@ -323,7 +324,7 @@ const SIGNAL_CHECK_INTERVAL: Duration = Duration::from_millis(1);
 struct Running {
     table: PlantTable,
     /// Client port id to node id (the owner key), for the clients seen so far.
-    owners: HashMap<u128, u128>,
+    owners: HashMap<u128, u128, KeyHash>,
     /// Remote clients (publish-subscribe protocol) and when each last asked something.
     remote_seen: HashMap<u64, Instant>,
     wakers: Wakers,

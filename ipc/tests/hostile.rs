@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use attitude_ipc::payload::{
     ControlKind, ControlRequest, Status, StepKind, StepRequest, StepResponse, Wake,
 };
-use attitude_ipc::remote::{RemoteControlRequest, RemoteControlResponse, topic, topic_names};
+use attitude_ipc::remote::{RemoteControlRequest, RemoteControlResponse, deliver_to_late_subscribers, topic, topic_names};
 use attitude_ipc::service::{create_node, resolve_session, step_service_name, wake_service_name};
 use attitude_ipc::{ClientOptions, PlantClient, PlantSpec, RequestError, WaitMode};
 use common::{ProcessGuard, SERVER, remove_prefix_leftovers, unique_prefix, unique_service};
@@ -187,6 +187,9 @@ fn remote_requests_the_server_will_not_serve_get_a_reply_saying_why() {
                     return Some((Status::from_code(s.response.status)?, s.response.message().to_string()));
                 }
             }
+            // As the remote client does: the server's subscriber may come after the
+            // request (it opens its remote topics last when it starts).
+            deliver_to_late_subscribers(&requests);
             std::thread::sleep(Duration::from_millis(1));
         }
         None
