@@ -174,12 +174,14 @@ fn closed_forms_and_the_environment_refuse_results_beyond_floating_point() {
 }
 
 /// A closed standard output (`attitude fmu | head -1`) was a panic with a backtrace
-/// for every command but `run --csv -`; it is one line and a failure status.
+/// for every command but `run --csv -`; it is one line and a failure status. Help
+/// and version, which clap prints before any command runs, were lost with status 0.
 #[test]
 fn a_closed_standard_output_is_one_line() {
     let out_dir = std::env::temp_dir().join(format!("attitude-closed-stdout-{}", std::process::id()));
     let out = out_dir.to_str().unwrap();
-    for args in [&["list"][..], &["fmu", "--out", out, "--model", "RigidSpacecraft"], &["atmosphere", "1000"]] {
+    let commands = [&["list"][..], &["fmu", "--out", out, "--model", "RigidSpacecraft"], &["atmosphere", "1000"], &["--help"], &["--version"], &["run", "--help"]];
+    for args in commands {
         let (reader, writer) = std::io::pipe().unwrap();
         drop(reader);
         let result = Command::new(env!("CARGO_BIN_EXE_attitude")).args(args).stdout(writer).stderr(Stdio::piped()).output().unwrap();

@@ -78,7 +78,14 @@ fn parse() -> Result<Cli, ExitCode> {
     use clap::error::ErrorKind;
     Cli::try_parse().map_err(|e| match e.kind() {
         ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
-            let _ = e.print();
+            // Help that cannot be written to standard output (`attitude --help | true`)
+            // fails as a command's output does, rather than vanishing with status 0.
+            if let Err(why) = e.print()
+                && !e.use_stderr()
+            {
+                eprintln!("attitude: cannot write to standard output: {why}");
+                return ExitCode::FAILURE;
+            }
             ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2))
         }
         _ => {
