@@ -192,3 +192,16 @@ fn a_closed_standard_output_is_one_line() {
     }
     let _ = std::fs::remove_dir_all(&out_dir);
 }
+
+/// Only the first step after a set value has its outputs checked, so a run whose
+/// output overflows later (|H| = 2e154 at t = 0.2 s, its norm beyond f64, while the
+/// state stays finite) wrote `inf` into the CSV with status 0; it is refused.
+#[test]
+fn a_run_whose_output_overflows_after_the_first_step_is_refused() {
+    let extra = "[parameters]\nJ_xx = 1e300\nJ_yy = 1e300\nJ_zz = 1e300\nJ_xy = 0.0\nJ_xz = 0.0\nJ_yz = 0.0\n\
+                 [initial]\nomega_x = 0.0\nomega_y = 0.0\nomega_z = 0.0\n[[inputs]]\nat = 0.0\nM_z = 1e155";
+    let path = scenario("overflow_later", extra);
+    let csv = path.with_extension("csv");
+    let line = refused(&["run", path.to_str().unwrap(), "--csv", csv.to_str().unwrap()]);
+    assert!(line.contains("H_norm is not finite"), "{line}");
+}

@@ -3,7 +3,8 @@
 
 use super::{Scenario, ScenarioError};
 use crate::format::Short;
-use crate::simulator::Plant;
+use crate::integrator::IntegrationError;
+use crate::simulator::{Plant, PlantError};
 
 /// A column of a trajectory.
 #[derive(Debug, Clone, PartialEq)]
@@ -130,6 +131,12 @@ pub fn run(s: &Scenario) -> Result<Trajectory, ScenarioError> {
             plant.advance_to(t_out)?;
         }
         plant.all_outputs(&mut values);
+        // A step after the first leaves the outputs unchecked (the engine's rule), so
+        // one that overflows while the state stays finite is caught here, not written.
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            let name = d.states.iter().chain(d.outputs).nth(i).map_or("?", |v| v.name);
+            return Err(PlantError::from(IntegrationError::NonFiniteOutput { name, time: t_out }).into());
+        }
         let mut row = Vec::with_capacity(columns.len());
         row.push(t_out);
         row.extend_from_slice(plant.inputs());
