@@ -170,3 +170,17 @@ fn parallel_axes_equal_the_tensor_of_point_masses() {
     assert!(!violates_triangle_inequality(&Vector3::new(0.5, 0.5, 1.0)));
     assert!(!violates_triangle_inequality(&principal_axes(&j_cm).moments));
 }
+
+/// A quaternion the integrator left far from unit length (a fixed RK4 step far too
+/// long for the rate) with entries beyond 1.3e154: its squared norm overflows, and
+/// dividing by that infinite norm made it the zero quaternion every check refuses.
+#[test]
+fn a_quaternion_whose_squared_norm_overflows_is_renormalised_to_unit_length() {
+    for q0 in [[3e200, 0.0, 0.0, 4e200], [-1e160, 1e160, -1e160, 1e160], [f64::MAX, 0.0, 0.0, 0.0]] {
+        let mut q = q0;
+        assert!(normalize_quaternion(&mut q));
+        let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+        assert!((norm - 1.0).abs() < 1e-15, "{q0:?} became {q:?}");
+        assert!(check_quaternion(&q).is_ok());
+    }
+}

@@ -91,7 +91,14 @@ pub fn normalize_quaternion(q: &mut [f64]) -> bool {
     // step that needs no renormalisation, the usual one, waits for no square root.
     let norm_squared = q.iter().map(|v| v * v).sum::<f64>();
     if (norm_squared - 1.0).abs() > 2e-13 && norm_squared > 0.0 {
-        let norm = norm_squared.sqrt();
+        // Entries beyond 1.3e154 overflow the squared norm: scale by the largest first
+        // (dividing by an infinite norm made the zero quaternion).
+        let norm = if norm_squared.is_finite() {
+            norm_squared.sqrt()
+        } else {
+            let largest = q.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            largest * q.iter().map(|v| (v / largest) * (v / largest)).sum::<f64>().sqrt()
+        };
         q.iter_mut().for_each(|v| *v /= norm);
         true
     } else {
