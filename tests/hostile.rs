@@ -1,16 +1,16 @@
 //! A hostile user of the core: every model of the catalog given values it does not
 //! like (extreme parameters, states and inputs, steps far too long or too short,
 //! corrupted snapshots). Each refusal must be one short sentence and leave the plant
-//! bit for bit as it was; nothing may panic, and nothing that is accepted may
-//! produce a value that is not finite. None of these checks names a model.
-
+//! bit for bit as it was; nothing may panic; an accepted step leaves finite states,
+//! and the first step from any value set from outside also finite outputs (later
+//! steps leave the outputs to the read, where the adapters refuse a non-finite one).
+//! None of these checks names a model.
 
 mod support;
 
-use attitude::integrator::Method;
+use attitude::integrator::{MAX_RELATIVE_TOLERANCE as MAX_TOLERANCE, MIN_RELATIVE_TOLERANCE as MIN_TOLERANCE, Method};
 use attitude::model::{VariableGroup, VariableType};
 use attitude::models::{CATALOG, CatalogEntry};
-use attitude::integrator::{MAX_RELATIVE_TOLERANCE as MAX_TOLERANCE, MIN_RELATIVE_TOLERANCE as MIN_TOLERANCE};
 use attitude::simulator::{Plant, PlantError, PlantSnapshot};
 
 fn plant(e: &CatalogEntry) -> Box<dyn Plant> {
