@@ -67,4 +67,3 @@ pub fn euler_rate<S: Scalar>(j: &Matrix3<f64>, j_inv: &Matrix3<f64>, principal: 
         None => mat_vec(j_inv, &(*m - w.cross(&mat_vec(j, w)))),
     }
 }
-
