@@ -106,11 +106,8 @@ fn unit_text(unit: &str) -> String {
 }
 
 fn value_text(v: &Variable, value: f64) -> String {
-    match v.ty {
-        VariableType::Real => Short(value).to_string(),
-        VariableType::Integer => format!("{}", value as i64),
-        VariableType::Boolean => (value != 0.0).to_string(),
-    }
+    // Reals short for reading; Integers and Booleans as their literals.
+    if v.ty == VariableType::Real { Short(value).to_string() } else { v.ty.literal(value) }
 }
 
 /// The range and the unwrapping of a variable, where they apply.

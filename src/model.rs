@@ -35,6 +35,17 @@ impl VariableType {
             VariableType::Boolean => "Boolean",
         }
     }
+
+    /// `value` written as this type's literal in XML (FMI model descriptions, SSP
+    /// parameter sets): Real in full (`{:?}` reads back to the same bits), Integer
+    /// without a fraction, Boolean as `true`/`false`.
+    pub fn literal(self, value: f64) -> String {
+        match self {
+            VariableType::Real => format!("{value:?}"),
+            VariableType::Integer => format!("{}", value as i64),
+            VariableType::Boolean => (value != 0.0).to_string(),
+        }
+    }
 }
 
 /// One named scalar of a model: a parameter, an input, a state or an output.

@@ -98,11 +98,11 @@ pub fn range_attributes(layout: &Layout, slot: Slot) -> String {
 /// A start value as the XML writes it for the variable's type (`true`/`false`,
 /// integers without a fraction).
 pub fn start_value(ty: attitude::model::VariableType, start: f64) -> String {
-    match ty {
-        attitude::model::VariableType::Real => number(start),
-        attitude::model::VariableType::Integer => format!("{}", start as i64),
-        attitude::model::VariableType::Boolean => (if start != 0.0 { "true" } else { "false" }).to_string(),
+    if ty == attitude::model::VariableType::Real {
+        // Refuses a non-finite number, which no model description may hold.
+        return number(start);
     }
+    ty.literal(start)
 }
 
 /// The ` unit="..."` attribute of a slot (none for dimensionless).

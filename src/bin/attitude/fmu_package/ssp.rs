@@ -13,7 +13,6 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use attitude::ModelDescription;
-use attitude::model::VariableType;
 use attitude::models::CatalogEntry;
 
 use super::Library;
@@ -78,12 +77,8 @@ fn component(d: &ModelDescription, connected: &[(&str, &str)]) -> String {
     for v in d.parameters.iter().chain(d.states) {
         // Each value in the SSV type of its FMI type (n_wheels is an Integer, a flag
         // a Boolean): an importer checks the two agree.
-        let value = match v.ty {
-            VariableType::Real => format!("<ssv:Real value=\"{:?}\"/>", v.start),
-            VariableType::Integer => format!("<ssv:Integer value=\"{}\"/>", v.start as i64),
-            VariableType::Boolean => format!("<ssv:Boolean value=\"{}\"/>", v.start != 0.0),
-        };
-        x += &format!("                  <ssv:Parameter name=\"{}\">{value}</ssv:Parameter>\n", v.name);
+        let (ty, value) = (v.ty.name(), v.ty.literal(v.start));
+        x += &format!("                  <ssv:Parameter name=\"{}\"><ssv:{ty} value=\"{value}\"/></ssv:Parameter>\n", v.name);
     }
     x += "                </ssv:Parameters>\n              </ssv:ParameterSet>\n";
     x + "            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        </ssd:ParameterBindings>\n      </ssd:Component>\n"
