@@ -33,6 +33,7 @@ pub mod log;
 pub mod metadata;
 pub mod resources;
 pub mod snapshot;
+pub mod state_names;
 pub mod status;
 pub mod variables;
 pub mod xml;

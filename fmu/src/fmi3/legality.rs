@@ -243,12 +243,7 @@ impl State {
 
 /// The states of a mask, as "A, B or C" (or "no state").
 pub fn describe(mask: Mask) -> String {
-    let names: Vec<String> = ALL_STATES.iter().filter(|s| mask & (**s as Mask) != 0).map(|s| s.to_string()).collect();
-    match names.len() {
-        0 => "no state".to_string(),
-        1 => names[0].clone(),
-        n => format!("{} or {}", names[..n - 1].join(", "), names[n - 1]),
-    }
+    crate::state_names::describe(&ALL_STATES, |s| s as Mask, mask)
 }
 
 /// Checks that `f` may be called in `state` by an instance of `interface`.
