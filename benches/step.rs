@@ -52,7 +52,8 @@ struct Fmu {
     lib: libloading::Library,
 }
 
-type Instantiate = unsafe extern "C" fn(*const c_char, i32, *const c_char, *const c_char, *const Callbacks, i32, i32) -> *mut c_void;
+type Instantiate =
+    unsafe extern "C" fn(*const c_char, i32, *const c_char, *const c_char, *const Callbacks, i32, i32) -> *mut c_void;
 type Setup = unsafe extern "C" fn(*mut c_void, i32, f64, f64, i32, f64) -> i32;
 type Simple = unsafe extern "C" fn(*mut c_void) -> i32;
 type DoStep = unsafe extern "C" fn(*mut c_void, f64, f64, i32) -> i32;
@@ -72,7 +73,10 @@ impl Fmu {
     fn load() -> Option<Fmu> {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release/libattitude_fmu.so");
         if !path.exists() {
-            println!("(no {}: run `cargo build --release --workspace` for the fmi2DoStep column)\n", path.display());
+            println!(
+                "(no {}: run `cargo build --release --workspace` for the fmi2DoStep column)\n",
+                path.display()
+            );
             return None;
         }
         // SAFETY: our own library, whose initialisers have no preconditions.
@@ -82,7 +86,8 @@ impl Fmu {
     /// The GUID of catalog model `index`, read from the library's modelDescription.xml.
     fn guid(&self, index: usize) -> Option<String> {
         // SAFETY: the metadata symbol's documented signature.
-        let describe: libloading::Symbol<Description> = unsafe { self.lib.get(b"attitude_fmu_model_description") }.ok()?;
+        let describe: libloading::Symbol<Description> =
+            unsafe { self.lib.get(b"attitude_fmu_model_description") }.ok()?;
         let len = unsafe { describe(index as u32, std::ptr::null_mut(), 0) };
         let mut xml = vec![0u8; len];
         unsafe { describe(index as u32, xml.as_mut_ptr(), len) };
@@ -160,7 +165,10 @@ impl Bare {
             let advance: unsafe extern "C" fn(f64, f64) = *self.lib.get(b"bare_advance").unwrap();
             let omega_x: unsafe extern "C" fn() -> f64 = *self.lib.get(b"bare_omega_x").unwrap();
             init();
-            (Box::new(move |k| advance(k as f64 * h, (k + 1) as f64 * h)), move || omega_x())
+            (
+                Box::new(move |k| advance(k as f64 * h, (k + 1) as f64 * h)),
+                move || omega_x(),
+            )
         }
     }
 }
@@ -190,7 +198,10 @@ fn in_process(index: usize, h: f64, per_run: u64) -> Stepper<'static> {
 /// counting instructions (`valgrind --tool=callgrind target/release/deps/step-* --count process 100000`;
 /// the difference of two counts over the difference of their N is the cost of one step).
 fn count(which: &str, n: u64) {
-    let index = CATALOG.iter().position(|e| e.description.name == "RigidSpacecraft").expect("RigidSpacecraft is in the catalog");
+    let index = CATALOG
+        .iter()
+        .position(|e| e.description.name == "RigidSpacecraft")
+        .expect("RigidSpacecraft is in the catalog");
     let h = 0.01;
     let bare;
     let fmu;
@@ -222,7 +233,10 @@ fn main() {
     let fmu = Fmu::load();
     println!("Each model's default experiment (communication step, tolerance), restarted at its stop time;");
     println!("ns per step: p50 (min-max) over {batches} interleaved batches of {STEPS_PER_BATCH}\n");
-    println!("{:<28} {:>26} {:>26}", "model", "in process (dyn Plant)", "fmi2DoStep (C ABI)");
+    println!(
+        "{:<28} {:>26} {:>26}",
+        "model", "in process (dyn Plant)", "fmi2DoStep (C ABI)"
+    );
     for (index, entry) in CATALOG.iter().enumerate() {
         let d = entry.description;
         let h = d.default_experiment.step_size;
@@ -238,7 +252,10 @@ fn main() {
         let warm = measure(&mut steppers, 1, 0);
         black_box(warm);
         let r = measure(&mut steppers, batches, STEPS_PER_BATCH as u64);
-        let cell = |i: usize| r.get(i).map_or("-".to_string(), |(p, lo, hi)| format!("{p:.1} ({lo:.0}-{hi:.0})"));
+        let cell = |i: usize| {
+            r.get(i)
+                .map_or("-".to_string(), |(p, lo, hi)| format!("{p:.1} ({lo:.0}-{hi:.0})"))
+        };
         println!("{:<28} {:>26} {:>26}", d.name, cell(0), cell(1));
         drop(steppers);
         if let Some(f) = free {
@@ -250,7 +267,9 @@ fn main() {
 
 /// RigidSpacecraft against the bare C DP5(4), side by side in one run.
 fn yardstick(fmu: Option<&Fmu>, batches: usize) {
-    let Some(index) = CATALOG.iter().position(|e| e.description.name == "RigidSpacecraft") else { return };
+    let Some(index) = CATALOG.iter().position(|e| e.description.name == "RigidSpacecraft") else {
+        return;
+    };
     let bare = match Bare::build() {
         Ok(b) => b,
         Err(e) => {

@@ -70,7 +70,11 @@ impl DualSpin {
 /// prolate rotor (J_r < J_t) is stable if -Tdot_p > -Tdot_r J_r / (J_t - J_r), that is
 /// if the platform loses energy fast enough; an oblate rotor (J_r > J_t) always is.
 pub fn chapter_criterion(j_t: f64, j_r: f64, t_dot_p: f64, t_dot_r: f64) -> bool {
-    if j_r > j_t { true } else { -t_dot_p > -t_dot_r * j_r / (j_t - j_r) }
+    if j_r > j_t {
+        true
+    } else {
+        -t_dot_p > -t_dot_r * j_r / (j_t - j_r)
+    }
 }
 
 #[cfg(test)]
@@ -80,7 +84,13 @@ mod tests {
     #[test]
     fn a_single_body_is_stable_only_about_its_major_axis() {
         // No rotor: lambda = omega (1 - J_z / J_t); dissipation stabilises iff J_z > J_t.
-        let prolate = DualSpin { j_t: 1000.0, j_p: 400.0, j_r: 0.0, omega_p: 3.0, omega_r: 0.0 };
+        let prolate = DualSpin {
+            j_t: 1000.0,
+            j_p: 400.0,
+            j_r: 0.0,
+            omega_p: 3.0,
+            omega_r: 0.0,
+        };
         assert!((prolate.platform_nutation_frequency() - 1.8).abs() < 1e-12);
         assert!(!prolate.nutation_decays(-1.0, 0.0));
         let oblate = DualSpin { j_p: 1400.0, ..prolate };
@@ -91,21 +101,51 @@ mod tests {
     fn the_general_criterion_reduces_to_eq_13_86_for_a_despun_platform() {
         // omega_p = 0: lambda_p = -J_r omega_r / J_t, lambda_r = omega_r (1 - J_r / J_t).
         for j_r in [400.0, 1200.0] {
-            let s = DualSpin { j_t: 1000.0, j_p: 200.0, j_r, omega_p: 0.0, omega_r: 5.0 };
+            let s = DualSpin {
+                j_t: 1000.0,
+                j_p: 200.0,
+                j_r,
+                omega_p: 0.0,
+                omega_r: 5.0,
+            };
             assert!((s.platform_nutation_frequency() + j_r * 5.0 / 1000.0).abs() < 1e-12);
             assert!((s.rotor_nutation_frequency() - 5.0 * (1.0 - j_r / 1000.0)).abs() < 1e-12);
-            for (tp, tr) in [(-1.0, -0.1), (-1.0, -1.0), (-0.1, -1.0), (0.0, -1.0), (-1.0, 0.0), (-0.6, -1.0), (-0.7, -1.0)] {
-                assert_eq!(s.nutation_decays(tp, tr), chapter_criterion(1000.0, j_r, tp, tr), "J_r {j_r}, Tdot ({tp}, {tr})");
+            for (tp, tr) in [
+                (-1.0, -0.1),
+                (-1.0, -1.0),
+                (-0.1, -1.0),
+                (0.0, -1.0),
+                (-1.0, 0.0),
+                (-0.6, -1.0),
+                (-0.7, -1.0),
+            ] {
+                assert_eq!(
+                    s.nutation_decays(tp, tr),
+                    chapter_criterion(1000.0, j_r, tp, tr),
+                    "J_r {j_r}, Tdot ({tp}, {tr})"
+                );
             }
         }
         // The threshold of a prolate rotor: -Tdot_p = -Tdot_r J_r / (J_t - J_r) = 2/3 here.
-        let s = DualSpin { j_t: 1000.0, j_p: 200.0, j_r: 400.0, omega_p: 0.0, omega_r: 5.0 };
+        let s = DualSpin {
+            j_t: 1000.0,
+            j_p: 200.0,
+            j_r: 400.0,
+            omega_p: 0.0,
+            omega_r: 5.0,
+        };
         assert!(s.axial_momentum_rate(-2.0 / 3.0, -1.0).abs() < 1e-15);
     }
 
     #[test]
     fn the_nutation_rate_follows_from_the_axial_momentum_rate() {
-        let s = DualSpin { j_t: 1000.0, j_p: 200.0, j_r: 400.0, omega_p: 0.0, omega_r: 5.0 };
+        let s = DualSpin {
+            j_t: 1000.0,
+            j_p: 200.0,
+            j_r: 400.0,
+            omega_p: 0.0,
+            omega_r: 5.0,
+        };
         let (h, theta) = (2000.0 / 0.01_f64.cos(), 0.01);
         let rate = s.nutation_angle_rate(h, theta, -0.5, 0.0);
         // Platform dissipation of 0.5 W: dh_a/dt = -0.5 / -2 = 0.25 N m, so theta falls.

@@ -26,7 +26,10 @@ impl SecondOrderMode {
     /// The mode of an eigenvalue re + i im: omega = |lambda|, zeta = -re / |lambda|.
     pub fn from_eigenvalue(re: f64, im: f64) -> Self {
         let omega = re.hypot(im);
-        SecondOrderMode { omega, zeta: -re / omega }
+        SecondOrderMode {
+            omega,
+            zeta: -re / omega,
+        }
     }
 
     /// Period 2 pi / omega [s], as the chapter defines it (Ex. 13.8: 82.38 s).
@@ -101,7 +104,10 @@ pub fn phugoid(k: &LongitudinalCoefficients) -> SecondOrderMode {
     let mu = k.mass_time();
     let kq = mu + k.c * k.Cz_q / (2.0 * k.v_e);
     let omega = (-(k.CL * k.Cz_u + k.a * k.Cx_u) / (mu * kq)).sqrt();
-    SecondOrderMode { omega, zeta: (mu * k.a - k.Cx_u * kq) / (2.0 * omega * mu * kq) }
+    SecondOrderMode {
+        omega,
+        zeta: (mu * k.a - k.Cx_u * kq) / (2.0 * omega * mu * kq),
+    }
 }
 
 /// The short-period state matrix of eq. 13.159 for (alpha, Theta, Q): speed held,
@@ -131,7 +137,10 @@ pub fn short_period_matrix(k: &LongitudinalCoefficients) -> Matrix3<f64> {
 pub fn short_period(k: &LongitudinalCoefficients) -> SecondOrderMode {
     let a = short_period_matrix(k);
     let omega = (a[(0, 0)] * a[(2, 2)] - a[(0, 2)] * a[(2, 0)]).sqrt();
-    SecondOrderMode { omega, zeta: -(a[(0, 0)] + a[(2, 2)]) / (2.0 * omega) }
+    SecondOrderMode {
+        omega,
+        zeta: -(a[(0, 0)] + a[(2, 2)]) / (2.0 * omega),
+    }
 }
 
 /// What the lateral approximations need (eq. 13.165-13.173).

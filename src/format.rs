@@ -23,10 +23,18 @@ impl fmt::Display for Short {
         } else if v == 0.0 || (1e-4..1e9).contains(&a) {
             // Shortest round-trip digits; beyond 10 significant ones, round for reading.
             let exact = format!("{v}");
-            if exact.trim_start_matches('-').len() <= 12 { f.write_str(&exact) } else { write!(f, "{}", Trimmed(v)) }
+            if exact.trim_start_matches('-').len() <= 12 {
+                f.write_str(&exact)
+            } else {
+                write!(f, "{}", Trimmed(v))
+            }
         } else {
             let exact = format!("{v:e}");
-            if exact.len() <= 16 { f.write_str(&exact) } else { write!(f, "{v:.9e}") }
+            if exact.len() <= 16 {
+                f.write_str(&exact)
+            } else {
+                write!(f, "{v:.9e}")
+            }
         }
     }
 }
@@ -41,7 +49,11 @@ impl fmt::Display for Fixed {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let Fixed(v, decimals) = *self;
         let smallest = 10f64.powi(-(decimals.min(300) as i32));
-        let text = if v == 0.0 || (smallest..1e9).contains(&v.abs()) { format!("{v:.decimals$}") } else { Short(v).to_string() };
+        let text = if v == 0.0 || (smallest..1e9).contains(&v.abs()) {
+            format!("{v:.decimals$}")
+        } else {
+            Short(v).to_string()
+        };
         // Honour a width and alignment given to the whole number (`{:>12}`).
         f.pad(&text)
     }
@@ -52,10 +64,18 @@ struct Trimmed(f64);
 
 impl fmt::Display for Trimmed {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let digits_before = if self.0.abs() >= 1.0 { self.0.abs().log10().floor() as usize + 1 } else { 0 };
+        let digits_before = if self.0.abs() >= 1.0 {
+            self.0.abs().log10().floor() as usize + 1
+        } else {
+            0
+        };
         let decimals = 10usize.saturating_sub(digits_before);
         let text = format!("{:.*}", decimals, self.0);
-        let text = if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.') } else { &text };
+        let text = if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            &text
+        };
         f.write_str(text)
     }
 }

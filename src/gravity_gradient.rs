@@ -68,7 +68,10 @@ impl Stability {
 pub fn stability(j_xx: f64, j_yy: f64, j_zz: f64) -> Stability {
     let (jx, jz) = inertia_ratios(j_xx, j_yy, j_zz);
     let product = jx * jz;
-    Stability { pitch: j_xx > j_zz, roll_yaw: product > 0.0 && 1.0 + 3.0 * jx + product >= 4.0 * product.sqrt() }
+    Stability {
+        pitch: j_xx > j_zz,
+        roll_yaw: product > 0.0 && 1.0 + 3.0 * jx + product >= 4.0 * product.sqrt(),
+    }
 }
 
 /// The stable equilibrium of a body with inertia tensor `j` (body axes, full tensor):

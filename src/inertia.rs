@@ -43,7 +43,9 @@ pub fn principal_axes(j: &Matrix3<f64>) -> PrincipalAxes {
     }
     if c_p.determinant() < 0.0 {
         // Keep a right-handed frame: flip the axis least aligned with its body axis.
-        let k = (0..3).min_by(|&a, &b| c_p[(a, a)].abs().total_cmp(&c_p[(b, b)].abs())).unwrap_or(2);
+        let k = (0..3)
+            .min_by(|&a, &b| c_p[(a, a)].abs().total_cmp(&c_p[(b, b)].abs()))
+            .unwrap_or(2);
         let flipped = -c_p.column(k).into_owned();
         c_p.set_column(k, &flipped);
     }

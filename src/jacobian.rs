@@ -44,10 +44,18 @@ pub fn linearize<M: Model>(model: &M, data: &M::Data, t: f64, x: &[f64], u: &[f6
         model.derivatives(data, td, &xd, &ud, &mut dx);
         model.outputs(data, td, &xd, &ud, &mut y);
         for i in 0..nx {
-            if k < nx { a[(i, k)] = dx[i].eps } else { b[(i, k - nx)] = dx[i].eps }
+            if k < nx {
+                a[(i, k)] = dx[i].eps
+            } else {
+                b[(i, k - nx)] = dx[i].eps
+            }
         }
         for i in 0..ny {
-            if k < nx { c[(i, k)] = y[i].eps } else { d[(i, k - nx)] = y[i].eps }
+            if k < nx {
+                c[(i, k)] = y[i].eps
+            } else {
+                d[(i, k - nx)] = y[i].eps
+            }
         }
         if k < nx {
             xd[k] = Dual64::from_re(x[k]);

@@ -135,13 +135,18 @@ impl Variable {
         }
         match self.ty {
             VariableType::Real => {}
-            VariableType::Integer if value.fract() != 0.0 || value.abs() > i32::MAX as f64 => return Err(ValueError::NotInteger),
+            VariableType::Integer if value.fract() != 0.0 || value.abs() > i32::MAX as f64 => {
+                return Err(ValueError::NotInteger);
+            }
             VariableType::Integer => {}
             VariableType::Boolean if value != 0.0 && value != 1.0 => return Err(ValueError::NotBoolean),
             VariableType::Boolean => {}
         }
         if value < self.min || value > self.max {
-            return Err(ValueError::OutOfRange { min: self.min, max: self.max });
+            return Err(ValueError::OutOfRange {
+                min: self.min,
+                max: self.max,
+            });
         }
         Ok(())
     }
@@ -230,7 +235,12 @@ impl VariableGroup {
     /// The one order of the groups in every adapter: FMU value references, the plant
     /// server's layout and Describe index, CSV columns (which leave parameters out)
     /// and the reference pages all count parameters, then inputs, states, outputs.
-    pub const ORDER: [VariableGroup; 4] = [VariableGroup::Parameter, VariableGroup::Input, VariableGroup::State, VariableGroup::Output];
+    pub const ORDER: [VariableGroup; 4] = [
+        VariableGroup::Parameter,
+        VariableGroup::Input,
+        VariableGroup::State,
+        VariableGroup::Output,
+    ];
 
     /// "parameter", "input", "state" or "output": for messages and documents.
     pub const fn name(self) -> &'static str {
@@ -260,7 +270,9 @@ pub struct Placed {
 impl ModelDescription {
     /// Finds a variable by name in every group, returning its group and index in it.
     pub fn find(&self, name: &str) -> Option<(VariableGroup, usize)> {
-        self.variables().find(|p| p.variable.name == name).map(|p| (p.group, p.index_in_group))
+        self.variables()
+            .find(|p| p.variable.name == name)
+            .map(|p| (p.group, p.index_in_group))
     }
 
     /// The variables of one group.
@@ -280,7 +292,11 @@ impl ModelDescription {
 
     /// The index over all groups of variable `index_in_group` of `group`.
     pub fn index_of(&self, group: VariableGroup, index_in_group: usize) -> usize {
-        let before: usize = VariableGroup::ORDER.iter().take_while(|g| **g != group).map(|g| self.group(*g).len()).sum();
+        let before: usize = VariableGroup::ORDER
+            .iter()
+            .take_while(|g| **g != group)
+            .map(|g| self.group(*g).len())
+            .sum();
         before + index_in_group
     }
 
@@ -290,7 +306,12 @@ impl ModelDescription {
         for group in VariableGroup::ORDER {
             let vars = self.group(group);
             if i < vars.len() {
-                return Some(Placed { index, group, index_in_group: i, variable: &vars[i] });
+                return Some(Placed {
+                    index,
+                    group,
+                    index_in_group: i,
+                    variable: &vars[i],
+                });
             }
             i -= vars.len();
         }

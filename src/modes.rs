@@ -136,9 +136,14 @@ pub fn analyse(plant: &mut dyn Plant, states: Option<&[usize]>) -> Result<ModalA
     // call both 0. The scale is the matrix's as well as its spectrum's: a spacecraft
     // at rest has only zero roots, so its spectrum is nothing but that split (1e-9
     // beside A's 0.5 per rad/s), which would otherwise pass for modes of 1e9 s.
-    let row_sum = (0..n).map(|i| a.row(i).iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let row_sum = (0..n)
+        .map(|i| a.row(i).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
     let scale = raw.iter().map(|z| z.norm()).fold(row_sum, f64::max);
-    let mut eigenvalues: Vec<(f64, f64)> = raw.iter().map(|z| snap_to_zero(snap_to_real_axis(z.re, z.im), scale)).collect();
+    let mut eigenvalues: Vec<(f64, f64)> = raw
+        .iter()
+        .map(|z| snap_to_zero(snap_to_real_axis(z.re, z.im), scale))
+        .collect();
     eigenvalues.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
     let mut modes: Vec<Mode> = Vec::new();
     for &(re, im) in eigenvalues.iter().filter(|(_, im)| *im >= 0.0) {
@@ -147,11 +152,19 @@ pub fn analyse(plant: &mut dyn Plant, states: Option<&[usize]>) -> Result<ModalA
         // its eigenspace per occurrence.
         let occurrence = modes.iter().filter(|m| m.re == re && m.im == im).count();
         let participation = participation(&a, re, im, occurrence, selected, d.states.len());
-        mode.name = plant.mode_name(&ModeShape { re, im, participation: &participation });
+        mode.name = plant.mode_name(&ModeShape {
+            re,
+            im,
+            participation: &participation,
+        });
         modes.push(mode);
     }
     modes.reverse();
-    Ok(ModalAnalysis { states: selected.iter().map(|&i| d.states[i].name).collect(), eigenvalues, modes })
+    Ok(ModalAnalysis {
+        states: selected.iter().map(|&i| d.states[i].name).collect(),
+        eigenvalues,
+        modes,
+    })
 }
 
 /// Indices of the states called `names`, or the sentence naming the unknown one.
@@ -160,11 +173,14 @@ pub fn state_indices(plant: &dyn Plant, names: &[&str]) -> Result<Vec<usize>, Mo
     let mut indices: Vec<usize> = names
         .iter()
         .map(|name| {
-            d.states.iter().position(|v| v.name == *name).ok_or_else(|| ModesError::UnknownState {
-                model: d.name,
-                name: name.to_string(),
-                known: d.states.iter().map(|v| v.name).collect::<Vec<_>>().join(", "),
-            })
+            d.states
+                .iter()
+                .position(|v| v.name == *name)
+                .ok_or_else(|| ModesError::UnknownState {
+                    model: d.name,
+                    name: name.to_string(),
+                    known: d.states.iter().map(|v| v.name).collect::<Vec<_>>().join(", "),
+                })
         })
         .collect::<Result<_, _>>()?;
     indices.sort_unstable();
@@ -183,9 +199,11 @@ fn check_equilibrium(plant: &mut dyn Plant, selected: &[usize]) -> Result<(), Mo
         .map(|&i| (i, dx[i].abs() / x[i].abs().max(d.states[i].nominal)))
         .max_by(|a, b| a.1.total_cmp(&b.1));
     match worst {
-        Some((i, relative)) if relative > EQUILIBRIUM_TOLERANCE => {
-            Err(ModesError::NotAnEquilibrium { name: d.states[i].name, value: dx[i], unit: d.states[i].unit })
-        }
+        Some((i, relative)) if relative > EQUILIBRIUM_TOLERANCE => Err(ModesError::NotAnEquilibrium {
+            name: d.states[i].name,
+            value: dx[i],
+            unit: d.states[i].unit,
+        }),
         _ => Ok(()),
     }
 }
@@ -193,12 +211,19 @@ fn check_equilibrium(plant: &mut dyn Plant, selected: &[usize]) -> Result<(), Mo
 /// An eigenvalue within rounding of the origin (relative to the largest), put on it.
 fn snap_to_zero((re, im): (f64, f64), scale: f64) -> (f64, f64) {
     let tiny = NEUTRAL_TOLERANCE * scale;
-    (if re.abs() <= tiny { 0.0 } else { re }, if im.abs() <= tiny { 0.0 } else { im })
+    (
+        if re.abs() <= tiny { 0.0 } else { re },
+        if im.abs() <= tiny { 0.0 } else { im },
+    )
 }
 
 /// An eigenvalue whose imaginary part is rounding noise, put on the real axis.
 fn snap_to_real_axis(re: f64, im: f64) -> (f64, f64) {
-    if im.abs() <= REAL_AXIS_TOLERANCE * re.hypot(im).max(f64::MIN_POSITIVE) { (re, 0.0) } else { (re, im) }
+    if im.abs() <= REAL_AXIS_TOLERANCE * re.hypot(im).max(f64::MIN_POSITIVE) {
+        (re, 0.0)
+    } else {
+        (re, im)
+    }
 }
 
 /// |v_i| of an eigenvector of `a` for λ = re + i im, scaled so the largest is 1,
@@ -207,10 +232,19 @@ fn snap_to_real_axis(re: f64, im: f64) -> (f64, f64) {
 /// The eigenvector is the right singular vector of A − λI for its smallest singular
 /// value (the `occurrence`-th smallest for the further occurrences of a repeated
 /// eigenvalue), which stays well defined for repeated and defective eigenvalues.
-fn participation(a: &DMatrix<f64>, re: f64, im: f64, occurrence: usize, selected: &[usize], n_states: usize) -> Vec<f64> {
+fn participation(
+    a: &DMatrix<f64>,
+    re: f64,
+    im: f64,
+    occurrence: usize,
+    selected: &[usize],
+    n_states: usize,
+) -> Vec<f64> {
     let n = a.nrows();
     let lambda = Complex::new(re, im);
-    let shifted = DMatrix::from_fn(n, n, |i, j| Complex::new(a[(i, j)], 0.0) - if i == j { lambda } else { Complex::new(0.0, 0.0) });
+    let shifted = DMatrix::from_fn(n, n, |i, j| {
+        Complex::new(a[(i, j)], 0.0) - if i == j { lambda } else { Complex::new(0.0, 0.0) }
+    });
     let mut out = vec![0.0; n_states];
     let svd = shifted.svd(false, true);
     let Some(v_t) = svd.v_t else { return out };
@@ -241,10 +275,16 @@ mod tests {
         assert_eq!((m.time_constant, m.settling_time), (Some(2.0), Some(8.0)));
         // A growing real mode: ζ = −1, no period, no settling time.
         let m = Mode::of(0.25, 0.0);
-        assert_eq!((m.zeta, m.period, m.time_constant, m.settling_time), (Some(-1.0), None, Some(4.0), None));
+        assert_eq!(
+            (m.zeta, m.period, m.time_constant, m.settling_time),
+            (Some(-1.0), None, Some(4.0), None)
+        );
         // A neutral direction.
         let m = Mode::of(0.0, 0.0);
-        assert_eq!((m.omega_n, m.zeta, m.time_constant, m.settling_time), (0.0, None, None, None));
+        assert_eq!(
+            (m.omega_n, m.zeta, m.time_constant, m.settling_time),
+            (0.0, None, None, None)
+        );
     }
 
     #[test]

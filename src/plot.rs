@@ -15,7 +15,14 @@ const PANEL_WIDTH_PX: u32 = 1000;
 /// The most panels a figure holds (one is 380 px high, so the bitmap stays small).
 pub const MAX_PANELS: usize = 16;
 const PANEL_HEIGHT_PX: u32 = 380;
-const COLORS: [RGBColor; 6] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(255, 127, 14), RGBColor(23, 190, 207)];
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+];
 
 static FONT: Once = Once::new();
 
@@ -27,7 +34,11 @@ pub(crate) fn register_font() {
 }
 
 /// Display units a panel may ask for: (SI unit, display unit, factor from SI).
-const DISPLAY_UNITS: [(&str, &str, f64); 3] = [("rad", "deg", 180.0 / std::f64::consts::PI), ("rad/s", "deg/s", 180.0 / std::f64::consts::PI), ("m", "km", 1e-3)];
+const DISPLAY_UNITS: [(&str, &str, f64); 3] = [
+    ("rad", "deg", 180.0 / std::f64::consts::PI),
+    ("rad/s", "deg/s", 180.0 / std::f64::consts::PI),
+    ("m", "km", 1e-3),
+];
 
 /// The factor from a variable's SI unit to a display unit, and the unit to show.
 pub(crate) fn display_scale(si_unit: &str, display: Option<&str>) -> Result<(f64, String), String> {
@@ -43,8 +54,15 @@ pub(crate) fn display_scale(si_unit: &str, display: Option<&str>) -> Result<(f64
 }
 
 /// One axis's values: a column of the trajectory in a display unit, with its label.
-fn axis(trajectory: &Trajectory, name: &str, display: Option<&str>, rows: &[usize]) -> Result<(Vec<f64>, String), String> {
-    let i = trajectory.column_index(name).ok_or_else(|| format!("no variable {name} in the trajectory"))?;
+fn axis(
+    trajectory: &Trajectory,
+    name: &str,
+    display: Option<&str>,
+    rows: &[usize],
+) -> Result<(Vec<f64>, String), String> {
+    let i = trajectory
+        .column_index(name)
+        .ok_or_else(|| format!("no variable {name} in the trajectory"))?;
     let (scale, unit) = display_scale(&trajectory.columns[i].unit, display)?;
     Ok((rows.iter().map(|&k| trajectory.rows[k][i] * scale).collect(), unit))
 }
@@ -53,7 +71,9 @@ fn axis(trajectory: &Trajectory, name: &str, display: Option<&str>, rows: &[usiz
 /// no values, a value that is not finite, or a span beyond what f64 can draw (a
 /// reversed or infinite range sends the tick search into an endless loop).
 fn padded_range<'a>(values: impl Iterator<Item = &'a f64>) -> Result<(f64, f64), String> {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(*v), hi.max(*v))
+    });
     if lo > hi {
         return Err("a panel has nothing to draw".to_string());
     }
@@ -63,21 +83,32 @@ fn padded_range<'a>(values: impl Iterator<Item = &'a f64>) -> Result<(f64, f64),
     let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0));
     let (lo, hi) = (lo - pad, hi + pad);
     if !(lo.is_finite() && hi.is_finite() && (hi - lo).is_finite()) {
-        return Err(format!("the values of a panel span {} to {}, more than a figure can draw", Short(lo + pad), Short(hi - pad)));
+        return Err(format!(
+            "the values of a panel span {} to {}, more than a figure can draw",
+            Short(lo + pad),
+            Short(hi - pad)
+        ));
     }
     Ok((lo, hi))
 }
 
 /// The axis text "label (unit)", without the parentheses of a dimensionless unit.
 fn axis_text(label: &str, unit: &str) -> String {
-    if unit == crate::units::DIMENSIONLESS { label.to_string() } else { format!("{label} ({unit})") }
+    if unit == crate::units::DIMENSIONLESS {
+        label.to_string()
+    } else {
+        format!("{label} ({unit})")
+    }
 }
 
 /// (v - v(0)) / |v(0)| of a panel's values: how much a variable changed from the start.
 fn relative_change(name: &str, values: Vec<f64>) -> Result<Vec<f64>, String> {
     let start = values[0];
     if start == 0.0 || !start.is_finite() {
-        return Err(format!("{name} starts at {}, so its relative change cannot be drawn", Short(start)));
+        return Err(format!(
+            "{name} starts at {}, so its relative change cannot be drawn",
+            Short(start)
+        ));
     }
     Ok(values.iter().map(|v| (v - start) / start.abs()).collect())
 }
@@ -89,7 +120,10 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
         return Err("the scenario names no variables to plot".to_string());
     }
     if panels.len() > MAX_PANELS {
-        return Err(format!("a figure holds at most {MAX_PANELS} panels but the scenario has {}", panels.len()));
+        return Err(format!(
+            "a figure holds at most {MAX_PANELS} panels but the scenario has {}",
+            panels.len()
+        ));
     }
     if let Some(k) = panels.iter().position(|p| p.variables.is_empty()) {
         return Err(format!("plot panel {} names no variables", k + 1));
@@ -105,9 +139,15 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
     let areas = root.split_evenly((panels.len(), 1));
     for (panel, area) in panels.iter().zip(areas.iter()) {
         let [start, end] = panel.time_range.unwrap_or([time[0], time[time.len() - 1]]);
-        let rows: Vec<usize> = (0..time.len()).filter(|&k| time[k] >= start && time[k] <= end).collect();
+        let rows: Vec<usize> = (0..time.len())
+            .filter(|&k| time[k] >= start && time[k] <= end)
+            .collect();
         if rows.is_empty() {
-            return Err(format!("no output time lies in the time range [{}, {}] s", Short(start), Short(end)));
+            return Err(format!(
+                "no output time lies in the time range [{}, {}] s",
+                Short(start),
+                Short(end)
+            ));
         }
         let (xs, x_text) = match &panel.x {
             Some(name) => {
@@ -121,7 +161,11 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
         for name in &panel.variables {
             let (ys, shown) = axis(trajectory, name, panel.unit.as_deref(), &rows)?;
             let ys = if panel.relative { relative_change(name, ys)? } else { ys };
-            unit = if panel.relative { crate::units::DIMENSIONLESS.to_string() } else { shown };
+            unit = if panel.relative {
+                crate::units::DIMENSIONLESS.to_string()
+            } else {
+                shown
+            };
             series.push((name.clone(), xs.iter().copied().zip(ys).collect::<Vec<_>>()));
         }
         let (x0, x1) = match &panel.x {
@@ -152,9 +196,13 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
             let pixels: Vec<(i32, i32)> = pts.iter().map(|p| chart.backend_coord(p)).collect();
             let runs = smooth_runs(&pixels);
             for (r, run) in runs.iter().enumerate() {
-                let drawn = chart.draw_series(LineSeries::new(pts[run.clone()].iter().copied(), color.stroke_width(2))).map_err(|e| e.to_string())?;
+                let drawn = chart
+                    .draw_series(LineSeries::new(pts[run.clone()].iter().copied(), color.stroke_width(2)))
+                    .map_err(|e| e.to_string())?;
                 if r == 0 {
-                    drawn.label(name.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                    drawn
+                        .label(name.clone())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
                 }
             }
         }
@@ -181,10 +229,23 @@ fn tick_label(v: f64, lo: f64, hi: f64) -> String {
     }
     let magnitude = lo.abs().max(hi.abs());
     let scientific = magnitude > 0.0 && !(1e-3..1e6).contains(&magnitude);
-    let first = if scientific { magnitude.log10().floor() - step.log10().floor() } else { -step.log10().floor() };
-    let label = |digits: usize| if scientific { format!("{v:.digits$e}") } else { format!("{v:.digits$}") };
+    let first = if scientific {
+        magnitude.log10().floor() - step.log10().floor()
+    } else {
+        -step.log10().floor()
+    };
+    let label = |digits: usize| {
+        if scientific {
+            format!("{v:.digits$e}")
+        } else {
+            format!("{v:.digits$}")
+        }
+    };
     let first = first.clamp(0.0, 12.0) as usize;
-    (first..=12).map(label).find(|s| s.parse::<f64>().is_ok_and(|p| (p - v).abs() <= 1e-6 * step)).unwrap_or_else(|| label(12))
+    (first..=12)
+        .map(label)
+        .find(|s| s.parse::<f64>().is_ok_and(|p| (p - v).abs() <= 1e-6 * step))
+        .unwrap_or_else(|| label(12))
 }
 
 /// Index ranges of a polyline (in pixels) that turn by at most 90 degrees at every
@@ -196,7 +257,10 @@ fn smooth_runs(pixels: &[(i32, i32)]) -> Vec<std::ops::Range<usize>> {
     let mut start = 0;
     let mut previous: Option<(i64, i64)> = None;
     for i in 1..pixels.len() {
-        let step = (i64::from(pixels[i].0 - pixels[i - 1].0), i64::from(pixels[i].1 - pixels[i - 1].1));
+        let step = (
+            i64::from(pixels[i].0 - pixels[i - 1].0),
+            i64::from(pixels[i].1 - pixels[i - 1].1),
+        );
         if step == (0, 0) {
             continue;
         }

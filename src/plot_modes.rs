@@ -14,7 +14,12 @@ const SIZE_PX: (u32, u32) = (900, 700);
 pub fn plot_eigenvalues(path: &Path, title: &str, analysis: &ModalAnalysis) -> Result<(), String> {
     register_font();
     let points = &analysis.eigenvalues;
-    let extent = |f: fn(&(f64, f64)) -> f64| points.iter().map(f).fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let extent = |f: fn(&(f64, f64)) -> f64| {
+        points
+            .iter()
+            .map(f)
+            .fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)))
+    };
     let (re_lo, re_hi) = extent(|p| p.0);
     let (im_lo, im_hi) = extent(|p| p.1);
     // Square-ish limits with a margin, never empty, the origin always in view.
@@ -39,8 +44,12 @@ pub fn plot_eigenvalues(path: &Path, title: &str, analysis: &ModalAnalysis) -> R
         .draw()
         .map_err(|e| e.to_string())?;
     let axis = BLACK.mix(0.6);
-    chart.draw_series(LineSeries::new([(x.start, 0.0), (x.end, 0.0)], axis)).map_err(|e| e.to_string())?;
-    chart.draw_series(LineSeries::new([(0.0, y.start), (0.0, y.end)], axis)).map_err(|e| e.to_string())?;
+    chart
+        .draw_series(LineSeries::new([(x.start, 0.0), (x.end, 0.0)], axis))
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(LineSeries::new([(0.0, y.start), (0.0, y.end)], axis))
+        .map_err(|e| e.to_string())?;
     let unstable = RGBColor(214, 39, 40);
     let stable = RGBColor(31, 119, 180);
     chart
@@ -57,14 +66,25 @@ pub fn plot_eigenvalues(path: &Path, title: &str, analysis: &ModalAnalysis) -> R
         let Some(name) = mode.name else { continue };
         let anchor = (mode.re + 0.02 * span, mode.im + 0.01 * span);
         let mut at = anchor;
-        while placed.iter().any(|p| (p.1 - at.1).abs() < line && (p.0 - at.0).abs() < 0.25 * (x.end - x.start)) {
+        while placed
+            .iter()
+            .any(|p| (p.1 - at.1).abs() < line && (p.0 - at.0).abs() < 0.25 * (x.end - x.start))
+        {
             at.1 -= line;
         }
         placed.push(at);
         if at != anchor {
-            chart.draw_series(LineSeries::new([(mode.re, mode.im), at], BLACK.mix(0.4))).map_err(|e| e.to_string())?;
+            chart
+                .draw_series(LineSeries::new([(mode.re, mode.im), at], BLACK.mix(0.4)))
+                .map_err(|e| e.to_string())?;
         }
-        chart.draw_series(std::iter::once(Text::new(name.to_string(), at, ("sans-serif", 16).into_font()))).map_err(|e| e.to_string())?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                name.to_string(),
+                at,
+                ("sans-serif", 16).into_font(),
+            )))
+            .map_err(|e| e.to_string())?;
     }
     root.present().map_err(|e| e.to_string())?;
     Ok(())

@@ -37,7 +37,11 @@ pub fn atan2<S: Scalar>(y: S, x: S) -> S {
         // No direction at the origin: the value atan2 gives, and no derivative.
         return c(exact);
     }
-    let branch = if xr.abs() >= yr.abs() { (y / x).atan() } else { -(x / y).atan() };
+    let branch = if xr.abs() >= yr.abs() {
+        (y / x).atan()
+    } else {
+        -(x / y).atan()
+    };
     // The offset is a multiple of pi/2, chosen from the real parts; adding a constant
     // leaves the derivative alone.
     branch + c::<S>(exact - re(branch))
@@ -52,14 +56,25 @@ mod tests {
     fn atan2_has_the_right_value_and_derivative_in_every_quadrant_and_on_the_axes() {
         for k in 0..16 {
             let angle = -std::f64::consts::PI + (k as f64 + 0.5) * std::f64::consts::TAU / 16.0;
-            for a in [angle, 0.0, std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2, std::f64::consts::PI] {
+            for a in [
+                angle,
+                0.0,
+                std::f64::consts::FRAC_PI_2,
+                -std::f64::consts::FRAC_PI_2,
+                std::f64::consts::PI,
+            ] {
                 let (x, y) = (2.0 * a.cos(), 2.0 * a.sin());
                 assert!((atan2(y, x) - y.atan2(x)).abs() < 1e-15, "{a}");
                 // d/dx and d/dy of atan2(y, x) are -y/r^2 and x/r^2.
                 let by_x = atan2(Dual64::from_re(y), Dual64::new(x, 1.0));
                 let by_y = atan2(Dual64::new(y, 1.0), Dual64::from_re(x));
                 assert!((by_x.re - y.atan2(x)).abs() < 1e-15);
-                assert!((by_x.eps + y / 4.0).abs() < 1e-15 && (by_y.eps - x / 4.0).abs() < 1e-15, "{a}: {} {}", by_x.eps, by_y.eps);
+                assert!(
+                    (by_x.eps + y / 4.0).abs() < 1e-15 && (by_y.eps - x / 4.0).abs() < 1e-15,
+                    "{a}: {} {}",
+                    by_x.eps,
+                    by_y.eps
+                );
             }
         }
         for (y, x) in [(0.0f64, 0.0f64), (0.0, -0.0), (-0.0, -0.0)] {

@@ -11,10 +11,15 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use num_dual::Dual64;
 
 use crate::format::Short;
-use crate::integrator::{Dopri5, Dopri5Memory, IntegrationError, MAX_RELATIVE_TOLERANCE, MIN_RELATIVE_TOLERANCE, Method, RightHandSide, Rk4, StateArray, Stats};
+use crate::integrator::{
+    Dopri5, Dopri5Memory, IntegrationError, MAX_RELATIVE_TOLERANCE, MIN_RELATIVE_TOLERANCE, Method, RightHandSide, Rk4,
+    StateArray, Stats,
+};
 use crate::jacobian::{Linearization, linearize};
 use crate::kinematics::unwrap_angle;
-use crate::model::{ModeShape, Model, ModelDescription, ParameterError, ParameterSet, ValueError, Variable, VariableGroup};
+use crate::model::{
+    ModeShape, Model, ModelDescription, ParameterError, ParameterSet, ValueError, Variable, VariableGroup,
+};
 
 /// The largest magnitude a saved unwrapped angle may have [rad]: 2^50, where the
 /// spacing of f64 values is 0.25 rad.
@@ -215,7 +220,10 @@ pub trait Plant: Send {
     /// Advances by `h` [s]: `advance_to(time + h)`.
     fn step(&mut self, h: f64) -> Result<(), PlantError> {
         if !(h.is_finite() && h > 0.0) {
-            return Err(PlantError::StepNotForward { time: self.time(), end: self.time() + h });
+            return Err(PlantError::StepNotForward {
+                time: self.time(),
+                end: self.time() + h,
+            });
         }
         self.advance_to(self.time() + h)
     }
@@ -242,7 +250,14 @@ pub trait Plant: Send {
     fn all_outputs(&mut self, y: &mut [f64]) {
         let d = self.description();
         let n = d.states.len();
-        assert_eq!(y.len(), n + d.outputs.len(), "{} has {n} states and {} calculated outputs but the buffer for them holds {}", d.name, d.outputs.len(), y.len());
+        assert_eq!(
+            y.len(),
+            n + d.outputs.len(),
+            "{} has {n} states and {} calculated outputs but the buffer for them holds {}",
+            d.name,
+            d.outputs.len(),
+            y.len()
+        );
         y[..n].copy_from_slice(self.state());
         self.outputs(&mut y[n..]);
     }
@@ -325,29 +340,56 @@ struct DualScratch {
 impl DualScratch {
     fn new(d: &ModelDescription) -> Self {
         let zeros = |n: usize| vec![Dual64::from_re(0.0); n];
-        DualScratch { x: zeros(d.states.len()), u: zeros(d.inputs.len()), dx: zeros(d.states.len()), y: zeros(d.outputs.len()) }
+        DualScratch {
+            x: zeros(d.states.len()),
+            u: zeros(d.inputs.len()),
+            dx: zeros(d.states.len()),
+            y: zeros(d.outputs.len()),
+        }
     }
 }
 
 fn check_finite(name: &str, value: f64) -> Result<(), PlantError> {
-    if value.is_finite() { Ok(()) } else { Err(PlantError::NonFiniteValue { name: name.to_string(), value }) }
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(PlantError::NonFiniteValue {
+            name: name.to_string(),
+            value,
+        })
+    }
 }
 
 fn check_length(what: &'static str, expected: usize, got: usize) -> Result<(), PlantError> {
-    if expected == got { Ok(()) } else { Err(PlantError::WrongLength { what, expected, got }) }
+    if expected == got {
+        Ok(())
+    } else {
+        Err(PlantError::WrongLength { what, expected, got })
+    }
 }
 
 /// A value checked against its variable: finite, of its type, in its range.
 fn check_value(v: &Variable, value: f64) -> Result<(), PlantError> {
     match v.check_value(value) {
         Ok(()) => Ok(()),
-        Err(ValueError::NotFinite) => Err(PlantError::NonFiniteValue { name: v.name.to_string(), value }),
-        Err(reason) => Err(PlantError::InvalidValue { name: v.name.to_string(), value, reason }),
+        Err(ValueError::NotFinite) => Err(PlantError::NonFiniteValue {
+            name: v.name.to_string(),
+            value,
+        }),
+        Err(reason) => Err(PlantError::InvalidValue {
+            name: v.name.to_string(),
+            value,
+            reason,
+        }),
     }
 }
 
 fn check_index(what: &'static str, index: usize, len: usize) -> Result<(), PlantError> {
-    if index < len { Ok(()) } else { Err(PlantError::IndexOutOfRange { what, index, len }) }
+    if index < len {
+        Ok(())
+    } else {
+        Err(PlantError::IndexOutOfRange { what, index, len })
+    }
 }
 
 fn check_method(method: Method) -> Result<(), PlantError> {
@@ -361,12 +403,18 @@ fn check_method(method: Method) -> Result<(), PlantError> {
     if let Method::Dopri5 { rtol } = method
         && rtol < MIN_RELATIVE_TOLERANCE
     {
-        return Err(PlantError::InvalidMethod(MethodError::ToleranceTooSmall { rtol, min: MIN_RELATIVE_TOLERANCE }));
+        return Err(PlantError::InvalidMethod(MethodError::ToleranceTooSmall {
+            rtol,
+            min: MIN_RELATIVE_TOLERANCE,
+        }));
     }
     if let Method::Dopri5 { rtol } = method
         && rtol > MAX_RELATIVE_TOLERANCE
     {
-        return Err(PlantError::InvalidMethod(MethodError::ToleranceTooLarge { rtol, max: MAX_RELATIVE_TOLERANCE }));
+        return Err(PlantError::InvalidMethod(MethodError::ToleranceTooLarge {
+            rtol,
+            max: MAX_RELATIVE_TOLERANCE,
+        }));
     }
     Ok(())
 }
@@ -375,7 +423,11 @@ fn check_method(method: Method) -> Result<(), PlantError> {
 /// continue from; the error names the first field that is not.
 fn check_snapshot_values(d: &ModelDescription, s: &PlantSnapshot) -> Result<(), PlantError> {
     check_finite("the snapshot's time", s.time)?;
-    let groups = [(d.states, &s.state), (d.inputs, &s.inputs), (d.parameters, &s.parameters)];
+    let groups = [
+        (d.states, &s.state),
+        (d.inputs, &s.inputs),
+        (d.parameters, &s.parameters),
+    ];
     for (vars, values) in groups {
         for (v, x) in vars.iter().zip(values.iter()) {
             check_finite(v.name, *x)?;
@@ -397,7 +449,10 @@ fn check_snapshot_values(d: &ModelDescription, s: &PlantSnapshot) -> Result<(), 
     }
     let m = s.dopri5;
     if !(m.next_step.is_finite() && m.next_step >= 0.0) {
-        return Err(PlantError::InvalidState(format!("the snapshot's next step size {} s is not a finite number >= 0", Short(m.next_step))));
+        return Err(PlantError::InvalidState(format!(
+            "the snapshot's next step size {} s is not a finite number >= 0",
+            Short(m.next_step)
+        )));
     }
     check_finite("the snapshot's step-size controller memory", m.ln_previous_error)?;
     Ok(())
@@ -426,7 +481,10 @@ fn model_check_state<M: Model>(model: &M, x: &[f64], time: f64) -> Result<(), Pl
 
 /// Runs one evaluation of the model, turning a panic into an error.
 fn guarded<T>(time: f64, f: impl FnOnce() -> T) -> Result<T, PlantError> {
-    catch_unwind(AssertUnwindSafe(f)).map_err(|payload| PlantError::ModelPanicked { time, message: panic_message(payload.as_ref()) })
+    catch_unwind(AssertUnwindSafe(f)).map_err(|payload| PlantError::ModelPanicked {
+        time,
+        message: panic_message(payload.as_ref()),
+    })
 }
 
 impl<M: Model> Simulator<M> {
@@ -438,11 +496,17 @@ impl<M: Model> Simulator<M> {
             check_value(v, *p)?;
         }
         let data = model_data(&model, &parameters, d.default_experiment.start_time)?;
-        debug_assert_eq!(M::State::LEN, d.states.len(), "declare_model! makes the State type one entry per state");
+        debug_assert_eq!(
+            M::State::LEN,
+            d.states.len(),
+            "declare_model! makes the State type one entry per state"
+        );
         let mut state = M::State::zeros();
         state.as_mut().copy_from_slice(&d.default_state());
         model_check_state(&model, state.as_ref(), d.default_experiment.start_time)?;
-        let method = Method::Dopri5 { rtol: d.default_experiment.tolerance };
+        let method = Method::Dopri5 {
+            rtol: d.default_experiment.tolerance,
+        };
         check_method(method)?;
         Ok(Simulator {
             integrator: Self::build_integrator(d, method),
@@ -507,11 +571,25 @@ impl<M: Model> Simulator<M> {
     /// refusing a panic or a value that is not finite. Allocates nothing.
     fn evaluate_outputs(&mut self) -> Result<(), PlantError> {
         let d = self.model.description();
-        let Simulator { model, data, time, state, inputs, raw_outputs, .. } = self;
+        let Simulator {
+            model,
+            data,
+            time,
+            state,
+            inputs,
+            raw_outputs,
+            ..
+        } = self;
         let inputs: &[f64] = inputs;
-        guarded(*time, || model.outputs(data, *time, state.as_ref(), inputs, raw_outputs))?;
+        guarded(*time, || {
+            model.outputs(data, *time, state.as_ref(), inputs, raw_outputs)
+        })?;
         if let Some(i) = raw_outputs.iter().position(|v| !v.is_finite()) {
-            return Err(IntegrationError::NonFiniteOutput { name: d.outputs[i].name, time: *time }.into());
+            return Err(IntegrationError::NonFiniteOutput {
+                name: d.outputs[i].name,
+                time: *time,
+            }
+            .into());
         }
         self.outputs_current = true;
         Ok(())
@@ -531,12 +609,20 @@ impl<M: Model> Simulator<M> {
         let mut dx = M::State::zeros();
         guarded(time, || model.derivatives(data, time, x, u, dx.as_mut()))?;
         if let Some(i) = dx.as_ref().iter().position(|v| !v.is_finite()) {
-            return Err(IntegrationError::NonFiniteRate { name: d.states[i].name, time }.into());
+            return Err(IntegrationError::NonFiniteRate {
+                name: d.states[i].name,
+                time,
+            }
+            .into());
         }
         let mut y = vec![0.0; d.outputs.len()];
         guarded(time, || model.outputs(data, time, x, u, &mut y))?;
         if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(IntegrationError::NonFiniteOutput { name: d.outputs[i].name, time }.into());
+            return Err(IntegrationError::NonFiniteOutput {
+                name: d.outputs[i].name,
+                time,
+            }
+            .into());
         }
         Ok(())
     }
@@ -546,10 +632,23 @@ impl<M: Model> Simulator<M> {
             // Nothing to integrate (a controller's pure output map): time only moves.
             return Ok(());
         }
-        let Simulator { model, data, inputs, state, integrator, time, derivative_current, .. } = self;
+        let Simulator {
+            model,
+            data,
+            inputs,
+            state,
+            integrator,
+            time,
+            derivative_current,
+            ..
+        } = self;
         let k1_valid = *derivative_current;
         let inputs: &[f64] = inputs;
-        let mut rhs = ModelStages { model: &*model, data: &*data, inputs };
+        let mut rhs = ModelStages {
+            model: &*model,
+            data: &*data,
+            inputs,
+        };
         match integrator {
             Integrator::Dopri5(ig) => ig.advance(&mut rhs, *time, state, t_end, k1_valid)?,
             Integrator::Rk4(ig) => ig.advance(&mut rhs, *time, state.as_mut(), t_end)?,
@@ -688,8 +787,14 @@ impl<M: Model> Plant for Simulator<M> {
             Some((VariableGroup::Parameter, i)) => self.set_parameter(i, value),
             Some((VariableGroup::State, i)) => self.set_state_value(i, value),
             Some((VariableGroup::Input, i)) => self.set_input(i, value),
-            Some((VariableGroup::Output, _)) => Err(PlantError::NotSettable { model: d.name, name: name.to_string() }),
-            None => Err(PlantError::UnknownVariable { model: d.name, name: name.to_string() }),
+            Some((VariableGroup::Output, _)) => Err(PlantError::NotSettable {
+                model: d.name,
+                name: name.to_string(),
+            }),
+            None => Err(PlantError::UnknownVariable {
+                model: d.name,
+                name: name.to_string(),
+            }),
         }
     }
 
@@ -707,7 +812,10 @@ impl<M: Model> Plant for Simulator<M> {
 
     fn advance_to(&mut self, t_end: f64) -> Result<(), PlantError> {
         if !(t_end.is_finite() && t_end > self.time) {
-            return Err(PlantError::StepNotForward { time: self.time, end: t_end });
+            return Err(PlantError::StepNotForward {
+                time: self.time,
+                end: t_end,
+            });
         }
         self.apply_parameters()?;
         if !self.state_verified {
@@ -759,7 +867,13 @@ impl<M: Model> Plant for Simulator<M> {
     fn outputs(&mut self, y: &mut [f64]) {
         let d = self.model.description();
         let n = d.outputs.len();
-        assert_eq!(y.len(), n, "{} has {n} calculated outputs but the buffer for them holds {}", d.name, y.len());
+        assert_eq!(
+            y.len(),
+            n,
+            "{} has {n} calculated outputs but the buffer for them holds {}",
+            d.name,
+            y.len()
+        );
         if !self.outputs_current
             && let Err(PlantError::ModelPanicked { .. }) = self.evaluate_outputs()
         {
@@ -781,10 +895,22 @@ impl<M: Model> Plant for Simulator<M> {
 
     fn peek_outputs(&self, y: &mut [f64]) {
         let d = self.model.description();
-        assert_eq!(y.len(), d.outputs.len(), "{} has {} calculated outputs but the buffer for them holds {}", d.name, d.outputs.len(), y.len());
+        assert_eq!(
+            y.len(),
+            d.outputs.len(),
+            "{} has {} calculated outputs but the buffer for them holds {}",
+            d.name,
+            d.outputs.len(),
+            y.len()
+        );
         if self.outputs_current {
             y.copy_from_slice(&self.raw_outputs);
-        } else if guarded(self.time, || self.model.outputs(&self.data, self.time, self.state.as_ref(), &self.inputs, y)).is_err() {
+        } else if guarded(self.time, || {
+            self.model
+                .outputs(&self.data, self.time, self.state.as_ref(), &self.inputs, y)
+        })
+        .is_err()
+        {
             // Only at a point check_state refuses; NaN rather than a half-written set.
             y.fill(f64::NAN);
         }
@@ -801,11 +927,22 @@ impl<M: Model> Plant for Simulator<M> {
         let d = self.model.description();
         check_length("derivatives", d.states.len(), dx.len())?;
         self.apply_parameters()?;
-        let Simulator { model, data, time, state, inputs, .. } = self;
+        let Simulator {
+            model,
+            data,
+            time,
+            state,
+            inputs,
+            ..
+        } = self;
         let inputs: &[f64] = inputs;
         guarded(*time, || model.derivatives(data, *time, state.as_ref(), inputs, dx))?;
         match dx.iter().position(|v| !v.is_finite()) {
-            Some(i) => Err(IntegrationError::NonFiniteRate { name: d.states[i].name, time: self.time }.into()),
+            Some(i) => Err(IntegrationError::NonFiniteRate {
+                name: d.states[i].name,
+                time: self.time,
+            }
+            .into()),
             None => Ok(()),
         }
     }
@@ -813,14 +950,25 @@ impl<M: Model> Plant for Simulator<M> {
     fn linearize(&mut self) -> Result<Linearization, PlantError> {
         self.apply_parameters()?;
         let d = self.model.description();
-        let Simulator { model, data, time, state, inputs, .. } = self;
+        let Simulator {
+            model,
+            data,
+            time,
+            state,
+            inputs,
+            ..
+        } = self;
         let lin = guarded(*time, || linearize(model, data, *time, state.as_ref(), inputs))?;
         // A row of A or B that is not finite would reach an eigenvalue solver as NaN
         // (which need not return); name the first one instead. C and D keep theirs:
         // an output can lack a derivative where the dynamics have one.
         let bad_row = |m: &nalgebra::DMatrix<f64>| (0..m.nrows()).find(|&i| m.row(i).iter().any(|v| !v.is_finite()));
         if let Some(i) = bad_row(&lin.a).or_else(|| bad_row(&lin.b)) {
-            return Err(IntegrationError::NonFiniteSensitivity { name: d.states[i].name, time: *time }.into());
+            return Err(IntegrationError::NonFiniteSensitivity {
+                name: d.states[i].name,
+                time: *time,
+            }
+            .into());
         }
         Ok(lin)
     }
@@ -841,7 +989,15 @@ impl<M: Model> Plant for Simulator<M> {
             check_finite("seed", *seed)?;
         }
         self.apply_parameters()?;
-        let Simulator { model, data, time, state, inputs, dual, .. } = self;
+        let Simulator {
+            model,
+            data,
+            time,
+            state,
+            inputs,
+            dual,
+            ..
+        } = self;
         for (xd, (x, s)) in dual.x.iter_mut().zip(state.as_ref().iter().zip(seed_state)) {
             *xd = Dual64::new(*x, *s);
         }
@@ -860,7 +1016,11 @@ impl<M: Model> Plant for Simulator<M> {
             *out = v.eps;
         }
         if let Some(i) = d_derivatives.iter().position(|v| !v.is_finite()) {
-            return Err(IntegrationError::NonFiniteSensitivity { name: d.states[i].name, time: *time }.into());
+            return Err(IntegrationError::NonFiniteSensitivity {
+                name: d.states[i].name,
+                time: *time,
+            }
+            .into());
         }
         Ok(())
     }
@@ -896,14 +1056,26 @@ impl<M: Model> Plant for Simulator<M> {
     fn restore(&mut self, s: &PlantSnapshot) -> Result<(), PlantError> {
         let d = self.model.description();
         if s.model != d.name {
-            return Err(PlantError::InvalidState(format!("the snapshot is of model {} but this plant is {}", s.model, d.name)));
+            return Err(PlantError::InvalidState(format!(
+                "the snapshot is of model {} but this plant is {}",
+                s.model, d.name
+            )));
         }
         check_length("states", d.states.len(), s.state.len())?;
         check_length("inputs", d.inputs.len(), s.inputs.len())?;
         check_length("parameters", d.parameters.len(), s.parameters.len())?;
-        check_length("outputs", d.outputs.len(), s.angle_reference.as_ref().map_or(d.outputs.len(), Vec::len))?;
+        check_length(
+            "outputs",
+            d.outputs.len(),
+            s.angle_reference.as_ref().map_or(d.outputs.len(), Vec::len),
+        )?;
         check_snapshot_values(d, s)?;
-        for (v, p) in d.parameters.iter().zip(&s.parameters).chain(d.inputs.iter().zip(&s.inputs)) {
+        for (v, p) in d
+            .parameters
+            .iter()
+            .zip(&s.parameters)
+            .chain(d.inputs.iter().zip(&s.inputs))
+        {
             check_value(v, *p)?;
         }
         check_method(s.method)?;

@@ -49,7 +49,11 @@ pub const UNITS: &[(&str, BaseUnit, &str)] = &[
     ("Pa", unit(1, -1, -2, 0, 0), "pressure"),
     ("N.m", unit(1, 2, -2, 0, 0), "torque"),
     ("N.m/rad", unit(1, 2, -2, 0, -1), "torque per angle"),
-    ("N.m.s/rad", unit(1, 2, -1, 0, -1), "torque per angular rate (viscous friction)"),
+    (
+        "N.m.s/rad",
+        unit(1, 2, -1, 0, -1),
+        "torque per angular rate (viscous friction)",
+    ),
     ("kg.m2", unit(1, 2, 0, 0, 0), "moment of inertia"),
     ("kg.m2/s", unit(1, 2, -1, 0, 0), "rotational viscosity"),
     ("J", unit(1, 2, -2, 0, 0), "energy"),
@@ -65,7 +69,15 @@ pub fn base_unit(name: &str) -> Option<BaseUnit> {
 impl BaseUnit {
     /// The exponents by FMI `<BaseUnit>` attribute name, zeros left out.
     pub fn exponents(&self) -> impl Iterator<Item = (&'static str, i8)> {
-        [("kg", self.kg), ("m", self.m), ("s", self.s), ("K", self.kelvin), ("rad", self.rad)].into_iter().filter(|(_, e)| *e != 0)
+        [
+            ("kg", self.kg),
+            ("m", self.m),
+            ("s", self.s),
+            ("K", self.kelvin),
+            ("rad", self.rad),
+        ]
+        .into_iter()
+        .filter(|(_, e)| *e != 0)
     }
 
     /// The attributes of `<BaseUnit>`, e.g. ` kg="1" m="2" s="-2"` (zeros left out).
@@ -84,7 +96,8 @@ mod tests {
         assert_eq!(base_unit("N.m").unwrap().xml_attributes(), r#" kg="1" m="2" s="-2""#);
         assert_eq!(base_unit("K").unwrap().xml_attributes(), r#" K="1""#);
         // Derived units agree with their products.
-        let product = |a: BaseUnit, b: BaseUnit| unit(a.kg + b.kg, a.m + b.m, a.s + b.s, a.kelvin + b.kelvin, a.rad + b.rad);
+        let product =
+            |a: BaseUnit, b: BaseUnit| unit(a.kg + b.kg, a.m + b.m, a.s + b.s, a.kelvin + b.kelvin, a.rad + b.rad);
         let u = |n| base_unit(n).unwrap();
         assert_eq!(u("J"), u("N.m"));
         assert_eq!(u("N.m"), product(u("N"), u("m")));
@@ -108,7 +121,13 @@ mod tests {
         for e in crate::models::CATALOG {
             for p in e.description.variables() {
                 let v = p.variable;
-                assert!(v.unit == DIMENSIONLESS || base_unit(v.unit).is_some(), "{}.{} has unknown unit {}", e.description.name, v.name, v.unit);
+                assert!(
+                    v.unit == DIMENSIONLESS || base_unit(v.unit).is_some(),
+                    "{}.{} has unknown unit {}",
+                    e.description.name,
+                    v.name,
+                    v.unit
+                );
             }
         }
     }

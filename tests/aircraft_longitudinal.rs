@@ -9,10 +9,10 @@ mod support;
 use attitude::environment::{EARTH_ROTATION_RATE, gravity, standard_atmosphere};
 use attitude::flight_modes::{LongitudinalCoefficients, SecondOrderMode, phugoid, short_period, short_period_matrix};
 use attitude::model::{ModeShape, Model, ParameterSet};
-use attitude::modes::{Mode, analyse, state_indices};
 use attitude::models::AircraftLongitudinal;
 use attitude::models::aircraft_longitudinal::{AircraftLongitudinalData, Parameters, state};
 use attitude::models::shared::EARTH_RADIUS;
+use attitude::modes::{Mode, analyse, state_indices};
 use attitude::scenario::{Scenario, equilibrium_plant, run};
 use nalgebra::{Matrix2, Vector2, Vector3};
 use support::flight::{Frame, body_acceleration, jacobian_at_zero, ned_to_body};
@@ -35,7 +35,11 @@ fn data(p: &Parameters) -> AircraftLongitudinalData {
 /// mass matrix solved together (the model divides them out one by one).
 fn reference_rhs(p: &Parameters, x: &[f64], elevator: f64) -> Vec<f64> {
     let [h, dv, alpha, theta, q, _lat] = [x[0], x[1], x[2], x[3], x[4], x[5]];
-    let (cz_q, cz_ad) = if p.lt > 0.0 { (p.Cm_q * p.c / p.lt, p.Cm_alphadot * p.c / p.lt) } else { (p.Cz_q, p.Cz_alphadot) };
+    let (cz_q, cz_ad) = if p.lt > 0.0 {
+        (p.Cm_q * p.c / p.lt, p.Cm_alphadot * p.c / p.lt)
+    } else {
+        (p.Cz_q, p.Cz_alphadot)
+    };
     let v = p.v_e + dv;
     let qs = 0.5 * standard_atmosphere(h).density * v * v * p.S;
     let r_e = EARTH_RADIUS + p.h_e;
@@ -45,18 +49,33 @@ fn reference_rhs(p: &Parameters, x: &[f64], elevator: f64) -> Vec<f64> {
     let chord_time = p.c / (2.0 * p.v_e);
     // Axial: m dV/dt = X + gravity + the rotating axes' share of the plunge velocity v_e alpha.
     let x_force = qs * (p.Cx_u * dv / p.v_e + p.Cx_alpha * alpha);
-    let ddv = x_force / p.m - theta * (g.g_c * gam.cos() + g.g_delta * gam.sin() * a_e.cos())
+    let ddv = x_force / p.m
+        - theta * (g.g_c * gam.cos() + g.g_delta * gam.sin() * a_e.cos())
         - p.v_e * alpha * (p.Q_e - p.v_e * gam.cos() / r_e - omega_ns);
     // Plunge and pitch: M [alpha', Q'] = F.
     let z_rest = qs * (p.Cz_u * dv / p.v_e + p.Cz_alpha * alpha + p.Cz_de * elevator + chord_time * cz_q * q);
-    let plunge = p.m * p.v_e * q + p.m * dv * (p.Q_e - 2.0 * p.v_e * gam.cos() / r_e - omega_ns) + p.m * p.v_e * p.v_e / r_e * gam.sin() * (theta - alpha)
+    let plunge = p.m * p.v_e * q
+        + p.m * dv * (p.Q_e - 2.0 * p.v_e * gam.cos() / r_e - omega_ns)
+        + p.m * p.v_e * p.v_e / r_e * gam.sin() * (theta - alpha)
         - p.m * theta * (g.g_c * gam.sin() - g.g_delta * gam.cos() * a_e.cos())
         + z_rest;
     let pitch = qs * p.c * (p.Cm_alpha * alpha + p.Cm_de * elevator + chord_time * p.Cm_q * q);
-    let mass = Matrix2::new(p.m * p.v_e - qs * p.c * cz_ad / (2.0 * p.v_e), 0.0, -qs * p.c * p.c * p.Cm_alphadot / (2.0 * p.v_e), p.J_yy);
+    let mass = Matrix2::new(
+        p.m * p.v_e - qs * p.c * cz_ad / (2.0 * p.v_e),
+        0.0,
+        -qs * p.c * p.c * p.Cm_alphadot / (2.0 * p.v_e),
+        p.J_yy,
+    );
     let rates = mass.lu().solve(&Vector2::new(plunge, pitch)).unwrap();
     let path = gam + theta - alpha;
-    vec![v * path.sin(), ddv, rates.x, q, rates.y, v * path.cos() * a_e.cos() / (EARTH_RADIUS + h)]
+    vec![
+        v * path.sin(),
+        ddv,
+        rates.x,
+        q,
+        rates.y,
+        v * path.cos() * a_e.cos() / (EARTH_RADIUS + h),
+    ]
 }
 
 /// The reference integration (rtol 1e-12) from `x0` (the model's states) to `stop_time`
@@ -82,7 +101,12 @@ fn check_against_reference(name: &str) {
         let column = tr.column(v.name).unwrap();
         let scale = column.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
         let model = last[tr.column_index(v.name).unwrap()];
-        assert!((model - x_ref[i]).abs() <= 1e-8 * scale, "{name}: {} = {model:e}, reference {:e} (scale {scale:e})", v.name, x_ref[i]);
+        assert!(
+            (model - x_ref[i]).abs() <= 1e-8 * scale,
+            "{name}: {} = {model:e}, reference {:e} (scale {scale:e})",
+            v.name,
+            x_ref[i]
+        );
     }
 }
 
@@ -105,11 +129,20 @@ fn ex13_8_and_ex13_9_equal_the_reference_integration() {
 #[test]
 fn rotating_earth_coefficients_equal_newtons_law_in_body_axes() {
     // Flight conditions with every term switched on: climb, heading, pitch-up, latitude.
-    for (gamma_e, heading_e, q_e, lat_e, v_e) in [(0.0, 0.0, 0.0, 0.785, 312.6), (0.1, 0.7, 0.15, 0.785, 312.6), (-0.5, 2.0, -0.05, -0.3, 5000.0)] {
+    for (gamma_e, heading_e, q_e, lat_e, v_e) in [
+        (0.0, 0.0, 0.0, 0.785, 312.6),
+        (0.1, 0.7, 0.15, 0.785, 312.6),
+        (-0.5, 2.0, -0.05, -0.3, 5000.0),
+    ] {
         let mut p = parameters(&scenario("ex13_7a"));
         (p.gamma_e, p.heading_e, p.Q_e, p.lat_e, p.v_e) = (gamma_e, heading_e, q_e, lat_e, v_e);
         let d = data(&p);
-        let frame = Frame { r: EARTH_RADIUS + p.h_e, lat: lat_e, g_c: d.g_c, g_delta: d.g_delta };
+        let frame = Frame {
+            r: EARTH_RADIUS + p.h_e,
+            lat: lat_e,
+            g_c: d.g_c,
+            g_delta: d.g_delta,
+        };
         let w = Vector3::new(0.0, q_e, 0.0);
         let body = |theta: f64| ned_to_body(heading_e, gamma_e + theta, 0.0);
         let trim = -body_acceleration(&frame, &Vector3::new(v_e, 0.0, 0.0), &w, &body(0.0), &Vector3::zeros());
@@ -130,7 +163,10 @@ fn rotating_earth_coefficients_equal_newtons_law_in_body_axes() {
             (jac[1][1], d.z_alpha, "dalpha/dt per alpha"),
             (jac[2][1], d.z_theta, "dalpha/dt per Theta"),
         ] {
-            assert!(close(want, got), "{what}: model {want:e}, Newton {got:e} at gamma_e {gamma_e}");
+            assert!(
+                close(want, got),
+                "{what}: model {want:e}, Newton {got:e} at gamma_e {gamma_e}"
+            );
         }
     }
 }
@@ -169,14 +205,27 @@ fn ex13_8_phugoid_approximation_gives_the_printed_frequency_and_period() {
     let mode = phugoid(&k);
     assert_eq!(significant(mode.omega, 4), 0.07627);
     // The example's T = 2 pi / omega is of the rounded omega.
-    assert_eq!(significant(SecondOrderMode { omega: 0.07627, zeta: 0.04215 }.period(), 4), 82.38);
+    assert_eq!(
+        significant(
+            SecondOrderMode {
+                omega: 0.07627,
+                zeta: 0.04215
+            }
+            .period(),
+            4
+        ),
+        82.38
+    );
     // Eq. 13.156 as derived gives 0.04194 (settling 1250 s); the printed 0.04215 and
     // 1244 s are eq. 13.156 with the numerator's c Cz_q / (2 v_e) left out.
     assert_eq!(significant(mode.zeta, 4), 0.04194);
     assert_eq!(significant(mode.settling_time(), 4), 1250.0);
     let mu = k.m * k.v_e / (k.q_bar * k.S);
     let denominator = mu * mu + k.m * k.c * k.Cz_q / (2.0 * k.q_bar * k.S);
-    let printed_variant = SecondOrderMode { omega: mode.omega, zeta: -k.Cx_u * mu / (2.0 * mode.omega * denominator) };
+    let printed_variant = SecondOrderMode {
+        omega: mode.omega,
+        zeta: -k.Cx_u * mu / (2.0 * mode.omega * denominator),
+    };
     assert_eq!(significant(printed_variant.zeta, 4), 0.04215);
     assert_eq!(significant(printed_variant.settling_time(), 4), 1244.0);
     // The oblate-gravity term a enters the damping: a north-pulling g_delta damps.
@@ -190,14 +239,22 @@ fn ex13_9_short_period_matrix_and_mode_are_the_printed_ones() {
     let printed = [[-0.3238, 0.0, 0.9938], [0.0, 0.0, 1.0], [-1.1668, 0.0, -0.4812]];
     for i in 0..3 {
         for j in 0..3 {
-            assert_eq!((a[(i, j)] * 1e4).round() / 1e4, printed[i][j], "A[{i}][{j}] = {}", a[(i, j)]);
+            assert_eq!(
+                (a[(i, j)] * 1e4).round() / 1e4,
+                printed[i][j],
+                "A[{i}][{j}] = {}",
+                a[(i, j)]
+            );
         }
     }
     let mode = short_period(&k);
     assert_eq!(significant(mode.omega, 3), 1.15);
     assert_eq!(significant(mode.zeta, 3), 0.351);
     // The example's T and t_s are of the rounded omega and zeta.
-    let printed_mode = SecondOrderMode { omega: 1.15, zeta: 0.351 };
+    let printed_mode = SecondOrderMode {
+        omega: 1.15,
+        zeta: 0.351,
+    };
     assert_eq!(significant(printed_mode.period(), 3), 5.46);
     assert_eq!(significant(printed_mode.settling_time(), 3), 9.91);
     // damp(A) of the example: -4.03e-1 +- 1.07i and 0, the eigenvalues of the whole matrix.
@@ -233,12 +290,24 @@ fn the_full_model_of_the_transport_has_both_modes_close_to_the_approximations() 
     assert!(all.iter().all(|m| m.im > 0.0 && m.name.is_some()), "{all:?}");
     let k = data(&parameters(&s)).approximation_coefficients();
     let (full_sp, approx_sp) = (the_mode(&all, "short period"), short_period(&k));
-    assert!((full_sp.omega / approx_sp.omega - 1.0).abs() < 0.005, "{full_sp:?} vs {approx_sp:?}");
-    assert!((full_sp.zeta / approx_sp.zeta - 1.0).abs() < 0.005, "{full_sp:?} vs {approx_sp:?}");
+    assert!(
+        (full_sp.omega / approx_sp.omega - 1.0).abs() < 0.005,
+        "{full_sp:?} vs {approx_sp:?}"
+    );
+    assert!(
+        (full_sp.zeta / approx_sp.zeta - 1.0).abs() < 0.005,
+        "{full_sp:?} vs {approx_sp:?}"
+    );
     let (full_ph, approx_ph) = (the_mode(&all, "phugoid"), phugoid(&k));
-    assert!((full_ph.omega / approx_ph.omega - 1.0).abs() < 0.05, "{full_ph:?} vs {approx_ph:?}");
+    assert!(
+        (full_ph.omega / approx_ph.omega - 1.0).abs() < 0.05,
+        "{full_ph:?} vs {approx_ph:?}"
+    );
     // Cx_alpha = 0.392 couples alpha into the speed equation and lowers the damping.
-    assert!(full_ph.zeta > 0.5 * approx_ph.zeta && full_ph.zeta < approx_ph.zeta, "{full_ph:?} vs {approx_ph:?}");
+    assert!(
+        full_ph.zeta > 0.5 * approx_ph.zeta && full_ph.zeta < approx_ph.zeta,
+        "{full_ph:?} vs {approx_ph:?}"
+    );
     // Both as the chapter prints them for this airplane, to its two digits.
     assert_eq!(significant(full_sp.omega, 2), 1.1);
     assert_eq!(significant(full_sp.zeta, 2), 0.35);
@@ -251,7 +320,9 @@ fn the_scenarios_linearise_the_states_that_are_steady() {
     for name in ["ex13_7a", "ex13_7b", "ex13_8", "ex13_9"] {
         assert_eq!(scenario(name).mode_states, ["u", "alpha", "Theta", "Q"], "{name}");
     }
-    let text = attitude::scenario::builtin("ex13_9").unwrap().replace("mode_states = [\"u\"", "mode_states = [\"speed\"");
+    let text = attitude::scenario::builtin("ex13_9")
+        .unwrap()
+        .replace("mode_states = [\"u\"", "mode_states = [\"speed\"");
     let e = Scenario::from_toml(&text).unwrap_err().to_string();
     assert!(e.contains("speed") && e.contains("not a state"), "{e}");
 }
@@ -262,14 +333,44 @@ fn modes_of_altitude_or_latitude_alone_have_no_name() {
     for i in [state::h, state::latitude] {
         let mut w = [0.0; state::COUNT];
         w[i] = 1.0;
-        assert_eq!(AircraftLongitudinal.mode_name(&d, &ModeShape { re: 0.0, im: 0.0, participation: &w }), None);
+        assert_eq!(
+            AircraftLongitudinal.mode_name(
+                &d,
+                &ModeShape {
+                    re: 0.0,
+                    im: 0.0,
+                    participation: &w
+                }
+            ),
+            None
+        );
     }
     // The altitude dominates both oscillations' eigenvectors (metres against radians);
     // the names follow from u against alpha.
     let w = [1.0, 3e-4, 1e-5, 4e-4, 3e-5, 1e-7];
-    assert_eq!(AircraftLongitudinal.mode_name(&d, &ModeShape { re: -0.002, im: 0.07, participation: &w }), Some("phugoid"));
+    assert_eq!(
+        AircraftLongitudinal.mode_name(
+            &d,
+            &ModeShape {
+                re: -0.002,
+                im: 0.07,
+                participation: &w
+            }
+        ),
+        Some("phugoid")
+    );
     let w = [1.0, 5e-4, 2e-2, 2e-2, 2e-2, 1e-8];
-    assert_eq!(AircraftLongitudinal.mode_name(&d, &ModeShape { re: -0.4, im: 1.07, participation: &w }), Some("short period"));
+    assert_eq!(
+        AircraftLongitudinal.mode_name(
+            &d,
+            &ModeShape {
+                re: -0.4,
+                im: 1.07,
+                participation: &w
+            }
+        ),
+        Some("short period")
+    );
 }
 
 #[test]
@@ -281,7 +382,10 @@ fn the_full_phugoid_tends_to_the_approximation_under_its_assumptions() {
     s.set("Cm_alpha", -61.9).unwrap();
     let full = the_mode(&named_modes(&s), "phugoid");
     let approx = phugoid(&data(&parameters(&s)).approximation_coefficients());
-    assert!((full.omega / approx.omega - 1.0).abs() < 0.002, "{full:?} vs {approx:?}");
+    assert!(
+        (full.omega / approx.omega - 1.0).abs() < 0.002,
+        "{full:?} vs {approx:?}"
+    );
     assert!((full.zeta / approx.zeta - 1.0).abs() < 0.01, "{full:?} vs {approx:?}");
 }
 
@@ -300,8 +404,14 @@ fn ex13_7a_shows_the_short_period_and_phugoid_of_figs_13_22_and_13_23() {
     let t = tr.column("time").unwrap();
     let range = |name: &str, until: f64, scale: f64| {
         let col = tr.column(name).unwrap();
-        let v: Vec<f64> = (0..t.len()).filter(|&k| t[k] <= until).map(|k| col[k] * scale).collect();
-        (v.iter().copied().fold(f64::MAX, f64::min), v.iter().copied().fold(f64::MIN, f64::max))
+        let v: Vec<f64> = (0..t.len())
+            .filter(|&k| t[k] <= until)
+            .map(|k| col[k] * scale)
+            .collect();
+        (
+            v.iter().copied().fold(f64::MAX, f64::min),
+            v.iter().copied().fold(f64::MIN, f64::max),
+        )
     };
     let deg = 180.0 / std::f64::consts::PI;
     // Fig. 13.22 (2 s): alpha from 0.57 deg, Theta down to about -0.56 deg, Q to about -2 deg/s.
@@ -314,10 +424,16 @@ fn ex13_7a_shows_the_short_period_and_phugoid_of_figs_13_22_and_13_23() {
     let (h_min, h_max) = range("h", 150.0, 1.0);
     assert!(h_min > 1965.0 && h_min < 1975.0 && h_max <= 2000.0, "{h_min} {h_max}");
     let (u_min, u_max) = range("u", 150.0, 1.0);
-    assert!(u_min > -1.1e-3 && u_min < -0.9e-3 && u_max > 1.9e-3 && u_max < 2.1e-3, "{u_min} {u_max}");
+    assert!(
+        u_min > -1.1e-3 && u_min < -0.9e-3 && u_max > 1.9e-3 && u_max < 2.1e-3,
+        "{u_min} {u_max}"
+    );
     // No appreciable alpha in the phugoid: after the short period alpha stays below 2 % of its start.
     let alpha = tr.column("alpha").unwrap();
-    let late = (0..t.len()).filter(|&k| t[k] > 1.5).map(|k| alpha[k].abs()).fold(0.0, f64::max);
+    let late = (0..t.len())
+        .filter(|&k| t[k] > 1.5)
+        .map(|k| alpha[k].abs())
+        .fold(0.0, f64::max);
     assert!(late < 2e-4, "alpha after 1.5 s reaches {late:e} rad");
 }
 
@@ -362,7 +478,12 @@ fn the_elevator_enters_as_its_derivatives_say() {
         let column = tr.column(v.name).unwrap();
         let scale = column.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
         let got = last[tr.column_index(v.name).unwrap()];
-        assert!((got - x_ref[i]).abs() <= 1e-8 * scale, "{} = {got:e}, reference {:e}", v.name, x_ref[i]);
+        assert!(
+            (got - x_ref[i]).abs() <= 1e-8 * scale,
+            "{} = {got:e}, reference {:e}",
+            v.name,
+            x_ref[i]
+        );
     }
     let q = tr.column("Q").unwrap();
     assert!(q[1] < 0.0 && tr.column("Theta").unwrap().last().unwrap() < &0.0);
@@ -383,7 +504,12 @@ fn the_defaults_are_example_13_7_a() {
 #[test]
 fn inadmissible_parameters_and_states_are_refused_with_a_sentence() {
     let p = parameters(&scenario("ex13_7a"));
-    for bad in [Parameters { m: 0.0, ..p }, Parameters { v_e: -1.0, ..p }, Parameters { lt: -1.0, ..p }, Parameters { c: 0.0, ..p }] {
+    for bad in [
+        Parameters { m: 0.0, ..p },
+        Parameters { v_e: -1.0, ..p },
+        Parameters { lt: -1.0, ..p },
+        Parameters { c: 0.0, ..p },
+    ] {
         let e = AircraftLongitudinal.data(&bad).unwrap_err();
         assert!(!e.0.is_empty() && !e.0.contains('\n'));
     }
@@ -401,6 +527,9 @@ fn a_latitude_off_the_globe_or_an_altitude_below_the_atmosphere_is_refused_when_
     let mut plant = attitude::models::create_plant("AircraftLongitudinal").unwrap().unwrap();
     for (name, value) in [("lat_e", 10.0), ("lat_e", -2.0), ("h_e", -10_000.0)] {
         let err = plant.set_by_name(name, value).unwrap_err().to_string();
-        assert!(err.contains(name) && (err.contains("range") || err.contains("minimum")), "{err}");
+        assert!(
+            err.contains(name) && (err.contains("range") || err.contains("minimum")),
+            "{err}"
+        );
     }
 }

@@ -7,8 +7,15 @@ use std::process::Command;
 use attitude::csv::read_csv;
 
 fn attitude(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_attitude")).args(args).output().expect("attitude runs");
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_attitude"))
+        .args(args)
+        .output()
+        .expect("attitude runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn temp_dir(tag: &str) -> std::path::PathBuf {
@@ -34,20 +41,41 @@ fn run_prints_csv_that_reads_back_to_the_library_run() {
     assert!(out.starts_with("\"time\",\"M_x\",\"M_y\",\"M_z\",\"omega_x\""), "{out}");
     let (names, rows) = read_csv(&out).unwrap();
     assert_eq!(rows.len(), 5);
-    assert_eq!(rows.iter().map(|r| r[0]).collect::<Vec<_>>(), vec![0.0, 0.5, 1.0, 1.5, 2.0]);
+    assert_eq!(
+        rows.iter().map(|r| r[0]).collect::<Vec<_>>(),
+        vec![0.0, 0.5, 1.0, 1.5, 2.0]
+    );
     let mut s = attitude::scenario::Scenario::load("ex13_2").unwrap();
     s.set_stop_time(2.0).unwrap();
     s.set_output_interval(0.5).unwrap();
     let tr = attitude::scenario::run(&s).unwrap();
     assert_eq!(names, tr.columns.iter().map(|c| c.name.clone()).collect::<Vec<_>>());
     for (a, b) in rows.iter().zip(&tr.rows) {
-        assert!(a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()), "CSV numbers must read back exactly");
+        assert!(
+            a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()),
+            "CSV numbers must read back exactly"
+        );
     }
 }
 
 #[test]
 fn set_overrides_parameters_states_and_inputs() {
-    let (ok, out, err) = attitude(&["run", "ex13_2", "--stop-time", "1", "--output-interval", "1", "--set", "J_xx=5000", "--set", "omega_x=0", "--set", "M_z=100", "--csv", "-"]);
+    let (ok, out, err) = attitude(&[
+        "run",
+        "ex13_2",
+        "--stop-time",
+        "1",
+        "--output-interval",
+        "1",
+        "--set",
+        "J_xx=5000",
+        "--set",
+        "omega_x=0",
+        "--set",
+        "M_z=100",
+        "--csv",
+        "-",
+    ]);
     assert!(ok, "{err}");
     let (names, rows) = read_csv(&out).unwrap();
     let col = |n: &str| names.iter().position(|c| c == n).unwrap();
@@ -77,7 +105,14 @@ fn run_reads_a_user_scenario_file_and_draws_a_png() {
     .unwrap();
     let png = dir.join("spin.png");
     let csv = dir.join("spin.csv");
-    let (ok, _, err) = attitude(&["run", path.to_str().unwrap(), "--csv", csv.to_str().unwrap(), "--plot", png.to_str().unwrap()]);
+    let (ok, _, err) = attitude(&[
+        "run",
+        path.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
     assert!(ok, "{err}");
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
@@ -85,7 +120,11 @@ fn run_reads_a_user_scenario_file_and_draws_a_png() {
     let (names, rows) = read_csv(&std::fs::read_to_string(&csv).unwrap()).unwrap();
     let wz = names.iter().position(|c| c == "omega_z").unwrap();
     // 85 N m for exactly 1 s about z on J_zz = 8500: omega_z rises by 0.01 rad/s.
-    assert!((rows.last().unwrap()[wz] - 1.01).abs() < 1e-12, "{}", rows.last().unwrap()[wz]);
+    assert!(
+        (rows.last().unwrap()[wz] - 1.01).abs() < 1e-12,
+        "{}",
+        rows.last().unwrap()[wz]
+    );
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "name = \"bad\"\nmodel = \"RigidSpacecraft\"\nstop_time = 1.0\noutput_interval = 0.1\n[[inputs]]\nat = 0.0\nM_q = 1.0\n").unwrap();
     let (ok, _, err) = attitude(&["run", bad.to_str().unwrap()]);
@@ -98,12 +137,23 @@ fn inertia_prints_ex13_1_and_applies_parallel_axes() {
     let (ok, out, _) = attitude(&["inertia"]);
     assert!(ok);
     assert!(out.contains("94.0366 219.8462 336.1172"), "{out}");
-    assert!(out.contains("0.9862") && out.contains("-0.5039") && out.contains("0.8479"), "{out}");
-    assert!(out.contains("no real mass distribution"), "Ex. 13.1 breaks J1 + J2 >= J3: {out}");
-    let (ok, out, _) = attitude(&["inertia", "2", "2", "2", "0", "0", "0", "--mass", "1", "--offset", "0,0,1"]);
+    assert!(
+        out.contains("0.9862") && out.contains("-0.5039") && out.contains("0.8479"),
+        "{out}"
+    );
+    assert!(
+        out.contains("no real mass distribution"),
+        "Ex. 13.1 breaks J1 + J2 >= J3: {out}"
+    );
+    let (ok, out, _) = attitude(&[
+        "inertia", "2", "2", "2", "0", "0", "0", "--mass", "1", "--offset", "0,0,1",
+    ]);
     assert!(ok);
     // A unit mass 1 m along z adds 1 kg m^2 about x and y: moments 2, 3, 3.
-    assert!(out.contains("principal moments (kg m^2): 2.0000 3.0000 3.0000"), "{out}");
+    assert!(
+        out.contains("principal moments (kg m^2): 2.0000 3.0000 3.0000"),
+        "{out}"
+    );
     let (ok, _, err) = attitude(&["inertia", "1", "1", "-3", "0", "0", "0"]);
     assert!(!ok && err.contains("positive definite"), "{err}");
 }
@@ -119,22 +169,53 @@ fn fmu_writes_one_archive_per_model_with_its_description_and_binary() {
         let path = dir.join(format!("{name}.fmu"));
         assert!(out.contains(path.to_str().unwrap()), "{out}");
         let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
-        let mut names: Vec<String> = (0..zip.len()).map(|i| zip.by_index(i).unwrap().name().unwrap().to_string()).collect();
+        let mut names: Vec<String> = (0..zip.len())
+            .map(|i| zip.by_index(i).unwrap().name().unwrap().to_string())
+            .collect();
         names.sort();
-        assert_eq!(names, vec![format!("binaries/linux64/{name}.so"), "documentation/index.html".to_string(), "modelDescription.xml".to_string()]);
+        assert_eq!(
+            names,
+            vec![
+                format!("binaries/linux64/{name}.so"),
+                "documentation/index.html".to_string(),
+                "modelDescription.xml".to_string()
+            ]
+        );
         let mut html = String::new();
         std::io::Read::read_to_string(&mut zip.by_name("documentation/index.html").unwrap(), &mut html).unwrap();
-        for v in entry.description.states.iter().chain(entry.description.inputs).chain(entry.description.parameters).chain(entry.description.outputs) {
-            assert!(html.contains(&format!("<code>{}</code>", v.name)), "{} missing from the documentation", v.name);
+        for v in entry
+            .description
+            .states
+            .iter()
+            .chain(entry.description.inputs)
+            .chain(entry.description.parameters)
+            .chain(entry.description.outputs)
+        {
+            assert!(
+                html.contains(&format!("<code>{}</code>", v.name)),
+                "{} missing from the documentation",
+                v.name
+            );
         }
         let mut xml = String::new();
         std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml).unwrap();
         assert!(xml.contains(&format!("modelIdentifier=\"{name}\"")), "{xml}");
-        for v in entry.description.states.iter().chain(entry.description.inputs).chain(entry.description.parameters).chain(entry.description.outputs) {
+        for v in entry
+            .description
+            .states
+            .iter()
+            .chain(entry.description.inputs)
+            .chain(entry.description.parameters)
+            .chain(entry.description.outputs)
+        {
             assert!(xml.contains(&format!("name=\"{}\"", v.name)), "{} missing", v.name);
         }
         let mut so = Vec::new();
-        std::io::Read::read_to_end(&mut zip.by_name(&format!("binaries/linux64/{name}.so")).unwrap(), &mut so).unwrap();
+        std::io::Read::read_to_end(
+            &mut zip.by_name(&format!("binaries/linux64/{name}.so")).unwrap(),
+            &mut so,
+        )
+        .unwrap();
         assert_eq!(so, std::fs::read(&lib).unwrap(), "the packaged binary is the library");
     }
     let (ok, _, err) = attitude(&["fmu", "--out", dir.to_str().unwrap(), "--lib", "/nonexistent/lib.so"]);

@@ -56,7 +56,10 @@ fn refused(args: &[&str]) -> String {
     assert!(!ok, "{context} succeeded: {err}");
     let line = err.strip_suffix('\n').unwrap_or(&err);
     assert!(line.starts_with("attitude: "), "{context}: {err:?}");
-    assert!(!line.contains("panicked") && !line.contains("RUST_BACKTRACE"), "{context}: {err}");
+    assert!(
+        !line.contains("panicked") && !line.contains("RUST_BACKTRACE"),
+        "{context}: {err}"
+    );
     assert_sentence(&context, line);
     line.to_string()
 }
@@ -66,7 +69,8 @@ fn scenario(tag: &str, extra: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("attitude-cli-hostile-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!("{tag}.toml"));
-    let text = format!("name = \"{tag}\"\nmodel = \"RigidSpacecraft\"\nstop_time = 1.0\noutput_interval = 0.1\n{extra}\n");
+    let text =
+        format!("name = \"{tag}\"\nmodel = \"RigidSpacecraft\"\nstop_time = 1.0\noutput_interval = 0.1\n{extra}\n");
     std::fs::write(&path, text).unwrap();
     path
 }
@@ -77,7 +81,10 @@ fn usage_errors_are_one_line_pointing_at_the_right_help() {
     assert!(refused(&["run"]).contains("<SCENARIO>"));
     assert!(refused(&["run", "ex13_2", "--stop-time", "abc"]).ends_with("see attitude run --help"));
     assert!(refused(&["inertia", "1", "2"]).ends_with("see attitude inertia --help"));
-    assert!(refused(&["maneuver", "rest-to-rest", "--torque", "1", "--time", "1"]).ends_with("see attitude maneuver rest-to-rest --help"));
+    assert!(
+        refused(&["maneuver", "rest-to-rest", "--torque", "1", "--time", "1"])
+            .ends_with("see attitude maneuver rest-to-rest --help")
+    );
     // A negative number is a value the command judges, not an unknown option.
     assert!(refused(&["run", "ex13_2", "--stop-time", "-1"]).contains("stop time must be a positive"));
     assert!(refused(&["maneuver", "spin-axis", "--j-xx", "-5"]).contains("J_xx must be a positive"));
@@ -85,7 +92,11 @@ fn usage_errors_are_one_line_pointing_at_the_right_help() {
 
 #[test]
 fn runs_that_would_write_too_many_rows_are_refused_before_they_start() {
-    for args in [["--output-interval", "1e-300"], ["--stop-time", "1e300"], ["--output-interval", "1e-9"]] {
+    for args in [
+        ["--output-interval", "1e-300"],
+        ["--stop-time", "1e300"],
+        ["--output-interval", "1e-9"],
+    ] {
         let line = refused(&["run", "ex13_2", args[0], args[1], "--csv", "-"]);
         assert!(line.contains("rows"), "{line}");
     }
@@ -93,7 +104,15 @@ fn runs_that_would_write_too_many_rows_are_refused_before_they_start() {
 
 #[test]
 fn hostile_settings_are_refused_in_one_sentence() {
-    for set in ["J_xx=NaN", "J_xx=inf", "J_xx=1e999", "foo=1", "T_rot=1", "J_xx=-1", "q1=0"] {
+    for set in [
+        "J_xx=NaN",
+        "J_xx=inf",
+        "J_xx=1e999",
+        "foo=1",
+        "T_rot=1",
+        "J_xx=-1",
+        "q1=0",
+    ] {
         let args = ["run", "ex13_2", "--set", set, "--set", "q4=0", "--stop-time", "1"];
         refused(if set == "q1=0" { &args } else { &args[..4] });
     }
@@ -111,16 +130,36 @@ fn scenario_files_of_every_wrong_kind_are_refused_in_one_line() {
         ("missing_at", "[[inputs]]\nM_x = 1.0", "missing field `at`"),
         ("euler_short", "[initial]\neuler_313 = [0.0, 1.0]", "three numbers"),
         ("euler_nan", "[initial]\neuler_313 = [nan, 0.0, 0.0]", "not finite"),
-        ("attitude_twice", "[initial]\nq1 = 0.5\neuler_313 = [0.0, 1.0, 0.0]", "attitude more than once"),
-        ("angles_twice", "[initial]\neuler_321 = [0.0, 1.0, 0.0]\neuler_313_deg = [0.0, 1.0, 0.0]", "attitude more than once"),
+        (
+            "attitude_twice",
+            "[initial]\nq1 = 0.5\neuler_313 = [0.0, 1.0, 0.0]",
+            "attitude more than once",
+        ),
+        (
+            "angles_twice",
+            "[initial]\neuler_321 = [0.0, 1.0, 0.0]\neuler_313_deg = [0.0, 1.0, 0.0]",
+            "attitude more than once",
+        ),
         ("input_negative_time", "[[inputs]]\nat = -1.0\nM_x = 1.0", "not a time"),
         ("input_nan", "[[inputs]]\nat = 0.5\nM_x = nan", "not finite"),
         ("plot_unknown", "[[plot]]\nvariables = [\"nope\"]", "not a variable"),
         ("plot_empty", "[[plot]]\nvariables = []", "names no variables"),
         ("plot_parameter", "[[plot]]\nvariables = [\"J_xx\"]", "parameter"),
-        ("plot_unit", "[[plot]]\nvariables = [\"omega_x\"]\nunit = \"furlongs\"", "furlongs"),
-        ("rk4_tolerance", "tolerance = 1e-8\nintegrator = { method = \"rk4\" }", "rk4"),
-        ("dopri5_max_step", "integrator = { method = \"dopri5\", max_step = 0.1 }", "max_step"),
+        (
+            "plot_unit",
+            "[[plot]]\nvariables = [\"omega_x\"]\nunit = \"furlongs\"",
+            "furlongs",
+        ),
+        (
+            "rk4_tolerance",
+            "tolerance = 1e-8\nintegrator = { method = \"rk4\" }",
+            "rk4",
+        ),
+        (
+            "dopri5_max_step",
+            "integrator = { method = \"dopri5\", max_step = 0.1 }",
+            "max_step",
+        ),
         ("tiny_tolerance", "tolerance = 1e-300", "is below"),
     ];
     for (tag, extra, says) in cases {
@@ -157,8 +196,27 @@ fn closed_forms_and_the_environment_refuse_results_beyond_floating_point() {
         &["maneuver", "rest-to-rest", "--inertia", "1e300", "--torque", "1e-300"][..],
         &["maneuver", "rest-to-rest", "--inertia", "1e-300", "--torque", "1e300"],
         &["maneuver", "rest-to-rest", "--time", "1e-300"],
-        &["maneuver", "spin-axis", "--spin-rate", "1e200", "--pulse-width", "1e-300"],
-        &["inertia", "1", "1", "1", "0", "0", "0", "--mass", "1e300", "--offset", "1e300,1e300,1e300"],
+        &[
+            "maneuver",
+            "spin-axis",
+            "--spin-rate",
+            "1e200",
+            "--pulse-width",
+            "1e-300",
+        ],
+        &[
+            "inertia",
+            "1",
+            "1",
+            "1",
+            "0",
+            "0",
+            "0",
+            "--mass",
+            "1e300",
+            "--offset",
+            "1e300,1e300,1e300",
+        ],
         &["atmosphere", "0", "--airspeed", "1e300"],
         &["gravity", "1e-300", "0"],
     ] {
@@ -169,7 +227,11 @@ fn closed_forms_and_the_environment_refuse_results_beyond_floating_point() {
     // What succeeds prints its numbers short, however large: no 300-digit columns.
     let (ok, out, err) = attitude(&["maneuver", "spin-axis", "--spin-rate", "1e-300"]);
     assert!(ok, "{err}");
-    let longest = out.split(|c: char| !c.is_ascii_digit()).map(str::len).max().unwrap_or(0);
+    let longest = out
+        .split(|c: char| !c.is_ascii_digit())
+        .map(str::len)
+        .max()
+        .unwrap_or(0);
     assert!(longest <= 12, "{out}");
 }
 
@@ -180,15 +242,33 @@ fn closed_forms_and_the_environment_refuse_results_beyond_floating_point() {
 fn a_closed_standard_output_is_one_line() {
     let out_dir = std::env::temp_dir().join(format!("attitude-closed-stdout-{}", std::process::id()));
     let out = out_dir.to_str().unwrap();
-    let commands = [&["list"][..], &["fmu", "--out", out, "--model", "RigidSpacecraft"], &["atmosphere", "1000"], &["--help"], &["--version"], &["run", "--help"]];
+    let commands = [
+        &["list"][..],
+        &["fmu", "--out", out, "--model", "RigidSpacecraft"],
+        &["atmosphere", "1000"],
+        &["--help"],
+        &["--version"],
+        &["run", "--help"],
+    ];
     for args in commands {
         let (reader, writer) = std::io::pipe().unwrap();
         drop(reader);
-        let result = Command::new(env!("CARGO_BIN_EXE_attitude")).args(args).stdout(writer).stderr(Stdio::piped()).output().unwrap();
+        let result = Command::new(env!("CARGO_BIN_EXE_attitude"))
+            .args(args)
+            .stdout(writer)
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
         let stderr = String::from_utf8_lossy(&result.stderr);
         assert!(!result.status.success(), "{args:?}: {stderr}");
-        assert!(!stderr.contains("panicked") && stderr.trim().lines().count() == 1, "{args:?}: {stderr}");
-        assert!(stderr.starts_with("attitude: cannot write to standard output"), "{args:?}: {stderr}");
+        assert!(
+            !stderr.contains("panicked") && stderr.trim().lines().count() == 1,
+            "{args:?}: {stderr}"
+        );
+        assert!(
+            stderr.starts_with("attitude: cannot write to standard output"),
+            "{args:?}: {stderr}"
+        );
     }
     let _ = std::fs::remove_dir_all(&out_dir);
 }

@@ -8,8 +8,15 @@ use attitude::environment::{ZonalGravity, standard_atmosphere};
 use serde_json::Value;
 
 fn attitude(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_attitude")).args(args).output().expect("attitude runs");
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_attitude"))
+        .args(args)
+        .output()
+        .expect("attitude runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn json(args: &[&str]) -> Value {
@@ -26,7 +33,13 @@ fn number(v: &Value, key: &str) -> f64 {
 fn maneuver_spin_axis_prints_ex13_3_by_default() {
     let (ok, out, err) = attitude(&["maneuver", "spin-axis"]);
     assert!(ok, "{err}");
-    for expected in ["1.0472 rad", "4.7124 s", "86602.54 N m", "[4.7124, 4.7224] s", "120.0000 deg"] {
+    for expected in [
+        "1.0472 rad",
+        "4.7124 s",
+        "86602.54 N m",
+        "[4.7124, 4.7224] s",
+        "120.0000 deg",
+    ] {
         assert!(out.contains(expected), "missing {expected} in\n{out}");
     }
     let v = json(&["maneuver", "spin-axis", "--json"]);
@@ -41,7 +54,21 @@ fn maneuver_spin_axis_prints_ex13_3_by_default() {
 
 #[test]
 fn maneuver_spin_axis_takes_other_bodies_and_refuses_impossible_ones() {
-    let v = json(&["maneuver", "spin-axis", "--j-xx", "600", "--j-zz", "900", "--spin-rate", "0.5", "--deflection-deg", "30", "--pulse-width", "0.02", "--json"]);
+    let v = json(&[
+        "maneuver",
+        "spin-axis",
+        "--j-xx",
+        "600",
+        "--j-zz",
+        "900",
+        "--spin-rate",
+        "0.5",
+        "--deflection-deg",
+        "30",
+        "--pulse-width",
+        "0.02",
+        "--json",
+    ]);
     let d = SpinAxisManeuver::design(600.0, 900.0, 0.5, 30f64.to_radians(), 0.02).unwrap();
     assert_eq!(number(&v, "nutation_angle"), d.nutation_angle);
     assert_eq!(number(&v, "pulse_torque"), d.pulse_torque());
@@ -62,14 +89,38 @@ fn maneuver_rest_to_rest_by_torque_by_time_and_by_pulses() {
     assert!(out.contains("1.155499 s") && out.contains("2.310997 s"), "{out}");
     let v = json(&["maneuver", "rest-to-rest", "--json"]);
     let m = RestToRest::bang_bang(850.0, 90f64.to_radians(), 1000.0).unwrap();
-    for (key, want) in [("switch_time", m.switch_time), ("total_time", m.total_time()), ("peak_rate", m.peak_rate()), ("torque", 1000.0), ("angle", m.angle)] {
+    for (key, want) in [
+        ("switch_time", m.switch_time),
+        ("total_time", m.total_time()),
+        ("peak_rate", m.peak_rate()),
+        ("torque", 1000.0),
+        ("angle", m.angle),
+    ] {
         assert_eq!(number(&v, key), want, "{key}");
     }
-    let v = json(&["maneuver", "rest-to-rest", "--inertia", "400", "--angle-deg", "-30", "--time", "4", "--json"]);
+    let v = json(&[
+        "maneuver",
+        "rest-to-rest",
+        "--inertia",
+        "400",
+        "--angle-deg",
+        "-30",
+        "--time",
+        "4",
+        "--json",
+    ]);
     let m = RestToRest::bang_bang_in_time(400.0, -30f64.to_radians(), 4.0).unwrap();
     assert_eq!(number(&v, "torque"), m.torque);
     assert!(m.torque < 0.0 && (number(&v, "total_time") - 4.0).abs() < 1e-12);
-    let v = json(&["maneuver", "rest-to-rest", "--torque", "2000", "--pulse-width", "0.05", "--json"]);
+    let v = json(&[
+        "maneuver",
+        "rest-to-rest",
+        "--torque",
+        "2000",
+        "--pulse-width",
+        "0.05",
+        "--json",
+    ]);
     let m = RestToRest::with_pulses(850.0, 90f64.to_radians(), 2000.0, 0.05).unwrap();
     assert_eq!(number(&v, "switch_time"), m.switch_time);
     assert_eq!(number(&v, "pulse_width"), 0.05);
@@ -83,7 +134,15 @@ fn maneuver_rest_to_rest_by_torque_by_time_and_by_pulses() {
 fn atmosphere_prints_the_standard_and_json_reads_back() {
     let (ok, out, err) = attitude(&["atmosphere", "0", "11000", "86000"]);
     assert!(ok, "{err}");
-    for expected in ["288.150", "1.01325e5", "216.774", "2.27000e4", "340.29", "274.10", "6.95782e-6"] {
+    for expected in [
+        "288.150",
+        "1.01325e5",
+        "216.774",
+        "2.27000e4",
+        "340.29",
+        "274.10",
+        "6.95782e-6",
+    ] {
         assert!(out.contains(expected), "missing {expected} in\n{out}");
     }
     let v = json(&["atmosphere", "0", "2000", "25000", "-1000", "--json"]);
@@ -92,7 +151,12 @@ fn atmosphere_prints_the_standard_and_json_reads_back() {
     for row in rows {
         let z = number(row, "altitude");
         let s = standard_atmosphere(z);
-        for (key, want) in [("temperature", s.temperature), ("pressure", s.pressure), ("density", s.density), ("speed_of_sound", s.speed_of_sound)] {
+        for (key, want) in [
+            ("temperature", s.temperature),
+            ("pressure", s.pressure),
+            ("density", s.density),
+            ("speed_of_sound", s.speed_of_sound),
+        ] {
             assert_eq!(number(row, key), want, "{key} at {z} m");
         }
         assert!(row.get("mach").is_none());
@@ -111,7 +175,10 @@ fn atmosphere_prints_the_standard_and_json_reads_back() {
 fn gravity_prints_g_c_and_g_delta_and_json_reads_back() {
     let (ok, out, err) = attitude(&["gravity"]);
     assert!(ok, "{err}");
-    assert!(out.contains("latitude 45 deg") && out.contains("EGM96") && out.contains("9.79028"), "{out}");
+    assert!(
+        out.contains("latitude 45 deg") && out.contains("EGM96") && out.contains("9.79028"),
+        "{out}"
+    );
     let v = json(&["gravity", "6378137", "-30", "--json"]);
     let g = ZonalGravity::EGM96.gravity(6_378_137.0, (-30f64).to_radians());
     assert_eq!(number(&v, "radius"), 6_378_137.0);
@@ -121,7 +188,10 @@ fn gravity_prints_g_c_and_g_delta_and_json_reads_back() {
     assert!(g.g_delta > 0.0, "south of the equator the bulge pulls north");
     assert_eq!(number(&v, "earth_rotation_rate"), 7.292115e-5);
     let v = json(&["gravity", "7000000", "10", "--constants", "tewari", "--json"]);
-    assert_eq!(number(&v, "g_c"), ZonalGravity::TEWARI.gravity(7.0e6, 10f64.to_radians()).g_c);
+    assert_eq!(
+        number(&v, "g_c"),
+        ZonalGravity::TEWARI.gravity(7.0e6, 10f64.to_radians()).g_c
+    );
     assert_eq!(v["constants"], "Tewari");
     let v = json(&["gravity", "7000000", "10", "--constants", "spherical", "--json"]);
     assert_eq!(number(&v, "g_delta"), 0.0);

@@ -25,7 +25,10 @@ fn torque_scenario(j: [f64; 3], input: &str, schedule: &[(f64, f64)], stop_time:
         Some((VariableGroup::Input, i)) => i,
         other => panic!("{input} is no input: {other:?}"),
     };
-    s.schedule = schedule.iter().map(|&(time, value)| InputChange { time, index, value }).collect();
+    s.schedule = schedule
+        .iter()
+        .map(|&(time, value)| InputChange { time, index, value })
+        .collect();
     s.set_stop_time(stop_time).unwrap();
     s.set_output_interval(0.01).unwrap();
     s.set_tolerance(1e-12).unwrap();
@@ -37,7 +40,10 @@ fn column(tr: &Trajectory, name: &str) -> Vec<f64> {
 }
 
 fn lateral_rate(tr: &Trajectory, k: usize) -> f64 {
-    let (wx, wy) = (tr.rows[k][tr.column_index("omega_x").unwrap()], tr.rows[k][tr.column_index("omega_y").unwrap()]);
+    let (wx, wy) = (
+        tr.rows[k][tr.column_index("omega_x").unwrap()],
+        tr.rows[k][tr.column_index("omega_y").unwrap()],
+    );
     wx.hypot(wy)
 }
 
@@ -48,13 +54,25 @@ fn lateral_rate(tr: &Trajectory, k: usize) -> f64 {
 fn check_precession_against_simulation(spin: AxisymmetricSpin) {
     let psi0 = 0.3;
     let [wx, wy] = spin.lateral_rate;
-    let mut p = rigid([spin.j_transverse, spin.j_transverse, spin.j_axial], [wx, wy, spin.spin_rate], 1e-12);
+    let mut p = rigid(
+        [spin.j_transverse, spin.j_transverse, spin.j_axial],
+        [wx, wy, spin.spin_rate],
+        1e-12,
+    );
     let [psi, theta, phi] = spin.initial_euler313(psi0);
     let q = quaternion_from_euler313(psi, theta, phi);
     p.set_state(&[wx, wy, spin.spin_rate, q[0], q[1], q[2], q[3]]).unwrap();
-    let (i_psi, i_theta, i_phi, i_beta) =
-        (output_index(p.as_ref(), "psi_313"), output_index(p.as_ref(), "theta_313"), output_index(p.as_ref(), "phi_313"), output_index(p.as_ref(), "beta_z"));
-    let (i_hx, i_hy, i_hz) = (output_index(p.as_ref(), "H_ref_x"), output_index(p.as_ref(), "H_ref_y"), output_index(p.as_ref(), "H_ref_z"));
+    let (i_psi, i_theta, i_phi, i_beta) = (
+        output_index(p.as_ref(), "psi_313"),
+        output_index(p.as_ref(), "theta_313"),
+        output_index(p.as_ref(), "phi_313"),
+        output_index(p.as_ref(), "beta_z"),
+    );
+    let (i_hx, i_hy, i_hz) = (
+        output_index(p.as_ref(), "H_ref_x"),
+        output_index(p.as_ref(), "H_ref_y"),
+        output_index(p.as_ref(), "H_ref_z"),
+    );
     let y0 = outputs(p.as_mut());
     // The frame is the one of Fig. 13.2: H along Z.
     assert!(y0[i_hx].abs() < 1e-12 * spin.angular_momentum() && y0[i_hy].abs() < 1e-12 * spin.angular_momentum());
@@ -68,12 +86,23 @@ fn check_precession_against_simulation(spin: AxisymmetricSpin) {
             worst_rate = worst_rate.max((w - exact).abs());
         }
         let angles = spin.euler313(psi0, t);
-        for (got, want) in [(y[i_psi], angles[0]), (y[i_theta], angles[1]), (y[i_phi], angles[2]), (y[i_beta], spin.nutation_angle())] {
+        for (got, want) in [
+            (y[i_psi], angles[0]),
+            (y[i_theta], angles[1]),
+            (y[i_phi], angles[2]),
+            (y[i_beta], spin.nutation_angle()),
+        ] {
             worst_angle = worst_angle.max((got - want).abs());
         }
     }
-    assert!(worst_rate < 1e-9, "{spin:?}: rates differ from eq. 13.38 by {worst_rate:e} rad/s");
-    assert!(worst_angle < 1e-9, "{spin:?}: angles differ from eq. 13.40/13.44 by {worst_angle:e} rad");
+    assert!(
+        worst_rate < 1e-9,
+        "{spin:?}: rates differ from eq. 13.38 by {worst_rate:e} rad/s"
+    );
+    assert!(
+        worst_angle < 1e-9,
+        "{spin:?}: angles differ from eq. 13.40/13.44 by {worst_angle:e} rad"
+    );
     // The precession really ran: psi turned through several revolutions.
     assert!(spin.precession_rate() * 30.0 > 4.0 * PI);
 }
@@ -84,7 +113,9 @@ fn prolate_precession_equals_eq_13_38_to_13_44() {
     let spin = AxisymmetricSpin::new(1500.0, 500.0, 1.0, [0.0, 500.0 * 3f64.sqrt() / 1500.0]).unwrap();
     // By hand: H = 500 / cos 60 deg = 1000, psi_dot = 1000 / 1500 = phi_dot = 2/3 rad/s, theta = 60 deg.
     assert!((spin.angular_momentum() - 1000.0).abs() < 1e-12);
-    assert!((spin.precession_rate() - 2.0 / 3.0).abs() < 1e-15 && (spin.inertial_spin_rate() - 2.0 / 3.0).abs() < 1e-15);
+    assert!(
+        (spin.precession_rate() - 2.0 / 3.0).abs() < 1e-15 && (spin.inertial_spin_rate() - 2.0 / 3.0).abs() < 1e-15
+    );
     assert!((spin.nutation_angle() - PI / 3.0).abs() < 1e-15);
     // Prolate (J_xx > J_zz): omega lies between the symmetry axis and H (beta > alpha).
     assert!(spin.body_cone_angle() < spin.nutation_angle());
@@ -102,8 +133,16 @@ fn oblate_precession_equals_eq_13_38_to_13_44() {
 
 #[test]
 fn precession_rejects_impossible_bodies() {
-    assert!(AxisymmetricSpin::new(-1.0, 1.0, 1.0, [0.0, 0.0]).unwrap_err().contains("J_xx"));
-    assert!(AxisymmetricSpin::new(1.0, f64::NAN, 1.0, [0.0, 0.0]).unwrap_err().contains("J_zz"));
+    assert!(
+        AxisymmetricSpin::new(-1.0, 1.0, 1.0, [0.0, 0.0])
+            .unwrap_err()
+            .contains("J_xx")
+    );
+    assert!(
+        AxisymmetricSpin::new(1.0, f64::NAN, 1.0, [0.0, 0.0])
+            .unwrap_err()
+            .contains("J_zz")
+    );
     assert!(AxisymmetricSpin::new(1.0, 1.0, 1.0, [f64::INFINITY, 0.0]).is_err());
 }
 
@@ -122,19 +161,37 @@ fn check_rest_to_rest(m: RestToRest, axis: usize) {
     let t = column(&tr, "time");
     let mut worst = 0.0f64;
     for k in 0..t.len() {
-        worst = worst.max((angle[k] - m.angle_at(t[k])).abs()).max((rate[k] - m.rate_at(t[k])).abs());
+        worst = worst
+            .max((angle[k] - m.angle_at(t[k])).abs())
+            .max((rate[k] - m.rate_at(t[k])).abs());
         // The other axes never move.
-        assert!(lateral_rate_off_axis(&tr, k, axis) < 1e-12, "off-axis rate at t = {}", t[k]);
+        assert!(
+            lateral_rate_off_axis(&tr, k, axis) < 1e-12,
+            "off-axis rate at t = {}",
+            t[k]
+        );
     }
-    assert!(worst < 1e-9, "{m:?}: simulated angle or rate differs from eq. 13.56-13.59 by {worst:e}");
+    assert!(
+        worst < 1e-9,
+        "{m:?}: simulated angle or rate differs from eq. 13.56-13.59 by {worst:e}"
+    );
     let last = t.len() - 1;
-    assert!((angle[last] - m.angle).abs() < 1e-9, "ends at {} rad, not {}", angle[last], m.angle);
+    assert!(
+        (angle[last] - m.angle).abs() < 1e-9,
+        "ends at {} rad, not {}",
+        angle[last],
+        m.angle
+    );
     assert!(rate[last].abs() < 1e-12, "ends turning at {} rad/s", rate[last]);
     // The peak rate is reached between the pulses (for bang-bang only at tau, which may
     // fall between two output rows 0.01 s apart).
     let peak = rate.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let slack = m.torque.abs() / m.inertia * 0.01;
-    assert!(peak <= m.peak_rate().abs() + 1e-9 && peak >= m.peak_rate().abs() - slack, "peak {peak} vs {}", m.peak_rate());
+    assert!(
+        peak <= m.peak_rate().abs() + 1e-9 && peak >= m.peak_rate().abs() - slack,
+        "peak {peak} vs {}",
+        m.peak_rate()
+    );
 }
 
 fn lateral_rate_off_axis(tr: &Trajectory, k: usize, axis: usize) -> f64 {
@@ -168,11 +225,17 @@ fn pulsed_rest_to_rest_obeys_eq_13_59() {
     assert!((m.impulse() * m.switch_time / m.inertia - m.angle).abs() < 1e-15);
     check_rest_to_rest(m, 1);
     // The widest pulses are the bang-bang ones; wider ones are refused.
-    let widest = RestToRest::bang_bang(750.0, 45f64.to_radians(), 2000.0).unwrap().switch_time;
+    let widest = RestToRest::bang_bang(750.0, 45f64.to_radians(), 2000.0)
+        .unwrap()
+        .switch_time;
     assert!(RestToRest::with_pulses(750.0, 45f64.to_radians(), 2000.0, widest).is_ok());
     let err = RestToRest::with_pulses(750.0, 45f64.to_radians(), 2000.0, widest * 1.01).unwrap_err();
     assert!(err.contains("at most"), "{err}");
-    for bad in [RestToRest::bang_bang(0.0, 1.0, 1.0), RestToRest::bang_bang(1.0, 0.0, 1.0), RestToRest::bang_bang(1.0, 1.0, f64::NAN)] {
+    for bad in [
+        RestToRest::bang_bang(0.0, 1.0, 1.0),
+        RestToRest::bang_bang(1.0, 0.0, 1.0),
+        RestToRest::bang_bang(1.0, 1.0, f64::NAN),
+    ] {
         assert!(bad.is_err());
     }
 }
@@ -182,15 +245,25 @@ fn pulsed_rest_to_rest_obeys_eq_13_59() {
 /// The `ex13_3` scenario with the moments, spin and torque pulses of `design`.
 fn spin_axis_scenario(design: &SpinAxisManeuver) -> Scenario {
     let mut s = Scenario::from_toml(builtin("ex13_3").unwrap()).unwrap();
-    for (name, v) in [("J_xx", design.j_transverse), ("J_yy", design.j_transverse), ("J_zz", design.j_axial), ("omega_z", design.spin_rate)] {
+    for (name, v) in [
+        ("J_xx", design.j_transverse),
+        ("J_yy", design.j_transverse),
+        ("J_zz", design.j_axial),
+        ("omega_z", design.spin_rate),
+    ] {
         s.set(name, v).unwrap();
     }
     let index = match s.model.description.find("M_y") {
         Some((VariableGroup::Input, i)) => i,
         other => panic!("M_y is no input: {other:?}"),
     };
-    s.schedule = design.torque_schedule().iter().map(|&(time, value)| InputChange { time, index, value }).collect();
-    s.set_stop_time(design.second_pulse_start() + design.pulse_width + 1.5).unwrap();
+    s.schedule = design
+        .torque_schedule()
+        .iter()
+        .map(|&(time, value)| InputChange { time, index, value })
+        .collect();
+    s.set_stop_time(design.second_pulse_start() + design.pulse_width + 1.5)
+        .unwrap();
     s.set_tolerance(1e-12).unwrap();
     s
 }
@@ -203,9 +276,15 @@ fn simulate_spin_axis(design: &SpinAxisManeuver) -> (f64, f64) {
     let t = column(&tr, "time");
     let last = t.len() - 1;
     // After the second pulse the axis stays where it is.
-    let after = t.iter().position(|&v| v > design.second_pulse_start() + design.pulse_width).unwrap();
+    let after = t
+        .iter()
+        .position(|&v| v > design.second_pulse_start() + design.pulse_width)
+        .unwrap();
     let drift = beta[after..].iter().fold(0.0f64, |a, b| a.max((b - beta[last]).abs()));
-    assert!(drift < 1e-9, "the spin axis still moves by {drift:e} rad after the maneuver");
+    assert!(
+        drift < 1e-9,
+        "the spin axis still moves by {drift:e} rad after the maneuver"
+    );
     let mid = t.iter().position(|&v| v >= design.second_pulse_start() / 2.0).unwrap();
     (beta[last], lateral_rate(&tr, last) / lateral_rate(&tr, mid))
 }
@@ -215,7 +294,11 @@ fn simulate_spin_axis(design: &SpinAxisManeuver) -> (f64, f64) {
 fn ex13_3_design_gives_the_chapter_numbers() {
     let d = SpinAxisManeuver::design(1500.0, 500.0, 1.0, 120f64.to_radians(), 0.01).unwrap();
     // spacesymmthrust.m prints thd2 = 1.0472 and Ts = 4.7124; the text My = 86,602.54.
-    assert!((d.nutation_angle - 1.0472).abs() < 5e-5 && (d.nutation_angle - PI / 3.0).abs() < 1e-12, "{}", d.nutation_angle);
+    assert!(
+        (d.nutation_angle - 1.0472).abs() < 5e-5 && (d.nutation_angle - PI / 3.0).abs() < 1e-12,
+        "{}",
+        d.nutation_angle
+    );
     assert!((d.half_spin_time() - 4.7124).abs() < 5e-5 && (d.half_spin_time() - 1.5 * PI).abs() < 1e-12);
     assert!((d.pulse_torque() - 86_602.54).abs() < 5e-3, "{}", d.pulse_torque());
     // Eq. 13.64: 120 deg is this body's largest (synchronous) deflection.
@@ -230,10 +313,18 @@ fn ex13_3_scenario_uses_the_design_numbers() {
     let s = Scenario::from_toml(builtin("ex13_3").unwrap()).unwrap();
     let edges: Vec<(f64, f64)> = s.schedule.iter().map(|c| (c.time, c.value)).collect();
     // Table 13.4: pulses on [0, T] and [T + t_1/2, 2 T + t_1/2], both of the design torque.
-    let expected = [(0.0, d.pulse_torque()), (0.01, 0.0), (0.01 + d.half_spin_time(), d.pulse_torque()), (0.02 + d.half_spin_time(), 0.0)];
+    let expected = [
+        (0.0, d.pulse_torque()),
+        (0.01, 0.0),
+        (0.01 + d.half_spin_time(), d.pulse_torque()),
+        (0.02 + d.half_spin_time(), 0.0),
+    ];
     assert_eq!(edges.len(), 4);
     for ((t, m), (te, me)) in edges.iter().zip(expected) {
-        assert!((t - te).abs() < 1e-12 && (m - me).abs() < 1e-9 * me.abs().max(1.0), "scenario ({t}, {m}) vs design ({te}, {me})");
+        assert!(
+            (t - te).abs() < 1e-12 && (m - me).abs() < 1e-9 * me.abs().max(1.0),
+            "scenario ({t}, {m}) vs design ({te}, {me})"
+        );
     }
 }
 
@@ -241,8 +332,16 @@ fn ex13_3_scenario_uses_the_design_numbers() {
 fn ex13_3_scenario_built_from_the_design_deflects_by_120_deg() {
     let d = SpinAxisManeuver::design(1500.0, 500.0, 1.0, 120f64.to_radians(), 0.01).unwrap();
     let (beta, residual) = simulate_spin_axis(&d);
-    assert!((beta.to_degrees() - 120.0).abs() < 0.01, "final beta_z {} deg", beta.to_degrees());
-    assert!(residual < 1e-9, "{:.2e} of the lateral rate is left after the second pulse", residual);
+    assert!(
+        (beta.to_degrees() - 120.0).abs() < 0.01,
+        "final beta_z {} deg",
+        beta.to_degrees()
+    );
+    assert!(
+        residual < 1e-9,
+        "{:.2e} of the lateral rate is left after the second pulse",
+        residual
+    );
     // Table 13.4's later second pulse (the ex13_3 scenario) leaves about |k| T of it.
     let tr = run(&Scenario::from_toml(builtin("ex13_3").unwrap()).unwrap()).unwrap();
     let chapter_residual = lateral_rate(&tr, tr.rows.len() - 1) / lateral_rate(&tr, 200);
@@ -267,21 +366,39 @@ fn ex13_3_initial_response_agrees_with_the_direct_simulation() {
         let predicted = 2.0 * (spin.nutation_angle().sin() * (spin.precession_rate() * tc / 2.0).sin().abs()).asin();
         worst = worst.max((beta[k] - predicted).abs());
     }
-    assert!(worst.to_degrees() < 0.005, "direct simulation and initial response differ by {} deg", worst.to_degrees());
+    assert!(
+        worst.to_degrees() < 0.005,
+        "direct simulation and initial response differ by {} deg",
+        worst.to_degrees()
+    );
 }
 
 #[test]
 fn other_deflections_and_an_oblate_body_are_designed_exactly() {
-    for (j_t, j_a, n, deflection_deg) in [(1500.0, 500.0, 1.0, 90.0), (1500.0, 500.0, 1.0, 30.0), (600.0, 900.0, 0.5, 30.0), (1000.0, 200.0, 2.0, 150.0)] {
+    for (j_t, j_a, n, deflection_deg) in [
+        (1500.0, 500.0, 1.0, 90.0),
+        (1500.0, 500.0, 1.0, 30.0),
+        (600.0, 900.0, 0.5, 30.0),
+        (1000.0, 200.0, 2.0, 150.0),
+    ] {
         let d = SpinAxisManeuver::design(j_t, j_a, n, f64::to_radians(deflection_deg), 0.01).unwrap();
         // Never less than half the deflection (a deflection is at most 2 beta).
         assert!(d.nutation_angle >= d.deflection / 2.0 - 1e-15);
         let (beta, residual) = simulate_spin_axis(&d);
-        assert!((beta.to_degrees() - deflection_deg).abs() < 0.01, "J ({j_t}, {j_a}), n {n}: wanted {deflection_deg} deg, got {} deg", beta.to_degrees());
+        assert!(
+            (beta.to_degrees() - deflection_deg).abs() < 0.01,
+            "J ({j_t}, {j_a}), n {n}: wanted {deflection_deg} deg, got {} deg",
+            beta.to_degrees()
+        );
         assert!(residual < 1e-9, "{residual:e} of the lateral rate left");
     }
     // An oblate body has no synchronous deflection (eq. 13.64 needs J_xx > 2 J_zz).
-    assert!(SpinAxisManeuver::design(600.0, 900.0, 0.5, 0.5, 0.01).unwrap().synchronous_deflection().is_none());
+    assert!(
+        SpinAxisManeuver::design(600.0, 900.0, 0.5, 0.5, 0.01)
+            .unwrap()
+            .synchronous_deflection()
+            .is_none()
+    );
 }
 
 #[test]
@@ -290,7 +407,10 @@ fn spin_axis_design_rejects_what_cannot_be_flown() {
         (SpinAxisManeuver::design(1500.0, 1500.0, 1.0, 1.0, 0.01), "J_xx = J_zz"),
         (SpinAxisManeuver::design(1500.0, 500.0, -1.0, 1.0, 0.01), "spin rate"),
         (SpinAxisManeuver::design(1500.0, 500.0, 1.0, PI, 0.01), "deflection"),
-        (SpinAxisManeuver::design(1500.0, 500.0, 1.0, 1.0, 5.0), "shorter than half"),
+        (
+            SpinAxisManeuver::design(1500.0, 500.0, 1.0, 1.0, 5.0),
+            "shorter than half",
+        ),
         (SpinAxisManeuver::design(f64::NAN, 500.0, 1.0, 1.0, 0.01), "J_xx"),
     ];
     for (result, needle) in cases {

@@ -80,7 +80,10 @@ fn the_catalog_holds_models_with_unique_names() {
     assert_eq!(names.len(), CATALOG.len(), "two models share a name");
     for e in CATALOG {
         let name = e.description.name;
-        assert!(name.chars().all(|c| c.is_ascii_alphanumeric()) && name.starts_with(|c: char| c.is_ascii_uppercase()), "{name} is not a C identifier in CamelCase");
+        assert!(
+            name.chars().all(|c| c.is_ascii_alphanumeric()) && name.starts_with(|c: char| c.is_ascii_uppercase()),
+            "{name} is not a C identifier in CamelCase"
+        );
         assert!(attitude::models::find(name).is_some());
     }
 }
@@ -89,19 +92,34 @@ fn the_catalog_holds_models_with_unique_names() {
 fn every_variable_is_declared_well() {
     for e in CATALOG {
         let d = e.description;
-        assert!(!d.description.is_empty() && !d.documentation.trim().is_empty(), "{}: a description and a documentation text", d.name);
+        assert!(
+            !d.description.is_empty() && !d.documentation.trim().is_empty(),
+            "{}: a description and a documentation text",
+            d.name
+        );
         let mut names = HashSet::new();
         for p in d.variables() {
             let v = p.variable;
             let at = format!("{}.{}", d.name, v.name);
             assert!(names.insert(v.name), "{at} is declared twice");
-            assert!(!v.name.is_empty() && v.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'), "{at}: an ASCII identifier");
+            assert!(
+                !v.name.is_empty() && v.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
+                "{at}: an ASCII identifier"
+            );
             assert!(!v.description.is_empty(), "{at} has no description");
-            assert!(v.unit == DIMENSIONLESS || base_unit(v.unit).is_some(), "{at} has the unknown unit {}", v.unit);
+            assert!(
+                v.unit == DIMENSIONLESS || base_unit(v.unit).is_some(),
+                "{at} has the unknown unit {}",
+                v.unit
+            );
             assert!(v.nominal.is_finite() && v.nominal > 0.0, "{at}: nominal {}", v.nominal);
             assert!(v.min <= v.max, "{at}: empty range");
             if p.group != VariableGroup::Output {
-                assert!(v.check_value(v.start).is_ok(), "{at}: the start value {} is not admissible", v.start);
+                assert!(
+                    v.check_value(v.start).is_ok(),
+                    "{at}: the start value {} is not admissible",
+                    v.start
+                );
             }
             if p.group == VariableGroup::State {
                 assert_eq!(v.ty, VariableType::Real, "{at}: states are Real");
@@ -114,7 +132,11 @@ fn every_variable_is_declared_well() {
             assert_eq!(d.index_of(p.group, p.index_in_group), p.index);
         }
         let x = &d.default_experiment;
-        assert!(x.start_time.is_finite() && x.stop_time > x.start_time && x.step_size > 0.0 && x.tolerance > 0.0, "{}", d.name);
+        assert!(
+            x.start_time.is_finite() && x.stop_time > x.start_time && x.step_size > 0.0 && x.tolerance > 0.0,
+            "{}",
+            d.name
+        );
     }
 }
 
@@ -126,12 +148,21 @@ fn the_default_experiment_runs_to_its_stop_time_with_no_settings() {
         assert_eq!(p.time(), x.start_time);
         let steps = ((x.stop_time - x.start_time) / x.step_size).round() as u64;
         for k in 1..=steps {
-            let t = if k == steps { x.stop_time } else { x.start_time + k as f64 * x.step_size };
-            p.advance_to(t).unwrap_or_else(|err| panic!("{}: the default experiment failed: {err}", e.description.name));
+            let t = if k == steps {
+                x.stop_time
+            } else {
+                x.start_time + k as f64 * x.step_size
+            };
+            p.advance_to(t)
+                .unwrap_or_else(|err| panic!("{}: the default experiment failed: {err}", e.description.name));
         }
         assert_eq!(p.time(), x.stop_time);
         let y = all_outputs(p.as_mut());
-        assert!(y.iter().all(|v| v.is_finite()), "{}: non-finite outputs {y:?}", e.description.name);
+        assert!(
+            y.iter().all(|v| v.is_finite()),
+            "{}: non-finite outputs {y:?}",
+            e.description.name
+        );
     }
 }
 
@@ -174,17 +205,30 @@ fn linearisation_points(e: &CatalogEntry) -> Vec<Box<dyn Plant>> {
     let mut later = plant(e);
     let x = later.description().default_experiment;
     later.set_inputs(&nudged_inputs(later.description(), 1)).unwrap();
-    later.advance_to(x.start_time + 0.37 * (x.stop_time - x.start_time)).unwrap();
+    later
+        .advance_to(x.start_time + 0.37 * (x.stop_time - x.start_time))
+        .unwrap();
     vec![at_start, later]
 }
 
 /// A central difference of `f` (writing a vector) in direction k of (x, u).
-fn central_difference(p: &mut dyn Plant, x: &[f64], u: &[f64], k: usize, h: f64, wrap: &[bool]) -> (Vec<f64>, Vec<f64>) {
+fn central_difference(
+    p: &mut dyn Plant,
+    x: &[f64],
+    u: &[f64],
+    k: usize,
+    h: f64,
+    wrap: &[bool],
+) -> (Vec<f64>, Vec<f64>) {
     let d = p.description();
     let nx = x.len();
     let mut eval = |sign: f64| {
         let (mut xs, mut us) = (x.to_vec(), u.to_vec());
-        if k < nx { xs[k] += sign * h } else { us[k - nx] += sign * h }
+        if k < nx {
+            xs[k] += sign * h
+        } else {
+            us[k - nx] += sign * h
+        }
         p.set_state(&xs).unwrap();
         p.set_inputs(&us).unwrap();
         let mut dx = vec![0.0; nx];
@@ -203,7 +247,11 @@ fn central_difference(p: &mut dyn Plant, x: &[f64], u: &[f64], k: usize, h: f64,
         .map(|((a, b), w)| {
             let diff = a - b;
             // An angle wrapped to (-pi, pi] may jump by 2 pi between the two sides.
-            let diff = if *w { diff - TAU * ((diff + PI) / TAU).floor() } else { diff };
+            let diff = if *w {
+                diff - TAU * ((diff + PI) / TAU).floor()
+            } else {
+                diff
+            };
             diff / (2.0 * h)
         })
         .collect();
@@ -236,11 +284,19 @@ fn dual_number_jacobians_equal_central_differences() {
                 if k >= x.len() && !real_inputs[k - x.len()] {
                     continue;
                 }
-                let (value, nominal) = if k < x.len() { (x[k], d.states[k].nominal) } else { (u[k - x.len()], d.inputs[k - x.len()].nominal) };
+                let (value, nominal) = if k < x.len() {
+                    (x[k], d.states[k].nominal)
+                } else {
+                    (u[k - x.len()], d.inputs[k - x.len()].nominal)
+                };
                 let h = 1e-6 * value.abs().max(nominal);
                 let (df, dy) = central_difference(p.as_mut(), &x, &u, k, h, &wrap);
                 for i in 0..x.len() {
-                    let exact = if k < x.len() { lin.a[(i, k)] } else { lin.b[(i, k - x.len())] };
+                    let exact = if k < x.len() {
+                        lin.a[(i, k)]
+                    } else {
+                        lin.b[(i, k - x.len())]
+                    };
                     let row = lin.a.row(i).amax().max(lin.b.row(i).amax());
                     assert!(
                         close(exact, df[i], row, f0[i].abs() + 1.0, h),
@@ -248,7 +304,11 @@ fn dual_number_jacobians_equal_central_differences() {
                         d.name,
                         p.time(),
                         d.states[i].name,
-                        if k < x.len() { d.states[k].name } else { d.inputs[k - x.len()].name },
+                        if k < x.len() {
+                            d.states[k].name
+                        } else {
+                            d.inputs[k - x.len()].name
+                        },
                         df[i]
                     );
                 }
@@ -256,7 +316,11 @@ fn dual_number_jacobians_equal_central_differences() {
                     if d.outputs[i].ty != VariableType::Real {
                         continue;
                     }
-                    let exact = if k < x.len() { lin.c[(i, k)] } else { lin.d[(i, k - x.len())] };
+                    let exact = if k < x.len() {
+                        lin.c[(i, k)]
+                    } else {
+                        lin.d[(i, k - x.len())]
+                    };
                     let row = lin.c.row(i).amax().max(lin.d.row(i).amax());
                     assert!(
                         close(exact, dy[i], row, y0[i].abs() + 1.0, h),
@@ -264,7 +328,11 @@ fn dual_number_jacobians_equal_central_differences() {
                         d.name,
                         p.time(),
                         d.outputs[i].name,
-                        if k < x.len() { d.states[k].name } else { d.inputs[k - x.len()].name },
+                        if k < x.len() {
+                            d.states[k].name
+                        } else {
+                            d.inputs[k - x.len()].name
+                        },
                         dy[i]
                     );
                 }
@@ -288,7 +356,11 @@ fn a_directional_derivative_is_the_jacobian_times_the_seed() {
             let expect_dx = &lin.a * &sxv + &lin.b * &suv;
             let expect_dy = &lin.c * &sxv + &lin.d * &suv;
             for (got, want) in ddx.iter().zip(expect_dx.iter()).chain(dy.iter().zip(expect_dy.iter())) {
-                assert!((got - want).abs() <= 1e-12 * (1.0 + want.abs()), "{}: {got} vs {want}", d.name);
+                assert!(
+                    (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                    "{}: {got} vs {want}",
+                    d.name
+                );
             }
         }
     }
@@ -313,7 +385,12 @@ fn a_snapshot_continues_bit_for_bit_in_a_new_plant() {
                 p.set_inputs(&nudged_inputs(d, k)).unwrap();
                 p.step(h).unwrap();
             }
-            assert_eq!(bits(&all_outputs(a.as_mut())), bits(&all_outputs(b.as_mut())), "{} after step {k}", d.name);
+            assert_eq!(
+                bits(&all_outputs(a.as_mut())),
+                bits(&all_outputs(b.as_mut())),
+                "{} after step {k}",
+                d.name
+            );
         }
         // A snapshot of another model is refused and changes nothing.
         for other in CATALOG.iter().filter(|o| o.description.name != d.name) {
@@ -353,7 +430,11 @@ fn refused_values_leave_the_plant_unchanged() {
         let refused = |p: &mut Box<dyn Plant>, what: &str, r: Result<(), PlantError>| {
             let err = r.err().unwrap_or_else(|| panic!("{}: {what} was accepted", d.name));
             let sentence = err.to_string();
-            assert!(!sentence.is_empty() && sentence.len() < 200, "{}: {what}: {sentence}", d.name);
+            assert!(
+                !sentence.is_empty() && sentence.len() < 200,
+                "{}: {what}: {sentence}",
+                d.name
+            );
             assert_eq!(p.snapshot(), before, "{}: {what} changed the plant", d.name);
         };
         for h in [0.0, -1.0, f64::NAN, f64::INFINITY] {
@@ -399,11 +480,16 @@ fn every_builtin_scenario_loads_and_starts() {
         let stop = s.stop_time.min(10.0 * s.output_interval);
         s.set_stop_time(stop).unwrap();
         let t = attitude::scenario::run(&s).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert!(t.rows.iter().flatten().all(|v| v.is_finite()), "{name}: non-finite values");
+        assert!(
+            t.rows.iter().flatten().all(|v| v.is_finite()),
+            "{name}: non-finite values"
+        );
     }
     // Every model is used by at least one scenario.
     for e in CATALOG {
-        let used = attitude::scenario::BUILTIN.iter().any(|(n, _)| attitude::scenario::Scenario::load(n).unwrap().model.description.name == e.description.name);
+        let used = attitude::scenario::BUILTIN
+            .iter()
+            .any(|(n, _)| attitude::scenario::Scenario::load(n).unwrap().model.description.name == e.description.name);
         assert!(used, "{} has no built-in scenario", e.description.name);
     }
 }

@@ -52,20 +52,38 @@ fn dissipation_never_adds_energy_and_leaves_the_angular_momentum() {
 fn each_scenario_ends_as_the_chapter_says() {
     for name in STABLE {
         let n = col(&run(&scenario(name)).unwrap(), "nutation_angle");
-        assert!(*n.last().unwrap() < 0.1 * n[0], "{name}: the nutation goes from {} to {} deg", n[0].to_degrees(), n.last().unwrap().to_degrees());
+        assert!(
+            *n.last().unwrap() < 0.1 * n[0],
+            "{name}: the nutation goes from {} to {} deg",
+            n[0].to_degrees(),
+            n.last().unwrap().to_degrees()
+        );
     }
     for name in UNSTABLE {
         let n = col(&run(&scenario(name)).unwrap(), "nutation_angle");
-        assert!(*n.last().unwrap() > 2.0 * n[0], "{name}: the nutation goes from {} to {} deg", n[0].to_degrees(), n.last().unwrap().to_degrees());
+        assert!(
+            *n.last().unwrap() > 2.0 * n[0],
+            "{name}: the nutation goes from {} to {} deg",
+            n[0].to_degrees(),
+            n.last().unwrap().to_degrees()
+        );
     }
     // Explorer 1 ends in a flat spin about a transverse (major) axis: 90 deg, and the
     // energy of a spin about it, |H|^2 / (2 (J_xx + Jd_p)) (the sphere turns along).
     let s = scenario("explorer1");
     let tr = run(&s).unwrap();
     let (n, t_rot, h) = (col(&tr, "nutation_angle"), col(&tr, "T_rot"), col(&tr, "H_norm"));
-    assert!((n.last().unwrap().to_degrees() - 90.0).abs() < 0.2, "final nutation {} deg", n.last().unwrap().to_degrees());
+    assert!(
+        (n.last().unwrap().to_degrees() - 90.0).abs() < 0.2,
+        "final nutation {} deg",
+        n.last().unwrap().to_degrees()
+    );
     let flat = h[0] * h[0] / (2.0 * (parameter(&s, "J_xx") + parameter(&s, "Jd_p")));
-    assert!((t_rot.last().unwrap() - flat).abs() < 1e-4 * flat, "T ends at {} J, a flat spin has {flat} J", t_rot.last().unwrap());
+    assert!(
+        (t_rot.last().unwrap() - flat).abs() < 1e-4 * flat,
+        "T ends at {} J, a flat spin has {flat} J",
+        t_rot.last().unwrap()
+    );
     // It started as a spin about the minor axis with the energy of that spin.
     let spin = h[0] * h[0] / (2.0 * (parameter(&s, "Jp_zz") + parameter(&s, "Jd_p")));
     assert!(t_rot[0] > 0.99 * spin && t_rot[0] > 2.0 * flat);
@@ -77,7 +95,8 @@ fn rates(p: &mut dyn Plant) -> (Vec<f64>, Vec<f64>) {
     let mut dx = vec![0.0; d.states.len()];
     p.derivatives(&mut dx).unwrap();
     let (mut ddx, mut dy) = (vec![0.0; d.states.len()], vec![0.0; d.outputs.len()]);
-    p.directional_derivative(&dx, &vec![0.0; d.inputs.len()], &mut ddx, &mut dy).unwrap();
+    p.directional_derivative(&dx, &vec![0.0; d.inputs.len()], &mut ddx, &mut dy)
+        .unwrap();
     (dx, dy)
 }
 
@@ -103,12 +122,26 @@ fn the_energy_falls_exactly_by_the_dissipated_power_less_the_motor_power() {
             let (_, dy) = rates(p.as_mut());
             let mut y = vec![0.0; p.description().outputs.len()];
             p.outputs(&mut y);
-            let motor = 1.1 * if parameter(&s, "Jr_zz") > 0.0 { p.state()[state::Omega_r] } else { 0.0 };
+            let motor = 1.1
+                * if parameter(&s, "Jr_zz") > 0.0 {
+                    p.state()[state::Omega_r]
+                } else {
+                    0.0
+                };
             let expected = -(y[output::P_damper_p] + y[output::P_damper_r] + y[output::P_bearing]) + motor;
             let scale = y[output::P_damper_p] + y[output::P_damper_r] + y[output::P_bearing] + motor.abs();
-            assert!((dy[output::T_rot] - expected).abs() < 1e-12 * scale.max(1e-3), "{name} t {t}: dT/dt {} vs {expected}", dy[output::T_rot]);
+            assert!(
+                (dy[output::T_rot] - expected).abs() < 1e-12 * scale.max(1e-3),
+                "{name} t {t}: dT/dt {} vs {expected}",
+                dy[output::T_rot]
+            );
             for c in [output::H_ref_x, output::H_ref_y, output::H_ref_z, output::H_norm] {
-                assert!(dy[c].abs() < 1e-12 * y[output::H_norm], "{name} t {t}: d{}/dt = {}", p.description().outputs[c].name, dy[c]);
+                assert!(
+                    dy[c].abs() < 1e-12 * y[output::H_norm],
+                    "{name} t {t}: d{}/dt = {}",
+                    p.description().outputs[c].name,
+                    dy[c]
+                );
             }
         }
     }
@@ -120,7 +153,13 @@ fn bearing_friction_and_motor_relax_the_relative_spin_exponentially() {
     // J_r d(omega_p + Omega_r)/dt = M - c_b Omega_r, so Omega_r relaxes to M / c_b at the
     // rate c_b (1/J_p + 1/J_r) while the axial momentum stays.
     let mut s = scenario("dualspin_prolate_rotor_platform_damped");
-    for (n, v) in [("Jd_p", 0.0), ("cd_p", 0.0), ("c_b", 2.0), ("M_motor", 4.0), ("omega_z", 0.1)] {
+    for (n, v) in [
+        ("Jd_p", 0.0),
+        ("cd_p", 0.0),
+        ("c_b", 2.0),
+        ("M_motor", 4.0),
+        ("omega_z", 0.1),
+    ] {
         s.set(n, v).unwrap();
     }
     s.disturbance.iter_mut().for_each(|v| *v = 0.0);
@@ -132,8 +171,16 @@ fn bearing_friction_and_motor_relax_the_relative_spin_exponentially() {
         p.advance_to(t).unwrap();
         let spin = 2.0 + (spin0 - 2.0) * (-rate * t).exp();
         let omega_p = (h_a - j_r * spin) / (j_p + j_r);
-        assert!((p.state()[state::Omega_r] - spin).abs() < 1e-9, "t {t}: Omega_r {} vs {spin}", p.state()[state::Omega_r]);
-        assert!((p.state()[state::omega_z] - omega_p).abs() < 1e-9, "t {t}: omega_p {} vs {omega_p}", p.state()[state::omega_z]);
+        assert!(
+            (p.state()[state::Omega_r] - spin).abs() < 1e-9,
+            "t {t}: Omega_r {} vs {spin}",
+            p.state()[state::Omega_r]
+        );
+        assert!(
+            (p.state()[state::omega_z] - omega_p).abs() < 1e-9,
+            "t {t}: omega_p {} vs {omega_p}",
+            p.state()[state::omega_z]
+        );
     }
 }
 
@@ -146,19 +193,33 @@ fn with_no_rotor_and_a_free_sphere_the_body_is_rigid_spacecraft() {
     s.method = Method::Rk4 { max_step: 1e-3 };
     let x0 = s.initial_state();
     let mut rigid = attitude::models::create_plant("RigidSpacecraft").unwrap().unwrap();
-    for (n, v) in [("J_xx", 1000.0), ("J_yy", 1000.0), ("J_zz", 400.0), ("J_xy", 0.0), ("J_xz", 0.0), ("J_yz", 0.0)] {
+    for (n, v) in [
+        ("J_xx", 1000.0),
+        ("J_yy", 1000.0),
+        ("J_zz", 400.0),
+        ("J_xy", 0.0),
+        ("J_xz", 0.0),
+        ("J_yz", 0.0),
+    ] {
         rigid.set_by_name(n, v).unwrap();
     }
     rigid.apply_parameters().unwrap();
     rigid.set_method(s.method).unwrap();
-    rigid.set_state(&[x0[0], x0[1], x0[2], x0[4], x0[5], x0[6], x0[7]]).unwrap();
+    rigid
+        .set_state(&[x0[0], x0[1], x0[2], x0[4], x0[5], x0[6], x0[7]])
+        .unwrap();
     let mut p = initial_plant(&s).unwrap();
     for k in 1..=60 {
         let t = k as f64;
         p.advance_to(t).unwrap();
         rigid.advance_to(t).unwrap();
         for (i, j) in [(0, 0), (1, 1), (2, 2), (4, 3), (5, 4), (6, 5), (7, 6)] {
-            assert!((p.state()[i] - rigid.state()[j]).abs() < 1e-12, "t {t}: state {i} {} vs {}", p.state()[i], rigid.state()[j]);
+            assert!(
+                (p.state()[i] - rigid.state()[j]).abs() < 1e-12,
+                "t {t}: state {i} {} vs {}",
+                p.state()[i],
+                rigid.state()[j]
+            );
         }
     }
 }
@@ -171,7 +232,11 @@ fn dual_spin(s: &Scenario, x: &[f64]) -> DualSpin {
         j_p: parameter(s, "Jp_zz") + parameter(s, "Jd_p"),
         j_r: parameter(s, "Jr_zz") + parameter(s, "Jd_r"),
         omega_p: x[state::omega_z],
-        omega_r: if parameter(s, "Jr_zz") > 0.0 { x[state::Omega_r] } else { 0.0 },
+        omega_r: if parameter(s, "Jr_zz") > 0.0 {
+            x[state::Omega_r]
+        } else {
+            0.0
+        },
     }
 }
 
@@ -193,7 +258,10 @@ fn prediction(s: &Scenario, t0: f64, t1: f64) -> (f64, f64, f64, f64) {
     let simulated = (theta[k1] / theta[k0]).ln() / (t[k1] - t[k0]);
     // At the window's middle: d(ln theta)/dt = (d theta/dt) / theta.
     let km = window[window.len() / 2];
-    let x: Vec<f64> = tr.column_index("omega_x").map(|i| tr.rows[km][i..i + 14].to_vec()).unwrap();
+    let x: Vec<f64> = tr
+        .column_index("omega_x")
+        .map(|i| tr.rows[km][i..i + 14].to_vec())
+        .unwrap();
     let h = col(&tr, "H_norm")[km];
     let predicted = dual_spin(&s, &x).nutation_angle_rate(h, theta[km], -p_p, -p_r) / theta[km];
     (-p_p, -p_r, predicted, simulated)
@@ -207,13 +275,24 @@ fn the_energy_sink_criterion_predicts_every_scenario() {
         let x = s.initial_state();
         let craft = dual_spin(&s, &x);
         let stable = STABLE.contains(name);
-        assert_eq!(craft.nutation_decays(t_dot_p, t_dot_r), stable, "{name}: Tdot_p {t_dot_p:e}, Tdot_r {t_dot_r:e}");
+        assert_eq!(
+            craft.nutation_decays(t_dot_p, t_dot_r),
+            stable,
+            "{name}: Tdot_p {t_dot_p:e}, Tdot_r {t_dot_r:e}"
+        );
         // Eq. 13.86 assumes a platform spinning slowly under a rotor; Explorer 1 has none.
         if parameter(&s, "Jr_zz") > 0.0 {
-            assert_eq!(chapter_criterion(craft.j_t, craft.j_r, t_dot_p, t_dot_r), stable, "{name}: eq. 13.86");
+            assert_eq!(
+                chapter_criterion(craft.j_t, craft.j_r, t_dot_p, t_dot_r),
+                stable,
+                "{name}: eq. 13.86"
+            );
         }
         // The rate itself, within the energy-sink approximation (a small damper).
-        assert!((predicted - simulated).abs() < 0.05 * simulated.abs(), "{name}: d ln(theta)/dt {predicted:e} predicted, {simulated:e} simulated");
+        assert!(
+            (predicted - simulated).abs() < 0.05 * simulated.abs(),
+            "{name}: d ln(theta)/dt {predicted:e} predicted, {simulated:e} simulated"
+        );
     }
 }
 
@@ -226,16 +305,35 @@ fn the_linear_nutation_mode_grows_or_decays_as_the_runs_do() {
         let s = scenario(name);
         let mut p = attitude::scenario::equilibrium_plant(&s).unwrap();
         // Explorer 1's attitude turns with its spin, so only its rates are an equilibrium.
-        let rates = ["omega_x", "omega_y", "omega_z", "Omega_r", "omega_dp_x", "omega_dp_y", "omega_dp_z", "omega_dr_x", "omega_dr_y", "omega_dr_z"];
+        let rates = [
+            "omega_x",
+            "omega_y",
+            "omega_z",
+            "Omega_r",
+            "omega_dp_x",
+            "omega_dp_y",
+            "omega_dp_z",
+            "omega_dr_x",
+            "omega_dr_y",
+            "omega_dr_z",
+        ];
         let states = attitude::modes::state_indices(p.as_ref(), &rates).unwrap();
         let analysis = attitude::modes::analyse(p.as_mut(), Some(&states)).unwrap();
         let nutation: Vec<_> = analysis.modes.iter().filter(|m| m.name == Some("nutation")).collect();
         assert_eq!(nutation.len(), 1, "{name}: modes {:?}", analysis.modes);
         let craft = dual_spin(&s, &s.equilibrium_state);
         let lambda_p = craft.platform_nutation_frequency().abs();
-        assert!((nutation[0].im - lambda_p).abs() < 0.05 * lambda_p, "{name}: nutation at {} rad/s, |lambda_p| = {lambda_p}", nutation[0].im);
+        assert!(
+            (nutation[0].im - lambda_p).abs() < 0.05 * lambda_p,
+            "{name}: nutation at {} rad/s, |lambda_p| = {lambda_p}",
+            nutation[0].im
+        );
         let (_, _, _, simulated) = prediction(&s, 10.0, 40.0);
-        assert!((nutation[0].re - simulated).abs() < 0.02 * simulated.abs(), "{name}: Re {} vs the run's {simulated:e}", nutation[0].re);
+        assert!(
+            (nutation[0].re - simulated).abs() < 0.02 * simulated.abs(),
+            "{name}: Re {} vs the run's {simulated:e}",
+            nutation[0].re
+        );
         assert_eq!(nutation[0].re < 0.0, STABLE.contains(name), "{name}");
     }
 }
@@ -253,8 +351,16 @@ fn a_prolate_rotor_needs_the_platform_to_dissipate_fast_enough() {
         let (t_dot_p, t_dot_r, _, simulated) = prediction(&s, 10.0, 60.0);
         let craft = dual_spin(&s, &s.initial_state());
         let stable = chapter_criterion(craft.j_t, craft.j_r, t_dot_p, t_dot_r);
-        assert_eq!(stable, craft.nutation_decays(t_dot_p, t_dot_r), "cd_r {cd_r}: the two criteria disagree");
-        assert_eq!(stable, simulated < 0.0, "cd_r {cd_r}: criterion {stable}, simulated d ln(theta)/dt {simulated:e}");
+        assert_eq!(
+            stable,
+            craft.nutation_decays(t_dot_p, t_dot_r),
+            "cd_r {cd_r}: the two criteria disagree"
+        );
+        assert_eq!(
+            stable,
+            simulated < 0.0,
+            "cd_r {cd_r}: criterion {stable}, simulated d ln(theta)/dt {simulated:e}"
+        );
         if stable { decided.0 = true } else { decided.1 = true }
     }
     assert!(decided.0 && decided.1, "the sweep does not cross the threshold");
@@ -270,10 +376,26 @@ fn absolute_rhs(c: &[f64; 9], m: f64, x: &[f64], dx: &mut [f64]) {
     let (wdp, wdr) = (Vector3::new(x[8], x[9], x[10]), Vector3::new(x[11], x[12], x[13]));
     let spin = x[3] - x[2];
     let torque_p = if jdp > 0.0 { (wdp - w) * cdp } else { Vector3::zeros() };
-    let torque_r = if jdr > 0.0 { (wdr - omega_rotor) * cdr } else { Vector3::zeros() };
-    let dwdp = if jdp > 0.0 { -w.cross(&wdp) - torque_p / jdp } else { Vector3::zeros() };
-    let dwdr = if jdr > 0.0 { -w.cross(&wdr) - torque_r / jdr } else { Vector3::zeros() };
-    let d_omega_r = if jr > 0.0 { (m - cb * spin + torque_r.z) / jr } else { 0.0 };
+    let torque_r = if jdr > 0.0 {
+        (wdr - omega_rotor) * cdr
+    } else {
+        Vector3::zeros()
+    };
+    let dwdp = if jdp > 0.0 {
+        -w.cross(&wdp) - torque_p / jdp
+    } else {
+        Vector3::zeros()
+    };
+    let dwdr = if jdr > 0.0 {
+        -w.cross(&wdr) - torque_r / jdr
+    } else {
+        Vector3::zeros()
+    };
+    let d_omega_r = if jr > 0.0 {
+        (m - cb * spin + torque_r.z) / jr
+    } else {
+        0.0
+    };
     let h = Vector3::new(jxx * x[0], jyy * x[1], jp * x[2] + jr * x[3]) + wdp * jdp + wdr * jdr;
     // d/dt (J_t w_xy + (J_p w_z + J_r omega_R) k + spheres) = -w x H.
     let rhs = -w.cross(&h) - dwdp * jdp - dwdr * jdr;
@@ -305,8 +427,17 @@ fn every_scenario_ends_where_another_formulation_ends() {
             y0[8 + i] = x[i] + x[8 + i];
             y0[11 + i] = x[i] + x[11 + i] + if i == 2 { spin } else { 0.0 };
         }
-        let (y, estimate) = extrapolated_piecewise(|_, _, y, dy| absolute_rhs(&c, 0.0, y, dy), y0, &[0.0, s.stop_time], 0.02, 8);
-        assert!(estimate < 1e-13, "{name}: the reference's own error estimate is {estimate:e}");
+        let (y, estimate) = extrapolated_piecewise(
+            |_, _, y, dy| absolute_rhs(&c, 0.0, y, dy),
+            y0,
+            &[0.0, s.stop_time],
+            0.02,
+            8,
+        );
+        assert!(
+            estimate < 1e-13,
+            "{name}: the reference's own error estimate is {estimate:e}"
+        );
         let mut coarse = s.clone();
         coarse.set_output_interval(s.stop_time / 20.0).unwrap();
         let tr = run(&coarse).unwrap();
@@ -319,13 +450,32 @@ fn every_scenario_ends_where_another_formulation_ends() {
         want[4..8].copy_from_slice(&y[4..8]);
         for i in 0..3 {
             want[8 + i] = if c[5] > 0.0 { y[8 + i] - y[i] } else { got[8 + i] };
-            want[11 + i] = if c[7] > 0.0 { y[11 + i] - y[i] - if i == 2 { y[3] - y[2] } else { 0.0 } } else { got[11 + i] };
+            want[11 + i] = if c[7] > 0.0 {
+                y[11 + i] - y[i] - if i == 2 { y[3] - y[2] } else { 0.0 }
+            } else {
+                got[11 + i]
+            };
         }
         for (what, range) in [("omega", 0..3), ("Omega_r", 3..4), ("q", 4..8), ("dampers", 8..14)] {
             // Rates against all the rates (a decayed nutation leaves omega small beside the spin).
-            let scale = if what == "q" { 1.0 } else { want[..4].iter().chain(&want[8..]).map(|v| v * v).sum::<f64>().sqrt() };
-            let err = got[range.clone()].iter().zip(&want[range.clone()]).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt() / scale;
-            assert!(err < 1e-8, "{name}: {what} ends {:?}, the reference {:?} (relative error {err:e})", &got[range.clone()], &want[range]);
+            let scale = if what == "q" {
+                1.0
+            } else {
+                want[..4].iter().chain(&want[8..]).map(|v| v * v).sum::<f64>().sqrt()
+            };
+            let err = got[range.clone()]
+                .iter()
+                .zip(&want[range.clone()])
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt()
+                / scale;
+            assert!(
+                err < 1e-8,
+                "{name}: {what} ends {:?}, the reference {:?} (relative error {err:e})",
+                &got[range.clone()],
+                &want[range]
+            );
         }
     }
 }

@@ -14,7 +14,11 @@ fn jacobi_functions_satisfy_their_identities_and_derivatives() {
             assert!((sn * sn + cn * cn - 1.0).abs() < 1e-14);
             // dn = cos(phi0)/cos(phi1 - phi0) carries a few ulps of rounding.
 
-            assert!((dn * dn + m * sn * sn - 1.0).abs() < 1e-13, "m {m} u {u}: {:e}", dn * dn + m * sn * sn - 1.0);
+            assert!(
+                (dn * dn + m * sn * sn - 1.0).abs() < 1e-13,
+                "m {m} u {u}: {:e}",
+                dn * dn + m * sn * sn - 1.0
+            );
             // d sn/du = cn dn, by a central difference.
             let h = 1e-5;
             let d = (jacobi_sn_cn_dn(u + h, m).0 - jacobi_sn_cn_dn(u - h, m).0) / (2.0 * h);
@@ -34,7 +38,10 @@ fn limits_and_inverse_relation() {
         // sn(F(phi | m) | m) = sin(phi) for phi anywhere, including past pi/2.
         for &phi in &[-2.5, -0.3, 0.9, 1.9, 4.0] {
             let (sn, cn, _) = jacobi_sn_cn_dn(incomplete_f(phi, m), m);
-            assert!((sn - f64::sin(phi)).abs() < 1e-13 && (cn - f64::cos(phi)).abs() < 1e-13, "phi {phi} m {m}");
+            assert!(
+                (sn - f64::sin(phi)).abs() < 1e-13 && (cn - f64::cos(phi)).abs() < 1e-13,
+                "phi {phi} m {m}"
+            );
         }
     }
     // A published value: K(0.5) = 1.8540746773013719.

@@ -35,13 +35,21 @@ mod misbehaving {
     impl Model for Misbehaving {
         type Data = f64;
         fn data(&self, p: &Parameters) -> Result<f64, ParameterError> {
-            if p.k > 0.0 { Ok(p.k) } else { Err(ParameterError(format!("k must be positive but is {}", p.k))) }
+            if p.k > 0.0 {
+                Ok(p.k)
+            } else {
+                Err(ParameterError(format!("k must be positive but is {}", p.k)))
+            }
         }
         fn derivatives<S: Scalar>(&self, k: &f64, _t: S, x: &[S], u: &[S], dx: &mut [S]) {
             if u[input::u] > c(1.0) {
                 panic!("the input is above 1");
             }
-            dx[state::x] = if u[input::u] < c(-1.0) { c(f64::NAN) } else { -c::<S>(*k) * x[state::x] + u[input::u] };
+            dx[state::x] = if u[input::u] < c(-1.0) {
+                c(f64::NAN)
+            } else {
+                -c::<S>(*k) * x[state::x] + u[input::u]
+            };
         }
         fn outputs<S: Scalar>(&self, _k: &f64, _t: S, x: &[S], _u: &[S], y: &mut [S]) {
             y[output::y] = x[state::x] * c(2.0);
@@ -75,13 +83,25 @@ fn bad_values_and_steps_are_refused_without_effect() {
     let mut p = create_plant("RigidSpacecraft").unwrap().unwrap();
     p.step(0.5).unwrap();
     let (t, x) = (p.time(), p.state().to_vec());
-    assert!(matches!(p.set_input(0, f64::NAN), Err(PlantError::NonFiniteValue { .. })));
-    assert!(matches!(p.set_inputs(&[1.0, f64::INFINITY, 0.0]), Err(PlantError::NonFiniteValue { .. })));
+    assert!(matches!(
+        p.set_input(0, f64::NAN),
+        Err(PlantError::NonFiniteValue { .. })
+    ));
+    assert!(matches!(
+        p.set_inputs(&[1.0, f64::INFINITY, 0.0]),
+        Err(PlantError::NonFiniteValue { .. })
+    ));
     assert!(matches!(p.set_inputs(&[1.0]), Err(PlantError::WrongLength { .. })));
     assert!(matches!(p.set_state(&[0.0; 7]), Err(PlantError::InvalidState(_))));
     assert!(matches!(p.set_input(9, 1.0), Err(PlantError::IndexOutOfRange { .. })));
-    assert!(matches!(p.set_by_name("T_rot", 1.0), Err(PlantError::NotSettable { .. })));
-    assert!(matches!(p.set_by_name("nope", 1.0), Err(PlantError::UnknownVariable { .. })));
+    assert!(matches!(
+        p.set_by_name("T_rot", 1.0),
+        Err(PlantError::NotSettable { .. })
+    ));
+    assert!(matches!(
+        p.set_by_name("nope", 1.0),
+        Err(PlantError::UnknownVariable { .. })
+    ));
     for h in [0.0, -0.1, f64::NAN, f64::INFINITY] {
         assert!(p.step(h).is_err(), "step {h} accepted");
     }
@@ -115,7 +135,10 @@ fn a_panicking_model_is_an_error_and_the_plant_is_unchanged() {
     let (t, x) = (p.time(), p.state().to_vec());
     p.set_input(0, 2.0).unwrap();
     let err = p.step(0.1).unwrap_err();
-    assert!(matches!(&err, PlantError::ModelPanicked { message, .. } if message.contains("above 1")), "{err}");
+    assert!(
+        matches!(&err, PlantError::ModelPanicked { message, .. } if message.contains("above 1")),
+        "{err}"
+    );
     assert_unchanged(&p, t, &x);
     p.set_input(0, -2.0).unwrap();
     assert!(p.step(0.1).is_err());
@@ -201,7 +224,9 @@ fn dual_number_jacobian_equals_finite_differences_and_eq_13_46() {
     assert!((&exact - &fd).abs().max() < 1e-8, "{exact}\n{fd}");
     // Torque-free pure spin n about z of a principal body: the omega_x, omega_y block
     // is [[0, -k1], [k2, 0]] with k1 = n (Jzz - Jyy)/Jxx, k2 = n (Jzz - Jxx)/Jyy (eq. 13.46).
-    let data = model.data(&Parameters::from_values(&[4000.0, 7500.0, 8500.0, 0.0, 0.0, 0.0])).unwrap();
+    let data = model
+        .data(&Parameters::from_values(&[4000.0, 7500.0, 8500.0, 0.0, 0.0, 0.0]))
+        .unwrap();
     let n = 0.5;
     let lin = linearize(&model, &data, 0.0, &[0.0, 0.0, n, 0.0, 0.0, 0.0, 1.0], &[0.0; 3]);
     let (k1, k2) = (n * (8500.0 - 7500.0) / 4000.0, n * (8500.0 - 4000.0) / 7500.0);
@@ -210,7 +235,12 @@ fn dual_number_jacobian_equals_finite_differences_and_eq_13_46() {
     // Torque enters as J^-1: d(omega_dot_x)/dM_x = 1/Jxx.
     assert!((lin.b[(0, 0)] - 1.0 / 4000.0).abs() < 1e-18);
     // Outputs too: d T_rot / d omega_z = Jzz omega_z.
-    let t_rot = model.description().outputs.iter().position(|v| v.name == "T_rot").unwrap();
+    let t_rot = model
+        .description()
+        .outputs
+        .iter()
+        .position(|v| v.name == "T_rot")
+        .unwrap();
     assert!((lin.c[(t_rot, 2)] - 8500.0 * n).abs() < 1e-9);
 }
 

@@ -6,7 +6,9 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use attitude::environment::atmosphere::{GEOPOTENTIAL_EARTH_RADIUS, HEAT_CAPACITY_RATIO, STANDARD_GRAVITY};
-use attitude::environment::{EARTH_ROTATION_RATE, ZonalGravity, geopotential_altitude, gravity, mach_number, standard_atmosphere};
+use attitude::environment::{
+    EARTH_ROTATION_RATE, ZonalGravity, geopotential_altitude, gravity, mach_number, standard_atmosphere,
+};
 use num_dual::Dual64;
 
 /// Checks `value` against a table entry `printed` as the table prints it ("1.0066e0",
@@ -19,7 +21,10 @@ fn assert_printed(what: &str, value: f64, printed: &str) {
     let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
     let half_unit = 0.5 * 10f64.powi(exponent - decimals);
     let table: f64 = printed.parse().unwrap();
-    assert!((value - table).abs() <= half_unit * (1.0 + 1e-9), "{what}: {value} does not round to the table's {printed}");
+    assert!(
+        (value - table).abs() <= half_unit * (1.0 + 1e-9),
+        "{what}: {value} does not round to the table's {printed}"
+    );
 }
 
 /// U.S. Standard Atmosphere 1976, NOAA-S/T 76-1562, Table I (geometric altitude, SI):
@@ -43,7 +48,10 @@ const TABLE_I: [(f64, &str, &str, &str, &str, &str); 10] = [
 /// 84.852 km').
 fn layer_boundaries() -> Vec<f64> {
     let r0 = GEOPOTENTIAL_EARTH_RADIUS;
-    [11_000.0, 20_000.0, 32_000.0, 47_000.0, 51_000.0, 71_000.0, 84_852.0].iter().map(|h| r0 * h / (r0 - h)).collect()
+    [11_000.0, 20_000.0, 32_000.0, 47_000.0, 51_000.0, 71_000.0, 84_852.0]
+        .iter()
+        .map(|h| r0 * h / (r0 - h))
+        .collect()
 }
 
 #[test]
@@ -67,12 +75,26 @@ fn us76_is_an_ideal_gas_with_the_molar_mass_of_table_8() {
     // P = rho R* T / M: M = M0 below 80 km, M / M0 = 0.999786 at 84 km and 0.999579 at
     // 86 km (Table 8); a^2 = gamma P / rho everywhere (a uses T_M = T M0 / M).
     let r_air = 8314.32 / 28.9644;
-    for (z, ratio) in [(0.0f64, 1.0), (30_000.0, 1.0), (79_000.0, 1.0), (80_000.0, 1.0), (84_000.0, 0.999786), (86_000.0, 0.999579), (120_000.0, 0.999579)] {
+    for (z, ratio) in [
+        (0.0f64, 1.0),
+        (30_000.0, 1.0),
+        (79_000.0, 1.0),
+        (80_000.0, 1.0),
+        (84_000.0, 0.999786),
+        (86_000.0, 0.999579),
+        (120_000.0, 0.999579),
+    ] {
         let s = standard_atmosphere(z);
         let m_over_m0 = r_air * s.density * s.temperature / s.pressure;
-        assert!((m_over_m0 - ratio).abs() < 1e-12, "M/M0 at {z} m is {m_over_m0}, Table 8 says {ratio}");
+        assert!(
+            (m_over_m0 - ratio).abs() < 1e-12,
+            "M/M0 at {z} m is {m_over_m0}, Table 8 says {ratio}"
+        );
         let a2 = HEAT_CAPACITY_RATIO * s.pressure / s.density;
-        assert!((s.speed_of_sound * s.speed_of_sound / a2 - 1.0).abs() < 1e-12, "a^2 != gamma P / rho at {z} m");
+        assert!(
+            (s.speed_of_sound * s.speed_of_sound / a2 - 1.0).abs() < 1e-12,
+            "a^2 != gamma P / rho at {z} m"
+        );
     }
 }
 
@@ -94,24 +116,46 @@ fn us76_pressure_obeys_hydrostatics_with_gravity_falling_with_altitude() {
         let n = 64;
         let h = (z2 - z1) / n as f64;
         let f = |z: f64| standard_atmosphere(z).density * g(z);
-        let simpson: f64 = (0..=n).map(|i| f(z1 + i as f64 * h) * if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 }).sum::<f64>() * h / 3.0;
+        let simpson: f64 = (0..=n)
+            .map(|i| {
+                f(z1 + i as f64 * h)
+                    * if i == 0 || i == n {
+                        1.0
+                    } else if i % 2 == 1 {
+                        4.0
+                    } else {
+                        2.0
+                    }
+            })
+            .sum::<f64>()
+            * h
+            / 3.0;
         let drop = standard_atmosphere(z1).pressure - standard_atmosphere(z2).pressure;
         worst = worst.max((drop / simpson - 1.0).abs());
     }
-    assert!(worst < 1e-9, "pressure drop and weight of the air differ by {worst:e} relative");
+    assert!(
+        worst < 1e-9,
+        "pressure drop and weight of the air differ by {worst:e} relative"
+    );
 }
 
 #[test]
 fn us76_is_continuous_at_every_layer_base() {
     for z in layer_boundaries().into_iter().chain([80_000.0, 86_000.0]) {
-        let (below, above) = (standard_atmosphere(z * (1.0 - 1e-12)), standard_atmosphere(z * (1.0 + 1e-12)));
+        let (below, above) = (
+            standard_atmosphere(z * (1.0 - 1e-12)),
+            standard_atmosphere(z * (1.0 + 1e-12)),
+        );
         for (name, b, a) in [
             ("T", below.temperature, above.temperature),
             ("P", below.pressure, above.pressure),
             ("rho", below.density, above.density),
             ("a", below.speed_of_sound, above.speed_of_sound),
         ] {
-            assert!((b / a - 1.0).abs() < 1e-10, "{name} jumps at {z} m: {b} below, {a} above");
+            assert!(
+                (b / a - 1.0).abs() < 1e-10,
+                "{name} jumps at {z} m: {b} below, {a} above"
+            );
         }
     }
 }
@@ -129,7 +173,10 @@ fn us76_continuation_above_86_km_is_positive_smooth_and_near_the_standard() {
     let mut previous = standard_atmosphere(86_000.0f64);
     for k in 1..=1000 {
         let s = standard_atmosphere(86_000.0 + 5_000.0 * k as f64);
-        assert!(s.pressure > 0.0 && s.density > 0.0 && s.pressure < previous.pressure && s.density < previous.density, "at step {k}");
+        assert!(
+            s.pressure > 0.0 && s.density > 0.0 && s.pressure < previous.pressure && s.density < previous.density,
+            "at step {k}"
+        );
         assert!(s.speed_of_sound.is_finite() && s.speed_of_sound > 0.0);
         previous = s;
     }
@@ -140,7 +187,9 @@ fn us76_continuation_above_86_km_is_positive_smooth_and_near_the_standard() {
 
 #[test]
 fn us76_on_dual_numbers_gives_the_exact_altitude_derivative() {
-    for z in [500.0, 5_000.0, 15_000.0, 25_000.0, 40_000.0, 49_000.0, 60_000.0, 75_000.0, 81_200.0, 84_900.0, 95_000.0] {
+    for z in [
+        500.0, 5_000.0, 15_000.0, 25_000.0, 40_000.0, 49_000.0, 60_000.0, 75_000.0, 81_200.0, 84_900.0, 95_000.0,
+    ] {
         let d = standard_atmosphere(Dual64::new(z, 1.0));
         let h = 0.05;
         let (up, down) = (standard_atmosphere(z + h), standard_atmosphere(z - h));
@@ -148,12 +197,22 @@ fn us76_on_dual_numbers_gives_the_exact_altitude_derivative() {
             ("T", d.temperature.eps, (up.temperature - down.temperature) / (2.0 * h)),
             ("P", d.pressure.eps, (up.pressure - down.pressure) / (2.0 * h)),
             ("rho", d.density.eps, (up.density - down.density) / (2.0 * h)),
-            ("a", d.speed_of_sound.eps, (up.speed_of_sound - down.speed_of_sound) / (2.0 * h)),
+            (
+                "a",
+                d.speed_of_sound.eps,
+                (up.speed_of_sound - down.speed_of_sound) / (2.0 * h),
+            ),
         ] {
             let scale = fd.abs().max(1e-9);
-            assert!((exact - fd).abs() < 1e-5 * scale, "d{name}/dZ at {z} m: dual {exact:e}, finite difference {fd:e}");
+            assert!(
+                (exact - fd).abs() < 1e-5 * scale,
+                "d{name}/dZ at {z} m: dual {exact:e}, finite difference {fd:e}"
+            );
         }
-        assert!((d.density.re / standard_atmosphere(z).density - 1.0).abs() < 1e-14, "the dual's real part is the f64 result");
+        assert!(
+            (d.density.re / standard_atmosphere(z).density - 1.0).abs() < 1e-14,
+            "the dual's real part is the f64 result"
+        );
     }
 }
 
@@ -185,7 +244,9 @@ fn potential(model: &ZonalGravity, r: f64, latitude: f64) -> f64 {
 
 /// (g_c, g_delta) = (-dU/dr, dU/d(delta) / r) by fourth-order central differences.
 fn numerical_gravity(model: &ZonalGravity, r: f64, latitude: f64) -> (f64, f64) {
-    let d4 = |f: &dyn Fn(f64) -> f64, x: f64, h: f64| (f(x - 2.0 * h) - 8.0 * f(x - h) + 8.0 * f(x + h) - f(x + 2.0 * h)) / (12.0 * h);
+    let d4 = |f: &dyn Fn(f64) -> f64, x: f64, h: f64| {
+        (f(x - 2.0 * h) - 8.0 * f(x - h) + 8.0 * f(x + h) - f(x + 2.0 * h)) / (12.0 * h)
+    };
     let g_c = -d4(&|rr| potential(model, rr, latitude), r, 200.0);
     let g_delta = d4(&|lat| potential(model, r, lat), latitude, 1e-3) / r;
     (g_c, g_delta)
@@ -210,8 +271,16 @@ fn gravity_is_the_gradient_of_the_zonal_potential() {
             let lat = lat_deg.to_radians();
             let g = model.gravity(r, lat);
             let (g_c, g_delta) = numerical_gravity(&model, r, lat);
-            assert!((g.g_c - g_c).abs() < 1e-9, "g_c at r {r}, lat {lat_deg}: {} vs {g_c}", g.g_c);
-            assert!((g.g_delta - g_delta).abs() < 1e-9, "g_delta at r {r}, lat {lat_deg}: {:e} vs {g_delta:e}", g.g_delta);
+            assert!(
+                (g.g_c - g_c).abs() < 1e-9,
+                "g_c at r {r}, lat {lat_deg}: {} vs {g_c}",
+                g.g_c
+            );
+            assert!(
+                (g.g_delta - g_delta).abs() < 1e-9,
+                "g_delta at r {r}, lat {lat_deg}: {:e} vs {g_delta:e}",
+                g.g_delta
+            );
             assert!((model.potential(r, lat) / potential(&model, r, lat) - 1.0).abs() < 1e-14);
         }
     }
@@ -226,20 +295,38 @@ fn gravity_limiting_cases() {
     }
     // J2 alone against the Cartesian J2 acceleration (e.g. Vallado, Fundamentals of
     // Astrodynamics, eq. 8-31), resolved on down = -r/|r| and north.
-    let j2_only = ZonalGravity { j3: 0.0, j4: 0.0, ..ZonalGravity::EGM96 };
+    let j2_only = ZonalGravity {
+        j3: 0.0,
+        j4: 0.0,
+        ..ZonalGravity::EGM96
+    };
     for (r, lat_deg) in POINTS {
         let (lat, lon) = (lat_deg.to_radians(), 0.7f64);
         let (x, y, z) = (r * lat.cos() * lon.cos(), r * lat.cos() * lon.sin(), r * lat.sin());
         let k = 1.5 * j2_only.j2 * (j2_only.radius / r).powi(2);
         let s = z * z / (r * r);
         let m = -j2_only.mu / r.powi(3);
-        let a = [m * x * (1.0 - k * (5.0 * s - 1.0)), m * y * (1.0 - k * (5.0 * s - 1.0)), m * z * (1.0 - k * (5.0 * s - 3.0))];
+        let a = [
+            m * x * (1.0 - k * (5.0 * s - 1.0)),
+            m * y * (1.0 - k * (5.0 * s - 1.0)),
+            m * z * (1.0 - k * (5.0 * s - 3.0)),
+        ];
         let down = [-x / r, -y / r, -z / r];
         let north = [-lat.sin() * lon.cos(), -lat.sin() * lon.sin(), lat.cos()];
         let dot = |u: [f64; 3]| a[0] * u[0] + a[1] * u[1] + a[2] * u[2];
         let g = j2_only.gravity(r, lat);
-        assert!((g.g_c - dot(down)).abs() < 1e-12 * g.g_c, "lat {lat_deg}: {} vs {}", g.g_c, dot(down));
-        assert!((g.g_delta - dot(north)).abs() < 1e-14, "lat {lat_deg}: {:e} vs {:e}", g.g_delta, dot(north));
+        assert!(
+            (g.g_c - dot(down)).abs() < 1e-12 * g.g_c,
+            "lat {lat_deg}: {} vs {}",
+            g.g_c,
+            dot(down)
+        );
+        assert!(
+            (g.g_delta - dot(north)).abs() < 1e-14,
+            "lat {lat_deg}: {:e} vs {:e}",
+            g.g_delta,
+            dot(north)
+        );
     }
 }
 
@@ -251,7 +338,11 @@ fn gravity_matches_the_known_equatorial_and_polar_values() {
     // 1e-4 m/s^2 (10 mGal) of the ellipsoid's normal field.
     let a = 6_378_137.0;
     let equator = gravity(a, 0.0);
-    assert!((equator.g_c - EARTH_ROTATION_RATE.powi(2) * a - 9.780_325_335_9).abs() < 1e-4, "{}", equator.g_c);
+    assert!(
+        (equator.g_c - EARTH_ROTATION_RATE.powi(2) * a - 9.780_325_335_9).abs() < 1e-4,
+        "{}",
+        equator.g_c
+    );
     let pole = gravity(6_356_752.314_2, std::f64::consts::FRAC_PI_2);
     assert!((pole.g_c - 9.832_184_937_8).abs() < 1e-4, "{}", pole.g_c);
     assert!(pole.g_delta.abs() < 1e-15);
@@ -260,7 +351,10 @@ fn gravity_matches_the_known_equatorial_and_polar_values() {
     assert!(gravity(a, 0.6).g_delta < -0.01);
     assert!(equator.g_delta != 0.0 && equator.g_delta.abs() < 1e-4);
     assert!(equator.magnitude() < pole.magnitude());
-    assert!((EARTH_ROTATION_RATE * 86_164.090_5 / std::f64::consts::TAU - 1.0).abs() < 1e-6, "one sidereal day per turn");
+    assert!(
+        (EARTH_ROTATION_RATE * 86_164.090_5 / std::f64::consts::TAU - 1.0).abs() < 1e-6,
+        "one sidereal day per turn"
+    );
 }
 
 #[test]
@@ -271,14 +365,23 @@ fn the_book_listing_of_g_delta_differs_from_the_derivative_of_its_potential() {
     let book = |r: f64, lat: f64| {
         let (x, cl) = (lat.sin(), lat.cos());
         let q = m.radius / r;
-        -3.0 * m.mu * cl * x * q * q * (m.j2 + 0.5 * m.j3 * (5.0 * x * x - 1.0) * q / x + 5.0 / 6.0 * m.j4 * (7.0 * x * x - 1.0) * q * q) / (r * r)
+        -3.0 * m.mu
+            * cl
+            * x
+            * q
+            * q
+            * (m.j2 + 0.5 * m.j3 * (5.0 * x * x - 1.0) * q / x + 5.0 / 6.0 * m.j4 * (7.0 * x * x - 1.0) * q * q)
+            / (r * r)
     };
     let (r, lat) = (6_378_135.0, 40f64.to_radians());
     let (_, reference) = numerical_gravity(&m, r, lat);
     assert!((m.gravity(r, lat).g_delta - reference).abs() < 1e-9);
     // The misprint costs 5 J4 mu / r^2 sin(delta) cos(delta) = 3.9e-6 m/s^2 here.
     let misprint = (book(r, lat) - reference).abs();
-    assert!((misprint - 5.0 * m.j4 * m.mu / (r * r) * lat.sin() * lat.cos()).abs() < 1e-9, "{misprint:e}");
+    assert!(
+        (misprint - 5.0 * m.j4 * m.mu / (r * r) * lat.sin() * lat.cos()).abs() < 1e-9,
+        "{misprint:e}"
+    );
     assert!(book(r, 0.0).is_nan() && m.gravity(r, 0.0).g_delta.is_finite());
 }
 
@@ -291,8 +394,14 @@ fn gravity_on_dual_numbers_gives_the_exact_derivatives() {
         let (hr, hl) = (1.0, 1e-6);
         let fd_r = (gravity(r + hr, lat).g_c - gravity(r - hr, lat).g_c) / (2.0 * hr);
         let fd_l = (gravity(r, lat + hl).g_delta - gravity(r, lat - hl).g_delta) / (2.0 * hl);
-        assert!((by_radius.g_c.eps - fd_r).abs() < 1e-6 * fd_r.abs(), "dg_c/dr at {r}, {lat_deg}");
-        assert!((by_latitude.g_delta.eps - fd_l).abs() < 1e-6 * fd_l.abs().max(1e-6), "dg_delta/d(delta) at {r}, {lat_deg}");
+        assert!(
+            (by_radius.g_c.eps - fd_r).abs() < 1e-6 * fd_r.abs(),
+            "dg_c/dr at {r}, {lat_deg}"
+        );
+        assert!(
+            (by_latitude.g_delta.eps - fd_l).abs() < 1e-6 * fd_l.abs().max(1e-6),
+            "dg_delta/d(delta) at {r}, {lat_deg}"
+        );
         assert_eq!(by_radius.g_c.re, gravity(r, lat).g_c);
     }
 }

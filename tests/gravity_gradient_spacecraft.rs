@@ -55,7 +55,10 @@ fn crossing_frequency(t: &[f64], v: &[f64]) -> f64 {
 #[test]
 fn ex13_6_linear_frequencies_are_the_chapters() {
     let [fast, slow] = roll_yaw_frequencies(N, ISS[0], ISS[1], ISS[2]).unwrap();
-    println!("roll-yaw {slow:.6} and {fast:.6} rad/s, pitch {:.6} rad/s", pitch_libration_frequency(N, ISS[0], ISS[1], ISS[2]).unwrap());
+    println!(
+        "roll-yaw {slow:.6} and {fast:.6} rad/s, pitch {:.6} rad/s",
+        pitch_libration_frequency(N, ISS[0], ISS[1], ISS[2]).unwrap()
+    );
     // The chapter prints 0.000919 and 0.00197 rad/s.
     assert_eq!(format!("{slow:.6}"), "0.000919");
     assert_eq!(format!("{fast:.5}"), "0.00197");
@@ -70,7 +73,14 @@ fn ex13_6_linear_frequencies_are_the_chapters() {
 
 #[test]
 fn principal_moments_of_the_full_iss_tensor_are_table_13_8s() {
-    let j = tensor(127_908_568.0, 107_362_480.0, 200_432_320.0, 3_141_229.0, 7_709_108.0, 1_345_279.0);
+    let j = tensor(
+        127_908_568.0,
+        107_362_480.0,
+        200_432_320.0,
+        3_141_229.0,
+        7_709_108.0,
+        1_345_279.0,
+    );
     let moments = attitude::inertia::principal_axes(&j).moments;
     // Ascending: vertical, velocity, normal; the chapter prints them to 0.01 (D of eig).
     for (m, printed) in moments.iter().zip([106_892_554.98, 127_538_483.85, 201_272_329.17]) {
@@ -93,7 +103,10 @@ fn equilibrium_is_exact_and_its_jacobian_has_the_closed_form_librations() {
     println!("eigenvalues of A: {eig:?}");
     // Seven states, six motions: the extra eigenvalue is the quaternion's norm, which
     // the physics ignores (C(q)/|q|^2), so its row and column of A are zero.
-    let zero = eig.iter().filter(|(re, im)| re.abs() < 1e-15 * N && im.abs() < 1e-15 * N).count();
+    let zero = eig
+        .iter()
+        .filter(|(re, im)| re.abs() < 1e-15 * N && im.abs() < 1e-15 * N)
+        .count();
     assert_eq!(zero, 1);
     assert!((0..7).all(|i| a[(i, state::q4)] == 0.0 && a[(state::q4, i)] == 0.0));
     let pitch = pitch_libration_frequency(N, ISS[0], ISS[1], ISS[2]).unwrap();
@@ -128,7 +141,14 @@ fn chapter_linear_matrix(j: [f64; 3], coupling: f64) -> DMatrix<f64> {
 fn linearisation_is_equations_13_94_to_13_96_with_the_coupling_sign_of_13_92() {
     let mut p = principal_plant(ISS);
     let a = state_matrix(p.as_mut());
-    let states = [state::omega_x, state::omega_y, state::omega_z, state::q1, state::q2, state::q3];
+    let states = [
+        state::omega_x,
+        state::omega_y,
+        state::omega_z,
+        state::q1,
+        state::q2,
+        state::q3,
+    ];
     let a6 = DMatrix::from_fn(6, 6, |i, j| a[(states[i], states[j])]);
     // Model coordinates from (angles, rates): dq = angles/2 and, by eq. 13.92,
     // d omega = (phi' + n psi, theta', psi' - n phi).
@@ -144,19 +164,34 @@ fn linearisation_is_equations_13_94_to_13_96_with_the_coupling_sign_of_13_92() {
     let derived = chapter_linear_matrix(ISS, 1.0);
     let printed = chapter_linear_matrix(ISS, -1.0);
     let worst = (&f_model - &derived).abs().max();
-    println!("phi'' row {:?}, psi'' row {:?}", f_model.row(3).iter().collect::<Vec<_>>(), f_model.row(5).iter().collect::<Vec<_>>());
-    assert!(worst < 1e-12 * N * N, "largest difference {worst:e} from 13.94-13.96 with the derived sign");
+    println!(
+        "phi'' row {:?}, psi'' row {:?}",
+        f_model.row(3).iter().collect::<Vec<_>>(),
+        f_model.row(5).iter().collect::<Vec<_>>()
+    );
+    assert!(
+        worst < 1e-12 * N * N,
+        "largest difference {worst:e} from 13.94-13.96 with the derived sign"
+    );
     // The printed sign of the gyroscopic coupling, +(J_xx - J_yy + J_zz) n/J_xx in
     // 13.94 and its opposite in 13.96, is that of a frame turning at -n about y.
     let coupling = (ISS[0] - ISS[1] + ISS[2]) * N / ISS[0];
     assert!(((&f_model - &printed)[(3, 5)] + 2.0 * coupling).abs() < 1e-12 * coupling);
     // Both signs give the same characteristic equation 13.98, hence the same roots.
     let roots = |f: DMatrix<f64>| {
-        let mut v: Vec<f64> = f.complex_eigenvalues().iter().map(|l| l.im).filter(|im| *im > 0.0).collect();
+        let mut v: Vec<f64> = f
+            .complex_eigenvalues()
+            .iter()
+            .map(|l| l.im)
+            .filter(|im| *im > 0.0)
+            .collect();
         v.sort_by(f64::total_cmp);
         v
     };
-    for (x, y) in roots(chapter_linear_matrix(ISS, 1.0)).iter().zip(roots(chapter_linear_matrix(ISS, -1.0))) {
+    for (x, y) in roots(chapter_linear_matrix(ISS, 1.0))
+        .iter()
+        .zip(roots(chapter_linear_matrix(ISS, -1.0)))
+    {
         assert!(rel(*x, y) < 1e-12);
     }
 }
@@ -164,7 +199,12 @@ fn linearisation_is_equations_13_94_to_13_96_with_the_coupling_sign_of_13_92() {
 /// The largest real part, in units of n, of the eigenvalues of the block of `a` on `states`.
 fn growth_rate(a: &DMatrix<f64>, states: &[usize]) -> f64 {
     let block = DMatrix::from_fn(states.len(), states.len(), |r, c| a[(states[r], states[c])]);
-    block.complex_eigenvalues().iter().map(|l| l.re).fold(f64::MIN, f64::max) / N
+    block
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::MIN, f64::max)
+        / N
 }
 
 /// Checks eq. 13.97 and 13.100 for principal moments `j` against the eigenvalues of the
@@ -180,7 +220,10 @@ fn check_ordering(j: [f64; 3]) -> Option<attitude::gravity_gradient::Stability> 
     let verdict = stability(j[0], j[1], j[2]);
     let pitch = growth_rate(&a, &[state::omega_y, state::q2]);
     let roll_yaw = growth_rate(&a, &[state::omega_x, state::omega_z, state::q1, state::q3]);
-    for (ok, g, what) in [(verdict.pitch, pitch, "pitch"), (verdict.roll_yaw, roll_yaw, "roll-yaw")] {
+    for (ok, g, what) in [
+        (verdict.pitch, pitch, "pitch"),
+        (verdict.roll_yaw, roll_yaw, "roll-yaw"),
+    ] {
         if ok {
             assert!(g.abs() < 1e-9, "{what} of {j:?} should be stable but grows at {g} n");
         } else {
@@ -206,7 +249,13 @@ fn stability_test_13_100_agrees_with_the_jacobian_for_every_ordering() {
     }
     // The DeBra-Delp region (J_yy smallest, j_x and j_z < 0) is stable only in a thin
     // sliver the grid misses: add points inside it and beside it.
-    points.extend([[1850.0, 950.0, 1000.0], [1600.0, 900.0, 950.0], [1900.0, 980.0, 1000.0], [1500.0, 500.0, 1000.0], [1850.0, 800.0, 1000.0]]);
+    points.extend([
+        [1850.0, 950.0, 1000.0],
+        [1600.0, 900.0, 950.0],
+        [1900.0, 980.0, 1000.0],
+        [1500.0, 500.0, 1000.0],
+        [1850.0, 800.0, 1000.0],
+    ]);
     let (mut stable, mut unstable, mut debra_delp) = (0, 0, 0);
     for j in points {
         match check_ordering(j) {
@@ -229,7 +278,11 @@ fn linear_modes_are_named_from_their_participation() {
     let pitch = pitch_libration_frequency(N, ISS[0], ISS[1], ISS[2]).unwrap();
     let mut names = Vec::new();
     for m in modes(&a) {
-        let name = p.mode_name(&ModeShape { re: m.re, im: m.im, participation: &m.participation });
+        let name = p.mode_name(&ModeShape {
+            re: m.re,
+            im: m.im,
+            participation: &m.participation,
+        });
         println!("{:+.3e} {:+.6e}i {name:?} {:?}", m.re, m.im, m.participation);
         if m.im < 1e-6 * N {
             assert_eq!(name, None, "the quaternion-norm direction has no name");
@@ -248,12 +301,20 @@ fn linear_modes_are_named_from_their_participation() {
 fn ex13_6_stays_bounded_and_rolls_between_the_linear_frequencies() {
     let tr = run(&scenario("ex13_6")).unwrap();
     let t = tr.column("time").unwrap();
-    let peak = |name: &str| tr.column(name).unwrap().iter().fold(0.0_f64, |a, v| a.max(v.abs())).to_degrees();
+    let peak = |name: &str| {
+        tr.column(name)
+            .unwrap()
+            .iter()
+            .fold(0.0_f64, |a, v| a.max(v.abs()))
+            .to_degrees()
+    };
     let (roll, pitch, yaw) = (peak("roll"), peak("pitch"), peak("yaw"));
     let roll_frequency = crossing_frequency(&t, &tr.column("roll").unwrap());
     let yaw_frequency = crossing_frequency(&t, &tr.column("yaw").unwrap());
     println!("peaks over 2 orbits: roll {roll:.4} deg, pitch {pitch:.5} deg, yaw {yaw:.4} deg");
-    println!("roll oscillates at {roll_frequency:.7} rad/s (chapter: about 0.0016755), yaw at {yaw_frequency:.7} rad/s");
+    println!(
+        "roll oscillates at {roll_frequency:.7} rad/s (chapter: about 0.0016755), yaw at {yaw_frequency:.7} rad/s"
+    );
     // Bounded: a yaw-rate kick of 1e-5 rad/s moves the station by less than a degree.
     assert!(yaw < 1.0 && roll < 0.2 && pitch < 0.01);
     // The chapter: yaw has the largest angle, roll the highest rate, pitch is weakly coupled.
@@ -271,11 +332,18 @@ fn jacobi_integral_is_constant_without_external_torque() {
     let e_eq = outputs(p.as_mut())[index];
     let kick = e[0] - e_eq;
     let worst = e.iter().map(|v| (v - e[0]).abs()).fold(0.0, f64::max);
-    println!("E_jacobi {} J, of which the disturbance {kick:e} J; largest change {worst:e} J", e[0]);
+    println!(
+        "E_jacobi {} J, of which the disturbance {kick:e} J; largest change {worst:e} J",
+        e[0]
+    );
     // By hand: the kick adds J_zz (1e-5)^2/2 = 5.34e-3 J.
     assert!(rel(kick, ISS[2] * 1e-10 / 2.0) < 1e-6);
     assert!(worst < 1e-10 * e[0].abs());
-    assert!(worst < 1e-8 * kick, "the change is {:e} of the disturbance energy", worst / kick);
+    assert!(
+        worst < 1e-8 * kick,
+        "the change is {:e} of the disturbance energy",
+        worst / kick
+    );
 }
 
 #[test]
@@ -294,7 +362,11 @@ fn gravity_gradient_torque_is_equation_13_90() {
     let (x, yy, z) = (r * c[(0, 2)], r * c[(1, 2)], r * c[(2, 2)]);
     let k = 3.0 * mu / r.powi(5);
     let [jxx, jyy, jzz] = ISS;
-    let expected = [k * yy * z * (jzz - jyy), k * x * z * (jxx - jzz), k * x * yy * (jyy - jxx)];
+    let expected = [
+        k * yy * z * (jzz - jyy),
+        k * x * z * (jxx - jzz),
+        k * x * yy * (jyy - jxx),
+    ];
     let scale = expected.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
     for (name, e) in ["M_gg_x", "M_gg_y", "M_gg_z"].iter().zip(expected) {
         let got = y[output_index(p.as_ref(), name)];
@@ -306,7 +378,12 @@ fn gravity_gradient_torque_is_equation_13_90() {
 /// again: state (omega, C_BI row-major), the vertical at angle n t in the orbit
 /// plane, the full tensor solved by LU. Another formulation than the model's
 /// orbit-relative quaternion.
-fn inertial_reference(j: Matrix3<f64>, omega0: Vector3<f64>, c0: Matrix3<f64>, t_end: f64) -> (Vector3<f64>, Matrix3<f64>) {
+fn inertial_reference(
+    j: Matrix3<f64>,
+    omega0: Vector3<f64>,
+    c0: Matrix3<f64>,
+    t_end: f64,
+) -> (Vector3<f64>, Matrix3<f64>) {
     let mu = 3.986004e14;
     let r = (mu / (N * N)).cbrt();
     let lu = j.lu();
@@ -339,7 +416,10 @@ fn final_rate_and_attitude(s: &Scenario) -> (Vector3<f64>, Matrix3<f64>) {
     let mut p = initial_plant(s).unwrap();
     p.advance_to(s.stop_time).unwrap();
     let x = p.state();
-    (Vector3::new(x[0], x[1], x[2]), dcm_from_quaternion(&[x[3], x[4], x[5], x[6]]))
+    (
+        Vector3::new(x[0], x[1], x[2]),
+        dcm_from_quaternion(&[x[3], x[4], x[5], x[6]]),
+    )
 }
 
 #[test]
@@ -353,7 +433,11 @@ fn ex13_6_final_state_equals_an_independent_inertial_frame_integration() {
     let dc = (c - c_ref).abs().max();
     // The librations themselves are ~1e-5 rad/s and ~1e-2 rad: compare to them too.
     let lateral = Vector3::new(w_ref.x, 0.0, w_ref.z).norm();
-    println!("after 2 orbits: |d omega| = {dw:e} rad/s ({:e} of |omega|, {:e} of the lateral rate), max |dC| = {dc:e}", dw / w_ref.norm(), dw / lateral);
+    println!(
+        "after 2 orbits: |d omega| = {dw:e} rad/s ({:e} of |omega|, {:e} of the lateral rate), max |dC| = {dc:e}",
+        dw / w_ref.norm(),
+        dw / lateral
+    );
     assert!(dw < 1e-8 * w_ref.norm() && dc < 1e-8);
     assert!(dw < 1e-5 * lateral);
 }
@@ -362,7 +446,14 @@ fn ex13_6_final_state_equals_an_independent_inertial_frame_integration() {
 fn full_tensor_iss_moves_as_the_principal_axes_run_seen_in_its_own_axes() {
     let full = scenario("ex13_6_full_tensor");
     let principal = scenario("ex13_6");
-    let j = tensor(127_908_568.0, 107_362_480.0, 200_432_320.0, 3_141_229.0, 7_709_108.0, 1_345_279.0);
+    let j = tensor(
+        127_908_568.0,
+        107_362_480.0,
+        200_432_320.0,
+        3_141_229.0,
+        7_709_108.0,
+        1_345_279.0,
+    );
     // The scenario's equilibrium is the library's, and its disturbance is 1e-5 rad/s
     // about the vertical (the minor principal axis).
     let (q_eq, w_eq) = stable_equilibrium(&j, N);
@@ -397,10 +488,19 @@ fn full_tensor_iss_moves_as_the_principal_axes_run_seen_in_its_own_axes() {
     assert!(worst_w < 1e-8 && worst_c < 1e-8);
     // And its linear modes are the same librations.
     let mut p = equilibrium_plant(&full).unwrap();
-    let mut im: Vec<f64> = state_matrix(p.as_mut()).complex_eigenvalues().iter().map(|l| l.im).filter(|v| *v > 1e-3 * N).collect();
+    let mut im: Vec<f64> = state_matrix(p.as_mut())
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| l.im)
+        .filter(|v| *v > 1e-3 * N)
+        .collect();
     im.sort_by(f64::total_cmp);
     let [fast, slow] = roll_yaw_frequencies(N, ISS[0], ISS[1], ISS[2]).unwrap();
-    for (got, want) in im.iter().zip([pitch_libration_frequency(N, ISS[0], ISS[1], ISS[2]).unwrap(), slow, fast]) {
+    for (got, want) in im.iter().zip([
+        pitch_libration_frequency(N, ISS[0], ISS[1], ISS[2]).unwrap(),
+        slow,
+        fast,
+    ]) {
         assert!(rel(*got, want) < 1e-9, "{got} vs {want}");
     }
 }
@@ -412,7 +512,11 @@ fn table_13_8(_t: f64, x: &[f64]) -> Vec<f64> {
     let mu = 3.986004e14;
     let [jxx, jyy, jzz] = ISS;
     let r = (mu / (N * N)).cbrt();
-    let (big_x, big_y, big_z) = (-r * x[4].sin(), r * x[3].sin() * x[4].cos(), r * x[3].cos() * x[4].cos());
+    let (big_x, big_y, big_z) = (
+        -r * x[4].sin(),
+        r * x[3].sin() * x[4].cos(),
+        r * x[3].cos() * x[4].cos(),
+    );
     let k = 3.0 * mu / r.powi(5);
     vec![
         -(jzz - jyy) * (x[1] * x[2] - k * big_y * big_z) / jxx,
@@ -432,13 +536,23 @@ fn table_13_8_as_printed_has_the_chapters_roll_frequency_but_no_orbit() {
     let (mut t, mut roll, mut yaw) = (vec![0.0], vec![0.0], vec![0.0]);
     for k in 1..=1116 {
         let t1 = k as f64 * 10.0;
-        x = integrate(table_13_8, t1 - 10.0, &x, t1, 1e-12, &[1e-17, 1e-17, 1e-17, 1e-14, 1e-14, 1e-14]);
+        x = integrate(
+            table_13_8,
+            t1 - 10.0,
+            &x,
+            t1,
+            1e-12,
+            &[1e-17, 1e-17, 1e-17, 1e-14, 1e-14, 1e-14],
+        );
         t.push(t1);
         roll.push(x[3]);
         yaw.push(x[5]);
     }
     let frequency = crossing_frequency(&t, &roll);
-    println!("Table 13.8 as printed: roll at {frequency:.7} rad/s, yaw drifts to {:.3} deg", yaw.last().unwrap().to_degrees());
+    println!(
+        "Table 13.8 as printed: roll at {frequency:.7} rad/s, yaw drifts to {:.3} deg",
+        yaw.last().unwrap().to_degrees()
+    );
     assert!(rel(frequency, 0.0016755) < 5e-3, "{frequency}");
     // Its yaw has no restoring torque (the vertical stays fixed in inertial space): it
     // drifts at the disturbance rate, 1e-5 rad/s x 11,160 s = 6.4 deg.

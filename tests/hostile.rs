@@ -74,16 +74,22 @@ fn a_step_shorter_than_the_time_resolution_is_taken_exactly() {
         let h = p.description().default_experiment.step_size;
         for tiny in [1e-300, 1e-16, 1e-15] {
             let t = p.time() + tiny;
-            p.advance_to(t).unwrap_or_else(|err| panic!("{name}: a step of {tiny:e} s was refused: {err}"));
+            p.advance_to(t)
+                .unwrap_or_else(|err| panic!("{name}: a step of {tiny:e} s was refused: {err}"));
             assert_eq!(p.time().to_bits(), t.to_bits(), "{name}");
         }
         // At t = 1e6 s, below its resolution of about 3.6e-9 s.
         p.set_time(1e6).unwrap();
-        p.advance_to(1e6 + 1e-9).unwrap_or_else(|err| panic!("{name}: a step of 1e-9 s at t = 1e6 s was refused: {err}"));
+        p.advance_to(1e6 + 1e-9)
+            .unwrap_or_else(|err| panic!("{name}: a step of 1e-9 s at t = 1e6 s was refused: {err}"));
         // The step size carried to the next ordinary step is still an ordinary one.
         let accepted = p.stats().accepted;
         p.step(h).unwrap_or_else(|err| panic!("{name}: {err}"));
-        assert!(p.stats().accepted - accepted < 20, "{name}: {} steps after a tiny one", p.stats().accepted - accepted);
+        assert!(
+            p.stats().accepted - accepted < 20,
+            "{name}: {} steps after a tiny one",
+            p.stats().accepted - accepted
+        );
     }
 }
 
@@ -116,13 +122,18 @@ fn an_accepted_step_never_leaves_an_output_that_is_not_finite() {
         for group in [VariableGroup::Parameter, VariableGroup::State, VariableGroup::Input] {
             for (i, v) in d.group(group).iter().enumerate() {
                 for x in [1e300, -1e300, 1e-300] {
-                    let Some(mut p) = with_value(e, group, i, x) else { continue };
+                    let Some(mut p) = with_value(e, group, i, x) else {
+                        continue;
+                    };
                     let context = format!("{}.{} = {x:e}", d.name, v.name);
                     let before = p.snapshot();
                     match p.step(h) {
                         Ok(()) => {
                             let y = all_outputs(p.as_mut());
-                            assert!(y.iter().all(|v| v.is_finite()), "{context}: an accepted step left {y:?}");
+                            assert!(
+                                y.iter().all(|v| v.is_finite()),
+                                "{context}: an accepted step left {y:?}"
+                            );
                         }
                         Err(err) => {
                             assert_sentence(&context, &err.to_string());
@@ -140,12 +151,17 @@ fn a_point_whose_outputs_are_not_finite_fails_the_state_check() {
     for e in CATALOG {
         let d = e.description;
         for (i, v) in d.parameters.iter().enumerate() {
-            let Some(mut p) = with_value(e, VariableGroup::Parameter, i, 1e300) else { continue };
+            let Some(mut p) = with_value(e, VariableGroup::Parameter, i, 1e300) else {
+                continue;
+            };
             let y = all_outputs(p.as_mut());
             if y.iter().any(|v| !v.is_finite()) {
                 // What an adapter asks before its first step (FMI's exit from
                 // initialisation, the plant server's create) must say so.
-                let err = p.check_state().expect_err(&format!("{}.{} = 1e300 leaves outputs {y:?} but passes check_state", d.name, v.name));
+                let err = p.check_state().expect_err(&format!(
+                    "{}.{} = 1e300 leaves outputs {y:?} but passes check_state",
+                    d.name, v.name
+                ));
                 assert_sentence(v.name, &err.to_string());
             }
         }
@@ -159,7 +175,9 @@ fn derivatives_and_linearisations_that_are_not_finite_are_refused() {
         for group in [VariableGroup::Parameter, VariableGroup::State] {
             for (i, v) in d.group(group).iter().enumerate() {
                 for x in [1e300, -1e300] {
-                    let Some(mut p) = with_value(e, group, i, x) else { continue };
+                    let Some(mut p) = with_value(e, group, i, x) else {
+                        continue;
+                    };
                     let context = format!("{}.{} = {x:e}", d.name, v.name);
                     let mut dx = vec![0.0; d.states.len()];
                     match p.derivatives(&mut dx) {
@@ -168,14 +186,20 @@ fn derivatives_and_linearisations_that_are_not_finite_are_refused() {
                     }
                     // (Rows of C and D may be infinite: an output can lack a derivative.)
                     match p.linearize() {
-                        Ok(lin) => assert!(lin.a.iter().chain(lin.b.iter()).all(|v| v.is_finite()), "{context}: A or B not finite"),
+                        Ok(lin) => assert!(
+                            lin.a.iter().chain(lin.b.iter()).all(|v| v.is_finite()),
+                            "{context}: A or B not finite"
+                        ),
                         Err(err) => assert_sentence(&context, &err.to_string()),
                     }
                     let (mut ddx, mut dy) = (vec![0.0; d.states.len()], vec![0.0; d.outputs.len()]);
                     let seed_x = vec![1.0; d.states.len()];
                     let seed_u = vec![1.0; d.inputs.len()];
                     match p.directional_derivative(&seed_x, &seed_u, &mut ddx, &mut dy) {
-                        Ok(()) => assert!(ddx.iter().all(|v| v.is_finite()), "{context}: a directional derivative that is not finite"),
+                        Ok(()) => assert!(
+                            ddx.iter().all(|v| v.is_finite()),
+                            "{context}: a directional derivative that is not finite"
+                        ),
                         Err(err) => assert_sentence(&context, &err.to_string()),
                     }
                 }
@@ -192,15 +216,25 @@ fn a_corrupted_snapshot_is_refused_at_restore_and_changes_nothing() {
         ("an infinite step size", |s| s.dopri5.next_step = f64::INFINITY),
         ("a negative step size", |s| s.dopri5.next_step = -1.0),
         ("a NaN error memory", |s| s.dopri5.ln_previous_error = f64::NAN),
-        ("an infinite error memory", |s| s.dopri5.ln_previous_error = f64::INFINITY),
-        ("an error memory below its floor", |s| s.dopri5.ln_previous_error = -1e300),
-        ("an error memory above an accepted step's", |s| s.dopri5.ln_previous_error = 1.0),
+        ("an infinite error memory", |s| {
+            s.dopri5.ln_previous_error = f64::INFINITY
+        }),
+        ("an error memory below its floor", |s| {
+            s.dopri5.ln_previous_error = -1e300
+        }),
+        ("an error memory above an accepted step's", |s| {
+            s.dopri5.ln_previous_error = 1.0
+        }),
         ("a zero tolerance", |s| s.method = Method::Dopri5 { rtol: 0.0 }),
-        ("a tolerance below rounding", |s| s.method = Method::Dopri5 { rtol: 1e-300 }),
+        ("a tolerance below rounding", |s| {
+            s.method = Method::Dopri5 { rtol: 1e-300 }
+        }),
         ("a tolerance of 1e300", |s| s.method = Method::Dopri5 { rtol: 1e300 }),
         ("a NaN RK4 step", |s| s.method = Method::Rk4 { max_step: f64::NAN }),
         ("states of 1e300", |s| s.state.iter_mut().for_each(|x| *x = 1e300)),
-        ("a NaN saved output", |s| s.angle_reference = s.angle_reference.take().map(|r| r.iter().map(|_| f64::NAN).collect())),
+        ("a NaN saved output", |s| {
+            s.angle_reference = s.angle_reference.take().map(|r| r.iter().map(|_| f64::NAN).collect())
+        }),
         ("another model's name", |s| s.model.push('X')),
         ("an unwrapped angle of 1e300 rad", |s| {
             let d = attitude::models::find(&s.model).unwrap().description;
@@ -248,7 +282,8 @@ fn a_remembered_step_below_the_time_resolution_is_chosen_afresh() {
         p.step(h).unwrap();
         let mut s = p.snapshot();
         s.dopri5.next_step = 1e-300;
-        p.restore(&s).unwrap_or_else(|err| panic!("{}: a tiny step size is a valid hint: {err}", e.description.name));
+        p.restore(&s)
+            .unwrap_or_else(|err| panic!("{}: a tiny step size is a valid hint: {err}", e.description.name));
         p.step(h).unwrap_or_else(|err| panic!("{}: {err}", e.description.name));
     }
 }
@@ -258,19 +293,36 @@ fn tolerances_the_controller_cannot_meet_are_refused_when_set() {
     for e in CATALOG {
         let mut p = plant(e);
         let before = p.snapshot();
-        for rtol in [0.0, -1e-10, 1e-300, MIN_TOLERANCE / 2.0, 2.0, 1e300, f64::NAN, f64::INFINITY] {
+        for rtol in [
+            0.0,
+            -1e-10,
+            1e-300,
+            MIN_TOLERANCE / 2.0,
+            2.0,
+            1e300,
+            f64::NAN,
+            f64::INFINITY,
+        ] {
             let result = p.set_method(Method::Dopri5 { rtol });
-            assert_refused_unchanged(&format!("{} rtol {rtol:e}", e.description.name), p.as_ref(), &before, result);
+            assert_refused_unchanged(
+                &format!("{} rtol {rtol:e}", e.description.name),
+                p.as_ref(),
+                &before,
+                result,
+            );
         }
         for rtol in [MIN_TOLERANCE, 1e-14, MAX_TOLERANCE] {
-            p.set_method(Method::Dopri5 { rtol }).unwrap_or_else(|err| panic!("{} rtol {rtol:e}: {err}", e.description.name));
+            p.set_method(Method::Dopri5 { rtol })
+                .unwrap_or_else(|err| panic!("{} rtol {rtol:e}: {err}", e.description.name));
         }
     }
 }
 
 /// The panic message of `f`, if it panics.
 fn panic_of(f: impl FnOnce()) -> Option<String> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).err().map(|payload| attitude::simulator::panic_message(payload.as_ref()))
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
+        .err()
+        .map(|payload| attitude::simulator::panic_message(payload.as_ref()))
 }
 
 #[test]
@@ -288,19 +340,40 @@ fn buffers_of_the_wrong_length_are_refused_or_panic_saying_so() {
                 p.set_state(&vec![0.5; len(nx)]),
                 p.set_inputs(&vec![0.0; len(nu)]),
                 p.derivatives(&mut vec![0.0; len(nx)]),
-                p.directional_derivative(&vec![0.0; len(nx)], &vec![0.0; nu], &mut vec![0.0; nx], &mut vec![0.0; ny]),
-                p.directional_derivative(&vec![0.0; nx], &vec![0.0; nu], &mut vec![0.0; nx], &mut vec![0.0; len(ny)]),
+                p.directional_derivative(
+                    &vec![0.0; len(nx)],
+                    &vec![0.0; nu],
+                    &mut vec![0.0; nx],
+                    &mut vec![0.0; ny],
+                ),
+                p.directional_derivative(
+                    &vec![0.0; nx],
+                    &vec![0.0; nu],
+                    &mut vec![0.0; nx],
+                    &mut vec![0.0; len(ny)],
+                ),
             ] {
-                assert!(matches!(result, Err(PlantError::WrongLength { .. })), "{context}: {result:?}");
+                assert!(
+                    matches!(result, Err(PlantError::WrongLength { .. })),
+                    "{context}: {result:?}"
+                );
                 assert_sentence(&context, &result.unwrap_err().to_string());
             }
             assert_eq!(p.snapshot(), before, "{context}");
             // The reads that cannot fail panic, naming the lengths, rather than
             // writing part of the buffer.
-            let message = panic_of(|| p.outputs(&mut vec![0.0; len(ny)])).unwrap_or_else(|| panic!("{context}: outputs took it"));
-            assert!(message.contains(d.name) && message.contains(&len(ny).to_string()), "{context}: {message}");
-            let message = panic_of(|| p.all_outputs(&mut vec![0.0; len(nx + ny)])).unwrap_or_else(|| panic!("{context}: all_outputs took it"));
-            assert!(message.contains(d.name) && message.contains(&len(nx + ny).to_string()), "{context}: {message}");
+            let message =
+                panic_of(|| p.outputs(&mut vec![0.0; len(ny)])).unwrap_or_else(|| panic!("{context}: outputs took it"));
+            assert!(
+                message.contains(d.name) && message.contains(&len(ny).to_string()),
+                "{context}: {message}"
+            );
+            let message = panic_of(|| p.all_outputs(&mut vec![0.0; len(nx + ny)]))
+                .unwrap_or_else(|| panic!("{context}: all_outputs took it"));
+            assert!(
+                message.contains(d.name) && message.contains(&len(nx + ny).to_string()),
+                "{context}: {message}"
+            );
         }
     }
 }
@@ -320,7 +393,11 @@ fn unwrapped_angles_read_rarely_are_the_same_angle_less_whole_turns() {
         let (mut often, mut rarely) = (plant(e), plant(e));
         let mut y = vec![0.0; d.outputs.len()];
         for k in 1..=steps {
-            let t = if k == steps { end } else { x.start_time + k as f64 * x.step_size };
+            let t = if k == steps {
+                end
+            } else {
+                x.start_time + k as f64 * x.step_size
+            };
             often.advance_to(t).unwrap();
             rarely.advance_to(t).unwrap();
             often.outputs(&mut y);
@@ -332,7 +409,12 @@ fn unwrapped_angles_read_rarely_are_the_same_angle_less_whole_turns() {
             let turns = (a - b) / TAU;
             // The plant read every step has counted the turns in between; the other
             // reads the angle as the model computes it, congruent to that.
-            assert!((turns - turns.round()).abs() < 1e-9, "{}.{}: {a} and {b} are not the same angle", d.name, d.outputs[i].name);
+            assert!(
+                (turns - turns.round()).abs() < 1e-9,
+                "{}.{}: {a} and {b} are not the same angle",
+                d.name,
+                d.outputs[i].name
+            );
         }
     }
 }
@@ -351,14 +433,24 @@ fn refused_and_read_only_calls_between_steps_do_not_change_the_trajectory() {
                     if meddle {
                         // Every one of these is refused or reads only.
                         let t = p.time();
-                        assert!(p.step(0.0).is_err() && p.step(-h).is_err() && p.step(f64::NAN).is_err() && p.advance_to(t).is_err());
+                        assert!(
+                            p.step(0.0).is_err()
+                                && p.step(-h).is_err()
+                                && p.step(f64::NAN).is_err()
+                                && p.advance_to(t).is_err()
+                        );
                         assert!(p.set_state(&vec![f64::NAN; d.states.len()]).is_err());
                         assert!(p.set_inputs(&vec![f64::INFINITY; d.inputs.len()]).is_err() || d.inputs.is_empty());
                         assert!(p.set_method(Method::Dopri5 { rtol: 0.0 }).is_err());
                         let _ = p.check_state();
                         let _ = p.derivatives(&mut vec![0.0; d.states.len()]);
                         let _ = p.linearize();
-                        let _ = p.directional_derivative(&vec![1.0; d.states.len()], &vec![0.0; d.inputs.len()], &mut vec![0.0; d.states.len()], &mut vec![0.0; d.outputs.len()]);
+                        let _ = p.directional_derivative(
+                            &vec![1.0; d.states.len()],
+                            &vec![0.0; d.inputs.len()],
+                            &mut vec![0.0; d.states.len()],
+                            &mut vec![0.0; d.outputs.len()],
+                        );
                         let _ = p.snapshot();
                     }
                     p.step(h).unwrap();
@@ -381,11 +473,13 @@ fn parameters_at_the_ends_of_their_declared_ranges_step_or_are_refused_at_once()
             for bound in [v.min, v.max].into_iter().filter(|b| b.is_finite()) {
                 let context = format!("{}.{} = {}", d.name, v.name, bound);
                 let mut p = plant(e);
-                p.set_parameter(i, bound).unwrap_or_else(|err| panic!("{context}: the declared bound is refused: {err}"));
+                p.set_parameter(i, bound)
+                    .unwrap_or_else(|err| panic!("{context}: the declared bound is refused: {err}"));
                 // Refused by the model as a whole (a zero inertia, a pole), or good
                 // for steps: not accepted only to fail at the first one.
                 if p.apply_parameters().and_then(|()| p.check_state()).is_ok() {
-                    p.step(h).unwrap_or_else(|err| panic!("{context}: accepted, then the first step failed: {err}"));
+                    p.step(h)
+                        .unwrap_or_else(|err| panic!("{context}: accepted, then the first step failed: {err}"));
                 }
             }
         }
@@ -485,7 +579,12 @@ fn a_model_that_panics_anywhere_gets_a_refusal_and_an_unchanged_plant() {
         let before = p.snapshot();
         assert!(panicked(p.step(0.1)) && panicked(p.derivatives(&mut [0.0])));
         assert!(matches!(p.linearize(), Err(PlantError::ModelPanicked { .. })));
-        assert!(panicked(p.directional_derivative(&[1.0], &[0.0], &mut [0.0], &mut [0.0])));
+        assert!(panicked(p.directional_derivative(
+            &[1.0],
+            &[0.0],
+            &mut [0.0],
+            &mut [0.0]
+        )));
         assert_eq!(p.snapshot(), before);
         // A snapshot whose state the check panics on.
         let mut p = fresh();
@@ -495,7 +594,18 @@ fn a_model_that_panics_anywhere_gets_a_refusal_and_an_unchanged_plant() {
         assert!(panicked(p.restore(&bad)));
         assert_eq!(p.snapshot(), before);
         // A name is optional: the panic gives none.
-        assert_eq!(p.mode_name(&ModeShape { re: -1.0, im: 0.0, participation: &[1.0] }), None);
+        assert_eq!(
+            p.mode_name(&ModeShape {
+                re: -1.0,
+                im: 0.0,
+                participation: &[1.0]
+            }),
+            None
+        );
     }));
-    assert!(outcome.is_ok(), "a panic escaped the plant: {:?}", outcome.err().map(|e| attitude::simulator::panic_message(e.as_ref())));
+    assert!(
+        outcome.is_ok(),
+        "a panic escaped the plant: {:?}",
+        outcome.err().map(|e| attitude::simulator::panic_message(e.as_ref()))
+    );
 }

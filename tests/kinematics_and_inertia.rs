@@ -41,7 +41,11 @@ fn euler_angles_round_trip_through_quaternion_and_dcm() {
         for (a, b) in back.iter().zip([psi, theta, phi]) {
             assert!((a - b).abs() < 1e-12, "313 {back:?} vs {:?}", (psi, theta, phi));
         }
-        assert!(close(&dcm_from_quaternion(&q), &dcm_from_euler313(psi, theta, phi), 1e-14));
+        assert!(close(
+            &dcm_from_quaternion(&q),
+            &dcm_from_euler313(psi, theta, phi),
+            1e-14
+        ));
     }
     for &(psi, theta, phi) in &[(0.3, 1.1, -2.0), (-2.9, -0.2, 3.0), (1.0, 1.4, -0.5)] {
         let q = quaternion_from_euler321(psi, theta, phi);
@@ -51,7 +55,12 @@ fn euler_angles_round_trip_through_quaternion_and_dcm() {
         }
     }
     // Shepperd's method on all four branches (each component largest once).
-    for q in [[0.9, 0.1, 0.3, 0.3], [0.1, 0.9, 0.3, 0.3], [0.1, 0.3, 0.9, 0.3], [0.1, 0.3, 0.3, 0.9]] {
+    for q in [
+        [0.9, 0.1, 0.3, 0.3],
+        [0.1, 0.9, 0.3, 0.3],
+        [0.1, 0.3, 0.9, 0.3],
+        [0.1, 0.3, 0.3, 0.9],
+    ] {
         let n = q.iter().map(|v: &f64| v * v).sum::<f64>().sqrt();
         let q = q.map(|v| v / n);
         let back = quaternion_from_dcm(&dcm_from_quaternion(&q));
@@ -93,13 +102,21 @@ fn kinematic_equations_agree_with_the_rotating_dcm() {
     let rates = euler313_rates(e313(0.0), &w);
     for i in 0..3 {
         let numeric = (e313(h)[i] - e313(-h)[i]) / (2.0 * h);
-        assert!((numeric - rates[i]).abs() < 1e-8, "313 rate {i}: {numeric} vs {}", rates[i]);
+        assert!(
+            (numeric - rates[i]).abs() < 1e-8,
+            "313 rate {i}: {numeric} vs {}",
+            rates[i]
+        );
     }
     let e321 = |t: f64| euler321_from_dcm(&rot(t));
     let rates = euler321_rates(e321(0.0), &w);
     for i in 0..3 {
         let numeric = (e321(h)[i] - e321(-h)[i]) / (2.0 * h);
-        assert!((numeric - rates[i]).abs() < 1e-8, "321 rate {i}: {numeric} vs {}", rates[i]);
+        assert!(
+            (numeric - rates[i]).abs() < 1e-8,
+            "321 rate {i}: {numeric} vs {}",
+            rates[i]
+        );
     }
 }
 
@@ -108,7 +125,11 @@ fn quaternion_product_composes_rotations() {
     let a = quaternion_from_euler321(0.3, -0.4, 1.2);
     let b = quaternion_from_euler313(-1.0, 0.7, 0.2);
     let ab = quaternion_multiply(&a, &b);
-    assert!(close(&dcm_from_quaternion(&ab), &(dcm_from_quaternion(&b) * dcm_from_quaternion(&a)), 1e-14));
+    assert!(close(
+        &dcm_from_quaternion(&ab),
+        &(dcm_from_quaternion(&b) * dcm_from_quaternion(&a)),
+        1e-14
+    ));
     let identity = quaternion_multiply(&a, &quaternion_conjugate(&a));
     assert!((identity[3].abs() - 1.0).abs() < 1e-15);
     assert!((principal_angle(&quaternion_from_euler313(0.0, 0.5, 0.0)) - 0.5).abs() < 1e-15);
@@ -137,7 +158,9 @@ fn ex13_1_principal_moments_and_axes() {
     for i in 0..3 {
         assert!((p.moments[i] - moments[i]).abs() < 5e-5, "{}", p.moments[i]);
     }
-    let cp = Matrix3::new(0.9862, -0.0754, 0.1473, -0.0103, 0.8605, 0.5094, -0.1651, -0.5039, 0.8479);
+    let cp = Matrix3::new(
+        0.9862, -0.0754, 0.1473, -0.0103, 0.8605, 0.5094, -0.1651, -0.5039, 0.8479,
+    );
     assert!(close(&p.c_p, &cp, 5e-5), "{}", p.c_p);
     // eq. 13.31: J_p = C_p^T J C_p is diagonal; C_p is a proper rotation.
     let jp = p.c_p.transpose() * j * p.c_p;
@@ -149,7 +172,11 @@ fn ex13_1_principal_moments_and_axes() {
 fn parallel_axes_equal_the_tensor_of_point_masses() {
     // Point masses about their centre of mass, and about a displaced point, both by the
     // defining integrals of eq. 13.15 (J_xy entry = -sum m x y).
-    let masses = [(2.0, Vector3::new(1.0, 0.5, -0.2)), (1.0, Vector3::new(-1.3, 0.4, 0.9)), (3.0, Vector3::new(0.2, -0.8, 0.1))];
+    let masses = [
+        (2.0, Vector3::new(1.0, 0.5, -0.2)),
+        (1.0, Vector3::new(-1.3, 0.4, 0.9)),
+        (3.0, Vector3::new(0.2, -0.8, 0.1)),
+    ];
     let total: f64 = masses.iter().map(|m| m.0).sum();
     let cm = masses.iter().map(|(m, r)| r * *m).sum::<Vector3<f64>>() / total;
     let tensor_about = |origin: Vector3<f64>| {
@@ -166,7 +193,9 @@ fn parallel_axes_equal_the_tensor_of_point_masses() {
     assert!(check_tensor(&tensor(1.0, 1.0, -1.0, 0.0, 0.0, 0.0)).is_err());
     assert!(check_tensor(&tensor(1.0, 1.0, 1.0, 0.0, f64::NAN, 0.0)).is_err());
     // No mass distribution has J1 + J2 < J3 (a lamina has equality), and Ex. 13.1's does.
-    assert!(violates_triangle_inequality(&principal_axes(&tensor(100.0, 250.0, 300.0, 10.0, 35.0, 50.0)).moments));
+    assert!(violates_triangle_inequality(
+        &principal_axes(&tensor(100.0, 250.0, 300.0, 10.0, 35.0, 50.0)).moments
+    ));
     assert!(!violates_triangle_inequality(&Vector3::new(0.5, 0.5, 1.0)));
     assert!(!violates_triangle_inequality(&principal_axes(&j_cm).moments));
 }
@@ -176,7 +205,11 @@ fn parallel_axes_equal_the_tensor_of_point_masses() {
 /// dividing by that infinite norm made it the zero quaternion every check refuses.
 #[test]
 fn a_quaternion_whose_squared_norm_overflows_is_renormalised_to_unit_length() {
-    for q0 in [[3e200, 0.0, 0.0, 4e200], [-1e160, 1e160, -1e160, 1e160], [f64::MAX, 0.0, 0.0, 0.0]] {
+    for q0 in [
+        [3e200, 0.0, 0.0, 4e200],
+        [-1e160, 1e160, -1e160, 1e160],
+        [f64::MAX, 0.0, 0.0, 0.0],
+    ] {
         let mut q = q0;
         assert!(normalize_quaternion(&mut q));
         let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();

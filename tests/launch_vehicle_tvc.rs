@@ -111,7 +111,11 @@ impl PitchPlane {
     /// (sI - A) x = B by elimination: Theta = [b_q (s - z) + k b_alpha] / D.
     fn numerators(&self, s: f64) -> [f64; 3] {
         let theta = self.b_q * (s - self.z) + self.k * self.b_alpha;
-        [s * theta, theta, self.b_alpha * s * (s - self.a) + self.b_q * (s - self.gamma)]
+        [
+            s * theta,
+            theta,
+            self.b_alpha * s * (s - self.a) + self.b_q * (s - self.gamma),
+        ]
     }
 
     /// (Q, Theta, alpha)(t) after a step of `epsilon` [rad] at t = 0 from rest:
@@ -168,7 +172,10 @@ fn defaults_and_the_scenario_are_the_printed_data_of_ex13_11() {
         assert_eq!(change.time, 0.0);
         inputs[change.index] = change.value;
     }
-    assert_eq!((inputs[input::epsilon], inputs[input::mu], inputs[input::delta_roll]), (1.0 * DEG, 1.0 * DEG, 0.0));
+    assert_eq!(
+        (inputs[input::epsilon], inputs[input::mu], inputs[input::delta_roll]),
+        (1.0 * DEG, 1.0 * DEG, 0.0)
+    );
     assert_eq!(d.default_experiment.stop_time, 0.1);
 }
 
@@ -178,7 +185,16 @@ fn linearisation_is_the_state_equation_of_ex13_11_with_the_sideslip_gravity_corr
     let lin = plant.linearize().unwrap();
     let c = &VANGUARD;
     let pp = PitchPlane::of(c);
-    let (q, r, phi, theta, psi, alpha, beta, p) = (state::Q, state::R, state::Phi, state::Theta, state::Psi, state::alpha, state::beta, state::P);
+    let (q, r, phi, theta, psi, alpha, beta, p) = (
+        state::Q,
+        state::R,
+        state::Phi,
+        state::Theta,
+        state::Psi,
+        state::alpha,
+        state::beta,
+        state::P,
+    );
     let mut a = DMatrix::zeros(8, 8);
     // The printed rows of Q, R, Theta, Psi, alpha (eq. 13.174-13.177 at P = 0).
     a[(q, q)] = pp.a;
@@ -199,7 +215,12 @@ fn linearisation_is_the_state_equation_of_ex13_11_with_the_sideslip_gravity_corr
     a[(phi, p)] = 1.0;
     a[(phi, r)] = c.theta_e.tan();
     let worst = (&lin.a - &a).abs().max();
-    assert!(worst < 1e-12, "A differs from the state equation by {worst:e}:\n{}\nvs\n{}", lin.a, a);
+    assert!(
+        worst < 1e-12,
+        "A differs from the state equation by {worst:e}:\n{}\nvs\n{}",
+        lin.a,
+        a
+    );
     // The printed B: (l_x f_T / J_yy, 0; 0, -l_x f_T / J_yy; 0 0; 0 0; f_T/(m v), 0; 0, f_T/(m v)).
     let mut b = DMatrix::zeros(8, 3);
     b[(q, input::epsilon)] = pp.b_q;
@@ -208,8 +229,18 @@ fn linearisation_is_the_state_equation_of_ex13_11_with_the_sideslip_gravity_corr
     b[(beta, input::mu)] = pp.b_alpha;
     assert!((&lin.b - &b).abs().max() < 1e-12, "B = {}", lin.b);
     // The numbers of the matrix at this flight point.
-    assert!((pp.a + 0.067487).abs() < 1e-6 && (pp.k - 2.36937).abs() < 1e-5, "a = {}, k = {}", pp.a, pp.k);
-    assert!((pp.z + 0.035269).abs() < 1e-6 && (pp.gamma - 0.023196).abs() < 1e-6, "z = {}, gamma = {}", pp.z, pp.gamma);
+    assert!(
+        (pp.a + 0.067487).abs() < 1e-6 && (pp.k - 2.36937).abs() < 1e-5,
+        "a = {}, k = {}",
+        pp.a,
+        pp.k
+    );
+    assert!(
+        (pp.z + 0.035269).abs() < 1e-6 && (pp.gamma - 0.023196).abs() < 1e-6,
+        "z = {}, gamma = {}",
+        pp.z,
+        pp.gamma
+    );
 }
 
 #[test]
@@ -221,17 +252,41 @@ fn ex13_11_response_is_the_closed_form_step_response_of_both_planes() {
     let check = |s: &Scenario, tol: f64| {
         let tr = run(s).unwrap();
         let col = |n: &str| tr.column(n).unwrap();
-        let (t, q, r, phi, theta, psi, alpha, beta, p) =
-            (col("time"), col("Q"), col("R"), col("Phi"), col("Theta"), col("Psi"), col("alpha"), col("beta"), col("P"));
+        let (t, q, r, phi, theta, psi, alpha, beta, p) = (
+            col("time"),
+            col("Q"),
+            col("R"),
+            col("Phi"),
+            col("Theta"),
+            col("Psi"),
+            col("alpha"),
+            col("beta"),
+            col("P"),
+        );
         let scale = [q.iter(), theta.iter(), alpha.iter()].map(|c| c.fold(0.0f64, |m, v| m.max(v.abs())));
         for k in 0..t.len() {
             let [qe, te, ae] = pp.step_response(1.0 * DEG, t[k]);
-            let err = [(q[k] - qe) / scale[0], (theta[k] - te) / scale[1], (alpha[k] - ae) / scale[2]];
-            assert!(err.iter().all(|e| e.abs() < tol), "t = {}: pitch plane off by {err:?} of its range", t[k]);
+            let err = [
+                (q[k] - qe) / scale[0],
+                (theta[k] - te) / scale[1],
+                (alpha[k] - ae) / scale[2],
+            ];
+            assert!(
+                err.iter().all(|e| e.abs() < tol),
+                "t = {}: pitch plane off by {err:?} of its range",
+                t[k]
+            );
             // The yaw plane is the pitch plane mirrored (R = -Q, beta = alpha,
             // Phi = -tan(Theta_e) Theta, Psi = -sec(Theta_e) Theta), and P stays 0.
-            assert!((r[k] + qe).abs() < tol * scale[0] && (beta[k] - ae).abs() < tol * scale[2], "t = {}", t[k]);
-            assert!((phi[k] + tan_e * te).abs() < tol * tan_e * scale[1] && (psi[k] + sec_e * te).abs() < tol * sec_e * scale[1]);
+            assert!(
+                (r[k] + qe).abs() < tol * scale[0] && (beta[k] - ae).abs() < tol * scale[2],
+                "t = {}",
+                t[k]
+            );
+            assert!(
+                (phi[k] + tan_e * te).abs() < tol * tan_e * scale[1]
+                    && (psi[k] + sec_e * te).abs() < tol * sec_e * scale[1]
+            );
             assert_eq!(p[k], 0.0);
         }
         tr
@@ -251,17 +306,31 @@ fn the_response_grows_at_the_unstable_root_of_the_pitch_plane() {
     let pp = PitchPlane::of(&VANGUARD);
     let [stable, slow, unstable] = pp.roots();
     // Cm_alpha > 0: k > 0 puts a real root in the right half plane; gravity adds a slow one.
-    assert!((unstable - 1.475840).abs() < 1e-6 && (stable + 1.601843).abs() < 1e-6 && (slow - 0.023248).abs() < 1e-6, "{:?}", pp.roots());
+    assert!(
+        (unstable - 1.475840).abs() < 1e-6 && (stable + 1.601843).abs() < 1e-6 && (slow - 0.023248).abs() < 1e-6,
+        "{:?}",
+        pp.roots()
+    );
     // Without gravity (gamma = 0) the (Q, alpha) block decouples from Theta:
     // s = ((a + z) +- sqrt((a - z)^2 + 4k)) / 2, within 1 % of the full root.
     let decoupled = 0.5 * ((pp.a + pp.z) + ((pp.a - pp.z).powi(2) + 4.0 * pp.k).sqrt());
-    assert!((decoupled - 1.48798).abs() < 1e-5 && ((decoupled - unstable) / unstable).abs() < 0.01, "{decoupled}");
+    assert!(
+        (decoupled - 1.48798).abs() < 1e-5 && ((decoupled - unstable) / unstable).abs() < 0.01,
+        "{decoupled}"
+    );
     // The exact Jacobian has each root twice (pitch and yaw planes) and two zeros (roll, heading).
     let mut plant = create_plant("LaunchVehicleTvc").unwrap().unwrap();
-    let mut eig: Vec<f64> = plant.linearize().unwrap().a.complex_eigenvalues().iter().map(|l| {
-        assert!(l.im.abs() < 1e-12);
-        l.re
-    }).collect();
+    let mut eig: Vec<f64> = plant
+        .linearize()
+        .unwrap()
+        .a
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| {
+            assert!(l.im.abs() < 1e-12);
+            l.re
+        })
+        .collect();
     eig.sort_by(f64::total_cmp);
     let expected = [stable, stable, 0.0, 0.0, slow, slow, unstable, unstable];
     for (e, x) in eig.iter().zip(expected) {
@@ -275,7 +344,10 @@ fn the_response_grows_at_the_unstable_root_of_the_pitch_plane() {
     let tr = run(&s).unwrap();
     let theta = tr.column("Theta").unwrap();
     let rate = (theta[6] / theta[5]).ln();
-    assert!(((rate - unstable) / unstable).abs() < 1e-3, "growth rate {rate} vs {unstable}");
+    assert!(
+        ((rate - unstable) / unstable).abs() < 1e-3,
+        "growth rate {rate} vs {unstable}"
+    );
     // Far beyond small disturbances by then: the linear model says tens of degrees.
     assert!(theta[6] / DEG > 20.0, "Theta(6 s) = {} deg", theta[6] / DEG);
 }
@@ -318,7 +390,12 @@ fn the_chapters_printed_yaw_plane_differs_from_the_corrected_one_by_little_over_
     // The yaw plane differs by the gravity term, which has had 0.1 s to act: about 0.1 %.
     for (i, name) in [(ir, "R"), (ips, "Psi"), (ibe, "beta")] {
         let rel = (printed[i] - ours(name)).abs() / ours(name).abs();
-        assert!(rel < 3e-3 && rel > 1e-9, "{name}: printed {} vs ours {} ({rel:e})", printed[i], ours(name));
+        assert!(
+            rel < 3e-3 && rel > 1e-9,
+            "{name}: printed {} vs ours {} ({rel:e})",
+            printed[i],
+            ours(name)
+        );
     }
 }
 
@@ -327,12 +404,25 @@ fn roll_responds_to_roll_control_as_a_first_order_lag() {
     // With damping in roll, P' = (q S b / J_xx)(b/(2v) Cl_p P + Cl_delta delta):
     // P(t) = P_ss (1 - e^(lambda t)), lambda = q S b^2 Cl_p / (2 v J_xx) (eq. 13.166).
     let mut plant = create_plant("LaunchVehicleTvc").unwrap().unwrap();
-    for (name, value) in [("Cl_p", -5.0), ("Cl_delta", 0.02), ("epsilon", 0.0), ("mu", 0.0), ("delta_roll", 2.0 * DEG)] {
+    for (name, value) in [
+        ("Cl_p", -5.0),
+        ("Cl_delta", 0.02),
+        ("epsilon", 0.0),
+        ("mu", 0.0),
+        ("delta_roll", 2.0 * DEG),
+    ] {
         plant.set_by_name(name, value).unwrap();
     }
-    plant.set_method(attitude::integrator::Method::Dopri5 { rtol: 1e-12 }).unwrap();
+    plant
+        .set_method(attitude::integrator::Method::Dopri5 { rtol: 1e-12 })
+        .unwrap();
     let c = &VANGUARD;
-    let j_xx = plant.parameters()[plant.description().parameters.iter().position(|v| v.name == "J_xx").unwrap()];
+    let j_xx = plant.parameters()[plant
+        .description()
+        .parameters
+        .iter()
+        .position(|v| v.name == "J_xx")
+        .unwrap()];
     let qsb = c.q_bar * c.s * c.b;
     let lambda = qsb * c.b / (2.0 * c.v) * -5.0 / j_xx;
     let p_ss = -qsb * 0.02 * 2.0 * DEG / (j_xx * lambda);
@@ -357,7 +447,11 @@ fn modes_are_named_divergence_subsidence_gravity_turn_and_heading() {
     let pp = PitchPlane::of(&VANGUARD);
     let [stable, slow, unstable] = pp.roots();
     let name_of = |root: f64| {
-        let names: Vec<_> = modes.iter().filter(|m| (m.re - root).abs() < 1e-7).map(|m| m.name).collect();
+        let names: Vec<_> = modes
+            .iter()
+            .filter(|m| (m.re - root).abs() < 1e-7)
+            .map(|m| m.name)
+            .collect();
         assert_eq!(names.len(), 2, "root {root} twice in {modes:?}");
         assert_eq!(names[0], names[1]);
         names[0]
@@ -366,14 +460,25 @@ fn modes_are_named_divergence_subsidence_gravity_turn_and_heading() {
     assert_eq!(name_of(stable), Some("pitch/yaw subsidence"));
     assert_eq!(name_of(slow), Some("gravity turn divergence"));
     // The double zero (free roll and heading, Cl_p = 0) gets one direction each.
-    let mut neutral: Vec<_> = modes.iter().filter(|m| m.re == 0.0 && m.im == 0.0).map(|m| m.name).collect();
+    let mut neutral: Vec<_> = modes
+        .iter()
+        .filter(|m| m.re == 0.0 && m.im == 0.0)
+        .map(|m| m.name)
+        .collect();
     neutral.sort();
-    assert_eq!(neutral, [Some("heading (neutral)"), Some("roll (neutral)")], "{modes:?}");
+    assert_eq!(
+        neutral,
+        [Some("heading (neutral)"), Some("roll (neutral)")],
+        "{modes:?}"
+    );
     // With damping in roll the roll mode is a subsidence of its own.
     let mut damped = create_plant("LaunchVehicleTvc").unwrap().unwrap();
     damped.set_by_name("Cl_p", -5.0).unwrap();
     let modes = attitude::modes::analyse(damped.as_mut(), None).unwrap().modes;
-    assert!(modes.iter().any(|m| m.name == Some("roll subsidence") && m.re < 0.0), "{modes:?}");
+    assert!(
+        modes.iter().any(|m| m.name == Some("roll subsidence") && m.re < 0.0),
+        "{modes:?}"
+    );
     // A statically stable vehicle (Cm_alpha < 0) has a weathercock oscillation instead.
     let mut stable_vehicle = create_plant("LaunchVehicleTvc").unwrap().unwrap();
     stable_vehicle.set_by_name("Cm_alpha", -11.27).unwrap();

@@ -5,8 +5,8 @@ mod support;
 
 use std::process::Command;
 
-use attitude::modes::{ModesError, analyse, state_indices};
 use attitude::models::CATALOG;
+use attitude::modes::{ModesError, analyse, state_indices};
 use support::rigid;
 
 /// Rates of a spin `n` [rad/s] about body axis `axis` of a principal body `j`.
@@ -30,7 +30,10 @@ fn a_spin_about_the_major_or_minor_axis_nutates_at_the_closed_form_frequency() {
         let oscillating: Vec<_> = modes.modes.iter().filter(|m| m.im > 0.0).collect();
         assert_eq!(oscillating.len(), 1, "{modes:?}");
         let m = oscillating[0];
-        assert!(m.re.abs() < 1e-12 && (m.im - frequency).abs() < 1e-12 * frequency, "axis {axis}: {m:?} vs {frequency}");
+        assert!(
+            m.re.abs() < 1e-12 && (m.im - frequency).abs() < 1e-12 * frequency,
+            "axis {axis}: {m:?} vs {frequency}"
+        );
         assert!((m.period.unwrap() - std::f64::consts::TAU / frequency).abs() < 1e-9);
         assert_eq!(m.zeta, Some(0.0));
         assert_eq!(m.settling_time, None);
@@ -53,7 +56,12 @@ fn a_spin_about_the_intermediate_axis_diverges_at_the_closed_form_rate() {
     assert!(m.im == 0.0 && (m.re - rate).abs() < 1e-12 * rate, "{m:?} vs {rate}");
     assert_eq!((m.zeta, m.period, m.settling_time), (Some(-1.0), None, None));
     assert!((m.time_constant.unwrap() - 1.0 / rate).abs() < 1e-9);
-    assert!(modes.eigenvalues.iter().any(|&(re, im)| (re + rate).abs() < 1e-12 * rate && im == 0.0));
+    assert!(
+        modes
+            .eigenvalues
+            .iter()
+            .any(|&(re, im)| (re + rate).abs() < 1e-12 * rate && im == 0.0)
+    );
 }
 
 #[test]
@@ -76,8 +84,19 @@ fn a_body_at_rest_has_only_neutral_roots() {
     // printed as an unstable mode with a time constant of 5e8 s (ex13_4's equilibrium).
     let mut p = rigid([400.0, 750.0, 850.0], [0.0, 0.0, 0.0], 1e-10);
     let modes = analyse(p.as_mut(), None).unwrap();
-    assert!(modes.eigenvalues.iter().all(|&(re, im)| re == 0.0 && im == 0.0), "{:?}", modes.eigenvalues);
-    assert!(modes.modes.iter().all(|m| m.time_constant.is_none() && m.period.is_none()), "{:?}", modes.modes);
+    assert!(
+        modes.eigenvalues.iter().all(|&(re, im)| re == 0.0 && im == 0.0),
+        "{:?}",
+        modes.eigenvalues
+    );
+    assert!(
+        modes
+            .modes
+            .iter()
+            .all(|m| m.time_constant.is_none() && m.period.is_none()),
+        "{:?}",
+        modes.modes
+    );
 }
 
 #[test]
@@ -98,8 +117,15 @@ fn every_scenario_is_analysed_or_refused_with_a_sentence() {
 }
 
 fn attitude(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_attitude")).args(args).output().unwrap();
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_attitude"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 #[test]
@@ -116,7 +142,10 @@ fn the_command_prints_a_table_json_and_a_figure() {
     // J_zz = 2000 about a transverse 1500: λ = ±i n (J3 − JT)/JT = ±i/3.
     let modes = v["modes"].as_array().unwrap();
     let nutation = modes.iter().find(|m| m["period"].is_number()).unwrap();
-    assert!((nutation["omega_n"].as_f64().unwrap() - 1.0 / 3.0).abs() < 1e-12, "{out}");
+    assert!(
+        (nutation["omega_n"].as_f64().unwrap() - 1.0 / 3.0).abs() < 1e-12,
+        "{out}"
+    );
     for key in ["name", "omega_n", "zeta", "period", "time_constant", "settling_time"] {
         assert!(nutation.get(key).is_some(), "{key} missing: {out}");
     }

@@ -9,7 +9,6 @@ use attitude::integrator::{MIN_RELATIVE_TOLERANCE, Method};
 use attitude::models::CatalogEntry;
 use attitude::{Plant, PlantError};
 
-
 fn every_entry() -> impl Iterator<Item = &'static CatalogEntry> {
     attitude::models::CATALOG.iter().chain(attitude::controllers::CATALOG)
 }
@@ -18,9 +17,19 @@ fn every_entry() -> impl Iterator<Item = &'static CatalogEntry> {
 fn perturbed(entry: &CatalogEntry) -> Box<dyn Plant> {
     let mut p = (entry.create)().unwrap();
     let d = entry.description;
-    let x: Vec<f64> = d.states.iter().enumerate().map(|(i, v)| v.start + 0.05 * v.nominal * (1.0 + i as f64).sin()).collect();
+    let x: Vec<f64> = d
+        .states
+        .iter()
+        .enumerate()
+        .map(|(i, v)| v.start + 0.05 * v.nominal * (1.0 + i as f64).sin())
+        .collect();
     p.set_state(&x).unwrap();
-    let u: Vec<f64> = d.inputs.iter().enumerate().map(|(i, v)| v.start + 0.3 * v.nominal * (2.0 + i as f64).cos()).collect();
+    let u: Vec<f64> = d
+        .inputs
+        .iter()
+        .enumerate()
+        .map(|(i, v)| v.start + 0.3 * v.nominal * (2.0 + i as f64).cos())
+        .collect();
     p.set_inputs(&u).unwrap();
     p
 }
@@ -67,10 +76,16 @@ fn a_tolerance_no_step_can_meet_is_refused_when_set() {
     for rtol in [1e-300, 1e-16, MIN_RELATIVE_TOLERANCE / 2.0] {
         let e = p.set_method(Method::Dopri5 { rtol }).unwrap_err();
         let m = e.to_string();
-        assert!(m.contains("double precision") && m.contains(&attitude::format::Short(rtol).to_string()), "{m}");
+        assert!(
+            m.contains("double precision") && m.contains(&attitude::format::Short(rtol).to_string()),
+            "{m}"
+        );
         assert!(m.len() < 160, "short numbers: {m}");
     }
-    p.set_method(Method::Dopri5 { rtol: MIN_RELATIVE_TOLERANCE }).unwrap();
+    p.set_method(Method::Dopri5 {
+        rtol: MIN_RELATIVE_TOLERANCE,
+    })
+    .unwrap();
 }
 
 #[test]
@@ -78,7 +93,10 @@ fn an_overflowing_step_says_it_overflows() {
     // Torques of 1e308 overflow a rigid body's rates within a step; a model whose
     // inputs saturate or enter only through bounded functions may take the step.
     let mut failed = 0;
-    for entry in attitude::models::CATALOG.iter().filter(|e| !e.description.inputs.is_empty()) {
+    for entry in attitude::models::CATALOG
+        .iter()
+        .filter(|e| !e.description.inputs.is_empty())
+    {
         let mut p = (entry.create)().unwrap();
         let u = vec![1e308; entry.description.inputs.len()];
         if p.set_inputs(&u).is_err() {
@@ -107,8 +125,14 @@ fn restore_refuses_every_corrupt_field_with_a_sentence() {
         let cases: Vec<(&str, Box<dyn Fn(&mut attitude::PlantSnapshot)>)> = vec![
             ("next step", Box::new(|s| s.dopri5.next_step = f64::NAN)),
             ("negative next step", Box::new(|s| s.dopri5.next_step = -1.0)),
-            ("controller memory", Box::new(|s| s.dopri5.ln_previous_error = f64::INFINITY)),
-            ("angle reference", Box::new(|s| s.angle_reference.as_mut().unwrap()[0] = f64::NAN)),
+            (
+                "controller memory",
+                Box::new(|s| s.dopri5.ln_previous_error = f64::INFINITY),
+            ),
+            (
+                "angle reference",
+                Box::new(|s| s.angle_reference.as_mut().unwrap()[0] = f64::NAN),
+            ),
             ("time", Box::new(|s| s.time = f64::NAN)),
             ("state", Box::new(|s| s.state[0] = f64::INFINITY)),
             ("zero state", Box::new(|s| s.state.iter_mut().for_each(|v| *v = 0.0))),
@@ -127,7 +151,11 @@ fn restore_refuses_every_corrupt_field_with_a_sentence() {
                 Err(e) => {
                     let m = e.to_string();
                     assert!(!m.is_empty() && !m.contains(". ") && m.len() < 200, "{what}: {m}");
-                    assert_eq!(q.snapshot(), fresh, "{entry:?}: a refused restore ({what}) changed the plant");
+                    assert_eq!(
+                        q.snapshot(),
+                        fresh,
+                        "{entry:?}: a refused restore ({what}) changed the plant"
+                    );
                 }
             }
         }

@@ -17,7 +17,10 @@ fn ex13_2_energy_and_momentum_are_constant_over_40_s() {
     let tr = run(&s).unwrap();
     let t_rot = tr.column("T_rot").unwrap();
     let h = tr.column("H_norm").unwrap();
-    let h_ref: Vec<Vec<f64>> = ["H_ref_x", "H_ref_y", "H_ref_z"].iter().map(|n| tr.column(n).unwrap()).collect();
+    let h_ref: Vec<Vec<f64>> = ["H_ref_x", "H_ref_y", "H_ref_z"]
+        .iter()
+        .map(|n| tr.column(n).unwrap())
+        .collect();
     // T = (4000 0.1^2 + 7500 0.2^2 + 8500 0.5^2)/2 = 1232.5 J, by hand.
     assert_eq!(t_rot[0], 1232.5);
     let worst_t = t_rot.iter().map(|v| rel(*v, t_rot[0])).fold(0.0, f64::max);
@@ -37,16 +40,27 @@ fn ex13_2_energy_and_momentum_are_constant_over_40_s() {
 fn ex13_2_rates_equal_jacobi_closed_form() {
     let s = Scenario::from_toml(builtin("ex13_2").unwrap()).unwrap();
     let tr = run(&s).unwrap();
-    let (t, wx, wy, wz) = (tr.column("time").unwrap(), tr.column("omega_x").unwrap(), tr.column("omega_y").unwrap(), tr.column("omega_z").unwrap());
+    let (t, wx, wy, wz) = (
+        tr.column("time").unwrap(),
+        tr.column("omega_x").unwrap(),
+        tr.column("omega_y").unwrap(),
+        tr.column("omega_z").unwrap(),
+    );
     let mut worst: f64 = 0.0;
     for k in 0..t.len() {
         let exact = torque_free_rates([4000.0, 7500.0, 8500.0], [0.1, -0.2, 0.5], t[k]);
-        worst = worst.max((wx[k] - exact[0]).abs()).max((wy[k] - exact[1]).abs()).max((wz[k] - exact[2]).abs());
+        worst = worst
+            .max((wx[k] - exact[0]).abs())
+            .max((wy[k] - exact[1]).abs())
+            .max((wz[k] - exact[2]).abs());
     }
     assert!(worst < 1e-9, "largest rate error {worst:e} rad/s");
     // The closed form itself moves: omega_z spans the chapter's nutation (about 27.5-30 deg/s).
     let (lo, hi) = wz.iter().fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
-    assert!(lo.to_degrees() < 28.0 && hi.to_degrees() > 29.9, "omega_z range {lo} .. {hi}");
+    assert!(
+        lo.to_degrees() < 28.0 && hi.to_degrees() > 29.9,
+        "omega_z range {lo} .. {hi}"
+    );
 }
 
 #[test]
@@ -57,7 +71,12 @@ fn golden_value_of_the_elliptic_closed_form_in_both_spin_cases() {
     p.advance_to(100.0).unwrap();
     let golden = [0.054113008500494, 0.216960324278485, 0.497637156198835];
     for i in 0..3 {
-        assert!((p.state()[i] - golden[i]).abs() < 1e-10, "omega[{i}] = {} vs {}", p.state()[i], golden[i]);
+        assert!(
+            (p.state()[i] - golden[i]).abs() < 1e-10,
+            "omega[{i}] = {} vs {}",
+            p.state()[i],
+            golden[i]
+        );
     }
     // Minor-axis case, against the closed form.
     let w0 = [0.5, 0.2, 0.1];
@@ -67,7 +86,12 @@ fn golden_value_of_the_elliptic_closed_form_in_both_spin_cases() {
         p.advance_to(t).unwrap();
         let exact = torque_free_rates([100.0, 200.0, 300.0], w0, t);
         for i in 0..3 {
-            assert!((p.state()[i] - exact[i]).abs() < 1e-9, "t {t} omega[{i}] {} vs {}", p.state()[i], exact[i]);
+            assert!(
+                (p.state()[i] - exact[i]).abs() < 1e-9,
+                "t {t} omega[{i}] {} vs {}",
+                p.state()[i],
+                exact[i]
+            );
         }
     }
 }
@@ -81,11 +105,18 @@ fn full_tensor_run_equals_principal_axes_run_rotated_back() {
     let w0 = Vector3::new(0.1, -0.2, 0.5);
     let wp0 = pa.c_p.transpose() * w0;
     let mut full = support::rigid([1.0, 1.0, 1.0], [w0.x, w0.y, w0.z], 1e-12);
-    for (name, v) in ["J_xx", "J_yy", "J_zz", "J_xy", "J_xz", "J_yz"].iter().zip([100.0, 250.0, 300.0, 10.0, 35.0, 50.0]) {
+    for (name, v) in ["J_xx", "J_yy", "J_zz", "J_xy", "J_xz", "J_yz"]
+        .iter()
+        .zip([100.0, 250.0, 300.0, 10.0, 35.0, 50.0])
+    {
         full.set_by_name(name, v).unwrap();
     }
     full.apply_parameters().unwrap();
-    let mut principal = rigid([pa.moments[0], pa.moments[1], pa.moments[2]], [wp0.x, wp0.y, wp0.z], 1e-12);
+    let mut principal = rigid(
+        [pa.moments[0], pa.moments[1], pa.moments[2]],
+        [wp0.x, wp0.y, wp0.z],
+        1e-12,
+    );
     for k in 1..=40 {
         let t = k as f64;
         full.advance_to(t).unwrap();
@@ -93,7 +124,12 @@ fn full_tensor_run_equals_principal_axes_run_rotated_back() {
         let wp = Vector3::new(principal.state()[0], principal.state()[1], principal.state()[2]);
         let w = pa.c_p * wp;
         for i in 0..3 {
-            assert!((full.state()[i] - w[i]).abs() < 1e-9, "t {t}: {} vs {}", full.state()[i], w[i]);
+            assert!(
+                (full.state()[i] - w[i]).abs() < 1e-9,
+                "t {t}: {} vs {}",
+                full.state()[i],
+                w[i]
+            );
         }
     }
     // And the scenario of the same body conserves energy with products of inertia.
@@ -107,7 +143,10 @@ fn pure_spin_about_a_principal_axis_of_a_full_tensor_is_steady() {
     let j = tensor(100.0, 250.0, 300.0, 10.0, 35.0, 50.0);
     let axis = principal_axes(&j).c_p.column(2).into_owned() * 0.7;
     let mut p = rigid([1.0, 1.0, 1.0], [axis.x, axis.y, axis.z], 1e-12);
-    for (name, v) in ["J_xx", "J_yy", "J_zz", "J_xy", "J_xz", "J_yz"].iter().zip([100.0, 250.0, 300.0, 10.0, 35.0, 50.0]) {
+    for (name, v) in ["J_xx", "J_yy", "J_zz", "J_xy", "J_xz", "J_yz"]
+        .iter()
+        .zip([100.0, 250.0, 300.0, 10.0, 35.0, 50.0])
+    {
         p.set_by_name(name, v).unwrap();
     }
     p.advance_to(60.0).unwrap();
@@ -131,10 +170,16 @@ fn torque_free_error(method: Method, t_end: f64, comm_step: f64) -> f64 {
 
 #[test]
 fn rk4_converges_with_order_four() {
-    let errors: Vec<f64> = [0.4, 0.2, 0.1].iter().map(|&h| torque_free_error(Method::Rk4 { max_step: h }, 20.0, h)).collect();
+    let errors: Vec<f64> = [0.4, 0.2, 0.1]
+        .iter()
+        .map(|&h| torque_free_error(Method::Rk4 { max_step: h }, 20.0, h))
+        .collect();
     for w in errors.windows(2) {
         let order = (w[0] / w[1]).log2();
-        assert!((order - 4.0).abs() < 0.25, "measured order {order} from errors {errors:?}");
+        assert!(
+            (order - 4.0).abs() < 0.25,
+            "measured order {order} from errors {errors:?}"
+        );
     }
 }
 
@@ -145,7 +190,14 @@ fn dopri5_step_converges_with_order_five() {
     use attitude::models::RigidSpacecraft;
     use attitude::models::rigid_spacecraft::Parameters;
     let model = RigidSpacecraft;
-    let p = Parameters { J_xx: 4000.0, J_yy: 7500.0, J_zz: 8500.0, J_xy: 0.0, J_xz: 0.0, J_yz: 0.0 };
+    let p = Parameters {
+        J_xx: 4000.0,
+        J_yy: 7500.0,
+        J_zz: 8500.0,
+        J_xy: 0.0,
+        J_xz: 0.0,
+        J_yz: 0.0,
+    };
     let data = model.data(&p).unwrap();
     let w0 = [0.1, -0.2, 0.5];
     let mut f = |t: f64, x: &[f64], dx: &mut [f64]| model.derivatives(&data, t, x, &[0.0, 0.0, 0.0], dx);
@@ -167,7 +219,10 @@ fn dopri5_step_converges_with_order_five() {
     }
     for w in errors.windows(2) {
         let order = (w[0] / w[1]).log2();
-        assert!((order - 5.0).abs() < 0.3, "measured order {order} from errors {errors:?}");
+        assert!(
+            (order - 5.0).abs() < 0.3,
+            "measured order {order} from errors {errors:?}"
+        );
     }
 }
 
@@ -175,7 +230,10 @@ fn dopri5_step_converges_with_order_five() {
 fn adaptive_error_follows_the_tolerance() {
     let loose = torque_free_error(Method::Dopri5 { rtol: 1e-6 }, 40.0, 0.5);
     let tight = torque_free_error(Method::Dopri5 { rtol: 1e-10 }, 40.0, 0.5);
-    assert!(loose < 1e-4 && tight < 1e-8 && tight < loose / 100.0, "rtol 1e-6: {loose:e}, rtol 1e-10: {tight:e}");
+    assert!(
+        loose < 1e-4 && tight < 1e-8 && tight < loose / 100.0,
+        "rtol 1e-6: {loose:e}, rtol 1e-10: {tight:e}"
+    );
 }
 
 #[test]
@@ -188,7 +246,10 @@ fn ex13_4_torque_edges_are_hit_exactly() {
     // Between the pulses and after them there is no torque: the energy must be constant
     // from the very edge on, which it is only if no step straddles an edge.
     for (from, to) in [(1.0, 5.0), (5.97, 10.0)] {
-        let seg: Vec<f64> = (0..t.len()).filter(|&k| t[k] >= from && t[k] <= to).map(|k| t_rot[k]).collect();
+        let seg: Vec<f64> = (0..t.len())
+            .filter(|&k| t[k] >= from && t[k] <= to)
+            .map(|k| t_rot[k])
+            .collect();
         let worst = seg.iter().map(|v| rel(*v, seg[0])).fold(0.0, f64::max);
         assert!(worst < 1e-10, "T_rot varies by {worst:e} on [{from}, {to}]");
     }
@@ -203,14 +264,24 @@ fn ex13_4_torque_edges_are_hit_exactly() {
     other.set_output_interval(2.5).unwrap();
     let other_row = run(&other).unwrap().rows.last().unwrap().clone();
     for i in 1..8 {
-        assert!((coarse_row[i] - other_row[i]).abs() < 1e-8, "state {i}: {} vs {}", coarse_row[i], other_row[i]);
+        assert!(
+            (coarse_row[i] - other_row[i]).abs() < 1e-8,
+            "state {i}: {} vs {}",
+            coarse_row[i],
+            other_row[i]
+        );
     }
     // Against an independent fixed-step RK4 on a grid that contains every edge.
     let mut rk = s.clone();
     rk.method = Method::Rk4 { max_step: 1e-3 };
     let rk_row = run(&rk).unwrap().rows.last().unwrap().clone();
     for i in 1..8 {
-        assert!((coarse_row[i] - rk_row[i]).abs() < 1e-7, "state {i}: {} vs RK4 {}", coarse_row[i], rk_row[i]);
+        assert!(
+            (coarse_row[i] - rk_row[i]).abs() < 1e-7,
+            "state {i}: {} vs RK4 {}",
+            coarse_row[i],
+            rk_row[i]
+        );
     }
 }
 
@@ -222,7 +293,12 @@ fn ex13_4_ends_in_a_slow_nearly_constant_rotation() {
     let last = tr.rows.last().unwrap();
     let w_end = (last[1] * last[1] + last[2] * last[2] + last[3] * last[3]).sqrt();
     let peak = tr.column("omega_x").unwrap().iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    assert!(w_end.to_degrees() < 5.0 && peak.to_degrees() > 130.0, "end {} deg/s, peak {} deg/s", w_end.to_degrees(), peak.to_degrees());
+    assert!(
+        w_end.to_degrees() < 5.0 && peak.to_degrees() > 130.0,
+        "end {} deg/s, peak {} deg/s",
+        w_end.to_degrees(),
+        peak.to_degrees()
+    );
 }
 
 #[test]
@@ -269,10 +345,18 @@ fn ex13_3_direct_method_deflects_the_spin_axis_by_120_deg() {
     assert!((w_xy - 0.577_350_269).abs() < 2e-3, "lateral rate {w_xy}");
     // Half a precession period later the axis is 2 x 60 = 120 deg away (eq. 13.64) ...
     let k = at(4.72);
-    assert!((beta[k].to_degrees() - 120.0).abs() < 1.0, "beta at t_1/2 {}", beta[k].to_degrees());
+    assert!(
+        (beta[k].to_degrees() - 120.0).abs() < 1.0,
+        "beta at t_1/2 {}",
+        beta[k].to_degrees()
+    );
     // ... where the second pulse stops the precession and the axis stays (Fig. 13.9).
     let k = at(6.0);
-    assert!((beta[k].to_degrees() - 120.0).abs() < 1.0, "final beta {}", beta[k].to_degrees());
+    assert!(
+        (beta[k].to_degrees() - 120.0).abs() < 1.0,
+        "final beta {}",
+        beta[k].to_degrees()
+    );
     let w_xy_end = (wx[k] * wx[k] + wy[k] * wy[k]).sqrt();
     assert!(w_xy_end < 0.05 * w_xy, "precession left: {w_xy_end} rad/s");
 }
@@ -283,18 +367,34 @@ fn the_principal_form_equals_the_full_tensor_form_for_a_diagonal_tensor() {
     use attitude::models::RigidSpacecraft;
     use attitude::models::rigid_spacecraft::{Parameters, RigidSpacecraftData};
     let model = RigidSpacecraft;
-    let fast = model.data(&Parameters::from_values(&[400.0, 750.0, 850.0, 0.0, 0.0, 0.0])).unwrap();
+    let fast = model
+        .data(&Parameters::from_values(&[400.0, 750.0, 850.0, 0.0, 0.0, 0.0]))
+        .unwrap();
     assert!(fast.principal.is_some());
-    let full = RigidSpacecraftData { principal: None, ..fast };
+    let full = RigidSpacecraftData {
+        principal: None,
+        ..fast
+    };
     // Not principal once a product of inertia is set.
-    assert!(model.data(&Parameters::from_values(&[400.0, 750.0, 850.0, 1.0, 0.0, 0.0])).unwrap().principal.is_none());
+    assert!(
+        model
+            .data(&Parameters::from_values(&[400.0, 750.0, 850.0, 1.0, 0.0, 0.0]))
+            .unwrap()
+            .principal
+            .is_none()
+    );
     let x = [0.3, -0.2, 0.7, 0.1, 0.5, -0.3, 0.8];
     let u = [12.0, -3.0, 4.5];
     let (mut a, mut b) = ([0.0f64; 7], [0.0f64; 7]);
     model.derivatives(&fast, 0.0, &x, &u, &mut a);
     model.derivatives(&full, 0.0, &x, &u, &mut b);
     for i in 0..7 {
-        assert!((a[i] - b[i]).abs() <= 1e-15 * (1.0 + b[i].abs()), "{i}: {} vs {}", a[i], b[i]);
+        assert!(
+            (a[i] - b[i]).abs() <= 1e-15 * (1.0 + b[i].abs()),
+            "{i}: {} vs {}",
+            a[i],
+            b[i]
+        );
     }
 }
 
@@ -310,7 +410,12 @@ fn ex13_3a_precesses_and_spins_in_step_to_180_deg_by_t_half() {
     assert!((s.stop_time - t_half).abs() < 1e-12);
     let (psi, phi, theta, w_xy) = (col("psi_313"), col("phi_313"), col("theta_313"), col("omega_xy"));
     let last = psi.len() - 1;
-    assert!((psi[last].to_degrees() - 180.0).abs() < 1e-6 && (phi[last].to_degrees() - 180.0).abs() < 1e-6, "{} {}", psi[last], phi[last]);
+    assert!(
+        (psi[last].to_degrees() - 180.0).abs() < 1e-6 && (phi[last].to_degrees() - 180.0).abs() < 1e-6,
+        "{} {}",
+        psi[last],
+        phi[last]
+    );
     assert!(theta.iter().all(|th| (th.to_degrees() - 60.0).abs() < 1e-7));
     assert!(w_xy.iter().all(|w| (w - 500.0 * 3f64.sqrt() / 1500.0).abs() < 1e-9));
     // omega_y has turned to its opposite: the second pulse of Ex. 13.3 cancels it.

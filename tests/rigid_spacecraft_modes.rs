@@ -21,7 +21,15 @@ fn rate_modes(j: [f64; 3], w0: [f64; 3]) -> Vec<(f64, f64, Option<&'static str>)
         .map(|m| {
             let mut participation = m.participation.clone();
             participation.extend([0.0; 4]);
-            (m.re, m.im, p.mode_name(&ModeShape { re: m.re, im: m.im, participation: &participation }))
+            (
+                m.re,
+                m.im,
+                p.mode_name(&ModeShape {
+                    re: m.re,
+                    im: m.im,
+                    participation: &participation,
+                }),
+            )
         })
         .collect()
 }
@@ -39,7 +47,11 @@ fn a_steady_spin_about_the_major_or_minor_axis_nutates_at_eulers_frequency() {
         assert_eq!(named.len(), 1);
         assert!((named[0].1 - nutation).abs() < 1e-12 * nutation && named[0].0.abs() < 1e-12 * nutation);
         // The other eigenvalue is the zero along the spin axis, unnamed.
-        assert!(found.iter().any(|m| m.2.is_none() && m.0.abs() < 1e-12 && m.1.abs() < 1e-12));
+        assert!(
+            found
+                .iter()
+                .any(|m| m.2.is_none() && m.0.abs() < 1e-12 && m.1.abs() < 1e-12)
+        );
     }
 }
 
@@ -57,8 +69,16 @@ fn a_spin_about_the_intermediate_axis_diverges_and_is_not_called_nutation() {
 #[test]
 fn a_mode_carried_by_the_attitude_is_not_nutation() {
     let p = rigid([4000.0, 7500.0, 8500.0], [0.0, 0.0, 0.5], 1e-10);
-    let mode = ModeShape { re: 0.0, im: 0.3, participation: &[0.1, 0.1, 0.0, 1.0, 0.5, 0.0, 0.0] };
+    let mode = ModeShape {
+        re: 0.0,
+        im: 0.3,
+        participation: &[0.1, 0.1, 0.0, 1.0, 0.5, 0.0, 0.0],
+    };
     assert_eq!(p.mode_name(&mode), None);
-    let short = ModeShape { re: 0.0, im: 0.3, participation: &[1.0] };
+    let short = ModeShape {
+        re: 0.0,
+        im: 0.3,
+        participation: &[1.0],
+    };
     assert_eq!(p.mode_name(&short), None);
 }

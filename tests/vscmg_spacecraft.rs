@@ -28,7 +28,8 @@ fn col(tr: &Trajectory, name: &str) -> Vec<f64> {
 /// The 400 s runs at a 2 s output interval (the integration does not depend on it).
 fn coarse_run(name: &str) -> Trajectory {
     let mut s = scenario(name);
-    s.set_output_interval(s.output_interval.max(s.stop_time / 200.0)).unwrap();
+    s.set_output_interval(s.output_interval.max(s.stop_time / 200.0))
+        .unwrap();
     run(&s).unwrap()
 }
 
@@ -46,11 +47,19 @@ fn total_angular_momentum_is_constant_and_energy_too_once_the_motor_stops() {
         let worst = h_norm.iter().map(|x| (x - h0).abs() / h0).fold(0.0, f64::max);
         assert!(worst < 1e-10, "{name}: |H| moves by {worst:e}");
         let after: Vec<f64> = (0..t.len()).filter(|&k| t[k] >= 10.0).map(|k| t_rot[k]).collect();
-        let worst = after.iter().map(|x| (x - after[0]).abs() / after[0]).fold(0.0, f64::max);
+        let worst = after
+            .iter()
+            .map(|x| (x - after[0]).abs() / after[0])
+            .fold(0.0, f64::max);
         assert!(worst < 1e-10, "{name}: T moves by {worst:e} after the motor stops");
         // While it runs, the motor does work: the energy rises from 32.2 J (call) or
         // 1264.7 J (text, Ex. 13.2's energy 1232.5 J plus the rotor's share) by a lot.
-        assert!(after[0] > 1.5 * t_rot[0] && t_rot[0] > 0.0, "{name}: T {} -> {}", t_rot[0], after[0]);
+        assert!(
+            after[0] > 1.5 * t_rot[0] && t_rot[0] > 0.0,
+            "{name}: T {} -> {}",
+            t_rot[0],
+            after[0]
+        );
     }
     // By hand: T(0) = (0.1, -0.2, 0.5).J_r.(0.1, -0.2, 0.5)/2 = 32.2 J from the call's start.
     let tr = run(&scenario("ex13_5")).unwrap();
@@ -63,17 +72,32 @@ fn ex13_5_starts_as_the_chapters_call_and_text_say() {
     // "[0.1 -0.2 0.5 0 0 0 q0]" in the order (omega_r, omega, q).
     #[allow(clippy::approx_constant)] // the chapter's printed digits, not FRAC_1_SQRT_2
     let printed = [0.707106781186547, 0.0, 0.0, 0.707106781186547];
-    for (name, w_r, w) in [("ex13_5", [0.1, -0.2, 0.5], [0.0; 3]), ("ex13_5_text", [0.0; 3], [0.1, -0.2, 0.5])] {
+    for (name, w_r, w) in [
+        ("ex13_5", [0.1, -0.2, 0.5], [0.0; 3]),
+        ("ex13_5_text", [0.0; 3], [0.1, -0.2, 0.5]),
+    ] {
         let x = scenario(name).initial_state();
         assert_eq!(&x[0..3], &w_r, "{name}");
         assert_eq!(&x[3..6], &w, "{name}");
-        assert!(x[6..10].iter().zip(printed).all(|(a, b)| (a - b).abs() < 1e-15), "{name}: q0 {:?}", &x[6..10]);
-        assert_eq!(&x[10..14], &[0.0, 0.0, 0.0, 1.0], "{name}: the rotor axes start as the body axes");
+        assert!(
+            x[6..10].iter().zip(printed).all(|(a, b)| (a - b).abs() < 1e-15),
+            "{name}: q0 {:?}",
+            &x[6..10]
+        );
+        assert_eq!(
+            &x[10..14],
+            &[0.0, 0.0, 0.0, 1.0],
+            "{name}: the rotor axes start as the body axes"
+        );
     }
     // The model's defaults are the call's start.
     let d = attitude::models::find("VscmgSpacecraft").unwrap().description;
     let x = scenario("ex13_5").initial_state();
-    assert!(d.default_state().iter().zip(&x).all(|(a, b)| (a - b).abs() < 1e-15), "{:?} vs {x:?}", d.default_state());
+    assert!(
+        d.default_state().iter().zip(&x).all(|(a, b)| (a - b).abs() < 1e-15),
+        "{:?} vs {x:?}",
+        d.default_state()
+    );
 }
 
 #[test]
@@ -90,24 +114,32 @@ fn the_energy_gained_is_the_motor_work() {
             .map(|k| {
                 let phase = if t[k] < 5.0 { 0 } else { 1 };
                 let m = MOTOR[phase];
-                let w_r = ["omega_r_body_x", "omega_r_body_y", "omega_r_body_z"].map(|n| tr.rows[k][tr.column_index(n).unwrap()]);
+                let w_r = ["omega_r_body_x", "omega_r_body_y", "omega_r_body_z"]
+                    .map(|n| tr.rows[k][tr.column_index(n).unwrap()]);
                 m[0] * w_r[0] + m[1] * w_r[1] + m[2] * w_r[2]
             })
             .collect();
         let simpson = |from: usize, to: usize, p: &[f64]| {
             let h = t[from + 1] - t[from];
-            (from..to).step_by(2).map(|k| h / 3.0 * (p[k] + 4.0 * p[k + 1] + p[k + 2])).sum::<f64>()
+            (from..to)
+                .step_by(2)
+                .map(|k| h / 3.0 * (p[k] + 4.0 * p[k + 1] + p[k + 2]))
+                .sum::<f64>()
         };
         let k5 = t.iter().position(|&v| v == 5.0).unwrap();
         // The power jumps at 5 s; the row at 5 s holds the new torque, so take the
         // first phase's end value from the old one.
         let mut first = power.clone();
-        let w_r5 = ["omega_r_body_x", "omega_r_body_y", "omega_r_body_z"].map(|n| tr.rows[k5][tr.column_index(n).unwrap()]);
+        let w_r5 =
+            ["omega_r_body_x", "omega_r_body_y", "omega_r_body_z"].map(|n| tr.rows[k5][tr.column_index(n).unwrap()]);
         first[k5] = MOTOR[0][0] * w_r5[0] + MOTOR[0][1] * w_r5[1] + MOTOR[0][2] * w_r5[2];
         let work = simpson(0, k5, &first) + simpson(k5, t.len() - 1, &power);
         let t_rot = col(&tr, "T_rot");
         let gained = t_rot[t.len() - 1] - t_rot[0];
-        assert!((work - gained).abs() < 1e-7 * gained, "{name}: work {work} J, energy gained {gained} J");
+        assert!(
+            (work - gained).abs() < 1e-7 * gained,
+            "{name}: work {work} J, energy gained {gained} J"
+        );
     }
 }
 
@@ -172,7 +204,10 @@ fn the_spacecraft_turns_exactly_as_a_rigid_one_under_the_motor_reaction() {
         let (a, b) = (run(&vscmg).unwrap(), run(&rigid).unwrap());
         for n in ["omega_x", "omega_y", "omega_z", "q1", "q2", "q3", "q4"] {
             let (x, y) = (col(&a, n), col(&b, n));
-            assert!(x.iter().zip(&y).all(|(p, q)| p.to_bits() == q.to_bits()), "{name}: {n} differs");
+            assert!(
+                x.iter().zip(&y).all(|(p, q)| p.to_bits() == q.to_bits()),
+                "{name}: {n} differs"
+            );
         }
         // And the rotor did move: its relative rate is far from its start.
         assert!(col(&a, "omega_r_z").last().unwrap().abs() > 3.0);
@@ -183,7 +218,9 @@ fn the_spacecraft_turns_exactly_as_a_rigid_one_under_the_motor_reaction() {
 fn with_no_rotor_the_model_is_rigid_spacecraft() {
     // J_r = 0 and no motor torque: Example 13.2 exactly as RigidSpacecraft runs it.
     let mut vscmg = scenario("ex13_5_text");
-    for n in ["Jr_xx", "Jr_yy", "Jr_zz", "Jr_xy", "Jr_xz", "Jr_yz", "Mr_x", "Mr_y", "Mr_z"] {
+    for n in [
+        "Jr_xx", "Jr_yy", "Jr_zz", "Jr_xy", "Jr_xz", "Jr_yz", "Mr_x", "Mr_y", "Mr_z",
+    ] {
         vscmg.set(n, 0.0).unwrap();
     }
     vscmg.method = Method::Rk4 { max_step: 2e-3 };
@@ -191,7 +228,9 @@ fn with_no_rotor_the_model_is_rigid_spacecraft() {
     rigid.method = Method::Rk4 { max_step: 2e-3 };
     rigid.set_output_interval(vscmg.output_interval).unwrap();
     let (a, b) = (run(&vscmg).unwrap(), run(&rigid).unwrap());
-    for n in ["omega_x", "omega_y", "omega_z", "q1", "q2", "q3", "q4", "T_rot", "H_norm", "H_ref_x", "H_ref_y", "H_ref_z"] {
+    for n in [
+        "omega_x", "omega_y", "omega_z", "q1", "q2", "q3", "q4", "T_rot", "H_norm", "H_ref_x", "H_ref_y", "H_ref_z",
+    ] {
         let (x, y) = (col(&a, n), col(&b, n));
         assert_eq!(x.len(), y.len());
         for (p, q) in x.iter().zip(&y) {
@@ -206,7 +245,10 @@ fn with_no_rotor_the_model_is_rigid_spacecraft() {
     let (mut dx, mut dr) = (vec![0.0; 14], vec![0.0; 7]);
     p.derivatives(&mut dx).unwrap();
     r.derivatives(&mut dr).unwrap();
-    assert_eq!(dx[3..10].iter().map(|v| v.to_bits()).collect::<Vec<_>>(), dr.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    assert_eq!(
+        dx[3..10].iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        dr.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
     assert!(dx[..3].iter().all(|v| *v == 0.0), "omega_r is carried along");
 }
 
@@ -214,7 +256,12 @@ fn with_no_rotor_the_model_is_rigid_spacecraft() {
 /// and the spread (max - min) of the z one.
 fn relative_rate_means(tr: &Trajectory) -> ([f64; 3], f64) {
     let t = col(tr, "time");
-    let pick = |n: &str| -> Vec<f64> { (0..t.len()).filter(|&k| t[k] > 5.0).map(|k| tr.rows[k][tr.column_index(n).unwrap()].to_degrees()).collect() };
+    let pick = |n: &str| -> Vec<f64> {
+        (0..t.len())
+            .filter(|&k| t[k] > 5.0)
+            .map(|k| tr.rows[k][tr.column_index(n).unwrap()].to_degrees())
+            .collect()
+    };
     let z = pick("omega_r_z");
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let spread = z.iter().fold(f64::MIN, |a, v| a.max(*v)) - z.iter().fold(f64::MAX, |a, v| a.min(*v));
@@ -234,7 +281,10 @@ fn ex13_5_relative_rates_have_the_means_the_text_describes() {
     // Small beside the "much larger amplitude oscillations" of omega_rx and omega_ry.
     let x = col(&tr, "omega_r_x");
     let x_spread = (x.iter().fold(f64::MIN, |a, v| a.max(*v)) - x.iter().fold(f64::MAX, |a, v| a.min(*v))).to_degrees();
-    assert!(spread < 0.2 * 225.0 && spread < 0.25 * x_spread, "omega_rz spreads over {spread} deg/s, omega_rx over {x_spread}");
+    assert!(
+        spread < 0.2 * 225.0 && spread < 0.25 * x_spread,
+        "omega_rz spreads over {spread} deg/s, omega_rx over {x_spread}"
+    );
 }
 
 /// The chapter's listing (Table 13.6) as printed: eq. 13.70 without the spacecraft's
@@ -246,7 +296,8 @@ fn table_13_6(mr: Vector3<f64>, x: &[f64]) -> Vec<f64> {
     let wr = Vector3::new(x[0], x[1], x[2]);
     let w = Vector3::new(x[3], x[4], x[5]);
     let dwr = jr.try_inverse().unwrap() * (mr - wr.cross(&(jr * wr)));
-    let dw = -(j + jr).try_inverse().unwrap() * (w.cross(&(j * w)) + jr * (dwr + w.cross(&wr)) + (w + wr).cross(&(jr * (w + wr))));
+    let dw = -(j + jr).try_inverse().unwrap()
+        * (w.cross(&(j * w)) + jr * (dwr + w.cross(&wr)) + (w + wr).cross(&(jr * (w + wr))));
     let q = [x[6], x[7], x[8], x[9]];
     let mut dx = vec![0.0; 13];
     dx[..3].copy_from_slice(dwr.as_slice());
@@ -264,7 +315,14 @@ fn the_described_means_are_those_of_the_chapters_listing_from_the_texts_start() 
         let mut x: Vec<f64> = x0.iter().copied().chain([0.0; 3]).collect();
         let mut at_5 = vec![];
         for (k, (t0, t1)) in [(0.0, 5.0), (5.0, 10.0), (10.0, 40.0)].into_iter().enumerate() {
-            x = integrate(|_, y| table_13_6(Vector3::from(MOTOR[k]), y), t0, &x, t1, 1e-11, &[1e-11; 13]);
+            x = integrate(
+                |_, y| table_13_6(Vector3::from(MOTOR[k]), y),
+                t0,
+                &x,
+                t1,
+                1e-11,
+                &[1e-11; 13],
+            );
             if k == 0 {
                 at_5 = x[10..13].to_vec();
             }
@@ -272,7 +330,10 @@ fn the_described_means_are_those_of_the_chapters_listing_from_the_texts_start() 
         ([0, 1, 2].map(|i| (x[10 + i] - at_5[i]) / 35.0), x)
     };
     let (text, x_end) = means([0.0, 0.0, 0.0, 0.1, -0.2, 0.5, s, 0.0, 0.0, s]);
-    assert!((text[2] + 225.0).abs() < 1.0 && (text[1] + 22.5).abs() < 0.5 && text[0].abs() < 1.5, "listing, text's start: {text:?}");
+    assert!(
+        (text[2] + 225.0).abs() < 1.0 && (text[1] + 22.5).abs() < 0.5 && text[0].abs() < 1.5,
+        "listing, text's start: {text:?}"
+    );
     let (call, _) = means([0.1, -0.2, 0.5, 0.0, 0.0, 0.0, s, 0.0, 0.0, s]);
     assert!((call[2] + 225.0).abs() > 20.0, "listing, call's start: {call:?}");
     // The listing does not conserve angular momentum (this model does).
@@ -291,7 +352,12 @@ fn momentum_in_reference_axes(x: &[f64]) -> Vector3<f64> {
 
 /// (1/2) Omega(w) q with Omega the 4x4 matrix of eq. 13.72, written out.
 fn omega_matrix_times(w: &Vector3<f64>, q: &[f64; 4]) -> [f64; 4] {
-    let m = [[0.0, w.z, -w.y, w.x], [-w.z, 0.0, w.x, w.y], [w.y, -w.x, 0.0, w.z], [-w.x, -w.y, -w.z, 0.0]];
+    let m = [
+        [0.0, w.z, -w.y, w.x],
+        [-w.z, 0.0, w.x, w.y],
+        [w.y, -w.x, 0.0, w.z],
+        [-w.x, -w.y, -w.z, 0.0],
+    ];
     let mut out = [0.0; 4];
     for i in 0..4 {
         out[i] = 0.5 * (0..4).map(|j| m[i][j] * q[j]).sum::<f64>();
@@ -358,12 +424,20 @@ fn final_state(tr: &Trajectory) -> (Vector3<f64>, Vector3<f64>, [f64; 4], Matrix
     let get = |n: &str| last[tr.column_index(n).unwrap()];
     let v = |names: [&str; 3]| Vector3::from(names.map(get));
     let qr = ["qr1", "qr2", "qr3", "qr4"].map(get);
-    (v(["omega_r_x", "omega_r_y", "omega_r_z"]), v(["omega_x", "omega_y", "omega_z"]), ["q1", "q2", "q3", "q4"].map(get), dcm(&qr))
+    (
+        v(["omega_r_x", "omega_r_y", "omega_r_z"]),
+        v(["omega_x", "omega_y", "omega_z"]),
+        ["q1", "q2", "q3", "q4"].map(get),
+        dcm(&qr),
+    )
 }
 
 fn assert_close(name: &str, what: &str, got: &[f64], want: &[f64], tol: f64) {
     let e = rel_err(got, want);
-    assert!(e < tol, "{name}: {what} ends {got:?}, the reference {want:?} (relative error {e:e})");
+    assert!(
+        e < tol,
+        "{name}: {what} ends {got:?}, the reference {want:?} (relative error {e:e})"
+    );
 }
 
 #[test]
@@ -373,8 +447,17 @@ fn the_40_s_examples_end_where_eq_13_69_integrated_in_body_axes_ends() {
         // The model's omega_r is in rotor axes; at t = 0 they are the body axes.
         let mut y0 = [0.0; 14];
         y0.copy_from_slice(&s.initial_state());
-        let (y, estimate) = extrapolated_piecewise(|k, _, y, dy| body_axes_rhs(Vector3::from(MOTOR[k]), y, dy), y0, &[0.0, 5.0, 10.0, s.stop_time], 0.05, 8);
-        assert!(estimate < 1e-13, "{name}: the reference's own error estimate is {estimate:e}");
+        let (y, estimate) = extrapolated_piecewise(
+            |k, _, y, dy| body_axes_rhs(Vector3::from(MOTOR[k]), y, dy),
+            y0,
+            &[0.0, 5.0, 10.0, s.stop_time],
+            0.05,
+            8,
+        );
+        assert!(
+            estimate < 1e-13,
+            "{name}: the reference's own error estimate is {estimate:e}"
+        );
         let (w_r, w, q, c_r) = final_state(&coarse_run(name));
         let c_r_ref = dcm(&[y[10], y[11], y[12], y[13]]);
         assert_close(name, "omega_r", (c_r.transpose() * w_r).as_slice(), &y[0..3], 1e-8);
@@ -414,9 +497,20 @@ fn every_example_ends_where_each_bodys_momentum_balance_ends() {
         let q0 = [x0[6], x0[7], x0[8], x0[9]];
         // At t = 0 the rotor axes are the body axes.
         let h_r0 = dcm(&q0).transpose() * (jr0 * (w0 + w_r0));
-        let y0 = [w0.x, w0.y, w0.z, q0[0], q0[1], q0[2], q0[3], h_r0.x, h_r0.y, h_r0.z, q0[0], q0[1], q0[2], q0[3]];
-        let (y, estimate) = extrapolated_piecewise(|k, _, y, dy| momentum_rhs(Vector3::from(MOTOR[k]), y, dy), y0, &[0.0, 5.0, 10.0, s.stop_time], 0.05, 8);
-        assert!(estimate < 1e-13, "{name}: the reference's own error estimate is {estimate:e}");
+        let y0 = [
+            w0.x, w0.y, w0.z, q0[0], q0[1], q0[2], q0[3], h_r0.x, h_r0.y, h_r0.z, q0[0], q0[1], q0[2], q0[3],
+        ];
+        let (y, estimate) = extrapolated_piecewise(
+            |k, _, y, dy| momentum_rhs(Vector3::from(MOTOR[k]), y, dy),
+            y0,
+            &[0.0, 5.0, 10.0, s.stop_time],
+            0.05,
+            8,
+        );
+        assert!(
+            estimate < 1e-13,
+            "{name}: the reference's own error estimate is {estimate:e}"
+        );
         let (c, c_big) = (dcm(&[y[3], y[4], y[5], y[6]]), dcm(&[y[10], y[11], y[12], y[13]]));
         let w_ref = Vector3::new(y[0], y[1], y[2]);
         let c_r_ref = c_big * c.transpose();

@@ -45,14 +45,28 @@ fn median_ns(mut call: impl FnMut(usize)) -> f64 {
     samples[samples.len() / 2]
 }
 
-type Inst2 = unsafe extern "C" fn(*const i8, i32, *const i8, *const i8, *const fmi2CallbackFunctions, i32, i32) -> *mut c_void;
+type Inst2 =
+    unsafe extern "C" fn(*const i8, i32, *const i8, *const i8, *const fmi2CallbackFunctions, i32, i32) -> *mut c_void;
 type Setup2 = unsafe extern "C" fn(*mut c_void, i32, f64, f64, i32, f64) -> i32;
 type Simple = unsafe extern "C" fn(*mut c_void) -> i32;
 type Free = unsafe extern "C" fn(*mut c_void);
 type Step2 = unsafe extern "C" fn(*mut c_void, f64, f64, i32) -> i32;
 type SetTime = unsafe extern "C" fn(*mut c_void, f64) -> i32;
 type Vector = unsafe extern "C" fn(*mut c_void, *mut f64, usize) -> i32;
-type InstCs3 = unsafe extern "C" fn(*const i8, *const i8, *const i8, u8, u8, u8, u8, *const u32, usize, *mut c_void, *const c_void, *const c_void) -> *mut c_void;
+type InstCs3 = unsafe extern "C" fn(
+    *const i8,
+    *const i8,
+    *const i8,
+    u8,
+    u8,
+    u8,
+    u8,
+    *const u32,
+    usize,
+    *mut c_void,
+    *const c_void,
+    *const c_void,
+) -> *mut c_void;
 type InstMe3 = unsafe extern "C" fn(*const i8, *const i8, *const i8, u8, u8, *mut c_void, *const c_void) -> *mut c_void;
 type Enter3 = unsafe extern "C" fn(*mut c_void, u8, f64, f64, u8, f64) -> i32;
 type Step3 = unsafe extern "C" fn(*mut c_void, f64, f64, u8, *mut u8, *mut u8, *mut u8, *mut f64) -> i32;
@@ -73,7 +87,15 @@ unsafe fn instance(lib: &Library, standard: u32, me: bool, e: &CatalogEntry) -> 
     unsafe {
         if standard == 2 {
             let inst: Inst2 = sym(lib, "fmi2Instantiate");
-            let c = inst(c"bench".as_ptr(), i32::from(!me), token.as_ptr(), null(), callbacks, 0, 0);
+            let c = inst(
+                c"bench".as_ptr(),
+                i32::from(!me),
+                token.as_ptr(),
+                null(),
+                callbacks,
+                0,
+                0,
+            );
             let setup: Setup2 = sym(lib, "fmi2SetupExperiment");
             assert_eq!(setup(c, 1, tol, 0.0, 0, 0.0), 0);
             for f in [b"fmi2EnterInitializationMode".as_slice(), b"fmi2ExitInitializationMode"] {
@@ -85,11 +107,35 @@ unsafe fn instance(lib: &Library, standard: u32, me: bool, e: &CatalogEntry) -> 
             c
         } else {
             let c = if me {
-                sym::<InstMe3>(lib, "fmi3InstantiateModelExchange")(c"bench".as_ptr(), token.as_ptr(), null(), 0, 0, null_mut(), null())
+                sym::<InstMe3>(lib, "fmi3InstantiateModelExchange")(
+                    c"bench".as_ptr(),
+                    token.as_ptr(),
+                    null(),
+                    0,
+                    0,
+                    null_mut(),
+                    null(),
+                )
             } else {
-                sym::<InstCs3>(lib, "fmi3InstantiateCoSimulation")(c"bench".as_ptr(), token.as_ptr(), null(), 0, 0, 0, 0, null(), 0, null_mut(), null(), null())
+                sym::<InstCs3>(lib, "fmi3InstantiateCoSimulation")(
+                    c"bench".as_ptr(),
+                    token.as_ptr(),
+                    null(),
+                    0,
+                    0,
+                    0,
+                    0,
+                    null(),
+                    0,
+                    null_mut(),
+                    null(),
+                    null(),
+                )
             };
-            assert_eq!(sym::<Enter3>(lib, "fmi3EnterInitializationMode")(c, 1, tol, 0.0, 0, 0.0), 0);
+            assert_eq!(
+                sym::<Enter3>(lib, "fmi3EnterInitializationMode")(c, 1, tol, 0.0, 0, 0.0),
+                0
+            );
             assert_eq!(sym::<Simple>(lib, "fmi3ExitInitializationMode")(c), 0);
             if me {
                 assert_eq!(sym::<Simple>(lib, "fmi3EnterContinuousTimeMode")(c), 0);
@@ -111,7 +157,11 @@ fn do_step(lib: &Library, standard: u32, e: &CatalogEntry) -> f64 {
             let (mut a, mut b, mut d, mut last) = (0, 0, 0, 0.0);
             median_ns(|k| assert_eq!(step(c, k as f64 * h, h, 1, &mut a, &mut b, &mut d, &mut last), 0))
         };
-        let free: Free = if standard == 2 { sym(lib, "fmi2FreeInstance") } else { sym(lib, "fmi3FreeInstance") };
+        let free: Free = if standard == 2 {
+            sym(lib, "fmi2FreeInstance")
+        } else {
+            sym(lib, "fmi3FreeInstance")
+        };
         free(c);
         ns
     }
@@ -125,9 +175,17 @@ fn rhs(lib: &Library, standard: u32, e: &CatalogEntry) -> f64 {
     unsafe {
         let c = instance(lib, standard, true, e);
         let (time, states, derivatives): (SetTime, Vector, Vector) = if standard == 2 {
-            (sym(lib, "fmi2SetTime"), sym(lib, "fmi2SetContinuousStates"), sym(lib, "fmi2GetDerivatives"))
+            (
+                sym(lib, "fmi2SetTime"),
+                sym(lib, "fmi2SetContinuousStates"),
+                sym(lib, "fmi2GetDerivatives"),
+            )
         } else {
-            (sym(lib, "fmi3SetTime"), sym(lib, "fmi3SetContinuousStates"), sym(lib, "fmi3GetContinuousStateDerivatives"))
+            (
+                sym(lib, "fmi3SetTime"),
+                sym(lib, "fmi3SetContinuousStates"),
+                sym(lib, "fmi3GetContinuousStateDerivatives"),
+            )
         };
         let ns = median_ns(|k| {
             assert_eq!(time(c, k as f64 * 1e-6), 0);
@@ -138,7 +196,11 @@ fn rhs(lib: &Library, standard: u32, e: &CatalogEntry) -> f64 {
             assert_eq!(derivatives(c, dx.as_mut_ptr(), dx.len()), 0);
         });
         black_box(&dx);
-        let free: Free = if standard == 2 { sym(lib, "fmi2FreeInstance") } else { sym(lib, "fmi3FreeInstance") };
+        let free: Free = if standard == 2 {
+            sym(lib, "fmi2FreeInstance")
+        } else {
+            sym(lib, "fmi3FreeInstance")
+        };
         free(c);
         ns
     }
@@ -155,10 +217,22 @@ fn main() {
     let path = packaged_library_path();
     let lib = unsafe { Library::new(&path) }.unwrap();
     let _ = Slot::Time;
-    println!("median ns per call, batches of {BATCH}; each model at its default experiment; library {}", path.display());
-    println!("{:<22} {:>9} {:>10} {:>10} {:>12} {:>12} {:>10}", "model", "step [s]", "in process", "fmi2DoStep", "fmi3DoStep", "fmi2 ME rhs", "fmi3 ME rhs");
+    println!(
+        "median ns per call, batches of {BATCH}; each model at its default experiment; library {}",
+        path.display()
+    );
+    println!(
+        "{:<22} {:>9} {:>10} {:>10} {:>12} {:>12} {:>10}",
+        "model", "step [s]", "in process", "fmi2DoStep", "fmi3DoStep", "fmi2 ME rhs", "fmi3 ME rhs"
+    );
     for e in attitude_fmu::catalog::entries() {
-        let row = (in_process(e), do_step(&lib, 2, e), do_step(&lib, 3, e), rhs(&lib, 2, e), rhs(&lib, 3, e));
+        let row = (
+            in_process(e),
+            do_step(&lib, 2, e),
+            do_step(&lib, 3, e),
+            rhs(&lib, 2, e),
+            rhs(&lib, 3, e),
+        );
         println!(
             "{:<22} {:>9} {:>10.0} {:>10.0} {:>12.0} {:>12.0} {:>10.0}",
             e.description.name, e.description.default_experiment.step_size, row.0, row.1, row.2, row.3, row.4

@@ -29,5 +29,8 @@ pub fn find_by_token(token: &str) -> Option<&'static CatalogEntry> {
 /// What a refused token was compared with, short enough for one sentence however
 /// many models there are: the names (each model's GUID is in its XML).
 pub fn known_tokens() -> String {
-    format!("the GUID of one of {} (each in its modelDescription.xml)", entries().map(|e| e.description.name).collect::<Vec<_>>().join(", "))
+    format!(
+        "the GUID of one of {} (each in its modelDescription.xml)",
+        entries().map(|e| e.description.name).collect::<Vec<_>>().join(", ")
+    )
 }

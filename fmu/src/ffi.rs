@@ -12,7 +12,9 @@ pub unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T
     if n == 0 {
         Ok(&[])
     } else if ptr.is_null() {
-        Err(format!("expected a non-NULL {what} array of {n} elements but it was NULL."))
+        Err(format!(
+            "expected a non-NULL {what} array of {n} elements but it was NULL."
+        ))
     } else {
         // SAFETY: the caller guarantees n readable elements.
         Ok(unsafe { slice::from_raw_parts(ptr, n) })
@@ -27,7 +29,9 @@ pub unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut
     if n == 0 {
         Ok(&mut [])
     } else if ptr.is_null() {
-        Err(format!("expected a non-NULL {what} array of {n} elements but it was NULL."))
+        Err(format!(
+            "expected a non-NULL {what} array of {n} elements but it was NULL."
+        ))
     } else {
         // SAFETY: the caller guarantees n writable elements.
         Ok(unsafe { slice::from_raw_parts_mut(ptr, n) })
@@ -48,7 +52,11 @@ pub unsafe fn non_null<'a, T>(ptr: *mut T, what: &str) -> Result<&'a mut T, Stri
 /// # Safety
 /// A non-NULL `s` must be NUL-terminated.
 pub unsafe fn text(s: *const c_char) -> Option<String> {
-    if s.is_null() { None } else { Some(unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned()) }
+    if s.is_null() {
+        None
+    } else {
+        Some(unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned())
+    }
 }
 
 /// The names in a `categories` array of SetDebugLogging, each checked against the
@@ -60,9 +68,14 @@ pub unsafe fn category_mask(categories: *const *const c_char, n: usize) -> Resul
     let given = unsafe { input(categories, n, "categories") }?;
     let mut mask = 0;
     for (k, s) in given.iter().enumerate() {
-        let name = unsafe { text(*s) }.ok_or_else(|| format!("expected a category name in categories[{k}] but it was NULL."))?;
-        let c = crate::log::category_named(name.as_bytes())
-            .ok_or_else(|| format!("expected a category among {} but categories[{k}] was {name:?}.", crate::log::category_names()))?;
+        let name = unsafe { text(*s) }
+            .ok_or_else(|| format!("expected a category name in categories[{k}] but it was NULL."))?;
+        let c = crate::log::category_named(name.as_bytes()).ok_or_else(|| {
+            format!(
+                "expected a category among {} but categories[{k}] was {name:?}.",
+                crate::log::category_names()
+            )
+        })?;
         mask |= c as u32;
     }
     Ok(mask)
@@ -83,9 +96,16 @@ mod tests {
     fn categories_are_checked_by_name() {
         let ok = [c"logStatusError".as_ptr(), c"logEvents".as_ptr()];
         let m = unsafe { category_mask(ok.as_ptr(), 2) }.unwrap();
-        assert_eq!(m, crate::log::Category::StatusError as u32 | crate::log::Category::Events as u32);
+        assert_eq!(
+            m,
+            crate::log::Category::StatusError as u32 | crate::log::Category::Events as u32
+        );
         let bad = [c"logNonsense".as_ptr()];
-        assert!(unsafe { category_mask(bad.as_ptr(), 1) }.unwrap_err().contains("logNonsense"));
+        assert!(
+            unsafe { category_mask(bad.as_ptr(), 1) }
+                .unwrap_err()
+                .contains("logNonsense")
+        );
         let null = [std::ptr::null()];
         assert!(unsafe { category_mask(null.as_ptr(), 1) }.unwrap_err().contains("NULL"));
     }

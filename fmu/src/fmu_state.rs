@@ -69,7 +69,8 @@ impl FmuState {
             *slot = FmuState::into_raw(guid.to_string(), saved);
             return Ok(());
         }
-        let state = unsafe { FmuState::from_raw(*slot) }.ok_or("expected *FMUstate to be NULL or a state of this FMU but it was neither.")?;
+        let state = unsafe { FmuState::from_raw(*slot) }
+            .ok_or("expected *FMUstate to be NULL or a state of this FMU but it was neither.")?;
         state.guid = guid.to_string();
         state.saved = saved;
         Ok(())

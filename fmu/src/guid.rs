@@ -6,7 +6,9 @@ use attitude::ModelDescription;
 
 /// FNV-1a over `bytes`, starting from `seed`.
 fn fnv1a(seed: u64, bytes: &[u8]) -> u64 {
-    bytes.iter().fold(seed, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3))
+    bytes
+        .iter()
+        .fold(seed, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
 /// `{xxxxxxxx-xxxx-8xxx-yxxx-xxxxxxxxxxxx}`: 122 hashed bits with the RFC 9562

@@ -58,7 +58,12 @@ pub struct Instance {
 }
 
 fn plant_of(entry: &CatalogEntry) -> Result<Box<dyn Plant>, String> {
-    (entry.create)().map_err(|e| format!("the model {} cannot be created at its defaults: {e}.", entry.description.name))
+    (entry.create)().map_err(|e| {
+        format!(
+            "the model {} cannot be created at its defaults: {e}.",
+            entry.description.name
+        )
+    })
 }
 
 /// A plant error as the sentence to log.
@@ -77,7 +82,14 @@ fn article(ty: VariableType) -> &'static str {
 
 impl Instance {
     /// A just-instantiated instance of `entry`, at the XML defaults.
-    pub fn new(entry: &'static CatalogEntry, layout: Layout, guid: String, interface: Interface, log: Logger, resources: Option<PathBuf>) -> Result<Self, String> {
+    pub fn new(
+        entry: &'static CatalogEntry,
+        layout: Layout,
+        guid: String,
+        interface: Interface,
+        log: Logger,
+        resources: Option<PathBuf>,
+    ) -> Result<Self, String> {
         let plant = plant_of(entry)?;
         let d = entry.description;
         Ok(Instance {
@@ -128,7 +140,12 @@ impl Instance {
     }
 
     /// The experiment: integrator tolerance, start time [s] and stop time [s].
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Result<(), String> {
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), String> {
         let rtol = tolerance.unwrap_or(self.description().default_experiment.tolerance);
         if !start_time.is_finite() {
             return Err(format!("expected a finite startTime but it was {start_time:?}."));
@@ -136,11 +153,15 @@ impl Instance {
         if let Some(stop) = stop_time
             && !(stop.is_finite() && stop >= start_time)
         {
-            return Err(format!("expected stopTime >= startTime = {start_time:?} but it was {stop:?}."));
+            return Err(format!(
+                "expected stopTime >= startTime = {start_time:?} but it was {stop:?}."
+            ));
         }
         // The plant refuses a tolerance that is not positive, or that no step in
         // double precision can meet, with the reason.
-        self.plant.set_method(Method::Dopri5 { rtol }).map_err(|e| format!("the tolerance cannot be used: {e}."))?;
+        self.plant
+            .set_method(Method::Dopri5 { rtol })
+            .map_err(|e| format!("the tolerance cannot be used: {e}."))?;
         self.plant.set_time(start_time).map_err(sentence)?;
         self.start_time = start_time;
         self.stop_time = stop_time;
@@ -151,8 +172,12 @@ impl Instance {
     /// Leaving initialization: the parameters and the initial state are checked as a
     /// whole and take effect; the outputs at the start time set the angle reference.
     pub fn exit_initialization_mode(&mut self) -> Result<(), String> {
-        self.plant.apply_parameters().map_err(|e| format!("the parameters are not admissible: {e}."))?;
-        self.plant.check_state().map_err(|e| format!("the initial state is not admissible: {e}."))?;
+        self.plant
+            .apply_parameters()
+            .map_err(|e| format!("the parameters are not admissible: {e}."))?;
+        self.plant
+            .check_state()
+            .map_err(|e| format!("the initial state is not admissible: {e}."))?;
         self.plant.outputs(&mut self.outputs);
         self.outputs_valid = true;
         self.derivatives_valid = false;
@@ -169,7 +194,9 @@ impl Instance {
     }
 
     fn apply_parameters(&mut self) -> Result<(), String> {
-        self.plant.apply_parameters().map_err(|e| format!("the values cannot be computed because the parameters are not admissible: {e}."))
+        self.plant
+            .apply_parameters()
+            .map_err(|e| format!("the values cannot be computed because the parameters are not admissible: {e}."))
     }
 
     fn refresh_outputs(&mut self) -> Result<(), String> {
@@ -189,7 +216,9 @@ impl Instance {
     fn refresh_derivatives(&mut self) -> Result<(), String> {
         if !self.derivatives_valid {
             self.apply_parameters()?;
-            self.plant.derivatives(&mut self.derivatives).map_err(|e| format!("the derivatives cannot be computed: {e}."))?;
+            self.plant
+                .derivatives(&mut self.derivatives)
+                .map_err(|e| format!("the derivatives cannot be computed: {e}."))?;
             self.derivatives_valid = true;
         }
         Ok(())
@@ -197,7 +226,13 @@ impl Instance {
 
     /// The slot of `vrs[k]`, or the sentence saying there is none.
     pub fn slot(&self, vrs: &[u32], k: usize) -> Result<Slot, String> {
-        self.layout.slot(vrs[k]).ok_or_else(|| format!("expected value references below {} but vr[{k}] was {}.", self.layout.count(), vrs[k]))
+        self.layout.slot(vrs[k]).ok_or_else(|| {
+            format!(
+                "expected value references below {} but vr[{k}] was {}.",
+                self.layout.count(),
+                vrs[k]
+            )
+        })
     }
 
     /// The slot of `vrs[k]`, which must be a variable of type `ty`.
@@ -205,7 +240,13 @@ impl Instance {
         let slot = self.slot(vrs, k)?;
         let actual = self.layout.ty(slot);
         if actual != ty {
-            return Err(format!("expected {} variable but {} (vr {}) is {}.", article(ty), self.layout.name(slot), vrs[k], actual.name()));
+            return Err(format!(
+                "expected {} variable but {} (vr {}) is {}.",
+                article(ty),
+                self.layout.name(slot),
+                vrs[k],
+                actual.name()
+            ));
         }
         Ok(slot)
     }
@@ -239,7 +280,13 @@ impl Instance {
                 Slot::Time => self.plant.time(),
             };
             if !value.is_finite() {
-                return Err(Failure::discard(format!("{} (vr {}) is {} at t = {} s.", self.layout.name(slot), vrs[k], Short(value), Short(self.time()))));
+                return Err(Failure::discard(format!(
+                    "{} (vr {}) is {} at t = {} s.",
+                    self.layout.name(slot),
+                    vrs[k],
+                    Short(value),
+                    Short(self.time())
+                )));
             }
             put(k, value);
         }
@@ -254,17 +301,37 @@ impl Instance {
     /// Writes variables of type `ty`, all or none: `value(k)` for each `vrs[k]`,
     /// checked against the variable (finite, integral, 0 or 1, in range); `may_set`
     /// is the standard's rule for which variables may be set in the current state.
-    pub fn set(&mut self, vrs: &[u32], ty: VariableType, value: impl Fn(usize) -> f64, may_set: impl Fn(Slot) -> Result<(), String>) -> Result<(), String> {
+    pub fn set(
+        &mut self,
+        vrs: &[u32],
+        ty: VariableType,
+        value: impl Fn(usize) -> f64,
+        may_set: impl Fn(Slot) -> Result<(), String>,
+    ) -> Result<(), String> {
         for k in 0..vrs.len() {
             let slot = self.typed_slot(vrs, k, ty)?;
             // Names are formatted only on refusal: a Set on the hot path allocates nothing.
             let name = || self.layout.name(slot);
             may_set(slot).map_err(|why| format!("{} (vr {}) is {} and {why}", name(), vrs[k], slot.kind_name()))?;
-            let Some(v) = self.layout.variable(slot).filter(|_| matches!(slot, Slot::Parameter(_) | Slot::Input(_) | Slot::State(_))) else {
-                return Err(format!("{} (vr {}) is {} and is never set.", name(), vrs[k], slot.kind_name()));
+            let Some(v) = self
+                .layout
+                .variable(slot)
+                .filter(|_| matches!(slot, Slot::Parameter(_) | Slot::Input(_) | Slot::State(_)))
+            else {
+                return Err(format!(
+                    "{} (vr {}) is {} and is never set.",
+                    name(),
+                    vrs[k],
+                    slot.kind_name()
+                ));
             };
             if let Err(e) = v.check_value(value(k)) {
-                return Err(format!("the value {} for {} (vr {}) is {e}.", Short(value(k)), name(), vrs[k]));
+                return Err(format!(
+                    "the value {} for {} (vr {}) is {e}.",
+                    Short(value(k)),
+                    name(),
+                    vrs[k]
+                ));
             }
         }
         for k in 0..vrs.len() {
@@ -284,7 +351,12 @@ impl Instance {
     }
 
     /// Writes Real variables, all or none.
-    pub fn set_f64(&mut self, vrs: &[u32], values: &[f64], may_set: impl Fn(Slot) -> Result<(), String>) -> Result<(), String> {
+    pub fn set_f64(
+        &mut self,
+        vrs: &[u32],
+        values: &[f64],
+        may_set: impl Fn(Slot) -> Result<(), String>,
+    ) -> Result<(), String> {
         self.set(vrs, VariableType::Real, |k| values[k], may_set)
     }
 
@@ -294,7 +366,9 @@ impl Instance {
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), Failure> {
         let time = self.plant.time();
         if !(h.is_finite() && h > 0.0) {
-            return Err(Failure::error(format!("expected communicationStepSize > 0 but it was {h:?}.")));
+            return Err(Failure::error(format!(
+                "expected communicationStepSize > 0 but it was {h:?}."
+            )));
         }
         if !same_time(t, time) {
             return Err(Failure::error(format!(
@@ -303,7 +377,9 @@ impl Instance {
         }
         let end = t + h;
         if end <= time {
-            return Err(Failure::error(format!("expected a communicationStepSize above the time resolution at t = {time:?} s but it was {h:?}.")));
+            return Err(Failure::error(format!(
+                "expected a communicationStepSize above the time resolution at t = {time:?} s but it was {h:?}."
+            )));
         }
         if let Some(stop) = self.stop_time
             && end > stop
@@ -332,14 +408,20 @@ impl Instance {
 
     fn check_state_count(&self, n: usize) -> Result<(), String> {
         let expected = self.description().states.len();
-        if n == expected { Ok(()) } else { Err(format!("expected {expected} continuous states but the array has {n}.")) }
+        if n == expected {
+            Ok(())
+        } else {
+            Err(format!("expected {expected} continuous states but the array has {n}."))
+        }
     }
 
     /// Model Exchange: the continuous states; values the model cannot use (not
     /// finite, a zero quaternion) are a Discard, so the solver can try again.
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Failure> {
         self.check_state_count(x.len())?;
-        self.plant.set_state_continuous(x).map_err(|e| Failure::discard(format!("the states were not set because {e}.")))?;
+        self.plant
+            .set_state_continuous(x)
+            .map_err(|e| Failure::discard(format!("the states were not set because {e}.")))?;
         self.invalidate();
         Ok(())
     }
@@ -394,7 +476,13 @@ impl Instance {
             Slot::Input(j) => nx + j,
             _ => unreachable!("knowns are checked"),
         };
-        let pick = |a: &nalgebra::DMatrix<f64>, b: &nalgebra::DMatrix<f64>, i: usize| if column < nx { a[(i, column)] } else { b[(i, column - nx)] };
+        let pick = |a: &nalgebra::DMatrix<f64>, b: &nalgebra::DMatrix<f64>, i: usize| {
+            if column < nx {
+                a[(i, column)]
+            } else {
+                b[(i, column - nx)]
+            }
+        };
         match unknown {
             Slot::Derivative(i) => pick(&lin.a, &lin.b, i),
             Slot::Output(i) => pick(&lin.c, &lin.d, i),
@@ -406,7 +494,14 @@ impl Instance {
     /// Directional (`adjoint` false: out = J seed) or adjoint (`adjoint` true:
     /// out = J^T seed) derivative of `unknowns` with respect to `knowns`, exact from
     /// dual numbers.
-    pub fn partial_derivatives(&mut self, unknowns: &[u32], knowns: &[u32], seed: &[f64], out: &mut [f64], adjoint: bool) -> Result<(), Failure> {
+    pub fn partial_derivatives(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+        adjoint: bool,
+    ) -> Result<(), Failure> {
         for k in 0..unknowns.len() {
             let s = self.slot(unknowns, k)?;
             if !matches!(s, Slot::Derivative(_) | Slot::Output(_) | Slot::State(_)) {
@@ -431,11 +526,16 @@ impl Instance {
         }
         for (k, v) in seed.iter().enumerate() {
             if !v.is_finite() {
-                return Err(Failure::error(format!("expected a finite seed but seed[{k}] was {v:?}.")));
+                return Err(Failure::error(format!(
+                    "expected a finite seed but seed[{k}] was {v:?}."
+                )));
             }
         }
         self.apply_parameters()?;
-        let lin = self.plant.linearize().map_err(|e| Failure::discard(format!("the Jacobian cannot be computed: {e}.")))?;
+        let lin = self
+            .plant
+            .linearize()
+            .map_err(|e| Failure::discard(format!("the Jacobian cannot be computed: {e}.")))?;
         out.iter_mut().for_each(|v| *v = 0.0);
         for (i, u) in unknowns.iter().enumerate() {
             let u = self.layout.slot(*u).expect("checked");
@@ -449,7 +549,11 @@ impl Instance {
             }
         }
         if let Some(k) = out.iter().position(|v| !v.is_finite()) {
-            return Err(Failure::discard(format!("the partial derivative {k} is {:?} at t = {:?} s.", out[k], self.time())));
+            return Err(Failure::discard(format!(
+                "the partial derivative {k} is {:?} at t = {:?} s.",
+                out[k],
+                self.time()
+            )));
         }
         Ok(())
     }
@@ -474,37 +578,60 @@ impl Instance {
     /// standard's to check.
     pub fn check_saved(&self, saved: &Saved, standard: u32) -> Result<(), String> {
         if saved.standard != standard {
-            return Err(format!("expected an FMU state of FMI {standard} but it is of FMI {}.", saved.standard));
+            return Err(format!(
+                "expected an FMU state of FMI {standard} but it is of FMI {}.",
+                saved.standard
+            ));
         }
         if saved.interface != self.interface {
-            return Err(format!("expected an FMU state of a {:?} instance but it is of a {:?} one.", self.interface, saved.interface));
+            return Err(format!(
+                "expected an FMU state of a {:?} instance but it is of a {:?} one.",
+                self.interface, saved.interface
+            ));
         }
         if saved.outputs.len() != self.outputs.len() {
-            return Err(format!("expected an FMU state with {} outputs but it has {}.", self.outputs.len(), saved.outputs.len()));
+            return Err(format!(
+                "expected an FMU state with {} outputs but it has {}.",
+                self.outputs.len(),
+                saved.outputs.len()
+            ));
         }
         if saved.outputs_valid
             && let Some(i) = saved.outputs.iter().position(|v| !v.is_finite())
         {
-            return Err(format!("expected finite saved outputs but {} is {:?}.", self.description().outputs[i].name, saved.outputs[i]));
+            return Err(format!(
+                "expected finite saved outputs but {} is {:?}.",
+                self.description().outputs[i].name,
+                saved.outputs[i]
+            ));
         }
         let time = saved.plant.time;
         if !(saved.start_time.is_finite() && saved.start_time <= time) {
-            return Err(format!("expected a finite start time <= the saved time {time:?} s but it was {:?}.", saved.start_time));
+            return Err(format!(
+                "expected a finite start time <= the saved time {time:?} s but it was {:?}.",
+                saved.start_time
+            ));
         }
         if let Some(stop) = saved.stop_time
             && !(stop.is_finite() && (stop >= time || same_time(stop, time)))
         {
-            return Err(format!("expected a stop time >= the saved time {time:?} s but it was {stop:?}."));
+            return Err(format!(
+                "expected a stop time >= the saved time {time:?} s but it was {stop:?}."
+            ));
         }
         // The plant checks its own snapshot completely; try it on a scratch plant.
         let mut scratch = plant_of(self.entry)?;
-        scratch.restore(&saved.plant).map_err(|e| format!("the FMU state's plant cannot be restored: {e}."))
+        scratch
+            .restore(&saved.plant)
+            .map_err(|e| format!("the FMU state's plant cannot be restored: {e}."))
     }
 
     /// Restores a saved state checked by [`Instance::check_saved`]; all or nothing.
     pub fn restore(&mut self, saved: &Saved, standard: u32) -> Result<(), String> {
         self.check_saved(saved, standard)?;
-        self.plant.restore(&saved.plant).map_err(|e| format!("the FMU state's plant cannot be restored: {e}."))?;
+        self.plant
+            .restore(&saved.plant)
+            .map_err(|e| format!("the FMU state's plant cannot be restored: {e}."))?;
         self.start_time = saved.start_time;
         self.stop_time = saved.stop_time;
         self.outputs.copy_from_slice(&saved.outputs);

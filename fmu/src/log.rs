@@ -38,36 +38,71 @@ pub type Categories = u32;
 
 /// Every category, in `<LogCategories>` order, with its name and description.
 pub const CATEGORIES: [(Category, &CStr, &str); 6] = [
-    (Category::Events, c"logEvents", "Lifecycle calls and mode changes; only when switched on by SetDebugLogging"),
-    (Category::Steps, c"logSteps", "Each communication step and completed integrator step; only when switched on by SetDebugLogging"),
-    (Category::StatusWarning, c"logStatusWarning", "Calls that returned Warning, one sentence each"),
-    (Category::StatusDiscard, c"logStatusDiscard", "Calls that returned Discard (a step that could not be taken), one sentence each"),
-    (Category::StatusError, c"logStatusError", "Calls that returned Error, one sentence each"),
+    (
+        Category::Events,
+        c"logEvents",
+        "Lifecycle calls and mode changes; only when switched on by SetDebugLogging",
+    ),
+    (
+        Category::Steps,
+        c"logSteps",
+        "Each communication step and completed integrator step; only when switched on by SetDebugLogging",
+    ),
+    (
+        Category::StatusWarning,
+        c"logStatusWarning",
+        "Calls that returned Warning, one sentence each",
+    ),
+    (
+        Category::StatusDiscard,
+        c"logStatusDiscard",
+        "Calls that returned Discard (a step that could not be taken), one sentence each",
+    ),
+    (
+        Category::StatusError,
+        c"logStatusError",
+        "Calls that returned Error, one sentence each",
+    ),
     (Category::StatusFatal, c"logStatusFatal", "Panics turned into Fatal"),
 ];
 
 /// Every category.
 pub const ALL: Categories = (1 << CATEGORIES.len()) - 1;
 /// The status categories (Warning, Discard, Error, Fatal).
-pub const STATUS: Categories =
-    Category::StatusWarning as u32 | Category::StatusDiscard as u32 | Category::StatusError as u32 | Category::StatusFatal as u32;
+pub const STATUS: Categories = Category::StatusWarning as u32
+    | Category::StatusDiscard as u32
+    | Category::StatusError as u32
+    | Category::StatusFatal as u32;
 
 /// The category of a declared name, if it is one.
 pub fn category_named(name: &[u8]) -> Option<Category> {
-    CATEGORIES.iter().find(|(_, n, _)| n.to_bytes() == name).map(|(c, _, _)| *c)
+    CATEGORIES
+        .iter()
+        .find(|(_, n, _)| n.to_bytes() == name)
+        .map(|(c, _, _)| *c)
 }
 
 /// The declared category names, for messages.
 pub fn category_names() -> String {
-    CATEGORIES.iter().map(|(_, n, _)| n.to_string_lossy()).collect::<Vec<_>>().join(", ")
+    CATEGORIES
+        .iter()
+        .map(|(_, n, _)| n.to_string_lossy())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The importer's callback, as each standard declares it.
 #[derive(Debug, Clone, Copy)]
 enum Callback {
     None,
-    Fmi2 { logger: fmi2CallbackLoggerFn, environment: fmi2ComponentEnvironment },
-    Fmi3 { logger: fmi3LogMessageCallbackFn, environment: fmi3InstanceEnvironment },
+    Fmi2 {
+        logger: fmi2CallbackLoggerFn,
+        environment: fmi2ComponentEnvironment,
+    },
+    Fmi3 {
+        logger: fmi3LogMessageCallbackFn,
+        environment: fmi3InstanceEnvironment,
+    },
 }
 
 /// The importer's logger, its environment, the instance name and the enabled categories.
@@ -83,26 +118,48 @@ unsafe impl Send for Logger {}
 
 impl Logger {
     /// A logger for an FMI 2.0 instance.
-    pub fn fmi2(logger: fmi2CallbackLogger, environment: fmi2ComponentEnvironment, instance_name: &str, enabled: Categories) -> Self {
+    pub fn fmi2(
+        logger: fmi2CallbackLogger,
+        environment: fmi2ComponentEnvironment,
+        instance_name: &str,
+        enabled: Categories,
+    ) -> Self {
         let callback = match logger {
             Some(logger) => Callback::Fmi2 { logger, environment },
             None => Callback::None,
         };
-        Logger { callback, instance_name: to_c_string(instance_name), enabled }
+        Logger {
+            callback,
+            instance_name: to_c_string(instance_name),
+            enabled,
+        }
     }
 
     /// A logger for an FMI 3.0 instance.
-    pub fn fmi3(logger: fmi3LogMessageCallback, environment: fmi3InstanceEnvironment, instance_name: &str, enabled: Categories) -> Self {
+    pub fn fmi3(
+        logger: fmi3LogMessageCallback,
+        environment: fmi3InstanceEnvironment,
+        instance_name: &str,
+        enabled: Categories,
+    ) -> Self {
         let callback = match logger {
             Some(logger) => Callback::Fmi3 { logger, environment },
             None => Callback::None,
         };
-        Logger { callback, instance_name: to_c_string(instance_name), enabled }
+        Logger {
+            callback,
+            instance_name: to_c_string(instance_name),
+            enabled,
+        }
     }
 
     /// A logger that logs nothing.
     pub fn silent() -> Self {
-        Logger { callback: Callback::None, instance_name: CString::default(), enabled: 0 }
+        Logger {
+            callback: Callback::None,
+            instance_name: CString::default(),
+            enabled: 0,
+        }
     }
 
     /// The enabled categories.
@@ -143,17 +200,30 @@ impl Logger {
         if !self.on(category) {
             return;
         }
-        let name = CATEGORIES.iter().find(|(c, _, _)| *c == category).map(|(_, n, _)| *n).unwrap_or(c"logEvents");
+        let name = CATEGORIES
+            .iter()
+            .find(|(c, _, _)| *c == category)
+            .map(|(_, n, _)| *n)
+            .unwrap_or(c"logEvents");
         let message = to_c_string(message);
         match self.callback {
             Callback::None => {}
             // SAFETY: the importer promised a printf-like logger; "%s" with one string
             // argument is the one format ever passed, so the message is never parsed.
             Callback::Fmi2 { logger, environment } => unsafe {
-                logger(environment, self.instance_name.as_ptr(), fmi2_status(status), name.as_ptr(), c"%s".as_ptr(), message.as_ptr())
+                logger(
+                    environment,
+                    self.instance_name.as_ptr(),
+                    fmi2_status(status),
+                    name.as_ptr(),
+                    c"%s".as_ptr(),
+                    message.as_ptr(),
+                )
             },
             // SAFETY: the importer's callback, with its own environment pointer.
-            Callback::Fmi3 { logger, environment } => unsafe { logger(environment, fmi3_status(status), name.as_ptr(), message.as_ptr()) },
+            Callback::Fmi3 { logger, environment } => unsafe {
+                logger(environment, fmi3_status(status), name.as_ptr(), message.as_ptr())
+            },
         }
     }
 }

@@ -13,7 +13,11 @@ use crate::catalog;
 /// must live as long as the library. (Write-once, not mutable state.)
 fn names() -> &'static [CString] {
     static NAMES: OnceLock<Vec<CString>> = OnceLock::new();
-    NAMES.get_or_init(|| catalog::entries().map(|e| CString::new(e.description.name).expect("model names are C identifiers")).collect())
+    NAMES.get_or_init(|| {
+        catalog::entries()
+            .map(|e| CString::new(e.description.name).expect("model names are C identifiers"))
+            .collect()
+    })
 }
 
 /// How many models this binary serves (plants, then controllers).
@@ -37,8 +41,15 @@ pub extern "C" fn attitude_fmu_model_name(index: u32) -> *const c_char {
 /// # Safety
 /// A non-NULL `buf` must be writable for `capacity` bytes.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn attitude_fmu_model_description_xml(fmi_version: u32, index: u32, buf: *mut u8, capacity: usize) -> usize {
-    let Some(entry) = catalog::get(index as usize) else { return 0 };
+pub unsafe extern "C" fn attitude_fmu_model_description_xml(
+    fmi_version: u32,
+    index: u32,
+    buf: *mut u8,
+    capacity: usize,
+) -> usize {
+    let Some(entry) = catalog::get(index as usize) else {
+        return 0;
+    };
     let xml = catch_unwind(|| match fmi_version {
         2 => Some(crate::fmi2::model_description::model_description_xml(entry.description)),
         3 => Some(crate::fmi3::model_description::model_description_xml(entry.description)),
@@ -78,17 +89,29 @@ mod tests {
             for v in [2, 3] {
                 let len = unsafe { attitude_fmu_model_description_xml(v, i as u32, ptr::null_mut(), 0) };
                 let mut buf = vec![0u8; len];
-                assert_eq!(unsafe { attitude_fmu_model_description_xml(v, i as u32, buf.as_mut_ptr(), len) }, len);
+                assert_eq!(
+                    unsafe { attitude_fmu_model_description_xml(v, i as u32, buf.as_mut_ptr(), len) },
+                    len
+                );
                 let xml = String::from_utf8(buf).unwrap();
                 assert!(xml.contains(&format!("fmiVersion=\"{v}.0\"")));
                 let mut short = [0u8; 5];
-                assert_eq!(unsafe { attitude_fmu_model_description_xml(v, i as u32, short.as_mut_ptr(), 5) }, len);
+                assert_eq!(
+                    unsafe { attitude_fmu_model_description_xml(v, i as u32, short.as_mut_ptr(), 5) },
+                    len
+                );
                 assert_eq!(&short, b"<?xml");
             }
-            assert_eq!(unsafe { attitude_fmu_model_description_xml(4, i as u32, ptr::null_mut(), 0) }, 0);
+            assert_eq!(
+                unsafe { attitude_fmu_model_description_xml(4, i as u32, ptr::null_mut(), 0) },
+                0
+            );
         }
         let n = catalog::count() as u32;
         assert!(attitude_fmu_model_name(n).is_null());
-        assert_eq!(unsafe { attitude_fmu_model_description_xml(2, n, ptr::null_mut(), 0) }, 0);
+        assert_eq!(
+            unsafe { attitude_fmu_model_description_xml(2, n, ptr::null_mut(), 0) },
+            0
+        );
     }
 }

@@ -11,24 +11,34 @@ use std::path::PathBuf;
 /// The folder of an FMI 2.0 `fmuResourceLocation`; None for a missing (NULL or
 /// empty) location; the error is the sentence to log.
 pub fn from_fmi2_uri(uri: Option<&str>) -> Result<Option<PathBuf>, String> {
-    let Some(uri) = uri.filter(|u| !u.is_empty()) else { return Ok(None) };
+    let Some(uri) = uri.filter(|u| !u.is_empty()) else {
+        return Ok(None);
+    };
     let Some(rest) = strip_scheme(uri) else {
-        return Err(format!("the resource location {uri:?} is not a file URI, so no resources are read."));
+        return Err(format!(
+            "the resource location {uri:?} is not a file URI, so no resources are read."
+        ));
     };
     // file:///p and file://localhost/p name /p on this host; file:/p is the short form.
     let path = if let Some(p) = rest.strip_prefix("//") {
         let (host, p) = p.find('/').map_or((p, ""), |i| (&p[..i], &p[i..]));
         if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
-            return Err(format!("the resource location {uri:?} names the host {host:?}, so no resources are read."));
+            return Err(format!(
+                "the resource location {uri:?} names the host {host:?}, so no resources are read."
+            ));
         }
         p
     } else {
         rest
     };
     if !path.starts_with('/') {
-        return Err(format!("the resource location {uri:?} is not an absolute file URI, so no resources are read."));
+        return Err(format!(
+            "the resource location {uri:?} is not an absolute file URI, so no resources are read."
+        ));
     }
-    let decoded = percent_decode(path).ok_or_else(|| format!("the resource location {uri:?} has a malformed percent escape, so no resources are read."))?;
+    let decoded = percent_decode(path).ok_or_else(|| {
+        format!("the resource location {uri:?} has a malformed percent escape, so no resources are read.")
+    })?;
     Ok(Some(PathBuf::from(decoded)))
 }
 
@@ -106,8 +116,14 @@ mod tests {
 
     #[test]
     fn an_fmi3_path_with_or_without_a_trailing_separator_is_the_same_folder() {
-        assert_eq!(from_fmi3_path(Some("/tmp/x/resources/")), Some(PathBuf::from("/tmp/x/resources")));
-        assert_eq!(from_fmi3_path(Some("/tmp/x/resources")), Some(PathBuf::from("/tmp/x/resources")));
+        assert_eq!(
+            from_fmi3_path(Some("/tmp/x/resources/")),
+            Some(PathBuf::from("/tmp/x/resources"))
+        );
+        assert_eq!(
+            from_fmi3_path(Some("/tmp/x/resources")),
+            Some(PathBuf::from("/tmp/x/resources"))
+        );
         assert_eq!(from_fmi3_path(Some("/")), Some(PathBuf::from("/")));
         assert_eq!(from_fmi3_path(None), None);
         assert_eq!(from_fmi3_path(Some("")), None);

@@ -29,12 +29,18 @@ pub struct Failure {
 impl Failure {
     /// A refused call (fmi2Error / fmi3Error).
     pub fn error(sentence: impl Into<String>) -> Self {
-        Failure { status: Status::Error, sentence: sentence.into() }
+        Failure {
+            status: Status::Error,
+            sentence: sentence.into(),
+        }
     }
 
     /// A call that could not complete and left the instance as it was.
     pub fn discard(sentence: impl Into<String>) -> Self {
-        Failure { status: Status::Discard, sentence: sentence.into() }
+        Failure {
+            status: Status::Discard,
+            sentence: sentence.into(),
+        }
     }
 }
 

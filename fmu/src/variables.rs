@@ -162,7 +162,12 @@ mod tests {
     use super::*;
 
     fn layouts() -> impl Iterator<Item = Layout> {
-        crate::catalog::entries().flat_map(|e| [false, true].map(|with_time| Layout { description: e.description, with_time }))
+        crate::catalog::entries().flat_map(|e| {
+            [false, true].map(|with_time| Layout {
+                description: e.description,
+                with_time,
+            })
+        })
     }
 
     #[test]

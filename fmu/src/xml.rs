@@ -1,8 +1,8 @@
 //! What both standards' XML writers share: escaping, numbers that read back to the
 //! same bits, and the unit definitions of a layout.
 
-use attitude::units::{BaseUnit, DIMENSIONLESS, base_unit};
 use crate::variables::{Layout, Slot};
+use attitude::units::{BaseUnit, DIMENSIONLESS, base_unit};
 
 /// Escapes text for an XML attribute value.
 pub fn escape(text: &str) -> String {
@@ -35,7 +35,11 @@ fn slot_base_unit(layout: &Layout, slot: Slot) -> Option<BaseUnit> {
     match slot {
         Slot::Derivative(i) => {
             let unit = layout.description.states[i].unit;
-            let base = if unit == DIMENSIONLESS { Some(BaseUnit::default()) } else { base_unit(unit) };
+            let base = if unit == DIMENSIONLESS {
+                Some(BaseUnit::default())
+            } else {
+                base_unit(unit)
+            };
             base.map(|b| BaseUnit { s: b.s - 1, ..b })
         }
         s => base_unit(&layout.unit(s)),
@@ -64,7 +68,13 @@ pub fn unit_definitions(layout: &Layout) -> String {
     let mut x = String::from("  <UnitDefinitions>\n");
     for (u, base) in units {
         match base {
-            Some(b) => x += &format!("    <Unit name=\"{}\"><BaseUnit{}/></Unit>\n", escape(&u), b.xml_attributes()),
+            Some(b) => {
+                x += &format!(
+                    "    <Unit name=\"{}\"><BaseUnit{}/></Unit>\n",
+                    escape(&u),
+                    b.xml_attributes()
+                )
+            }
             // Still defined (validators require it), only without exponents.
             None => x += &format!("    <Unit name=\"{}\"/>\n", escape(&u)),
         }
@@ -76,14 +86,20 @@ pub fn unit_definitions(layout: &Layout) -> String {
 pub fn log_categories() -> String {
     let mut x = String::from("  <LogCategories>\n");
     for (_, name, description) in crate::log::CATEGORIES {
-        x += &format!("    <Category name=\"{}\" description=\"{}\"/>\n", name.to_string_lossy(), escape(description));
+        x += &format!(
+            "    <Category name=\"{}\" description=\"{}\"/>\n",
+            name.to_string_lossy(),
+            escape(description)
+        );
     }
     x + "  </LogCategories>\n"
 }
 
 /// The ` min` and ` max` attributes of a slot's variable, where finite.
 pub fn range_attributes(layout: &Layout, slot: Slot) -> String {
-    let Some(v) = layout.variable(slot) else { return String::new() };
+    let Some(v) = layout.variable(slot) else {
+        return String::new();
+    };
     let mut x = String::new();
     // An Integer's bounds are written as integers (xs:int), a Real's round-trip.
     if v.min.is_finite() {
@@ -108,7 +124,11 @@ pub fn start_value(ty: attitude::model::VariableType, start: f64) -> String {
 /// The ` unit="..."` attribute of a slot (none for dimensionless).
 pub fn unit_attribute(layout: &Layout, slot: Slot) -> String {
     let u = layout.unit(slot);
-    if u == DIMENSIONLESS { String::new() } else { format!(" unit=\"{}\"", escape(&u)) }
+    if u == DIMENSIONLESS {
+        String::new()
+    } else {
+        format!(" unit=\"{}\"", escape(&u))
+    }
 }
 
 /// The description of a slot's variable.
@@ -116,7 +136,10 @@ pub fn description(layout: &Layout, slot: Slot) -> String {
     match slot {
         Slot::Derivative(i) => format!("Time derivative of {}", layout.description.states[i].name),
         Slot::Time => "Simulation time".to_string(),
-        s => layout.variable(s).map(|v| v.description.to_string()).unwrap_or_default(),
+        s => layout
+            .variable(s)
+            .map(|v| v.description.to_string())
+            .unwrap_or_default(),
     }
 }
 
@@ -131,7 +154,10 @@ mod tests {
 
     #[test]
     fn text_is_escaped_and_numbers_round_trip() {
-        assert_eq!(escape(r#"a<b & "c" 'd'>"#), "a&lt;b &amp; &quot;c&quot; &apos;d&apos;&gt;");
+        assert_eq!(
+            escape(r#"a<b & "c" 'd'>"#),
+            "a&lt;b &amp; &quot;c&quot; &apos;d&apos;&gt;"
+        );
         for x in [0.1, 1e-10, std::f64::consts::FRAC_1_SQRT_2, -2.5e300, 4000.0, 0.0] {
             assert_eq!(number(x).parse::<f64>().unwrap().to_bits(), x.to_bits());
         }
@@ -140,10 +166,17 @@ mod tests {
     #[test]
     fn derivative_units_have_one_more_inverse_second() {
         for e in crate::catalog::entries() {
-            let l = Layout { description: e.description, with_time: true };
+            let l = Layout {
+                description: e.description,
+                with_time: true,
+            };
             for (i, v) in e.description.states.iter().enumerate() {
                 let base = slot_base_unit(&l, Slot::Derivative(i));
-                let state = if v.unit == DIMENSIONLESS { Some(BaseUnit::default()) } else { base_unit(v.unit) };
+                let state = if v.unit == DIMENSIONLESS {
+                    Some(BaseUnit::default())
+                } else {
+                    base_unit(v.unit)
+                };
                 if let (Some(b), Some(s)) = (base, state) {
                     assert_eq!(b.s, s.s - 1, "{}", v.name);
                 }

@@ -24,7 +24,11 @@ fn compile(compiler: &str, source: &str, flags: &[&str]) -> std::path::PathBuf {
     let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/c").join(source);
     let dir = profile_dir().join("fmu-test-c");
     std::fs::create_dir_all(&dir).unwrap();
-    let exe = dir.join(format!("{}-{}", source.file_stem().unwrap().to_string_lossy(), std::process::id()));
+    let exe = dir.join(format!(
+        "{}-{}",
+        source.file_stem().unwrap().to_string_lossy(),
+        std::process::id()
+    ));
     let out = Command::new(compiler)
         .args(flags)
         .args(["-Wall", "-Wextra", "-Werror", "-O2", "-o"])
@@ -33,7 +37,12 @@ fn compile(compiler: &str, source: &str, flags: &[&str]) -> std::path::PathBuf {
         .args(["-ldl", "-lm"])
         .output()
         .unwrap_or_else(|e| panic!("{compiler} must be installed: {e}"));
-    assert!(out.status.success(), "{compiler} failed on {}:\n{}", source.display(), String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{compiler} failed on {}:\n{}",
+        source.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
     exe
 }
 
@@ -50,7 +59,9 @@ fn loops() -> Vec<(&'static CatalogEntry, &'static CatalogEntry)> {
             let measured = |n: &str| pd.states.iter().chain(pd.outputs).any(|v| v.name == n);
             let actuated = |n: &str| pd.inputs.iter().any(|v| v.name == n);
             assert!(
-                cd.inputs.iter().all(|v| measured(v.name)) && !cd.outputs.is_empty() && cd.outputs.iter().all(|v| actuated(v.name)),
+                cd.inputs.iter().all(|v| measured(v.name))
+                    && !cd.outputs.is_empty()
+                    && cd.outputs.iter().all(|v| actuated(v.name)),
                 "{} is designed for {} but their names do not close the loop",
                 cd.name,
                 pd.name
@@ -66,16 +77,27 @@ fn loops() -> Vec<(&'static CatalogEntry, &'static CatalogEntry)> {
 /// signals and commanded inputs, the controller's inputs and outputs, by name (the same
 /// in FMI 2 and 3), then every state of the plant (the C++ program integrates them).
 fn value_references(plant: &CatalogEntry, controller: &CatalogEntry) -> Vec<String> {
-    let (pl, cl) = (attitude_fmu::fmi2::common::layout(plant.description), attitude_fmu::fmi2::common::layout(controller.description));
-    let by_name = |l: &attitude_fmu::variables::Layout, name: &str| l.all().find(|(_, s)| l.name(*s) == name).map(|(vr, _)| vr).unwrap();
+    let (pl, cl) = (
+        attitude_fmu::fmi2::common::layout(plant.description),
+        attitude_fmu::fmi2::common::layout(controller.description),
+    );
+    let by_name = |l: &attitude_fmu::variables::Layout, name: &str| {
+        l.all().find(|(_, s)| l.name(*s) == name).map(|(vr, _)| vr).unwrap()
+    };
     let cd = controller.description;
     let mut v: Vec<u32> = cd.inputs.iter().map(|x| by_name(&pl, x.name)).collect();
     v.extend(cd.outputs.iter().map(|x| by_name(&pl, x.name)));
     v.extend((0..cd.inputs.len()).map(|i| cl.vr(Slot::Input(i))));
     v.extend((0..cd.outputs.len()).map(|i| cl.vr(Slot::Output(i))));
-    assert_eq!(cd.inputs.len(), 7, "the programs are written for 7 measured signals (rates and quaternion)");
+    assert_eq!(
+        cd.inputs.len(),
+        7,
+        "the programs are written for 7 measured signals (rates and quaternion)"
+    );
     v.extend((0..plant.description.states.len()).map(|i| pl.vr(Slot::State(i))));
-    std::iter::once(cd.outputs.len().to_string()).chain(v.iter().map(u32::to_string)).collect()
+    std::iter::once(cd.outputs.len().to_string())
+        .chain(v.iter().map(u32::to_string))
+        .collect()
 }
 
 fn run(exe: &Path) {
@@ -89,7 +111,14 @@ fn run(exe: &Path) {
             .unwrap();
         let stdout = String::from_utf8_lossy(&out.stdout);
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{} on {} + {} exited {:?}\nstdout: {stdout}\nstderr: {stderr}", exe.display(), plant.description.name, controller.description.name, out.status);
+        assert!(
+            out.status.success(),
+            "{} on {} + {} exited {:?}\nstdout: {stdout}\nstderr: {stderr}",
+            exe.display(),
+            plant.description.name,
+            controller.description.name,
+            out.status
+        );
         println!("{} + {}: {stdout}", plant.description.name, controller.description.name);
         let s = summary(&stdout);
         for v in [2, 3] {

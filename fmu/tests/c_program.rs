@@ -54,7 +54,11 @@ fn c_importer_damps_the_rates() {
         .arg("-lm")
         .output()
         .expect("gcc must be installed");
-    assert!(out.status.success(), "gcc failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "gcc failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 
     let run = Command::new(&exe)
         .arg(guid_of(&xml))
@@ -66,11 +70,18 @@ fn c_importer_damps_the_rates() {
     let _ = std::fs::remove_file(&exe);
     let stdout = String::from_utf8_lossy(&run.stdout);
     let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(run.status.success(), "rate_damping exited with {:?}\nstdout: {stdout}\nstderr: {stderr}", run.status);
+    assert!(
+        run.status.success(),
+        "rate_damping exited with {:?}\nstdout: {stdout}\nstderr: {stderr}",
+        run.status
+    );
     println!("{stdout}");
 
-    let values: HashMap<&str, f64> =
-        stdout.split_whitespace().filter_map(|kv| kv.split_once('=')).map(|(k, v)| (k, v.parse().unwrap())).collect();
+    let values: HashMap<&str, f64> = stdout
+        .split_whitespace()
+        .filter_map(|kv| kv.split_once('='))
+        .map(|(k, v)| (k, v.parse().unwrap()))
+        .collect();
     assert_eq!(values["steps"], STEPS as f64);
     assert_eq!(values["failures"], 0.0);
     assert_eq!(values["t_end"], STEPS as f64 * H);
@@ -83,6 +94,11 @@ fn c_importer_damps_the_rates() {
     let w = in_process_final_rates();
     for (i, axis) in ["x", "y", "z"].iter().enumerate() {
         let c = values[format!("omega_end_{axis}").as_str()];
-        assert_eq!(c.to_bits(), w[i].to_bits(), "omega_{axis}: C importer {c:e}, in process {:e}", w[i]);
+        assert_eq!(
+            c.to_bits(),
+            w[i].to_bits(),
+            "omega_{axis}: C importer {c:e}, in process {:e}",
+            w[i]
+        );
     }
 }

@@ -13,12 +13,23 @@ const MODEL: &str = "RigidSpacecraft";
 const T0: f64 = 0.5;
 const H: f64 = 0.01;
 const TOL: f64 = 1e-9;
-const PARAMETERS: [(&str, f64); 6] = [("J_xx", 1200.0), ("J_yy", 1500.0), ("J_zz", 900.0), ("J_xy", 15.0), ("J_xz", -7.0), ("J_yz", 3.0)];
+const PARAMETERS: [(&str, f64); 6] = [
+    ("J_xx", 1200.0),
+    ("J_yy", 1500.0),
+    ("J_zz", 900.0),
+    ("J_xy", 15.0),
+    ("J_xz", -7.0),
+    ("J_yz", 3.0),
+];
 const STATES: [(&str, f64); 4] = [("omega_x", 0.3), ("omega_y", -0.1), ("omega_z", 0.7), ("q3", 0.2)];
 
 /// Body torque [N m] over time [s]: smooth and different on each axis.
 fn torque(t: f64) -> [(&'static str, f64); 3] {
-    [("M_x", 2.0 * (0.7 * t).sin()), ("M_y", -1.5 * (1.3 * t).cos()), ("M_z", 0.25 * t)]
+    [
+        ("M_x", 2.0 * (0.7 * t).sin()),
+        ("M_y", -1.5 * (1.3 * t).cos()),
+        ("M_z", 0.25 * t),
+    ]
 }
 
 /// Every variable by name from an in-process plant (states and outputs as FMI reads them).
@@ -30,15 +41,17 @@ fn plant_values(plant: &mut dyn Plant, names: &[(String, u32)]) -> Vec<f64> {
     plant.derivatives(&mut dx).expect("derivatives");
     names
         .iter()
-        .map(|(n, _)| match n.strip_prefix("der(").and_then(|s| s.strip_suffix(')')) {
-            Some(state) => dx[d.find(state).unwrap().1],
-            None => match d.find(n).unwrap() {
-            (VariableGroup::State, i) => y[i],
-            (VariableGroup::Output, i) => y[d.states.len() + i],
-            (VariableGroup::Input, i) => plant.inputs()[i],
-            (VariableGroup::Parameter, i) => plant.parameters()[i],
+        .map(
+            |(n, _)| match n.strip_prefix("der(").and_then(|s| s.strip_suffix(')')) {
+                Some(state) => dx[d.find(state).unwrap().1],
+                None => match d.find(n).unwrap() {
+                    (VariableGroup::State, i) => y[i],
+                    (VariableGroup::Output, i) => y[d.states.len() + i],
+                    (VariableGroup::Input, i) => plant.inputs()[i],
+                    (VariableGroup::Parameter, i) => plant.parameters()[i],
+                },
             },
-        })
+        )
         .collect()
 }
 
@@ -68,9 +81,15 @@ fn in_process(steps: usize, names: &[(String, u32)]) -> Result<Vec<Vec<f64>>, Pl
 /// An instance created with loggingOn = true, initialized.
 fn initialized_with_logging(fmu: &Fmu) -> Instance<'_> {
     let inst = Instance::new_logging(fmu, MODEL, true);
-    inst.ok("fmi2SetupExperiment", unsafe { (fmu.SetupExperiment)(inst.c, 1, TOL, T0, 0, 0.0) });
-    inst.ok("fmi2EnterInitializationMode", unsafe { (fmu.EnterInitializationMode)(inst.c) });
-    inst.ok("fmi2ExitInitializationMode", unsafe { (fmu.ExitInitializationMode)(inst.c) });
+    inst.ok("fmi2SetupExperiment", unsafe {
+        (fmu.SetupExperiment)(inst.c, 1, TOL, T0, 0, 0.0)
+    });
+    inst.ok("fmi2EnterInitializationMode", unsafe {
+        (fmu.EnterInitializationMode)(inst.c)
+    });
+    inst.ok("fmi2ExitInitializationMode", unsafe {
+        (fmu.ExitInitializationMode)(inst.c)
+    });
     inst
 }
 
@@ -82,11 +101,15 @@ fn initialized(fmu: &Fmu, stop: Option<f64>) -> Instance<'_> {
     for (n, v) in PARAMETERS.iter().chain(&STATES) {
         inst.set(n, *v);
     }
-    inst.ok("fmi2EnterInitializationMode", unsafe { (fmu.EnterInitializationMode)(inst.c) });
+    inst.ok("fmi2EnterInitializationMode", unsafe {
+        (fmu.EnterInitializationMode)(inst.c)
+    });
     for (n, v) in torque(T0) {
         inst.set(n, v);
     }
-    inst.ok("fmi2ExitInitializationMode", unsafe { (fmu.ExitInitializationMode)(inst.c) });
+    inst.ok("fmi2ExitInitializationMode", unsafe {
+        (fmu.ExitInitializationMode)(inst.c)
+    });
     inst
 }
 
@@ -113,16 +136,26 @@ fn fmpy_like_sequence_equals_the_in_process_run_bit_for_bit() {
     let w = inst.vr("omega_x") as usize;
     assert!((reference[steps][w] - reference[0][w]).abs() > 1e-3);
     let mut t = 0.0;
-    inst.ok("fmi2GetRealStatus", unsafe { (fmu.GetRealStatus)(inst.c, fmi2LastSuccessfulTime, &mut t) });
+    inst.ok("fmi2GetRealStatus", unsafe {
+        (fmu.GetRealStatus)(inst.c, fmi2LastSuccessfulTime, &mut t)
+    });
     assert_eq!(t, T0 + (steps - 1) as f64 * H + H);
     let mut terminated = 1;
-    inst.ok("fmi2GetBooleanStatus", unsafe { (fmu.GetBooleanStatus)(inst.c, fmi2Terminated, &mut terminated) });
+    inst.ok("fmi2GetBooleanStatus", unsafe {
+        (fmu.GetBooleanStatus)(inst.c, fmi2Terminated, &mut terminated)
+    });
     assert_eq!(terminated, 0);
     assert!(inst.log.take().is_empty(), "successful calls log nothing");
     let mut status = OK;
-    assert_eq!(unsafe { (fmu.GetStatus)(inst.c, fmi2DoStepStatus, &mut status) }, DISCARD);
+    assert_eq!(
+        unsafe { (fmu.GetStatus)(inst.c, fmi2DoStepStatus, &mut status) },
+        DISCARD
+    );
     let mut r = 0.0;
-    assert_eq!(unsafe { (fmu.GetRealStatus)(inst.c, fmi2DoStepStatus, &mut r) }, DISCARD);
+    assert_eq!(
+        unsafe { (fmu.GetRealStatus)(inst.c, fmi2DoStepStatus, &mut r) },
+        DISCARD
+    );
     inst.ok("fmi2Terminate", unsafe { (fmu.Terminate)(inst.c) });
     let discards = inst.log.take();
     assert_eq!(discards.len(), 2, "each Discard says why: {discards:?}");
@@ -140,7 +173,9 @@ fn reset_returns_to_the_xml_defaults_and_runs_again_identically() {
     inst.log.take();
     inst.ok("fmi2Reset after the error", unsafe { (fmu.Reset)(inst.c) });
     let d = attitude::models::find(MODEL).unwrap().description;
-    inst.ok("fmi2EnterInitializationMode", unsafe { (fmu.EnterInitializationMode)(inst.c) });
+    inst.ok("fmi2EnterInitializationMode", unsafe {
+        (fmu.EnterInitializationMode)(inst.c)
+    });
     let (j, w) = (inst.vr("J_xx"), inst.vr("omega_x"));
     assert_eq!(inst.get(&[j, w]), [d.parameters[0].start, d.states[0].start]);
     inst.ok("fmi2Reset", unsafe { (fmu.Reset)(inst.c) });
@@ -180,7 +215,9 @@ fn get_and_set_fmu_state_continue_bit_identically() {
     inst.ok("fmi2GetFMUstate again", unsafe { (fmu.GetFMUstate)(inst.c, &mut s) });
     inst.ok("fmi2FreeFMUstate", unsafe { (fmu.FreeFMUstate)(inst.c, &mut s) });
     assert!(s.is_null());
-    inst.ok("fmi2FreeFMUstate of NULL", unsafe { (fmu.FreeFMUstate)(inst.c, &mut s) });
+    inst.ok("fmi2FreeFMUstate of NULL", unsafe {
+        (fmu.FreeFMUstate)(inst.c, &mut s)
+    });
 }
 
 #[test]
@@ -201,7 +238,11 @@ fn a_serialized_state_restores_into_a_fresh_instance() {
     fresh.ok("fmi2SetFMUstate", unsafe { (fmu.SetFMUstate)(fresh.c, s) });
     fresh.ok("fmi2FreeFMUstate", unsafe { (fmu.FreeFMUstate)(fresh.c, &mut s) });
     for (i, row) in continued.iter().enumerate() {
-        assert_bits_eq(&format!("fresh instance, step {}", 100 + i), &step(&fresh, 100 + i), row);
+        assert_bits_eq(
+            &format!("fresh instance, step {}", 100 + i),
+            &step(&fresh, 100 + i),
+            row,
+        );
     }
     assert!(fresh.log.take().is_empty());
 }
@@ -228,9 +269,25 @@ fn a_null_logger_is_accepted_and_misuse_still_fails_cleanly() {
     let guid = std::ffi::CString::new(guid_of(&xml)).unwrap();
     let callbacks = Capture::null_logger();
     unsafe {
-        let bad = (fmu.Instantiate)(c"x".as_ptr(), fmi2CoSimulation, c"{nope}".as_ptr(), std::ptr::null(), &*callbacks, 0, 1);
+        let bad = (fmu.Instantiate)(
+            c"x".as_ptr(),
+            fmi2CoSimulation,
+            c"{nope}".as_ptr(),
+            std::ptr::null(),
+            &*callbacks,
+            0,
+            1,
+        );
         assert!(bad.is_null());
-        let c = (fmu.Instantiate)(c"quiet".as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &*callbacks, 0, 1);
+        let c = (fmu.Instantiate)(
+            c"quiet".as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &*callbacks,
+            0,
+            1,
+        );
         assert!(!c.is_null());
         assert_eq!((fmu.DoStep)(c, 0.0, H, 1), ERROR);
         let vr = [9999u32];
@@ -244,8 +301,30 @@ fn a_null_logger_is_accepted_and_misuse_still_fails_cleanly() {
         assert_eq!((fmu.ExitInitializationMode)(c), OK);
         assert_eq!((fmu.DoStep)(c, 0.0, H, 1), OK);
         assert_eq!((fmu.GetReal)(c, [0u32].as_ptr(), 1, v.as_mut_ptr()), OK);
-        assert_eq!((fmu.GetDirectionalDerivative)(c, std::ptr::null(), 0, std::ptr::null(), 0, std::ptr::null(), std::ptr::null_mut()), OK);
-        assert_eq!((fmu.GetDirectionalDerivative)(c, std::ptr::null(), 1, std::ptr::null(), 0, std::ptr::null(), std::ptr::null_mut()), ERROR);
+        assert_eq!(
+            (fmu.GetDirectionalDerivative)(
+                c,
+                std::ptr::null(),
+                0,
+                std::ptr::null(),
+                0,
+                std::ptr::null(),
+                std::ptr::null_mut()
+            ),
+            OK
+        );
+        assert_eq!(
+            (fmu.GetDirectionalDerivative)(
+                c,
+                std::ptr::null(),
+                1,
+                std::ptr::null(),
+                0,
+                std::ptr::null(),
+                std::ptr::null_mut()
+            ),
+            ERROR
+        );
         (fmu.FreeInstance)(c);
     }
 }
@@ -257,18 +336,27 @@ fn debug_messages_appear_only_when_switched_on_by_set_debug_logging() {
     let inst = initialized_with_logging(&fmu);
     step(&inst, 0);
     assert!(inst.log.take().is_empty());
-    inst.ok("fmi2SetDebugLogging", unsafe { (fmu.SetDebugLogging)(inst.c, 1, 0, std::ptr::null()) });
+    inst.ok("fmi2SetDebugLogging", unsafe {
+        (fmu.SetDebugLogging)(inst.c, 1, 0, std::ptr::null())
+    });
     step(&inst, 1);
     let records = inst.log.take();
     assert_eq!(records.len(), 1, "{records:?}");
     assert_eq!((records[0].status, records[0].category.as_str()), (0, "logSteps"));
     assert_eq!(records[0].instance, "test-RigidSpacecraft");
     let cats = [c"logStatusError".as_ptr()];
-    inst.ok("fmi2SetDebugLogging", unsafe { (fmu.SetDebugLogging)(inst.c, 1, 1, cats.as_ptr()) });
+    inst.ok("fmi2SetDebugLogging", unsafe {
+        (fmu.SetDebugLogging)(inst.c, 1, 1, cats.as_ptr())
+    });
     step(&inst, 2);
-    assert!(inst.log.take().is_empty(), "logSteps is not among the enabled categories");
+    assert!(
+        inst.log.take().is_empty(),
+        "logSteps is not among the enabled categories"
+    );
     // Switched off: the status categories stay, debug ones go.
-    inst.ok("fmi2SetDebugLogging", unsafe { (fmu.SetDebugLogging)(inst.c, 0, 0, std::ptr::null()) });
+    inst.ok("fmi2SetDebugLogging", unsafe {
+        (fmu.SetDebugLogging)(inst.c, 0, 0, std::ptr::null())
+    });
     step(&inst, 3);
     assert!(inst.log.take().is_empty());
 }

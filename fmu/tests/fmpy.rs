@@ -118,7 +118,11 @@ fn fmu_path(version: u32, model: &str) -> PathBuf {
 
 fn check(entry: &CatalogEntry, version: u32, model_exchange: bool, dir: &Path) {
     let d = entry.description;
-    let kind = if model_exchange { "ModelExchange" } else { "CoSimulation" };
+    let kind = if model_exchange {
+        "ModelExchange"
+    } else {
+        "CoSimulation"
+    };
     let reference = dir.join(format!("{}-fmi{version}-{kind}.csv", d.name));
     std::fs::write(&reference, reference_csv(entry, model_exchange)).unwrap();
     let mut args: Vec<String> = vec![
@@ -132,14 +136,21 @@ fn check(entry: &CatalogEntry, version: u32, model_exchange: bool, dir: &Path) {
     ];
     for (i, v) in d.inputs.iter().enumerate() {
         let (v0, v1) = ramp(entry, i);
-        args.push(if model_exchange { format!("--ramp={}={v0:?},{v0:?}", v.name) } else { format!("--ramp={}={v0:?},{v1:?}", v.name) });
+        args.push(if model_exchange {
+            format!("--ramp={}={v0:?},{v0:?}", v.name)
+        } else {
+            format!("--ramp={}={v0:?},{v1:?}", v.name)
+        });
     }
     let args: Vec<&OsStr> = args.iter().map(OsStr::new).collect();
     let stdout = run_python("fmpy_check.py", &args);
     let s = summary(&stdout);
     println!("{} FMI {version} {kind}: {stdout}", d.name);
     assert_eq!(s["problems"], "0");
-    assert_eq!(s["rows"].parse::<usize>().unwrap(), (STOP / INTERVAL).round() as usize + 1);
+    assert_eq!(
+        s["rows"].parse::<usize>().unwrap(),
+        (STOP / INTERVAL).round() as usize + 1
+    );
     assert_eq!(s["variables"].parse::<usize>().unwrap(), recorded(entry).len());
 }
 

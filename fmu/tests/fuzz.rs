@@ -48,11 +48,39 @@ impl Rng {
         xs[self.below(xs.len())]
     }
     fn value(&mut self) -> f64 {
-        let palette = [0.0, 1.0, -1.0, 0.5, 1e-3, 4000.0, 0.7071067811865476, 1e308, -1e308, 1e308, 1e-300, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 2.5];
-        if self.chance(50) { (self.next() as f64 / u64::MAX as f64 - 0.5) * 2.0 } else { self.pick(&palette) }
+        let palette = [
+            0.0,
+            1.0,
+            -1.0,
+            0.5,
+            1e-3,
+            4000.0,
+            0.7071067811865476,
+            1e308,
+            -1e308,
+            1e308,
+            1e-300,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            2.5,
+        ];
+        if self.chance(50) {
+            (self.next() as f64 / u64::MAX as f64 - 0.5) * 2.0
+        } else {
+            self.pick(&palette)
+        }
     }
     fn vrs(&mut self, count: usize) -> Vec<u32> {
-        (0..self.below(5)).map(|_| if self.chance(85) { self.below(count) as u32 } else { self.pick(&[count as u32, count as u32 + 7, u32::MAX]) }).collect()
+        (0..self.below(5))
+            .map(|_| {
+                if self.chance(85) {
+                    self.below(count) as u32
+                } else {
+                    self.pick(&[count as u32, count as u32 + 7, u32::MAX])
+                }
+            })
+            .collect()
     }
     fn step(&mut self) -> f64 {
         self.pick(&[0.01, 0.01, 0.01, 0.001, 0.5, -0.01, 0.0, 1e-300, f64::NAN, 1e3])
@@ -62,7 +90,14 @@ impl Rng {
 /// A model-level fingerprint of a saved state: everything but the state machine, as
 /// text (so NaN outputs not yet recomputed compare equal to themselves).
 fn model_part(s: &Saved) -> String {
-    format!("{:?}", Saved { machine_state: 0, set_since_step: false, ..s.clone() })
+    format!(
+        "{:?}",
+        Saved {
+            machine_state: 0,
+            set_since_step: false,
+            ..s.clone()
+        }
+    )
 }
 
 // ------------------------------------------------------------------ FMI 2.0
@@ -83,7 +118,14 @@ unsafe fn saved2(c: fmi2Component, guid: &str) -> Option<Saved> {
 }
 
 /// One random FMI 2.0 call; returns its status and name.
-unsafe fn call2(rng: &mut Rng, c: fmi2Component, kept: &mut fmi2FMUstate, count: usize, nx: usize, guid: &str) -> (fmi2Status, &'static str) {
+unsafe fn call2(
+    rng: &mut Rng,
+    c: fmi2Component,
+    kept: &mut fmi2FMUstate,
+    count: usize,
+    nx: usize,
+    guid: &str,
+) -> (fmi2Status, &'static str) {
     let vrs = rng.vrs(count);
     let n = vrs.len();
     let vr_ptr = if rng.chance(5) { null() } else { vrs.as_ptr() };
@@ -91,11 +133,23 @@ unsafe fn call2(rng: &mut Rng, c: fmi2Component, kept: &mut fmi2FMUstate, count:
     let ints: Vec<i32> = (0..n).map(|_| rng.pick(&[0, 1, 3, -1, i32::MAX])).collect();
     let mut out = vec![0.0; n.max(nx) + 1];
     let mut iout = vec![0i32; n + 1];
-    let mut x: Vec<f64> = (0..nx).map(|_| if rng.chance(90) { 0.5 } else { rng.value() }).collect();
+    let mut x: Vec<f64> = (0..nx)
+        .map(|_| if rng.chance(90) { 0.5 } else { rng.value() })
+        .collect();
     let wrong = if rng.chance(10) { nx + 1 } else { nx };
     unsafe {
         match rng.below(22) {
-            0 => (fmi2SetupExperiment(c, rng.below(2) as i32, rng.pick(&[1e-10, 1e-6, 0.0, -1.0, 1e-300, f64::NAN]), rng.pick(&[0.0, 0.0, 1.0, f64::NAN, 1e9]), rng.below(2) as i32, rng.pick(&[10.0, 0.5, -1.0, f64::INFINITY])), "SetupExperiment"),
+            0 => (
+                fmi2SetupExperiment(
+                    c,
+                    rng.below(2) as i32,
+                    rng.pick(&[1e-10, 1e-6, 0.0, -1.0, 1e-300, f64::NAN]),
+                    rng.pick(&[0.0, 0.0, 1.0, f64::NAN, 1e9]),
+                    rng.below(2) as i32,
+                    rng.pick(&[10.0, 0.5, -1.0, f64::INFINITY]),
+                ),
+                "SetupExperiment",
+            ),
             1 => (fmi2EnterInitializationMode(c), "EnterInitializationMode"),
             2 => (fmi2ExitInitializationMode(c), "ExitInitializationMode"),
             3 => (fmi2Terminate(c), "Terminate"),
@@ -108,23 +162,50 @@ unsafe fn call2(rng: &mut Rng, c: fmi2Component, kept: &mut fmi2FMUstate, count:
                 let t = if rng.chance(80) { attitude_time2(c) } else { rng.value() };
                 (fmi2DoStep(c, t, rng.step(), 1), "DoStep")
             }
-            12 => (fmi2SetTime(c, if rng.chance(70) { attitude_time2(c) + 0.01 } else { rng.value() }), "SetTime"),
+            12 => (
+                fmi2SetTime(
+                    c,
+                    if rng.chance(70) {
+                        attitude_time2(c) + 0.01
+                    } else {
+                        rng.value()
+                    },
+                ),
+                "SetTime",
+            ),
             13 => (fmi2SetContinuousStates(c, x.as_ptr(), wrong), "SetContinuousStates"),
             14 => (fmi2GetDerivatives(c, x.as_mut_ptr(), wrong), "GetDerivatives"),
             15 => (fmi2EnterContinuousTimeMode(c), "EnterContinuousTimeMode"),
             16 => {
                 let (mut a, mut b) = (0, 0);
-                (fmi2CompletedIntegratorStep(c, 1, &mut a, if rng.chance(5) { null_mut() } else { &mut b }), "CompletedIntegratorStep")
+                (
+                    fmi2CompletedIntegratorStep(c, 1, &mut a, if rng.chance(5) { null_mut() } else { &mut b }),
+                    "CompletedIntegratorStep",
+                )
             }
             17 => {
                 let knowns = rng.vrs(count);
                 let seed: Vec<f64> = knowns.iter().map(|_| rng.value()).collect();
-                (fmi2GetDirectionalDerivative(c, vrs.as_ptr(), n, knowns.as_ptr(), knowns.len(), seed.as_ptr(), out.as_mut_ptr()), "GetDirectionalDerivative")
+                (
+                    fmi2GetDirectionalDerivative(
+                        c,
+                        vrs.as_ptr(),
+                        n,
+                        knowns.as_ptr(),
+                        knowns.len(),
+                        seed.as_ptr(),
+                        out.as_mut_ptr(),
+                    ),
+                    "GetDirectionalDerivative",
+                )
             }
             18 => {
                 let cats = [c"logEvents".as_ptr(), c"logNonsense".as_ptr(), null()];
                 let k = rng.below(3);
-                (fmi2SetDebugLogging(c, rng.below(2) as i32, k, cats.as_ptr()), "SetDebugLogging")
+                (
+                    fmi2SetDebugLogging(c, rng.below(2) as i32, k, cats.as_ptr()),
+                    "SetDebugLogging",
+                )
             }
             19 => {
                 if !kept.is_null() {
@@ -154,7 +235,9 @@ unsafe fn call2(rng: &mut Rng, c: fmi2Component, kept: &mut fmi2FMUstate, count:
 }
 
 fn attitude_time2(c: fmi2Component) -> f64 {
-    unsafe { &*c.cast::<attitude_fmu::fmi2::shell::Component>() }.instance.time()
+    unsafe { &*c.cast::<attitude_fmu::fmi2::shell::Component>() }
+        .instance
+        .time()
 }
 
 #[test]
@@ -167,7 +250,17 @@ fn fmi2_random_call_sequences_never_crash_and_refusals_change_nothing() {
         let token = CString::new(guid.clone()).unwrap();
         let log = Capture::new();
         let kind = rng.pick(&[fmi2CoSimulation, fmi2ModelExchange]);
-        let c = unsafe { fmi2Instantiate(c"fuzz".as_ptr(), kind, token.as_ptr(), null(), &*log.callbacks, 0, rng.below(2) as i32) };
+        let c = unsafe {
+            fmi2Instantiate(
+                c"fuzz".as_ptr(),
+                kind,
+                token.as_ptr(),
+                null(),
+                &*log.callbacks,
+                0,
+                rng.below(2) as i32,
+            )
+        };
         assert!(!c.is_null());
         let vars = attitude_fmu::fmi2::common::layout(e.description);
         let mut kept: fmi2FMUstate = null_mut();
@@ -187,14 +280,22 @@ fn fmi2_random_call_sequences_never_crash_and_refusals_change_nothing() {
         }
         for k in 0..CALLS {
             let before = unsafe { saved2(c, &guid) };
-            let (status, name) = unsafe { call2(&mut rng, c, &mut kept, vars.count(), e.description.states.len(), &guid) };
+            let (status, name) =
+                unsafe { call2(&mut rng, c, &mut kept, vars.count(), e.description.states.len(), &guid) };
             let code = status as i32;
-            assert!((0..=4).contains(&code), "sequence {sequence} call {k} {name}: status {code} is not one of FMI 2.0's");
+            assert!(
+                (0..=4).contains(&code),
+                "sequence {sequence} call {k} {name}: status {code} is not one of FMI 2.0's"
+            );
             counts[code as usize] += 1;
             if matches!(status, fmi2Status::fmi2Error | fmi2Status::fmi2Discard)
                 && let (Some(b), Some(a)) = (&before, unsafe { saved2(c, &guid) })
             {
-                assert_eq!(model_part(&a), model_part(b), "sequence {sequence} call {k}: a refused {name} changed the model");
+                assert_eq!(
+                    model_part(&a),
+                    model_part(b),
+                    "sequence {sequence} call {k}: a refused {name} changed the model"
+                );
             }
             for r in log.take() {
                 one_sentence(name, &r.message);
@@ -241,10 +342,18 @@ unsafe fn saved3(c: fmi3Instance, guid: &str) -> Option<Saved> {
 }
 
 fn time3(c: fmi3Instance) -> f64 {
-    unsafe { &*c.cast::<attitude_fmu::fmi3::shell::Component>() }.instance.time()
+    unsafe { &*c.cast::<attitude_fmu::fmi3::shell::Component>() }
+        .instance
+        .time()
 }
 
-unsafe fn call3(rng: &mut Rng, c: fmi3Instance, kept: &mut fmi3FMUState, count: usize, nx: usize) -> (fmi3Status, &'static str) {
+unsafe fn call3(
+    rng: &mut Rng,
+    c: fmi3Instance,
+    kept: &mut fmi3FMUState,
+    count: usize,
+    nx: usize,
+) -> (fmi3Status, &'static str) {
     let vrs = rng.vrs(count);
     let n = vrs.len();
     let vr_ptr = if rng.chance(5) { null() } else { vrs.as_ptr() };
@@ -254,12 +363,24 @@ unsafe fn call3(rng: &mut Rng, c: fmi3Instance, kept: &mut fmi3FMUState, count: 
     let bytes: Vec<u8> = (0..n_values).map(|_| rng.pick(&[0u8, 1, 2, 255])).collect();
     let mut out = vec![0.0; n_values.max(nx) + 2];
     let mut bout = vec![0u8; n_values + 1];
-    let x: Vec<f64> = (0..nx).map(|_| if rng.chance(90) { 0.5 } else { rng.value() }).collect();
+    let x: Vec<f64> = (0..nx)
+        .map(|_| if rng.chance(90) { 0.5 } else { rng.value() })
+        .collect();
     let wrong = if rng.chance(10) { nx + 1 } else { nx };
     let (mut f1, mut f2, mut f3, mut last) = (0u8, 0u8, 0u8, 0.0);
     unsafe {
         match rng.below(20) {
-            0 => (fmi3EnterInitializationMode(c, rng.below(2) as u8, rng.pick(&[1e-10, 0.0, 1e-300, f64::NAN]), rng.pick(&[0.0, 0.0, f64::NAN, 1e9]), rng.below(2) as u8, rng.pick(&[10.0, -1.0])), "EnterInitializationMode"),
+            0 => (
+                fmi3EnterInitializationMode(
+                    c,
+                    rng.below(2) as u8,
+                    rng.pick(&[1e-10, 0.0, 1e-300, f64::NAN]),
+                    rng.pick(&[0.0, 0.0, f64::NAN, 1e9]),
+                    rng.below(2) as u8,
+                    rng.pick(&[10.0, -1.0]),
+                ),
+                "EnterInitializationMode",
+            ),
             1 => (fmi3ExitInitializationMode(c), "ExitInitializationMode"),
             2 => (fmi3Terminate(c), "Terminate"),
             3 if rng.chance(60) => (fmi3Reset(c), "Reset"),
@@ -270,20 +391,60 @@ unsafe fn call3(rng: &mut Rng, c: fmi3Instance, kept: &mut fmi3FMUState, count: 
             9 => (fmi3GetBoolean(c, vr_ptr, n, bout.as_mut_ptr(), n_values), "GetBoolean"),
             10 | 11 => {
                 let t = if rng.chance(80) { time3(c) } else { rng.value() };
-                (fmi3DoStep(c, t, rng.step(), 1, &mut f1, &mut f2, &mut f3, if rng.chance(5) { null_mut() } else { &mut last }), "DoStep")
+                (
+                    fmi3DoStep(
+                        c,
+                        t,
+                        rng.step(),
+                        1,
+                        &mut f1,
+                        &mut f2,
+                        &mut f3,
+                        if rng.chance(5) { null_mut() } else { &mut last },
+                    ),
+                    "DoStep",
+                )
             }
-            12 => (fmi3SetTime(c, if rng.chance(70) { time3(c) + 0.01 } else { rng.value() }), "SetTime"),
+            12 => (
+                fmi3SetTime(c, if rng.chance(70) { time3(c) + 0.01 } else { rng.value() }),
+                "SetTime",
+            ),
             13 => (fmi3SetContinuousStates(c, x.as_ptr(), wrong), "SetContinuousStates"),
-            14 => (fmi3GetContinuousStateDerivatives(c, out.as_mut_ptr(), wrong), "GetContinuousStateDerivatives"),
+            14 => (
+                fmi3GetContinuousStateDerivatives(c, out.as_mut_ptr(), wrong),
+                "GetContinuousStateDerivatives",
+            ),
             15 => (fmi3EnterContinuousTimeMode(c), "EnterContinuousTimeMode"),
-            16 => (fmi3CompletedIntegratorStep(c, 1, &mut f1, &mut f2), "CompletedIntegratorStep"),
+            16 => (
+                fmi3CompletedIntegratorStep(c, 1, &mut f1, &mut f2),
+                "CompletedIntegratorStep",
+            ),
             17 => {
                 let knowns = rng.vrs(count);
-                let seed: Vec<f64> = (0..if rng.chance(50) { knowns.len() } else { n }).map(|_| rng.value()).collect();
+                let seed: Vec<f64> = (0..if rng.chance(50) { knowns.len() } else { n })
+                    .map(|_| rng.value())
+                    .collect();
                 let adjoint = rng.chance(50);
-                let f = if adjoint { fmi3GetAdjointDerivative } else { fmi3GetDirectionalDerivative };
+                let f = if adjoint {
+                    fmi3GetAdjointDerivative
+                } else {
+                    fmi3GetDirectionalDerivative
+                };
                 let n_out = if adjoint { knowns.len() } else { n };
-                (f(c, vrs.as_ptr(), n, knowns.as_ptr(), knowns.len(), seed.as_ptr(), seed.len(), out.as_mut_ptr(), n_out), "partial derivative")
+                (
+                    f(
+                        c,
+                        vrs.as_ptr(),
+                        n,
+                        knowns.as_ptr(),
+                        knowns.len(),
+                        seed.as_ptr(),
+                        seed.len(),
+                        out.as_mut_ptr(),
+                        n_out,
+                    ),
+                    "partial derivative",
+                )
             }
             18 => {
                 if !kept.is_null() {
@@ -308,7 +469,20 @@ fn fmi3_random_call_sequences_never_crash_and_refusals_change_nothing() {
         let env = 0xf022 as *mut c_void;
         let c = unsafe {
             if rng.chance(50) {
-                fmi3InstantiateCoSimulation(c"fuzz".as_ptr(), token.as_ptr(), null(), 0, 1, 0, 0, null(), 0, env, Some(log3), None)
+                fmi3InstantiateCoSimulation(
+                    c"fuzz".as_ptr(),
+                    token.as_ptr(),
+                    null(),
+                    0,
+                    1,
+                    0,
+                    0,
+                    null(),
+                    0,
+                    env,
+                    Some(log3),
+                    None,
+                )
             } else {
                 fmi3InstantiateModelExchange(c"fuzz".as_ptr(), token.as_ptr(), null(), 0, 1, env, Some(log3))
             }
@@ -330,12 +504,19 @@ fn fmi3_random_call_sequences_never_crash_and_refusals_change_nothing() {
             let before = unsafe { saved3(c, &guid) };
             let (status, name) = unsafe { call3(&mut rng, c, &mut kept, vars.count(), e.description.states.len()) };
             let code = status as i32;
-            assert!((0..=4).contains(&code), "sequence {sequence} call {k} {name}: status {code} is not one of FMI 3.0's");
+            assert!(
+                (0..=4).contains(&code),
+                "sequence {sequence} call {k} {name}: status {code} is not one of FMI 3.0's"
+            );
             counts[code as usize] += 1;
             if matches!(status, fmi3Status::fmi3Error | fmi3Status::fmi3Discard)
                 && let (Some(b), Some(a)) = (&before, unsafe { saved3(c, &guid) })
             {
-                assert_eq!(model_part(&a), model_part(b), "sequence {sequence} call {k}: a refused {name} changed the model");
+                assert_eq!(
+                    model_part(&a),
+                    model_part(b),
+                    "sequence {sequence} call {k}: a refused {name} changed the model"
+                );
             }
             if status == fmi3Status::fmi3Error && rng.chance(70) {
                 run();

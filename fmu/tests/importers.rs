@@ -13,7 +13,10 @@ use std::path::PathBuf;
 use common::*;
 
 fn fmus(version: u32) -> Vec<PathBuf> {
-    model_names().iter().map(|m| packaged_all().join(format!("fmus/fmi{version}/{m}.fmu"))).collect()
+    model_names()
+        .iter()
+        .map(|m| packaged_all().join(format!("fmus/fmi{version}/{m}.fmu")))
+        .collect()
 }
 
 /// Every `.ssp` written, with its plant and controller names (`<Plant>_<Controller>.ssp`).
@@ -31,7 +34,11 @@ fn systems() -> Vec<(PathBuf, String, String)> {
         })
         .collect();
     found.sort();
-    assert!(!found.is_empty(), "attitude fmu --system wrote no closed loop into {}", dir.display());
+    assert!(
+        !found.is_empty(),
+        "attitude fmu --system wrote no closed loop into {}",
+        dir.display()
+    );
     found
 }
 
@@ -39,7 +46,10 @@ fn systems() -> Vec<(PathBuf, String, String)> {
 fn fmpy_validates_every_fmu_of_both_standards() {
     let all: Vec<PathBuf> = fmus(2).into_iter().chain(fmus(3)).collect();
     let args: Vec<&OsStr> = all.iter().map(|p| p.as_os_str()).collect();
-    let s = summary(&run_python("fmi_importers.py", &[&[OsStr::new("validate")], &args[..]].concat()));
+    let s = summary(&run_python(
+        "fmi_importers.py",
+        &[&[OsStr::new("validate")], &args[..]].concat(),
+    ));
     assert_eq!(s["problems"], "0");
     assert_eq!(s["fmus"].parse::<usize>().unwrap(), 2 * model_names().len());
 }
@@ -48,15 +58,21 @@ fn fmpy_validates_every_fmu_of_both_standards() {
 fn every_plant_a_controller_is_designed_for_is_a_system() {
     // One system per pair a controller is designed for, all of them there.
     let names: Vec<String> = systems().iter().map(|(_, p, c)| format!("{p}_{c}")).collect();
-    let designed: Vec<String> =
-        attitude::controllers::DESIGNED_FOR.iter().flat_map(|(c, plants)| plants.iter().map(move |p| format!("{p}_{c}"))).collect();
+    let designed: Vec<String> = attitude::controllers::DESIGNED_FOR
+        .iter()
+        .flat_map(|(c, plants)| plants.iter().map(move |p| format!("{p}_{c}")))
+        .collect();
     for d in &designed {
         assert!(names.contains(d), "no system {d} among {names:?}");
     }
     assert_eq!(names.len(), designed.len(), "{names:?}");
     for (ssp, plant, controller) in systems() {
         let mut archive = zip::ZipArchive::new(std::fs::File::open(&ssp).unwrap()).unwrap();
-        for entry in ["SystemStructure.ssd".to_string(), format!("resources/{plant}.fmu"), format!("resources/{controller}.fmu")] {
+        for entry in [
+            "SystemStructure.ssd".to_string(),
+            format!("resources/{plant}.fmu"),
+            format!("resources/{controller}.fmu"),
+        ] {
             assert!(archive.by_name(&entry).is_ok(), "{} has no {entry}", ssp.display());
         }
     }
@@ -67,11 +83,17 @@ fn libcosim_closes_every_loop_wired_by_hand_with_two_instances_of_each_fmu() {
     for (_, plant, controller) in systems() {
         let p = packaged_all().join(format!("fmus/fmi2/{plant}.fmu"));
         let c = packaged_all().join(format!("fmus/fmi2/{controller}.fmu"));
-        let stdout = run_python("fmi_importers.py", &[OsStr::new("libcosim-loops"), p.as_os_str(), c.as_os_str()]);
+        let stdout = run_python(
+            "fmi_importers.py",
+            &[OsStr::new("libcosim-loops"), p.as_os_str(), c.as_os_str()],
+        );
         println!("{plant} + {controller}: {stdout}");
         let s = summary(&stdout);
         assert_eq!(s["instances"], "4");
-        assert_eq!(s["distinct"], "1", "the two loops started apart and must not be the same run");
+        assert_eq!(
+            s["distinct"], "1",
+            "the two loops started apart and must not be the same run"
+        );
     }
 }
 
@@ -92,10 +114,17 @@ fn libcosim_runs_every_ssp_package_as_it_is() {
 #[test]
 fn libcosim_applies_every_packages_parameter_values() {
     for (ssp, ..) in systems() {
-        let stdout = run_python("fmi_importers.py", &[OsStr::new("libcosim-ssp-binding"), ssp.as_os_str()]);
+        let stdout = run_python(
+            "fmi_importers.py",
+            &[OsStr::new("libcosim-ssp-binding"), ssp.as_os_str()],
+        );
         println!("{}: {stdout}", ssp.display());
         let distance: f64 = summary(&stdout)["doubled_state_distance"].parse().unwrap();
-        assert!(distance > 0.0, "{}: the doubled parameter changed nothing", ssp.display());
+        assert!(
+            distance > 0.0,
+            "{}: the doubled parameter changed nothing",
+            ssp.display()
+        );
     }
 }
 

@@ -24,7 +24,15 @@ const THREADS: usize = 8;
 const STEPS: usize = 60;
 const H: f64 = 0.01;
 
-type Inst2 = unsafe extern "C" fn(*const c_char, i32, *const c_char, *const c_char, *const fmi2CallbackFunctions, i32, i32) -> *mut c_void;
+type Inst2 = unsafe extern "C" fn(
+    *const c_char,
+    i32,
+    *const c_char,
+    *const c_char,
+    *const fmi2CallbackFunctions,
+    i32,
+    i32,
+) -> *mut c_void;
 type Setup2 = unsafe extern "C" fn(*mut c_void, i32, f64, f64, i32, f64) -> i32;
 type Simple = unsafe extern "C" fn(*mut c_void) -> i32;
 type Free = unsafe extern "C" fn(*mut c_void);
@@ -34,8 +42,29 @@ type DoStep2 = unsafe extern "C" fn(*mut c_void, f64, f64, i32) -> i32;
 type Vector = unsafe extern "C" fn(*mut c_void, *mut f64, usize) -> i32;
 type SetTime = unsafe extern "C" fn(*mut c_void, f64) -> i32;
 type Completed2 = unsafe extern "C" fn(*mut c_void, i32, *mut i32, *mut i32) -> i32;
-type InstCs3 = unsafe extern "C" fn(*const c_char, *const c_char, *const c_char, u8, u8, u8, u8, *const u32, usize, *mut c_void, *const c_void, *const c_void) -> *mut c_void;
-type InstMe3 = unsafe extern "C" fn(*const c_char, *const c_char, *const c_char, u8, u8, *mut c_void, *const c_void) -> *mut c_void;
+type InstCs3 = unsafe extern "C" fn(
+    *const c_char,
+    *const c_char,
+    *const c_char,
+    u8,
+    u8,
+    u8,
+    u8,
+    *const u32,
+    usize,
+    *mut c_void,
+    *const c_void,
+    *const c_void,
+) -> *mut c_void;
+type InstMe3 = unsafe extern "C" fn(
+    *const c_char,
+    *const c_char,
+    *const c_char,
+    u8,
+    u8,
+    *mut c_void,
+    *const c_void,
+) -> *mut c_void;
 type Enter3 = unsafe extern "C" fn(*mut c_void, u8, f64, f64, u8, f64) -> i32;
 type DoStep3 = unsafe extern "C" fn(*mut c_void, f64, f64, u8, *mut u8, *mut u8, *mut u8, *mut f64) -> i32;
 type Completed3 = unsafe extern "C" fn(*mut c_void, u8, *mut u8, *mut u8) -> i32;
@@ -116,10 +145,22 @@ fn run(api: &Api, standard: u32, interface: Interface, model: usize, seed: usize
     let d = e.description;
     let token = CString::new(attitude_fmu::guid::guid(d)).unwrap();
     let name = CString::new(format!("i{seed}")).unwrap();
-    let layout = if standard == 2 { attitude_fmu::fmi2::common::layout(d) } else { attitude_fmu::fmi3::common::layout(d) };
+    let layout = if standard == 2 {
+        attitude_fmu::fmi2::common::layout(d)
+    } else {
+        attitude_fmu::fmi3::common::layout(d)
+    };
     let inputs: Vec<u32> = (0..d.inputs.len()).map(|i| layout.vr(Slot::Input(i))).collect();
-    let u: Vec<f64> = d.inputs.iter().map(|v| v.start + 0.01 * v.nominal * seed as f64).collect();
-    let reals: Vec<u32> = layout.all().filter(|(_, s)| layout.ty(*s) == attitude::model::VariableType::Real && !matches!(s, Slot::Time)).map(|(vr, _)| vr).collect();
+    let u: Vec<f64> = d
+        .inputs
+        .iter()
+        .map(|v| v.start + 0.01 * v.nominal * seed as f64)
+        .collect();
+    let reals: Vec<u32> = layout
+        .all()
+        .filter(|(_, s)| layout.ty(*s) == attitude::model::VariableType::Real && !matches!(s, Slot::Time))
+        .map(|(vr, _)| vr)
+        .collect();
     let states: Vec<u32> = (0..d.states.len()).map(|i| layout.vr(Slot::State(i))).collect();
     let callbacks = Capture::null_logger();
     let mut out = Vec::with_capacity(STEPS * reals.len());
@@ -131,7 +172,20 @@ fn run(api: &Api, standard: u32, interface: Interface, model: usize, seed: usize
         } else if me {
             (api.me3)(name.as_ptr(), token.as_ptr(), null(), 0, 0, null_mut(), null())
         } else {
-            (api.cs3)(name.as_ptr(), token.as_ptr(), null(), 0, 0, 0, 0, null(), 0, null_mut(), null(), null())
+            (api.cs3)(
+                name.as_ptr(),
+                token.as_ptr(),
+                null(),
+                0,
+                0,
+                0,
+                0,
+                null(),
+                0,
+                null_mut(),
+                null(),
+                null(),
+            )
         };
         assert!(!c.is_null());
         let ok = |s: i32| assert_eq!(s, 0);
@@ -145,14 +199,24 @@ fn run(api: &Api, standard: u32, interface: Interface, model: usize, seed: usize
             }
         } else {
             ok((api.enter3)(c, 1, 1e-10, 0.0, 0, 0.0));
-            ok((api.set3)(c, inputs.as_ptr(), inputs.len(), u.as_ptr().cast_mut(), u.len()));
+            ok((api.set3)(
+                c,
+                inputs.as_ptr(),
+                inputs.len(),
+                u.as_ptr().cast_mut(),
+                u.len(),
+            ));
             ok((api.exit3)(c));
             if me {
                 ok((api.ct3)(c));
             }
         }
         let get = |vrs: &[u32], v: &mut [f64]| {
-            if standard == 2 { ok((api.get2)(c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr())) } else { ok((api.get3)(c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), v.len())) }
+            if standard == 2 {
+                ok((api.get2)(c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()))
+            } else {
+                ok((api.get3)(c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), v.len()))
+            }
         };
         let mut x = vec![0.0; states.len()];
         let mut dx = vec![0.0; states.len()];
@@ -204,19 +268,30 @@ fn a_hundred_instances_on_eight_threads_equal_one_at_a_time() {
     let models = attitude_fmu::catalog::count();
     for standard in [2, 3] {
         for interface in [Interface::CoSimulation, Interface::ModelExchange] {
-            let sequential: Vec<Vec<f64>> = (0..INSTANCES).map(|i| run(&api, standard, interface, i % models, i)).collect();
+            let sequential: Vec<Vec<f64>> = (0..INSTANCES)
+                .map(|i| run(&api, standard, interface, i % models, i))
+                .collect();
             let parallel: Vec<(usize, Vec<f64>)> = std::thread::scope(|s| {
                 let handles: Vec<_> = (0..THREADS)
                     .map(|t| {
                         let api = &api;
-                        s.spawn(move || (t..INSTANCES).step_by(THREADS).map(|i| (i, run(api, standard, interface, i % models, i))).collect::<Vec<_>>())
+                        s.spawn(move || {
+                            (t..INSTANCES)
+                                .step_by(THREADS)
+                                .map(|i| (i, run(api, standard, interface, i % models, i)))
+                                .collect::<Vec<_>>()
+                        })
                     })
                     .collect();
                 handles.into_iter().flat_map(|h| h.join().unwrap()).collect()
             });
             assert_eq!(parallel.len(), INSTANCES);
             for (i, rows) in parallel {
-                assert_bits_eq(&format!("FMI {standard} {interface:?} instance {i}"), &rows, &sequential[i]);
+                assert_bits_eq(
+                    &format!("FMI {standard} {interface:?} instance {i}"),
+                    &rows,
+                    &sequential[i],
+                );
             }
             // The runs differ from each other (their inputs do), so equality means something.
             assert_ne!(sequential[0], sequential[models]);
@@ -277,7 +352,9 @@ fn a_thousand_load_instantiate_free_unload_cycles_leak_nothing() {
     let (grown, fds_after) = (allocated().saturating_sub(bytes), open_fds());
     let maps = std::fs::read_to_string("/proc/self/maps").unwrap();
     let mapped = maps.lines().filter(|l| l.ends_with(path.to_str().unwrap())).count();
-    println!("after 1000 cycles: {grown} bytes more allocated, {fds} -> {fds_after} open files, {mapped} mappings of the library left");
+    println!(
+        "after 1000 cycles: {grown} bytes more allocated, {fds} -> {fds_after} open files, {mapped} mappings of the library left"
+    );
     assert!(grown < 64 * 1024, "1000 cycles leaked {grown} bytes");
     assert_eq!(fds_after, fds, "file descriptors leaked");
 }

@@ -45,8 +45,22 @@ fn token() -> CString {
 
 /// A fresh FMI 2.0 instance driven into `state`; None if no call sequence reaches it.
 fn fmi2_in(state: S2, interface: Interface, log: &Capture) -> Option<fmi2Component> {
-    let kind = if interface == Interface::CoSimulation { fmi2CoSimulation } else { fmi2ModelExchange };
-    let c = unsafe { fmi2Instantiate(c"legality".as_ptr(), kind, token().as_ptr(), null(), &*log.callbacks, 0, 0) };
+    let kind = if interface == Interface::CoSimulation {
+        fmi2CoSimulation
+    } else {
+        fmi2ModelExchange
+    };
+    let c = unsafe {
+        fmi2Instantiate(
+            c"legality".as_ptr(),
+            kind,
+            token().as_ptr(),
+            null(),
+            &*log.callbacks,
+            0,
+            0,
+        )
+    };
     assert!(!c.is_null());
     let ok = |s: fmi2Status| assert_eq!(s, OK, "driving into {state}: {:?}", log.take());
     unsafe {
@@ -71,9 +85,21 @@ fn fmi2_in(state: S2, interface: Interface, log: &Capture) -> Option<fmi2Compone
                 ok(fmi2ExitInitializationMode(c));
                 let d = entry().description;
                 let l = attitude_fmu::fmi2::common::layout(d);
-                let inputs: Vec<u32> = (0..d.inputs.len()).map(|i| l.vr(attitude_fmu::variables::Slot::Input(i))).collect();
-                ok(fmi2SetReal(c, inputs.as_ptr(), inputs.len(), vec![1e308; inputs.len()].as_ptr()));
-                assert_eq!(fmi2DoStep(c, 0.0, 0.01, 1), DISCARD, "an overflowing step is a Discard: {:?}", log.take());
+                let inputs: Vec<u32> = (0..d.inputs.len())
+                    .map(|i| l.vr(attitude_fmu::variables::Slot::Input(i)))
+                    .collect();
+                ok(fmi2SetReal(
+                    c,
+                    inputs.as_ptr(),
+                    inputs.len(),
+                    vec![1e308; inputs.len()].as_ptr(),
+                ));
+                assert_eq!(
+                    fmi2DoStep(c, 0.0, 0.01, 1),
+                    DISCARD,
+                    "an overflowing step is a Discard: {:?}",
+                    log.take()
+                );
             }
             (S2::Terminated, Interface::CoSimulation) | (S2::Terminated, Interface::ModelExchange) => {
                 init();
@@ -132,7 +158,11 @@ unsafe fn fmi2_call(f: F2, c: fmi2Component, freed: &mut bool) -> fmi2Status {
                 }
                 status
             }
-            F2::SetFMUstate | F2::FreeFMUstate | F2::SerializedFMUstateSize | F2::SerializeFMUstate | F2::DeSerializeFMUstate => {
+            F2::SetFMUstate
+            | F2::FreeFMUstate
+            | F2::SerializedFMUstateSize
+            | F2::SerializeFMUstate
+            | F2::DeSerializeFMUstate => {
                 // Legal in exactly the states fmi2GetFMUstate is, so the state to pass
                 // is taken first only where it can be; elsewhere the guard refuses first.
                 let mut state: fmi2FMUstate = null_mut();
@@ -199,7 +229,9 @@ fn instance_state(c: fmi2Component) -> S2 {
 }
 
 fn instance_interface(c: fmi2Component) -> Interface {
-    unsafe { &*c.cast::<attitude_fmu::fmi2::shell::Component>() }.instance.interface
+    unsafe { &*c.cast::<attitude_fmu::fmi2::shell::Component>() }
+        .instance
+        .interface
 }
 
 /// The status a legal call returns: OK, except the capabilities not provided.
@@ -216,14 +248,21 @@ fn fmi2_every_function_in_every_reachable_state() {
     let mut checked = 0;
     for interface in [Interface::CoSimulation, Interface::ModelExchange] {
         for state in l2::ALL_STATES {
-            for row in l2::TABLE.iter().filter(|r| !matches!(r.function, F2::GetTypesPlatform | F2::GetVersion | F2::Instantiate)) {
+            for row in l2::TABLE
+                .iter()
+                .filter(|r| !matches!(r.function, F2::GetTypesPlatform | F2::GetVersion | F2::Instantiate))
+            {
                 let log = Capture::new();
-                let Some(c) = fmi2_in(state, interface, &log) else { continue };
+                let Some(c) = fmi2_in(state, interface, &log) else {
+                    continue;
+                };
                 let mut freed = false;
                 let status = unsafe { fmi2_call(row.function, c, &mut freed) };
                 let records = log.take();
                 let what = format!("{} in {state} ({interface:?})", row.name);
-                let refusal = records.iter().any(|r| r.message.contains("is not allowed in state") || r.message.contains("function and this instance is"));
+                let refusal = records.iter().any(|r| {
+                    r.message.contains("is not allowed in state") || r.message.contains("function and this instance is")
+                });
                 if l2::guard(row.function, interface, state).is_ok() {
                     assert!(!refusal, "{what} is legal but was refused: {records:?}");
                     assert_eq!(status, fmi2_legal_status(row.function), "{what}: {records:?}");
@@ -231,7 +270,11 @@ fn fmi2_every_function_in_every_reachable_state() {
                     assert_eq!(status, ERROR, "{what} is illegal: {records:?}");
                     let m = one_error_sentence(&what, &records);
                     assert!(m.starts_with(row.name), "{what}: {m}");
-                    assert_eq!(instance_state(c), S2::Error, "{what}: an fmi2Error moves to the error state");
+                    assert_eq!(
+                        instance_state(c),
+                        S2::Error,
+                        "{what}: an fmi2Error moves to the error state"
+                    );
                 }
                 if !freed {
                     unsafe { fmi2FreeInstance(c) };
@@ -249,9 +292,14 @@ fn fmi2_every_function_in_every_reachable_state() {
 static LOG3: Mutex<Vec<(i32, String, String)>> = Mutex::new(Vec::new());
 
 unsafe extern "C" fn logger3(env: *mut c_void, status: fmi3Status, category: *const c_char, message: *const c_char) {
-    assert_eq!(env as usize, 0x5eed, "the instance environment is passed back unchanged");
+    assert_eq!(
+        env as usize, 0x5eed,
+        "the instance environment is passed back unchanged"
+    );
     let text = |p: *const c_char| unsafe { std::ffi::CStr::from_ptr(p) }.to_string_lossy().into_owned();
-    LOG3.lock().unwrap().push((status as i32, text(category), text(message)));
+    LOG3.lock()
+        .unwrap()
+        .push((status as i32, text(category), text(message)));
 }
 
 fn take3() -> Vec<(i32, String, String)> {
@@ -263,10 +311,23 @@ fn fmi3_instantiate(interface: Interface) -> fmi3Instance {
     let t = token();
     unsafe {
         match interface {
-            Interface::CoSimulation => {
-                fmi3InstantiateCoSimulation(c"legality".as_ptr(), t.as_ptr(), null(), 0, 1, 0, 0, null(), 0, env, Some(logger3), None)
+            Interface::CoSimulation => fmi3InstantiateCoSimulation(
+                c"legality".as_ptr(),
+                t.as_ptr(),
+                null(),
+                0,
+                1,
+                0,
+                0,
+                null(),
+                0,
+                env,
+                Some(logger3),
+                None,
+            ),
+            Interface::ModelExchange => {
+                fmi3InstantiateModelExchange(c"legality".as_ptr(), t.as_ptr(), null(), 0, 1, env, Some(logger3))
             }
-            Interface::ModelExchange => fmi3InstantiateModelExchange(c"legality".as_ptr(), t.as_ptr(), null(), 0, 1, env, Some(logger3)),
         }
     }
 }
@@ -317,7 +378,9 @@ unsafe fn fmi3_call(f: F3, c: fmi3Instance, freed: &mut bool) -> fmi3Status {
     let mut r = 0.0;
     let mut n = 0usize;
     let output_vr = attitude_fmu::fmi3::common::layout(d).vr(attitude_fmu::variables::Slot::Output(0));
-    let interface = unsafe { &*c.cast::<attitude_fmu::fmi3::shell::Component>() }.instance.interface;
+    let interface = unsafe { &*c.cast::<attitude_fmu::fmi3::shell::Component>() }
+        .instance
+        .interface;
     let legal = l3::guard(f, interface, state3(c)).is_ok();
     unsafe {
         match f {
@@ -363,10 +426,21 @@ unsafe fn fmi3_call(f: F3, c: fmi3Instance, freed: &mut bool) -> fmi3Status {
             F3::GetNumberOfVariableDependencies => fmi3GetNumberOfVariableDependencies(c, output_vr, &mut n),
             F3::GetVariableDependencies => {
                 if legal {
-                    assert_eq!(fmi3GetNumberOfVariableDependencies(c, output_vr, &mut n), fmi3Status::fmi3OK);
+                    assert_eq!(
+                        fmi3GetNumberOfVariableDependencies(c, output_vr, &mut n),
+                        fmi3Status::fmi3OK
+                    );
                 }
                 let (mut e1, mut ind, mut e2, mut k) = (vec![0usize; n], vec![0u32; n], vec![0usize; n], vec![0i32; n]);
-                fmi3GetVariableDependencies(c, output_vr, e1.as_mut_ptr(), ind.as_mut_ptr(), e2.as_mut_ptr(), k.as_mut_ptr(), n)
+                fmi3GetVariableDependencies(
+                    c,
+                    output_vr,
+                    e1.as_mut_ptr(),
+                    ind.as_mut_ptr(),
+                    e2.as_mut_ptr(),
+                    k.as_mut_ptr(),
+                    n,
+                )
             }
             F3::GetFMUState => {
                 let mut s: fmi3FMUState = null_mut();
@@ -376,7 +450,11 @@ unsafe fn fmi3_call(f: F3, c: fmi3Instance, freed: &mut bool) -> fmi3Status {
                 }
                 status
             }
-            F3::SetFMUState | F3::FreeFMUState | F3::SerializedFMUStateSize | F3::SerializeFMUState | F3::DeserializeFMUState => {
+            F3::SetFMUState
+            | F3::FreeFMUState
+            | F3::SerializedFMUStateSize
+            | F3::SerializeFMUState
+            | F3::DeserializeFMUState => {
                 let mut s: fmi3FMUState = null_mut();
                 let mut size = 0usize;
                 if legal {
@@ -391,7 +469,10 @@ unsafe fn fmi3_call(f: F3, c: fmi3Instance, freed: &mut bool) -> fmi3Status {
                     F3::SerializeFMUState => fmi3SerializeFMUState(c, s, bytes.as_mut_ptr(), size),
                     _ => {
                         if legal {
-                            assert_eq!(fmi3SerializeFMUState(c, s, bytes.as_mut_ptr(), size), fmi3Status::fmi3OK);
+                            assert_eq!(
+                                fmi3SerializeFMUState(c, s, bytes.as_mut_ptr(), size),
+                                fmi3Status::fmi3OK
+                            );
                         }
                         let mut other: fmi3FMUState = null_mut();
                         let status = fmi3DeserializeFMUState(c, bytes.as_ptr(), size, &mut other);
@@ -402,7 +483,9 @@ unsafe fn fmi3_call(f: F3, c: fmi3Instance, freed: &mut bool) -> fmi3Status {
                     }
                 }
             }
-            F3::GetDirectionalDerivative => fmi3GetDirectionalDerivative(c, null(), 0, null(), 0, null(), 0, null_mut(), 0),
+            F3::GetDirectionalDerivative => {
+                fmi3GetDirectionalDerivative(c, null(), 0, null(), 0, null(), 0, null_mut(), 0)
+            }
             F3::GetAdjointDerivative => fmi3GetAdjointDerivative(c, null(), 0, null(), 0, null(), 0, null_mut(), 0),
             F3::EnterConfigurationMode => fmi3EnterConfigurationMode(c),
             F3::ExitConfigurationMode => fmi3ExitConfigurationMode(c),
@@ -442,7 +525,10 @@ unsafe fn fmi3_call(f: F3, c: fmi3Instance, freed: &mut bool) -> fmi3Status {
                 fmi3DoStep(c, 0.0, 0.01, 1, a, bb, cc, &mut r)
             }
             F3::ActivateModelPartition => fmi3ActivateModelPartition(c, 0, 0.0),
-            F3::GetVersion | F3::InstantiateModelExchange | F3::InstantiateCoSimulation | F3::InstantiateScheduledExecution => {
+            F3::GetVersion
+            | F3::InstantiateModelExchange
+            | F3::InstantiateCoSimulation
+            | F3::InstantiateScheduledExecution => {
                 unreachable!("no instance argument")
             }
         }
@@ -463,14 +549,22 @@ fn fmi3_every_function_in_every_reachable_state() {
     for interface in [Interface::CoSimulation, Interface::ModelExchange] {
         for state in l3::ALL_STATES {
             for row in l3::TABLE.iter().filter(|r| {
-                !matches!(r.function, F3::GetVersion | F3::InstantiateModelExchange | F3::InstantiateCoSimulation | F3::InstantiateScheduledExecution)
+                !matches!(
+                    r.function,
+                    F3::GetVersion
+                        | F3::InstantiateModelExchange
+                        | F3::InstantiateCoSimulation
+                        | F3::InstantiateScheduledExecution
+                )
             }) {
                 let Some(c) = fmi3_in(state, interface) else { continue };
                 let mut freed = false;
                 let status = unsafe { fmi3_call(row.function, c, &mut freed) };
                 let records = take3();
                 let what = format!("{} in {state} ({interface:?})", row.name);
-                let refusal = records.iter().any(|r| r.2.contains("is not allowed in state") || r.2.contains("is never allowed"));
+                let refusal = records
+                    .iter()
+                    .any(|r| r.2.contains("is not allowed in state") || r.2.contains("is never allowed"));
                 if l3::guard(row.function, interface, state).is_ok() {
                     assert!(!refusal, "{what} is legal but was refused: {records:?}");
                     assert_eq!(status, fmi3_legal_status(row.function), "{what}: {records:?}");

@@ -21,12 +21,23 @@ use attitude_fmu::fmi3::types::*;
 use common::*;
 
 fn token() -> CString {
-    CString::new(attitude_fmu::guid::guid(attitude_fmu::catalog::get(0).unwrap().description)).unwrap()
+    CString::new(attitude_fmu::guid::guid(
+        attitude_fmu::catalog::get(0).unwrap().description,
+    ))
+    .unwrap()
 }
 
 fn fmi2_running(log: &Capture, location: *const std::ffi::c_char, logging_on: i32) -> fmi2Component {
     unsafe {
-        let c = fmi2Instantiate(c"logs".as_ptr(), fmi2CoSimulation, token().as_ptr(), location, &*log.callbacks, 0, logging_on);
+        let c = fmi2Instantiate(
+            c"logs".as_ptr(),
+            fmi2CoSimulation,
+            token().as_ptr(),
+            location,
+            &*log.callbacks,
+            0,
+            logging_on,
+        );
         assert!(!c.is_null());
         assert_eq!(fmi2SetupExperiment(c, 1, 1e-10, 0.0, 0, 0.0), OK);
         assert_eq!(fmi2EnterInitializationMode(c), OK);
@@ -41,7 +52,10 @@ fn fmi2_categories_are_declared_and_honoured_one_by_one() {
     let c = fmi2_running(&log, null(), 1);
     unsafe {
         assert_eq!(fmi2DoStep(c, 0.0, 0.01, 1), OK);
-        assert!(log.take().is_empty(), "loggingOn = 1 at instantiation switches on no debug category");
+        assert!(
+            log.take().is_empty(),
+            "loggingOn = 1 at instantiation switches on no debug category"
+        );
         for (category, steps) in [(c"logSteps", 1), (c"logEvents", 0)] {
             assert_eq!(fmi2SetDebugLogging(c, 1, 1, [category.as_ptr()].as_ptr()), OK);
             let t = if steps == 1 { 0.01 } else { 0.02 };
@@ -51,10 +65,15 @@ fn fmi2_categories_are_declared_and_honoured_one_by_one() {
             assert!(r.iter().all(|r| r.category == category.to_str().unwrap()));
         }
         // Every category declared in the XML is accepted by name.
-        let xml = attitude_fmu::fmi2::model_description::model_description_xml(attitude_fmu::catalog::get(0).unwrap().description);
+        let xml = attitude_fmu::fmi2::model_description::model_description_xml(
+            attitude_fmu::catalog::get(0).unwrap().description,
+        );
         let doc = roxmltree::Document::parse(&xml).unwrap();
-        let declared: Vec<CString> =
-            doc.descendants().filter(|n| n.has_tag_name("Category")).map(|n| CString::new(n.attribute("name").unwrap()).unwrap()).collect();
+        let declared: Vec<CString> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("Category"))
+            .map(|n| CString::new(n.attribute("name").unwrap()).unwrap())
+            .collect();
         assert_eq!(declared.len(), 6);
         let ptrs: Vec<_> = declared.iter().map(|c| c.as_ptr()).collect();
         assert_eq!(fmi2SetDebugLogging(c, 1, ptrs.len(), ptrs.as_ptr()), OK);
@@ -80,7 +99,20 @@ fn take() -> Vec<(String, String)> {
 
 fn fmi3_cs(logging_on: u8, resource_path: *const std::ffi::c_char) -> fmi3Instance {
     unsafe {
-        let c = fmi3InstantiateCoSimulation(c"logs".as_ptr(), token().as_ptr(), resource_path, 0, logging_on, 0, 0, null(), 0, 0xabc as *mut c_void, Some(logger), None);
+        let c = fmi3InstantiateCoSimulation(
+            c"logs".as_ptr(),
+            token().as_ptr(),
+            resource_path,
+            0,
+            logging_on,
+            0,
+            0,
+            null(),
+            0,
+            0xabc as *mut c_void,
+            Some(logger),
+            None,
+        );
         assert!(!c.is_null());
         c
     }
@@ -102,32 +134,54 @@ fn fmi3_logging_follows_logging_on_and_set_debug_logging() {
         assert_eq!(r.len(), 1);
         assert_eq!(r[0].0, "logStatusError");
         assert_eq!(fmi3Reset(c), fmi3Status::fmi3OK);
-        assert_eq!(fmi3EnterInitializationMode(c, 1, 1e-10, 0.0, 0, 0.0), fmi3Status::fmi3OK);
+        assert_eq!(
+            fmi3EnterInitializationMode(c, 1, 1e-10, 0.0, 0, 0.0),
+            fmi3Status::fmi3OK
+        );
         assert_eq!(fmi3ExitInitializationMode(c), fmi3Status::fmi3OK);
         let (mut a, mut b, mut d, mut t) = (0, 0, 0, 0.0);
-        assert_eq!(fmi3DoStep(c, 0.0, 0.01, 1, &mut a, &mut b, &mut d, &mut t), fmi3Status::fmi3OK);
+        assert_eq!(
+            fmi3DoStep(c, 0.0, 0.01, 1, &mut a, &mut b, &mut d, &mut t),
+            fmi3Status::fmi3OK
+        );
         assert!(take().is_empty());
-        assert_eq!(fmi3SetDebugLogging(c, 1, 1, [c"logSteps".as_ptr()].as_ptr()), fmi3Status::fmi3OK);
-        assert_eq!(fmi3DoStep(c, 0.01, 0.01, 1, &mut a, &mut b, &mut d, &mut t), fmi3Status::fmi3OK);
+        assert_eq!(
+            fmi3SetDebugLogging(c, 1, 1, [c"logSteps".as_ptr()].as_ptr()),
+            fmi3Status::fmi3OK
+        );
+        assert_eq!(
+            fmi3DoStep(c, 0.01, 0.01, 1, &mut a, &mut b, &mut d, &mut t),
+            fmi3Status::fmi3OK
+        );
         let r = take();
         assert_eq!(r.len(), 1);
         assert_eq!(r[0].0, "logSteps");
         // All off: nothing, not even errors.
         assert_eq!(fmi3SetDebugLogging(c, 0, 0, null()), fmi3Status::fmi3OK);
-        assert_eq!(fmi3DoStep(c, 0.5, 0.01, 1, &mut a, &mut b, &mut d, &mut t), fmi3Status::fmi3Error);
+        assert_eq!(
+            fmi3DoStep(c, 0.5, 0.01, 1, &mut a, &mut b, &mut d, &mut t),
+            fmi3Status::fmi3Error
+        );
         assert!(take().is_empty());
         fmi3FreeInstance(c);
     }
 }
 
 fn resources2(c: fmi2Component) -> Option<PathBuf> {
-    unsafe { &*c.cast::<attitude_fmu::fmi2::shell::Component>() }.instance.resources().cloned()
+    unsafe { &*c.cast::<attitude_fmu::fmi2::shell::Component>() }
+        .instance
+        .resources()
+        .cloned()
 }
 
 #[test]
 fn every_form_of_resource_location_names_the_same_folder() {
     let expected = Some(PathBuf::from("/tmp/an fmu/resources"));
-    for uri in [c"file:///tmp/an%20fmu/resources", c"file:/tmp/an%20fmu/resources", c"file://localhost/tmp/an%20fmu/resources"] {
+    for uri in [
+        c"file:///tmp/an%20fmu/resources",
+        c"file:/tmp/an%20fmu/resources",
+        c"file://localhost/tmp/an%20fmu/resources",
+    ] {
         let log = Capture::new();
         let c = fmi2_running(&log, uri.as_ptr(), 0);
         assert_eq!(resources2(c), expected, "{uri:?}");
@@ -136,7 +190,12 @@ fn every_form_of_resource_location_names_the_same_folder() {
     }
     // Missing, or not a file URI: no resources, and for a bad one a warning, but the
     // instance works (the models read no resources).
-    for (uri, warnings) in [(null(), 0), (c"".as_ptr(), 0), (c"http://example.org/r".as_ptr(), 1), (c"file:///bad%zz".as_ptr(), 1)] {
+    for (uri, warnings) in [
+        (null(), 0),
+        (c"".as_ptr(), 0),
+        (c"http://example.org/r".as_ptr(), 1),
+        (c"file:///bad%zz".as_ptr(), 1),
+    ] {
         let log = Capture::new();
         let c = fmi2_running(&log, uri, 0);
         assert_eq!(resources2(c), None);
@@ -148,11 +207,19 @@ fn every_form_of_resource_location_names_the_same_folder() {
     }
     for path in [c"/tmp/an fmu/resources/", c"/tmp/an fmu/resources"] {
         let c = fmi3_cs(1, path.as_ptr());
-        let found = unsafe { &*c.cast::<attitude_fmu::fmi3::shell::Component>() }.instance.resources().cloned();
+        let found = unsafe { &*c.cast::<attitude_fmu::fmi3::shell::Component>() }
+            .instance
+            .resources()
+            .cloned();
         assert_eq!(found, expected, "{path:?}");
         unsafe { fmi3FreeInstance(c) };
     }
     let c = fmi3_cs(1, null());
-    assert_eq!(unsafe { &*c.cast::<attitude_fmu::fmi3::shell::Component>() }.instance.resources(), None);
+    assert_eq!(
+        unsafe { &*c.cast::<attitude_fmu::fmi3::shell::Component>() }
+            .instance
+            .resources(),
+        None
+    );
     unsafe { fmi3FreeInstance(c) };
 }

@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use attitude_fmu::fmi2::co_simulation::*;
 use attitude_fmu::fmi2::common::*;
-use attitude_fmu::variables::Slot;
 use attitude_fmu::fmi2::types::*;
+use attitude_fmu::variables::Slot;
 
 struct Counting;
 
@@ -60,7 +60,15 @@ fn set_step_get_do_not_allocate() {
         let ok = fmi2Status::fmi2OK;
         unsafe {
             let counted = ALLOCATIONS.load(Ordering::SeqCst);
-            let c = fmi2Instantiate(c"alloc".as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0);
+            let c = fmi2Instantiate(
+                c"alloc".as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &callbacks,
+                0,
+                0,
+            );
             assert!(!c.is_null());
             // The counter sees the FMU's allocations (instantiation makes some).
             assert!(ALLOCATIONS.load(Ordering::SeqCst) > counted);
@@ -68,7 +76,11 @@ fn set_step_get_do_not_allocate() {
             assert_eq!(fmi2EnterInitializationMode(c), ok);
             assert_eq!(fmi2ExitInitializationMode(c), ok);
             let layout = attitude_fmu::fmi2::common::layout(d);
-            let all: Vec<u32> = layout.all().filter(|(_, s)| layout.ty(*s) == attitude::model::VariableType::Real).map(|(vr, _)| vr).collect();
+            let all: Vec<u32> = layout
+                .all()
+                .filter(|(_, s)| layout.ty(*s) == attitude::model::VariableType::Real)
+                .map(|(vr, _)| vr)
+                .collect();
             let inputs: Vec<u32> = (0..d.inputs.len()).map(|i| layout.vr(Slot::Input(i))).collect();
             let mut y = vec![0.0; all.len()];
             let u = vec![0.25; inputs.len()];
@@ -81,7 +93,13 @@ fn set_step_get_do_not_allocate() {
                 assert_eq!(fmi2GetReal(c, all.as_ptr(), all.len(), y.as_mut_ptr()), ok);
             }
             let after = ALLOCATIONS.load(Ordering::SeqCst);
-            assert_eq!(after - before, 0, "{}: {} allocations in 199 steps", d.name, after - before);
+            assert_eq!(
+                after - before,
+                0,
+                "{}: {} allocations in 199 steps",
+                d.name,
+                after - before
+            );
             assert!(y.iter().all(|v| v.is_finite()));
             fmi2FreeInstance(c);
         }

@@ -35,7 +35,12 @@ fn token(e: &CatalogEntry) -> CString {
 
 /// Inputs away from their defaults, so every Jacobian column is exercised.
 fn inputs(e: &CatalogEntry) -> Vec<f64> {
-    e.description.inputs.iter().enumerate().map(|(i, v)| v.start + 0.2 * v.start.abs().max(v.nominal) * (1.0 + i as f64).cos()).collect()
+    e.description
+        .inputs
+        .iter()
+        .enumerate()
+        .map(|(i, v)| v.start + 0.2 * v.start.abs().max(v.nominal) * (1.0 + i as f64).cos())
+        .collect()
 }
 
 fn input_vrs(l: &Layout) -> Vec<u32> {
@@ -44,7 +49,10 @@ fn input_vrs(l: &Layout) -> Vec<u32> {
 
 /// Everything readable as Real: states, outputs, derivatives.
 fn real_vrs(l: &Layout) -> Vec<u32> {
-    l.all().filter(|(_, s)| l.ty(*s) == attitude::model::VariableType::Real && !matches!(s, Slot::Time)).map(|(vr, _)| vr).collect()
+    l.all()
+        .filter(|(_, s)| l.ty(*s) == attitude::model::VariableType::Real && !matches!(s, Slot::Time))
+        .map(|(vr, _)| vr)
+        .collect()
 }
 
 // ------------------------------------------------------------------ one driver per standard and interface
@@ -73,10 +81,28 @@ struct Fmi2 {
 impl Fmi2 {
     fn new(e: &'static CatalogEntry, interface: Interface, initialize: bool) -> Fmi2 {
         let log = Capture::new();
-        let kind = if interface == Interface::CoSimulation { fmi2CoSimulation } else { fmi2ModelExchange };
-        let c = unsafe { fmi2Instantiate(c"state".as_ptr(), kind, token(e).as_ptr(), null(), &*log.callbacks, 0, 0) };
+        let kind = if interface == Interface::CoSimulation {
+            fmi2CoSimulation
+        } else {
+            fmi2ModelExchange
+        };
+        let c = unsafe {
+            fmi2Instantiate(
+                c"state".as_ptr(),
+                kind,
+                token(e).as_ptr(),
+                null(),
+                &*log.callbacks,
+                0,
+                0,
+            )
+        };
         assert!(!c.is_null());
-        let d = Fmi2 { c, log, layout: attitude_fmu::fmi2::common::layout(e.description) };
+        let d = Fmi2 {
+            c,
+            log,
+            layout: attitude_fmu::fmi2::common::layout(e.description),
+        };
         if initialize {
             d.ok(unsafe { fmi2SetupExperiment(c, 1, 1e-10, 0.0, 0, 0.0) });
             d.ok(unsafe { fmi2EnterInitializationMode(c) });
@@ -152,7 +178,17 @@ impl Driver for Fmi2 {
     fn partial(&self, unknowns: &[u32], knowns: &[u32], seed: &[f64], adjoint: bool) -> Vec<f64> {
         assert!(!adjoint, "FMI 2.0 has no adjoint derivatives");
         let mut out = vec![0.0; unknowns.len()];
-        self.ok(unsafe { fmi2GetDirectionalDerivative(self.c, unknowns.as_ptr(), unknowns.len(), knowns.as_ptr(), knowns.len(), seed.as_ptr(), out.as_mut_ptr()) });
+        self.ok(unsafe {
+            fmi2GetDirectionalDerivative(
+                self.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        });
         out
     }
 }
@@ -164,7 +200,10 @@ struct Fmi3 {
 
 unsafe extern "C" fn log3(_env: *mut c_void, status: fmi3Status, _category: fmi3String, message: fmi3String) {
     if status != OK3 {
-        eprintln!("fmi3 {status:?}: {}", unsafe { std::ffi::CStr::from_ptr(message) }.to_string_lossy());
+        eprintln!(
+            "fmi3 {status:?}: {}",
+            unsafe { std::ffi::CStr::from_ptr(message) }.to_string_lossy()
+        );
     }
 }
 
@@ -173,12 +212,30 @@ impl Fmi3 {
         let t = token(e);
         let c = unsafe {
             match interface {
-                Interface::CoSimulation => fmi3InstantiateCoSimulation(c"state".as_ptr(), t.as_ptr(), null(), 0, 1, 0, 0, null(), 0, null_mut(), Some(log3), None),
-                Interface::ModelExchange => fmi3InstantiateModelExchange(c"state".as_ptr(), t.as_ptr(), null(), 0, 1, null_mut(), Some(log3)),
+                Interface::CoSimulation => fmi3InstantiateCoSimulation(
+                    c"state".as_ptr(),
+                    t.as_ptr(),
+                    null(),
+                    0,
+                    1,
+                    0,
+                    0,
+                    null(),
+                    0,
+                    null_mut(),
+                    Some(log3),
+                    None,
+                ),
+                Interface::ModelExchange => {
+                    fmi3InstantiateModelExchange(c"state".as_ptr(), t.as_ptr(), null(), 0, 1, null_mut(), Some(log3))
+                }
             }
         };
         assert!(!c.is_null());
-        let d = Fmi3 { c, layout: attitude_fmu::fmi3::common::layout(e.description) };
+        let d = Fmi3 {
+            c,
+            layout: attitude_fmu::fmi3::common::layout(e.description),
+        };
         if initialize {
             assert_eq!(unsafe { fmi3EnterInitializationMode(c, 1, 1e-10, 0.0, 0, 0.0) }, OK3);
             d.set(&input_vrs(&d.layout), &inputs(e));
@@ -203,23 +260,35 @@ impl Driver for Fmi3 {
     }
     fn get(&self, vrs: &[u32]) -> Vec<f64> {
         let mut v = vec![0.0; vrs.len()];
-        assert_eq!(unsafe { fmi3GetFloat64(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), v.len()) }, OK3);
+        assert_eq!(
+            unsafe { fmi3GetFloat64(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), v.len()) },
+            OK3
+        );
         v
     }
     fn set(&self, vrs: &[u32], values: &[f64]) {
-        assert_eq!(unsafe { fmi3SetFloat64(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len()) }, OK3);
+        assert_eq!(
+            unsafe { fmi3SetFloat64(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len()) },
+            OK3
+        );
     }
     fn step(&self, t: f64) {
         let (mut a, mut b, mut c) = (0, 0, 0);
         let mut last = 0.0;
-        assert_eq!(unsafe { fmi3DoStep(self.c, t, H, 1, &mut a, &mut b, &mut c, &mut last) }, OK3);
+        assert_eq!(
+            unsafe { fmi3DoStep(self.c, t, H, 1, &mut a, &mut b, &mut c, &mut last) },
+            OK3
+        );
         assert_eq!(last, t + H);
     }
     fn derivatives_at(&self, t: f64, x: &[f64]) -> Vec<f64> {
         assert_eq!(unsafe { fmi3SetTime(self.c, t) }, OK3);
         assert_eq!(unsafe { fmi3SetContinuousStates(self.c, x.as_ptr(), x.len()) }, OK3);
         let mut dx = vec![0.0; x.len()];
-        assert_eq!(unsafe { fmi3GetContinuousStateDerivatives(self.c, dx.as_mut_ptr(), dx.len()) }, OK3);
+        assert_eq!(
+            unsafe { fmi3GetContinuousStateDerivatives(self.c, dx.as_mut_ptr(), dx.len()) },
+            OK3
+        );
         dx
     }
     fn completed(&self) {
@@ -251,15 +320,35 @@ impl Driver for Fmi3 {
     }
     fn partial(&self, unknowns: &[u32], knowns: &[u32], seed: &[f64], adjoint: bool) -> Vec<f64> {
         let mut out = vec![0.0; if adjoint { knowns.len() } else { unknowns.len() }];
-        let f = if adjoint { fmi3GetAdjointDerivative } else { fmi3GetDirectionalDerivative };
-        let s = unsafe { f(self.c, unknowns.as_ptr(), unknowns.len(), knowns.as_ptr(), knowns.len(), seed.as_ptr(), seed.len(), out.as_mut_ptr(), out.len()) };
+        let f = if adjoint {
+            fmi3GetAdjointDerivative
+        } else {
+            fmi3GetDirectionalDerivative
+        };
+        let s = unsafe {
+            f(
+                self.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                seed.len(),
+                out.as_mut_ptr(),
+                out.len(),
+            )
+        };
         assert_eq!(s, OK3);
         out
     }
 }
 
 fn make(e: &'static CatalogEntry, standard: u32, interface: Interface, initialize: bool) -> Box<dyn Driver> {
-    if standard == 2 { Box::new(Fmi2::new(e, interface, initialize)) } else { Box::new(Fmi3::new(e, interface, initialize)) }
+    if standard == 2 {
+        Box::new(Fmi2::new(e, interface, initialize))
+    } else {
+        Box::new(Fmi3::new(e, interface, initialize))
+    }
 }
 
 fn states(d: &dyn Driver) -> Vec<u32> {
@@ -281,7 +370,11 @@ fn me_step(d: &dyn Driver, t: f64) {
 
 fn advance(d: &dyn Driver, interface: Interface, k: usize) {
     let t = k as f64 * H;
-    if interface == Interface::CoSimulation { d.step(t) } else { me_step(d, t) }
+    if interface == Interface::CoSimulation {
+        d.step(t)
+    } else {
+        me_step(d, t)
+    }
 }
 
 #[test]
@@ -330,36 +423,72 @@ fn every_corrupt_field_of_a_serialized_state_is_refused_when_read() {
             let has_quaternion = e.description.states.iter().any(|v| v.name == "q4");
             let mut cases: Vec<(&str, Box<dyn Fn(&mut Saved)>)> = vec![
                 ("step-size memory", Box::new(|s| s.plant.dopri5.next_step = f64::NAN)),
-                ("controller memory", Box::new(|s| s.plant.dopri5.ln_previous_error = f64::INFINITY)),
+                (
+                    "controller memory",
+                    Box::new(|s| s.plant.dopri5.ln_previous_error = f64::INFINITY),
+                ),
                 ("saved time", Box::new(|s| s.plant.time = f64::NAN)),
-                ("stop time before the current time", Box::new(|s| s.stop_time = Some(s.plant.time - 1.0))),
-                ("start time after the current time", Box::new(|s| s.start_time = s.plant.time + 1.0)),
+                (
+                    "stop time before the current time",
+                    Box::new(|s| s.stop_time = Some(s.plant.time - 1.0)),
+                ),
+                (
+                    "start time after the current time",
+                    Box::new(|s| s.start_time = s.plant.time + 1.0),
+                ),
                 ("foreign model", Box::new(|s| s.plant.model = "SomethingElse".into())),
                 ("other standard", Box::new(|s| s.standard = 5 - s.standard)),
                 ("other interface", Box::new(|s| s.interface = Interface::ModelExchange)),
                 ("state bits", Box::new(|s| s.machine_state = 0x3)),
-                ("parameter", Box::new(|s| if let Some(p) = s.plant.parameters.first_mut() { *p = f64::NAN } else { s.plant.time = f64::NAN })),
+                (
+                    "parameter",
+                    Box::new(|s| {
+                        if let Some(p) = s.plant.parameters.first_mut() {
+                            *p = f64::NAN
+                        } else {
+                            s.plant.time = f64::NAN
+                        }
+                    }),
+                ),
             ];
             if !good.outputs.is_empty() {
                 cases.push(("saved output", Box::new(|s| s.outputs[0] = f64::NAN)));
-                cases.push(("angle reference", Box::new(|s| s.plant.angle_reference.as_mut().unwrap()[0] = f64::INFINITY)));
+                cases.push((
+                    "angle reference",
+                    Box::new(|s| s.plant.angle_reference.as_mut().unwrap()[0] = f64::INFINITY),
+                ));
             }
             if has_quaternion {
-                cases.push(("zero quaternion", Box::new(|s| s.plant.state.iter_mut().for_each(|x| *x = 0.0))));
+                cases.push((
+                    "zero quaternion",
+                    Box::new(|s| s.plant.state.iter_mut().for_each(|x| *x = 0.0)),
+                ));
             }
             for (what, corrupt) in cases {
                 let mut s = good.clone();
                 corrupt(&mut s);
                 let bytes = snapshot::serialize(&guid, &s).unwrap();
                 let fresh = make(e, standard, Interface::CoSimulation, false);
-                assert!(fresh.deserialize_into(&bytes).is_err(), "{} FMI {standard}: a state with a corrupt {what} was accepted", e.description.name);
+                assert!(
+                    fresh.deserialize_into(&bytes).is_err(),
+                    "{} FMI {standard}: a state with a corrupt {what} was accepted",
+                    e.description.name
+                );
             }
             // A state of another model, and of another format version.
             let other = snapshot::serialize("{00000000-0000-8000-8000-000000000000}", &good).unwrap();
-            assert!(make(e, standard, Interface::CoSimulation, false).deserialize_into(&other).is_err());
+            assert!(
+                make(e, standard, Interface::CoSimulation, false)
+                    .deserialize_into(&other)
+                    .is_err()
+            );
             let mut bytes = snapshot::serialize(&guid, &good).unwrap();
             bytes[8] = bytes[8].wrapping_add(1);
-            assert!(make(e, standard, Interface::CoSimulation, false).deserialize_into(&bytes).is_err());
+            assert!(
+                make(e, standard, Interface::CoSimulation, false)
+                    .deserialize_into(&bytes)
+                    .is_err()
+            );
         }
     }
 }
@@ -381,7 +510,14 @@ fn directional_and_adjoint_derivatives_are_the_exact_jacobian() {
                 } else {
                     d.step(0.0);
                 }
-                let unknowns: Vec<u32> = l.all().filter(|(_, s)| matches!(s, Slot::Derivative(_) | Slot::Output(_) | Slot::State(_)) && l.ty(*s) == attitude::model::VariableType::Real).map(|(vr, _)| vr).collect();
+                let unknowns: Vec<u32> = l
+                    .all()
+                    .filter(|(_, s)| {
+                        matches!(s, Slot::Derivative(_) | Slot::Output(_) | Slot::State(_))
+                            && l.ty(*s) == attitude::model::VariableType::Real
+                    })
+                    .map(|(vr, _)| vr)
+                    .collect();
                 let knowns: Vec<u32> = states(d.as_ref()).into_iter().chain(input_vrs(&l)).collect();
                 // Column j of the Jacobian, exact.
                 let exact: Vec<Vec<f64>> = (0..knowns.len())
@@ -415,14 +551,22 @@ fn directional_and_adjoint_derivatives_are_the_exact_jacobian() {
                 // Fourth-order central differences (truncation O(h^4), so 1e-6 is the
                 // Jacobian's error, not the difference scheme's).
                 for j in 0..knowns.len() {
-                    let nominal = if j < xs.len() { dd.states[j].nominal } else { dd.inputs[j - xs.len()].nominal };
+                    let nominal = if j < xs.len() {
+                        dd.states[j].nominal
+                    } else {
+                        dd.inputs[j - xs.len()].nominal
+                    };
                     let value = if j < xs.len() { x0[j] } else { u0[j - xs.len()] };
                     // Small against the value itself too: a norm of a near-zero vector
                     // curves on the scale of the vector.
                     let step = 1e-4 * value.abs().clamp(1e-2 * nominal, nominal);
                     let at = |k: f64| {
                         let (mut x, mut u) = (x0.clone(), u0.clone());
-                        if j < xs.len() { x[j] += k * step } else { u[j - xs.len()] += k * step }
+                        if j < xs.len() {
+                            x[j] += k * step
+                        } else {
+                            u[j - xs.len()] += k * step
+                        }
                         eval(&x, &u)
                     };
                     let (p2, p1, m1, m2) = (at(2.0), at(1.0), at(-1.0), at(-2.0));

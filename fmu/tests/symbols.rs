@@ -9,11 +9,18 @@ use std::process::Command;
 
 use common::*;
 
-const METADATA: [&str; 4] =
-    ["attitude_fmu_model_count", "attitude_fmu_model_name", "attitude_fmu_model_description", "attitude_fmu_model_description_xml"];
+const METADATA: [&str; 4] = [
+    "attitude_fmu_model_count",
+    "attitude_fmu_model_name",
+    "attitude_fmu_model_description",
+    "attitude_fmu_model_description_xml",
+];
 
 fn all_names() -> Vec<&'static str> {
-    attitude_fmu::fmi2::function_names().chain(attitude_fmu::fmi3::function_names()).chain(METADATA).collect()
+    attitude_fmu::fmi2::function_names()
+        .chain(attitude_fmu::fmi3::function_names())
+        .chain(METADATA)
+        .collect()
 }
 
 #[test]
@@ -37,8 +44,16 @@ fn every_function_resolves_with_libloading() {
 #[test]
 fn every_function_is_in_the_dynamic_symbol_table() {
     let path = packaged_library_path();
-    let out = Command::new("nm").args(["-D", "--defined-only"]).arg(&path).output().expect("nm (binutils) must be installed");
-    assert!(out.status.success(), "nm failed: {}", String::from_utf8_lossy(&out.stderr));
+    let out = Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(&path)
+        .output()
+        .expect("nm (binutils) must be installed");
+    assert!(
+        out.status.success(),
+        "nm failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     // Lines are "<address> <type> <name>"; exported functions have type T.
     let exported: Vec<&str> = text
@@ -50,7 +65,11 @@ fn every_function_is_in_the_dynamic_symbol_table() {
         })
         .collect();
     for name in all_names() {
-        assert!(exported.contains(&name), "{name} is not a defined text symbol of {}", path.display());
+        assert!(
+            exported.contains(&name),
+            "{name} is not a defined text symbol of {}",
+            path.display()
+        );
     }
     let fmi2: Vec<&&str> = exported.iter().filter(|n| n.starts_with("fmi2")).collect();
     assert_eq!(fmi2.len(), 44, "exactly the 44 fmi2 functions, no more: {fmi2:?}");

@@ -45,7 +45,13 @@ struct Summary {
 fn summarize(name: impl Into<String>, mut ns: Vec<u64>) -> Summary {
     ns.sort_unstable();
     let at = |p: f64| ns[((p * ns.len() as f64).ceil() as usize).clamp(1, ns.len()) - 1] as f64 / 1e3;
-    Summary { name: name.into(), p50: at(0.50), p99: at(0.99), p999: at(0.999), max: *ns.last().unwrap() as f64 / 1e3 }
+    Summary {
+        name: name.into(),
+        p50: at(0.50),
+        p99: at(0.99),
+        p999: at(0.999),
+        max: *ns.last().unwrap() as f64 / 1e3,
+    }
 }
 
 fn unique(tag: &str) -> String {
@@ -112,7 +118,10 @@ fn bench_server(warmup: usize, steps: usize, server_wait: WaitMode, client_wait:
         serve(&options, |_| ready_tx.send(()).unwrap()).expect("the server runs");
     });
     ready_rx.recv().unwrap();
-    let options = ClientOptions { wait: client_wait, ..ClientOptions::default() };
+    let options = ClientOptions {
+        wait: client_wait,
+        ..ClientOptions::default()
+    };
     let mut client = PlantClient::connect_with(&service, options).expect("connects");
     let mut plant = client.create_plant(&PlantSpec::model(MODEL)).expect("creates");
     let mut ns = Vec::with_capacity(steps);
@@ -133,7 +142,10 @@ fn bench_server(warmup: usize, steps: usize, server_wait: WaitMode, client_wait:
         WaitMode::Blocking => "blocking",
         WaitMode::Hybrid => "hybrid",
     };
-    summarize(format!("plant server, {} / {}", name(server_wait), name(client_wait)), ns)
+    summarize(
+        format!("plant server, {} / {}", name(server_wait), name(client_wait)),
+        ns,
+    )
 }
 
 /// A bare iceoryx2 request-response ping-pong with the step service's payload types
@@ -277,7 +289,9 @@ fn plants_per_second(plants: usize, rounds: usize, batch: bool) -> f64 {
     });
     ready_rx.recv().unwrap();
     let mut client = PlantClient::connect(&service).expect("connects");
-    let mut handles: Vec<_> = (0..plants).map(|_| client.create_plant(&PlantSpec::model(MODEL)).unwrap()).collect();
+    let mut handles: Vec<_> = (0..plants)
+        .map(|_| client.create_plant(&PlantSpec::model(MODEL)).unwrap())
+        .collect();
     let start = Instant::now();
     for k in 0..rounds {
         let u = torque(k);
@@ -326,12 +340,22 @@ fn main() {
     );
     println!("|{:-<46}|{:->10}|{:->10}|{:->11}|{:->11}|", "", "", "", "", "");
     for r in &results {
-        println!("| {:<44} | {:>8.2} | {:>8.2} | {:>9.2} | {:>9.1} |", r.name, r.p50, r.p99, r.p999, r.max);
+        println!(
+            "| {:<44} | {:>8.2} | {:>8.2} | {:>9.2} | {:>9.1} |",
+            r.name, r.p50, r.p99, r.p999, r.max
+        );
     }
     println!();
     let rounds = env_usize("ROUNDS", 2000);
     for (plants, batch) in [(1, false), (16, false), (16, true), (64, true)] {
-        let how = if batch { "one batch request per round" } else { "one request per step" };
-        println!("plants stepped per second, {plants} plants, {how}: {:.0}", plants_per_second(plants, rounds, batch));
+        let how = if batch {
+            "one batch request per round"
+        } else {
+            "one request per step"
+        };
+        println!(
+            "plants stepped per second, {plants} plants, {how}: {:.0}",
+            plants_per_second(plants, rounds, batch)
+        );
     }
 }

@@ -234,7 +234,10 @@ pub struct PlantSpec<'a> {
 impl<'a> PlantSpec<'a> {
     /// A plant of `model` at its defaults.
     pub fn model(model: &'a str) -> Self {
-        PlantSpec { model, ..PlantSpec::default() }
+        PlantSpec {
+            model,
+            ..PlantSpec::default()
+        }
     }
     /// The same with `name` set to `value`.
     pub fn with(mut self, name: &'a str, value: f64) -> Self {
@@ -324,7 +327,9 @@ impl PlantClient {
             std::thread::sleep(Duration::from_millis(5));
         }
         let port_error = |e: &dyn Debug| {
-            err(format!("the client port could not be created ({e:?}); the server may be at its --max-clients"))
+            err(format!(
+                "the client port could not be created ({e:?}); the server may be at its --max-clients"
+            ))
         };
         let step_port = step_service.client_builder().create().map_err(|e| port_error(&e))?;
         let control_port = control_service.client_builder().create().map_err(|e| port_error(&e))?;
@@ -332,7 +337,11 @@ impl PlantClient {
             .ok()
             .and_then(|name| node.service_builder(&name).event().open().ok())
             .and_then(|event| event.notifier_builder().create().ok());
-        let wake = if options.wait == WaitMode::BusyPoll { None } else { Some(create_wake(&node, service)?) };
+        let wake = if options.wait == WaitMode::BusyPoll {
+            None
+        } else {
+            Some(create_wake(&node, service)?)
+        };
         Ok(PlantClient {
             step_port,
             control_port,
@@ -370,7 +379,11 @@ impl PlantClient {
     /// at the start time.
     pub fn create_plant(&mut self, spec: &PlantSpec<'_>) -> Result<PlantHandle, RequestError> {
         if spec.overrides.len() > MAX_OVERRIDES {
-            return Err(RequestError::Count { what: "named values", got: spec.overrides.len(), want: MAX_OVERRIDES });
+            return Err(RequestError::Count {
+                what: "named values",
+                got: spec.overrides.len(),
+                want: MAX_OVERRIDES,
+            });
         }
         let r = &mut *self.control_request;
         *r = ControlRequest::new(ControlKind::Create);
@@ -384,7 +397,11 @@ impl PlantClient {
         r.n_overrides = spec.overrides.len() as u32;
         if let Some(x) = spec.initial_state {
             if x.len() > MAX_BULK_VALUES {
-                return Err(RequestError::Count { what: "initial state values", got: x.len(), want: MAX_BULK_VALUES });
+                return Err(RequestError::Count {
+                    what: "initial state values",
+                    got: x.len(),
+                    want: MAX_BULK_VALUES,
+                });
             }
             r.values[..x.len()].copy_from_slice(x);
             r.n_values = x.len() as u32;
@@ -427,7 +444,11 @@ impl PlantClient {
         h_s: f64,
     ) -> Result<&'h [f64], RequestError> {
         if inputs.len() > MAX_INPUTS {
-            return Err(RequestError::Count { what: "inputs", got: inputs.len(), want: MAX_INPUTS });
+            return Err(RequestError::Count {
+                what: "inputs",
+                got: inputs.len(),
+                want: MAX_INPUTS,
+            });
         }
         let r = &mut self.step_request;
         r.kind = kind as u32;
@@ -459,10 +480,18 @@ impl PlantClient {
         h_s: f64,
     ) -> Result<(), RequestError> {
         if plants.is_empty() || plants.len() > MAX_BATCH {
-            return Err(RequestError::Count { what: "plants in a batch", got: plants.len(), want: MAX_BATCH });
+            return Err(RequestError::Count {
+                what: "plants in a batch",
+                got: plants.len(),
+                want: MAX_BATCH,
+            });
         }
         if !inputs.is_empty() && inputs.len() != plants.len() {
-            return Err(RequestError::Count { what: "input vectors", got: inputs.len(), want: plants.len() });
+            return Err(RequestError::Count {
+                what: "input vectors",
+                got: inputs.len(),
+                want: plants.len(),
+            });
         }
         let r = &mut *self.control_request;
         *r = ControlRequest::new(ControlKind::BatchStep);
@@ -473,7 +502,11 @@ impl PlantClient {
             r.handles[k] = p.handle;
             if let Some(u) = inputs.get(k) {
                 if at + u.len() > MAX_BULK_VALUES {
-                    return Err(RequestError::Count { what: "batch inputs", got: at + u.len(), want: MAX_BULK_VALUES });
+                    return Err(RequestError::Count {
+                        what: "batch inputs",
+                        got: at + u.len(),
+                        want: MAX_BULK_VALUES,
+                    });
                 }
                 r.values[at..at + u.len()].copy_from_slice(u);
                 at += u.len();
@@ -527,7 +560,11 @@ impl PlantClient {
         self.control_request.handle = plant.handle;
         self.control_exchange()?;
         let resp = &*self.control_response;
-        Ok(Snapshot { model: plant.model.clone(), time_s: resp.t_s, words: resp.values().to_vec() })
+        Ok(Snapshot {
+            model: plant.model.clone(),
+            time_s: resp.t_s,
+            words: resp.values().to_vec(),
+        })
     }
 
     /// Restores `plant` from `snapshot` (saved from a plant of the same model, on this
@@ -569,7 +606,17 @@ impl PlantClient {
         let mut next = || fields.next().unwrap_or("").to_string();
         let (name, unit, group, ty, description) = (next(), next(), next(), next(), next());
         let [start, min, max] = [resp.values[0], resp.values[1], resp.values[2]];
-        Ok(VariableInfo { name, unit, group, ty, description, start, min, max, truncated: resp.truncated != 0 })
+        Ok(VariableInfo {
+            name,
+            unit,
+            group,
+            ty,
+            description,
+            start,
+            min,
+            max,
+            truncated: resp.truncated != 0,
+        })
     }
 
     /// Sends `request` on the step service as it is (its `seq` and wake fields are
@@ -590,7 +637,11 @@ impl PlantClient {
 
     fn wake_field(&self) -> Wake {
         match &self.wake {
-            Some((_, tag)) => Wake { wake: 1, reserved: 0, client_tag: *tag },
+            Some((_, tag)) => Wake {
+                wake: 1,
+                reserved: 0,
+                client_tag: *tag,
+            },
             None => Wake::default(),
         }
     }
@@ -610,7 +661,12 @@ impl PlantClient {
             wake: self.wake.as_ref().map(|w| &w.0),
             options: &self.options,
         };
-        exchange(&self.step_port, &self.step_request, &mut self.step_response, &mut waiter)?;
+        exchange(
+            &self.step_port,
+            &self.step_request,
+            &mut self.step_response,
+            &mut waiter,
+        )?;
         check_seq(seq, self.step_response.seq)
     }
 
@@ -624,7 +680,12 @@ impl PlantClient {
             wake: self.wake.as_ref().map(|w| &w.0),
             options: &self.options,
         };
-        exchange(&self.control_port, &self.control_request, &mut self.control_response, &mut waiter)?;
+        exchange(
+            &self.control_port,
+            &self.control_request,
+            &mut self.control_response,
+            &mut waiter,
+        )?;
         check_seq(seq, self.control_response.seq)
     }
 
@@ -654,7 +715,11 @@ pub(crate) fn handle_from_create(resp: &ControlResponse, model: &str) -> Result<
         .map(|b| decode_name(b).map(str::to_string))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|_| TransportError::Malformed)?;
-    let layout = PlantLayout { names, types: resp.types[..n].to_vec(), counts };
+    let layout = PlantLayout {
+        names,
+        types: resp.types[..n].to_vec(),
+        counts,
+    };
     let mut outputs = [0.0; MAX_OUTPUTS];
     let first_output = counts[0] + counts[1];
     outputs[..layout.n_outputs()].copy_from_slice(&resp.values[first_output..first_output + layout.n_outputs()]);
@@ -669,7 +734,11 @@ pub(crate) fn handle_from_create(resp: &ControlResponse, model: &str) -> Result<
 }
 
 fn check_seq(sent: u64, received: u64) -> Result<(), TransportError> {
-    if sent == received { Ok(()) } else { Err(TransportError::SeqMismatch { sent, received }) }
+    if sent == received {
+        Ok(())
+    } else {
+        Err(TransportError::SeqMismatch { sent, received })
+    }
 }
 
 fn no_server(service: &str, waited: Duration) -> ConnectError {
@@ -701,9 +770,10 @@ fn open_service<Q: Debug + ZeroCopySend, R: Debug + ZeroCopySend>(
             ) => {
                 if start.elapsed() >= options.connect_timeout {
                     return Err(match e {
-                        E::DoesNotExist => {
-                            no_server(name.trim_end_matches("/step").trim_end_matches("/control"), start.elapsed())
-                        }
+                        E::DoesNotExist => no_server(
+                            name.trim_end_matches("/step").trim_end_matches("/control"),
+                            start.elapsed(),
+                        ),
                         other => ConnectError(format!(
                             "the service {name} exists but stays unusable ({other:?}); a process of another iceoryx2 version may share the prefix, so stop it or choose another --iox2-prefix"
                         )),
@@ -725,8 +795,15 @@ fn create_wake(node: &Node<ipc::Service>, service: &str) -> Result<(Listener<ipc
     let keys = std::collections::hash_map::RandomState::new();
     for attempt in 0u64..8 {
         let tag = keys.hash_one((std::process::id(), attempt, Instant::now())) | 1;
-        let Ok(name) = ServiceName::new(&wake_service_name(service, tag)) else { continue };
-        if let Ok(event) = node.service_builder(&name).event().max_notifiers(2).max_listeners(1).create()
+        let Ok(name) = ServiceName::new(&wake_service_name(service, tag)) else {
+            continue;
+        };
+        if let Ok(event) = node
+            .service_builder(&name)
+            .event()
+            .max_notifiers(2)
+            .max_listeners(1)
+            .create()
             && let Ok(listener) = event.listener_builder().create()
         {
             return Ok((listener, tag));
@@ -813,7 +890,10 @@ fn exchange<Q: Debug + ZeroCopySend + Copy, R: Debug + ZeroCopySend + Copy>(
             // A crashed server is only noticed through its dead node; removing it lets
             // a restarted server be found by the next request.
             let cleanup = waiter.node.try_cleanup_dead_nodes();
-            return Err(TransportError::Deadline { waited, dead_nodes_removed: cleanup.cleanups });
+            return Err(TransportError::Deadline {
+                waited,
+                dead_nodes_removed: cleanup.cleanups,
+            });
         }
         match options.wait {
             WaitMode::BusyPoll => {

@@ -20,7 +20,10 @@ pub struct Rejection {
 impl Rejection {
     /// The rejection of a response's status and message.
     pub fn new(code: u32, message: &[u8; MESSAGE_LEN]) -> Self {
-        Rejection { code, message: *message }
+        Rejection {
+            code,
+            message: *message,
+        }
     }
     /// The status, if it is one this client knows.
     pub fn status(&self) -> Option<Status> {
@@ -45,8 +48,14 @@ impl fmt::Debug for Rejection {
 impl fmt::Display for Rejection {
     /// The server's sentence without its period, so it can end a longer sentence.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let status = self.status().map_or_else(|| format!("status {}", self.code), |s| format!("{s:?}"));
-        write!(f, "the server refused the request ({status}): {}", self.message().trim_end_matches('.'))
+        let status = self
+            .status()
+            .map_or_else(|| format!("status {}", self.code), |s| format!("{s:?}"));
+        write!(
+            f,
+            "the server refused the request ({status}): {}",
+            self.message().trim_end_matches('.')
+        )
     }
 }
 
@@ -97,7 +106,10 @@ impl fmt::Display for TransportError {
         match self {
             TransportError::Send(e) => write!(f, "the request could not be sent ({e:?})"),
             TransportError::NoServer => {
-                write!(f, "no plant server is connected to the service; start attitude-plant-server")
+                write!(
+                    f,
+                    "no plant server is connected to the service; start attitude-plant-server"
+                )
             }
             TransportError::ServerGone => {
                 write!(
@@ -105,7 +117,10 @@ impl fmt::Display for TransportError {
                     "the plant server dropped the request without answering (it stopped); start it again and reconnect"
                 )
             }
-            TransportError::Deadline { waited, dead_nodes_removed } => write!(
+            TransportError::Deadline {
+                waited,
+                dead_nodes_removed,
+            } => write!(
                 f,
                 "no response within {} ms, so the server is gone or stuck ({dead_nodes_removed} dead nodes cleaned up); restart it and reconnect, or allow a longer deadline",
                 waited.as_millis()

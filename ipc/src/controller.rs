@@ -26,7 +26,12 @@ pub struct PdController {
 impl PdController {
     /// Gains for natural frequency `wn_rad_s` [rad/s] and damping ratio `zeta` [1].
     pub fn new(j_kg_m2: [[f64; 3]; 3], wn_rad_s: f64, zeta: f64, reference: [f64; 4]) -> Self {
-        PdController { j_kg_m2, kp_per_s2: 2.0 * wn_rad_s * wn_rad_s, kd_per_s: 2.0 * zeta * wn_rad_s, reference }
+        PdController {
+            j_kg_m2,
+            kp_per_s2: 2.0 * wn_rad_s * wn_rad_s,
+            kd_per_s: 2.0 * zeta * wn_rad_s,
+            reference,
+        }
     }
 
     /// Body-axis torque [N.m] for attitude `q` and body rate `omega_rad_s`.
@@ -77,7 +82,12 @@ mod tests {
     fn error_is_zero_at_reference_and_torque_opposes_error() {
         let r = quaternion_from_euler313(0.3, 0.2, 0.1);
         assert!(attitude_error_rad(&r, &r) < 1e-12);
-        let c = PdController::new([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], 1.0, 1.0, [0.0, 0.0, 0.0, 1.0]);
+        let c = PdController::new(
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            1.0,
+            1.0,
+            [0.0, 0.0, 0.0, 1.0],
+        );
         let small = [0.01, 0.0, 0.0, (1.0f64 - 1e-4).sqrt()];
         assert!(c.torque(&small, &[0.0; 3])[0] < 0.0);
         assert!((attitude_error_rad(&[0.0, 0.0, 0.0, 1.0], &small) - 0.02).abs() < 1e-5);

@@ -50,7 +50,12 @@ pub(crate) struct Controls;
 pub(crate) const INTERNAL_FAILURE: &str = "The server failed internally while answering this request";
 
 /// Runs the handler of `E` on `request`; a panic leaves an Internal reply instead.
-pub(crate) fn handle_guarded<E: Exchange>(table: &mut PlantTable, owner: u128, request: &E::Request, response: &mut E::Response) {
+pub(crate) fn handle_guarded<E: Exchange>(
+    table: &mut PlantTable,
+    owner: u128,
+    request: &E::Request,
+    response: &mut E::Response,
+) {
     // Plants catch model panics themselves; this catches the server's own bugs.
     if catch_unwind(AssertUnwindSafe(|| E::handle(table, owner, request, response))).is_err() {
         *response = E::answering(request, 0);
@@ -65,7 +70,10 @@ impl Exchange for Steps {
     type RemoteResponse = RemoteStepResponse;
 
     fn answering(request: &StepRequest, served: u64) -> StepResponse {
-        StepResponse { served, ..StepResponse::answering(request) }
+        StepResponse {
+            served,
+            ..StepResponse::answering(request)
+        }
     }
     fn handle(table: &mut PlantTable, owner: u128, request: &StepRequest, response: &mut StepResponse) {
         table.handle_step(owner, request, response);
@@ -78,7 +86,11 @@ impl Exchange for Steps {
         (envelope.client, &envelope.request)
     }
     fn seal(client: u64, response: StepResponse) -> RemoteStepResponse {
-        RemoteStepResponse { client, reserved: 0, response }
+        RemoteStepResponse {
+            client,
+            reserved: 0,
+            response,
+        }
     }
     fn reply_in(envelope: &mut RemoteStepResponse) -> &mut StepResponse {
         &mut envelope.response
@@ -92,7 +104,10 @@ impl Exchange for Controls {
     type RemoteResponse = RemoteControlResponse;
 
     fn answering(request: &ControlRequest, served: u64) -> ControlResponse {
-        ControlResponse { served, ..ControlResponse::answering(request) }
+        ControlResponse {
+            served,
+            ..ControlResponse::answering(request)
+        }
     }
     fn handle(table: &mut PlantTable, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
         table.handle_control(owner, request, response);
@@ -105,7 +120,11 @@ impl Exchange for Controls {
         (envelope.client, &envelope.request)
     }
     fn seal(client: u64, response: ControlResponse) -> RemoteControlResponse {
-        RemoteControlResponse { client, reserved: 0, response }
+        RemoteControlResponse {
+            client,
+            reserved: 0,
+            response,
+        }
     }
     fn reply_in(envelope: &mut RemoteControlResponse) -> &mut ControlResponse {
         &mut envelope.response

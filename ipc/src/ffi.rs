@@ -102,7 +102,9 @@ struct Claim<'a>(&'a AtomicBool);
 
 impl<'a> Claim<'a> {
     fn take(flag: &'a AtomicBool) -> Option<Self> {
-        flag.compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed).ok().map(|_| Claim(flag))
+        flag.compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)
+            .ok()
+            .map(|_| Claim(flag))
     }
 }
 
@@ -183,7 +185,9 @@ unsafe fn text<'a>(p: *const c_char, what: &str) -> Result<&'a str, String> {
         return Err(format!("{what} is NULL"));
     }
     // SAFETY: the caller passes a NUL-terminated string.
-    unsafe { CStr::from_ptr(p) }.to_str().map_err(|_| format!("{what} is not valid UTF-8"))
+    unsafe { CStr::from_ptr(p) }
+        .to_str()
+        .map_err(|_| format!("{what} is not valid UTF-8"))
 }
 
 macro_rules! require {
@@ -253,9 +257,11 @@ pub unsafe extern "C" fn attitude_client_connect(
                     Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
                 }
             }
-            for (what, v, zero_ok) in
-                [("deadline", c.deadline_s, false), ("connect timeout", c.connect_timeout_s, true), ("spin", c.spin_s, true)]
-            {
+            for (what, v, zero_ok) in [
+                ("deadline", c.deadline_s, false),
+                ("connect timeout", c.connect_timeout_s, true),
+                ("spin", c.spin_s, true),
+            ] {
                 let fits = Duration::try_from_secs_f64(v).is_ok_and(|d| zero_ok || !d.is_zero());
                 let least = if zero_ok { "at least 0" } else { "more than 0" };
                 require!(
@@ -274,13 +280,22 @@ pub unsafe extern "C" fn attitude_client_connect(
                 0 => WaitMode::BusyPoll,
                 1 => WaitMode::Blocking,
                 2 => WaitMode::Hybrid,
-                m => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("The wait mode {m} is not 0, 1 or 2")),
+                m => {
+                    return fill(
+                        err,
+                        ATTITUDE_ERROR_ARGUMENT,
+                        format_args!("The wait mode {m} is not 0, 1 or 2"),
+                    );
+                }
             };
         }
         match PlantClient::connect_with(&service, o) {
             Ok(client) => {
                 // SAFETY: checked non-NULL above.
-                let object = attitude_client { client: UnsafeCell::new(client), busy: AtomicBool::new(false) };
+                let object = attitude_client {
+                    client: UnsafeCell::new(client),
+                    busy: AtomicBool::new(false),
+                };
                 unsafe { *out = Box::into_raw(Box::new(object)) };
                 0
             }
@@ -324,7 +339,11 @@ pub unsafe extern "C" fn attitude_plant_create(
     err: *mut attitude_error,
 ) -> c_int {
     guarded(err, || {
-        require!(err, !client.is_null() && !out.is_null(), "The client or the output pointer is NULL");
+        require!(
+            err,
+            !client.is_null() && !out.is_null(),
+            "The client or the output pointer is NULL"
+        );
         require!(
             err,
             n_overrides == 0 || !overrides.is_null(),
@@ -348,8 +367,11 @@ pub unsafe extern "C" fn attitude_plant_create(
         };
         let mut spec = PlantSpec::model(model);
         spec.rtol = (rtol != 0.0).then_some(rtol);
-        let given =
-            if n_overrides == 0 { &[][..] } else { unsafe { std::slice::from_raw_parts(overrides, n_overrides) } };
+        let given = if n_overrides == 0 {
+            &[][..]
+        } else {
+            unsafe { std::slice::from_raw_parts(overrides, n_overrides) }
+        };
         for (i, o) in given.iter().enumerate() {
             match unsafe { text(o.name, "An override's name") } {
                 Ok(n) => spec.overrides.push((n, o.value)),
@@ -359,9 +381,17 @@ pub unsafe extern "C" fn attitude_plant_create(
         // SAFETY: claimed above.
         match unsafe { &mut *c.client.get() }.create_plant(&spec) {
             Ok(plant) => {
-                let names =
-                    plant.layout().names().iter().map(|n| CString::new(n.as_str()).unwrap_or_default()).collect();
-                let object = attitude_plant { plant: UnsafeCell::new(plant), names, busy: AtomicBool::new(false) };
+                let names = plant
+                    .layout()
+                    .names()
+                    .iter()
+                    .map(|n| CString::new(n.as_str()).unwrap_or_default())
+                    .collect();
+                let object = attitude_plant {
+                    plant: UnsafeCell::new(plant),
+                    names,
+                    busy: AtomicBool::new(false),
+                };
                 unsafe { *out = Box::into_raw(Box::new(object)) };
                 0
             }
@@ -412,13 +442,17 @@ pub extern "C" fn attitude_plant_count(plant: *const attitude_plant, group: c_in
 /// outputs), or NULL past the end.
 #[unsafe(no_mangle)]
 pub extern "C" fn attitude_plant_variable_name(plant: *const attitude_plant, index: usize) -> *const c_char {
-    with_plant(plant, |_, names| names.get(index).map(|n| n.as_ptr())).flatten().unwrap_or(std::ptr::null())
+    with_plant(plant, |_, names| names.get(index).map(|n| n.as_ptr()))
+        .flatten()
+        .unwrap_or(std::ptr::null())
 }
 
 /// The type of variable `index` in layout order (`ATTITUDE_VARIABLE_*`), or -1.
 #[unsafe(no_mangle)]
 pub extern "C" fn attitude_plant_variable_type(plant: *const attitude_plant, index: usize) -> c_int {
-    with_plant(plant, |p, _| p.layout().types().get(index).map(|t| c_int::from(*t))).flatten().unwrap_or(-1)
+    with_plant(plant, |p, _| p.layout().types().get(index).map(|t| c_int::from(*t)))
+        .flatten()
+        .unwrap_or(-1)
 }
 
 /// Looks a name up: `group` 1 gives its index among the inputs, 4 among a step's
@@ -432,7 +466,9 @@ pub unsafe extern "C" fn attitude_plant_index(
     group: c_int,
     name: *const c_char,
 ) -> c_int {
-    let Ok(name) = (unsafe { text(name, "name") }) else { return -1 };
+    let Ok(name) = (unsafe { text(name, "name") }) else {
+        return -1;
+    };
     let found = with_plant(plant, |p, _| {
         let l = p.layout();
         match group {
@@ -471,7 +507,11 @@ fn with_both(
     f: impl FnOnce(&mut PlantClient, &mut PlantHandle) -> Result<(), RequestError>,
 ) -> c_int {
     guarded(err, || {
-        require!(err, !client.is_null() && !plant.is_null(), "The client or the plant is NULL");
+        require!(
+            err,
+            !client.is_null() && !plant.is_null(),
+            "The client or the plant is NULL"
+        );
         // SAFETY: checked non-NULL; the caller passes live objects. Only their flags are
         // read before they are claimed.
         let (c, p) = unsafe { (&*client, &*plant) };
@@ -580,7 +620,11 @@ pub unsafe extern "C" fn attitude_plant_save(
     err: *mut attitude_error,
 ) -> c_int {
     if words.is_null() || n_words.is_null() {
-        return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("The snapshot buffer or its length pointer is NULL"));
+        return fill(
+            err,
+            ATTITUDE_ERROR_ARGUMENT,
+            format_args!("The snapshot buffer or its length pointer is NULL"),
+        );
     }
     let mut snapshot: Option<Snapshot> = None;
     let status = with_both(client, plant, err, |c, p| c.save(p).map(|s| snapshot = Some(s)));
@@ -594,7 +638,10 @@ pub unsafe extern "C" fn attitude_plant_save(
         return fill(
             err,
             ATTITUDE_ERROR_ARGUMENT,
-            format_args!("The snapshot takes {} words but the buffer holds {capacity}", s.words.len()),
+            format_args!(
+                "The snapshot takes {} words but the buffer holds {capacity}",
+                s.words.len()
+            ),
         );
     }
     // SAFETY: the caller gives room for `capacity` >= len doubles.
@@ -620,7 +667,11 @@ pub unsafe extern "C" fn attitude_plant_restore(
         Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
     };
     with_both(client, plant, err, |c, p| {
-        let snapshot = Snapshot { model: p.model().to_string(), time_s: f64::NAN, words: w.to_vec() };
+        let snapshot = Snapshot {
+            model: p.model().to_string(),
+            time_s: f64::NAN,
+            words: w.to_vec(),
+        };
         c.restore(p, &snapshot)
     })
 }
@@ -646,7 +697,11 @@ pub unsafe extern "C" fn attitude_plant_batch_step(
             !client.is_null() && !plants.is_null() && n_plants > 0,
             "The client or the plants are NULL, or there are none"
         );
-        require!(err, n_plants <= MAX_BATCH, "A batch holds at most {MAX_BATCH} plants but {n_plants} were given");
+        require!(
+            err,
+            n_plants <= MAX_BATCH,
+            "A batch holds at most {MAX_BATCH} plants but {n_plants} were given"
+        );
         let u = match doubles(inputs, n_inputs, MAX_BULK_VALUES, "input") {
             Ok(u) => u,
             Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
@@ -655,7 +710,11 @@ pub unsafe extern "C" fn attitude_plant_batch_step(
         let ptrs = unsafe { std::slice::from_raw_parts(plants, n_plants) };
         require!(err, ptrs.iter().all(|p| !p.is_null()), "A plant of the batch is NULL");
         for (k, p) in ptrs.iter().enumerate() {
-            require!(err, !ptrs[..k].contains(p), "Plant {k} of the batch is the same object as an earlier one");
+            require!(
+                err,
+                !ptrs[..k].contains(p),
+                "Plant {k} of the batch is the same object as an earlier one"
+            );
         }
         // SAFETY: the caller passes a live client; only its flag is read before the claim.
         let c = unsafe { &*client };
@@ -677,11 +736,19 @@ pub unsafe extern "C" fn attitude_plant_batch_step(
             let mut at = 0;
             for h in &handles {
                 let n = h.layout().n_inputs();
-                require!(err, at + n <= u.len(), "The batch's plants take more than the {n_inputs} inputs given");
+                require!(
+                    err,
+                    at + n <= u.len(),
+                    "The batch's plants take more than the {n_inputs} inputs given"
+                );
                 split.push(&u[at..at + n]);
                 at += n;
             }
-            require!(err, at == u.len(), "The batch's plants take {at} inputs but {n_inputs} were given");
+            require!(
+                err,
+                at == u.len(),
+                "The batch's plants take {at} inputs but {n_inputs} were given"
+            );
         }
         // SAFETY: claimed above.
         match unsafe { &mut *c.client.get() }.batch_step(&mut handles, &split, h_s) {
@@ -704,7 +771,11 @@ pub unsafe extern "C" fn attitude_client_raw_step(
     err: *mut attitude_error,
 ) -> c_int {
     guarded(err, || {
-        require!(err, !client.is_null() && !request.is_null() && !response.is_null(), "A pointer is NULL");
+        require!(
+            err,
+            !client.is_null() && !request.is_null() && !response.is_null(),
+            "A pointer is NULL"
+        );
         // SAFETY: the caller passes a live client; only its flag is read before the claim.
         let c = unsafe { &*client };
         let Some(_claim) = Claim::take(&c.busy) else {
@@ -733,7 +804,11 @@ pub unsafe extern "C" fn attitude_client_raw_control(
     err: *mut attitude_error,
 ) -> c_int {
     guarded(err, || {
-        require!(err, !client.is_null() && !request.is_null() && !response.is_null(), "A pointer is NULL");
+        require!(
+            err,
+            !client.is_null() && !request.is_null() && !response.is_null(),
+            "A pointer is NULL"
+        );
         // SAFETY: the caller passes a live client; only its flag is read before the claim.
         let c = unsafe { &*client };
         let Some(_claim) = Claim::take(&c.busy) else {

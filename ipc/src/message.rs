@@ -77,7 +77,11 @@ pub struct Count(pub usize, pub &'static str);
 impl fmt::Display for Count {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let Count(n, noun) = *self;
-        if n == 1 { write!(f, "1 {noun}") } else { write!(f, "{n} {noun}s") }
+        if n == 1 {
+            write!(f, "1 {noun}")
+        } else {
+            write!(f, "{n} {noun}s")
+        }
     }
 }
 
@@ -123,11 +127,19 @@ pub fn write_line(field: &mut [u8; MESSAGE_LEN], args: fmt::Arguments<'_>) -> bo
 }
 
 fn write_text(field: &mut [u8; MESSAGE_LEN], args: fmt::Arguments<'_>, sentence: bool) -> bool {
-    let mut s = Scratch { bytes: [0; SCRATCH], len: 0, overflowed: false };
+    let mut s = Scratch {
+        bytes: [0; SCRATCH],
+        len: 0,
+        overflowed: false,
+    };
     let _ = s.write_fmt(args);
     // The scratch holds whole characters only, so it is valid UTF-8.
     let text = core::str::from_utf8(&s.bytes[..s.len]).unwrap_or("");
-    let text = if sentence { text.trim_end_matches(['.', ' ', '\n', '\t']) } else { text };
+    let text = if sentence {
+        text.trim_end_matches(['.', ' ', '\n', '\t'])
+    } else {
+        text
+    };
     let end = if sentence { "." } else { "" };
     field.fill(0);
     if !s.overflowed && text.len() + end.len() <= MESSAGE_LEN {
@@ -182,7 +194,10 @@ mod tests {
         assert_eq!(Short(f64::NEG_INFINITY).to_string(), "-inf");
         let long = format!("the quaternion ({}, 0, -{}) is bad", 1e-300, 2.5e-301);
         assert_eq!(Relay(&long).to_string(), "the quaternion (1e-300, 0, -2.5e-301) is bad");
-        assert_eq!(Relay("x-1 at t = 0.25 s, 12 steps").to_string(), "x-1 at t = 0.25 s, 12 steps");
+        assert_eq!(
+            Relay("x-1 at t = 0.25 s, 12 steps").to_string(),
+            "x-1 at t = 0.25 s, 12 steps"
+        );
     }
 
     #[test]
@@ -192,8 +207,13 @@ mod tests {
             ("It failed: the value is wrong.".into(), false)
         );
         assert_eq!(sentence(format_args!("It failed: {}..", "x")).0, "It failed: x.");
-        let long =
-            format!("Values {}", (0..200).map(|i| format!("{}", 1.0 / (i as f64 + 3.0))).collect::<Vec<_>>().join(" "));
+        let long = format!(
+            "Values {}",
+            (0..200)
+                .map(|i| format!("{}", 1.0 / (i as f64 + 3.0)))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
         let (m, cut) = sentence(format_args!("{long}"));
         assert!(cut && m.len() <= MESSAGE_LEN && m.ends_with(" [cut]."), "{m}");
         // The last number before the mark is whole.

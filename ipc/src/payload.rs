@@ -127,8 +127,20 @@ macro_rules! from_code {
     };
 }
 
-from_code!(StepKind { Step, SetInputs, GetOutputs });
-from_code!(ControlKind { Create, Destroy, Reset, Describe, Save, Restore, BatchStep });
+from_code!(StepKind {
+    Step,
+    SetInputs,
+    GetOutputs
+});
+from_code!(ControlKind {
+    Create,
+    Destroy,
+    Reset,
+    Describe,
+    Save,
+    Restore,
+    BatchStep
+});
 
 /// The outcome of a request, as carried in the `status` of a response. Every status
 /// other than `Ok` comes with one sentence in `message`, and the plant the request
@@ -221,7 +233,10 @@ pub struct NamedValue {
 
 impl NamedValue {
     /// An empty entry (all zero).
-    pub const ZERO: NamedValue = NamedValue { name: [0; NAME_LEN], value: 0.0 };
+    pub const ZERO: NamedValue = NamedValue {
+        name: [0; NAME_LEN],
+        value: 0.0,
+    };
 }
 
 /// A request on the step service.
@@ -418,7 +433,11 @@ impl StepRequest {
             h_s: 0.0,
             n_inputs: 0,
             reserved: 0,
-            wake: Wake { wake: 0, reserved: 0, client_tag: 0 },
+            wake: Wake {
+                wake: 0,
+                reserved: 0,
+                client_tag: 0,
+            },
             inputs: [0.0; MAX_INPUTS],
         }
     }
@@ -463,7 +482,11 @@ impl ControlRequest {
             handle: 0,
             h_s: 0.0,
             rtol: 0.0,
-            wake: Wake { wake: 0, reserved: 0, client_tag: 0 },
+            wake: Wake {
+                wake: 0,
+                reserved: 0,
+                client_tag: 0,
+            },
             n_overrides: 0,
             n_values: 0,
             n_handles: 0,
@@ -515,7 +538,10 @@ impl ControlResponse {
 
     /// Number of variables the counts add up to.
     pub fn n_variables(&self) -> usize {
-        [self.n_parameters, self.n_inputs, self.n_states, self.n_outputs].iter().map(|n| *n as usize).sum()
+        [self.n_parameters, self.n_inputs, self.n_states, self.n_outputs]
+            .iter()
+            .map(|n| *n as usize)
+            .sum()
     }
 }
 
@@ -602,13 +628,19 @@ mod tests {
         }
         assert_eq!(ControlKind::from_code(7), Some(ControlKind::BatchStep));
         assert_eq!(ControlKind::from_code(0), None);
-        assert_eq!(Status::from_code(Status::InvalidSnapshot as u32), Some(Status::InvalidSnapshot));
+        assert_eq!(
+            Status::from_code(Status::InvalidSnapshot as u32),
+            Some(Status::InvalidSnapshot)
+        );
         assert_eq!(Status::from_code(99), None);
     }
 
     #[test]
     fn names_encode_and_decode_strictly() {
-        assert_eq!(decode_name(&encode_name("RigidSpacecraft").unwrap()), Ok("RigidSpacecraft"));
+        assert_eq!(
+            decode_name(&encode_name("RigidSpacecraft").unwrap()),
+            Ok("RigidSpacecraft")
+        );
         assert!(encode_name(&"x".repeat(33)).is_err());
         assert_eq!(decode_name(&encode_name(&"x".repeat(32)).unwrap()).unwrap().len(), 32);
         let mut bad = encode_name("J_xx").unwrap();

@@ -176,7 +176,11 @@ impl PlantTable {
         let limits = self.limits;
         let handle = request.handle;
         let Some(entry) = self.owned(owner, handle) else {
-            reject!(response, Status::UnknownPlant, "There is no plant with handle {handle:#x}: {NO_SUCH_PLANT}");
+            reject!(
+                response,
+                Status::UnknownPlant,
+                "There is no plant with handle {handle:#x}: {NO_SUCH_PLANT}"
+            );
         };
         let plant = entry.plant.as_mut();
         let d = plant.description();
@@ -283,7 +287,11 @@ impl PlantTable {
             Err(e) => reject!(response, Status::InvalidArgument, "The model name {e}"),
         };
         let Some(entry) = models::find(name) else {
-            reject!(response, Status::UnknownModel, "There is no model named \"{name}\" in the catalog");
+            reject!(
+                response,
+                Status::UnknownModel,
+                "There is no model named \"{name}\" in the catalog"
+            );
         };
         let d = entry.description;
         if let Err(why) = fits_the_wire(d) {
@@ -347,13 +355,23 @@ impl PlantTable {
                 Err(e) => reject!(response, Status::InvalidArgument, "A variable name {e}"),
             };
             if let Err(e) = plant.set_by_name(var, o.value) {
-                reject!(response, status_of(&e), "The value for {var} was refused: {}", Explain(&e));
+                reject!(
+                    response,
+                    status_of(&e),
+                    "The value for {var} was refused: {}",
+                    Explain(&e)
+                );
             }
         }
         if n_state != 0
             && let Err(e) = plant.set_state(&request.values[..n_state])
         {
-            reject!(response, status_of(&e), "The initial state was refused: {}", Explain(&e));
+            reject!(
+                response,
+                status_of(&e),
+                "The initial state was refused: {}",
+                Explain(&e)
+            );
         }
         if rtol != 0.0
             && let Err(e) = plant.set_method(Method::Dopri5 { rtol })
@@ -366,7 +384,12 @@ impl PlantTable {
         // States set one by one (a quaternion) are only checked when stepping; check
         // the whole state now so a bad initial condition fails here, not at step 1.
         if let Err(e) = plant.check_state() {
-            reject!(response, status_of(&e), "The initial state was refused: {}", Explain(&e));
+            reject!(
+                response,
+                status_of(&e),
+                "The initial state was refused: {}",
+                Explain(&e)
+            );
         }
         let handle = self.new_handle();
         write_layout(plant.as_mut(), response);
@@ -374,7 +397,15 @@ impl PlantTable {
         let created = plant.snapshot();
         let number = self.next_number;
         self.next_number += 1;
-        self.plants.insert(handle, Entry { owner, number, plant, created });
+        self.plants.insert(
+            handle,
+            Entry {
+                owner,
+                number,
+                plant,
+                created,
+            },
+        );
     }
 
     fn destroy(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
@@ -399,7 +430,12 @@ impl PlantTable {
             );
         };
         if let Err(e) = entry.plant.restore(&entry.created) {
-            reject!(response, Status::Internal, "The plant could not be reset: {}", Explain(&e));
+            reject!(
+                response,
+                Status::Internal,
+                "The plant could not be reset: {}",
+                Explain(&e)
+            );
         }
         write_layout(entry.plant.as_mut(), response);
     }
@@ -448,7 +484,12 @@ impl PlantTable {
         }
         // Restore checks everything before it changes anything.
         if let Err(e) = entry.plant.restore(&s) {
-            reject!(response, Status::InvalidSnapshot, "The snapshot was refused: {}", Explain(&e));
+            reject!(
+                response,
+                Status::InvalidSnapshot,
+                "The snapshot was refused: {}",
+                Explain(&e)
+            );
         }
         let n_outputs = d.states.len() + d.outputs.len();
         entry.plant.all_outputs(&mut response.values[..n_outputs]);
@@ -471,7 +512,11 @@ impl PlantTable {
         let (mut n_inputs, mut n_outputs) = (0usize, 0usize);
         for (k, handle) in handles.iter().enumerate() {
             if handles[..k].contains(handle) {
-                reject!(response, Status::InvalidArgument, "Plant {k} of the batch repeats handle {handle:#x}");
+                reject!(
+                    response,
+                    Status::InvalidArgument,
+                    "Plant {k} of the batch repeats handle {handle:#x}"
+                );
             }
             let Some(entry) = self.plants.get(handle).filter(|e| e.owner == owner) else {
                 reject!(
@@ -576,7 +621,10 @@ fn step_refused(limits: &Limits, plant: &dyn Plant, h: f64, response: &mut StepR
         return refuse(
             response,
             Status::InvalidArgument,
-            format_args!("The step length must be a positive finite number of seconds but is {}", Short(h)),
+            format_args!(
+                "The step length must be a positive finite number of seconds but is {}",
+                Short(h)
+            ),
         );
     }
     if h > limits.max_step_s {
@@ -647,7 +695,13 @@ fn step_one(limits: &Limits, plant: &mut dyn Plant, request: &StepRequest, respo
     }
     if let Err(e) = plant.step(request.h_s) {
         let _ = plant.set_inputs(&previous[..d.inputs.len()]);
-        reject!(response, status_of(&e), "The step from t = {} s was undone: {}", Short(plant.time()), Explain(&e));
+        reject!(
+            response,
+            status_of(&e),
+            "The step from t = {} s was undone: {}",
+            Short(plant.time()),
+            Explain(&e)
+        );
     }
     let n_outputs = d.states.len() + d.outputs.len();
     plant.all_outputs(&mut response.outputs[..n_outputs]);
@@ -667,18 +721,31 @@ pub fn fits_the_wire(d: &ModelDescription) -> Result<(), String> {
         .chain(d.outputs)
         .find(|v| v.name.len() > crate::payload::NAME_LEN);
     if d.inputs.len() > MAX_INPUTS {
-        Err(format!("it has {} but a step carries at most {MAX_INPUTS}", Count(d.inputs.len(), "input")))
+        Err(format!(
+            "it has {} but a step carries at most {MAX_INPUTS}",
+            Count(d.inputs.len(), "input")
+        ))
     } else if n_out > MAX_OUTPUTS {
-        Err(format!("it has {} states and outputs but a step reply carries at most {MAX_OUTPUTS}", n_out))
+        Err(format!(
+            "it has {} states and outputs but a step reply carries at most {MAX_OUTPUTS}",
+            n_out
+        ))
     } else if n_all > MAX_VARIABLES {
-        Err(format!("it has {} but a layout carries at most {MAX_VARIABLES}", Count(n_all, "variable")))
+        Err(format!(
+            "it has {} but a layout carries at most {MAX_VARIABLES}",
+            Count(n_all, "variable")
+        ))
     } else if snapshot::snapshot_len(d) > MAX_BULK_VALUES {
         Err(format!(
             "its snapshot takes {} words but a message carries at most {MAX_BULK_VALUES}",
             snapshot::snapshot_len(d)
         ))
     } else if let Some(v) = too_long {
-        Err(format!("the name {} is longer than {} bytes", v.name, crate::payload::NAME_LEN))
+        Err(format!(
+            "the name {} is longer than {} bytes",
+            v.name,
+            crate::payload::NAME_LEN
+        ))
     } else {
         Ok(())
     }
@@ -691,7 +758,11 @@ fn describe(request: &ControlRequest, response: &mut ControlResponse) {
         Err(e) => reject!(response, Status::InvalidArgument, "The model name {e}"),
     };
     let Some(entry) = models::find(name) else {
-        reject!(response, Status::UnknownModel, "There is no model named \"{name}\" in the catalog");
+        reject!(
+            response,
+            Status::UnknownModel,
+            "There is no model named \"{name}\" in the catalog"
+        );
     };
     let d = entry.description;
     write_counts(d, response);
@@ -713,7 +784,14 @@ fn describe(request: &ControlRequest, response: &mut ControlResponse) {
     response.types[0] = type_code(v.ty);
     let cut = write_line(
         &mut response.message,
-        format_args!("{}\t{}\t{}\t{}\t{}", v.name, v.unit, placed.group.name(), v.ty.name(), v.description),
+        format_args!(
+            "{}\t{}\t{}\t{}\t{}",
+            v.name,
+            v.unit,
+            placed.group.name(),
+            v.ty.name(),
+            v.description
+        ),
     );
     response.truncated = u32::from(cut);
 }

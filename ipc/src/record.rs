@@ -103,8 +103,13 @@ impl std::error::Error for RecordError {}
 
 /// Reads a record written by [`RecordWriter`].
 pub fn read_record(input: impl BufRead) -> Result<Record, RecordError> {
-    let mut rec =
-        Record { model: String::new(), overrides: Vec::new(), step_s: f64::NAN, columns: Vec::new(), rows: Vec::new() };
+    let mut rec = Record {
+        model: String::new(),
+        overrides: Vec::new(),
+        step_s: f64::NAN,
+        columns: Vec::new(),
+        rows: Vec::new(),
+    };
     for (i, line) in input.lines().enumerate() {
         let line = line.map_err(RecordError::Io)?;
         let bad = |what| RecordError::Format { line: i + 1, what };

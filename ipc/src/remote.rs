@@ -165,12 +165,21 @@ impl RemoteClient {
         let node = create_node(&session, "attitude-remote-client").map_err(err)?;
         let [sq, sr, cq, cr] = topic_names(service);
         let e = |err: &dyn Debug| ConnectError(format!("a remote port could not be created ({err:?})"));
-        let step_requests =
-            topic::<RemoteStepRequest>(&node, &sq).map_err(err)?.publisher_builder().create().map_err(|x| e(&x))?;
-        let step_responses =
-            topic::<RemoteStepResponse>(&node, &sr).map_err(err)?.subscriber_builder().create().map_err(|x| e(&x))?;
-        let control_requests =
-            topic::<RemoteControlRequest>(&node, &cq).map_err(err)?.publisher_builder().create().map_err(|x| e(&x))?;
+        let step_requests = topic::<RemoteStepRequest>(&node, &sq)
+            .map_err(err)?
+            .publisher_builder()
+            .create()
+            .map_err(|x| e(&x))?;
+        let step_responses = topic::<RemoteStepResponse>(&node, &sr)
+            .map_err(err)?
+            .subscriber_builder()
+            .create()
+            .map_err(|x| e(&x))?;
+        let control_requests = topic::<RemoteControlRequest>(&node, &cq)
+            .map_err(err)?
+            .publisher_builder()
+            .create()
+            .map_err(|x| e(&x))?;
         let control_responses = topic::<RemoteControlResponse>(&node, &cr)
             .map_err(err)?
             .subscriber_builder()
@@ -189,7 +198,11 @@ impl RemoteClient {
             id,
             seq: 0,
             deadline: options.deadline,
-            step: Box::new(RemoteStepRequest { client: id, reserved: 0, request: StepRequest::new(StepKind::Step) }),
+            step: Box::new(RemoteStepRequest {
+                client: id,
+                reserved: 0,
+                request: StepRequest::new(StepKind::Step),
+            }),
             control: Box::new(RemoteControlRequest {
                 client: id,
                 reserved: 0,
@@ -207,7 +220,9 @@ impl RemoteClient {
     fn control_exchange(&mut self) -> Result<(), RequestError> {
         self.seq += 1;
         self.control.request.seq = self.seq;
-        self.control_requests.send_copy(*self.control).map_err(|_| TransportError::NoServer)?;
+        self.control_requests
+            .send_copy(*self.control)
+            .map_err(|_| TransportError::NoServer)?;
         let start = Instant::now();
         loop {
             while let Some(s) = self.control_responses.receive().map_err(TransportError::Receive)? {
@@ -222,9 +237,11 @@ impl RemoteClient {
             }
             if start.elapsed() >= self.deadline {
                 let cleanup = self.node.try_cleanup_dead_nodes();
-                return Err(
-                    TransportError::Deadline { waited: start.elapsed(), dead_nodes_removed: cleanup.cleanups }.into()
-                );
+                return Err(TransportError::Deadline {
+                    waited: start.elapsed(),
+                    dead_nodes_removed: cleanup.cleanups,
+                }
+                .into());
             }
             deliver_to_late_subscribers(&self.control_requests);
             std::thread::sleep(Duration::from_micros(50));
@@ -263,7 +280,11 @@ impl RemoteClient {
         h_s: f64,
     ) -> Result<&'h [f64], RequestError> {
         if inputs.len() > MAX_INPUTS {
-            return Err(RequestError::Count { what: "inputs", got: inputs.len(), want: MAX_INPUTS });
+            return Err(RequestError::Count {
+                what: "inputs",
+                got: inputs.len(),
+                want: MAX_INPUTS,
+            });
         }
         self.seq += 1;
         let r = &mut self.step.request;
@@ -272,7 +293,9 @@ impl RemoteClient {
         r.h_s = h_s;
         r.n_inputs = inputs.len() as u32;
         r.inputs[..inputs.len()].copy_from_slice(inputs);
-        self.step_requests.send_copy(*self.step).map_err(|_| TransportError::NoServer)?;
+        self.step_requests
+            .send_copy(*self.step)
+            .map_err(|_| TransportError::NoServer)?;
         let start = Instant::now();
         let mut polls = 0u32;
         loop {
@@ -284,7 +307,9 @@ impl RemoteClient {
                 if resp.status != Status::Ok as u32 {
                     return Err(RequestError::Rejected(Rejection::new(resp.status, &resp.message)));
                 }
-                plant.set_outputs(resp.t_s, resp.outputs()).map_err(|_| TransportError::Malformed)?;
+                plant
+                    .set_outputs(resp.t_s, resp.outputs())
+                    .map_err(|_| TransportError::Malformed)?;
                 return Ok(plant.outputs());
             }
             polls = polls.wrapping_add(1);
@@ -295,7 +320,11 @@ impl RemoteClient {
             let waited = start.elapsed();
             if waited >= self.deadline {
                 let cleanup = self.node.try_cleanup_dead_nodes();
-                return Err(TransportError::Deadline { waited, dead_nodes_removed: cleanup.cleanups }.into());
+                return Err(TransportError::Deadline {
+                    waited,
+                    dead_nodes_removed: cleanup.cleanups,
+                }
+                .into());
             }
             deliver_to_late_subscribers(&self.step_requests);
             // Beyond a local round trip the answer comes through a tunnel (milliseconds):

@@ -252,8 +252,10 @@ fn open_ports(options: &ServerOptions) -> Result<Ports, ServeError> {
         .max_nodes(nodes)
         .open_or_create()
         .map_err(|err| service_error("wake-server event", &err))?;
-    let wake_listener =
-        wake_event.listener_builder().create().map_err(|err| service_error("wake-server listener", &err))?;
+    let wake_listener = wake_event
+        .listener_builder()
+        .create()
+        .map_err(|err| service_error("wake-server listener", &err))?;
     let telemetry_service = node
         .service_builder(&name(telemetry_service_name(&options.service))?)
         .publish_subscribe::<TelemetrySample>()
@@ -265,10 +267,15 @@ fn open_ports(options: &ServerOptions) -> Result<Ports, ServeError> {
         .max_nodes(nodes)
         .open_or_create()
         .map_err(|err| service_error("telemetry", &err))?;
-    let telemetry =
-        telemetry_service.publisher_builder().create().map_err(|err| service_error("telemetry publisher", &err))?;
-    let remote =
-        if options.remote { Some(RemotePorts::open(&node, &options.service).map_err(ServeError)?) } else { None };
+    let telemetry = telemetry_service
+        .publisher_builder()
+        .create()
+        .map_err(|err| service_error("telemetry publisher", &err))?;
+    let remote = if options.remote {
+        Some(RemotePorts::open(&node, &options.service).map_err(ServeError)?)
+    } else {
+        None
+    };
     Ok(Ports {
         remote,
         prefix: session.prefix,
@@ -341,7 +348,10 @@ impl Running {
         let mut steps: Vec<StepActive> = Vec::with_capacity(sweep_capacity);
         let mut controls: Vec<ControlActive> = Vec::with_capacity(sweep_capacity);
         let mut last_request = Instant::now();
-        let mut clock = Clock { last_signal_check: last_request, last_cleanup: last_request };
+        let mut clock = Clock {
+            last_signal_check: last_request,
+            last_cleanup: last_request,
+        };
         let mut idle_polls: u32 = 0;
         let mut polls: u32 = 0;
         loop {
@@ -392,7 +402,11 @@ impl Running {
                     let until_cleanup = options.cleanup_interval.saturating_sub(now - clock.last_cleanup);
                     // Remote requests come without a doorbell: look at their topics every
                     // millisecond (a tunnel adds milliseconds anyway).
-                    let longest = if options.remote { REMOTE_POLL } else { SERVER_BLOCK_TIMEOUT };
+                    let longest = if options.remote {
+                        REMOTE_POLL
+                    } else {
+                        SERVER_BLOCK_TIMEOUT
+                    };
                     let timeout = longest.min(until_cleanup).max(Duration::from_micros(100));
                     // Events are only a doorbell: drain them all and look at the services.
                     let _ = self.ports.wake_listener.timed_wait(|_| {}, timeout);
@@ -423,7 +437,13 @@ impl Running {
     }
 
     /// Takes every waiting request of both services, up to `capacity` each.
-    fn sweep(&mut self, steps: &mut Vec<StepActive>, controls: &mut Vec<ControlActive>, capacity: usize, control: bool) {
+    fn sweep(
+        &mut self,
+        steps: &mut Vec<StepActive>,
+        controls: &mut Vec<ControlActive>,
+        capacity: usize,
+        control: bool,
+    ) {
         while steps.len() < capacity {
             match self.ports.step.receive() {
                 Ok(Some(a)) => steps.push(a),
@@ -519,7 +539,9 @@ impl Running {
             self.stats.send_failures += 1;
             return;
         };
-        let response = loan.payload_mut().write(Controls::answering(request, self.stats.requests));
+        let response = loan
+            .payload_mut()
+            .write(Controls::answering(request, self.stats.requests));
         handle_guarded::<Controls>(&mut self.table, owner, request, response);
         // SAFETY: the payload was fully written by `write` above.
         let loan = unsafe { loan.assume_init() };
@@ -607,15 +629,35 @@ impl Running {
     /// pair); returns whether one came.
     fn serve_remote_one<E: Exchange>(
         &mut self,
-        ports: impl FnOnce(&RemotePorts) -> (&Subscriber<ipc::Service, E::RemoteRequest, ()>, &Publisher<ipc::Service, E::RemoteResponse, ()>),
+        ports: impl FnOnce(
+            &RemotePorts,
+        ) -> (
+            &Subscriber<ipc::Service, E::RemoteRequest, ()>,
+            &Publisher<ipc::Service, E::RemoteResponse, ()>,
+        ),
     ) -> bool {
-        let Running { ports: own, remote_seen, wakers, table, stats, .. } = self;
-        let Some(remote) = own.remote.as_ref() else { return false };
+        let Running {
+            ports: own,
+            remote_seen,
+            wakers,
+            table,
+            stats,
+            ..
+        } = self;
+        let Some(remote) = own.remote.as_ref() else {
+            return false;
+        };
         let (requests, responses) = ports(remote);
-        let Ok(Some(sample)) = requests.receive() else { return false };
+        let Ok(Some(sample)) = requests.receive() else {
+            return false;
+        };
         let (client, request) = E::open(&sample);
-        let Ok(mut loan) = responses.loan_uninit() else { return true };
-        let envelope = loan.payload_mut().write(E::seal(client, E::answering(request, stats.requests)));
+        let Ok(mut loan) = responses.loan_uninit() else {
+            return true;
+        };
+        let envelope = loan
+            .payload_mut()
+            .write(E::seal(client, E::answering(request, stats.requests)));
         let response = E::reply_in(envelope);
         match remote_owner(remote_seen, wakers.capacity, client) {
             Ok(owner) => handle_guarded::<E>(table, owner, request, response),
@@ -634,7 +676,10 @@ impl Running {
             return *node;
         }
         let mut found = None;
-        for service in [self.ports.step_service.dynamic_config(), self.ports.control_service.dynamic_config()] {
+        for service in [
+            self.ports.step_service.dynamic_config(),
+            self.ports.control_service.dynamic_config(),
+        ] {
             service.list_clients(|c| {
                 if c.client_id.value() == client_id {
                     found = Some(c.node_id.value());

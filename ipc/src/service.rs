@@ -78,7 +78,10 @@ pub fn telemetry_service_name(service: &str) -> String {
 }
 /// The publish-subscribe pair of the lockstep protocol (for the zenoh tunnel).
 pub fn remote_service_names(service: &str) -> (String, String) {
-    (format!("{service}/remote/request"), format!("{service}/remote/response"))
+    (
+        format!("{service}/remote/request"),
+        format!("{service}/remote/response"),
+    )
 }
 
 /// The step service's server port.
@@ -111,9 +114,18 @@ pub fn create_node(session: &Session, name: &str) -> Result<Node<ipc::Service>, 
     let config = iceoryx2_config(session)?;
     let node = NodeBuilder::new()
         .config(&config)
-        .name(&name.try_into().map_err(|_| format!("{name} is not a valid node name"))?)
+        .name(
+            &name
+                .try_into()
+                .map_err(|_| format!("{name} is not a valid node name"))?,
+        )
         .create::<ipc::Service>()
-        .map_err(|e| format!("the iceoryx2 node could not be created ({e:?}) in {}", session.root.display()))?;
+        .map_err(|e| {
+            format!(
+                "the iceoryx2 node could not be created ({e:?}) in {}",
+                session.root.display()
+            )
+        })?;
     session::make_segments_private(&session.prefix);
     Ok(node)
 }

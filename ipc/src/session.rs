@@ -156,7 +156,10 @@ pub fn user_session() -> Result<Session, String> {
         token = replace_token(&root, &token)?;
     }
     check_socket_room(&root, &user_prefix(&token))?;
-    Ok(Session { prefix: user_prefix(&token), root: with_slash(root) })
+    Ok(Session {
+        prefix: user_prefix(&token),
+        root: with_slash(root),
+    })
 }
 
 fn user_prefix(token: &str) -> String {
@@ -169,7 +172,10 @@ pub fn session_with_prefix(prefix: &str) -> Result<Session, String> {
     let root = default_root();
     ensure_private_dir(&root)?;
     check_socket_room(&root, prefix)?;
-    Ok(Session { root: with_slash(root), prefix: prefix.to_string() })
+    Ok(Session {
+        root: with_slash(root),
+        prefix: prefix.to_string(),
+    })
 }
 
 fn with_slash(mut root: PathBuf) -> PathBuf {
@@ -210,7 +216,8 @@ fn replace_token(root: &Path, old: &str) -> Result<String, String> {
         .mode(0o600)
         .open(&lock_path)
         .map_err(|e| format!("the session lock {} cannot be opened ({e})", lock_path.display()))?;
-    lock.lock().map_err(|e| format!("the session lock {} cannot be taken ({e})", lock_path.display()))?;
+    lock.lock()
+        .map_err(|e| format!("the session lock {} cannot be taken ({e})", lock_path.display()))?;
     let current = read_token(&path)?;
     if current != old {
         return Ok(current);
@@ -254,14 +261,18 @@ fn read_token(path: &Path) -> Result<String, String> {
 /// error says what to do.
 pub fn check_segments(prefix: &str) -> Result<(), String> {
     let uid = euid();
-    let Ok(entries) = fs::read_dir("/dev/shm") else { return Ok(()) };
+    let Ok(entries) = fs::read_dir("/dev/shm") else {
+        return Ok(());
+    };
     for e in entries.flatten() {
         let name = e.file_name();
         let name = name.to_string_lossy();
         if !(name.starts_with(prefix) && name.ends_with(MANAGEMENT_SUFFIX)) {
             continue;
         }
-        let Ok(m) = fs::symlink_metadata(e.path()) else { continue };
+        let Ok(m) = fs::symlink_metadata(e.path()) else {
+            continue;
+        };
         if m.uid() != uid {
             return Err(format!(
                 "/dev/shm/{name} belongs to uid {} but the session of prefix {prefix} is uid {uid}'s, so another user could block it; choose another --iox2-prefix (the default session moves to a new prefix by itself)",

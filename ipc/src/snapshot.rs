@@ -91,7 +91,11 @@ pub fn encode(d: &ModelDescription, s: &PlantSnapshot, out: &mut [f64]) -> usize
 pub fn decode(d: &ModelDescription, words: &[f64]) -> Result<PlantSnapshot, String> {
     let want = snapshot_len(d);
     if words.len() != want {
-        return Err(format!("a snapshot of {} has {want} words but this one has {}", d.name, words.len()));
+        return Err(format!(
+            "a snapshot of {} has {want} words but this one has {}",
+            d.name,
+            words.len()
+        ));
     }
     if words[0] != MAGIC {
         return Err("the words are not a plant snapshot (wrong first word)".into());
@@ -103,7 +107,10 @@ pub fn decode(d: &ModelDescription, words: &[f64]) -> Result<PlantSnapshot, Stri
     }
     let [fp_hi, fp_lo] = split(d.fingerprint());
     if words[1] != fp_hi || words[2] != fp_lo {
-        return Err(format!("the snapshot is of another model or another version of {}", d.name));
+        return Err(format!(
+            "the snapshot is of another model or another version of {}",
+            d.name
+        ));
     }
     let counts = [d.states.len(), d.inputs.len(), d.parameters.len(), d.outputs.len()];
     if words[3..7].iter().zip(counts).any(|(w, n)| *w != n as f64) {
@@ -115,9 +122,15 @@ pub fn decode(d: &ModelDescription, words: &[f64]) -> Result<PlantSnapshot, Stri
     } else if kind == 2.0 {
         Method::Rk4 { max_step: setting }
     } else {
-        return Err(format!("the snapshot names integrator {} which does not exist", Short(kind)));
+        return Err(format!(
+            "the snapshot names integrator {} which does not exist",
+            Short(kind)
+        ));
     };
-    let dopri5 = Dopri5Memory { next_step: words[10], ln_previous_error: words[11] };
+    let dopri5 = Dopri5Memory {
+        next_step: words[10],
+        ln_previous_error: words[11],
+    };
     if !(dopri5.next_step.is_finite() && dopri5.next_step >= 0.0 && dopri5.ln_previous_error.is_finite()) {
         return Err("the snapshot's integrator memory is not finite".into());
     }
@@ -139,7 +152,10 @@ pub fn decode(d: &ModelDescription, words: &[f64]) -> Result<PlantSnapshot, Stri
     let parameters = take(counts[2]);
     let reference = take(counts[3]);
     if let Some(v) = body[HEADER..].iter().find(|v| !v.is_finite()) {
-        return Err(format!("the snapshot holds the value {} which is not finite", Short(*v)));
+        return Err(format!(
+            "the snapshot holds the value {} which is not finite",
+            Short(*v)
+        ));
     }
     Ok(PlantSnapshot {
         model: d.name.to_string(),
@@ -173,7 +189,11 @@ mod tests {
             for i in 0..words.len() {
                 let mut damaged = words.clone();
                 damaged[i] = f64::from_bits(damaged[i].to_bits() ^ 1);
-                assert!(decode(d, &damaged).is_err(), "{}: a flipped bit in word {i} was not caught", d.name);
+                assert!(
+                    decode(d, &damaged).is_err(),
+                    "{}: a flipped bit in word {i} was not caught",
+                    d.name
+                );
             }
             assert!(decode(d, &words[1..]).is_err());
         }

@@ -29,7 +29,11 @@ fn compile(compiler: &str, sources: &[&Path], name: &str, extra: &[&str]) -> Pat
     std::fs::create_dir_all(&out_dir).unwrap();
     let out = out_dir.join(name);
     let lib_dir = target_dir();
-    assert!(lib_dir.join("libattitude_ipc.so").exists(), "libattitude_ipc.so is not in {}", lib_dir.display());
+    assert!(
+        lib_dir.join("libattitude_ipc.so").exists(),
+        "libattitude_ipc.so is not in {}",
+        lib_dir.display()
+    );
     let status = Command::new(compiler)
         .args(["-O2", "-Wall", "-Wextra", "-Werror"])
         .arg("-I")
@@ -63,8 +67,10 @@ fn the_header_matches_payload_rs_field_by_field() {
     let out = Command::new(&exe).output().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    let c: std::collections::HashMap<&str, usize> =
-        text.lines().map(|l| l.split_once(' ').map(|(k, v)| (k, v.parse().unwrap())).unwrap()).collect();
+    let c: std::collections::HashMap<&str, usize> = text
+        .lines()
+        .map(|l| l.split_once(' ').map(|(k, v)| (k, v.parse().unwrap())).unwrap())
+        .collect();
     let rust = rust_layout! {
         "attitude_wake" => Wake { wake, reserved, client_tag },
         "attitude_wire_named_value" => NamedValue { name, value },
@@ -118,23 +124,51 @@ fn the_header_matches_payload_rs_field_by_field() {
                 sep.into_iter().chain(ch.to_uppercase())
             })
             .collect();
-        assert!(header.contains(&format!("#define ATTITUDE_STATUS_{snake} {code}\n")), "{snake} = {code}");
+        assert!(
+            header.contains(&format!("#define ATTITUDE_STATUS_{snake} {code}\n")),
+            "{snake} = {code}"
+        );
     }
 }
 
 #[test]
 fn the_library_refuses_null_pointers_with_a_sentence() {
-    let mut err = attitude_error { status: 0, message: [0; MESSAGE_LEN] };
-    let message =
-        |e: &attitude_error| unsafe { std::ffi::CStr::from_ptr(e.message.as_ptr()) }.to_string_lossy().to_string();
+    let mut err = attitude_error {
+        status: 0,
+        message: [0; MESSAGE_LEN],
+    };
+    let message = |e: &attitude_error| {
+        unsafe { std::ffi::CStr::from_ptr(e.message.as_ptr()) }
+            .to_string_lossy()
+            .to_string()
+    };
     let s = unsafe { attitude_client_connect(std::ptr::null(), std::ptr::null_mut(), &mut err) };
     assert_eq!((s, err.status), (ATTITUDE_ERROR_ARGUMENT, ATTITUDE_ERROR_ARGUMENT));
-    assert!(message(&err).ends_with('.') && message(&err).starts_with("The"), "{}", message(&err));
-    let s =
-        unsafe { attitude_plant_step(std::ptr::null_mut(), std::ptr::null_mut(), std::ptr::null(), 0, 0.01, &mut err) };
+    assert!(
+        message(&err).ends_with('.') && message(&err).starts_with("The"),
+        "{}",
+        message(&err)
+    );
+    let s = unsafe {
+        attitude_plant_step(
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+            std::ptr::null(),
+            0,
+            0.01,
+            &mut err,
+        )
+    };
     assert_eq!(s, ATTITUDE_ERROR_ARGUMENT);
     let s = unsafe {
-        attitude_plant_step(std::ptr::null_mut(), std::ptr::null_mut(), std::ptr::null(), 3, 0.01, std::ptr::null_mut())
+        attitude_plant_step(
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+            std::ptr::null(),
+            3,
+            0.01,
+            std::ptr::null_mut(),
+        )
     };
     assert_eq!(s, ATTITUDE_ERROR_ARGUMENT);
     assert_eq!(attitude_plant_count(std::ptr::null(), 1), 0);
@@ -157,13 +191,21 @@ fn the_c_attitude_controller_closes_its_loop() {
     let service = unique_service("c-loop");
     let _server = ProcessGuard::server(&service);
     for wait in ["busy", "hybrid"] {
-        let out =
-            Command::new(&exe).args(["--service", &service, "--duration", "20", "--wait", wait]).output().unwrap();
+        let out = Command::new(&exe)
+            .args(["--service", &service, "--duration", "20", "--wait", wait])
+            .output()
+            .unwrap();
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
         let last = stdout.lines().last().unwrap();
-        let error: f64 =
-            last.strip_prefix("final attitude error: ").unwrap().split(' ').next().unwrap().parse().unwrap();
+        let error: f64 = last
+            .strip_prefix("final attitude error: ")
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
         assert!(error < 1e-3, "{last}");
         assert!(last.contains("steps: 2000"), "{last}");
     }
@@ -172,7 +214,13 @@ fn the_c_attitude_controller_closes_its_loop() {
 /// The last line's first number after `prefix`.
 fn final_number(stdout: &str, prefix: &str) -> f64 {
     let last = stdout.lines().last().unwrap();
-    last.strip_prefix(prefix).unwrap_or_else(|| panic!("{last}")).split(' ').next().unwrap().parse().unwrap()
+    last.strip_prefix(prefix)
+        .unwrap_or_else(|| panic!("{last}"))
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap()
 }
 
 #[test]
@@ -235,8 +283,26 @@ fn the_cpp_pitch_damper_damps_the_aircraft_pitch_rate() {
     // examples give none): Cm_de = -1 /rad. delta_e = +K Q then opposes the rate.
     let run = |gain: &str| {
         let out = Command::new(&exe)
-            .args(["--service", &service, "--model", "AircraftLongitudinal", "--rate", "Q", "--control", "delta_e"])
-            .args(["--gain", gain, "--set", "Cm_de=-1.0", "--initial-rate", "0.05", "--duration", "3"])
+            .args([
+                "--service",
+                &service,
+                "--model",
+                "AircraftLongitudinal",
+                "--rate",
+                "Q",
+                "--control",
+                "delta_e",
+            ])
+            .args([
+                "--gain",
+                gain,
+                "--set",
+                "Cm_de=-1.0",
+                "--initial-rate",
+                "0.05",
+                "--duration",
+                "3",
+            ])
             .output()
             .unwrap();
         let stdout = String::from_utf8_lossy(&out.stdout).to_string();
@@ -258,13 +324,29 @@ fn the_cpp_pitch_damper_closes_its_loop() {
     let service = unique_service("cpp-loop");
     let _server = ProcessGuard::server(&service);
     let out = Command::new(&exe)
-        .args(["--service", &service, "--duration", "5", "--set", "omega_x=0", "--set", "omega_z=0"])
+        .args([
+            "--service",
+            &service,
+            "--duration",
+            "5",
+            "--set",
+            "omega_x=0",
+            "--set",
+            "omega_z=0",
+        ])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
     let last = stdout.lines().last().unwrap();
-    let rate: f64 = last.strip_prefix("final pitch rate: ").unwrap().split(' ').next().unwrap().parse().unwrap();
+    let rate: f64 = last
+        .strip_prefix("final pitch rate: ")
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
     // Five time constants (J_yy / K = 1 s) take the rate to e^-5 of its start.
     assert!(rate.abs() < 0.01 * 0.2 && rate.abs() > 1e-4 * 0.2, "{last}");
     // A wrong name is an error in one sentence, not a crash.
@@ -273,5 +355,8 @@ fn the_cpp_pitch_damper_closes_its_loop() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && stderr.contains("no input named no_such_input."), "{stderr}");
+    assert!(
+        !out.status.success() && stderr.contains("no input named no_such_input."),
+        "{stderr}"
+    );
 }

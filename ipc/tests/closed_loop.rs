@@ -24,11 +24,17 @@ fn pd_slew_over_ipc_converges_and_matches_in_process_bit_for_bit() {
         .output()
         .expect("the controller runs");
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "controller failed: {}\n{stdout}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "controller failed: {}\n{stdout}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 
     // The summary line, exactly in the documented form.
     let last = stdout.lines().last().expect("a summary line");
-    let rest = last.strip_prefix("final attitude error: ").unwrap_or_else(|| panic!("unexpected summary {last:?}"));
+    let rest = last
+        .strip_prefix("final attitude error: ")
+        .unwrap_or_else(|| panic!("unexpected summary {last:?}"));
     let (error, rest) = rest.split_once(" rad, steps: ").unwrap();
     let (steps, rest) = rest.split_once(", rtt p50: ").unwrap();
     let (p50, p99) = rest.split_once(" us, p99: ").unwrap();
@@ -41,7 +47,9 @@ fn pd_slew_over_ipc_converges_and_matches_in_process_bit_for_bit() {
     assert!(final_error < 1e-3, "final error {final_error} rad");
 
     // The server ends on SIGTERM through its signal check, not by being killed.
-    let (status, stderr) = server.terminate(Duration::from_secs(5)).expect("the server stops on SIGTERM");
+    let (status, stderr) = server
+        .terminate(Duration::from_secs(5))
+        .expect("the server stops on SIGTERM");
     assert!(status.success(), "server exit {status:?}: {stderr}");
     assert!(stderr.contains("stopped on a signal"), "{stderr}");
 
@@ -65,7 +73,10 @@ fn pd_slew_over_ipc_converges_and_matches_in_process_bit_for_bit() {
         .chain(record.rows.last())
         .map(|row| attitude_error_rad(&[0.0, 0.0, 0.0, 1.0], &q_cols.map(|c| row[c])))
         .collect();
-    assert!(errors.windows(2).all(|w| w[1] < w[0]), "error not decreasing: {errors:?}");
+    assert!(
+        errors.windows(2).all(|w| w[1] < w[0]),
+        "error not decreasing: {errors:?}"
+    );
     assert!((errors.last().unwrap() - final_error).abs() <= 1e-3 * final_error.max(1e-12) + 1e-12);
 
     // Replay: same overrides, same inputs, same steps, in this process.

@@ -18,8 +18,14 @@ use common::{ProcessGuard, assert_bits_equal, reference_plant, unique_service};
 fn check(r: Rejection, status: Status, what: &str) {
     assert_eq!(r.status(), Some(status), "{what}: {r}");
     let m = r.message();
-    assert!(m.len() > 10 && m.ends_with('.') && !m.ends_with(".."), "{what}: message {m:?} is not a sentence");
-    assert!(m.chars().next().unwrap().is_uppercase(), "{what}: message {m:?} does not start a sentence");
+    assert!(
+        m.len() > 10 && m.ends_with('.') && !m.ends_with(".."),
+        "{what}: message {m:?} is not a sentence"
+    );
+    assert!(
+        m.chars().next().unwrap().is_uppercase(),
+        "{what}: message {m:?} does not start a sentence"
+    );
     assert!(!m.contains(". "), "{what}: message {m:?} is more than one sentence");
 }
 
@@ -43,9 +49,17 @@ fn hostile_requests_get_error_replies_and_leave_plant_and_server_alive() {
     let mut client = PlantClient::connect(&service).expect("connects");
     let mut other = PlantClient::connect(&service).expect("connects");
 
-    check(refused(client.create_plant(&PlantSpec::model("NoSuchModel"))), Status::UnknownModel, "unknown model");
+    check(
+        refused(client.create_plant(&PlantSpec::model("NoSuchModel"))),
+        Status::UnknownModel,
+        "unknown model",
+    );
     let r = client.raw_control(&raw_create(b"\xffRigid")).unwrap();
-    check(Rejection::new(r.status, &r.message), Status::InvalidArgument, "model name not UTF-8");
+    check(
+        Rejection::new(r.status, &r.message),
+        Status::InvalidArgument,
+        "model name not UTF-8",
+    );
     for entry in CATALOG {
         let d = entry.description;
         let n_in = d.inputs.len();
@@ -69,39 +83,65 @@ fn hostile_requests_get_error_replies_and_leave_plant_and_server_alive() {
         );
         let short = vec![0.0; d.states.len() - 1];
         check(
-            refused(client.create_plant(&PlantSpec { initial_state: Some(&short), ..PlantSpec::model(d.name) })),
+            refused(client.create_plant(&PlantSpec {
+                initial_state: Some(&short),
+                ..PlantSpec::model(d.name)
+            })),
             Status::InvalidArgument,
             "short initial state",
         );
         for rtol in [-1.0, f64::INFINITY] {
             check(
-                refused(client.create_plant(&PlantSpec { rtol: Some(rtol), ..PlantSpec::model(d.name) })),
+                refused(client.create_plant(&PlantSpec {
+                    rtol: Some(rtol),
+                    ..PlantSpec::model(d.name)
+                })),
                 Status::InvalidArgument,
                 "bad tolerance",
             );
         }
         check(
-            refused(client.create_plant(&PlantSpec { rtol: Some(1e-300), ..PlantSpec::model(d.name) })),
+            refused(client.create_plant(&PlantSpec {
+                rtol: Some(1e-300),
+                ..PlantSpec::model(d.name)
+            })),
             Status::TooMuchWork,
             "absurd tolerance",
         );
         let mut bad_name = raw_create(d.name.as_bytes());
-        bad_name.overrides[0] = NamedValue { name: encode_name(p).unwrap(), value: 1.0 };
+        bad_name.overrides[0] = NamedValue {
+            name: encode_name(p).unwrap(),
+            value: 1.0,
+        };
         bad_name.overrides[0].name[p.len()] = 0xc3;
         bad_name.n_overrides = 1;
         let r = client.raw_control(&bad_name).unwrap();
-        check(Rejection::new(r.status, &r.message), Status::InvalidArgument, "variable name not UTF-8");
+        check(
+            Rejection::new(r.status, &r.message),
+            Status::InvalidArgument,
+            "variable name not UTF-8",
+        );
         let mut past = raw_create(d.name.as_bytes());
         past.n_overrides = MAX_OVERRIDES as u32 + 1;
         let r = client.raw_control(&past).unwrap();
-        check(Rejection::new(r.status, &r.message), Status::InvalidArgument, "override count past the array");
+        check(
+            Rejection::new(r.status, &r.message),
+            Status::InvalidArgument,
+            "override count past the array",
+        );
         past.n_overrides = 0;
         past.n_values = MAX_BULK_VALUES as u32 * 2;
         let r = client.raw_control(&past).unwrap();
-        check(Rejection::new(r.status, &r.message), Status::InvalidArgument, "value count past the array");
+        check(
+            Rejection::new(r.status, &r.message),
+            Status::InvalidArgument,
+            "value count past the array",
+        );
 
         // A good plant, and its in-process twin that never sees a bad request.
-        let mut plant = client.create_plant(&PlantSpec::model(d.name)).expect("a good create works");
+        let mut plant = client
+            .create_plant(&PlantSpec::model(d.name))
+            .expect("a good create works");
         let (mut twin, y0) = reference_plant(d.name, &[]);
         assert_bits_equal("initial outputs", plant.outputs(), &y0);
         let mut y = y0.clone();
@@ -121,9 +161,17 @@ fn hostile_requests_get_error_replies_and_leave_plant_and_server_alive() {
                 );
             }
             for h in [0.0, -0.01, f64::NAN, f64::INFINITY] {
-                check(refused(client.step(&mut plant, &good(k), h)), Status::InvalidArgument, "bad h");
+                check(
+                    refused(client.step(&mut plant, &good(k), h)),
+                    Status::InvalidArgument,
+                    "bad h",
+                );
             }
-            check(refused(client.step(&mut plant, &good(k), 1e9)), Status::TooMuchWork, "absurd h");
+            check(
+                refused(client.step(&mut plant, &good(k), 1e9)),
+                Status::TooMuchWork,
+                "absurd h",
+            );
             check(
                 refused(client.step(&mut plant, &vec![0.0; n_in + 1], 0.01)),
                 Status::InvalidArgument,
@@ -131,7 +179,11 @@ fn hostile_requests_get_error_replies_and_leave_plant_and_server_alive() {
             );
             // A foreign client cannot step, save, reset or destroy it, nor tell it exists.
             let mut stolen = plant.clone();
-            check(refused(other.step(&mut stolen, &good(k), 0.01)), Status::UnknownPlant, "foreign step");
+            check(
+                refused(other.step(&mut stolen, &good(k), 0.01)),
+                Status::UnknownPlant,
+                "foreign step",
+            );
             check(refused(other.save(&stolen)), Status::UnknownPlant, "foreign save");
             check(refused(other.reset(&mut stolen)), Status::UnknownPlant, "foreign reset");
             check(refused(other.destroy(stolen)), Status::UnknownPlant, "foreign destroy");
@@ -148,22 +200,42 @@ fn hostile_requests_get_error_replies_and_leave_plant_and_server_alive() {
         raw.handle = 987_654;
         raw.h_s = 0.01;
         let r = client.raw_step(&raw).unwrap();
-        check(Rejection::new(r.status, &r.message), Status::UnknownPlant, "unknown handle");
+        check(
+            Rejection::new(r.status, &r.message),
+            Status::UnknownPlant,
+            "unknown handle",
+        );
         raw.handle = plant.handle();
         raw.version = PROTOCOL_VERSION + 1;
         let r = client.raw_step(&raw).unwrap();
-        check(Rejection::new(r.status, &r.message), Status::WrongVersion, "wrong version");
+        check(
+            Rejection::new(r.status, &r.message),
+            Status::WrongVersion,
+            "wrong version",
+        );
         raw.version = PROTOCOL_VERSION;
         raw.kind = 77;
         let r = client.raw_step(&raw).unwrap();
-        check(Rejection::new(r.status, &r.message), Status::UnknownKind, "unknown kind");
+        check(
+            Rejection::new(r.status, &r.message),
+            Status::UnknownKind,
+            "unknown kind",
+        );
         raw.kind = StepKind::Step as u32;
         raw.n_inputs = 1000;
         let r = client.raw_step(&raw).unwrap();
-        check(Rejection::new(r.status, &r.message), Status::InvalidArgument, "input count past the array");
+        check(
+            Rejection::new(r.status, &r.message),
+            Status::InvalidArgument,
+            "input count past the array",
+        );
         let mut bad_snapshot = client.save(&plant).unwrap();
         bad_snapshot.words[7] = f64::from_bits(bad_snapshot.words[7].to_bits() ^ 0x10);
-        check(refused(client.restore(&mut plant, &bad_snapshot)), Status::InvalidSnapshot, "damaged snapshot");
+        check(
+            refused(client.restore(&mut plant, &bad_snapshot)),
+            Status::InvalidSnapshot,
+            "damaged snapshot",
+        );
 
         let got = client.step(&mut plant, &good(9), 0.01).expect("still works").to_vec();
         twin.set_inputs(&good(9)).unwrap();
@@ -205,7 +277,11 @@ fn several_clients_with_several_plants_interleaved_match_in_process() {
                     .iter()
                     .map(|(m, o)| {
                         client
-                            .create_plant(&PlantSpec { model: m, overrides: o.clone(), ..PlantSpec::default() })
+                            .create_plant(&PlantSpec {
+                                model: m,
+                                overrides: o.clone(),
+                                ..PlantSpec::default()
+                            })
                             .expect("creates")
                     })
                     .collect();
@@ -231,7 +307,10 @@ fn several_clients_with_several_plants_interleaved_match_in_process() {
             })
         })
         .collect();
-    let mut handles: Vec<u64> = workers.into_iter().flat_map(|w| w.join().expect("a client thread passed")).collect();
+    let mut handles: Vec<u64> = workers
+        .into_iter()
+        .flat_map(|w| w.join().expect("a client thread passed"))
+        .collect();
     let n = handles.len();
     handles.sort_unstable();
     handles.dedup();

@@ -9,10 +9,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use attitude_ipc::payload::{
-    ControlKind, ControlRequest, Status, StepKind, StepRequest, StepResponse, Wake,
+use attitude_ipc::payload::{ControlKind, ControlRequest, Status, StepKind, StepRequest, StepResponse, Wake};
+use attitude_ipc::remote::{
+    RemoteControlRequest, RemoteControlResponse, deliver_to_late_subscribers, topic, topic_names,
 };
-use attitude_ipc::remote::{RemoteControlRequest, RemoteControlResponse, deliver_to_late_subscribers, topic, topic_names};
 use attitude_ipc::service::{create_node, resolve_session, step_service_name, wake_service_name};
 use attitude_ipc::{ClientOptions, PlantClient, PlantSpec, RequestError, WaitMode};
 use common::{ProcessGuard, SERVER, remove_prefix_leftovers, unique_prefix, unique_service};
@@ -27,7 +27,10 @@ fn server(tag: &str, extra: &[&str]) -> (ProcessGuard, String, ClientOptions) {
     let mut args = vec!["--iox2-prefix", prefix.as_str()];
     args.extend_from_slice(extra);
     let server = ProcessGuard::server_with(&service, &args);
-    let options = ClientOptions { iox2_prefix: Some(prefix), ..ClientOptions::default() };
+    let options = ClientOptions {
+        iox2_prefix: Some(prefix),
+        ..ClientOptions::default()
+    };
     (server, service, options)
 }
 
@@ -52,16 +55,28 @@ fn a_batch_of_plants_is_bounded_in_work_not_only_in_plants() {
         *slot = p.handle();
     }
     let r = client.raw_control(&batch).unwrap();
-    let statuses: Vec<Option<Status>> = r.statuses[..plants.len()].iter().map(|s| Status::from_code(*s)).collect();
+    let statuses: Vec<Option<Status>> = r.statuses[..plants.len()]
+        .iter()
+        .map(|s| Status::from_code(*s))
+        .collect();
     let stepped = statuses.iter().take_while(|s| **s == Some(Status::Ok)).count();
     assert!(
         (1..plants.len()).contains(&stepped),
         "the batch's 8 plants (about 2e5 internal steps each) were all stepped: {statuses:?}"
     );
-    assert!(statuses[stepped..].iter().all(|s| *s == Some(Status::TooMuchWork)), "{statuses:?}");
-    assert!(r.times_s[stepped..plants.len()].iter().all(|t| *t == 0.0), "a refused plant moved");
+    assert!(
+        statuses[stepped..].iter().all(|s| *s == Some(Status::TooMuchWork)),
+        "{statuses:?}"
+    );
+    assert!(
+        r.times_s[stepped..plants.len()].iter().all(|t| *t == 0.0),
+        "a refused plant moved"
+    );
     let m = r.message();
-    assert!(m.contains("limit of 1000000 per batch") && m.ends_with('.') && !m.contains(": It"), "{m}");
+    assert!(
+        m.contains("limit of 1000000 per batch") && m.ends_with('.') && !m.contains(": It"),
+        "{m}"
+    );
     // A refused plant is whole and steps alone.
     let mut last = plants.into_iter().next_back().unwrap();
     client.step(&mut last, &[], 0.01).expect("a refused plant steps alone");
@@ -73,7 +88,11 @@ fn a_batch_of_plants_is_bounded_in_work_not_only_in_plants() {
 #[test]
 fn sigterm_stops_a_server_within_one_request_of_a_turn_of_heavy_requests() {
     let (mut server, service, options) = server("heavy-turn", &[]);
-    let options = ClientOptions { wait: WaitMode::Blocking, deadline: Duration::from_secs(120), ..options };
+    let options = ClientOptions {
+        wait: WaitMode::Blocking,
+        deadline: Duration::from_secs(120),
+        ..options
+    };
     let clients = 24;
     let answered = Arc::new(AtomicUsize::new(0));
     let first_round = Arc::new(AtomicUsize::new(0));
@@ -103,7 +122,10 @@ fn sigterm_stops_a_server_within_one_request_of_a_turn_of_heavy_requests() {
     // Once every client was answered once, each turn holds all of them; SIGTERM right
     // after an answer then lands early in a turn.
     while first_round.load(Ordering::Relaxed) < clients {
-        assert!(start.elapsed() < Duration::from_secs(120), "the clients were not all answered");
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the clients were not all answered"
+        );
         std::thread::sleep(Duration::from_millis(2));
     }
     let seen = answered.load(Ordering::Relaxed);
@@ -116,7 +138,10 @@ fn sigterm_stops_a_server_within_one_request_of_a_turn_of_heavy_requests() {
     threads.into_iter().for_each(|t| t.join().unwrap());
     assert!(status.success(), "{stderr}");
     // One heavy request is about 0.25 s here; the turn it interrupted held 23 more.
-    assert!(took < Duration::from_secs(2), "SIGTERM took {took:?} amid {clients} clients' heavy requests");
+    assert!(
+        took < Duration::from_secs(2),
+        "SIGTERM took {took:?} amid {clients} clients' heavy requests"
+    );
     remove_prefix_leftovers(options.iox2_prefix.as_deref().unwrap());
 }
 
@@ -130,12 +155,20 @@ fn a_client_making_up_wake_tags_cannot_keep_the_others_from_being_woken() {
     let session = resolve_session(options.iox2_prefix.as_deref()).unwrap();
     let step_port = |node: &Node<ipc::Service>| {
         let name = ServiceName::new(&step_service_name(&service)).unwrap();
-        let svc = node.service_builder(&name).request_response::<StepRequest, StepResponse>().open().unwrap();
+        let svc = node
+            .service_builder(&name)
+            .request_response::<StepRequest, StepResponse>()
+            .open()
+            .unwrap();
         svc.client_builder().create().unwrap()
     };
     let ask = |port: &attitude_ipc::service::StepClientPort, tag: u64| {
         let mut r = StepRequest::new(StepKind::GetOutputs);
-        r.wake = Wake { wake: 1, reserved: 0, client_tag: tag };
+        r.wake = Wake {
+            wake: 1,
+            reserved: 0,
+            client_tag: tag,
+        };
         let pending = port.send_copy(r).unwrap();
         let start = Instant::now();
         while pending.receive().unwrap().is_none() {
@@ -152,13 +185,22 @@ fn a_client_making_up_wake_tags_cannot_keep_the_others_from_being_woken() {
     let honest = create_node(&session, "honest-client").unwrap();
     let tag = 0x5eed_0000_0000_0001;
     let name = ServiceName::new(&wake_service_name(&service, tag)).unwrap();
-    let event = honest.service_builder(&name).event().max_notifiers(2).max_listeners(1).create().unwrap();
+    let event = honest
+        .service_builder(&name)
+        .event()
+        .max_notifiers(2)
+        .max_listeners(1)
+        .create()
+        .unwrap();
     let listener = event.listener_builder().create().unwrap();
     let honest_port = step_port(&honest);
     ask(&honest_port, tag);
     let mut woken = false;
     let _ = listener.timed_wait(|_| woken = true, Duration::from_secs(5));
-    assert!(woken, "the honest client was never woken after another filled the wake table");
+    assert!(
+        woken,
+        "the honest client was never woken after another filled the wake table"
+    );
     drop((flooder_port, honest_port, listener, event));
     drop((flooder, honest));
 }
@@ -173,13 +215,27 @@ fn remote_requests_the_server_will_not_serve_get_a_reply_saying_why() {
     let session = resolve_session(options.iox2_prefix.as_deref()).unwrap();
     let node = create_node(&session, "remote-prober").unwrap();
     let [_, _, cq, cr] = topic_names(&service);
-    let requests = topic::<RemoteControlRequest>(&node, &cq).unwrap().publisher_builder().create().unwrap();
-    let responses = topic::<RemoteControlResponse>(&node, &cr).unwrap().subscriber_builder().create().unwrap();
+    let requests = topic::<RemoteControlRequest>(&node, &cq)
+        .unwrap()
+        .publisher_builder()
+        .create()
+        .unwrap();
+    let responses = topic::<RemoteControlResponse>(&node, &cr)
+        .unwrap()
+        .subscriber_builder()
+        .create()
+        .unwrap();
     let ask = |client: u64, seq: u64| -> Option<(Status, String)> {
         let mut request = ControlRequest::new(ControlKind::Describe);
         request.model = attitude_ipc::payload::encode_name(MODEL).unwrap();
         request.seq = seq;
-        requests.send_copy(RemoteControlRequest { client, reserved: 0, request }).unwrap();
+        requests
+            .send_copy(RemoteControlRequest {
+                client,
+                reserved: 0,
+                request,
+            })
+            .unwrap();
         let start = Instant::now();
         while start.elapsed() < Duration::from_secs(3) {
             while let Some(s) = responses.receive().unwrap() {
@@ -198,7 +254,11 @@ fn remote_requests_the_server_will_not_serve_get_a_reply_saying_why() {
     assert_eq!(status, Status::InvalidArgument, "{m}");
     assert!(m.contains("client id 0") && m.ends_with('.'), "{m}");
     for client in 1..=4 {
-        assert_eq!(ask(client, 10 + client).map(|r| r.0), Some(Status::Ok), "remote client {client}");
+        assert_eq!(
+            ask(client, 10 + client).map(|r| r.0),
+            Some(Status::Ok),
+            "remote client {client}"
+        );
     }
     let (status, m) = ask(5, 20).expect("no reply to a fifth remote client");
     assert_eq!(status, Status::TooManyPlants, "{m}");
@@ -212,14 +272,29 @@ fn an_absurd_max_clients_is_refused_with_a_sentence() {
     let prefix = unique_prefix("max-clients");
     let service = unique_service("max-clients");
     let out = Command::new(SERVER)
-        .args(["--service", &service, "--iox2-prefix", &prefix, "--exit-after-idle", "0.1", "--max-clients", "5000"])
+        .args([
+            "--service",
+            &service,
+            "--iox2-prefix",
+            &prefix,
+            "--exit-after-idle",
+            "0.1",
+            "--max-clients",
+            "5000",
+        ])
         .output()
         .unwrap();
     remove_prefix_leftovers(&prefix);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "--max-clients 5000 was accepted: {err}");
     assert!(err.contains("--max-clients") && err.contains("1..=1024"), "{err}");
-    let refused = attitude_ipc::serve(&attitude_ipc::ServerOptions { max_clients: 5000, ..attitude_ipc::ServerOptions::new(&service) }, |_| {});
+    let refused = attitude_ipc::serve(
+        &attitude_ipc::ServerOptions {
+            max_clients: 5000,
+            ..attitude_ipc::ServerOptions::new(&service)
+        },
+        |_| {},
+    );
     let e = refused.expect_err("the library refuses it too").to_string();
     assert!(e.contains("1 to 1024 clients"), "{e}");
 }
@@ -229,13 +304,23 @@ fn an_absurd_max_clients_is_refused_with_a_sentence() {
 /// in the session directory had paths longer than a Unix socket takes.
 #[test]
 fn a_long_runtime_directory_is_not_used_for_the_session() {
-    let runtime = std::path::PathBuf::from(format!("/tmp/attitude-a-rather-long-runtime-directory-{:06}", std::process::id()));
+    let runtime = std::path::PathBuf::from(format!(
+        "/tmp/attitude-a-rather-long-runtime-directory-{:06}",
+        std::process::id()
+    ));
     std::fs::create_dir_all(&runtime).unwrap();
     std::fs::set_permissions(&runtime, std::os::unix::fs::PermissionsExt::from_mode(0o700)).unwrap();
     let prefix = unique_prefix("long-runtime");
     let out = Command::new(SERVER)
         .env("XDG_RUNTIME_DIR", &runtime)
-        .args(["--service", &unique_service("long-runtime"), "--iox2-prefix", &prefix, "--exit-after-idle", "0.2"])
+        .args([
+            "--service",
+            &unique_service("long-runtime"),
+            "--iox2-prefix",
+            &prefix,
+            "--exit-after-idle",
+            "0.2",
+        ])
         .output()
         .unwrap();
     let used = runtime.join("attitude-iox2").exists();

@@ -19,7 +19,10 @@ fn a_second_server_on_the_same_service_refuses_to_start() {
     let _first = ProcessGuard::server(&service);
     // Wait until the first server serves, so the second one meets it.
     let client = PlantClient::connect(&service).expect("the first server is up");
-    let out = Command::new(SERVER).args(["--service", &service, "--exit-after-idle", "5"]).output().unwrap();
+    let out = Command::new(SERVER)
+        .args(["--service", &service, "--exit-after-idle", "5"])
+        .output()
+        .unwrap();
     assert!(!out.status.success(), "a second server started");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("another server"), "{stderr}");
@@ -38,15 +41,25 @@ fn wait_for_a_step(service: &str, prefix: &str) {
     let name = ServiceName::new(&telemetry_service_name(service)).unwrap();
     let start = Instant::now();
     let topic = loop {
-        if let Ok(t) = node.service_builder(&name).publish_subscribe::<TelemetrySample>().open() {
+        if let Ok(t) = node
+            .service_builder(&name)
+            .publish_subscribe::<TelemetrySample>()
+            .open()
+        {
             break t;
         }
-        assert!(start.elapsed() < Duration::from_secs(20), "the server never offered telemetry");
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "the server never offered telemetry"
+        );
         std::thread::sleep(Duration::from_millis(10));
     };
     let subscriber = topic.subscriber_builder().create().unwrap();
     while subscriber.receive().unwrap().is_none() {
-        assert!(start.elapsed() < Duration::from_secs(20), "the controller never stepped its plant");
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "the controller never stepped its plant"
+        );
         std::thread::sleep(Duration::from_millis(5));
     }
 }
@@ -64,7 +77,10 @@ fn plants_of_a_killed_controller_are_reclaimed() {
         .spawn()
         .unwrap();
     let mut controller = ProcessGuard::of(controller);
-    let options = ClientOptions { iox2_prefix: Some(prefix.clone()), ..ClientOptions::default() };
+    let options = ClientOptions {
+        iox2_prefix: Some(prefix.clone()),
+        ..ClientOptions::default()
+    };
     let mut client = PlantClient::connect_with(&service, options).expect("connects");
     wait_for_a_step(&service, &prefix);
 
@@ -78,7 +94,10 @@ fn plants_of_a_killed_controller_are_reclaimed() {
         if let Ok(p) = client.create_plant(&PlantSpec::model(MODEL)) {
             break p;
         }
-        assert!(killed.elapsed() < Duration::from_secs(30), "the dead controller's plant was not reclaimed within 30 s");
+        assert!(
+            killed.elapsed() < Duration::from_secs(30),
+            "the dead controller's plant was not reclaimed within 30 s"
+        );
         std::thread::sleep(Duration::from_millis(20));
     };
     client.destroy(plant).unwrap();
@@ -91,7 +110,10 @@ fn plants_of_a_killed_controller_are_reclaimed() {
 fn shm_files(prefix: &str) -> Vec<String> {
     std::fs::read_dir("/dev/shm")
         .map(|d| {
-            d.flatten().map(|e| e.file_name().to_string_lossy().to_string()).filter(|n| n.starts_with(prefix)).collect()
+            d.flatten()
+                .map(|e| e.file_name().to_string_lossy().to_string())
+                .filter(|n| n.starts_with(prefix))
+                .collect()
         })
         .unwrap_or_default()
 }
@@ -122,35 +144,58 @@ fn sigterm_and_sigint_stop_a_busy_server_cleanly_and_leave_nothing_behind() {
         let prefix = unique_prefix("signal");
         let mut server = ProcessGuard::server_with(&service, &["--iox2-prefix", &prefix]);
         let controller = Command::new(CONTROLLER)
-            .args(["--service", &service, "--iox2-prefix", &prefix, "--duration", "100000", "--deadline-ms", "500"])
+            .args([
+                "--service",
+                &service,
+                "--iox2-prefix",
+                &prefix,
+                "--duration",
+                "100000",
+                "--deadline-ms",
+                "500",
+            ])
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
         let mut controller = ProcessGuard::of(controller);
-        let options = ClientOptions { iox2_prefix: Some(prefix.clone()), ..ClientOptions::default() };
+        let options = ClientOptions {
+            iox2_prefix: Some(prefix.clone()),
+            ..ClientOptions::default()
+        };
         let mut probe = PlantClient::connect_with(&service, options).expect("connects");
         // Wait until the controller steps: the server then sends telemetry-free steps.
         std::thread::sleep(Duration::from_millis(300));
         let _ = probe.create_plant(&PlantSpec::model(MODEL)).unwrap();
         drop(probe);
         let stopping = Instant::now();
-        let (status, stderr) =
-            server.signal(signal, Duration::from_secs(5)).expect("the busy server stops on the signal");
+        let (status, stderr) = server
+            .signal(signal, Duration::from_secs(5))
+            .expect("the busy server stops on the signal");
         assert!(status.success(), "server exit {status:?}: {stderr}");
         assert!(stderr.contains("stopped on a signal"), "{stderr}");
-        assert!(stopping.elapsed() < Duration::from_secs(1), "stopping took {:?}", stopping.elapsed());
+        assert!(
+            stopping.elapsed() < Duration::from_secs(1),
+            "stopping took {:?}",
+            stopping.elapsed()
+        );
 
         // The controller's next step fails with a sentence instead of hanging.
         let out = controller.child.take().unwrap().wait_with_output().unwrap();
         assert!(!out.status.success());
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains("attitude-pd-controller: the step failed") && err.trim_end().ends_with('.'), "{err}");
+        assert!(
+            err.contains("attitude-pd-controller: the step failed") && err.trim_end().ends_with('.'),
+            "{err}"
+        );
         assert!(!err.contains(".."), "{err}");
 
         // Nothing is left but iceoryx2's management segment of the prefix (kept by
         // design: it numbers the nodes of every later process of the prefix).
-        let left: Vec<String> = shm_files(&prefix).into_iter().filter(|n| !n.ends_with(".global_mgmt")).collect();
+        let left: Vec<String> = shm_files(&prefix)
+            .into_iter()
+            .filter(|n| !n.ends_with(".global_mgmt"))
+            .collect();
         assert!(left.is_empty(), "left in /dev/shm: {left:?}");
         let left = root_files(&prefix);
         assert!(left.is_empty(), "left in the iceoryx2 root: {left:?}");
@@ -158,7 +203,11 @@ fn sigterm_and_sigint_stop_a_busy_server_cleanly_and_leave_nothing_behind() {
         for name in &mgmt {
             use std::os::unix::fs::MetadataExt;
             let m = std::fs::metadata(format!("/dev/shm/{name}")).unwrap();
-            assert_eq!((m.mode() & 0o077, m.uid()), (0, euid()), "{name} is open to other users");
+            assert_eq!(
+                (m.mode() & 0o077, m.uid()),
+                (0, euid()),
+                "{name} is open to other users"
+            );
         }
         remove_prefix_leftovers(&prefix);
     }

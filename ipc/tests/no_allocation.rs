@@ -89,7 +89,10 @@ fn the_request_handler_steps_without_allocating() {
 /// steps. The warm-up keeps connection setup out (a server retries connecting a
 /// client that is still being created, allocating on each try).
 fn server_and_client_allocations(warmup: usize, steps: usize) -> (u64, u64) {
-    let t = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().as_nanos();
+    let t = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_nanos();
     let service = format!("attitude/test/noalloc/{}-{t}", std::process::id());
     let (ready_tx, ready_rx) = mpsc::channel();
     let server_service = service.clone();
@@ -131,6 +134,14 @@ const IOX2_SERVER_ALLOCATIONS_PER_REQUEST: u64 = 2;
 #[test]
 fn client_and_server_loop_add_no_allocation_to_iceoryx2s() {
     let (server, client) = server_and_client_allocations(100, 1000);
-    assert_eq!(client, 1000 * IOX2_CLIENT_ALLOCATIONS_PER_REQUEST, "client allocations in 1000 steps");
-    assert_eq!(server, 1000 * IOX2_SERVER_ALLOCATIONS_PER_REQUEST, "server allocations in 1000 steps");
+    assert_eq!(
+        client,
+        1000 * IOX2_CLIENT_ALLOCATIONS_PER_REQUEST,
+        "client allocations in 1000 steps"
+    );
+    assert_eq!(
+        server,
+        1000 * IOX2_SERVER_ALLOCATIONS_PER_REQUEST,
+        "server allocations in 1000 steps"
+    );
 }

@@ -15,17 +15,29 @@ use attitude_ipc::payload::*;
 use common::{ProcessGuard, unique_path, unique_service};
 
 fn python() -> PathBuf {
-    let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf();
+    let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf();
     let p = std::env::var_os("ATTITUDE_PYTHON")
         .map(PathBuf::from)
         .unwrap_or_else(|| workspace.join("target/venv/bin/python"));
-    assert!(p.exists(), "no Python with iceoryx2 at {}; run `bash tests/run.sh`, which installs it", p.display());
+    assert!(
+        p.exists(),
+        "no Python with iceoryx2 at {}; run `bash tests/run.sh`, which installs it",
+        p.display()
+    );
     p
 }
 
 fn run_python(args: &[&str]) -> Output {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("python");
-    Command::new(python()).args(args).current_dir(&dir).env("PYTHONPATH", &dir).output().expect("Python runs")
+    Command::new(python())
+        .args(args)
+        .current_dir(&dir)
+        .env("PYTHONPATH", &dir)
+        .output()
+        .expect("Python runs")
 }
 
 macro_rules! rust_layout {
@@ -41,11 +53,16 @@ macro_rules! rust_layout {
 
 #[test]
 fn the_ctypes_payloads_match_payload_rs_field_by_field() {
-    let out = run_python(&["-c", "import attitude_plant as a\nfor k, v in a.layout().items(): print(k, v)"]);
+    let out = run_python(&[
+        "-c",
+        "import attitude_plant as a\nfor k, v in a.layout().items(): print(k, v)",
+    ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();
-    let py: std::collections::HashMap<&str, usize> =
-        text.lines().map(|l| l.split_once(' ').map(|(k, v)| (k, v.parse().unwrap())).unwrap()).collect();
+    let py: std::collections::HashMap<&str, usize> = text
+        .lines()
+        .map(|l| l.split_once(' ').map(|(k, v)| (k, v.parse().unwrap())).unwrap())
+        .collect();
     let rust = rust_layout! {
         "Wake" => Wake { wake, reserved, client_tag },
         "NamedValue" => NamedValue { name, value },
@@ -64,7 +81,10 @@ fn the_ctypes_payloads_match_payload_rs_field_by_field() {
     }
     assert_eq!(py.len(), rust.len(), "Python declares fields payload.rs does not");
     // And the type names iceoryx2 compares when the service is opened.
-    let names = run_python(&["-c", "import attitude_plant as a\nprint(' '.join(t.type_name() for t in a.WIRE_TYPES))"]);
+    let names = run_python(&[
+        "-c",
+        "import attitude_plant as a\nprint(' '.join(t.type_name() for t in a.WIRE_TYPES))",
+    ]);
     let names = String::from_utf8(names.stdout).unwrap();
     assert_eq!(
         names.trim(),
@@ -106,10 +126,19 @@ for model in [m for m in "{models}".split(",")]:
     p.destroy()
 print("ok")
 "#,
-        models = attitude::models::CATALOG.iter().map(|e| e.description.name).collect::<Vec<_>>().join(",")
+        models = attitude::models::CATALOG
+            .iter()
+            .map(|e| e.description.name)
+            .collect::<Vec<_>>()
+            .join(",")
     );
     let out = run_python(&["-c", &script]);
-    assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
@@ -129,10 +158,20 @@ fn the_python_example_controller_closes_its_loop_and_plots_it() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
     let last = stdout.lines().last().unwrap();
-    let error: f64 = last.strip_prefix("final attitude error: ").unwrap().split(' ').next().unwrap().parse().unwrap();
+    let error: f64 = last
+        .strip_prefix("final attitude error: ")
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!(error < 1e-3, "{last}");
     assert!(last.contains("steps: 2000"), "{last}");
     let bytes = std::fs::read(&png).expect("the plot was written");
-    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 10_000, "not a real PNG");
+    assert!(
+        bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 10_000,
+        "not a real PNG"
+    );
     std::fs::remove_file(&png).ok();
 }

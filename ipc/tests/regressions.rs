@@ -35,7 +35,10 @@ fn signals_and_cleanup_run_while_six_clients_keep_the_server_busy() {
     // A prefix of its own: a process is killed here, and no other test's nodes share it.
     let prefix = unique_prefix("busy");
     let service = unique_service("busy");
-    let options = ClientOptions { iox2_prefix: Some(prefix.clone()), ..ClientOptions::default() };
+    let options = ClientOptions {
+        iox2_prefix: Some(prefix.clone()),
+        ..ClientOptions::default()
+    };
     // Room for the six busy clients' plants and the controller's, and no more.
     let mut server = ProcessGuard::server_with(&service, &["--max-plants", "7", "--iox2-prefix", &prefix]);
     drop(PlantClient::connect_with(&service, options.clone()).expect("the server is up"));
@@ -65,14 +68,19 @@ fn signals_and_cleanup_run_while_six_clients_keep_the_server_busy() {
         if let Ok(p) = probe.create_plant(&PlantSpec::model(MODEL)) {
             break p;
         }
-        assert!(killed.elapsed() < Duration::from_secs(5), "the dead controller's plant was not released under load");
+        assert!(
+            killed.elapsed() < Duration::from_secs(5),
+            "the dead controller's plant was not released under load"
+        );
         std::thread::sleep(Duration::from_millis(20));
     };
     probe.destroy(plant).unwrap();
     drop(probe);
 
     let stopping = Instant::now();
-    let (status, stderr) = server.terminate(Duration::from_secs(20)).expect("the server stops on SIGTERM");
+    let (status, stderr) = server
+        .terminate(Duration::from_secs(20))
+        .expect("the server stops on SIGTERM");
     let took = stopping.elapsed();
     stop.store(true, Ordering::Relaxed);
     busy.into_iter().for_each(|t| t.join().unwrap());
@@ -88,7 +96,11 @@ fn wait_for_telemetry_of_plant(service: &str, prefix: &str, number: u64, control
     use iceoryx2::prelude::*;
     let node = create_node(&resolve_session(Some(prefix)).unwrap(), "telemetry-probe").unwrap();
     let name = ServiceName::new(&telemetry_service_name(service)).unwrap();
-    let topic = node.service_builder(&name).publish_subscribe::<TelemetrySample>().open().unwrap();
+    let topic = node
+        .service_builder(&name)
+        .publish_subscribe::<TelemetrySample>()
+        .open()
+        .unwrap();
     let subscriber = topic.subscriber_builder().create().unwrap();
     let start = Instant::now();
     loop {
@@ -170,16 +182,29 @@ fn plant_handles_are_unguessable_and_checked_against_their_owner() {
     let mut a = alice.create_plant(&PlantSpec::model(MODEL)).unwrap();
     let b = alice.create_plant(&PlantSpec::model(MODEL)).unwrap();
     // Neither small nor consecutive: the high half of the handles differ.
-    assert!((a.handle() ^ b.handle()) >> 32 != 0, "handles {} and {} are guessable", a.handle(), b.handle());
+    assert!(
+        (a.handle() ^ b.handle()) >> 32 != 0,
+        "handles {} and {} are guessable",
+        a.handle(),
+        b.handle()
+    );
     let mut step = StepRequest::new(StepKind::Step);
     step.handle = a.handle();
     step.h_s = 0.01;
     let r = mallory.raw_step(&step).unwrap();
-    assert_eq!(Status::from_code(r.status), Some(Status::UnknownPlant), "a foreign client stepped the plant");
+    assert_eq!(
+        Status::from_code(r.status),
+        Some(Status::UnknownPlant),
+        "a foreign client stepped the plant"
+    );
     let mut destroy = ControlRequest::new(ControlKind::Destroy);
     destroy.handle = a.handle();
     let r = mallory.raw_control(&destroy).unwrap();
-    assert_eq!(Status::from_code(r.status), Some(Status::UnknownPlant), "a foreign client destroyed the plant");
+    assert_eq!(
+        Status::from_code(r.status),
+        Some(Status::UnknownPlant),
+        "a foreign client destroyed the plant"
+    );
     alice.step(&mut a, &[0.0; 3], 0.01).expect("the owner still steps it");
 }
 
@@ -192,9 +217,13 @@ fn the_work_of_one_request_and_the_plants_of_one_client_are_bounded() {
     let mut client = PlantClient::connect(&service).unwrap();
     let mut p = client.create_plant(&PlantSpec::model(MODEL)).unwrap();
     let _q = client.create_plant(&PlantSpec::model(MODEL)).unwrap();
-    let err = client.create_plant(&PlantSpec::model(MODEL)).expect_err("a third plant is over the quota");
+    let err = client
+        .create_plant(&PlantSpec::model(MODEL))
+        .expect_err("a third plant is over the quota");
     assert!(err.to_string().contains("2 plants"), "{err}");
-    let err = client.step(&mut p, &[0.0; 3], 1e5).expect_err("a step of 1e5 s is beyond the bound");
+    let err = client
+        .step(&mut p, &[0.0; 3], 1e5)
+        .expect_err("a step of 1e5 s is beyond the bound");
     assert!(err.to_string().contains("10 s"), "{err}");
 }
 
@@ -204,15 +233,34 @@ fn names_that_are_not_utf8_are_invalid_arguments() {
     let service = unique_service("utf8");
     let _server = ProcessGuard::server(&service);
     let mut client = PlantClient::connect(&service).unwrap();
-    let r = client.raw_control(&create_request(b"RigidSpacecraft\xff", &[])).unwrap();
-    assert_eq!(Status::from_code(r.status), Some(Status::InvalidArgument), "{}", r.message());
-    let r = client.raw_control(&create_request(b"RigidSpacecraft", &[(b"J_xx\xff", 4000.0)])).unwrap();
-    assert_eq!(Status::from_code(r.status), Some(Status::InvalidArgument), "{}", r.message());
+    let r = client
+        .raw_control(&create_request(b"RigidSpacecraft\xff", &[]))
+        .unwrap();
+    assert_eq!(
+        Status::from_code(r.status),
+        Some(Status::InvalidArgument),
+        "{}",
+        r.message()
+    );
+    let r = client
+        .raw_control(&create_request(b"RigidSpacecraft", &[(b"J_xx\xff", 4000.0)]))
+        .unwrap();
+    assert_eq!(
+        Status::from_code(r.status),
+        Some(Status::InvalidArgument),
+        "{}",
+        r.message()
+    );
     let mut describe = ControlRequest::new(ControlKind::Describe);
     describe.model = encode_name("RigidSpacecraft").unwrap();
     describe.model[3] = 0xc3; // a lone lead byte
     let r = client.raw_control(&describe).unwrap();
-    assert_eq!(Status::from_code(r.status), Some(Status::InvalidArgument), "{}", r.message());
+    assert_eq!(
+        Status::from_code(r.status),
+        Some(Status::InvalidArgument),
+        "{}",
+        r.message()
+    );
 }
 
 /// Defect 6: floats were printed in full (1e-300 as ~300 digits) and the message was
@@ -223,7 +271,9 @@ fn messages_print_short_numbers_and_end_as_a_sentence() {
     let _server = ProcessGuard::server(&service);
     let mut client = PlantClient::connect(&service).unwrap();
     let overrides: &[(&[u8], f64)] = &[(b"q1", 1e-300), (b"q2", 0.0), (b"q3", 0.0), (b"q4", -2.5e-301)];
-    let r = client.raw_control(&create_request(b"RigidSpacecraft", overrides)).unwrap();
+    let r = client
+        .raw_control(&create_request(b"RigidSpacecraft", overrides))
+        .unwrap();
     let m = r.message();
     assert_eq!(Status::from_code(r.status), Some(Status::InvalidState), "{m}");
     assert!(m.contains("1e-300") && m.contains("-2.5e-301"), "{m}");
@@ -241,17 +291,30 @@ fn small_ones() {
     let err = client.create_plant(&PlantSpec::model(MODEL)).unwrap_err().to_string();
     assert!(err.contains("1 plant") && !err.contains("1 plants"), "{err}");
 
-    let out = Command::new(CONTROLLER).args(["--service", &service, "--deadline-ms", "0"]).output().unwrap();
+    let out = Command::new(CONTROLLER)
+        .args(["--service", &service, "--deadline-ms", "0"])
+        .output()
+        .unwrap();
     assert!(!out.status.success(), "--deadline-ms 0 was accepted");
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--deadline-ms") && err.contains("not in 1.."), "{err}");
 
-    let out = Command::new(CONTROLLER).args(["--service", &service, "--duration", "0"]).output().unwrap();
-    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let out = Command::new(CONTROLLER)
+        .args(["--service", &service, "--duration", "0"])
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(!text.contains("NaN"), "{text}");
 
     // A refusal relayed by the controller ends with exactly one period.
-    let out = Command::new(CONTROLLER).args(["--service", &service, "--step", "0.01"]).output().unwrap();
+    let out = Command::new(CONTROLLER)
+        .args(["--service", &service, "--step", "0.01"])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && !err.contains(".."), "{err}");
     drop(client);

@@ -45,7 +45,9 @@ fn every_model_steps_over_the_publish_subscribe_pair_as_in_process() {
             assert_bits_equal(&format!("{} step {k}", d.name), &got, &y);
         }
         let mut stolen = plant.clone();
-        let err = intruder.step(&mut stolen, &vec![0.0; d.inputs.len()], 0.01).unwrap_err();
+        let err = intruder
+            .step(&mut stolen, &vec![0.0; d.inputs.len()], 0.01)
+            .unwrap_err();
         assert_eq!(err.status(), Some(Status::UnknownPlant), "{err}");
         client.destroy(plant).unwrap();
     }
@@ -53,7 +55,9 @@ fn every_model_steps_over_the_publish_subscribe_pair_as_in_process() {
 
 /// The tunnel binary, if one was given.
 fn tunnel_binary() -> Option<PathBuf> {
-    std::env::var_os("ATTITUDE_ZENOH_TUNNEL").map(PathBuf::from).filter(|p| p.exists())
+    std::env::var_os("ATTITUDE_ZENOH_TUNNEL")
+        .map(PathBuf::from)
+        .filter(|p| p.exists())
 }
 
 /// Two network namespaces joined by a veth pair, removed on drop.
@@ -117,7 +121,15 @@ fn tunnel_between_two_network_namespaces() {
     let service = unique_service("tunnel");
     let server = ns
         .run(&ns.a, common::SERVER)
-        .args(["--service", &service, "--iox2-prefix", &prefix_a, "--remote", "--exit-after-idle", "60"])
+        .args([
+            "--service",
+            &service,
+            "--iox2-prefix",
+            &prefix_a,
+            "--remote",
+            "--exit-after-idle",
+            "60",
+        ])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -135,15 +147,31 @@ fn tunnel_between_two_network_namespaces() {
         std::fs::write(dir.join("zenoh.json5"), zenoh).unwrap();
         dirs.0.borrow_mut().push(dir.clone());
         let mut c = ns.run(ns_name, tunnel.to_str().unwrap());
-        c.args(["-z", "zenoh.json5", "--allow", &format!("{service}/*"), "--reactive", "--poll", "1"])
-            .current_dir(&dir)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null());
+        c.args([
+            "-z",
+            "zenoh.json5",
+            "--allow",
+            &format!("{service}/*"),
+            "--reactive",
+            "--poll",
+            "1",
+        ])
+        .current_dir(&dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null());
         ProcessGuard::of(c.spawn().unwrap())
     };
     let scouting = "scouting: { multicast: { enabled: false } }";
-    let _tunnel_a = spawn_tunnel(&ns.a, &prefix_a, &format!("{{ mode: \"peer\", listen: {{ endpoints: [\"tcp/10.231.0.1:7447\"] }}, {scouting} }}"));
-    let _tunnel_b = spawn_tunnel(&ns.b, &prefix_b, &format!("{{ mode: \"peer\", connect: {{ endpoints: [\"tcp/10.231.0.1:7447\"] }}, {scouting} }}"));
+    let _tunnel_a = spawn_tunnel(
+        &ns.a,
+        &prefix_a,
+        &format!("{{ mode: \"peer\", listen: {{ endpoints: [\"tcp/10.231.0.1:7447\"] }}, {scouting} }}"),
+    );
+    let _tunnel_b = spawn_tunnel(
+        &ns.b,
+        &prefix_b,
+        &format!("{{ mode: \"peer\", connect: {{ endpoints: [\"tcp/10.231.0.1:7447\"] }}, {scouting} }}"),
+    );
     let options = ClientOptions {
         iox2_prefix: Some(prefix_b.clone()),
         deadline: Duration::from_secs(2),
@@ -165,9 +193,14 @@ fn tunnel_between_two_network_namespaces() {
     let mut y = vec![0.0; plant.outputs().len()];
     let mut rtt = Vec::new();
     for k in 0..200 {
-        let u: Vec<f64> = (0..plant.layout().n_inputs()).map(|i| 0.01 * ((k + i) as f64).sin()).collect();
+        let u: Vec<f64> = (0..plant.layout().n_inputs())
+            .map(|i| 0.01 * ((k + i) as f64).sin())
+            .collect();
         let t0 = Instant::now();
-        let got = client.step(&mut plant, &u, 0.01).expect("steps through the tunnel").to_vec();
+        let got = client
+            .step(&mut plant, &u, 0.01)
+            .expect("steps through the tunnel")
+            .to_vec();
         rtt.push(t0.elapsed());
         twin.set_inputs(&u).unwrap();
         twin.step(0.01).unwrap();
@@ -175,7 +208,10 @@ fn tunnel_between_two_network_namespaces() {
         assert_bits_equal(&format!("step {k} through the tunnel"), &got, &y);
     }
     rtt.sort();
-    println!("remote: 200 round trips through the zenoh tunnel: p50 {:?}, p99 {:?}", rtt[100], rtt[198]);
+    println!(
+        "remote: 200 round trips through the zenoh tunnel: p50 {:?}, p99 {:?}",
+        rtt[100], rtt[198]
+    );
     drop(client);
     remove_prefix_leftovers(&prefix_a);
     remove_prefix_leftovers(&prefix_b);

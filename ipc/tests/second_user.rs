@@ -38,7 +38,13 @@ impl ThrowawayUser {
         let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let name = format!("attitude-t{}-{n}", std::process::id());
         let status = Command::new("useradd")
-            .args(["--no-create-home", "--shell", "/usr/sbin/nologin", "--user-group", &name])
+            .args([
+                "--no-create-home",
+                "--shell",
+                "/usr/sbin/nologin",
+                "--user-group",
+                &name,
+            ])
             .status();
         assert!(status.is_ok_and(|s| s.success()), "useradd {name} failed");
         let id = |flag: &str| -> u32 {
@@ -54,7 +60,12 @@ impl ThrowawayUser {
             std::fs::copy(bin, &to).unwrap();
             std::fs::set_permissions(&to, std::fs::Permissions::from_mode(0o755)).unwrap();
         }
-        ThrowawayUser { uid: id("-u"), gid: id("-g"), name, bin_dir }
+        ThrowawayUser {
+            uid: id("-u"),
+            gid: id("-g"),
+            name,
+            bin_dir,
+        }
     }
 
     /// A command run as this user (no supplementary groups, no XDG_RUNTIME_DIR).
@@ -73,7 +84,10 @@ impl ThrowawayUser {
     }
 
     fn bin(&self, path: &str) -> String {
-        self.bin_dir.join(Path::new(path).file_name().unwrap()).display().to_string()
+        self.bin_dir
+            .join(Path::new(path).file_name().unwrap())
+            .display()
+            .to_string()
     }
 }
 
@@ -95,12 +109,19 @@ impl Drop for ThrowawayUser {
 }
 
 fn text(out: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
 }
 
 fn not_root() -> bool {
     if euid() != 0 {
-        println!("second_user: skipped, because creating a second user needs root and this runs as uid {}", euid());
+        println!(
+            "second_user: skipped, because creating a second user needs root and this runs as uid {}",
+            euid()
+        );
         return true;
     }
     false
@@ -128,12 +149,22 @@ fn another_user_runs_its_own_session_beside_roots_iceoryx2_directory() {
         .spawn()
         .unwrap();
     let mut server = ProcessGuard::of(server);
-    let out = user.command(&user.bin(CONTROLLER)).args(["--service", &service, "--duration", "2"]).output().unwrap();
-    let (status, stderr) = server.terminate(Duration::from_secs(5)).expect("the other user's server stops");
+    let out = user
+        .command(&user.bin(CONTROLLER))
+        .args(["--service", &service, "--duration", "2"])
+        .output()
+        .unwrap();
+    let (status, stderr) = server
+        .terminate(Duration::from_secs(5))
+        .expect("the other user's server stops");
     if made_legacy {
         let _ = std::fs::remove_dir(legacy);
     }
-    assert!(out.status.success(), "the second user's controller failed: {}\nserver: {stderr}", text(&out));
+    assert!(
+        out.status.success(),
+        "the second user's controller failed: {}\nserver: {stderr}",
+        text(&out)
+    );
     assert!(text(&out).contains("final attitude error"), "{}", text(&out));
     assert!(status.success(), "{stderr}");
     let theirs = std::fs::symlink_metadata(format!("/tmp/attitude-iox2-{}", user.uid)).unwrap();
@@ -149,7 +180,11 @@ fn another_user_can_neither_read_nor_block_roots_session() {
     let service = unique_service("guarded");
     let _server = ProcessGuard::server(&service);
     let run = |args: &[&str]| {
-        Command::new(CONTROLLER).args(["--service", &service, "--duration", "1"]).args(args).output().unwrap()
+        Command::new(CONTROLLER)
+            .args(["--service", &service, "--duration", "1"])
+            .args(args)
+            .output()
+            .unwrap()
     };
     let first = run(&[]);
     assert!(first.status.success(), "{}", text(&first));
@@ -160,7 +195,10 @@ fn another_user_can_neither_read_nor_block_roots_session() {
         .filter(|e| e.file_name().to_string_lossy().starts_with(&session.prefix))
         .map(|e| e.path())
         .collect();
-    assert!(ours.iter().any(|p| p.to_string_lossy().ends_with(".global_mgmt")), "no management segment in {ours:?}");
+    assert!(
+        ours.iter().any(|p| p.to_string_lossy().ends_with(".global_mgmt")),
+        "no management segment in {ours:?}"
+    );
     for path in &ours {
         // Files of other tests' nodes come and go on this prefix.
         let Ok(m) = std::fs::metadata(path) else { continue };
@@ -170,16 +208,36 @@ fn another_user_can_neither_read_nor_block_roots_session() {
         // prefix come and go, and a file created after one is gone would be the
         // other user's own, not root's opened.
         let target = format!("of={}", path.display());
-        let out = user.command("/bin/dd").args(["if=/dev/null", &target, "conv=nocreat,notrunc", "status=none"]).output().unwrap();
+        let out = user
+            .command("/bin/dd")
+            .args(["if=/dev/null", &target, "conv=nocreat,notrunc", "status=none"])
+            .output()
+            .unwrap();
         assert!(!out.status.success(), "the other user opened {}", path.display());
         let why = String::from_utf8_lossy(&out.stderr);
-        assert!(why.contains("ermission denied") || !path.exists(), "{}: {why}", path.display());
-        let out = user.command("/usr/bin/truncate").args(["--no-create", "-s", "0", &path.display().to_string()]).output().unwrap();
-        assert!(!out.status.success() || !path.exists(), "the other user truncated {}", path.display());
+        assert!(
+            why.contains("ermission denied") || !path.exists(),
+            "{}: {why}",
+            path.display()
+        );
+        let out = user
+            .command("/usr/bin/truncate")
+            .args(["--no-create", "-s", "0", &path.display().to_string()])
+            .output()
+            .unwrap();
+        assert!(
+            !out.status.success() || !path.exists(),
+            "the other user truncated {}",
+            path.display()
+        );
     }
     let out = user.command("/bin/ls").arg(&session.root).output().unwrap();
     assert!(!out.status.success(), "the other user listed the session directory");
-    let out = user.command("/bin/cat").arg(session.root.join("prefix-token")).output().unwrap();
+    let out = user
+        .command("/bin/cat")
+        .arg(session.root.join("prefix-token"))
+        .output()
+        .unwrap();
     assert!(!out.status.success(), "the other user read the session token");
     // Root's loop runs on.
     let again = run(&[]);
@@ -198,10 +256,15 @@ fn a_foreign_or_truncated_segment_is_refused_at_once_with_a_sentence() {
     let out = user.command("/usr/bin/touch").arg(&squat).output().unwrap();
     assert!(out.status.success(), "{}", text(&out));
     let start = Instant::now();
-    let out =
-        Command::new(SERVER).args(["--service", &unique_service("squat"), "--iox2-prefix", &prefix]).output().unwrap();
+    let out = Command::new(SERVER)
+        .args(["--service", &unique_service("squat"), "--iox2-prefix", &prefix])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && start.elapsed() < Duration::from_secs(5), "{err}");
+    assert!(
+        !out.status.success() && start.elapsed() < Duration::from_secs(5),
+        "{err}"
+    );
     assert!(
         err.contains(&format!("belongs to uid {}", user.uid))
             && err.contains("another --iox2-prefix")
@@ -214,7 +277,10 @@ fn a_foreign_or_truncated_segment_is_refused_at_once_with_a_sentence() {
     let prefix = unique_prefix("truncated");
     let service = unique_service("truncated");
     let mut server = ProcessGuard::server_with(&service, &["--iox2-prefix", &prefix]);
-    let options = attitude_ipc::ClientOptions { iox2_prefix: Some(prefix.clone()), ..Default::default() };
+    let options = attitude_ipc::ClientOptions {
+        iox2_prefix: Some(prefix.clone()),
+        ..Default::default()
+    };
     drop(attitude_ipc::PlantClient::connect_with(&service, options.clone()).expect("connects"));
     server.terminate(Duration::from_secs(5));
     let mgmt = std::fs::read_dir("/dev/shm")
@@ -226,13 +292,21 @@ fn a_foreign_or_truncated_segment_is_refused_at_once_with_a_sentence() {
                 && p.to_string_lossy().ends_with(".global_mgmt")
         })
         .expect("a management segment");
-    std::fs::OpenOptions::new().write(true).open(&mgmt).unwrap().set_len(0).unwrap();
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(&mgmt)
+        .unwrap()
+        .set_len(0)
+        .unwrap();
     let start = Instant::now();
     let err = match attitude_ipc::PlantClient::connect_with(&service, options) {
         Ok(_) => panic!("connected through a truncated segment"),
         Err(e) => e.to_string(),
     };
-    assert!(start.elapsed() < Duration::from_secs(5) && err.contains("is empty") && err.contains("remove"), "{err}");
+    assert!(
+        start.elapsed() < Duration::from_secs(5) && err.contains("is empty") && err.contains("remove"),
+        "{err}"
+    );
     remove_prefix_leftovers(&prefix);
 }
 
@@ -258,10 +332,14 @@ fn another_users_file_under_the_prefix_does_not_block_the_session() {
     let first = run();
     assert!(first.status.success(), "{}", text(&first));
     // Names like iceoryx2's (its data and dynamic segments), and one of no meaning.
-    let junk: Vec<String> = ["junk", "0354a209029e7d094a819e2d4030ea331e6caaf0_1.data", "112437a1_2.dynamic"]
-        .iter()
-        .map(|j| format!("/dev/shm/{prefix}{j}"))
-        .collect();
+    let junk: Vec<String> = [
+        "junk",
+        "0354a209029e7d094a819e2d4030ea331e6caaf0_1.data",
+        "112437a1_2.dynamic",
+    ]
+    .iter()
+    .map(|j| format!("/dev/shm/{prefix}{j}"))
+    .collect();
     for path in &junk {
         let out = user.command("/usr/bin/touch").arg(path).output().unwrap();
         assert!(out.status.success(), "{}", text(&out));
@@ -270,15 +348,30 @@ fn another_users_file_under_the_prefix_does_not_block_the_session() {
     // A restarted server on the same prefix starts too.
     server.terminate(Duration::from_secs(5));
     let restarted = Command::new(SERVER)
-        .args(["--service", &service, "--iox2-prefix", &prefix, "--exit-after-idle", "0.2"])
+        .args([
+            "--service",
+            &service,
+            "--iox2-prefix",
+            &prefix,
+            "--exit-after-idle",
+            "0.2",
+        ])
         .output()
         .unwrap();
     for path in &junk {
         let _ = std::fs::remove_file(path);
     }
     remove_prefix_leftovers(&prefix);
-    assert!(again.status.success(), "another user's file blocked the session: {}", text(&again));
-    assert!(restarted.status.success(), "another user's file blocked a server: {}", text(&restarted));
+    assert!(
+        again.status.success(),
+        "another user's file blocked the session: {}",
+        text(&again)
+    );
+    assert!(
+        restarted.status.success(),
+        "another user's file blocked a server: {}",
+        text(&restarted)
+    );
 }
 
 /// A management segment of another user under the default session's prefix (left
@@ -326,7 +419,14 @@ fn the_default_session_moves_away_from_a_foreign_management_segment() {
     remove_prefix_leftovers(&format!("attitude_{IOX2_VERSION_TAG}_u{}_{}_", euid(), token.trim()));
     let _ = std::fs::remove_dir_all(&runtime);
     let (status, stderr) = stopped.expect("the server stops");
-    assert!(status.success(), "the server did not start beside a foreign management segment: {stderr}");
-    assert!(out.status.success(), "the controller did not run: {}\nserver: {stderr}", text(&out));
+    assert!(
+        status.success(),
+        "the server did not start beside a foreign management segment: {stderr}"
+    );
+    assert!(
+        out.status.success(),
+        "the controller did not run: {}\nserver: {stderr}",
+        text(&out)
+    );
     assert_ne!(token.trim(), "0badc0de", "the session kept the squatted prefix");
 }

@@ -28,7 +28,9 @@ fn killed_server_is_reported_within_the_deadline_and_a_restart_continues_bit_for
     };
     let mut client = PlantClient::connect_with(&service, options).expect("connects");
     let mut plant = client.create_plant(&PlantSpec::model(model)).expect("creates");
-    let u: Vec<f64> = (0..plant.layout().n_inputs()).map(|i| 0.01 * (i as f64 + 1.0)).collect();
+    let u: Vec<f64> = (0..plant.layout().n_inputs())
+        .map(|i| 0.01 * (i as f64 + 1.0))
+        .collect();
     for _ in 0..5 {
         client.step(&mut plant, &u, 0.01).expect("steps");
     }
@@ -44,7 +46,10 @@ fn killed_server_is_reported_within_the_deadline_and_a_restart_continues_bit_for
     let err = client.step(&mut plant, &u, 0.01).expect_err("no server to answer");
     let waited = start.elapsed();
     match err {
-        RequestError::Transport(TransportError::Deadline { waited, dead_nodes_removed }) => {
+        RequestError::Transport(TransportError::Deadline {
+            waited,
+            dead_nodes_removed,
+        }) => {
             assert!(waited >= Duration::from_millis(300));
             assert!(dead_nodes_removed >= 1, "the dead server's node was not cleaned up");
         }
@@ -52,7 +57,10 @@ fn killed_server_is_reported_within_the_deadline_and_a_restart_continues_bit_for
     }
     assert!(waited < Duration::from_secs(2), "the step took {waited:?}");
     let message = err.to_string();
-    assert!(message.contains("no response within") && message.contains("restart"), "{message}");
+    assert!(
+        message.contains("no response within") && message.contains("restart"),
+        "{message}"
+    );
 
     // A new server on the same service; the client reconnects and continues.
     let mut restarted = ProcessGuard::server_with(&service, &["--iox2-prefix", &prefix]);
@@ -68,9 +76,13 @@ fn killed_server_is_reported_within_the_deadline_and_a_restart_continues_bit_for
             Err(e) => panic!("the restarted server was not found: {e}"),
         }
     };
-    client.restore(&mut fresh, &snapshot).expect("restores on the new server");
+    client
+        .restore(&mut fresh, &snapshot)
+        .expect("restores on the new server");
     for (k, want) in expected.iter().enumerate() {
-        let got = client.step(&mut fresh, &u, 0.01).expect("steps on the restarted server");
+        let got = client
+            .step(&mut fresh, &u, 0.01)
+            .expect("steps on the restarted server");
         assert_bits_equal(&format!("step {k} after the restart"), got, want);
     }
     drop(client);

@@ -19,7 +19,12 @@ fn sixteen_plants_at_one_kilohertz_by_four_controllers_for_thirty_seconds() {
     println!("{line}");
     let number_after = |key: &str| -> i64 {
         let rest = line.split(key).nth(1).unwrap_or_else(|| panic!("no {key:?} in {line}"));
-        rest.trim_start().split(|c: char| !c.is_ascii_digit() && c != '-').next().unwrap().parse().unwrap()
+        rest.trim_start()
+            .split(|c: char| !c.is_ascii_digit() && c != '-')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
     };
     let steps = number_after("s: ");
     assert_eq!(steps, 16 * 1000 * 30, "{line}");
@@ -27,6 +32,9 @@ fn sixteen_plants_at_one_kilohertz_by_four_controllers_for_thirty_seconds() {
     assert!(line.contains(" 0 steps differing from in process"), "{line}");
     let early = number_after("server RSS ");
     let late = number_after("kB -> ");
-    assert!(late - early < 1024, "the server grew from {early} kB to {late} kB: {line}");
+    assert!(
+        late - early < 1024,
+        "the server grew from {early} kB to {late} kB: {line}"
+    );
     assert!(number_after("largest controller RSS growth ") < 1024, "{line}");
 }

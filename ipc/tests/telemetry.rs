@@ -21,14 +21,20 @@ fn wait_for_subscribers(service: &str, n: usize) {
     let name = ServiceName::new(&telemetry_service_name(service)).unwrap();
     let start = Instant::now();
     loop {
-        if let Ok(topic) = node.service_builder(&name).publish_subscribe::<TelemetrySample>().open()
+        if let Ok(topic) = node
+            .service_builder(&name)
+            .publish_subscribe::<TelemetrySample>()
+            .open()
             && topic.dynamic_config().number_of_subscribers() >= n
         {
             // The server looks at the subscriber count every millisecond.
             std::thread::sleep(Duration::from_millis(20));
             return;
         }
-        assert!(start.elapsed() < Duration::from_secs(10), "the monitor never subscribed");
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "the monitor never subscribed"
+        );
         std::thread::sleep(Duration::from_millis(5));
     }
 }
@@ -69,7 +75,10 @@ fn the_monitor_records_every_step_the_controller_saw() {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let n_in = 3;
-    assert_eq!(&header[3..], &steps.columns[n_in..].iter().map(String::as_str).collect::<Vec<_>>()[..]);
+    assert_eq!(
+        &header[3..],
+        &steps.columns[n_in..].iter().map(String::as_str).collect::<Vec<_>>()[..]
+    );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 200);
     for (k, row) in rows.iter().enumerate() {
@@ -78,7 +87,11 @@ fn the_monitor_records_every_step_the_controller_saw() {
         assert_eq!(t.to_bits(), steps.rows[k][0].to_bits(), "time of sample {k}");
         for (i, v) in row[3..].iter().enumerate() {
             let v: f64 = v.parse().unwrap();
-            assert_eq!(v.to_bits(), steps.rows[k][1 + n_in + i].to_bits(), "sample {k}, output {i}");
+            assert_eq!(
+                v.to_bits(),
+                steps.rows[k][1 + n_in + i].to_bits(),
+                "sample {k}, output {i}"
+            );
         }
     }
     std::fs::remove_file(&csv).ok();
@@ -92,11 +105,18 @@ fn a_subscriber_that_never_reads_does_not_block_the_loop() {
     drop(attitude_ipc::PlantClient::connect(&service).unwrap());
     let node = create_node(&resolve_session(None).unwrap(), "stalled-subscriber").unwrap();
     let name = ServiceName::new(&telemetry_service_name(&service)).unwrap();
-    let topic = node.service_builder(&name).publish_subscribe::<TelemetrySample>().open().unwrap();
+    let topic = node
+        .service_builder(&name)
+        .publish_subscribe::<TelemetrySample>()
+        .open()
+        .unwrap();
     let stalled = topic.subscriber_builder().create().unwrap();
     wait_for_subscribers(&service, 1);
     // 3000 steps, ten times the subscriber's buffer, and the loop never waits for it.
-    let out = Command::new(CONTROLLER).args(["--service", &service, "--duration", "30"]).output().unwrap();
+    let out = Command::new(CONTROLLER)
+        .args(["--service", &service, "--duration", "30"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let mut kept = 0;
     let mut last = None;

@@ -31,13 +31,21 @@ impl AxisymmetricSpin {
     pub fn new(j_transverse: f64, j_axial: f64, spin_rate: f64, lateral_rate: [f64; 2]) -> Result<Self, String> {
         for (name, value) in [("J_xx", j_transverse), ("J_zz", j_axial)] {
             if !(value.is_finite() && value > 0.0) {
-                return Err(format!("the moment of inertia {name} must be a positive finite number but is {}", Short(value)));
+                return Err(format!(
+                    "the moment of inertia {name} must be a positive finite number but is {}",
+                    Short(value)
+                ));
             }
         }
         if !(spin_rate.is_finite() && lateral_rate.iter().all(|w| w.is_finite())) {
             return Err("the body rates must be finite".to_string());
         }
-        Ok(AxisymmetricSpin { j_transverse, j_axial, spin_rate, lateral_rate })
+        Ok(AxisymmetricSpin {
+            j_transverse,
+            j_axial,
+            spin_rate,
+            lateral_rate,
+        })
     }
 
     /// Rate k = n (J_zz - J_xx) / J_xx [rad/s] at which (omega_x, omega_y) turns in the
@@ -90,13 +98,21 @@ impl AxisymmetricSpin {
     /// components of H, (J_xx omega_x, J_xx omega_y, J_zz n), are
     /// H (sin phi sin theta, cos phi sin theta, cos theta), so phi(0) = atan2(omega_x, omega_y).
     pub fn initial_euler313(&self, psi0: f64) -> [f64; 3] {
-        [psi0, self.nutation_angle(), self.lateral_rate[0].atan2(self.lateral_rate[1])]
+        [
+            psi0,
+            self.nutation_angle(),
+            self.lateral_rate[0].atan2(self.lateral_rate[1]),
+        ]
     }
 
     /// 3-1-3 angles (psi, theta, phi) [rad] at time `t` [s], continuous in t (not
     /// wrapped), from [`Self::initial_euler313`] at t = 0 (eq. 13.44).
     pub fn euler313(&self, psi0: f64, t: f64) -> [f64; 3] {
         let [psi, theta, phi] = self.initial_euler313(psi0);
-        [psi + self.precession_rate() * t, theta, phi + self.inertial_spin_rate() * t]
+        [
+            psi + self.precession_rate() * t,
+            theta,
+            phi + self.inertial_spin_rate() * t,
+        ]
     }
 }

@@ -30,21 +30,45 @@ pub struct RestToRest {
 }
 
 fn check_positive(name: &str, value: f64) -> Result<f64, String> {
-    if value.is_finite() && value > 0.0 { Ok(value) } else { Err(format!("{name} must be a positive finite number but is {}", Short(value))) }
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(format!(
+            "{name} must be a positive finite number but is {}",
+            Short(value)
+        ))
+    }
 }
 
 fn check_angle(angle: f64) -> Result<f64, String> {
-    if angle.is_finite() && angle != 0.0 { Ok(angle) } else { Err(format!("the rotation angle must be finite and not zero but is {}", Short(angle))) }
+    if angle.is_finite() && angle != 0.0 {
+        Ok(angle)
+    } else {
+        Err(format!(
+            "the rotation angle must be finite and not zero but is {}",
+            Short(angle)
+        ))
+    }
 }
 
 impl RestToRest {
     /// The time-optimal maneuver by `angle` [rad] with torque magnitude `torque` [N m]
     /// about an axis of moment `inertia` [kg m^2]: switch at tau = sqrt(|theta_d| J / M).
     pub fn bang_bang(inertia: f64, angle: f64, torque: f64) -> Result<Self, String> {
-        let (j, m) = (check_positive("the moment of inertia", inertia)?, check_positive("the torque", torque)?);
+        let (j, m) = (
+            check_positive("the moment of inertia", inertia)?,
+            check_positive("the torque", torque)?,
+        );
         let angle = check_angle(angle)?;
         let tau = (angle.abs() * j / m).sqrt();
-        RestToRest { inertia: j, angle, torque: m.copysign(angle), pulse_width: tau, switch_time: tau }.representable()
+        RestToRest {
+            inertia: j,
+            angle,
+            torque: m.copysign(angle),
+            pulse_width: tau,
+            switch_time: tau,
+        }
+        .representable()
     }
 
     /// The time-optimal maneuver by `angle` [rad] that takes `total_time` [s]: torque
@@ -69,7 +93,13 @@ impl RestToRest {
     /// The maneuver, if its times, rate and impulse are all positive finite numbers
     /// (extreme ratios of inertia to torque overflow or underflow them).
     fn representable(self) -> Result<Self, String> {
-        let derived = [self.pulse_width, self.switch_time, self.total_time(), self.peak_rate().abs(), self.impulse().abs()];
+        let derived = [
+            self.pulse_width,
+            self.switch_time,
+            self.total_time(),
+            self.peak_rate().abs(),
+            self.impulse().abs(),
+        ];
         if derived.iter().all(|v| v.is_finite() && *v > 0.0) {
             Ok(self)
         } else {
@@ -85,7 +115,10 @@ impl RestToRest {
     /// pulse starts at tau = |theta_d| J / (M Delta t) (eq. 13.59). The pulse width can be
     /// at most the bang-bang switching time sqrt(|theta_d| J / M).
     pub fn with_pulses(inertia: f64, angle: f64, torque: f64, pulse_width: f64) -> Result<Self, String> {
-        let (j, m) = (check_positive("the moment of inertia", inertia)?, check_positive("the torque", torque)?);
+        let (j, m) = (
+            check_positive("the moment of inertia", inertia)?,
+            check_positive("the torque", torque)?,
+        );
         let width = check_positive("the pulse width", pulse_width)?;
         let angle = check_angle(angle)?;
         let tau = angle.abs() * j / (m * width);
@@ -97,7 +130,14 @@ impl RestToRest {
                 Short(longest)
             ));
         }
-        RestToRest { inertia: j, angle, torque: m.copysign(angle), pulse_width: width, switch_time: tau.max(width) }.representable()
+        RestToRest {
+            inertia: j,
+            angle,
+            torque: m.copysign(angle),
+            pulse_width: width,
+            switch_time: tau.max(width),
+        }
+        .representable()
     }
 
     /// Time at which the body is at rest at the target angle, tau + Delta t [s].
@@ -138,7 +178,15 @@ impl RestToRest {
         let a = self.torque / self.inertia;
         let (dt, tau) = (self.pulse_width, self.switch_time);
         // Integral of clamp(s, 0, dt) from 0 to t, for the ramp of each pulse.
-        let ramp = |s: f64| if s <= 0.0 { 0.0 } else if s <= dt { s * s / 2.0 } else { dt * dt / 2.0 + dt * (s - dt) };
+        let ramp = |s: f64| {
+            if s <= 0.0 {
+                0.0
+            } else if s <= dt {
+                s * s / 2.0
+            } else {
+                dt * dt / 2.0 + dt * (s - dt)
+            }
+        };
         a * (ramp(t) - ramp(t - tau))
     }
 
@@ -146,6 +194,11 @@ impl RestToRest {
     /// on the torque holds, in time order (for bang-bang the second and third entries
     /// share a time and the later one holds).
     pub fn torque_schedule(&self) -> [(f64, f64); 4] {
-        [(0.0, self.torque), (self.pulse_width, 0.0), (self.switch_time, -self.torque), (self.total_time(), 0.0)]
+        [
+            (0.0, self.torque),
+            (self.pulse_width, 0.0),
+            (self.switch_time, -self.torque),
+            (self.total_time(), 0.0),
+        ]
     }
 }

@@ -59,34 +59,75 @@ pub struct SpinAxisManeuver {
 }
 
 fn check_positive(name: &str, value: f64) -> Result<f64, String> {
-    if value.is_finite() && value > 0.0 { Ok(value) } else { Err(format!("{name} must be a positive finite number but is {}", Short(value))) }
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(format!(
+            "{name} must be a positive finite number but is {}",
+            Short(value)
+        ))
+    }
 }
 
 impl SpinAxisManeuver {
     /// Designs the maneuver that deflects the spin axis by `deflection` [rad], in (0, pi),
     /// for moments `j_transverse`, `j_axial` [kg m^2], spin rate `spin_rate` > 0 [rad/s]
     /// about +z and torque pulses of `pulse_width` [s].
-    pub fn design(j_transverse: f64, j_axial: f64, spin_rate: f64, deflection: f64, pulse_width: f64) -> Result<Self, String> {
+    pub fn design(
+        j_transverse: f64,
+        j_axial: f64,
+        spin_rate: f64,
+        deflection: f64,
+        pulse_width: f64,
+    ) -> Result<Self, String> {
         let j_t = check_positive("the transverse moment of inertia J_xx", j_transverse)?;
         let j_a = check_positive("the axial moment of inertia J_zz", j_axial)?;
         let n = check_positive("the spin rate n", spin_rate)?;
         let width = check_positive("the pulse width", pulse_width)?;
         if (j_t - j_a).abs() <= 1e-12 * j_t {
-            return Err(format!("J_xx = J_zz = {} kg m^2: the lateral rate does not turn in the body, so no second pulse about the same axis can stop the precession", Short(j_t)));
+            return Err(format!(
+                "J_xx = J_zz = {} kg m^2: the lateral rate does not turn in the body, so no second pulse about the same axis can stop the precession",
+                Short(j_t)
+            ));
         }
         if !(deflection.is_finite() && deflection > 0.0 && deflection < PI) {
-            return Err(format!("the deflection must be between 0 and 180 deg but is {} deg", Short(deflection.to_degrees())));
+            return Err(format!(
+                "the deflection must be between 0 and 180 deg but is {} deg",
+                Short(deflection.to_degrees())
+            ));
         }
-        let mut maneuver = SpinAxisManeuver { j_transverse: j_t, j_axial: j_a, spin_rate: n, deflection, pulse_width: width, nutation_angle: 0.0 };
+        let mut maneuver = SpinAxisManeuver {
+            j_transverse: j_t,
+            j_axial: j_a,
+            spin_rate: n,
+            deflection,
+            pulse_width: width,
+            nutation_angle: 0.0,
+        };
         if !(maneuver.half_spin_time().is_finite() && maneuver.half_spin_time() > 0.0) {
-            return Err(format!("a spin of {} rad/s about moments of {} and {} kg m^2 has no representable half spin time", Short(n), Short(j_t), Short(j_a)));
+            return Err(format!(
+                "a spin of {} rad/s about moments of {} and {} kg m^2 has no representable half spin time",
+                Short(n),
+                Short(j_t),
+                Short(j_a)
+            ));
         }
         if width >= maneuver.half_spin_time() {
-            return Err(format!("the pulse width {} s must be shorter than half an inertial spin, t_1/2 = {} s", Short(width), Short(maneuver.half_spin_time())));
+            return Err(format!(
+                "the pulse width {} s must be shorter than half an inertial spin, t_1/2 = {} s",
+                Short(width),
+                Short(maneuver.half_spin_time())
+            ));
         }
         maneuver.nutation_angle = maneuver.solve_nutation_angle()?;
         // Extreme ratios of the inputs overflow or underflow what is derived from them.
-        let derived = [maneuver.half_spin_time(), maneuver.impulse(), maneuver.pulse_torque(), maneuver.second_pulse_start(), maneuver.lateral_rate()];
+        let derived = [
+            maneuver.half_spin_time(),
+            maneuver.impulse(),
+            maneuver.pulse_torque(),
+            maneuver.second_pulse_start(),
+            maneuver.lateral_rate(),
+        ];
         if !derived.iter().all(|v| v.is_finite() && *v > 0.0) {
             return Err(format!(
                 "moments of {} and {} kg m^2, a spin of {} rad/s and pulses of {} s give times or torques beyond floating point",
@@ -143,7 +184,11 @@ impl SpinAxisManeuver {
             if mid <= lo || mid >= hi {
                 break;
             }
-            if self.deflection_residual(mid) >= 0.0 { hi = mid } else { lo = mid }
+            if self.deflection_residual(mid) >= 0.0 {
+                hi = mid
+            } else {
+                lo = mid
+            }
         }
         hi
     }

@@ -77,7 +77,12 @@ impl Model for AttitudePdController {
     type Data = AttitudePdData;
 
     fn data(&self, p: &Parameters) -> Result<AttitudePdData, ParameterError> {
-        gains(tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz), p.omega_n, p.zeta, [p.q1_ref, p.q2_ref, p.q3_ref, p.q4_ref])
+        gains(
+            tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz),
+            p.omega_n,
+            p.zeta,
+            [p.q1_ref, p.q2_ref, p.q3_ref, p.q4_ref],
+        )
     }
 
     fn derivatives<S: Scalar>(&self, _d: &AttitudePdData, _t: S, _x: &[S], _u: &[S], _dx: &mut [S]) {}
@@ -104,11 +109,18 @@ pub(super) fn gains(j: Matrix3<f64>, omega_n: f64, zeta: f64, r: [f64; 4]) -> Re
     }
     let norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
     if !(norm > 1e-6) {
-        return Err(ParameterError(format!("the reference quaternion ({:?}, {:?}, {:?}, {:?}) is not a rotation", r[0], r[1], r[2], r[3])));
+        return Err(ParameterError(format!(
+            "the reference quaternion ({:?}, {:?}, {:?}, {:?}) is not a rotation",
+            r[0], r[1], r[2], r[3]
+        )));
     }
     let kp = 2.0 * omega_n * omega_n;
     let kd = 2.0 * zeta * omega_n;
-    Ok(AttitudePdData { j_kp: j * kp, j_kd: j * kd, reference_conjugate: [-r[0] / norm, -r[1] / norm, -r[2] / norm, r[3] / norm] })
+    Ok(AttitudePdData {
+        j_kp: j * kp,
+        j_kd: j * kd,
+        reference_conjugate: [-r[0] / norm, -r[1] / norm, -r[2] / norm, r[3] / norm],
+    })
 }
 
 /// Vector and scalar part of conj(q_ref) ⊗ q, with `a` = conj(q_ref), in the
@@ -147,7 +159,9 @@ mod tests {
     #[test]
     fn torque_is_zero_at_rest_at_the_reference_and_opposes_a_small_error() {
         let ctl = AttitudePdController;
-        let d = ctl.data(&Parameters::from_values(&DESCRIPTION.default_parameters())).unwrap();
+        let d = ctl
+            .data(&Parameters::from_values(&DESCRIPTION.default_parameters()))
+            .unwrap();
         let mut y = [0.0; 3];
         ctl.outputs(&d, 0.0, &[], &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0], &mut y);
         assert_eq!(y, [0.0; 3]);
@@ -161,7 +175,13 @@ mod tests {
         // The same error with the quaternion's sign flipped gives the same torque.
         let flipped = u.map(|v| -v);
         let mut y2 = [0.0; 3];
-        ctl.outputs(&d, 0.0, &[], &[0.0, 0.0, 0.0, flipped[3], flipped[4], flipped[5], flipped[6]], &mut y2);
+        ctl.outputs(
+            &d,
+            0.0,
+            &[],
+            &[0.0, 0.0, 0.0, flipped[3], flipped[4], flipped[5], flipped[6]],
+            &mut y2,
+        );
         assert_eq!(y, y2);
     }
 
@@ -170,9 +190,19 @@ mod tests {
         let ctl = AttitudePdController;
         let mut p = DESCRIPTION.default_parameters();
         p[parameter::omega_n] = 0.0;
-        assert!(ctl.data(&Parameters::from_values(&p)).unwrap_err().0.contains("omega_n"));
+        assert!(
+            ctl.data(&Parameters::from_values(&p))
+                .unwrap_err()
+                .0
+                .contains("omega_n")
+        );
         let mut p = DESCRIPTION.default_parameters();
         p[parameter::q1_ref..=parameter::q4_ref].copy_from_slice(&[0.0; 4]);
-        assert!(ctl.data(&Parameters::from_values(&p)).unwrap_err().0.contains("reference quaternion"));
+        assert!(
+            ctl.data(&Parameters::from_values(&p))
+                .unwrap_err()
+                .0
+                .contains("reference quaternion")
+        );
     }
 }

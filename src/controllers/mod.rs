@@ -29,7 +29,9 @@ pub static DESIGNED_FOR: &[(&str, &[&str])] = &[
 
 /// Whether the controller called `controller` is designed for the plant called `plant`.
 pub fn designed_for(controller: &str, plant: &str) -> bool {
-    DESIGNED_FOR.iter().any(|(c, plants)| *c == controller && plants.contains(&plant))
+    DESIGNED_FOR
+        .iter()
+        .any(|(c, plants)| *c == controller && plants.contains(&plant))
 }
 
 /// The controller called `name`.

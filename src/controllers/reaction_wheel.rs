@@ -103,13 +103,21 @@ impl Model for ReactionWheelController {
             p.zeta,
             [p.q1_ref, p.q2_ref, p.q3_ref, p.q4_ref],
         )?;
-        let axes = [[p.a1_x, p.a1_y, p.a1_z], [p.a2_x, p.a2_y, p.a2_z], [p.a3_x, p.a3_y, p.a3_z], [p.a4_x, p.a4_y, p.a4_z]];
+        let axes = [
+            [p.a1_x, p.a1_y, p.a1_z],
+            [p.a2_x, p.a2_y, p.a2_z],
+            [p.a3_x, p.a3_y, p.a3_z],
+            [p.a4_x, p.a4_y, p.a4_z],
+        ];
         let n = p.n_wheels as usize;
         let mut a = SMatrix::<f64, 3, 4>::zeros();
         for (k, axis) in axes.iter().enumerate().take(n) {
             let v = Vector3::from(*axis);
             if !(v.norm() > 1e-6) {
-                return Err(ParameterError(format!("the spin axis of wheel {} is not a direction", k + 1)));
+                return Err(ParameterError(format!(
+                    "the spin axis of wheel {} is not a direction",
+                    k + 1
+                )));
             }
             a.set_column(k, &v.normalize());
         }
@@ -118,7 +126,12 @@ impl Model for ReactionWheelController {
             .try_inverse()
             .filter(|_| gram.determinant().abs() > 1e-9)
             .ok_or_else(|| ParameterError(format!("the axes of the {n} wheels do not span three dimensions, so no wheel torques give every body torque")))?;
-        Ok(ReactionWheelData { j_kp: pd.j_kp, j_kd: pd.j_kd, reference_conjugate: pd.reference_conjugate, command: -(a.transpose() * inverse) })
+        Ok(ReactionWheelData {
+            j_kp: pd.j_kp,
+            j_kd: pd.j_kd,
+            reference_conjugate: pd.reference_conjugate,
+            command: -(a.transpose() * inverse),
+        })
     }
 
     fn derivatives<S: Scalar>(&self, _d: &ReactionWheelData, _t: S, _x: &[S], _u: &[S], _dx: &mut [S]) {}
@@ -151,7 +164,11 @@ mod tests {
             p[parameter::n_wheels] = n;
             let d = data(&p).unwrap();
             let pd = super::super::attitude_pd::AttitudePdController;
-            let pd_data = pd.data(&super::super::attitude_pd::Parameters::from_values(&super::super::attitude_pd::DESCRIPTION.default_parameters())).unwrap();
+            let pd_data = pd
+                .data(&super::super::attitude_pd::Parameters::from_values(
+                    &super::super::attitude_pd::DESCRIPTION.default_parameters(),
+                ))
+                .unwrap();
             let u = [0.03, -0.02, 0.05, 0.1, -0.2, 0.3, 0.9];
             let (mut cmd, mut m) = ([0.0; 4], [0.0; 3]);
             ReactionWheelController.outputs(&d, 0.0, &[], &u, &mut cmd);
@@ -159,7 +176,11 @@ mod tests {
             let a = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [S3, S3, S3]];
             for axis in 0..3 {
                 let reaction: f64 = (0..n as usize).map(|k| -cmd[k] * a[k][axis]).sum();
-                assert!((reaction - m[axis]).abs() < 1e-9 * m[axis].abs().max(1.0), "n = {n}, axis {axis}: {reaction} vs {}", m[axis]);
+                assert!(
+                    (reaction - m[axis]).abs() < 1e-9 * m[axis].abs().max(1.0),
+                    "n = {n}, axis {axis}: {reaction} vs {}",
+                    m[axis]
+                );
             }
             if n == 3.0 {
                 assert_eq!(cmd[3], 0.0, "a wheel not in use gets no command");

@@ -52,19 +52,61 @@ struct Layer {
 /// pressure is continuous to rounding; they round to Table 4's printed values
 /// (22 632.06, 5 474.889, 868.0187, 110.9063, 66.938 87, 3.956 420, 0.373 383 6 Pa).
 const LAYERS: [Layer; 8] = [
-    Layer { base: 0.0, lapse: -6.5e-3, temperature: 288.15, pressure: 101_325.0 },
-    Layer { base: 11_000.0, lapse: 0.0, temperature: 216.65, pressure: 22_632.063_973_462_91 },
-    Layer { base: 20_000.0, lapse: 1.0e-3, temperature: 216.65, pressure: 5_474.888_669_677_774 },
-    Layer { base: 32_000.0, lapse: 2.8e-3, temperature: 228.65, pressure: 868.018_684_755_227_8 },
-    Layer { base: 47_000.0, lapse: 0.0, temperature: 270.65, pressure: 110.906_305_554_965_9 },
-    Layer { base: 51_000.0, lapse: -2.8e-3, temperature: 270.65, pressure: 66.938_873_118_687_27 },
-    Layer { base: 71_000.0, lapse: -2.0e-3, temperature: 214.65, pressure: 3.956_420_428_040_725 },
-    Layer { base: 84_852.0, lapse: 0.0, temperature: 186.946, pressure: 0.373_383_589_976_215_3 },
+    Layer {
+        base: 0.0,
+        lapse: -6.5e-3,
+        temperature: 288.15,
+        pressure: 101_325.0,
+    },
+    Layer {
+        base: 11_000.0,
+        lapse: 0.0,
+        temperature: 216.65,
+        pressure: 22_632.063_973_462_91,
+    },
+    Layer {
+        base: 20_000.0,
+        lapse: 1.0e-3,
+        temperature: 216.65,
+        pressure: 5_474.888_669_677_774,
+    },
+    Layer {
+        base: 32_000.0,
+        lapse: 2.8e-3,
+        temperature: 228.65,
+        pressure: 868.018_684_755_227_8,
+    },
+    Layer {
+        base: 47_000.0,
+        lapse: 0.0,
+        temperature: 270.65,
+        pressure: 110.906_305_554_965_9,
+    },
+    Layer {
+        base: 51_000.0,
+        lapse: -2.8e-3,
+        temperature: 270.65,
+        pressure: 66.938_873_118_687_27,
+    },
+    Layer {
+        base: 71_000.0,
+        lapse: -2.0e-3,
+        temperature: 214.65,
+        pressure: 3.956_420_428_040_725,
+    },
+    Layer {
+        base: 84_852.0,
+        lapse: 0.0,
+        temperature: 186.946,
+        pressure: 0.373_383_589_976_215_3,
+    },
 ];
 
 /// Table 8 of the standard: M / M0 at Z = 80.0, 80.5, ..., 86.0 km.
-const MOLAR_MASS_RATIO: [f64; 13] =
-    [1.0, 0.999996, 0.999989, 0.999971, 0.999941, 0.999909, 0.999870, 0.999829, 0.999786, 0.999741, 0.999694, 0.999641, 0.999579];
+const MOLAR_MASS_RATIO: [f64; 13] = [
+    1.0, 0.999996, 0.999989, 0.999971, 0.999941, 0.999909, 0.999870, 0.999829, 0.999786, 0.999741, 0.999694, 0.999641,
+    0.999579,
+];
 /// Geometric altitude of the first entry of [`MOLAR_MASS_RATIO`] [m].
 const MOLAR_MASS_TABLE_START: f64 = 80_000.0;
 /// Spacing of [`MOLAR_MASS_RATIO`] [m].

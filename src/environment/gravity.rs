@@ -76,11 +76,21 @@ impl ZonalGravity {
     /// R = 6 378 135 m, J2 = 1.08263e-3, J3 = 2.532153e-7, J4 = 1.6109876e-7. Its J3 and
     /// J4 are a tenth of the Earth's and of the opposite sign (compare [`Self::EGM96`]);
     /// together they change g_c by up to 2.1e-5 relative (near the poles).
-    pub const TEWARI: ZonalGravity =
-        ZonalGravity { mu: 3.986_004e14, radius: 6_378_135.0, j2: 1.082_63e-3, j3: 2.532_153e-7, j4: 1.610_987_6e-7 };
+    pub const TEWARI: ZonalGravity = ZonalGravity {
+        mu: 3.986_004e14,
+        radius: 6_378_135.0,
+        j2: 1.082_63e-3,
+        j3: 2.532_153e-7,
+        j4: 1.610_987_6e-7,
+    };
 
     /// A spherical Earth with the EGM96 mu and R: g_c = mu / r^2, g_delta = 0.
-    pub const SPHERICAL: ZonalGravity = ZonalGravity { j2: 0.0, j3: 0.0, j4: 0.0, ..ZonalGravity::EGM96 };
+    pub const SPHERICAL: ZonalGravity = ZonalGravity {
+        j2: 0.0,
+        j3: 0.0,
+        j4: 0.0,
+        ..ZonalGravity::EGM96
+    };
 
     /// The potential U [m^2/s^2] at distance `radius` [m] from the centre and geocentric
     /// latitude `latitude` [rad] (positive: the acceleration is grad U).
@@ -108,7 +118,10 @@ impl ZonalGravity {
         let dp3 = (c::<S>(15.0) * x2 - c::<S>(3.0)) * c::<S>(0.5);
         let dp4 = (c::<S>(35.0) * x2 - c::<S>(15.0)) * x * c::<S>(0.5);
         let latitudinal = q2 * (j2 * dp2 + q * (j3 * dp3 + q * j4 * dp4));
-        Gravity { g_c: mu_r2 * (S::one() - radial), g_delta: -mu_r2 * cos_latitude * latitudinal }
+        Gravity {
+            g_c: mu_r2 * (S::one() - radial),
+            g_delta: -mu_r2 * cos_latitude * latitudinal,
+        }
     }
 }
 

@@ -55,7 +55,10 @@ pub struct Dopri5Workspace<V: StateArray> {
 
 impl<V: StateArray> Default for Dopri5Workspace<V> {
     fn default() -> Self {
-        Dopri5Workspace { k: [V::zeros(); 7], tmp: V::zeros() }
+        Dopri5Workspace {
+            k: [V::zeros(); 7],
+            tmp: V::zeros(),
+        }
     }
 }
 
@@ -79,7 +82,15 @@ pub fn dopri5_step<V: StateArray, F: RightHandSide>(
     // and carry no bounds checks: they dominate a step of a small model.
     let n = V::LEN;
     let [k1, k2, k3, k4, k5, k6, k7] = &mut ws.k;
-    let (k1, k2, k3, k4, k5, k6, k7) = (k1.as_mut(), k2.as_mut(), k3.as_mut(), k4.as_mut(), k5.as_mut(), k6.as_mut(), k7.as_mut());
+    let (k1, k2, k3, k4, k5, k6, k7) = (
+        k1.as_mut(),
+        k2.as_mut(),
+        k3.as_mut(),
+        k4.as_mut(),
+        k5.as_mut(),
+        k6.as_mut(),
+        k7.as_mut(),
+    );
     let (y, tmp, y_out, atol) = (y.as_ref(), ws.tmp.as_mut(), y_out.as_mut(), atol.as_ref());
     for i in 0..n {
         tmp[i] = y[i] + h * A21 * k1[i];
@@ -127,7 +138,10 @@ pub struct Dopri5Memory {
 
 impl Default for Dopri5Memory {
     fn default() -> Self {
-        Dopri5Memory { next_step: 0.0, ln_previous_error: MIN_ERROR.ln() }
+        Dopri5Memory {
+            next_step: 0.0,
+            ln_previous_error: MIN_ERROR.ln(),
+        }
     }
 }
 
@@ -137,7 +151,10 @@ impl Dopri5Memory {
     /// [ln 1e-4, 0] (the floor, and the largest error an accepted step has).
     pub fn check(&self) -> Result<(), String> {
         if !(self.next_step.is_finite() && self.next_step >= 0.0) {
-            return Err(format!("the saved step size {} s is not a finite number >= 0", crate::format::Short(self.next_step)));
+            return Err(format!(
+                "the saved step size {} s is not a finite number >= 0",
+                crate::format::Short(self.next_step)
+            ));
         }
         if !(self.ln_previous_error >= MIN_ERROR.ln() && self.ln_previous_error <= 0.0) {
             return Err(format!(
@@ -177,7 +194,14 @@ pub struct Dopri5<V: StateArray> {
 impl<V: StateArray> Dopri5<V> {
     /// An integrator with relative tolerance `rtol` and absolute tolerances `atol`.
     pub fn new(rtol: f64, atol: V) -> Self {
-        Dopri5 { rtol, atol, memory: Dopri5Memory::default(), ws: Dopri5Workspace::default(), y_next: V::zeros(), stats: Stats::default() }
+        Dopri5 {
+            rtol,
+            atol,
+            memory: Dopri5Memory::default(),
+            ws: Dopri5Workspace::default(),
+            y_next: V::zeros(),
+            stats: Stats::default(),
+        }
     }
 
     fn error_norm(&self, v: &[f64], y: &[f64]) -> f64 {
@@ -194,7 +218,13 @@ impl<V: StateArray> Dopri5<V> {
     /// Hairer's initial step-size guess (one extra evaluation); k1 holds f(t, y).
     /// An infinite scaled derivative (finite, but beyond f64 once divided by the
     /// tolerance) is an overflow: no step size can be derived from it.
-    fn initial_step<F: RightHandSide>(&mut self, f: &mut F, t: f64, y: &V, h_max: f64) -> Result<f64, IntegrationError> {
+    fn initial_step<F: RightHandSide>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        y: &V,
+        h_max: f64,
+    ) -> Result<f64, IntegrationError> {
         let y = y.as_ref();
         let d0 = self.error_norm(y, y);
         let d1 = self.error_norm(self.ws.k[0].as_ref(), y);
@@ -218,7 +248,11 @@ impl<V: StateArray> Dopri5<V> {
         }
         let d2 = (sum / n as f64).sqrt() / h0;
         let d = d1.max(d2);
-        let h1 = if d <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d).powf(0.2) };
+        let h1 = if d <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d).powf(0.2)
+        };
         Ok((100.0 * h0).min(h1).min(h_max))
     }
 
@@ -226,13 +260,23 @@ impl<V: StateArray> Dopri5<V> {
     /// tiny step, an input edge just after an output time): exactly the span asked
     /// for, kept if its error is within the tolerance, and the controller's memory
     /// left as it was, since a step that short says nothing about the next one.
-    fn short_advance<F: RightHandSide>(&mut self, f: &mut F, t: f64, y: &mut V, t_end: f64) -> Result<(), IntegrationError> {
+    fn short_advance<F: RightHandSide>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        y: &mut V,
+        t_end: f64,
+    ) -> Result<(), IntegrationError> {
         let h = t_end - t;
         let err = dopri5_step(f, t, y, h, t_end, self.rtol, &self.atol, &mut self.ws, &mut self.y_next);
         self.stats.evaluations += 6;
         if !(err <= 1.0) {
             self.stats.rejected += 1;
-            return Err(if err.is_finite() { IntegrationError::StepSizeUnderflow { time: t, step: h } } else { IntegrationError::Overflow { time: t } });
+            return Err(if err.is_finite() {
+                IntegrationError::StepSizeUnderflow { time: t, step: h }
+            } else {
+                IntegrationError::Overflow { time: t }
+            });
         }
         *y = self.y_next;
         self.ws.k[0] = self.ws.k[6];
@@ -277,7 +321,10 @@ impl<V: StateArray> Dopri5<V> {
         loop {
             steps += 1;
             if steps > MAX_STEPS_PER_ADVANCE {
-                return Err(IntegrationError::TooManySteps { time: t, max_steps: MAX_STEPS_PER_ADVANCE });
+                return Err(IntegrationError::TooManySteps {
+                    time: t,
+                    max_steps: MAX_STEPS_PER_ADVANCE,
+                });
             }
             if below_resolution(h, t) {
                 return Err(if overflowed_last {
@@ -306,7 +353,8 @@ impl<V: StateArray> Dopri5<V> {
             overflowed_last = false;
             // fac = err^EXPO1 / previous^BETA / SAFETY, as one exp of logarithms.
             let ln_err = err.max(1e-300).ln();
-            let fac = ((EXPO1 * ln_err - BETA * self.memory.ln_previous_error).exp() / SAFETY).clamp(1.0 / MAX_GROWTH, 1.0 / MAX_SHRINK);
+            let fac = ((EXPO1 * ln_err - BETA * self.memory.ln_previous_error).exp() / SAFETY)
+                .clamp(1.0 / MAX_GROWTH, 1.0 / MAX_SHRINK);
             if err <= 1.0 {
                 self.memory.ln_previous_error = ln_err.max(MIN_ERROR.ln());
                 let mut h_new = h / fac;

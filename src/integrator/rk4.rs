@@ -72,7 +72,10 @@ impl Rk4 {
         // when span is an exact multiple of max_step up to rounding.
         let steps = ((span / self.max_step) * (1.0 - 1e-12)).ceil().max(1.0);
         if steps > super::MAX_STEPS_PER_ADVANCE as f64 {
-            return Err(IntegrationError::TooManySteps { time: t, max_steps: super::MAX_STEPS_PER_ADVANCE });
+            return Err(IntegrationError::TooManySteps {
+                time: t,
+                max_steps: super::MAX_STEPS_PER_ADVANCE,
+            });
         }
         let steps = steps as u64;
         let h = span / steps as f64;

@@ -73,7 +73,11 @@ pub fn euler313_rates(angles: [f64; 3], w: &Vector3<f64>) -> [f64; 3] {
     let [_, theta, phi] = angles;
     let (st, ct) = theta.sin_cos();
     let (sp, cp) = phi.sin_cos();
-    [(sp * w.x + cp * w.y) / st, cp * w.x - sp * w.y, w.z - (sp * ct * w.x + cp * ct * w.y) / st]
+    [
+        (sp * w.x + cp * w.y) / st,
+        cp * w.x - sp * w.y,
+        w.z - (sp * ct * w.x + cp * ct * w.y) / st,
+    ]
 }
 
 /// Rates of the 3-2-1 angles from body rates, eq. 13.65 (singular at theta = +-pi/2).
@@ -81,5 +85,9 @@ pub fn euler321_rates(angles: [f64; 3], w: &Vector3<f64>) -> [f64; 3] {
     let [_, theta, phi] = angles;
     let (st, ct) = theta.sin_cos();
     let (sp, cp) = phi.sin_cos();
-    [(sp * w.y + cp * w.z) / ct, cp * w.y - sp * w.z, w.x + (sp * w.y + cp * w.z) * st / ct]
+    [
+        (sp * w.y + cp * w.z) / ct,
+        cp * w.y - sp * w.z,
+        w.x + (sp * w.y + cp * w.z) * st / ct,
+    ]
 }

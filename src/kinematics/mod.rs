@@ -13,8 +13,8 @@ pub use euler::{
     quaternion_from_euler313, quaternion_from_euler321,
 };
 pub use quaternion::{
-    dcm_from_quaternion, quaternion_derivative, quaternion_from_dcm, quaternion_multiply, quaternion_conjugate,
-    principal_angle, skew, normalize_quaternion, check_quaternion,
+    check_quaternion, dcm_from_quaternion, normalize_quaternion, principal_angle, quaternion_conjugate,
+    quaternion_derivative, quaternion_from_dcm, quaternion_multiply, skew,
 };
 
 use std::f64::consts::{PI, TAU};

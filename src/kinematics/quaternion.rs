@@ -23,28 +23,51 @@ pub fn dcm_from_quaternion<S: Scalar>(q: &[S; 4]) -> Matrix3<S> {
 pub fn quaternion_from_dcm(m: &Matrix3<f64>) -> [f64; 4] {
     let tr = m.trace();
     let candidates = [m[(0, 0)], m[(1, 1)], m[(2, 2)], tr];
-    let (imax, _) = candidates.iter().enumerate().fold((0, f64::MIN), |best, (i, &v)| if v > best.1 { (i, v) } else { best });
+    let (imax, _) = candidates
+        .iter()
+        .enumerate()
+        .fold((0, f64::MIN), |best, (i, &v)| if v > best.1 { (i, v) } else { best });
     // With C = (q4^2 - q.q) I + 2 q q^T - 2 q4 S(q): C12 - C21 = 4 q4 q3, etc.
     let mut q = match imax {
         0 => {
             let q1 = 0.5 * (1.0 + 2.0 * m[(0, 0)] - tr).sqrt();
             let f = 0.25 / q1;
-            [q1, f * (m[(0, 1)] + m[(1, 0)]), f * (m[(0, 2)] + m[(2, 0)]), f * (m[(1, 2)] - m[(2, 1)])]
+            [
+                q1,
+                f * (m[(0, 1)] + m[(1, 0)]),
+                f * (m[(0, 2)] + m[(2, 0)]),
+                f * (m[(1, 2)] - m[(2, 1)]),
+            ]
         }
         1 => {
             let q2 = 0.5 * (1.0 + 2.0 * m[(1, 1)] - tr).sqrt();
             let f = 0.25 / q2;
-            [f * (m[(0, 1)] + m[(1, 0)]), q2, f * (m[(1, 2)] + m[(2, 1)]), f * (m[(2, 0)] - m[(0, 2)])]
+            [
+                f * (m[(0, 1)] + m[(1, 0)]),
+                q2,
+                f * (m[(1, 2)] + m[(2, 1)]),
+                f * (m[(2, 0)] - m[(0, 2)]),
+            ]
         }
         2 => {
             let q3 = 0.5 * (1.0 + 2.0 * m[(2, 2)] - tr).sqrt();
             let f = 0.25 / q3;
-            [f * (m[(0, 2)] + m[(2, 0)]), f * (m[(1, 2)] + m[(2, 1)]), q3, f * (m[(0, 1)] - m[(1, 0)])]
+            [
+                f * (m[(0, 2)] + m[(2, 0)]),
+                f * (m[(1, 2)] + m[(2, 1)]),
+                q3,
+                f * (m[(0, 1)] - m[(1, 0)]),
+            ]
         }
         _ => {
             let q4 = 0.5 * (1.0 + tr).sqrt();
             let f = 0.25 / q4;
-            [f * (m[(1, 2)] - m[(2, 1)]), f * (m[(2, 0)] - m[(0, 2)]), f * (m[(0, 1)] - m[(1, 0)]), q4]
+            [
+                f * (m[(1, 2)] - m[(2, 1)]),
+                f * (m[(2, 0)] - m[(0, 2)]),
+                f * (m[(0, 1)] - m[(1, 0)]),
+                q4,
+            ]
         }
     };
     if q[3] < 0.0 {

@@ -112,17 +112,29 @@ impl Model for AircraftLateral {
     type Data = AircraftLateralData;
 
     fn data(&self, p: &Parameters) -> Result<AircraftLateralData, ParameterError> {
-        for (name, value) in [("m", p.m), ("J_xx", p.J_xx), ("J_zz", p.J_zz), ("b", p.b), ("S", p.S), ("v_e", p.v_e)] {
+        for (name, value) in [
+            ("m", p.m),
+            ("J_xx", p.J_xx),
+            ("J_zz", p.J_zz),
+            ("b", p.b),
+            ("S", p.S),
+            ("v_e", p.v_e),
+        ] {
             check_positive(name, value)?;
         }
         let j_inv = Matrix2::new(p.J_xx, -p.J_xz, -p.J_xz, p.J_zz)
             .try_inverse()
             .filter(|_| p.J_xx * p.J_zz > p.J_xz * p.J_xz)
-            .ok_or_else(|| ParameterError("J_xx J_zz must exceed J_xz^2 (a positive-definite roll-yaw inertia)".to_string()))?;
+            .ok_or_else(|| {
+                ParameterError("J_xx J_zz must exceed J_xz^2 (a positive-definite roll-yaw inertia)".to_string())
+            })?;
         // The lateral kinematics divide by cos(lat_e) (the heading rate of a great
         // circle): a trim at the pole is singular.
         if p.lat_e.cos() < 1e-3 {
-            return Err(ParameterError("lat_e must be within 89.9 deg of the equator: the heading kinematics are singular at the poles".to_string()));
+            return Err(ParameterError(
+                "lat_e must be within 89.9 deg of the equator: the heading kinematics are singular at the poles"
+                    .to_string(),
+            ));
         }
         let r_e = EARTH_RADIUS + p.h_e;
         let g = gravity(r_e, p.lat_e);
@@ -160,10 +172,22 @@ impl Model for AircraftLateral {
         dx[state::v] = speed_rate(g.g_c, g.g_delta, drag, r, p.Theta_e, p.Psi_e, p.lat_e);
         // The small-disturbance forces and moments (eq. 13.160-13.162).
         let b2v = c::<S>(p.b / (2.0 * p.v_e));
-        let side = q_bar * c::<S>(p.S / (p.m * p.v_e)) * (c::<S>(p.Cy_beta) * beta + c::<S>(p.Cy_dr) * rudder + b2v * (c::<S>(p.Cy_p) * roll + c::<S>(p.Cy_r) * yaw));
+        let side = q_bar
+            * c::<S>(p.S / (p.m * p.v_e))
+            * (c::<S>(p.Cy_beta) * beta
+                + c::<S>(p.Cy_dr) * rudder
+                + b2v * (c::<S>(p.Cy_p) * roll + c::<S>(p.Cy_r) * yaw));
         let moment = q_bar * c::<S>(p.S * p.b);
-        let rolling = moment * (c::<S>(p.Cl_beta) * beta + c::<S>(p.Cl_da) * aileron + c::<S>(p.Cl_dr) * rudder + b2v * (c::<S>(p.Cl_p) * roll + c::<S>(p.Cl_r) * yaw));
-        let yawing = moment * (c::<S>(p.Cn_beta) * beta + c::<S>(p.Cn_da) * aileron + c::<S>(p.Cn_dr) * rudder + b2v * (c::<S>(p.Cn_p) * roll + c::<S>(p.Cn_r) * yaw));
+        let rolling = moment
+            * (c::<S>(p.Cl_beta) * beta
+                + c::<S>(p.Cl_da) * aileron
+                + c::<S>(p.Cl_dr) * rudder
+                + b2v * (c::<S>(p.Cl_p) * roll + c::<S>(p.Cl_r) * yaw));
+        let yawing = moment
+            * (c::<S>(p.Cn_beta) * beta
+                + c::<S>(p.Cn_da) * aileron
+                + c::<S>(p.Cn_dr) * rudder
+                + b2v * (c::<S>(p.Cn_p) * roll + c::<S>(p.Cn_r) * yaw));
         let j = &d.j_inv;
         dx[state::beta] = side - yaw + c::<S>(d.beta_beta) * beta + c::<S>(d.beta_phi) * phi + c::<S>(d.beta_psi) * psi;
         dx[state::P] = c::<S>(j[(0, 0)]) * rolling + c::<S>(j[(0, 1)]) * yawing;
@@ -183,7 +207,10 @@ impl Model for AircraftLateral {
     fn check_state(&self, x: &[f64]) -> Result<(), String> {
         check_altitude(x[state::h])?;
         if x[state::v] <= 0.0 {
-            return Err(format!("the speed {} m/s is not positive", crate::format::Short(x[state::v])));
+            return Err(format!(
+                "the speed {} m/s is not positive",
+                crate::format::Short(x[state::v])
+            ));
         }
         Ok(())
     }

@@ -108,9 +108,16 @@ impl Model for AircraftLongitudinal {
             check_positive(name, value)?;
         }
         if p.lt < 0.0 {
-            return Err(ParameterError(format!("the tail arm lt must be 0 (none) or positive but is {}", crate::format::Short(p.lt))));
+            return Err(ParameterError(format!(
+                "the tail arm lt must be 0 (none) or positive but is {}",
+                crate::format::Short(p.lt)
+            )));
         }
-        let (cz_q, cz_alphadot) = if p.lt > 0.0 { (p.c / p.lt * p.Cm_q, p.c / p.lt * p.Cm_alphadot) } else { (p.Cz_q, p.Cz_alphadot) };
+        let (cz_q, cz_alphadot) = if p.lt > 0.0 {
+            (p.c / p.lt * p.Cm_q, p.c / p.lt * p.Cm_alphadot)
+        } else {
+            (p.Cz_q, p.Cz_alphadot)
+        };
         let r_e = EARTH_RADIUS + p.h_e;
         let g = gravity(r_e, p.lat_e);
         let (sg, cg) = p.gamma_e.sin_cos();
@@ -143,11 +150,17 @@ impl Model for AircraftLongitudinal {
         let c2v = c::<S>(p.c / (2.0 * p.v_e));
         let axial = k * (c::<S>(p.Cx_u) * du + c::<S>(p.Cx_alpha) * alpha);
         let du_dt = axial + c::<S>(d.x_alpha) * alpha + c::<S>(d.x_theta) * theta;
-        let normal = k * (c::<S>(p.Cz_u) * du + c::<S>(p.Cz_alpha) * alpha + c::<S>(p.Cz_de) * elevator + c2v * c::<S>(d.cz_q) * q);
+        let normal = k
+            * (c::<S>(p.Cz_u) * du
+                + c::<S>(p.Cz_alpha) * alpha
+                + c::<S>(p.Cz_de) * elevator
+                + c2v * c::<S>(d.cz_q) * q);
         let rotation = c::<S>(d.z_u) * du + c::<S>(d.z_alpha) * alpha + c::<S>(d.z_theta) * theta;
         // The alpha-rate derivative moves to the left side (the denominator of Table 13.9).
         let alpha_dt = (q + rotation + normal) / (S::one() - k * c2v * c::<S>(d.cz_alphadot));
-        let moment = c::<S>(p.Cm_alpha) * alpha + c::<S>(p.Cm_de) * elevator + c2v * (c::<S>(p.Cm_alphadot) * alpha_dt + c::<S>(p.Cm_q) * q);
+        let moment = c::<S>(p.Cm_alpha) * alpha
+            + c::<S>(p.Cm_de) * elevator
+            + c2v * (c::<S>(p.Cm_alphadot) * alpha_dt + c::<S>(p.Cm_q) * q);
         let path = c::<S>(p.gamma_e) + theta - alpha;
         dx[state::h] = v * path.sin();
         dx[state::u] = du_dt;
@@ -174,7 +187,10 @@ impl Model for AircraftLongitudinal {
     fn check_state(&self, x: &[f64]) -> Result<(), String> {
         check_altitude(x[state::h])?;
         if x[state::u] <= -1.0 {
-            return Err(format!("the relative speed change u = {} leaves no forward speed", crate::format::Short(x[state::u])));
+            return Err(format!(
+                "the relative speed change u = {} leaves no forward speed",
+                crate::format::Short(x[state::u])
+            ));
         }
         Ok(())
     }
@@ -197,7 +213,14 @@ impl Model for AircraftLongitudinal {
 
 /// Says why an altitude is outside the atmosphere model's domain (below the standard's -5 km).
 pub(crate) fn check_altitude(h: f64) -> Result<(), String> {
-    if h >= -5000.0 { Ok(()) } else { Err(format!("the altitude {} m is below the standard atmosphere's -5 km", crate::format::Short(h))) }
+    if h >= -5000.0 {
+        Ok(())
+    } else {
+        Err(format!(
+            "the altitude {} m is below the standard atmosphere's -5 km",
+            crate::format::Short(h)
+        ))
+    }
 }
 
 impl AircraftLongitudinalData {

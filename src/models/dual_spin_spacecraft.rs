@@ -108,7 +108,9 @@ impl Model for DualSpinSpacecraft {
             check_positive(name, v)?;
         }
         if p.Jr_zz == 0.0 && p.Jd_r > 0.0 {
-            return Err(ParameterError("a rotor damper (Jd_r > 0) needs a rotor (Jr_zz > 0)".to_string()));
+            return Err(ParameterError(
+                "a rotor damper (Jd_r > 0) needs a rotor (Jr_zz > 0)".to_string(),
+            ));
         }
         let damper = |inertia: f64, viscosity: f64| (inertia > 0.0).then_some(KaneDamper { inertia, viscosity });
         Ok(DualSpinSpacecraftData {
@@ -128,7 +130,9 @@ impl Model for DualSpinSpacecraft {
         let spin = x[state::Omega_r];
         let (s_p, s_r) = (platform_damper_rate(x), rotor_damper_rate(x));
         // The fluid torques on the hosts (the reactions of those on the spheres).
-        let tau_p = d.platform_damper.map_or(Vector3::zeros(), |k| s_p * c::<S>(k.viscosity));
+        let tau_p = d
+            .platform_damper
+            .map_or(Vector3::zeros(), |k| s_p * c::<S>(k.viscosity));
         let tau_r = d.rotor_damper.map_or(Vector3::zeros(), |k| s_r * c::<S>(k.viscosity));
         // Platform and rotor together, dampers' spheres apart:
         // J dw/dt + J_r dOmega_r/dt k = -w x (J w + J_r Omega_r k) + tau_p + tau_r ...
@@ -145,9 +149,13 @@ impl Model for DualSpinSpacecraft {
         let dw = Vector3::new(total.x / c::<S>(d.j[0]), total.y / c::<S>(d.j[1]), dw_z);
         // Each sphere: J_d (d omega_d/dt + w x omega_d) = -c (omega_d - omega_host), with
         // omega_d = omega_host + its relative rate.
-        let ds_p = d.platform_damper.map_or(Vector3::zeros(), |k| -tau_p / c::<S>(k.inertia) - w.cross(&s_p) - dw);
+        let ds_p = d
+            .platform_damper
+            .map_or(Vector3::zeros(), |k| -tau_p / c::<S>(k.inertia) - w.cross(&s_p) - dw);
         let k_axis = Vector3::new(S::zero(), S::zero(), S::one());
-        let ds_r = d.rotor_damper.map_or(Vector3::zeros(), |k| -tau_r / c::<S>(k.inertia) - w.cross(&(k_axis * spin + s_r)) - dw - k_axis * d_spin);
+        let ds_r = d.rotor_damper.map_or(Vector3::zeros(), |k| {
+            -tau_r / c::<S>(k.inertia) - w.cross(&(k_axis * spin + s_r)) - dw - k_axis * d_spin
+        });
         let dq = quaternion_derivative(&quaternion(x), &w);
         dx[state::omega_x] = dw.x;
         dx[state::omega_y] = dw.y;
@@ -169,7 +177,13 @@ impl Model for DualSpinSpacecraft {
         let mut t_rot = (w.dot(&h_rigid) + spin * c::<S>(d.j_r) * (w.z + spin)) * half;
         let mut h = h_rigid;
         let mut p_damper = [S::zero(), S::zero()];
-        for (k, (damper, absolute, relative)) in [(d.platform_damper, w + s_p, s_p), (d.rotor_damper, w + k_axis * spin + s_r, s_r)].into_iter().enumerate() {
+        for (k, (damper, absolute, relative)) in [
+            (d.platform_damper, w + s_p, s_p),
+            (d.rotor_damper, w + k_axis * spin + s_r, s_r),
+        ]
+        .into_iter()
+        .enumerate()
+        {
             if let Some(damper) = damper {
                 h += absolute * c::<S>(damper.inertia);
                 t_rot += absolute.dot(&absolute) * c::<S>(damper.inertia) * half;
@@ -185,7 +199,11 @@ impl Model for DualSpinSpacecraft {
         y[output::omega_rotor_z] = w.z + spin;
         y[output::P_damper_p] = p_damper[0];
         y[output::P_damper_r] = p_damper[1];
-        y[output::P_bearing] = if d.j_r > 0.0 { spin * spin * c::<S>(d.c_b) } else { S::zero() };
+        y[output::P_bearing] = if d.j_r > 0.0 {
+            spin * spin * c::<S>(d.c_b)
+        } else {
+            S::zero()
+        };
     }
 
     fn project(&self, x: &mut [f64]) -> bool {
@@ -201,7 +219,11 @@ impl Model for DualSpinSpacecraft {
     fn mode_name(&self, _data: &DualSpinSpacecraftData, mode: &ModeShape) -> Option<&'static str> {
         let p = mode.participation;
         let largest = |from: usize| p[from].max(p[from + 1]).max(p[from + 2]);
-        let (body, platform_damper, rotor_damper) = (p[state::omega_x].max(p[state::omega_y]), largest(state::omega_dp_x), largest(state::omega_dr_x));
+        let (body, platform_damper, rotor_damper) = (
+            p[state::omega_x].max(p[state::omega_y]),
+            largest(state::omega_dp_x),
+            largest(state::omega_dr_x),
+        );
         let significant = mode.re.hypot(mode.im) > 1e-9;
         if !significant {
             None
@@ -220,7 +242,11 @@ impl Model for DualSpinSpacecraft {
 /// Angular momentum of platform and rotor (dampers' spheres apart), body axes:
 /// J w + J_r Omega_r k [N m s].
 fn rigid_momentum<S: Scalar>(d: &DualSpinSpacecraftData, w: &Vector3<S>, spin: S) -> Vector3<S> {
-    Vector3::new(w.x * c::<S>(d.j[0]), w.y * c::<S>(d.j[1]), w.z * c::<S>(d.j[2]) + spin * c::<S>(d.j_r))
+    Vector3::new(
+        w.x * c::<S>(d.j[0]),
+        w.y * c::<S>(d.j[1]),
+        w.z * c::<S>(d.j[2]) + spin * c::<S>(d.j_r),
+    )
 }
 
 /// The platform rate relative to the reference frame, body axes [rad/s].

@@ -14,9 +14,11 @@ use std::f64::consts::TAU;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::inertia::{check_tensor, tensor};
-use crate::kinematics::{check_quaternion, dcm_from_quaternion, euler321_from_dcm, normalize_quaternion, quaternion_derivative};
-use crate::models::shared::{mat_vec, norm};
+use crate::kinematics::{
+    check_quaternion, dcm_from_quaternion, euler321_from_dcm, normalize_quaternion, quaternion_derivative,
+};
 use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::models::shared::{mat_vec, norm};
 use crate::scalar::{Scalar, c};
 
 /// The gravity-gradient spacecraft model (S6 of the catalog).
@@ -122,7 +124,14 @@ impl<S: Scalar> Frame<S> {
         let vertical: Vector3<S> = dcm.column(2).into_owned();
         let omega_rel = omega - normal * c::<S>(d.n);
         let torque = vertical.cross(&mat_vec(&d.j, &vertical)) * c::<S>(d.k);
-        Frame { dcm, omega, omega_rel, normal, vertical, torque }
+        Frame {
+            dcm,
+            omega,
+            omega_rel,
+            normal,
+            vertical,
+            torque,
+        }
     }
 }
 
@@ -132,12 +141,22 @@ impl Model for GravityGradientSpacecraft {
     fn data(&self, p: &Parameters) -> Result<GravityGradientData, ParameterError> {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
         check_tensor(&j).map_err(ParameterError)?;
-        let j_inv = j.try_inverse().ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
+        let j_inv = j
+            .try_inverse()
+            .ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
         if !(p.n > 0.0 && p.mu > 0.0) {
-            return Err(ParameterError("the orbit rate n and the gravitational parameter mu must be positive".to_string()));
+            return Err(ParameterError(
+                "the orbit rate n and the gravitational parameter mu must be positive".to_string(),
+            ));
         }
         let r = (p.mu / (p.n * p.n)).cbrt();
-        Ok(GravityGradientData { j, j_inv, n: p.n, r, k: 3.0 * p.mu / (r * r * r) })
+        Ok(GravityGradientData {
+            j,
+            j_inv,
+            n: p.n,
+            r,
+            k: 3.0 * p.mu / (r * r * r),
+        })
     }
 
     #[inline(always)]
@@ -161,7 +180,8 @@ impl Model for GravityGradientSpacecraft {
         let h = mat_vec(&d.j, &f.omega);
         let half = c::<S>(0.5);
         let n2 = c::<S>(d.n * d.n);
-        let jacobi = f.omega_rel.dot(&mat_vec(&d.j, &f.omega_rel)) * half - f.normal.dot(&mat_vec(&d.j, &f.normal)) * n2 * half
+        let jacobi = f.omega_rel.dot(&mat_vec(&d.j, &f.omega_rel)) * half
+            - f.normal.dot(&mat_vec(&d.j, &f.normal)) * n2 * half
             + f.vertical.dot(&mat_vec(&d.j, &f.vertical)) * c::<S>(d.k) * half;
         y[output::roll] = roll;
         y[output::pitch] = pitch;

@@ -13,7 +13,10 @@ use std::f64::consts::FRAC_PI_4;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::environment::{EARTH_ROTATION_RATE, ZonalGravity, standard_atmosphere};
-use crate::kinematics::{check_quaternion, dcm_from_euler321, dcm_from_quaternion, euler321_from_dcm, normalize_quaternion, quaternion_derivative};
+use crate::kinematics::{
+    check_quaternion, dcm_from_euler321, dcm_from_quaternion, euler321_from_dcm, normalize_quaternion,
+    quaternion_derivative,
+};
 use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
 use crate::scalar::{Scalar, c};
 
@@ -135,22 +138,42 @@ pub struct InertiaCoupledAircraftData {
 }
 
 fn require_positive(name: &str, value: f64) -> Result<(), ParameterError> {
-    if value > 0.0 { Ok(()) } else { Err(ParameterError(format!("{name} must be positive but is {}", crate::format::Short(value)))) }
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(ParameterError(format!(
+            "{name} must be positive but is {}",
+            crate::format::Short(value)
+        )))
+    }
 }
 
 impl Model for InertiaCoupledAircraft {
     type Data = InertiaCoupledAircraftData;
 
     fn data(&self, p: &Parameters) -> Result<InertiaCoupledAircraftData, ParameterError> {
-        for (name, value) in [("m", p.m), ("J_xx", p.J_xx), ("J_yy", p.J_yy), ("J_zz", p.J_zz), ("b", p.b), ("c", p.c), ("S", p.S), ("v_e", p.v_e)] {
+        for (name, value) in [
+            ("m", p.m),
+            ("J_xx", p.J_xx),
+            ("J_yy", p.J_yy),
+            ("J_zz", p.J_zz),
+            ("b", p.b),
+            ("c", p.c),
+            ("S", p.S),
+            ("v_e", p.v_e),
+        ] {
             require_positive(name, value)?;
         }
         let determinant = p.J_xx * p.J_zz - p.J_xz * p.J_xz;
         if determinant <= 0.0 {
-            return Err(ParameterError("the inertia tensor is not positive definite: J_xx J_zz must exceed J_xz^2".to_string()));
+            return Err(ParameterError(
+                "the inertia tensor is not positive definite: J_xx J_zz must exceed J_xz^2".to_string(),
+            ));
         }
         if p.Theta_e.cos() < 1e-3 || p.lat_e.cos() < 1e-3 {
-            return Err(ParameterError("Theta_e and lat_e must be within 89.9 deg of zero".to_string()));
+            return Err(ParameterError(
+                "Theta_e and lat_e must be within 89.9 deg of zero".to_string(),
+            ));
         }
         let air = standard_atmosphere(p.h_e);
         let earth = ZonalGravity::EGM96;
@@ -199,11 +222,14 @@ impl Model for InertiaCoupledAircraft {
             + (q_s * (k(p.Cy_beta) * beta + rate_b * (k(p.Cy_p) * roll + k(p.Cy_r) * yaw)) + k(p.m) * dg.y) / m_v;
         // Aerodynamic and control torques.
         let l = q_s * k(p.b) * (k(p.Cl_beta) * beta + rate_b * (k(p.Cl_p) * roll + k(p.Cl_r) * yaw)) + u[input::L_c];
-        let m = q_s * k(p.c) * (k(p.Cm_alpha) * alpha + rate_c * (k(p.Cm_q) * pitch + k(p.Cm_alphadot) * alpha_dot)) + u[input::M_c];
+        let m = q_s * k(p.c) * (k(p.Cm_alpha) * alpha + rate_c * (k(p.Cm_q) * pitch + k(p.Cm_alphadot) * alpha_dot))
+            + u[input::M_c];
         let n = q_s * k(p.b) * (k(p.Cn_beta) * beta + rate_b * (k(p.Cn_p) * roll + k(p.Cn_r) * yaw)) + u[input::N_c];
         // Eq. 13.180.
         let (jxx, jyy, jzz, jxz) = (k(p.J_xx), k(p.J_yy), k(p.J_zz), k(p.J_xz));
-        let roll_dot = (jxz * (jzz + jxx - jyy) * roll * pitch - (jxz * jxz + jzz * (jzz - jyy)) * pitch * yaw + jxz * n + jzz * l)
+        let roll_dot = (jxz * (jzz + jxx - jyy) * roll * pitch - (jxz * jxz + jzz * (jzz - jyy)) * pitch * yaw
+            + jxz * n
+            + jzz * l)
             / k(d.roll_yaw_determinant);
         let pitch_dot = (jxz * (yaw * yaw - roll * roll) + (jzz - jxx) * roll * yaw + m) / jyy;
         let yaw_dot = (jxz * (roll_dot - pitch * yaw) + (jxx - jyy) * roll * pitch + n) / jzz;
@@ -223,7 +249,11 @@ impl Model for InertiaCoupledAircraft {
         let full = relative_dcm(x) * d.dcm_equilibrium.map(c::<S>);
         let [psi, theta, phi] = euler321_from_dcm(&full);
         let w = Vector3::new(x[state::P], x[state::Q], x[state::R]);
-        let h = Vector3::new(k(p.J_xx) * w.x - k(p.J_xz) * w.z, k(p.J_yy) * w.y, k(p.J_zz) * w.z - k(p.J_xz) * w.x);
+        let h = Vector3::new(
+            k(p.J_xx) * w.x - k(p.J_xz) * w.z,
+            k(p.J_yy) * w.y,
+            k(p.J_zz) * w.z - k(p.J_xz) * w.x,
+        );
         let v = k(p.v_e) * (S::one() + x[state::u]);
         y[output::Phi] = phi;
         y[output::Theta] = theta - k(p.Theta_e);
@@ -244,7 +274,10 @@ impl Model for InertiaCoupledAircraft {
         // As AircraftLongitudinal: v = v_e (1 + u) must stay a forward speed (the
         // aerodynamic rate terms divide by it; u = -2 flew backwards, accepted).
         if x[state::u] <= -1.0 {
-            return Err(format!("the speed disturbance u = {} leaves no forward speed", crate::format::Short(x[state::u])));
+            return Err(format!(
+                "the speed disturbance u = {} leaves no forward speed",
+                crate::format::Short(x[state::u])
+            ));
         }
         Ok(())
     }
@@ -274,7 +307,11 @@ fn relative_dcm<S: Scalar>(x: &[S]) -> Matrix3<S> {
 fn name_mode(mode: &ModeShape) -> Option<&'static str> {
     let w = |i: usize| mode.participation.get(i).copied().unwrap_or(0.0);
     let longitudinal = w(state::Q).max(w(state::q2)).max(w(state::alpha)).max(w(state::u));
-    let lateral = w(state::P).max(w(state::R)).max(w(state::q1)).max(w(state::q3)).max(w(state::beta));
+    let lateral = w(state::P)
+        .max(w(state::R))
+        .max(w(state::q1))
+        .max(w(state::q3))
+        .max(w(state::beta));
     if longitudinal.max(lateral) < 1e-6 {
         // Only q4 moves: the quaternion's norm, which no physics acts on.
         return None;
@@ -282,7 +319,11 @@ fn name_mode(mode: &ModeShape) -> Option<&'static str> {
     if longitudinal > lateral {
         // The phugoid trades speed for pitch at nearly constant alpha; the short
         // period moves alpha and pitch at nearly constant speed.
-        return Some(if w(state::u) > w(state::alpha) { "phugoid" } else { "short period" });
+        return Some(if w(state::u) > w(state::alpha) {
+            "phugoid"
+        } else {
+            "short period"
+        });
     }
     if mode.im > 0.0 {
         return Some("Dutch roll");
@@ -294,5 +335,9 @@ fn name_mode(mode: &ModeShape) -> Option<&'static str> {
     if mode.re.abs() < 1e-9 {
         return Some("heading");
     }
-    Some(if w(state::P) > w(state::q1) { "roll subsidence" } else { "spiral" })
+    Some(if w(state::P) > w(state::q1) {
+        "roll subsidence"
+    } else {
+        "spiral"
+    })
 }

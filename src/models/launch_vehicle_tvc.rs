@@ -111,20 +111,36 @@ pub struct LaunchVehicleTvcData {
 }
 
 fn require_positive(name: &str, value: f64) -> Result<(), ParameterError> {
-    if value > 0.0 { Ok(()) } else { Err(ParameterError(format!("{name} must be positive but is {}", crate::format::Short(value)))) }
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(ParameterError(format!(
+            "{name} must be positive but is {}",
+            crate::format::Short(value)
+        )))
+    }
 }
 
 impl Model for LaunchVehicleTvc {
     type Data = LaunchVehicleTvcData;
 
     fn data(&self, p: &Parameters) -> Result<LaunchVehicleTvcData, ParameterError> {
-        for (name, value) in [("v", p.v), ("m", p.m), ("b", p.b), ("S", p.S), ("J_xx", p.J_xx), ("J_yy", p.J_yy)] {
+        for (name, value) in [
+            ("v", p.v),
+            ("m", p.m),
+            ("b", p.b),
+            ("S", p.S),
+            ("J_xx", p.J_xx),
+            ("J_yy", p.J_yy),
+        ] {
             require_positive(name, value)?;
         }
         let (sin_theta, cos_theta) = p.Theta_e.sin_cos();
         // The linearised 3-2-1 kinematics divide by cos(Theta_e): a vertical climb is singular.
         if cos_theta < 1e-3 {
-            return Err(ParameterError("Theta_e must be within 89.9 deg of the horizon: the 3-2-1 angles are singular at +-90 deg".to_string()));
+            return Err(ParameterError(
+                "Theta_e must be within 89.9 deg of the horizon: the 3-2-1 angles are singular at +-90 deg".to_string(),
+            ));
         }
         let q_s = p.q_bar * p.S;
         Ok(LaunchVehicleTvcData {
@@ -151,14 +167,17 @@ impl Model for LaunchVehicleTvc {
         let (alpha, beta) = (x[state::alpha], x[state::beta]);
         // eq. 13.177-13.178: the flight path turns under lift, thrust and gravity;
         // alpha and beta are the body's lead over it.
-        let alpha_dot = pitch - k(d.gravity_pitch) * x[state::Theta] + k(d.lift_rate) * alpha + k(d.tvc_force) * u[input::epsilon];
+        let alpha_dot =
+            pitch - k(d.gravity_pitch) * x[state::Theta] + k(d.lift_rate) * alpha + k(d.tvc_force) * u[input::epsilon];
         let beta_dot = -yaw + k(d.gravity_roll) * x[state::Phi] + k(d.lift_rate) * beta + k(d.tvc_force) * u[input::mu];
         // eq. 13.174 with Cn_r = Cm_q, Cn_beta = -Cm_alpha, Cn_betadot = -Cm_alphadot.
         let rate = k(d.rate_time);
         dx[state::P] = k(d.roll_moment) * (rate * k(p.Cl_p) * roll + k(p.Cl_delta) * u[input::delta_roll]);
-        dx[state::Q] = k(d.pitch_moment) * (rate * (k(p.Cm_q) * pitch + k(p.Cm_alphadot) * alpha_dot) + k(p.Cm_alpha) * alpha)
+        dx[state::Q] = k(d.pitch_moment)
+            * (rate * (k(p.Cm_q) * pitch + k(p.Cm_alphadot) * alpha_dot) + k(p.Cm_alpha) * alpha)
             + k(d.tvc_torque) * u[input::epsilon];
-        dx[state::R] = k(d.pitch_moment) * (rate * (k(p.Cm_q) * yaw - k(p.Cm_alphadot) * beta_dot) - k(p.Cm_alpha) * beta)
+        dx[state::R] = k(d.pitch_moment)
+            * (rate * (k(p.Cm_q) * yaw - k(p.Cm_alphadot) * beta_dot) - k(p.Cm_alpha) * beta)
             - k(d.tvc_torque) * u[input::mu];
         // eq. 13.163-13.164 and Theta' = Q, linearised about (0, Theta_e, 0).
         dx[state::Phi] = roll + yaw * k(d.tan_theta);
@@ -191,7 +210,11 @@ fn name_mode(mode: &ModeShape) -> Option<&'static str> {
     // The roll rate takes no part in the pitch and yaw planes' modes (nothing drives
     // P but P itself), so any mode it shows in is the roll mode.
     if w(state::P) > 1e-3 {
-        return Some(if mode.re < 0.0 { "roll subsidence" } else { "roll (neutral)" });
+        return Some(if mode.re < 0.0 {
+            "roll subsidence"
+        } else {
+            "roll (neutral)"
+        });
     }
     // A heading change alone: nothing acts on Psi in the linear model.
     if w(state::Psi) >= 0.999 && aero.max(rates).max(w(state::P)) < 1e-6 {
@@ -203,8 +226,16 @@ fn name_mode(mode: &ModeShape) -> Option<&'static str> {
     // Real roots of the pitch/yaw planes: the aerodynamic pair has rates comparable to
     // the angles; the slow gravity root turns the flight path with little rate.
     if rates >= 0.1 * attitude {
-        Some(if mode.re > 0.0 { "static divergence" } else { "pitch/yaw subsidence" })
+        Some(if mode.re > 0.0 {
+            "static divergence"
+        } else {
+            "pitch/yaw subsidence"
+        })
     } else {
-        Some(if mode.re > 0.0 { "gravity turn divergence" } else { "gravity turn" })
+        Some(if mode.re > 0.0 {
+            "gravity turn divergence"
+        } else {
+            "gravity turn"
+        })
     }
 }

@@ -51,7 +51,10 @@ pub fn create<M: Model + Default>() -> Result<Box<dyn Plant>, PlantError> {
 
 /// The catalog entry of `M` (used by the model and controller catalogs).
 pub const fn entry<M: Model + Default>() -> CatalogEntry {
-    CatalogEntry { description: M::DESCRIPTION, create: create::<M> }
+    CatalogEntry {
+        description: M::DESCRIPTION,
+        create: create::<M>,
+    }
 }
 
 /// Every model, in a fixed order.

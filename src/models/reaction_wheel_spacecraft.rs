@@ -15,9 +15,11 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::inertia::{check_tensor, tensor};
-use crate::kinematics::{check_quaternion, dcm_from_quaternion, euler321_from_dcm, normalize_quaternion, quaternion_derivative};
-use crate::models::shared::{mat_vec, norm};
+use crate::kinematics::{
+    check_quaternion, dcm_from_quaternion, euler321_from_dcm, normalize_quaternion, quaternion_derivative,
+};
 use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
+use crate::models::shared::{mat_vec, norm};
 use crate::scalar::{Scalar, c};
 
 /// The reaction-wheel spacecraft model (S4 of the catalog).
@@ -164,7 +166,13 @@ const WHEEL_SPEEDS: [usize; WHEEL_SLOTS] = [state::Omega_1, state::Omega_2, stat
 const MOTOR_TORQUES: [usize; WHEEL_SLOTS] = [input::u_1, input::u_2, input::u_3, input::u_4];
 
 impl Wheel {
-    fn from_parameters(axis: [f64; 3], inertia: f64, friction: f64, speed_limit: f64, slot: usize) -> Result<Wheel, ParameterError> {
+    fn from_parameters(
+        axis: [f64; 3],
+        inertia: f64,
+        friction: f64,
+        speed_limit: f64,
+        slot: usize,
+    ) -> Result<Wheel, ParameterError> {
         let axis = Vector3::from(axis);
         let length = axis.norm();
         if (length - 1.0).abs() > AXIS_TOLERANCE {
@@ -174,9 +182,16 @@ impl Wheel {
             )));
         }
         if !(inertia > 0.0 && speed_limit > 0.0) {
-            return Err(ParameterError(format!("wheel {slot} needs a positive axial inertia and a positive speed limit")));
+            return Err(ParameterError(format!(
+                "wheel {slot} needs a positive axial inertia and a positive speed limit"
+            )));
         }
-        Ok(Wheel { axis: axis / length, inertia, friction, speed_limit })
+        Ok(Wheel {
+            axis: axis / length,
+            inertia,
+            friction,
+            speed_limit,
+        })
     }
 
     /// The motor torque the wheel gets [N m]: all of `u` when it slows the wheel, and
@@ -223,7 +238,12 @@ impl<S: Scalar> Motion<S> {
             applied[i] = w.applied_torque(u[MOTOR_TORQUES[i]], speed);
             total += axis * h[i];
         }
-        Motion { omega, h, applied, total }
+        Motion {
+            omega,
+            h,
+            applied,
+            total,
+        }
     }
 }
 
@@ -233,9 +253,14 @@ impl Model for ReactionWheelSpacecraft {
     fn data(&self, p: &Parameters) -> Result<ReactionWheelData, ParameterError> {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
         check_tensor(&j).map_err(ParameterError)?;
-        let j_inv = j.try_inverse().ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
-        let count = usize::try_from(p.n_wheels).ok().filter(|n| (1..=WHEEL_SLOTS).contains(n));
-        let count = count.ok_or_else(|| ParameterError(format!("n_wheels must be 1 to {WHEEL_SLOTS} but is {}", p.n_wheels)))?;
+        let j_inv = j
+            .try_inverse()
+            .ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
+        let count = usize::try_from(p.n_wheels)
+            .ok()
+            .filter(|n| (1..=WHEEL_SLOTS).contains(n));
+        let count = count
+            .ok_or_else(|| ParameterError(format!("n_wheels must be 1 to {WHEEL_SLOTS} but is {}", p.n_wheels)))?;
         let slots = [
             ([p.a1_x, p.a1_y, p.a1_z], p.Jw_1, p.c_1, p.Omega_max_1),
             ([p.a2_x, p.a2_y, p.a2_z], p.Jw_2, p.c_2, p.Omega_max_2),
@@ -243,12 +268,22 @@ impl Model for ReactionWheelSpacecraft {
             ([p.a4_x, p.a4_y, p.a4_z], p.Jw_4, p.c_4, p.Omega_max_4),
         ];
         // Unused slots are neither checked nor used: their parameters have no effect.
-        let unused = Wheel { axis: Vector3::zeros(), inertia: 0.0, friction: 0.0, speed_limit: 0.0 };
+        let unused = Wheel {
+            axis: Vector3::zeros(),
+            inertia: 0.0,
+            friction: 0.0,
+            speed_limit: 0.0,
+        };
         let mut wheels = [unused; WHEEL_SLOTS];
         for (i, (axis, inertia, friction, limit)) in slots.into_iter().enumerate().take(count) {
             wheels[i] = Wheel::from_parameters(axis, inertia, friction, limit, i + 1)?;
         }
-        Ok(ReactionWheelData { j, j_inv, wheels, count })
+        Ok(ReactionWheelData {
+            j,
+            j_inv,
+            wheels,
+            count,
+        })
     }
 
     #[inline(always)]
@@ -265,7 +300,11 @@ impl Model for ReactionWheelSpacecraft {
         let m = Vector3::new(u[input::M_x], u[input::M_y], u[input::M_z]);
         let dw = mat_vec(&d.j_inv, &(m - motion.omega.cross(&motion.total) - reaction));
         for (i, slot) in WHEEL_SPEEDS.iter().enumerate() {
-            dx[*slot] = if i < d.count { net[i] / c::<S>(d.wheels[i].inertia) - d.wheels[i].axis.map(c::<S>).dot(&dw) } else { S::zero() };
+            dx[*slot] = if i < d.count {
+                net[i] / c::<S>(d.wheels[i].inertia) - d.wheels[i].axis.map(c::<S>).dot(&dw)
+            } else {
+                S::zero()
+            };
         }
         dx[state::omega_x] = dw.x;
         dx[state::omega_y] = dw.y;

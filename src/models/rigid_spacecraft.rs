@@ -9,7 +9,10 @@ use std::f64::consts::FRAC_1_SQRT_2;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::inertia::{check_tensor, tensor};
-use crate::kinematics::{check_quaternion, dcm_from_quaternion, euler313_from_dcm, euler321_from_dcm, normalize_quaternion, principal_angle, quaternion_derivative};
+use crate::kinematics::{
+    check_quaternion, dcm_from_quaternion, euler313_from_dcm, euler321_from_dcm, normalize_quaternion, principal_angle,
+    quaternion_derivative,
+};
 use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
 use crate::models::shared::{PrincipalForm, euler_rate, norm};
 use crate::scalar::{Scalar, c};
@@ -88,8 +91,14 @@ impl Model for RigidSpacecraft {
     fn data(&self, p: &Parameters) -> Result<RigidSpacecraftData, ParameterError> {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
         check_tensor(&j).map_err(ParameterError)?;
-        let j_inv = j.try_inverse().ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
-        Ok(RigidSpacecraftData { j, j_inv, principal: PrincipalForm::of(&j) })
+        let j_inv = j
+            .try_inverse()
+            .ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
+        Ok(RigidSpacecraftData {
+            j,
+            j_inv,
+            principal: PrincipalForm::of(&j),
+        })
     }
 
     #[inline(always)]
@@ -141,7 +150,11 @@ impl Model for RigidSpacecraft {
     /// axis, which is left unnamed, as is the zero eigenvalue along the spin axis).
     fn mode_name(&self, _data: &RigidSpacecraftData, mode: &ModeShape) -> Option<&'static str> {
         let oscillatory = mode.im > 1e-9 * mode.re.abs().max(mode.im);
-        let rates = mode.participation.get(state::omega_x..=state::omega_z)?.iter().fold(0.0_f64, |a, v| a.max(*v));
+        let rates = mode
+            .participation
+            .get(state::omega_x..=state::omega_z)?
+            .iter()
+            .fold(0.0_f64, |a, v| a.max(*v));
         (oscillatory && rates >= 1.0 - 1e-12).then_some("nutation")
     }
 }

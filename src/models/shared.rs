@@ -18,7 +18,11 @@ pub fn mat_vec<S: Scalar>(m: &Matrix3<f64>, v: &Vector3<S>) -> Vector3<S> {
 /// reads it (|H| of a spacecraft at rest, say); zero is what a central difference gives.
 #[inline(always)]
 pub fn norm<S: Scalar>(v: &Vector3<S>) -> S {
-    if crate::scalar::re(v.norm_squared()) == 0.0 { S::zero() } else { v.norm() }
+    if crate::scalar::re(v.norm_squared()) == 0.0 {
+        S::zero()
+    } else {
+        v.norm()
+    }
 }
 
 /// Radius of the sphere the aircraft models measure altitude from [m]: the EGM96
@@ -30,7 +34,10 @@ pub fn check_positive(name: &str, value: f64) -> Result<(), crate::model::Parame
     if value > 0.0 {
         Ok(())
     } else {
-        Err(crate::model::ParameterError(format!("{name} must be positive but is {}", crate::format::Short(value))))
+        Err(crate::model::ParameterError(format!(
+            "{name} must be positive but is {}",
+            crate::format::Short(value)
+        )))
     }
 }
 
@@ -51,18 +58,31 @@ impl PrincipalForm {
     pub fn of(j: &Matrix3<f64>) -> Option<Self> {
         let diagonal = j[(0, 1)] == 0.0 && j[(0, 2)] == 0.0 && j[(1, 2)] == 0.0;
         let (jx, jy, jz) = (j[(0, 0)], j[(1, 1)], j[(2, 2)]);
-        diagonal.then(|| PrincipalForm { inverse: [1.0 / jx, 1.0 / jy, 1.0 / jz], coupling: [(jy - jz) / jx, (jz - jx) / jy, (jx - jy) / jz] })
+        diagonal.then(|| PrincipalForm {
+            inverse: [1.0 / jx, 1.0 / jy, 1.0 / jz],
+            coupling: [(jy - jz) / jx, (jz - jx) / jy, (jx - jy) / jz],
+        })
     }
 }
 
 /// dω/dt = J⁻¹ (M − ω × J ω) of a rigid body with tensor `j` (inverse `j_inv`, principal
 /// form `principal` where it has one) under the torque `m`, all in body axes.
 #[inline(always)]
-pub fn euler_rate<S: Scalar>(j: &Matrix3<f64>, j_inv: &Matrix3<f64>, principal: Option<&PrincipalForm>, m: &Vector3<S>, w: &Vector3<S>) -> Vector3<S> {
+pub fn euler_rate<S: Scalar>(
+    j: &Matrix3<f64>,
+    j_inv: &Matrix3<f64>,
+    principal: Option<&PrincipalForm>,
+    m: &Vector3<S>,
+    w: &Vector3<S>,
+) -> Vector3<S> {
     match principal {
         Some(p) => {
             let (inv, k) = (p.inverse.map(c::<S>), p.coupling.map(c::<S>));
-            Vector3::new(m.x * inv[0] + k[0] * w.y * w.z, m.y * inv[1] + k[1] * w.z * w.x, m.z * inv[2] + k[2] * w.x * w.y)
+            Vector3::new(
+                m.x * inv[0] + k[0] * w.y * w.z,
+                m.y * inv[1] + k[1] * w.z * w.x,
+                m.z * inv[2] + k[2] * w.x * w.y,
+            )
         }
         None => mat_vec(j_inv, &(*m - w.cross(&mat_vec(j, w)))),
     }

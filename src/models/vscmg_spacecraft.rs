@@ -13,7 +13,9 @@ use std::f64::consts::FRAC_1_SQRT_2;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::inertia::{check_tensor, tensor};
-use crate::kinematics::{check_quaternion, dcm_from_quaternion, normalize_quaternion, principal_angle, quaternion_derivative};
+use crate::kinematics::{
+    check_quaternion, dcm_from_quaternion, normalize_quaternion, principal_angle, quaternion_derivative,
+};
 use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
 use crate::models::shared::{PrincipalForm, euler_rate, mat_vec, norm};
 use crate::scalar::{Scalar, c};
@@ -106,16 +108,26 @@ impl Model for VscmgSpacecraft {
     fn data(&self, p: &Parameters) -> Result<VscmgSpacecraftData, ParameterError> {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
         check_tensor(&j).map_err(|e| ParameterError(format!("spacecraft: {e}")))?;
-        let j_inv = j.try_inverse().ok_or_else(|| ParameterError("the spacecraft inertia tensor is singular".to_string()))?;
+        let j_inv = j
+            .try_inverse()
+            .ok_or_else(|| ParameterError("the spacecraft inertia tensor is singular".to_string()))?;
         let j_r = tensor(p.Jr_xx, p.Jr_yy, p.Jr_zz, p.Jr_xy, p.Jr_xz, p.Jr_yz);
         let has_rotor = j_r != Matrix3::zeros();
         let j_r_inv = if has_rotor {
             check_tensor(&j_r).map_err(|e| ParameterError(format!("rotor: {e} (all six zero for no rotor)")))?;
-            j_r.try_inverse().ok_or_else(|| ParameterError("the rotor inertia tensor is singular".to_string()))?
+            j_r.try_inverse()
+                .ok_or_else(|| ParameterError("the rotor inertia tensor is singular".to_string()))?
         } else {
             Matrix3::zeros()
         };
-        Ok(VscmgSpacecraftData { j, j_inv, principal: PrincipalForm::of(&j), j_r, j_r_inv, has_rotor })
+        Ok(VscmgSpacecraftData {
+            j,
+            j_inv,
+            principal: PrincipalForm::of(&j),
+            j_r,
+            j_r_inv,
+            has_rotor,
+        })
     }
 
     #[inline(always)]
@@ -132,7 +144,10 @@ impl Model for VscmgSpacecraft {
             // for its absolute rate Omega = C_r omega + omega_r under +M_r ...
             let w_in_rotor_axes = to_rotor * w;
             let big_omega = w_in_rotor_axes + w_r;
-            let d_big_omega = mat_vec(&d.j_r_inv, &(to_rotor * m_r - big_omega.cross(&mat_vec(&d.j_r, &big_omega))));
+            let d_big_omega = mat_vec(
+                &d.j_r_inv,
+                &(to_rotor * m_r - big_omega.cross(&mat_vec(&d.j_r, &big_omega))),
+            );
             // ... less the rate of the spacecraft's omega seen from the rotor axes, which
             // turn at omega_r relative to the spacecraft.
             d_big_omega - to_rotor * dw + w_r.cross(&w_in_rotor_axes)

@@ -12,9 +12,18 @@ pub static BUILTIN: &[(&str, &str)] = &[
     ("ex13_5_text", include_str!("builtin/ex13_5_text.toml")),
     ("ex13_5_text_400", include_str!("builtin/ex13_5_text_400.toml")),
     ("explorer1", include_str!("builtin/explorer1.toml")),
-    ("dualspin_oblate_rotor", include_str!("builtin/dualspin_oblate_rotor.toml")),
-    ("dualspin_prolate_rotor_platform_damped", include_str!("builtin/dualspin_prolate_rotor_platform_damped.toml")),
-    ("dualspin_prolate_rotor_rotor_damped", include_str!("builtin/dualspin_prolate_rotor_rotor_damped.toml")),
+    (
+        "dualspin_oblate_rotor",
+        include_str!("builtin/dualspin_oblate_rotor.toml"),
+    ),
+    (
+        "dualspin_prolate_rotor_platform_damped",
+        include_str!("builtin/dualspin_prolate_rotor_platform_damped.toml"),
+    ),
+    (
+        "dualspin_prolate_rotor_rotor_damped",
+        include_str!("builtin/dualspin_prolate_rotor_rotor_damped.toml"),
+    ),
     ("ex13_6", include_str!("builtin/ex13_6.toml")),
     ("ex13_6_full_tensor", include_str!("builtin/ex13_6_full_tensor.toml")),
     ("rw_spinup", include_str!("builtin/rw_spinup.toml")),

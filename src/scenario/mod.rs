@@ -202,28 +202,51 @@ pub struct Scenario {
 /// or a display unit its variable cannot be shown in. Checked before the run.
 fn check_plot(d: &crate::model::ModelDescription, panels: &[PlotPanel]) -> Result<(), ScenarioError> {
     if panels.len() > crate::plot::MAX_PANELS {
-        return Err(ScenarioError::Invalid(format!("a figure holds at most {} panels but the scenario has {}", crate::plot::MAX_PANELS, panels.len())));
+        return Err(ScenarioError::Invalid(format!(
+            "a figure holds at most {} panels but the scenario has {}",
+            crate::plot::MAX_PANELS,
+            panels.len()
+        )));
     }
     for (k, panel) in panels.iter().enumerate() {
         if panel.variables.is_empty() {
-            return Err(ScenarioError::Invalid(format!("plot panel {} names no variables", k + 1)));
+            return Err(ScenarioError::Invalid(format!(
+                "plot panel {} names no variables",
+                k + 1
+            )));
         }
-        let axes = panel.variables.iter().map(|v| (v, &panel.unit)).chain(panel.x.iter().map(|x| (x, &panel.x_unit)));
+        let axes = panel
+            .variables
+            .iter()
+            .map(|v| (v, &panel.unit))
+            .chain(panel.x.iter().map(|x| (x, &panel.x_unit)));
         for (name, unit) in axes {
             let si_unit = match d.find(name) {
                 _ if name == "time" => "s",
                 Some((VariableGroup::Parameter, _)) => {
-                    return Err(ScenarioError::Invalid(format!("plot variable {name} is a parameter of {}, which a run does not record", d.name)));
+                    return Err(ScenarioError::Invalid(format!(
+                        "plot variable {name} is a parameter of {}, which a run does not record",
+                        d.name
+                    )));
                 }
                 Some((group, i)) => d.group(group)[i].unit,
-                None => return Err(ScenarioError::Invalid(format!("plot variable {name} is not a variable of {}", d.name))),
+                None => {
+                    return Err(ScenarioError::Invalid(format!(
+                        "plot variable {name} is not a variable of {}",
+                        d.name
+                    )));
+                }
             };
             crate::plot::display_scale(si_unit, unit.as_deref()).map_err(ScenarioError::Invalid)?;
         }
         if let Some([start, end]) = panel.time_range
             && !(start.is_finite() && end.is_finite() && start < end)
         {
-            return Err(ScenarioError::Invalid(format!("a plot's time_range [{}, {}] is not an interval", Short(start), Short(end))));
+            return Err(ScenarioError::Invalid(format!(
+                "a plot's time_range [{}, {}] is not an interval",
+                Short(start),
+                Short(end)
+            )));
         }
     }
     Ok(())
@@ -253,31 +276,57 @@ type EulerToQuaternion = fn(f64, f64, f64) -> [f64; 4];
 
 /// A TOML number or Boolean as the f64 the core carries (true = 1, false = 0).
 fn toml_number(value: &toml::Value) -> Option<f64> {
-    value.as_float().or_else(|| value.as_integer().map(|i| i as f64)).or_else(|| value.as_bool().map(|b| if b { 1.0 } else { 0.0 }))
+    value
+        .as_float()
+        .or_else(|| value.as_integer().map(|i| i as f64))
+        .or_else(|| value.as_bool().map(|b| if b { 1.0 } else { 0.0 }))
 }
 
 /// `value` checked against variable `name` of `d`: a sentence if it cannot take it.
-fn checked(d: &crate::model::ModelDescription, group: VariableGroup, index: usize, value: f64) -> Result<f64, ScenarioError> {
+fn checked(
+    d: &crate::model::ModelDescription,
+    group: VariableGroup,
+    index: usize,
+    value: f64,
+) -> Result<f64, ScenarioError> {
     let v = &d.group(group)[index];
-    v.check_value(value).map(|()| value).map_err(|e| ScenarioError::Invalid(format!("the value {} for {} is {e}", Short(value), v.name)))
+    v.check_value(value)
+        .map(|()| value)
+        .map_err(|e| ScenarioError::Invalid(format!("the value {} for {} is {e}", Short(value), v.name)))
 }
 
 fn positive(name: &str, value: f64) -> Result<f64, ScenarioError> {
-    if value.is_finite() && value > 0.0 { Ok(value) } else { Err(ScenarioError::Invalid(format!("{name} must be a positive finite number but is {}", Short(value)))) }
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(ScenarioError::Invalid(format!(
+            "{name} must be a positive finite number but is {}",
+            Short(value)
+        )))
+    }
 }
 
 fn euler_angles(key: &str, value: &toml::Value) -> Result<[f64; 3], ScenarioError> {
-    let bad = || ScenarioError::Invalid(format!("initial.{key} must be an array of three numbers [psi, theta, phi]"));
+    let bad = || {
+        ScenarioError::Invalid(format!(
+            "initial.{key} must be an array of three numbers [psi, theta, phi]"
+        ))
+    };
     let array = value.as_array().ok_or_else(bad)?;
     if array.len() != 3 {
         return Err(bad());
     }
     let mut out = [0.0; 3];
     for (o, v) in out.iter_mut().zip(array) {
-        *o = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).ok_or_else(bad)?;
+        *o = v
+            .as_float()
+            .or_else(|| v.as_integer().map(|i| i as f64))
+            .ok_or_else(bad)?;
     }
     if out.iter().any(|a| !a.is_finite()) {
-        return Err(ScenarioError::Invalid(format!("initial.{key} has an angle that is not finite")));
+        return Err(ScenarioError::Invalid(format!(
+            "initial.{key} has an angle that is not finite"
+        )));
     }
     if key.ends_with("_deg") {
         out.iter_mut().for_each(|a| *a = a.to_radians());
@@ -286,16 +335,32 @@ fn euler_angles(key: &str, value: &toml::Value) -> Result<[f64; 3], ScenarioErro
 }
 
 /// The keys of `[initial]` that set the attitude quaternion q1..q4.
-const ATTITUDE_KEYS: [&str; 8] = ["euler_313", "euler_313_deg", "euler_321", "euler_321_deg", "q1", "q2", "q3", "q4"];
+const ATTITUDE_KEYS: [&str; 8] = [
+    "euler_313",
+    "euler_313_deg",
+    "euler_321",
+    "euler_321_deg",
+    "q1",
+    "q2",
+    "q3",
+    "q4",
+];
 
 /// Refuses an `[initial]` table that gives the attitude two ways (Euler angles and
 /// quaternion components, or two sets of angles): one would silently overwrite the
 /// other, in the alphabetical order of their names.
 fn check_one_attitude(initial: &BTreeMap<String, toml::Value>) -> Result<(), ScenarioError> {
-    let given: Vec<&str> = ATTITUDE_KEYS.iter().copied().filter(|k| initial.contains_key(*k)).collect();
+    let given: Vec<&str> = ATTITUDE_KEYS
+        .iter()
+        .copied()
+        .filter(|k| initial.contains_key(*k))
+        .collect();
     let angles = given.iter().filter(|k| k.starts_with("euler")).count();
     if angles > 1 || (angles == 1 && given.len() > 1) {
-        return Err(ScenarioError::Invalid(format!("initial gives the attitude more than once ({}); give one of them", given.join(", "))));
+        return Err(ScenarioError::Invalid(format!(
+            "initial gives the attitude more than once ({}); give one of them",
+            given.join(", ")
+        )));
     }
     Ok(())
 }
@@ -306,15 +371,30 @@ impl Scenario {
         let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Format(one_line(text, &e)))?;
         let model = models::find(&file.model).ok_or_else(|| {
             let known: Vec<_> = models::CATALOG.iter().map(|e| e.description.name).collect();
-            ScenarioError::Invalid(format!("unknown model {}; the models are {}", file.model, known.join(", ")))
+            ScenarioError::Invalid(format!(
+                "unknown model {}; the models are {}",
+                file.model,
+                known.join(", ")
+            ))
         })?;
         let d = model.description;
         let mut parameters = d.default_parameters();
         for (name, value) in &file.parameters {
             match (d.find(name), toml_number(value)) {
-                (Some((VariableGroup::Parameter, i)), Some(v)) => parameters[i] = checked(d, VariableGroup::Parameter, i, v)?,
-                (Some((VariableGroup::Parameter, _)), None) => return Err(ScenarioError::Invalid(format!("parameters.{name} must be a number or a Boolean"))),
-                _ => return Err(ScenarioError::Invalid(format!("{} has no parameter named {name}", d.name))),
+                (Some((VariableGroup::Parameter, i)), Some(v)) => {
+                    parameters[i] = checked(d, VariableGroup::Parameter, i, v)?
+                }
+                (Some((VariableGroup::Parameter, _)), None) => {
+                    return Err(ScenarioError::Invalid(format!(
+                        "parameters.{name} must be a number or a Boolean"
+                    )));
+                }
+                _ => {
+                    return Err(ScenarioError::Invalid(format!(
+                        "{} has no parameter named {name}",
+                        d.name
+                    )));
+                }
             }
         }
         let mut initial_state = d.default_state();
@@ -331,7 +411,12 @@ impl Scenario {
                 for (name, v) in ["q1", "q2", "q3", "q4"].iter().zip(q) {
                     match d.find(name) {
                         Some((VariableGroup::State, i)) => initial_state[i] = v,
-                        _ => return Err(ScenarioError::Invalid(format!("{} has no quaternion state, so initial.{key} cannot be used", d.name))),
+                        _ => {
+                            return Err(ScenarioError::Invalid(format!(
+                                "{} has no quaternion state, so initial.{key} cannot be used",
+                                d.name
+                            )));
+                        }
                     }
                 }
                 continue;
@@ -339,7 +424,9 @@ impl Scenario {
             let number = value.as_float().or_else(|| value.as_integer().map(|i| i as f64));
             match (d.find(key), number) {
                 (Some((VariableGroup::State, i)), Some(v)) => initial_state[i] = v,
-                (Some((VariableGroup::State, _)), None) => return Err(ScenarioError::Invalid(format!("initial.{key} must be a number"))),
+                (Some((VariableGroup::State, _)), None) => {
+                    return Err(ScenarioError::Invalid(format!("initial.{key} must be a number")));
+                }
                 _ => return Err(ScenarioError::Invalid(format!("{} has no state named {key}", d.name))),
             }
         }
@@ -347,7 +434,12 @@ impl Scenario {
         for (name, value) in &file.disturbance {
             match d.find(name) {
                 Some((VariableGroup::State, i)) => disturbance[i] = checked(d, VariableGroup::State, i, *value)?,
-                _ => return Err(ScenarioError::Invalid(format!("{} has no state named {name} to disturb", d.name))),
+                _ => {
+                    return Err(ScenarioError::Invalid(format!(
+                        "{} has no state named {name} to disturb",
+                        d.name
+                    )));
+                }
             }
         }
         let stop_time = positive("stop_time", file.stop_time)?;
@@ -356,13 +448,18 @@ impl Scenario {
         let mut schedule = Vec::new();
         for entry in &file.inputs {
             if !(entry.at.is_finite() && entry.at >= 0.0) {
-                return Err(ScenarioError::Invalid(format!("an input entry has at = {}, which is not a time >= 0", Short(entry.at))));
+                return Err(ScenarioError::Invalid(format!(
+                    "an input entry has at = {}, which is not a time >= 0",
+                    Short(entry.at)
+                )));
             }
             for (name, value) in &entry.values {
                 match d.find(name) {
-                    Some((VariableGroup::Input, index)) => {
-                        schedule.push(InputChange { time: entry.at, index, value: checked(d, VariableGroup::Input, index, *value)? })
-                    }
+                    Some((VariableGroup::Input, index)) => schedule.push(InputChange {
+                        time: entry.at,
+                        index,
+                        value: checked(d, VariableGroup::Input, index, *value)?,
+                    }),
                     _ => return Err(ScenarioError::Invalid(format!("{} has no input named {name}", d.name))),
                 }
             }
@@ -376,20 +473,33 @@ impl Scenario {
             None => Method::Dopri5 { rtol },
             Some(spec) => match spec.method.as_str() {
                 "dopri5" if spec.max_step.is_some() => {
-                    return Err(ScenarioError::Invalid("integrator.max_step is the step of rk4; dopri5 chooses its own".to_string()));
+                    return Err(ScenarioError::Invalid(
+                        "integrator.max_step is the step of rk4; dopri5 chooses its own".to_string(),
+                    ));
                 }
                 "dopri5" => Method::Dopri5 { rtol },
                 "rk4" if file.tolerance.is_some() => {
-                    return Err(ScenarioError::Invalid("tolerance is the relative tolerance of dopri5; rk4 takes a max_step".to_string()));
+                    return Err(ScenarioError::Invalid(
+                        "tolerance is the relative tolerance of dopri5; rk4 takes a max_step".to_string(),
+                    ));
                 }
-                "rk4" => Method::Rk4 { max_step: positive("integrator.max_step", spec.max_step.unwrap_or(output_interval))? },
-                other => return Err(ScenarioError::Invalid(format!("unknown integrator {other}; use dopri5 or rk4"))),
+                "rk4" => Method::Rk4 {
+                    max_step: positive("integrator.max_step", spec.max_step.unwrap_or(output_interval))?,
+                },
+                other => {
+                    return Err(ScenarioError::Invalid(format!(
+                        "unknown integrator {other}; use dopri5 or rk4"
+                    )));
+                }
             },
         };
         check_plot(d, &file.plot)?;
         for name in &file.mode_states {
             if !matches!(d.find(name), Some((VariableGroup::State, _))) {
-                return Err(ScenarioError::Invalid(format!("mode_states names {name}, which is not a state of {}", d.name)));
+                return Err(ScenarioError::Invalid(format!(
+                    "mode_states names {name}, which is not a state of {}",
+                    d.name
+                )));
             }
         }
         Ok(Scenario {
@@ -415,13 +525,20 @@ impl Scenario {
         if let Some(text) = builtin(name_or_path) {
             return Scenario::from_toml(text);
         }
-        let text = std::fs::read_to_string(name_or_path).map_err(|source| ScenarioError::Io { path: name_or_path.to_string(), source })?;
+        let text = std::fs::read_to_string(name_or_path).map_err(|source| ScenarioError::Io {
+            path: name_or_path.to_string(),
+            source,
+        })?;
         Scenario::from_toml(&text)
     }
 
     /// The state at t = 0: the equilibrium plus the disturbance.
     pub fn initial_state(&self) -> Vec<f64> {
-        self.equilibrium_state.iter().zip(&self.disturbance).map(|(x, dx)| x + dx).collect()
+        self.equilibrium_state
+            .iter()
+            .zip(&self.disturbance)
+            .map(|(x, dx)| x + dx)
+            .collect()
     }
 
     /// Overrides a parameter, an equilibrium state (the disturbance is still added)
@@ -438,15 +555,27 @@ impl Scenario {
                 self.held_inputs.retain(|(i, _)| *i != index);
                 self.held_inputs.push((index, value));
             }
-            Some((VariableGroup::Output, _)) => return Err(ScenarioError::Invalid(format!("{name} is an output of {} and cannot be set", d.name))),
-            None => return Err(ScenarioError::Invalid(format!("{} has no variable named {name}", d.name))),
+            Some((VariableGroup::Output, _)) => {
+                return Err(ScenarioError::Invalid(format!(
+                    "{name} is an output of {} and cannot be set",
+                    d.name
+                )));
+            }
+            None => {
+                return Err(ScenarioError::Invalid(format!(
+                    "{} has no variable named {name}",
+                    d.name
+                )));
+            }
         }
         Ok(())
     }
 
     /// Sets the relative tolerance (switching to DP5(4)).
     pub fn set_tolerance(&mut self, rtol: f64) -> Result<(), ScenarioError> {
-        self.method = Method::Dopri5 { rtol: positive("tolerance", rtol)? };
+        self.method = Method::Dopri5 {
+            rtol: positive("tolerance", rtol)?,
+        };
         Ok(())
     }
 

@@ -34,7 +34,8 @@ impl Trajectory {
 
     /// The values of the column called `name`.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        self.column_index(name).map(|i| self.rows.iter().map(|r| r[i]).collect())
+        self.column_index(name)
+            .map(|i| self.rows.iter().map(|r| r[i]).collect())
     }
 }
 
@@ -50,7 +51,10 @@ pub const MAX_ROWS: f64 = 1e6;
 pub fn output_times(stop_time: f64, dt: f64) -> Result<Vec<f64>, ScenarioError> {
     check_row_count(stop_time, dt)?;
     let n = (stop_time / dt * (1.0 + 1e-12)).floor() as u64;
-    let mut times: Vec<f64> = (0..=n).map(|k| k as f64 * dt).filter(|&t| t < stop_time * (1.0 - 1e-12)).collect();
+    let mut times: Vec<f64> = (0..=n)
+        .map(|k| k as f64 * dt)
+        .filter(|&t| t < stop_time * (1.0 - 1e-12))
+        .collect();
     times.push(stop_time);
     Ok(times)
 }
@@ -59,7 +63,11 @@ pub fn output_times(stop_time: f64, dt: f64) -> Result<Vec<f64>, ScenarioError> 
 pub(crate) fn check_row_count(stop_time: f64, dt: f64) -> Result<(), ScenarioError> {
     let rows = stop_time / dt;
     if !(stop_time.is_finite() && stop_time > 0.0 && dt.is_finite() && dt > 0.0) {
-        return Err(ScenarioError::Invalid(format!("a run needs a positive stop time and output interval, not {} s and {} s", Short(stop_time), Short(dt))));
+        return Err(ScenarioError::Invalid(format!(
+            "a run needs a positive stop time and output interval, not {} s and {} s",
+            Short(stop_time),
+            Short(dt)
+        )));
     }
     if !(rows < MAX_ROWS) {
         return Err(ScenarioError::Invalid(format!(
@@ -105,12 +113,22 @@ pub fn equilibrium_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> 
 pub fn run(s: &Scenario) -> Result<Trajectory, ScenarioError> {
     let d = s.model.description;
     let mut plant = initial_plant(s)?;
-    let mut columns = vec![Column { name: "time".into(), unit: "s".into() }];
+    let mut columns = vec![Column {
+        name: "time".into(),
+        unit: "s".into(),
+    }];
     for v in d.inputs.iter().chain(d.states).chain(d.outputs) {
-        columns.push(Column { name: v.name.into(), unit: v.unit.into() });
+        columns.push(Column {
+            name: v.name.into(),
+            unit: v.unit.into(),
+        });
     }
     let times = output_times(s.stop_time, s.output_interval)?;
-    let edges: Vec<_> = s.schedule.iter().filter(|c| c.time > 0.0 && c.time < s.stop_time).collect();
+    let edges: Vec<_> = s
+        .schedule
+        .iter()
+        .filter(|c| c.time > 0.0 && c.time < s.stop_time)
+        .collect();
     let n_all = d.states.len() + d.outputs.len();
     let mut values = vec![0.0; n_all];
     let mut rows = Vec::with_capacity(times.len());

@@ -80,7 +80,11 @@ pub fn torque_free_rates(j: [f64; 3], w0: [f64; 3], t: f64) -> [f64; 3] {
     // In the minor-axis case the formulas hold with axes 1 and 3 exchanged; a swap of
     // two axes reverses handedness, which flips the sign of time in Euler's equations.
     let major = h2 > two_t * j2;
-    let (ja, jc, wa, wb, wc, time_sign) = if major { (j1, j3, w1, w2, w3, 1.0) } else { (j3, j1, w3, w2, w1, -1.0) };
+    let (ja, jc, wa, wb, wc, time_sign) = if major {
+        (j1, j3, w1, w2, w3, 1.0)
+    } else {
+        (j3, j1, w3, w2, w1, -1.0)
+    };
     let amp_a = ((two_t * jc - h2) / (ja * (jc - ja))).sqrt();
     let amp_b = ((two_t * jc - h2) / (j2 * (jc - j2))).sqrt();
     let amp_c = ((h2 - two_t * ja) / (jc * (jc - ja))).sqrt();

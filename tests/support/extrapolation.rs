@@ -10,7 +10,14 @@
 /// Returns the state and the largest difference, relative to the state's norm, between
 /// the last two extrapolations of any macro step: the method's own error estimate.
 #[allow(clippy::needless_range_loop)] // three tables indexed in lockstep
-pub fn integrate_extrapolated<const N: usize>(mut f: impl FnMut(f64, &[f64], &mut [f64]), y0: [f64; N], t0: f64, t1: f64, h: f64, levels: usize) -> ([f64; N], f64) {
+pub fn integrate_extrapolated<const N: usize>(
+    mut f: impl FnMut(f64, &[f64], &mut [f64]),
+    y0: [f64; N],
+    t0: f64,
+    t1: f64,
+    h: f64,
+    levels: usize,
+) -> ([f64; N], f64) {
     let steps = ((t1 - t0) / h).ceil().max(1.0) as usize;
     let big_h = (t1 - t0) / steps as f64;
     let mut y = y0;
@@ -32,7 +39,12 @@ pub fn integrate_extrapolated<const N: usize>(mut f: impl FnMut(f64, &[f64], &mu
         let best = table[levels - 1][levels - 1];
         let next_best = table[levels - 1][levels - 2];
         let norm = best.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let diff = best.iter().zip(&next_best).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+        let diff = best
+            .iter()
+            .zip(&next_best)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt();
         worst = worst.max(diff / norm);
         y = best;
     }
@@ -40,7 +52,13 @@ pub fn integrate_extrapolated<const N: usize>(mut f: impl FnMut(f64, &[f64], &mu
 }
 
 /// n substeps of the modified midpoint rule over [t, t + h], with Gragg's smoothing.
-fn modified_midpoint<const N: usize>(f: &mut impl FnMut(f64, &[f64], &mut [f64]), t: f64, y: &[f64; N], h: f64, n: usize) -> [f64; N] {
+fn modified_midpoint<const N: usize>(
+    f: &mut impl FnMut(f64, &[f64], &mut [f64]),
+    t: f64,
+    y: &[f64; N],
+    h: f64,
+    n: usize,
+) -> [f64; N] {
     let dt = h / n as f64;
     let mut dy = [0.0; N];
     f(t, y, &mut dy);
@@ -67,7 +85,13 @@ fn modified_midpoint<const N: usize>(f: &mut impl FnMut(f64, &[f64], &mut [f64])
 
 /// [`integrate_extrapolated`] over consecutive intervals, `f(segment, t, y, dy)` as in
 /// [`integrate_piecewise`]; returns the state and the largest error estimate.
-pub fn extrapolated_piecewise<const N: usize>(mut f: impl FnMut(usize, f64, &[f64], &mut [f64]), y0: [f64; N], times: &[f64], h: f64, levels: usize) -> ([f64; N], f64) {
+pub fn extrapolated_piecewise<const N: usize>(
+    mut f: impl FnMut(usize, f64, &[f64], &mut [f64]),
+    y0: [f64; N],
+    times: &[f64],
+    h: f64,
+    levels: usize,
+) -> ([f64; N], f64) {
     let (mut y, mut worst) = (y0, 0.0f64);
     for k in 0..times.len() - 1 {
         let (next, estimate) = integrate_extrapolated(|t, x, dx| f(k, t, x, dx), y, times[k], times[k + 1], h, levels);

@@ -35,9 +35,19 @@ pub fn ned_to_body(psi: f64, theta: f64, phi: f64) -> Matrix3<f64> {
 
 /// Body-axis acceleration dv/dt for body velocity `v`, rate `w` relative to the
 /// horizon, attitude `c` and force per mass `f`.
-pub fn body_acceleration(frame: &Frame, v: &Vector3<f64>, w: &Vector3<f64>, c: &Matrix3<f64>, f: &Vector3<f64>) -> Vector3<f64> {
+pub fn body_acceleration(
+    frame: &Frame,
+    v: &Vector3<f64>,
+    w: &Vector3<f64>,
+    c: &Matrix3<f64>,
+    f: &Vector3<f64>,
+) -> Vector3<f64> {
     let v_ned = c.transpose() * v;
-    let horizon = Vector3::new(v_ned.y / frame.r, -v_ned.x / frame.r, -v_ned.y * frame.lat.tan() / frame.r);
+    let horizon = Vector3::new(
+        v_ned.y / frame.r,
+        -v_ned.x / frame.r,
+        -v_ned.y * frame.lat.tan() / frame.r,
+    );
     let earth = EARTH_ROTATION_RATE * Vector3::new(frame.lat.cos(), 0.0, -frame.lat.sin());
     let gravity = c * Vector3::new(frame.g_delta, 0.0, frame.g_c);
     f + gravity - (w + c * (horizon + 2.0 * earth)).cross(v)
@@ -52,7 +62,11 @@ pub fn jacobian_at_zero(n: usize, g: impl Fn(&[f64]) -> Vec<f64>) -> Vec<Vec<f64
             let mut minus = vec![0.0; n];
             plus[k] = h;
             minus[k] = -h;
-            g(&plus).iter().zip(g(&minus)).map(|(a, b)| (a - b) / (2.0 * h)).collect()
+            g(&plus)
+                .iter()
+                .zip(g(&minus))
+                .map(|(a, b)| (a - b) / (2.0 * h))
+                .collect()
         })
         .collect()
 }

@@ -30,7 +30,11 @@ pub fn rigid(j: [f64; 3], w0: [f64; 3], rtol: f64) -> Box<dyn Plant> {
 
 /// Index of a calculated output of the plant's model.
 pub fn output_index(p: &dyn Plant, name: &str) -> usize {
-    p.description().outputs.iter().position(|v| v.name == name).unwrap_or_else(|| panic!("no output {name}"))
+    p.description()
+        .outputs
+        .iter()
+        .position(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no output {name}"))
 }
 
 /// Calculated outputs of the plant now.
@@ -48,9 +52,17 @@ pub fn rel(a: f64, b: f64) -> f64 {
 /// The FMU library built beside the `attitude` binary (by `cargo build --release
 /// --workspace`, or into deps/ by `cargo test --workspace`).
 pub fn fmu_library() -> std::path::PathBuf {
-    let dir = std::path::Path::new(env!("CARGO_BIN_EXE_attitude")).parent().unwrap().to_path_buf();
+    let dir = std::path::Path::new(env!("CARGO_BIN_EXE_attitude"))
+        .parent()
+        .unwrap()
+        .to_path_buf();
     [dir.join("libattitude_fmu.so"), dir.join("deps/libattitude_fmu.so")]
         .into_iter()
         .find(|p| p.exists())
-        .unwrap_or_else(|| panic!("no libattitude_fmu.so in {}; run `cargo build --release --workspace` (tests/run.sh does)", dir.display()))
+        .unwrap_or_else(|| {
+            panic!(
+                "no libattitude_fmu.so in {}; run `cargo build --release --workspace` (tests/run.sh does)",
+                dir.display()
+            )
+        })
 }

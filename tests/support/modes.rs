@@ -25,13 +25,21 @@ pub fn modes(a: &DMatrix<f64>) -> Vec<Mode> {
         if lambda.im < -1e-12 * scale {
             continue;
         }
-        let shifted = DMatrix::from_fn(n, n, |i, j| Complex::new(a[(i, j)], 0.0) - if i == j { *lambda } else { Complex::new(0.0, 0.0) });
+        let shifted = DMatrix::from_fn(n, n, |i, j| {
+            Complex::new(a[(i, j)], 0.0) - if i == j { *lambda } else { Complex::new(0.0, 0.0) }
+        });
         let svd = shifted.svd(false, true);
-        let k = (0..n).min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j])).unwrap();
+        let k = (0..n)
+            .min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]))
+            .unwrap();
         let v_t = svd.v_t.unwrap();
         let magnitudes: Vec<f64> = (0..n).map(|i| v_t[(k, i)].norm()).collect();
         let largest = magnitudes.iter().cloned().fold(0.0, f64::max);
-        out.push(Mode { re: lambda.re, im: lambda.im.max(0.0), participation: magnitudes.iter().map(|m| m / largest).collect() });
+        out.push(Mode {
+            re: lambda.re,
+            im: lambda.im.max(0.0),
+            participation: magnitudes.iter().map(|m| m / largest).collect(),
+        });
     }
     out
 }

@@ -25,7 +25,10 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
             input(vr, nvr, "vr")?;
             input(order, nvr, "order")?;
             input(value, nvr, "value")?;
-            Err("input derivatives are not supported (canInterpolateInputs=\"false\"): inputs are held over each step.".into())
+            Err(
+                "input derivatives are not supported (canInterpolateInputs=\"false\"): inputs are held over each step."
+                    .into(),
+            )
         })
     }
 }
@@ -69,12 +72,18 @@ pub unsafe extern "C" fn fmi2DoStep(
     unsafe {
         call(c, Function::DoStep, |comp| {
             let result = comp.instance.do_step(currentCommunicationPoint, communicationStepSize);
-            if let Err(Failure { status: Status::Discard, .. }) = &result {
+            if let Err(Failure {
+                status: Status::Discard,
+                ..
+            }) = &result
+            {
                 comp.state = State::StepFailed;
             }
             result?;
             comp.set_since_step = false;
-            comp.instance.log.debug(Category::Steps, || format!("fmi2DoStep: advanced to t = {:?} s.", comp.instance.time()));
+            comp.instance.log.debug(Category::Steps, || {
+                format!("fmi2DoStep: advanced to t = {:?} s.", comp.instance.time())
+            });
             OK
         })
     }
@@ -86,7 +95,11 @@ pub unsafe extern "C" fn fmi2DoStep(
 /// `c` is NULL or a live instance.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, Function::CancelStep, |_| Err("asynchronous steps are not supported (canRunAsynchronuously=\"false\").".into())) }
+    unsafe {
+        call(c, Function::CancelStep, |_| {
+            Err("asynchronous steps are not supported (canRunAsynchronuously=\"false\").".into())
+        })
+    }
 }
 
 /// No status of this kind can be provided: fmi2Discard.
@@ -98,7 +111,9 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, valu
     unsafe {
         call(c, Function::GetStatus, |_| {
             non_null(value, "value pointer")?;
-            Err(Failure::discard(format!("status kind {s} is not provided as an fmi2Status (steps are synchronous).")))
+            Err(Failure::discard(format!(
+                "status kind {s} is not provided as an fmi2Status (steps are synchronous)."
+            )))
         })
     }
 }
@@ -114,7 +129,9 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, 
         call(c, Function::GetRealStatus, |comp| {
             let value = non_null(value, "value pointer")?;
             if s != fmi2LastSuccessfulTime {
-                return Err(Failure::discard(format!("status kind {s} is not provided as a Real; fmi2LastSuccessfulTime ({fmi2LastSuccessfulTime}) is.")));
+                return Err(Failure::discard(format!(
+                    "status kind {s} is not provided as a Real; fmi2LastSuccessfulTime ({fmi2LastSuccessfulTime}) is."
+                )));
             }
             *value = comp.instance.time();
             OK
@@ -127,11 +144,17 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, 
 /// # Safety
 /// `c` is NULL or a live instance; `value` NULL or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe {
         call(c, Function::GetIntegerStatus, |_| {
             non_null(value, "value pointer")?;
-            Err(Failure::discard(format!("status kind {s} is not provided as an Integer.")))
+            Err(Failure::discard(format!(
+                "status kind {s} is not provided as an Integer."
+            )))
         })
     }
 }
@@ -142,14 +165,24 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKin
 /// # Safety
 /// `c` is NULL or a live instance; `value` NULL or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         call(c, Function::GetBooleanStatus, |comp| {
             let value = non_null(value, "value pointer")?;
             if s != fmi2Terminated {
-                return Err(Failure::discard(format!("status kind {s} is not provided as a Boolean; fmi2Terminated ({fmi2Terminated}) is.")));
+                return Err(Failure::discard(format!(
+                    "status kind {s} is not provided as a Boolean; fmi2Terminated ({fmi2Terminated}) is."
+                )));
             }
-            *value = if comp.state == State::StepFailed { fmi2True } else { fmi2False };
+            *value = if comp.state == State::StepFailed {
+                fmi2True
+            } else {
+                fmi2False
+            };
             OK
         })
     }
@@ -160,11 +193,17 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKin
 /// # Safety
 /// `c` is NULL or a live instance; `value` NULL or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
     unsafe {
         call(c, Function::GetStringStatus, |_| {
             non_null(value, "value pointer")?;
-            Err(Failure::discard(format!("status kind {s} is not provided as a String (steps are synchronous).")))
+            Err(Failure::discard(format!(
+                "status kind {s} is not provided as a String (steps are synchronous)."
+            )))
         })
     }
 }

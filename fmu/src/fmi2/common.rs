@@ -28,7 +28,10 @@ pub const STANDARD: u32 = 2;
 
 /// The value-reference layout of a model in FMI 2.0 (no `time` variable).
 pub fn layout(d: &'static attitude::ModelDescription) -> Layout {
-    Layout { description: d, with_time: false }
+    Layout {
+        description: d,
+        with_time: false,
+    }
 }
 
 // ---------------------------------------------------------------- inquiry
@@ -52,7 +55,12 @@ pub extern "C" fn fmi2GetVersion() -> *const std::ffi::c_char {
 /// # Safety
 /// FMI 2.0 calling conventions: `c` is NULL or live, `categories` holds `nCategories` strings.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, loggingOn: fmi2Boolean, nCategories: usize, categories: *const fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
     unsafe {
         call(c, Function::SetDebugLogging, |comp| {
             let given = category_mask(categories, nCategories)?;
@@ -88,7 +96,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _loggingOn: fmi2Boolean,
 ) -> fmi2Component {
     // Without the callbacks there is no logger to say why; NULL is all we can do.
-    let Some(functions) = (unsafe { functions.as_ref() }) else { return ptr::null_mut() };
+    let Some(functions) = (unsafe { functions.as_ref() }) else {
+        return ptr::null_mut();
+    };
     let name = unsafe { text(instanceName) }.unwrap_or_default();
     let logger = || Logger::fmi2(functions.logger, functions.componentEnvironment, &name, log::STATUS);
     let made = catch_unwind(AssertUnwindSafe(|| -> Result<Component, String> {
@@ -98,11 +108,19 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let interface = match fmuType {
             fmi2ModelExchange => Interface::ModelExchange,
             fmi2CoSimulation => Interface::CoSimulation,
-            other => return Err(format!("expected fmuType = fmi2ModelExchange (0) or fmi2CoSimulation (1) but it was {other}.")),
+            other => {
+                return Err(format!(
+                    "expected fmuType = fmi2ModelExchange (0) or fmi2CoSimulation (1) but it was {other}."
+                ));
+            }
         };
         let wanted = unsafe { text(fmuGUID) }.ok_or("expected an fmuGUID but it was NULL.")?;
-        let entry = catalog::find_by_token(&wanted)
-            .ok_or_else(|| format!("expected fmuGUID to be {} but it was {wanted}.", catalog::known_tokens()))?;
+        let entry = catalog::find_by_token(&wanted).ok_or_else(|| {
+            format!(
+                "expected fmuGUID to be {} but it was {wanted}.",
+                catalog::known_tokens()
+            )
+        })?;
         let log = logger();
         let location = unsafe { text(fmuResourceLocation) };
         let resources = resources::from_fmi2_uri(location.as_deref()).unwrap_or_else(|warning| {
@@ -110,12 +128,21 @@ pub unsafe extern "C" fn fmi2Instantiate(
             None
         });
         let instance = Instance::new(entry, layout(entry.description), wanted, interface, log, resources)?;
-        Ok(Component { state: State::Instantiated, set_since_step: false, instance })
+        Ok(Component {
+            state: State::Instantiated,
+            set_since_step: false,
+            instance,
+        })
     }));
     match made {
         Ok(Ok(comp)) => {
             comp.instance.log.debug(Category::Events, || {
-                format!("fmi2Instantiate: {:?} instance of {} created; resources at {:?}.", comp.instance.interface, comp.instance.description().name, comp.instance.resources())
+                format!(
+                    "fmi2Instantiate: {:?} instance of {} created; resources at {:?}.",
+                    comp.instance.interface,
+                    comp.instance.description().name,
+                    comp.instance.resources()
+                )
             });
             Box::into_raw(Box::new(comp)).cast()
         }
@@ -124,7 +151,13 @@ pub unsafe extern "C" fn fmi2Instantiate(
             ptr::null_mut()
         }
         Err(payload) => {
-            logger().status(Status::Fatal, &format!("fmi2Instantiate panicked ({}).", panic_message(payload.as_ref()).replace(". ", "; ")));
+            logger().status(
+                Status::Fatal,
+                &format!(
+                    "fmi2Instantiate panicked ({}).",
+                    panic_message(payload.as_ref()).replace(". ", "; ")
+                ),
+            );
             ptr::null_mut()
         }
     }
@@ -168,7 +201,9 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
             let tolerance = (toleranceDefined != fmi2False).then_some(tolerance);
             let stop = (stopTimeDefined != fmi2False).then_some(stopTime);
             comp.instance.setup_experiment(tolerance, startTime, stop)?;
-            comp.instance.log.debug(Category::Events, || format!("fmi2SetupExperiment: tolerance {tolerance:?}, start {startTime:?} s, stop {stop:?} s."));
+            comp.instance.log.debug(Category::Events, || {
+                format!("fmi2SetupExperiment: tolerance {tolerance:?}, start {startTime:?} s, stop {stop:?} s.")
+            });
             OK
         })
     }
@@ -203,7 +238,9 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
                 Interface::ModelExchange => State::EventMode,
             };
             comp.set_since_step = false;
-            comp.instance.log.debug(Category::Events, || format!("fmi2ExitInitializationMode: ready at t = {:?} s.", comp.instance.time()));
+            comp.instance.log.debug(Category::Events, || {
+                format!("fmi2ExitInitializationMode: ready at t = {:?} s.", comp.instance.time())
+            });
             OK
         })
     }
@@ -244,7 +281,9 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 /// In stepComplete a Get directly after a Set (without fmi2DoStep) is illegal.
 fn check_get_after_set(comp: &Component, function: &str) -> Result<(), String> {
     if comp.state == State::StepComplete && comp.set_since_step {
-        return Err(format!("{function} right after a Set is not allowed in state StepComplete; expected an fmi2DoStep in between."));
+        return Err(format!(
+            "{function} right after a Set is not allowed in state StepComplete; expected an fmi2DoStep in between."
+        ));
     }
     Ok(())
 }
@@ -254,7 +293,12 @@ fn check_get_after_set(comp: &Component, function: &str) -> Result<(), String> {
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     unsafe {
         call(c, Function::GetReal, |comp| {
             let vr = input(vr, nvr, "vr")?;
@@ -271,14 +315,20 @@ pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueRefer
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe {
         call(c, Function::GetInteger, |comp| {
             let vr = input(vr, nvr, "vr")?;
             let value = output(value, nvr, "value")?;
             check_get_after_set(comp, "fmi2GetInteger")?;
             // An Integer variable holds an integral value within i32 (checked when set).
-            comp.instance.get(vr, VariableType::Integer, |k, v| value[k] = v as fmi2Integer)?;
+            comp.instance
+                .get(vr, VariableType::Integer, |k, v| value[k] = v as fmi2Integer)?;
             OK
         })
     }
@@ -289,13 +339,20 @@ pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         call(c, Function::GetBoolean, |comp| {
             let vr = input(vr, nvr, "vr")?;
             let value = output(value, nvr, "value")?;
             check_get_after_set(comp, "fmi2GetBoolean")?;
-            comp.instance.get(vr, VariableType::Boolean, |k, v| value[k] = if v != 0.0 { fmi2True } else { fmi2False })?;
+            comp.instance.get(vr, VariableType::Boolean, |k, v| {
+                value[k] = if v != 0.0 { fmi2True } else { fmi2False }
+            })?;
             OK
         })
     }
@@ -306,7 +363,12 @@ pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
     unsafe {
         call(c, Function::GetString, |comp| {
             output(value, nvr, "value")?;
@@ -319,7 +381,8 @@ pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueRef
 /// Writes variables of type `ty`, all or none, by the rules of the current state.
 fn set(comp: &mut Component, vr: &[fmi2ValueReference], ty: VariableType, value: impl Fn(usize) -> f64) -> Outcome {
     let (state, layout) = (comp.state, *comp.instance.layout());
-    comp.instance.set(vr, ty, value, |slot| may_set(slot, layout.continuous(slot), state))?;
+    comp.instance
+        .set(vr, ty, value, |slot| may_set(slot, layout.continuous(slot), state))?;
     comp.set_since_step |= state == State::StepComplete && !vr.is_empty();
     OK
 }
@@ -330,7 +393,12 @@ fn set(comp: &mut Component, vr: &[fmi2ValueReference], ty: VariableType, value:
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
     unsafe {
         call(c, Function::SetReal, |comp| {
             let vr = input(vr, nvr, "vr")?;
@@ -345,7 +413,12 @@ pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueRefer
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
     unsafe {
         call(c, Function::SetInteger, |comp| {
             let vr = input(vr, nvr, "vr")?;
@@ -360,12 +433,19 @@ pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         call(c, Function::SetBoolean, |comp| {
             let vr = input(vr, nvr, "vr")?;
             let value = input(value, nvr, "value")?;
-            set(comp, vr, VariableType::Boolean, |k| if value[k] != fmi2False { 1.0 } else { 0.0 })
+            set(comp, vr, VariableType::Boolean, |k| {
+                if value[k] != fmi2False { 1.0 } else { 0.0 }
+            })
         })
     }
 }
@@ -375,7 +455,12 @@ pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// `c` is NULL or a live instance; `vr` and `value` hold `nvr` elements each.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
     unsafe {
         call(c, Function::SetString, |comp| {
             input(value, nvr, "value")?;
@@ -389,7 +474,12 @@ fn no_strings(comp: &Component, vr: &[fmi2ValueReference]) -> Outcome {
     let Some(k) = (0..vr.len()).next() else { return OK };
     let slot = comp.instance.slot(vr, k)?;
     let l = comp.instance.layout();
-    Err(Failure::error(format!("expected a String variable but {} (vr {}) is {}.", l.name(slot), vr[k], l.ty(slot).name())))
+    Err(Failure::error(format!(
+        "expected a String variable but {} (vr {}) is {}.",
+        l.name(slot),
+        vr[k],
+        l.ty(slot).name()
+    )))
 }
 
 // ---------------------------------------------------------------- FMU state
@@ -411,9 +501,15 @@ fn save(comp: &Component) -> Saved {
 
 /// Checks every field of a saved state against this instance; returns its state.
 fn check(comp: &Component, saved: &Saved) -> Result<State, String> {
-    let state = State::from_bits(saved.machine_state).filter(|s| *s as u32 & RESTORABLE != 0).ok_or_else(|| {
-        format!("expected an FMU state saved in {} but its state bits were {:#x}.", super::legality::describe(RESTORABLE), saved.machine_state)
-    })?;
+    let state = State::from_bits(saved.machine_state)
+        .filter(|s| *s as u32 & RESTORABLE != 0)
+        .ok_or_else(|| {
+            format!(
+                "expected an FMU state saved in {} but its state bits were {:#x}.",
+                super::legality::describe(RESTORABLE),
+                saved.machine_state
+            )
+        })?;
     comp.instance.check_saved(saved, STANDARD)?;
     Ok(state)
 }
@@ -441,9 +537,15 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FM
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     unsafe {
         call(c, Function::SetFMUstate, |comp| {
-            let state = FmuState::from_raw(FMUstate).ok_or("expected an FMUstate of this FMU but it was NULL or foreign.")?;
+            let state =
+                FmuState::from_raw(FMUstate).ok_or("expected an FMUstate of this FMU but it was NULL or foreign.")?;
             if state.guid != comp.instance.guid() {
-                return Err(format!("expected an FMUstate of the model with GUID {} but it is of {}.", comp.instance.guid(), state.guid).into());
+                return Err(format!(
+                    "expected an FMUstate of the model with GUID {} but it is of {}.",
+                    comp.instance.guid(),
+                    state.guid
+                )
+                .into());
             }
             let machine = check(comp, &state.saved)?;
             comp.instance.restore(&state.saved, STANDARD)?;
@@ -466,7 +568,8 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
             if slot.is_null() {
                 return OK;
             }
-            FmuState::from_raw(*slot).ok_or("expected *FMUstate to be NULL or a state of this FMU but it was neither.")?;
+            FmuState::from_raw(*slot)
+                .ok_or("expected *FMUstate to be NULL or a state of this FMU but it was neither.")?;
             FmuState::free(*slot);
             *slot = ptr::null_mut();
             OK
@@ -479,10 +582,15 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
 /// # Safety
 /// `c` is NULL or a live instance; `FMUstate` NULL or ours; `size` NULL or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     unsafe {
         call(c, Function::SerializedFMUstateSize, |_| {
-            let state = FmuState::from_raw(FMUstate).ok_or("expected an FMUstate of this FMU but it was NULL or foreign.")?;
+            let state =
+                FmuState::from_raw(FMUstate).ok_or("expected an FMUstate of this FMU but it was NULL or foreign.")?;
             let size = non_null(size, "size pointer")?;
             *size = snapshot::serialize(&state.guid, &state.saved)?.len();
             OK
@@ -496,13 +604,23 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: 
 /// # Safety
 /// `c` is NULL or a live instance; `FMUstate` NULL or ours; `serializedState` holds `size` bytes.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate, serializedState: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     unsafe {
         call(c, Function::SerializeFMUstate, |_| {
-            let state = FmuState::from_raw(FMUstate).ok_or("expected an FMUstate of this FMU but it was NULL or foreign.")?;
+            let state =
+                FmuState::from_raw(FMUstate).ok_or("expected an FMUstate of this FMU but it was NULL or foreign.")?;
             let bytes = snapshot::serialize(&state.guid, &state.saved)?;
             if size != bytes.len() {
-                return Err(format!("expected size = {} bytes (fmi2SerializedFMUstateSize) but it was {size}.", bytes.len()).into());
+                return Err(format!(
+                    "expected size = {} bytes (fmi2SerializedFMUstateSize) but it was {size}.",
+                    bytes.len()
+                )
+                .into());
             }
             output(serializedState.cast::<u8>(), size, "serializedState")?.copy_from_slice(&bytes);
             OK
@@ -518,7 +636,12 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, FMUstate: fmi2F
 /// `c` is NULL or a live instance; `serializedState` holds `size` bytes; `FMUstate`
 /// is NULL or valid, `*FMUstate` NULL or ours.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, serializedState: *const fmi2Byte, size: usize, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         call(c, Function::DeSerializeFMUstate, |comp| {
             let bytes = input(serializedState.cast::<u8>(), size, "serializedState")?;

@@ -232,11 +232,18 @@ pub const fn settable_in(slot: Slot) -> Mask {
 /// "X (vr n) is a ... and ". Only continuous (Real) inputs may be set in
 /// Continuous-Time Mode; Integer and Boolean inputs are discrete.
 pub fn may_set(slot: Slot, continuous: bool, state: State) -> Result<(), String> {
-    let allowed = if continuous { settable_in(slot) } else { settable_in(slot) & !C };
+    let allowed = if continuous {
+        settable_in(slot)
+    } else {
+        settable_in(slot) & !C
+    };
     if state as Mask & allowed != 0 {
         Ok(())
     } else {
-        Err(format!("cannot be set in state {state}; expected {}.", describe(allowed)))
+        Err(format!(
+            "cannot be set in state {state}; expected {}.",
+            describe(allowed)
+        ))
     }
 }
 
@@ -268,12 +275,17 @@ pub fn guard(f: Function, interface: Interface, state: State) -> Result<(), Stri
             Interface::ModelExchange => "Co-Simulation",
             Interface::CoSimulation => "Model Exchange",
         };
-        return Err(format!("{name} is a {other} function and this instance is {interface:?}."));
+        return Err(format!(
+            "{name} is a {other} function and this instance is {interface:?}."
+        ));
     }
     if state as Mask & allowed != 0 {
         Ok(())
     } else {
-        Err(format!("{name} is not allowed in state {state}; expected {}.", describe(allowed)))
+        Err(format!(
+            "{name} is not allowed in state {state}; expected {}.",
+            describe(allowed)
+        ))
     }
 }
 
@@ -282,9 +294,9 @@ mod tests {
     use super::*;
     use Interface::{CoSimulation as Cs, ModelExchange as Me};
     use State::{
-        ContinuousTimeMode as Cont, Error as Err, EventMode as Ev, Fatal as Fat, InitializationMode as Init, Instantiated as Inst,
-        StartAndEnd as Start, StepCanceled as Canc, StepComplete as Comp, StepFailed as Fail, StepInProgress as Prog,
-        Terminated as Term,
+        ContinuousTimeMode as Cont, Error as Err, EventMode as Ev, Fatal as Fat, InitializationMode as Init,
+        Instantiated as Inst, StartAndEnd as Start, StepCanceled as Canc, StepComplete as Comp, StepFailed as Fail,
+        StepInProgress as Prog, Terminated as Term,
     };
 
     fn allowed(f: Function, i: Interface) -> Vec<State> {
@@ -307,7 +319,10 @@ mod tests {
     #[test]
     fn model_exchange_rows_match_the_standard() {
         let all_but_start = vec![Inst, Init, Ev, Cont, Term, Err];
-        assert_eq!(allowed(Fn::GetTypesPlatform, Me), [Start, Inst, Init, Ev, Cont, Term, Err]);
+        assert_eq!(
+            allowed(Fn::GetTypesPlatform, Me),
+            [Start, Inst, Init, Ev, Cont, Term, Err]
+        );
         assert_eq!(allowed(Fn::SetDebugLogging, Me), all_but_start);
         assert_eq!(allowed(Fn::Instantiate, Me), [Start]);
         assert_eq!(allowed(Fn::FreeInstance, Me), all_but_start);
@@ -316,14 +331,27 @@ mod tests {
         assert_eq!(allowed(Fn::EnterInitializationMode, Me), [Inst]);
         assert_eq!(allowed(Fn::ExitInitializationMode, Me), [Init]);
         assert_eq!(allowed(Fn::Terminate, Me), [Ev, Cont]);
-        for f in [Fn::GetReal, Fn::GetInteger, Fn::GetBoolean, Fn::GetString, Fn::GetDirectionalDerivative] {
+        for f in [
+            Fn::GetReal,
+            Fn::GetInteger,
+            Fn::GetBoolean,
+            Fn::GetString,
+            Fn::GetDirectionalDerivative,
+        ] {
             assert_eq!(allowed(f, Me), [Init, Ev, Cont, Term, Err], "{f:?}");
         }
         assert_eq!(allowed(Fn::SetReal, Me), [Inst, Init, Ev, Cont]);
         for f in [Fn::SetInteger, Fn::SetBoolean, Fn::SetString] {
             assert_eq!(allowed(f, Me), [Inst, Init, Ev], "{f:?}");
         }
-        for f in [Fn::GetFMUstate, Fn::SetFMUstate, Fn::FreeFMUstate, Fn::SerializedFMUstateSize, Fn::SerializeFMUstate, Fn::DeSerializeFMUstate] {
+        for f in [
+            Fn::GetFMUstate,
+            Fn::SetFMUstate,
+            Fn::FreeFMUstate,
+            Fn::SerializedFMUstateSize,
+            Fn::SerializeFMUstate,
+            Fn::DeSerializeFMUstate,
+        ] {
             assert_eq!(allowed(f, Me), all_but_start, "{f:?}");
         }
         assert_eq!(allowed(Fn::EnterEventMode, Me), [Ev, Cont]);
@@ -336,7 +364,13 @@ mod tests {
             assert_eq!(allowed(f, Me), [Init, Ev, Cont, Term, Err], "{f:?}");
         }
         assert_eq!(allowed(Fn::GetNominalsOfContinuousStates, Me), all_but_start);
-        for f in [Fn::DoStep, Fn::CancelStep, Fn::GetStatus, Fn::SetRealInputDerivatives, Fn::GetRealOutputDerivatives] {
+        for f in [
+            Fn::DoStep,
+            Fn::CancelStep,
+            Fn::GetStatus,
+            Fn::SetRealInputDerivatives,
+            Fn::GetRealOutputDerivatives,
+        ] {
             assert!(allowed(f, Me).is_empty(), "{f:?} is Co-Simulation only");
         }
     }
@@ -345,30 +379,67 @@ mod tests {
     #[test]
     fn co_simulation_rows_match_the_standard() {
         let alive = vec![Inst, Init, Comp, Fail, Canc, Term, Err];
-        assert_eq!(allowed(Fn::GetVersion, Cs), [Start, Inst, Init, Comp, Prog, Fail, Canc, Term, Err]);
-        assert_eq!(allowed(Fn::SetDebugLogging, Cs), [Inst, Init, Comp, Prog, Fail, Canc, Term, Err]);
+        assert_eq!(
+            allowed(Fn::GetVersion, Cs),
+            [Start, Inst, Init, Comp, Prog, Fail, Canc, Term, Err]
+        );
+        assert_eq!(
+            allowed(Fn::SetDebugLogging, Cs),
+            [Inst, Init, Comp, Prog, Fail, Canc, Term, Err]
+        );
         assert_eq!(allowed(Fn::Instantiate, Cs), [Start]);
         assert_eq!(allowed(Fn::FreeInstance, Cs), alive);
         assert_eq!(allowed(Fn::Reset, Cs), alive);
         assert_eq!(allowed(Fn::SetupExperiment, Cs), [Inst]);
         assert_eq!(allowed(Fn::ExitInitializationMode, Cs), [Init]);
         assert_eq!(allowed(Fn::Terminate, Cs), [Comp, Fail]);
-        for f in [Fn::GetReal, Fn::GetInteger, Fn::GetBoolean, Fn::GetString, Fn::GetDirectionalDerivative] {
+        for f in [
+            Fn::GetReal,
+            Fn::GetInteger,
+            Fn::GetBoolean,
+            Fn::GetString,
+            Fn::GetDirectionalDerivative,
+        ] {
             assert_eq!(allowed(f, Cs), [Init, Comp, Fail, Canc, Term, Err], "{f:?}");
         }
-        for f in [Fn::SetReal, Fn::SetInteger, Fn::SetBoolean, Fn::SetString, Fn::SetRealInputDerivatives] {
+        for f in [
+            Fn::SetReal,
+            Fn::SetInteger,
+            Fn::SetBoolean,
+            Fn::SetString,
+            Fn::SetRealInputDerivatives,
+        ] {
             assert_eq!(allowed(f, Cs), [Inst, Init, Comp], "{f:?}");
         }
-        for f in [Fn::GetFMUstate, Fn::SetFMUstate, Fn::FreeFMUstate, Fn::SerializedFMUstateSize, Fn::SerializeFMUstate, Fn::DeSerializeFMUstate] {
+        for f in [
+            Fn::GetFMUstate,
+            Fn::SetFMUstate,
+            Fn::FreeFMUstate,
+            Fn::SerializedFMUstateSize,
+            Fn::SerializeFMUstate,
+            Fn::DeSerializeFMUstate,
+        ] {
             assert_eq!(allowed(f, Cs), alive, "{f:?}");
         }
         assert_eq!(allowed(Fn::GetRealOutputDerivatives, Cs), [Comp, Fail, Canc, Term, Err]);
         assert_eq!(allowed(Fn::DoStep, Cs), [Comp]);
         assert_eq!(allowed(Fn::CancelStep, Cs), [Prog]);
-        for f in [Fn::GetStatus, Fn::GetRealStatus, Fn::GetIntegerStatus, Fn::GetBooleanStatus, Fn::GetStringStatus] {
+        for f in [
+            Fn::GetStatus,
+            Fn::GetRealStatus,
+            Fn::GetIntegerStatus,
+            Fn::GetBooleanStatus,
+            Fn::GetStringStatus,
+        ] {
             assert_eq!(allowed(f, Cs), [Comp, Prog, Fail, Term], "{f:?}");
         }
-        for f in [Fn::EnterEventMode, Fn::NewDiscreteStates, Fn::SetTime, Fn::GetDerivatives, Fn::GetNominalsOfContinuousStates] {
+        for f in [
+            Fn::EnterEventMode,
+            Fn::NewDiscreteStates,
+            Fn::SetTime,
+            Fn::GetDerivatives,
+            Fn::GetNominalsOfContinuousStates,
+        ] {
             assert!(allowed(f, Cs).is_empty(), "{f:?} is Model Exchange only");
         }
         assert!(allowed(Fn::Terminate, Cs).iter().all(|s| *s != Fat));
@@ -376,12 +447,28 @@ mod tests {
 
     #[test]
     fn set_footnotes_by_kind_of_variable() {
-        let kinds = |s: Slot| ALL_STATES.iter().copied().filter(|st| may_set(s, true, *st).is_ok()).collect::<Vec<_>>();
-        let discrete = |s: Slot| ALL_STATES.iter().copied().filter(|st| may_set(s, false, *st).is_ok()).collect::<Vec<_>>();
+        let kinds = |s: Slot| {
+            ALL_STATES
+                .iter()
+                .copied()
+                .filter(|st| may_set(s, true, *st).is_ok())
+                .collect::<Vec<_>>()
+        };
+        let discrete = |s: Slot| {
+            ALL_STATES
+                .iter()
+                .copied()
+                .filter(|st| may_set(s, false, *st).is_ok())
+                .collect::<Vec<_>>()
+        };
         assert_eq!(kinds(Slot::Parameter(0)), [Inst, Init]);
         assert_eq!(kinds(Slot::State(0)), [Inst, Init, Cont]);
         assert_eq!(kinds(Slot::Input(0)), [Init, Ev, Cont, Comp]);
-        assert_eq!(discrete(Slot::Input(0)), [Init, Ev, Comp], "footnote 5: continuous inputs only");
+        assert_eq!(
+            discrete(Slot::Input(0)),
+            [Init, Ev, Comp],
+            "footnote 5: continuous inputs only"
+        );
         assert!(kinds(Slot::Output(0)).is_empty() && kinds(Slot::Derivative(0)).is_empty());
         // Every per-variable rule lies inside the SetReal row of its interface.
         for s in [Slot::Parameter(0), Slot::State(0), Slot::Input(0)] {
@@ -392,9 +479,15 @@ mod tests {
     #[test]
     fn a_refusal_is_one_sentence_with_expected_and_actual() {
         let e = guard(Fn::DoStep, Cs, Inst).unwrap_err();
-        assert_eq!(e, "fmi2DoStep is not allowed in state Instantiated; expected StepComplete.");
+        assert_eq!(
+            e,
+            "fmi2DoStep is not allowed in state Instantiated; expected StepComplete."
+        );
         let e = guard(Fn::DoStep, Me, Ev).unwrap_err();
-        assert_eq!(e, "fmi2DoStep is a Co-Simulation function and this instance is ModelExchange.");
+        assert_eq!(
+            e,
+            "fmi2DoStep is a Co-Simulation function and this instance is ModelExchange."
+        );
         assert_eq!(State::from_bits(State::Terminated as u32), Some(State::Terminated));
         assert_eq!(State::from_bits(3), None);
     }

@@ -15,7 +15,10 @@ use attitude::model::VariableType;
 use super::common::layout;
 use crate::guid::guid;
 use crate::variables::{Layout, Slot};
-use crate::xml::{description, escape, generation_tool, log_categories, number, range_attributes, start_value, unit_attribute, unit_definitions};
+use crate::xml::{
+    description, escape, generation_tool, log_categories, number, range_attributes, start_value, unit_attribute,
+    unit_definitions,
+};
 
 fn attributes(l: &Layout, slot: Slot) -> &'static str {
     let continuous = l.continuous(slot);
@@ -49,7 +52,11 @@ fn type_element(l: &Layout, slot: Slot) -> String {
                 Slot::Derivative(i) => format!(r#" derivative="{}""#, l.vr(Slot::State(i)) + 1),
                 _ => String::new(),
             };
-            format!("<Real{}{start}{nominal}{derivative}{}/>", unit_attribute(l, slot), range_attributes(l, slot))
+            format!(
+                "<Real{}{start}{nominal}{derivative}{}/>",
+                unit_attribute(l, slot),
+                range_attributes(l, slot)
+            )
         }
         VariableType::Integer => format!("<Integer{start}{}/>", range_attributes(l, slot)),
         VariableType::Boolean => format!("<Boolean{start}/>"),
@@ -81,7 +88,9 @@ pub fn model_description_xml(d: &'static ModelDescription) -> String {
         escape(&generation_tool()),
     );
     x += &format!("  <ModelExchange modelIdentifier=\"{name}\" {capabilities}/>\n");
-    x += &format!("  <CoSimulation modelIdentifier=\"{name}\" canHandleVariableCommunicationStepSize=\"true\" {capabilities}/>\n");
+    x += &format!(
+        "  <CoSimulation modelIdentifier=\"{name}\" canHandleVariableCommunicationStepSize=\"true\" {capabilities}/>\n"
+    );
     x += &unit_definitions(&l);
     x += &log_categories();
     x += &format!(
@@ -103,10 +112,14 @@ pub fn model_description_xml(d: &'static ModelDescription) -> String {
         x += &format!("      {}\n    </ScalarVariable>\n", type_element(&l, slot));
     }
     x += "  </ModelVariables>\n  <ModelStructure>\n";
-    let index_of = |pred: fn(Slot) -> bool| -> Vec<u32> { l.all().filter(|(_, s)| pred(*s)).map(|(vr, _)| vr + 1).collect() };
+    let index_of =
+        |pred: fn(Slot) -> bool| -> Vec<u32> { l.all().filter(|(_, s)| pred(*s)).map(|(vr, _)| vr + 1).collect() };
     x += &unknowns("Outputs", &index_of(|s| matches!(s, Slot::State(_) | Slot::Output(_))));
     x += &unknowns("Derivatives", &index_of(|s| matches!(s, Slot::Derivative(_))));
-    x += &unknowns("InitialUnknowns", &index_of(|s| matches!(s, Slot::Output(_) | Slot::Derivative(_))));
+    x += &unknowns(
+        "InitialUnknowns",
+        &index_of(|s| matches!(s, Slot::Output(_) | Slot::Derivative(_))),
+    );
     x += "  </ModelStructure>\n</fmiModelDescription>\n";
     x
 }
@@ -119,7 +132,8 @@ mod tests {
     fn parse_each(f: impl Fn(&Layout, &roxmltree::Document)) {
         for entry in crate::catalog::entries() {
             let xml = model_description_xml(entry.description);
-            let doc = roxmltree::Document::parse(&xml).unwrap_or_else(|e| panic!("{} XML is not well formed: {e}", entry.description.name));
+            let doc = roxmltree::Document::parse(&xml)
+                .unwrap_or_else(|e| panic!("{} XML is not well formed: {e}", entry.description.name));
             f(&layout(entry.description), &doc);
         }
     }
@@ -140,12 +154,20 @@ mod tests {
                 let el = elements(doc, tag);
                 assert_eq!(el.len(), 1, "{tag}");
                 assert_eq!(el[0].attribute("modelIdentifier"), Some(d.name));
-                for flag in ["canNotUseMemoryManagementFunctions", "canGetAndSetFMUstate", "canSerializeFMUstate", "providesDirectionalDerivative"] {
+                for flag in [
+                    "canNotUseMemoryManagementFunctions",
+                    "canGetAndSetFMUstate",
+                    "canSerializeFMUstate",
+                    "providesDirectionalDerivative",
+                ] {
                     assert_eq!(el[0].attribute(flag), Some("true"), "{tag} {flag}");
                 }
             }
             let de = &elements(doc, "DefaultExperiment")[0];
-            assert_eq!(de.attribute("stepSize").unwrap().parse::<f64>().unwrap(), d.default_experiment.step_size);
+            assert_eq!(
+                de.attribute("stepSize").unwrap().parse::<f64>().unwrap(),
+                d.default_experiment.step_size
+            );
         });
     }
 
@@ -157,7 +179,10 @@ mod tests {
             for (node, (vr, slot)) in vars.iter().zip(l.all()) {
                 assert_eq!(node.attribute("valueReference").unwrap().parse::<u32>().unwrap(), vr);
                 assert_eq!(node.attribute("name"), Some(l.name(slot).as_str()));
-                let real = node.children().find(|n| n.has_tag_name(l.ty(slot).name())).expect("a type element");
+                let real = node
+                    .children()
+                    .find(|n| n.has_tag_name(l.ty(slot).name()))
+                    .expect("a type element");
                 let start = real.attribute("start").map(|s| match s {
                     "true" => 1.0,
                     "false" => 0.0,
@@ -169,7 +194,10 @@ mod tests {
                     _ => unreachable!(),
                 }
                 if let Slot::Derivative(i) = slot {
-                    assert_eq!(real.attribute("derivative").unwrap().parse::<u32>().unwrap(), l.vr(Slot::State(i)) + 1);
+                    assert_eq!(
+                        real.attribute("derivative").unwrap().parse::<u32>().unwrap(),
+                        l.vr(Slot::State(i)) + 1
+                    );
                 }
             }
         });
@@ -178,7 +206,10 @@ mod tests {
     #[test]
     fn every_unit_used_is_defined() {
         parse_each(|l, doc| {
-            let defined: Vec<&str> = elements(doc, "Unit").iter().map(|u| u.attribute("name").unwrap()).collect();
+            let defined: Vec<&str> = elements(doc, "Unit")
+                .iter()
+                .map(|u| u.attribute("name").unwrap())
+                .collect();
             for real in elements(doc, "Real") {
                 if let Some(u) = real.attribute("unit") {
                     assert!(defined.contains(&u), "{} uses undefined unit {u}", l.description.name);
@@ -194,11 +225,19 @@ mod tests {
             let d = l.description;
             let listed = |tag: &str| -> Vec<u32> {
                 elements(doc, tag).first().map_or(vec![], |n| {
-                    n.children().filter(|c| c.has_tag_name("Unknown")).map(|c| c.attribute("index").unwrap().parse().unwrap()).collect()
+                    n.children()
+                        .filter(|c| c.has_tag_name("Unknown"))
+                        .map(|c| c.attribute("index").unwrap().parse().unwrap())
+                        .collect()
                 })
             };
             assert_eq!(listed("Outputs").len(), d.states.len() + d.outputs.len());
-            assert_eq!(listed("Derivatives"), (0..d.states.len()).map(|i| l.vr(Slot::Derivative(i)) + 1).collect::<Vec<_>>());
+            assert_eq!(
+                listed("Derivatives"),
+                (0..d.states.len())
+                    .map(|i| l.vr(Slot::Derivative(i)) + 1)
+                    .collect::<Vec<_>>()
+            );
             let mut expected: Vec<u32> = (0..d.outputs.len()).map(|i| l.vr(Slot::Output(i)) + 1).collect();
             expected.extend(listed("Derivatives"));
             assert_eq!(listed("InitialUnknowns"), expected);

@@ -20,7 +20,9 @@ pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
     unsafe {
         call(c, Function::EnterEventMode, |comp| {
             comp.state = State::EventMode;
-            comp.instance.log.debug(Category::Events, || format!("fmi2EnterEventMode at t = {:?} s.", comp.instance.time()));
+            comp.instance.log.debug(Category::Events, || {
+                format!("fmi2EnterEventMode at t = {:?} s.", comp.instance.time())
+            });
             OK
         })
     }
@@ -72,7 +74,9 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
             let terminate = non_null(terminateSimulation, "terminateSimulation pointer")?;
             comp.instance.completed_integrator_step()?;
             (*enter, *terminate) = (fmi2False, fmi2False);
-            comp.instance.log.debug(Category::Steps, || format!("fmi2CompletedIntegratorStep at t = {:?} s.", comp.instance.time()));
+            comp.instance.log.debug(Category::Steps, || {
+                format!("fmi2CompletedIntegratorStep at t = {:?} s.", comp.instance.time())
+            });
             OK
         })
     }
@@ -84,7 +88,14 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
 /// `c` is NULL or a live instance.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-    unsafe { call(c, Function::SetTime, |comp| comp.instance.set_time(time).map(|()| crate::status::Status::Ok).map_err(Into::into)) }
+    unsafe {
+        call(c, Function::SetTime, |comp| {
+            comp.instance
+                .set_time(time)
+                .map(|()| crate::status::Status::Ok)
+                .map_err(Into::into)
+        })
+    }
 }
 
 /// The continuous states, in the order of `<Derivatives>`; values the model cannot
@@ -107,12 +118,18 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi
 /// # Safety
 /// `c` is NULL or a live instance; `eventIndicators` holds `ni` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetEventIndicators(c: fmi2Component, eventIndicators: *mut fmi2Real, ni: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetEventIndicators(
+    c: fmi2Component,
+    eventIndicators: *mut fmi2Real,
+    ni: usize,
+) -> fmi2Status {
     unsafe {
         call(c, Function::GetEventIndicators, |_| {
             output(eventIndicators, ni, "eventIndicators")?;
             if ni != 0 {
-                return Err(format!("expected 0 event indicators (numberOfEventIndicators=\"0\") but ni was {ni}.").into());
+                return Err(
+                    format!("expected 0 event indicators (numberOfEventIndicators=\"0\") but ni was {ni}.").into(),
+                );
             }
             OK
         })
@@ -152,7 +169,11 @@ pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut 
 /// # Safety
 /// `c` is NULL or a live instance; `x_nominal` holds `nx` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, x_nominal: *mut fmi2Real, nx: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: fmi2Component,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
     unsafe {
         call(c, Function::GetNominalsOfContinuousStates, |comp| {
             comp.instance.nominals(output(x_nominal, nx, "x_nominal")?)?;

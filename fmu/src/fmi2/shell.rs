@@ -5,9 +5,9 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-pub use crate::ffi::{input, non_null, output};
 use super::legality::{Function, State, guard, row_of};
 use super::types::{fmi2Component, fmi2Status};
+pub use crate::ffi::{input, non_null, output};
 use crate::instance::Instance;
 use crate::status::{Outcome, Status};
 
@@ -61,7 +61,9 @@ pub unsafe fn call(c: fmi2Component, f: Function, body: impl FnOnce(&mut Compone
         match body(comp) {
             Ok(status) => status,
             Err(failure) => {
-                comp.instance.log.status(failure.status, &format!("{name}: {}", failure.sentence));
+                comp.instance
+                    .log
+                    .status(failure.status, &format!("{name}: {}", failure.sentence));
                 if failure.status == Status::Error {
                     comp.state = State::Error;
                 }
@@ -72,7 +74,10 @@ pub unsafe fn call(c: fmi2Component, f: Function, body: impl FnOnce(&mut Compone
     fmi2(outcome.unwrap_or_else(|payload| {
         comp.state = State::Fatal;
         let message = panic_message(payload.as_ref()).replace(". ", "; ");
-        comp.instance.log.status(Status::Fatal, &format!("{name} panicked ({message}) and the instance cannot be used any more."));
+        comp.instance.log.status(
+            Status::Fatal,
+            &format!("{name} panicked ({message}) and the instance cannot be used any more."),
+        );
         Status::Fatal
     }))
 }
@@ -80,17 +85,33 @@ pub unsafe fn call(c: fmi2Component, f: Function, body: impl FnOnce(&mut Compone
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi2::common::{fmi2FreeInstance, fmi2GetReal};
     use crate::fmi2::co_simulation::fmi2DoStep;
+    use crate::fmi2::common::{fmi2FreeInstance, fmi2GetReal};
     use crate::interface::Interface;
     use crate::log::Logger;
     use crate::variables::Layout;
 
     fn component() -> fmi2Component {
         let entry = &attitude::models::CATALOG[0];
-        let layout = Layout { description: entry.description, with_time: false };
-        let inst = Instance::new(entry, layout, crate::guid::guid(entry.description), Interface::CoSimulation, Logger::silent(), None).unwrap();
-        Box::into_raw(Box::new(Component { state: State::StepComplete, set_since_step: false, instance: inst })).cast()
+        let layout = Layout {
+            description: entry.description,
+            with_time: false,
+        };
+        let inst = Instance::new(
+            entry,
+            layout,
+            crate::guid::guid(entry.description),
+            Interface::CoSimulation,
+            Logger::silent(),
+            None,
+        )
+        .unwrap();
+        Box::into_raw(Box::new(Component {
+            state: State::StepComplete,
+            set_since_step: false,
+            instance: inst,
+        }))
+        .cast()
     }
 
     #[test]
@@ -102,7 +123,10 @@ mod tests {
         assert_eq!(unsafe { fmi2DoStep(c, 0.0, 0.01, 0) }, fmi2Status::fmi2Error);
         let vr = [0u32];
         let mut v = [0.0];
-        assert_eq!(unsafe { fmi2GetReal(c, vr.as_ptr(), 1, v.as_mut_ptr()) }, fmi2Status::fmi2Error);
+        assert_eq!(
+            unsafe { fmi2GetReal(c, vr.as_ptr(), 1, v.as_mut_ptr()) },
+            fmi2Status::fmi2Error
+        );
         // The standard's table allows nothing in the fatal state, not even freeing:
         // the instance is left as it is (and reclaimed here by the test itself).
         unsafe { fmi2FreeInstance(c) };
@@ -119,7 +143,11 @@ mod tests {
     #[test]
     fn an_error_moves_to_the_error_state_and_a_discard_does_not() {
         let c = component();
-        let s = unsafe { call(c, Function::DoStep, |_| Err(crate::status::Failure::discard("not taken."))) };
+        let s = unsafe {
+            call(c, Function::DoStep, |_| {
+                Err(crate::status::Failure::discard("not taken."))
+            })
+        };
         assert_eq!(s, fmi2Status::fmi2Discard);
         assert_eq!(unsafe { &*c.cast::<Component>() }.state, State::StepComplete);
         let s = unsafe { call(c, Function::DoStep, |_| Err("bad argument.".into())) };

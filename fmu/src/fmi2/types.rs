@@ -88,7 +88,8 @@ pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(nobj: usize, s
 /// `free`-like deallocator (unused).
 pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(obj: *mut c_void)>;
 /// Called when an asynchronous step ends (unused: no async support).
-pub type fmi2StepFinished = Option<unsafe extern "C" fn(componentEnvironment: fmi2ComponentEnvironment, status: fmi2Status)>;
+pub type fmi2StepFinished =
+    Option<unsafe extern "C" fn(componentEnvironment: fmi2ComponentEnvironment, status: fmi2Status)>;
 
 /// The callbacks the importer passes to `fmi2Instantiate`; every member may be NULL.
 #[repr(C)]

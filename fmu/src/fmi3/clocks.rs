@@ -67,6 +67,14 @@ pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> f
 /// # Safety
 /// `instance` is NULL or live.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3ActivateModelPartition(instance: fmi3Instance, _clockReference: fmi3ValueReference, _activationTime: fmi3Float64) -> fmi3Status {
-    unsafe { call(instance, Function::ActivateModelPartition, |_| Err("model partitions exist only in Scheduled Execution, which is not offered.".into())) }
+pub unsafe extern "C" fn fmi3ActivateModelPartition(
+    instance: fmi3Instance,
+    _clockReference: fmi3ValueReference,
+    _activationTime: fmi3Float64,
+) -> fmi3Status {
+    unsafe {
+        call(instance, Function::ActivateModelPartition, |_| {
+            Err("model partitions exist only in Scheduled Execution, which is not offered.".into())
+        })
+    }
 }

@@ -39,7 +39,9 @@ pub unsafe extern "C" fn fmi3DoStep(
             *last = comp.instance.time();
             result?;
             comp.set_since_step = false;
-            comp.instance.log.debug(Category::Steps, || format!("fmi3DoStep: advanced to t = {:?} s.", comp.instance.time()));
+            comp.instance.log.debug(Category::Steps, || {
+                format!("fmi3DoStep: advanced to t = {:?} s.", comp.instance.time())
+            });
             Ok(Status::Ok)
         })
     }
@@ -63,7 +65,11 @@ pub unsafe extern "C" fn fmi3GetOutputDerivatives(
             input(valueReferences, nValueReferences, "valueReferences")?;
             input(orders, nValueReferences, "orders")?;
             output(values, nValues, "values")?;
-            if nValueReferences == 0 { OK } else { Err("output derivatives are not provided (maxOutputDerivativeOrder=\"0\").".into()) }
+            if nValueReferences == 0 {
+                OK
+            } else {
+                Err("output derivatives are not provided (maxOutputDerivativeOrder=\"0\").".into())
+            }
         })
     }
 }
@@ -74,5 +80,9 @@ pub unsafe extern "C" fn fmi3GetOutputDerivatives(
 /// `instance` is NULL or live.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
-    unsafe { call(instance, Function::EnterStepMode, |_| Err("Step Mode is entered from initialization directly (no event mode).".into())) }
+    unsafe {
+        call(instance, Function::EnterStepMode, |_| {
+            Err("Step Mode is entered from initialization directly (no event mode).".into())
+        })
+    }
 }

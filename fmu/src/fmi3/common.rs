@@ -26,7 +26,10 @@ pub const STANDARD: u32 = 3;
 
 /// The value-reference layout of a model in FMI 3.0 (with `time` last).
 pub fn layout(d: &'static attitude::ModelDescription) -> Layout {
-    Layout { description: d, with_time: true }
+    Layout {
+        description: d,
+        with_time: true,
+    }
 }
 
 /// `"3.0"`.
@@ -42,13 +45,26 @@ pub extern "C" fn fmi3GetVersion() -> *const c_char {
 /// # Safety
 /// `instance` is NULL or live; `categories` holds `nCategories` strings.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetDebugLogging(instance: fmi3Instance, loggingOn: fmi3Boolean, nCategories: usize, categories: *const fmi3String) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SetDebugLogging(
+    instance: fmi3Instance,
+    loggingOn: fmi3Boolean,
+    nCategories: usize,
+    categories: *const fmi3String,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::SetDebugLogging, |comp| {
-            let given = if nCategories == 0 { log::ALL } else { category_mask(categories, nCategories)? };
+            let given = if nCategories == 0 {
+                log::ALL
+            } else {
+                category_mask(categories, nCategories)?
+            };
             let log = &mut comp.instance.log;
             let enabled = log.enabled();
-            log.set_enabled(if loggingOn != fmi3False { enabled | given } else { enabled & !given });
+            log.set_enabled(if loggingOn != fmi3False {
+                enabled | given
+            } else {
+                enabled & !given
+            });
             OK
         })
     }
@@ -75,17 +91,29 @@ unsafe fn instantiate(
             return Err("expected a non-empty instanceName but it was NULL or blank.".to_string());
         }
         let token = unsafe { text(instantiationToken) }.ok_or("expected an instantiationToken but it was NULL.")?;
-        let entry = catalog::find_by_token(&token)
-            .ok_or_else(|| format!("expected instantiationToken to be {} but it was {token}.", catalog::known_tokens()))?;
+        let entry = catalog::find_by_token(&token).ok_or_else(|| {
+            format!(
+                "expected instantiationToken to be {} but it was {token}.",
+                catalog::known_tokens()
+            )
+        })?;
         extra()?;
         let resources = resources::from_fmi3_path(unsafe { text(resourcePath) }.as_deref());
         let instance = Instance::new(entry, layout(entry.description), token, interface, logger(), resources)?;
-        Ok(Component { state: State::Instantiated, set_since_step: false, instance })
+        Ok(Component {
+            state: State::Instantiated,
+            set_since_step: false,
+            instance,
+        })
     }));
     match made {
         Ok(Ok(comp)) => {
             comp.instance.log.debug(Category::Events, || {
-                format!("{function}: instance of {} created; resources at {:?}.", comp.instance.description().name, comp.instance.resources())
+                format!(
+                    "{function}: instance of {} created; resources at {:?}.",
+                    comp.instance.description().name,
+                    comp.instance.resources()
+                )
             });
             Box::into_raw(Box::new(comp)).cast()
         }
@@ -94,7 +122,13 @@ unsafe fn instantiate(
             ptr::null_mut()
         }
         Err(payload) => {
-            logger().status(Status::Fatal, &format!("{function} panicked ({}).", panic_message(payload.as_ref()).replace(". ", "; ")));
+            logger().status(
+                Status::Fatal,
+                &format!(
+                    "{function} panicked ({}).",
+                    panic_message(payload.as_ref()).replace(". ", "; ")
+                ),
+            );
             ptr::null_mut()
         }
     }
@@ -243,7 +277,9 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
             let stop = (stopTimeDefined != fmi3False).then_some(stopTime);
             comp.instance.setup_experiment(tolerance, startTime, stop)?;
             comp.state = State::InitializationMode;
-            comp.instance.log.debug(Category::Events, || format!("fmi3EnterInitializationMode: tolerance {tolerance:?}, start {startTime:?} s, stop {stop:?} s."));
+            comp.instance.log.debug(Category::Events, || {
+                format!("fmi3EnterInitializationMode: tolerance {tolerance:?}, start {startTime:?} s, stop {stop:?} s.")
+            });
             OK
         })
     }
@@ -309,9 +345,15 @@ const RESTORABLE: u32 = State::Instantiated as u32
     | State::Terminated as u32;
 
 fn check(comp: &Component, saved: &Saved) -> Result<State, String> {
-    let state = State::from_bits(saved.machine_state).filter(|s| *s as u32 & RESTORABLE != 0).ok_or_else(|| {
-        format!("expected an FMU state saved in {} but its state bits were {:#x}.", super::legality::describe(RESTORABLE), saved.machine_state)
-    })?;
+    let state = State::from_bits(saved.machine_state)
+        .filter(|s| *s as u32 & RESTORABLE != 0)
+        .ok_or_else(|| {
+            format!(
+                "expected an FMU state saved in {} but its state bits were {:#x}.",
+                super::legality::describe(RESTORABLE),
+                saved.machine_state
+            )
+        })?;
     comp.instance.check_saved(saved, STANDARD)?;
     Ok(state)
 }
@@ -340,9 +382,15 @@ pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut 
 pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
     unsafe {
         call(instance, Function::SetFMUState, |comp| {
-            let state = FmuState::from_raw(FMUState).ok_or("expected an FMUState of this FMU but it was NULL or foreign.")?;
+            let state =
+                FmuState::from_raw(FMUState).ok_or("expected an FMUState of this FMU but it was NULL or foreign.")?;
             if state.guid != comp.instance.guid() {
-                return Err(format!("expected an FMUState of the model with token {} but it is of {}.", comp.instance.guid(), state.guid).into());
+                return Err(format!(
+                    "expected an FMUState of the model with token {} but it is of {}.",
+                    comp.instance.guid(),
+                    state.guid
+                )
+                .into());
             }
             let machine = check(comp, &state.saved)?;
             comp.instance.restore(&state.saved, STANDARD)?;
@@ -365,7 +413,8 @@ pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut
             if slot.is_null() {
                 return OK;
             }
-            FmuState::from_raw(*slot).ok_or("expected *FMUState to be NULL or a state of this FMU but it was neither.")?;
+            FmuState::from_raw(*slot)
+                .ok_or("expected *FMUState to be NULL or a state of this FMU but it was neither.")?;
             FmuState::free(*slot);
             *slot = ptr::null_mut();
             OK
@@ -378,10 +427,15 @@ pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut
 /// # Safety
 /// `instance` is NULL or live; `FMUState` NULL or ours; `size` NULL or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SerializedFMUStateSize(instance: fmi3Instance, FMUState: fmi3FMUState, size: *mut usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
+    instance: fmi3Instance,
+    FMUState: fmi3FMUState,
+    size: *mut usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::SerializedFMUStateSize, |_| {
-            let state = FmuState::from_raw(FMUState).ok_or("expected an FMUState of this FMU but it was NULL or foreign.")?;
+            let state =
+                FmuState::from_raw(FMUState).ok_or("expected an FMUState of this FMU but it was NULL or foreign.")?;
             *non_null(size, "size pointer")? = snapshot::serialize(&state.guid, &state.saved)?.len();
             OK
         })
@@ -394,13 +448,23 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(instance: fmi3Instance, FMUS
 /// # Safety
 /// `instance` is NULL or live; `FMUState` NULL or ours; `serializedState` holds `size` bytes.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SerializeFMUState(instance: fmi3Instance, FMUState: fmi3FMUState, serializedState: *mut fmi3Byte, size: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SerializeFMUState(
+    instance: fmi3Instance,
+    FMUState: fmi3FMUState,
+    serializedState: *mut fmi3Byte,
+    size: usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::SerializeFMUState, |_| {
-            let state = FmuState::from_raw(FMUState).ok_or("expected an FMUState of this FMU but it was NULL or foreign.")?;
+            let state =
+                FmuState::from_raw(FMUState).ok_or("expected an FMUState of this FMU but it was NULL or foreign.")?;
             let bytes = snapshot::serialize(&state.guid, &state.saved)?;
             if size != bytes.len() {
-                return Err(format!("expected size = {} bytes (fmi3SerializedFMUStateSize) but it was {size}.", bytes.len()).into());
+                return Err(format!(
+                    "expected size = {} bytes (fmi3SerializedFMUStateSize) but it was {size}.",
+                    bytes.len()
+                )
+                .into());
             }
             output(serializedState, size, "serializedState")?.copy_from_slice(&bytes);
             OK
@@ -414,7 +478,12 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(instance: fmi3Instance, FMUState:
 /// `instance` is NULL or live; `serializedState` holds `size` bytes; `FMUState` NULL
 /// or valid, `*FMUState` NULL or ours.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3DeserializeFMUState(instance: fmi3Instance, serializedState: *const fmi3Byte, size: usize, FMUState: *mut fmi3FMUState) -> fmi3Status {
+pub unsafe extern "C" fn fmi3DeserializeFMUState(
+    instance: fmi3Instance,
+    serializedState: *const fmi3Byte,
+    size: usize,
+    FMUState: *mut fmi3FMUState,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::DeserializeFMUState, |comp| {
             let bytes = input(serializedState, size, "serializedState")?;
@@ -448,7 +517,18 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
 ) -> fmi3Status {
     unsafe {
         call(instance, Function::GetDirectionalDerivative, |comp| {
-            partial(comp, unknowns, nUnknowns, knowns, nKnowns, seed, nSeed, sensitivity, nSensitivity, false)
+            partial(
+                comp,
+                unknowns,
+                nUnknowns,
+                knowns,
+                nKnowns,
+                seed,
+                nSeed,
+                sensitivity,
+                nSensitivity,
+                false,
+            )
         })
     }
 }
@@ -471,7 +551,18 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
 ) -> fmi3Status {
     unsafe {
         call(instance, Function::GetAdjointDerivative, |comp| {
-            partial(comp, unknowns, nUnknowns, knowns, nKnowns, seed, nSeed, sensitivity, nSensitivity, true)
+            partial(
+                comp,
+                unknowns,
+                nUnknowns,
+                knowns,
+                nKnowns,
+                seed,
+                nSeed,
+                sensitivity,
+                nSensitivity,
+                true,
+            )
         })
     }
 }
@@ -489,16 +580,24 @@ unsafe fn partial(
     n_sensitivity: usize,
     adjoint: bool,
 ) -> crate::status::Outcome {
-    let (seed_len, out_len) = if adjoint { (n_unknowns, n_knowns) } else { (n_knowns, n_unknowns) };
+    let (seed_len, out_len) = if adjoint {
+        (n_unknowns, n_knowns)
+    } else {
+        (n_knowns, n_unknowns)
+    };
     if n_seed != seed_len || n_sensitivity != out_len {
-        return Err(format!("expected nSeed = {seed_len} and nSensitivity = {out_len} but they were {n_seed} and {n_sensitivity}.").into());
+        return Err(format!(
+            "expected nSeed = {seed_len} and nSensitivity = {out_len} but they were {n_seed} and {n_sensitivity}."
+        )
+        .into());
     }
     unsafe {
         let unknowns = input(unknowns, n_unknowns, "unknowns")?;
         let knowns = input(knowns, n_knowns, "knowns")?;
         let seed = input(seed, n_seed, "seed")?;
         let out = output(sensitivity, n_sensitivity, "sensitivity")?;
-        comp.instance.partial_derivatives(unknowns, knowns, seed, out, adjoint)?;
+        comp.instance
+            .partial_derivatives(unknowns, knowns, seed, out, adjoint)?;
     }
     OK
 }
@@ -510,7 +609,11 @@ unsafe fn partial(
 /// # Safety
 /// `instance` is NULL or live; `nDependencies` NULL or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(instance: fmi3Instance, valueReference: fmi3ValueReference, nDependencies: *mut usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
+    instance: fmi3Instance,
+    valueReference: fmi3ValueReference,
+    nDependencies: *mut usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::GetNumberOfVariableDependencies, |comp| {
             let n = non_null(nDependencies, "nDependencies pointer")?;
@@ -538,11 +641,19 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
         call(instance, Function::GetVariableDependencies, |comp| {
             let knowns = knowns_of(comp, dependent)?;
             if nDependencies != knowns.len() {
-                return Err(format!("expected nDependencies = {} (fmi3GetNumberOfVariableDependencies) but it was {nDependencies}.", knowns.len()).into());
+                return Err(format!(
+                    "expected nDependencies = {} (fmi3GetNumberOfVariableDependencies) but it was {nDependencies}.",
+                    knowns.len()
+                )
+                .into());
             }
             let e1 = output(elementIndicesOfDependent, nDependencies, "elementIndicesOfDependent")?;
             let ind = output(independents, nDependencies, "independents")?;
-            let e2 = output(elementIndicesOfIndependents, nDependencies, "elementIndicesOfIndependents")?;
+            let e2 = output(
+                elementIndicesOfIndependents,
+                nDependencies,
+                "elementIndicesOfIndependents",
+            )?;
             let kinds = output(dependencyKinds, nDependencies, "dependencyKinds")?;
             for (k, vr) in knowns.iter().enumerate() {
                 (e1[k], ind[k], e2[k], kinds[k]) = (0, *vr, 0, 5);
@@ -554,12 +665,21 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
 
 fn knowns_of(comp: &Component, vr: fmi3ValueReference) -> Result<Vec<u32>, String> {
     let l = comp.instance.layout();
-    let slot = l.slot(vr).ok_or_else(|| format!("expected a value reference below {} but it was {vr}.", l.count()))?;
+    let slot = l
+        .slot(vr)
+        .ok_or_else(|| format!("expected a value reference below {} but it was {vr}.", l.count()))?;
     if !matches!(slot, Slot::Output(_) | Slot::State(_) | Slot::Derivative(_)) {
-        return Err(format!("expected an output, a state or a state derivative but {} (vr {vr}) is {}.", l.name(slot), slot.kind_name()));
+        return Err(format!(
+            "expected an output, a state or a state derivative but {} (vr {vr}) is {}.",
+            l.name(slot),
+            slot.kind_name()
+        ));
     }
     let d = l.description;
-    Ok((0..d.states.len()).map(|i| l.vr(Slot::State(i))).chain((0..d.inputs.len()).map(|i| l.vr(Slot::Input(i)))).collect())
+    Ok((0..d.states.len())
+        .map(|i| l.vr(Slot::State(i)))
+        .chain((0..d.inputs.len()).map(|i| l.vr(Slot::Input(i))))
+        .collect())
 }
 
 /// There are no structural parameters, so there is nothing to configure.
@@ -568,7 +688,11 @@ fn knowns_of(comp: &Component, vr: fmi3ValueReference) -> Result<Vec<u32>, Strin
 /// `instance` is NULL or live.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: fmi3Instance) -> fmi3Status {
-    unsafe { call(instance, Function::EnterConfigurationMode, |_| Err("there are no structural parameters to configure.".into())) }
+    unsafe {
+        call(instance, Function::EnterConfigurationMode, |_| {
+            Err("there are no structural parameters to configure.".into())
+        })
+    }
 }
 
 /// Never legal: Configuration Mode is never entered.
@@ -577,5 +701,9 @@ pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: fmi3Instance) -> f
 /// `instance` is NULL or live.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fmi3Status {
-    unsafe { call(instance, Function::ExitConfigurationMode, |_| Err("Configuration Mode is never entered.".into())) }
+    unsafe {
+        call(instance, Function::ExitConfigurationMode, |_| {
+            Err("Configuration Mode is never entered.".into())
+        })
+    }
 }

@@ -220,11 +220,18 @@ pub const fn settable_in(slot: Slot) -> Mask {
 /// "X (vr n) is a ... and ". Only continuous (Real) inputs may be set in
 /// Continuous-Time Mode; Integer and Boolean inputs are discrete.
 pub fn may_set(slot: Slot, continuous: bool, state: State) -> Result<(), String> {
-    let allowed = if continuous { settable_in(slot) } else { settable_in(slot) & !C };
+    let allowed = if continuous {
+        settable_in(slot)
+    } else {
+        settable_in(slot) & !C
+    };
     if state as Mask & allowed != 0 {
         Ok(())
     } else {
-        Err(format!("cannot be set in state {state}; expected {}.", describe(allowed)))
+        Err(format!(
+            "cannot be set in state {state}; expected {}.",
+            describe(allowed)
+        ))
     }
 }
 
@@ -251,12 +258,17 @@ pub fn guard(f: Function, interface: Interface, state: State) -> Result<(), Stri
     let allowed = states(f, interface);
     let name = row_of(f).name;
     if allowed == 0 {
-        return Err(format!("{name} is never allowed in this FMU's {interface:?} instances."));
+        return Err(format!(
+            "{name} is never allowed in this FMU's {interface:?} instances."
+        ));
     }
     if state as Mask & allowed != 0 {
         Ok(())
     } else {
-        Err(format!("{name} is not allowed in state {state}; expected {}.", describe(allowed)))
+        Err(format!(
+            "{name} is not allowed in state {state}; expected {}.",
+            describe(allowed)
+        ))
     }
 }
 
@@ -266,8 +278,9 @@ mod tests {
     use Function as F;
     use Interface::{CoSimulation as Cs, ModelExchange as Me};
     use State::{
-        ConfigurationMode as Conf, ContinuousTimeMode as Cont, EventMode as Ev, InitializationMode as Init, Instantiated as Inst,
-        IntermediateUpdateMode as Inter, ReconfigurationMode as Reconf, StartAndEnd as Start, StepMode as Step, Terminated as Term,
+        ConfigurationMode as Conf, ContinuousTimeMode as Cont, EventMode as Ev, InitializationMode as Init,
+        Instantiated as Inst, IntermediateUpdateMode as Inter, ReconfigurationMode as Reconf, StartAndEnd as Start,
+        StepMode as Step, Terminated as Term,
     };
 
     fn allowed(f: Function, i: Interface) -> Vec<State> {
@@ -278,7 +291,12 @@ mod tests {
     fn the_table_is_in_function_order_with_the_headers_names() {
         for (k, r) in TABLE.iter().enumerate() {
             assert_eq!(r.function as usize, k, "{}", r.name);
-            assert_eq!((r.me | r.cs) & State::Fatal as Mask, 0, "{}: nothing after a panic", r.name);
+            assert_eq!(
+                (r.me | r.cs) & State::Fatal as Mask,
+                0,
+                "{}: nothing after a panic",
+                r.name
+            );
             assert_eq!(r.me & (P | U), 0, "{}: Model Exchange never steps", r.name);
             assert_eq!(r.cs & (E | C), 0, "{}: this Co-Simulation has no event mode", r.name);
         }
@@ -293,7 +311,17 @@ mod tests {
     fn common_rows_match_the_standard() {
         let settable_me = vec![Inst, Conf, Init, Ev, Cont, Reconf, Term];
         let settable_cs = vec![Inst, Conf, Init, Step, Inter, Reconf, Term];
-        for f in [F::SetDebugLogging, F::FreeInstance, F::Reset, F::GetFMUState, F::SetFMUState, F::FreeFMUState, F::SerializedFMUStateSize, F::SerializeFMUState, F::DeserializeFMUState] {
+        for f in [
+            F::SetDebugLogging,
+            F::FreeInstance,
+            F::Reset,
+            F::GetFMUState,
+            F::SetFMUState,
+            F::FreeFMUState,
+            F::SerializedFMUStateSize,
+            F::SerializeFMUState,
+            F::DeserializeFMUState,
+        ] {
             assert_eq!(allowed(f, Me), settable_me, "{f:?}");
             assert_eq!(allowed(f, Cs), settable_cs, "{f:?}");
         }
@@ -324,11 +352,18 @@ mod tests {
         assert_eq!(allowed(F::CompletedIntegratorStep, Me), [Cont]);
         assert_eq!(allowed(F::SetTime, Me), [Cont]);
         assert_eq!(allowed(F::SetContinuousStates, Me), [Cont]);
-        for f in [F::GetContinuousStateDerivatives, F::GetEventIndicators, F::GetContinuousStates] {
+        for f in [
+            F::GetContinuousStateDerivatives,
+            F::GetEventIndicators,
+            F::GetContinuousStates,
+        ] {
             assert_eq!(allowed(f, Me), [Init, Ev, Cont, Term], "{f:?}");
             assert!(allowed(f, Cs).is_empty(), "{f:?} is not allowed in Co-Simulation");
         }
-        assert_eq!(allowed(F::GetNominalsOfContinuousStates, Me), [Init, Ev, Cont, Reconf, Term]);
+        assert_eq!(
+            allowed(F::GetNominalsOfContinuousStates, Me),
+            [Init, Ev, Cont, Reconf, Term]
+        );
         assert_eq!(allowed(F::GetNumberOfContinuousStates, Me), [Inst, Ev]);
         assert!(allowed(F::DoStep, Me).is_empty());
     }
@@ -337,7 +372,13 @@ mod tests {
     fn co_simulation_rows_match_the_standard() {
         assert_eq!(allowed(F::DoStep, Cs), [Step]);
         assert_eq!(allowed(F::GetOutputDerivatives, Cs), [Step, Term]);
-        for f in [F::EnterEventMode, F::EnterStepMode, F::UpdateDiscreteStates, F::GetClock, F::SetTime] {
+        for f in [
+            F::EnterEventMode,
+            F::EnterStepMode,
+            F::UpdateDiscreteStates,
+            F::GetClock,
+            F::SetTime,
+        ] {
             assert!(allowed(f, Cs).is_empty(), "{f:?}: no event mode in this Co-Simulation");
         }
         assert!(allowed(F::ActivateModelPartition, Cs).is_empty());
@@ -345,11 +386,27 @@ mod tests {
 
     #[test]
     fn set_rules_by_kind_of_variable() {
-        let kinds = |s: Slot| ALL_STATES.iter().copied().filter(|st| may_set(s, true, *st).is_ok()).collect::<Vec<_>>();
-        let discrete = |s: Slot| ALL_STATES.iter().copied().filter(|st| may_set(s, false, *st).is_ok()).collect::<Vec<_>>();
+        let kinds = |s: Slot| {
+            ALL_STATES
+                .iter()
+                .copied()
+                .filter(|st| may_set(s, true, *st).is_ok())
+                .collect::<Vec<_>>()
+        };
+        let discrete = |s: Slot| {
+            ALL_STATES
+                .iter()
+                .copied()
+                .filter(|st| may_set(s, false, *st).is_ok())
+                .collect::<Vec<_>>()
+        };
         assert_eq!(kinds(Slot::Parameter(0)), [Inst, Init]);
         assert_eq!(kinds(Slot::Input(0)), [Inst, Init, Ev, Cont, Step]);
-        assert_eq!(discrete(Slot::Input(0)), [Inst, Init, Ev, Step], "continuous inputs only in Continuous-Time Mode");
+        assert_eq!(
+            discrete(Slot::Input(0)),
+            [Inst, Init, Ev, Step],
+            "continuous inputs only in Continuous-Time Mode"
+        );
         assert_eq!(kinds(Slot::State(0)), [Inst, Init, Ev, Cont]);
         assert!(kinds(Slot::Output(0)).is_empty() && kinds(Slot::Time).is_empty());
     }

@@ -10,10 +10,13 @@ use attitude::ModelDescription;
 use attitude::model::VariableType;
 
 use super::common::layout;
+use super::values::fmi3_type;
 use crate::guid::guid;
 use crate::variables::{Layout, Slot};
-use super::values::fmi3_type;
-use crate::xml::{description, escape, generation_tool, log_categories, number, range_attributes, start_value, unit_attribute, unit_definitions};
+use crate::xml::{
+    description, escape, generation_tool, log_categories, number, range_attributes, start_value, unit_attribute,
+    unit_definitions,
+};
 
 fn attributes(l: &Layout, slot: Slot) -> &'static str {
     let continuous = l.continuous(slot);
@@ -70,7 +73,9 @@ pub fn model_description_xml(d: &'static ModelDescription) -> String {
         escape(d.description),
         escape(&generation_tool()),
     );
-    x += &format!("  <ModelExchange modelIdentifier=\"{name}\" needsCompletedIntegratorStep=\"true\" {capabilities}/>\n");
+    x += &format!(
+        "  <ModelExchange modelIdentifier=\"{name}\" needsCompletedIntegratorStep=\"true\" {capabilities}/>\n"
+    );
     x += &format!(
         "  <CoSimulation modelIdentifier=\"{name}\" canHandleVariableCommunicationStepSize=\"true\" hasEventMode=\"false\" {capabilities}/>\n"
     );
@@ -89,7 +94,10 @@ pub fn model_description_xml(d: &'static ModelDescription) -> String {
     }
     x += "  </ModelVariables>\n  <ModelStructure>\n";
     for (tag, pred) in [
-        ("Output", (|s| matches!(s, Slot::State(_) | Slot::Output(_))) as fn(Slot) -> bool),
+        (
+            "Output",
+            (|s| matches!(s, Slot::State(_) | Slot::Output(_))) as fn(Slot) -> bool,
+        ),
         ("ContinuousStateDerivative", |s| matches!(s, Slot::Derivative(_))),
         ("InitialUnknown", |s| matches!(s, Slot::Output(_) | Slot::Derivative(_))),
     ] {
@@ -114,14 +122,31 @@ mod tests {
             let root = doc.root_element();
             assert_eq!(root.attribute("fmiVersion"), Some("3.0"));
             assert_eq!(root.attribute("instantiationToken"), Some(guid(d).as_str()));
-            let vars: Vec<_> = doc.descendants().filter(|n| n.attribute("valueReference").is_some() && n.parent().is_some_and(|p| p.has_tag_name("ModelVariables"))).collect();
+            let vars: Vec<_> = doc
+                .descendants()
+                .filter(|n| {
+                    n.attribute("valueReference").is_some()
+                        && n.parent().is_some_and(|p| p.has_tag_name("ModelVariables"))
+                })
+                .collect();
             let l = layout(d);
             assert_eq!(vars.len(), l.count());
-            assert_eq!(vars.iter().filter(|v| v.attribute("causality") == Some("independent")).count(), 1);
-            let mut vrs: Vec<u32> = vars.iter().map(|v| v.attribute("valueReference").unwrap().parse().unwrap()).collect();
+            assert_eq!(
+                vars.iter()
+                    .filter(|v| v.attribute("causality") == Some("independent"))
+                    .count(),
+                1
+            );
+            let mut vrs: Vec<u32> = vars
+                .iter()
+                .map(|v| v.attribute("valueReference").unwrap().parse().unwrap())
+                .collect();
             vrs.dedup();
             assert_eq!(vrs.len(), vars.len());
-            let derivatives = doc.descendants().filter(|n| n.has_tag_name("ContinuousStateDerivative")).count();
+            let derivatives = doc
+                .descendants()
+                .filter(|n| n.has_tag_name("ContinuousStateDerivative"))
+                .count();
             assert_eq!(derivatives, d.states.len());
             for tag in ["ModelExchange", "CoSimulation"] {
                 assert!(doc.descendants().any(|n| n.has_tag_name(tag)), "{tag}");

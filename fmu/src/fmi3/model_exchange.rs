@@ -20,7 +20,9 @@ pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Statu
     unsafe {
         call(instance, Function::EnterEventMode, |comp| {
             comp.state = State::EventMode;
-            comp.instance.log.debug(Category::Events, || format!("fmi3EnterEventMode at t = {:?} s.", comp.instance.time()));
+            comp.instance.log.debug(Category::Events, || {
+                format!("fmi3EnterEventMode at t = {:?} s.", comp.instance.time())
+            });
             OK
         })
     }
@@ -45,8 +47,14 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
             let flags = [
                 non_null(discreteStatesNeedUpdate, "discreteStatesNeedUpdate pointer")?,
                 non_null(terminateSimulation, "terminateSimulation pointer")?,
-                non_null(nominalsOfContinuousStatesChanged, "nominalsOfContinuousStatesChanged pointer")?,
-                non_null(valuesOfContinuousStatesChanged, "valuesOfContinuousStatesChanged pointer")?,
+                non_null(
+                    nominalsOfContinuousStatesChanged,
+                    "nominalsOfContinuousStatesChanged pointer",
+                )?,
+                non_null(
+                    valuesOfContinuousStatesChanged,
+                    "valuesOfContinuousStatesChanged pointer",
+                )?,
                 non_null(nextEventTimeDefined, "nextEventTimeDefined pointer")?,
             ];
             let next = non_null(nextEventTime, "nextEventTime pointer")?;
@@ -90,7 +98,9 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
             let terminate = non_null(terminateSimulation, "terminateSimulation pointer")?;
             comp.instance.completed_integrator_step()?;
             (*enter, *terminate) = (fmi3False, fmi3False);
-            comp.instance.log.debug(Category::Steps, || format!("fmi3CompletedIntegratorStep at t = {:?} s.", comp.instance.time()));
+            comp.instance.log.debug(Category::Steps, || {
+                format!("fmi3CompletedIntegratorStep at t = {:?} s.", comp.instance.time())
+            });
             OK
         })
     }
@@ -116,10 +126,15 @@ pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) 
 /// # Safety
 /// `instance` is NULL or live; `continuousStates` holds `nContinuousStates` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetContinuousStates(instance: fmi3Instance, continuousStates: *const fmi3Float64, nContinuousStates: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SetContinuousStates(
+    instance: fmi3Instance,
+    continuousStates: *const fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::SetContinuousStates, |comp| {
-            comp.instance.set_continuous_states(input(continuousStates, nContinuousStates, "continuousStates")?)?;
+            comp.instance
+                .set_continuous_states(input(continuousStates, nContinuousStates, "continuousStates")?)?;
             OK
         })
     }
@@ -130,10 +145,15 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(instance: fmi3Instance, continu
 /// # Safety
 /// `instance` is NULL or live; `derivatives` holds `nContinuousStates` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(instance: fmi3Instance, derivatives: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
+    instance: fmi3Instance,
+    derivatives: *mut fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::GetContinuousStateDerivatives, |comp| {
-            comp.instance.get_derivatives(output(derivatives, nContinuousStates, "derivatives")?)?;
+            comp.instance
+                .get_derivatives(output(derivatives, nContinuousStates, "derivatives")?)?;
             OK
         })
     }
@@ -144,7 +164,11 @@ pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(instance: fmi3Instanc
 /// # Safety
 /// `instance` is NULL or live; `eventIndicators` holds `nEventIndicators` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetEventIndicators(instance: fmi3Instance, eventIndicators: *mut fmi3Float64, nEventIndicators: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetEventIndicators(
+    instance: fmi3Instance,
+    eventIndicators: *mut fmi3Float64,
+    nEventIndicators: usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::GetEventIndicators, |_| {
             output(eventIndicators, nEventIndicators, "eventIndicators")?;
@@ -161,10 +185,15 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(instance: fmi3Instance, eventInd
 /// # Safety
 /// `instance` is NULL or live; `continuousStates` holds `nContinuousStates` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStates(instance: fmi3Instance, continuousStates: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetContinuousStates(
+    instance: fmi3Instance,
+    continuousStates: *mut fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::GetContinuousStates, |comp| {
-            comp.instance.get_continuous_states(output(continuousStates, nContinuousStates, "continuousStates")?)?;
+            comp.instance
+                .get_continuous_states(output(continuousStates, nContinuousStates, "continuousStates")?)?;
             OK
         })
     }
@@ -175,10 +204,15 @@ pub unsafe extern "C" fn fmi3GetContinuousStates(instance: fmi3Instance, continu
 /// # Safety
 /// `instance` is NULL or live; `nominals` holds `nContinuousStates` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(instance: fmi3Instance, nominals: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
+    instance: fmi3Instance,
+    nominals: *mut fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::GetNominalsOfContinuousStates, |comp| {
-            comp.instance.nominals(output(nominals, nContinuousStates, "nominals")?)?;
+            comp.instance
+                .nominals(output(nominals, nContinuousStates, "nominals")?)?;
             OK
         })
     }
@@ -189,7 +223,10 @@ pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(instance: fmi3Instanc
 /// # Safety
 /// `instance` is NULL or live; `nEventIndicators` NULL or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(instance: fmi3Instance, nEventIndicators: *mut usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
+    instance: fmi3Instance,
+    nEventIndicators: *mut usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::GetNumberOfEventIndicators, |_| {
             *non_null(nEventIndicators, "nEventIndicators pointer")? = 0;
@@ -203,7 +240,10 @@ pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(instance: fmi3Instance, 
 /// # Safety
 /// `instance` is NULL or live; `nContinuousStates` NULL or writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(instance: fmi3Instance, nContinuousStates: *mut usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
+    instance: fmi3Instance,
+    nContinuousStates: *mut usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::GetNumberOfContinuousStates, |comp| {
             *non_null(nContinuousStates, "nContinuousStates pointer")? = comp.instance.description().states.len();

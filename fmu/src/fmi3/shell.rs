@@ -57,7 +57,9 @@ pub unsafe fn call(c: fmi3Instance, f: Function, body: impl FnOnce(&mut Componen
         match body(comp) {
             Ok(status) => status,
             Err(failure) => {
-                comp.instance.log.status(failure.status, &format!("{name}: {}", failure.sentence));
+                comp.instance
+                    .log
+                    .status(failure.status, &format!("{name}: {}", failure.sentence));
                 if failure.status == Status::Error {
                     comp.state = State::Terminated;
                 }
@@ -68,7 +70,10 @@ pub unsafe fn call(c: fmi3Instance, f: Function, body: impl FnOnce(&mut Componen
     fmi3(outcome.unwrap_or_else(|payload| {
         comp.state = State::Fatal;
         let message = panic_message(payload.as_ref()).replace(". ", "; ");
-        comp.instance.log.status(Status::Fatal, &format!("{name} panicked ({message}) and the instance cannot be used any more."));
+        comp.instance.log.status(
+            Status::Fatal,
+            &format!("{name} panicked ({message}) and the instance cannot be used any more."),
+        );
         Status::Fatal
     }))
 }
@@ -78,6 +83,8 @@ pub fn check_n_values(n_vr: usize, n_values: usize) -> Result<(), String> {
     if n_vr == n_values {
         Ok(())
     } else {
-        Err(format!("expected nValues = nValueReferences = {n_vr} (every variable is a scalar) but it was {n_values}."))
+        Err(format!(
+            "expected nValues = nValueReferences = {n_vr} (every variable is a scalar) but it was {n_values}."
+        ))
     }
 }

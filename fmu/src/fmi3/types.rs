@@ -78,8 +78,12 @@ pub type fmi3DependencyKind = i32;
 pub type fmi3IntervalQualifier = i32;
 
 /// The logger: not variadic; category and message are plain strings.
-pub type fmi3LogMessageCallbackFn =
-    unsafe extern "C" fn(instanceEnvironment: fmi3InstanceEnvironment, status: fmi3Status, category: fmi3String, message: fmi3String);
+pub type fmi3LogMessageCallbackFn = unsafe extern "C" fn(
+    instanceEnvironment: fmi3InstanceEnvironment,
+    status: fmi3Status,
+    category: fmi3String,
+    message: fmi3String,
+);
 /// The logger as passed to instantiation (NULL allowed).
 pub type fmi3LogMessageCallback = Option<fmi3LogMessageCallbackFn>;
 /// Intermediate-update callback (never called: providesIntermediateUpdate="false").

@@ -15,7 +15,9 @@ use crate::status::{Failure, OK, Outcome};
 /// In Step Mode a Get directly after a Set (without fmi3DoStep) is illegal.
 fn check_get_after_set(comp: &Component, function: &str) -> Result<(), String> {
     if comp.state == State::StepMode && comp.set_since_step {
-        return Err(format!("{function} right after a Set is not allowed in Step Mode; expected an fmi3DoStep in between."));
+        return Err(format!(
+            "{function} right after a Set is not allowed in Step Mode; expected an fmi3DoStep in between."
+        ));
     }
     Ok(())
 }
@@ -24,7 +26,12 @@ fn none_of_type(comp: &Component, vr: &[fmi3ValueReference], ty: &str) -> Outcom
     let Some(k) = (0..vr.len()).next() else { return OK };
     let slot = comp.instance.slot(vr, k)?;
     let l = comp.instance.layout();
-    Err(Failure::error(format!("expected a {ty} variable but {} (vr {}) is of type {}.", l.name(slot), vr[k], fmi3_type(l.ty(slot)))))
+    Err(Failure::error(format!(
+        "expected a {ty} variable but {} (vr {}) is of type {}.",
+        l.name(slot),
+        vr[k],
+        fmi3_type(l.ty(slot))
+    )))
 }
 
 /// The FMI 3.0 type a variable is declared with.
@@ -39,7 +46,8 @@ pub fn fmi3_type(ty: VariableType) -> &'static str {
 /// Writes variables of type `ty`, all or none, by the rules of the current state.
 fn set(comp: &mut Component, vr: &[fmi3ValueReference], ty: VariableType, value: impl Fn(usize) -> f64) -> Outcome {
     let (state, layout) = (comp.state, *comp.instance.layout());
-    comp.instance.set(vr, ty, value, |slot| may_set(slot, layout.continuous(slot), state))?;
+    comp.instance
+        .set(vr, ty, value, |slot| may_set(slot, layout.continuous(slot), state))?;
     comp.set_since_step |= state == State::StepMode && !vr.is_empty();
     OK
 }
@@ -49,7 +57,13 @@ fn set(comp: &mut Component, vr: &[fmi3ValueReference], ty: VariableType, value:
 /// # Safety
 /// `instance` is NULL or live; the arrays hold `nValueReferences` and `nValues` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetFloat64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Float64, nValues: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetFloat64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Float64,
+    nValues: usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::GetFloat64, |comp| {
             check_n_values(nValueReferences, nValues)?;
@@ -67,7 +81,13 @@ pub unsafe extern "C" fn fmi3GetFloat64(instance: fmi3Instance, valueReferences:
 /// # Safety
 /// `instance` is NULL or live; the arrays hold `nValueReferences` and `nValues` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetFloat64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Float64, nValues: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SetFloat64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Float64,
+    nValues: usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::SetFloat64, |comp| {
             check_n_values(nValueReferences, nValues)?;
@@ -85,13 +105,23 @@ macro_rules! typed_get {
         /// # Safety
         /// `instance` is NULL or live; the arrays hold the given numbers of elements.
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $name(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut $t, nValues: usize) -> fmi3Status {
+        pub unsafe extern "C" fn $name(
+            instance: fmi3Instance,
+            valueReferences: *const fmi3ValueReference,
+            nValueReferences: usize,
+            values: *mut $t,
+            nValues: usize,
+        ) -> fmi3Status {
             unsafe {
                 call(instance, Function::$f, |comp| {
                     check_n_values(nValueReferences, nValues)?;
                     output(values, nValues, "values")?;
                     check_get_after_set(comp, stringify!($name))?;
-                    none_of_type(comp, input(valueReferences, nValueReferences, "valueReferences")?, $ty)
+                    none_of_type(
+                        comp,
+                        input(valueReferences, nValueReferences, "valueReferences")?,
+                        $ty,
+                    )
                 })
             }
         }
@@ -105,12 +135,22 @@ macro_rules! typed_set {
         /// # Safety
         /// `instance` is NULL or live; the arrays hold the given numbers of elements.
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $name(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const $t, nValues: usize) -> fmi3Status {
+        pub unsafe extern "C" fn $name(
+            instance: fmi3Instance,
+            valueReferences: *const fmi3ValueReference,
+            nValueReferences: usize,
+            values: *const $t,
+            nValues: usize,
+        ) -> fmi3Status {
             unsafe {
                 call(instance, Function::$f, |comp| {
                     check_n_values(nValueReferences, nValues)?;
                     input(values, nValues, "values")?;
-                    none_of_type(comp, input(valueReferences, nValueReferences, "valueReferences")?, $ty)
+                    none_of_type(
+                        comp,
+                        input(valueReferences, nValueReferences, "valueReferences")?,
+                        $ty,
+                    )
                 })
             }
         }
@@ -159,7 +199,11 @@ pub unsafe extern "C" fn fmi3GetBinary(
             output(valueSizes, nValues, "valueSizes")?;
             output(values, nValues, "values")?;
             check_get_after_set(comp, "fmi3GetBinary")?;
-            none_of_type(comp, input(valueReferences, nValueReferences, "valueReferences")?, "Binary")
+            none_of_type(
+                comp,
+                input(valueReferences, nValueReferences, "valueReferences")?,
+                "Binary",
+            )
         })
     }
 }
@@ -182,7 +226,11 @@ pub unsafe extern "C" fn fmi3SetBinary(
             check_n_values(nValueReferences, nValues)?;
             input(valueSizes, nValues, "valueSizes")?;
             input(values, nValues, "values")?;
-            none_of_type(comp, input(valueReferences, nValueReferences, "valueReferences")?, "Binary")
+            none_of_type(
+                comp,
+                input(valueReferences, nValueReferences, "valueReferences")?,
+                "Binary",
+            )
         })
     }
 }
@@ -192,7 +240,13 @@ pub unsafe extern "C" fn fmi3SetBinary(
 /// # Safety
 /// `instance` is NULL or live; the arrays hold `nValueReferences` and `nValues` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetInt32(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Int32, nValues: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Int32,
+    nValues: usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::GetInt32, |comp| {
             check_n_values(nValueReferences, nValues)?;
@@ -200,7 +254,8 @@ pub unsafe extern "C" fn fmi3GetInt32(instance: fmi3Instance, valueReferences: *
             let values = output(values, nValues, "values")?;
             check_get_after_set(comp, "fmi3GetInt32")?;
             // An Integer variable holds an integral value within i32 (checked when set).
-            comp.instance.get(vr, VariableType::Integer, |k, v| values[k] = v as fmi3Int32)?;
+            comp.instance
+                .get(vr, VariableType::Integer, |k, v| values[k] = v as fmi3Int32)?;
             OK
         })
     }
@@ -211,14 +266,22 @@ pub unsafe extern "C" fn fmi3GetInt32(instance: fmi3Instance, valueReferences: *
 /// # Safety
 /// `instance` is NULL or live; the arrays hold `nValueReferences` and `nValues` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetBoolean(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Boolean, nValues: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetBoolean(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Boolean,
+    nValues: usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::GetBoolean, |comp| {
             check_n_values(nValueReferences, nValues)?;
             let vr = input(valueReferences, nValueReferences, "valueReferences")?;
             let values = output(values, nValues, "values")?;
             check_get_after_set(comp, "fmi3GetBoolean")?;
-            comp.instance.get(vr, VariableType::Boolean, |k, v| values[k] = if v != 0.0 { fmi3True } else { fmi3False })?;
+            comp.instance.get(vr, VariableType::Boolean, |k, v| {
+                values[k] = if v != 0.0 { fmi3True } else { fmi3False }
+            })?;
             OK
         })
     }
@@ -229,7 +292,13 @@ pub unsafe extern "C" fn fmi3GetBoolean(instance: fmi3Instance, valueReferences:
 /// # Safety
 /// `instance` is NULL or live; the arrays hold `nValueReferences` and `nValues` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetInt32(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Int32, nValues: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SetInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Int32,
+    nValues: usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::SetInt32, |comp| {
             check_n_values(nValueReferences, nValues)?;
@@ -245,13 +314,21 @@ pub unsafe extern "C" fn fmi3SetInt32(instance: fmi3Instance, valueReferences: *
 /// # Safety
 /// `instance` is NULL or live; the arrays hold `nValueReferences` and `nValues` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetBoolean(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Boolean, nValues: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SetBoolean(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Boolean,
+    nValues: usize,
+) -> fmi3Status {
     unsafe {
         call(instance, Function::SetBoolean, |comp| {
             check_n_values(nValueReferences, nValues)?;
             let vr = input(valueReferences, nValueReferences, "valueReferences")?;
             let values = input(values, nValues, "values")?;
-            set(comp, vr, VariableType::Boolean, |k| if values[k] != fmi3False { 1.0 } else { 0.0 })
+            set(comp, vr, VariableType::Boolean, |k| {
+                if values[k] != fmi3False { 1.0 } else { 0.0 }
+            })
         })
     }
 }

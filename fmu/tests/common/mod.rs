@@ -19,7 +19,10 @@ pub const DISCARD: fmi2Status = fmi2Status::fmi2Discard;
 /// target/<profile>: the test executable is target/<profile>/deps/<test>-<hash>.
 pub fn profile_dir() -> PathBuf {
     let exe = std::env::current_exe().expect("the test executable's path");
-    exe.parent().and_then(Path::parent).expect("target/<profile>/deps/<test>").to_path_buf()
+    exe.parent()
+        .and_then(Path::parent)
+        .expect("target/<profile>/deps/<test>")
+        .to_path_buf()
 }
 
 /// The cdylib under test.
@@ -100,8 +103,14 @@ pub fn packaged_all() -> PathBuf {
     static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     DIR.get_or_init(|| {
         let packager = profile_dir().join("attitude");
-        assert!(packager.exists(), "the packager {} does not exist: run `cargo build --release --workspace` (tests/run.sh does)", packager.display());
-        let dir = profile_dir().join("fmu-tests").join(format!("all-{}", std::process::id()));
+        assert!(
+            packager.exists(),
+            "the packager {} does not exist: run `cargo build --release --workspace` (tests/run.sh does)",
+            packager.display()
+        );
+        let dir = profile_dir()
+            .join("fmu-tests")
+            .join(format!("all-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         let out = Command::new(&packager)
@@ -115,7 +124,11 @@ pub fn packaged_all() -> PathBuf {
             .arg(library_path())
             .output()
             .expect("the packager runs");
-        assert!(out.status.success(), "attitude fmu failed: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "attitude fmu failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         dir
     })
     .clone()
@@ -146,22 +159,37 @@ pub fn python() -> PathBuf {
 /// Runs a Python script of tests/ with arguments; returns stdout, asserting exit 0.
 pub fn run_python(script: &str, args: &[&std::ffi::OsStr]) -> String {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests").join(script);
-    let out = Command::new(python()).arg(&path).args(args).output().unwrap_or_else(|e| panic!("cannot run Python: {e}"));
+    let out = Command::new(python())
+        .arg(&path)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run Python: {e}"));
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{script} {args:?} failed ({:?})\nstdout: {stdout}\nstderr: {stderr}", out.status);
+    assert!(
+        out.status.success(),
+        "{script} {args:?} failed ({:?})\nstdout: {stdout}\nstderr: {stderr}",
+        out.status
+    );
     stdout
 }
 
 /// The key=value pairs of a summary line.
 pub fn summary(stdout: &str) -> std::collections::HashMap<String, String> {
-    stdout.split_whitespace().filter_map(|kv| kv.split_once('=')).map(|(k, v)| (k.to_string(), v.to_string())).collect()
+    stdout
+        .split_whitespace()
+        .filter_map(|kv| kv.split_once('='))
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect()
 }
 
 /// The GUID written in a modelDescription.xml.
 pub fn guid_of(xml: &str) -> String {
     let doc = roxmltree::Document::parse(xml).expect("well-formed XML");
-    doc.root_element().attribute("guid").expect("a guid attribute").to_string()
+    doc.root_element()
+        .attribute("guid")
+        .expect("a guid attribute")
+        .to_string()
 }
 
 /// Name -> value reference, read from the XML as an importer does.
@@ -169,7 +197,12 @@ pub fn value_references(xml: &str) -> Vec<(String, u32)> {
     let doc = roxmltree::Document::parse(xml).expect("well-formed XML");
     doc.descendants()
         .filter(|n| n.has_tag_name("ScalarVariable"))
-        .map(|n| (n.attribute("name").unwrap().to_string(), n.attribute("valueReference").unwrap().parse().unwrap()))
+        .map(|n| {
+            (
+                n.attribute("name").unwrap().to_string(),
+                n.attribute("valueReference").unwrap().parse().unwrap(),
+            )
+        })
         .collect()
 }
 
@@ -211,11 +244,14 @@ pub struct Fmu {
     pub FreeFMUstate: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
     pub SerializedFMUstateSize: unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status,
     pub SerializeFMUstate: unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status,
-    pub DeSerializeFMUstate: unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status,
+    pub DeSerializeFMUstate:
+        unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status,
     pub GetDirectionalDerivative:
         unsafe extern "C" fn(fmi2Component, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> fmi2Status,
-    pub SetRealInputDerivatives: unsafe extern "C" fn(fmi2Component, *const u32, usize, *const i32, *const f64) -> fmi2Status,
-    pub GetRealOutputDerivatives: unsafe extern "C" fn(fmi2Component, *const u32, usize, *const i32, *mut f64) -> fmi2Status,
+    pub SetRealInputDerivatives:
+        unsafe extern "C" fn(fmi2Component, *const u32, usize, *const i32, *const f64) -> fmi2Status,
+    pub GetRealOutputDerivatives:
+        unsafe extern "C" fn(fmi2Component, *const u32, usize, *const i32, *mut f64) -> fmi2Status,
     pub DoStep: unsafe extern "C" fn(fmi2Component, f64, f64, fmi2Boolean) -> fmi2Status,
     pub CancelStep: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
     pub GetStatus: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Status) -> fmi2Status,
@@ -227,7 +263,9 @@ pub struct Fmu {
 
 macro_rules! sym {
     ($lib:expr, $name:literal) => {
-        *$lib.get($name.as_bytes()).unwrap_or_else(|e| panic!("symbol {} is not exported: {e}", $name))
+        *$lib
+            .get($name.as_bytes())
+            .unwrap_or_else(|e| panic!("symbol {} is not exported: {e}", $name))
     };
 }
 
@@ -298,7 +336,10 @@ impl Fmu {
         let i = self.model_index(name);
         let len = unsafe { (self.model_description_xml)(version, i, std::ptr::null_mut(), 0) };
         let mut buf = vec![0u8; len];
-        assert_eq!(unsafe { (self.model_description_xml)(version, i, buf.as_mut_ptr(), len) }, len);
+        assert_eq!(
+            unsafe { (self.model_description_xml)(version, i, buf.as_mut_ptr(), len) },
+            len
+        );
         String::from_utf8(buf).unwrap()
     }
 }
@@ -324,12 +365,29 @@ struct Sink {
 }
 
 unsafe fn lossy(s: *const c_char) -> String {
-    if s.is_null() { "<NULL>".into() } else { unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned() }
+    if s.is_null() {
+        "<NULL>".into()
+    } else {
+        unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned()
+    }
 }
 
-extern "C" fn sink(context: *mut c_void, instance: *const c_char, status: i32, category: *const c_char, message: *const c_char) {
+extern "C" fn sink(
+    context: *mut c_void,
+    instance: *const c_char,
+    status: i32,
+    category: *const c_char,
+    message: *const c_char,
+) {
     let records = unsafe { &*(context as *const Mutex<Vec<Record>>) };
-    let r = unsafe { Record { instance: lossy(instance), status, category: lossy(category), message: lossy(message) } };
+    let r = unsafe {
+        Record {
+            instance: lossy(instance),
+            status,
+            category: lossy(category),
+            message: lossy(message),
+        }
+    };
     records.lock().unwrap().push(r);
 }
 
@@ -344,7 +402,9 @@ fn capture_library() -> &'static Library {
         let stem = exe.file_stem().unwrap().to_string_lossy().into_owned();
         let out = dir.join(format!("libcapture-{stem}-{}.so", std::process::id()));
         let status = Command::new("gcc")
-            .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC", "-shared", "-o"])
+            .args([
+                "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC", "-shared", "-o",
+            ])
             .arg(&out)
             .arg(&source)
             .status()
@@ -368,10 +428,20 @@ pub struct Capture {
 impl Capture {
     pub fn new() -> Capture {
         let records = Box::new(Mutex::new(Vec::new()));
-        let sink = Box::new(Sink { magic: CAPTURE_MAGIC, sink, context: &*records });
+        let sink = Box::new(Sink {
+            magic: CAPTURE_MAGIC,
+            sink,
+            context: &*records,
+        });
         let logger: *mut c_void = unsafe { *capture_library().get(b"capture_logger").unwrap() };
-        let logger: unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...) =
-            unsafe { std::mem::transmute(logger) };
+        let logger: unsafe extern "C" fn(
+            fmi2ComponentEnvironment,
+            fmi2String,
+            fmi2Status,
+            fmi2String,
+            fmi2String,
+            ...
+        ) = unsafe { std::mem::transmute(logger) };
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(logger),
             allocateMemory: None,
@@ -379,7 +449,11 @@ impl Capture {
             stepFinished: None,
             componentEnvironment: (&*sink as *const Sink).cast_mut().cast(),
         });
-        Capture { records, sink, callbacks }
+        Capture {
+            records,
+            sink,
+            callbacks,
+        }
     }
 
     /// Callbacks with a NULL logger (and a NULL environment).
@@ -400,7 +474,11 @@ impl Capture {
 
 /// Asserts `records` is exactly one error sentence, and returns it.
 pub fn one_error_sentence(what: &str, records: &[Record]) -> String {
-    assert_eq!(records.len(), 1, "{what}: expected exactly one logged message but got {records:#?}");
+    assert_eq!(
+        records.len(),
+        1,
+        "{what}: expected exactly one logged message but got {records:#?}"
+    );
     let r = &records[0];
     assert_eq!(r.status, ERROR as i32, "{what}: {r:?}");
     assert_eq!(r.category, "logStatusError", "{what}: {r:?}");
@@ -439,7 +517,15 @@ impl<'a> Instance<'a> {
         let name = CString::new(format!("test-{model}")).unwrap();
         let guid = CString::new(guid_of(&xml)).unwrap();
         let c = unsafe {
-            (fmu.Instantiate)(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &*log.callbacks, 0, i32::from(logging_on))
+            (fmu.Instantiate)(
+                name.as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &*log.callbacks,
+                0,
+                i32::from(logging_on),
+            )
         };
         assert!(!c.is_null(), "fmi2Instantiate failed: {:?}", log.take());
         let vrs = value_references(&xml);
@@ -447,7 +533,11 @@ impl<'a> Instance<'a> {
     }
 
     pub fn vr(&self, name: &str) -> u32 {
-        self.vrs.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no variable {name}")).1
+        self.vrs
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("no variable {name}"))
+            .1
     }
 
     pub fn all_vrs(&self) -> Vec<u32> {
@@ -506,9 +596,15 @@ impl<'a> Instance<'a> {
             let mut s: fmi2FMUstate = std::ptr::null_mut();
             self.ok("fmi2GetFMUstate", (self.fmu.GetFMUstate)(self.c, &mut s));
             let mut size = 0usize;
-            self.ok("fmi2SerializedFMUstateSize", (self.fmu.SerializedFMUstateSize)(self.c, s, &mut size));
+            self.ok(
+                "fmi2SerializedFMUstateSize",
+                (self.fmu.SerializedFMUstateSize)(self.c, s, &mut size),
+            );
             let mut bytes = vec![0u8; size];
-            self.ok("fmi2SerializeFMUstate", (self.fmu.SerializeFMUstate)(self.c, s, bytes.as_mut_ptr().cast(), size));
+            self.ok(
+                "fmi2SerializeFMUstate",
+                (self.fmu.SerializeFMUstate)(self.c, s, bytes.as_mut_ptr().cast(), size),
+            );
             self.ok("fmi2FreeFMUstate", (self.fmu.FreeFMUstate)(self.c, &mut s));
             assert!(s.is_null());
             bytes

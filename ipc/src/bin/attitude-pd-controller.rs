@@ -30,10 +30,20 @@ struct Args {
     #[command(flatten)]
     meet: ServiceArgs,
     /// Initial attitude as 3-1-3 Euler angles PSI,THETA,PHI [deg]; the body starts at rest.
-    #[arg(long, value_name = "PSI,THETA,PHI", default_value = "40,60,30", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "PSI,THETA,PHI",
+        default_value = "40,60,30",
+        allow_hyphen_values = true
+    )]
     initial_euler313_deg: String,
     /// Reference attitude as 3-1-3 Euler angles PSI,THETA,PHI [deg].
-    #[arg(long, value_name = "PSI,THETA,PHI", default_value = "0,0,0", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "PSI,THETA,PHI",
+        default_value = "0,0,0",
+        allow_hyphen_values = true
+    )]
     reference_euler313_deg: String,
     /// Closed-loop natural frequency [rad/s].
     #[arg(long, default_value_t = 0.6)]
@@ -69,7 +79,9 @@ fn parse_angles(text: &str, what: &str) -> Result<[f64; 3], String> {
         .map_err(|_| format!("{what} must be three comma-separated numbers of degrees but is \"{text}\""))?;
     match values.as_slice() {
         [a, b, c] if values.iter().all(|v| v.is_finite()) => Ok([a.to_radians(), b.to_radians(), c.to_radians()]),
-        _ => Err(format!("{what} must be three comma-separated finite numbers of degrees but is \"{text}\"")),
+        _ => Err(format!(
+            "{what} must be three comma-separated finite numbers of degrees but is \"{text}\""
+        )),
     }
 }
 
@@ -83,10 +95,16 @@ fn run(args: &Args) -> Result<String, String> {
     let initial = parse_angles(&args.initial_euler313_deg, "--initial-euler313-deg")?;
     let reference_angles = parse_angles(&args.reference_euler313_deg, "--reference-euler313-deg")?;
     if !(args.step.is_finite() && args.step > 0.0) {
-        return Err(format!("--step must be a positive number of seconds but is {}", args.step));
+        return Err(format!(
+            "--step must be a positive number of seconds but is {}",
+            args.step
+        ));
     }
     if !(args.duration.is_finite() && args.duration >= 0.0) {
-        return Err(format!("--duration must be a non-negative number of seconds but is {}", args.duration));
+        return Err(format!(
+            "--duration must be a non-negative number of seconds but is {}",
+            args.duration
+        ));
     }
     let entry = models::find(MODEL).ok_or_else(|| format!("the model {MODEL} is not in the catalog"))?;
     let d = entry.description;
@@ -103,8 +121,11 @@ fn run(args: &Args) -> Result<String, String> {
         parameter("J_xz")?,
         parameter("J_yz")?,
     );
-    let j_rows =
-        [[j[(0, 0)], j[(0, 1)], j[(0, 2)]], [j[(1, 0)], j[(1, 1)], j[(1, 2)]], [j[(2, 0)], j[(2, 1)], j[(2, 2)]]];
+    let j_rows = [
+        [j[(0, 0)], j[(0, 1)], j[(0, 2)]],
+        [j[(1, 0)], j[(1, 1)], j[(1, 2)]],
+        [j[(2, 0)], j[(2, 1)], j[(2, 2)]],
+    ];
     let reference = quaternion_from_euler313(reference_angles[0], reference_angles[1], reference_angles[2]);
     let control = PdController::new(j_rows, args.natural_frequency, args.damping, reference);
 
@@ -127,11 +148,20 @@ fn run(args: &Args) -> Result<String, String> {
         ..ClientOptions::default()
     };
     let mut client = PlantClient::connect_with(&args.meet.service, options).map_err(|e| e.to_string())?;
-    let spec = PlantSpec { model: MODEL, overrides: overrides.to_vec(), ..PlantSpec::default() };
-    let mut plant = client.create_plant(&spec).map_err(|e| format!("creating the plant failed: {e}"))?;
+    let spec = PlantSpec {
+        model: MODEL,
+        overrides: overrides.to_vec(),
+        ..PlantSpec::default()
+    };
+    let mut plant = client
+        .create_plant(&spec)
+        .map_err(|e| format!("creating the plant failed: {e}"))?;
     // Where the controller's variables are, from the layout the server sent back.
     let at = |name: &str| {
-        plant.layout().output_index(name).ok_or_else(|| format!("the server's {MODEL} has no output named {name}"))
+        plant
+            .layout()
+            .output_index(name)
+            .ok_or_else(|| format!("the server's {MODEL} has no output named {name}"))
     };
     let omega_at = [at("omega_x")?, at("omega_y")?, at("omega_z")?];
     let q_at = [at("q1")?, at("q2")?, at("q3")?, at("q4")?];
@@ -159,15 +189,19 @@ fn run(args: &Args) -> Result<String, String> {
         let omega = omega_at.map(|i| y[i]);
         let torque = control.torque(&q, &omega);
         let start = Instant::now();
-        let outputs = client.step(&mut plant, &torque, args.step).map_err(|e| format!("the step failed: {e}"))?;
+        let outputs = client
+            .step(&mut plant, &torque, args.step)
+            .map_err(|e| format!("the step failed: {e}"))?;
         rtt_ns.push(start.elapsed().as_nanos() as u64);
         y[..n].copy_from_slice(outputs);
         if let Some(w) = record.as_mut() {
-            w.row(plant.time_s(), &torque, &y[..n]).map_err(|e| format!("the record file cannot be written: {e}"))?;
+            w.row(plant.time_s(), &torque, &y[..n])
+                .map_err(|e| format!("the record file cannot be written: {e}"))?;
         }
     }
     if let Some(w) = record {
-        w.finish().map_err(|e| format!("the record file cannot be written: {e}"))?;
+        w.finish()
+            .map_err(|e| format!("the record file cannot be written: {e}"))?;
     }
     let _ = client.destroy(plant);
 

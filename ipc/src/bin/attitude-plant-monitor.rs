@@ -41,13 +41,22 @@ struct Args {
 }
 
 fn names_of(model: &str) -> Vec<&'static str> {
-    models::find(model)
-        .map_or_else(Vec::new, |e| e.description.states.iter().chain(e.description.outputs).map(|v| v.name).collect())
+    models::find(model).map_or_else(Vec::new, |e| {
+        e.description
+            .states
+            .iter()
+            .chain(e.description.outputs)
+            .map(|v| v.name)
+            .collect()
+    })
 }
 
 fn run(args: &Args) -> Result<String, String> {
     if args.duration.is_nan() || args.duration <= 0.0 {
-        return Err(format!("--duration must be a positive number of seconds but is {}", args.duration));
+        return Err(format!(
+            "--duration must be a positive number of seconds but is {}",
+            args.duration
+        ));
     }
     let session = args.meet.session()?;
     let node = create_node(&session, "attitude-plant-monitor")?;
@@ -55,7 +64,11 @@ fn run(args: &Args) -> Result<String, String> {
         .map_err(|_| "the service name is not valid".to_string())?;
     let start = Instant::now();
     let service = loop {
-        match node.service_builder(&name).publish_subscribe::<TelemetrySample>().open() {
+        match node
+            .service_builder(&name)
+            .publish_subscribe::<TelemetrySample>()
+            .open()
+        {
             Ok(s) => break s,
             Err(_) if start.elapsed().as_secs_f64() < args.connect_timeout => {
                 std::thread::sleep(Duration::from_millis(10))
@@ -74,9 +87,9 @@ fn run(args: &Args) -> Result<String, String> {
         .create()
         .map_err(|e| format!("the telemetry subscriber could not be created ({e:?})"))?;
     let mut csv = match &args.csv {
-        Some(p) => {
-            Some(BufWriter::new(File::create(p).map_err(|e| format!("{} cannot be created: {e}", p.display()))?))
-        }
+        Some(p) => Some(BufWriter::new(
+            File::create(p).map_err(|e| format!("{} cannot be created: {e}", p.display()))?,
+        )),
         None => None,
     };
     let out = std::io::stdout();
@@ -88,7 +101,10 @@ fn run(args: &Args) -> Result<String, String> {
         if node.wait(Duration::ZERO).is_err() {
             break; // SIGINT/SIGTERM
         }
-        let Some(sample) = subscriber.receive().map_err(|e| format!("telemetry could not be received ({e:?})"))? else {
+        let Some(sample) = subscriber
+            .receive()
+            .map_err(|e| format!("telemetry could not be received ({e:?})"))?
+        else {
             std::thread::sleep(Duration::from_micros(200));
             continue;
         };

@@ -66,7 +66,10 @@ fn options(args: &Args) -> Result<ServerOptions, String> {
     options.iox2_prefix = args.meet.iox2_prefix.clone();
     options.max_clients = args.max_clients;
     if !(args.max_step_s.is_finite() && args.max_step_s > 0.0) {
-        return Err(format!("--max-step-s must be a positive number of seconds but is {}", args.max_step_s));
+        return Err(format!(
+            "--max-step-s must be a positive number of seconds but is {}",
+            args.max_step_s
+        ));
     }
     if !(args.min_rtol.is_finite() && args.min_rtol > 0.0) {
         return Err(format!("--min-rtol must be a positive number but is {}", args.min_rtol));
@@ -84,7 +87,10 @@ fn options(args: &Args) -> Result<ServerOptions, String> {
     };
     options.wait = args.wait;
     options.spin = seconds(args.spin_us / 1e6, "--spin-us")?;
-    options.exit_after_idle = args.exit_after_idle.map(|s| seconds(s, "--exit-after-idle")).transpose()?;
+    options.exit_after_idle = args
+        .exit_after_idle
+        .map(|s| seconds(s, "--exit-after-idle"))
+        .transpose()?;
     options.telemetry = !args.no_telemetry;
     options.remote = args.remote;
     Ok(options)

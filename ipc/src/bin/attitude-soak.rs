@@ -55,24 +55,38 @@ struct Args {
 /// Resident memory of process `pid` [kB].
 fn rss_kb(pid: u32) -> Option<u64> {
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
-    status.lines().find_map(|l| l.strip_prefix("VmRSS:")).and_then(|v| v.split_whitespace().next()?.parse().ok())
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.split_whitespace().next()?.parse().ok())
 }
 
 /// Small, changing inputs for plant `p` at tick `k` (any model: generic).
 fn inputs(n: usize, p: usize, k: u64) -> Vec<f64> {
-    (0..n).map(|i| 1e-3 * ((k as f64 * 1e-3 + p as f64 + i as f64) * 0.7).sin()).collect()
+    (0..n)
+        .map(|i| 1e-3 * ((k as f64 * 1e-3 + p as f64 + i as f64) * 0.7).sin())
+        .collect()
 }
 
 fn controller(args: &Args, index: usize, service: &str) -> Result<String, String> {
     let share: Vec<usize> = (0..args.plants).filter(|p| p % args.controllers == index).collect();
-    let options = ClientOptions { wait: args.wait, deadline: Duration::from_secs(2), ..ClientOptions::default() };
+    let options = ClientOptions {
+        wait: args.wait,
+        deadline: Duration::from_secs(2),
+        ..ClientOptions::default()
+    };
     let mut client = PlantClient::connect_with(service, options).map_err(|e| e.to_string())?;
     let mut plants = Vec::new();
     let mut twins = Vec::new();
     for _ in &share {
-        plants.push(client.create_plant(&PlantSpec::model(&args.model)).map_err(|e| e.to_string())?);
-        let mut twin =
-            models::create_plant(&args.model).ok_or("the model is not in the catalog")?.map_err(|e| e.to_string())?;
+        plants.push(
+            client
+                .create_plant(&PlantSpec::model(&args.model))
+                .map_err(|e| e.to_string())?,
+        );
+        let mut twin = models::create_plant(&args.model)
+            .ok_or("the model is not in the catalog")?
+            .map_err(|e| e.to_string())?;
         twin.apply_parameters().map_err(|e| e.to_string())?;
         let mut y = vec![0.0; plants[0].layout().n_outputs()];
         twin.all_outputs(&mut y);
@@ -102,7 +116,9 @@ fn controller(args: &Args, index: usize, service: &str) -> Result<String, String
         }
         for (j, plant) in plants.iter_mut().enumerate() {
             let u = inputs(plant.layout().n_inputs(), share[j], k);
-            let got = client.step(plant, &u, h).map_err(|e| format!("step {k} of plant {}: {e}", share[j]))?;
+            let got = client
+                .step(plant, &u, h)
+                .map_err(|e| format!("step {k} of plant {}: {e}", share[j]))?;
             let (twin, y) = &mut twins[j];
             twin.set_inputs(&u).map_err(|e| e.to_string())?;
             twin.step(h).map_err(|e| e.to_string())?;
@@ -176,7 +192,12 @@ fn run(args: &Args) -> Result<String, String> {
     let mut children = Vec::new();
     for k in 0..args.controllers {
         let child = Command::new(&me)
-            .args(["--duration", &args.duration.to_string(), "--controllers", &args.controllers.to_string()])
+            .args([
+                "--duration",
+                &args.duration.to_string(),
+                "--controllers",
+                &args.controllers.to_string(),
+            ])
             .args([
                 "--plants",
                 &args.plants.to_string(),

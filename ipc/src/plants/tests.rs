@@ -11,7 +11,10 @@ fn create_request(model: &str, overrides: &[(&str, f64)]) -> ControlRequest {
     let mut r = ControlRequest::new(ControlKind::Create);
     r.model = encode_name(model).unwrap();
     for (i, (n, v)) in overrides.iter().enumerate() {
-        r.overrides[i] = NamedValue { name: encode_name(n).unwrap(), value: *v };
+        r.overrides[i] = NamedValue {
+            name: encode_name(n).unwrap(),
+            value: *v,
+        };
     }
     r.n_overrides = overrides.len() as u32;
     r
@@ -41,7 +44,9 @@ fn ok<T>(status: u32, message: &str, value: T) -> T {
 
 /// Inputs that change every step, scaled to nothing in particular (generic).
 fn inputs_for(d: &ModelDescription, k: usize) -> Vec<f64> {
-    (0..d.inputs.len()).map(|i| 0.01 * ((k + 3 * i) as f64 * 0.37).sin()).collect()
+    (0..d.inputs.len())
+        .map(|i| 0.01 * ((k + 3 * i) as f64 * 0.37).sin())
+        .collect()
 }
 
 fn a_reference(model: &str) -> Box<dyn Plant> {
@@ -59,7 +64,10 @@ fn every_model_steps_like_in_process_and_its_layout_is_in_the_one_group_order() 
         let mut table = PlantTable::new(Limits::default());
         let created = control(&mut table, ALICE, &create_request(d.name, &[]));
         ok(created.status, created.message(), ());
-        let names: Vec<&str> = created.names[..created.n_variables()].iter().map(|n| decode_name(n).unwrap()).collect();
+        let names: Vec<&str> = created.names[..created.n_variables()]
+            .iter()
+            .map(|n| decode_name(n).unwrap())
+            .collect();
         let want: Vec<&str> = d.variables().map(|p| p.variable.name).collect();
         assert_eq!(names, want, "{}", d.name);
         let types: Vec<u8> = d.variables().map(|p| type_code(p.variable.ty)).collect();
@@ -92,10 +100,16 @@ fn handles_are_unguessable_and_belong_to_their_owner() {
     let unknown = step(&mut table, MALLORY, 12345, &vec![0.0; n_in], 0.01);
     assert_eq!(foreign.status, Status::UnknownPlant as u32);
     // A foreign handle is answered exactly like a missing one, but for the number.
-    assert_eq!(foreign.message().replace(&format!("{a:#x}"), "H"), unknown.message().replace("0x3039", "H"));
+    assert_eq!(
+        foreign.message().replace(&format!("{a:#x}"), "H"),
+        unknown.message().replace("0x3039", "H")
+    );
     let mut destroy = ControlRequest::new(ControlKind::Destroy);
     destroy.handle = a;
-    assert_eq!(control(&mut table, MALLORY, &destroy).status, Status::UnknownPlant as u32);
+    assert_eq!(
+        control(&mut table, MALLORY, &destroy).status,
+        Status::UnknownPlant as u32
+    );
     assert_eq!(table.len(), 2);
     assert_eq!(control(&mut table, ALICE, &destroy).status, Status::Ok as u32);
     assert_eq!(table.release_orphans(|o| o != ALICE), 1);
@@ -104,27 +118,44 @@ fn handles_are_unguessable_and_belong_to_their_owner() {
 
 #[test]
 fn quota_step_bound_and_tolerance_bound_are_refused_with_a_sentence() {
-    let limits = Limits { max_plants: 3, max_plants_per_client: 2, ..Limits::default() };
+    let limits = Limits {
+        max_plants: 3,
+        max_plants_per_client: 2,
+        ..Limits::default()
+    };
     let mut table = PlantTable::new(limits);
     let d = CATALOG[0].description;
     let h = control(&mut table, ALICE, &create_request(d.name, &[])).handle;
     control(&mut table, ALICE, &create_request(d.name, &[]));
     let r = control(&mut table, ALICE, &create_request(d.name, &[]));
     assert_eq!(r.status, Status::TooManyPlants as u32);
-    assert_eq!(r.message(), "This client already holds its share of 2 plants; destroy one first.");
+    assert_eq!(
+        r.message(),
+        "This client already holds its share of 2 plants; destroy one first."
+    );
     control(&mut table, MALLORY, &create_request(d.name, &[]));
     let r = control(&mut table, MALLORY, &create_request(d.name, &[]));
-    assert_eq!(r.message(), "The server already holds its maximum of 3 plants; destroy one first.");
+    assert_eq!(
+        r.message(),
+        "The server already holds its maximum of 3 plants; destroy one first."
+    );
     let r = step(&mut table, ALICE, h, &inputs_for(d, 0), 1e5);
     assert_eq!(r.status, Status::TooMuchWork as u32);
-    assert!(r.message().contains("1e5 s") || r.message().contains("100000 s"), "{}", r.message());
+    assert!(
+        r.message().contains("1e5 s") || r.message().contains("100000 s"),
+        "{}",
+        r.message()
+    );
     assert!(r.message().contains("limit of 10 s"), "{}", r.message());
     let mut tight = create_request(d.name, &[]);
     tight.rtol = 1e-300;
     table.release_orphans(|_| false);
     let r = control(&mut table, ALICE, &tight);
     assert_eq!(r.status, Status::TooMuchWork as u32);
-    assert_eq!(r.message(), "The tolerance 1e-300 is tighter than this server's limit of 1e-14.");
+    assert_eq!(
+        r.message(),
+        "The tolerance 1e-300 is tighter than this server's limit of 1e-14."
+    );
 }
 
 #[test]
@@ -157,7 +188,11 @@ fn a_snapshot_continues_bit_for_bit_here_and_in_another_plant() {
         let run = |table: &mut PlantTable, handle: u64| -> Vec<Vec<u64>> {
             (7..30)
                 .map(|k| {
-                    step(table, ALICE, handle, &inputs_for(d, k), 0.013).outputs().iter().map(|v| v.to_bits()).collect()
+                    step(table, ALICE, handle, &inputs_for(d, k), 0.013)
+                        .outputs()
+                        .iter()
+                        .map(|v| v.to_bits())
+                        .collect()
                 })
                 .collect()
         };
@@ -193,13 +228,18 @@ fn reset_returns_to_the_created_state() {
         let p = d.parameters.first().map(|v| (v.name, v.start * 1.1));
         let overrides: Vec<(&str, f64)> = p.into_iter().collect();
         let created = control(&mut table, ALICE, &create_request(d.name, &overrides));
-        let first = step(&mut table, ALICE, created.handle, &inputs_for(d, 1), 0.01).outputs().to_vec();
+        let first = step(&mut table, ALICE, created.handle, &inputs_for(d, 1), 0.01)
+            .outputs()
+            .to_vec();
         step(&mut table, ALICE, created.handle, &inputs_for(d, 2), 0.02);
         let mut reset = ControlRequest::new(ControlKind::Reset);
         reset.handle = created.handle;
         let again = control(&mut table, ALICE, &reset);
         assert_eq!(again.values(), created.values(), "{}", d.name);
-        assert_eq!(step(&mut table, ALICE, created.handle, &inputs_for(d, 1), 0.01).outputs(), &first[..]);
+        assert_eq!(
+            step(&mut table, ALICE, created.handle, &inputs_for(d, 1), 0.01).outputs(),
+            &first[..]
+        );
     }
 }
 
@@ -208,9 +248,12 @@ fn a_batch_steps_each_plant_as_a_single_step_would() {
     let d = CATALOG[0].description;
     let mut table = PlantTable::new(Limits::default());
     let mut twin_table = PlantTable::new(Limits::default());
-    let handles: Vec<u64> = (0..5).map(|_| control(&mut table, ALICE, &create_request(d.name, &[])).handle).collect();
-    let twins: Vec<u64> =
-        (0..5).map(|_| control(&mut twin_table, ALICE, &create_request(d.name, &[])).handle).collect();
+    let handles: Vec<u64> = (0..5)
+        .map(|_| control(&mut table, ALICE, &create_request(d.name, &[])).handle)
+        .collect();
+    let twins: Vec<u64> = (0..5)
+        .map(|_| control(&mut twin_table, ALICE, &create_request(d.name, &[])).handle)
+        .collect();
     let mut batch = ControlRequest::new(ControlKind::BatchStep);
     batch.n_handles = 5;
     batch.handles[..5].copy_from_slice(&handles);
@@ -232,7 +275,10 @@ fn a_batch_steps_each_plant_as_a_single_step_would() {
     }
     // A foreign or repeated handle refuses the whole batch and changes nothing.
     batch.handles[1] = batch.handles[0];
-    assert_eq!(control(&mut table, ALICE, &batch).status, Status::InvalidArgument as u32);
+    assert_eq!(
+        control(&mut table, ALICE, &batch).status,
+        Status::InvalidArgument as u32
+    );
     batch.handles[1] = handles[1];
     assert_eq!(control(&mut table, MALLORY, &batch).status, Status::UnknownPlant as u32);
     let again = control(&mut twin_table, ALICE, &{
@@ -248,7 +294,13 @@ fn describe_counts_over_the_four_groups_and_flags_a_cut_line() {
     for entry in CATALOG {
         let d = entry.description;
         let mut table = PlantTable::new(Limits::default());
-        let all: Vec<_> = d.parameters.iter().chain(d.inputs).chain(d.states).chain(d.outputs).collect();
+        let all: Vec<_> = d
+            .parameters
+            .iter()
+            .chain(d.inputs)
+            .chain(d.states)
+            .chain(d.outputs)
+            .collect();
         for (i, v) in all.iter().enumerate() {
             let mut r = ControlRequest::new(ControlKind::Describe);
             r.model = encode_name(d.name).unwrap();
@@ -279,12 +331,19 @@ fn bad_steps_leave_the_plant_unchanged() {
     let mut reference = a_reference(d.name);
     let n_in = d.inputs.len();
     let nan: Vec<f64> = (0..n_in).map(|i| if i == 0 { f64::NAN } else { 0.0 }).collect();
-    for (inputs, h_s) in
-        [(nan.clone(), 0.01), (vec![0.0; n_in], 0.0), (vec![0.0; n_in], -1.0), (vec![0.0; n_in + 1], 0.01)]
-    {
+    for (inputs, h_s) in [
+        (nan.clone(), 0.01),
+        (vec![0.0; n_in], 0.0),
+        (vec![0.0; n_in], -1.0),
+        (vec![0.0; n_in + 1], 0.01),
+    ] {
         let r = step(&mut table, ALICE, h, &inputs, h_s);
         assert_ne!(r.status, Status::Ok as u32);
-        assert!(r.message().ends_with('.') && !r.message().ends_with(".."), "{}", r.message());
+        assert!(
+            r.message().ends_with('.') && !r.message().ends_with(".."),
+            "{}",
+            r.message()
+        );
     }
     let u = inputs_for(d, 3);
     let got = step(&mut table, ALICE, h, &u, 0.01);
@@ -304,9 +363,27 @@ fn a_model_too_large_for_the_wire_is_named_with_the_limit_it_breaks() {
     };
     assert!(fits_the_wire(&base).is_ok(), "{}", base.name);
     let cases = [
-        (ModelDescription { inputs: many(MAX_INPUTS + 1), ..base }, "a step carries at most 32"),
-        (ModelDescription { outputs: many(MAX_OUTPUTS), ..base }, "a step reply carries at most 128"),
-        (ModelDescription { parameters: many(MAX_VARIABLES), ..base }, "a layout carries at most 256"),
+        (
+            ModelDescription {
+                inputs: many(MAX_INPUTS + 1),
+                ..base
+            },
+            "a step carries at most 32",
+        ),
+        (
+            ModelDescription {
+                outputs: many(MAX_OUTPUTS),
+                ..base
+            },
+            "a step reply carries at most 128",
+        ),
+        (
+            ModelDescription {
+                parameters: many(MAX_VARIABLES),
+                ..base
+            },
+            "a layout carries at most 256",
+        ),
     ];
     for (d, limit) in cases {
         let why = fits_the_wire(&d).unwrap_err();

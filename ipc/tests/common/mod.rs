@@ -130,7 +130,9 @@ impl Drop for ProcessGuard {
 /// overrides (overrides, apply, whole-state check, first output evaluation), so
 /// that every later step must agree bit for bit.
 pub fn reference_plant(model: &str, overrides: &[(&str, f64)]) -> (Box<dyn Plant>, Vec<f64>) {
-    let mut plant = models::create_plant(model).expect("a catalog model").expect("created at defaults");
+    let mut plant = models::create_plant(model)
+        .expect("a catalog model")
+        .expect("created at defaults");
     for (name, value) in overrides {
         plant.set_by_name(name, *value).unwrap();
     }
@@ -147,6 +149,9 @@ pub fn reference_plant(model: &str, overrides: &[(&str, f64)]) -> (Box<dyn Plant
 pub fn assert_bits_equal(context: &str, got: &[f64], want: &[f64]) {
     assert_eq!(got.len(), want.len(), "{context}: lengths differ");
     for (i, (g, w)) in got.iter().zip(want).enumerate() {
-        assert!(g.to_bits() == w.to_bits(), "{context}: output {i} is {g:?} remotely but {w:?} in process");
+        assert!(
+            g.to_bits() == w.to_bits(),
+            "{context}: output {i} is {g:?} remotely but {w:?} in process"
+        );
     }
 }

@@ -35,9 +35,16 @@ struct Row {
 const LOWEST_ALTITUDE: f64 = -5000.0;
 
 pub fn run(args: AtmosphereArgs) -> Result<(), String> {
-    let altitudes = if args.altitudes.is_empty() { vec![0.0] } else { args.altitudes };
+    let altitudes = if args.altitudes.is_empty() {
+        vec![0.0]
+    } else {
+        args.altitudes
+    };
     if let Some(&z) = altitudes.iter().find(|z| !(z.is_finite() && **z >= LOWEST_ALTITUDE)) {
-        return Err(format!("the altitude {} m is not a finite number of at least {LOWEST_ALTITUDE} m, where the standard starts", Short(z)));
+        return Err(format!(
+            "the altitude {} m is not a finite number of at least {LOWEST_ALTITUDE} m, where the standard starts",
+            Short(z)
+        ));
     }
     if let Some(v) = args.airspeed.filter(|v| !v.is_finite()) {
         return Err(format!("the airspeed {} m/s is not finite", Short(v)));
@@ -58,19 +65,36 @@ pub fn run(args: AtmosphereArgs) -> Result<(), String> {
         })
         .collect();
     if let Some(r) = rows.iter().find(|r| r.dynamic_pressure.is_some_and(|q| !q.is_finite())) {
-        return Err(format!("the dynamic pressure at {} m/s and {} m is beyond floating point", Short(args.airspeed.unwrap_or(0.0)), Short(r.altitude)));
+        return Err(format!(
+            "the dynamic pressure at {} m/s and {} m is beyond floating point",
+            Short(args.airspeed.unwrap_or(0.0)),
+            Short(r.altitude)
+        ));
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rows).map_err(|e| format!("cannot write JSON: {e}"))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).map_err(|e| format!("cannot write JSON: {e}"))?
+        );
         return Ok(());
     }
-    print!("{:>12} {:>16} {:>14} {:>17} {:>21}", "altitude (m)", "temperature (K)", "pressure (Pa)", "density (kg/m^3)", "speed of sound (m/s)");
+    print!(
+        "{:>12} {:>16} {:>14} {:>17} {:>21}",
+        "altitude (m)", "temperature (K)", "pressure (Pa)", "density (kg/m^3)", "speed of sound (m/s)"
+    );
     if args.airspeed.is_some() {
         print!(" {:>8} {:>22}", "Mach", "dynamic pressure (Pa)");
     }
     println!();
     for r in &rows {
-        print!("{:>12} {:>16} {:>14.5e} {:>17.5e} {:>21}", Short(r.altitude).to_string(), Fixed(r.temperature, 3), r.pressure, r.density, Fixed(r.speed_of_sound, 2));
+        print!(
+            "{:>12} {:>16} {:>14.5e} {:>17.5e} {:>21}",
+            Short(r.altitude).to_string(),
+            Fixed(r.temperature, 3),
+            r.pressure,
+            r.density,
+            Fixed(r.speed_of_sound, 2)
+        );
         if let (Some(mach), Some(q)) = (r.mach, r.dynamic_pressure) {
             print!(" {:>8} {q:>22.5e}", Fixed(mach, 4));
         }

@@ -23,6 +23,10 @@ pub fn run(args: DocsArgs) -> Result<(), String> {
     }
     let models: Vec<_> = CATALOG.iter().map(|e| e.description).collect();
     write("README.md".to_string(), index_page(&models))?;
-    eprintln!("wrote {} reference pages and an index to {}", CATALOG.len(), args.out.display());
+    eprintln!(
+        "wrote {} reference pages and an index to {}",
+        CATALOG.len(),
+        args.out.display()
+    );
     Ok(())
 }

@@ -50,13 +50,19 @@ fn default_library() -> Result<PathBuf, String> {
 /// the FMU library.
 pub fn descriptions(lib_path: &Path, version: u32) -> Result<Vec<(String, String)>, String> {
     // SAFETY: loading our own cdylib, whose initialisers are Rust's and have no side effects.
-    let lib = unsafe { libloading::Library::new(lib_path) }
-        .map_err(|e| format!("cannot load {} ({e}); build it with `cargo build --release --workspace`", lib_path.display()))?;
+    let lib = unsafe { libloading::Library::new(lib_path) }.map_err(|e| {
+        format!(
+            "cannot load {} ({e}); build it with `cargo build --release --workspace`",
+            lib_path.display()
+        )
+    })?;
     // SAFETY: the signatures are those the fmu crate exports (fmu/src/metadata.rs).
     unsafe {
         let count: libloading::Symbol<CountFn> = lib.get(b"attitude_fmu_model_count").map_err(|e| e.to_string())?;
         let name: libloading::Symbol<NameFn> = lib.get(b"attitude_fmu_model_name").map_err(|e| e.to_string())?;
-        let describe: libloading::Symbol<DescriptionFn> = lib.get(b"attitude_fmu_model_description_xml").map_err(|e| e.to_string())?;
+        let describe: libloading::Symbol<DescriptionFn> = lib
+            .get(b"attitude_fmu_model_description_xml")
+            .map_err(|e| e.to_string())?;
         let mut out = Vec::new();
         for i in 0..count() {
             let p = name(i);
@@ -77,21 +83,36 @@ pub fn descriptions(lib_path: &Path, version: u32) -> Result<Vec<(String, String
 }
 
 fn escape_html(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// documentation/index.html: what the model is and a table of its variables, from
 /// the same description the library's XML is generated from.
 fn documentation(model: &str, version: u32) -> String {
     let Some(entry) = attitude::models::find(model).or_else(|| attitude::controllers::find(model)) else {
-        return format!("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{0}</title></head><body><h1>{0}</h1></body></html>\n", escape_html(model));
+        return format!(
+            "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{0}</title></head><body><h1>{0}</h1></body></html>\n",
+            escape_html(model)
+        );
     };
     let d = entry.description;
     let mut rows = String::new();
-    let groups = [("parameter", d.parameters), ("input", d.inputs), ("state (output, initial exact)", d.states), ("output", d.outputs)];
+    let groups = [
+        ("parameter", d.parameters),
+        ("input", d.inputs),
+        ("state (output, initial exact)", d.states),
+        ("output", d.outputs),
+    ];
     for (kind, vars) in groups {
         for v in vars {
-            let start = if kind == "output" { String::new() } else { format!("{:?}", v.start) };
+            let start = if kind == "output" {
+                String::new()
+            } else {
+                format!("{:?}", v.start)
+            };
             rows += &format!(
                 "<tr><td><code>{}</code></td><td>{kind}</td><td>{}</td><td>{start}</td><td>{}</td></tr>\n",
                 escape_html(v.name),
@@ -123,7 +144,11 @@ fn documentation(model: &str, version: u32) -> String {
 
 /// The folder of the binary inside an FMU of FMI `version`.
 pub fn binaries_dir(version: u32) -> &'static str {
-    if version == 3 { "binaries/x86_64-linux" } else { "binaries/linux64" }
+    if version == 3 {
+        "binaries/x86_64-linux"
+    } else {
+        "binaries/linux64"
+    }
 }
 
 /// Writes `<out>/<model>.fmu` holding the description, the library as
@@ -132,7 +157,9 @@ pub fn write_fmu(out: &Path, model: &str, xml: &str, library: &[u8], version: u3
     let path = out.join(format!("{model}.fmu"));
     let file = std::fs::File::create(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
     let mut zip = zip::ZipWriter::new(file);
-    let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated).unix_permissions(0o644);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
     let docs = documentation(model, version);
     let entries: [(String, &[u8]); 3] = [
         ("modelDescription.xml".to_string(), xml.as_bytes()),
@@ -140,7 +167,11 @@ pub fn write_fmu(out: &Path, model: &str, xml: &str, library: &[u8], version: u3
         ("documentation/index.html".to_string(), docs.as_bytes()),
     ];
     for (name, bytes) in entries {
-        let options = if name.ends_with(".so") { options.unix_permissions(0o755) } else { options };
+        let options = if name.ends_with(".so") {
+            options.unix_permissions(0o755)
+        } else {
+            options
+        };
         zip.start_file(name, options).map_err(|e| e.to_string())?;
         zip.write_all(bytes).map_err(|e| e.to_string())?;
     }
@@ -161,7 +192,12 @@ impl Library {
             Some(p) => p,
             None => default_library()?,
         };
-        let bytes = std::fs::read(&path).map_err(|e| format!("cannot read {} ({e}); build it with `cargo build --release --workspace`", path.display()))?;
+        let bytes = std::fs::read(&path).map_err(|e| {
+            format!(
+                "cannot read {} ({e}); build it with `cargo build --release --workspace`",
+                path.display()
+            )
+        })?;
         Ok(Library { bytes, path })
     }
 
@@ -173,7 +209,10 @@ impl Library {
     /// Writes the FMU of `model` in FMI `version` into `out`.
     pub fn write(&self, out: &Path, model: &str, version: u32) -> Result<PathBuf, String> {
         let all = self.descriptions(version)?;
-        let (_, xml) = all.iter().find(|(m, _)| m == model).ok_or_else(|| format!("the library has no model {model}"))?;
+        let (_, xml) = all
+            .iter()
+            .find(|(m, _)| m == model)
+            .ok_or_else(|| format!("the library has no model {model}"))?;
         write_fmu(out, model, xml, &self.bytes, version)
     }
 }
@@ -184,7 +223,11 @@ fn create_dir(dir: &Path) -> Result<(), String> {
 
 fn write_fmus(library: &Library, out: &Path, versions: &[u32], model: Option<&str>) -> Result<(), String> {
     for &version in versions {
-        let dir = if versions.len() > 1 { out.join(format!("fmi{version}")) } else { out.to_path_buf() };
+        let dir = if versions.len() > 1 {
+            out.join(format!("fmi{version}"))
+        } else {
+            out.to_path_buf()
+        };
         create_dir(&dir)?;
         let mut written = 0;
         for (name, xml) in library.descriptions(version)? {

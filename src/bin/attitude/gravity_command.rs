@@ -63,10 +63,16 @@ pub fn run(args: GravityArgs) -> Result<(), String> {
     let radius = args.radius.unwrap_or(ZonalGravity::EGM96.radius);
     let latitude_deg = args.latitude_deg.unwrap_or(45.0);
     if !(radius.is_finite() && radius > 0.0) {
-        return Err(format!("the radius {} m is not a positive finite distance from the Earth's centre", Short(radius)));
+        return Err(format!(
+            "the radius {} m is not a positive finite distance from the Earth's centre",
+            Short(radius)
+        ));
     }
     if !(latitude_deg.is_finite() && latitude_deg.abs() <= 90.0) {
-        return Err(format!("the latitude {} deg is not between -90 and 90 deg", Short(latitude_deg)));
+        return Err(format!(
+            "the latitude {} deg is not between -90 and 90 deg",
+            Short(latitude_deg)
+        ));
     }
     let latitude = latitude_deg.to_radians();
     let g = model.gravity(radius, latitude);
@@ -85,14 +91,27 @@ pub fn run(args: GravityArgs) -> Result<(), String> {
         j3: model.j3,
         j4: model.j4,
     };
-    if ![report.g_c, report.g_delta, report.g_magnitude, report.potential].iter().all(|v| v.is_finite()) {
-        return Err(format!("gravity at r = {} m is beyond floating point (the zonal series holds outside the Earth)", Short(radius)));
+    if ![report.g_c, report.g_delta, report.g_magnitude, report.potential]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        return Err(format!(
+            "gravity at r = {} m is beyond floating point (the zonal series holds outside the Earth)",
+            Short(radius)
+        ));
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report).map_err(|e| format!("cannot write JSON: {e}"))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).map_err(|e| format!("cannot write JSON: {e}"))?
+        );
         return Ok(());
     }
-    println!("gravity at r = {} m, geocentric latitude {} deg ({name} zonal field up to J4)", Short(radius), Short(latitude_deg));
+    println!(
+        "gravity at r = {} m, geocentric latitude {} deg ({name} zonal field up to J4)",
+        Short(radius),
+        Short(latitude_deg)
+    );
     println!("  g_c (radial, down)        {} m/s^2", Fixed(report.g_c, 9));
     println!("  g_delta (latitudinal, N)  {:.6e} m/s^2", report.g_delta);
     println!("  |g|                       {} m/s^2", Fixed(report.g_magnitude, 9));

@@ -1,7 +1,7 @@
 //! `attitude inertia`: principal moments and C_p of a tensor given on the command line.
 
-use attitude::inertia::{parallel_axes, principal_axes, tensor};
 use attitude::format::{Fixed, Short};
+use attitude::inertia::{parallel_axes, principal_axes, tensor};
 
 use nalgebra::Vector3;
 
@@ -20,21 +20,39 @@ pub struct InertiaArgs {
 }
 
 pub fn run(args: InertiaArgs) -> Result<(), String> {
-    let e = if args.entries.is_empty() { vec![100.0, 250.0, 300.0, 10.0, 35.0, 50.0] } else { args.entries };
+    let e = if args.entries.is_empty() {
+        vec![100.0, 250.0, 300.0, 10.0, 35.0, 50.0]
+    } else {
+        args.entries
+    };
     let mut j = tensor(e[0], e[1], e[2], e[3], e[4], e[5]);
     if let Some(mass) = args.mass {
         if args.offset.len() != 3 {
-            return Err(format!("--offset takes three components DX,DY,DZ but got {}", args.offset.len()));
+            return Err(format!(
+                "--offset takes three components DX,DY,DZ but got {}",
+                args.offset.len()
+            ));
         }
         let d = Vector3::new(args.offset[0], args.offset[1], args.offset[2]);
         j = parallel_axes(&j, mass, &d);
         attitude::inertia::check_tensor(&j)?;
-        println!("J about the displaced point (parallel axes, m = {} kg, d = ({}, {}, {}) m):", Short(mass), Short(d.x), Short(d.y), Short(d.z));
+        println!(
+            "J about the displaced point (parallel axes, m = {} kg, d = ({}, {}, {}) m):",
+            Short(mass),
+            Short(d.x),
+            Short(d.y),
+            Short(d.z)
+        );
         print_matrix(&j);
     }
     attitude::inertia::check_tensor(&j)?;
     let p = principal_axes(&j);
-    println!("principal moments (kg m^2): {} {} {}", Fixed(p.moments[0], 4), Fixed(p.moments[1], 4), Fixed(p.moments[2], 4));
+    println!(
+        "principal moments (kg m^2): {} {} {}",
+        Fixed(p.moments[0], 4),
+        Fixed(p.moments[1], 4),
+        Fixed(p.moments[2], 4)
+    );
     println!("C_p (columns are the principal axes in body components; J_p = C_p^T J C_p):");
     print_matrix(&p.c_p);
     if attitude::inertia::violates_triangle_inequality(&p.moments) {
@@ -50,6 +68,11 @@ pub fn run(args: InertiaArgs) -> Result<(), String> {
 
 fn print_matrix(m: &nalgebra::Matrix3<f64>) {
     for r in 0..3 {
-        println!("  {:>12} {:>12} {:>12}", Fixed(m[(r, 0)], 4), Fixed(m[(r, 1)], 4), Fixed(m[(r, 2)], 4));
+        println!(
+            "  {:>12} {:>12} {:>12}",
+            Fixed(m[(r, 0)], 4),
+            Fixed(m[(r, 1)], 4),
+            Fixed(m[(r, 2)], 4)
+        );
     }
 }

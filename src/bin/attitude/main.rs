@@ -16,7 +16,11 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "attitude", version, about = "Attitude-dynamics plants: scenarios, figures, inertia, FMUs")]
+#[command(
+    name = "attitude",
+    version,
+    about = "Attitude-dynamics plants: scenarios, figures, inertia, FMUs"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -55,7 +59,9 @@ enum Command {
 fn list() {
     println!("Scenarios:");
     for (name, text) in attitude::scenario::BUILTIN {
-        let title = attitude::scenario::Scenario::from_toml(text).map(|s| s.title).unwrap_or_else(|e| format!("(invalid: {e})"));
+        let title = attitude::scenario::Scenario::from_toml(text)
+            .map(|s| s.title)
+            .unwrap_or_else(|e| format!("(invalid: {e})"));
         println!("  {name:<10} {title}");
     }
     println!("Models:");
@@ -92,7 +98,11 @@ fn parse() -> Result<Cli, ExitCode> {
             // clap's first paragraph is the error (a list of missing arguments runs
             // on over indented lines); usage and tips follow a blank line.
             let text = e.render().to_string();
-            let paragraph: Vec<&str> = text.lines().take_while(|l| !l.trim().is_empty()).map(str::trim).collect();
+            let paragraph: Vec<&str> = text
+                .lines()
+                .take_while(|l| !l.trim().is_empty())
+                .map(str::trim)
+                .collect();
             let what = paragraph.join(" ");
             let what = what.trim_start_matches("error:").trim();
             eprintln!("attitude: {what}; see {} --help", command_path());
@@ -108,7 +118,9 @@ fn command_path() -> String {
     let mut command = Cli::command();
     let mut path = vec!["attitude".to_string()];
     for arg in std::env::args().skip(1) {
-        let Some(sub) = command.find_subcommand(&arg).cloned() else { break };
+        let Some(sub) = command.find_subcommand(&arg).cloned() else {
+            break;
+        };
         path.push(arg);
         command = sub;
     }
@@ -154,7 +166,10 @@ fn with_stdout_failures_as_errors(command: impl FnOnce() -> Result<(), String>) 
             std::panic::resume_unwind(payload);
         }
         let why = attitude::simulator::panic_message(payload.as_ref());
-        Err(format!("cannot write to standard output{}", why.strip_prefix(STDOUT_FAILURE).unwrap_or_default()))
+        Err(format!(
+            "cannot write to standard output{}",
+            why.strip_prefix(STDOUT_FAILURE).unwrap_or_default()
+        ))
     })
 }
 

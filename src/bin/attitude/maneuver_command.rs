@@ -106,12 +106,21 @@ pub fn run(args: ManeuverArgs) -> Result<(), String> {
 }
 
 fn print_json<T: serde::Serialize>(value: &T) -> Result<(), String> {
-    println!("{}", serde_json::to_string_pretty(value).map_err(|e| format!("cannot write JSON: {e}"))?);
+    println!(
+        "{}",
+        serde_json::to_string_pretty(value).map_err(|e| format!("cannot write JSON: {e}"))?
+    );
     Ok(())
 }
 
 fn spin_axis(a: SpinAxisArgs) -> Result<(), String> {
-    let d = SpinAxisManeuver::design(a.j_xx, a.j_zz, a.spin_rate, a.deflection_deg.to_radians(), a.pulse_width)?;
+    let d = SpinAxisManeuver::design(
+        a.j_xx,
+        a.j_zz,
+        a.spin_rate,
+        a.deflection_deg.to_radians(),
+        a.pulse_width,
+    )?;
     let r = SpinAxisReport {
         j_xx: d.j_transverse,
         j_zz: d.j_axial,
@@ -140,11 +149,26 @@ fn spin_axis(a: SpinAxisArgs) -> Result<(), String> {
         Short(a.deflection_deg),
         Short(r.pulse_width)
     );
-    println!("  half-angle (nutation angle beta)      {} rad ({} deg)", Fixed(r.nutation_angle, 4), Fixed(r.nutation_angle.to_degrees(), 4));
-    println!("  half inertial spin t_1/2 (eq. 13.63)  {} s", Fixed(r.half_spin_time, 4));
+    println!(
+        "  half-angle (nutation angle beta)      {} rad ({} deg)",
+        Fixed(r.nutation_angle, 4),
+        Fixed(r.nutation_angle.to_degrees(), 4)
+    );
+    println!(
+        "  half inertial spin t_1/2 (eq. 13.63)  {} s",
+        Fixed(r.half_spin_time, 4)
+    );
     println!("  impulse J_zz n tan(beta) (eq. 13.60)  {} N m s", Fixed(r.impulse, 4));
-    println!("  pulse torque about body y             {} N m", Fixed(r.pulse_torque, 2));
-    println!("  pulses on [0, {}] s and [{}, {}] s", Short(r.pulse_width), Fixed(r.second_pulse_start, 4), Fixed(r.second_pulse_start + r.pulse_width, 4));
+    println!(
+        "  pulse torque about body y             {} N m",
+        Fixed(r.pulse_torque, 2)
+    );
+    println!(
+        "  pulses on [0, {}] s and [{}, {}] s",
+        Short(r.pulse_width),
+        Fixed(r.second_pulse_start, 4),
+        Fixed(r.second_pulse_start + r.pulse_width, 4)
+    );
     println!(
         "  precession {} rad/s, inertial spin {} rad/s, precession angle between pulses {} deg",
         Fixed(r.precession_rate, 4),
@@ -152,7 +176,10 @@ fn spin_axis(a: SpinAxisArgs) -> Result<(), String> {
         Fixed(r.precession_angle.to_degrees(), 2)
     );
     match r.synchronous_deflection {
-        Some(s) => println!("  largest (synchronous) deflection of eq. 13.64: {} deg", Fixed(s.to_degrees(), 4)),
+        Some(s) => println!(
+            "  largest (synchronous) deflection of eq. 13.64: {} deg",
+            Fixed(s.to_degrees(), 4)
+        ),
         None => println!("  no synchronous deflection (eq. 13.64 needs J_xx > 2 J_zz)"),
     }
     Ok(())
@@ -178,12 +205,27 @@ fn rest_to_rest(a: RestToRestArgs) -> Result<(), String> {
     if a.json {
         return print_json(&r);
     }
-    println!("rest-to-rest maneuver about a principal axis: J = {} kg m^2, angle {} deg", Short(r.inertia), Short(a.angle_deg));
-    println!("  torque                     {} N m, then {} N m", Fixed(r.torque, 4), Fixed(-r.torque, 4));
+    println!(
+        "rest-to-rest maneuver about a principal axis: J = {} kg m^2, angle {} deg",
+        Short(r.inertia),
+        Short(a.angle_deg)
+    );
+    println!(
+        "  torque                     {} N m, then {} N m",
+        Fixed(r.torque, 4),
+        Fixed(-r.torque, 4)
+    );
     println!("  pulse width                {} s", Fixed(r.pulse_width, 6));
-    println!("  switching time tau         {} s (start of the braking pulse)", Fixed(r.switch_time, 6));
+    println!(
+        "  switching time tau         {} s (start of the braking pulse)",
+        Fixed(r.switch_time, 6)
+    );
     println!("  total time                 {} s", Fixed(r.total_time, 6));
-    println!("  peak rate                  {} rad/s ({} deg/s)", Fixed(r.peak_rate, 6), Fixed(r.peak_rate.to_degrees(), 4));
+    println!(
+        "  peak rate                  {} rad/s ({} deg/s)",
+        Fixed(r.peak_rate, 6),
+        Fixed(r.peak_rate.to_degrees(), 4)
+    );
     println!("  impulse M dt (eq. 13.59)   {} N m s", Fixed(r.impulse, 4));
     Ok(())
 }

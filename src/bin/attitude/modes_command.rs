@@ -43,7 +43,11 @@ pub fn run(args: ModesArgs) -> Result<(), String> {
         // The scenario's own choice: the states that are steady at its equilibrium.
         names = scenario.mode_states.iter().map(String::as_str).collect();
     }
-    let selected = if names.is_empty() { None } else { Some(state_indices(plant.as_ref(), &names).map_err(|e| e.to_string())?) };
+    let selected = if names.is_empty() {
+        None
+    } else {
+        Some(state_indices(plant.as_ref(), &names).map_err(|e| e.to_string())?)
+    };
     let analysis = analyse(plant.as_mut(), selected.as_deref()).map_err(|e| format!("{}: {e}", scenario.name))?;
     if args.json {
         println!("{}", json(&analysis));
@@ -51,7 +55,10 @@ pub fn run(args: ModesArgs) -> Result<(), String> {
         print!("{}", table(&scenario, &analysis));
     }
     if let Some(path) = &args.plot {
-        let title = format!("Eigenvalues of {} ({}) about its equilibrium", scenario.name, scenario.model.description.name);
+        let title = format!(
+            "Eigenvalues of {} ({}) about its equilibrium",
+            scenario.name, scenario.model.description.name
+        );
         plot_eigenvalues(path, &title, &analysis)?;
         eprintln!("wrote {}", path.display());
     }
@@ -90,7 +97,11 @@ fn table(s: &Scenario, a: &ModalAnalysis) -> String {
         "mode", "eigenvalue (1/s)", "omega_n rad/s", "zeta", "period s", "time const s", "settling s"
     ));
     for m in &a.modes {
-        let eigenvalue = if m.im > 0.0 { format!("{} ± {}i", Short(m.re), Short(m.im)) } else { Short(m.re).to_string() };
+        let eigenvalue = if m.im > 0.0 {
+            format!("{} ± {}i", Short(m.re), Short(m.im))
+        } else {
+            Short(m.re).to_string()
+        };
         out.push_str(&format!(
             "{:<18} {:>24} {:>13} {:>13} {:>13} {:>13} {:>13}\n",
             m.name.unwrap_or("-"),

@@ -34,11 +34,15 @@ pub struct RunArgs {
 
 /// `NAME=VALUE`, the value a number or (for a Boolean) `true`/`false`.
 pub fn parse_assignment(text: &str) -> Result<(String, f64), String> {
-    let (name, value) = text.split_once('=').ok_or_else(|| format!("--set {text}: expected NAME=VALUE"))?;
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("--set {text}: expected NAME=VALUE"))?;
     let value = match value.trim() {
         "true" => 1.0,
         "false" => 0.0,
-        v => v.parse().map_err(|_| format!("--set {text}: {value} is not a number, true or false"))?,
+        v => v
+            .parse()
+            .map_err(|_| format!("--set {text}: {value} is not a number, true or false"))?,
     };
     Ok((name.trim().to_string(), value))
 }
@@ -68,18 +72,26 @@ pub fn run(args: RunArgs) -> Result<(), String> {
         Some("-") => {
             let stdout = std::io::stdout();
             let mut lock = stdout.lock();
-            write_csv(&mut lock, &trajectory).and_then(|_| lock.flush()).map_err(|e| format!("cannot write CSV: {e}"))?;
+            write_csv(&mut lock, &trajectory)
+                .and_then(|_| lock.flush())
+                .map_err(|e| format!("cannot write CSV: {e}"))?;
         }
         Some(path) => {
             let file = std::fs::File::create(path).map_err(|e| format!("cannot create {path}: {e}"))?;
             let mut out = std::io::BufWriter::new(file);
-            write_csv(&mut out, &trajectory).and_then(|_| out.flush()).map_err(|e| format!("cannot write {path}: {e}"))?;
+            write_csv(&mut out, &trajectory)
+                .and_then(|_| out.flush())
+                .map_err(|e| format!("cannot write {path}: {e}"))?;
             eprintln!("wrote {} rows to {path}", trajectory.rows.len());
         }
         None => {}
     }
     if let Some(path) = &args.plot {
-        let title = if scenario.title.is_empty() { scenario.name.clone() } else { scenario.title.clone() };
+        let title = if scenario.title.is_empty() {
+            scenario.name.clone()
+        } else {
+            scenario.title.clone()
+        };
         plot_png(path, &title, &trajectory, &scenario.plot)?;
         eprintln!("wrote {}", path.display());
     }

@@ -34,7 +34,12 @@ pub struct Experiment {
 fn experiment(d: &ModelDescription) -> Experiment {
     let e = d.default_experiment;
     let step = e.step_size.max((e.stop_time - e.start_time) / MAX_STEPS);
-    Experiment { start: e.start_time, stop: e.stop_time, step, tolerance: e.tolerance }
+    Experiment {
+        start: e.start_time,
+        stop: e.stop_time,
+        step,
+        tolerance: e.tolerance,
+    }
 }
 
 /// Input `i` at time `t` [s]: a sine of a tenth of the input's scale about its start,
@@ -54,9 +59,17 @@ fn csv_line(values: impl Iterator<Item = f64>) -> String {
 fn reference(entry: &CatalogEntry, x: &Experiment) -> Result<(String, String), String> {
     let d = entry.description;
     let mut plant = (entry.create)().map_err(|e| e.to_string())?;
-    plant.set_method(Method::Dopri5 { rtol: x.tolerance }).map_err(|e| e.to_string())?;
+    plant
+        .set_method(Method::Dopri5 { rtol: x.tolerance })
+        .map_err(|e| e.to_string())?;
     plant.set_time(x.start).map_err(|e| e.to_string())?;
-    let names: Vec<&str> = d.states.iter().chain(d.outputs).map(|v| v.name).take(MAX_OUTPUTS).collect();
+    let names: Vec<&str> = d
+        .states
+        .iter()
+        .chain(d.outputs)
+        .map(|v| v.name)
+        .take(MAX_OUTPUTS)
+        .collect();
     let quoted = |names: &[&str]| names.iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(",");
     let mut out = format!("\"time\",{}\n", quoted(&names));
     let input_names: Vec<&str> = d.inputs.iter().map(|v| v.name).collect();
@@ -71,7 +84,9 @@ fn reference(entry: &CatalogEntry, x: &Experiment) -> Result<(String, String), S
         plant.all_outputs(&mut y);
         out += &csv_line(std::iter::once(t).chain(y[..names.len()].iter().copied()));
         if k < n {
-            plant.advance_to(x.start + (k + 1) as f64 * x.step).map_err(|e| format!("the reference run of {} failed: {e}", d.name))?;
+            plant
+                .advance_to(x.start + (k + 1) as f64 * x.step)
+                .map_err(|e| format!("the reference run of {} failed: {e}", d.name))?;
         }
     }
     Ok((out, inputs))
@@ -92,10 +107,17 @@ pub fn write(library: &Library, root: &Path, versions: &[u32], model: Option<&st
         for &version in versions {
             let platform = if version == 3 { "x86_64-linux" } else { "linux64" };
             for kind in ["cs", "me"] {
-                let dir = root.join(format!("fmus/{version}.0/{kind}/{platform}/attitude/{}/{}", env!("CARGO_PKG_VERSION"), d.name));
+                let dir = root.join(format!(
+                    "fmus/{version}.0/{kind}/{platform}/attitude/{}/{}",
+                    env!("CARGO_PKG_VERSION"),
+                    d.name
+                ));
                 std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
                 library.write(&dir, d.name, version)?;
-                let opt = format!("StartTime,{:?}\nStopTime,{:?}\nStepSize,{:?}\nRelTol,{:e}\n", x.start, x.stop, x.step, x.tolerance);
+                let opt = format!(
+                    "StartTime,{:?}\nStopTime,{:?}\nStepSize,{:?}\nRelTol,{:e}\n",
+                    x.start, x.stop, x.step, x.tolerance
+                );
                 write_file(&dir.join(format!("{}_ref.opt", d.name)), &opt)?;
                 write_file(&dir.join(format!("{}_ref.csv", d.name)), &reference_csv)?;
                 if !d.inputs.is_empty() {
@@ -104,10 +126,7 @@ pub fn write(library: &Library, root: &Path, versions: &[u32], model: Option<&st
                 let readme = format!(
                     "# {}\n\n{}\n\nReference: the attitude library's own run of the default experiment (Dormand-Prince 5(4), \
                      relative tolerance {:e}), inputs sampled from {}_in.csv at each output step and held over it.\n",
-                    d.name,
-                    d.description,
-                    x.tolerance,
-                    d.name
+                    d.name, d.description, x.tolerance, d.name
                 );
                 write_file(&dir.join("README.md"), &readme)?;
                 dirs.push(dir);
@@ -115,7 +134,10 @@ pub fn write(library: &Library, root: &Path, versions: &[u32], model: Option<&st
         }
     }
     if dirs.is_empty() {
-        return Err(format!("no model {} to write cross-check artifacts for", model.unwrap_or("")));
+        return Err(format!(
+            "no model {} to write cross-check artifacts for",
+            model.unwrap_or("")
+        ));
     }
     Ok(dirs)
 }

@@ -43,7 +43,9 @@ fn close(plant: &'static CatalogEntry, controller: &'static CatalogEntry) -> Opt
     }
     let measured = |name: &str| p.states.iter().chain(p.outputs).any(|v| v.name == name);
     let actuated = |name: &str| p.inputs.iter().any(|v| v.name == name);
-    let closes = !c.outputs.is_empty() && c.inputs.iter().all(|v| measured(v.name)) && c.outputs.iter().all(|v| actuated(v.name));
+    let closes = !c.outputs.is_empty()
+        && c.inputs.iter().all(|v| measured(v.name))
+        && c.outputs.iter().all(|v| actuated(v.name));
     closes.then(|| Loop {
         plant: p,
         controller: c,
@@ -58,27 +60,42 @@ fn close(plant: &'static CatalogEntry, controller: &'static CatalogEntry) -> Opt
 
 /// Every loop the catalogs close.
 pub fn loops() -> Vec<Loop> {
-    attitude::models::CATALOG.iter().flat_map(|p| attitude::controllers::CATALOG.iter().filter_map(move |c| close(p, c))).collect()
+    attitude::models::CATALOG
+        .iter()
+        .flat_map(|p| attitude::controllers::CATALOG.iter().filter_map(move |c| close(p, c)))
+        .collect()
 }
 
 fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 fn component(d: &ModelDescription, connected: &[(&str, &str)]) -> String {
-    let mut x = format!("      <ssd:Component name=\"{0}\" type=\"application/x-fmu-sharedlibrary\" source=\"resources/{0}.fmu\">\n", d.name);
+    let mut x = format!(
+        "      <ssd:Component name=\"{0}\" type=\"application/x-fmu-sharedlibrary\" source=\"resources/{0}.fmu\">\n",
+        d.name
+    );
     x += "        <ssd:Connectors>\n";
     for (name, kind) in connected {
         x += &format!("          <ssd:Connector name=\"{name}\" kind=\"{kind}\"><ssc:Real/></ssd:Connector>\n");
     }
     x += "        </ssd:Connectors>\n";
     x += "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>\n";
-    x += &format!("              <ssv:ParameterSet version=\"1.0\" name=\"{}\">\n                <ssv:Parameters>\n", d.name);
+    x += &format!(
+        "              <ssv:ParameterSet version=\"1.0\" name=\"{}\">\n                <ssv:Parameters>\n",
+        d.name
+    );
     for v in d.parameters.iter().chain(d.states) {
         // Each value in the SSV type of its FMI type (n_wheels is an Integer, a flag
         // a Boolean): an importer checks the two agree.
         let (ty, value) = (v.ty.name(), v.ty.literal(v.start));
-        x += &format!("                  <ssv:Parameter name=\"{}\"><ssv:{ty} value=\"{value}\"/></ssv:Parameter>\n", v.name);
+        x += &format!(
+            "                  <ssv:Parameter name=\"{}\"><ssv:{ty} value=\"{value}\"/></ssv:Parameter>\n",
+            v.name
+        );
     }
     x += "                </ssv:Parameters>\n              </ssv:ParameterSet>\n";
     x + "            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        </ssd:ParameterBindings>\n      </ssd:Component>\n"
@@ -88,7 +105,10 @@ fn component(d: &ModelDescription, connected: &[(&str, &str)]) -> String {
 pub fn system_structure(l: &Loop) -> String {
     let name = l.name();
     let kind_of = |component: &str, var: &'static str| -> (&'static str, &'static str) {
-        let from = l.connections.iter().any(|(fc, fv, _, _)| *fc == component && *fv == var);
+        let from = l
+            .connections
+            .iter()
+            .any(|(fc, fv, _, _)| *fc == component && *fv == var);
         (var, if from { "output" } else { "input" })
     };
     let connected = |d: &ModelDescription| -> Vec<(&'static str, &'static str)> {
@@ -99,7 +119,11 @@ pub fn system_structure(l: &Loop) -> String {
             .map(|(c, v)| kind_of(c, v))
             .collect()
     };
-    let stop = l.plant.default_experiment.stop_time.max(l.controller.default_experiment.stop_time);
+    let stop = l
+        .plant
+        .default_experiment
+        .stop_time
+        .max(l.controller.default_experiment.stop_time);
     let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     x += &format!(
         "<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
@@ -109,13 +133,18 @@ pub fn system_structure(l: &Loop) -> String {
     );
     x += &format!(
         "  <ssd:System name=\"{name}\" description=\"{}\">\n    <ssd:Elements>\n",
-        escape(&format!("{} closes the loop on {}: each output drives the input of the same name", l.controller.name, l.plant.name))
+        escape(&format!(
+            "{} closes the loop on {}: each output drives the input of the same name",
+            l.controller.name, l.plant.name
+        ))
     );
     x += &component(l.plant, &connected(l.plant));
     x += &component(l.controller, &connected(l.controller));
     x += "    </ssd:Elements>\n    <ssd:Connections>\n";
     for (fc, fv, tc, tv) in &l.connections {
-        x += &format!("      <ssd:Connection startElement=\"{fc}\" startConnector=\"{fv}\" endElement=\"{tc}\" endConnector=\"{tv}\"/>\n");
+        x += &format!(
+            "      <ssd:Connection startElement=\"{fc}\" startConnector=\"{fv}\" endElement=\"{tc}\" endConnector=\"{tv}\"/>\n"
+        );
     }
     x += "    </ssd:Connections>\n  </ssd:System>\n";
     x += &format!("  <ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"{stop:?}\"/>\n");
@@ -131,12 +160,15 @@ pub fn write_systems(library: &Library, dir: &Path) -> Result<Vec<PathBuf>, Stri
         let file = std::fs::File::create(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
         let mut zip = zip::ZipWriter::new(file);
         let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-        zip.start_file("SystemStructure.ssd", options).map_err(|e| e.to_string())?;
-        zip.write_all(system_structure(&l).as_bytes()).map_err(|e| e.to_string())?;
+        zip.start_file("SystemStructure.ssd", options)
+            .map_err(|e| e.to_string())?;
+        zip.write_all(system_structure(&l).as_bytes())
+            .map_err(|e| e.to_string())?;
         for d in [l.plant, l.controller] {
             let fmu = library.write(&fmus, d.name, 2)?;
             let bytes = std::fs::read(&fmu).map_err(|e| e.to_string())?;
-            zip.start_file(format!("resources/{}.fmu", d.name), options).map_err(|e| e.to_string())?;
+            zip.start_file(format!("resources/{}.fmu", d.name), options)
+                .map_err(|e| e.to_string())?;
             zip.write_all(&bytes).map_err(|e| e.to_string())?;
         }
         zip.finish().map_err(|e| e.to_string())?;
