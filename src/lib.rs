@@ -5,9 +5,6 @@
 //! `fmu/` and the iceoryx2 plant server in `ipc/`. SI units and radians throughout;
 //! conventions are stated in [`kinematics`] and in each model's documentation.
 
-// Numerical loops index several arrays in lockstep; an index reads better than zips.
-#![allow(clippy::needless_range_loop)]
-
 pub mod closed_forms;
 pub mod controllers;
 pub mod csv;

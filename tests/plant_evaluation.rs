@@ -9,6 +9,9 @@ use attitude::integrator::{MIN_RELATIVE_TOLERANCE, Method};
 use attitude::models::CatalogEntry;
 use attitude::{Plant, PlantError};
 
+/// A named way of damaging a saved state.
+type Corruption = Box<dyn Fn(&mut attitude::PlantSnapshot)>;
+
 fn every_entry() -> impl Iterator<Item = &'static CatalogEntry> {
     attitude::models::CATALOG.iter().chain(attitude::controllers::CATALOG)
 }
@@ -122,7 +125,7 @@ fn restore_refuses_every_corrupt_field_with_a_sentence() {
         let mut y = vec![0.0; entry.description.outputs.len()];
         p.outputs(&mut y);
         let good = p.snapshot();
-        let cases: Vec<(&str, Box<dyn Fn(&mut attitude::PlantSnapshot)>)> = vec![
+        let cases: Vec<(&str, Corruption)> = vec![
             ("next step", Box::new(|s| s.dopri5.next_step = f64::NAN)),
             ("negative next step", Box::new(|s| s.dopri5.next_step = -1.0)),
             (

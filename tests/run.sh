@@ -22,10 +22,15 @@ fi
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "fmpy==0.3.32" "libcosimpy==0.0.6" scipy "iceoryx2==0.10.0" "matplotlib==3.11.2"
 export ATTITUDE_PYTHON="$venv/bin/python"
 
+# Formatting and lints are gates like any test: rustfmt.toml's format, and clippy with
+# every warning an error (each allowed lint is justified where it is allowed).
+status=0
+cargo fmt --all --check || { echo "cargo fmt: the tree is not formatted (run cargo fmt --all)"; status=1; }
+cargo clippy --release --workspace --all-targets -- -D warnings || { echo "cargo clippy: warnings"; status=1; }
+
 cargo build --release --workspace --all-targets
 log="$PWD/target/test-output.log"
 # --no-fail-fast: a failure in one test binary still lets the others run and report.
-status=0
 cargo test --release --workspace --no-fail-fast 2>&1 | tee "$log" || status=$?
 # One closing line for the whole run: cargo prints one summary per test binary, and
 # the last of them (doc-tests) counts none.

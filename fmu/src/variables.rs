@@ -199,7 +199,7 @@ mod tests {
                     assert_eq!(l.variable(s).map(|v| v.name), Some(p.variable.name));
                 }
                 if let Some(v) = l.variable(s) {
-                    assert_eq!(d.find(v.name).map(|(_, i)| i).is_some(), true);
+                    assert!(d.find(v.name).is_some());
                 }
             }
         }

@@ -21,6 +21,9 @@ use attitude_fmu::fmi3::model_exchange::*;
 use attitude_fmu::fmi3::types::*;
 use attitude_fmu::fmi3::values::*;
 use attitude_fmu::fmu_state::Saved;
+
+/// A named way of damaging a saved state.
+type Corruption = Box<dyn Fn(&mut Saved)>;
 use attitude_fmu::interface::Interface;
 use attitude_fmu::snapshot;
 use attitude_fmu::variables::{Layout, Slot};
@@ -421,7 +424,7 @@ fn every_corrupt_field_of_a_serialized_state_is_refused_when_read() {
             a.get(&vrs);
             let good = snapshot::deserialize(&guid, &a.serialize()).unwrap();
             let has_quaternion = e.description.states.iter().any(|v| v.name == "q4");
-            let mut cases: Vec<(&str, Box<dyn Fn(&mut Saved)>)> = vec![
+            let mut cases: Vec<(&str, Corruption)> = vec![
                 ("step-size memory", Box::new(|s| s.plant.dopri5.next_step = f64::NAN)),
                 (
                     "controller memory",

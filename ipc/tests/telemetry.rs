@@ -58,7 +58,7 @@ fn the_monitor_records_every_step_the_controller_saw() {
     // 200 steps of 10 ms, fewer than the monitor's buffer holds: the loop never waits
     // for telemetry, so a monitor given no CPU during a longer run (a loaded CI
     // machine) would lose the oldest by design, which another test covers.
-    assert!(200 < attitude_ipc::service::limits::TELEMETRY_BUFFER);
+    const { assert!(200 < attitude_ipc::service::limits::TELEMETRY_BUFFER) };
     let out = Command::new(CONTROLLER)
         .args(["--service", &service, "--duration", "2", "--step", "0.01", "--record"])
         .arg(&record)

@@ -9,7 +9,6 @@
 /// 2, 4, ..., 2 `levels` substeps and extrapolates to zero substep (order 2 `levels`).
 /// Returns the state and the largest difference, relative to the state's norm, between
 /// the last two extrapolations of any macro step: the method's own error estimate.
-#[allow(clippy::needless_range_loop)] // three tables indexed in lockstep
 pub fn integrate_extrapolated<const N: usize>(
     mut f: impl FnMut(f64, &[f64], &mut [f64]),
     y0: [f64; N],

@@ -72,6 +72,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
 
 /// What the three instantiation functions share. `extra` is the interface's own
 /// argument check.
+#[allow(clippy::too_many_arguments)] // the standard's own arguments, passed on as it names them
 unsafe fn instantiate(
     function: &str,
     interface: Interface,

@@ -69,10 +69,10 @@ pub fn packaged_library_path() -> PathBuf {
         // Earlier test processes leave their copies behind; drop those whose process is gone.
         for old in std::fs::read_dir(&parent).into_iter().flatten().flatten() {
             let name = old.file_name().to_string_lossy().into_owned();
-            if let Some(pid) = name.strip_prefix("packaged-") {
-                if !Path::new("/proc").join(pid).exists() {
-                    let _ = std::fs::remove_dir_all(old.path());
-                }
+            if let Some(pid) = name.strip_prefix("packaged-")
+                && !Path::new("/proc").join(pid).exists()
+            {
+                let _ = std::fs::remove_dir_all(old.path());
             }
         }
         let dir = parent.join(format!("packaged-{}", std::process::id()));

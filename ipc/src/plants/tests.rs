@@ -267,7 +267,6 @@ fn a_batch_steps_each_plant_as_a_single_step_would() {
     let r = control(&mut table, ALICE, &batch);
     ok(r.status, r.message(), ());
     let n_out = d.states.len() + d.outputs.len();
-    #[allow(clippy::needless_range_loop)]
     for k in 0..5 {
         let single = step(&mut twin_table, ALICE, twins[k], &inputs_for(d, k), 0.02);
         assert_eq!(&r.values()[k * n_out..(k + 1) * n_out], single.outputs());
