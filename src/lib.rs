@@ -5,23 +5,19 @@
 //! `fmu/` and the iceoryx2 plant server in `ipc/`. SI units and radians throughout;
 //! conventions are stated in [`kinematics`] and in each model's documentation.
 
-pub mod closed_forms;
+pub mod analysis;
 pub mod controllers;
 pub mod csv;
 pub mod declare;
 pub mod docs;
-pub mod energy_sink;
 pub mod environment;
-pub mod flight_modes;
 pub mod format;
-pub mod gravity_gradient;
 pub mod inertia;
 pub mod integrator;
 pub mod jacobian;
 pub mod kinematics;
 pub mod model;
 pub mod models;
-pub mod modes;
 pub mod plot;
 pub mod plot_modes;
 pub mod scalar;

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::modes::ModalAnalysis;
+use crate::analysis::modes::ModalAnalysis;
 use crate::plot::register_font;
 
 const SIZE_PX: (u32, u32) = (900, 700);

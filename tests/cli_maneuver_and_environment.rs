@@ -3,7 +3,7 @@
 
 use std::process::Command;
 
-use attitude::closed_forms::{RestToRest, SpinAxisManeuver};
+use attitude::analysis::{RestToRest, SpinAxisManeuver};
 use attitude::environment::{ZonalGravity, standard_atmosphere};
 use serde_json::Value;
 

@@ -1,4 +1,4 @@
-//! S2 closed forms (attitude::closed_forms) against simulations of S1 RigidSpacecraft:
+//! S2 closed forms (attitude::analysis) against simulations of S1 RigidSpacecraft:
 //! axisymmetric precession (eq. 13.38-13.44), the rest-to-rest maneuver (13.56-13.59)
 //! and the spin-axis maneuver design (13.60-13.64, Ex. 13.3).
 
@@ -6,7 +6,7 @@ mod support;
 
 use std::f64::consts::PI;
 
-use attitude::closed_forms::{AxisymmetricSpin, RestToRest, SpinAxisManeuver};
+use attitude::analysis::{AxisymmetricSpin, RestToRest, SpinAxisManeuver};
 use attitude::kinematics::quaternion_from_euler313;
 use attitude::model::VariableGroup;
 use attitude::scenario::{InputChange, Scenario, Trajectory, builtin, run};

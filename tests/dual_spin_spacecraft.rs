@@ -5,7 +5,7 @@
 
 mod support;
 
-use attitude::energy_sink::{DualSpin, chapter_criterion};
+use attitude::analysis::energy_sink::{DualSpin, chapter_criterion};
 use attitude::integrator::Method;
 use attitude::models::dual_spin_spacecraft::{output, state};
 use attitude::scenario::{Scenario, Trajectory, builtin, initial_plant, run};
@@ -317,8 +317,8 @@ fn the_linear_nutation_mode_grows_or_decays_as_the_runs_do() {
             "omega_dr_y",
             "omega_dr_z",
         ];
-        let states = attitude::modes::state_indices(p.as_ref(), &rates).unwrap();
-        let analysis = attitude::modes::analyse(p.as_mut(), Some(&states)).unwrap();
+        let states = attitude::analysis::modes::state_indices(p.as_ref(), &rates).unwrap();
+        let analysis = attitude::analysis::modes::analyse(p.as_mut(), Some(&states)).unwrap();
         let nutation: Vec<_> = analysis.modes.iter().filter(|m| m.name == Some("nutation")).collect();
         assert_eq!(nutation.len(), 1, "{name}: modes {:?}", analysis.modes);
         let craft = dual_spin(&s, &s.equilibrium_state);

@@ -6,7 +6,7 @@
 
 mod support;
 
-use attitude::gravity_gradient::{pitch_libration_frequency, roll_yaw_frequencies, stability, stable_equilibrium};
+use attitude::analysis::gravity_gradient::{pitch_libration_frequency, roll_yaw_frequencies, stability, stable_equilibrium};
 use attitude::inertia::tensor;
 use attitude::kinematics::dcm_from_quaternion;
 use attitude::model::ModeShape;
@@ -210,8 +210,8 @@ fn growth_rate(a: &DMatrix<f64>, states: &[usize]) -> f64 {
 /// Checks eq. 13.97 and 13.100 for principal moments `j` against the eigenvalues of the
 /// model's Jacobian; returns the verdict, or `None` on a stability boundary (repeated or
 /// zero roots, which A alone does not decide).
-fn check_ordering(j: [f64; 3]) -> Option<attitude::gravity_gradient::Stability> {
-    let (jx, jz) = attitude::gravity_gradient::inertia_ratios(j[0], j[1], j[2]);
+fn check_ordering(j: [f64; 3]) -> Option<attitude::analysis::gravity_gradient::Stability> {
+    let (jx, jz) = attitude::analysis::gravity_gradient::inertia_ratios(j[0], j[1], j[2]);
     let b = 1.0 + 3.0 * jx + jx * jz;
     if (j[0] - j[2]).abs() < 1e-3 * j[0] || (jx * jz).abs() < 1e-3 || (b * b - 16.0 * jx * jz).abs() < 1e-2 {
         return None;

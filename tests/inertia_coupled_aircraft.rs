@@ -647,7 +647,7 @@ fn without_aerodynamic_torques_energy_and_angular_momentum_are_conserved() {
 fn modes_at_the_trim_are_the_f94s_lateral_and_longitudinal_modes() {
     let s = ex13_12();
     let mut plant = equilibrium_plant(&s).unwrap();
-    let modes = attitude::modes::analyse(plant.as_mut(), None).unwrap().modes;
+    let modes = attitude::analysis::modes::analyse(plant.as_mut(), None).unwrap().modes;
     let named = |name: &str| {
         let found: Vec<_> = modes.iter().filter(|m| m.name == Some(name)).collect();
         assert_eq!(found.len(), 1, "{name}: {modes:?}");

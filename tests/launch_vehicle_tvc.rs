@@ -443,7 +443,7 @@ fn roll_responds_to_roll_control_as_a_first_order_lag() {
 #[test]
 fn modes_are_named_divergence_subsidence_gravity_turn_and_heading() {
     let mut plant = equilibrium_plant(&ex13_11()).unwrap();
-    let modes = attitude::modes::analyse(plant.as_mut(), None).unwrap().modes;
+    let modes = attitude::analysis::modes::analyse(plant.as_mut(), None).unwrap().modes;
     let pp = PitchPlane::of(&VANGUARD);
     let [stable, slow, unstable] = pp.roots();
     let name_of = |root: f64| {
@@ -474,7 +474,7 @@ fn modes_are_named_divergence_subsidence_gravity_turn_and_heading() {
     // With damping in roll the roll mode is a subsidence of its own.
     let mut damped = create_plant("LaunchVehicleTvc").unwrap().unwrap();
     damped.set_by_name("Cl_p", -5.0).unwrap();
-    let modes = attitude::modes::analyse(damped.as_mut(), None).unwrap().modes;
+    let modes = attitude::analysis::modes::analyse(damped.as_mut(), None).unwrap().modes;
     assert!(
         modes.iter().any(|m| m.name == Some("roll subsidence") && m.re < 0.0),
         "{modes:?}"
@@ -482,7 +482,7 @@ fn modes_are_named_divergence_subsidence_gravity_turn_and_heading() {
     // A statically stable vehicle (Cm_alpha < 0) has a weathercock oscillation instead.
     let mut stable_vehicle = create_plant("LaunchVehicleTvc").unwrap().unwrap();
     stable_vehicle.set_by_name("Cm_alpha", -11.27).unwrap();
-    let modes = attitude::modes::analyse(stable_vehicle.as_mut(), None).unwrap().modes;
+    let modes = attitude::analysis::modes::analyse(stable_vehicle.as_mut(), None).unwrap().modes;
     let oscillation: Vec<_> = modes.iter().filter(|m| m.im > 0.1).collect();
     assert_eq!(oscillation.len(), 2, "{modes:?}");
     assert!(oscillation.iter().all(|m| m.name == Some("weathercock oscillation")));

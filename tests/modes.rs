@@ -6,7 +6,7 @@ mod support;
 use std::process::Command;
 
 use attitude::models::CATALOG;
-use attitude::modes::{ModesError, analyse, state_indices};
+use attitude::analysis::modes::{ModesError, analyse, state_indices};
 use support::rigid;
 
 /// Rates of a spin `n` [rad/s] about body axis `axis` of a principal body `j`.

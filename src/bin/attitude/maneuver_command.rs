@@ -2,7 +2,7 @@
 //! spin-axis maneuver of a spinning axisymmetric body (eq. 13.60-13.64) and the
 //! single-axis rest-to-rest maneuver (eq. 13.56-13.59).
 
-use attitude::closed_forms::{RestToRest, SpinAxisManeuver};
+use attitude::analysis::{RestToRest, SpinAxisManeuver};
 use attitude::format::{Fixed, Short};
 
 #[derive(clap::Args)]

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use attitude::format::Short;
-use attitude::modes::{ModalAnalysis, analyse, state_indices};
+use attitude::analysis::modes::{ModalAnalysis, analyse, state_indices};
 use attitude::plot_modes::plot_eigenvalues;
 use attitude::scenario::{Scenario, equilibrium_plant};
 
