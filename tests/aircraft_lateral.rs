@@ -7,13 +7,15 @@
 
 mod support;
 
+use attitude::analysis::flight_modes::{
+    LateralCoefficients, SecondOrderMode, dutch_roll, roll_subsidence, spiral_criterion,
+};
+use attitude::analysis::modes::{Mode, analyse, state_indices};
 use attitude::environment::{EARTH_ROTATION_RATE, gravity, standard_atmosphere};
-use attitude::analysis::flight_modes::{LateralCoefficients, SecondOrderMode, dutch_roll, roll_subsidence, spiral_criterion};
 use attitude::model::{Model, ParameterSet};
 use attitude::models::AircraftLateral;
 use attitude::models::aircraft_lateral::{AircraftLateralData, Parameters, input, state};
 use attitude::models::shared::EARTH_RADIUS;
-use attitude::analysis::modes::{Mode, analyse, state_indices};
 use attitude::scenario::{Scenario, equilibrium_plant, run};
 use nalgebra::{Matrix2, Vector2, Vector3};
 use support::flight::{Frame, body_acceleration, jacobian_at_zero, ned_to_body};

@@ -6,13 +6,15 @@
 
 mod support;
 
+use attitude::analysis::flight_modes::{
+    LongitudinalCoefficients, SecondOrderMode, phugoid, short_period, short_period_matrix,
+};
+use attitude::analysis::modes::{Mode, analyse, state_indices};
 use attitude::environment::{EARTH_ROTATION_RATE, gravity, standard_atmosphere};
-use attitude::analysis::flight_modes::{LongitudinalCoefficients, SecondOrderMode, phugoid, short_period, short_period_matrix};
 use attitude::model::{ModeShape, Model, ParameterSet};
 use attitude::models::AircraftLongitudinal;
 use attitude::models::aircraft_longitudinal::{AircraftLongitudinalData, Parameters, state};
 use attitude::models::shared::EARTH_RADIUS;
-use attitude::analysis::modes::{Mode, analyse, state_indices};
 use attitude::scenario::{Scenario, equilibrium_plant, run};
 use nalgebra::{Matrix2, Vector2, Vector3};
 use support::flight::{Frame, body_acceleration, jacobian_at_zero, ned_to_body};

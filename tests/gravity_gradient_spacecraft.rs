@@ -6,7 +6,9 @@
 
 mod support;
 
-use attitude::analysis::gravity_gradient::{pitch_libration_frequency, roll_yaw_frequencies, stability, stable_equilibrium};
+use attitude::analysis::gravity_gradient::{
+    pitch_libration_frequency, roll_yaw_frequencies, stability, stable_equilibrium,
+};
 use attitude::inertia::tensor;
 use attitude::kinematics::dcm_from_quaternion;
 use attitude::model::ModeShape;

@@ -482,7 +482,9 @@ fn modes_are_named_divergence_subsidence_gravity_turn_and_heading() {
     // A statically stable vehicle (Cm_alpha < 0) has a weathercock oscillation instead.
     let mut stable_vehicle = create_plant("LaunchVehicleTvc").unwrap().unwrap();
     stable_vehicle.set_by_name("Cm_alpha", -11.27).unwrap();
-    let modes = attitude::analysis::modes::analyse(stable_vehicle.as_mut(), None).unwrap().modes;
+    let modes = attitude::analysis::modes::analyse(stable_vehicle.as_mut(), None)
+        .unwrap()
+        .modes;
     let oscillation: Vec<_> = modes.iter().filter(|m| m.im > 0.1).collect();
     assert_eq!(oscillation.len(), 2, "{modes:?}");
     assert!(oscillation.iter().all(|m| m.name == Some("weathercock oscillation")));

@@ -5,8 +5,8 @@ mod support;
 
 use std::process::Command;
 
-use attitude::models::CATALOG;
 use attitude::analysis::modes::{ModesError, analyse, state_indices};
+use attitude::models::CATALOG;
 use support::rigid;
 
 /// Rates of a spin `n` [rad/s] about body axis `axis` of a principal body `j`.

@@ -9,8 +9,8 @@
 
 use nalgebra::Matrix2;
 
-use crate::environment::{EARTH_ROTATION_RATE, gravity, standard_atmosphere};
 use crate::analysis::flight_modes::LateralCoefficients;
+use crate::environment::{EARTH_ROTATION_RATE, gravity, standard_atmosphere};
 use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
 use crate::models::aircraft_longitudinal::check_altitude;
 use crate::models::shared::{EARTH_RADIUS, check_positive};

@@ -10,8 +10,8 @@
 
 use std::f64::consts::FRAC_PI_4;
 
-use crate::environment::{EARTH_ROTATION_RATE, gravity, standard_atmosphere};
 use crate::analysis::flight_modes::LongitudinalCoefficients;
+use crate::environment::{EARTH_ROTATION_RATE, gravity, standard_atmosphere};
 use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
 use crate::models::shared::{EARTH_RADIUS, check_positive};
 use crate::scalar::{Scalar, c};

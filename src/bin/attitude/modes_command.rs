@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use attitude::format::Short;
 use attitude::analysis::modes::{ModalAnalysis, analyse, state_indices};
+use attitude::format::Short;
 use attitude::plot_modes::plot_eigenvalues;
 use attitude::scenario::{Scenario, equilibrium_plant};
 
