@@ -9,11 +9,9 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use crate::format::Short;
-use crate::scenario::{PlotPanel, Trajectory};
+use crate::scenario::{MAX_PANELS, PlotPanel, Trajectory, display_scale};
 
 const PANEL_WIDTH_PX: u32 = 1000;
-/// The most panels a figure holds (one is 380 px high, so the bitmap stays small).
-pub const MAX_PANELS: usize = 16;
 const PANEL_HEIGHT_PX: u32 = 380;
 const COLORS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
@@ -31,26 +29,6 @@ pub(crate) fn register_font() {
         // The only failure is a malformed font, which the embedded one is not.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
     });
-}
-
-/// Display units a panel may ask for: (SI unit, display unit, factor from SI).
-const DISPLAY_UNITS: [(&str, &str, f64); 3] = [
-    ("rad", "deg", 180.0 / std::f64::consts::PI),
-    ("rad/s", "deg/s", 180.0 / std::f64::consts::PI),
-    ("m", "km", 1e-3),
-];
-
-/// The factor from a variable's SI unit to a display unit, and the unit to show.
-pub(crate) fn display_scale(si_unit: &str, display: Option<&str>) -> Result<(f64, String), String> {
-    match display {
-        None => Ok((1.0, si_unit.to_string())),
-        Some(d) if d == si_unit => Ok((1.0, si_unit.to_string())),
-        Some(d) => DISPLAY_UNITS
-            .iter()
-            .find(|(si, shown, _)| *si == si_unit && *shown == d)
-            .map(|(_, shown, factor)| (*factor, shown.to_string()))
-            .ok_or_else(|| format!("cannot show a variable in {si_unit} as {d}")),
-    }
 }
 
 /// One axis's values: a column of the trajectory in a display unit, with its label.

@@ -1,8 +1,9 @@
 //! Running a scenario: output rows at exact multiples of the output interval, and the
 //! integrator stopped on every input breakpoint.
 
-use super::{Scenario, ScenarioError};
-use crate::format::Short;
+use super::definition::Scenario;
+use super::error::ScenarioError;
+use super::output_times::output_times;
 use crate::integrator::IntegrationError;
 use crate::simulator::{Plant, PlantError};
 
@@ -37,47 +38,6 @@ impl Trajectory {
         self.column_index(name)
             .map(|i| self.rows.iter().map(|r| r[i]).collect())
     }
-}
-
-/// The most rows a run may write: a trajectory is held in memory (a few hundred
-/// bytes a row), so a stop time over an output interval of a billion would exhaust
-/// it before the first step rather than fail.
-pub const MAX_ROWS: f64 = 1e6;
-
-/// Output times: k * dt for k = 0, 1, ... while below the stop time, then the stop
-/// time itself. Computed by multiplication so no rounding accumulates. Refused, before
-/// anything is allocated, when there would be more than [`MAX_ROWS`] (or the
-/// times are not positive and finite).
-pub fn output_times(stop_time: f64, dt: f64) -> Result<Vec<f64>, ScenarioError> {
-    check_row_count(stop_time, dt)?;
-    let n = (stop_time / dt * (1.0 + 1e-12)).floor() as u64;
-    let mut times: Vec<f64> = (0..=n)
-        .map(|k| k as f64 * dt)
-        .filter(|&t| t < stop_time * (1.0 - 1e-12))
-        .collect();
-    times.push(stop_time);
-    Ok(times)
-}
-
-/// Says why a run to `stop_time` [s] with rows every `dt` [s] cannot be written.
-pub(crate) fn check_row_count(stop_time: f64, dt: f64) -> Result<(), ScenarioError> {
-    let rows = stop_time / dt;
-    if !(stop_time.is_finite() && stop_time > 0.0 && dt.is_finite() && dt > 0.0) {
-        return Err(ScenarioError::Invalid(format!(
-            "a run needs a positive stop time and output interval, not {} s and {} s",
-            Short(stop_time),
-            Short(dt)
-        )));
-    }
-    if !(rows < MAX_ROWS) {
-        return Err(ScenarioError::Invalid(format!(
-            "a stop time of {} s at an output interval of {} s makes more rows than the {} a run may write",
-            Short(stop_time),
-            Short(dt),
-            Short(MAX_ROWS)
-        )));
-    }
-    Ok(())
 }
 
 /// Builds the scenario's plant at its initial condition: the equilibrium plus the
