@@ -1,13 +1,11 @@
-//! S4 ReactionWheelSpacecraft against independent references: conservation of the
+//! ReactionWheelSpacecraft against independent references: conservation of the
 //! total inertial angular momentum (with the wheels driven, saturating and with
 //! friction), energy, a single-axis closed form, a mass-matrix integration written
-//! out separately, unused wheel slots, axis checks and the command line.
+//! out separately, unused wheel slots and axis checks (its command line, n_wheels
+//! and the saturation flags, is tested in cli/tests/cli.rs).
 
 mod support;
 
-use std::process::Command;
-
-use attitude::csv::read_csv;
 use attitude::kinematics::dcm_from_quaternion;
 use attitude::models::reaction_wheel_spacecraft::{SATURATION_BAND, state};
 use attitude::scenario::{Scenario, Trajectory, builtin, initial_plant, run};
@@ -339,52 +337,6 @@ fn spin_axes_must_be_unit_vectors() {
         p.set_parameter(i, 2.5).unwrap_err().to_string(),
         "the value 2.5 for n_wheels is not a 32-bit integer"
     );
-}
-
-#[test]
-fn the_command_line_takes_n_wheels_and_prints_the_saturation_flags() {
-    let attitude = |args: &[&str]| {
-        let out = Command::new(env!("CARGO_BIN_EXE_attitude"))
-            .args(args)
-            .output()
-            .unwrap();
-        (
-            out.status.success(),
-            String::from_utf8_lossy(&out.stdout).into_owned(),
-            String::from_utf8_lossy(&out.stderr).into_owned(),
-        )
-    };
-    let (ok, out, err) = attitude(&[
-        "run",
-        "rw_spinup",
-        "--set",
-        "n_wheels=2",
-        "--set",
-        "Omega_max_1=400",
-        "--output-interval",
-        "1",
-        "--csv",
-        "-",
-    ]);
-    assert!(ok, "{err}");
-    let (names, rows) = read_csv(&out).unwrap();
-    let col = |n: &str| names.iter().position(|c| c == n).unwrap();
-    // The flags print as 0 and 1; wheel 1 now saturates at 400 rad/s (about 69 s), and
-    // the unused wheel 3 neither moves nor reports anything.
-    let sat: Vec<f64> = rows.iter().map(|r| r[col("saturated_1")]).collect();
-    assert!(sat.iter().all(|v| *v == 0.0 || *v == 1.0) && sat.contains(&1.0));
-    let first = rows.iter().find(|r| r[col("saturated_1")] == 1.0).unwrap()[0];
-    assert!((first - 70.0).abs() <= 1.0, "saturated from {first} s");
-    assert!(
-        rows.iter()
-            .all(|r| r[col("h_3")] == 0.0 && r[col("saturated_3")] == 0.0 && r[col("Omega_3")] == 0.0)
-    );
-    let (ok, _, err) = attitude(&["run", "rw_spinup", "--set", "n_wheels=5"]);
-    assert!(!ok && err.contains("n_wheels") && err.contains("[1, 4]"), "{err}");
-    let (ok, _, err) = attitude(&["run", "rw_spinup", "--set", "n_wheels=1.5"]);
-    assert!(!ok && err.contains("integer"), "{err}");
-    let (ok, _, err) = attitude(&["run", "rw_spinup", "--set", "a1_y=1"]);
-    assert!(!ok && err.contains("wheel 1") && err.contains("unit vector"), "{err}");
 }
 
 /// The motor torque a wheel gets, written out again: full when it slows the wheel,

@@ -3,7 +3,7 @@
 
 use std::io::{self, Write};
 
-use crate::scenario::Trajectory;
+use attitude::scenario::Trajectory;
 
 /// Formats a number so that it parses back to the same `f64` and reads as C: plain
 /// decimals for ordinary magnitudes, exponent form for very small or large ones.

@@ -6,9 +6,9 @@
 
 use std::fmt::Write as _;
 
-use crate::format::Short;
-use crate::model::{ModelDescription, Variable, VariableGroup, VariableType};
-use crate::units::{DIMENSIONLESS, UNITS};
+use attitude::format::Short;
+use attitude::model::{ModelDescription, Variable, VariableGroup, VariableType};
+use attitude::units::{DIMENSIONLESS, UNITS};
 
 /// The file name of a model's reference page.
 pub fn page_file_name(d: &ModelDescription) -> String {
@@ -185,10 +185,10 @@ fn first_sentence(text: &str) -> &str {
 
 /// (name, title) of each built-in scenario of the model.
 fn scenarios_of(d: &ModelDescription) -> Vec<(&'static str, String)> {
-    crate::scenario::BUILTIN
+    attitude::scenario::BUILTIN
         .iter()
         .filter_map(|(name, _)| {
-            crate::scenario::Scenario::load(name)
+            attitude::scenario::Scenario::load(name)
                 .ok()
                 .filter(|s| s.model.description.name == d.name)
                 .map(|s| (*name, s.title))

@@ -8,8 +8,8 @@ use std::sync::Once;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use crate::format::Short;
-use crate::scenario::{MAX_PANELS, PlotPanel, Trajectory, display_scale};
+use attitude::format::Short;
+use attitude::scenario::{MAX_PANELS, PlotPanel, Trajectory, display_scale};
 
 const PANEL_WIDTH_PX: u32 = 1000;
 const PANEL_HEIGHT_PX: u32 = 380;
@@ -72,7 +72,7 @@ fn padded_range<'a>(values: impl Iterator<Item = &'a f64>) -> Result<(f64, f64),
 
 /// The axis text "label (unit)", without the parentheses of a dimensionless unit.
 fn axis_text(label: &str, unit: &str) -> String {
-    if unit == crate::units::DIMENSIONLESS {
+    if unit == attitude::units::DIMENSIONLESS {
         label.to_string()
     } else {
         format!("{label} ({unit})")
@@ -140,7 +140,7 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
             let (ys, shown) = axis(trajectory, name, panel.unit.as_deref(), &rows)?;
             let ys = if panel.relative { relative_change(name, ys)? } else { ys };
             unit = if panel.relative {
-                crate::units::DIMENSIONLESS.to_string()
+                attitude::units::DIMENSIONLESS.to_string()
             } else {
                 shown
             };

@@ -5,8 +5,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::analysis::modes::ModalAnalysis;
 use crate::plot::register_font;
+use attitude::analysis::modes::ModalAnalysis;
 
 const SIZE_PX: (u32, u32) = (900, 700);
 

@@ -2,21 +2,8 @@
 
 mod support;
 
-use std::process::Command;
-
-use attitude::csv::read_csv;
-
-fn attitude(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_attitude"))
-        .args(args)
-        .output()
-        .expect("attitude runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use attitude_cli::csv::read_csv;
+use support::attitude;
 
 fn temp_dir(tag: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("attitude-cli-{tag}-{}", std::process::id()));
@@ -221,4 +208,39 @@ fn fmu_writes_one_archive_per_model_with_its_description_and_binary() {
     let (ok, _, err) = attitude(&["fmu", "--out", dir.to_str().unwrap(), "--lib", "/nonexistent/lib.so"]);
     assert!(!ok && err.contains("cargo build --release --workspace"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_command_line_takes_n_wheels_and_prints_the_saturation_flags() {
+    let (ok, out, err) = attitude(&[
+        "run",
+        "rw_spinup",
+        "--set",
+        "n_wheels=2",
+        "--set",
+        "Omega_max_1=400",
+        "--output-interval",
+        "1",
+        "--csv",
+        "-",
+    ]);
+    assert!(ok, "{err}");
+    let (names, rows) = read_csv(&out).unwrap();
+    let col = |n: &str| names.iter().position(|c| c == n).unwrap();
+    // The flags print as 0 and 1; wheel 1 now saturates at 400 rad/s (about 69 s), and
+    // the unused wheel 3 neither moves nor reports anything.
+    let sat: Vec<f64> = rows.iter().map(|r| r[col("saturated_1")]).collect();
+    assert!(sat.iter().all(|v| *v == 0.0 || *v == 1.0) && sat.contains(&1.0));
+    let first = rows.iter().find(|r| r[col("saturated_1")] == 1.0).unwrap()[0];
+    assert!((first - 70.0).abs() <= 1.0, "saturated from {first} s");
+    assert!(
+        rows.iter()
+            .all(|r| r[col("h_3")] == 0.0 && r[col("saturated_3")] == 0.0 && r[col("Omega_3")] == 0.0)
+    );
+    let (ok, _, err) = attitude(&["run", "rw_spinup", "--set", "n_wheels=5"]);
+    assert!(!ok && err.contains("n_wheels") && err.contains("[1, 4]"), "{err}");
+    let (ok, _, err) = attitude(&["run", "rw_spinup", "--set", "n_wheels=1.5"]);
+    assert!(!ok && err.contains("integer"), "{err}");
+    let (ok, _, err) = attitude(&["run", "rw_spinup", "--set", "a1_y=1"]);
+    assert!(!ok && err.contains("wheel 1") && err.contains("unit vector"), "{err}");
 }

@@ -1,23 +1,12 @@
 //! `attitude maneuver`, `attitude atmosphere` and `attitude gravity` as a user runs them:
 //! the printed numbers, and JSON that reads back to the library's values.
 
-use std::process::Command;
+mod support;
 
 use attitude::analysis::{RestToRest, SpinAxisManeuver};
 use attitude::environment::{ZonalGravity, standard_atmosphere};
 use serde_json::Value;
-
-fn attitude(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_attitude"))
-        .args(args)
-        .output()
-        .expect("attitude runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use support::attitude;
 
 fn json(args: &[&str]) -> Value {
     let (ok, out, err) = attitude(args);

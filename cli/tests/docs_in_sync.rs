@@ -1,16 +1,17 @@
 //! The committed reference pages are the ones the declarations generate, and the
 //! repository refers to nothing outside itself.
 
-use std::path::Path;
+mod support;
 
-use attitude::docs::{index_page, page_file_name, reference_page};
 use attitude::models::CATALOG;
+use attitude_cli::docs::{index_page, page_file_name, reference_page};
+use support::workspace;
 
 const REGENERATE: &str = "run `cargo run --release -- docs --out docs/models` and commit the result";
 
 #[test]
 fn every_reference_page_matches_its_model_declaration() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/models");
+    let dir = workspace().join("docs/models");
     for e in CATALOG {
         let path = dir.join(page_file_name(e.description));
         let committed =
@@ -37,7 +38,7 @@ fn every_reference_page_matches_its_model_declaration() {
 
 #[test]
 fn the_readme_links_every_reference_page() {
-    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let readme = std::fs::read_to_string(workspace().join("README.md")).unwrap();
     for e in CATALOG {
         let link = format!("docs/models/{}", page_file_name(e.description));
         assert!(readme.contains(&link), "README.md does not link {link}");
@@ -46,7 +47,7 @@ fn the_readme_links_every_reference_page() {
 
 /// Text files of the repository (tracked by git), which a user who clones it gets.
 fn tracked_text_files() -> Vec<std::path::PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = workspace();
     let out = std::process::Command::new("git")
         .arg("-C")
         .arg(root)
@@ -81,7 +82,7 @@ fn no_file_refers_outside_the_repository() {
         };
         for needle in outside {
             // This test names the patterns it looks for.
-            if path.ends_with("tests/docs_in_sync.rs") {
+            if path.ends_with("cli/tests/docs_in_sync.rs") {
                 continue;
             }
             assert!(

@@ -8,11 +8,8 @@ mod support;
 use std::path::PathBuf;
 use std::process::Command;
 
-use attitude::csv::{format_number, read_csv};
-
-fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use attitude_cli::csv::{format_number, read_csv};
+use support::workspace;
 
 fn python() -> PathBuf {
     let p = std::env::var_os("ATTITUDE_PYTHON")

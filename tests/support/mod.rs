@@ -48,21 +48,3 @@ pub fn outputs(p: &mut dyn Plant) -> Vec<f64> {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
-
-/// The FMU library built beside the `attitude` binary (by `cargo build --release
-/// --workspace`, or into deps/ by `cargo test --workspace`).
-pub fn fmu_library() -> std::path::PathBuf {
-    let dir = std::path::Path::new(env!("CARGO_BIN_EXE_attitude"))
-        .parent()
-        .unwrap()
-        .to_path_buf();
-    [dir.join("libattitude_fmu.so"), dir.join("deps/libattitude_fmu.so")]
-        .into_iter()
-        .find(|p| p.exists())
-        .unwrap_or_else(|| {
-            panic!(
-                "no libattitude_fmu.so in {}; run `cargo build --release --workspace` (tests/run.sh does)",
-                dir.display()
-            )
-        })
-}

@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use attitude::docs::{index_page, page_file_name, reference_page};
 use attitude::models::CATALOG;
+use attitude_cli::docs::{index_page, page_file_name, reference_page};
 
 #[derive(clap::Args)]
 pub struct DocsArgs {

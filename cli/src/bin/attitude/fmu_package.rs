@@ -1,16 +1,20 @@
-//! `attitude fmu`: one `.fmu` per model and controller, in FMI 2.0 and/or 3.0, from
-//! the FMU shared library; closed loops as SSP packages; cross-check artifacts.
+//! `attitude fmu`: one `.fmu` per model and controller, in FMI 2.0 and/or 3.0, with
+//! the FMU shared library inside; closed loops as SSP packages; cross-check artifacts.
 //!
-//! The library (`fmu/`, built as `libattitude_fmu.so`) serves every model and writes
-//! each model's modelDescription.xml itself, so the description always matches the
-//! binary; this command only asks it for them and zips each with a copy of it.
+//! The library (`fmu/`, built as `libattitude_fmu.so`) serves every model. Each
+//! model's modelDescription.xml comes from the same crate's writers, linked here as
+//! its rlib (`attitude_fmu::fmi2::model_description`,
+//! `attitude_fmu::fmi3::model_description`, over `attitude_fmu::catalog`), so the
+//! description and the binary of one build agree (`cargo build --release
+//! --workspace` builds both); this command zips each with a copy of the library.
 
 mod cross_check;
 mod ssp;
 
-use std::ffi::{CStr, c_char};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+use attitude::ModelDescription;
 
 #[derive(clap::Args)]
 pub struct FmuArgs {
@@ -37,49 +41,26 @@ pub struct FmuArgs {
     model: Option<String>,
 }
 
-type CountFn = unsafe extern "C" fn() -> u32;
-type NameFn = unsafe extern "C" fn(u32) -> *const c_char;
-type DescriptionFn = unsafe extern "C" fn(u32, u32, *mut u8, usize) -> usize;
-
 fn default_library() -> Result<PathBuf, String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot locate this executable: {e}"))?;
     Ok(exe.with_file_name("libattitude_fmu.so"))
 }
 
-/// A model name and its modelDescription.xml for FMI `version` (2 or 3), read from
-/// the FMU library.
-pub fn descriptions(lib_path: &Path, version: u32) -> Result<Vec<(String, String)>, String> {
-    // SAFETY: loading our own cdylib, whose initialisers are Rust's and have no side effects.
-    let lib = unsafe { libloading::Library::new(lib_path) }.map_err(|e| {
-        format!(
-            "cannot load {} ({e}); build it with `cargo build --release --workspace`",
-            lib_path.display()
-        )
-    })?;
-    // SAFETY: the signatures are those the fmu crate exports (fmu/src/metadata.rs).
-    unsafe {
-        let count: libloading::Symbol<CountFn> = lib.get(b"attitude_fmu_model_count").map_err(|e| e.to_string())?;
-        let name: libloading::Symbol<NameFn> = lib.get(b"attitude_fmu_model_name").map_err(|e| e.to_string())?;
-        let describe: libloading::Symbol<DescriptionFn> = lib
-            .get(b"attitude_fmu_model_description_xml")
-            .map_err(|e| e.to_string())?;
-        let mut out = Vec::new();
-        for i in 0..count() {
-            let p = name(i);
-            if p.is_null() {
-                return Err(format!("the library gave no name for model {i}"));
-            }
-            let model = CStr::from_ptr(p).to_string_lossy().into_owned();
-            let len = describe(version, i, std::ptr::null_mut(), 0);
-            let mut buf = vec![0u8; len];
-            let written = describe(version, i, buf.as_mut_ptr(), buf.len());
-            if written != len {
-                return Err(format!("the description of {model} changed length while being read"));
-            }
-            out.push((model, String::from_utf8(buf).map_err(|e| e.to_string())?));
-        }
-        Ok(out)
+/// The modelDescription.xml of `d` for FMI `version` (3, else 2).
+fn model_description_xml(version: u32, d: &'static ModelDescription) -> String {
+    if version == 3 {
+        attitude_fmu::fmi3::model_description::model_description_xml(d)
+    } else {
+        attitude_fmu::fmi2::model_description::model_description_xml(d)
     }
+}
+
+/// Every model the FMU library serves (plants, then controllers): its name and its
+/// modelDescription.xml for FMI `version` (2 or 3).
+pub fn descriptions(version: u32) -> Vec<(&'static str, String)> {
+    attitude_fmu::catalog::entries()
+        .map(|e| (e.description.name, model_description_xml(version, e.description)))
+        .collect()
 }
 
 fn escape_html(text: &str) -> String {
@@ -179,11 +160,10 @@ pub fn write_fmu(out: &Path, model: &str, xml: &str, library: &[u8], version: u3
     Ok(path)
 }
 
-/// The library: its path, its bytes, and its XML for each version.
+/// The FMU library that goes into every `.fmu`.
 pub struct Library {
     /// The .so.
     pub bytes: Vec<u8>,
-    path: PathBuf,
 }
 
 impl Library {
@@ -198,22 +178,16 @@ impl Library {
                 path.display()
             )
         })?;
-        Ok(Library { bytes, path })
-    }
-
-    /// Every model's name and XML for FMI `version`.
-    pub fn descriptions(&self, version: u32) -> Result<Vec<(String, String)>, String> {
-        descriptions(&self.path, version)
+        Ok(Library { bytes })
     }
 
     /// Writes the FMU of `model` in FMI `version` into `out`.
     pub fn write(&self, out: &Path, model: &str, version: u32) -> Result<PathBuf, String> {
-        let all = self.descriptions(version)?;
-        let (_, xml) = all
-            .iter()
-            .find(|(m, _)| m == model)
+        let entry = attitude_fmu::catalog::entries()
+            .find(|e| e.description.name == model)
             .ok_or_else(|| format!("the library has no model {model}"))?;
-        write_fmu(out, model, xml, &self.bytes, version)
+        let xml = model_description_xml(version, entry.description);
+        write_fmu(out, model, &xml, &self.bytes, version)
     }
 }
 
@@ -230,11 +204,11 @@ fn write_fmus(library: &Library, out: &Path, versions: &[u32], model: Option<&st
         };
         create_dir(&dir)?;
         let mut written = 0;
-        for (name, xml) in library.descriptions(version)? {
+        for (name, xml) in descriptions(version) {
             if model.is_some_and(|m| m != name) {
                 continue;
             }
-            println!("{}", write_fmu(&dir, &name, &xml, &library.bytes, version)?.display());
+            println!("{}", write_fmu(&dir, name, &xml, &library.bytes, version)?.display());
             written += 1;
         }
         if written == 0 {

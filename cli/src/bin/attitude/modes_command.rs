@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use attitude::analysis::modes::{ModalAnalysis, analyse, state_indices};
 use attitude::format::Short;
-use attitude::plot_modes::plot_eigenvalues;
 use attitude::scenario::{Scenario, equilibrium_plant};
+use attitude_cli::plot_modes::plot_eigenvalues;
 
 use crate::run_command::parse_assignment;
 

@@ -3,9 +3,9 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use attitude::csv::write_csv;
-use attitude::plot::plot_png;
 use attitude::scenario::{Scenario, run as run_scenario};
+use attitude_cli::csv::write_csv;
+use attitude_cli::plot::plot_png;
 
 #[derive(clap::Args)]
 pub struct RunArgs {

@@ -12,9 +12,9 @@
 use std::path::{Path, PathBuf};
 
 use attitude::ModelDescription;
-use attitude::csv::format_number;
 use attitude::integrator::Method;
 use attitude::models::CatalogEntry;
+use attitude_cli::csv::format_number;
 
 use super::Library;
 
