@@ -1,11 +1,11 @@
 //! The cost of one communication step of every catalog model, in process (through
 //! the object-safe `Plant`, as every adapter calls it) and through `fmi2DoStep` of
 //! the FMU library, and for RigidSpacecraft beside a bare C DP5(4) of the same
-//! physics and tolerance (`benches/bare/rigid_dp5.c`, compiled here with gcc -O2),
-//! all measured in one run with their batches interleaved so that machine noise hits
-//! them alike.
+//! physics and tolerance (`fmu/benches/bare/rigid_dp5.c`, compiled here with gcc
+//! -O2), all measured in one run with their batches interleaved so that machine noise
+//! hits them alike.
 //!
-//! Run: `cargo build --release --workspace && cargo bench --bench step`
+//! Run: `cargo build --release --workspace && cargo bench -p attitude-fmu --bench step`
 //! (the FMU column needs `target/release/libattitude_fmu.so`; without it the bench
 //! says so and measures the rest). `--quick` runs fewer batches.
 
@@ -17,6 +17,7 @@ use std::time::Instant;
 
 use attitude::models::CATALOG;
 use attitude::simulator::Plant;
+use attitude_fmu::fmi2::model_description::model_description_xml;
 
 /// Steps per timed batch, and batches per measurement.
 const STEPS_PER_BATCH: usize = 5_000;
@@ -58,7 +59,6 @@ type Setup = unsafe extern "C" fn(*mut c_void, i32, f64, f64, i32, f64) -> i32;
 type Simple = unsafe extern "C" fn(*mut c_void) -> i32;
 type DoStep = unsafe extern "C" fn(*mut c_void, f64, f64, i32) -> i32;
 type Free = unsafe extern "C" fn(*mut c_void);
-type Description = unsafe extern "C" fn(u32, *mut u8, usize) -> usize;
 
 #[repr(C)]
 struct Callbacks {
@@ -71,7 +71,10 @@ struct Callbacks {
 
 impl Fmu {
     fn load() -> Option<Fmu> {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release/libattitude_fmu.so");
+        let workspace = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .parent()
+            .expect("fmu/ is a folder of the workspace");
+        let path = workspace.join("target/release/libattitude_fmu.so");
         if !path.exists() {
             println!(
                 "(no {}: run `cargo build --release --workspace` for the fmi2DoStep column)\n",
@@ -83,15 +86,10 @@ impl Fmu {
         unsafe { libloading::Library::new(&path) }.ok().map(|lib| Fmu { lib })
     }
 
-    /// The GUID of catalog model `index`, read from the library's modelDescription.xml.
-    fn guid(&self, index: usize) -> Option<String> {
-        // SAFETY: the metadata symbol's documented signature.
-        let describe: libloading::Symbol<Description> =
-            unsafe { self.lib.get(b"attitude_fmu_model_description") }.ok()?;
-        let len = unsafe { describe(index as u32, std::ptr::null_mut(), 0) };
-        let mut xml = vec![0u8; len];
-        unsafe { describe(index as u32, xml.as_mut_ptr(), len) };
-        let xml = String::from_utf8(xml).ok()?;
+    /// The GUID of catalog model `index`, read from its modelDescription.xml as an
+    /// importer reads it (written by this crate, of which the library is the build).
+    fn guid(index: usize) -> Option<String> {
+        let xml = model_description_xml(attitude_fmu::catalog::get(index)?.description);
         let start = xml.find(" guid=\"")? + 7;
         Some(xml[start..start + xml[start..].find('"')?].to_string())
     }
@@ -99,7 +97,7 @@ impl Fmu {
     /// A stepper calling fmi2DoStep on an initialised co-simulation instance, starting
     /// the experiment again (fmi2Reset) every `per_run` steps.
     fn stepper(&self, index: usize, h: f64, per_run: u64) -> Option<(Stepper<'_>, impl FnOnce() + '_)> {
-        let guid = CString::new(self.guid(index)?).ok()?;
+        let guid = CString::new(Fmu::guid(index)?).ok()?;
         let callbacks = Box::leak(Box::new(Callbacks {
             logger: std::ptr::null(),
             allocate: std::ptr::null(),
@@ -159,7 +157,7 @@ impl Bare {
     }
 
     fn stepper(&self, h: f64) -> (Stepper<'_>, impl Fn() -> f64 + '_) {
-        // SAFETY: the signatures of benches/bare/rigid_dp5.c.
+        // SAFETY: the signatures of fmu/benches/bare/rigid_dp5.c.
         unsafe {
             let init: unsafe extern "C" fn() = *self.lib.get(b"bare_init").unwrap();
             let advance: unsafe extern "C" fn(f64, f64) = *self.lib.get(b"bare_advance").unwrap();
