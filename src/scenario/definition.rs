@@ -7,7 +7,7 @@ use super::plot_panel::PlotPanel;
 use crate::format::Short;
 use crate::integrator::Method;
 use crate::model::{ModelDescription, VariableGroup};
-use crate::models::CatalogEntry;
+use crate::models::{self, CatalogEntry};
 
 /// A breakpoint of the input schedule: from `time` on, input `index` is `value`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,6 +56,44 @@ pub struct Scenario {
     pub mode_states: Vec<String>,
 }
 
+/// The catalog model called `name`, or a sentence naming the models there are.
+pub(super) fn catalog_model(name: &str) -> Result<CatalogEntry, ScenarioError> {
+    models::find(name).ok_or_else(|| {
+        let known: Vec<_> = models::CATALOG.iter().map(|e| e.description.name).collect();
+        ScenarioError::Invalid(format!("unknown model {name}; the models are {}", known.join(", ")))
+    })
+}
+
+/// Refuses a time of the input schedule that is not finite and >= 0 [s].
+pub(super) fn check_input_time(time: f64) -> Result<(), ScenarioError> {
+    if time.is_finite() && time >= 0.0 {
+        Ok(())
+    } else {
+        Err(ScenarioError::Invalid(format!(
+            "an input entry has at = {}, which is not a time >= 0",
+            Short(time)
+        )))
+    }
+}
+
+/// The change of input `name` of `d` to `value` at `time` [s], the value checked
+/// against the input.
+pub(super) fn input_change(
+    d: &ModelDescription,
+    time: f64,
+    name: &str,
+    value: f64,
+) -> Result<InputChange, ScenarioError> {
+    match d.find(name) {
+        Some((VariableGroup::Input, index)) => Ok(InputChange {
+            time,
+            index,
+            value: checked(d, VariableGroup::Input, index, value)?,
+        }),
+        _ => Err(ScenarioError::Invalid(format!("{} has no input named {name}", d.name))),
+    }
+}
+
 /// `value` checked against variable `index` of `group` of `d`: a sentence if it
 /// cannot take it.
 pub(super) fn checked(
@@ -83,6 +121,46 @@ pub(super) fn positive(name: &str, value: f64) -> Result<f64, ScenarioError> {
 }
 
 impl Scenario {
+    /// A scenario built in code: the catalog model called `model` at its defaults,
+    /// from t = 0 over its default experiment (to its stop time, a row every
+    /// communication step, DP5(4) at its tolerance), undisturbed, with no input
+    /// schedule and no figure. Change it with [`Scenario::set`],
+    /// [`Scenario::schedule_input`], [`Scenario::set_stop_time`] and the fields.
+    pub fn new(model: &str) -> Result<Self, ScenarioError> {
+        let model = catalog_model(model)?;
+        let d = model.description;
+        let experiment = d.default_experiment;
+        Ok(Scenario {
+            name: d.name.to_string(),
+            title: String::new(),
+            description: String::new(),
+            model,
+            parameters: d.default_parameters(),
+            equilibrium_state: d.default_state(),
+            disturbance: vec![0.0; d.states.len()],
+            schedule: Vec::new(),
+            held_inputs: Vec::new(),
+            stop_time: experiment.stop_time,
+            output_interval: experiment.step_size,
+            method: Method::Dopri5 {
+                rtol: experiment.tolerance,
+            },
+            plot: Vec::new(),
+            mode_states: Vec::new(),
+        })
+    }
+
+    /// From `time` [s] on, input `name` takes `value` (until a later change of it):
+    /// an entry of the schedule, as `[[inputs]]` writes it, kept in time order.
+    pub fn schedule_input(&mut self, time: f64, name: &str, value: f64) -> Result<(), ScenarioError> {
+        check_input_time(time)?;
+        let change = input_change(self.model.description, time, name, value)?;
+        self.schedule.push(change);
+        // Stable: of two changes at one time, the later one wins, as in a file.
+        self.schedule.sort_by(|a, b| a.time.total_cmp(&b.time));
+        Ok(())
+    }
+
     /// The state at t = 0: the equilibrium plus the disturbance.
     pub fn initial_state(&self) -> Vec<f64> {
         self.equilibrium_state

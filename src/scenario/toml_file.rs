@@ -6,15 +6,13 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 
 use super::builtin::builtin;
-use super::definition::{InputChange, Scenario, checked, positive};
+use super::definition::{InputChange, Scenario, catalog_model, check_input_time, checked, input_change, positive};
 use super::error::ScenarioError;
 use super::output_times::check_row_count;
 use super::plot_panel::{PlotPanel, check_panels};
-use crate::format::Short;
 use crate::integrator::Method;
 use crate::kinematics::{quaternion_from_euler313, quaternion_from_euler321};
 use crate::model::{ModelDescription, VariableGroup};
-use crate::models::{self, CatalogEntry};
 
 /// `integrator = { method = "rk4", max_step = 0.001 }`.
 #[derive(Debug, Clone, Deserialize)]
@@ -125,14 +123,6 @@ fn one_line(text: &str, e: &toml::de::Error) -> String {
         }
         None => message,
     }
-}
-
-/// `model = "..."`: the catalog model of that name.
-fn catalog_model(name: &str) -> Result<CatalogEntry, ScenarioError> {
-    models::find(name).ok_or_else(|| {
-        let known: Vec<_> = models::CATALOG.iter().map(|e| e.description.name).collect();
-        ScenarioError::Invalid(format!("unknown model {name}; the models are {}", known.join(", ")))
-    })
 }
 
 /// A TOML number or Boolean as the f64 the core carries (true = 1, false = 0).
@@ -317,21 +307,9 @@ fn read_disturbance(d: &ModelDescription, table: &BTreeMap<String, f64>) -> Resu
 fn read_schedule(d: &ModelDescription, entries: &[InputEntry]) -> Result<Vec<InputChange>, ScenarioError> {
     let mut schedule = Vec::new();
     for entry in entries {
-        if !(entry.at.is_finite() && entry.at >= 0.0) {
-            return Err(ScenarioError::Invalid(format!(
-                "an input entry has at = {}, which is not a time >= 0",
-                Short(entry.at)
-            )));
-        }
+        check_input_time(entry.at)?;
         for (name, value) in &entry.values {
-            match d.find(name) {
-                Some((VariableGroup::Input, index)) => schedule.push(InputChange {
-                    time: entry.at,
-                    index,
-                    value: checked(d, VariableGroup::Input, index, *value)?,
-                }),
-                _ => return Err(ScenarioError::Invalid(format!("{} has no input named {name}", d.name))),
-            }
+            schedule.push(input_change(d, entry.at, name, *value)?);
         }
     }
     schedule.sort_by(|a, b| a.time.total_cmp(&b.time));
