@@ -18,7 +18,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     plant.set_by_name("omega_z", 0.0)?;
     let analysis = analyse(plant.as_mut(), None)?;
     println!("linearised in {}:", analysis.states.join(", "));
-    println!("{:<18} {:>14} {:>8} {:>14}", "mode", "omega_n rad/s", "zeta", "period s");
+    println!(
+        "{:<18} {:>14} {:>8} {:>14}",
+        "mode", "omega_n rad/s", "zeta", "period s"
+    );
     let cell = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| Short(v).to_string());
     for m in &analysis.modes {
         println!(
@@ -31,13 +34,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let d = plant.description();
     let parameter = |name: &str| d.find(name).map(|(_, i)| plant.parameters()[i]).expect("a parameter");
-    let closed_form = pitch_libration_frequency(
-        parameter("n"),
-        parameter("J_xx"),
-        parameter("J_yy"),
-        parameter("J_zz"),
-    )
-    .expect("the ISS's pitch libration is stable");
+    let closed_form =
+        pitch_libration_frequency(parameter("n"), parameter("J_xx"), parameter("J_yy"), parameter("J_zz"))
+            .expect("the ISS's pitch libration is stable");
     println!("pitch libration by eq. 13.97: {} rad/s", Short(closed_form));
     Ok(())
 }

@@ -15,7 +15,11 @@ const TORQUE_UNTIL: f64 = 1.0;
 fn main() -> Result<(), attitude::PlantError> {
     let mut plant = create_plant("RigidSpacecraft").expect("RigidSpacecraft is in the catalog")?;
     let d = plant.description();
-    let h_norm = d.outputs.iter().position(|v| v.name == "H_norm").expect("an output H_norm");
+    let h_norm = d
+        .outputs
+        .iter()
+        .position(|v| v.name == "H_norm")
+        .expect("an output H_norm");
     let mut outputs = vec![0.0; d.outputs.len()];
     println!(
         "{:>5} {:>12} {:>12} {:>12} {:>16}",

@@ -31,7 +31,11 @@ fn example(name: &str) -> String {
 /// The lines of `text` whose fields are all numbers, as numbers.
 fn numeric_rows(text: &str) -> Vec<Vec<f64>> {
     text.lines()
-        .filter_map(|l| l.split_whitespace().map(|f| f.parse().ok()).collect::<Option<Vec<f64>>>())
+        .filter_map(|l| {
+            l.split_whitespace()
+                .map(|f| f.parse().ok())
+                .collect::<Option<Vec<f64>>>()
+        })
         .filter(|row| !row.is_empty())
         .collect()
 }
@@ -43,7 +47,10 @@ fn step_plant_keeps_the_angular_momentum_once_the_torque_is_off() {
     let h = |t: f64| rows.iter().find(|r| r[0] == t).expect("a row at t")[4];
     assert!((h(1.0) - h(0.0)).abs() > 1.0, "the torque changed |H|");
     for r in rows.iter().filter(|r| r[0] >= 1.0) {
-        assert!((r[4] - h(1.0)).abs() <= 1e-9 * h(1.0), "|H| drifts without torque: {r:?}");
+        assert!(
+            (r[4] - h(1.0)).abs() <= 1e-9 * h(1.0),
+            "|H| drifts without torque: {r:?}"
+        );
     }
 }
 
