@@ -1,4 +1,4 @@
-//! S2 closed forms (attitude::analysis) against simulations of S1 RigidSpacecraft:
+//! The closed forms of attitude::analysis against simulations of RigidSpacecraft:
 //! axisymmetric precession (eq. 13.38-13.44), the rest-to-rest maneuver (13.56-13.59)
 //! and the spin-axis maneuver design (13.60-13.64, Ex. 13.3).
 

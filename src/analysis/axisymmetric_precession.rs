@@ -54,7 +54,7 @@ impl AxisymmetricSpin {
         self.spin_rate * (self.j_axial - self.j_transverse) / self.j_transverse
     }
 
-    /// Body rates (omega_x, omega_y, omega_z) at time `t` [s] (eq. 13.38).
+    /// Body rates (omega_x, omega_y, omega_z) at time `t` \[s\] (eq. 13.38).
     pub fn rates(&self, t: f64) -> [f64; 3] {
         let (s, c) = (self.body_nutation_rate() * t).sin_cos();
         let [wx, wy] = self.lateral_rate;
@@ -71,14 +71,14 @@ impl AxisymmetricSpin {
         (self.j_transverse * self.lateral_rate_magnitude()).hypot(self.j_axial * self.spin_rate)
     }
 
-    /// Nutation angle theta = beta between the symmetry axis and H, in [0, pi] [rad]:
+    /// Nutation angle theta = beta between the symmetry axis and H, in [0, pi] \[rad\]:
     /// sin theta = J_xx omega_xy / H, cos theta = J_zz n / H (eq. 13.40).
     pub fn nutation_angle(&self) -> f64 {
         (self.j_transverse * self.lateral_rate_magnitude()).atan2(self.j_axial * self.spin_rate)
     }
 
     /// Semi-vertex angle alpha of the body cone, between the symmetry axis and omega
-    /// [rad]: tan alpha = omega_xy / n (section 13.5).
+    /// \[rad\]: tan alpha = omega_xy / n (section 13.5).
     pub fn body_cone_angle(&self) -> f64 {
         self.lateral_rate_magnitude().atan2(self.spin_rate)
     }
@@ -93,7 +93,7 @@ impl AxisymmetricSpin {
         -self.body_nutation_rate()
     }
 
-    /// 3-1-3 angles (psi, theta, phi) [rad] at t = 0 relative to a reference frame whose
+    /// 3-1-3 angles (psi, theta, phi) \[rad\] at t = 0 relative to a reference frame whose
     /// Z axis is along H, with the precession angle starting at `psi0`: the body-frame
     /// components of H, (J_xx omega_x, J_xx omega_y, J_zz n), are
     /// H (sin phi sin theta, cos phi sin theta, cos theta), so phi(0) = atan2(omega_x, omega_y).
@@ -105,7 +105,7 @@ impl AxisymmetricSpin {
         ]
     }
 
-    /// 3-1-3 angles (psi, theta, phi) [rad] at time `t` [s], continuous in t (not
+    /// 3-1-3 angles (psi, theta, phi) \[rad\] at time `t` \[s\], continuous in t (not
     /// wrapped), from [`Self::initial_euler313`] at t = 0 (eq. 13.44).
     pub fn euler313(&self, psi0: f64, t: f64) -> [f64; 3] {
         let [psi, theta, phi] = self.initial_euler313(psi0);

@@ -47,7 +47,7 @@ impl DualSpin {
     }
 
     /// dh_a/dt = Tdot_p / lambda_p + Tdot_r / lambda_r [N m] for the platform and rotor
-    /// energy rates `t_dot_p`, `t_dot_r` [W] (eq. 13.79-13.80 solved for the spin rates).
+    /// energy rates `t_dot_p`, `t_dot_r` \[W\] (eq. 13.79-13.80 solved for the spin rates).
     /// A body that loses no energy adds nothing, whatever its frequency.
     pub fn axial_momentum_rate(&self, t_dot_p: f64, t_dot_r: f64) -> f64 {
         let share = |t_dot: f64, lambda: f64| if t_dot == 0.0 { 0.0 } else { t_dot / lambda };
@@ -59,7 +59,7 @@ impl DualSpin {
         self.axial_momentum() * self.axial_momentum_rate(t_dot_p, t_dot_r) > 0.0
     }
 
-    /// d theta/dt [rad/s] of the nutation angle theta [rad] between the axis and H, for
+    /// d theta/dt [rad/s] of the nutation angle theta \[rad\] between the axis and H, for
     /// |H| = `h_norm` [N m s]: h_a = |H| cos theta, so d theta/dt = -dh_a/dt / (|H| sin theta).
     pub fn nutation_angle_rate(&self, h_norm: f64, theta: f64, t_dot_p: f64, t_dot_r: f64) -> f64 {
         -self.axial_momentum_rate(t_dot_p, t_dot_r) / (h_norm * theta.sin())

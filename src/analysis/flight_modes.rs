@@ -32,12 +32,12 @@ impl SecondOrderMode {
         }
     }
 
-    /// Period 2 pi / omega [s], as the chapter defines it (Ex. 13.8: 82.38 s).
+    /// Period 2 pi / omega \[s\], as the chapter defines it (Ex. 13.8: 82.38 s).
     pub fn period(&self) -> f64 {
         std::f64::consts::TAU / self.omega
     }
 
-    /// Settling time 4 / (zeta omega) [s] (to 2 %, chapter 14's definition).
+    /// Settling time 4 / (zeta omega) \[s\] (to 2 %, chapter 14's definition).
     pub fn settling_time(&self) -> f64 {
         4.0 / (self.zeta * self.omega)
     }
@@ -54,17 +54,17 @@ impl SecondOrderMode {
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LongitudinalCoefficients {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub m: f64,
     /// Pitch moment of inertia [kg m^2].
     pub J_yy: f64,
     /// Reference (wing) area [m^2].
     pub S: f64,
-    /// Mean aerodynamic chord [m].
+    /// Mean aerodynamic chord \[m\].
     pub c: f64,
     /// Equilibrium speed [m/s].
     pub v_e: f64,
-    /// Equilibrium dynamic pressure [Pa].
+    /// Equilibrium dynamic pressure \[Pa\].
     pub q_bar: f64,
     /// Equilibrium lift coefficient m g_c / (q S) (eq. 13.152).
     pub CL: f64,
@@ -151,13 +151,13 @@ pub struct LateralCoefficients {
     pub J_xx: f64,
     /// Yaw moment of inertia [kg m^2].
     pub J_zz: f64,
-    /// Span (reference length) [m].
+    /// Span (reference length) \[m\].
     pub b: f64,
     /// Reference area [m^2].
     pub S: f64,
     /// Equilibrium speed [m/s].
     pub v_e: f64,
-    /// Dynamic pressure [Pa].
+    /// Dynamic pressure \[Pa\].
     pub q_bar: f64,
     /// Rolling moment per sideslip (dihedral effect) [1/rad].
     pub Cl_beta: f64,

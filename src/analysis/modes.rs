@@ -35,11 +35,11 @@ pub struct Mode {
     pub omega_n: f64,
     /// Damping ratio −σ/|λ| (negative for a growing mode); None for λ = 0.
     pub zeta: Option<f64>,
-    /// Period of oscillation 2π/ω_d [s]; None for a real eigenvalue.
+    /// Period of oscillation 2π/ω_d \[s\]; None for a real eigenvalue.
     pub period: Option<f64>,
-    /// Time constant 1/|σ| [s]; None where σ = 0.
+    /// Time constant 1/|σ| \[s\]; None where σ = 0.
     pub time_constant: Option<f64>,
-    /// Settling time 4/(ζ ω_n) [s]; None unless the mode decays.
+    /// Settling time 4/(ζ ω_n) \[s\]; None unless the mode decays.
     pub settling_time: Option<f64>,
 }
 

@@ -19,13 +19,13 @@ use crate::format::Short;
 pub struct RestToRest {
     /// Moment of inertia about the rotation axis J [kg m^2].
     pub inertia: f64,
-    /// Rotation angle theta_d, signed [rad].
+    /// Rotation angle theta_d, signed \[rad\].
     pub angle: f64,
     /// Torque of the first pulse, signed like the angle; the second is its opposite [N m].
     pub torque: f64,
-    /// Duration Delta t of each pulse [s].
+    /// Duration Delta t of each pulse \[s\].
     pub pulse_width: f64,
-    /// Start tau of the braking pulse, the switching time of bang-bang control [s].
+    /// Start tau of the braking pulse, the switching time of bang-bang control \[s\].
     pub switch_time: f64,
 }
 
@@ -52,7 +52,7 @@ fn check_angle(angle: f64) -> Result<f64, String> {
 }
 
 impl RestToRest {
-    /// The time-optimal maneuver by `angle` [rad] with torque magnitude `torque` [N m]
+    /// The time-optimal maneuver by `angle` \[rad\] with torque magnitude `torque` [N m]
     /// about an axis of moment `inertia` [kg m^2]: switch at tau = sqrt(|theta_d| J / M).
     pub fn bang_bang(inertia: f64, angle: f64, torque: f64) -> Result<Self, String> {
         let (j, m) = (
@@ -71,7 +71,7 @@ impl RestToRest {
         .representable()
     }
 
-    /// The time-optimal maneuver by `angle` [rad] that takes `total_time` [s]: torque
+    /// The time-optimal maneuver by `angle` \[rad\] that takes `total_time` \[s\]: torque
     /// magnitude 4 |theta_d| J / T^2.
     pub fn bang_bang_in_time(inertia: f64, angle: f64, total_time: f64) -> Result<Self, String> {
         let j = check_positive("the moment of inertia", inertia)?;
@@ -111,7 +111,7 @@ impl RestToRest {
         }
     }
 
-    /// Two pulses of `torque` [N m] magnitude and `pulse_width` [s] each: the braking
+    /// Two pulses of `torque` [N m] magnitude and `pulse_width` \[s\] each: the braking
     /// pulse starts at tau = |theta_d| J / (M Delta t) (eq. 13.59). The pulse width can be
     /// at most the bang-bang switching time sqrt(|theta_d| J / M).
     pub fn with_pulses(inertia: f64, angle: f64, torque: f64, pulse_width: f64) -> Result<Self, String> {
@@ -140,7 +140,7 @@ impl RestToRest {
         .representable()
     }
 
-    /// Time at which the body is at rest at the target angle, tau + Delta t [s].
+    /// Time at which the body is at rest at the target angle, tau + Delta t \[s\].
     pub fn total_time(&self) -> f64 {
         self.switch_time + self.pulse_width
     }
@@ -155,7 +155,7 @@ impl RestToRest {
         self.impulse() / self.inertia
     }
 
-    /// The applied torque at time `t` [s] [N m].
+    /// The applied torque at time `t` \[s\] [N m].
     pub fn torque_at(&self, t: f64) -> f64 {
         if (0.0..self.pulse_width).contains(&t) {
             self.torque
@@ -166,14 +166,14 @@ impl RestToRest {
         }
     }
 
-    /// Rate about the axis at time `t` [s] [rad/s] (eq. 13.56 for each pulse).
+    /// Rate about the axis at time `t` \[s\] [rad/s] (eq. 13.56 for each pulse).
     pub fn rate_at(&self, t: f64) -> f64 {
         let a = self.torque / self.inertia;
         let (dt, tau) = (self.pulse_width, self.switch_time);
         a * (t.clamp(0.0, dt) - (t - tau).clamp(0.0, dt))
     }
 
-    /// Rotation angle at time `t` [s] [rad]: the integral of [`Self::rate_at`].
+    /// Rotation angle at time `t` \[s\] \[rad\]: the integral of [`Self::rate_at`].
     pub fn angle_at(&self, t: f64) -> f64 {
         let a = self.torque / self.inertia;
         let (dt, tau) = (self.pulse_width, self.switch_time);
@@ -190,7 +190,7 @@ impl RestToRest {
         a * (ramp(t) - ramp(t - tau))
     }
 
-    /// The torque as a piecewise-constant schedule: (time [s], torque [N m]) from which
+    /// The torque as a piecewise-constant schedule: (time \[s\], torque [N m]) from which
     /// on the torque holds, in time order (for bang-bang the second and third entries
     /// share a time and the later one holds).
     pub fn torque_schedule(&self) -> [(f64, f64); 4] {

@@ -49,11 +49,11 @@ pub struct SpinAxisManeuver {
     pub j_axial: f64,
     /// Spin rate n about +z before and after the maneuver [rad/s].
     pub spin_rate: f64,
-    /// Angle theta_d between the spin axis before and after [rad].
+    /// Angle theta_d between the spin axis before and after \[rad\].
     pub deflection: f64,
-    /// Duration Delta t of each torque pulse [s].
+    /// Duration Delta t of each torque pulse \[s\].
     pub pulse_width: f64,
-    /// Nutation angle beta between the spin axis and H during the precession [rad]
+    /// Nutation angle beta between the spin axis and H during the precession \[rad\]
     /// (theta_d / 2 of eq. 13.64 when precession and inertial spin are synchronous).
     pub nutation_angle: f64,
 }
@@ -70,9 +70,9 @@ fn check_positive(name: &str, value: f64) -> Result<f64, String> {
 }
 
 impl SpinAxisManeuver {
-    /// Designs the maneuver that deflects the spin axis by `deflection` [rad], in (0, pi),
+    /// Designs the maneuver that deflects the spin axis by `deflection` \[rad\], in (0, pi),
     /// for moments `j_transverse`, `j_axial` [kg m^2], spin rate `spin_rate` > 0 [rad/s]
-    /// about +z and torque pulses of `pulse_width` [s].
+    /// about +z and torque pulses of `pulse_width` \[s\].
     pub fn design(
         j_transverse: f64,
         j_axial: f64,
@@ -193,7 +193,7 @@ impl SpinAxisManeuver {
         hi
     }
 
-    /// Half an inertial spin t_1/2 = pi J_xx / (n |J_xx - J_zz|) [s] (eq. 13.63).
+    /// Half an inertial spin t_1/2 = pi J_xx / (n |J_xx - J_zz|) \[s\] (eq. 13.63).
     pub fn half_spin_time(&self) -> f64 {
         PI * self.j_transverse / (self.spin_rate * (self.j_transverse - self.j_axial).abs())
     }
@@ -225,24 +225,24 @@ impl SpinAxisManeuver {
         self.spin_rate * (1.0 - self.j_axial / self.j_transverse)
     }
 
-    /// Precession angle Psi swept between the impulses [rad] (pi when synchronous).
+    /// Precession angle Psi swept between the impulses \[rad\] (pi when synchronous).
     pub fn precession_angle(&self) -> f64 {
         self.precession_rate() * self.half_spin_time()
     }
 
-    /// The largest deflection 2 acos(J_zz / |J_xx - J_zz|) of eq. 13.64 [rad], reached
+    /// The largest deflection 2 acos(J_zz / |J_xx - J_zz|) of eq. 13.64 \[rad\], reached
     /// when precession and inertial spin are synchronous; `None` unless J_xx > 2 J_zz.
     pub fn synchronous_deflection(&self) -> Option<f64> {
         let c = self.synchrony_ratio();
         (c < 1.0).then(|| 2.0 * c.acos())
     }
 
-    /// Start of the second pulse, t_1/2 after the start of the first [s].
+    /// Start of the second pulse, t_1/2 after the start of the first \[s\].
     pub fn second_pulse_start(&self) -> f64 {
         self.half_spin_time()
     }
 
-    /// The torque about body y as a piecewise-constant schedule: (time [s], M_y [N m])
+    /// The torque about body y as a piecewise-constant schedule: (time \[s\], M_y [N m])
     /// from which on the torque holds, in time order.
     pub fn torque_schedule(&self) -> [(f64, f64); 4] {
         let (m, dt, t2) = (self.pulse_torque(), self.pulse_width, self.second_pulse_start());

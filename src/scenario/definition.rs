@@ -12,7 +12,7 @@ use crate::models::{self, CatalogEntry};
 /// A breakpoint of the input schedule: from `time` on, input `index` is `value`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InputChange {
-    /// Time of the edge [s].
+    /// Time of the edge \[s\].
     pub time: f64,
     /// Input index in the model's description.
     pub index: usize,
@@ -43,9 +43,9 @@ pub struct Scenario {
     pub schedule: Vec<InputChange>,
     /// Inputs held at a value for the whole run and at the equilibrium (`set`).
     pub held_inputs: Vec<(usize, f64)>,
-    /// Stop time [s]; the run starts at 0.
+    /// Stop time \[s\]; the run starts at 0.
     pub stop_time: f64,
-    /// Output interval [s].
+    /// Output interval \[s\].
     pub output_interval: f64,
     /// Integrator.
     pub method: Method,
@@ -150,7 +150,7 @@ impl Scenario {
         })
     }
 
-    /// From `time` [s] on, input `name` takes `value` (until a later change of it):
+    /// From `time` \[s\] on, input `name` takes `value` (until a later change of it):
     /// an entry of the schedule, as `[[inputs]]` writes it, kept in time order.
     pub fn schedule_input(&mut self, time: f64, name: &str, value: f64) -> Result<(), ScenarioError> {
         check_input_time(time)?;
@@ -208,13 +208,13 @@ impl Scenario {
         Ok(())
     }
 
-    /// Sets the stop time [s].
+    /// Sets the stop time \[s\].
     pub fn set_stop_time(&mut self, t: f64) -> Result<(), ScenarioError> {
         self.stop_time = positive("stop time", t)?;
         Ok(())
     }
 
-    /// Sets the output interval [s].
+    /// Sets the output interval \[s\].
     pub fn set_output_interval(&mut self, dt: f64) -> Result<(), ScenarioError> {
         self.output_interval = positive("output interval", dt)?;
         Ok(())

@@ -33,7 +33,7 @@ pub struct PlotPanel {
     pub x_unit: Option<String>,
     /// Text of the horizontal axis, before its unit (the name of `x` when absent).
     pub x_label: Option<String>,
-    /// Draws only the rows with time in [start, end] [s] (a short transient of a long run).
+    /// Draws only the rows with time in [start, end] \[s\] (a short transient of a long run).
     pub time_range: Option<[f64; 2]>,
 }
 
