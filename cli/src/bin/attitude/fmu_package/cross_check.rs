@@ -16,7 +16,7 @@ use attitude::integrator::Method;
 use attitude::models::CatalogEntry;
 use attitude_cli::csv::format_number;
 
-use super::Library;
+use super::archive::Library;
 
 /// Outputs in the reference at most (the rules ask for about ten).
 const MAX_OUTPUTS: usize = 10;

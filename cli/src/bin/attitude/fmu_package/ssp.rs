@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use attitude::ModelDescription;
 use attitude::models::CatalogEntry;
 
-use super::Library;
+use super::archive::{Library, escape_markup};
 
 /// A plant, a controller and the connections that close the loop between them.
 pub struct Loop {
@@ -64,13 +64,6 @@ pub fn loops() -> Vec<Loop> {
         .iter()
         .flat_map(|p| attitude::controllers::CATALOG.iter().filter_map(move |c| close(p, c)))
         .collect()
-}
-
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 fn component(d: &ModelDescription, connected: &[(&str, &str)]) -> String {
@@ -133,7 +126,7 @@ pub fn system_structure(l: &Loop) -> String {
     );
     x += &format!(
         "  <ssd:System name=\"{name}\" description=\"{}\">\n    <ssd:Elements>\n",
-        escape(&format!(
+        escape_markup(&format!(
             "{} closes the loop on {}: each output drives the input of the same name",
             l.controller.name, l.plant.name
         ))
