@@ -18,6 +18,7 @@ pub mod energy_sink;
 pub mod flight_modes;
 pub mod gravity_gradient;
 pub mod modes;
+mod positive;
 mod rest_to_rest;
 mod spin_axis_maneuver;
 

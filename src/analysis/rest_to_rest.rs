@@ -12,6 +12,7 @@
 //! M has adjacent pulses, Delta t = tau = sqrt(theta_d J / M): full torque for the first
 //! half, full reverse torque for the second.
 
+use super::positive::check_positive;
 use crate::format::Short;
 
 /// A designed rest-to-rest maneuver about one principal axis, starting at t = 0 at rest.
@@ -27,17 +28,6 @@ pub struct RestToRest {
     pub pulse_width: f64,
     /// Start tau of the braking pulse, the switching time of bang-bang control \[s\].
     pub switch_time: f64,
-}
-
-fn check_positive(name: &str, value: f64) -> Result<f64, String> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(format!(
-            "{name} must be a positive finite number but is {}",
-            Short(value)
-        ))
-    }
 }
 
 fn check_angle(angle: f64) -> Result<f64, String> {

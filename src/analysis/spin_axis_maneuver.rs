@@ -34,6 +34,7 @@
 
 use std::f64::consts::PI;
 
+use super::positive::check_positive;
 use crate::format::Short;
 
 /// Largest nutation angle the design searches [rad] (89.9 deg: the impulse is already
@@ -56,17 +57,6 @@ pub struct SpinAxisManeuver {
     /// Nutation angle beta between the spin axis and H during the precession \[rad\]
     /// (theta_d / 2 of eq. 13.64 when precession and inertial spin are synchronous).
     pub nutation_angle: f64,
-}
-
-fn check_positive(name: &str, value: f64) -> Result<f64, String> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(format!(
-            "{name} must be a positive finite number but is {}",
-            Short(value)
-        ))
-    }
 }
 
 impl SpinAxisManeuver {
