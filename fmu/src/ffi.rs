@@ -13,7 +13,7 @@ pub unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T
         Ok(&[])
     } else if ptr.is_null() {
         Err(format!(
-            "expected a non-NULL {what} array of {n} elements but it was NULL."
+            "expected a non-NULL {what} array of {n} elements but it was NULL"
         ))
     } else {
         // SAFETY: the caller guarantees n readable elements.
@@ -30,7 +30,7 @@ pub unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut
         Ok(&mut [])
     } else if ptr.is_null() {
         Err(format!(
-            "expected a non-NULL {what} array of {n} elements but it was NULL."
+            "expected a non-NULL {what} array of {n} elements but it was NULL"
         ))
     } else {
         // SAFETY: the caller guarantees n writable elements.
@@ -44,7 +44,7 @@ pub unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut
 /// A non-NULL `ptr` must be valid for reads and writes.
 pub unsafe fn non_null<'a, T>(ptr: *mut T, what: &str) -> Result<&'a mut T, String> {
     // SAFETY: the caller guarantees validity when non-NULL.
-    unsafe { ptr.as_mut() }.ok_or_else(|| format!("expected a non-NULL {what} but it was NULL."))
+    unsafe { ptr.as_mut() }.ok_or_else(|| format!("expected a non-NULL {what} but it was NULL"))
 }
 
 /// A C string argument as text (None for NULL).
@@ -69,10 +69,10 @@ pub unsafe fn category_mask(categories: *const *const c_char, n: usize) -> Resul
     let mut mask = 0;
     for (k, s) in given.iter().enumerate() {
         let name = unsafe { text(*s) }
-            .ok_or_else(|| format!("expected a category name in categories[{k}] but it was NULL."))?;
+            .ok_or_else(|| format!("expected a category name in categories[{k}] but it was NULL"))?;
         let c = crate::log::category_named(name.as_bytes()).ok_or_else(|| {
             format!(
-                "expected a category among {} but categories[{k}] was {name:?}.",
+                "expected a category among {} but categories[{k}] was {name:?}",
                 crate::log::category_names()
             )
         })?;
@@ -88,7 +88,7 @@ mod tests {
     #[test]
     fn null_arrays_are_refused_unless_empty() {
         assert!(unsafe { input::<u32>(std::ptr::null(), 0, "vr") }.unwrap().is_empty());
-        let e = unsafe { input::<u32>(std::ptr::null(), 2, "vr") }.unwrap_err();
+        let e = crate::log::sentence(&unsafe { input::<u32>(std::ptr::null(), 2, "vr") }.unwrap_err());
         assert_eq!(e, "expected a non-NULL vr array of 2 elements but it was NULL.");
     }
 

@@ -70,7 +70,7 @@ impl FmuState {
             return Ok(());
         }
         let state = unsafe { FmuState::from_raw(*slot) }
-            .ok_or("expected *FMUstate to be NULL or a state of this FMU but it was neither.")?;
+            .ok_or("expected *FMUstate to be NULL or a state of this FMU but it was neither")?;
         state.guid = guid.to_string();
         state.saved = saved;
         Ok(())

@@ -3,7 +3,7 @@
 //! importer's logger. The state machine is the standard's (`fmi2/`, `fmi3/`), which
 //! wraps this and decides which calls reach it.
 //!
-//! Every method either succeeds or returns the sentence to log and leaves the
+//! Every method either succeeds or returns the phrase to log and leaves the
 //! instance exactly as it was: arguments are checked completely before anything is
 //! changed, and the plant's own operations are atomic.
 //!
@@ -60,15 +60,15 @@ pub struct Instance {
 fn plant_of(entry: &CatalogEntry) -> Result<Box<dyn Plant>, String> {
     (entry.create)().map_err(|e| {
         format!(
-            "the model {} cannot be created at its defaults: {e}.",
+            "the model {} cannot be created at its defaults: {e}",
             entry.description.name
         )
     })
 }
 
-/// A plant error as the sentence to log.
-fn sentence(e: PlantError) -> String {
-    format!("{e}.")
+/// A plant error as the phrase to log.
+fn phrase(e: PlantError) -> String {
+    e.to_string()
 }
 
 /// "a Real", "an Integer", "a Boolean": for messages.
@@ -148,21 +148,21 @@ impl Instance {
     ) -> Result<(), String> {
         let rtol = tolerance.unwrap_or(self.description().default_experiment.tolerance);
         if !start_time.is_finite() {
-            return Err(format!("expected a finite startTime but it was {start_time:?}."));
+            return Err(format!("expected a finite startTime but it was {start_time:?}"));
         }
         if let Some(stop) = stop_time
             && !(stop.is_finite() && stop >= start_time)
         {
             return Err(format!(
-                "expected stopTime >= startTime = {start_time:?} but it was {stop:?}."
+                "expected stopTime >= startTime = {start_time:?} but it was {stop:?}"
             ));
         }
         // The plant refuses a tolerance that is not positive, or that no step in
         // double precision can meet, with the reason.
         self.plant
             .set_method(Method::Dopri5 { rtol })
-            .map_err(|e| format!("the tolerance cannot be used: {e}."))?;
-        self.plant.set_time(start_time).map_err(sentence)?;
+            .map_err(|e| format!("the tolerance cannot be used: {e}"))?;
+        self.plant.set_time(start_time).map_err(phrase)?;
         self.start_time = start_time;
         self.stop_time = stop_time;
         self.invalidate();
@@ -174,10 +174,10 @@ impl Instance {
     pub fn exit_initialization_mode(&mut self) -> Result<(), String> {
         self.plant
             .apply_parameters()
-            .map_err(|e| format!("the parameters are not admissible: {e}."))?;
+            .map_err(|e| format!("the parameters are not admissible: {e}"))?;
         self.plant
             .check_state()
-            .map_err(|e| format!("the initial state is not admissible: {e}."))?;
+            .map_err(|e| format!("the initial state is not admissible: {e}"))?;
         self.plant.outputs(&mut self.outputs);
         self.outputs_valid = true;
         self.derivatives_valid = false;
@@ -196,7 +196,7 @@ impl Instance {
     fn apply_parameters(&mut self) -> Result<(), String> {
         self.plant
             .apply_parameters()
-            .map_err(|e| format!("the values cannot be computed because the parameters are not admissible: {e}."))
+            .map_err(|e| format!("the values cannot be computed because the parameters are not admissible: {e}"))
     }
 
     fn refresh_outputs(&mut self) -> Result<(), String> {
@@ -218,7 +218,7 @@ impl Instance {
             self.apply_parameters()?;
             self.plant
                 .derivatives(&mut self.derivatives)
-                .map_err(|e| format!("the derivatives cannot be computed: {e}."))?;
+                .map_err(|e| format!("the derivatives cannot be computed: {e}"))?;
             self.derivatives_valid = true;
         }
         Ok(())
@@ -228,7 +228,7 @@ impl Instance {
     pub fn slot(&self, vrs: &[u32], k: usize) -> Result<Slot, String> {
         self.layout.slot(vrs[k]).ok_or_else(|| {
             format!(
-                "expected value references below {} but vr[{k}] was {}.",
+                "expected value references below {} but vr[{k}] was {}",
                 self.layout.count(),
                 vrs[k]
             )
@@ -241,7 +241,7 @@ impl Instance {
         let actual = self.layout.ty(slot);
         if actual != ty {
             return Err(format!(
-                "expected {} variable but {} (vr {}) is {}.",
+                "expected {} variable but {} (vr {}) is {}",
                 article(ty),
                 self.layout.name(slot),
                 vrs[k],
@@ -281,7 +281,7 @@ impl Instance {
             };
             if !value.is_finite() {
                 return Err(Failure::discard(format!(
-                    "{} (vr {}) is {} at t = {} s.",
+                    "{} (vr {}) is {} at t = {} s",
                     self.layout.name(slot),
                     vrs[k],
                     Short(value),
@@ -319,7 +319,7 @@ impl Instance {
                 .filter(|_| matches!(slot, Slot::Parameter(_) | Slot::Input(_) | Slot::State(_)))
             else {
                 return Err(format!(
-                    "{} (vr {}) is {} and is never set.",
+                    "{} (vr {}) is {} and is never set",
                     name(),
                     vrs[k],
                     slot.kind_name()
@@ -327,7 +327,7 @@ impl Instance {
             };
             if let Err(e) = v.check_value(value(k)) {
                 return Err(format!(
-                    "the value {} for {} (vr {}) is {e}.",
+                    "the value {} for {} (vr {}) is {e}",
                     Short(value(k)),
                     name(),
                     vrs[k]
@@ -342,7 +342,7 @@ impl Instance {
                 Slot::State(i) => self.plant.set_state_value(i, value(k)),
                 _ => unreachable!("checked above"),
             }
-            .map_err(sentence)?;
+            .map_err(phrase)?;
         }
         if !vrs.is_empty() {
             self.invalidate();
@@ -367,18 +367,18 @@ impl Instance {
         let time = self.plant.time();
         if !(h.is_finite() && h > 0.0) {
             return Err(Failure::error(format!(
-                "expected communicationStepSize > 0 but it was {h:?}."
+                "expected communicationStepSize > 0 but it was {h:?}"
             )));
         }
         if !same_time(t, time) {
             return Err(Failure::error(format!(
-                "expected currentCommunicationPoint = {time:?} (the instance time, to {TIME_ULPS} ulps) but it was {t:?}."
+                "expected currentCommunicationPoint = {time:?} (the instance time, to {TIME_ULPS} ulps) but it was {t:?}"
             )));
         }
         let end = t + h;
         if end <= time {
             return Err(Failure::error(format!(
-                "expected a communicationStepSize above the time resolution at t = {time:?} s but it was {h:?}."
+                "expected a communicationStepSize above the time resolution at t = {time:?} s but it was {h:?}"
             )));
         }
         if let Some(stop) = self.stop_time
@@ -386,11 +386,11 @@ impl Instance {
             && !same_time(end, stop)
         {
             return Err(Failure::error(format!(
-                "expected currentCommunicationPoint + communicationStepSize <= stopTime = {stop:?} but it was {end:?}."
+                "expected currentCommunicationPoint + communicationStepSize <= stopTime = {stop:?} but it was {end:?}"
             )));
         }
         self.plant.advance_to(end).map_err(|e| {
-            Failure::discard(format!("the step from t = {time:?} s to {end:?} s was not taken because {e}; the instance stays at t = {time:?} s."))
+            Failure::discard(format!("the step from t = {time:?} s to {end:?} s was not taken because {e}; the instance stays at t = {time:?} s"))
         })?;
         self.invalidate();
         Ok(())
@@ -399,9 +399,9 @@ impl Instance {
     /// Model Exchange: the independent variable [s].
     pub fn set_time(&mut self, t: f64) -> Result<(), String> {
         if !t.is_finite() {
-            return Err(format!("expected a finite time but it was {t:?}."));
+            return Err(format!("expected a finite time but it was {t:?}"));
         }
-        self.plant.set_time(t).map_err(sentence)?;
+        self.plant.set_time(t).map_err(phrase)?;
         self.invalidate();
         Ok(())
     }
@@ -411,7 +411,7 @@ impl Instance {
         if n == expected {
             Ok(())
         } else {
-            Err(format!("expected {expected} continuous states but the array has {n}."))
+            Err(format!("expected {expected} continuous states but the array has {n}"))
         }
     }
 
@@ -421,7 +421,7 @@ impl Instance {
         self.check_state_count(x.len())?;
         self.plant
             .set_state_continuous(x)
-            .map_err(|e| Failure::discard(format!("the states were not set because {e}.")))?;
+            .map_err(|e| Failure::discard(format!("the states were not set because {e}")))?;
         self.invalidate();
         Ok(())
     }
@@ -439,7 +439,7 @@ impl Instance {
         self.refresh_derivatives()?;
         if let Some(i) = self.derivatives.iter().position(|v| !v.is_finite()) {
             return Err(Failure::discard(format!(
-                "der({}) is {:?} at t = {:?} s.",
+                "der({}) is {:?} at t = {:?} s",
                 self.description().states[i].name,
                 self.derivatives[i],
                 self.time()
@@ -506,7 +506,7 @@ impl Instance {
             let s = self.slot(unknowns, k)?;
             if !matches!(s, Slot::Derivative(_) | Slot::Output(_) | Slot::State(_)) {
                 return Err(Failure::error(format!(
-                    "expected a state derivative, an output or a state as unknown but {} (vr {}) is {}.",
+                    "expected a state derivative, an output or a state as unknown but {} (vr {}) is {}",
                     self.layout.name(s),
                     unknowns[k],
                     s.kind_name()
@@ -517,7 +517,7 @@ impl Instance {
             let s = self.slot(knowns, k)?;
             if !matches!(s, Slot::State(_) | Slot::Input(_)) {
                 return Err(Failure::error(format!(
-                    "expected a state or an input as known but {} (vr {}) is {}.",
+                    "expected a state or an input as known but {} (vr {}) is {}",
                     self.layout.name(s),
                     knowns[k],
                     s.kind_name()
@@ -527,7 +527,7 @@ impl Instance {
         for (k, v) in seed.iter().enumerate() {
             if !v.is_finite() {
                 return Err(Failure::error(format!(
-                    "expected a finite seed but seed[{k}] was {v:?}."
+                    "expected a finite seed but seed[{k}] was {v:?}"
                 )));
             }
         }
@@ -535,7 +535,7 @@ impl Instance {
         let lin = self
             .plant
             .linearize()
-            .map_err(|e| Failure::discard(format!("the Jacobian cannot be computed: {e}.")))?;
+            .map_err(|e| Failure::discard(format!("the Jacobian cannot be computed: {e}")))?;
         out.iter_mut().for_each(|v| *v = 0.0);
         for (i, u) in unknowns.iter().enumerate() {
             let u = self.layout.slot(*u).expect("checked");
@@ -550,7 +550,7 @@ impl Instance {
         }
         if let Some(k) = out.iter().position(|v| !v.is_finite()) {
             return Err(Failure::discard(format!(
-                "the partial derivative {k} is {:?} at t = {:?} s.",
+                "the partial derivative {k} is {:?} at t = {:?} s",
                 out[k],
                 self.time()
             )));
@@ -579,19 +579,19 @@ impl Instance {
     pub fn check_saved(&self, saved: &Saved, standard: u32) -> Result<(), String> {
         if saved.standard != standard {
             return Err(format!(
-                "expected an FMU state of FMI {standard} but it is of FMI {}.",
+                "expected an FMU state of FMI {standard} but it is of FMI {}",
                 saved.standard
             ));
         }
         if saved.interface != self.interface {
             return Err(format!(
-                "expected an FMU state of a {:?} instance but it is of a {:?} one.",
+                "expected an FMU state of a {:?} instance but it is of a {:?} one",
                 self.interface, saved.interface
             ));
         }
         if saved.outputs.len() != self.outputs.len() {
             return Err(format!(
-                "expected an FMU state with {} outputs but it has {}.",
+                "expected an FMU state with {} outputs but it has {}",
                 self.outputs.len(),
                 saved.outputs.len()
             ));
@@ -600,7 +600,7 @@ impl Instance {
             && let Some(i) = saved.outputs.iter().position(|v| !v.is_finite())
         {
             return Err(format!(
-                "expected finite saved outputs but {} is {:?}.",
+                "expected finite saved outputs but {} is {:?}",
                 self.description().outputs[i].name,
                 saved.outputs[i]
             ));
@@ -608,7 +608,7 @@ impl Instance {
         let time = saved.plant.time;
         if !(saved.start_time.is_finite() && saved.start_time <= time) {
             return Err(format!(
-                "expected a finite start time <= the saved time {time:?} s but it was {:?}.",
+                "expected a finite start time <= the saved time {time:?} s but it was {:?}",
                 saved.start_time
             ));
         }
@@ -616,14 +616,14 @@ impl Instance {
             && !(stop.is_finite() && (stop >= time || same_time(stop, time)))
         {
             return Err(format!(
-                "expected a stop time >= the saved time {time:?} s but it was {stop:?}."
+                "expected a stop time >= the saved time {time:?} s but it was {stop:?}"
             ));
         }
         // The plant checks its own snapshot completely; try it on a scratch plant.
         let mut scratch = plant_of(self.entry)?;
         scratch
             .restore(&saved.plant)
-            .map_err(|e| format!("the FMU state's plant cannot be restored: {e}."))
+            .map_err(|e| format!("the FMU state's plant cannot be restored: {e}"))
     }
 
     /// Restores a saved state checked by [`Instance::check_saved`]; all or nothing.
@@ -631,7 +631,7 @@ impl Instance {
         self.check_saved(saved, standard)?;
         self.plant
             .restore(&saved.plant)
-            .map_err(|e| format!("the FMU state's plant cannot be restored: {e}."))?;
+            .map_err(|e| format!("the FMU state's plant cannot be restored: {e}"))?;
         self.start_time = saved.start_time;
         self.stop_time = saved.stop_time;
         self.outputs.copy_from_slice(&saved.outputs);

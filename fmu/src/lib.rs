@@ -8,10 +8,13 @@
 //! (FMI 3.0). The XML comes from each standard's writer, exposed to the packager by
 //! the [`metadata`] symbols.
 //!
-//! Layout: what the standards share ([`instance`], [`variables`], the units of
-//! `attitude::units`, [`snapshot`], [`guid`], [`log`], [`resources`]) beside one module per standard
-//! ([`fmi2`], [`fmi3`]), each with its own types, legality table, functions and XML
-//! writer. No module knows any model by name.
+//! Layout: the instance both standards drive ([`instance`], [`variables`],
+//! [`snapshot`], [`guid`], [`log`], [`resources`]); the generic layer that runs any
+//! standard's functions over it ([`standard`]: the frame around every call, the
+//! legality check, values, saved states, lifecycle); and one module per standard
+//! ([`fmi2`], [`fmi3`]) with only what differs: its C types, its state machine and
+//! table rows, its `extern "C"` functions and its XML writer. No module knows any
+//! model by name.
 //!
 //! Conduct, as Reference-FMUs: the legality of every call per state is a table;
 //! every refused call logs exactly one sentence with the expected and actual values
@@ -20,6 +23,8 @@
 //! cannot be taken is a Discard at the last successful time, never OK with NaN. A
 //! panic never crosses the C ABI: it becomes Fatal. There is no mutable global
 //! state. Units are SI with radians; times are in seconds.
+
+#![warn(missing_docs)]
 
 pub mod catalog;
 pub mod ffi;
@@ -33,7 +38,7 @@ pub mod log;
 pub mod metadata;
 pub mod resources;
 pub mod snapshot;
-pub mod state_names;
+pub mod standard;
 pub mod status;
 pub mod variables;
 pub mod xml;

@@ -8,11 +8,18 @@
 //! `SetDebugLogging` changes them, differs between the standards and is decided in
 //! `fmi2/` and `fmi3/` through [`Logger::set_enabled`]. The importer's environment
 //! pointer is passed back unchanged; a NULL logger means nothing is logged.
+//!
+//! Every message in this crate, like every error of the model core, is a lowercase
+//! phrase without a final full stop; [`sentence`], here at the edge, makes it the one
+//! sentence the importer reads.
 
 use std::ffi::{CStr, CString};
 
-use crate::fmi2::types::{fmi2CallbackLogger, fmi2CallbackLoggerFn, fmi2ComponentEnvironment, fmi2Status};
-use crate::fmi3::types::{fmi3InstanceEnvironment, fmi3LogMessageCallback, fmi3LogMessageCallbackFn, fmi3Status};
+use crate::fmi2::shell::Fmi2;
+use crate::fmi2::types::{fmi2CallbackLogger, fmi2CallbackLoggerFn, fmi2ComponentEnvironment};
+use crate::fmi3::shell::Fmi3;
+use crate::fmi3::types::{fmi3InstanceEnvironment, fmi3LogMessageCallback, fmi3LogMessageCallbackFn};
+use crate::standard::shell::c_status;
 use crate::status::Status;
 
 /// One log category (a bit in a [`Categories`] mask).
@@ -177,8 +184,8 @@ impl Logger {
         self.enabled & category as u32 != 0 && !matches!(self.callback, Callback::None)
     }
 
-    /// Logs the sentence of a call that returned `status` (not OK), in its status category.
-    pub fn status(&self, status: Status, sentence: &str) {
+    /// Logs the phrase of a call that returned `status` (not OK), in its status category.
+    pub fn status(&self, status: Status, phrase: &str) {
         let category = match status {
             Status::Ok => return,
             Status::Warning => Category::StatusWarning,
@@ -186,17 +193,17 @@ impl Logger {
             Status::Error => Category::StatusError,
             Status::Fatal => Category::StatusFatal,
         };
-        self.emit(status, category, sentence);
+        self.emit(status, category, phrase);
     }
 
-    /// Logs a debug message, built only if its category is on.
+    /// Logs a debug phrase, built only if its category is on.
     pub fn debug(&self, category: Category, message: impl FnOnce() -> String) {
         if self.on(category) {
             self.emit(Status::Ok, category, &message());
         }
     }
 
-    fn emit(&self, status: Status, category: Category, message: &str) {
+    fn emit(&self, status: Status, category: Category, phrase: &str) {
         if !self.on(category) {
             return;
         }
@@ -205,7 +212,7 @@ impl Logger {
             .find(|(c, _, _)| *c == category)
             .map(|(_, n, _)| *n)
             .unwrap_or(c"logEvents");
-        let message = to_c_string(message);
+        let message = to_c_string(&sentence(phrase));
         match self.callback {
             Callback::None => {}
             // SAFETY: the importer promised a printf-like logger; "%s" with one string
@@ -214,7 +221,7 @@ impl Logger {
                 logger(
                     environment,
                     self.instance_name.as_ptr(),
-                    fmi2_status(status),
+                    c_status::<Fmi2>(status),
                     name.as_ptr(),
                     c"%s".as_ptr(),
                     message.as_ptr(),
@@ -222,30 +229,16 @@ impl Logger {
             },
             // SAFETY: the importer's callback, with its own environment pointer.
             Callback::Fmi3 { logger, environment } => unsafe {
-                logger(environment, fmi3_status(status), name.as_ptr(), message.as_ptr())
+                logger(environment, c_status::<Fmi3>(status), name.as_ptr(), message.as_ptr())
             },
         }
     }
 }
 
-fn fmi2_status(s: Status) -> fmi2Status {
-    match s {
-        Status::Ok => fmi2Status::fmi2OK,
-        Status::Warning => fmi2Status::fmi2Warning,
-        Status::Discard => fmi2Status::fmi2Discard,
-        Status::Error => fmi2Status::fmi2Error,
-        Status::Fatal => fmi2Status::fmi2Fatal,
-    }
-}
-
-fn fmi3_status(s: Status) -> fmi3Status {
-    match s {
-        Status::Ok => fmi3Status::fmi3OK,
-        Status::Warning => fmi3Status::fmi3Warning,
-        Status::Discard => fmi3Status::fmi3Discard,
-        Status::Error => fmi3Status::fmi3Error,
-        Status::Fatal => fmi3Status::fmi3Fatal,
-    }
+/// A phrase as the sentence the importer reads: with its final full stop. The one
+/// place where this crate's messages are punctuated.
+pub fn sentence(phrase: &str) -> String {
+    format!("{phrase}.")
 }
 
 /// A C string of `s`, with any interior NUL replaced so nothing is cut off silently.
@@ -274,6 +267,6 @@ mod tests {
         let mut log = Logger::fmi2(None, std::ptr::null_mut(), "x", ALL);
         assert!(!log.on(Category::StatusError));
         log.set_enabled(ALL);
-        log.status(Status::Error, "nothing happens.");
+        log.status(Status::Error, "nothing happens");
     }
 }

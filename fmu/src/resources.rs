@@ -16,7 +16,7 @@ pub fn from_fmi2_uri(uri: Option<&str>) -> Result<Option<PathBuf>, String> {
     };
     let Some(rest) = strip_scheme(uri) else {
         return Err(format!(
-            "the resource location {uri:?} is not a file URI, so no resources are read."
+            "the resource location {uri:?} is not a file URI, so no resources are read"
         ));
     };
     // file:///p and file://localhost/p name /p on this host; file:/p is the short form.
@@ -24,7 +24,7 @@ pub fn from_fmi2_uri(uri: Option<&str>) -> Result<Option<PathBuf>, String> {
         let (host, p) = p.find('/').map_or((p, ""), |i| (&p[..i], &p[i..]));
         if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
             return Err(format!(
-                "the resource location {uri:?} names the host {host:?}, so no resources are read."
+                "the resource location {uri:?} names the host {host:?}, so no resources are read"
             ));
         }
         p
@@ -33,11 +33,11 @@ pub fn from_fmi2_uri(uri: Option<&str>) -> Result<Option<PathBuf>, String> {
     };
     if !path.starts_with('/') {
         return Err(format!(
-            "the resource location {uri:?} is not an absolute file URI, so no resources are read."
+            "the resource location {uri:?} is not an absolute file URI, so no resources are read"
         ));
     }
     let decoded = percent_decode(path).ok_or_else(|| {
-        format!("the resource location {uri:?} has a malformed percent escape, so no resources are read.")
+        format!("the resource location {uri:?} has a malformed percent escape, so no resources are read")
     })?;
     Ok(Some(PathBuf::from(decoded)))
 }
@@ -109,7 +109,7 @@ mod tests {
             ("file:///tmp/%4", "percent escape"),
             ("/tmp/plain/path", "not a file URI"),
         ] {
-            let e = from_fmi2_uri(Some(uri)).unwrap_err();
+            let e = crate::log::sentence(&from_fmi2_uri(Some(uri)).unwrap_err());
             assert!(e.contains(needle) && e.ends_with('.'), "{uri}: {e}");
         }
     }

@@ -30,8 +30,8 @@ fn config() -> impl bincode::config::Config {
 
 /// Serializes a saved state of the model with GUID `guid`.
 pub fn serialize(guid: &str, saved: &Saved) -> Result<Vec<u8>, String> {
-    let payload = bincode::serde::encode_to_vec(saved, config())
-        .map_err(|e| format!("the FMU state cannot be encoded ({e})."))?;
+    let payload =
+        bincode::serde::encode_to_vec(saved, config()).map_err(|e| format!("the FMU state cannot be encoded ({e})"))?;
     let mut out = Vec::with_capacity(24 + guid.len() + payload.len());
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
@@ -45,7 +45,7 @@ pub fn serialize(guid: &str, saved: &Saved) -> Result<Vec<u8>, String> {
 fn take<'a>(bytes: &'a [u8], at: usize, n: usize, what: &str) -> Result<&'a [u8], String> {
     bytes.get(at..at + n).ok_or_else(|| {
         format!(
-            "expected at least {} bytes to hold the {what} of the serialized FMU state but the size was {}.",
+            "expected at least {} bytes to hold the {what} of the serialized FMU state but the size was {}",
             at + n,
             bytes.len()
         )
@@ -58,20 +58,20 @@ pub fn deserialize(guid: &str, bytes: &[u8]) -> Result<Saved, String> {
     let magic = take(bytes, 0, 8, "header")?;
     if magic != MAGIC {
         return Err(format!(
-            "expected the serialized FMU state to start with {:?} but it starts with {:?}.",
+            "expected the serialized FMU state to start with {:?} but it starts with {:?}",
             MAGIC, magic
         ));
     }
     let version = u32::from_le_bytes(take(bytes, 8, 4, "format version")?.try_into().expect("4 bytes"));
     if version != FORMAT_VERSION {
         return Err(format!(
-            "expected serialized FMU state format version {FORMAT_VERSION} but it was {version}."
+            "expected serialized FMU state format version {FORMAT_VERSION} but it was {version}"
         ));
     }
     let g = u32::from_le_bytes(take(bytes, 12, 4, "GUID length")?.try_into().expect("4 bytes")) as usize;
     if g != guid.len() {
         return Err(format!(
-            "expected a serialized FMU state of the model with GUID {guid} but its GUID field is {g} bytes long, not {}.",
+            "expected a serialized FMU state of the model with GUID {guid} but its GUID field is {g} bytes long, not {}",
             guid.len()
         ));
     }
@@ -84,23 +84,23 @@ pub fn deserialize(guid: &str, bytes: &[u8]) -> Result<Saved, String> {
             .take(60)
             .collect();
         return Err(format!(
-            "expected a serialized FMU state of the model with GUID {guid} but it is of \"{shown}\"."
+            "expected a serialized FMU state of the model with GUID {guid} but it is of \"{shown}\""
         ));
     }
     let p = u64::from_le_bytes(take(bytes, 16 + g, 8, "payload length")?.try_into().expect("8 bytes"));
     let expected = (24 + g) as u64 + p;
     if expected != bytes.len() as u64 {
         return Err(format!(
-            "expected a serialized FMU state of {expected} bytes but the size was {}.",
+            "expected a serialized FMU state of {expected} bytes but the size was {}",
             bytes.len()
         ));
     }
     let payload = &bytes[24 + g..];
     let (saved, used): (Saved, usize) = bincode::serde::decode_from_slice(payload, config())
-        .map_err(|e| format!("the serialized FMU state cannot be decoded ({e}).").replace(". ", "; "))?;
+        .map_err(|e| format!("the serialized FMU state cannot be decoded ({e})").replace(". ", "; "))?;
     if used != payload.len() {
         return Err(format!(
-            "expected a payload of {} bytes in the serialized FMU state but it decoded from {used}.",
+            "expected a payload of {} bytes in the serialized FMU state but it decoded from {used}",
             payload.len()
         ));
     }
@@ -141,7 +141,7 @@ mod tests {
     fn wrong_guid_size_magic_and_version_are_refused_with_one_sentence() {
         let bytes = serialize("{guid}", &sample()).unwrap();
         let check = |r: Result<Saved, String>, needle: &str| {
-            let e = r.unwrap_err();
+            let e = crate::log::sentence(&r.unwrap_err());
             assert!(e.contains(needle), "{e}");
             assert!(e.ends_with('.') && !e.trim_end_matches('.').contains(". "), "{e}");
         };

@@ -17,42 +17,43 @@ pub enum Status {
     Fatal,
 }
 
-/// Why a call failed: Discard or Error, with the one sentence to log.
+/// Why a call failed: Discard or Error, with the phrase to log.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Failure {
     /// [`Status::Discard`] or [`Status::Error`].
     pub status: Status,
-    /// One sentence, ending with a full stop.
-    pub sentence: String,
+    /// One lowercase phrase without the final full stop, which the logger adds
+    /// ([`crate::log::sentence`]).
+    pub phrase: String,
 }
 
 impl Failure {
     /// A refused call (fmi2Error / fmi3Error).
-    pub fn error(sentence: impl Into<String>) -> Self {
+    pub fn error(phrase: impl Into<String>) -> Self {
         Failure {
             status: Status::Error,
-            sentence: sentence.into(),
+            phrase: phrase.into(),
         }
     }
 
     /// A call that could not complete and left the instance as it was.
-    pub fn discard(sentence: impl Into<String>) -> Self {
+    pub fn discard(phrase: impl Into<String>) -> Self {
         Failure {
             status: Status::Discard,
-            sentence: sentence.into(),
+            phrase: phrase.into(),
         }
     }
 }
 
 impl From<String> for Failure {
-    fn from(sentence: String) -> Self {
-        Failure::error(sentence)
+    fn from(phrase: String) -> Self {
+        Failure::error(phrase)
     }
 }
 
 impl From<&str> for Failure {
-    fn from(sentence: &str) -> Self {
-        Failure::error(sentence)
+    fn from(phrase: &str) -> Self {
+        Failure::error(phrase)
     }
 }
 

@@ -3,9 +3,10 @@
 #![allow(non_snake_case)]
 
 use super::legality::{Function, State};
-use super::shell::{call, input, non_null, output};
 use super::types::*;
-use crate::log::Category;
+use crate::ffi::{input, non_null, output};
+use crate::standard::lifecycle;
+use crate::standard::shell::call;
 use crate::status::{Failure, OK, Status};
 
 /// Not provided (`canInterpolateInputs="false"`): inputs are held over each step.
@@ -26,7 +27,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
             input(order, nvr, "order")?;
             input(value, nvr, "value")?;
             Err(
-                "input derivatives are not supported (canInterpolateInputs=\"false\"): inputs are held over each step."
+                "input derivatives are not supported (canInterpolateInputs=\"false\"): inputs are held over each step"
                     .into(),
             )
         })
@@ -50,7 +51,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
             input(vr, nvr, "vr")?;
             input(order, nvr, "order")?;
             output(value, nvr, "value")?;
-            Err("output derivatives are not provided (maxOutputDerivativeOrder=\"0\").".into())
+            Err("output derivatives are not provided (maxOutputDerivativeOrder=\"0\")".into())
         })
     }
 }
@@ -71,7 +72,7 @@ pub unsafe extern "C" fn fmi2DoStep(
 ) -> fmi2Status {
     unsafe {
         call(c, Function::DoStep, |comp| {
-            let result = comp.instance.do_step(currentCommunicationPoint, communicationStepSize);
+            let result = lifecycle::do_step(comp, currentCommunicationPoint, communicationStepSize);
             if let Err(Failure {
                 status: Status::Discard,
                 ..
@@ -80,10 +81,6 @@ pub unsafe extern "C" fn fmi2DoStep(
                 comp.state = State::StepFailed;
             }
             result?;
-            comp.set_since_step = false;
-            comp.instance.log.debug(Category::Steps, || {
-                format!("fmi2DoStep: advanced to t = {:?} s.", comp.instance.time())
-            });
             OK
         })
     }
@@ -97,7 +94,7 @@ pub unsafe extern "C" fn fmi2DoStep(
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     unsafe {
         call(c, Function::CancelStep, |_| {
-            Err("asynchronous steps are not supported (canRunAsynchronuously=\"false\").".into())
+            Err("asynchronous steps are not supported (canRunAsynchronuously=\"false\")".into())
         })
     }
 }
@@ -112,7 +109,7 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, valu
         call(c, Function::GetStatus, |_| {
             non_null(value, "value pointer")?;
             Err(Failure::discard(format!(
-                "status kind {s} is not provided as an fmi2Status (steps are synchronous)."
+                "status kind {s} is not provided as an fmi2Status (steps are synchronous)"
             )))
         })
     }
@@ -130,7 +127,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, 
             let value = non_null(value, "value pointer")?;
             if s != fmi2LastSuccessfulTime {
                 return Err(Failure::discard(format!(
-                    "status kind {s} is not provided as a Real; fmi2LastSuccessfulTime ({fmi2LastSuccessfulTime}) is."
+                    "status kind {s} is not provided as a Real; fmi2LastSuccessfulTime ({fmi2LastSuccessfulTime}) is"
                 )));
             }
             *value = comp.instance.time();
@@ -153,7 +150,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
         call(c, Function::GetIntegerStatus, |_| {
             non_null(value, "value pointer")?;
             Err(Failure::discard(format!(
-                "status kind {s} is not provided as an Integer."
+                "status kind {s} is not provided as an Integer"
             )))
         })
     }
@@ -175,7 +172,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
             let value = non_null(value, "value pointer")?;
             if s != fmi2Terminated {
                 return Err(Failure::discard(format!(
-                    "status kind {s} is not provided as a Boolean; fmi2Terminated ({fmi2Terminated}) is."
+                    "status kind {s} is not provided as a Boolean; fmi2Terminated ({fmi2Terminated}) is"
                 )));
             }
             *value = if comp.state == State::StepFailed {
@@ -202,7 +199,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
         call(c, Function::GetStringStatus, |_| {
             non_null(value, "value pointer")?;
             Err(Failure::discard(format!(
-                "status kind {s} is not provided as a String (steps are synchronous)."
+                "status kind {s} is not provided as a String (steps are synchronous)"
             )))
         })
     }

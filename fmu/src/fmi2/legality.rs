@@ -4,7 +4,7 @@
 //! Every state is one bit; each row of [`TABLE`] gives a function's states in Model
 //! Exchange and in Co-Simulation (0 where the function belongs to the other
 //! interface); one [`guard`] checks it. The per-variable footnotes of the `fmi2Set*`
-//! rows are [`may_set`]. Reading a row here and a row of the standard's table side
+//! rows are [`settable_in`], checked by [`may_set`]. Reading a row here and a row of the standard's table side
 //! by side is the review; the tests spell every row out state by state.
 //!
 //! Two rules of the text, not of the table, are kept too: a Get directly after a Set
@@ -14,61 +14,43 @@
 //! mode) is not enforced: every value is defined then, and importers such as libcosim
 //! read every variable they observe.
 
-#![allow(non_upper_case_globals)]
-
-use std::fmt;
-
-use crate::interface::Interface;
+use crate::standard::Mask;
+pub use crate::standard::legality::{guard, may_set};
 use crate::variables::Slot;
+use crate::{functions, states};
 
-/// A state of the FMI 2.0 state machines (Model Exchange and Co-Simulation together).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u32)]
-pub enum State {
-    /// No instance (before fmi2Instantiate, after fmi2FreeInstance).
-    StartAndEnd = 1 << 0,
-    /// After fmi2Instantiate or fmi2Reset.
-    Instantiated = 1 << 1,
-    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
-    InitializationMode = 1 << 2,
-    /// Model Exchange: after initialization or fmi2EnterEventMode.
-    EventMode = 1 << 3,
-    /// Model Exchange: the importer integrates.
-    ContinuousTimeMode = 1 << 4,
-    /// Co-Simulation: ready for the next fmi2DoStep.
-    StepComplete = 1 << 5,
-    /// Co-Simulation: an asynchronous step runs (never entered: steps are synchronous).
-    StepInProgress = 1 << 6,
-    /// Co-Simulation: fmi2DoStep returned fmi2Discard.
-    StepFailed = 1 << 7,
-    /// Co-Simulation: an asynchronous step was cancelled (never entered).
-    StepCanceled = 1 << 8,
-    /// After fmi2Terminate.
-    Terminated = 1 << 9,
-    /// After a call returned fmi2Error.
-    Error = 1 << 10,
-    /// After a call returned fmi2Fatal (a panic).
-    Fatal = 1 << 11,
+use super::shell::Fmi2;
+
+states! {
+    Fmi2;
+    /// A state of the FMI 2.0 state machines (Model Exchange and Co-Simulation together).
+    pub enum State {
+        /// No instance (before fmi2Instantiate, after fmi2FreeInstance).
+        StartAndEnd,
+        /// After fmi2Instantiate or fmi2Reset.
+        Instantiated,
+        /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+        InitializationMode,
+        /// Model Exchange: after initialization or fmi2EnterEventMode.
+        EventMode,
+        /// Model Exchange: the importer integrates.
+        ContinuousTimeMode,
+        /// Co-Simulation: ready for the next fmi2DoStep.
+        StepComplete,
+        /// Co-Simulation: an asynchronous step runs (never entered: steps are synchronous).
+        StepInProgress,
+        /// Co-Simulation: fmi2DoStep returned fmi2Discard.
+        StepFailed,
+        /// Co-Simulation: an asynchronous step was cancelled (never entered).
+        StepCanceled,
+        /// After fmi2Terminate.
+        Terminated,
+        /// After a call returned fmi2Error.
+        Error,
+        /// After a call returned fmi2Fatal (a panic).
+        Fatal,
+    }
 }
-
-/// Every state, in bit order.
-pub const ALL_STATES: [State; 12] = [
-    State::StartAndEnd,
-    State::Instantiated,
-    State::InitializationMode,
-    State::EventMode,
-    State::ContinuousTimeMode,
-    State::StepComplete,
-    State::StepInProgress,
-    State::StepFailed,
-    State::StepCanceled,
-    State::Terminated,
-    State::Error,
-    State::Fatal,
-];
-
-/// A set of states.
-pub type Mask = u32;
 
 const S: Mask = State::StartAndEnd as Mask;
 const I: Mask = State::Instantiated as Mask;
@@ -82,137 +64,58 @@ const K: Mask = State::StepCanceled as Mask;
 const T: Mask = State::Terminated as Mask;
 const X: Mask = State::Error as Mask;
 
-/// The functions of FMI 2.0, in the order of [`TABLE`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[allow(clippy::enum_variant_names)]
-pub enum Function {
-    GetTypesPlatform,
-    GetVersion,
-    SetDebugLogging,
-    Instantiate,
-    FreeInstance,
-    SetupExperiment,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    Terminate,
-    Reset,
-    GetReal,
-    GetInteger,
-    GetBoolean,
-    GetString,
-    SetReal,
-    SetInteger,
-    SetBoolean,
-    SetString,
-    GetFMUstate,
-    SetFMUstate,
-    FreeFMUstate,
-    SerializedFMUstateSize,
-    SerializeFMUstate,
-    DeSerializeFMUstate,
-    GetDirectionalDerivative,
-    EnterEventMode,
-    NewDiscreteStates,
-    EnterContinuousTimeMode,
-    CompletedIntegratorStep,
-    SetTime,
-    SetContinuousStates,
-    GetEventIndicators,
-    GetContinuousStates,
-    GetDerivatives,
-    GetNominalsOfContinuousStates,
-    SetRealInputDerivatives,
-    GetRealOutputDerivatives,
-    DoStep,
-    CancelStep,
-    GetStatus,
-    GetRealStatus,
-    GetIntegerStatus,
-    GetBooleanStatus,
-    GetStringStatus,
-}
+/// The states a saved FMU state may put an instance back in: every state where
+/// fmi2GetFMUstate may be called (one saved in the error state restores into it).
+pub const RESTORABLE: Mask = X | I | N | E | C | P | F | T;
 
-/// One row of the tables: the states a function is legal in, per interface.
-#[derive(Debug, Clone, Copy)]
-pub struct Row {
-    /// The function.
-    pub function: Function,
-    /// Its C name.
-    pub name: &'static str,
-    /// States in Model Exchange (0: not a Model Exchange function).
-    pub me: Mask,
-    /// States in Co-Simulation (0: not a Co-Simulation function).
-    pub cs: Mask,
-}
-
-const fn row(function: Function, name: &'static str, me: Mask, cs: Mask) -> Row {
-    Row { function, name, me, cs }
-}
-
-use Function as Fn;
-
-/// The two tables of the standard, one row per function (x and numbered cells alike).
-#[rustfmt::skip]
-pub const TABLE: [Row; 44] = [
-    row(Fn::GetTypesPlatform,          "fmi2GetTypesPlatform",          S|I|N|E|C|T|X, S|I|N|P|G|F|K|T|X),
-    row(Fn::GetVersion,                "fmi2GetVersion",                S|I|N|E|C|T|X, S|I|N|P|G|F|K|T|X),
-    row(Fn::SetDebugLogging,           "fmi2SetDebugLogging",           I|N|E|C|T|X,   I|N|P|G|F|K|T|X),
-    row(Fn::Instantiate,               "fmi2Instantiate",               S,             S),
-    row(Fn::FreeInstance,              "fmi2FreeInstance",              I|N|E|C|T|X,   I|N|P|F|K|T|X),
-    row(Fn::SetupExperiment,           "fmi2SetupExperiment",           I,             I),
-    row(Fn::EnterInitializationMode,   "fmi2EnterInitializationMode",   I,             I),
-    row(Fn::ExitInitializationMode,    "fmi2ExitInitializationMode",    N,             N),
-    row(Fn::Terminate,                 "fmi2Terminate",                 E|C,           P|F),
-    row(Fn::Reset,                     "fmi2Reset",                     I|N|E|C|T|X,   I|N|P|F|K|T|X),
-    row(Fn::GetReal,                   "fmi2GetReal",                   N|E|C|T|X,     N|P|F|K|T|X),
-    row(Fn::GetInteger,                "fmi2GetInteger",                N|E|C|T|X,     N|P|F|K|T|X),
-    row(Fn::GetBoolean,                "fmi2GetBoolean",                N|E|C|T|X,     N|P|F|K|T|X),
-    row(Fn::GetString,                 "fmi2GetString",                 N|E|C|T|X,     N|P|F|K|T|X),
-    row(Fn::SetReal,                   "fmi2SetReal",                   I|N|E|C,       I|N|P),
-    row(Fn::SetInteger,                "fmi2SetInteger",                I|N|E,         I|N|P),
-    row(Fn::SetBoolean,                "fmi2SetBoolean",                I|N|E,         I|N|P),
-    row(Fn::SetString,                 "fmi2SetString",                 I|N|E,         I|N|P),
-    row(Fn::GetFMUstate,               "fmi2GetFMUstate",               I|N|E|C|T|X,   I|N|P|F|K|T|X),
-    row(Fn::SetFMUstate,               "fmi2SetFMUstate",               I|N|E|C|T|X,   I|N|P|F|K|T|X),
-    row(Fn::FreeFMUstate,              "fmi2FreeFMUstate",              I|N|E|C|T|X,   I|N|P|F|K|T|X),
-    row(Fn::SerializedFMUstateSize,    "fmi2SerializedFMUstateSize",    I|N|E|C|T|X,   I|N|P|F|K|T|X),
-    row(Fn::SerializeFMUstate,         "fmi2SerializeFMUstate",         I|N|E|C|T|X,   I|N|P|F|K|T|X),
-    row(Fn::DeSerializeFMUstate,       "fmi2DeSerializeFMUstate",       I|N|E|C|T|X,   I|N|P|F|K|T|X),
-    row(Fn::GetDirectionalDerivative,  "fmi2GetDirectionalDerivative",  N|E|C|T|X,     N|P|F|K|T|X),
-    row(Fn::EnterEventMode,            "fmi2EnterEventMode",            E|C,           0),
-    row(Fn::NewDiscreteStates,         "fmi2NewDiscreteStates",         E,             0),
-    row(Fn::EnterContinuousTimeMode,   "fmi2EnterContinuousTimeMode",   E,             0),
-    row(Fn::CompletedIntegratorStep,   "fmi2CompletedIntegratorStep",   C,             0),
+// The two tables of the standard, one row per function (x and numbered cells alike).
+functions! {
+    Fmi2, "fmi2";
+    GetTypesPlatform =>              S|I|N|E|C|T|X, S|I|N|P|G|F|K|T|X;
+    GetVersion =>                    S|I|N|E|C|T|X, S|I|N|P|G|F|K|T|X;
+    SetDebugLogging =>               I|N|E|C|T|X,   I|N|P|G|F|K|T|X;
+    Instantiate =>                   S,             S;
+    FreeInstance =>                  I|N|E|C|T|X,   I|N|P|F|K|T|X;
+    SetupExperiment =>               I,             I;
+    EnterInitializationMode =>       I,             I;
+    ExitInitializationMode =>        N,             N;
+    Terminate =>                     E|C,           P|F;
+    Reset =>                         I|N|E|C|T|X,   I|N|P|F|K|T|X;
+    GetReal =>                       N|E|C|T|X,     N|P|F|K|T|X;
+    GetInteger =>                    N|E|C|T|X,     N|P|F|K|T|X;
+    GetBoolean =>                    N|E|C|T|X,     N|P|F|K|T|X;
+    GetString =>                     N|E|C|T|X,     N|P|F|K|T|X;
+    SetReal =>                       I|N|E|C,       I|N|P;
+    SetInteger =>                    I|N|E,         I|N|P;
+    SetBoolean =>                    I|N|E,         I|N|P;
+    SetString =>                     I|N|E,         I|N|P;
+    GetFMUstate =>                   I|N|E|C|T|X,   I|N|P|F|K|T|X;
+    SetFMUstate =>                   I|N|E|C|T|X,   I|N|P|F|K|T|X;
+    FreeFMUstate =>                  I|N|E|C|T|X,   I|N|P|F|K|T|X;
+    SerializedFMUstateSize =>        I|N|E|C|T|X,   I|N|P|F|K|T|X;
+    SerializeFMUstate =>             I|N|E|C|T|X,   I|N|P|F|K|T|X;
+    DeSerializeFMUstate =>           I|N|E|C|T|X,   I|N|P|F|K|T|X;
+    GetDirectionalDerivative =>      N|E|C|T|X,     N|P|F|K|T|X;
+    EnterEventMode =>                E|C,           0;
+    NewDiscreteStates =>             E,             0;
+    EnterContinuousTimeMode =>       E,             0;
+    CompletedIntegratorStep =>       C,             0;
     // Event mode only for a pure discrete-time FMU (footnote 8); these have states.
-    row(Fn::SetTime,                   "fmi2SetTime",                   C,             0),
-    row(Fn::SetContinuousStates,       "fmi2SetContinuousStates",       C,             0),
-    row(Fn::GetEventIndicators,        "fmi2GetEventIndicators",        N|E|C|T|X,     0),
-    row(Fn::GetContinuousStates,       "fmi2GetContinuousStates",       N|E|C|T|X,     0),
-    row(Fn::GetDerivatives,            "fmi2GetDerivatives",            N|E|C|T|X,     0),
-    row(Fn::GetNominalsOfContinuousStates, "fmi2GetNominalsOfContinuousStates", I|N|E|C|T|X, 0),
-    row(Fn::SetRealInputDerivatives,   "fmi2SetRealInputDerivatives",   0,             I|N|P),
-    row(Fn::GetRealOutputDerivatives,  "fmi2GetRealOutputDerivatives",  0,             P|F|K|T|X),
-    row(Fn::DoStep,                    "fmi2DoStep",                    0,             P),
-    row(Fn::CancelStep,                "fmi2CancelStep",                0,             G),
-    row(Fn::GetStatus,                 "fmi2GetStatus",                 0,             P|G|F|T),
-    row(Fn::GetRealStatus,             "fmi2GetRealStatus",             0,             P|G|F|T),
-    row(Fn::GetIntegerStatus,          "fmi2GetIntegerStatus",          0,             P|G|F|T),
-    row(Fn::GetBooleanStatus,          "fmi2GetBooleanStatus",          0,             P|G|F|T),
-    row(Fn::GetStringStatus,           "fmi2GetStringStatus",           0,             P|G|F|T),
-];
-
-/// The row of a function.
-pub fn row_of(f: Function) -> &'static Row {
-    &TABLE[f as usize]
-}
-
-/// The states `f` is legal in for an instance of `interface`.
-pub fn states(f: Function, interface: Interface) -> Mask {
-    let r = row_of(f);
-    match interface {
-        Interface::ModelExchange => r.me,
-        Interface::CoSimulation => r.cs,
-    }
+    SetTime =>                       C,             0;
+    SetContinuousStates =>           C,             0;
+    GetEventIndicators =>            N|E|C|T|X,     0;
+    GetContinuousStates =>           N|E|C|T|X,     0;
+    GetDerivatives =>                N|E|C|T|X,     0;
+    GetNominalsOfContinuousStates => I|N|E|C|T|X,   0;
+    SetRealInputDerivatives =>       0,             I|N|P;
+    GetRealOutputDerivatives =>      0,             P|F|K|T|X;
+    DoStep =>                        0,             P;
+    CancelStep =>                    0,             G;
+    GetStatus =>                     0,             P|G|F|T;
+    GetRealStatus =>                 0,             P|G|F|T;
+    GetIntegerStatus =>              0,             P|G|F|T;
+    GetBooleanStatus =>              0,             P|G|F|T;
+    GetStringStatus =>               0,             P|G|F|T;
 }
 
 /// The footnotes of the fmi2Set* rows, by kind of variable: (1) instantiated: initial
@@ -228,70 +131,13 @@ pub const fn settable_in(slot: Slot) -> Mask {
     }
 }
 
-/// Whether a variable may be set in `state`; the error completes the sentence
-/// "X (vr n) is a ... and ". Only continuous (Real) inputs may be set in
-/// Continuous-Time Mode; Integer and Boolean inputs are discrete.
-pub fn may_set(slot: Slot, continuous: bool, state: State) -> Result<(), String> {
-    let allowed = if continuous {
-        settable_in(slot)
-    } else {
-        settable_in(slot) & !C
-    };
-    if state as Mask & allowed != 0 {
-        Ok(())
-    } else {
-        Err(format!(
-            "cannot be set in state {state}; expected {}.",
-            describe(allowed)
-        ))
-    }
-}
-
-impl fmt::Display for State {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(self, f)
-    }
-}
-
-impl State {
-    /// The state whose bit this is, if `bits` is exactly one state.
-    pub fn from_bits(bits: u32) -> Option<State> {
-        ALL_STATES.iter().copied().find(|s| *s as u32 == bits)
-    }
-}
-
-/// The states of a mask, as "A, B or C" (or "no state").
-pub fn describe(mask: Mask) -> String {
-    crate::state_names::describe(&ALL_STATES, |s| s as Mask, mask)
-}
-
-/// Checks that `f` may be called in `state` by an instance of `interface`; the
-/// error is the sentence to log.
-pub fn guard(f: Function, interface: Interface, state: State) -> Result<(), String> {
-    let allowed = states(f, interface);
-    let name = row_of(f).name;
-    if allowed == 0 {
-        let other = match interface {
-            Interface::ModelExchange => "Co-Simulation",
-            Interface::CoSimulation => "Model Exchange",
-        };
-        return Err(format!(
-            "{name} is a {other} function and this instance is {interface:?}."
-        ));
-    }
-    if state as Mask & allowed != 0 {
-        Ok(())
-    } else {
-        Err(format!(
-            "{name} is not allowed in state {state}; expected {}.",
-            describe(allowed)
-        ))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::interface::Interface;
+    use crate::log::sentence;
+    use crate::standard::{Function as _, MachineState as _};
+    use Function as Fn;
     use Interface::{CoSimulation as Cs, ModelExchange as Me};
     use State::{
         ContinuousTimeMode as Cont, Error as Err, EventMode as Ev, Fatal as Fat, InitializationMode as Init,
@@ -472,18 +318,18 @@ mod tests {
         assert!(kinds(Slot::Output(0)).is_empty() && kinds(Slot::Derivative(0)).is_empty());
         // Every per-variable rule lies inside the SetReal row of its interface.
         for s in [Slot::Parameter(0), Slot::State(0), Slot::Input(0)] {
-            assert_eq!(settable_in(s) & !(row_of(Fn::SetReal).me | row_of(Fn::SetReal).cs), 0);
+            assert_eq!(settable_in(s) & !(Fn::SetReal.row().me | Fn::SetReal.row().cs), 0);
         }
     }
 
     #[test]
     fn a_refusal_is_one_sentence_with_expected_and_actual() {
-        let e = guard(Fn::DoStep, Cs, Inst).unwrap_err();
+        let e = sentence(&guard(Fn::DoStep, Cs, Inst).unwrap_err());
         assert_eq!(
             e,
             "fmi2DoStep is not allowed in state Instantiated; expected StepComplete."
         );
-        let e = guard(Fn::DoStep, Me, Ev).unwrap_err();
+        let e = sentence(&guard(Fn::DoStep, Me, Ev).unwrap_err());
         assert_eq!(
             e,
             "fmi2DoStep is a Co-Simulation function and this instance is ModelExchange."

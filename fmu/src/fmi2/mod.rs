@@ -1,5 +1,6 @@
 //! FMI 2.0: spec-named types, the state-machine tables, the 44 exported functions
-//! (25 common, 9 Co-Simulation, 10 Model Exchange) and the XML writer.
+//! (25 common, 9 Co-Simulation, 10 Model Exchange) and the XML writer; what it does
+//! the same way as FMI 3.0 is in [`crate::standard`].
 
 pub mod co_simulation;
 pub mod common;

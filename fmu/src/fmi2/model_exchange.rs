@@ -4,11 +4,11 @@
 
 #![allow(non_snake_case)]
 
-use super::legality::{Function, State};
-use super::shell::{call, non_null, output};
+use super::legality::{Function as F, State};
 use super::types::*;
-use crate::ffi::input;
-use crate::log::Category;
+use crate::ffi::{non_null, output};
+use crate::standard::shell::call;
+use crate::standard::solver;
 use crate::status::OK;
 
 /// Enters event mode (no event ever needs handling: the models have none).
@@ -17,15 +17,7 @@ use crate::status::OK;
 /// `c` is NULL or a live instance.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        call(c, Function::EnterEventMode, |comp| {
-            comp.state = State::EventMode;
-            comp.instance.log.debug(Category::Events, || {
-                format!("fmi2EnterEventMode at t = {:?} s.", comp.instance.time())
-            });
-            OK
-        })
-    }
+    unsafe { call(c, F::EnterEventMode, solver::enter_event_mode) }
 }
 
 /// Reports that the event is handled: no further iteration, no time event, nothing changed.
@@ -35,7 +27,7 @@ pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, fmi2eventInfo: *mut fmi2EventInfo) -> fmi2Status {
     unsafe {
-        call(c, Function::NewDiscreteStates, |_| {
+        call(c, F::NewDiscreteStates, |_| {
             *non_null(fmi2eventInfo, "fmi2eventInfo pointer")? = fmi2EventInfo::default();
             OK
         })
@@ -49,9 +41,8 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, fmi2eventInfo: 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call(c, Function::EnterContinuousTimeMode, |comp| {
-            comp.state = State::ContinuousTimeMode;
-            OK
+        call(c, F::EnterContinuousTimeMode, |comp| {
+            comp.enter(State::ContinuousTimeMode)
         })
     }
 }
@@ -68,16 +59,10 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     enterEventMode: *mut fmi2Boolean,
     terminateSimulation: *mut fmi2Boolean,
 ) -> fmi2Status {
+    let (enter, terminate) = (enterEventMode, terminateSimulation);
     unsafe {
-        call(c, Function::CompletedIntegratorStep, |comp| {
-            let enter = non_null(enterEventMode, "enterEventMode pointer")?;
-            let terminate = non_null(terminateSimulation, "terminateSimulation pointer")?;
-            comp.instance.completed_integrator_step()?;
-            (*enter, *terminate) = (fmi2False, fmi2False);
-            comp.instance.log.debug(Category::Steps, || {
-                format!("fmi2CompletedIntegratorStep at t = {:?} s.", comp.instance.time())
-            });
-            OK
+        call(c, F::CompletedIntegratorStep, |comp| {
+            solver::completed_integrator_step(comp, enter, terminate)
         })
     }
 }
@@ -88,14 +73,7 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
 /// `c` is NULL or a live instance.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-    unsafe {
-        call(c, Function::SetTime, |comp| {
-            comp.instance
-                .set_time(time)
-                .map(|()| crate::status::Status::Ok)
-                .map_err(Into::into)
-        })
-    }
+    unsafe { call(c, F::SetTime, |comp| solver::set_time(comp, time)) }
 }
 
 /// The continuous states, in the order of `<Derivatives>`; values the model cannot
@@ -106,9 +84,8 @@ pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2St
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
     unsafe {
-        call(c, Function::SetContinuousStates, |comp| {
-            comp.instance.set_continuous_states(input(x, nx, "x")?)?;
-            OK
+        call(c, F::SetContinuousStates, |comp| {
+            solver::set_continuous_states(comp, (x, nx), "x")
         })
     }
 }
@@ -124,12 +101,11 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
     ni: usize,
 ) -> fmi2Status {
     unsafe {
-        call(c, Function::GetEventIndicators, |_| {
+        call(c, F::GetEventIndicators, |_| {
             output(eventIndicators, ni, "eventIndicators")?;
             if ni != 0 {
-                return Err(
-                    format!("expected 0 event indicators (numberOfEventIndicators=\"0\") but ni was {ni}.").into(),
-                );
+                let refusal = format!("expected 0 event indicators (numberOfEventIndicators=\"0\") but ni was {ni}");
+                return Err(refusal.into());
             }
             OK
         })
@@ -143,9 +119,8 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
     unsafe {
-        call(c, Function::GetContinuousStates, |comp| {
-            comp.instance.get_continuous_states(output(x, nx, "x")?)?;
-            OK
+        call(c, F::GetContinuousStates, |comp| {
+            solver::get_continuous_states(comp, (x, nx), "x")
         })
     }
 }
@@ -157,9 +132,8 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2R
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
     unsafe {
-        call(c, Function::GetDerivatives, |comp| {
-            comp.instance.get_derivatives(output(derivatives, nx, "derivatives")?)?;
-            OK
+        call(c, F::GetDerivatives, |comp| {
+            solver::get_derivatives(comp, (derivatives, nx))
         })
     }
 }
@@ -175,9 +149,8 @@ pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     nx: usize,
 ) -> fmi2Status {
     unsafe {
-        call(c, Function::GetNominalsOfContinuousStates, |comp| {
-            comp.instance.nominals(output(x_nominal, nx, "x_nominal")?)?;
-            OK
+        call(c, F::GetNominalsOfContinuousStates, |comp| {
+            solver::get_nominals(comp, (x_nominal, nx), "x_nominal")
         })
     }
 }

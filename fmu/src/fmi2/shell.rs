@@ -1,85 +1,70 @@
-//! The frame around every FMI 2.0 entry point that takes an instance: NULL check,
-//! `catch_unwind`, legality guard, call, status and state transition. Like
-//! Reference-FMUs' `BEGIN_FUNCTION`/`END_FUNCTION`, so each exported function is a
-//! few lines.
+//! FMI 2.0 as the generic layer sees it ([`crate::standard`]): its [`Standard`]
+//! implementation, and the instance type behind an `fmi2Component`.
 
-use std::panic::{AssertUnwindSafe, catch_unwind};
+use attitude::model::VariableType;
 
-use super::legality::{Function, State, guard, row_of};
-use super::types::{fmi2Component, fmi2Status};
-pub use crate::ffi::{input, non_null, output};
+use super::legality::{Function, RESTORABLE, State, settable_in};
+use super::types::fmi2Status::{self, *};
 use crate::instance::Instance;
-use crate::status::{Outcome, Status};
+use crate::interface::Interface;
+use crate::standard::{self, Mask, Names, Standard};
+use crate::variables::Slot;
 
-pub use attitude::simulator::panic_message;
+/// FMI 2.0.
+#[derive(Debug, Clone, Copy)]
+pub struct Fmi2;
 
 /// An FMI 2.0 instance: the shared instance and the state machine around it.
-pub struct Component {
-    /// State-machine state.
-    pub state: State,
-    /// Variables were set in stepComplete since the last fmi2DoStep (a Get would be illegal).
-    pub set_since_step: bool,
-    /// The model, the experiment and the logger.
-    pub instance: Instance,
-}
+pub type Component = standard::Component<Fmi2>;
 
-/// The fmi2Status of a status.
-pub fn fmi2(s: Status) -> fmi2Status {
-    match s {
-        Status::Ok => fmi2Status::fmi2OK,
-        Status::Warning => fmi2Status::fmi2Warning,
-        Status::Discard => fmi2Status::fmi2Discard,
-        Status::Error => fmi2Status::fmi2Error,
-        Status::Fatal => fmi2Status::fmi2Fatal,
-    }
-}
-
-/// Runs `body` on the instance behind `c` if `f` is legal in its state.
-///
-/// A NULL instance returns fmi2Error (there is no logger to tell). A failure is
-/// logged as one sentence prefixed with the function name; fmi2Error moves the
-/// instance to the error state and a panic to the fatal state (fmi2Fatal instead of
-/// unwinding into the importer, which would abort it). A refused call changes
-/// nothing else: the model, its values and its experiment stay as they were.
-///
-/// # Safety
-/// `c` must be NULL or an instance returned by fmi2Instantiate and not yet freed.
-pub unsafe fn call(c: fmi2Component, f: Function, body: impl FnOnce(&mut Component) -> Outcome) -> fmi2Status {
-    // SAFETY: the caller passes NULL or a live instance.
-    let Some(comp) = (unsafe { c.cast::<Component>().as_mut() }) else {
-        return fmi2Status::fmi2Error;
+impl Standard for Fmi2 {
+    const VERSION: u32 = 2;
+    const WITH_TIME: bool = false;
+    const NAMES: Names = Names {
+        prefix: "fmi2",
+        fmu_state: "FMUstate",
+        token: "GUID",
+        step_state: "in state StepComplete",
+        arrays: ["vr", "value"],
+        of_type: "",
+        partials: ["vUnknown_ref", "vKnown_ref", "dvKnown", "dvUnknown"],
     };
-    let name = row_of(f).name;
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        if let Err(sentence) = guard(f, comp.instance.interface, comp.state) {
-            comp.instance.log.status(Status::Error, &sentence);
-            if comp.state != State::Fatal {
-                comp.state = State::Error;
-            }
-            return Status::Error;
-        }
-        match body(comp) {
-            Ok(status) => status,
-            Err(failure) => {
-                comp.instance
-                    .log
-                    .status(failure.status, &format!("{name}: {}", failure.sentence));
-                if failure.status == Status::Error {
-                    comp.state = State::Error;
-                }
-                failure.status
-            }
-        }
-    }));
-    fmi2(outcome.unwrap_or_else(|payload| {
-        comp.state = State::Fatal;
-        let message = panic_message(payload.as_ref()).replace(". ", "; ");
-        comp.instance.log.status(
-            Status::Fatal,
-            &format!("{name} panicked ({message}) and the instance cannot be used any more."),
-        );
-        Status::Fatal
-    }))
+    type State = State;
+    type Function = Function;
+    type Status = fmi2Status;
+    const STATUSES: [fmi2Status; 5] = [fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal];
+    const INSTANTIATED: State = State::Instantiated;
+    const EVENT_MODE: State = State::EventMode;
+    const CONTINUOUS_TIME_MODE: State = State::ContinuousTimeMode;
+    const STEP: State = State::StepComplete;
+    const ERROR: State = State::Error;
+    const FATAL: State = State::Fatal;
+    const RESTORABLE: Mask = RESTORABLE;
+
+    fn settable_in(slot: Slot) -> Mask {
+        settable_in(slot)
+    }
+
+    fn never_allowed(name: &str, interface: Interface) -> String {
+        let other = match interface {
+            Interface::ModelExchange => "Co-Simulation",
+            Interface::CoSimulation => "Model Exchange",
+        };
+        format!("{name} is a {other} function and this instance is {interface:?}")
+    }
+
+    fn type_name(ty: VariableType) -> &'static str {
+        ty.name()
+    }
+
+    fn created(function: &str, instance: &Instance) -> String {
+        format!(
+            "{function}: {:?} instance of {} created; resources at {:?}",
+            instance.interface,
+            instance.description().name,
+            instance.resources()
+        )
+    }
 }
 
 #[cfg(test)]
@@ -87,8 +72,10 @@ mod tests {
     use super::*;
     use crate::fmi2::co_simulation::fmi2DoStep;
     use crate::fmi2::common::{fmi2FreeInstance, fmi2GetReal};
-    use crate::interface::Interface;
+    use crate::fmi2::types::fmi2Component;
     use crate::log::Logger;
+    use crate::standard::shell::call;
+    use crate::status::Status;
     use crate::variables::Layout;
 
     fn component() -> fmi2Component {
@@ -109,6 +96,7 @@ mod tests {
         Box::into_raw(Box::new(Component {
             state: State::StepComplete,
             set_since_step: false,
+            function: "",
             instance: inst,
         }))
         .cast()
@@ -145,12 +133,12 @@ mod tests {
         let c = component();
         let s = unsafe {
             call(c, Function::DoStep, |_| {
-                Err(crate::status::Failure::discard("not taken."))
+                Err(crate::status::Failure::discard("not taken"))
             })
         };
         assert_eq!(s, fmi2Status::fmi2Discard);
         assert_eq!(unsafe { &*c.cast::<Component>() }.state, State::StepComplete);
-        let s = unsafe { call(c, Function::DoStep, |_| Err("bad argument.".into())) };
+        let s = unsafe { call(c, Function::DoStep, |_| Err("bad argument".into())) };
         assert_eq!(s, fmi2Status::fmi2Error);
         assert_eq!(unsafe { &*c.cast::<Component>() }.state, State::Error);
         unsafe { fmi2FreeInstance(c) };

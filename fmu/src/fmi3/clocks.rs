@@ -5,12 +5,12 @@
 #![allow(non_snake_case)]
 
 use super::legality::Function;
-use super::shell::call;
 use super::types::*;
 use crate::ffi::{input, output};
+use crate::standard::shell::call;
 use crate::status::OK;
 
-const NO_CLOCKS: &str = "the model has no clocks, so vr[0] names none.";
+const NO_CLOCKS: &str = "the model has no clocks, so vr[0] names none";
 
 macro_rules! clock_fn {
     ($name:ident, $f:ident, ($($arg:ident: $t:ty),*), |$n:ident| $check:block) => {
@@ -74,7 +74,7 @@ pub unsafe extern "C" fn fmi3ActivateModelPartition(
 ) -> fmi3Status {
     unsafe {
         call(instance, Function::ActivateModelPartition, |_| {
-            Err("model partitions exist only in Scheduled Execution, which is not offered.".into())
+            Err("model partitions exist only in Scheduled Execution, which is not offered".into())
         })
     }
 }

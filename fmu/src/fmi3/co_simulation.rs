@@ -3,11 +3,11 @@
 #![allow(non_snake_case)]
 
 use super::legality::Function;
-use super::shell::call;
 use super::types::*;
 use crate::ffi::{input, non_null, output};
-use crate::log::Category;
-use crate::status::{OK, Status};
+use crate::standard::lifecycle;
+use crate::standard::shell::call;
+use crate::status::OK;
 
 /// Integrates from `currentCommunicationPoint` (the instance time, to a few ulps)
 /// exactly to `currentCommunicationPoint + communicationStepSize` [s], never
@@ -34,15 +34,11 @@ pub unsafe extern "C" fn fmi3DoStep(
             let terminate = non_null(terminateSimulation, "terminateSimulation pointer")?;
             let early = non_null(earlyReturn, "earlyReturn pointer")?;
             let last = non_null(lastSuccessfulTime, "lastSuccessfulTime pointer")?;
-            let result = comp.instance.do_step(currentCommunicationPoint, communicationStepSize);
+            let result = lifecycle::do_step(comp, currentCommunicationPoint, communicationStepSize);
             (*event, *terminate, *early) = (fmi3False, fmi3False, fmi3False);
             *last = comp.instance.time();
             result?;
-            comp.set_since_step = false;
-            comp.instance.log.debug(Category::Steps, || {
-                format!("fmi3DoStep: advanced to t = {:?} s.", comp.instance.time())
-            });
-            Ok(Status::Ok)
+            OK
         })
     }
 }
@@ -68,7 +64,7 @@ pub unsafe extern "C" fn fmi3GetOutputDerivatives(
             if nValueReferences == 0 {
                 OK
             } else {
-                Err("output derivatives are not provided (maxOutputDerivativeOrder=\"0\").".into())
+                Err("output derivatives are not provided (maxOutputDerivativeOrder=\"0\")".into())
             }
         })
     }
@@ -82,7 +78,7 @@ pub unsafe extern "C" fn fmi3GetOutputDerivatives(
 pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
     unsafe {
         call(instance, Function::EnterStepMode, |_| {
-            Err("Step Mode is entered from initialization directly (no event mode).".into())
+            Err("Step Mode is entered from initialization directly (no event mode)".into())
         })
     }
 }

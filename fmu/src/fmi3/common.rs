@@ -8,28 +8,20 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
 
 use super::legality::{Function, State};
-use super::shell::{Component, call, panic_message};
+use super::shell::{Component, Fmi3};
 use super::types::*;
-use crate::catalog;
-use crate::ffi::{category_mask, input, non_null, output, text};
-use crate::fmu_state::{FmuState, Saved};
-use crate::instance::Instance;
+use crate::ffi::{category_mask, non_null, output, text};
 use crate::interface::Interface;
-use crate::log::{self, Category, Logger};
+use crate::log::{self, Logger};
 use crate::resources;
-use crate::snapshot;
+use crate::standard::shell::{call, free, instance_name, instantiate, model_of, new_instance};
+use crate::standard::{layout as layout_of, lifecycle, saving, solver};
 use crate::status::{OK, Status};
 use crate::variables::{Layout, Slot};
 
-/// The standard's number in saved FMU states.
-pub const STANDARD: u32 = 3;
-
 /// The value-reference layout of a model in FMI 3.0 (with `time` last).
 pub fn layout(d: &'static attitude::ModelDescription) -> Layout {
-    Layout {
-        description: d,
-        with_time: true,
-    }
+    layout_of::<Fmi3>(d)
 }
 
 /// `"3.0"`.
@@ -70,11 +62,22 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     }
 }
 
+/// The logger of an instance: the status categories are on if `loggingOn` is.
+fn logger(
+    log_message: fmi3LogMessageCallback,
+    environment: fmi3InstanceEnvironment,
+    name: &str,
+    logging_on: fmi3Boolean,
+) -> Logger {
+    let enabled = if logging_on != fmi3False { log::STATUS } else { 0 };
+    Logger::fmi3(log_message, environment, name, enabled)
+}
+
 /// What the three instantiation functions share. `extra` is the interface's own
 /// argument check.
 #[allow(clippy::too_many_arguments)] // the standard's own arguments, passed on as it names them
-unsafe fn instantiate(
-    function: &str,
+unsafe fn instantiate3(
+    function: &'static str,
     interface: Interface,
     instanceName: fmi3String,
     instantiationToken: fmi3String,
@@ -85,54 +88,14 @@ unsafe fn instantiate(
     extra: impl FnOnce() -> Result<(), String>,
 ) -> fmi3Instance {
     let name = unsafe { text(instanceName) }.unwrap_or_default();
-    let enabled = if loggingOn != fmi3False { log::STATUS } else { 0 };
-    let logger = || Logger::fmi3(logMessage, instanceEnvironment, &name, enabled);
-    let made = catch_unwind(AssertUnwindSafe(|| -> Result<Component, String> {
-        if name.trim().is_empty() {
-            return Err("expected a non-empty instanceName but it was NULL or blank.".to_string());
-        }
-        let token = unsafe { text(instantiationToken) }.ok_or("expected an instantiationToken but it was NULL.")?;
-        let entry = catalog::find_by_token(&token).ok_or_else(|| {
-            format!(
-                "expected instantiationToken to be {} but it was {token}.",
-                catalog::known_tokens()
-            )
-        })?;
+    let logger = || logger(logMessage, instanceEnvironment, &name, loggingOn);
+    instantiate::<Fmi3>(function, logger, || {
+        instance_name(&name)?;
+        let model = model_of("instantiationToken", unsafe { text(instantiationToken) })?;
         extra()?;
         let resources = resources::from_fmi3_path(unsafe { text(resourcePath) }.as_deref());
-        let instance = Instance::new(entry, layout(entry.description), token, interface, logger(), resources)?;
-        Ok(Component {
-            state: State::Instantiated,
-            set_since_step: false,
-            instance,
-        })
-    }));
-    match made {
-        Ok(Ok(comp)) => {
-            comp.instance.log.debug(Category::Events, || {
-                format!(
-                    "{function}: instance of {} created; resources at {:?}.",
-                    comp.instance.description().name,
-                    comp.instance.resources()
-                )
-            });
-            Box::into_raw(Box::new(comp)).cast()
-        }
-        Ok(Err(sentence)) => {
-            logger().status(Status::Error, &format!("{function}: {sentence}"));
-            ptr::null_mut()
-        }
-        Err(payload) => {
-            logger().status(
-                Status::Fatal,
-                &format!(
-                    "{function} panicked ({}).",
-                    panic_message(payload.as_ref()).replace(". ", "; ")
-                ),
-            );
-            ptr::null_mut()
-        }
-    }
+        new_instance::<Fmi3>(model, interface, logger(), resources)
+    })
 }
 
 /// A Model Exchange instance of the model whose token is `instantiationToken`;
@@ -151,7 +114,7 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     logMessage: fmi3LogMessageCallback,
 ) -> fmi3Instance {
     unsafe {
-        instantiate(
+        instantiate3(
             "fmi3InstantiateModelExchange",
             Interface::ModelExchange,
             instanceName,
@@ -187,17 +150,17 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
 ) -> fmi3Instance {
     let extra = || {
         if eventModeUsed != fmi3False {
-            return Err("expected eventModeUsed = false because the FMU has no event mode in Co-Simulation (hasEventMode=\"false\") but it was true.".to_string());
+            return Err("expected eventModeUsed = false because the FMU has no event mode in Co-Simulation (hasEventMode=\"false\") but it was true".to_string());
         }
         if nRequiredIntermediateVariables != 0 {
             return Err(format!(
-                "expected no required intermediate variables (providesIntermediateUpdate=\"false\") but there were {nRequiredIntermediateVariables}."
+                "expected no required intermediate variables (providesIntermediateUpdate=\"false\") but there were {nRequiredIntermediateVariables}"
             ));
         }
         Ok(())
     };
     unsafe {
-        instantiate(
+        instantiate3(
             "fmi3InstantiateCoSimulation",
             Interface::CoSimulation,
             instanceName,
@@ -230,10 +193,9 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 ) -> fmi3Instance {
     let _ = catch_unwind(AssertUnwindSafe(|| {
         let name = unsafe { text(instanceName) }.unwrap_or_default();
-        let enabled = if loggingOn != fmi3False { log::STATUS } else { 0 };
-        Logger::fmi3(logMessage, instanceEnvironment, &name, enabled).status(
+        logger(logMessage, instanceEnvironment, &name, loggingOn).status(
             Status::Error,
-            "fmi3InstantiateScheduledExecution: Scheduled Execution is not offered (the model description has no <ScheduledExecution> element).",
+            "fmi3InstantiateScheduledExecution: Scheduled Execution is not offered (the model description has no <ScheduledExecution> element)",
         );
     }));
     ptr::null_mut()
@@ -245,18 +207,7 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 /// `instance` is NULL or live, and dangling afterwards.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
-    let mut free = false;
-    unsafe {
-        call(instance, Function::FreeInstance, |_| {
-            free = true;
-            OK
-        })
-    };
-    if free {
-        // SAFETY: a live instance (call ran the body) that nothing borrows.
-        let comp = unsafe { Box::from_raw(instance.cast::<Component>()) };
-        let _ = catch_unwind(AssertUnwindSafe(move || drop(comp)));
-    }
+    unsafe { free(instance, Function::FreeInstance) }
 }
 
 /// Tolerance, start time [s] and stop time [s]; enters Initialization Mode.
@@ -272,16 +223,12 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     stopTimeDefined: fmi3Boolean,
     stopTime: fmi3Float64,
 ) -> fmi3Status {
+    let tolerance = (toleranceDefined != fmi3False, tolerance);
+    let stop = (stopTimeDefined != fmi3False, stopTime);
     unsafe {
         call(instance, Function::EnterInitializationMode, |comp| {
-            let tolerance = (toleranceDefined != fmi3False).then_some(tolerance);
-            let stop = (stopTimeDefined != fmi3False).then_some(stopTime);
-            comp.instance.setup_experiment(tolerance, startTime, stop)?;
-            comp.state = State::InitializationMode;
-            comp.instance.log.debug(Category::Events, || {
-                format!("fmi3EnterInitializationMode: tolerance {tolerance:?}, start {startTime:?} s, stop {stop:?} s.")
-            });
-            OK
+            lifecycle::setup_experiment(comp, tolerance, startTime, stop)?;
+            comp.enter(State::InitializationMode)
         })
     }
 }
@@ -294,15 +241,11 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
     unsafe {
-        call(instance, Function::ExitInitializationMode, |comp| {
-            comp.instance.exit_initialization_mode()?;
-            comp.state = match comp.instance.interface {
-                Interface::CoSimulation => State::StepMode,
-                Interface::ModelExchange => State::EventMode,
-            };
-            comp.set_since_step = false;
-            OK
-        })
+        call(
+            instance,
+            Function::ExitInitializationMode,
+            lifecycle::exit_initialization_mode,
+        )
     }
 }
 
@@ -312,12 +255,7 @@ pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> f
 /// `instance` is NULL or live.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
-    unsafe {
-        call(instance, Function::Terminate, |comp| {
-            comp.state = State::Terminated;
-            OK
-        })
-    }
+    unsafe { call(instance, Function::Terminate, |comp| comp.enter(State::Terminated)) }
 }
 
 /// Back to just instantiated, every variable at its default.
@@ -326,38 +264,10 @@ pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
 /// `instance` is NULL or live.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
-    unsafe {
-        call(instance, Function::Reset, |comp| {
-            comp.instance.reset()?;
-            comp.state = State::Instantiated;
-            comp.set_since_step = false;
-            OK
-        })
-    }
+    unsafe { call(instance, Function::Reset, lifecycle::reset) }
 }
 
 // ---------------------------------------------------------------- FMU state
-
-const RESTORABLE: u32 = State::Instantiated as u32
-    | State::InitializationMode as u32
-    | State::EventMode as u32
-    | State::ContinuousTimeMode as u32
-    | State::StepMode as u32
-    | State::Terminated as u32;
-
-fn check(comp: &Component, saved: &Saved) -> Result<State, String> {
-    let state = State::from_bits(saved.machine_state)
-        .filter(|s| *s as u32 & RESTORABLE != 0)
-        .ok_or_else(|| {
-            format!(
-                "expected an FMU state saved in {} but its state bits were {:#x}.",
-                super::legality::describe(RESTORABLE),
-                saved.machine_state
-            )
-        })?;
-    comp.instance.check_saved(saved, STANDARD)?;
-    Ok(state)
-}
 
 /// Saves the instance into `*FMUState` (new if NULL, else overwritten).
 ///
@@ -365,14 +275,7 @@ fn check(comp: &Component, saved: &Saved) -> Result<State, String> {
 /// `instance` is NULL or live; `FMUState` NULL or valid, `*FMUState` NULL or ours.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    unsafe {
-        call(instance, Function::GetFMUState, |comp| {
-            let slot = non_null(FMUState, "FMUState pointer")?;
-            let saved = comp.instance.save(STANDARD, comp.state as u32, comp.set_since_step);
-            FmuState::store(slot, comp.instance.guid(), saved)?;
-            OK
-        })
-    }
+    unsafe { call(instance, Function::GetFMUState, |comp| saving::get(comp, FMUState)) }
 }
 
 /// Restores a state saved by fmi3GetFMUState or fmi3DeserializeFMUState.
@@ -381,25 +284,7 @@ pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut 
 /// `instance` is NULL or live; `FMUState` NULL or ours.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
-    unsafe {
-        call(instance, Function::SetFMUState, |comp| {
-            let state =
-                FmuState::from_raw(FMUState).ok_or("expected an FMUState of this FMU but it was NULL or foreign.")?;
-            if state.guid != comp.instance.guid() {
-                return Err(format!(
-                    "expected an FMUState of the model with token {} but it is of {}.",
-                    comp.instance.guid(),
-                    state.guid
-                )
-                .into());
-            }
-            let machine = check(comp, &state.saved)?;
-            comp.instance.restore(&state.saved, STANDARD)?;
-            comp.state = machine;
-            comp.set_since_step = state.saved.set_since_step;
-            OK
-        })
-    }
+    unsafe { call(instance, Function::SetFMUState, |comp| saving::set(comp, FMUState)) }
 }
 
 /// Frees `*FMUState` and sets it to NULL (NULL is ignored).
@@ -408,19 +293,7 @@ pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3F
 /// `instance` is NULL or live; `FMUState` NULL or valid, `*FMUState` NULL or ours.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    unsafe {
-        call(instance, Function::FreeFMUState, |_| {
-            let slot = non_null(FMUState, "FMUState pointer")?;
-            if slot.is_null() {
-                return OK;
-            }
-            FmuState::from_raw(*slot)
-                .ok_or("expected *FMUState to be NULL or a state of this FMU but it was neither.")?;
-            FmuState::free(*slot);
-            *slot = ptr::null_mut();
-            OK
-        })
-    }
+    unsafe { call(instance, Function::FreeFMUState, |comp| saving::free(comp, FMUState)) }
 }
 
 /// Size [bytes] of the serialized form of `FMUState`.
@@ -434,11 +307,8 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     size: *mut usize,
 ) -> fmi3Status {
     unsafe {
-        call(instance, Function::SerializedFMUStateSize, |_| {
-            let state =
-                FmuState::from_raw(FMUState).ok_or("expected an FMUState of this FMU but it was NULL or foreign.")?;
-            *non_null(size, "size pointer")? = snapshot::serialize(&state.guid, &state.saved)?.len();
-            OK
+        call(instance, Function::SerializedFMUStateSize, |comp| {
+            saving::serialized_size(comp, FMUState, size)
         })
     }
 }
@@ -455,20 +325,10 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     serializedState: *mut fmi3Byte,
     size: usize,
 ) -> fmi3Status {
+    let bytes = serializedState;
     unsafe {
-        call(instance, Function::SerializeFMUState, |_| {
-            let state =
-                FmuState::from_raw(FMUState).ok_or("expected an FMUState of this FMU but it was NULL or foreign.")?;
-            let bytes = snapshot::serialize(&state.guid, &state.saved)?;
-            if size != bytes.len() {
-                return Err(format!(
-                    "expected size = {} bytes (fmi3SerializedFMUStateSize) but it was {size}.",
-                    bytes.len()
-                )
-                .into());
-            }
-            output(serializedState, size, "serializedState")?.copy_from_slice(&bytes);
-            OK
+        call(instance, Function::SerializeFMUState, |comp| {
+            saving::serialize(comp, FMUState, bytes, size)
         })
     }
 }
@@ -485,14 +345,10 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     size: usize,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
+    let bytes = serializedState;
     unsafe {
         call(instance, Function::DeserializeFMUState, |comp| {
-            let bytes = input(serializedState, size, "serializedState")?;
-            let slot = non_null(FMUState, "FMUState pointer")?;
-            let saved = snapshot::deserialize(comp.instance.guid(), bytes)?;
-            check(comp, &saved)?;
-            FmuState::store(slot, comp.instance.guid(), saved)?;
-            OK
+            saving::deserialize(comp, bytes, size, FMUState)
         })
     }
 }
@@ -516,20 +372,11 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     sensitivity: *mut fmi3Float64,
     nSensitivity: usize,
 ) -> fmi3Status {
+    let (unknowns, knowns) = ((unknowns, nUnknowns), (knowns, nKnowns));
+    let (seed, sensitivity) = ((seed, nSeed), (sensitivity, nSensitivity));
     unsafe {
         call(instance, Function::GetDirectionalDerivative, |comp| {
-            partial(
-                comp,
-                unknowns,
-                nUnknowns,
-                knowns,
-                nKnowns,
-                seed,
-                nSeed,
-                sensitivity,
-                nSensitivity,
-                false,
-            )
+            solver::partial_derivatives(comp, unknowns, knowns, seed, sensitivity, false)
         })
     }
 }
@@ -550,57 +397,13 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     sensitivity: *mut fmi3Float64,
     nSensitivity: usize,
 ) -> fmi3Status {
+    let (unknowns, knowns) = ((unknowns, nUnknowns), (knowns, nKnowns));
+    let (seed, sensitivity) = ((seed, nSeed), (sensitivity, nSensitivity));
     unsafe {
         call(instance, Function::GetAdjointDerivative, |comp| {
-            partial(
-                comp,
-                unknowns,
-                nUnknowns,
-                knowns,
-                nKnowns,
-                seed,
-                nSeed,
-                sensitivity,
-                nSensitivity,
-                true,
-            )
+            solver::partial_derivatives(comp, unknowns, knowns, seed, sensitivity, true)
         })
     }
-}
-
-#[allow(clippy::too_many_arguments)]
-unsafe fn partial(
-    comp: &mut Component,
-    unknowns: *const fmi3ValueReference,
-    n_unknowns: usize,
-    knowns: *const fmi3ValueReference,
-    n_knowns: usize,
-    seed: *const fmi3Float64,
-    n_seed: usize,
-    sensitivity: *mut fmi3Float64,
-    n_sensitivity: usize,
-    adjoint: bool,
-) -> crate::status::Outcome {
-    let (seed_len, out_len) = if adjoint {
-        (n_unknowns, n_knowns)
-    } else {
-        (n_knowns, n_unknowns)
-    };
-    if n_seed != seed_len || n_sensitivity != out_len {
-        return Err(format!(
-            "expected nSeed = {seed_len} and nSensitivity = {out_len} but they were {n_seed} and {n_sensitivity}."
-        )
-        .into());
-    }
-    unsafe {
-        let unknowns = input(unknowns, n_unknowns, "unknowns")?;
-        let knowns = input(knowns, n_knowns, "knowns")?;
-        let seed = input(seed, n_seed, "seed")?;
-        let out = output(sensitivity, n_sensitivity, "sensitivity")?;
-        comp.instance
-            .partial_derivatives(unknowns, knowns, seed, out, adjoint)?;
-    }
-    OK
 }
 
 /// How many knowns `valueReference` depends on: every state and input, for an
@@ -643,7 +446,7 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
             let knowns = knowns_of(comp, dependent)?;
             if nDependencies != knowns.len() {
                 return Err(format!(
-                    "expected nDependencies = {} (fmi3GetNumberOfVariableDependencies) but it was {nDependencies}.",
+                    "expected nDependencies = {} (fmi3GetNumberOfVariableDependencies) but it was {nDependencies}",
                     knowns.len()
                 )
                 .into());
@@ -668,10 +471,10 @@ fn knowns_of(comp: &Component, vr: fmi3ValueReference) -> Result<Vec<u32>, Strin
     let l = comp.instance.layout();
     let slot = l
         .slot(vr)
-        .ok_or_else(|| format!("expected a value reference below {} but it was {vr}.", l.count()))?;
+        .ok_or_else(|| format!("expected a value reference below {} but it was {vr}", l.count()))?;
     if !matches!(slot, Slot::Output(_) | Slot::State(_) | Slot::Derivative(_)) {
         return Err(format!(
-            "expected an output, a state or a state derivative but {} (vr {vr}) is {}.",
+            "expected an output, a state or a state derivative but {} (vr {vr}) is {}",
             l.name(slot),
             slot.kind_name()
         ));
@@ -691,7 +494,7 @@ fn knowns_of(comp: &Component, vr: fmi3ValueReference) -> Result<Vec<u32>, Strin
 pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: fmi3Instance) -> fmi3Status {
     unsafe {
         call(instance, Function::EnterConfigurationMode, |_| {
-            Err("there are no structural parameters to configure.".into())
+            Err("there are no structural parameters to configure".into())
         })
     }
 }
@@ -704,7 +507,7 @@ pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: fmi3Instance) -> f
 pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fmi3Status {
     unsafe {
         call(instance, Function::ExitConfigurationMode, |_| {
-            Err("Configuration Mode is never entered.".into())
+            Err("Configuration Mode is never entered".into())
         })
     }
 }

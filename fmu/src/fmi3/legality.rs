@@ -4,7 +4,7 @@
 //! FMI 3.0 gives no table but, state by state, the "allowed function calls"; each
 //! row of [`TABLE`] gathers them for one function, per interface (0 where the
 //! function belongs to neither this interface nor this FMU). The per-variable rules
-//! of `fmi3Set{VariableType}` are [`may_set`].
+//! of `fmi3Set{VariableType}` are [`settable_in`], checked by [`may_set`].
 //!
 //! This FMU's Co-Simulation has no event mode (`hasEventMode="false"`, so
 //! `eventModeUsed` must be false): the functions that need event mode in
@@ -15,61 +15,43 @@
 //! illegal in Step Mode (section 4.2.1); a panic leaves the instance in a state
 //! where nothing is accepted (fmi3Fatal).
 
-#![allow(non_upper_case_globals)]
-
-use std::fmt;
-
-use crate::interface::Interface;
+use crate::standard::Mask;
+pub use crate::standard::legality::{guard, may_set};
 use crate::variables::Slot;
+use crate::{functions, states};
 
-/// A state of the FMI 3.0 state machines.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u32)]
-pub enum State {
-    /// No instance.
-    StartAndEnd = 1 << 0,
-    /// After instantiation or fmi3Reset.
-    Instantiated = 1 << 1,
-    /// Structural parameters may be set (never entered: there are none).
-    ConfigurationMode = 1 << 2,
-    /// Between fmi3EnterInitializationMode and fmi3ExitInitializationMode.
-    InitializationMode = 1 << 3,
-    /// Model Exchange: after initialization and fmi3EnterEventMode.
-    EventMode = 1 << 4,
-    /// Model Exchange: the importer integrates.
-    ContinuousTimeMode = 1 << 5,
-    /// Co-Simulation: ready for fmi3DoStep.
-    StepMode = 1 << 6,
-    /// Scheduled Execution (never entered).
-    ClockActivationMode = 1 << 7,
-    /// Co-Simulation: inside the intermediate-update callback (never entered).
-    IntermediateUpdateMode = 1 << 8,
-    /// Tunable structural parameters may be set (never entered).
-    ReconfigurationMode = 1 << 9,
-    /// After fmi3Terminate or a call that returned fmi3Error.
-    Terminated = 1 << 10,
-    /// After a panic (fmi3Fatal): the instance has left every state of the standard.
-    Fatal = 1 << 11,
+use super::shell::Fmi3;
+
+states! {
+    Fmi3;
+    /// A state of the FMI 3.0 state machines.
+    pub enum State {
+        /// No instance.
+        StartAndEnd,
+        /// After instantiation or fmi3Reset.
+        Instantiated,
+        /// Structural parameters may be set (never entered: there are none).
+        ConfigurationMode,
+        /// Between fmi3EnterInitializationMode and fmi3ExitInitializationMode.
+        InitializationMode,
+        /// Model Exchange: after initialization and fmi3EnterEventMode.
+        EventMode,
+        /// Model Exchange: the importer integrates.
+        ContinuousTimeMode,
+        /// Co-Simulation: ready for fmi3DoStep.
+        StepMode,
+        /// Scheduled Execution (never entered).
+        ClockActivationMode,
+        /// Co-Simulation: inside the intermediate-update callback (never entered).
+        IntermediateUpdateMode,
+        /// Tunable structural parameters may be set (never entered).
+        ReconfigurationMode,
+        /// After fmi3Terminate or a call that returned fmi3Error.
+        Terminated,
+        /// After a panic (fmi3Fatal): the instance has left every state of the standard.
+        Fatal,
+    }
 }
-
-/// Every state, in bit order.
-pub const ALL_STATES: [State; 12] = [
-    State::StartAndEnd,
-    State::Instantiated,
-    State::ConfigurationMode,
-    State::InitializationMode,
-    State::EventMode,
-    State::ContinuousTimeMode,
-    State::StepMode,
-    State::ClockActivationMode,
-    State::IntermediateUpdateMode,
-    State::ReconfigurationMode,
-    State::Terminated,
-    State::Fatal,
-];
-
-/// A set of states.
-pub type Mask = u32;
 
 const S: Mask = State::StartAndEnd as Mask;
 const I: Mask = State::Instantiated as Mask;
@@ -85,33 +67,12 @@ const T: Mask = State::Terminated as Mask;
 const SETTABLE_ME: Mask = I | G | N | E | C | R | T;
 const SETTABLE_CS: Mask = I | G | N | P | U | R | T;
 
-macro_rules! functions {
-    ($($f:ident => $me:expr, $cs:expr;)*) => {
-        /// The functions of FMI 3.0, in the order of [`TABLE`].
-        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-        #[allow(clippy::enum_variant_names)]
-        pub enum Function { $($f),* }
-
-        /// One row per function: the states it is legal in, per interface.
-        #[rustfmt::skip]
-        pub const TABLE: [Row; 75] = [$(Row { function: Function::$f, name: concat!("fmi3", stringify!($f)), me: $me, cs: $cs }),*];
-    };
-}
-
-/// One row of the table.
-#[derive(Debug, Clone, Copy)]
-pub struct Row {
-    /// The function.
-    pub function: Function,
-    /// Its C name.
-    pub name: &'static str,
-    /// States in Model Exchange.
-    pub me: Mask,
-    /// States in Co-Simulation.
-    pub cs: Mask,
-}
+/// The states a saved FMU state may put an instance back in: those this FMU reaches
+/// of the FMU State Settable super state.
+pub const RESTORABLE: Mask = I | N | E | C | P | T;
 
 functions! {
+    Fmi3, "fmi3";
     GetVersion => S | SETTABLE_ME, S | SETTABLE_CS;
     SetDebugLogging => SETTABLE_ME, SETTABLE_CS;
     InstantiateModelExchange => S, 0;
@@ -189,20 +150,6 @@ functions! {
     ActivateModelPartition => 0, 0;
 }
 
-/// The row of a function.
-pub fn row_of(f: Function) -> &'static Row {
-    &TABLE[f as usize]
-}
-
-/// The states `f` is legal in for an instance of `interface`.
-pub fn states(f: Function, interface: Interface) -> Mask {
-    let r = row_of(f);
-    match interface {
-        Interface::ModelExchange => r.me,
-        Interface::CoSimulation => r.cs,
-    }
-}
-
 /// The states in which a variable may be set: Instantiated: initial exact or approx
 /// (parameters, inputs, states); Initialization Mode: initial exact (the same);
 /// Event Mode: inputs and continuous-time states; Continuous-Time Mode: continuous
@@ -216,65 +163,10 @@ pub const fn settable_in(slot: Slot) -> Mask {
     }
 }
 
-/// Whether a variable may be set in `state`; the error completes the sentence
-/// "X (vr n) is a ... and ". Only continuous (Real) inputs may be set in
-/// Continuous-Time Mode; Integer and Boolean inputs are discrete.
-pub fn may_set(slot: Slot, continuous: bool, state: State) -> Result<(), String> {
-    let allowed = if continuous {
-        settable_in(slot)
-    } else {
-        settable_in(slot) & !C
-    };
-    if state as Mask & allowed != 0 {
-        Ok(())
-    } else {
-        Err(format!(
-            "cannot be set in state {state}; expected {}.",
-            describe(allowed)
-        ))
-    }
-}
-
-impl fmt::Display for State {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(self, f)
-    }
-}
-
-impl State {
-    /// The state whose bit this is, if `bits` is exactly one state.
-    pub fn from_bits(bits: u32) -> Option<State> {
-        ALL_STATES.iter().copied().find(|s| *s as u32 == bits)
-    }
-}
-
-/// The states of a mask, as "A, B or C" (or "no state").
-pub fn describe(mask: Mask) -> String {
-    crate::state_names::describe(&ALL_STATES, |s| s as Mask, mask)
-}
-
-/// Checks that `f` may be called in `state` by an instance of `interface`.
-pub fn guard(f: Function, interface: Interface, state: State) -> Result<(), String> {
-    let allowed = states(f, interface);
-    let name = row_of(f).name;
-    if allowed == 0 {
-        return Err(format!(
-            "{name} is never allowed in this FMU's {interface:?} instances."
-        ));
-    }
-    if state as Mask & allowed != 0 {
-        Ok(())
-    } else {
-        Err(format!(
-            "{name} is not allowed in state {state}; expected {}.",
-            describe(allowed)
-        ))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::interface::Interface;
     use Function as F;
     use Interface::{CoSimulation as Cs, ModelExchange as Me};
     use State::{

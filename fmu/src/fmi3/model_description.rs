@@ -10,7 +10,7 @@ use attitude::ModelDescription;
 use attitude::model::VariableType;
 
 use super::common::layout;
-use super::values::fmi3_type;
+use super::shell::fmi3_type;
 use crate::guid::guid;
 use crate::variables::{Layout, Slot};
 use crate::xml::{

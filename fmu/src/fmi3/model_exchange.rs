@@ -5,10 +5,10 @@
 #![allow(non_snake_case)]
 
 use super::legality::{Function, State};
-use super::shell::call;
 use super::types::*;
-use crate::ffi::{input, non_null, output};
-use crate::log::Category;
+use crate::ffi::{non_null, output};
+use crate::standard::shell::call;
+use crate::standard::solver;
 use crate::status::OK;
 
 /// Enters Event Mode (no event ever needs handling).
@@ -17,15 +17,7 @@ use crate::status::OK;
 /// `instance` is NULL or live.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
-    unsafe {
-        call(instance, Function::EnterEventMode, |comp| {
-            comp.state = State::EventMode;
-            comp.instance.log.debug(Category::Events, || {
-                format!("fmi3EnterEventMode at t = {:?} s.", comp.instance.time())
-            });
-            OK
-        })
-    }
+    unsafe { call(instance, Function::EnterEventMode, solver::enter_event_mode) }
 }
 
 /// The event is handled: no further iteration, no time event, nothing changed.
@@ -75,8 +67,7 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
 pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
     unsafe {
         call(instance, Function::EnterContinuousTimeMode, |comp| {
-            comp.state = State::ContinuousTimeMode;
-            OK
+            comp.enter(State::ContinuousTimeMode)
         })
     }
 }
@@ -92,16 +83,10 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
     enterEventMode: *mut fmi3Boolean,
     terminateSimulation: *mut fmi3Boolean,
 ) -> fmi3Status {
+    let (enter, terminate) = (enterEventMode, terminateSimulation);
     unsafe {
         call(instance, Function::CompletedIntegratorStep, |comp| {
-            let enter = non_null(enterEventMode, "enterEventMode pointer")?;
-            let terminate = non_null(terminateSimulation, "terminateSimulation pointer")?;
-            comp.instance.completed_integrator_step()?;
-            (*enter, *terminate) = (fmi3False, fmi3False);
-            comp.instance.log.debug(Category::Steps, || {
-                format!("fmi3CompletedIntegratorStep at t = {:?} s.", comp.instance.time())
-            });
-            OK
+            solver::completed_integrator_step(comp, enter, terminate)
         })
     }
 }
@@ -112,12 +97,7 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
 /// `instance` is NULL or live.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
-    unsafe {
-        call(instance, Function::SetTime, |comp| {
-            comp.instance.set_time(time)?;
-            OK
-        })
-    }
+    unsafe { call(instance, Function::SetTime, |comp| solver::set_time(comp, time)) }
 }
 
 /// The continuous states, in `<ContinuousStateDerivative>` order; values the model
@@ -131,11 +111,10 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(
     continuousStates: *const fmi3Float64,
     nContinuousStates: usize,
 ) -> fmi3Status {
+    let x = (continuousStates, nContinuousStates);
     unsafe {
         call(instance, Function::SetContinuousStates, |comp| {
-            comp.instance
-                .set_continuous_states(input(continuousStates, nContinuousStates, "continuousStates")?)?;
-            OK
+            solver::set_continuous_states(comp, x, "continuousStates")
         })
     }
 }
@@ -150,11 +129,10 @@ pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
     derivatives: *mut fmi3Float64,
     nContinuousStates: usize,
 ) -> fmi3Status {
+    let dx = (derivatives, nContinuousStates);
     unsafe {
         call(instance, Function::GetContinuousStateDerivatives, |comp| {
-            comp.instance
-                .get_derivatives(output(derivatives, nContinuousStates, "derivatives")?)?;
-            OK
+            solver::get_derivatives(comp, dx)
         })
     }
 }
@@ -173,7 +151,7 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
         call(instance, Function::GetEventIndicators, |_| {
             output(eventIndicators, nEventIndicators, "eventIndicators")?;
             if nEventIndicators != 0 {
-                return Err(format!("expected 0 event indicators but nEventIndicators was {nEventIndicators}.").into());
+                return Err(format!("expected 0 event indicators but nEventIndicators was {nEventIndicators}").into());
             }
             OK
         })
@@ -190,11 +168,10 @@ pub unsafe extern "C" fn fmi3GetContinuousStates(
     continuousStates: *mut fmi3Float64,
     nContinuousStates: usize,
 ) -> fmi3Status {
+    let x = (continuousStates, nContinuousStates);
     unsafe {
         call(instance, Function::GetContinuousStates, |comp| {
-            comp.instance
-                .get_continuous_states(output(continuousStates, nContinuousStates, "continuousStates")?)?;
-            OK
+            solver::get_continuous_states(comp, x, "continuousStates")
         })
     }
 }
@@ -209,11 +186,10 @@ pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
     nominals: *mut fmi3Float64,
     nContinuousStates: usize,
 ) -> fmi3Status {
+    let x = (nominals, nContinuousStates);
     unsafe {
         call(instance, Function::GetNominalsOfContinuousStates, |comp| {
-            comp.instance
-                .nominals(output(nominals, nContinuousStates, "nominals")?)?;
-            OK
+            solver::get_nominals(comp, x, "nominals")
         })
     }
 }

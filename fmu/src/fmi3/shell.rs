@@ -1,90 +1,71 @@
-//! The frame around every FMI 3.0 entry point that takes an instance: NULL check,
-//! `catch_unwind`, legality guard, call, status and state transition.
+//! FMI 3.0 as the generic layer sees it ([`crate::standard`]): its [`Standard`]
+//! implementation, and the instance type behind an `fmi3Instance`.
 
-use std::panic::{AssertUnwindSafe, catch_unwind};
+use attitude::model::VariableType;
 
-use super::legality::{Function, State, guard, row_of};
-use super::types::{fmi3Instance, fmi3Status};
+use super::legality::{Function, RESTORABLE, State, settable_in};
+use super::types::fmi3Status::{self, *};
 use crate::instance::Instance;
-use crate::status::{Outcome, Status};
+use crate::interface::Interface;
+use crate::standard::{self, Mask, Names, Standard};
+use crate::variables::Slot;
 
-pub use attitude::simulator::panic_message;
+/// FMI 3.0.
+#[derive(Debug, Clone, Copy)]
+pub struct Fmi3;
 
 /// An FMI 3.0 instance: the shared instance and the state machine around it.
-pub struct Component {
-    /// State-machine state.
-    pub state: State,
-    /// Variables were set in Step Mode since the last fmi3DoStep (a Get would be illegal).
-    pub set_since_step: bool,
-    /// The model, the experiment and the logger.
-    pub instance: Instance,
-}
+pub type Component = standard::Component<Fmi3>;
 
-/// The fmi3Status of a status.
-pub fn fmi3(s: Status) -> fmi3Status {
-    match s {
-        Status::Ok => fmi3Status::fmi3OK,
-        Status::Warning => fmi3Status::fmi3Warning,
-        Status::Discard => fmi3Status::fmi3Discard,
-        Status::Error => fmi3Status::fmi3Error,
-        Status::Fatal => fmi3Status::fmi3Fatal,
+/// The FMI 3.0 type a variable is declared with.
+pub fn fmi3_type(ty: VariableType) -> &'static str {
+    match ty {
+        VariableType::Real => "Float64",
+        VariableType::Integer => "Int32",
+        VariableType::Boolean => "Boolean",
     }
 }
 
-/// Runs `body` on the instance behind `c` if `f` is legal in its state.
-///
-/// A NULL instance returns fmi3Error. A failure is logged as one sentence prefixed
-/// with the function name; fmi3Error moves the instance to Terminated (from where
-/// fmi3SetFMUState or fmi3Reset go on), fmi3Discard leaves it where it was, and a
-/// panic becomes fmi3Fatal. A refused call changes nothing else.
-///
-/// # Safety
-/// `c` must be NULL or an instance returned by an fmi3Instantiate function and not yet freed.
-pub unsafe fn call(c: fmi3Instance, f: Function, body: impl FnOnce(&mut Component) -> Outcome) -> fmi3Status {
-    // SAFETY: the caller passes NULL or a live instance.
-    let Some(comp) = (unsafe { c.cast::<Component>().as_mut() }) else {
-        return fmi3Status::fmi3Error;
+impl Standard for Fmi3 {
+    const VERSION: u32 = 3;
+    const WITH_TIME: bool = true;
+    const NAMES: Names = Names {
+        prefix: "fmi3",
+        fmu_state: "FMUState",
+        token: "token",
+        step_state: "in Step Mode",
+        arrays: ["valueReferences", "values"],
+        of_type: "of type ",
+        partials: ["unknowns", "knowns", "seed", "sensitivity"],
     };
-    let name = row_of(f).name;
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        if let Err(sentence) = guard(f, comp.instance.interface, comp.state) {
-            comp.instance.log.status(Status::Error, &sentence);
-            if comp.state != State::Fatal {
-                comp.state = State::Terminated;
-            }
-            return Status::Error;
-        }
-        match body(comp) {
-            Ok(status) => status,
-            Err(failure) => {
-                comp.instance
-                    .log
-                    .status(failure.status, &format!("{name}: {}", failure.sentence));
-                if failure.status == Status::Error {
-                    comp.state = State::Terminated;
-                }
-                failure.status
-            }
-        }
-    }));
-    fmi3(outcome.unwrap_or_else(|payload| {
-        comp.state = State::Fatal;
-        let message = panic_message(payload.as_ref()).replace(". ", "; ");
-        comp.instance.log.status(
-            Status::Fatal,
-            &format!("{name} panicked ({message}) and the instance cannot be used any more."),
-        );
-        Status::Fatal
-    }))
-}
+    type State = State;
+    type Function = Function;
+    type Status = fmi3Status;
+    const STATUSES: [fmi3Status; 5] = [fmi3OK, fmi3Warning, fmi3Discard, fmi3Error, fmi3Fatal];
+    const INSTANTIATED: State = State::Instantiated;
+    const EVENT_MODE: State = State::EventMode;
+    const CONTINUOUS_TIME_MODE: State = State::ContinuousTimeMode;
+    const STEP: State = State::StepMode;
+    /// An fmi3Error puts the instance in Terminated (section 2.3.1), from where
+    /// fmi3SetFMUState or fmi3Reset go on.
+    const ERROR: State = State::Terminated;
+    const FATAL: State = State::Fatal;
+    const RESTORABLE: Mask = RESTORABLE;
 
-/// The number of values of a scalar request must equal the number of value references.
-pub fn check_n_values(n_vr: usize, n_values: usize) -> Result<(), String> {
-    if n_vr == n_values {
-        Ok(())
-    } else {
-        Err(format!(
-            "expected nValues = nValueReferences = {n_vr} (every variable is a scalar) but it was {n_values}."
-        ))
+    fn settable_in(slot: Slot) -> Mask {
+        settable_in(slot)
+    }
+
+    fn never_allowed(name: &str, interface: Interface) -> String {
+        format!("{name} is never allowed in this FMU's {interface:?} instances")
+    }
+
+    fn type_name(ty: VariableType) -> &'static str {
+        fmi3_type(ty)
+    }
+
+    fn created(function: &str, instance: &Instance) -> String {
+        let (name, resources) = (instance.description().name, instance.resources());
+        format!("{function}: instance of {name} created; resources at {resources:?}")
     }
 }

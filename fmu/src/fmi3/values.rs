@@ -4,53 +4,13 @@
 
 #![allow(non_snake_case)]
 
-use super::legality::{Function, State, may_set};
-use super::shell::{Component, call, check_n_values};
-use attitude::model::VariableType;
-
+use super::legality::Function;
 use super::types::*;
 use crate::ffi::{input, output};
-use crate::status::{Failure, OK, Outcome};
-
-/// In Step Mode a Get directly after a Set (without fmi3DoStep) is illegal.
-fn check_get_after_set(comp: &Component, function: &str) -> Result<(), String> {
-    if comp.state == State::StepMode && comp.set_since_step {
-        return Err(format!(
-            "{function} right after a Set is not allowed in Step Mode; expected an fmi3DoStep in between."
-        ));
-    }
-    Ok(())
-}
-
-fn none_of_type(comp: &Component, vr: &[fmi3ValueReference], ty: &str) -> Outcome {
-    let Some(k) = (0..vr.len()).next() else { return OK };
-    let slot = comp.instance.slot(vr, k)?;
-    let l = comp.instance.layout();
-    Err(Failure::error(format!(
-        "expected a {ty} variable but {} (vr {}) is of type {}.",
-        l.name(slot),
-        vr[k],
-        fmi3_type(l.ty(slot))
-    )))
-}
-
-/// The FMI 3.0 type a variable is declared with.
-pub fn fmi3_type(ty: VariableType) -> &'static str {
-    match ty {
-        VariableType::Real => "Float64",
-        VariableType::Integer => "Int32",
-        VariableType::Boolean => "Boolean",
-    }
-}
-
-/// Writes variables of type `ty`, all or none, by the rules of the current state.
-fn set(comp: &mut Component, vr: &[fmi3ValueReference], ty: VariableType, value: impl Fn(usize) -> f64) -> Outcome {
-    let (state, layout) = (comp.state, *comp.instance.layout());
-    comp.instance
-        .set(vr, ty, value, |slot| may_set(slot, layout.continuous(slot), state))?;
-    comp.set_since_step |= state == State::StepMode && !vr.is_empty();
-    OK
-}
+use crate::standard::shell::call;
+use crate::standard::values::{
+    check_n_values, get_boolean, get_integer, get_none, get_real, set_boolean, set_integer, set_none, set_real,
+};
 
 /// Reads Float64 variables.
 ///
@@ -64,16 +24,8 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     values: *mut fmi3Float64,
     nValues: usize,
 ) -> fmi3Status {
-    unsafe {
-        call(instance, Function::GetFloat64, |comp| {
-            check_n_values(nValueReferences, nValues)?;
-            let vr = input(valueReferences, nValueReferences, "valueReferences")?;
-            let values = output(values, nValues, "values")?;
-            check_get_after_set(comp, "fmi3GetFloat64")?;
-            comp.instance.get(vr, VariableType::Real, |k, v| values[k] = v)?;
-            OK
-        })
-    }
+    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    unsafe { call(instance, Function::GetFloat64, |comp| get_real(comp, vr, values)) }
 }
 
 /// Writes Float64 variables, all or none, by the rules of the current state.
@@ -88,14 +40,8 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     values: *const fmi3Float64,
     nValues: usize,
 ) -> fmi3Status {
-    unsafe {
-        call(instance, Function::SetFloat64, |comp| {
-            check_n_values(nValueReferences, nValues)?;
-            let vr = input(valueReferences, nValueReferences, "valueReferences")?;
-            let values = input(values, nValues, "values")?;
-            set(comp, vr, VariableType::Real, |k| values[k])
-        })
-    }
+    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    unsafe { call(instance, Function::SetFloat64, |comp| set_real(comp, vr, values)) }
 }
 
 macro_rules! typed_get {
@@ -112,18 +58,8 @@ macro_rules! typed_get {
             values: *mut $t,
             nValues: usize,
         ) -> fmi3Status {
-            unsafe {
-                call(instance, Function::$f, |comp| {
-                    check_n_values(nValueReferences, nValues)?;
-                    output(values, nValues, "values")?;
-                    check_get_after_set(comp, stringify!($name))?;
-                    none_of_type(
-                        comp,
-                        input(valueReferences, nValueReferences, "valueReferences")?,
-                        $ty,
-                    )
-                })
-            }
+            let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+            unsafe { call(instance, Function::$f, |comp| get_none(comp, vr, values, $ty)) }
         }
     };
 }
@@ -142,17 +78,8 @@ macro_rules! typed_set {
             values: *const $t,
             nValues: usize,
         ) -> fmi3Status {
-            unsafe {
-                call(instance, Function::$f, |comp| {
-                    check_n_values(nValueReferences, nValues)?;
-                    input(values, nValues, "values")?;
-                    none_of_type(
-                        comp,
-                        input(valueReferences, nValueReferences, "valueReferences")?,
-                        $ty,
-                    )
-                })
-            }
+            let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+            unsafe { call(instance, Function::$f, |comp| set_none(comp, vr, values, $ty)) }
         }
     };
 }
@@ -162,22 +89,19 @@ typed_get!(fmi3GetInt8, GetInt8, fmi3Int8, "Int8");
 typed_get!(fmi3GetUInt8, GetUInt8, fmi3UInt8, "UInt8");
 typed_get!(fmi3GetInt16, GetInt16, fmi3Int16, "Int16");
 typed_get!(fmi3GetUInt16, GetUInt16, fmi3UInt16, "UInt16");
-
 typed_get!(fmi3GetUInt32, GetUInt32, fmi3UInt32, "UInt32");
 typed_get!(fmi3GetInt64, GetInt64, fmi3Int64, "Int64");
 typed_get!(fmi3GetUInt64, GetUInt64, fmi3UInt64, "UInt64");
-
 typed_get!(fmi3GetString, GetString, fmi3String, "String");
+
 typed_set!(fmi3SetFloat32, SetFloat32, fmi3Float32, "Float32");
 typed_set!(fmi3SetInt8, SetInt8, fmi3Int8, "Int8");
 typed_set!(fmi3SetUInt8, SetUInt8, fmi3UInt8, "UInt8");
 typed_set!(fmi3SetInt16, SetInt16, fmi3Int16, "Int16");
 typed_set!(fmi3SetUInt16, SetUInt16, fmi3UInt16, "UInt16");
-
 typed_set!(fmi3SetUInt32, SetUInt32, fmi3UInt32, "UInt32");
 typed_set!(fmi3SetInt64, SetInt64, fmi3Int64, "Int64");
 typed_set!(fmi3SetUInt64, SetUInt64, fmi3UInt64, "UInt64");
-
 typed_set!(fmi3SetString, SetString, fmi3String, "String");
 
 /// No Binary variables: only an empty request succeeds.
@@ -193,17 +117,12 @@ pub unsafe extern "C" fn fmi3GetBinary(
     values: *mut fmi3Binary,
     nValues: usize,
 ) -> fmi3Status {
+    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
     unsafe {
         call(instance, Function::GetBinary, |comp| {
             check_n_values(nValueReferences, nValues)?;
             output(valueSizes, nValues, "valueSizes")?;
-            output(values, nValues, "values")?;
-            check_get_after_set(comp, "fmi3GetBinary")?;
-            none_of_type(
-                comp,
-                input(valueReferences, nValueReferences, "valueReferences")?,
-                "Binary",
-            )
+            get_none(comp, vr, values, "Binary")
         })
     }
 }
@@ -221,16 +140,12 @@ pub unsafe extern "C" fn fmi3SetBinary(
     values: *const fmi3Binary,
     nValues: usize,
 ) -> fmi3Status {
+    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
     unsafe {
         call(instance, Function::SetBinary, |comp| {
             check_n_values(nValueReferences, nValues)?;
             input(valueSizes, nValues, "valueSizes")?;
-            input(values, nValues, "values")?;
-            none_of_type(
-                comp,
-                input(valueReferences, nValueReferences, "valueReferences")?,
-                "Binary",
-            )
+            set_none(comp, vr, values, "Binary")
         })
     }
 }
@@ -247,18 +162,8 @@ pub unsafe extern "C" fn fmi3GetInt32(
     values: *mut fmi3Int32,
     nValues: usize,
 ) -> fmi3Status {
-    unsafe {
-        call(instance, Function::GetInt32, |comp| {
-            check_n_values(nValueReferences, nValues)?;
-            let vr = input(valueReferences, nValueReferences, "valueReferences")?;
-            let values = output(values, nValues, "values")?;
-            check_get_after_set(comp, "fmi3GetInt32")?;
-            // An Integer variable holds an integral value within i32 (checked when set).
-            comp.instance
-                .get(vr, VariableType::Integer, |k, v| values[k] = v as fmi3Int32)?;
-            OK
-        })
-    }
+    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    unsafe { call(instance, Function::GetInt32, |comp| get_integer(comp, vr, values)) }
 }
 
 /// Reads Boolean variables (written as 0 or 1).
@@ -273,18 +178,8 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     values: *mut fmi3Boolean,
     nValues: usize,
 ) -> fmi3Status {
-    unsafe {
-        call(instance, Function::GetBoolean, |comp| {
-            check_n_values(nValueReferences, nValues)?;
-            let vr = input(valueReferences, nValueReferences, "valueReferences")?;
-            let values = output(values, nValues, "values")?;
-            check_get_after_set(comp, "fmi3GetBoolean")?;
-            comp.instance.get(vr, VariableType::Boolean, |k, v| {
-                values[k] = if v != 0.0 { fmi3True } else { fmi3False }
-            })?;
-            OK
-        })
-    }
+    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    unsafe { call(instance, Function::GetBoolean, |comp| get_boolean(comp, vr, values)) }
 }
 
 /// Writes Int32 variables, all or none.
@@ -299,14 +194,8 @@ pub unsafe extern "C" fn fmi3SetInt32(
     values: *const fmi3Int32,
     nValues: usize,
 ) -> fmi3Status {
-    unsafe {
-        call(instance, Function::SetInt32, |comp| {
-            check_n_values(nValueReferences, nValues)?;
-            let vr = input(valueReferences, nValueReferences, "valueReferences")?;
-            let values = input(values, nValues, "values")?;
-            set(comp, vr, VariableType::Integer, |k| f64::from(values[k]))
-        })
-    }
+    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    unsafe { call(instance, Function::SetInt32, |comp| set_integer(comp, vr, values)) }
 }
 
 /// Writes Boolean variables, all or none (any nonzero byte is true).
@@ -321,14 +210,6 @@ pub unsafe extern "C" fn fmi3SetBoolean(
     values: *const fmi3Boolean,
     nValues: usize,
 ) -> fmi3Status {
-    unsafe {
-        call(instance, Function::SetBoolean, |comp| {
-            check_n_values(nValueReferences, nValues)?;
-            let vr = input(valueReferences, nValueReferences, "valueReferences")?;
-            let values = input(values, nValues, "values")?;
-            set(comp, vr, VariableType::Boolean, |k| {
-                if values[k] != fmi3False { 1.0 } else { 0.0 }
-            })
-        })
-    }
+    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    unsafe { call(instance, Function::SetBoolean, |comp| set_boolean(comp, vr, values)) }
 }

@@ -1,0 +1,167 @@
+//! The six FMU-state functions, for any standard: get, set and free a saved state,
+//! and its serialized size, serialization and deserialization. A saved state holds
+//! the state-machine state too, and is checked completely before anything is
+//! restored, so a foreign, corrupted or mismatched one is refused and changes nothing.
+
+use std::ffi::c_void;
+use std::ptr;
+
+use super::legality::{MachineState, describe};
+use super::{Component, Standard};
+use crate::ffi::{input, non_null, output};
+use crate::fmu_state::{FmuState, Saved};
+use crate::snapshot;
+use crate::status::{OK, Outcome};
+
+/// An FMU state pointer as the importer passes it.
+pub type StatePointer = *mut c_void;
+
+fn save<S: Standard>(comp: &Component<S>) -> Saved {
+    comp.instance.save(S::VERSION, comp.state.bit(), comp.set_since_step)
+}
+
+/// Checks every field of a saved state against this instance; returns its state.
+fn check<S: Standard>(comp: &Component<S>, saved: &Saved) -> Result<S::State, String> {
+    let state = S::State::from_bits(saved.machine_state)
+        .filter(|s| s.bit() & S::RESTORABLE != 0)
+        .ok_or_else(|| {
+            format!(
+                "expected an FMU state saved in {} but its state bits were {:#x}",
+                describe::<S::State>(S::RESTORABLE),
+                saved.machine_state
+            )
+        })?;
+    comp.instance.check_saved(saved, S::VERSION)?;
+    Ok(state)
+}
+
+/// The state behind an FMU state pointer of this FMU.
+///
+/// # Safety
+/// `state` is NULL or ours.
+unsafe fn ours<'a, S: Standard>(state: StatePointer) -> Result<&'a mut FmuState, String> {
+    unsafe { FmuState::from_raw(state) }.ok_or_else(|| {
+        format!(
+            "expected an {} of this FMU but it was NULL or foreign",
+            S::NAMES.fmu_state
+        )
+    })
+}
+
+/// The FMU state pointer argument, which must not be NULL.
+///
+/// # Safety
+/// `state` is NULL or valid.
+unsafe fn slot<'a, S: Standard>(state: *mut StatePointer) -> Result<&'a mut StatePointer, String> {
+    unsafe { non_null(state, &format!("{} pointer", S::NAMES.fmu_state)) }
+}
+
+/// Saves the instance into `*state` (a new state if it is NULL, else overwriting it).
+///
+/// # Safety
+/// `state` is NULL or valid, `*state` NULL or ours.
+pub unsafe fn get<S: Standard>(comp: &mut Component<S>, state: *mut StatePointer) -> Outcome {
+    let slot = unsafe { slot::<S>(state) }?;
+    unsafe { FmuState::store(slot, comp.instance.guid(), save(comp)) }?;
+    OK
+}
+
+/// Restores a state saved by [`get`] or [`deserialize`].
+///
+/// # Safety
+/// `state` is NULL or ours.
+pub unsafe fn set<S: Standard>(comp: &mut Component<S>, state: StatePointer) -> Outcome {
+    let state = unsafe { ours::<S>(state) }?;
+    if state.guid != comp.instance.guid() {
+        return Err(format!(
+            "expected an {} of the model with {} {} but it is of {}",
+            S::NAMES.fmu_state,
+            S::NAMES.token,
+            comp.instance.guid(),
+            state.guid
+        )
+        .into());
+    }
+    let machine = check(comp, &state.saved)?;
+    comp.instance.restore(&state.saved, S::VERSION)?;
+    comp.state = machine;
+    comp.set_since_step = state.saved.set_since_step;
+    OK
+}
+
+/// Frees `*state` and sets it to NULL (a NULL `*state` is ignored).
+///
+/// # Safety
+/// `state` is NULL or valid, `*state` NULL or ours.
+pub unsafe fn free<S: Standard>(_: &mut Component<S>, state: *mut StatePointer) -> Outcome {
+    let slot = unsafe { slot::<S>(state) }?;
+    if slot.is_null() {
+        return OK;
+    }
+    unsafe { FmuState::from_raw(*slot) }.ok_or_else(|| {
+        format!(
+            "expected *{} to be NULL or a state of this FMU but it was neither",
+            S::NAMES.fmu_state
+        )
+    })?;
+    unsafe { FmuState::free(*slot) };
+    *slot = ptr::null_mut();
+    OK
+}
+
+/// The size [bytes] of the serialized form of `state`, into `*size`.
+///
+/// # Safety
+/// `state` is NULL or ours; `size` NULL or writable.
+pub unsafe fn serialized_size<S: Standard>(_: &mut Component<S>, state: StatePointer, size: *mut usize) -> Outcome {
+    let state = unsafe { ours::<S>(state) }?;
+    let size = unsafe { non_null(size, "size pointer") }?;
+    *size = snapshot::serialize(&state.guid, &state.saved)?.len();
+    OK
+}
+
+/// Writes the serialized form of `state` into `bytes`; `size` must be what
+/// [`serialized_size`] gave.
+///
+/// # Safety
+/// `state` is NULL or ours; a non-NULL `bytes` holds `size` bytes.
+pub unsafe fn serialize<S: Standard>(
+    _: &mut Component<S>,
+    state: StatePointer,
+    bytes: *mut u8,
+    size: usize,
+) -> Outcome {
+    let state = unsafe { ours::<S>(state) }?;
+    let serialized = snapshot::serialize(&state.guid, &state.saved)?;
+    if size != serialized.len() {
+        return Err(format!(
+            "expected size = {} bytes ({}Serialized{}Size) but it was {size}",
+            serialized.len(),
+            S::NAMES.prefix,
+            S::NAMES.fmu_state
+        )
+        .into());
+    }
+    unsafe { output(bytes, size, "serializedState") }?.copy_from_slice(&serialized);
+    OK
+}
+
+/// Reads a serialized state into `*state` (new if NULL, else overwritten), after
+/// checking every field of it; [`set`] can then restore it, also into a freshly
+/// instantiated instance.
+///
+/// # Safety
+/// A non-NULL `bytes` holds `size` bytes; `state` is NULL or valid, `*state` NULL or ours.
+pub unsafe fn deserialize<S: Standard>(
+    comp: &mut Component<S>,
+    bytes: *const u8,
+    size: usize,
+    state: *mut StatePointer,
+) -> Outcome {
+    let bytes = unsafe { input(bytes, size, "serializedState") }?;
+    let slot = unsafe { slot::<S>(state) }?;
+    let saved = snapshot::deserialize(comp.instance.guid(), bytes)?;
+    check(comp, &saved)?;
+    unsafe { FmuState::store(slot, comp.instance.guid(), saved) }?;
+    OK
+}

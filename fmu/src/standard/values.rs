@@ -1,0 +1,207 @@
+//! Reading and writing variables by value reference, for any standard: the array
+//! arguments, the state machine's rules (which variables may be set in which state,
+//! no Get right after a Set between steps) and the conversion between the C types and
+//! the instance's `f64` values. Types no model declares (String, and in FMI 3.0 every
+//! type but Float64, Int32 and Boolean) have no variables: only an empty request
+//! succeeds.
+
+use attitude::model::VariableType;
+
+use super::legality::may_set;
+use super::{Component, Standard};
+use crate::ffi::{input, output};
+use crate::status::{Failure, OK, Outcome};
+
+/// The number of values of a scalar request must equal the number of value
+/// references (FMI 2.0 passes one number for both, so it always does).
+pub fn check_n_values(n_vr: usize, n_values: usize) -> Result<(), String> {
+    if n_vr == n_values {
+        Ok(())
+    } else {
+        Err(format!(
+            "expected nValues = nValueReferences = {n_vr} (every variable is a scalar) but it was {n_values}"
+        ))
+    }
+}
+
+/// In the step state a Get directly after a Set (without a step) is illegal.
+fn check_get_after_set<S: Standard>(comp: &Component<S>) -> Result<(), String> {
+    if comp.state == S::STEP && comp.set_since_step {
+        return Err(format!(
+            "{} right after a Set is not allowed {}; expected an {}DoStep in between",
+            comp.function,
+            S::NAMES.step_state,
+            S::NAMES.prefix
+        ));
+    }
+    Ok(())
+}
+
+/// Reads variables of type `ty` into `values`, each converted by `from`.
+///
+/// # Safety
+/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+unsafe fn get<S: Standard, T>(
+    comp: &mut Component<S>,
+    (vr, n_vr): (*const u32, usize),
+    (values, n_values): (*mut T, usize),
+    ty: VariableType,
+    from: impl Fn(f64) -> T,
+) -> Outcome {
+    check_n_values(n_vr, n_values)?;
+    let [vr_name, values_name] = S::NAMES.arrays;
+    let vr = unsafe { input(vr, n_vr, vr_name) }?;
+    let values = unsafe { output(values, n_values, values_name) }?;
+    check_get_after_set(comp)?;
+    comp.instance.get(vr, ty, |k, v| values[k] = from(v))?;
+    OK
+}
+
+/// Writes variables of type `ty` from `values`, each converted by `to`, all or none,
+/// by the rules of the current state.
+///
+/// # Safety
+/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+unsafe fn set<S: Standard, T: Copy>(
+    comp: &mut Component<S>,
+    (vr, n_vr): (*const u32, usize),
+    (values, n_values): (*const T, usize),
+    ty: VariableType,
+    to: impl Fn(T) -> f64,
+) -> Outcome {
+    check_n_values(n_vr, n_values)?;
+    let [vr_name, values_name] = S::NAMES.arrays;
+    let vr = unsafe { input(vr, n_vr, vr_name) }?;
+    let values = unsafe { input(values, n_values, values_name) }?;
+    let (state, layout) = (comp.state, *comp.instance.layout());
+    let may = |slot| may_set(slot, layout.continuous(slot), state);
+    comp.instance.set(vr, ty, |k| to(values[k]), may)?;
+    comp.set_since_step |= state == S::STEP && !vr.is_empty();
+    OK
+}
+
+/// Reads Real (Float64) variables.
+///
+/// # Safety
+/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+pub unsafe fn get_real<S: Standard>(
+    comp: &mut Component<S>,
+    vr: (*const u32, usize),
+    values: (*mut f64, usize),
+) -> Outcome {
+    unsafe { get(comp, vr, values, VariableType::Real, |v| v) }
+}
+
+/// Reads Integer (Int32) variables: each holds an integral value within i32 (checked
+/// when set).
+///
+/// # Safety
+/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+pub unsafe fn get_integer<S: Standard>(
+    comp: &mut Component<S>,
+    vr: (*const u32, usize),
+    values: (*mut i32, usize),
+) -> Outcome {
+    unsafe { get(comp, vr, values, VariableType::Integer, |v| v as i32) }
+}
+
+/// Reads Boolean variables, written as the standard's true (1) or false (0).
+///
+/// # Safety
+/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+pub unsafe fn get_boolean<S: Standard, B: From<bool>>(
+    comp: &mut Component<S>,
+    vr: (*const u32, usize),
+    values: (*mut B, usize),
+) -> Outcome {
+    unsafe { get(comp, vr, values, VariableType::Boolean, |v| B::from(v != 0.0)) }
+}
+
+/// Writes Real (Float64) variables, all or none.
+///
+/// # Safety
+/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+pub unsafe fn set_real<S: Standard>(
+    comp: &mut Component<S>,
+    vr: (*const u32, usize),
+    values: (*const f64, usize),
+) -> Outcome {
+    unsafe { set(comp, vr, values, VariableType::Real, |v| v) }
+}
+
+/// Writes Integer (Int32) variables, all or none.
+///
+/// # Safety
+/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+pub unsafe fn set_integer<S: Standard>(
+    comp: &mut Component<S>,
+    vr: (*const u32, usize),
+    values: (*const i32, usize),
+) -> Outcome {
+    unsafe { set(comp, vr, values, VariableType::Integer, f64::from) }
+}
+
+/// Writes Boolean variables, all or none: any value but false is true.
+///
+/// # Safety
+/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+pub unsafe fn set_boolean<S: Standard, B: From<bool> + PartialEq + Copy>(
+    comp: &mut Component<S>,
+    vr: (*const u32, usize),
+    values: (*const B, usize),
+) -> Outcome {
+    unsafe {
+        set(comp, vr, values, VariableType::Boolean, |v| {
+            f64::from(u8::from(v != B::from(false)))
+        })
+    }
+}
+
+/// Reads variables of a type no model declares (`ty` names it): only an empty
+/// request succeeds.
+///
+/// # Safety
+/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+pub unsafe fn get_none<S: Standard, T>(
+    comp: &mut Component<S>,
+    (vr, n_vr): (*const u32, usize),
+    (values, n_values): (*mut T, usize),
+    ty: &str,
+) -> Outcome {
+    check_n_values(n_vr, n_values)?;
+    let [vr_name, values_name] = S::NAMES.arrays;
+    unsafe { output(values, n_values, values_name) }?;
+    check_get_after_set(comp)?;
+    none_of_type(comp, unsafe { input(vr, n_vr, vr_name) }?, ty)
+}
+
+/// Writes variables of a type no model declares (`ty` names it): only an empty
+/// request succeeds.
+///
+/// # Safety
+/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+pub unsafe fn set_none<S: Standard, T>(
+    comp: &mut Component<S>,
+    (vr, n_vr): (*const u32, usize),
+    (values, n_values): (*const T, usize),
+    ty: &str,
+) -> Outcome {
+    check_n_values(n_vr, n_values)?;
+    let [vr_name, values_name] = S::NAMES.arrays;
+    unsafe { input(values, n_values, values_name) }?;
+    none_of_type(comp, unsafe { input(vr, n_vr, vr_name) }?, ty)
+}
+
+/// No variable is of type `ty`: a non-empty request is refused with the variable it
+/// names first.
+fn none_of_type<S: Standard>(comp: &Component<S>, vr: &[u32], ty: &str) -> Outcome {
+    let Some(&first) = vr.first() else { return OK };
+    let slot = comp.instance.slot(vr, 0)?;
+    let l = comp.instance.layout();
+    Err(Failure::error(format!(
+        "expected a {ty} variable but {} (vr {first}) is {}{}",
+        l.name(slot),
+        S::NAMES.of_type,
+        S::type_name(l.ty(slot))
+    )))
+}
