@@ -82,6 +82,42 @@ pub fn unit_definitions(layout: &Layout) -> String {
     x + "  </UnitDefinitions>\n"
 }
 
+/// The `causality`, `variability` and `initial` attributes of a slot's variable, the
+/// same in both standards: parameters are fixed with `initial="exact"`; inputs
+/// continuous (Real) or discrete, with a start; states outputs with `initial="exact"`,
+/// so importers set initial conditions by the state's own name; calculated outputs
+/// and `der(x)` calculated; `time` (FMI 3.0 only) the independent variable.
+pub fn causality(l: &Layout, slot: Slot) -> &'static str {
+    let continuous = l.continuous(slot);
+    match slot {
+        Slot::Parameter(_) => r#"causality="parameter" variability="fixed" initial="exact""#,
+        Slot::Input(_) if continuous => r#"causality="input" variability="continuous""#,
+        Slot::Input(_) => r#"causality="input" variability="discrete""#,
+        Slot::State(_) => r#"causality="output" variability="continuous" initial="exact""#,
+        Slot::Output(_) if continuous => r#"causality="output" variability="continuous" initial="calculated""#,
+        Slot::Output(_) => r#"causality="output" variability="discrete" initial="calculated""#,
+        Slot::Derivative(_) => r#"causality="local" variability="continuous" initial="calculated""#,
+        Slot::Time => r#"causality="independent" variability="continuous""#,
+    }
+}
+
+/// What both standards write between the interface elements and the variables:
+/// `<UnitDefinitions>`, `<LogCategories>`, `<DefaultExperiment>`, and the opening
+/// `<ModelVariables>`.
+pub fn before_variables(l: &Layout) -> String {
+    let e = &l.description.default_experiment;
+    let mut x = unit_definitions(l);
+    x += &log_categories();
+    x += &format!(
+        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" tolerance=\"{}\" stepSize=\"{}\"/>\n",
+        number(e.start_time),
+        number(e.stop_time),
+        number(e.tolerance),
+        number(e.step_size)
+    );
+    x + "  <ModelVariables>\n"
+}
+
 /// `<LogCategories>`.
 pub fn log_categories() -> String {
     let mut x = String::from("  <LogCategories>\n");

@@ -17,7 +17,7 @@
 use crate::standard::Mask;
 pub use crate::standard::legality::{guard, may_set};
 use crate::variables::Slot;
-use crate::{functions, states};
+use crate::{functions, masks, states};
 
 use super::shell::Fmi2;
 
@@ -50,19 +50,14 @@ states! {
         /// After a call returned fmi2Fatal (a panic).
         Fatal,
     }
+    roles: Instantiated, EventMode, ContinuousTimeMode, StepComplete, Error, Fatal;
 }
 
-const S: Mask = State::StartAndEnd as Mask;
-const I: Mask = State::Instantiated as Mask;
-const N: Mask = State::InitializationMode as Mask;
-const E: Mask = State::EventMode as Mask;
-const C: Mask = State::ContinuousTimeMode as Mask;
-const P: Mask = State::StepComplete as Mask;
-const G: Mask = State::StepInProgress as Mask;
-const F: Mask = State::StepFailed as Mask;
-const K: Mask = State::StepCanceled as Mask;
-const T: Mask = State::Terminated as Mask;
-const X: Mask = State::Error as Mask;
+// One letter per state, for rows that read like the standard's tables.
+masks! { State:
+    S = StartAndEnd, I = Instantiated, N = InitializationMode, E = EventMode, C = ContinuousTimeMode,
+    P = StepComplete, G = StepInProgress, F = StepFailed, K = StepCanceled, T = Terminated, X = Error,
+}
 
 /// The states a saved FMU state may put an instance back in: every state where
 /// fmi2GetFMUstate may be called (one saved in the error state restores into it).
@@ -136,6 +131,7 @@ mod tests {
     use super::*;
     use crate::interface::Interface;
     use crate::log::sentence;
+    use crate::standard::legality::{legal_states, settable_states};
     use crate::standard::{Function as _, MachineState as _};
     use Function as Fn;
     use Interface::{CoSimulation as Cs, ModelExchange as Me};
@@ -146,7 +142,7 @@ mod tests {
     };
 
     fn allowed(f: Function, i: Interface) -> Vec<State> {
-        ALL_STATES.iter().copied().filter(|s| guard(f, i, *s).is_ok()).collect()
+        legal_states(f, i)
     }
 
     #[test]
@@ -293,20 +289,8 @@ mod tests {
 
     #[test]
     fn set_footnotes_by_kind_of_variable() {
-        let kinds = |s: Slot| {
-            ALL_STATES
-                .iter()
-                .copied()
-                .filter(|st| may_set(s, true, *st).is_ok())
-                .collect::<Vec<_>>()
-        };
-        let discrete = |s: Slot| {
-            ALL_STATES
-                .iter()
-                .copied()
-                .filter(|st| may_set(s, false, *st).is_ok())
-                .collect::<Vec<_>>()
-        };
+        let kinds = |s: Slot| settable_states::<State>(s, true);
+        let discrete = |s: Slot| settable_states::<State>(s, false);
         assert_eq!(kinds(Slot::Parameter(0)), [Inst, Init]);
         assert_eq!(kinds(Slot::State(0)), [Inst, Init, Cont]);
         assert_eq!(kinds(Slot::Input(0)), [Init, Ev, Cont, Comp]);

@@ -16,23 +16,9 @@ use super::common::layout;
 use crate::guid::guid;
 use crate::variables::{Layout, Slot};
 use crate::xml::{
-    description, escape, generation_tool, log_categories, number, range_attributes, start_value, unit_attribute,
-    unit_definitions,
+    before_variables, causality, description, escape, generation_tool, number, range_attributes, start_value,
+    unit_attribute,
 };
-
-fn attributes(l: &Layout, slot: Slot) -> &'static str {
-    let continuous = l.continuous(slot);
-    match slot {
-        Slot::Parameter(_) => r#"causality="parameter" variability="fixed" initial="exact""#,
-        Slot::Input(_) if continuous => r#"causality="input" variability="continuous""#,
-        Slot::Input(_) => r#"causality="input" variability="discrete""#,
-        Slot::State(_) => r#"causality="output" variability="continuous" initial="exact""#,
-        Slot::Output(_) if continuous => r#"causality="output" variability="continuous" initial="calculated""#,
-        Slot::Output(_) => r#"causality="output" variability="discrete" initial="calculated""#,
-        Slot::Derivative(_) => r#"causality="local" variability="continuous" initial="calculated""#,
-        Slot::Time => unreachable!("FMI 2.0 declares no time variable"),
-    }
-}
 
 /// The type element: `<Real unit start nominal derivative min max/>`, `<Integer start
 /// min max/>` or `<Boolean start/>` (calculated outputs have no start).
@@ -78,7 +64,6 @@ fn unknowns(tag: &str, indices: &[u32]) -> String {
 pub fn model_description_xml(d: &'static ModelDescription) -> String {
     let l = layout(d);
     let name = escape(d.name);
-    let e = &d.default_experiment;
     let capabilities = r#"canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true""#;
     let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     x += &format!(
@@ -91,23 +76,14 @@ pub fn model_description_xml(d: &'static ModelDescription) -> String {
     x += &format!(
         "  <CoSimulation modelIdentifier=\"{name}\" canHandleVariableCommunicationStepSize=\"true\" {capabilities}/>\n"
     );
-    x += &unit_definitions(&l);
-    x += &log_categories();
-    x += &format!(
-        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" tolerance=\"{}\" stepSize=\"{}\"/>\n",
-        number(e.start_time),
-        number(e.stop_time),
-        number(e.tolerance),
-        number(e.step_size)
-    );
-    x += "  <ModelVariables>\n";
+    x += &before_variables(&l);
     for (vr, slot) in l.all() {
         x += &format!("    <!-- Index {} -->\n", vr + 1);
         x += &format!(
             "    <ScalarVariable name=\"{}\" valueReference=\"{vr}\" description=\"{}\" {}>\n",
             escape(&l.name(slot)),
             escape(&description(&l, slot)),
-            attributes(&l, slot)
+            causality(&l, slot)
         );
         x += &format!("      {}\n    </ScalarVariable>\n", type_element(&l, slot));
     }

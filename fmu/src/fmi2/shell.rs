@@ -3,8 +3,8 @@
 
 use attitude::model::VariableType;
 
-use super::legality::{Function, RESTORABLE, State, settable_in};
-use super::types::fmi2Status::{self, *};
+use super::legality::{RESTORABLE, State, settable_in};
+use super::types::fmi2Status;
 use crate::instance::Instance;
 use crate::interface::Interface;
 use crate::standard::{self, Mask, Names, Standard};
@@ -18,27 +18,17 @@ pub struct Fmi2;
 pub type Component = standard::Component<Fmi2>;
 
 impl Standard for Fmi2 {
+    type State = State;
+    type Status = fmi2Status;
     const VERSION: u32 = 2;
     const WITH_TIME: bool = false;
     const NAMES: Names = Names {
-        prefix: "fmi2",
         fmu_state: "FMUstate",
         token: "GUID",
         step_state: "in state StepComplete",
         arrays: ["vr", "value"],
-        of_type: "",
         partials: ["vUnknown_ref", "vKnown_ref", "dvKnown", "dvUnknown"],
     };
-    type State = State;
-    type Function = Function;
-    type Status = fmi2Status;
-    const STATUSES: [fmi2Status; 5] = [fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal];
-    const INSTANTIATED: State = State::Instantiated;
-    const EVENT_MODE: State = State::EventMode;
-    const CONTINUOUS_TIME_MODE: State = State::ContinuousTimeMode;
-    const STEP: State = State::StepComplete;
-    const ERROR: State = State::Error;
-    const FATAL: State = State::Fatal;
     const RESTORABLE: Mask = RESTORABLE;
 
     fn settable_in(slot: Slot) -> Mask {
@@ -53,8 +43,8 @@ impl Standard for Fmi2 {
         format!("{name} is a {other} function and this instance is {interface:?}")
     }
 
-    fn type_name(ty: VariableType) -> &'static str {
-        ty.name()
+    fn type_phrase(ty: VariableType) -> String {
+        ty.name().to_string()
     }
 
     fn created(function: &str, instance: &Instance) -> String {
@@ -72,6 +62,7 @@ mod tests {
     use super::*;
     use crate::fmi2::co_simulation::fmi2DoStep;
     use crate::fmi2::common::{fmi2FreeInstance, fmi2GetReal};
+    use crate::fmi2::legality::Function;
     use crate::fmi2::types::fmi2Component;
     use crate::log::Logger;
     use crate::standard::shell::call;

@@ -35,22 +35,11 @@ pub const fmi2True: fmi2Boolean = 1;
 /// `fmi2False`.
 pub const fmi2False: fmi2Boolean = 0;
 
-/// Return status of every function (a C `enum`, i.e. an `int`).
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum fmi2Status {
-    /// All well.
-    fmi2OK = 0,
-    /// Something is not right, but the computation can continue.
-    fmi2Warning = 1,
-    /// The call could not be carried out (co-simulation: the step was not completed).
-    fmi2Discard = 2,
-    /// The call failed; the instance is unchanged here (see the crate docs).
-    fmi2Error = 3,
-    /// The instance is corrupted and cannot be used any more.
-    fmi2Fatal = 4,
+crate::c_status! {
+    /// Return status of every function (a C `enum`, i.e. an `int`).
+    fmi2Status: fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal,
     /// An asynchronous step is still running (never returned: no async support).
-    fmi2Pending = 5,
+    fmi2Pending,
 }
 
 /// `fmi2Type`: which interface an instance is created for.

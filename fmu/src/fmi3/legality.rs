@@ -18,7 +18,7 @@
 use crate::standard::Mask;
 pub use crate::standard::legality::{guard, may_set};
 use crate::variables::Slot;
-use crate::{functions, states};
+use crate::{functions, masks, states};
 
 use super::shell::Fmi3;
 
@@ -51,18 +51,16 @@ states! {
         /// After a panic (fmi3Fatal): the instance has left every state of the standard.
         Fatal,
     }
+    // An fmi3Error puts the instance in Terminated (section 2.3.1), from where
+    // fmi3SetFMUState or fmi3Reset go on.
+    roles: Instantiated, EventMode, ContinuousTimeMode, StepMode, Terminated, Fatal;
 }
 
-const S: Mask = State::StartAndEnd as Mask;
-const I: Mask = State::Instantiated as Mask;
-const G: Mask = State::ConfigurationMode as Mask;
-const N: Mask = State::InitializationMode as Mask;
-const E: Mask = State::EventMode as Mask;
-const C: Mask = State::ContinuousTimeMode as Mask;
-const P: Mask = State::StepMode as Mask;
-const U: Mask = State::IntermediateUpdateMode as Mask;
-const R: Mask = State::ReconfigurationMode as Mask;
-const T: Mask = State::Terminated as Mask;
+// One letter per state, for rows that read like the standard's text.
+masks! { State:
+    S = StartAndEnd, I = Instantiated, G = ConfigurationMode, N = InitializationMode, E = EventMode,
+    C = ContinuousTimeMode, P = StepMode, U = IntermediateUpdateMode, R = ReconfigurationMode, T = Terminated,
+}
 /// Super state FMU State Settable, as far as Model Exchange and Co-Simulation reach it.
 const SETTABLE_ME: Mask = I | G | N | E | C | R | T;
 const SETTABLE_CS: Mask = I | G | N | P | U | R | T;
@@ -167,6 +165,7 @@ pub const fn settable_in(slot: Slot) -> Mask {
 mod tests {
     use super::*;
     use crate::interface::Interface;
+    use crate::standard::legality::{legal_states, settable_states};
     use Function as F;
     use Interface::{CoSimulation as Cs, ModelExchange as Me};
     use State::{
@@ -176,7 +175,7 @@ mod tests {
     };
 
     fn allowed(f: Function, i: Interface) -> Vec<State> {
-        ALL_STATES.iter().copied().filter(|s| guard(f, i, *s).is_ok()).collect()
+        legal_states(f, i)
     }
 
     #[test]
@@ -278,20 +277,8 @@ mod tests {
 
     #[test]
     fn set_rules_by_kind_of_variable() {
-        let kinds = |s: Slot| {
-            ALL_STATES
-                .iter()
-                .copied()
-                .filter(|st| may_set(s, true, *st).is_ok())
-                .collect::<Vec<_>>()
-        };
-        let discrete = |s: Slot| {
-            ALL_STATES
-                .iter()
-                .copied()
-                .filter(|st| may_set(s, false, *st).is_ok())
-                .collect::<Vec<_>>()
-        };
+        let kinds = |s: Slot| settable_states::<State>(s, true);
+        let discrete = |s: Slot| settable_states::<State>(s, false);
         assert_eq!(kinds(Slot::Parameter(0)), [Inst, Init]);
         assert_eq!(kinds(Slot::Input(0)), [Inst, Init, Ev, Cont, Step]);
         assert_eq!(

@@ -14,23 +14,9 @@ use super::shell::fmi3_type;
 use crate::guid::guid;
 use crate::variables::{Layout, Slot};
 use crate::xml::{
-    description, escape, generation_tool, log_categories, number, range_attributes, start_value, unit_attribute,
-    unit_definitions,
+    before_variables, causality, description, escape, generation_tool, number, range_attributes, start_value,
+    unit_attribute,
 };
-
-fn attributes(l: &Layout, slot: Slot) -> &'static str {
-    let continuous = l.continuous(slot);
-    match slot {
-        Slot::Parameter(_) => r#"causality="parameter" variability="fixed" initial="exact""#,
-        Slot::Input(_) if continuous => r#"causality="input" variability="continuous""#,
-        Slot::Input(_) => r#"causality="input" variability="discrete""#,
-        Slot::State(_) => r#"causality="output" variability="continuous" initial="exact""#,
-        Slot::Output(_) if continuous => r#"causality="output" variability="continuous" initial="calculated""#,
-        Slot::Output(_) => r#"causality="output" variability="discrete" initial="calculated""#,
-        Slot::Derivative(_) => r#"causality="local" variability="continuous" initial="calculated""#,
-        Slot::Time => r#"causality="independent" variability="continuous""#,
-    }
-}
 
 fn variable(l: &Layout, vr: u32, slot: Slot) -> String {
     let ty = l.ty(slot);
@@ -55,7 +41,7 @@ fn variable(l: &Layout, vr: u32, slot: Slot) -> String {
         "    <{tag} name=\"{}\" valueReference=\"{vr}\" description=\"{}\" {}{unit}{range}{extra}/>\n",
         escape(&l.name(slot)),
         escape(&description(l, slot)),
-        attributes(l, slot),
+        causality(l, slot),
         tag = fmi3_type(ty),
     )
 }
@@ -64,7 +50,6 @@ fn variable(l: &Layout, vr: u32, slot: Slot) -> String {
 pub fn model_description_xml(d: &'static ModelDescription) -> String {
     let l = layout(d);
     let name = escape(d.name);
-    let e = &d.default_experiment;
     let capabilities = r#"canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true""#;
     let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     x += &format!(
@@ -79,16 +64,7 @@ pub fn model_description_xml(d: &'static ModelDescription) -> String {
     x += &format!(
         "  <CoSimulation modelIdentifier=\"{name}\" canHandleVariableCommunicationStepSize=\"true\" hasEventMode=\"false\" {capabilities}/>\n"
     );
-    x += &unit_definitions(&l);
-    x += &log_categories();
-    x += &format!(
-        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" tolerance=\"{}\" stepSize=\"{}\"/>\n",
-        number(e.start_time),
-        number(e.stop_time),
-        number(e.tolerance),
-        number(e.step_size)
-    );
-    x += "  <ModelVariables>\n";
+    x += &before_variables(&l);
     for (vr, slot) in l.all() {
         x += &variable(&l, vr, slot);
     }

@@ -3,8 +3,8 @@
 
 use attitude::model::VariableType;
 
-use super::legality::{Function, RESTORABLE, State, settable_in};
-use super::types::fmi3Status::{self, *};
+use super::legality::{RESTORABLE, State, settable_in};
+use super::types::fmi3Status;
 use crate::instance::Instance;
 use crate::interface::Interface;
 use crate::standard::{self, Mask, Names, Standard};
@@ -27,29 +27,17 @@ pub fn fmi3_type(ty: VariableType) -> &'static str {
 }
 
 impl Standard for Fmi3 {
+    type State = State;
+    type Status = fmi3Status;
     const VERSION: u32 = 3;
     const WITH_TIME: bool = true;
     const NAMES: Names = Names {
-        prefix: "fmi3",
         fmu_state: "FMUState",
         token: "token",
         step_state: "in Step Mode",
         arrays: ["valueReferences", "values"],
-        of_type: "of type ",
         partials: ["unknowns", "knowns", "seed", "sensitivity"],
     };
-    type State = State;
-    type Function = Function;
-    type Status = fmi3Status;
-    const STATUSES: [fmi3Status; 5] = [fmi3OK, fmi3Warning, fmi3Discard, fmi3Error, fmi3Fatal];
-    const INSTANTIATED: State = State::Instantiated;
-    const EVENT_MODE: State = State::EventMode;
-    const CONTINUOUS_TIME_MODE: State = State::ContinuousTimeMode;
-    const STEP: State = State::StepMode;
-    /// An fmi3Error puts the instance in Terminated (section 2.3.1), from where
-    /// fmi3SetFMUState or fmi3Reset go on.
-    const ERROR: State = State::Terminated;
-    const FATAL: State = State::Fatal;
     const RESTORABLE: Mask = RESTORABLE;
 
     fn settable_in(slot: Slot) -> Mask {
@@ -60,8 +48,8 @@ impl Standard for Fmi3 {
         format!("{name} is never allowed in this FMU's {interface:?} instances")
     }
 
-    fn type_name(ty: VariableType) -> &'static str {
-        fmi3_type(ty)
+    fn type_phrase(ty: VariableType) -> String {
+        format!("of type {}", fmi3_type(ty))
     }
 
     fn created(function: &str, instance: &Instance) -> String {

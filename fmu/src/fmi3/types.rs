@@ -56,20 +56,9 @@ pub const fmi3True: fmi3Boolean = 1;
 /// `fmi3False`.
 pub const fmi3False: fmi3Boolean = 0;
 
-/// Return status of every function (a C `enum`).
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum fmi3Status {
-    /// All well.
-    fmi3OK = 0,
-    /// Something is not right, but the computation can continue.
-    fmi3Warning = 1,
-    /// The call did not complete; the instance is as before it.
-    fmi3Discard = 2,
-    /// The call failed; the instance is in Terminated.
-    fmi3Error = 3,
-    /// The instance is corrupted.
-    fmi3Fatal = 4,
+crate::c_status! {
+    /// Return status of every function (a C `enum`).
+    fmi3Status: fmi3OK, fmi3Warning, fmi3Discard, fmi3Error, fmi3Fatal
 }
 
 /// `fmi3DependencyKind` (an output of fmi3GetVariableDependencies, never filled here).

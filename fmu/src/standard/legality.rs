@@ -13,12 +13,25 @@ use crate::variables::Slot;
 /// A set of states, one bit each.
 pub type Mask = u32;
 
-/// A state of a standard's state machine.
+/// A state of a standard's state machine, and the states the generic layer moves an
+/// instance to (each standard names them in its [`states!`](crate::states)).
 pub trait MachineState: Copy + Eq + fmt::Debug + fmt::Display + 'static {
     /// The standard it belongs to.
     type Standard: Standard<State = Self>;
     /// Every state, in bit order.
     const ALL: &'static [Self];
+    /// Right after instantiation and reset.
+    const INSTANTIATED: Self;
+    /// Model Exchange, after initialization.
+    const EVENT_MODE: Self;
+    /// Model Exchange, while the importer integrates.
+    const CONTINUOUS_TIME_MODE: Self;
+    /// Co-Simulation, between steps (a Get right after a Set is refused there).
+    const STEP: Self;
+    /// Where a call that returns Error leaves the instance.
+    const ERROR: Self;
+    /// Where a panic leaves the instance: no call is legal there.
+    const FATAL: Self;
     /// Its bit.
     fn bit(self) -> Mask;
     /// The state whose bit this is, if `bits` is exactly one state.
@@ -30,7 +43,7 @@ pub trait MachineState: Copy + Eq + fmt::Debug + fmt::Display + 'static {
 /// A function of a standard, with its row of the legality table.
 pub trait Function: Copy + Eq + fmt::Debug + 'static {
     /// The standard it belongs to.
-    type Standard: Standard<Function = Self>;
+    type Standard: Standard;
     /// Its row.
     fn row(self) -> &'static Row<Self>;
 }
@@ -102,7 +115,7 @@ pub fn may_set<S: MachineState>(slot: Slot, continuous: bool, state: S) -> Resul
     let allowed = if continuous {
         settable
     } else {
-        settable & !<S::Standard as Standard>::CONTINUOUS_TIME_MODE.bit()
+        settable & !S::CONTINUOUS_TIME_MODE.bit()
     };
     if state.bit() & allowed != 0 {
         Ok(())
@@ -114,12 +127,40 @@ pub fn may_set<S: MachineState>(slot: Slot, continuous: bool, state: S) -> Resul
     }
 }
 
+/// The states `f` is legal in for an instance of `interface`, in bit order: a row
+/// of the table spelled out, for the tables' tests.
+#[cfg(test)]
+pub fn legal_states<F: Function>(f: F, interface: Interface) -> Vec<StateOf<F>> {
+    let all = <StateOf<F> as MachineState>::ALL;
+    all.iter()
+        .copied()
+        .filter(|s| guard(f, interface, *s).is_ok())
+        .collect()
+}
+
+/// The states in which a variable of kind `slot` may be set, in bit order, for the
+/// tables' tests.
+#[cfg(test)]
+pub fn settable_states<S: MachineState>(slot: Slot, continuous: bool) -> Vec<S> {
+    S::ALL
+        .iter()
+        .copied()
+        .filter(|s| may_set(slot, continuous, *s).is_ok())
+        .collect()
+}
+
 /// Declares a standard's states: an enum with one bit per state, in the order
-/// written, that names itself as written, [`MachineState`] for it, and
-/// `ALL_STATES`, every state in bit order.
+/// written, that names itself as written; `ALL_STATES`, every state in bit order; and
+/// [`MachineState`] for it, with the states each role of the generic layer is (the
+/// `roles` line, in the order of [`MachineState`]'s constants).
 #[macro_export]
 macro_rules! states {
-    ($standard:ty; $(#[$meta:meta])* pub enum $name:ident { $($(#[$variant_meta:meta])* $variant:ident,)* }) => {
+    (
+        $standard:ty;
+        $(#[$meta:meta])*
+        pub enum $name:ident { $($(#[$variant_meta:meta])* $variant:ident,)* }
+        roles: $instantiated:ident, $event:ident, $continuous:ident, $step:ident, $error:ident, $fatal:ident;
+    ) => {
         /// Each state's position, so its bit is `1 << position`.
         #[allow(clippy::enum_variant_names)] // the standard's own names
         enum Position {
@@ -139,6 +180,12 @@ macro_rules! states {
         impl $crate::standard::MachineState for $name {
             type Standard = $standard;
             const ALL: &'static [Self] = &ALL_STATES;
+            const INSTANTIATED: Self = Self::$instantiated;
+            const EVENT_MODE: Self = Self::$event;
+            const CONTINUOUS_TIME_MODE: Self = Self::$continuous;
+            const STEP: Self = Self::$step;
+            const ERROR: Self = Self::$error;
+            const FATAL: Self = Self::$fatal;
             fn bit(self) -> $crate::standard::Mask {
                 self as $crate::standard::Mask
             }
@@ -149,6 +196,15 @@ macro_rules! states {
                 std::fmt::Debug::fmt(self, f)
             }
         }
+    };
+}
+
+/// Names one-letter masks of single states, for table rows that read like the
+/// standard's: `masks! { State: S = StartAndEnd, I = Instantiated }`.
+#[macro_export]
+macro_rules! masks {
+    ($state:ident: $($mask:ident = $variant:ident),* $(,)?) => {
+        $(const $mask: $crate::standard::Mask = $state::$variant as $crate::standard::Mask;)*
     };
 }
 

@@ -1,6 +1,7 @@
 //! The lifecycle of an instance, for any standard: the experiment, leaving
 //! initialization, reset, and the Co-Simulation step.
 
+use super::legality::MachineState;
 use super::{Component, Standard};
 use crate::interface::Interface;
 use crate::log::Category;
@@ -31,8 +32,8 @@ pub fn setup_experiment<S: Standard>(
 pub fn exit_initialization_mode<S: Standard>(comp: &mut Component<S>) -> Outcome {
     comp.instance.exit_initialization_mode()?;
     comp.state = match comp.instance.interface {
-        Interface::CoSimulation => S::STEP,
-        Interface::ModelExchange => S::EVENT_MODE,
+        Interface::CoSimulation => S::State::STEP,
+        Interface::ModelExchange => S::State::EVENT_MODE,
     };
     comp.set_since_step = false;
     OK
@@ -41,7 +42,7 @@ pub fn exit_initialization_mode<S: Standard>(comp: &mut Component<S>) -> Outcome
 /// Back to the state right after instantiation, every variable at its default.
 pub fn reset<S: Standard>(comp: &mut Component<S>) -> Outcome {
     comp.instance.reset()?;
-    comp.state = S::INSTANTIATED;
+    comp.state = S::State::INSTANTIATED;
     comp.set_since_step = false;
     OK
 }

@@ -9,6 +9,7 @@
 //! ([`lifecycle`]) and what a solver calls ([`solver`]). The standards' folders (`fmi2/`, `fmi3/`) hold only
 //! their C types, their tables, their `extern "C"` functions and their XML writers.
 
+pub mod c_status;
 pub mod legality;
 pub mod lifecycle;
 pub mod saving;
@@ -28,8 +29,6 @@ use crate::variables::{Layout, Slot};
 /// How a standard names things in its messages, where the two standards differ.
 #[derive(Debug, Clone, Copy)]
 pub struct Names {
-    /// The prefix of its function names (`fmi2`, `fmi3`).
-    pub prefix: &'static str,
     /// Its FMU-state type as its argument names spell it (`FMUstate`, `FMUState`).
     pub fmu_state: &'static str,
     /// What identifies a model in it (`GUID`, `token`).
@@ -38,48 +37,31 @@ pub struct Names {
     pub step_state: &'static str,
     /// The value-reference and the value arrays of its Get and Set functions.
     pub arrays: [&'static str; 2],
-    /// The words before a variable's type when a request names the wrong one.
-    pub of_type: &'static str,
     /// The unknowns, knowns, seed and sensitivity arrays of its partial derivatives.
     pub partials: [&'static str; 4],
 }
 
-/// One FMI standard: what the generic layer needs to know to run its functions.
+/// One FMI standard: what the generic layer needs to know to run its functions,
+/// besides its states ([`MachineState`]) and its functions ([`Function`]).
 pub trait Standard: Sized + 'static {
+    /// Its state-machine states.
+    type State: MachineState<Standard = Self>;
+    /// Its C status type.
+    type Status: Copy + From<crate::status::Status> + 'static;
     /// The major version (2 or 3), as saved in FMU states.
     const VERSION: u32;
     /// Whether its variables end with the independent variable `time`.
     const WITH_TIME: bool;
     /// How its messages name things.
     const NAMES: Names;
-    /// Its state-machine states.
-    type State: MachineState<Standard = Self>;
-    /// Its functions.
-    type Function: Function<Standard = Self>;
-    /// Its C status type.
-    type Status: Copy + 'static;
-    /// Its C status of each [`crate::status::Status`], in that enum's order.
-    const STATUSES: [Self::Status; 5];
-    /// The state right after instantiation and reset.
-    const INSTANTIATED: Self::State;
-    /// Model Exchange, after initialization.
-    const EVENT_MODE: Self::State;
-    /// Model Exchange, while the importer integrates.
-    const CONTINUOUS_TIME_MODE: Self::State;
-    /// Co-Simulation, between steps (a Get right after a Set is refused there).
-    const STEP: Self::State;
-    /// Where a call that returns Error leaves the instance.
-    const ERROR: Self::State;
-    /// Where a panic leaves the instance: no call is legal there.
-    const FATAL: Self::State;
     /// The states an FMU state may put an instance back in.
     const RESTORABLE: Mask;
     /// The states in which a variable of kind `slot` may be set.
     fn settable_in(slot: Slot) -> Mask;
     /// The refusal of a function that is legal in no state of `interface`.
     fn never_allowed(name: &str, interface: Interface) -> String;
-    /// The name of a variable type in its model description.
-    fn type_name(ty: VariableType) -> &'static str;
+    /// A variable type as a refusal names it ("Real", "of type Float64").
+    fn type_phrase(ty: VariableType) -> String;
     /// The debug message of a successful instantiation.
     fn created(function: &str, instance: &crate::instance::Instance) -> String;
 }

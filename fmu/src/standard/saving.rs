@@ -135,9 +135,9 @@ pub unsafe fn serialize<S: Standard>(
     let serialized = snapshot::serialize(&state.guid, &state.saved)?;
     if size != serialized.len() {
         return Err(format!(
-            "expected size = {} bytes ({}Serialized{}Size) but it was {size}",
+            "expected size = {} bytes (fmi{}Serialized{}Size) but it was {size}",
             serialized.len(),
-            S::NAMES.prefix,
+            S::VERSION,
             S::NAMES.fmu_state
         )
         .into());

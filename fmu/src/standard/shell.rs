@@ -11,7 +11,7 @@ use std::ptr;
 
 use attitude::models::CatalogEntry;
 
-use super::legality::{Function, guard};
+use super::legality::{Function, MachineState, StateOf, guard};
 use super::{Standard, layout};
 use crate::catalog;
 use crate::instance::Instance;
@@ -42,7 +42,7 @@ impl<S: Standard> Component<S> {
 
 /// The C status of a status in standard `S`.
 pub fn c_status<S: Standard>(status: Status) -> S::Status {
-    S::STATUSES[status as usize]
+    status.into()
 }
 
 /// A panic's message as a phrase that fits in parentheses (no full stop inside).
@@ -54,7 +54,7 @@ fn panic_phrase(payload: &(dyn Any + Send)) -> String {
 ///
 /// A NULL instance returns Error (there is no logger to tell). A failure is logged as
 /// one sentence prefixed with the function name; an Error moves the instance to the
-/// standard's error state ([`Standard::ERROR`]) and a panic to the fatal one (Fatal
+/// standard's error state ([`MachineState::ERROR`]) and a panic to the fatal one (Fatal
 /// instead of unwinding into the importer, which would abort it). A refused call
 /// changes nothing else: the model, its values and its experiment stay as they were.
 ///
@@ -74,8 +74,8 @@ pub unsafe fn call<F: Function>(
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         if let Err(phrase) = guard(f, comp.instance.interface, comp.state) {
             comp.instance.log.status(Status::Error, &phrase);
-            if comp.state != F::Standard::FATAL {
-                comp.state = F::Standard::ERROR;
+            if comp.state != StateOf::<F>::FATAL {
+                comp.state = StateOf::<F>::ERROR;
             }
             return Status::Error;
         }
@@ -84,13 +84,13 @@ pub unsafe fn call<F: Function>(
             let phrase = format!("{name}: {}", failure.phrase);
             comp.instance.log.status(failure.status, &phrase);
             if failure.status == Status::Error {
-                comp.state = F::Standard::ERROR;
+                comp.state = StateOf::<F>::ERROR;
             }
             failure.status
         })
     }));
     c_status::<F::Standard>(outcome.unwrap_or_else(|payload| {
-        comp.state = F::Standard::FATAL;
+        comp.state = StateOf::<F>::FATAL;
         let phrase = format!(
             "{name} panicked ({}) and the instance cannot be used any more",
             panic_phrase(payload.as_ref())
@@ -112,7 +112,7 @@ pub fn instantiate<S: Standard>(
         Ok(Ok(instance)) => {
             instance.log.debug(Category::Events, || S::created(function, &instance));
             let comp = Component::<S> {
-                state: S::INSTANTIATED,
+                state: S::State::INSTANTIATED,
                 set_since_step: false,
                 function,
                 instance,

@@ -3,6 +3,7 @@
 //! derivatives both interfaces offer. The models have no events, so event mode only
 //! passes through.
 
+use super::legality::MachineState;
 use super::{Component, Standard};
 use crate::ffi::{input, non_null, output};
 use crate::log::Category;
@@ -10,7 +11,7 @@ use crate::status::{OK, Outcome};
 
 /// Enters Event Mode (no event ever needs handling: the models have none).
 pub fn enter_event_mode<S: Standard>(comp: &mut Component<S>) -> Outcome {
-    comp.state = S::EVENT_MODE;
+    comp.state = S::State::EVENT_MODE;
     comp.instance.log.debug(Category::Events, || {
         format!("{} at t = {:?} s", comp.function, comp.instance.time())
     });

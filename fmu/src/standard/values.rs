@@ -7,7 +7,7 @@
 
 use attitude::model::VariableType;
 
-use super::legality::may_set;
+use super::legality::{MachineState, may_set};
 use super::{Component, Standard};
 use crate::ffi::{input, output};
 use crate::status::{Failure, OK, Outcome};
@@ -26,12 +26,12 @@ pub fn check_n_values(n_vr: usize, n_values: usize) -> Result<(), String> {
 
 /// In the step state a Get directly after a Set (without a step) is illegal.
 fn check_get_after_set<S: Standard>(comp: &Component<S>) -> Result<(), String> {
-    if comp.state == S::STEP && comp.set_since_step {
+    if comp.state == S::State::STEP && comp.set_since_step {
         return Err(format!(
-            "{} right after a Set is not allowed {}; expected an {}DoStep in between",
+            "{} right after a Set is not allowed {}; expected an fmi{}DoStep in between",
             comp.function,
             S::NAMES.step_state,
-            S::NAMES.prefix
+            S::VERSION
         ));
     }
     Ok(())
@@ -76,7 +76,7 @@ unsafe fn set<S: Standard, T: Copy>(
     let (state, layout) = (comp.state, *comp.instance.layout());
     let may = |slot| may_set(slot, layout.continuous(slot), state);
     comp.instance.set(vr, ty, |k| to(values[k]), may)?;
-    comp.set_since_step |= state == S::STEP && !vr.is_empty();
+    comp.set_since_step |= state == S::State::STEP && !vr.is_empty();
     OK
 }
 
@@ -199,9 +199,8 @@ fn none_of_type<S: Standard>(comp: &Component<S>, vr: &[u32], ty: &str) -> Outco
     let slot = comp.instance.slot(vr, 0)?;
     let l = comp.instance.layout();
     Err(Failure::error(format!(
-        "expected a {ty} variable but {} (vr {first}) is {}{}",
+        "expected a {ty} variable but {} (vr {first}) is {}",
         l.name(slot),
-        S::NAMES.of_type,
-        S::type_name(l.ty(slot))
+        S::type_phrase(l.ty(slot))
     )))
 }
