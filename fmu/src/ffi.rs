@@ -1,10 +1,14 @@
 //! Reading the importer's pointers: arrays that may be NULL when empty, and pointer
-//! arguments that must not be NULL, each refused with one sentence.
+//! arguments that must not be NULL, each refused with one phrase.
 
 use std::ffi::{CStr, c_char};
 use std::slice;
 
-/// An input array of `n` elements, or the sentence saying it is NULL.
+/// An array argument as the importer passed it: a pointer, its number of elements,
+/// and its name in the standard's header (for the refusal of a NULL one).
+pub type Array<P> = (P, usize, &'static str);
+
+/// An input array of `n` elements, or the phrase saying it is NULL.
 ///
 /// # Safety
 /// A non-NULL `ptr` must point to `n` readable elements.
@@ -21,7 +25,7 @@ pub unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T
     }
 }
 
-/// An output array of `n` elements, or the sentence saying it is NULL.
+/// An output array of `n` elements, or the phrase saying it is NULL.
 ///
 /// # Safety
 /// A non-NULL `ptr` must point to `n` writable elements.
@@ -60,7 +64,7 @@ pub unsafe fn text(s: *const c_char) -> Option<String> {
 }
 
 /// The names in a `categories` array of SetDebugLogging, each checked against the
-/// declared categories; the error is the sentence to log.
+/// declared categories; the error is the phrase to log.
 ///
 /// # Safety
 /// A non-NULL `categories` must hold `n` pointers, each NULL or NUL-terminated.

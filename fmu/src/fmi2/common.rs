@@ -209,7 +209,11 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    unsafe { call(c, F::GetReal, |comp| values::get_real(comp, (vr, nvr), (value, nvr))) }
+    unsafe {
+        call(c, F::GetReal, |comp| {
+            values::get_real(comp, (vr, nvr, "vr"), (value, nvr, "value"))
+        })
+    }
 }
 
 /// Reads Integer variables by value reference.
@@ -225,7 +229,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
 ) -> fmi2Status {
     unsafe {
         call(c, F::GetInteger, |comp| {
-            values::get_integer(comp, (vr, nvr), (value, nvr))
+            values::get_integer(comp, (vr, nvr, "vr"), (value, nvr, "value"))
         })
     }
 }
@@ -243,7 +247,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 ) -> fmi2Status {
     unsafe {
         call(c, F::GetBoolean, |comp| {
-            values::get_boolean(comp, (vr, nvr), (value, nvr))
+            values::get_boolean(comp, (vr, nvr, "vr"), (value, nvr, "value"))
         })
     }
 }
@@ -261,7 +265,7 @@ pub unsafe extern "C" fn fmi2GetString(
 ) -> fmi2Status {
     unsafe {
         call(c, F::GetString, |comp| {
-            values::get_none(comp, (vr, nvr), (value, nvr), "String")
+            values::get_none(comp, (vr, nvr, "vr"), (value, nvr, "value"), "String")
         })
     }
 }
@@ -278,7 +282,11 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    unsafe { call(c, F::SetReal, |comp| values::set_real(comp, (vr, nvr), (value, nvr))) }
+    unsafe {
+        call(c, F::SetReal, |comp| {
+            values::set_real(comp, (vr, nvr, "vr"), (value, nvr, "value"))
+        })
+    }
 }
 
 /// Writes Integer variables by value reference, all or none.
@@ -294,7 +302,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
 ) -> fmi2Status {
     unsafe {
         call(c, F::SetInteger, |comp| {
-            values::set_integer(comp, (vr, nvr), (value, nvr))
+            values::set_integer(comp, (vr, nvr, "vr"), (value, nvr, "value"))
         })
     }
 }
@@ -312,7 +320,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 ) -> fmi2Status {
     unsafe {
         call(c, F::SetBoolean, |comp| {
-            values::set_boolean(comp, (vr, nvr), (value, nvr))
+            values::set_boolean(comp, (vr, nvr, "vr"), (value, nvr, "value"))
         })
     }
 }
@@ -330,7 +338,7 @@ pub unsafe extern "C" fn fmi2SetString(
 ) -> fmi2Status {
     unsafe {
         call(c, F::SetString, |comp| {
-            values::set_none(comp, (vr, nvr), (value, nvr), "String")
+            values::set_none(comp, (vr, nvr, "vr"), (value, nvr, "value"), "String")
         })
     }
 }
@@ -440,8 +448,11 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     dvKnown: *const fmi2Real,
     dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
-    let (unknowns, knowns) = ((vUnknown_ref, nUnknown), (vKnown_ref, nKnown));
-    let (seed, sensitivity) = ((dvKnown, nKnown), (dvUnknown, nUnknown));
+    let (unknowns, knowns) = (
+        (vUnknown_ref, nUnknown, "vUnknown_ref"),
+        (vKnown_ref, nKnown, "vKnown_ref"),
+    );
+    let (seed, sensitivity) = ((dvKnown, nKnown, "dvKnown"), (dvUnknown, nUnknown, "dvUnknown"));
     unsafe {
         call(c, F::GetDirectionalDerivative, |comp| {
             solver::partial_derivatives(comp, unknowns, knowns, seed, sensitivity, false)

@@ -85,7 +85,7 @@ pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2St
 pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
     unsafe {
         call(c, F::SetContinuousStates, |comp| {
-            solver::set_continuous_states(comp, (x, nx), "x")
+            solver::set_continuous_states(comp, (x, nx, "x"))
         })
     }
 }
@@ -120,7 +120,7 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
 pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
     unsafe {
         call(c, F::GetContinuousStates, |comp| {
-            solver::get_continuous_states(comp, (x, nx), "x")
+            solver::get_continuous_states(comp, (x, nx, "x"))
         })
     }
 }
@@ -133,7 +133,7 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2R
 pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
     unsafe {
         call(c, F::GetDerivatives, |comp| {
-            solver::get_derivatives(comp, (derivatives, nx))
+            solver::get_derivatives(comp, (derivatives, nx, "derivatives"))
         })
     }
 }
@@ -150,7 +150,7 @@ pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
 ) -> fmi2Status {
     unsafe {
         call(c, F::GetNominalsOfContinuousStates, |comp| {
-            solver::get_nominals(comp, (x_nominal, nx), "x_nominal")
+            solver::get_nominals(comp, (x_nominal, nx, "x_nominal"))
         })
     }
 }

@@ -22,13 +22,7 @@ impl Standard for Fmi2 {
     type Status = fmi2Status;
     const VERSION: u32 = 2;
     const WITH_TIME: bool = false;
-    const NAMES: Names = Names {
-        fmu_state: "FMUstate",
-        token: "GUID",
-        step_state: "in state StepComplete",
-        arrays: ["vr", "value"],
-        partials: ["vUnknown_ref", "vKnown_ref", "dvKnown", "dvUnknown"],
-    };
+    const NAMES: Names = Names::new("FMUstate", "GUID", "in state StepComplete");
     const RESTORABLE: Mask = RESTORABLE;
 
     fn settable_in(slot: Slot) -> Mask {

@@ -15,20 +15,14 @@ pub type fmi2Component = *mut c_void;
 pub type fmi2ComponentEnvironment = *mut c_void;
 /// Opaque pointer to a saved FMU state.
 pub type fmi2FMUstate = *mut c_void;
-/// Value reference of a variable (`unsigned int`).
-pub type fmi2ValueReference = c_uint;
-/// Real value (`double`).
-pub type fmi2Real = f64;
-/// Integer value (`int`).
-pub type fmi2Integer = c_int;
-/// Boolean value (`int`; 0 is false).
-pub type fmi2Boolean = c_int;
-/// Character of a string.
-pub type fmi2Char = c_char;
+// A value reference is an `unsigned int`, a Boolean an `int` (0 is false), a byte of
+// a serialized FMU state a `char`.
+crate::c_scalars! {
+    fmi2ValueReference = c_uint, fmi2Real = f64, fmi2Integer = c_int, fmi2Boolean = c_int, fmi2Char = c_char,
+    fmi2Byte = c_char,
+}
 /// NUL-terminated string.
 pub type fmi2String = *const fmi2Char;
-/// Byte of a serialized FMU state.
-pub type fmi2Byte = c_char;
 
 /// `fmi2True`.
 pub const fmi2True: fmi2Boolean = 1;

@@ -372,8 +372,8 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     sensitivity: *mut fmi3Float64,
     nSensitivity: usize,
 ) -> fmi3Status {
-    let (unknowns, knowns) = ((unknowns, nUnknowns), (knowns, nKnowns));
-    let (seed, sensitivity) = ((seed, nSeed), (sensitivity, nSensitivity));
+    let (unknowns, knowns) = ((unknowns, nUnknowns, "unknowns"), (knowns, nKnowns, "knowns"));
+    let (seed, sensitivity) = ((seed, nSeed, "seed"), (sensitivity, nSensitivity, "sensitivity"));
     unsafe {
         call(instance, Function::GetDirectionalDerivative, |comp| {
             solver::partial_derivatives(comp, unknowns, knowns, seed, sensitivity, false)
@@ -397,8 +397,8 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     sensitivity: *mut fmi3Float64,
     nSensitivity: usize,
 ) -> fmi3Status {
-    let (unknowns, knowns) = ((unknowns, nUnknowns), (knowns, nKnowns));
-    let (seed, sensitivity) = ((seed, nSeed), (sensitivity, nSensitivity));
+    let (unknowns, knowns) = ((unknowns, nUnknowns, "unknowns"), (knowns, nKnowns, "knowns"));
+    let (seed, sensitivity) = ((seed, nSeed, "seed"), (sensitivity, nSensitivity, "sensitivity"));
     unsafe {
         call(instance, Function::GetAdjointDerivative, |comp| {
             solver::partial_derivatives(comp, unknowns, knowns, seed, sensitivity, true)

@@ -111,10 +111,10 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(
     continuousStates: *const fmi3Float64,
     nContinuousStates: usize,
 ) -> fmi3Status {
-    let x = (continuousStates, nContinuousStates);
+    let x = (continuousStates, nContinuousStates, "continuousStates");
     unsafe {
         call(instance, Function::SetContinuousStates, |comp| {
-            solver::set_continuous_states(comp, x, "continuousStates")
+            solver::set_continuous_states(comp, x)
         })
     }
 }
@@ -129,7 +129,7 @@ pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
     derivatives: *mut fmi3Float64,
     nContinuousStates: usize,
 ) -> fmi3Status {
-    let dx = (derivatives, nContinuousStates);
+    let dx = (derivatives, nContinuousStates, "derivatives");
     unsafe {
         call(instance, Function::GetContinuousStateDerivatives, |comp| {
             solver::get_derivatives(comp, dx)
@@ -168,10 +168,10 @@ pub unsafe extern "C" fn fmi3GetContinuousStates(
     continuousStates: *mut fmi3Float64,
     nContinuousStates: usize,
 ) -> fmi3Status {
-    let x = (continuousStates, nContinuousStates);
+    let x = (continuousStates, nContinuousStates, "continuousStates");
     unsafe {
         call(instance, Function::GetContinuousStates, |comp| {
-            solver::get_continuous_states(comp, x, "continuousStates")
+            solver::get_continuous_states(comp, x)
         })
     }
 }
@@ -186,10 +186,10 @@ pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
     nominals: *mut fmi3Float64,
     nContinuousStates: usize,
 ) -> fmi3Status {
-    let x = (nominals, nContinuousStates);
+    let x = (nominals, nContinuousStates, "nominals");
     unsafe {
         call(instance, Function::GetNominalsOfContinuousStates, |comp| {
-            solver::get_nominals(comp, x, "nominals")
+            solver::get_nominals(comp, x)
         })
     }
 }

@@ -1,5 +1,6 @@
 //! The C types of `fmi3PlatformTypes.h` and `fmi3FunctionTypes.h`, written by hand
-//! with the spec's names so the exported functions read like the header.
+//! with the spec's names and in its order, so the exported functions read like the
+//! header.
 //!
 //! `fmi3Boolean` is C `bool`. It is received here as a byte (`u8`, the same ABI):
 //! a C caller can pass any byte, and a Rust `bool` holding anything but 0 or 1 would
@@ -10,6 +11,16 @@
 
 use std::ffi::{c_char, c_void};
 
+// `fmi3Boolean` is a byte (see the module docs), as are `fmi3Byte` and `fmi3Clock`.
+crate::c_scalars! {
+    fmi3Float32 = f32, fmi3Float64 = f64, fmi3Int8 = i8, fmi3UInt8 = u8, fmi3Int16 = i16, fmi3UInt16 = u16,
+    fmi3Int32 = i32, fmi3UInt32 = u32, fmi3Int64 = i64, fmi3UInt64 = u64, fmi3Boolean = u8, fmi3Char = c_char,
+}
+/// NUL-terminated string.
+pub type fmi3String = *const fmi3Char;
+crate::c_scalars! { fmi3Byte = u8, fmi3Clock = u8 }
+/// Binary value.
+pub type fmi3Binary = *const fmi3Byte;
 /// Opaque pointer to one FMU instance.
 pub type fmi3Instance = *mut c_void;
 /// Opaque pointer the importer gives at instantiation and gets back in callbacks.
@@ -18,38 +29,6 @@ pub type fmi3InstanceEnvironment = *mut c_void;
 pub type fmi3FMUState = *mut c_void;
 /// Value reference of a variable.
 pub type fmi3ValueReference = u32;
-/// 32-bit float.
-pub type fmi3Float32 = f32;
-/// 64-bit float.
-pub type fmi3Float64 = f64;
-/// Signed and unsigned integers.
-pub type fmi3Int8 = i8;
-/// 8-bit unsigned.
-pub type fmi3UInt8 = u8;
-/// 16-bit signed.
-pub type fmi3Int16 = i16;
-/// 16-bit unsigned.
-pub type fmi3UInt16 = u16;
-/// 32-bit signed.
-pub type fmi3Int32 = i32;
-/// 32-bit unsigned.
-pub type fmi3UInt32 = u32;
-/// 64-bit signed.
-pub type fmi3Int64 = i64;
-/// 64-bit unsigned.
-pub type fmi3UInt64 = u64;
-/// C `bool`, as a byte (see the module docs).
-pub type fmi3Boolean = u8;
-/// Character of a string.
-pub type fmi3Char = c_char;
-/// NUL-terminated string.
-pub type fmi3String = *const fmi3Char;
-/// Byte of a serialized state or binary.
-pub type fmi3Byte = u8;
-/// Binary value.
-pub type fmi3Binary = *const fmi3Byte;
-/// Clock activation, as a byte.
-pub type fmi3Clock = u8;
 
 /// `fmi3True`.
 pub const fmi3True: fmi3Boolean = 1;

@@ -24,7 +24,8 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     values: *mut fmi3Float64,
     nValues: usize,
 ) -> fmi3Status {
-    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    let vr = (valueReferences, nValueReferences, "valueReferences");
+    let values = (values, nValues, "values");
     unsafe { call(instance, Function::GetFloat64, |comp| get_real(comp, vr, values)) }
 }
 
@@ -40,7 +41,8 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     values: *const fmi3Float64,
     nValues: usize,
 ) -> fmi3Status {
-    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    let vr = (valueReferences, nValueReferences, "valueReferences");
+    let values = (values, nValues, "values");
     unsafe { call(instance, Function::SetFloat64, |comp| set_real(comp, vr, values)) }
 }
 
@@ -58,7 +60,8 @@ macro_rules! typed_get {
             values: *mut $t,
             nValues: usize,
         ) -> fmi3Status {
-            let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+            let vr = (valueReferences, nValueReferences, "valueReferences");
+            let values = (values, nValues, "values");
             unsafe { call(instance, Function::$f, |comp| get_none(comp, vr, values, $ty)) }
         }
     };
@@ -78,7 +81,8 @@ macro_rules! typed_set {
             values: *const $t,
             nValues: usize,
         ) -> fmi3Status {
-            let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+            let vr = (valueReferences, nValueReferences, "valueReferences");
+            let values = (values, nValues, "values");
             unsafe { call(instance, Function::$f, |comp| set_none(comp, vr, values, $ty)) }
         }
     };
@@ -117,7 +121,8 @@ pub unsafe extern "C" fn fmi3GetBinary(
     values: *mut fmi3Binary,
     nValues: usize,
 ) -> fmi3Status {
-    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    let vr = (valueReferences, nValueReferences, "valueReferences");
+    let values = (values, nValues, "values");
     unsafe {
         call(instance, Function::GetBinary, |comp| {
             check_n_values(nValueReferences, nValues)?;
@@ -140,7 +145,8 @@ pub unsafe extern "C" fn fmi3SetBinary(
     values: *const fmi3Binary,
     nValues: usize,
 ) -> fmi3Status {
-    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    let vr = (valueReferences, nValueReferences, "valueReferences");
+    let values = (values, nValues, "values");
     unsafe {
         call(instance, Function::SetBinary, |comp| {
             check_n_values(nValueReferences, nValues)?;
@@ -162,7 +168,8 @@ pub unsafe extern "C" fn fmi3GetInt32(
     values: *mut fmi3Int32,
     nValues: usize,
 ) -> fmi3Status {
-    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    let vr = (valueReferences, nValueReferences, "valueReferences");
+    let values = (values, nValues, "values");
     unsafe { call(instance, Function::GetInt32, |comp| get_integer(comp, vr, values)) }
 }
 
@@ -178,7 +185,8 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     values: *mut fmi3Boolean,
     nValues: usize,
 ) -> fmi3Status {
-    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    let vr = (valueReferences, nValueReferences, "valueReferences");
+    let values = (values, nValues, "values");
     unsafe { call(instance, Function::GetBoolean, |comp| get_boolean(comp, vr, values)) }
 }
 
@@ -194,7 +202,8 @@ pub unsafe extern "C" fn fmi3SetInt32(
     values: *const fmi3Int32,
     nValues: usize,
 ) -> fmi3Status {
-    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    let vr = (valueReferences, nValueReferences, "valueReferences");
+    let values = (values, nValues, "values");
     unsafe { call(instance, Function::SetInt32, |comp| set_integer(comp, vr, values)) }
 }
 
@@ -210,6 +219,7 @@ pub unsafe extern "C" fn fmi3SetBoolean(
     values: *const fmi3Boolean,
     nValues: usize,
 ) -> fmi3Status {
-    let (vr, values) = ((valueReferences, nValueReferences), (values, nValues));
+    let vr = (valueReferences, nValueReferences, "valueReferences");
+    let values = (values, nValues, "values");
     unsafe { call(instance, Function::SetBoolean, |comp| set_boolean(comp, vr, values)) }
 }

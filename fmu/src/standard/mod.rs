@@ -9,7 +9,7 @@
 //! ([`lifecycle`]) and what a solver calls ([`solver`]). The standards' folders (`fmi2/`, `fmi3/`) hold only
 //! their C types, their tables, their `extern "C"` functions and their XML writers.
 
-pub mod c_status;
+pub mod c_types;
 pub mod legality;
 pub mod lifecycle;
 pub mod saving;
@@ -35,10 +35,17 @@ pub struct Names {
     pub token: &'static str,
     /// Where a Get right after a Set is refused, as the refusal says it.
     pub step_state: &'static str,
-    /// The value-reference and the value arrays of its Get and Set functions.
-    pub arrays: [&'static str; 2],
-    /// The unknowns, knowns, seed and sensitivity arrays of its partial derivatives.
-    pub partials: [&'static str; 4],
+}
+
+impl Names {
+    /// The names, in the order of the fields.
+    pub const fn new(fmu_state: &'static str, token: &'static str, step_state: &'static str) -> Self {
+        Names {
+            fmu_state,
+            token,
+            step_state,
+        }
+    }
 }
 
 /// One FMI standard: what the generic layer needs to know to run its functions,

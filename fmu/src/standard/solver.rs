@@ -5,7 +5,7 @@
 
 use super::legality::MachineState;
 use super::{Component, Standard};
-use crate::ffi::{input, non_null, output};
+use crate::ffi::{Array, input, non_null, output};
 use crate::log::Category;
 use crate::status::{OK, Outcome};
 
@@ -45,16 +45,11 @@ pub fn set_time<S: Standard>(comp: &mut Component<S>, time: f64) -> Outcome {
 }
 
 /// The continuous states, in the order of the state derivatives; values the model
-/// cannot use are a Discard, so the solver can retry with others. `name` is the
-/// array's argument name.
+/// cannot use are a Discard, so the solver can retry with others.
 ///
 /// # Safety
 /// A non-NULL `x` holds `n` elements.
-pub unsafe fn set_continuous_states<S: Standard>(
-    comp: &mut Component<S>,
-    (x, n): (*const f64, usize),
-    name: &str,
-) -> Outcome {
+pub unsafe fn set_continuous_states<S: Standard>(comp: &mut Component<S>, (x, n, name): Array<*const f64>) -> Outcome {
     comp.instance.set_continuous_states(unsafe { input(x, n, name) }?)?;
     OK
 }
@@ -63,11 +58,7 @@ pub unsafe fn set_continuous_states<S: Standard>(
 ///
 /// # Safety
 /// A non-NULL `x` holds `n` elements.
-pub unsafe fn get_continuous_states<S: Standard>(
-    comp: &mut Component<S>,
-    (x, n): (*mut f64, usize),
-    name: &str,
-) -> Outcome {
+pub unsafe fn get_continuous_states<S: Standard>(comp: &mut Component<S>, (x, n, name): Array<*mut f64>) -> Outcome {
     comp.instance.get_continuous_states(unsafe { output(x, n, name) }?)?;
     OK
 }
@@ -77,9 +68,8 @@ pub unsafe fn get_continuous_states<S: Standard>(
 ///
 /// # Safety
 /// A non-NULL `dx` holds `n` elements.
-pub unsafe fn get_derivatives<S: Standard>(comp: &mut Component<S>, (dx, n): (*mut f64, usize)) -> Outcome {
-    comp.instance
-        .get_derivatives(unsafe { output(dx, n, "derivatives") }?)?;
+pub unsafe fn get_derivatives<S: Standard>(comp: &mut Component<S>, (dx, n, name): Array<*mut f64>) -> Outcome {
+    comp.instance.get_derivatives(unsafe { output(dx, n, name) }?)?;
     OK
 }
 
@@ -87,11 +77,7 @@ pub unsafe fn get_derivatives<S: Standard>(comp: &mut Component<S>, (dx, n): (*m
 ///
 /// # Safety
 /// A non-NULL `nominals` holds `n` elements.
-pub unsafe fn get_nominals<S: Standard>(
-    comp: &mut Component<S>,
-    (nominals, n): (*mut f64, usize),
-    name: &str,
-) -> Outcome {
+pub unsafe fn get_nominals<S: Standard>(comp: &mut Component<S>, (nominals, n, name): Array<*mut f64>) -> Outcome {
     comp.instance.nominals(unsafe { output(nominals, n, name) }?)?;
     OK
 }
@@ -99,17 +85,16 @@ pub unsafe fn get_nominals<S: Standard>(
 /// Directional (`adjoint` false: sensitivity = J seed) or adjoint (true: sensitivity
 /// = J^T seed) derivative, with J the exact Jacobian (dual numbers) of the unknowns
 /// (state derivatives, outputs, states) with respect to the knowns (states, inputs).
-/// Each array is a pointer and its number of elements, named as
-/// [`Names::partials`](super::Names::partials) says.
+/// Each array is a pointer, its number of elements and its name in the header.
 ///
 /// # Safety
 /// Each non-NULL array holds its number of elements.
 pub unsafe fn partial_derivatives<S: Standard>(
     comp: &mut Component<S>,
-    (unknowns, n_unknowns): (*const u32, usize),
-    (knowns, n_knowns): (*const u32, usize),
-    (seed, n_seed): (*const f64, usize),
-    (sensitivity, n_sensitivity): (*mut f64, usize),
+    (unknowns, n_unknowns, unknowns_name): Array<*const u32>,
+    (knowns, n_knowns, knowns_name): Array<*const u32>,
+    (seed, n_seed, seed_name): Array<*const f64>,
+    (sensitivity, n_sensitivity, sensitivity_name): Array<*mut f64>,
     adjoint: bool,
 ) -> Outcome {
     let (seed_len, out_len) = if adjoint {
@@ -123,12 +108,11 @@ pub unsafe fn partial_derivatives<S: Standard>(
         )
         .into());
     }
-    let names = S::NAMES.partials;
     unsafe {
-        let unknowns = input(unknowns, n_unknowns, names[0])?;
-        let knowns = input(knowns, n_knowns, names[1])?;
-        let seed = input(seed, n_seed, names[2])?;
-        let out = output(sensitivity, n_sensitivity, names[3])?;
+        let unknowns = input(unknowns, n_unknowns, unknowns_name)?;
+        let knowns = input(knowns, n_knowns, knowns_name)?;
+        let seed = input(seed, n_seed, seed_name)?;
+        let out = output(sensitivity, n_sensitivity, sensitivity_name)?;
         comp.instance
             .partial_derivatives(unknowns, knowns, seed, out, adjoint)?;
     }

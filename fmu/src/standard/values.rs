@@ -1,5 +1,5 @@
 //! Reading and writing variables by value reference, for any standard: the array
-//! arguments, the state machine's rules (which variables may be set in which state,
+//! arguments (each a pointer, its number of elements and its name in the header), the state machine's rules (which variables may be set in which state,
 //! no Get right after a Set between steps) and the conversion between the C types and
 //! the instance's `f64` values. Types no model declares (String, and in FMI 3.0 every
 //! type but Float64, Int32 and Boolean) have no variables: only an empty request
@@ -9,7 +9,7 @@ use attitude::model::VariableType;
 
 use super::legality::{MachineState, may_set};
 use super::{Component, Standard};
-use crate::ffi::{input, output};
+use crate::ffi::{Array, input, output};
 use crate::status::{Failure, OK, Outcome};
 
 /// The number of values of a scalar request must equal the number of value
@@ -40,16 +40,15 @@ fn check_get_after_set<S: Standard>(comp: &Component<S>) -> Result<(), String> {
 /// Reads variables of type `ty` into `values`, each converted by `from`.
 ///
 /// # Safety
-/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+/// Each non-NULL array holds its number of elements.
 unsafe fn get<S: Standard, T>(
     comp: &mut Component<S>,
-    (vr, n_vr): (*const u32, usize),
-    (values, n_values): (*mut T, usize),
+    (vr, n_vr, vr_name): Array<*const u32>,
+    (values, n_values, values_name): Array<*mut T>,
     ty: VariableType,
     from: impl Fn(f64) -> T,
 ) -> Outcome {
     check_n_values(n_vr, n_values)?;
-    let [vr_name, values_name] = S::NAMES.arrays;
     let vr = unsafe { input(vr, n_vr, vr_name) }?;
     let values = unsafe { output(values, n_values, values_name) }?;
     check_get_after_set(comp)?;
@@ -61,16 +60,15 @@ unsafe fn get<S: Standard, T>(
 /// by the rules of the current state.
 ///
 /// # Safety
-/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+/// Each non-NULL array holds its number of elements.
 unsafe fn set<S: Standard, T: Copy>(
     comp: &mut Component<S>,
-    (vr, n_vr): (*const u32, usize),
-    (values, n_values): (*const T, usize),
+    (vr, n_vr, vr_name): Array<*const u32>,
+    (values, n_values, values_name): Array<*const T>,
     ty: VariableType,
     to: impl Fn(T) -> f64,
 ) -> Outcome {
     check_n_values(n_vr, n_values)?;
-    let [vr_name, values_name] = S::NAMES.arrays;
     let vr = unsafe { input(vr, n_vr, vr_name) }?;
     let values = unsafe { input(values, n_values, values_name) }?;
     let (state, layout) = (comp.state, *comp.instance.layout());
@@ -83,11 +81,11 @@ unsafe fn set<S: Standard, T: Copy>(
 /// Reads Real (Float64) variables.
 ///
 /// # Safety
-/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+/// Each non-NULL array holds its number of elements.
 pub unsafe fn get_real<S: Standard>(
     comp: &mut Component<S>,
-    vr: (*const u32, usize),
-    values: (*mut f64, usize),
+    vr: Array<*const u32>,
+    values: Array<*mut f64>,
 ) -> Outcome {
     unsafe { get(comp, vr, values, VariableType::Real, |v| v) }
 }
@@ -96,11 +94,11 @@ pub unsafe fn get_real<S: Standard>(
 /// when set).
 ///
 /// # Safety
-/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+/// Each non-NULL array holds its number of elements.
 pub unsafe fn get_integer<S: Standard>(
     comp: &mut Component<S>,
-    vr: (*const u32, usize),
-    values: (*mut i32, usize),
+    vr: Array<*const u32>,
+    values: Array<*mut i32>,
 ) -> Outcome {
     unsafe { get(comp, vr, values, VariableType::Integer, |v| v as i32) }
 }
@@ -108,11 +106,11 @@ pub unsafe fn get_integer<S: Standard>(
 /// Reads Boolean variables, written as the standard's true (1) or false (0).
 ///
 /// # Safety
-/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+/// Each non-NULL array holds its number of elements.
 pub unsafe fn get_boolean<S: Standard, B: From<bool>>(
     comp: &mut Component<S>,
-    vr: (*const u32, usize),
-    values: (*mut B, usize),
+    vr: Array<*const u32>,
+    values: Array<*mut B>,
 ) -> Outcome {
     unsafe { get(comp, vr, values, VariableType::Boolean, |v| B::from(v != 0.0)) }
 }
@@ -120,11 +118,11 @@ pub unsafe fn get_boolean<S: Standard, B: From<bool>>(
 /// Writes Real (Float64) variables, all or none.
 ///
 /// # Safety
-/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+/// Each non-NULL array holds its number of elements.
 pub unsafe fn set_real<S: Standard>(
     comp: &mut Component<S>,
-    vr: (*const u32, usize),
-    values: (*const f64, usize),
+    vr: Array<*const u32>,
+    values: Array<*const f64>,
 ) -> Outcome {
     unsafe { set(comp, vr, values, VariableType::Real, |v| v) }
 }
@@ -132,11 +130,11 @@ pub unsafe fn set_real<S: Standard>(
 /// Writes Integer (Int32) variables, all or none.
 ///
 /// # Safety
-/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+/// Each non-NULL array holds its number of elements.
 pub unsafe fn set_integer<S: Standard>(
     comp: &mut Component<S>,
-    vr: (*const u32, usize),
-    values: (*const i32, usize),
+    vr: Array<*const u32>,
+    values: Array<*const i32>,
 ) -> Outcome {
     unsafe { set(comp, vr, values, VariableType::Integer, f64::from) }
 }
@@ -144,11 +142,11 @@ pub unsafe fn set_integer<S: Standard>(
 /// Writes Boolean variables, all or none: any value but false is true.
 ///
 /// # Safety
-/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+/// Each non-NULL array holds its number of elements.
 pub unsafe fn set_boolean<S: Standard, B: From<bool> + PartialEq + Copy>(
     comp: &mut Component<S>,
-    vr: (*const u32, usize),
-    values: (*const B, usize),
+    vr: Array<*const u32>,
+    values: Array<*const B>,
 ) -> Outcome {
     unsafe {
         set(comp, vr, values, VariableType::Boolean, |v| {
@@ -161,15 +159,14 @@ pub unsafe fn set_boolean<S: Standard, B: From<bool> + PartialEq + Copy>(
 /// request succeeds.
 ///
 /// # Safety
-/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+/// Each non-NULL array holds its number of elements.
 pub unsafe fn get_none<S: Standard, T>(
     comp: &mut Component<S>,
-    (vr, n_vr): (*const u32, usize),
-    (values, n_values): (*mut T, usize),
+    (vr, n_vr, vr_name): Array<*const u32>,
+    (values, n_values, values_name): Array<*mut T>,
     ty: &str,
 ) -> Outcome {
     check_n_values(n_vr, n_values)?;
-    let [vr_name, values_name] = S::NAMES.arrays;
     unsafe { output(values, n_values, values_name) }?;
     check_get_after_set(comp)?;
     none_of_type(comp, unsafe { input(vr, n_vr, vr_name) }?, ty)
@@ -179,15 +176,14 @@ pub unsafe fn get_none<S: Standard, T>(
 /// request succeeds.
 ///
 /// # Safety
-/// Non-NULL `vr` and `values` hold `n_vr` and `n_values` elements.
+/// Each non-NULL array holds its number of elements.
 pub unsafe fn set_none<S: Standard, T>(
     comp: &mut Component<S>,
-    (vr, n_vr): (*const u32, usize),
-    (values, n_values): (*const T, usize),
+    (vr, n_vr, vr_name): Array<*const u32>,
+    (values, n_values, values_name): Array<*const T>,
     ty: &str,
 ) -> Outcome {
     check_n_values(n_vr, n_values)?;
-    let [vr_name, values_name] = S::NAMES.arrays;
     unsafe { input(values, n_values, values_name) }?;
     none_of_type(comp, unsafe { input(vr, n_vr, vr_name) }?, ty)
 }

@@ -1,6 +1,18 @@
-//! The C status type every standard returns: the same five values in the same order
-//! (`fmi2Status` adds `fmi2Pending`), declared once by [`c_status!`](crate::c_status)
-//! with the conversion from [`crate::status::Status`].
+//! Declaring a standard's C types: its scalar typedefs ([`c_scalars!`](crate::c_scalars))
+//! and its status type ([`c_status!`](crate::c_status)), which every standard has with
+//! the same five values in the same order (`fmi2Status` adds `fmi2Pending`).
+
+/// Declares C scalar typedefs, several to a line: `name = Rust type`, each documented
+/// as the C scalar it is.
+#[macro_export]
+macro_rules! c_scalars {
+    ($($name:ident = $ty:ty),* $(,)?) => {
+        $(
+            #[doc = concat!("The C scalar `", stringify!($name), "` (`", stringify!($ty), "`).")]
+            pub type $name = $ty;
+        )*
+    };
+}
 
 /// Declares a standard's C status enum (an `int` in C) with the names of its five
 /// values, then any values only it has, and `From<Status>` for it.
