@@ -19,9 +19,9 @@ pub struct Saved {
     pub machine_state: u32,
     /// Variables were set since the last step (a Get would be illegal before the next).
     pub set_since_step: bool,
-    /// `startTime` of the experiment [s].
+    /// `startTime` of the experiment \[s\].
     pub start_time: f64,
-    /// `stopTime` of the experiment [s], if defined.
+    /// `stopTime` of the experiment \[s\], if defined.
     pub stop_time: Option<f64>,
     /// The calculated outputs as last read: saved rather than recomputed, so unwrapped
     /// angles continue bit-identically.

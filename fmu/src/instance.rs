@@ -36,6 +36,26 @@ pub fn same_time(a: f64, b: f64) -> bool {
     (a - b).abs() <= TIME_ULPS * f64::EPSILON * a.abs().max(b.abs())
 }
 
+/// A saved state's experiment is consistent with its time: start time \[s\] at or
+/// before it, stop time \[s\] (if any) at or after it.
+fn check_saved_times(saved: &Saved) -> Result<(), String> {
+    let time = saved.plant.time;
+    if !(saved.start_time.is_finite() && saved.start_time <= time) {
+        return Err(format!(
+            "expected a finite start time <= the saved time {time:?} s but it was {:?}",
+            saved.start_time
+        ));
+    }
+    if let Some(stop) = saved.stop_time
+        && !(stop.is_finite() && (stop >= time || same_time(stop, time)))
+    {
+        return Err(format!(
+            "expected a stop time >= the saved time {time:?} s but it was {stop:?}"
+        ));
+    }
+    Ok(())
+}
+
 /// One instance of one model.
 pub struct Instance {
     /// The interface it was created for.
@@ -129,7 +149,7 @@ impl Instance {
         self.resources.as_ref()
     }
 
-    /// The instance time [s].
+    /// The instance time \[s\].
     pub fn time(&self) -> f64 {
         self.plant.time()
     }
@@ -139,7 +159,7 @@ impl Instance {
         self.derivatives_valid = false;
     }
 
-    /// The experiment: integrator tolerance, start time [s] and stop time [s].
+    /// The experiment: integrator tolerance, start time \[s\] and stop time \[s\].
     pub fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
@@ -309,30 +329,7 @@ impl Instance {
         may_set: impl Fn(Slot) -> Result<(), String>,
     ) -> Result<(), String> {
         for k in 0..vrs.len() {
-            let slot = self.typed_slot(vrs, k, ty)?;
-            // Names are formatted only on refusal: a Set on the hot path allocates nothing.
-            let name = || self.layout.name(slot);
-            may_set(slot).map_err(|why| format!("{} (vr {}) is {} and {why}", name(), vrs[k], slot.kind_name()))?;
-            let Some(v) = self
-                .layout
-                .variable(slot)
-                .filter(|_| matches!(slot, Slot::Parameter(_) | Slot::Input(_) | Slot::State(_)))
-            else {
-                return Err(format!(
-                    "{} (vr {}) is {} and is never set",
-                    name(),
-                    vrs[k],
-                    slot.kind_name()
-                ));
-            };
-            if let Err(e) = v.check_value(value(k)) {
-                return Err(format!(
-                    "the value {} for {} (vr {}) is {e}",
-                    Short(value(k)),
-                    name(),
-                    vrs[k]
-                ));
-            }
+            self.check_settable(vrs, k, ty, value(k), &may_set)?;
         }
         for k in 0..vrs.len() {
             // Cannot fail: index, kind and value were checked above.
@@ -350,6 +347,32 @@ impl Instance {
         Ok(())
     }
 
+    /// Checks that `vrs[k]` names a variable of type `ty` that may be set now, to `value`.
+    fn check_settable(
+        &self,
+        vrs: &[u32],
+        k: usize,
+        ty: VariableType,
+        value: f64,
+        may_set: impl Fn(Slot) -> Result<(), String>,
+    ) -> Result<(), String> {
+        let slot = self.typed_slot(vrs, k, ty)?;
+        // Names are formatted only on refusal: a Set on the hot path allocates nothing.
+        let name = || self.layout.name(slot);
+        may_set(slot).map_err(|why| format!("{} (vr {}) is {} and {why}", name(), vrs[k], slot.kind_name()))?;
+        let settable = matches!(slot, Slot::Parameter(_) | Slot::Input(_) | Slot::State(_));
+        let Some(v) = self.layout.variable(slot).filter(|_| settable) else {
+            return Err(format!(
+                "{} (vr {}) is {} and is never set",
+                name(),
+                vrs[k],
+                slot.kind_name()
+            ));
+        };
+        v.check_value(value)
+            .map_err(|e| format!("the value {} for {} (vr {}) is {e}", Short(value), name(), vrs[k]))
+    }
+
     /// Writes Real variables, all or none.
     pub fn set_f64(
         &mut self,
@@ -360,7 +383,7 @@ impl Instance {
         self.set(vrs, VariableType::Real, |k| values[k], may_set)
     }
 
-    /// Co-Simulation: integrates exactly to `t + h` [s] with the inputs held. A step
+    /// Co-Simulation: integrates exactly to `t + h` \[s\] with the inputs held. A step
     /// that cannot be taken is a Discard and leaves the instance at `t`, which is
     /// then the last successful time.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), Failure> {
@@ -396,7 +419,7 @@ impl Instance {
         Ok(())
     }
 
-    /// Model Exchange: the independent variable [s].
+    /// Model Exchange: the independent variable \[s\].
     pub fn set_time(&mut self, t: f64) -> Result<(), String> {
         if !t.is_finite() {
             return Err(format!("expected a finite time but it was {t:?}"));
@@ -491,6 +514,38 @@ impl Instance {
         }
     }
 
+    /// `vrs[k]` as a slot of one of the kinds `kinds` accepts; `expected` names them.
+    fn slot_of_kind(&self, vrs: &[u32], k: usize, kinds: fn(Slot) -> bool, expected: &str) -> Result<Slot, String> {
+        let s = self.slot(vrs, k)?;
+        if kinds(s) {
+            return Ok(s);
+        }
+        let (name, kind) = (self.layout.name(s), s.kind_name());
+        Err(format!("expected {expected} but {name} (vr {}) is {kind}", vrs[k]))
+    }
+
+    /// The unknowns are state derivatives, outputs or states; the knowns states or
+    /// inputs; the seed finite.
+    fn check_partials_request(&self, unknowns: &[u32], knowns: &[u32], seed: &[f64]) -> Result<(), String> {
+        let unknown = |s| matches!(s, Slot::Derivative(_) | Slot::Output(_) | Slot::State(_));
+        for k in 0..unknowns.len() {
+            self.slot_of_kind(
+                unknowns,
+                k,
+                unknown,
+                "a state derivative, an output or a state as unknown",
+            )?;
+        }
+        let known = |s| matches!(s, Slot::State(_) | Slot::Input(_));
+        for k in 0..knowns.len() {
+            self.slot_of_kind(knowns, k, known, "a state or an input as known")?;
+        }
+        match seed.iter().position(|v| !v.is_finite()) {
+            Some(k) => Err(format!("expected a finite seed but seed[{k}] was {:?}", seed[k])),
+            None => Ok(()),
+        }
+    }
+
     /// Directional (`adjoint` false: out = J seed) or adjoint (`adjoint` true:
     /// out = J^T seed) derivative of `unknowns` with respect to `knowns`, exact from
     /// dual numbers.
@@ -502,35 +557,7 @@ impl Instance {
         out: &mut [f64],
         adjoint: bool,
     ) -> Result<(), Failure> {
-        for k in 0..unknowns.len() {
-            let s = self.slot(unknowns, k)?;
-            if !matches!(s, Slot::Derivative(_) | Slot::Output(_) | Slot::State(_)) {
-                return Err(Failure::error(format!(
-                    "expected a state derivative, an output or a state as unknown but {} (vr {}) is {}",
-                    self.layout.name(s),
-                    unknowns[k],
-                    s.kind_name()
-                )));
-            }
-        }
-        for k in 0..knowns.len() {
-            let s = self.slot(knowns, k)?;
-            if !matches!(s, Slot::State(_) | Slot::Input(_)) {
-                return Err(Failure::error(format!(
-                    "expected a state or an input as known but {} (vr {}) is {}",
-                    self.layout.name(s),
-                    knowns[k],
-                    s.kind_name()
-                )));
-            }
-        }
-        for (k, v) in seed.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(Failure::error(format!(
-                    "expected a finite seed but seed[{k}] was {v:?}"
-                )));
-            }
-        }
+        self.check_partials_request(unknowns, knowns, seed)?;
         self.apply_parameters()?;
         let lin = self
             .plant
@@ -577,6 +604,18 @@ impl Instance {
     /// it, so nothing accepted here fails later. The state-machine bits are the
     /// standard's to check.
     pub fn check_saved(&self, saved: &Saved, standard: u32) -> Result<(), String> {
+        self.check_saved_origin(saved, standard)?;
+        self.check_saved_outputs(saved)?;
+        check_saved_times(saved)?;
+        // The plant checks its own snapshot completely; try it on a scratch plant.
+        let mut scratch = plant_of(self.entry)?;
+        scratch
+            .restore(&saved.plant)
+            .map_err(|e| format!("the FMU state's plant cannot be restored: {e}"))
+    }
+
+    /// A saved state was taken in this standard and interface.
+    fn check_saved_origin(&self, saved: &Saved, standard: u32) -> Result<(), String> {
         if saved.standard != standard {
             return Err(format!(
                 "expected an FMU state of FMI {standard} but it is of FMI {}",
@@ -589,6 +628,11 @@ impl Instance {
                 self.interface, saved.interface
             ));
         }
+        Ok(())
+    }
+
+    /// A saved state has this model's outputs, finite where they are valid.
+    fn check_saved_outputs(&self, saved: &Saved) -> Result<(), String> {
         if saved.outputs.len() != self.outputs.len() {
             return Err(format!(
                 "expected an FMU state with {} outputs but it has {}",
@@ -605,25 +649,7 @@ impl Instance {
                 saved.outputs[i]
             ));
         }
-        let time = saved.plant.time;
-        if !(saved.start_time.is_finite() && saved.start_time <= time) {
-            return Err(format!(
-                "expected a finite start time <= the saved time {time:?} s but it was {:?}",
-                saved.start_time
-            ));
-        }
-        if let Some(stop) = saved.stop_time
-            && !(stop.is_finite() && (stop >= time || same_time(stop, time)))
-        {
-            return Err(format!(
-                "expected a stop time >= the saved time {time:?} s but it was {stop:?}"
-            ));
-        }
-        // The plant checks its own snapshot completely; try it on a scratch plant.
-        let mut scratch = plant_of(self.entry)?;
-        scratch
-            .restore(&saved.plant)
-            .map_err(|e| format!("the FMU state's plant cannot be restored: {e}"))
+        Ok(())
     }
 
     /// Restores a saved state checked by [`Instance::check_saved`]; all or nothing.

@@ -53,8 +53,24 @@ fn take<'a>(bytes: &'a [u8], at: usize, n: usize, what: &str) -> Result<&'a [u8]
 }
 
 /// Reads a serialized state, checking it was made by this format for the model
-/// with GUID `guid`. The error is the one sentence to log.
+/// with GUID `guid`. The error is the phrase to log.
 pub fn deserialize(guid: &str, bytes: &[u8]) -> Result<Saved, String> {
+    check_format(bytes)?;
+    check_guid(guid, bytes)?;
+    let g = guid.len();
+    let p = u64::from_le_bytes(take(bytes, 16 + g, 8, "payload length")?.try_into().expect("8 bytes"));
+    let expected = (24 + g) as u64 + p;
+    if expected != bytes.len() as u64 {
+        return Err(format!(
+            "expected a serialized FMU state of {expected} bytes but the size was {}",
+            bytes.len()
+        ));
+    }
+    decode(&bytes[24 + g..])
+}
+
+/// The magic and the format version.
+fn check_format(bytes: &[u8]) -> Result<(), String> {
     let magic = take(bytes, 0, 8, "header")?;
     if magic != MAGIC {
         return Err(format!(
@@ -68,6 +84,11 @@ pub fn deserialize(guid: &str, bytes: &[u8]) -> Result<Saved, String> {
             "expected serialized FMU state format version {FORMAT_VERSION} but it was {version}"
         ));
     }
+    Ok(())
+}
+
+/// The GUID field: its length, then its bytes.
+fn check_guid(guid: &str, bytes: &[u8]) -> Result<(), String> {
     let g = u32::from_le_bytes(take(bytes, 12, 4, "GUID length")?.try_into().expect("4 bytes")) as usize;
     if g != guid.len() {
         return Err(format!(
@@ -87,15 +108,11 @@ pub fn deserialize(guid: &str, bytes: &[u8]) -> Result<Saved, String> {
             "expected a serialized FMU state of the model with GUID {guid} but it is of \"{shown}\""
         ));
     }
-    let p = u64::from_le_bytes(take(bytes, 16 + g, 8, "payload length")?.try_into().expect("8 bytes"));
-    let expected = (24 + g) as u64 + p;
-    if expected != bytes.len() as u64 {
-        return Err(format!(
-            "expected a serialized FMU state of {expected} bytes but the size was {}",
-            bytes.len()
-        ));
-    }
-    let payload = &bytes[24 + g..];
+    Ok(())
+}
+
+/// The payload, which must decode from exactly its bytes.
+fn decode(payload: &[u8]) -> Result<Saved, String> {
     let (saved, used): (Saved, usize) = bincode::serde::decode_from_slice(payload, config())
         .map_err(|e| format!("the serialized FMU state cannot be decoded ({e})").replace(". ", "; "))?;
     if used != payload.len() {

@@ -23,7 +23,7 @@ pub enum Slot {
     Output(usize),
     /// The derivative of state i (`der(x_i)`, a calculated local).
     Derivative(usize),
-    /// The independent variable `time` [s] (FMI 3.0 only).
+    /// The independent variable `time` \[s\] (FMI 3.0 only).
     Time,
 }
 

@@ -57,7 +57,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
 }
 
 /// Integrates from `currentCommunicationPoint` (the instance time, to a few ulps)
-/// exactly to `currentCommunicationPoint + communicationStepSize` [s]. A step that
+/// exactly to `currentCommunicationPoint + communicationStepSize` \[s\]. A step that
 /// cannot be taken returns fmi2Discard with the instance at its last successful
 /// time (fmi2LastSuccessfulTime), in stepFailed.
 ///
@@ -115,7 +115,7 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, valu
     }
 }
 
-/// fmi2LastSuccessfulTime: the instance time [s] (after a Discard, the start of the
+/// fmi2LastSuccessfulTime: the instance time \[s\] (after a Discard, the start of the
 /// step that was not taken); any other kind: fmi2Discard.
 ///
 /// # Safety

@@ -125,7 +125,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     unsafe { free(c, F::FreeInstance) }
 }
 
-/// Tolerance (relative, for our integrator), start time [s] and stop time [s].
+/// Tolerance (relative, for our integrator), start time \[s\] and stop time \[s\].
 ///
 /// # Safety
 /// `c` is NULL or a live instance.
@@ -372,7 +372,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
     unsafe { call(c, F::FreeFMUstate, |comp| saving::free(comp, FMUstate)) }
 }
 
-/// Size [bytes] of the serialized form of `FMUstate`.
+/// Size \[bytes\] of the serialized form of `FMUstate`.
 ///
 /// # Safety
 /// `c` is NULL or a live instance; `FMUstate` NULL or ours; `size` NULL or writable.

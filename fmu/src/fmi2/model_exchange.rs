@@ -67,7 +67,7 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     }
 }
 
-/// The independent variable [s].
+/// The independent variable \[s\].
 ///
 /// # Safety
 /// `c` is NULL or a live instance.

@@ -49,7 +49,7 @@ pub type fmi2StatusKind = c_int;
 pub const fmi2DoStepStatus: fmi2StatusKind = 0;
 /// Status message of a pending step.
 pub const fmi2PendingStatus: fmi2StatusKind = 1;
-/// Time [s] up to which the last step succeeded.
+/// Time \[s\] up to which the last step succeeded.
 pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
 /// Whether the slave wants the simulation to end.
 pub const fmi2Terminated: fmi2StatusKind = 3;
@@ -104,6 +104,6 @@ pub struct fmi2EventInfo {
     pub valuesOfContinuousStatesChanged: fmi2Boolean,
     /// `nextEventTime` is defined.
     pub nextEventTimeDefined: fmi2Boolean,
-    /// The next time event [s].
+    /// The next time event \[s\].
     pub nextEventTime: fmi2Real,
 }

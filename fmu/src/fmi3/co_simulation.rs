@@ -10,7 +10,7 @@ use crate::standard::shell::call;
 use crate::status::OK;
 
 /// Integrates from `currentCommunicationPoint` (the instance time, to a few ulps)
-/// exactly to `currentCommunicationPoint + communicationStepSize` [s], never
+/// exactly to `currentCommunicationPoint + communicationStepSize` \[s\], never
 /// returning early. A step that cannot be taken is fmi3Discard with the instance,
 /// and `lastSuccessfulTime`, at the start of the step; the importer may go on with
 /// another step size.

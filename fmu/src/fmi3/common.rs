@@ -210,7 +210,7 @@ pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
     unsafe { free(instance, Function::FreeInstance) }
 }
 
-/// Tolerance, start time [s] and stop time [s]; enters Initialization Mode.
+/// Tolerance, start time \[s\] and stop time \[s\]; enters Initialization Mode.
 ///
 /// # Safety
 /// `instance` is NULL or live.
@@ -296,7 +296,7 @@ pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut
     unsafe { call(instance, Function::FreeFMUState, |comp| saving::free(comp, FMUState)) }
 }
 
-/// Size [bytes] of the serialized form of `FMUState`.
+/// Size \[bytes\] of the serialized form of `FMUState`.
 ///
 /// # Safety
 /// `instance` is NULL or live; `FMUState` NULL or ours; `size` NULL or writable.

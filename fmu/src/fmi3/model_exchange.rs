@@ -91,7 +91,7 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
     }
 }
 
-/// The independent variable [s].
+/// The independent variable \[s\].
 ///
 /// # Safety
 /// `instance` is NULL or live.

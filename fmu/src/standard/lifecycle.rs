@@ -7,8 +7,8 @@ use crate::interface::Interface;
 use crate::log::Category;
 use crate::status::{Failure, OK, Outcome};
 
-/// The experiment: the tolerance (relative, for our integrator) and the stop time [s]
-/// where defined, and the start time [s].
+/// The experiment: the tolerance (relative, for our integrator) and the stop time \[s\]
+/// where defined, and the start time \[s\].
 pub fn setup_experiment<S: Standard>(
     comp: &mut Component<S>,
     (tolerance_defined, tolerance): (bool, f64),
@@ -47,7 +47,7 @@ pub fn reset<S: Standard>(comp: &mut Component<S>) -> Outcome {
     OK
 }
 
-/// Integrates from `t` (the instance time, to a few ulps) exactly to `t + h` [s]. A
+/// Integrates from `t` (the instance time, to a few ulps) exactly to `t + h` \[s\]. A
 /// step that cannot be taken is a Discard with the instance at `t`, its last
 /// successful time.
 pub fn do_step<S: Standard>(comp: &mut Component<S>, t: f64, h: f64) -> Result<(), Failure> {

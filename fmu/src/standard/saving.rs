@@ -109,7 +109,7 @@ pub unsafe fn free<S: Standard>(_: &mut Component<S>, state: *mut StatePointer) 
     OK
 }
 
-/// The size [bytes] of the serialized form of `state`, into `*size`.
+/// The size \[bytes\] of the serialized form of `state`, into `*size`.
 ///
 /// # Safety
 /// `state` is NULL or ours; `size` NULL or writable.

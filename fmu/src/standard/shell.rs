@@ -70,34 +70,42 @@ pub unsafe fn call<F: Function>(
     let Some(comp) = (unsafe { c.cast::<Component<F::Standard>>().as_mut() }) else {
         return c_status::<F::Standard>(Status::Error);
     };
-    let name = f.row().name;
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        if let Err(phrase) = guard(f, comp.instance.interface, comp.state) {
-            comp.instance.log.status(Status::Error, &phrase);
-            if comp.state != StateOf::<F>::FATAL {
-                comp.state = StateOf::<F>::ERROR;
-            }
-            return Status::Error;
-        }
-        comp.function = name;
-        body(comp).unwrap_or_else(|failure| {
-            let phrase = format!("{name}: {}", failure.phrase);
-            comp.instance.log.status(failure.status, &phrase);
-            if failure.status == Status::Error {
-                comp.state = StateOf::<F>::ERROR;
-            }
-            failure.status
-        })
-    }));
-    c_status::<F::Standard>(outcome.unwrap_or_else(|payload| {
+    let status = catch_unwind(AssertUnwindSafe(|| guarded(comp, f, body))).unwrap_or_else(|payload| {
         comp.state = StateOf::<F>::FATAL;
         let phrase = format!(
-            "{name} panicked ({}) and the instance cannot be used any more",
+            "{} panicked ({}) and the instance cannot be used any more",
+            f.row().name,
             panic_phrase(payload.as_ref())
         );
         comp.instance.log.status(Status::Fatal, &phrase);
         Status::Fatal
-    }))
+    });
+    c_status::<F::Standard>(status)
+}
+
+/// [`call`] inside `catch_unwind`: the guard, then the body, each failure logged and
+/// the state moved as the standard says.
+fn guarded<F: Function>(
+    comp: &mut Component<F::Standard>,
+    f: F,
+    body: impl FnOnce(&mut Component<F::Standard>) -> Outcome,
+) -> Status {
+    if let Err(phrase) = guard(f, comp.instance.interface, comp.state) {
+        comp.instance.log.status(Status::Error, &phrase);
+        if comp.state != StateOf::<F>::FATAL {
+            comp.state = StateOf::<F>::ERROR;
+        }
+        return Status::Error;
+    }
+    comp.function = f.row().name;
+    body(comp).unwrap_or_else(|failure| {
+        let phrase = format!("{}: {}", comp.function, failure.phrase);
+        comp.instance.log.status(failure.status, &phrase);
+        if failure.status == Status::Error {
+            comp.state = StateOf::<F>::ERROR;
+        }
+        failure.status
+    })
 }
 
 /// Runs an instantiation function: `make` checks the arguments and makes the

@@ -38,7 +38,7 @@ pub unsafe fn completed_integrator_step<S: Standard, B: From<bool>>(
     OK
 }
 
-/// The independent variable [s].
+/// The independent variable \[s\].
 pub fn set_time<S: Standard>(comp: &mut Component<S>, time: f64) -> Outcome {
     comp.instance.set_time(time)?;
     OK
