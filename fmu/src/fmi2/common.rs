@@ -14,7 +14,7 @@ use crate::interface::Interface;
 use crate::log::{self, Logger};
 use crate::resources;
 use crate::standard::shell::{call, free, instance_name, instantiate, model_of, new_instance};
-use crate::standard::{layout as layout_of, lifecycle, saving, solver, values};
+use crate::standard::{layout as layout_of, lifecycle, solver, values};
 use crate::status::{OK, Status};
 use crate::variables::Layout;
 
@@ -345,90 +345,11 @@ pub unsafe extern "C" fn fmi2SetString(
 
 // ---------------------------------------------------------------- FMU state
 
-/// Saves the instance into `*FMUstate` (a new state if it is NULL, else overwriting it).
-///
-/// # Safety
-/// `c` is NULL or a live instance; `FMUstate` is NULL or valid, `*FMUstate` NULL or ours.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe { call(c, F::GetFMUstate, |comp| saving::get(comp, FMUstate)) }
-}
-
-/// Restores a state saved by fmi2GetFMUstate or fmi2DeSerializeFMUstate.
-///
-/// # Safety
-/// `c` is NULL or a live instance; `FMUstate` is NULL or ours.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    unsafe { call(c, F::SetFMUstate, |comp| saving::set(comp, FMUstate)) }
-}
-
-/// Frees `*FMUstate` and sets it to NULL (a NULL `*FMUstate` is ignored).
-///
-/// # Safety
-/// `c` is NULL or a live instance; `FMUstate` is NULL or valid, `*FMUstate` NULL or ours.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe { call(c, F::FreeFMUstate, |comp| saving::free(comp, FMUstate)) }
-}
-
-/// Size \[bytes\] of the serialized form of `FMUstate`.
-///
-/// # Safety
-/// `c` is NULL or a live instance; `FMUstate` NULL or ours; `size` NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-    c: fmi2Component,
-    FMUstate: fmi2FMUstate,
-    size: *mut usize,
-) -> fmi2Status {
-    unsafe {
-        call(c, F::SerializedFMUstateSize, |comp| {
-            saving::serialized_size(comp, FMUstate, size)
-        })
-    }
-}
-
-/// Writes the serialized form of `FMUstate`; `size` must be what
-/// fmi2SerializedFMUstateSize returned.
-///
-/// # Safety
-/// `c` is NULL or a live instance; `FMUstate` NULL or ours; `serializedState` holds `size` bytes.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
-    c: fmi2Component,
-    FMUstate: fmi2FMUstate,
-    serializedState: *mut fmi2Byte,
-    size: usize,
-) -> fmi2Status {
-    let bytes = serializedState.cast::<u8>();
-    unsafe {
-        call(c, F::SerializeFMUstate, |comp| {
-            saving::serialize(comp, FMUstate, bytes, size)
-        })
-    }
-}
-
-/// Reads a serialized state into `*FMUstate` (new if NULL, else overwritten), after
-/// checking every field of it; it can then be restored with fmi2SetFMUstate, also
-/// into a freshly instantiated instance.
-///
-/// # Safety
-/// `c` is NULL or a live instance; `serializedState` holds `size` bytes; `FMUstate`
-/// is NULL or valid, `*FMUstate` NULL or ours.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-    c: fmi2Component,
-    serializedState: *const fmi2Byte,
-    size: usize,
-    FMUstate: *mut fmi2FMUstate,
-) -> fmi2Status {
-    let bytes = serializedState.cast::<u8>();
-    unsafe {
-        call(c, F::DeSerializeFMUstate, |comp| {
-            saving::deserialize(comp, bytes, size, FMUstate)
-        })
-    }
+crate::fmu_state_functions! {
+    fmi2Component => fmi2Status, fmi2Byte;
+    fmi2GetFMUstate = F::GetFMUstate, fmi2SetFMUstate = F::SetFMUstate, fmi2FreeFMUstate = F::FreeFMUstate,
+    fmi2SerializedFMUstateSize = F::SerializedFMUstateSize, fmi2SerializeFMUstate = F::SerializeFMUstate,
+    fmi2DeSerializeFMUstate = F::DeSerializeFMUstate,
 }
 
 // ---------------------------------------------------------------- derivatives

@@ -4,20 +4,19 @@
 
 #![allow(non_snake_case)]
 
-use super::legality::{Function as F, State};
+use super::legality::Function as F;
 use super::types::*;
 use crate::ffi::{non_null, output};
 use crate::standard::shell::call;
-use crate::standard::solver;
 use crate::status::OK;
 
-/// Enters event mode (no event ever needs handling: the models have none).
-///
-/// # Safety
-/// `c` is NULL or a live instance.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, F::EnterEventMode, solver::enter_event_mode) }
+crate::model_exchange_functions! {
+    fmi2Component => fmi2Status, fmi2Real, fmi2Boolean;
+    fmi2EnterEventMode = F::EnterEventMode, fmi2EnterContinuousTimeMode = F::EnterContinuousTimeMode,
+    fmi2CompletedIntegratorStep = F::CompletedIntegratorStep, fmi2SetTime = F::SetTime,
+    fmi2SetContinuousStates("x") = F::SetContinuousStates, fmi2GetContinuousStates("x") = F::GetContinuousStates,
+    fmi2GetDerivatives = F::GetDerivatives,
+    fmi2GetNominalsOfContinuousStates("x_nominal") = F::GetNominalsOfContinuousStates,
 }
 
 /// Reports that the event is handled: no further iteration, no time event, nothing changed.
@@ -30,62 +29,6 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, fmi2eventInfo: 
         call(c, F::NewDiscreteStates, |_| {
             *non_null(fmi2eventInfo, "fmi2eventInfo pointer")? = fmi2EventInfo::default();
             OK
-        })
-    }
-}
-
-/// Enters continuous-time mode.
-///
-/// # Safety
-/// `c` is NULL or a live instance.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        call(c, F::EnterContinuousTimeMode, |comp| {
-            comp.enter(State::ContinuousTimeMode)
-        })
-    }
-}
-
-/// An accepted integrator step: the unwrapped angles continue from here. Never asks
-/// for event mode or termination.
-///
-/// # Safety
-/// `c` is NULL or a live instance; the two flags NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
-    c: fmi2Component,
-    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
-    enterEventMode: *mut fmi2Boolean,
-    terminateSimulation: *mut fmi2Boolean,
-) -> fmi2Status {
-    let (enter, terminate) = (enterEventMode, terminateSimulation);
-    unsafe {
-        call(c, F::CompletedIntegratorStep, |comp| {
-            solver::completed_integrator_step(comp, enter, terminate)
-        })
-    }
-}
-
-/// The independent variable \[s\].
-///
-/// # Safety
-/// `c` is NULL or a live instance.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-    unsafe { call(c, F::SetTime, |comp| solver::set_time(comp, time)) }
-}
-
-/// The continuous states, in the order of `<Derivatives>`; values the model cannot
-/// use are fmi2Discard, so the solver can retry with others.
-///
-/// # Safety
-/// `c` is NULL or a live instance; `x` holds `nx` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
-    unsafe {
-        call(c, F::SetContinuousStates, |comp| {
-            solver::set_continuous_states(comp, (x, nx, "x"))
         })
     }
 }
@@ -108,49 +51,6 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
                 return Err(refusal.into());
             }
             OK
-        })
-    }
-}
-
-/// The continuous states now.
-///
-/// # Safety
-/// `c` is NULL or a live instance; `x` holds `nx` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
-    unsafe {
-        call(c, F::GetContinuousStates, |comp| {
-            solver::get_continuous_states(comp, (x, nx, "x"))
-        })
-    }
-}
-
-/// dx/dt at the current time, states and inputs; a derivative that is not finite is fmi2Discard.
-///
-/// # Safety
-/// `c` is NULL or a live instance; `derivatives` holds `nx` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
-    unsafe {
-        call(c, F::GetDerivatives, |comp| {
-            solver::get_derivatives(comp, (derivatives, nx, "derivatives"))
-        })
-    }
-}
-
-/// The nominal magnitude of each state (the `nominal` of the XML).
-///
-/// # Safety
-/// `c` is NULL or a live instance; `x_nominal` holds `nx` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
-    c: fmi2Component,
-    x_nominal: *mut fmi2Real,
-    nx: usize,
-) -> fmi2Status {
-    unsafe {
-        call(c, F::GetNominalsOfContinuousStates, |comp| {
-            solver::get_nominals(comp, (x_nominal, nx, "x_nominal"))
         })
     }
 }

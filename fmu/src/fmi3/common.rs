@@ -15,7 +15,7 @@ use crate::interface::Interface;
 use crate::log::{self, Logger};
 use crate::resources;
 use crate::standard::shell::{call, free, instance_name, instantiate, model_of, new_instance};
-use crate::standard::{layout as layout_of, lifecycle, saving, solver};
+use crate::standard::{layout as layout_of, lifecycle, solver};
 use crate::status::{OK, Status};
 use crate::variables::{Layout, Slot};
 
@@ -269,88 +269,11 @@ pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
 
 // ---------------------------------------------------------------- FMU state
 
-/// Saves the instance into `*FMUState` (new if NULL, else overwritten).
-///
-/// # Safety
-/// `instance` is NULL or live; `FMUState` NULL or valid, `*FMUState` NULL or ours.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    unsafe { call(instance, Function::GetFMUState, |comp| saving::get(comp, FMUState)) }
-}
-
-/// Restores a state saved by fmi3GetFMUState or fmi3DeserializeFMUState.
-///
-/// # Safety
-/// `instance` is NULL or live; `FMUState` NULL or ours.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
-    unsafe { call(instance, Function::SetFMUState, |comp| saving::set(comp, FMUState)) }
-}
-
-/// Frees `*FMUState` and sets it to NULL (NULL is ignored).
-///
-/// # Safety
-/// `instance` is NULL or live; `FMUState` NULL or valid, `*FMUState` NULL or ours.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    unsafe { call(instance, Function::FreeFMUState, |comp| saving::free(comp, FMUState)) }
-}
-
-/// Size \[bytes\] of the serialized form of `FMUState`.
-///
-/// # Safety
-/// `instance` is NULL or live; `FMUState` NULL or ours; `size` NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
-    instance: fmi3Instance,
-    FMUState: fmi3FMUState,
-    size: *mut usize,
-) -> fmi3Status {
-    unsafe {
-        call(instance, Function::SerializedFMUStateSize, |comp| {
-            saving::serialized_size(comp, FMUState, size)
-        })
-    }
-}
-
-/// Writes the serialized form of `FMUState`; `size` must be what
-/// fmi3SerializedFMUStateSize returned.
-///
-/// # Safety
-/// `instance` is NULL or live; `FMUState` NULL or ours; `serializedState` holds `size` bytes.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SerializeFMUState(
-    instance: fmi3Instance,
-    FMUState: fmi3FMUState,
-    serializedState: *mut fmi3Byte,
-    size: usize,
-) -> fmi3Status {
-    let bytes = serializedState;
-    unsafe {
-        call(instance, Function::SerializeFMUState, |comp| {
-            saving::serialize(comp, FMUState, bytes, size)
-        })
-    }
-}
-
-/// Reads a serialized state into `*FMUState` after checking every field of it.
-///
-/// # Safety
-/// `instance` is NULL or live; `serializedState` holds `size` bytes; `FMUState` NULL
-/// or valid, `*FMUState` NULL or ours.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3DeserializeFMUState(
-    instance: fmi3Instance,
-    serializedState: *const fmi3Byte,
-    size: usize,
-    FMUState: *mut fmi3FMUState,
-) -> fmi3Status {
-    let bytes = serializedState;
-    unsafe {
-        call(instance, Function::DeserializeFMUState, |comp| {
-            saving::deserialize(comp, bytes, size, FMUState)
-        })
-    }
+crate::fmu_state_functions! {
+    fmi3Instance => fmi3Status, fmi3Byte;
+    fmi3GetFMUState = Function::GetFMUState, fmi3SetFMUState = Function::SetFMUState,
+    fmi3FreeFMUState = Function::FreeFMUState, fmi3SerializedFMUStateSize = Function::SerializedFMUStateSize,
+    fmi3SerializeFMUState = Function::SerializeFMUState, fmi3DeserializeFMUState = Function::DeserializeFMUState,
 }
 
 // ---------------------------------------------------------------- derivatives

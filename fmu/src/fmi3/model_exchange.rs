@@ -4,20 +4,20 @@
 
 #![allow(non_snake_case)]
 
-use super::legality::{Function, State};
+use super::legality::Function;
 use super::types::*;
 use crate::ffi::{non_null, output};
 use crate::standard::shell::call;
-use crate::standard::solver;
 use crate::status::OK;
 
-/// Enters Event Mode (no event ever needs handling).
-///
-/// # Safety
-/// `instance` is NULL or live.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
-    unsafe { call(instance, Function::EnterEventMode, solver::enter_event_mode) }
+crate::model_exchange_functions! {
+    fmi3Instance => fmi3Status, fmi3Float64, fmi3Boolean;
+    fmi3EnterEventMode = Function::EnterEventMode, fmi3EnterContinuousTimeMode = Function::EnterContinuousTimeMode,
+    fmi3CompletedIntegratorStep = Function::CompletedIntegratorStep, fmi3SetTime = Function::SetTime,
+    fmi3SetContinuousStates("continuousStates") = Function::SetContinuousStates,
+    fmi3GetContinuousStates("continuousStates") = Function::GetContinuousStates,
+    fmi3GetContinuousStateDerivatives = Function::GetContinuousStateDerivatives,
+    fmi3GetNominalsOfContinuousStates("nominals") = Function::GetNominalsOfContinuousStates,
 }
 
 /// The event is handled: no further iteration, no time event, nothing changed.
@@ -59,84 +59,6 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     }
 }
 
-/// Enters Continuous-Time Mode.
-///
-/// # Safety
-/// `instance` is NULL or live.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
-    unsafe {
-        call(instance, Function::EnterContinuousTimeMode, |comp| {
-            comp.enter(State::ContinuousTimeMode)
-        })
-    }
-}
-
-/// An accepted integrator step: the unwrapped angles continue from here.
-///
-/// # Safety
-/// `instance` is NULL or live; the flags NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
-    instance: fmi3Instance,
-    _noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
-    enterEventMode: *mut fmi3Boolean,
-    terminateSimulation: *mut fmi3Boolean,
-) -> fmi3Status {
-    let (enter, terminate) = (enterEventMode, terminateSimulation);
-    unsafe {
-        call(instance, Function::CompletedIntegratorStep, |comp| {
-            solver::completed_integrator_step(comp, enter, terminate)
-        })
-    }
-}
-
-/// The independent variable \[s\].
-///
-/// # Safety
-/// `instance` is NULL or live.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
-    unsafe { call(instance, Function::SetTime, |comp| solver::set_time(comp, time)) }
-}
-
-/// The continuous states, in `<ContinuousStateDerivative>` order; values the model
-/// cannot use are fmi3Discard.
-///
-/// # Safety
-/// `instance` is NULL or live; `continuousStates` holds `nContinuousStates` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetContinuousStates(
-    instance: fmi3Instance,
-    continuousStates: *const fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    let x = (continuousStates, nContinuousStates, "continuousStates");
-    unsafe {
-        call(instance, Function::SetContinuousStates, |comp| {
-            solver::set_continuous_states(comp, x)
-        })
-    }
-}
-
-/// dx/dt now; a derivative that is not finite is fmi3Discard.
-///
-/// # Safety
-/// `instance` is NULL or live; `derivatives` holds `nContinuousStates` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
-    instance: fmi3Instance,
-    derivatives: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    let dx = (derivatives, nContinuousStates, "derivatives");
-    unsafe {
-        call(instance, Function::GetContinuousStateDerivatives, |comp| {
-            solver::get_derivatives(comp, dx)
-        })
-    }
-}
-
 /// No event indicators: only an empty request succeeds.
 ///
 /// # Safety
@@ -154,42 +76,6 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
                 return Err(format!("expected 0 event indicators but nEventIndicators was {nEventIndicators}").into());
             }
             OK
-        })
-    }
-}
-
-/// The continuous states now.
-///
-/// # Safety
-/// `instance` is NULL or live; `continuousStates` holds `nContinuousStates` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStates(
-    instance: fmi3Instance,
-    continuousStates: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    let x = (continuousStates, nContinuousStates, "continuousStates");
-    unsafe {
-        call(instance, Function::GetContinuousStates, |comp| {
-            solver::get_continuous_states(comp, x)
-        })
-    }
-}
-
-/// The nominal magnitude of each state.
-///
-/// # Safety
-/// `instance` is NULL or live; `nominals` holds `nContinuousStates` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
-    instance: fmi3Instance,
-    nominals: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    let x = (nominals, nContinuousStates, "nominals");
-    unsafe {
-        call(instance, Function::GetNominalsOfContinuousStates, |comp| {
-            solver::get_nominals(comp, x)
         })
     }
 }

@@ -20,9 +20,12 @@ use crate::standard::values::{
 /// type no variable has.
 macro_rules! scalars {
     ($name:ident = $f:ident($values:ty), none $ty:literal => $none:ident) => {
-        scalars!($name = $f($values), concat!("No ", $ty, " variables: only an empty request succeeds.") => |comp, vr, values| {
-            $none(comp, vr, values, $ty)
-        });
+        scalars!(
+            $name = $f($values),
+            concat!("No ", $ty, " variables: only an empty request succeeds.") => |comp, vr, values| {
+                $none(comp, vr, values, $ty)
+            }
+        );
     };
     ($name:ident = $f:ident($values:ty), $doc:expr => $body:expr) => {
         #[doc = $doc]
@@ -44,9 +47,18 @@ macro_rules! scalars {
     };
 }
 
-scalars!(fmi3GetFloat64 = GetFloat64(*mut fmi3Float64), "Reads Float64 variables (the models' Real variables)." => get_real);
-scalars!(fmi3GetInt32 = GetInt32(*mut fmi3Int32), "Reads Int32 variables (the models' Integer variables)." => get_integer);
-scalars!(fmi3GetBoolean = GetBoolean(*mut fmi3Boolean), "Reads Boolean variables (written as 0 or 1)." => get_boolean);
+scalars!(
+    fmi3GetFloat64 = GetFloat64(*mut fmi3Float64),
+    "Reads Float64 variables (the models' Real variables)." => get_real
+);
+scalars!(
+    fmi3GetInt32 = GetInt32(*mut fmi3Int32),
+    "Reads Int32 variables (the models' Integer variables)." => get_integer
+);
+scalars!(
+    fmi3GetBoolean = GetBoolean(*mut fmi3Boolean),
+    "Reads Boolean variables (written as 0 or 1)." => get_boolean
+);
 scalars!(fmi3GetFloat32 = GetFloat32(*mut fmi3Float32), none "Float32" => get_none);
 scalars!(fmi3GetInt8 = GetInt8(*mut fmi3Int8), none "Int8" => get_none);
 scalars!(fmi3GetUInt8 = GetUInt8(*mut fmi3UInt8), none "UInt8" => get_none);
@@ -57,9 +69,18 @@ scalars!(fmi3GetInt64 = GetInt64(*mut fmi3Int64), none "Int64" => get_none);
 scalars!(fmi3GetUInt64 = GetUInt64(*mut fmi3UInt64), none "UInt64" => get_none);
 scalars!(fmi3GetString = GetString(*mut fmi3String), none "String" => get_none);
 
-scalars!(fmi3SetFloat64 = SetFloat64(*const fmi3Float64), "Writes Float64 variables (the models' Real variables)." => set_real);
-scalars!(fmi3SetInt32 = SetInt32(*const fmi3Int32), "Writes Int32 variables (the models' Integer variables)." => set_integer);
-scalars!(fmi3SetBoolean = SetBoolean(*const fmi3Boolean), "Writes Boolean variables (any nonzero byte is true)." => set_boolean);
+scalars!(
+    fmi3SetFloat64 = SetFloat64(*const fmi3Float64),
+    "Writes Float64 variables (the models' Real variables)." => set_real
+);
+scalars!(
+    fmi3SetInt32 = SetInt32(*const fmi3Int32),
+    "Writes Int32 variables (the models' Integer variables)." => set_integer
+);
+scalars!(
+    fmi3SetBoolean = SetBoolean(*const fmi3Boolean),
+    "Writes Boolean variables (any nonzero byte is true)." => set_boolean
+);
 scalars!(fmi3SetFloat32 = SetFloat32(*const fmi3Float32), none "Float32" => set_none);
 scalars!(fmi3SetInt8 = SetInt8(*const fmi3Int8), none "Int8" => set_none);
 scalars!(fmi3SetUInt8 = SetUInt8(*const fmi3UInt8), none "UInt8" => set_none);

@@ -165,3 +165,119 @@ pub unsafe fn deserialize<S: Standard>(
     unsafe { FmuState::store(slot, comp.instance.guid(), saved) }?;
     OK
 }
+
+/// Declares a standard's six FMU-state functions, each one call into this module:
+/// `instance type => status type, byte type;` then each C name with its row, in the
+/// order get, set, free, serialized size, serialize, deserialize.
+#[macro_export]
+macro_rules! fmu_state_functions {
+    (
+        $instance:ty => $status:ty, $byte:ty;
+        $get:ident = $f_get:path, $set:ident = $f_set:path, $free:ident = $f_free:path,
+        $size:ident = $f_size:path, $serialize:ident = $f_serialize:path,
+        $deserialize:ident = $f_deserialize:path $(,)?
+    ) => {
+        /// Saves the instance into `*state` (a new state if it is NULL, else overwriting it).
+        ///
+        /// # Safety
+        /// `instance` is NULL or live; `state` is NULL or valid, `*state` NULL or ours.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $get(
+            instance: $instance,
+            state: *mut $crate::standard::saving::StatePointer,
+        ) -> $status {
+            unsafe {
+                $crate::standard::shell::call(instance, $f_get, |comp| {
+                    $crate::standard::saving::get(comp, state)
+                })
+            }
+        }
+
+        #[doc = concat!("Restores a state saved by ", stringify!($get), " or ", stringify!($deserialize), ".")]
+        ///
+        /// # Safety
+        /// `instance` is NULL or live; `state` is NULL or ours.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $set(instance: $instance, state: $crate::standard::saving::StatePointer) -> $status {
+            unsafe {
+                $crate::standard::shell::call(instance, $f_set, |comp| {
+                    $crate::standard::saving::set(comp, state)
+                })
+            }
+        }
+
+        /// Frees `*state` and sets it to NULL (a NULL `*state` is ignored).
+        ///
+        /// # Safety
+        /// `instance` is NULL or live; `state` is NULL or valid, `*state` NULL or ours.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $free(
+            instance: $instance,
+            state: *mut $crate::standard::saving::StatePointer,
+        ) -> $status {
+            unsafe {
+                $crate::standard::shell::call(instance, $f_free, |comp| {
+                    $crate::standard::saving::free(comp, state)
+                })
+            }
+        }
+
+        /// The size \[bytes\] of the serialized form of `state`, into `*size`.
+        ///
+        /// # Safety
+        /// `instance` is NULL or live; `state` NULL or ours; `size` NULL or writable.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $size(
+            instance: $instance,
+            state: $crate::standard::saving::StatePointer,
+            size: *mut usize,
+        ) -> $status {
+            unsafe {
+                $crate::standard::shell::call(instance, $f_size, |comp| {
+                    $crate::standard::saving::serialized_size(comp, state, size)
+                })
+            }
+        }
+
+        #[doc = concat!("Writes the serialized form of `state`; `size` must be what ", stringify!($size), " gave.")]
+        ///
+        /// # Safety
+        /// `instance` is NULL or live; `state` NULL or ours; `serialized` holds `size` bytes.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $serialize(
+            instance: $instance,
+            state: $crate::standard::saving::StatePointer,
+            serialized: *mut $byte,
+            size: usize,
+        ) -> $status {
+            let bytes = serialized.cast::<u8>();
+            unsafe {
+                $crate::standard::shell::call(instance, $f_serialize, |comp| {
+                    $crate::standard::saving::serialize(comp, state, bytes, size)
+                })
+            }
+        }
+
+        /// Reads a serialized state into `*state` (new if NULL, else overwritten) after
+        /// checking every field of it; it can then be restored, also into a freshly
+        /// instantiated instance.
+        ///
+        /// # Safety
+        /// `instance` is NULL or live; `serialized` holds `size` bytes; `state` is NULL
+        /// or valid, `*state` NULL or ours.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $deserialize(
+            instance: $instance,
+            serialized: *const $byte,
+            size: usize,
+            state: *mut $crate::standard::saving::StatePointer,
+        ) -> $status {
+            let bytes = serialized.cast::<u8>();
+            unsafe {
+                $crate::standard::shell::call(instance, $f_deserialize, |comp| {
+                    $crate::standard::saving::deserialize(comp, bytes, size, state)
+                })
+            }
+        }
+    };
+}

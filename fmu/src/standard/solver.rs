@@ -18,6 +18,11 @@ pub fn enter_event_mode<S: Standard>(comp: &mut Component<S>) -> Outcome {
     OK
 }
 
+/// Enters Continuous-Time Mode.
+pub fn enter_continuous_time_mode<S: Standard>(comp: &mut Component<S>) -> Outcome {
+    comp.enter(S::State::CONTINUOUS_TIME_MODE)
+}
+
 /// An accepted integrator step: the unwrapped angles continue from here. Never asks
 /// for Event Mode or termination: both flags are written false.
 ///
@@ -117,4 +122,127 @@ pub unsafe fn partial_derivatives<S: Standard>(
             .partial_derivatives(unknowns, knowns, seed, out, adjoint)?;
     }
     OK
+}
+
+/// Declares a standard's Model Exchange functions that have the same C signature in
+/// both standards, each one call into this module: `instance type => status type,
+/// Real type, Boolean type;` then each C name with its row (and, where the standard
+/// names it, the state array's argument name), in the order enter Event Mode, enter
+/// Continuous-Time Mode, completed integrator step, set time, set states, get states,
+/// derivatives, nominals.
+#[macro_export]
+macro_rules! model_exchange_functions {
+    (
+        $instance:ty => $status:ty, $real:ty, $boolean:ty;
+        $event:ident = $f_event:path, $continuous:ident = $f_continuous:path,
+        $completed:ident = $f_completed:path, $set_time:ident = $f_set_time:path,
+        $set_states:ident($set_name:literal) = $f_set_states:path,
+        $get_states:ident($get_name:literal) = $f_get_states:path,
+        $derivatives:ident = $f_derivatives:path, $nominals:ident($nominals_name:literal) = $f_nominals:path $(,)?
+    ) => {
+        /// Enters Event Mode (no event ever needs handling: the models have none).
+        ///
+        /// # Safety
+        /// `instance` is NULL or live.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $event(instance: $instance) -> $status {
+            unsafe { $crate::standard::shell::call(instance, $f_event, $crate::standard::solver::enter_event_mode) }
+        }
+
+        /// Enters Continuous-Time Mode.
+        ///
+        /// # Safety
+        /// `instance` is NULL or live.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $continuous(instance: $instance) -> $status {
+            let enter = $crate::standard::solver::enter_continuous_time_mode;
+            unsafe { $crate::standard::shell::call(instance, $f_continuous, enter) }
+        }
+
+        /// An accepted integrator step: the unwrapped angles continue from here. Never
+        /// asks for Event Mode or termination.
+        ///
+        /// # Safety
+        /// `instance` is NULL or live; the two flags NULL or writable.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $completed(
+            instance: $instance,
+            _no_set_fmu_state_prior_to_current_point: $boolean,
+            enter: *mut $boolean,
+            terminate: *mut $boolean,
+        ) -> $status {
+            unsafe {
+                $crate::standard::shell::call(instance, $f_completed, |comp| {
+                    $crate::standard::solver::completed_integrator_step(comp, enter, terminate)
+                })
+            }
+        }
+
+        /// The independent variable \[s\].
+        ///
+        /// # Safety
+        /// `instance` is NULL or live.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $set_time(instance: $instance, time: $real) -> $status {
+            unsafe {
+                $crate::standard::shell::call(instance, $f_set_time, |comp| {
+                    $crate::standard::solver::set_time(comp, time)
+                })
+            }
+        }
+
+        /// The continuous states, in the order of the state derivatives; values the
+        /// model cannot use are a Discard, so the solver can retry with others.
+        ///
+        /// # Safety
+        /// `instance` is NULL or live; `x` holds `nx` elements.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $set_states(instance: $instance, x: *const $real, nx: usize) -> $status {
+            unsafe {
+                $crate::standard::shell::call(instance, $f_set_states, |comp| {
+                    $crate::standard::solver::set_continuous_states(comp, (x, nx, $set_name))
+                })
+            }
+        }
+
+        /// The continuous states now.
+        ///
+        /// # Safety
+        /// `instance` is NULL or live; `x` holds `nx` elements.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $get_states(instance: $instance, x: *mut $real, nx: usize) -> $status {
+            unsafe {
+                $crate::standard::shell::call(instance, $f_get_states, |comp| {
+                    $crate::standard::solver::get_continuous_states(comp, (x, nx, $get_name))
+                })
+            }
+        }
+
+        /// dx/dt at the current time, states and inputs; a derivative that is not
+        /// finite is a Discard.
+        ///
+        /// # Safety
+        /// `instance` is NULL or live; `derivatives` holds `nx` elements.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $derivatives(instance: $instance, derivatives: *mut $real, nx: usize) -> $status {
+            unsafe {
+                $crate::standard::shell::call(instance, $f_derivatives, |comp| {
+                    $crate::standard::solver::get_derivatives(comp, (derivatives, nx, "derivatives"))
+                })
+            }
+        }
+
+        /// The nominal magnitude of each state (the `nominal` of the XML).
+        ///
+        /// # Safety
+        /// `instance` is NULL or live; `nominals` holds `nx` elements.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $nominals(instance: $instance, nominals: *mut $real, nx: usize) -> $status {
+            unsafe {
+                $crate::standard::shell::call(instance, $f_nominals, |comp| {
+                    $crate::standard::solver::get_nominals(comp, (nominals, nx, $nominals_name))
+                })
+            }
+        }
+    };
 }

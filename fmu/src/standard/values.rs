@@ -1,7 +1,8 @@
 //! Reading and writing variables by value reference, for any standard: the array
-//! arguments (each a pointer, its number of elements and its name in the header), the state machine's rules (which variables may be set in which state,
-//! no Get right after a Set between steps) and the conversion between the C types and
-//! the instance's `f64` values. Types no model declares (String, and in FMI 3.0 every
+//! arguments (each a pointer, its number of elements and its name in the header),
+//! the state machine's rules (which variables may be set in which state, no Get
+//! right after a Set between steps) and the conversion between the C types and the
+//! instance's `f64` values. Types no model declares (String, and in FMI 3.0 every
 //! type but Float64, Int32 and Boolean) have no variables: only an empty request
 //! succeeds.
 
