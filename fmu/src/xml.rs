@@ -1,5 +1,6 @@
 //! What both standards' XML writers share: escaping, numbers that read back to the
-//! same bits, and the unit definitions of a layout.
+//! same bits, the unit definitions of a layout, each variable's causality, and the
+//! elements written before the variables.
 
 use crate::variables::{Layout, Slot};
 use attitude::units::{BaseUnit, DIMENSIONLESS, base_unit};
