@@ -1,10 +1,14 @@
 //! Reading the importer's pointers: arrays that may be NULL when empty, and pointer
-//! arguments that must not be NULL, each refused with one sentence.
+//! arguments that must not be NULL, each refused with one phrase.
 
 use std::ffi::{CStr, c_char};
 use std::slice;
 
-/// An input array of `n` elements, or the sentence saying it is NULL.
+/// An array argument as the importer passed it: a pointer, its number of elements,
+/// and its name in the standard's header (for the refusal of a NULL one).
+pub type Array<P> = (P, usize, &'static str);
+
+/// An input array of `n` elements, or the phrase saying it is NULL.
 ///
 /// # Safety
 /// A non-NULL `ptr` must point to `n` readable elements.
@@ -13,7 +17,7 @@ pub unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T
         Ok(&[])
     } else if ptr.is_null() {
         Err(format!(
-            "expected a non-NULL {what} array of {n} elements but it was NULL."
+            "expected a non-NULL {what} array of {n} elements but it was NULL"
         ))
     } else {
         // SAFETY: the caller guarantees n readable elements.
@@ -21,7 +25,7 @@ pub unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T
     }
 }
 
-/// An output array of `n` elements, or the sentence saying it is NULL.
+/// An output array of `n` elements, or the phrase saying it is NULL.
 ///
 /// # Safety
 /// A non-NULL `ptr` must point to `n` writable elements.
@@ -30,7 +34,7 @@ pub unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut
         Ok(&mut [])
     } else if ptr.is_null() {
         Err(format!(
-            "expected a non-NULL {what} array of {n} elements but it was NULL."
+            "expected a non-NULL {what} array of {n} elements but it was NULL"
         ))
     } else {
         // SAFETY: the caller guarantees n writable elements.
@@ -44,7 +48,7 @@ pub unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut
 /// A non-NULL `ptr` must be valid for reads and writes.
 pub unsafe fn non_null<'a, T>(ptr: *mut T, what: &str) -> Result<&'a mut T, String> {
     // SAFETY: the caller guarantees validity when non-NULL.
-    unsafe { ptr.as_mut() }.ok_or_else(|| format!("expected a non-NULL {what} but it was NULL."))
+    unsafe { ptr.as_mut() }.ok_or_else(|| format!("expected a non-NULL {what} but it was NULL"))
 }
 
 /// A C string argument as text (None for NULL).
@@ -60,7 +64,7 @@ pub unsafe fn text(s: *const c_char) -> Option<String> {
 }
 
 /// The names in a `categories` array of SetDebugLogging, each checked against the
-/// declared categories; the error is the sentence to log.
+/// declared categories; the error is the phrase to log.
 ///
 /// # Safety
 /// A non-NULL `categories` must hold `n` pointers, each NULL or NUL-terminated.
@@ -69,10 +73,10 @@ pub unsafe fn category_mask(categories: *const *const c_char, n: usize) -> Resul
     let mut mask = 0;
     for (k, s) in given.iter().enumerate() {
         let name = unsafe { text(*s) }
-            .ok_or_else(|| format!("expected a category name in categories[{k}] but it was NULL."))?;
+            .ok_or_else(|| format!("expected a category name in categories[{k}] but it was NULL"))?;
         let c = crate::log::category_named(name.as_bytes()).ok_or_else(|| {
             format!(
-                "expected a category among {} but categories[{k}] was {name:?}.",
+                "expected a category among {} but categories[{k}] was {name:?}",
                 crate::log::category_names()
             )
         })?;
@@ -88,7 +92,7 @@ mod tests {
     #[test]
     fn null_arrays_are_refused_unless_empty() {
         assert!(unsafe { input::<u32>(std::ptr::null(), 0, "vr") }.unwrap().is_empty());
-        let e = unsafe { input::<u32>(std::ptr::null(), 2, "vr") }.unwrap_err();
+        let e = crate::log::sentence(&unsafe { input::<u32>(std::ptr::null(), 2, "vr") }.unwrap_err());
         assert_eq!(e, "expected a non-NULL vr array of 2 elements but it was NULL.");
     }
 

@@ -15,42 +15,25 @@ pub type fmi2Component = *mut c_void;
 pub type fmi2ComponentEnvironment = *mut c_void;
 /// Opaque pointer to a saved FMU state.
 pub type fmi2FMUstate = *mut c_void;
-/// Value reference of a variable (`unsigned int`).
-pub type fmi2ValueReference = c_uint;
-/// Real value (`double`).
-pub type fmi2Real = f64;
-/// Integer value (`int`).
-pub type fmi2Integer = c_int;
-/// Boolean value (`int`; 0 is false).
-pub type fmi2Boolean = c_int;
-/// Character of a string.
-pub type fmi2Char = c_char;
+// A value reference is an `unsigned int`, a Boolean an `int` (0 is false), a byte of
+// a serialized FMU state a `char`.
+crate::c_scalars! {
+    fmi2ValueReference = c_uint, fmi2Real = f64, fmi2Integer = c_int, fmi2Boolean = c_int, fmi2Char = c_char,
+    fmi2Byte = c_char,
+}
 /// NUL-terminated string.
 pub type fmi2String = *const fmi2Char;
-/// Byte of a serialized FMU state.
-pub type fmi2Byte = c_char;
 
 /// `fmi2True`.
 pub const fmi2True: fmi2Boolean = 1;
 /// `fmi2False`.
 pub const fmi2False: fmi2Boolean = 0;
 
-/// Return status of every function (a C `enum`, i.e. an `int`).
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum fmi2Status {
-    /// All well.
-    fmi2OK = 0,
-    /// Something is not right, but the computation can continue.
-    fmi2Warning = 1,
-    /// The call could not be carried out (co-simulation: the step was not completed).
-    fmi2Discard = 2,
-    /// The call failed; the instance is unchanged here (see the crate docs).
-    fmi2Error = 3,
-    /// The instance is corrupted and cannot be used any more.
-    fmi2Fatal = 4,
+crate::c_status! {
+    /// Return status of every function (a C `enum`, i.e. an `int`).
+    fmi2Status: fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal,
     /// An asynchronous step is still running (never returned: no async support).
-    fmi2Pending = 5,
+    fmi2Pending,
 }
 
 /// `fmi2Type`: which interface an instance is created for.
@@ -66,7 +49,7 @@ pub type fmi2StatusKind = c_int;
 pub const fmi2DoStepStatus: fmi2StatusKind = 0;
 /// Status message of a pending step.
 pub const fmi2PendingStatus: fmi2StatusKind = 1;
-/// Time [s] up to which the last step succeeded.
+/// Time \[s\] up to which the last step succeeded.
 pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
 /// Whether the slave wants the simulation to end.
 pub const fmi2Terminated: fmi2StatusKind = 3;
@@ -121,6 +104,6 @@ pub struct fmi2EventInfo {
     pub valuesOfContinuousStatesChanged: fmi2Boolean,
     /// `nextEventTime` is defined.
     pub nextEventTimeDefined: fmi2Boolean,
-    /// The next time event [s].
+    /// The next time event \[s\].
     pub nextEventTime: fmi2Real,
 }

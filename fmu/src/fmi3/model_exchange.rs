@@ -4,28 +4,20 @@
 
 #![allow(non_snake_case)]
 
-use super::legality::{Function, State};
-use super::shell::call;
+use super::legality::Function;
 use super::types::*;
-use crate::ffi::{input, non_null, output};
-use crate::log::Category;
+use crate::ffi::{non_null, output};
+use crate::standard::shell::call;
 use crate::status::OK;
 
-/// Enters Event Mode (no event ever needs handling).
-///
-/// # Safety
-/// `instance` is NULL or live.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
-    unsafe {
-        call(instance, Function::EnterEventMode, |comp| {
-            comp.state = State::EventMode;
-            comp.instance.log.debug(Category::Events, || {
-                format!("fmi3EnterEventMode at t = {:?} s.", comp.instance.time())
-            });
-            OK
-        })
-    }
+crate::model_exchange_functions! {
+    fmi3Instance => fmi3Status, fmi3Float64, fmi3Boolean;
+    fmi3EnterEventMode = Function::EnterEventMode, fmi3EnterContinuousTimeMode = Function::EnterContinuousTimeMode,
+    fmi3CompletedIntegratorStep = Function::CompletedIntegratorStep, fmi3SetTime = Function::SetTime,
+    fmi3SetContinuousStates("continuousStates") = Function::SetContinuousStates,
+    fmi3GetContinuousStates("continuousStates") = Function::GetContinuousStates,
+    fmi3GetContinuousStateDerivatives = Function::GetContinuousStateDerivatives,
+    fmi3GetNominalsOfContinuousStates("nominals") = Function::GetNominalsOfContinuousStates,
 }
 
 /// The event is handled: no further iteration, no time event, nothing changed.
@@ -67,98 +59,6 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     }
 }
 
-/// Enters Continuous-Time Mode.
-///
-/// # Safety
-/// `instance` is NULL or live.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
-    unsafe {
-        call(instance, Function::EnterContinuousTimeMode, |comp| {
-            comp.state = State::ContinuousTimeMode;
-            OK
-        })
-    }
-}
-
-/// An accepted integrator step: the unwrapped angles continue from here.
-///
-/// # Safety
-/// `instance` is NULL or live; the flags NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
-    instance: fmi3Instance,
-    _noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
-    enterEventMode: *mut fmi3Boolean,
-    terminateSimulation: *mut fmi3Boolean,
-) -> fmi3Status {
-    unsafe {
-        call(instance, Function::CompletedIntegratorStep, |comp| {
-            let enter = non_null(enterEventMode, "enterEventMode pointer")?;
-            let terminate = non_null(terminateSimulation, "terminateSimulation pointer")?;
-            comp.instance.completed_integrator_step()?;
-            (*enter, *terminate) = (fmi3False, fmi3False);
-            comp.instance.log.debug(Category::Steps, || {
-                format!("fmi3CompletedIntegratorStep at t = {:?} s.", comp.instance.time())
-            });
-            OK
-        })
-    }
-}
-
-/// The independent variable [s].
-///
-/// # Safety
-/// `instance` is NULL or live.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
-    unsafe {
-        call(instance, Function::SetTime, |comp| {
-            comp.instance.set_time(time)?;
-            OK
-        })
-    }
-}
-
-/// The continuous states, in `<ContinuousStateDerivative>` order; values the model
-/// cannot use are fmi3Discard.
-///
-/// # Safety
-/// `instance` is NULL or live; `continuousStates` holds `nContinuousStates` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetContinuousStates(
-    instance: fmi3Instance,
-    continuousStates: *const fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    unsafe {
-        call(instance, Function::SetContinuousStates, |comp| {
-            comp.instance
-                .set_continuous_states(input(continuousStates, nContinuousStates, "continuousStates")?)?;
-            OK
-        })
-    }
-}
-
-/// dx/dt now; a derivative that is not finite is fmi3Discard.
-///
-/// # Safety
-/// `instance` is NULL or live; `derivatives` holds `nContinuousStates` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
-    instance: fmi3Instance,
-    derivatives: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    unsafe {
-        call(instance, Function::GetContinuousStateDerivatives, |comp| {
-            comp.instance
-                .get_derivatives(output(derivatives, nContinuousStates, "derivatives")?)?;
-            OK
-        })
-    }
-}
-
 /// No event indicators: only an empty request succeeds.
 ///
 /// # Safety
@@ -173,46 +73,8 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
         call(instance, Function::GetEventIndicators, |_| {
             output(eventIndicators, nEventIndicators, "eventIndicators")?;
             if nEventIndicators != 0 {
-                return Err(format!("expected 0 event indicators but nEventIndicators was {nEventIndicators}.").into());
+                return Err(format!("expected 0 event indicators but nEventIndicators was {nEventIndicators}").into());
             }
-            OK
-        })
-    }
-}
-
-/// The continuous states now.
-///
-/// # Safety
-/// `instance` is NULL or live; `continuousStates` holds `nContinuousStates` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStates(
-    instance: fmi3Instance,
-    continuousStates: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    unsafe {
-        call(instance, Function::GetContinuousStates, |comp| {
-            comp.instance
-                .get_continuous_states(output(continuousStates, nContinuousStates, "continuousStates")?)?;
-            OK
-        })
-    }
-}
-
-/// The nominal magnitude of each state.
-///
-/// # Safety
-/// `instance` is NULL or live; `nominals` holds `nContinuousStates` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
-    instance: fmi3Instance,
-    nominals: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status {
-    unsafe {
-        call(instance, Function::GetNominalsOfContinuousStates, |comp| {
-            comp.instance
-                .nominals(output(nominals, nContinuousStates, "nominals")?)?;
             OK
         })
     }
