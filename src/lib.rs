@@ -30,4 +30,4 @@ pub mod simulator;
 pub mod units;
 
 pub use model::{Model, ModelDescription, Variable};
-pub use simulator::{Plant, PlantError, PlantSnapshot, Simulator};
+pub use simulator::{Linearize, Plant, PlantError, PlantSnapshot, Simulator};

@@ -13,7 +13,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 
 use crate::format::Short;
 use crate::model::ModeShape;
-use crate::simulator::{Plant, PlantError};
+use crate::simulator::{Linearize, Plant, PlantError};
 
 /// Eigenvalues closer to the origin than this (relative to the largest |λ|) are taken
 /// as neutral: about 7 sqrt(eps), the split rounding gives a defective double root.
@@ -122,7 +122,7 @@ const EQUILIBRIUM_TOLERANCE: f64 = 1e-9;
 /// The modes of `plant` about its current point, linearising the states at
 /// `states` (indices into the description's states; all of them when None) and
 /// holding the others.
-pub fn analyse(plant: &mut dyn Plant, states: Option<&[usize]>) -> Result<ModalAnalysis, ModesError> {
+pub fn analyse(plant: &mut dyn Linearize, states: Option<&[usize]>) -> Result<ModalAnalysis, ModesError> {
     let d = plant.description();
     let all: Vec<usize> = (0..d.states.len()).collect();
     let selected = states.unwrap_or(&all);

@@ -161,7 +161,9 @@ pub struct PlantSnapshot {
     pub angle_reference: Option<Vec<f64>>,
 }
 
-/// The object-safe face of a simulator, which every adapter drives.
+/// The object-safe stepping face of a simulator, which every adapter drives: set
+/// the time, the state, the inputs and the parameters, advance, read the outputs,
+/// save and restore. Its linearisation is the subtrait [`Linearize`].
 ///
 /// Slices are as long as the description says (the adapters size their buffers from
 /// it). A method that can fail refuses a slice of another length with
@@ -265,6 +267,21 @@ pub trait Plant: Send {
     /// effect (applying pending ones first), or says which is not finite. Changes
     /// nothing else.
     fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), PlantError>;
+    /// Work the integrator has done.
+    fn stats(&self) -> Stats;
+    /// Everything that determines the future of this plant.
+    fn snapshot(&self) -> PlantSnapshot;
+    /// Restores a snapshot of a plant of the same model.
+    fn restore(&mut self, snapshot: &PlantSnapshot) -> Result<(), PlantError>;
+}
+
+/// The exact linearisation of a plant about its current point, from dual numbers:
+/// what the FMU's partial derivatives and the modal analysis read.
+///
+/// Every catalog plant offers it beside [`Plant`]: the catalog builds a
+/// `Box<dyn Linearize>`, which coerces to a `Box<dyn Plant>` where only stepping is
+/// needed. The derivatives apply pending parameters first; nothing else changes.
+pub trait Linearize: Plant {
     /// The exact linearisation (dual numbers) at the current time, state and inputs:
     /// A, B of the derivatives and C, D of the calculated outputs; refused, naming
     /// the state, where an entry of A or B is not finite. A row of C or D is not
@@ -283,12 +300,6 @@ pub trait Plant: Send {
     ) -> Result<(), PlantError>;
     /// The model's name for a linear mode about the current point, if it has one.
     fn mode_name(&self, mode: &ModeShape) -> Option<&'static str>;
-    /// Work the integrator has done.
-    fn stats(&self) -> Stats;
-    /// Everything that determines the future of this plant.
-    fn snapshot(&self) -> PlantSnapshot;
-    /// Restores a snapshot of a plant of the same model.
-    fn restore(&mut self, snapshot: &PlantSnapshot) -> Result<(), PlantError>;
 }
 
 enum Integrator<V: StateArray> {
@@ -947,6 +958,85 @@ impl<M: Model> Plant for Simulator<M> {
         }
     }
 
+    fn stats(&self) -> Stats {
+        match &self.integrator {
+            Integrator::Dopri5(ig) => ig.stats,
+            Integrator::Rk4(ig) => ig.stats,
+        }
+    }
+
+    fn snapshot(&self) -> PlantSnapshot {
+        PlantSnapshot {
+            model: self.model.description().name.to_string(),
+            time: self.time,
+            state: self.state.as_ref().to_vec(),
+            inputs: self.inputs.clone(),
+            parameters: self.parameters.clone(),
+            method: self.method,
+            dopri5: match &self.integrator {
+                Integrator::Dopri5(ig) => ig.memory,
+                Integrator::Rk4(_) => Dopri5Memory::default(),
+            },
+            angle_reference: self.has_angle_reference.then(|| self.angle_reference.clone()),
+        }
+    }
+
+    fn restore(&mut self, s: &PlantSnapshot) -> Result<(), PlantError> {
+        let d = self.model.description();
+        if s.model != d.name {
+            return Err(PlantError::InvalidState(format!(
+                "the snapshot is of model {} but this plant is {}",
+                s.model, d.name
+            )));
+        }
+        check_length("states", d.states.len(), s.state.len())?;
+        check_length("inputs", d.inputs.len(), s.inputs.len())?;
+        check_length("parameters", d.parameters.len(), s.parameters.len())?;
+        check_length(
+            "outputs",
+            d.outputs.len(),
+            s.angle_reference.as_ref().map_or(d.outputs.len(), Vec::len),
+        )?;
+        check_snapshot_values(d, s)?;
+        for (v, p) in d
+            .parameters
+            .iter()
+            .zip(&s.parameters)
+            .chain(d.inputs.iter().zip(&s.inputs))
+        {
+            check_value(v, *p)?;
+        }
+        check_method(s.method)?;
+        s.dopri5.check().map_err(PlantError::InvalidState)?;
+        let data = model_data(&self.model, &s.parameters, s.time)?;
+        // A snapshot that passes every check above can still describe a point the
+        // plant could never have reached (outputs that overflow); refuse it now
+        // rather than at the next step.
+        Self::check_point_of(&self.model, &data, s.time, &s.state, &s.inputs)?;
+        self.data = data;
+        self.parameters.copy_from_slice(&s.parameters);
+        self.parameters_pending = false;
+        self.set_method(s.method)?;
+        if let Integrator::Dopri5(ig) = &mut self.integrator {
+            ig.memory = s.dopri5;
+        }
+        self.time = s.time;
+        self.state.as_mut().copy_from_slice(&s.state);
+        self.inputs.copy_from_slice(&s.inputs);
+        self.point_changed();
+        self.state_verified = false;
+        match &s.angle_reference {
+            Some(r) => {
+                self.angle_reference.copy_from_slice(r);
+                self.has_angle_reference = true;
+            }
+            None => self.has_angle_reference = false,
+        }
+        Ok(())
+    }
+}
+
+impl<M: Model> Linearize for Simulator<M> {
     fn linearize(&mut self) -> Result<Linearization, PlantError> {
         self.apply_parameters()?;
         let d = self.model.description();
@@ -1028,82 +1118,5 @@ impl<M: Model> Plant for Simulator<M> {
     fn mode_name(&self, mode: &ModeShape) -> Option<&'static str> {
         // A name is a courtesy: a model that panics naming a mode gets none.
         catch_unwind(AssertUnwindSafe(|| self.model.mode_name(&self.data, mode))).unwrap_or(None)
-    }
-
-    fn stats(&self) -> Stats {
-        match &self.integrator {
-            Integrator::Dopri5(ig) => ig.stats,
-            Integrator::Rk4(ig) => ig.stats,
-        }
-    }
-
-    fn snapshot(&self) -> PlantSnapshot {
-        PlantSnapshot {
-            model: self.model.description().name.to_string(),
-            time: self.time,
-            state: self.state.as_ref().to_vec(),
-            inputs: self.inputs.clone(),
-            parameters: self.parameters.clone(),
-            method: self.method,
-            dopri5: match &self.integrator {
-                Integrator::Dopri5(ig) => ig.memory,
-                Integrator::Rk4(_) => Dopri5Memory::default(),
-            },
-            angle_reference: self.has_angle_reference.then(|| self.angle_reference.clone()),
-        }
-    }
-
-    fn restore(&mut self, s: &PlantSnapshot) -> Result<(), PlantError> {
-        let d = self.model.description();
-        if s.model != d.name {
-            return Err(PlantError::InvalidState(format!(
-                "the snapshot is of model {} but this plant is {}",
-                s.model, d.name
-            )));
-        }
-        check_length("states", d.states.len(), s.state.len())?;
-        check_length("inputs", d.inputs.len(), s.inputs.len())?;
-        check_length("parameters", d.parameters.len(), s.parameters.len())?;
-        check_length(
-            "outputs",
-            d.outputs.len(),
-            s.angle_reference.as_ref().map_or(d.outputs.len(), Vec::len),
-        )?;
-        check_snapshot_values(d, s)?;
-        for (v, p) in d
-            .parameters
-            .iter()
-            .zip(&s.parameters)
-            .chain(d.inputs.iter().zip(&s.inputs))
-        {
-            check_value(v, *p)?;
-        }
-        check_method(s.method)?;
-        s.dopri5.check().map_err(PlantError::InvalidState)?;
-        let data = model_data(&self.model, &s.parameters, s.time)?;
-        // A snapshot that passes every check above can still describe a point the
-        // plant could never have reached (outputs that overflow); refuse it now
-        // rather than at the next step.
-        Self::check_point_of(&self.model, &data, s.time, &s.state, &s.inputs)?;
-        self.data = data;
-        self.parameters.copy_from_slice(&s.parameters);
-        self.parameters_pending = false;
-        self.set_method(s.method)?;
-        if let Integrator::Dopri5(ig) = &mut self.integrator {
-            ig.memory = s.dopri5;
-        }
-        self.time = s.time;
-        self.state.as_mut().copy_from_slice(&s.state);
-        self.inputs.copy_from_slice(&s.inputs);
-        self.point_changed();
-        self.state_verified = false;
-        match &s.angle_reference {
-            Some(r) => {
-                self.angle_reference.copy_from_slice(r);
-                self.has_angle_reference = true;
-            }
-            None => self.has_angle_reference = false,
-        }
-        Ok(())
     }
 }

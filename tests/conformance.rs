@@ -11,7 +11,7 @@ use std::f64::consts::{PI, TAU};
 use attitude::integrator::Method;
 use attitude::model::{ModelDescription, VariableGroup, VariableType};
 use attitude::models::{CATALOG, CatalogEntry};
-use attitude::simulator::{Plant, PlantError};
+use attitude::simulator::{Linearize, Plant, PlantError};
 use attitude::units::{DIMENSIONLESS, base_unit};
 
 struct Counting;
@@ -45,7 +45,7 @@ fn allocations_during(f: impl FnOnce()) -> u64 {
     COUNT.with(|n| n.get())
 }
 
-fn plant(e: &CatalogEntry) -> Box<dyn Plant> {
+fn plant(e: &CatalogEntry) -> Box<dyn Linearize> {
     (e.create)().unwrap_or_else(|err| panic!("{} cannot be created at its defaults: {err}", e.description.name))
 }
 
@@ -200,7 +200,7 @@ fn stepping_and_reading_outputs_allocate_nothing() {
 
 /// Points to linearise at: the default initial state, and the state part way into
 /// the default experiment.
-fn linearisation_points(e: &CatalogEntry) -> Vec<Box<dyn Plant>> {
+fn linearisation_points(e: &CatalogEntry) -> Vec<Box<dyn Linearize>> {
     let at_start = plant(e);
     let mut later = plant(e);
     let x = later.description().default_experiment;
@@ -427,7 +427,7 @@ fn refused_values_leave_the_plant_unchanged() {
         let d = p.description();
         p.step(d.default_experiment.step_size).unwrap();
         let before = p.snapshot();
-        let refused = |p: &mut Box<dyn Plant>, what: &str, r: Result<(), PlantError>| {
+        let refused = |p: &mut Box<dyn Linearize>, what: &str, r: Result<(), PlantError>| {
             let err = r.err().unwrap_or_else(|| panic!("{}: {what} was accepted", d.name));
             let sentence = err.to_string();
             assert!(

@@ -9,7 +9,7 @@ use attitude::energy_sink::{DualSpin, chapter_criterion};
 use attitude::integrator::Method;
 use attitude::models::dual_spin_spacecraft::{output, state};
 use attitude::scenario::{Scenario, Trajectory, builtin, initial_plant, run};
-use attitude::simulator::Plant;
+use attitude::simulator::Linearize;
 use nalgebra::Vector3;
 use support::extrapolation::extrapolated_piecewise;
 
@@ -90,7 +90,7 @@ fn each_scenario_ends_as_the_chapter_says() {
 }
 
 /// dx/dt and the rates of the outputs along it, exactly, by a directional derivative.
-fn rates(p: &mut dyn Plant) -> (Vec<f64>, Vec<f64>) {
+fn rates(p: &mut dyn Linearize) -> (Vec<f64>, Vec<f64>) {
     let d = p.description();
     let mut dx = vec![0.0; d.states.len()];
     p.derivatives(&mut dx).unwrap();

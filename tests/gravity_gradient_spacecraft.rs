@@ -12,7 +12,7 @@ use attitude::kinematics::dcm_from_quaternion;
 use attitude::model::ModeShape;
 use attitude::models::gravity_gradient_spacecraft::{EX13_6_ORBIT_RATE, state};
 use attitude::scenario::{Scenario, builtin, equilibrium_plant, initial_plant, run};
-use attitude::simulator::Plant;
+use attitude::simulator::Linearize;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use support::modes::modes;
 use support::reference::integrate;
@@ -28,7 +28,7 @@ fn scenario(name: &str) -> Scenario {
 
 /// A plant at the equilibrium omega = (0, n, 0), body axes on the orbit frame, with
 /// principal moments `j` about x, y, z.
-fn principal_plant(j: [f64; 3]) -> Box<dyn Plant> {
+fn principal_plant(j: [f64; 3]) -> Box<dyn Linearize> {
     let mut s = scenario("ex13_6");
     for (name, v) in ["J_xx", "J_yy", "J_zz"].iter().zip(j) {
         s.set(name, v).unwrap();
@@ -36,7 +36,7 @@ fn principal_plant(j: [f64; 3]) -> Box<dyn Plant> {
     equilibrium_plant(&s).unwrap()
 }
 
-fn state_matrix(p: &mut dyn Plant) -> DMatrix<f64> {
+fn state_matrix(p: &mut dyn Linearize) -> DMatrix<f64> {
     p.linearize().unwrap().a
 }
 

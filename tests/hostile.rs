@@ -11,9 +11,9 @@ mod support;
 use attitude::integrator::{MAX_RELATIVE_TOLERANCE as MAX_TOLERANCE, MIN_RELATIVE_TOLERANCE as MIN_TOLERANCE, Method};
 use attitude::model::{VariableGroup, VariableType};
 use attitude::models::{CATALOG, CatalogEntry};
-use attitude::simulator::{Plant, PlantError, PlantSnapshot};
+use attitude::simulator::{Linearize, Plant, PlantError, PlantSnapshot};
 
-fn plant(e: &CatalogEntry) -> Box<dyn Plant> {
+fn plant(e: &CatalogEntry) -> Box<dyn Linearize> {
     (e.create)().unwrap_or_else(|err| panic!("{} cannot be created at its defaults: {err}", e.description.name))
 }
 
@@ -103,7 +103,7 @@ fn all_outputs(p: &mut dyn Plant) -> Vec<f64> {
 
 /// The plant at its defaults with one parameter, state or input set to `x`, if the
 /// setter and the parameter check take it.
-fn with_value(e: &CatalogEntry, group: VariableGroup, i: usize, x: f64) -> Option<Box<dyn Plant>> {
+fn with_value(e: &CatalogEntry, group: VariableGroup, i: usize, x: f64) -> Option<Box<dyn Linearize>> {
     let mut p = plant(e);
     let set = match group {
         VariableGroup::Parameter => p.set_parameter(i, x).and_then(|()| p.apply_parameters()),
@@ -539,7 +539,7 @@ fn a_model_that_panics_anywhere_gets_a_refusal_and_an_unchanged_plant() {
     use attitude::model::ModeShape;
     use attitude::simulator::Simulator;
     use tantrum::{Tantrum, input, parameter, state};
-    let fresh = || -> Box<dyn Plant> { Box::new(Simulator::new(Tantrum).unwrap()) };
+    let fresh = || -> Box<dyn Linearize> { Box::new(Simulator::new(Tantrum).unwrap()) };
     let panicked = |r: Result<(), PlantError>| matches!(r, Err(PlantError::ModelPanicked { .. }));
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         // The parameter check.

@@ -621,7 +621,7 @@ fn without_aerodynamic_torques_energy_and_angular_momentum_are_conserved() {
         .set_method(attitude::integrator::Method::Dopri5 { rtol: 1e-12 })
         .unwrap();
     let [it, ix, iy, iz] = ["T_rot", "H_x", "H_y", "H_z"].map(|n| support::output_index(plant.as_ref(), n));
-    let inertial = |plant: &mut Box<dyn attitude::Plant>| {
+    let inertial = |plant: &mut Box<dyn attitude::Linearize>| {
         let y = support::outputs(plant.as_mut());
         let x = plant.state();
         let c = attitude::kinematics::dcm_from_quaternion(&[x[3], x[4], x[5], x[6]]);

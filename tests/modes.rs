@@ -10,7 +10,7 @@ use attitude::modes::{ModesError, analyse, state_indices};
 use support::rigid;
 
 /// Rates of a spin `n` [rad/s] about body axis `axis` of a principal body `j`.
-fn spin(j: [f64; 3], axis: usize, n: f64) -> Box<dyn attitude::Plant> {
+fn spin(j: [f64; 3], axis: usize, n: f64) -> Box<dyn attitude::Linearize> {
     let mut w = [0.0; 3];
     w[axis] = n;
     rigid(j, w, 1e-10)

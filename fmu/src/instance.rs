@@ -18,7 +18,7 @@ use attitude::format::Short;
 use attitude::integrator::Method;
 use attitude::model::VariableType;
 use attitude::models::CatalogEntry;
-use attitude::{ModelDescription, Plant, PlantError};
+use attitude::{Linearize, ModelDescription, PlantError};
 
 use crate::fmu_state::Saved;
 use crate::interface::Interface;
@@ -45,7 +45,7 @@ pub struct Instance {
     entry: &'static CatalogEntry,
     layout: Layout,
     guid: String,
-    plant: Box<dyn Plant>,
+    plant: Box<dyn Linearize>,
     /// Calculated outputs as last computed; allocated once so reads do not allocate.
     outputs: Vec<f64>,
     outputs_valid: bool,
@@ -57,7 +57,7 @@ pub struct Instance {
     resources: Option<PathBuf>,
 }
 
-fn plant_of(entry: &CatalogEntry) -> Result<Box<dyn Plant>, String> {
+fn plant_of(entry: &CatalogEntry) -> Result<Box<dyn Linearize>, String> {
     (entry.create)().map_err(|e| {
         format!(
             "the model {} cannot be created at its defaults: {e}.",

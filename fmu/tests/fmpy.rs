@@ -66,7 +66,7 @@ fn recorded(entry: &CatalogEntry) -> Vec<&'static str> {
 /// The in-process run on FMPy's communication grid (`simulateCS`), as CSV text.
 fn reference_csv(entry: &CatalogEntry, model_exchange: bool) -> String {
     let d = entry.description;
-    let mut plant = (entry.create)().unwrap();
+    let mut plant: Box<dyn Plant> = (entry.create)().unwrap();
     let tol = if model_exchange { REFERENCE_TOL } else { CS_TOL };
     plant.set_method(Method::Dopri5 { rtol: tol }).unwrap();
     plant.set_time(0.0).unwrap();

@@ -26,7 +26,7 @@ pub use rigid_spacecraft::{RigidSpacecraft, RigidSpacecraftData};
 pub use vscmg_spacecraft::{VscmgSpacecraft, VscmgSpacecraftData};
 
 use crate::model::{Model, ModelDescription};
-use crate::simulator::{Plant, PlantError, Simulator};
+use crate::simulator::{Linearize, PlantError, Simulator};
 
 /// One entry of the catalog: a description and a way to build a plant of it.
 #[derive(Clone, Copy)]
@@ -34,7 +34,7 @@ pub struct CatalogEntry {
     /// The model's static description.
     pub description: &'static ModelDescription,
     /// Builds a plant at the model's defaults.
-    pub create: fn() -> Result<Box<dyn Plant>, PlantError>,
+    pub create: fn() -> Result<Box<dyn Linearize>, PlantError>,
 }
 
 impl std::fmt::Debug for CatalogEntry {
@@ -45,7 +45,7 @@ impl std::fmt::Debug for CatalogEntry {
 }
 
 /// Builds a plant of `M` at its defaults (a catalog entry's `create`).
-pub fn create<M: Model + Default>() -> Result<Box<dyn Plant>, PlantError> {
+pub fn create<M: Model + Default>() -> Result<Box<dyn Linearize>, PlantError> {
     Ok(Box::new(Simulator::new(M::default())?))
 }
 
@@ -76,6 +76,6 @@ pub fn find(name: &str) -> Option<CatalogEntry> {
 }
 
 /// A plant of the model called `name` at its defaults.
-pub fn create_plant(name: &str) -> Option<Result<Box<dyn Plant>, PlantError>> {
+pub fn create_plant(name: &str) -> Option<Result<Box<dyn Linearize>, PlantError>> {
     find(name).map(|e| (e.create)())
 }

@@ -4,7 +4,7 @@
 use super::{Scenario, ScenarioError};
 use crate::format::Short;
 use crate::integrator::IntegrationError;
-use crate::simulator::{Plant, PlantError};
+use crate::simulator::{Linearize, PlantError};
 
 /// A column of a trajectory.
 #[derive(Debug, Clone, PartialEq)]
@@ -82,7 +82,7 @@ pub(crate) fn check_row_count(stop_time: f64, dt: f64) -> Result<(), ScenarioErr
 
 /// Builds the scenario's plant at its initial condition: the equilibrium plus the
 /// disturbance, with the schedule's inputs at t = 0 applied.
-pub fn initial_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> {
+pub fn initial_plant(s: &Scenario) -> Result<Box<dyn Linearize>, ScenarioError> {
     let mut plant = equilibrium_plant(s)?;
     plant.set_state(&s.initial_state())?;
     for c in s.schedule.iter().filter(|c| c.time <= 0.0) {
@@ -94,7 +94,7 @@ pub fn initial_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> {
 /// Builds the scenario's plant at its equilibrium: the `[initial]` state, the inputs
 /// at their defaults or held by `Scenario::set`, no disturbance and no schedule. The
 /// point `attitude modes` linearises about.
-pub fn equilibrium_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> {
+pub fn equilibrium_plant(s: &Scenario) -> Result<Box<dyn Linearize>, ScenarioError> {
     let mut plant = (s.model.create)()?;
     for (i, v) in s.parameters.iter().enumerate() {
         plant.set_parameter(i, *v)?;

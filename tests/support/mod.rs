@@ -10,11 +10,11 @@ pub mod sentence;
 
 use attitude::integrator::Method;
 use attitude::models::create_plant;
-use attitude::simulator::Plant;
+use attitude::simulator::{Linearize, Plant};
 
 /// A RigidSpacecraft plant with principal (diagonal) inertia `j` [kg m^2], rates `w0`
 /// [rad/s], identity attitude, DP5(4) at `rtol`.
-pub fn rigid(j: [f64; 3], w0: [f64; 3], rtol: f64) -> Box<dyn Plant> {
+pub fn rigid(j: [f64; 3], w0: [f64; 3], rtol: f64) -> Box<dyn Linearize> {
     let mut p = create_plant("RigidSpacecraft").unwrap().unwrap();
     for (name, v) in ["J_xx", "J_yy", "J_zz"].iter().zip(j) {
         p.set_by_name(name, v).unwrap();
