@@ -63,20 +63,36 @@ pub fn parallel_axes(j_cm: &Matrix3<f64>, mass: f64, offset: &Vector3<f64>) -> M
 /// be finite and positive definite. The triangle inequality J1 + J2 >= J3 of real mass
 /// distributions is not required (see [`violates_triangle_inequality`]): the chapter's
 /// own Ex. 13.1 tensor violates it, and Euler's equations do not need it.
-pub fn check_tensor(j: &Matrix3<f64>) -> Result<(), String> {
+pub fn check_tensor(j: &Matrix3<f64>) -> Result<(), InertiaError> {
     if j.iter().any(|v| !v.is_finite()) {
-        return Err("the inertia tensor has an entry that is not finite".to_string());
+        return Err(InertiaError::NotFinite);
     }
     let moments = principal_axes(j).moments;
     if moments[0] <= 0.0 {
-        return Err(format!(
-            "the inertia tensor is not positive definite: its principal moments are {}, {}, {} kg m^2",
-            Short(moments[0]),
-            Short(moments[1]),
-            Short(moments[2])
-        ));
+        return Err(InertiaError::NotPositiveDefinite {
+            moments: [moments[0], moments[1], moments[2]],
+        });
     }
     Ok(())
+}
+
+/// Why a tensor is no rigid body's inertia ([`check_tensor`]).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum InertiaError {
+    /// An entry is NaN or infinite.
+    #[error("the inertia tensor has an entry that is not finite")]
+    NotFinite,
+    /// The smallest principal moment is zero or negative.
+    #[error(
+        "the inertia tensor is not positive definite: its principal moments are {}, {}, {} kg m^2",
+        Short(moments[0]),
+        Short(moments[1]),
+        Short(moments[2])
+    )]
+    NotPositiveDefinite {
+        /// The principal moments, ascending [kg m^2].
+        moments: [f64; 3],
+    },
 }
 
 /// Whether the principal moments break J1 + J2 >= J3, which every real mass

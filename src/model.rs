@@ -12,6 +12,7 @@
 //! value is one the variable can take.
 
 use crate::format::Short;
+use crate::inertia::InertiaError;
 use crate::scalar::Scalar;
 
 /// The type of a variable, as importers see it (FMI Real/Integer/Boolean).
@@ -367,10 +368,150 @@ impl ModelDescription {
     }
 }
 
-/// A parameter set the model cannot run with.
+/// Why a model cannot run with a parameter set ([`Model::data`] refuses it): one
+/// variant per cause, each naming the parameters at fault.
+///
+/// The variables' declared ranges are checked before the model sees the values, so
+/// these are the conditions a range cannot state: strictly positive, a unit vector, a
+/// positive-definite tensor, parameters that contradict one another.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{0}")]
-pub struct ParameterError(pub String);
+pub enum ParameterError {
+    /// A parameter that must be positive (a mass, a length, an area, a speed) is zero
+    /// or negative.
+    #[error("{name} must be positive but is {}", Short(*value))]
+    NotPositive {
+        /// The parameter, as the sentence names it.
+        name: &'static str,
+        /// Its value, in its unit.
+        value: f64,
+    },
+    /// A parameter outside the range the model's equations are written for.
+    #[error("{name} must be {range} but is {}", Short(*value))]
+    OutOfRange {
+        /// The parameter, as the sentence names it.
+        name: &'static str,
+        /// The admissible range in words ("> 0 rad/s", "1 to 4").
+        range: &'static str,
+        /// Its value, in its unit.
+        value: f64,
+    },
+    /// Parameters of which each must be positive and one is not, named together.
+    #[error("{0}")]
+    NotAllPositive(String),
+    /// A reference quaternion that is no rotation: zero, or too short to normalise.
+    #[error(
+        "{name} ({}, {}, {}, {}) is not a rotation",
+        Short(quaternion[0]),
+        Short(quaternion[1]),
+        Short(quaternion[2]),
+        Short(quaternion[3])
+    )]
+    NotARotation {
+        /// The quaternion, as the sentence names it.
+        name: &'static str,
+        /// Its components [q1, q2, q3, q4] (vector part first).
+        quaternion: [f64; 4],
+    },
+    /// A direction that must be given as a unit vector is not one.
+    #[error("{name} has length {}; it must be a unit vector", Short(*length))]
+    NotAUnitVector {
+        /// The direction ("the spin axis of wheel 2").
+        name: String,
+        /// Its length [1].
+        length: f64,
+    },
+    /// A direction given as a vector too short to normalise.
+    #[error("{name} is not a direction")]
+    NotADirection {
+        /// The direction ("the spin axis of wheel 2").
+        name: String,
+    },
+    /// The inertia tensor is one no body has.
+    #[error("{0}")]
+    Inertia(#[from] InertiaError),
+    /// The inertia tensor of one part of a model with several (a spacecraft and its
+    /// rotor) is one no body has.
+    #[error("{part}: {error}")]
+    PartInertia {
+        /// The part ("spacecraft").
+        part: &'static str,
+        /// What is wrong with its tensor.
+        error: InertiaError,
+    },
+    /// The inertia tensor of a part that all six entries zero leave out (a rotor)
+    /// is one no body has.
+    #[error("{part}: {error} (all six zero for no {part})")]
+    OptionalPartInertia {
+        /// The part ("rotor").
+        part: &'static str,
+        /// What is wrong with its tensor.
+        error: InertiaError,
+    },
+    /// An inertia tensor that passes the checks but cannot be inverted (its
+    /// determinant underflows).
+    #[error("{tensor} is singular")]
+    SingularInertia {
+        /// The tensor ("the inertia tensor", "the rotor inertia tensor").
+        tensor: &'static str,
+    },
+    /// The equations are singular at the equilibrium the parameters give (a trim at
+    /// a pole, a vertical climb); the sentence says where.
+    #[error("{0}")]
+    Singular(&'static str),
+    /// Parameters that each pass their own check but contradict one another (a
+    /// rotor damper without a rotor, wheel axes that span no three dimensions).
+    #[error("{0}")]
+    Inconsistent(String),
+}
+
+/// Why a model refuses a state as an initial condition ([`Model::check_state`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StateError {
+    /// An attitude quaternion too far from unit norm to normalise: zero, nearly so,
+    /// or not finite.
+    #[error(
+        "the attitude quaternion ({}, {}, {}, {}) has norm {}; it must be a unit quaternion",
+        Short(quaternion[0]),
+        Short(quaternion[1]),
+        Short(quaternion[2]),
+        Short(quaternion[3]),
+        Short(*norm)
+    )]
+    NotARotation {
+        /// Its components [q1, q2, q3, q4] (vector part first).
+        quaternion: [f64; 4],
+        /// Its norm [1].
+        norm: f64,
+    },
+    /// The state of one part of a model with several (a rotor) is refused.
+    #[error("{part}: {error}")]
+    Part {
+        /// The part ("rotor").
+        part: &'static str,
+        /// Why its state is refused.
+        error: Box<StateError>,
+    },
+    /// An altitude below the lowest the standard atmosphere covers (-5 km).
+    #[error("the altitude {} m is below the standard atmosphere's -5 km", Short(*altitude))]
+    BelowAtmosphere {
+        /// The altitude [m].
+        altitude: f64,
+    },
+    /// A speed the equations divide by that is zero or negative.
+    #[error("the speed {} m/s is not positive", Short(*speed))]
+    SpeedNotPositive {
+        /// The speed [m/s].
+        speed: f64,
+    },
+    /// A relative speed change u that leaves no forward speed (v = v_e (1 + u) <= 0).
+    #[error("the {name} u = {} leaves no forward speed", Short(*u))]
+    NoForwardSpeed {
+        /// What the model calls u ("relative speed change").
+        name: &'static str,
+        /// Its value [1].
+        u: f64,
+    },
+}
 
 /// A Rust type a parameter can be read as: `f64` (Real), `i32` (Integer) or `bool`
 /// (Boolean). Values have been checked against their variable before conversion.
@@ -467,7 +608,7 @@ pub trait Model: ModelVariables + Send + Sync + 'static {
     }
 
     /// Says why a state cannot be used as an initial condition, if it cannot.
-    fn check_state(&self, _x: &[f64]) -> Result<(), String> {
+    fn check_state(&self, _x: &[f64]) -> Result<(), StateError> {
         Ok(())
     }
 

@@ -470,13 +470,19 @@ fn inadmissible_parameters_and_states_are_refused_with_a_sentence() {
         Parameters { b: -1.0, ..p },
         Parameters { v_e: 0.0, ..p },
     ] {
-        let e = AircraftLateral.data(&bad).unwrap_err();
-        assert!(!e.0.is_empty() && !e.0.contains('\n'), "{e}");
+        let e = AircraftLateral.data(&bad).unwrap_err().to_string();
+        assert!(!e.is_empty() && !e.contains('\n'), "{e}");
     }
     let mut x = scenario("ex13_10").initial_state();
     assert!(AircraftLateral.check_state(&x).is_ok());
     x[state::v] = 0.0;
-    assert!(AircraftLateral.check_state(&x).unwrap_err().contains("speed"));
+    assert!(
+        AircraftLateral
+            .check_state(&x)
+            .unwrap_err()
+            .to_string()
+            .contains("speed")
+    );
     x[state::v] = 5000.0;
     x[state::h] = -1e7;
     assert!(AircraftLateral.check_state(&x).is_err());

@@ -510,13 +510,19 @@ fn inadmissible_parameters_and_states_are_refused_with_a_sentence() {
         Parameters { lt: -1.0, ..p },
         Parameters { c: 0.0, ..p },
     ] {
-        let e = AircraftLongitudinal.data(&bad).unwrap_err();
-        assert!(!e.0.is_empty() && !e.0.contains('\n'));
+        let e = AircraftLongitudinal.data(&bad).unwrap_err().to_string();
+        assert!(!e.is_empty() && !e.contains('\n'));
     }
     let mut x = scenario("ex13_7a").initial_state();
     assert!(AircraftLongitudinal.check_state(&x).is_ok());
     x[state::h] = -6000.0;
-    assert!(AircraftLongitudinal.check_state(&x).unwrap_err().contains("-5 km"));
+    assert!(
+        AircraftLongitudinal
+            .check_state(&x)
+            .unwrap_err()
+            .to_string()
+            .contains("-5 km")
+    );
     x[state::h] = 2000.0;
     x[state::u] = -1.0;
     assert!(AircraftLongitudinal.check_state(&x).is_err());

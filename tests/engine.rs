@@ -38,7 +38,7 @@ mod misbehaving {
             if p.k > 0.0 {
                 Ok(p.k)
             } else {
-                Err(ParameterError(format!("k must be positive but is {}", p.k)))
+                Err(ParameterError::NotPositive { name: "k", value: p.k })
             }
         }
         fn derivatives<S: Scalar>(&self, k: &f64, _t: S, x: &[S], u: &[S], dx: &mut [S]) {

@@ -488,7 +488,7 @@ fn parameters_at_the_ends_of_their_declared_ranges_step_or_are_refused_at_once()
 
 /// dx/dt = -x + u, which panics in every function a model supplies, each on its cue.
 mod tantrum {
-    use attitude::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+    use attitude::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateError, Variable};
     use attitude::scalar::{Scalar, c, re};
 
     #[derive(Default)]
@@ -524,7 +524,7 @@ mod tantrum {
             assert!(x[state::x] >= -1000.0, "the projection sulks");
             false
         }
-        fn check_state(&self, x: &[f64]) -> Result<(), String> {
+        fn check_state(&self, x: &[f64]) -> Result<(), StateError> {
             assert!(x[state::x] <= 1000.0, "the state check sulks");
             Ok(())
         }

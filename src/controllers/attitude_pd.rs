@@ -102,17 +102,25 @@ impl Model for AttitudePdController {
 /// reaction-wheel controller).
 pub(super) fn gains(j: Matrix3<f64>, omega_n: f64, zeta: f64, r: [f64; 4]) -> Result<AttitudePdData, ParameterError> {
     if !(omega_n > 0.0) {
-        return Err(ParameterError(format!("omega_n must be > 0 rad/s but is {omega_n:?}")));
+        return Err(ParameterError::OutOfRange {
+            name: "omega_n",
+            range: "> 0 rad/s",
+            value: omega_n,
+        });
     }
     if !(zeta >= 0.0) {
-        return Err(ParameterError(format!("zeta must be >= 0 but is {zeta:?}")));
+        return Err(ParameterError::OutOfRange {
+            name: "zeta",
+            range: ">= 0",
+            value: zeta,
+        });
     }
     let norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
     if !(norm > 1e-6) {
-        return Err(ParameterError(format!(
-            "the reference quaternion ({:?}, {:?}, {:?}, {:?}) is not a rotation",
-            r[0], r[1], r[2], r[3]
-        )));
+        return Err(ParameterError::NotARotation {
+            name: "the reference quaternion",
+            quaternion: r,
+        });
     }
     let kp = 2.0 * omega_n * omega_n;
     let kd = 2.0 * zeta * omega_n;
@@ -190,19 +198,19 @@ mod tests {
         let ctl = AttitudePdController;
         let mut p = DESCRIPTION.default_parameters();
         p[parameter::omega_n] = 0.0;
+        let err = ctl.data(&Parameters::from_values(&p)).unwrap_err();
         assert!(
-            ctl.data(&Parameters::from_values(&p))
-                .unwrap_err()
-                .0
-                .contains("omega_n")
+            matches!(err, ParameterError::OutOfRange { name: "omega_n", .. }),
+            "{err}"
         );
+        assert_eq!(err.to_string(), "omega_n must be > 0 rad/s but is 0");
         let mut p = DESCRIPTION.default_parameters();
         p[parameter::q1_ref..=parameter::q4_ref].copy_from_slice(&[0.0; 4]);
-        assert!(
-            ctl.data(&Parameters::from_values(&p))
-                .unwrap_err()
-                .0
-                .contains("reference quaternion")
+        let err = ctl.data(&Parameters::from_values(&p)).unwrap_err();
+        assert!(matches!(err, ParameterError::NotARotation { .. }), "{err}");
+        assert_eq!(
+            err.to_string(),
+            "the reference quaternion (0, 0, 0, 0) is not a rotation"
         );
     }
 }

@@ -114,10 +114,9 @@ impl Model for ReactionWheelController {
         for (k, axis) in axes.iter().enumerate().take(n) {
             let v = Vector3::from(*axis);
             if !(v.norm() > 1e-6) {
-                return Err(ParameterError(format!(
-                    "the spin axis of wheel {} is not a direction",
-                    k + 1
-                )));
+                return Err(ParameterError::NotADirection {
+                    name: format!("the spin axis of wheel {}", k + 1),
+                });
             }
             a.set_column(k, &v.normalize());
         }
@@ -125,7 +124,11 @@ impl Model for ReactionWheelController {
         let inverse = gram
             .try_inverse()
             .filter(|_| gram.determinant().abs() > 1e-9)
-            .ok_or_else(|| ParameterError(format!("the axes of the {n} wheels do not span three dimensions, so no wheel torques give every body torque")))?;
+            .ok_or_else(|| {
+                ParameterError::Inconsistent(format!(
+                    "the axes of the {n} wheels do not span three dimensions, so no wheel torques give every body torque"
+                ))
+            })?;
         Ok(ReactionWheelData {
             j_kp: pd.j_kp,
             j_kd: pd.j_kd,
@@ -193,9 +196,9 @@ mod tests {
         let mut p = DESCRIPTION.default_parameters();
         p[parameter::a3_x] = 1.0;
         p[parameter::a3_z] = 0.0;
-        assert!(data(&p).unwrap_err().0.contains("do not span"));
+        assert!(matches!(data(&p), Err(ParameterError::Inconsistent(why)) if why.contains("do not span")));
         let mut p = DESCRIPTION.default_parameters();
         p[parameter::a2_y] = 0.0;
-        assert!(data(&p).unwrap_err().0.contains("wheel 2"));
+        assert!(data(&p).unwrap_err().to_string().contains("wheel 2"));
     }
 }

@@ -3,6 +3,7 @@
 //! section II.4 and the DOPRI5 code's controller).
 
 use super::{IntegrationError, MAX_STEPS_PER_ADVANCE, RightHandSide, StateArray, Stats, all_finite};
+use crate::format::Short;
 
 // Butcher tableau (Dormand and Prince 1980).
 const C2: f64 = 1.0 / 5.0;
@@ -149,22 +150,34 @@ impl Dopri5Memory {
     /// Says why a memory (from a saved state) is not one an advance can leave: the
     /// step size must be finite and not negative, the error logarithm finite and in
     /// [ln 1e-4, 0] (the floor, and the largest error an accepted step has).
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), MemoryError> {
         if !(self.next_step.is_finite() && self.next_step >= 0.0) {
-            return Err(format!(
-                "the saved step size {} s is not a finite number >= 0",
-                crate::format::Short(self.next_step)
-            ));
+            return Err(MemoryError::StepSize(self.next_step));
         }
         if !(self.ln_previous_error >= MIN_ERROR.ln() && self.ln_previous_error <= 0.0) {
-            return Err(format!(
-                "the saved error logarithm {} is outside [{}, 0]",
-                crate::format::Short(self.ln_previous_error),
-                crate::format::Short(MIN_ERROR.ln())
-            ));
+            return Err(MemoryError::ErrorLogarithm {
+                value: self.ln_previous_error,
+                min: MIN_ERROR.ln(),
+            });
         }
         Ok(())
     }
+}
+
+/// Why a saved [`Dopri5Memory`] is not one an advance can leave.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum MemoryError {
+    /// The step size to try next is negative or not finite [s].
+    #[error("the saved step size {} s is not a finite number >= 0", Short(*.0))]
+    StepSize(f64),
+    /// The PI controller's error logarithm is outside [ln 1e-4, 0].
+    #[error("the saved error logarithm {} is outside [{}, 0]", Short(*value), Short(*min))]
+    ErrorLogarithm {
+        /// The saved logarithm.
+        value: f64,
+        /// The smallest one an advance leaves, ln 1e-4.
+        min: f64,
+    },
 }
 
 /// Floor on the error norm remembered by the PI controller (Hairer's DOPRI5).

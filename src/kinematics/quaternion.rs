@@ -2,6 +2,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::model::StateError;
 use crate::scalar::{Scalar, c};
 
 /// The skew-symmetric cross-product matrix S(v) of eq. 13.20: S(a) b = a x b.
@@ -129,19 +130,15 @@ pub fn normalize_quaternion(q: &mut [f64]) -> bool {
     }
 }
 
-/// A quaternion state must be finite and not near zero (it is renormalised on stepping).
-pub fn check_quaternion(q: &[f64]) -> Result<(), String> {
+/// An attitude quaternion [q1, q2, q3, q4] as a state must be finite and not near
+/// zero (it is renormalised on stepping, so it need not be of unit norm).
+pub fn check_quaternion(q: &[f64]) -> Result<(), StateError> {
     let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
     if !norm.is_finite() || norm < 1e-6 {
-        let s = |v: f64| crate::format::Short(v).to_string();
-        return Err(format!(
-            "the attitude quaternion ({}, {}, {}, {}) has norm {}; it must be a unit quaternion",
-            s(q[0]),
-            s(q[1]),
-            s(q[2]),
-            s(q[3]),
-            s(norm)
-        ));
+        return Err(StateError::NotARotation {
+            quaternion: [q[0], q[1], q[2], q[3]],
+            norm,
+        });
     }
     Ok(())
 }

@@ -11,7 +11,7 @@ use nalgebra::Matrix2;
 
 use crate::environment::{EARTH_ROTATION_RATE, gravity, standard_atmosphere};
 use crate::flight_modes::LateralCoefficients;
-use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateError, Variable};
 use crate::models::aircraft_longitudinal::check_altitude;
 use crate::models::shared::{EARTH_RADIUS, check_positive};
 use crate::scalar::{Scalar, c};
@@ -126,14 +126,15 @@ impl Model for AircraftLateral {
             .try_inverse()
             .filter(|_| p.J_xx * p.J_zz > p.J_xz * p.J_xz)
             .ok_or_else(|| {
-                ParameterError("J_xx J_zz must exceed J_xz^2 (a positive-definite roll-yaw inertia)".to_string())
+                ParameterError::Inconsistent(
+                    "J_xx J_zz must exceed J_xz^2 (a positive-definite roll-yaw inertia)".to_string(),
+                )
             })?;
         // The lateral kinematics divide by cos(lat_e) (the heading rate of a great
         // circle): a trim at the pole is singular.
         if p.lat_e.cos() < 1e-3 {
-            return Err(ParameterError(
-                "lat_e must be within 89.9 deg of the equator: the heading kinematics are singular at the poles"
-                    .to_string(),
+            return Err(ParameterError::Singular(
+                "lat_e must be within 89.9 deg of the equator: the heading kinematics are singular at the poles",
             ));
         }
         let r_e = EARTH_RADIUS + p.h_e;
@@ -204,13 +205,10 @@ impl Model for AircraftLateral {
         y[output::heading] = c::<S>(d.p.Psi_e) + x[state::Psi];
     }
 
-    fn check_state(&self, x: &[f64]) -> Result<(), String> {
+    fn check_state(&self, x: &[f64]) -> Result<(), StateError> {
         check_altitude(x[state::h])?;
         if x[state::v] <= 0.0 {
-            return Err(format!(
-                "the speed {} m/s is not positive",
-                crate::format::Short(x[state::v])
-            ));
+            return Err(StateError::SpeedNotPositive { speed: x[state::v] });
         }
         Ok(())
     }

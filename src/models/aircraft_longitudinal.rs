@@ -12,7 +12,7 @@ use std::f64::consts::FRAC_PI_4;
 
 use crate::environment::{EARTH_ROTATION_RATE, gravity, standard_atmosphere};
 use crate::flight_modes::LongitudinalCoefficients;
-use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateError, Variable};
 use crate::models::shared::{EARTH_RADIUS, check_positive};
 use crate::scalar::{Scalar, c};
 
@@ -108,10 +108,11 @@ impl Model for AircraftLongitudinal {
             check_positive(name, value)?;
         }
         if p.lt < 0.0 {
-            return Err(ParameterError(format!(
-                "the tail arm lt must be 0 (none) or positive but is {}",
-                crate::format::Short(p.lt)
-            )));
+            return Err(ParameterError::OutOfRange {
+                name: "the tail arm lt",
+                range: "0 (none) or positive",
+                value: p.lt,
+            });
         }
         let (cz_q, cz_alphadot) = if p.lt > 0.0 {
             (p.c / p.lt * p.Cm_q, p.c / p.lt * p.Cm_alphadot)
@@ -184,13 +185,13 @@ impl Model for AircraftLongitudinal {
         y[output::energy_height] = h + v * v * c::<S>(0.5 / d.g_c);
     }
 
-    fn check_state(&self, x: &[f64]) -> Result<(), String> {
+    fn check_state(&self, x: &[f64]) -> Result<(), StateError> {
         check_altitude(x[state::h])?;
         if x[state::u] <= -1.0 {
-            return Err(format!(
-                "the relative speed change u = {} leaves no forward speed",
-                crate::format::Short(x[state::u])
-            ));
+            return Err(StateError::NoForwardSpeed {
+                name: "relative speed change",
+                u: x[state::u],
+            });
         }
         Ok(())
     }
@@ -212,14 +213,11 @@ impl Model for AircraftLongitudinal {
 }
 
 /// Says why an altitude is outside the atmosphere model's domain (below the standard's -5 km).
-pub(crate) fn check_altitude(h: f64) -> Result<(), String> {
+pub(crate) fn check_altitude(h: f64) -> Result<(), StateError> {
     if h >= -5000.0 {
         Ok(())
     } else {
-        Err(format!(
-            "the altitude {} m is below the standard atmosphere's -5 km",
-            crate::format::Short(h)
-        ))
+        Err(StateError::BelowAtmosphere { altitude: h })
     }
 }
 

@@ -11,7 +11,7 @@
 use nalgebra::Vector3;
 
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, normalize_quaternion, quaternion_derivative};
-use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateError, Variable};
 use crate::models::shared::{check_positive, norm};
 use crate::scalar::{Scalar, atan2, c};
 
@@ -108,7 +108,7 @@ impl Model for DualSpinSpacecraft {
             check_positive(name, v)?;
         }
         if p.Jr_zz == 0.0 && p.Jd_r > 0.0 {
-            return Err(ParameterError(
+            return Err(ParameterError::Inconsistent(
                 "a rotor damper (Jd_r > 0) needs a rotor (Jr_zz > 0)".to_string(),
             ));
         }
@@ -210,7 +210,7 @@ impl Model for DualSpinSpacecraft {
         normalize_quaternion(&mut x[state::q1..=state::q4])
     }
 
-    fn check_state(&self, x: &[f64]) -> Result<(), String> {
+    fn check_state(&self, x: &[f64]) -> Result<(), StateError> {
         check_quaternion(&x[state::q1..=state::q4])
     }
 

@@ -17,7 +17,7 @@ use crate::inertia::{check_tensor, tensor};
 use crate::kinematics::{
     check_quaternion, dcm_from_quaternion, euler321_from_dcm, normalize_quaternion, quaternion_derivative,
 };
-use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateError, Variable};
 use crate::models::shared::{mat_vec, norm};
 use crate::scalar::{Scalar, c};
 
@@ -140,12 +140,12 @@ impl Model for GravityGradientSpacecraft {
 
     fn data(&self, p: &Parameters) -> Result<GravityGradientData, ParameterError> {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
-        check_tensor(&j).map_err(ParameterError)?;
-        let j_inv = j
-            .try_inverse()
-            .ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
+        check_tensor(&j)?;
+        let j_inv = j.try_inverse().ok_or(ParameterError::SingularInertia {
+            tensor: "the inertia tensor",
+        })?;
         if !(p.n > 0.0 && p.mu > 0.0) {
-            return Err(ParameterError(
+            return Err(ParameterError::NotAllPositive(
                 "the orbit rate n and the gravitational parameter mu must be positive".to_string(),
             ));
         }
@@ -198,7 +198,7 @@ impl Model for GravityGradientSpacecraft {
         normalize_quaternion(&mut x[state::q1..=state::q4])
     }
 
-    fn check_state(&self, x: &[f64]) -> Result<(), String> {
+    fn check_state(&self, x: &[f64]) -> Result<(), StateError> {
         check_quaternion(&x[state::q1..=state::q4])
     }
 

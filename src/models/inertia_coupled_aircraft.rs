@@ -17,7 +17,8 @@ use crate::kinematics::{
     check_quaternion, dcm_from_euler321, dcm_from_quaternion, euler321_from_dcm, normalize_quaternion,
     quaternion_derivative,
 };
-use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateError, Variable};
+use crate::models::shared::check_positive;
 use crate::scalar::{Scalar, c};
 
 /// The inertia-coupled aircraft model (A4 of the catalog).
@@ -137,17 +138,6 @@ pub struct InertiaCoupledAircraftData {
     pub p: Parameters,
 }
 
-fn require_positive(name: &str, value: f64) -> Result<(), ParameterError> {
-    if value > 0.0 {
-        Ok(())
-    } else {
-        Err(ParameterError(format!(
-            "{name} must be positive but is {}",
-            crate::format::Short(value)
-        )))
-    }
-}
-
 impl Model for InertiaCoupledAircraft {
     type Data = InertiaCoupledAircraftData;
 
@@ -162,17 +152,17 @@ impl Model for InertiaCoupledAircraft {
             ("S", p.S),
             ("v_e", p.v_e),
         ] {
-            require_positive(name, value)?;
+            check_positive(name, value)?;
         }
         let determinant = p.J_xx * p.J_zz - p.J_xz * p.J_xz;
         if determinant <= 0.0 {
-            return Err(ParameterError(
+            return Err(ParameterError::Inconsistent(
                 "the inertia tensor is not positive definite: J_xx J_zz must exceed J_xz^2".to_string(),
             ));
         }
         if p.Theta_e.cos() < 1e-3 || p.lat_e.cos() < 1e-3 {
-            return Err(ParameterError(
-                "Theta_e and lat_e must be within 89.9 deg of zero".to_string(),
+            return Err(ParameterError::Singular(
+                "Theta_e and lat_e must be within 89.9 deg of zero",
             ));
         }
         let air = standard_atmosphere(p.h_e);
@@ -269,15 +259,15 @@ impl Model for InertiaCoupledAircraft {
         normalize_quaternion(&mut x[state::q1..=state::q4])
     }
 
-    fn check_state(&self, x: &[f64]) -> Result<(), String> {
+    fn check_state(&self, x: &[f64]) -> Result<(), StateError> {
         check_quaternion(&x[state::q1..=state::q4])?;
         // As AircraftLongitudinal: v = v_e (1 + u) must stay a forward speed (the
         // aerodynamic rate terms divide by it; u = -2 flew backwards, accepted).
         if x[state::u] <= -1.0 {
-            return Err(format!(
-                "the speed disturbance u = {} leaves no forward speed",
-                crate::format::Short(x[state::u])
-            ));
+            return Err(StateError::NoForwardSpeed {
+                name: "speed disturbance",
+                u: x[state::u],
+            });
         }
         Ok(())
     }

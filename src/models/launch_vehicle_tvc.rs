@@ -12,6 +12,7 @@
 use std::f64::consts::PI;
 
 use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::models::shared::check_positive;
 use crate::scalar::{Scalar, c};
 
 /// The launch-vehicle model (A3 of the catalog).
@@ -110,17 +111,6 @@ pub struct LaunchVehicleTvcData {
     pub p: Parameters,
 }
 
-fn require_positive(name: &str, value: f64) -> Result<(), ParameterError> {
-    if value > 0.0 {
-        Ok(())
-    } else {
-        Err(ParameterError(format!(
-            "{name} must be positive but is {}",
-            crate::format::Short(value)
-        )))
-    }
-}
-
 impl Model for LaunchVehicleTvc {
     type Data = LaunchVehicleTvcData;
 
@@ -133,13 +123,13 @@ impl Model for LaunchVehicleTvc {
             ("J_xx", p.J_xx),
             ("J_yy", p.J_yy),
         ] {
-            require_positive(name, value)?;
+            check_positive(name, value)?;
         }
         let (sin_theta, cos_theta) = p.Theta_e.sin_cos();
         // The linearised 3-2-1 kinematics divide by cos(Theta_e): a vertical climb is singular.
         if cos_theta < 1e-3 {
-            return Err(ParameterError(
-                "Theta_e must be within 89.9 deg of the horizon: the 3-2-1 angles are singular at +-90 deg".to_string(),
+            return Err(ParameterError::Singular(
+                "Theta_e must be within 89.9 deg of the horizon: the 3-2-1 angles are singular at +-90 deg",
             ));
         }
         let q_s = p.q_bar * p.S;

@@ -18,7 +18,7 @@ use crate::inertia::{check_tensor, tensor};
 use crate::kinematics::{
     check_quaternion, dcm_from_quaternion, euler321_from_dcm, normalize_quaternion, quaternion_derivative,
 };
-use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, Model, ParameterError, StateError, Variable};
 use crate::models::shared::{mat_vec, norm};
 use crate::scalar::{Scalar, c};
 
@@ -32,6 +32,10 @@ const ONE_OVER_SQRT_3: f64 = 0.577_350_269_189_625_8;
 
 /// Number of wheel slots.
 pub const WHEEL_SLOTS: usize = 4;
+
+/// The numbers of wheels a plant can have, in words for messages.
+const WHEEL_COUNTS: &str = "1 to 4";
+const _: () = assert!(WHEEL_SLOTS == 4, "WHEEL_COUNTS names the slots");
 
 /// Width of the band below a wheel's speed limit over which the motor loses the
 /// ability to speed it up, as a fraction of the limit. The torque fades smoothly
@@ -176,13 +180,13 @@ impl Wheel {
         let axis = Vector3::from(axis);
         let length = axis.norm();
         if (length - 1.0).abs() > AXIS_TOLERANCE {
-            return Err(ParameterError(format!(
-                "the spin axis of wheel {slot} has length {}; it must be a unit vector",
-                crate::format::Short(length)
-            )));
+            return Err(ParameterError::NotAUnitVector {
+                name: format!("the spin axis of wheel {slot}"),
+                length,
+            });
         }
         if !(inertia > 0.0 && speed_limit > 0.0) {
-            return Err(ParameterError(format!(
+            return Err(ParameterError::NotAllPositive(format!(
                 "wheel {slot} needs a positive axial inertia and a positive speed limit"
             )));
         }
@@ -252,15 +256,18 @@ impl Model for ReactionWheelSpacecraft {
 
     fn data(&self, p: &Parameters) -> Result<ReactionWheelData, ParameterError> {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
-        check_tensor(&j).map_err(ParameterError)?;
-        let j_inv = j
-            .try_inverse()
-            .ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
+        check_tensor(&j)?;
+        let j_inv = j.try_inverse().ok_or(ParameterError::SingularInertia {
+            tensor: "the inertia tensor",
+        })?;
         let count = usize::try_from(p.n_wheels)
             .ok()
             .filter(|n| (1..=WHEEL_SLOTS).contains(n));
-        let count = count
-            .ok_or_else(|| ParameterError(format!("n_wheels must be 1 to {WHEEL_SLOTS} but is {}", p.n_wheels)))?;
+        let count = count.ok_or(ParameterError::OutOfRange {
+            name: "n_wheels",
+            range: WHEEL_COUNTS,
+            value: f64::from(p.n_wheels),
+        })?;
         let slots = [
             ([p.a1_x, p.a1_y, p.a1_z], p.Jw_1, p.c_1, p.Omega_max_1),
             ([p.a2_x, p.a2_y, p.a2_z], p.Jw_2, p.c_2, p.Omega_max_2),
@@ -341,7 +348,7 @@ impl Model for ReactionWheelSpacecraft {
         normalize_quaternion(&mut x[state::q1..=state::q4])
     }
 
-    fn check_state(&self, x: &[f64]) -> Result<(), String> {
+    fn check_state(&self, x: &[f64]) -> Result<(), StateError> {
         check_quaternion(&x[state::q1..=state::q4])
     }
 }

@@ -13,7 +13,7 @@ use crate::kinematics::{
     check_quaternion, dcm_from_quaternion, euler313_from_dcm, euler321_from_dcm, normalize_quaternion, principal_angle,
     quaternion_derivative,
 };
-use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateError, Variable};
 use crate::models::shared::{PrincipalForm, euler_rate, norm};
 use crate::scalar::{Scalar, c};
 
@@ -90,10 +90,10 @@ impl Model for RigidSpacecraft {
 
     fn data(&self, p: &Parameters) -> Result<RigidSpacecraftData, ParameterError> {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
-        check_tensor(&j).map_err(ParameterError)?;
-        let j_inv = j
-            .try_inverse()
-            .ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
+        check_tensor(&j)?;
+        let j_inv = j.try_inverse().ok_or(ParameterError::SingularInertia {
+            tensor: "the inertia tensor",
+        })?;
         Ok(RigidSpacecraftData {
             j,
             j_inv,
@@ -140,7 +140,7 @@ impl Model for RigidSpacecraft {
         normalize_quaternion(&mut x[state::q1..=state::q4])
     }
 
-    fn check_state(&self, x: &[f64]) -> Result<(), String> {
+    fn check_state(&self, x: &[f64]) -> Result<(), StateError> {
         check_quaternion(&x[state::q1..=state::q4])
     }
 

@@ -3,6 +3,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::model::ParameterError;
 use crate::scalar::{Scalar, c};
 
 /// m v for a constant matrix and a vector of any scalar, without first converting
@@ -30,14 +31,11 @@ pub fn norm<S: Scalar>(v: &Vector3<S>) -> S {
 pub const EARTH_RADIUS: f64 = crate::environment::ZonalGravity::EGM96.radius;
 
 /// Says why a parameter that must be a positive length, mass, area or speed is not.
-pub fn check_positive(name: &str, value: f64) -> Result<(), crate::model::ParameterError> {
+pub fn check_positive(name: &'static str, value: f64) -> Result<(), ParameterError> {
     if value > 0.0 {
         Ok(())
     } else {
-        Err(crate::model::ParameterError(format!(
-            "{name} must be positive but is {}",
-            crate::format::Short(value)
-        )))
+        Err(ParameterError::NotPositive { name, value })
     }
 }
 

@@ -16,7 +16,7 @@ use crate::inertia::{check_tensor, tensor};
 use crate::kinematics::{
     check_quaternion, dcm_from_quaternion, normalize_quaternion, principal_angle, quaternion_derivative,
 };
-use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, Model, ParameterError, StateError, Variable};
 use crate::models::shared::{PrincipalForm, euler_rate, mat_vec, norm};
 use crate::scalar::{Scalar, c};
 
@@ -107,16 +107,20 @@ impl Model for VscmgSpacecraft {
 
     fn data(&self, p: &Parameters) -> Result<VscmgSpacecraftData, ParameterError> {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
-        check_tensor(&j).map_err(|e| ParameterError(format!("spacecraft: {e}")))?;
-        let j_inv = j
-            .try_inverse()
-            .ok_or_else(|| ParameterError("the spacecraft inertia tensor is singular".to_string()))?;
+        check_tensor(&j).map_err(|error| ParameterError::PartInertia {
+            part: "spacecraft",
+            error,
+        })?;
+        let j_inv = j.try_inverse().ok_or(ParameterError::SingularInertia {
+            tensor: "the spacecraft inertia tensor",
+        })?;
         let j_r = tensor(p.Jr_xx, p.Jr_yy, p.Jr_zz, p.Jr_xy, p.Jr_xz, p.Jr_yz);
         let has_rotor = j_r != Matrix3::zeros();
         let j_r_inv = if has_rotor {
-            check_tensor(&j_r).map_err(|e| ParameterError(format!("rotor: {e} (all six zero for no rotor)")))?;
-            j_r.try_inverse()
-                .ok_or_else(|| ParameterError("the rotor inertia tensor is singular".to_string()))?
+            check_tensor(&j_r).map_err(|error| ParameterError::OptionalPartInertia { part: "rotor", error })?;
+            j_r.try_inverse().ok_or(ParameterError::SingularInertia {
+                tensor: "the rotor inertia tensor",
+            })?
         } else {
             Matrix3::zeros()
         };
@@ -193,9 +197,12 @@ impl Model for VscmgSpacecraft {
         body || rotor
     }
 
-    fn check_state(&self, x: &[f64]) -> Result<(), String> {
+    fn check_state(&self, x: &[f64]) -> Result<(), StateError> {
         check_quaternion(&x[state::q1..=state::q4])?;
-        check_quaternion(&x[state::qr1..=state::qr4]).map_err(|e| format!("rotor: {e}"))
+        check_quaternion(&x[state::qr1..=state::qr4]).map_err(|e| StateError::Part {
+            part: "rotor",
+            error: Box::new(e),
+        })
     }
 }
 

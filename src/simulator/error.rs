@@ -1,9 +1,10 @@
 //! Why a plant refused a call: one variant per cause, each a lowercase phrase without
 //! a final period (the adapters punctuate at their edge), numbers in [`Short`] form.
 
+use super::SnapshotError;
 use crate::format::Short;
 use crate::integrator::IntegrationError;
-use crate::model::{ParameterError, ValueError};
+use crate::model::{ParameterError, StateError, ValueError};
 
 /// Why a plant refused a call. The plant is unchanged whenever one is returned.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -66,9 +67,10 @@ pub enum PlantError {
     /// The parameters are not physically admissible.
     #[error("{0}")]
     Parameter(#[from] ParameterError),
-    /// The state is not admissible (a zero quaternion, say).
+    /// The state is not admissible (a zero quaternion, say), or a snapshot holds
+    /// one no plant of this model could have left.
     #[error("{0}")]
-    InvalidState(String),
+    InvalidState(InvalidState),
     /// The integration tolerance or step cannot be used.
     #[error("{0}")]
     InvalidMethod(MethodError),
@@ -91,6 +93,30 @@ pub enum PlantError {
         /// The panic message.
         message: String,
     },
+}
+
+/// Why a state cannot be stepped from: the model refuses it, or it comes from a
+/// snapshot no plant of this model could have left.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InvalidState {
+    /// The model refuses the state ([`crate::model::Model::check_state`]).
+    #[error("{0}")]
+    Model(#[from] StateError),
+    /// The snapshot being restored is refused.
+    #[error("{0}")]
+    Snapshot(#[from] SnapshotError),
+}
+
+impl From<StateError> for PlantError {
+    fn from(e: StateError) -> Self {
+        PlantError::InvalidState(e.into())
+    }
+}
+
+impl From<SnapshotError> for PlantError {
+    fn from(e: SnapshotError) -> Self {
+        PlantError::InvalidState(e.into())
+    }
 }
 
 /// Why an integrator setting cannot be used.

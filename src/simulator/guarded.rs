@@ -34,7 +34,7 @@ pub(super) fn model_data<M: Model>(model: &M, parameters: &[f64], time: f64) -> 
 
 /// The model's verdict on state `x`, its panic (at `time` [s]) an error.
 pub(super) fn model_check_state<M: Model>(model: &M, x: &[f64], time: f64) -> Result<(), PlantError> {
-    guarded(time, || model.check_state(x))?.map_err(PlantError::InvalidState)
+    Ok(guarded(time, || model.check_state(x))??)
 }
 
 /// Says why a point cannot be stepped from or read: the model refuses the state, or

@@ -25,10 +25,10 @@ mod plant;
 mod snapshot;
 
 pub use engine::Simulator;
-pub use error::{MethodError, PlantError};
+pub use error::{InvalidState, MethodError, PlantError};
 pub use guarded::panic_message;
 pub use plant::{Linearize, Plant};
-pub use snapshot::PlantSnapshot;
+pub use snapshot::{PlantSnapshot, SnapshotError};
 
 /// Default relative tolerance when a caller gives none.
 pub const DEFAULT_TOLERANCE: f64 = 1e-10;

@@ -7,7 +7,7 @@ use super::engine::{Integrator, Simulator};
 use super::guarded::{check_point, model_data};
 use super::{Plant, PlantError};
 use crate::format::Short;
-use crate::integrator::{Dopri5Memory, Method};
+use crate::integrator::{Dopri5Memory, MemoryError, Method};
 use crate::model::{Model, ModelDescription};
 
 /// The largest magnitude a saved unwrapped angle may have [rad]: 2^50, where the
@@ -35,6 +35,36 @@ pub struct PlantSnapshot {
     pub angle_reference: Option<Vec<f64>>,
 }
 
+/// Why a snapshot cannot be restored into a plant, beyond a value that is not
+/// finite or not one its variable can take (those are [`PlantError::NonFiniteValue`]
+/// and [`PlantError::InvalidValue`], naming the variable).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SnapshotError {
+    /// The snapshot is of another model.
+    #[error("the snapshot is of model {snapshot} but this plant is {plant}")]
+    WrongModel {
+        /// The snapshot's model.
+        snapshot: String,
+        /// The plant's model.
+        plant: &'static str,
+    },
+    /// A saved unwrapped angle larger than any read from one half turn to the next
+    /// reaches ([`MAX_UNWRAPPED_ANGLE`]).
+    #[error("the saved value {} rad of {name} is beyond what an unwrapped angle can reach", Short(*value))]
+    AngleBeyondReach {
+        /// The output.
+        name: &'static str,
+        /// Its saved value [rad].
+        value: f64,
+    },
+    /// The saved next step size is negative or not finite [s].
+    #[error("the snapshot's next step size {} s is not a finite number >= 0", Short(*.0))]
+    NextStep(f64),
+    /// The integrator's saved memory is not one an advance can leave.
+    #[error("{0}")]
+    Integrator(MemoryError),
+}
+
 /// Every number of a snapshot is finite and the step-size memory is one DP5(4) can
 /// continue from; the error names the first field that is not.
 fn check_snapshot_values(d: &ModelDescription, s: &PlantSnapshot) -> Result<(), PlantError> {
@@ -55,20 +85,17 @@ fn check_snapshot_values(d: &ModelDescription, s: &PlantSnapshot) -> Result<(), 
             // Beyond 2^50 rad an f64 cannot tell a quarter turn from the next, so no
             // angle unwrapped from one read to the next gets there.
             if v.unwrapped_angle && x.abs() > MAX_UNWRAPPED_ANGLE {
-                return Err(PlantError::InvalidState(format!(
-                    "the saved value {} rad of {} is beyond what an unwrapped angle can reach",
-                    Short(*x),
-                    v.name
-                )));
+                return Err(SnapshotError::AngleBeyondReach {
+                    name: v.name,
+                    value: *x,
+                }
+                .into());
             }
         }
     }
     let m = s.dopri5;
     if !(m.next_step.is_finite() && m.next_step >= 0.0) {
-        return Err(PlantError::InvalidState(format!(
-            "the snapshot's next step size {} s is not a finite number >= 0",
-            Short(m.next_step)
-        )));
+        return Err(SnapshotError::NextStep(m.next_step).into());
     }
     check_finite("the snapshot's step-size controller memory", m.ln_previous_error)?;
     Ok(())
@@ -96,10 +123,11 @@ impl<M: Model> Simulator<M> {
     pub(super) fn restore_snapshot(&mut self, s: &PlantSnapshot) -> Result<(), PlantError> {
         let d = self.model.description();
         if s.model != d.name {
-            return Err(PlantError::InvalidState(format!(
-                "the snapshot is of model {} but this plant is {}",
-                s.model, d.name
-            )));
+            return Err(SnapshotError::WrongModel {
+                snapshot: s.model.clone(),
+                plant: d.name,
+            }
+            .into());
         }
         check_length("states", d.states.len(), s.state.len())?;
         check_length("inputs", d.inputs.len(), s.inputs.len())?;
@@ -119,7 +147,7 @@ impl<M: Model> Simulator<M> {
             check_value(v, *p)?;
         }
         check_method(s.method)?;
-        s.dopri5.check().map_err(PlantError::InvalidState)?;
+        s.dopri5.check().map_err(SnapshotError::Integrator)?;
         let data = model_data(&self.model, &s.parameters, s.time)?;
         // A snapshot that passes every check above can still describe a point the
         // plant could never have reached (outputs that overflow); refuse it now

@@ -35,7 +35,7 @@ pub fn run(args: InertiaArgs) -> Result<(), String> {
         }
         let d = Vector3::new(args.offset[0], args.offset[1], args.offset[2]);
         j = parallel_axes(&j, mass, &d);
-        attitude::inertia::check_tensor(&j)?;
+        attitude::inertia::check_tensor(&j).map_err(|e| e.to_string())?;
         println!(
             "J about the displaced point (parallel axes, m = {} kg, d = ({}, {}, {}) m):",
             Short(mass),
@@ -45,7 +45,7 @@ pub fn run(args: InertiaArgs) -> Result<(), String> {
         );
         print_matrix(&j);
     }
-    attitude::inertia::check_tensor(&j)?;
+    attitude::inertia::check_tensor(&j).map_err(|e| e.to_string())?;
     let p = principal_axes(&j);
     println!(
         "principal moments (kg m^2): {} {} {}",
