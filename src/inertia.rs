@@ -52,8 +52,8 @@ pub fn principal_axes(j: &Matrix3<f64>) -> PrincipalAxes {
     PrincipalAxes { moments, c_p }
 }
 
-/// Inertia tensor about a point displaced by `offset` [m] from the centre of mass,
-/// for a body of `mass` [kg] whose tensor about its centre of mass is `j_cm`:
+/// Inertia tensor about a point displaced by `offset` \[m\] from the centre of mass,
+/// for a body of `mass` \[kg\] whose tensor about its centre of mass is `j_cm`:
 /// J = J' + m (|d|^2 I - d d^T), the matrix of footnote 6.
 pub fn parallel_axes(j_cm: &Matrix3<f64>, mass: f64, offset: &Vector3<f64>) -> Matrix3<f64> {
     j_cm + (Matrix3::identity() * offset.norm_squared() - offset * offset.transpose()) * mass

@@ -22,7 +22,7 @@ pub struct Linearization {
     pub d: DMatrix<f64>,
 }
 
-/// Linearises `model` at time `t` [s], state `x` and inputs `u`, exactly (to rounding),
+/// Linearises `model` at time `t` \[s\], state `x` and inputs `u`, exactly (to rounding),
 /// by one dual-number evaluation per state and per input.
 pub fn linearize<M: Model>(model: &M, data: &M::Data, t: f64, x: &[f64], u: &[f64]) -> Linearization {
     let (nx, nu, ny) = (x.len(), u.len(), model.description().outputs.len());

@@ -187,11 +187,11 @@ fn range_text(min: f64, max: f64) -> String {
 /// The experiment a model runs with when nobody sets anything.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DefaultExperiment {
-    /// Start time [s].
+    /// Start time \[s\].
     pub start_time: f64,
-    /// Stop time [s].
+    /// Stop time \[s\].
     pub stop_time: f64,
-    /// Preferred communication step [s].
+    /// Preferred communication step \[s\].
     pub step_size: f64,
     /// Relative integration tolerance.
     pub tolerance: f64,
@@ -417,7 +417,7 @@ pub enum ParameterError {
     NotAUnitVector {
         /// The direction ("the spin axis of wheel 2").
         name: String,
-        /// Its length [1].
+        /// Its length \[1\].
         length: f64,
     },
     /// A direction given as a vector too short to normalise.
@@ -480,7 +480,7 @@ pub enum StateError {
     NotARotation {
         /// Its components [q1, q2, q3, q4] (vector part first).
         quaternion: [f64; 4],
-        /// Its norm [1].
+        /// Its norm \[1\].
         norm: f64,
     },
     /// The state of one part of a model with several (a rotor) is refused.
@@ -494,7 +494,7 @@ pub enum StateError {
     /// An altitude below the lowest the standard atmosphere covers (-5 km).
     #[error("the altitude {} m is below the standard atmosphere's -5 km", Short(*altitude))]
     BelowAtmosphere {
-        /// The altitude [m].
+        /// The altitude \[m\].
         altitude: f64,
     },
     /// A speed the equations divide by that is zero or negative.
@@ -508,7 +508,7 @@ pub enum StateError {
     NoForwardSpeed {
         /// What the model calls u ("relative speed change").
         name: &'static str,
-        /// Its value [1].
+        /// Its value \[1\].
         u: f64,
     },
 }
@@ -590,7 +590,7 @@ pub trait Model: ModelVariables + Send + Sync + 'static {
     /// Checks the parameters and derives the model's data from them.
     fn data(&self, parameters: &Self::Parameters) -> Result<Self::Data, ParameterError>;
 
-    /// Writes dx/dt at time `t` [s] for state `x` and inputs `u` held constant.
+    /// Writes dx/dt at time `t` \[s\] for state `x` and inputs `u` held constant.
     ///
     /// Implementations are marked `#[inline(always)]`: the integrator calls this
     /// in each of its seven stages, and where the compiler leaves it a call, every
@@ -598,7 +598,7 @@ pub trait Model: ModelVariables + Send + Sync + 'static {
     /// stall), which measured 30-45% of a step (BENCHMARKS.md).
     fn derivatives<S: Scalar>(&self, data: &Self::Data, t: S, x: &[S], u: &[S], dx: &mut [S]);
 
-    /// Writes the calculated outputs (not the states) at time `t` [s].
+    /// Writes the calculated outputs (not the states) at time `t` \[s\].
     fn outputs<S: Scalar>(&self, data: &Self::Data, t: S, x: &[S], u: &[S], y: &mut [S]);
 
     /// Projects a state back onto its manifold (a quaternion onto unit norm) after

@@ -1,4 +1,4 @@
-//! A2 AircraftLateral against independent references: Ex. 13.10 against an
+//! AircraftLateral against independent references: Ex. 13.10 against an
 //! integration of the equations written out again (angular momentum and lateral
 //! velocity as states, by Cash-Karp), its small rotating-Earth coefficients against
 //! Newton's law in body axes, the chapter's described numbers of Ex. 13.10, and its

@@ -1,4 +1,4 @@
-//! A1 AircraftLongitudinal against independent references: its scenarios against an
+//! AircraftLongitudinal against independent references: its scenarios against an
 //! integration of the equations written out again (dimensional, in mass-matrix form,
 //! by Cash-Karp), its small rotating-Earth coefficients against Newton's law in body
 //! axes, the chapter's printed and described numbers of Ex. 13.7-13.9, and its modes

@@ -1,4 +1,4 @@
-//! S5 DualSpinSpacecraft against independent references: conservation of angular
+//! DualSpinSpacecraft against independent references: conservation of angular
 //! momentum with dissipation, the exact energy balance, closed forms of bearing
 //! friction and the motor, the energy-sink criterion (eq. 13.83-13.86) against the
 //! simulations, and a reference integration of another formulation of the equations.

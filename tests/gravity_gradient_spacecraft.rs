@@ -1,4 +1,4 @@
-//! S6 GravityGradientSpacecraft against independent references: the closed forms of
+//! GravityGradientSpacecraft against independent references: the closed forms of
 //! eq. 13.94-13.100 against the model's own exact Jacobian, the chapter's printed
 //! frequencies of Ex. 13.6, the Jacobi integral, the torque of eq. 13.90, an
 //! inertial-frame integration written out separately, the full-tensor ISS, and

@@ -1,4 +1,4 @@
-//! A4 InertiaCoupledAircraft against the chapter's Ex. 13.12 and independent
+//! InertiaCoupledAircraft against the chapter's Ex. 13.12 and independent
 //! references: the printed data, every feature the text describes for phase (a)
 //! (0-10 s), the same physics integrated again here in 3-2-1 Euler angles (eq. 13.65)
 //! and as a rotation matrix with Euler's equations solved by the inertia tensor's

@@ -1,4 +1,4 @@
-//! A3 LaunchVehicleTvc against the chapter's Ex. 13.11 and against closed forms: the
+//! LaunchVehicleTvc against the chapter's Ex. 13.11 and against closed forms: the
 //! printed data and state equation, the step response of each plane in closed form
 //! (partial fractions over the exact roots of the pitch-plane cubic), the unstable
 //! root and its growth rate, the axisymmetry of the two planes, and the modes.

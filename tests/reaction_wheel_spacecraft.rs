@@ -1,4 +1,4 @@
-//! S4 ReactionWheelSpacecraft against independent references: conservation of the
+//! ReactionWheelSpacecraft against independent references: conservation of the
 //! total inertial angular momentum (with the wheels driven, saturating and with
 //! friction), energy, a single-axis closed form, a mass-matrix integration written
 //! out separately, unused wheel slots, axis checks and the command line.

@@ -1,4 +1,4 @@
-//! S1 RigidSpacecraft against independent references: the chapter's Ex. 13.2,
+//! RigidSpacecraft against independent references: the chapter's Ex. 13.2,
 //! conservation laws, Jacobi's closed form, a principal-axes rerun of a full tensor,
 //! and Ex. 13.4's torque edges.
 

@@ -1,4 +1,4 @@
-//! S3 VscmgSpacecraft against independent references: conservation of angular
+//! VscmgSpacecraft against independent references: conservation of angular
 //! momentum, the motor's energy balance, the rigid spacecraft it reduces to, the
 //! chapter's described numbers of Ex. 13.5, and a reference integration of the
 //! chapter's eq. 13.69 with the rotor's balance (the corrected eq. 13.70) written in

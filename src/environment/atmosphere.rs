@@ -28,7 +28,7 @@ pub const STANDARD_GRAVITY: f64 = 9.80665;
 pub const GAS_CONSTANT: f64 = 8314.32;
 /// Sea-level mean molar mass of air M0 [kg/kmol].
 pub const SEA_LEVEL_MOLAR_MASS: f64 = 28.9644;
-/// Effective Earth radius r0 for converting geometric to geopotential altitude [m].
+/// Effective Earth radius r0 for converting geometric to geopotential altitude \[m\].
 pub const GEOPOTENTIAL_EARTH_RADIUS: f64 = 6_356_766.0;
 /// Ratio of specific heats of air gamma.
 pub const HEAT_CAPACITY_RATIO: f64 = 1.4;
@@ -115,9 +115,9 @@ const MOLAR_MASS_TABLE_STEP: f64 = 500.0;
 /// The state of the standard atmosphere at one altitude (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AtmosphereState<S> {
-    /// Kinetic temperature T [K] (the standard's tabulated temperature).
+    /// Kinetic temperature T \[K\] (the standard's tabulated temperature).
     pub temperature: S,
-    /// Pressure [Pa].
+    /// Pressure \[Pa\].
     pub pressure: S,
     /// Density [kg/m^3].
     pub density: S,
@@ -131,20 +131,20 @@ impl<S: Scalar> AtmosphereState<S> {
         airspeed / self.speed_of_sound
     }
 
-    /// Dynamic pressure rho v^2 / 2 [Pa] at `airspeed` [m/s].
+    /// Dynamic pressure rho v^2 / 2 \[Pa\] at `airspeed` [m/s].
     pub fn dynamic_pressure(&self, airspeed: S) -> S {
         self.density * airspeed * airspeed * c::<S>(0.5)
     }
 }
 
-/// Geopotential altitude H = r0 Z / (r0 + Z) [m'] of the geometric altitude Z [m]
+/// Geopotential altitude H = r0 Z / (r0 + Z) [m'] of the geometric altitude Z \[m\]
 /// (eq. 18 of the standard).
 pub fn geopotential_altitude<S: Scalar>(altitude: S) -> S {
     let r0 = c::<S>(GEOPOTENTIAL_EARTH_RADIUS);
     r0 * altitude / (r0 + altitude)
 }
 
-/// The standard atmosphere at geometric altitude `altitude` [m] above mean sea level.
+/// The standard atmosphere at geometric altitude `altitude` \[m\] above mean sea level.
 pub fn standard_atmosphere<S: Scalar>(altitude: S) -> AtmosphereState<S> {
     let h = geopotential_altitude(altitude);
     let layer = LAYERS.iter().rev().find(|l| h >= c::<S>(l.base)).unwrap_or(&LAYERS[0]);
@@ -167,7 +167,7 @@ pub fn standard_atmosphere<S: Scalar>(altitude: S) -> AtmosphereState<S> {
     }
 }
 
-/// Mach number of `airspeed` [m/s] at geometric altitude `altitude` [m].
+/// Mach number of `airspeed` [m/s] at geometric altitude `altitude` \[m\].
 pub fn mach_number<S: Scalar>(airspeed: S, altitude: S) -> S {
     standard_atmosphere(altitude).mach_number(airspeed)
 }

@@ -32,7 +32,7 @@ pub const EARTH_ROTATION_RATE: f64 = 7.292_115e-5;
 pub struct ZonalGravity {
     /// Gravitational parameter mu = G M [m^3/s^2].
     pub mu: f64,
-    /// Reference (equatorial) radius R of the harmonic expansion [m].
+    /// Reference (equatorial) radius R of the harmonic expansion \[m\].
     pub radius: f64,
     /// Unnormalised zonal coefficient J2.
     pub j2: f64,
@@ -92,8 +92,8 @@ impl ZonalGravity {
         ..ZonalGravity::EGM96
     };
 
-    /// The potential U [m^2/s^2] at distance `radius` [m] from the centre and geocentric
-    /// latitude `latitude` [rad] (positive: the acceleration is grad U).
+    /// The potential U [m^2/s^2] at distance `radius` \[m\] from the centre and geocentric
+    /// latitude `latitude` \[rad\] (positive: the acceleration is grad U).
     pub fn potential<S: Scalar>(&self, radius: S, latitude: S) -> S {
         let x = latitude.sin();
         let q = c::<S>(self.radius) / radius;
@@ -103,8 +103,8 @@ impl ZonalGravity {
         c::<S>(self.mu) / radius * (S::one() - sum)
     }
 
-    /// The gravitational acceleration at distance `radius` [m] from the centre and
-    /// geocentric latitude `latitude` [rad], as g_c (down) and g_delta (north).
+    /// The gravitational acceleration at distance `radius` \[m\] from the centre and
+    /// geocentric latitude `latitude` \[rad\], as g_c (down) and g_delta (north).
     pub fn gravity<S: Scalar>(&self, radius: S, latitude: S) -> Gravity<S> {
         let (x, cos_latitude) = (latitude.sin(), latitude.cos());
         let q = c::<S>(self.radius) / radius;
@@ -126,8 +126,8 @@ impl ZonalGravity {
 }
 
 /// The chapter's `gravity(r, delta)` with the EGM96 constants: g_c (down) and g_delta
-/// (north) [m/s^2] at distance `radius` [m] from the centre and geocentric latitude
-/// `latitude` [rad].
+/// (north) [m/s^2] at distance `radius` \[m\] from the centre and geocentric latitude
+/// `latitude` \[rad\].
 pub fn gravity<S: Scalar>(radius: S, latitude: S) -> Gravity<S> {
     ZonalGravity::EGM96.gravity(radius, latitude)
 }

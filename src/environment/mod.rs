@@ -1,6 +1,6 @@
 //! The flight environment the aircraft models need: the U.S. Standard Atmosphere 1976
 //! ([`atmosphere`]) and the gravity of an oblate Earth with zonal harmonics J2, J3, J4
-//! ([`gravity`]), with the Earth's rotation rate.
+//! ([`mod@gravity`]), with the Earth's rotation rate.
 //!
 //! Every function is generic over the model scalar `S: Scalar`, allocates nothing and
 //! is smooth wherever the physics is, so that a model's derivative function can call it

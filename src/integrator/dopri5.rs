@@ -130,7 +130,7 @@ pub fn dopri5_step<V: StateArray, F: RightHandSide>(
 /// controller's previous error. Plain data, so a snapshot is a copy.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Dopri5Memory {
-    /// Step size to try next [s]; 0 means "choose one" (Hairer's initial-step rule).
+    /// Step size to try next \[s\]; 0 means "choose one" (Hairer's initial-step rule).
     pub next_step: f64,
     /// Natural logarithm of the previous accepted error norm (at least 1e-4), for
     /// the PI controller; kept as a logarithm so a step needs one `ln`, not two `powf`.
@@ -167,7 +167,7 @@ impl Dopri5Memory {
 /// Why a saved [`Dopri5Memory`] is not one an advance can leave.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum MemoryError {
-    /// The step size to try next is negative or not finite [s].
+    /// The step size to try next is negative or not finite \[s\].
     #[error("the saved step size {} s is not a finite number >= 0", Short(*.0))]
     StepSize(f64),
     /// The PI controller's error logarithm is outside [ln 1e-4, 0].

@@ -16,7 +16,7 @@ pub use rk4::{Rk4, rk4_step};
 use crate::format::Short;
 
 /// The right-hand side an integrator evaluates at each stage: writes dx/dt [state
-/// units per s] at time `t` [s] and state `x`.
+/// units per s] at time `t` \[s\] and state `x`.
 ///
 /// Any `FnMut(t, x, dx)` closure is one. The simulator passes its own type instead,
 /// whose `eval` is `#[inline(always)]`: a closure's body is inlined into the seven
@@ -47,7 +47,7 @@ pub enum Method {
     /// Classical fixed-step Runge-Kutta 4 with at most `max_step` seconds per step;
     /// each communication step is split into equal steps no longer than that.
     Rk4 {
-        /// Longest internal step [s] (> 0).
+        /// Longest internal step \[s\] (> 0).
         max_step: f64,
     },
 }
@@ -58,7 +58,7 @@ pub enum IntegrationError {
     /// The right-hand side returned a value that is not finite.
     #[error("the derivative is not finite at t = {} s", Short(*time))]
     NonFiniteDerivative {
-        /// Time of the evaluation [s].
+        /// Time of the evaluation \[s\].
         time: f64,
     },
     /// The solution leaves the range of f64: its scaled derivative is infinite, or
@@ -66,7 +66,7 @@ pub enum IntegrationError {
     /// stage values.
     #[error("the solution overflows the range of double precision at t = {} s", Short(*time))]
     Overflow {
-        /// Time at which it happened [s].
+        /// Time at which it happened \[s\].
         time: f64,
     },
     /// The step size fell below the time resolution while the error estimate stayed
@@ -74,9 +74,9 @@ pub enum IntegrationError {
     /// steps at that resolution to follow.
     #[error("the step size fell to {} s at t = {} s, below the time resolution there, before the error met the tolerance", Short(*step), Short(*time))]
     StepSizeUnderflow {
-        /// Time at which it happened [s].
+        /// Time at which it happened \[s\].
         time: f64,
-        /// The step size [s].
+        /// The step size \[s\].
         step: f64,
     },
     /// The derivative of a named state is not finite at a point given from outside.
@@ -84,7 +84,7 @@ pub enum IntegrationError {
     NonFiniteRate {
         /// The state.
         name: &'static str,
-        /// Time [s].
+        /// Time \[s\].
         time: f64,
     },
     /// A calculated output is not finite (so the step that led there is refused).
@@ -92,7 +92,7 @@ pub enum IntegrationError {
     NonFiniteOutput {
         /// The output.
         name: &'static str,
-        /// Time [s].
+        /// Time \[s\].
         time: f64,
     },
     /// A sensitivity of the derivative of a state (a row of a linearisation's A or B,
@@ -101,13 +101,13 @@ pub enum IntegrationError {
     NonFiniteSensitivity {
         /// The state.
         name: &'static str,
-        /// Time [s].
+        /// Time \[s\].
         time: f64,
     },
     /// More internal steps were needed than allowed in one advance.
     #[error("more than {max_steps} internal steps were needed before t = {} s", Short(*time))]
     TooManySteps {
-        /// Time reached [s].
+        /// Time reached \[s\].
         time: f64,
         /// The limit.
         max_steps: u64,

@@ -36,7 +36,7 @@ pub fn rk4_step<F: RightHandSide>(
 /// Fixed-step RK4 that splits each advance into equal steps no longer than `max_step`.
 #[derive(Debug, Clone)]
 pub struct Rk4 {
-    /// Longest internal step [s].
+    /// Longest internal step \[s\].
     pub max_step: f64,
     k: [Vec<f64>; 4],
     tmp: Vec<f64>,

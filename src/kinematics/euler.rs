@@ -36,12 +36,12 @@ pub fn dcm_from_euler321(psi: f64, theta: f64, phi: f64) -> Matrix3<f64> {
     c1(phi) * c2(theta) * c3(psi)
 }
 
-/// Quaternion (q4 >= 0) of the 3-1-3 angles (psi, theta, phi) [rad].
+/// Quaternion (q4 >= 0) of the 3-1-3 angles (psi, theta, phi) \[rad\].
 pub fn quaternion_from_euler313(psi: f64, theta: f64, phi: f64) -> [f64; 4] {
     quaternion_from_dcm(&dcm_from_euler313(psi, theta, phi))
 }
 
-/// Quaternion (q4 >= 0) of the 3-2-1 angles (psi, theta, phi) [rad].
+/// Quaternion (q4 >= 0) of the 3-2-1 angles (psi, theta, phi) \[rad\].
 pub fn quaternion_from_euler321(psi: f64, theta: f64, phi: f64) -> [f64; 4] {
     quaternion_from_dcm(&dcm_from_euler321(psi, theta, phi))
 }

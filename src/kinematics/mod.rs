@@ -19,7 +19,7 @@ pub use quaternion::{
 
 use std::f64::consts::{PI, TAU};
 
-/// Wraps an angle into (-pi, pi] [rad].
+/// Wraps an angle into (-pi, pi] \[rad\].
 pub fn wrap_to_pi(angle: f64) -> f64 {
     let wrapped = angle - TAU * ((angle + PI) / TAU).floor();
     // floor() puts exactly +pi at -pi; keep the half-open interval (-pi, pi].
@@ -27,7 +27,7 @@ pub fn wrap_to_pi(angle: f64) -> f64 {
 }
 
 /// Continues `raw` (an angle known modulo 2 pi) from `previous`: returns the value
-/// congruent to `raw` nearest to `previous` [rad].
+/// congruent to `raw` nearest to `previous` \[rad\].
 pub fn unwrap_angle(previous: f64, raw: f64) -> f64 {
     previous + wrap_to_pi(raw - previous)
 }

@@ -101,7 +101,7 @@ pub fn quaternion_conjugate(q: &[f64; 4]) -> [f64; 4] {
     [-q[0], -q[1], -q[2], q[3]]
 }
 
-/// Principal rotation angle Phi = 2 acos(q4) in [0, 2 pi] [rad].
+/// Principal rotation angle Phi = 2 acos(q4) in [0, 2 pi] \[rad\].
 pub fn principal_angle<S: Scalar>(q: &[S; 4]) -> S {
     let one = S::one();
     c::<S>(2.0) * q[3].clamp(-one, one).acos()

@@ -1,4 +1,4 @@
-//! A2 AircraftLateral: small-disturbance lateral motion in stability axes (sideslip,
+//! AircraftLateral: small-disturbance lateral motion in stability axes (sideslip,
 //! roll, yaw; eq. 13.160-13.164) with aileron and rudder inputs, and the entry
 //! trajectory of Table 13.10 (altitude and speed) that sets the dynamic pressure.
 //!
@@ -16,7 +16,8 @@ use crate::models::aircraft_longitudinal::check_altitude;
 use crate::models::shared::{EARTH_RADIUS, check_positive};
 use crate::scalar::{Scalar, c};
 
-/// The lateral airplane and entry-vehicle model (A2 of the catalog).
+/// The lateral airplane and entry-vehicle model: sideslip, roll and yaw about an
+/// entry trajectory, with aileron and rudder inputs.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct AircraftLateral;
 

@@ -1,4 +1,4 @@
-//! A1 AircraftLongitudinal: an airplane's small-disturbance longitudinal motion in
+//! AircraftLongitudinal: an airplane's small-disturbance longitudinal motion in
 //! stability axes (eq. 13.139-13.147, Table 13.9) with an elevator input, the dynamic
 //! pressure taken from the current speed and altitude (U.S. Standard Atmosphere 1976).
 //!
@@ -16,7 +16,8 @@ use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateErr
 use crate::models::shared::{EARTH_RADIUS, check_positive};
 use crate::scalar::{Scalar, c};
 
-/// The longitudinal airplane model (A1 of the catalog).
+/// The longitudinal airplane model: small disturbances in speed, angle of attack,
+/// pitch rate and pitch angle, with an elevator input.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct AircraftLongitudinal;
 

@@ -1,4 +1,4 @@
-//! S5 DualSpinSpacecraft: a platform and an axisymmetric rotor spinning about the
+//! DualSpinSpacecraft: a platform and an axisymmetric rotor spinning about the
 //! body z axis, with bearing friction, a bearing motor and two isotropic viscous
 //! (Kane) nutation dampers, one carried by the platform and one by the rotor
 //! (section 13.7.2, eq. 13.73-13.86).
@@ -15,7 +15,8 @@ use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateErr
 use crate::models::shared::{check_positive, norm};
 use crate::scalar::{Scalar, atan2, c};
 
-/// The dual-spin spacecraft with nutation dampers (S5 of the catalog).
+/// The dual-spin spacecraft: a platform and a rotor about body z, with bearing
+/// friction, a bearing motor and a nutation damper on each.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct DualSpinSpacecraft;
 

@@ -1,4 +1,4 @@
-//! S6 GravityGradientSpacecraft: a rigid spacecraft in a circular orbit under the
+//! GravityGradientSpacecraft: a rigid spacecraft in a circular orbit under the
 //! gravity-gradient torque (eq. 13.87-13.91), its attitude taken relative to the
 //! orbiting local-vertical frame (eq. 13.92-13.93).
 //!
@@ -21,7 +21,8 @@ use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateErr
 use crate::models::shared::{mat_vec, norm};
 use crate::scalar::{Scalar, c};
 
-/// The gravity-gradient spacecraft model (S6 of the catalog).
+/// The gravity-gradient spacecraft: a rigid body in a circular orbit, its attitude
+/// relative to the orbiting local-vertical frame.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct GravityGradientSpacecraft;
 
@@ -37,7 +38,7 @@ pub struct GravityGradientData {
     pub j_inv: Matrix3<f64>,
     /// Orbit rate n [rad/s].
     pub n: f64,
-    /// Orbit radius r = (mu/n^2)^(1/3) [m].
+    /// Orbit radius r = (mu/n^2)^(1/3) \[m\].
     pub r: f64,
     /// Gravity-gradient coefficient 3 mu/r^3 [1/s^2] (equal to 3 n^2).
     pub k: f64,

@@ -1,4 +1,4 @@
-//! A4 InertiaCoupledAircraft: the six-degree-of-freedom response of an airplane whose
+//! InertiaCoupledAircraft: the six-degree-of-freedom response of an airplane whose
 //! rotation is inertia coupled (eq. 13.180, Table 13.11, Ex. 13.12).
 //!
 //! Nonlinear Euler equations of a body with one plane of symmetry (13.180), attitude
@@ -21,7 +21,8 @@ use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateErr
 use crate::models::shared::check_positive;
 use crate::scalar::{Scalar, c};
 
-/// The inertia-coupled aircraft model (A4 of the catalog).
+/// The inertia-coupled aircraft: an airplane's six-degree-of-freedom rotation and
+/// flight path with nonlinear Euler equations and quaternion attitude.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct InertiaCoupledAircraft;
 

@@ -1,4 +1,4 @@
-//! A3 LaunchVehicleTvc: the small-disturbance rotational motion of an axisymmetric
+//! LaunchVehicleTvc: the small-disturbance rotational motion of an axisymmetric
 //! launch vehicle steered by thrust-vector deflection (eq. 13.174-13.179, Ex. 13.11).
 //!
 //! Linear about a non-rolling equilibrium climbing at pitch angle Theta_e: Euler's
@@ -15,7 +15,8 @@ use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable
 use crate::models::shared::check_positive;
 use crate::scalar::{Scalar, c};
 
-/// The launch-vehicle model (A3 of the catalog).
+/// The launch vehicle steered by thrust-vector deflection: small rotations about a
+/// non-rolling climb.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct LaunchVehicleTvc;
 
@@ -91,7 +92,7 @@ pub struct LaunchVehicleTvcData {
     pub roll_moment: f64,
     /// q_bar S b / J_yy [1/s^2].
     pub pitch_moment: f64,
-    /// b / (2 v): the time that makes a rate nondimensional [s].
+    /// b / (2 v): the time that makes a rate nondimensional \[s\].
     pub rate_time: f64,
     /// q_bar S Cz_alpha / (m v): the lift's rate of turning the flight path per radian [1/s].
     pub lift_rate: f64,

@@ -1,4 +1,4 @@
-//! S4 ReactionWheelSpacecraft: a rigid spacecraft with up to four reaction wheels on
+//! ReactionWheelSpacecraft: a rigid spacecraft with up to four reaction wheels on
 //! fixed axes (eq. 13.67-13.69 with fixed rotor axes), the plant attitude controllers
 //! close loops on.
 //!
@@ -22,7 +22,8 @@ use crate::model::{DefaultExperiment, Model, ParameterError, StateError, Variabl
 use crate::models::shared::{mat_vec, norm};
 use crate::scalar::{Scalar, c};
 
-/// The reaction-wheel spacecraft model (S4 of the catalog).
+/// The reaction-wheel spacecraft: a rigid body with up to four reaction wheels on
+/// fixed axes.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ReactionWheelSpacecraft;
 

@@ -1,4 +1,4 @@
-//! S1 RigidSpacecraft: Euler's equations with external torque and a full inertia
+//! RigidSpacecraft: Euler's equations with external torque and a full inertia
 //! tensor (eq. 13.17-13.20), quaternion kinematics (eq. 13.71-13.72).
 //!
 //! J dw/dt = M - w x (J w), with w the body rate relative to the (inertial) reference
@@ -17,7 +17,8 @@ use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateErr
 use crate::models::shared::{PrincipalForm, euler_rate, norm};
 use crate::scalar::{Scalar, c};
 
-/// The rigid spacecraft model (S1 of the catalog).
+/// The rigid spacecraft: Euler's equations with external torque and a full inertia
+/// tensor, quaternion attitude.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RigidSpacecraft;
 

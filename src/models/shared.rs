@@ -26,7 +26,7 @@ pub fn norm<S: Scalar>(v: &Vector3<S>) -> S {
     }
 }
 
-/// Radius of the sphere the aircraft models measure altitude from [m]: the EGM96
+/// Radius of the sphere the aircraft models measure altitude from \[m\]: the EGM96
 /// reference (equatorial) radius, 6 378 136.3 m (the chapter's `rm` is 6378.14 km).
 pub const EARTH_RADIUS: f64 = crate::environment::ZonalGravity::EGM96.radius;
 
@@ -45,7 +45,7 @@ pub fn check_positive(name: &'static str, value: f64) -> Result<(), ParameterErr
 pub struct PrincipalForm {
     /// 1/J_xx, 1/J_yy, 1/J_zz [1/(kg m^2)].
     pub inverse: [f64; 3],
-    /// (J_yy − J_zz)/J_xx, (J_zz − J_xx)/J_yy, (J_xx − J_yy)/J_zz [1].
+    /// (J_yy − J_zz)/J_xx, (J_zz − J_xx)/J_yy, (J_xx − J_yy)/J_zz \[1\].
     pub coupling: [f64; 3],
 }
 

@@ -1,4 +1,4 @@
-//! S3 VscmgSpacecraft: a rigid spacecraft carrying a fully gimballed rigid rotor (a
+//! VscmgSpacecraft: a rigid spacecraft carrying a fully gimballed rigid rotor (a
 //! variable-speed control moment gyroscope) at its centre of mass, driven by a motor
 //! torque on the rotor (eq. 13.67-13.72, Example 13.5).
 //!
@@ -20,7 +20,8 @@ use crate::model::{DefaultExperiment, Model, ParameterError, StateError, Variabl
 use crate::models::shared::{PrincipalForm, euler_rate, mat_vec, norm};
 use crate::scalar::{Scalar, c};
 
-/// The spacecraft with a VSCMG (S3 of the catalog).
+/// The spacecraft with a VSCMG: a rigid body carrying a fully gimballed rotor at
+/// its centre of mass.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct VscmgSpacecraft;
 

@@ -77,9 +77,9 @@ pub enum PlantError {
     /// The target time is not after the current time.
     #[error("the step must end after the current time {} s, but it ends at {} s", Short(*time), Short(*end))]
     StepNotForward {
-        /// Current time [s].
+        /// Current time \[s\].
         time: f64,
-        /// Requested end time [s].
+        /// Requested end time \[s\].
         end: f64,
     },
     /// The integration failed.
@@ -88,7 +88,7 @@ pub enum PlantError {
     /// The model panicked while stepping or being evaluated.
     #[error("the model panicked at t = {} s: {message}", Short(*time))]
     ModelPanicked {
-        /// Time at the start of the step [s].
+        /// Time at the start of the step \[s\].
         time: f64,
         /// The panic message.
         message: String,

@@ -10,16 +10,18 @@ use crate::model::{ModeShape, ModelDescription};
 /// the time, the state, the inputs and the parameters, advance, read the outputs,
 /// save and restore. Its linearisation is the subtrait [`Linearize`].
 ///
-/// Slices are as long as the description says (the adapters size their buffers from
-/// it). A method that can fail refuses a slice of another length with
+/// Values are in the units of their variables (SI, angles in radians) and slices in
+/// the order of the model's description, each variable's frame as its description
+/// states. Slices are as long as the description says (the adapters size their
+/// buffers from it). A method that can fail refuses a slice of another length with
 /// [`PlantError::WrongLength`]; the two reads that cannot fail, [`Plant::outputs`] and
 /// [`Plant::all_outputs`], panic instead, as a slice copy of the wrong length does.
 pub trait Plant: Send {
     /// The model's description.
     fn description(&self) -> &'static ModelDescription;
-    /// Current time [s].
+    /// Current time \[s\].
     fn time(&self) -> f64;
-    /// Sets the current time [s] (an FMU's start time).
+    /// Sets the current time \[s\] (an FMU's start time).
     fn set_time(&mut self, time: f64) -> Result<(), PlantError>;
     /// Current state, in description order.
     fn state(&self) -> &[f64];
@@ -58,13 +60,13 @@ pub trait Plant: Send {
     fn set_method(&mut self, method: Method) -> Result<(), PlantError>;
     /// The integrator in use.
     fn method(&self) -> Method;
-    /// Advances exactly to `t_end` [s] with the inputs held; on any failure the plant
+    /// Advances exactly to `t_end` \[s\] with the inputs held; on any failure the plant
     /// is as it was. The first step after the time, the state, an input or a
     /// parameter was set from outside is accepted only if every output at `t_end` is
     /// finite (it evaluates them, so reading them next costs nothing); later steps
     /// leave the outputs to the read.
     fn advance_to(&mut self, t_end: f64) -> Result<(), PlantError>;
-    /// Advances by `h` [s]: `advance_to(time + h)`.
+    /// Advances by `h` \[s\]: `advance_to(time + h)`.
     fn step(&mut self, h: f64) -> Result<(), PlantError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(PlantError::StepNotForward {

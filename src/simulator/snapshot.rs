@@ -14,24 +14,26 @@ use crate::model::{Model, ModelDescription};
 /// spacing of f64 values is 0.25 rad.
 const MAX_UNWRAPPED_ANGLE: f64 = 1_125_899_906_842_624.0;
 
-/// Everything that determines a plant's future, as plain data (for FMU snapshots).
+/// Everything that determines a plant's future, as plain data (for FMU states and
+/// the plant server's save and restore). Values are in their variables' units.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlantSnapshot {
     /// Model name, checked on restore.
     pub model: String,
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
-    /// State vector.
+    /// State, in description order.
     pub state: Vec<f64>,
-    /// Input vector.
+    /// Inputs, in description order.
     pub inputs: Vec<f64>,
-    /// Parameter vector.
+    /// Parameters, in description order.
     pub parameters: Vec<f64>,
     /// Integrator and its settings.
     pub method: Method,
     /// DP5(4) controller memory.
     pub dopri5: Dopri5Memory,
-    /// Last unwrapped value of every output (None before the first evaluation).
+    /// Every calculated output as last read, angles unwrapped \[rad\] (None before the
+    /// first read): the reference the next read unwraps from.
     pub angle_reference: Option<Vec<f64>>,
 }
 
@@ -49,15 +51,15 @@ pub enum SnapshotError {
         plant: &'static str,
     },
     /// A saved unwrapped angle larger than any read from one half turn to the next
-    /// reaches ([`MAX_UNWRAPPED_ANGLE`]).
+    /// reaches (2^50 rad, where the spacing of f64 values is a quarter radian).
     #[error("the saved value {} rad of {name} is beyond what an unwrapped angle can reach", Short(*value))]
     AngleBeyondReach {
         /// The output.
         name: &'static str,
-        /// Its saved value [rad].
+        /// Its saved value \[rad\].
         value: f64,
     },
-    /// The saved next step size is negative or not finite [s].
+    /// The saved next step size is negative or not finite \[s\].
     #[error("the snapshot's next step size {} s is not a finite number >= 0", Short(*.0))]
     NextStep(f64),
     /// The integrator's saved memory is not one an advance can leave.
