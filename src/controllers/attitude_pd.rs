@@ -16,7 +16,8 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::inertia::tensor;
-use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
+use crate::model::{Model, ParameterError, Variable};
+use crate::models::shared::mat_vec;
 use crate::scalar::{Scalar, c};
 
 /// The PD attitude controller.
@@ -34,38 +35,14 @@ pub struct AttitudePdData {
     pub reference_conjugate: [f64; 4],
 }
 
-crate::declare_model! {
+declare_pd_controller! {
     model: AttitudePdController,
     name: "AttitudePdController",
     description: "Quaternion-feedback PD attitude controller M = -J (Kp sign(e4) e + Kd omega) with the error quaternion \
                   e of the body relative to the reference attitude, Kp = 2 omega_n^2 and Kd = 2 zeta omega_n. \
                   Its inputs are the plant's body rates and quaternion; its outputs M_x M_y M_z are the plant's torque inputs.",
     documentation: include_str!("attitude_pd.md"),
-    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 60.0, step_size: 0.01, tolerance: 1e-10 },
-    parameters {
-        J_xx: f64 = Variable::real("kg.m2", 4000.0, "Inertia tensor entry (x, x) of the controlled body, which scales the gains"),
-        J_yy: f64 = Variable::real("kg.m2", 7500.0, "Inertia tensor entry (y, y) of the controlled body"),
-        J_zz: f64 = Variable::real("kg.m2", 8500.0, "Inertia tensor entry (z, z) of the controlled body"),
-        J_xy: f64 = Variable::real("kg.m2", 0.0, "Inertia tensor entry (x, y) of the controlled body, as in eq. 13.16"),
-        J_xz: f64 = Variable::real("kg.m2", 0.0, "Inertia tensor entry (x, z) of the controlled body, as in eq. 13.16"),
-        J_yz: f64 = Variable::real("kg.m2", 0.0, "Inertia tensor entry (y, z) of the controlled body, as in eq. 13.16"),
-        omega_n: f64 = Variable::real("rad/s", 0.3, "Natural frequency of each axis' linearised closed loop").with_range(0.0, f64::INFINITY),
-        zeta: f64 = Variable::real("1", 0.9, "Damping ratio of each axis' linearised closed loop").with_range(0.0, f64::INFINITY),
-        q1_ref: f64 = Variable::real("1", 0.0, "Reference attitude quaternion, vector part 1 (reference frame to desired body)"),
-        q2_ref: f64 = Variable::real("1", 0.0, "Reference attitude quaternion, vector part 2"),
-        q3_ref: f64 = Variable::real("1", 0.0, "Reference attitude quaternion, vector part 3"),
-        q4_ref: f64 = Variable::real("1", 1.0, "Reference attitude quaternion, scalar part"),
-    }
-    inputs {
-        omega_x = Variable::real("rad/s", 0.0, "Measured body rate relative to the reference frame, body x component"),
-        omega_y = Variable::real("rad/s", 0.0, "Measured body rate, body y component"),
-        omega_z = Variable::real("rad/s", 0.0, "Measured body rate, body z component"),
-        q1 = Variable::real("1", 0.0, "Measured attitude quaternion, vector part 1 (reference to body)"),
-        q2 = Variable::real("1", 0.0, "Measured attitude quaternion, vector part 2"),
-        q3 = Variable::real("1", 0.0, "Measured attitude quaternion, vector part 3"),
-        q4 = Variable::real("1", 1.0, "Measured attitude quaternion, scalar part"),
-    }
-    states {}
+    parameters {}
     outputs {
         M_x = Variable::real("N.m", 0.0, "Commanded torque about the body x axis"),
         M_y = Variable::real("N.m", 0.0, "Commanded torque about the body y axis"),
@@ -140,11 +117,6 @@ pub(super) fn error_quaternion<S: Scalar>(a: &[f64; 4], q: &[S; 4]) -> (Vector3<
     let a4 = c::<S>(a[3]);
     let v = va * q[3] + vq * a4 - vq.cross(&va);
     (v, a4 * q[3] - va.dot(&vq))
-}
-
-pub(super) fn mat_vec<S: Scalar>(m: &Matrix3<f64>, v: &Vector3<S>) -> Vector3<S> {
-    let row = |r: usize| c::<S>(m[(r, 0)]) * v.x + c::<S>(m[(r, 1)]) * v.y + c::<S>(m[(r, 2)]) * v.z;
-    Vector3::new(row(0), row(1), row(2))
 }
 
 #[cfg(test)]

@@ -16,9 +16,10 @@
 
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
-use super::attitude_pd::{error_quaternion, mat_vec};
+use super::attitude_pd::error_quaternion;
 use crate::inertia::tensor;
-use crate::model::{DefaultExperiment, Model, ParameterError, Variable};
+use crate::model::{Model, ParameterError, Variable};
+use crate::models::shared::mat_vec;
 use crate::scalar::{Scalar, c};
 
 /// The reaction-wheel attitude controller.
@@ -34,33 +35,20 @@ pub struct ReactionWheelData {
     pub j_kd: Matrix3<f64>,
     /// Conjugate of the unit reference quaternion.
     pub reference_conjugate: [f64; 4],
-    /// u = command M_d: -A^T (A A^T)^-1, rows beyond n_wheels zero [1].
+    /// u = command M_d: -A^T (A A^T)^-1, rows beyond n_wheels zero \[1\].
     pub command: SMatrix<f64, 4, 3>,
 }
 
 const S3: f64 = 0.577_350_269_189_625_8; // 1/sqrt(3)
 
-crate::declare_model! {
+declare_pd_controller! {
     model: ReactionWheelController,
     name: "ReactionWheelController",
     description: "Quaternion-feedback PD attitude controller commanding up to four reaction wheels: the desired body torque \\
                   M_d = -J (Kp sign(e4) e + Kd omega) becomes wheel motor torques u = -A^T (A A^T)^-1 M_d, A the wheel axes. \\
                   Its inputs are the plant's body rates and quaternion; its outputs u_1..u_4 are the plant's wheel-torque inputs.",
     documentation: include_str!("reaction_wheel.md"),
-    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 60.0, step_size: 0.01, tolerance: 1e-10 },
     parameters {
-        J_xx: f64 = Variable::real("kg.m2", 4000.0, "Inertia tensor entry (x, x) of the controlled body, which scales the gains"),
-        J_yy: f64 = Variable::real("kg.m2", 7500.0, "Inertia tensor entry (y, y) of the controlled body"),
-        J_zz: f64 = Variable::real("kg.m2", 8500.0, "Inertia tensor entry (z, z) of the controlled body"),
-        J_xy: f64 = Variable::real("kg.m2", 0.0, "Inertia tensor entry (x, y) of the controlled body, as in eq. 13.16"),
-        J_xz: f64 = Variable::real("kg.m2", 0.0, "Inertia tensor entry (x, z) of the controlled body, as in eq. 13.16"),
-        J_yz: f64 = Variable::real("kg.m2", 0.0, "Inertia tensor entry (y, z) of the controlled body, as in eq. 13.16"),
-        omega_n: f64 = Variable::real("rad/s", 0.3, "Natural frequency of each axis' linearised closed loop").with_range(0.0, f64::INFINITY),
-        zeta: f64 = Variable::real("1", 0.9, "Damping ratio of each axis' linearised closed loop").with_range(0.0, f64::INFINITY),
-        q1_ref: f64 = Variable::real("1", 0.0, "Reference attitude quaternion, vector part 1 (reference frame to desired body)"),
-        q2_ref: f64 = Variable::real("1", 0.0, "Reference attitude quaternion, vector part 2"),
-        q3_ref: f64 = Variable::real("1", 0.0, "Reference attitude quaternion, vector part 3"),
-        q4_ref: f64 = Variable::real("1", 1.0, "Reference attitude quaternion, scalar part"),
         n_wheels: i32 = Variable::integer(3, "Number of wheels in use, 3 or 4 (the first n_wheels axes)").with_range(3.0, 4.0),
         a1_x: f64 = Variable::real("1", 1.0, "Spin axis of wheel 1, body x component"),
         a1_y: f64 = Variable::real("1", 0.0, "Spin axis of wheel 1, body y component"),
@@ -75,16 +63,6 @@ crate::declare_model! {
         a4_y: f64 = Variable::real("1", S3, "Spin axis of wheel 4, body y component"),
         a4_z: f64 = Variable::real("1", S3, "Spin axis of wheel 4, body z component"),
     }
-    inputs {
-        omega_x = Variable::real("rad/s", 0.0, "Measured body rate relative to the reference frame, body x component"),
-        omega_y = Variable::real("rad/s", 0.0, "Measured body rate, body y component"),
-        omega_z = Variable::real("rad/s", 0.0, "Measured body rate, body z component"),
-        q1 = Variable::real("1", 0.0, "Measured attitude quaternion, vector part 1 (reference to body)"),
-        q2 = Variable::real("1", 0.0, "Measured attitude quaternion, vector part 2"),
-        q3 = Variable::real("1", 0.0, "Measured attitude quaternion, vector part 3"),
-        q4 = Variable::real("1", 1.0, "Measured attitude quaternion, scalar part"),
-    }
-    states {}
     outputs {
         u_1 = Variable::real("N.m", 0.0, "Commanded motor torque on wheel 1, about its spin axis"),
         u_2 = Variable::real("N.m", 0.0, "Commanded motor torque on wheel 2, about its spin axis"),
