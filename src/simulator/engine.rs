@@ -371,16 +371,10 @@ impl<M: Model> Plant for Simulator<M> {
         let d = self.model.description();
         check_length("derivatives", d.states.len(), dx.len())?;
         self.apply_parameters()?;
-        let Simulator {
-            model,
-            data,
-            time,
-            state,
-            inputs,
-            ..
-        } = self;
-        let inputs: &[f64] = inputs;
-        guarded(*time, || model.derivatives(data, *time, state.as_ref(), inputs, dx))?;
+        guarded(self.time, || {
+            self.model
+                .derivatives(&self.data, self.time, self.state.as_ref(), &self.inputs, dx)
+        })?;
         match dx.iter().position(|v| !v.is_finite()) {
             Some(i) => Err(IntegrationError::NonFiniteRate {
                 name: d.states[i].name,

@@ -33,33 +33,62 @@ impl DualScratch {
             y: zeros(d.outputs.len()),
         }
     }
+
+    /// Loads the point (`x`, `u`) moving in the direction (`seed_x`, `seed_u`).
+    fn seed(&mut self, x: &[f64], seed_x: &[f64], u: &[f64], seed_u: &[f64]) {
+        for (xd, (x, s)) in self.x.iter_mut().zip(x.iter().zip(seed_x)) {
+            *xd = Dual64::new(*x, *s);
+        }
+        for (ud, (u, s)) in self.u.iter_mut().zip(u.iter().zip(seed_u)) {
+            *ud = Dual64::new(*u, *s);
+        }
+    }
+
+    /// The model's derivatives and outputs at the seeded point at `time` [s].
+    fn evaluate<M: Model>(&mut self, model: &M, data: &M::Data, time: f64) -> Result<(), PlantError> {
+        let t = Dual64::from_re(time);
+        guarded(time, || {
+            model.derivatives(data, t, &self.x, &self.u, &mut self.dx);
+            model.outputs(data, t, &self.x, &self.u, &mut self.y);
+        })
+    }
+
+    /// Writes the rates along the seed of the derivatives and the outputs.
+    fn write_rates(&self, d_derivatives: &mut [f64], d_outputs: &mut [f64]) {
+        for (out, v) in d_derivatives.iter_mut().zip(&self.dx) {
+            *out = v.eps;
+        }
+        for (out, v) in d_outputs.iter_mut().zip(&self.y) {
+            *out = v.eps;
+        }
+    }
+}
+
+/// The refusal naming state `i` of `d`, whose derivative's sensitivity is not
+/// finite at `time` [s].
+fn sensitivity_not_finite(d: &ModelDescription, i: usize, time: f64) -> PlantError {
+    IntegrationError::NonFiniteSensitivity {
+        name: d.states[i].name,
+        time,
+    }
+    .into()
 }
 
 impl<M: Model> Linearize for Simulator<M> {
     fn linearize(&mut self) -> Result<Linearization, PlantError> {
         self.apply_parameters()?;
         let d = self.model.description();
-        let Simulator {
-            model,
-            data,
-            time,
-            state,
-            inputs,
-            ..
-        } = self;
-        let lin = guarded(*time, || linearize(model, data, *time, state.as_ref(), inputs))?;
+        let lin = guarded(self.time, || {
+            linearize(&self.model, &self.data, self.time, self.state.as_ref(), &self.inputs)
+        })?;
         // A row of A or B that is not finite would reach an eigenvalue solver as NaN
         // (which need not return); name the first one instead. C and D keep theirs:
         // an output can lack a derivative where the dynamics have one.
         let bad_row = |m: &nalgebra::DMatrix<f64>| (0..m.nrows()).find(|&i| m.row(i).iter().any(|v| !v.is_finite()));
-        if let Some(i) = bad_row(&lin.a).or_else(|| bad_row(&lin.b)) {
-            return Err(IntegrationError::NonFiniteSensitivity {
-                name: d.states[i].name,
-                time: *time,
-            }
-            .into());
+        match bad_row(&lin.a).or_else(|| bad_row(&lin.b)) {
+            Some(i) => Err(sensitivity_not_finite(d, i, self.time)),
+            None => Ok(lin),
         }
-        Ok(lin)
     }
 
     fn directional_derivative(
@@ -78,40 +107,14 @@ impl<M: Model> Linearize for Simulator<M> {
             check_finite("seed", *seed)?;
         }
         self.apply_parameters()?;
-        let Simulator {
-            model,
-            data,
-            time,
-            state,
-            inputs,
-            dual,
-            ..
-        } = self;
-        for (xd, (x, s)) in dual.x.iter_mut().zip(state.as_ref().iter().zip(seed_state)) {
-            *xd = Dual64::new(*x, *s);
+        self.dual
+            .seed(self.state.as_ref(), seed_state, &self.inputs, seed_inputs);
+        self.dual.evaluate(&self.model, &self.data, self.time)?;
+        self.dual.write_rates(d_derivatives, d_outputs);
+        match d_derivatives.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(sensitivity_not_finite(d, i, self.time)),
+            None => Ok(()),
         }
-        for (ud, (u, s)) in dual.u.iter_mut().zip(inputs.iter().zip(seed_inputs)) {
-            *ud = Dual64::new(*u, *s);
-        }
-        let t = Dual64::from_re(*time);
-        guarded(*time, || {
-            model.derivatives(data, t, &dual.x, &dual.u, &mut dual.dx);
-            model.outputs(data, t, &dual.x, &dual.u, &mut dual.y);
-        })?;
-        for (out, v) in d_derivatives.iter_mut().zip(&dual.dx) {
-            *out = v.eps;
-        }
-        for (out, v) in d_outputs.iter_mut().zip(&dual.y) {
-            *out = v.eps;
-        }
-        if let Some(i) = d_derivatives.iter().position(|v| !v.is_finite()) {
-            return Err(IntegrationError::NonFiniteSensitivity {
-                name: d.states[i].name,
-                time: *time,
-            }
-            .into());
-        }
-        Ok(())
     }
 
     fn mode_name(&self, mode: &ModeShape) -> Option<&'static str> {

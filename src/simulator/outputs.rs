@@ -13,23 +13,19 @@ impl<M: Model> Simulator<M> {
     /// refusing a panic or a value that is not finite. Allocates nothing.
     pub(super) fn evaluate_outputs(&mut self) -> Result<(), PlantError> {
         let d = self.model.description();
-        let Simulator {
-            model,
-            data,
-            time,
-            state,
-            inputs,
-            raw_outputs,
-            ..
-        } = self;
-        let inputs: &[f64] = inputs;
-        guarded(*time, || {
-            model.outputs(data, *time, state.as_ref(), inputs, raw_outputs)
+        guarded(self.time, || {
+            self.model.outputs(
+                &self.data,
+                self.time,
+                self.state.as_ref(),
+                &self.inputs,
+                &mut self.raw_outputs,
+            )
         })?;
-        if let Some(i) = raw_outputs.iter().position(|v| !v.is_finite()) {
+        if let Some(i) = self.raw_outputs.iter().position(|v| !v.is_finite()) {
             return Err(IntegrationError::NonFiniteOutput {
                 name: d.outputs[i].name,
-                time: *time,
+                time: self.time,
             }
             .into());
         }
