@@ -1,4 +1,4 @@
-//! Conventions of MODELS.md, checked against hand-derived values and against each other.
+//! The kinematics conventions (attitude::kinematics), checked against hand-derived values and against each other.
 
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, PI};
 
@@ -12,7 +12,7 @@ fn close(a: &Matrix3<f64>, b: &Matrix3<f64>, tol: f64) -> bool {
 
 #[test]
 fn ex13_5_check_313_angles_to_quaternion() {
-    // MODELS.md: 3-1-3 angles (0, pi/2, 0) give q = (0.7071, 0, 0, 0.7071).
+    // The convention: 3-1-3 angles (0, pi/2, 0) give q = (0.7071, 0, 0, 0.7071).
     let q = quaternion_from_euler313(0.0, FRAC_PI_2, 0.0);
     let expected = [FRAC_1_SQRT_2, 0.0, 0.0, FRAC_1_SQRT_2];
     for i in 0..4 {

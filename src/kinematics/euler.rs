@@ -1,7 +1,7 @@
 //! Euler angles 3-1-3 and 3-2-1 to and from the direction-cosine matrix.
 //!
 //! Both sequences are written (psi, theta, phi): psi about the first axis, theta about
-//! the second, phi about the third, each a rotation of the frame (MODELS.md).
+//! the second, phi about the third, each a rotation of the frame, as the kinematics module states.
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -1,4 +1,4 @@
-//! Attitude kinematics in the conventions of MODELS.md.
+//! Attitude kinematics, in the one convention every model uses.
 //!
 //! The quaternion is stored `[q1, q2, q3, q4]` with q4 the scalar part; it rotates the
 //! reference frame into the body frame, so the direction-cosine matrix
