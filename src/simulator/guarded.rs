@@ -20,6 +20,10 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// Runs one evaluation of the model at `time` [s], turning a panic into an error.
+///
+/// Inlined into every caller: the step's call, left out of line, cost a
+/// RigidSpacecraft step 35 instructions (2%) of moving its result (callgrind).
+#[inline(always)]
 pub(super) fn guarded<T>(time: f64, f: impl FnOnce() -> T) -> Result<T, PlantError> {
     catch_unwind(AssertUnwindSafe(f)).map_err(|payload| PlantError::ModelPanicked {
         time,
