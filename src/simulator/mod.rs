@@ -8,9 +8,11 @@
 //! exactly as it was when it fails, whether by bad arguments, a non-finite result or a
 //! panicking model.
 //!
-//! One file per concept: the traits ([`plant`](Plant)), the errors, the argument
-//! checks, the guarded calls into model code, what the caches still hold, the
-//! stepping engine, the outputs, the linearisation and the snapshot.
+//! One file per concept: the two traits (`plant.rs`), the errors (`error.rs`), the
+//! argument checks (`checks.rs`), the guarded calls into model code (`guarded.rs`),
+//! what the caches still hold (`freshness.rs`), the stepping engine (`engine.rs`), the
+//! outputs (`outputs.rs`), the linearisation (`linearization.rs`) and the snapshot
+//! with its checks (`snapshot.rs`).
 //!
 //! [`Model`]: crate::model::Model
 
