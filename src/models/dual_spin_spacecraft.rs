@@ -1,4 +1,4 @@
-//! S5 DualSpinSpacecraft: a platform and an axisymmetric rotor spinning about the
+//! DualSpinSpacecraft: a platform and an axisymmetric rotor spinning about the
 //! body z axis, with bearing friction, a bearing motor and two isotropic viscous
 //! (Kane) nutation dampers, one carried by the platform and one by the rotor
 //! (section 13.7.2, eq. 13.73-13.86).
@@ -11,11 +11,12 @@
 use nalgebra::Vector3;
 
 use crate::kinematics::{check_quaternion, dcm_from_quaternion, normalize_quaternion, quaternion_derivative};
-use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateError, Variable};
 use crate::models::shared::{check_positive, norm};
 use crate::scalar::{Scalar, atan2, c};
 
-/// The dual-spin spacecraft with nutation dampers (S5 of the catalog).
+/// The dual-spin spacecraft: a platform and a rotor about body z, with bearing
+/// friction, a bearing motor and a nutation damper on each.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct DualSpinSpacecraft;
 
@@ -108,7 +109,7 @@ impl Model for DualSpinSpacecraft {
             check_positive(name, v)?;
         }
         if p.Jr_zz == 0.0 && p.Jd_r > 0.0 {
-            return Err(ParameterError(
+            return Err(ParameterError::Inconsistent(
                 "a rotor damper (Jd_r > 0) needs a rotor (Jr_zz > 0)".to_string(),
             ));
         }
@@ -210,7 +211,7 @@ impl Model for DualSpinSpacecraft {
         normalize_quaternion(&mut x[state::q1..=state::q4])
     }
 
-    fn check_state(&self, x: &[f64]) -> Result<(), String> {
+    fn check_state(&self, x: &[f64]) -> Result<(), StateError> {
         check_quaternion(&x[state::q1..=state::q4])
     }
 

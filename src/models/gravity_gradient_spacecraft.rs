@@ -1,4 +1,4 @@
-//! S6 GravityGradientSpacecraft: a rigid spacecraft in a circular orbit under the
+//! GravityGradientSpacecraft: a rigid spacecraft in a circular orbit under the
 //! gravity-gradient torque (eq. 13.87-13.91), its attitude taken relative to the
 //! orbiting local-vertical frame (eq. 13.92-13.93).
 //!
@@ -17,11 +17,12 @@ use crate::inertia::{check_tensor, tensor};
 use crate::kinematics::{
     check_quaternion, dcm_from_quaternion, euler321_from_dcm, normalize_quaternion, quaternion_derivative,
 };
-use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateError, Variable};
 use crate::models::shared::{mat_vec, norm};
 use crate::scalar::{Scalar, c};
 
-/// The gravity-gradient spacecraft model (S6 of the catalog).
+/// The gravity-gradient spacecraft: a rigid body in a circular orbit, its attitude
+/// relative to the orbiting local-vertical frame.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct GravityGradientSpacecraft;
 
@@ -37,7 +38,7 @@ pub struct GravityGradientData {
     pub j_inv: Matrix3<f64>,
     /// Orbit rate n [rad/s].
     pub n: f64,
-    /// Orbit radius r = (mu/n^2)^(1/3) [m].
+    /// Orbit radius r = (mu/n^2)^(1/3) \[m\].
     pub r: f64,
     /// Gravity-gradient coefficient 3 mu/r^3 [1/s^2] (equal to 3 n^2).
     pub k: f64,
@@ -140,12 +141,12 @@ impl Model for GravityGradientSpacecraft {
 
     fn data(&self, p: &Parameters) -> Result<GravityGradientData, ParameterError> {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
-        check_tensor(&j).map_err(ParameterError)?;
-        let j_inv = j
-            .try_inverse()
-            .ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
+        check_tensor(&j)?;
+        let j_inv = j.try_inverse().ok_or(ParameterError::SingularInertia {
+            tensor: "the inertia tensor",
+        })?;
         if !(p.n > 0.0 && p.mu > 0.0) {
-            return Err(ParameterError(
+            return Err(ParameterError::NotAllPositive(
                 "the orbit rate n and the gravitational parameter mu must be positive".to_string(),
             ));
         }
@@ -198,7 +199,7 @@ impl Model for GravityGradientSpacecraft {
         normalize_quaternion(&mut x[state::q1..=state::q4])
     }
 
-    fn check_state(&self, x: &[f64]) -> Result<(), String> {
+    fn check_state(&self, x: &[f64]) -> Result<(), StateError> {
         check_quaternion(&x[state::q1..=state::q4])
     }
 

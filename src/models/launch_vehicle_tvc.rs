@@ -1,4 +1,4 @@
-//! A3 LaunchVehicleTvc: the small-disturbance rotational motion of an axisymmetric
+//! LaunchVehicleTvc: the small-disturbance rotational motion of an axisymmetric
 //! launch vehicle steered by thrust-vector deflection (eq. 13.174-13.179, Ex. 13.11).
 //!
 //! Linear about a non-rolling equilibrium climbing at pitch angle Theta_e: Euler's
@@ -12,9 +12,11 @@
 use std::f64::consts::PI;
 
 use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::models::shared::check_positive;
 use crate::scalar::{Scalar, c};
 
-/// The launch-vehicle model (A3 of the catalog).
+/// The launch vehicle steered by thrust-vector deflection: small rotations about a
+/// non-rolling climb.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct LaunchVehicleTvc;
 
@@ -90,7 +92,7 @@ pub struct LaunchVehicleTvcData {
     pub roll_moment: f64,
     /// q_bar S b / J_yy [1/s^2].
     pub pitch_moment: f64,
-    /// b / (2 v): the time that makes a rate nondimensional [s].
+    /// b / (2 v): the time that makes a rate nondimensional \[s\].
     pub rate_time: f64,
     /// q_bar S Cz_alpha / (m v): the lift's rate of turning the flight path per radian [1/s].
     pub lift_rate: f64,
@@ -110,17 +112,6 @@ pub struct LaunchVehicleTvcData {
     pub p: Parameters,
 }
 
-fn require_positive(name: &str, value: f64) -> Result<(), ParameterError> {
-    if value > 0.0 {
-        Ok(())
-    } else {
-        Err(ParameterError(format!(
-            "{name} must be positive but is {}",
-            crate::format::Short(value)
-        )))
-    }
-}
-
 impl Model for LaunchVehicleTvc {
     type Data = LaunchVehicleTvcData;
 
@@ -133,13 +124,13 @@ impl Model for LaunchVehicleTvc {
             ("J_xx", p.J_xx),
             ("J_yy", p.J_yy),
         ] {
-            require_positive(name, value)?;
+            check_positive(name, value)?;
         }
         let (sin_theta, cos_theta) = p.Theta_e.sin_cos();
         // The linearised 3-2-1 kinematics divide by cos(Theta_e): a vertical climb is singular.
         if cos_theta < 1e-3 {
-            return Err(ParameterError(
-                "Theta_e must be within 89.9 deg of the horizon: the 3-2-1 angles are singular at +-90 deg".to_string(),
+            return Err(ParameterError::Singular(
+                "Theta_e must be within 89.9 deg of the horizon: the 3-2-1 angles are singular at +-90 deg",
             ));
         }
         let q_s = p.q_bar * p.S;

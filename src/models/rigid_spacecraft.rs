@@ -1,4 +1,4 @@
-//! S1 RigidSpacecraft: Euler's equations with external torque and a full inertia
+//! RigidSpacecraft: Euler's equations with external torque and a full inertia
 //! tensor (eq. 13.17-13.20), quaternion kinematics (eq. 13.71-13.72).
 //!
 //! J dw/dt = M - w x (J w), with w the body rate relative to the (inertial) reference
@@ -13,11 +13,12 @@ use crate::kinematics::{
     check_quaternion, dcm_from_quaternion, euler313_from_dcm, euler321_from_dcm, normalize_quaternion, principal_angle,
     quaternion_derivative,
 };
-use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, Variable};
+use crate::model::{DefaultExperiment, ModeShape, Model, ParameterError, StateError, Variable};
 use crate::models::shared::{PrincipalForm, euler_rate, norm};
 use crate::scalar::{Scalar, c};
 
-/// The rigid spacecraft model (S1 of the catalog).
+/// The rigid spacecraft: Euler's equations with external torque and a full inertia
+/// tensor, quaternion attitude.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RigidSpacecraft;
 
@@ -90,10 +91,10 @@ impl Model for RigidSpacecraft {
 
     fn data(&self, p: &Parameters) -> Result<RigidSpacecraftData, ParameterError> {
         let j = tensor(p.J_xx, p.J_yy, p.J_zz, p.J_xy, p.J_xz, p.J_yz);
-        check_tensor(&j).map_err(ParameterError)?;
-        let j_inv = j
-            .try_inverse()
-            .ok_or_else(|| ParameterError("the inertia tensor is singular".to_string()))?;
+        check_tensor(&j)?;
+        let j_inv = j.try_inverse().ok_or(ParameterError::SingularInertia {
+            tensor: "the inertia tensor",
+        })?;
         Ok(RigidSpacecraftData {
             j,
             j_inv,
@@ -140,7 +141,7 @@ impl Model for RigidSpacecraft {
         normalize_quaternion(&mut x[state::q1..=state::q4])
     }
 
-    fn check_state(&self, x: &[f64]) -> Result<(), String> {
+    fn check_state(&self, x: &[f64]) -> Result<(), StateError> {
         check_quaternion(&x[state::q1..=state::q4])
     }
 

@@ -3,6 +3,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::model::ParameterError;
 use crate::scalar::{Scalar, c};
 
 /// m v for a constant matrix and a vector of any scalar, without first converting
@@ -25,19 +26,16 @@ pub fn norm<S: Scalar>(v: &Vector3<S>) -> S {
     }
 }
 
-/// Radius of the sphere the aircraft models measure altitude from [m]: the EGM96
+/// Radius of the sphere the aircraft models measure altitude from \[m\]: the EGM96
 /// reference (equatorial) radius, 6 378 136.3 m (the chapter's `rm` is 6378.14 km).
 pub const EARTH_RADIUS: f64 = crate::environment::ZonalGravity::EGM96.radius;
 
 /// Says why a parameter that must be a positive length, mass, area or speed is not.
-pub fn check_positive(name: &str, value: f64) -> Result<(), crate::model::ParameterError> {
+pub fn check_positive(name: &'static str, value: f64) -> Result<(), ParameterError> {
     if value > 0.0 {
         Ok(())
     } else {
-        Err(crate::model::ParameterError(format!(
-            "{name} must be positive but is {}",
-            crate::format::Short(value)
-        )))
+        Err(ParameterError::NotPositive { name, value })
     }
 }
 
@@ -47,7 +45,7 @@ pub fn check_positive(name: &str, value: f64) -> Result<(), crate::model::Parame
 pub struct PrincipalForm {
     /// 1/J_xx, 1/J_yy, 1/J_zz [1/(kg m^2)].
     pub inverse: [f64; 3],
-    /// (J_yy − J_zz)/J_xx, (J_zz − J_xx)/J_yy, (J_xx − J_yy)/J_zz [1].
+    /// (J_yy − J_zz)/J_xx, (J_zz − J_xx)/J_yy, (J_xx − J_yy)/J_zz \[1\].
     pub coupling: [f64; 3],
 }
 

@@ -5,7 +5,7 @@ use super::definition::Scenario;
 use super::error::ScenarioError;
 use super::output_times::output_times;
 use crate::integrator::IntegrationError;
-use crate::simulator::{Plant, PlantError};
+use crate::simulator::{Linearize, PlantError};
 
 /// A column of a trajectory.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,7 +42,7 @@ impl Trajectory {
 
 /// Builds the scenario's plant at its initial condition: the equilibrium plus the
 /// disturbance, with the schedule's inputs at t = 0 applied.
-pub fn initial_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> {
+pub fn initial_plant(s: &Scenario) -> Result<Box<dyn Linearize>, ScenarioError> {
     let mut plant = equilibrium_plant(s)?;
     plant.set_state(&s.initial_state())?;
     for c in s.schedule.iter().filter(|c| c.time <= 0.0) {
@@ -54,7 +54,7 @@ pub fn initial_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> {
 /// Builds the scenario's plant at its equilibrium: the `[initial]` state, the inputs
 /// at their defaults or held by `Scenario::set`, no disturbance and no schedule. The
 /// point `attitude modes` linearises about.
-pub fn equilibrium_plant(s: &Scenario) -> Result<Box<dyn Plant>, ScenarioError> {
+pub fn equilibrium_plant(s: &Scenario) -> Result<Box<dyn Linearize>, ScenarioError> {
     let mut plant = (s.model.create)()?;
     for (i, v) in s.parameters.iter().enumerate() {
         plant.set_parameter(i, *v)?;
