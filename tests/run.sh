@@ -19,7 +19,10 @@ venv="$PWD/target/venv"
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "fmpy==0.3.32" "libcosimpy==0.0.6" scipy "iceoryx2==0.10.0" "matplotlib==3.11.2"
+# One requirements file per part of the project that drives a Python tool.
+requirements=()
+for file in tests/requirements/*.txt; do requirements+=(-r "$file"); done
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "${requirements[@]}"
 export ATTITUDE_PYTHON="$venv/bin/python"
 
 # Formatting and lints are gates like any test: rustfmt.toml's format, and clippy with
