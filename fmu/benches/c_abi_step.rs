@@ -2,8 +2,10 @@
 //! controller: one Co-Simulation communication step (`fmi2DoStep`, `fmi3DoStep`) and
 //! one Model Exchange right-hand side as a solver asks for it (SetTime,
 //! SetContinuousStates, GetDerivatives / GetContinuousStateDerivatives), beside the
-//! in-process step (`Plant::advance_to`). Each at the model's default experiment
-//! (its step size and tolerance). Not a test; prints numbers (median of batches).
+//! in-process step (`Plant::advance_to`); and an importer's whole communication step
+//! (Set every input, DoStep, Get every Real output: the states and the calculated
+//! outputs). Each at the model's default experiment (its step size and tolerance).
+//! Not a test; prints numbers (median of batches).
 //!
 //! Run: `cargo build --release --workspace && cargo bench -p attitude-fmu --bench c_abi_step`
 
@@ -70,6 +72,8 @@ type InstCs3 = unsafe extern "C" fn(
 type InstMe3 = unsafe extern "C" fn(*const i8, *const i8, *const i8, u8, u8, *mut c_void, *const c_void) -> *mut c_void;
 type Enter3 = unsafe extern "C" fn(*mut c_void, u8, f64, f64, u8, f64) -> i32;
 type Step3 = unsafe extern "C" fn(*mut c_void, f64, f64, u8, *mut u8, *mut u8, *mut u8, *mut f64) -> i32;
+type Values2 = unsafe extern "C" fn(*mut c_void, *const u32, usize, *mut f64) -> i32;
+type Values3 = unsafe extern "C" fn(*mut c_void, *const u32, usize, *mut f64, usize) -> i32;
 
 /// A function of the library by name, as type `T`.
 ///
@@ -167,6 +171,60 @@ fn do_step(lib: &Library, standard: u32, e: &CatalogEntry) -> f64 {
     }
 }
 
+/// The value references of the inputs and of every Real output (states, then
+/// calculated outputs); the same in both standards.
+fn loop_vrs(e: &CatalogEntry) -> (Vec<u32>, Vec<u32>) {
+    let d = e.description;
+    let l = attitude_fmu::fmi2::common::layout(d);
+    let inputs = (0..d.inputs.len()).map(|i| l.vr(Slot::Input(i))).collect();
+    let states = (0..d.states.len()).map(Slot::State);
+    let outputs = states.chain((0..d.outputs.len()).map(Slot::Output));
+    let real = outputs.filter(|s| l.ty(*s) == attitude::model::VariableType::Real);
+    (inputs, real.map(|s| l.vr(s)).collect())
+}
+
+/// An importer's communication step: Set every input (to its start value), DoStep,
+/// Get every Real output.
+fn importer_step(lib: &Library, standard: u32, e: &CatalogEntry) -> f64 {
+    let h = e.description.default_experiment.step_size;
+    let (inputs, outputs) = loop_vrs(e);
+    let u: Vec<f64> = e.description.inputs.iter().map(|v| v.start).collect();
+    let mut y = vec![0.0; outputs.len()];
+    let (ni, no) = (inputs.len(), outputs.len());
+    unsafe {
+        let c = instance(lib, standard, false, e);
+        let ns = if standard == 2 {
+            let (set, step, get): (Values2, Step2, Values2) =
+                (sym(lib, "fmi2SetReal"), sym(lib, "fmi2DoStep"), sym(lib, "fmi2GetReal"));
+            median_ns(|k| {
+                assert_eq!(set(c, inputs.as_ptr(), ni, u.as_ptr().cast_mut()), 0);
+                assert_eq!(step(c, k as f64 * h, h, 1), 0);
+                assert_eq!(get(c, outputs.as_ptr(), no, y.as_mut_ptr()), 0);
+            })
+        } else {
+            let (set, step, get): (Values3, Step3, Values3) = (
+                sym(lib, "fmi3SetFloat64"),
+                sym(lib, "fmi3DoStep"),
+                sym(lib, "fmi3GetFloat64"),
+            );
+            let (mut a, mut b, mut d, mut last) = (0, 0, 0, 0.0);
+            median_ns(|k| {
+                assert_eq!(set(c, inputs.as_ptr(), ni, u.as_ptr().cast_mut(), ni), 0);
+                assert_eq!(step(c, k as f64 * h, h, 1, &mut a, &mut b, &mut d, &mut last), 0);
+                assert_eq!(get(c, outputs.as_ptr(), no, y.as_mut_ptr(), no), 0);
+            })
+        };
+        black_box(&y);
+        let free: Free = if standard == 2 {
+            sym(lib, "fmi2FreeInstance")
+        } else {
+            sym(lib, "fmi3FreeInstance")
+        };
+        free(c);
+        ns
+    }
+}
+
 /// SetTime + SetContinuousStates + GetDerivatives: one right-hand side for a solver.
 fn rhs(lib: &Library, standard: u32, e: &CatalogEntry) -> f64 {
     let d = e.description;
@@ -222,8 +280,16 @@ fn main() {
         path.display()
     );
     println!(
-        "{:<22} {:>9} {:>10} {:>10} {:>12} {:>12} {:>10}",
-        "model", "step [s]", "in process", "fmi2DoStep", "fmi3DoStep", "fmi2 ME rhs", "fmi3 ME rhs"
+        "{:<26} {:>9} {:>10} {:>10} {:>10} {:>11} {:>11} {:>11} {:>11}",
+        "model",
+        "step [s]",
+        "in process",
+        "fmi2DoStep",
+        "fmi3DoStep",
+        "fmi2 ME rhs",
+        "fmi3 ME rhs",
+        "fmi2 S+D+G",
+        "fmi3 S+D+G"
     );
     for e in attitude_fmu::catalog::entries() {
         let row = (
@@ -232,10 +298,20 @@ fn main() {
             do_step(&lib, 3, e),
             rhs(&lib, 2, e),
             rhs(&lib, 3, e),
+            importer_step(&lib, 2, e),
+            importer_step(&lib, 3, e),
         );
         println!(
-            "{:<22} {:>9} {:>10.0} {:>10.0} {:>12.0} {:>12.0} {:>10.0}",
-            e.description.name, e.description.default_experiment.step_size, row.0, row.1, row.2, row.3, row.4
+            "{:<26} {:>9} {:>10.0} {:>10.0} {:>10.0} {:>11.0} {:>11.0} {:>11.0} {:>11.0}",
+            e.description.name,
+            e.description.default_experiment.step_size,
+            row.0,
+            row.1,
+            row.2,
+            row.3,
+            row.4,
+            row.5,
+            row.6
         );
     }
 }
