@@ -17,8 +17,6 @@ pub struct Saved {
     pub interface: Interface,
     /// The state-machine state (one bit of the standard's `State`).
     pub machine_state: u32,
-    /// Variables were set since the last step (a Get would be illegal before the next).
-    pub set_since_step: bool,
     /// `startTime` of the experiment \[s\].
     pub start_time: f64,
     /// `stopTime` of the experiment \[s\], if defined.

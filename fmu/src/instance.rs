@@ -233,12 +233,15 @@ impl Instance {
         Ok(())
     }
 
-    fn refresh_derivatives(&mut self) -> Result<(), String> {
+    /// dx/dt at the current point. Parameters that are not admissible are an Error; a
+    /// derivative the point does not have (not finite, or the model failing there) is
+    /// a Discard, as an output that is not finite is: the importer may try another point.
+    fn refresh_derivatives(&mut self) -> Result<(), Failure> {
         if !self.derivatives_valid {
             self.apply_parameters()?;
             self.plant
                 .derivatives(&mut self.derivatives)
-                .map_err(|e| format!("the derivatives cannot be computed: {e}"))?;
+                .map_err(|e| Failure::discard(format!("the derivatives cannot be computed: {e}")))?;
             self.derivatives_valid = true;
         }
         Ok(())
@@ -586,12 +589,11 @@ impl Instance {
     }
 
     /// Everything an FMU state saves, with the standard's state-machine state.
-    pub fn save(&self, standard: u32, machine_state: u32, set_since_step: bool) -> Saved {
+    pub fn save(&self, standard: u32, machine_state: u32) -> Saved {
         Saved {
             standard,
             interface: self.interface,
             machine_state,
-            set_since_step,
             start_time: self.start_time,
             stop_time: self.stop_time,
             outputs: self.outputs.clone(),

@@ -19,7 +19,7 @@ use crate::fmu_state::Saved;
 /// First bytes of every serialized state.
 pub const MAGIC: [u8; 8] = *b"ATTFMUS\0";
 /// Bumped whenever [`Saved`] or its encoding changes.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 /// Largest payload accepted (bytes): far above any model's state, and it bounds
 /// what a corrupted length prefix can make the decoder allocate.
 const LIMIT: usize = 16 * 1024 * 1024;
@@ -137,7 +137,6 @@ mod tests {
             standard: 2,
             interface: crate::interface::Interface::CoSimulation,
             machine_state: 32,
-            set_since_step: false,
             start_time: 0.0,
             stop_time: Some(3.5),
             outputs,
@@ -177,7 +176,7 @@ mod tests {
         check(deserialize("{guid}", &bad), "start with");
         let mut bad = bytes.clone();
         bad[8] = 99;
-        check(deserialize("{guid}", &bad), "format version 2 but it was 99");
+        check(deserialize("{guid}", &bad), "format version 3 but it was 99");
         // A payload cut short, with a header that agrees with the cut: the decoder refuses.
         let g = "{guid}".len();
         let mut cut = bytes[..bytes.len() - 10].to_vec();

@@ -94,7 +94,6 @@ fn model_part(s: &Saved) -> String {
         "{:?}",
         Saved {
             machine_state: 0,
-            set_since_step: false,
             ..s.clone()
         }
     )

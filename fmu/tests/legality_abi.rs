@@ -585,3 +585,439 @@ fn fmi3_every_function_in_every_reachable_state() {
     // 71 functions with an instance; CS reaches 4 states, ME 5.
     assert_eq!(checked, 9 * 71);
 }
+
+// ------------------------------------------------ every Discard, then every Get
+
+/// The value references of every parameter, input and state (values that are always
+/// finite, whatever a Discard was about) of `ty`, in one standard's layout.
+fn readable(l: &attitude_fmu::variables::Layout, ty: attitude::model::VariableType) -> Vec<u32> {
+    use attitude_fmu::variables::Slot;
+    l.all()
+        .filter(|(_, s)| matches!(s, Slot::Parameter(_) | Slot::Input(_) | Slot::State(_)) && l.ty(*s) == ty)
+        .map(|(vr, _)| vr)
+        .collect()
+}
+
+/// The value references of `kind` slots in a layout.
+fn slots(l: &attitude_fmu::variables::Layout, kind: fn(attitude_fmu::variables::Slot) -> bool) -> Vec<u32> {
+    l.all().filter(|(_, s)| kind(*s)).map(|(vr, _)| vr).collect()
+}
+
+fn is_state(s: attitude_fmu::variables::Slot) -> bool {
+    matches!(s, attitude_fmu::variables::Slot::State(_))
+}
+
+fn is_input(s: attitude_fmu::variables::Slot) -> bool {
+    matches!(s, attitude_fmu::variables::Slot::Input(_))
+}
+
+fn is_unknown(s: attitude_fmu::variables::Slot) -> bool {
+    use attitude_fmu::variables::Slot;
+    matches!(s, Slot::Output(_) | Slot::Derivative(_))
+}
+
+fn is_real_unknown(l: &attitude_fmu::variables::Layout) -> impl Fn(&u32) -> bool + '_ {
+    move |vr| l.ty(l.slot(*vr).unwrap()) == attitude::model::VariableType::Real
+}
+
+/// One way a call of FMI 2.0 returns Discard: its name, the interface and state it
+/// starts from, and the call (on an instance in that state) that must return Discard.
+type Discard2 = (&'static str, Interface, S2, unsafe fn(fmi2Component));
+
+unsafe fn fmi2_overflowing_step(c: fmi2Component) {
+    let l = attitude_fmu::fmi2::common::layout(entry().description);
+    let inputs = slots(&l, is_input);
+    unsafe {
+        assert_eq!(
+            fmi2SetReal(c, inputs.as_ptr(), inputs.len(), vec![1e308; inputs.len()].as_ptr()),
+            OK
+        );
+        assert_eq!(fmi2DoStep(c, 0.0, 0.01, 1), DISCARD);
+    }
+}
+
+/// States so large that the calculated values overflow, then a Get of those.
+unsafe fn fmi2_get_of_an_overflow(c: fmi2Component) {
+    let l = attitude_fmu::fmi2::common::layout(entry().description);
+    let states = slots(&l, is_state);
+    let unknowns: Vec<u32> = slots(&l, is_unknown).into_iter().filter(is_real_unknown(&l)).collect();
+    let mut v = vec![0.0; unknowns.len()];
+    unsafe {
+        assert_eq!(
+            fmi2SetReal(c, states.as_ptr(), states.len(), vec![1e300; states.len()].as_ptr()),
+            OK
+        );
+        assert_eq!(
+            fmi2GetReal(c, unknowns.as_ptr(), unknowns.len(), v.as_mut_ptr()),
+            DISCARD
+        );
+    }
+}
+
+unsafe fn fmi2_states_not_finite(c: fmi2Component) {
+    let nx = entry().description.states.len();
+    assert_eq!(
+        unsafe { fmi2SetContinuousStates(c, vec![f64::NAN; nx].as_ptr(), nx) },
+        DISCARD
+    );
+}
+
+/// States so large that the derivatives overflow (set one by one: fmi2SetContinuousStates
+/// would refuse them as a whole), then the derivatives.
+unsafe fn fmi2_derivatives_overflow(c: fmi2Component) {
+    let l = attitude_fmu::fmi2::common::layout(entry().description);
+    let states = slots(&l, is_state);
+    let mut dx = vec![0.0; states.len()];
+    unsafe {
+        assert_eq!(
+            fmi2SetReal(c, states.as_ptr(), states.len(), vec![1e300; states.len()].as_ptr()),
+            OK
+        );
+        assert_eq!(fmi2GetDerivatives(c, dx.as_mut_ptr(), dx.len()), DISCARD);
+    }
+}
+
+/// A finite seed so large that the directional derivative overflows.
+unsafe fn fmi2_derivative_overflows(c: fmi2Component) {
+    let l = attitude_fmu::fmi2::common::layout(entry().description);
+    let unknowns: Vec<u32> = slots(&l, is_unknown).into_iter().filter(is_real_unknown(&l)).collect();
+    let knowns: Vec<u32> = slots(&l, |s| is_state(s) || is_input(s));
+    let seed = vec![f64::MAX; knowns.len()];
+    let mut out = vec![0.0; unknowns.len()];
+    let status = unsafe {
+        fmi2GetDirectionalDerivative(
+            c,
+            unknowns.as_ptr(),
+            unknowns.len(),
+            knowns.as_ptr(),
+            knowns.len(),
+            seed.as_ptr(),
+            out.as_mut_ptr(),
+        )
+    };
+    assert_eq!(status, DISCARD);
+}
+
+unsafe fn fmi2_status_not_provided(c: fmi2Component) {
+    let (mut st, mut r, mut i, mut s) = (OK, 0.0, 0, null());
+    unsafe {
+        assert_eq!(fmi2GetStatus(c, fmi2DoStepStatus, &mut st), DISCARD);
+        assert_eq!(fmi2GetRealStatus(c, fmi2DoStepStatus, &mut r), DISCARD);
+        assert_eq!(fmi2GetIntegerStatus(c, fmi2DoStepStatus, &mut i), DISCARD);
+        assert_eq!(fmi2GetBooleanStatus(c, fmi2DoStepStatus, &mut i), DISCARD);
+        assert_eq!(fmi2GetStringStatus(c, fmi2PendingStatus, &mut s), DISCARD);
+    }
+}
+
+/// Every FMI 2.0 Get the table allows in `state`, each with a request of every
+/// variable of its type that a Discard leaves finite; each must return OK and log
+/// nothing. Returns how many were called.
+unsafe fn fmi2_every_get(c: fmi2Component, interface: Interface, state: S2, log: &Capture, what: &str) -> usize {
+    use attitude::model::VariableType::{Boolean, Integer, Real};
+    let l = attitude_fmu::fmi2::common::layout(entry().description);
+    let mut called = 0;
+    for f in [F2::GetReal, F2::GetInteger, F2::GetBoolean, F2::GetString] {
+        if l2::guard(f, interface, state).is_err() {
+            continue;
+        }
+        let status = unsafe {
+            match f {
+                F2::GetReal => {
+                    let vrs = readable(&l, Real);
+                    fmi2GetReal(c, vrs.as_ptr(), vrs.len(), vec![0.0; vrs.len()].as_mut_ptr())
+                }
+                F2::GetInteger => {
+                    let vrs = readable(&l, Integer);
+                    fmi2GetInteger(c, vrs.as_ptr(), vrs.len(), vec![0; vrs.len()].as_mut_ptr())
+                }
+                F2::GetBoolean => {
+                    let vrs = readable(&l, Boolean);
+                    fmi2GetBoolean(c, vrs.as_ptr(), vrs.len(), vec![0; vrs.len()].as_mut_ptr())
+                }
+                _ => fmi2GetString(c, null(), 0, null_mut()),
+            }
+        };
+        let records = log.take();
+        assert_eq!(status, OK, "{what}, then {f:?}: {records:?}");
+        assert!(records.is_empty(), "{what}, then {f:?} logs nothing: {records:?}");
+        assert_eq!(instance_state(c), state, "{what}, then {f:?} leaves the state");
+        called += 1;
+    }
+    called
+}
+
+#[test]
+fn fmi2_every_discard_is_followed_by_every_get() {
+    use Interface::{CoSimulation as Cs, ModelExchange as Me};
+    let discards: [Discard2; 9] = [
+        ("an overflowing fmi2DoStep", Cs, S2::StepComplete, fmi2_overflowing_step),
+        (
+            "fmi2GetReal of an overflow (CS)",
+            Cs,
+            S2::InitializationMode,
+            fmi2_get_of_an_overflow,
+        ),
+        (
+            "fmi2GetReal of an overflow (ME)",
+            Me,
+            S2::InitializationMode,
+            fmi2_get_of_an_overflow,
+        ),
+        (
+            "fmi2SetContinuousStates of NaN",
+            Me,
+            S2::ContinuousTimeMode,
+            fmi2_states_not_finite,
+        ),
+        (
+            "fmi2GetDerivatives of an overflow",
+            Me,
+            S2::ContinuousTimeMode,
+            fmi2_derivatives_overflow,
+        ),
+        (
+            "an overflowing fmi2GetDirectionalDerivative (CS)",
+            Cs,
+            S2::StepComplete,
+            fmi2_derivative_overflows,
+        ),
+        (
+            "an overflowing fmi2GetDirectionalDerivative (ME)",
+            Me,
+            S2::EventMode,
+            fmi2_derivative_overflows,
+        ),
+        (
+            "fmi2Get*Status of what is not provided",
+            Cs,
+            S2::StepComplete,
+            fmi2_status_not_provided,
+        ),
+        (
+            "fmi2Get*Status after a Discarded step",
+            Cs,
+            S2::StepFailed,
+            fmi2_status_not_provided,
+        ),
+    ];
+    let mut gets = 0;
+    for (what, interface, start, discard) in discards {
+        let log = Capture::new();
+        let c = fmi2_in(start, interface, &log).expect("a reachable state");
+        unsafe { discard(c) };
+        let records = log.take();
+        assert!(
+            !records.is_empty() && records.iter().all(|r| r.category == "logStatusDiscard"),
+            "{what}: each Discard says why, as a Discard: {records:?}"
+        );
+        // A Discard moves the state machine only where the standard says: a step
+        // that was not taken leaves Co-Simulation in stepFailed.
+        let state = instance_state(c);
+        let expected = if what.contains("fmi2DoStep") {
+            S2::StepFailed
+        } else {
+            start
+        };
+        assert_eq!(state, expected, "{what}");
+        gets += unsafe { fmi2_every_get(c, interface, state, &log, what) };
+        unsafe { fmi2FreeInstance(c) };
+    }
+    // Every discard is followed by the four Gets (each legal in every state a
+    // discard leaves).
+    assert_eq!(gets, 4 * 9);
+}
+
+/// One way a call of FMI 3.0 returns Discard (as [`Discard2`]).
+type Discard3 = (&'static str, Interface, S3, unsafe fn(fmi3Instance));
+
+const DISCARD3: fmi3Status = fmi3Status::fmi3Discard;
+const OK3: fmi3Status = fmi3Status::fmi3OK;
+
+unsafe fn fmi3_overflowing_step(c: fmi3Instance) {
+    let l = attitude_fmu::fmi3::common::layout(entry().description);
+    let inputs = slots(&l, is_input);
+    let n = inputs.len();
+    let (mut a, mut b, mut e, mut last) = (0, 0, 0, 0.0);
+    unsafe {
+        assert_eq!(fmi3SetFloat64(c, inputs.as_ptr(), n, vec![1e308; n].as_ptr(), n), OK3);
+        let status = fmi3DoStep(c, 0.0, 0.01, 1, &mut a, &mut b, &mut e, &mut last);
+        assert_eq!(status, DISCARD3);
+    }
+    assert_eq!(last, 0.0, "the last successful time is the start of the step");
+}
+
+unsafe fn fmi3_get_of_an_overflow(c: fmi3Instance) {
+    let l = attitude_fmu::fmi3::common::layout(entry().description);
+    let states = slots(&l, is_state);
+    let unknowns: Vec<u32> = slots(&l, is_unknown).into_iter().filter(is_real_unknown(&l)).collect();
+    let (ns, nu) = (states.len(), unknowns.len());
+    let mut v = vec![0.0; nu];
+    unsafe {
+        assert_eq!(
+            fmi3SetFloat64(c, states.as_ptr(), ns, vec![1e300; ns].as_ptr(), ns),
+            OK3
+        );
+        assert_eq!(fmi3GetFloat64(c, unknowns.as_ptr(), nu, v.as_mut_ptr(), nu), DISCARD3);
+    }
+}
+
+unsafe fn fmi3_states_not_finite(c: fmi3Instance) {
+    let nx = entry().description.states.len();
+    assert_eq!(
+        unsafe { fmi3SetContinuousStates(c, vec![f64::NAN; nx].as_ptr(), nx) },
+        DISCARD3
+    );
+}
+
+/// As [`fmi2_derivatives_overflow`].
+unsafe fn fmi3_derivatives_overflow(c: fmi3Instance) {
+    let l = attitude_fmu::fmi3::common::layout(entry().description);
+    let states = slots(&l, is_state);
+    let n = states.len();
+    let mut dx = vec![0.0; n];
+    unsafe {
+        assert_eq!(fmi3SetFloat64(c, states.as_ptr(), n, vec![1e300; n].as_ptr(), n), OK3);
+        assert_eq!(fmi3GetContinuousStateDerivatives(c, dx.as_mut_ptr(), n), DISCARD3);
+    }
+}
+
+/// Directional and adjoint derivatives with seeds so large that they overflow.
+unsafe fn fmi3_derivatives_of_outputs_overflow(c: fmi3Instance) {
+    let l = attitude_fmu::fmi3::common::layout(entry().description);
+    let unknowns: Vec<u32> = slots(&l, is_unknown).into_iter().filter(is_real_unknown(&l)).collect();
+    let knowns: Vec<u32> = slots(&l, |s| is_state(s) || is_input(s));
+    let (nu, nk) = (unknowns.len(), knowns.len());
+    let (u, k) = (unknowns.as_ptr(), knowns.as_ptr());
+    let (mut out_u, mut out_k) = (vec![0.0; nu], vec![0.0; nk]);
+    let (seed_k, seed_u) = (vec![f64::MAX; nk], vec![f64::MAX; nu]);
+    unsafe {
+        let directional = fmi3GetDirectionalDerivative(c, u, nu, k, nk, seed_k.as_ptr(), nk, out_u.as_mut_ptr(), nu);
+        assert_eq!(directional, DISCARD3);
+        let adjoint = fmi3GetAdjointDerivative(c, u, nu, k, nk, seed_u.as_ptr(), nu, out_k.as_mut_ptr(), nk);
+        assert_eq!(adjoint, DISCARD3);
+    }
+}
+
+/// Every FMI 3.0 Get the table allows in `state` (as [`fmi2_every_get`]).
+unsafe fn fmi3_every_get(c: fmi3Instance, interface: Interface, state: S3, what: &str) -> usize {
+    use attitude::model::VariableType::{Boolean, Integer, Real};
+    let l = attitude_fmu::fmi3::common::layout(entry().description);
+    let mut called = 0;
+    let gets = l3::TABLE.iter().filter(|r| {
+        matches!(
+            r.function,
+            F3::GetFloat32
+                | F3::GetFloat64
+                | F3::GetInt8
+                | F3::GetUInt8
+                | F3::GetInt16
+                | F3::GetUInt16
+                | F3::GetInt32
+                | F3::GetUInt32
+                | F3::GetInt64
+                | F3::GetUInt64
+                | F3::GetBoolean
+                | F3::GetString
+                | F3::GetBinary
+                | F3::GetClock
+        )
+    });
+    for row in gets {
+        if l3::guard(row.function, interface, state).is_err() {
+            continue;
+        }
+        let (f64s, i32s, bools) = (readable(&l, Real), readable(&l, Integer), readable(&l, Boolean));
+        let mut real = vec![0.0; f64s.len()];
+        let mut int = vec![0i32; i32s.len()];
+        let mut boolean = vec![fmi3False; bools.len()];
+        let status = unsafe {
+            match row.function {
+                F3::GetFloat64 => fmi3GetFloat64(c, f64s.as_ptr(), f64s.len(), real.as_mut_ptr(), real.len()),
+                F3::GetInt32 => fmi3GetInt32(c, i32s.as_ptr(), i32s.len(), int.as_mut_ptr(), int.len()),
+                F3::GetBoolean => fmi3GetBoolean(c, bools.as_ptr(), bools.len(), boolean.as_mut_ptr(), boolean.len()),
+                F3::GetFloat32 => fmi3GetFloat32(c, null(), 0, null_mut(), 0),
+                F3::GetInt8 => fmi3GetInt8(c, null(), 0, null_mut(), 0),
+                F3::GetUInt8 => fmi3GetUInt8(c, null(), 0, null_mut(), 0),
+                F3::GetInt16 => fmi3GetInt16(c, null(), 0, null_mut(), 0),
+                F3::GetUInt16 => fmi3GetUInt16(c, null(), 0, null_mut(), 0),
+                F3::GetUInt32 => fmi3GetUInt32(c, null(), 0, null_mut(), 0),
+                F3::GetInt64 => fmi3GetInt64(c, null(), 0, null_mut(), 0),
+                F3::GetUInt64 => fmi3GetUInt64(c, null(), 0, null_mut(), 0),
+                F3::GetString => fmi3GetString(c, null(), 0, null_mut(), 0),
+                F3::GetBinary => fmi3GetBinary(c, null(), 0, null_mut(), null_mut(), 0),
+                F3::GetClock => fmi3GetClock(c, null(), 0, null_mut()),
+                f => unreachable!("{f:?} is not a Get of variables"),
+            }
+        };
+        let records = take3();
+        assert_eq!(status, OK3, "{what}, then {}: {records:?}", row.name);
+        assert!(
+            records.is_empty(),
+            "{what}, then {} logs nothing: {records:?}",
+            row.name
+        );
+        assert_eq!(state3(c), state, "{what}, then {} leaves the state", row.name);
+        called += 1;
+    }
+    called
+}
+
+#[test]
+fn fmi3_every_discard_is_followed_by_every_get() {
+    use Interface::{CoSimulation as Cs, ModelExchange as Me};
+    let discards: [Discard3; 7] = [
+        ("an overflowing fmi3DoStep", Cs, S3::StepMode, fmi3_overflowing_step),
+        (
+            "fmi3GetFloat64 of an overflow (CS)",
+            Cs,
+            S3::InitializationMode,
+            fmi3_get_of_an_overflow,
+        ),
+        (
+            "fmi3GetFloat64 of an overflow (ME)",
+            Me,
+            S3::InitializationMode,
+            fmi3_get_of_an_overflow,
+        ),
+        (
+            "fmi3SetContinuousStates of NaN",
+            Me,
+            S3::ContinuousTimeMode,
+            fmi3_states_not_finite,
+        ),
+        (
+            "fmi3GetContinuousStateDerivatives of an overflow",
+            Me,
+            S3::ContinuousTimeMode,
+            fmi3_derivatives_overflow,
+        ),
+        (
+            "overflowing partial derivatives (CS)",
+            Cs,
+            S3::StepMode,
+            fmi3_derivatives_of_outputs_overflow,
+        ),
+        (
+            "overflowing partial derivatives (ME)",
+            Me,
+            S3::EventMode,
+            fmi3_derivatives_of_outputs_overflow,
+        ),
+    ];
+    let mut gets = Vec::new();
+    for (what, interface, start, discard) in discards {
+        let c = fmi3_in(start, interface).expect("a reachable state");
+        unsafe { discard(c) };
+        let records = take3();
+        assert!(
+            !records.is_empty() && records.iter().all(|r| r.1 == "logStatusDiscard"),
+            "{what}: each Discard says why, as a Discard: {records:?}"
+        );
+        // A Discard leaves FMI 3.0 where it was (the step can be retried from there).
+        assert_eq!(state3(c), start, "{what}");
+        gets.push(unsafe { fmi3_every_get(c, interface, start, what) });
+        unsafe { fmi3FreeInstance(c) };
+    }
+    // The thirteen Gets of variables in every state; fmi3GetClock in Event Mode too.
+    assert_eq!(gets, [13, 13, 13, 13, 13, 13, 14]);
+}

@@ -360,17 +360,14 @@ fn set_rules_follow_causality_and_state() {
         "T_rot = {t}, expected {expected}"
     );
     inst.ok("exit", unsafe { (f.ExitInitializationMode)(c) });
-    // StepComplete: inputs only (parameters are fixed); a Get right after a Set is
-    // illegal until the next step.
+    // StepComplete: inputs only (parameters are fixed). A Get right after a Set, with
+    // no step in between, is answered (importers' loop solvers rely on it): the input
+    // just set, the state where it was, and nothing logged.
+    let omega_before = inst.get(&[w])[0];
+    inst.log.take();
     inst.ok("M_x in StepComplete", set(m_x, 2.0));
-    let mut v = [0.0];
-    let m = refused(&inst, "Get right after Set", false, || unsafe {
-        (f.GetReal)(c, [m_x].as_ptr(), 1, v.as_mut_ptr())
-    });
-    contains(
-        &m,
-        &["fmi2GetReal right after a Set", "expected an fmi2DoStep in between"],
-    );
+    assert_eq!(inst.get(&[m_x, w]), [2.0, omega_before]);
+    assert!(inst.log.take().is_empty(), "a Get after a Set logs nothing");
     inst.ok("step", unsafe { (f.DoStep)(c, 0.0, 0.01, 1) });
     let m = refused(&inst, "parameter in StepComplete", true, || set(j, 1.0));
     contains(
@@ -469,7 +466,6 @@ fn a_failing_step_and_bad_parameters_leave_the_instance_usable() {
     assert_eq!(
         Saved {
             machine_state: before.machine_state,
-            set_since_step: before.set_since_step,
             ..after
         },
         before

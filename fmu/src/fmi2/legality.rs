@@ -7,12 +7,15 @@
 //! rows are [`settable_in`], checked by [`may_set`]. Reading a row here and a row of the standard's table side
 //! by side is the review; the tests spell every row out state by state.
 //!
-//! Two rules of the text, not of the table, are kept too: a Get directly after a Set
-//! without a DoStep in between is illegal in stepComplete (section 4.2.4), which the
-//! instance tracks; and an fmi2Error puts the instance in the error state, fmi2Fatal
-//! in the fatal one. Footnote 2 (which variables may be *read* in initialization
-//! mode) is not enforced: every value is defined then, and importers such as libcosim
-//! read every variable they observe.
+//! A rule of the text, not of the table, is kept too: an fmi2Error puts the instance
+//! in the error state, fmi2Fatal in the fatal one. Two rules on the importer are not
+//! enforced, as Reference-FMUs do not: footnote 2 (which variables may be *read* in
+//! initialization mode: every value is defined then, and importers such as libcosim
+//! read every variable they observe), and section 4.2.4's "not allowed to call
+//! fmi2GetXXX after fmi2SetXXX without an fmi2DoStep in between" (the loop solvers
+//! of OMSimulator and of fmu-manipulation-toolbox's containers do it to resolve
+//! feed-through, and get the outputs at the current time and state with the values
+//! just set).
 
 use crate::standard::Mask;
 pub use crate::standard::legality::{guard, may_set};

@@ -22,7 +22,7 @@ impl Standard for Fmi2 {
     type Status = fmi2Status;
     const VERSION: u32 = 2;
     const WITH_TIME: bool = false;
-    const NAMES: Names = Names::new("FMUstate", "GUID", "in state StepComplete");
+    const NAMES: Names = Names::new("FMUstate", "GUID");
     const RESTORABLE: Mask = RESTORABLE;
 
     fn settable_in(slot: Slot) -> Mask {
@@ -80,7 +80,6 @@ mod tests {
         .unwrap();
         Box::into_raw(Box::new(Component {
             state: State::StepComplete,
-            set_since_step: false,
             function: "",
             instance: inst,
         }))

@@ -11,9 +11,13 @@
 //! Co-Simulation are never legal there. Clocks, structural parameters and Scheduled
 //! Execution do not exist here; their functions are legal where the standard says
 //! and refuse with a sentence. Kept from the text: an fmi3Error puts the instance in
-//! Terminated (section 2.3.1), a Get directly after a Set without fmi3DoStep is
-//! illegal in Step Mode (section 4.2.1); a panic leaves the instance in a state
-//! where nothing is accepted (fmi3Fatal).
+//! Terminated (section 2.3.1); a panic leaves the instance in a state where nothing
+//! is accepted (fmi3Fatal). Not enforced, as Reference-FMUs do not: section 4.2.1's
+//! "calling fmi3Get{VariableType} is not allowed after fmi3Set{VariableType} without
+//! calling fmi3DoStep in between", a rule on the importer that the loop solvers of
+//! OMSimulator and of fmu-manipulation-toolbox's containers break to resolve
+//! feed-through; they get the outputs at the current time and state with the values
+//! just set.
 
 use crate::standard::Mask;
 pub use crate::standard::legality::{guard, may_set};

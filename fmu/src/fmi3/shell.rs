@@ -31,7 +31,7 @@ impl Standard for Fmi3 {
     type Status = fmi3Status;
     const VERSION: u32 = 3;
     const WITH_TIME: bool = true;
-    const NAMES: Names = Names::new("FMUState", "token", "in Step Mode");
+    const NAMES: Names = Names::new("FMUState", "token");
     const RESTORABLE: Mask = RESTORABLE;
 
     fn settable_in(slot: Slot) -> Mask {

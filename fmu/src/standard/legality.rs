@@ -26,7 +26,7 @@ pub trait MachineState: Copy + Eq + fmt::Debug + fmt::Display + 'static {
     const EVENT_MODE: Self;
     /// Model Exchange, while the importer integrates.
     const CONTINUOUS_TIME_MODE: Self;
-    /// Co-Simulation, between steps (a Get right after a Set is refused there).
+    /// Co-Simulation, between steps.
     const STEP: Self;
     /// Where a call that returns Error leaves the instance.
     const ERROR: Self;

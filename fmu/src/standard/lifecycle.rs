@@ -35,7 +35,6 @@ pub fn exit_initialization_mode<S: Standard>(comp: &mut Component<S>) -> Outcome
         Interface::CoSimulation => S::State::STEP,
         Interface::ModelExchange => S::State::EVENT_MODE,
     };
-    comp.set_since_step = false;
     OK
 }
 
@@ -43,7 +42,6 @@ pub fn exit_initialization_mode<S: Standard>(comp: &mut Component<S>) -> Outcome
 pub fn reset<S: Standard>(comp: &mut Component<S>) -> Outcome {
     comp.instance.reset()?;
     comp.state = S::State::INSTANTIATED;
-    comp.set_since_step = false;
     OK
 }
 
@@ -52,7 +50,6 @@ pub fn reset<S: Standard>(comp: &mut Component<S>) -> Outcome {
 /// successful time.
 pub fn do_step<S: Standard>(comp: &mut Component<S>, t: f64, h: f64) -> Result<(), Failure> {
     comp.instance.do_step(t, h)?;
-    comp.set_since_step = false;
     comp.instance.log.debug(Category::Steps, || {
         format!("{}: advanced to t = {:?} s", comp.function, comp.instance.time())
     });

@@ -33,18 +33,12 @@ pub struct Names {
     pub fmu_state: &'static str,
     /// What identifies a model in it (`GUID`, `token`).
     pub token: &'static str,
-    /// Where a Get right after a Set is refused, as the refusal says it.
-    pub step_state: &'static str,
 }
 
 impl Names {
     /// The names, in the order of the fields.
-    pub const fn new(fmu_state: &'static str, token: &'static str, step_state: &'static str) -> Self {
-        Names {
-            fmu_state,
-            token,
-            step_state,
-        }
+    pub const fn new(fmu_state: &'static str, token: &'static str) -> Self {
+        Names { fmu_state, token }
     }
 }
 

@@ -17,7 +17,7 @@ use crate::status::{OK, Outcome};
 pub type StatePointer = *mut c_void;
 
 fn save<S: Standard>(comp: &Component<S>) -> Saved {
-    comp.instance.save(S::VERSION, comp.state.bit(), comp.set_since_step)
+    comp.instance.save(S::VERSION, comp.state.bit())
 }
 
 /// Checks every field of a saved state against this instance; returns its state.
@@ -85,7 +85,6 @@ pub unsafe fn set<S: Standard>(comp: &mut Component<S>, state: StatePointer) -> 
     let machine = check(comp, &state.saved)?;
     comp.instance.restore(&state.saved, S::VERSION)?;
     comp.state = machine;
-    comp.set_since_step = state.saved.set_since_step;
     OK
 }
 

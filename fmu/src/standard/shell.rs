@@ -24,8 +24,6 @@ use crate::status::{OK, Outcome, Status};
 pub struct Component<S: Standard> {
     /// State-machine state.
     pub state: S::State,
-    /// Variables were set in the step state since the last step (a Get would be illegal).
-    pub set_since_step: bool,
     /// The C name of the function being called, for its messages.
     pub function: &'static str,
     /// The model, the experiment and the logger.
@@ -121,7 +119,6 @@ pub fn instantiate<S: Standard>(
             instance.log.debug(Category::Events, || S::created(function, &instance));
             let comp = Component::<S> {
                 state: S::State::INSTANTIATED,
-                set_since_step: false,
                 function,
                 instance,
             };

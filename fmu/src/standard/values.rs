@@ -1,14 +1,19 @@
 //! Reading and writing variables by value reference, for any standard: the array
 //! arguments (each a pointer, its number of elements and its name in the header),
-//! the state machine's rules (which variables may be set in which state, no Get
-//! right after a Set between steps) and the conversion between the C types and the
-//! instance's `f64` values. Types no model declares (String, and in FMI 3.0 every
+//! the state machine's rule of which variables may be set in which state, and the
+//! conversion between the C types and the instance's `f64` values.
+//!
+//! A Get right after a Set, with no step in between, is answered wherever Get is
+//! legal (as Reference-FMUs do, and as the loop solvers of OMSimulator and of
+//! fmu-manipulation-toolbox's containers need to resolve feed-through between FMUs):
+//! a Set marks the calculated values stale and the next Get recomputes them at the
+//! current time and state with the values just set. Types no model declares (String, and in FMI 3.0 every
 //! type but Float64, Int32 and Boolean) have no variables: only an empty request
 //! succeeds.
 
 use attitude::model::VariableType;
 
-use super::legality::{MachineState, may_set};
+use super::legality::may_set;
 use super::{Component, Standard};
 use crate::ffi::{Array, input, output};
 use crate::status::{Failure, OK, Outcome};
@@ -25,19 +30,6 @@ pub fn check_n_values(n_vr: usize, n_values: usize) -> Result<(), String> {
     }
 }
 
-/// In the step state a Get directly after a Set (without a step) is illegal.
-fn check_get_after_set<S: Standard>(comp: &Component<S>) -> Result<(), String> {
-    if comp.state == S::State::STEP && comp.set_since_step {
-        return Err(format!(
-            "{} right after a Set is not allowed {}; expected an fmi{}DoStep in between",
-            comp.function,
-            S::NAMES.step_state,
-            S::VERSION
-        ));
-    }
-    Ok(())
-}
-
 /// Reads variables of type `ty` into `values`, each converted by `from`.
 ///
 /// # Safety
@@ -52,7 +44,6 @@ unsafe fn get<S: Standard, T>(
     check_n_values(n_vr, n_values)?;
     let vr = unsafe { input(vr, n_vr, vr_name) }?;
     let values = unsafe { output(values, n_values, values_name) }?;
-    check_get_after_set(comp)?;
     comp.instance.get(vr, ty, |k, v| values[k] = from(v))?;
     OK
 }
@@ -75,7 +66,6 @@ unsafe fn set<S: Standard, T: Copy>(
     let (state, layout) = (comp.state, *comp.instance.layout());
     let may = |slot| may_set(slot, layout.continuous(slot), state);
     comp.instance.set(vr, ty, |k| to(values[k]), may)?;
-    comp.set_since_step |= state == S::State::STEP && !vr.is_empty();
     OK
 }
 
@@ -169,7 +159,6 @@ pub unsafe fn get_none<S: Standard, T>(
 ) -> Outcome {
     check_n_values(n_vr, n_values)?;
     unsafe { output(values, n_values, values_name) }?;
-    check_get_after_set(comp)?;
     none_of_type(comp, unsafe { input(vr, n_vr, vr_name) }?, ty)
 }
 
