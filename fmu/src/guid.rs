@@ -4,8 +4,14 @@
 
 use attitude::ModelDescription;
 
-/// FNV-1a over `bytes`, starting from `seed`.
-fn fnv1a(seed: u64, bytes: &[u8]) -> u64 {
+/// FNV-1a's 64-bit offset basis: the seed of a plain FNV-1a hash.
+pub const FNV_OFFSET_BASIS: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// FNV-1a over `bytes`, starting from `seed` (stable across platforms and Rust
+/// versions). Each byte is xored in and then multiplied by an odd number, both
+/// bijections of the running hash, so two inputs of one length that differ in a
+/// single byte always hash apart.
+pub fn fnv1a(seed: u64, bytes: &[u8]) -> u64 {
     bytes
         .iter()
         .fold(seed, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3))
@@ -18,7 +24,7 @@ pub fn guid(description: &ModelDescription) -> String {
     input.extend_from_slice(env!("CARGO_PKG_NAME").as_bytes());
     input.push(b' ');
     input.extend_from_slice(env!("CARGO_PKG_VERSION").as_bytes());
-    let hi = fnv1a(0xcbf2_9ce4_8422_2325, &input);
+    let hi = fnv1a(FNV_OFFSET_BASIS, &input);
     let lo = fnv1a(0x84222325_cbf29ce4, &input).rotate_left(17) ^ hi.wrapping_mul(0x9e37_79b9_7f4a_7c15);
     let hi = (hi & !0xf000) | 0x8000;
     let lo = (lo & !(0b11 << 62)) | (0b10 << 62);

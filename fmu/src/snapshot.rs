@@ -3,23 +3,32 @@
 //!
 //! Layout (little endian):
 //!
-//! | offset    | size | content                                    |
-//! |-----------|------|--------------------------------------------|
-//! | 0         | 8    | magic `ATTFMUS\0`                          |
-//! | 8         | 4    | format version (u32)                       |
-//! | 12        | 4    | GUID length g (u32)                        |
-//! | 16        | g    | model GUID, ASCII                          |
-//! | 16+g      | 8    | payload length p (u64)                     |
-//! | 24+g      | p    | payload: [`Saved`], bincode 2 standard     |
+//! | offset    | size | content                                          |
+//! |-----------|------|--------------------------------------------------|
+//! | 0         | 8    | magic `ATTFMUS\0`                                |
+//! | 8         | 4    | format version (u32)                             |
+//! | 12        | 4    | GUID length g (u32)                              |
+//! | 16        | g    | model GUID, ASCII                                |
+//! | 16+g      | 8    | payload length p (u64)                           |
+//! | 24+g      | p    | payload: [`Saved`], bincode 2 standard           |
+//! | 24+g+p    | 8    | checksum: FNV-1a 64 of every byte before (u64)   |
 //!
-//! The total size is exactly 24 + g + p; anything else is refused.
+//! The total size is exactly 32 + g + p; anything else is refused. The checksum
+//! catches a state damaged in storage or transit: the payload's own checks catch
+//! values no instance could hold, but not a bit that turns one plausible rate into
+//! another, and FNV-1a changes whenever one byte does, so no single flipped bit
+//! (nor byte) anywhere is accepted. States of an earlier format (version 2 and 3
+//! have no checksum) are refused by their version.
 
 use crate::fmu_state::Saved;
+use crate::guid::{FNV_OFFSET_BASIS, fnv1a};
 
 /// First bytes of every serialized state.
 pub const MAGIC: [u8; 8] = *b"ATTFMUS\0";
-/// Bumped whenever [`Saved`] or its encoding changes.
-pub const FORMAT_VERSION: u32 = 3;
+/// Bumped whenever [`Saved`], its encoding or the framing around it changes.
+pub const FORMAT_VERSION: u32 = 4;
+/// Bytes of the framing: magic, version, GUID length, payload length, checksum.
+const FRAMING: usize = 32;
 /// Largest payload accepted (bytes): far above any model's state, and it bounds
 /// what a corrupted length prefix can make the decoder allocate.
 const LIMIT: usize = 16 * 1024 * 1024;
@@ -28,17 +37,23 @@ fn config() -> impl bincode::config::Config {
     bincode::config::standard().with_little_endian().with_limit::<LIMIT>()
 }
 
+/// The checksum of the bytes before it.
+fn checksum(bytes: &[u8]) -> u64 {
+    fnv1a(FNV_OFFSET_BASIS, bytes)
+}
+
 /// Serializes a saved state of the model with GUID `guid`.
 pub fn serialize(guid: &str, saved: &Saved) -> Result<Vec<u8>, String> {
     let payload =
         bincode::serde::encode_to_vec(saved, config()).map_err(|e| format!("the FMU state cannot be encoded ({e})"))?;
-    let mut out = Vec::with_capacity(24 + guid.len() + payload.len());
+    let mut out = Vec::with_capacity(FRAMING + guid.len() + payload.len());
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&(guid.len() as u32).to_le_bytes());
     out.extend_from_slice(guid.as_bytes());
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
     out.extend_from_slice(&payload);
+    out.extend_from_slice(&checksum(&out).to_le_bytes());
     Ok(out)
 }
 
@@ -53,20 +68,36 @@ fn take<'a>(bytes: &'a [u8], at: usize, n: usize, what: &str) -> Result<&'a [u8]
 }
 
 /// Reads a serialized state, checking it was made by this format for the model
-/// with GUID `guid`. The error is the phrase to log.
+/// with GUID `guid` and arrived unchanged. The error is the phrase to log.
 pub fn deserialize(guid: &str, bytes: &[u8]) -> Result<Saved, String> {
     check_format(bytes)?;
-    check_guid(guid, bytes)?;
-    let g = guid.len();
+    let g = u32::from_le_bytes(take(bytes, 12, 4, "GUID length")?.try_into().expect("4 bytes")) as usize;
     let p = u64::from_le_bytes(take(bytes, 16 + g, 8, "payload length")?.try_into().expect("8 bytes"));
-    let expected = (24 + g) as u64 + p;
-    if expected != bytes.len() as u64 {
+    // Checked: a corrupt length must not wrap around to the right size.
+    let expected = p.checked_add((FRAMING + g) as u64);
+    if expected != Some(bytes.len() as u64) {
+        let expected = expected.map_or("more than 2^64".to_string(), |n| n.to_string());
         return Err(format!(
             "expected a serialized FMU state of {expected} bytes but the size was {}",
             bytes.len()
         ));
     }
-    decode(&bytes[24 + g..])
+    check_checksum(bytes)?;
+    check_guid(guid, bytes)?;
+    decode(&bytes[24 + g..bytes.len() - 8])
+}
+
+/// The last eight bytes are the checksum of all before them.
+fn check_checksum(bytes: &[u8]) -> Result<(), String> {
+    let (body, tail) = bytes.split_at(bytes.len() - 8);
+    let stored = u64::from_le_bytes(tail.try_into().expect("8 bytes"));
+    let actual = checksum(body);
+    if stored != actual {
+        return Err(format!(
+            "expected the serialized FMU state's checksum {actual:#018x} but it holds {stored:#018x}: the state was damaged or altered after it was written"
+        ));
+    }
+    Ok(())
 }
 
 /// The magic and the format version.
@@ -176,12 +207,36 @@ mod tests {
         check(deserialize("{guid}", &bad), "start with");
         let mut bad = bytes.clone();
         bad[8] = 99;
-        check(deserialize("{guid}", &bad), "format version 3 but it was 99");
-        // A payload cut short, with a header that agrees with the cut: the decoder refuses.
+        check(deserialize("{guid}", &bad), "format version 4 but it was 99");
+        // A payload cut short, with a header and a checksum that agree with the cut:
+        // the decoder refuses.
         let g = "{guid}".len();
-        let mut cut = bytes[..bytes.len() - 10].to_vec();
+        let mut cut = bytes[..bytes.len() - 18].to_vec();
         let p = (cut.len() - 24 - g) as u64;
         cut[16 + g..24 + g].copy_from_slice(&p.to_le_bytes());
+        cut.extend_from_slice(&checksum(&cut).to_le_bytes());
         check(deserialize("{guid}", &cut), "cannot be decoded");
+        // A payload length so large that the total wraps around to the (short) size.
+        let mut wrap = bytes[..28 + g].to_vec();
+        let p = (wrap.len() as u64).wrapping_sub((FRAMING + g) as u64);
+        wrap[16 + g..24 + g].copy_from_slice(&p.to_le_bytes());
+        check(deserialize("{guid}", &wrap), "of more than 2^64 bytes");
+    }
+
+    #[test]
+    fn a_changed_byte_fails_the_checksum_and_an_old_format_its_version() {
+        let bytes = serialize("{guid}", &sample()).unwrap();
+        let g = "{guid}".len();
+        for at in [24 + g, bytes.len() / 2, bytes.len() - 9, bytes.len() - 1] {
+            let mut bad = bytes.clone();
+            bad[at] ^= 0x08;
+            let e = deserialize("{guid}", &bad).unwrap_err();
+            assert!(e.contains("checksum") && e.contains("damaged"), "byte {at}: {e}");
+        }
+        // Format 3, as written before the checksum: the same bytes without it.
+        let mut old = bytes[..bytes.len() - 8].to_vec();
+        old[8..12].copy_from_slice(&3u32.to_le_bytes());
+        let e = deserialize("{guid}", &old).unwrap_err();
+        assert!(e.contains("format version 4 but it was 3"), "{e}");
     }
 }

@@ -622,7 +622,14 @@ fn foreign_and_corrupt_fmu_states_are_refused() {
     bad[0] ^= 0xff;
     refused(&inst, "bad magic", true, || deserialize(&bad));
     let mut bad = bytes.clone();
-    bad[20] ^= 0x01; // inside the GUID
+    bad[20] ^= 0x01; // inside the GUID: damage, which the checksum catches
+    let m = refused(&inst, "damaged GUID", true, || deserialize(&bad));
+    contains(&m, &["checksum", "damaged"]);
+    // The same GUID with the checksum written for it: a well-formed state of another
+    // model, refused for its GUID.
+    let n = bad.len() - 8;
+    let sum = attitude_fmu::guid::fnv1a(attitude_fmu::guid::FNV_OFFSET_BASIS, &bad[..n]);
+    bad[n..].copy_from_slice(&sum.to_le_bytes());
     let m = refused(&inst, "other GUID", true, || deserialize(&bad));
     contains(&m, &["GUID"]);
     // A pointer that is not an FMU state of ours.

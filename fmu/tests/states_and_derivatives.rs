@@ -2,7 +2,9 @@
 //! standards: an FMU state serialized mid-run restores into a freshly instantiated
 //! instance and continues bit for bit, in Co-Simulation and in Model Exchange; a
 //! serialized state with any corrupt field is refused with one sentence when it is
-//! read, never accepted to fail later; directional and adjoint derivatives are the
+//! read, never accepted to fail later, and so is every one of its single-bit flips
+//! (all of them, every model, both standards and interfaces: the checksum's work);
+//! directional and adjoint derivatives are the
 //! exact Jacobian, checked against central differences of the FMU's own
 //! evaluations (fourth order) to 1e-6 relative.
 
@@ -199,20 +201,25 @@ impl Driver for Fmi2 {
 struct Fmi3 {
     c: fmi3Instance,
     layout: Layout,
+    /// What the instance logged that was not OK, in order (its environment pointer).
+    log: Box<std::sync::Mutex<Vec<String>>>,
 }
 
-unsafe extern "C" fn log3(_env: *mut c_void, status: fmi3Status, _category: fmi3String, message: fmi3String) {
+unsafe extern "C" fn log3(env: *mut c_void, status: fmi3Status, _category: fmi3String, message: fmi3String) {
     if status != OK3 {
-        eprintln!(
-            "fmi3 {status:?}: {}",
-            unsafe { std::ffi::CStr::from_ptr(message) }.to_string_lossy()
-        );
+        let message = unsafe { std::ffi::CStr::from_ptr(message) }.to_string_lossy();
+        let log = unsafe { &*env.cast::<std::sync::Mutex<Vec<String>>>() };
+        log.lock().unwrap().push(format!("fmi3 {status:?}: {message}"));
     }
 }
 
 impl Fmi3 {
     fn new(e: &'static CatalogEntry, interface: Interface, initialize: bool) -> Fmi3 {
         let t = token(e);
+        let log = Box::new(std::sync::Mutex::new(Vec::new()));
+        let env = (&*log as *const std::sync::Mutex<Vec<String>>)
+            .cast_mut()
+            .cast::<c_void>();
         let c = unsafe {
             match interface {
                 Interface::CoSimulation => fmi3InstantiateCoSimulation(
@@ -225,12 +232,12 @@ impl Fmi3 {
                     0,
                     null(),
                     0,
-                    null_mut(),
+                    env,
                     Some(log3),
                     None,
                 ),
                 Interface::ModelExchange => {
-                    fmi3InstantiateModelExchange(c"state".as_ptr(), t.as_ptr(), null(), 0, 1, null_mut(), Some(log3))
+                    fmi3InstantiateModelExchange(c"state".as_ptr(), t.as_ptr(), null(), 0, 1, env, Some(log3))
                 }
             }
         };
@@ -238,6 +245,7 @@ impl Fmi3 {
         let d = Fmi3 {
             c,
             layout: attitude_fmu::fmi3::common::layout(e.description),
+            log,
         };
         if initialize {
             assert_eq!(unsafe { fmi3EnterInitializationMode(c, 1, 1e-10, 0.0, 0, 0.0) }, OK3);
@@ -314,7 +322,9 @@ impl Driver for Fmi3 {
         unsafe {
             let mut s: fmi3FMUState = null_mut();
             if fmi3DeserializeFMUState(self.c, bytes.as_ptr(), bytes.len(), &mut s) != OK3 {
-                return Err("refused".to_string());
+                let logged = std::mem::take(&mut *self.log.lock().unwrap());
+                assert_eq!(logged.len(), 1, "one sentence: {logged:?}");
+                return Err(logged[0].clone());
             }
             assert_eq!(fmi3SetFMUState(self.c, s), OK3);
             assert_eq!(fmi3FreeFMUState(self.c, &mut s), OK3);
@@ -494,6 +504,38 @@ fn every_corrupt_field_of_a_serialized_state_is_refused_when_read() {
             );
         }
     }
+}
+
+/// Every single-bit flip of a serialized state mid-run, of every model in both
+/// standards and interfaces, read into a fresh instance: each is refused with one
+/// sentence (the checksum's, or the framing's where the flip hits it), none gives a
+/// state to restore; after them all the state itself still restores there.
+#[test]
+fn no_single_bit_flip_of_a_serialized_state_is_accepted() {
+    let mut flips = 0;
+    for e in attitude_fmu::catalog::entries() {
+        for standard in [2, 3] {
+            for interface in [Interface::CoSimulation, Interface::ModelExchange] {
+                let what = format!("{} FMI {standard} {interface:?}", e.description.name);
+                let a = make(e, standard, interface, true);
+                for k in 0..5 {
+                    advance(a.as_ref(), interface, k);
+                }
+                a.get(&real_vrs(&a.layout()));
+                let bytes = a.serialize();
+                let fresh = make(e, standard, interface, false);
+                for bit in 0..8 * bytes.len() {
+                    let mut flipped = bytes.clone();
+                    flipped[bit / 8] ^= 1 << (bit % 8);
+                    let refusal = fresh.deserialize_into(&flipped).err();
+                    assert!(refusal.is_some(), "{what}: bit {bit} flipped was accepted");
+                    flips += 1;
+                }
+                fresh.deserialize_into(&bytes).unwrap_or_else(|m| panic!("{what}: {m}"));
+            }
+        }
+    }
+    println!("{flips} single-bit flips, none accepted");
 }
 
 #[test]
