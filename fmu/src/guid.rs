@@ -1,6 +1,9 @@
 //! The FMI GUID of a model: derived from the description's fingerprint and this
 //! crate's version, so a changed interface or a new binary gets a new GUID and the
-//! same build always gives the same one.
+//! same build always gives the same one, on every platform (FMUs built on several
+//! can be merged into one). What the XML derives from the model's code rather than
+//! its description, the `<ModelStructure>` dependencies ([`crate::dependencies`]),
+//! is identified by the version too.
 
 use attitude::ModelDescription;
 

@@ -27,6 +27,7 @@
 #![warn(missing_docs)]
 
 pub mod catalog;
+pub mod dependencies;
 pub mod ffi;
 pub mod fmi2;
 pub mod fmi3;

@@ -180,6 +180,24 @@ pub fn description(layout: &Layout, slot: Slot) -> String {
     }
 }
 
+/// The ` dependencies` and ` dependenciesKind` attributes of `unknown` (a state, a
+/// calculated output or a derivative) in a `<ModelStructure>` list whose knowns are
+/// those `may_name` keeps: the knowns it reads ([`crate::dependencies`]), by value
+/// reference plus `index_base` (FMI 2.0 names variables by 1-based index), in
+/// increasing order, each `dependent` (no linear structure is claimed: a factor that
+/// the points showed constant could still change in a regime they missed). A state
+/// reads nothing: `dependencies=""`.
+pub fn dependency_attributes(l: &Layout, unknown: Slot, may_name: fn(Slot) -> bool, index_base: u32) -> String {
+    let knowns = crate::dependencies::of_model(l.description).of(unknown);
+    let refs: Vec<String> = knowns
+        .iter()
+        .filter(|s| may_name(**s))
+        .map(|s| (l.vr(*s) + index_base).to_string())
+        .collect();
+    let kinds = vec!["dependent"; refs.len()].join(" ");
+    format!(r#" dependencies="{}" dependenciesKind="{kinds}""#, refs.join(" "))
+}
+
 /// `generationTool`: this crate and its version.
 pub fn generation_tool() -> String {
     format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION"))

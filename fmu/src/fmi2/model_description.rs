@@ -7,7 +7,11 @@
 //! `initial="exact"`, so importers set initial conditions by the state's own name;
 //! calculated outputs have no start; `der(x)` are calculated locals with
 //! `derivative` naming their state. `<InitialUnknowns>` lists exactly what FMPy
-//! derives: the calculated outputs and the derivatives.
+//! derives: the calculated outputs and the derivatives. Every unknown declares its
+//! `dependencies` ([`crate::dependencies`]): in `<Outputs>` and `<Derivatives>` the
+//! inputs and states it reads (a state output reads none), in `<InitialUnknowns>`
+//! the parameters too, as FMI 2.0.5 section 2.2.8 defines the knowns of each list
+//! (the time is not declared, so the standard takes it as read).
 
 use attitude::ModelDescription;
 use attitude::model::VariableType;
@@ -16,8 +20,8 @@ use super::common::layout;
 use crate::guid::guid;
 use crate::variables::{Layout, Slot};
 use crate::xml::{
-    before_variables, causality, description, escape, generation_tool, number, range_attributes, start_value,
-    unit_attribute,
+    before_variables, causality, dependency_attributes, description, escape, generation_tool, number, range_attributes,
+    start_value, unit_attribute,
 };
 
 /// The type element: `<Real unit start nominal derivative min max/>`, `<Integer start
@@ -49,15 +53,32 @@ fn type_element(l: &Layout, slot: Slot) -> String {
     }
 }
 
-fn unknowns(tag: &str, indices: &[u32]) -> String {
-    if indices.is_empty() {
-        return String::new();
+/// The knowns of `<Outputs>` and `<Derivatives>`: inputs and continuous states.
+fn known_while_running(s: Slot) -> bool {
+    matches!(s, Slot::Input(_) | Slot::State(_))
+}
+
+/// The knowns of `<InitialUnknowns>`: inputs and the variables with `initial="exact"`
+/// (parameters and states).
+fn known_initially(s: Slot) -> bool {
+    matches!(s, Slot::Parameter(_) | Slot::Input(_) | Slot::State(_))
+}
+
+/// One `<ModelStructure>` list: an `<Unknown>` per slot `listed` keeps, in
+/// value-reference order, each with its dependencies on the knowns `knowns` keeps.
+fn unknowns(l: &Layout, tag: &str, listed: fn(Slot) -> bool, knowns: fn(Slot) -> bool) -> String {
+    let mut x = String::new();
+    for (vr, slot) in l.all().filter(|(_, s)| listed(*s)) {
+        x += &format!(
+            "      <Unknown index=\"{}\"{}/>\n",
+            vr + 1,
+            dependency_attributes(l, slot, knowns, 1)
+        );
     }
-    let mut x = format!("    <{tag}>\n");
-    for i in indices {
-        x += &format!("      <Unknown index=\"{i}\"/>\n");
+    if x.is_empty() {
+        return x;
     }
-    x + &format!("    </{tag}>\n")
+    format!("    <{tag}>\n{x}    </{tag}>\n")
 }
 
 /// The modelDescription.xml of one model.
@@ -88,14 +109,16 @@ pub fn model_description_xml(d: &'static ModelDescription) -> String {
         x += &format!("      {}\n    </ScalarVariable>\n", type_element(&l, slot));
     }
     x += "  </ModelVariables>\n  <ModelStructure>\n";
-    let index_of =
-        |pred: fn(Slot) -> bool| -> Vec<u32> { l.all().filter(|(_, s)| pred(*s)).map(|(vr, _)| vr + 1).collect() };
-    x += &unknowns("Outputs", &index_of(|s| matches!(s, Slot::State(_) | Slot::Output(_))));
-    x += &unknowns("Derivatives", &index_of(|s| matches!(s, Slot::Derivative(_))));
+    let outputs = |s| matches!(s, Slot::State(_) | Slot::Output(_));
+    x += &unknowns(&l, "Outputs", outputs, known_while_running);
     x += &unknowns(
-        "InitialUnknowns",
-        &index_of(|s| matches!(s, Slot::Output(_) | Slot::Derivative(_))),
+        &l,
+        "Derivatives",
+        |s| matches!(s, Slot::Derivative(_)),
+        known_while_running,
     );
+    let initial = |s| matches!(s, Slot::Output(_) | Slot::Derivative(_));
+    x += &unknowns(&l, "InitialUnknowns", initial, known_initially);
     x += "  </ModelStructure>\n</fmiModelDescription>\n";
     x
 }
@@ -217,6 +240,55 @@ mod tests {
             let mut expected: Vec<u32> = (0..d.outputs.len()).map(|i| l.vr(Slot::Output(i)) + 1).collect();
             expected.extend(listed("Derivatives"));
             assert_eq!(listed("InitialUnknowns"), expected);
+        });
+    }
+
+    /// Each `<Unknown>`'s dependencies as (index, dependencies, kinds) of a list.
+    fn declared<'a>(doc: &'a roxmltree::Document, tag: &str) -> Vec<(u32, Vec<u32>, Vec<&'a str>)> {
+        let split = |a: Option<&'a str>| a.expect("declared").split_whitespace();
+        elements(doc, tag).first().map_or(vec![], |n| {
+            n.children()
+                .filter(|c| c.has_tag_name("Unknown"))
+                .map(|c| {
+                    let index = c.attribute("index").unwrap().parse().unwrap();
+                    let deps = split(c.attribute("dependencies")).map(|i| i.parse().unwrap()).collect();
+                    (index, deps, split(c.attribute("dependenciesKind")).collect())
+                })
+                .collect()
+        })
+    }
+
+    #[test]
+    fn every_unknown_declares_what_it_reads_among_the_knowns_of_its_list() {
+        parse_each(|l, doc| {
+            let deps = crate::dependencies::of_model(l.description);
+            let indices = |slot: Slot, keep: fn(Slot) -> bool| -> Vec<u32> {
+                deps.of(slot)
+                    .iter()
+                    .filter(|s| keep(**s))
+                    .map(|s| l.vr(*s) + 1)
+                    .collect()
+            };
+            for (tag, knowns) in [
+                ("Outputs", known_while_running as fn(Slot) -> bool),
+                ("Derivatives", known_while_running),
+                ("InitialUnknowns", known_initially),
+            ] {
+                for (index, listed, kinds) in declared(doc, tag) {
+                    let slot = l.slot(index - 1).unwrap();
+                    assert_eq!(
+                        listed,
+                        indices(slot, knowns),
+                        "{} {tag} {}",
+                        l.description.name,
+                        l.name(slot)
+                    );
+                    assert!(kinds.len() == listed.len() && kinds.iter().all(|k| *k == "dependent"));
+                    if let Slot::State(_) = slot {
+                        assert!(listed.is_empty(), "a state output depends on nothing");
+                    }
+                }
+            }
         });
     }
 }

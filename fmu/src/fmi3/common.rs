@@ -8,6 +8,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
 
 use super::legality::{Function, State};
+use super::model_description::is_known;
 use super::shell::{Component, Fmi3};
 use super::types::*;
 use crate::ffi::{category_mask, non_null, output, text};
@@ -329,9 +330,8 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     }
 }
 
-/// How many knowns `valueReference` depends on: every state and input, for an
-/// output, a state or a state derivative (the XML gives no `dependencies`, which
-/// means exactly that).
+/// How many knowns `valueReference` (an output, a state or a state derivative)
+/// depends on: those its `<ModelStructure>` entry lists (none for a state).
 ///
 /// # Safety
 /// `instance` is NULL or live; `nDependencies` NULL or writable.
@@ -350,7 +350,8 @@ pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
     }
 }
 
-/// The knowns `dependent` depends on (every state and input), each `fmi3Dependent`.
+/// The knowns `dependent` depends on, as its `<ModelStructure>` entry lists them,
+/// each `fmi3Dependent`.
 ///
 /// # Safety
 /// `instance` is NULL or live; the arrays hold `nDependencies` elements.
@@ -402,11 +403,8 @@ fn knowns_of(comp: &Component, vr: fmi3ValueReference) -> Result<Vec<u32>, Strin
             slot.kind_name()
         ));
     }
-    let d = l.description;
-    Ok((0..d.states.len())
-        .map(|i| l.vr(Slot::State(i)))
-        .chain((0..d.inputs.len()).map(|i| l.vr(Slot::Input(i))))
-        .collect())
+    let knowns = crate::dependencies::of_model(l.description).of(slot);
+    Ok(knowns.iter().filter(|s| is_known(**s)).map(|s| l.vr(*s)).collect())
 }
 
 /// There are no structural parameters, so there is nothing to configure.

@@ -4,7 +4,10 @@
 //! The variables and their value references are those of FMI 2.0 ([`crate::variables`]),
 //! declared as `<Float64>`, plus the one independent variable `time`. The model
 //! structure lists every output, every state derivative and the initial unknowns
-//! (calculated outputs and derivatives), by value reference.
+//! (calculated outputs and derivatives), by value reference, each with the
+//! `dependencies` it reads ([`crate::dependencies`]) among the knowns FMI 3.0.2
+//! section 2.4.8 names for every list: inputs, states, parameters and `time` (a
+//! state output reads none).
 
 use attitude::ModelDescription;
 use attitude::model::VariableType;
@@ -14,9 +17,15 @@ use super::shell::fmi3_type;
 use crate::guid::guid;
 use crate::variables::{Layout, Slot};
 use crate::xml::{
-    before_variables, causality, description, escape, generation_tool, number, range_attributes, start_value,
-    unit_attribute,
+    before_variables, causality, dependency_attributes, description, escape, generation_tool, number, range_attributes,
+    start_value, unit_attribute,
 };
+
+/// The knowns of every `<ModelStructure>` list of FMI 3.0: inputs, states,
+/// parameters and the independent variable.
+pub fn is_known(s: Slot) -> bool {
+    matches!(s, Slot::Parameter(_) | Slot::Input(_) | Slot::State(_) | Slot::Time)
+}
 
 fn variable(l: &Layout, vr: u32, slot: Slot) -> String {
     let ty = l.ty(slot);
@@ -77,8 +86,9 @@ pub fn model_description_xml(d: &'static ModelDescription) -> String {
         ("ContinuousStateDerivative", |s| matches!(s, Slot::Derivative(_))),
         ("InitialUnknown", |s| matches!(s, Slot::Output(_) | Slot::Derivative(_))),
     ] {
-        for (vr, _) in l.all().filter(|(_, s)| pred(*s)) {
-            x += &format!("    <{tag} valueReference=\"{vr}\"/>\n");
+        for (vr, slot) in l.all().filter(|(_, s)| pred(*s)) {
+            let dependencies = dependency_attributes(&l, slot, is_known, 0);
+            x += &format!("    <{tag} valueReference=\"{vr}\"{dependencies}/>\n");
         }
     }
     x += "  </ModelStructure>\n</fmiModelDescription>\n";
@@ -127,6 +137,34 @@ mod tests {
             for tag in ["ModelExchange", "CoSimulation"] {
                 assert!(doc.descendants().any(|n| n.has_tag_name(tag)), "{tag}");
             }
+        }
+    }
+
+    #[test]
+    fn every_unknown_declares_what_it_reads() {
+        for entry in crate::catalog::entries() {
+            let d = entry.description;
+            let (l, deps) = (layout(d), crate::dependencies::of_model(d));
+            let xml = model_description_xml(d);
+            let doc = roxmltree::Document::parse(&xml).unwrap();
+            let structure = doc.descendants().find(|n| n.has_tag_name("ModelStructure")).unwrap();
+            let mut listed = 0;
+            for n in structure.children().filter(|n| n.is_element()) {
+                let vr: u32 = n.attribute("valueReference").unwrap().parse().unwrap();
+                let slot = l.slot(vr).unwrap();
+                let expected: Vec<String> = deps
+                    .of(slot)
+                    .iter()
+                    .filter(|s| is_known(**s))
+                    .map(|s| l.vr(*s).to_string())
+                    .collect();
+                let found: Vec<&str> = n.attribute("dependencies").unwrap().split_whitespace().collect();
+                assert_eq!(found, expected, "{} {}", d.name, l.name(slot));
+                let kinds = n.attribute("dependenciesKind").unwrap().split_whitespace();
+                assert!(kinds.clone().count() == found.len() && kinds.clone().all(|k| k == "dependent"));
+                listed += 1;
+            }
+            assert_eq!(listed, d.states.len() + 2 * d.outputs.len() + 2 * d.states.len());
         }
     }
 }
