@@ -5,23 +5,10 @@
 
 mod support;
 
-use std::path::PathBuf;
 use std::process::Command;
 
 use attitude_cli::csv::{format_number, read_csv};
-use support::workspace;
-
-fn python() -> PathBuf {
-    let p = std::env::var_os("ATTITUDE_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace().join("target/venv/bin/python"));
-    assert!(
-        p.exists(),
-        "no Python with FMPy at {}; run `bash tests/run.sh`, which installs it",
-        p.display()
-    );
-    p
-}
+use support::{python, workspace};
 
 fn attitude(args: &[&str]) {
     let out = Command::new(env!("CARGO_BIN_EXE_attitude"))

@@ -3,10 +3,12 @@
 //!
 //! Instantiation picks the model whose GUID / instantiation token ([`guid::guid`],
 //! derived from the description's fingerprint and this crate's version) equals the
-//! one passed in, so the same `.so` is copied into every FMU as
-//! `binaries/linux64/<Model>.so` (FMI 2.0) or `binaries/x86_64-linux/<Model>.so`
-//! (FMI 3.0). The XML comes from each standard's writer, exposed to the packager by
-//! the [`metadata`] symbols.
+//! one passed in, so the same library is copied into every FMU, named for the
+//! platform it was built on (`binaries/linux64/<Model>.so` in FMI 2.0,
+//! `binaries/x86_64-linux/<Model>.so` in FMI 3.0, `darwin64`/`.dylib`,
+//! `win64`/`.dll` ... : the packager's `platform` module). The XML comes from each
+//! standard's writer, with the dependencies of [`dependencies`], exposed to the
+//! packager by the [`metadata`] symbols.
 //!
 //! Layout: the instance both standards drive ([`instance`], [`variables`],
 //! [`snapshot`], [`guid`], [`log`], [`resources`]); the generic layer that runs any

@@ -29,6 +29,20 @@ pub fn attitude(args: &[&str]) -> (bool, String, String) {
     )
 }
 
+/// The Python with FMPy: `$ATTITUDE_PYTHON`, else `target/venv/bin/python` (tests/run.sh
+/// installs FMPy there); without one the test fails rather than passing silently.
+pub fn python() -> PathBuf {
+    let p = std::env::var_os("ATTITUDE_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace().join("target/venv/bin/python"));
+    assert!(
+        p.exists(),
+        "no Python with FMPy at {}; run `bash tests/run.sh`, which installs it",
+        p.display()
+    );
+    p
+}
+
 /// The FMU library built beside the `attitude` binary (by `cargo build --release
 /// --workspace`, or into deps/ as the command line's dependency).
 pub fn fmu_library() -> PathBuf {

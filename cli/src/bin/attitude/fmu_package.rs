@@ -1,7 +1,9 @@
 //! `attitude fmu`: one `.fmu` per model and controller, in FMI 2.0 and/or 3.0, with
-//! the FMU shared library inside; closed loops as SSP packages; cross-check artifacts.
+//! the FMU shared library inside (this platform's, named as each standard says, and
+//! with `--add-binaries` those of FMUs built on other platforms); closed loops as
+//! SSP packages; cross-check artifacts.
 //!
-//! The library (`fmu/`, built as `libattitude_fmu.so`) serves every model. Each
+//! The library (`fmu/`, built as `libattitude_fmu.so`, `.dylib` or `.dll`) serves every model. Each
 //! model's modelDescription.xml comes from the same crate's writers, linked here as
 //! its rlib (`attitude_fmu::fmi2::model_description`,
 //! `attitude_fmu::fmi3::model_description`, over `attitude_fmu::catalog`), so the
@@ -10,19 +12,23 @@
 
 mod archive;
 mod cross_check;
+mod merge;
+mod platform;
 mod ssp;
 
 use std::path::{Path, PathBuf};
 
-use archive::{Library, descriptions, write_fmu};
+use archive::Library;
+use merge::Elsewhere;
 
 #[derive(clap::Args)]
 pub struct FmuArgs {
     /// Directory to write the FMUs into (created if missing).
     #[arg(long, required_unless_present_any = ["system", "cross_check"])]
     out: Option<PathBuf>,
-    /// FMI version: 2 (binaries/linux64), 3 (binaries/x86_64-linux), or all (both,
-    /// into fmi2/ and fmi3/ under the output directory).
+    /// FMI version: 2, 3, or all (both, into fmi2/ and fmi3/ under the output
+    /// directory). The binary is this platform's: binaries/linux64, darwin64 or
+    /// win64 in FMI 2.0, binaries/x86_64-linux, aarch64-darwin ... in FMI 3.0.
     #[arg(long, default_value = "2", value_parser = ["2", "3", "all"])]
     fmi: String,
     /// Also write every closed loop (a plant and a controller whose signal names
@@ -33,9 +39,16 @@ pub struct FmuArgs {
     /// out as the cross-check repository wants, under this directory.
     #[arg(long)]
     cross_check: Option<PathBuf>,
-    /// The FMU shared library (default: libattitude_fmu.so beside this executable).
+    /// The FMU shared library (default: libattitude_fmu.so, .dylib or attitude_fmu.dll
+    /// beside this executable).
     #[arg(long)]
     lib: Option<PathBuf>,
+    /// Also put into each FMU (and each SSP package's) the binaries of the FMU of the
+    /// same model and standard in DIR (DIR/fmi2/M.fmu, DIR/fmi3/M.fmu or DIR/M.fmu),
+    /// built on another platform from the same sources; its modelDescription.xml must
+    /// be this build's byte for byte. May be given once per platform.
+    #[arg(long = "add-binaries", value_name = "DIR")]
+    add_binaries: Vec<PathBuf>,
     /// Package only this model.
     #[arg(long)]
     model: Option<String>,
@@ -54,11 +67,11 @@ fn write_fmus(library: &Library, out: &Path, versions: &[u32], model: Option<&st
         };
         create_dir(&dir)?;
         let mut written = 0;
-        for (name, xml) in descriptions(version) {
+        for name in attitude_fmu::catalog::entries().map(|e| e.description.name) {
             if model.is_some_and(|m| m != name) {
                 continue;
             }
-            println!("{}", write_fmu(&dir, name, &xml, &library.bytes, version)?.display());
+            println!("{}", library.write(&dir, name, version)?.display());
             written += 1;
         }
         if written == 0 {
@@ -72,7 +85,7 @@ fn write_fmus(library: &Library, out: &Path, versions: &[u32], model: Option<&st
 }
 
 pub fn run(args: FmuArgs) -> Result<(), String> {
-    let library = Library::load(args.lib)?;
+    let library = Library::load(args.lib, Elsewhere::new(args.add_binaries))?;
     let versions: Vec<u32> = match args.fmi.as_str() {
         "2" => vec![2],
         "3" => vec![3],

@@ -1,15 +1,30 @@
-//! One `.fmu`: a model's modelDescription.xml, the FMU library as its binary and a
-//! documentation page, zipped; the descriptions from the fmu crate's own writers.
+//! One `.fmu`: a model's modelDescription.xml, the FMU library as its binary (named
+//! for this platform, [`Platform`], and with the binaries of other platforms where
+//! FMUs built there are added, [`Elsewhere`]) and a documentation page, zipped; the
+//! descriptions from the fmu crate's own writers.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use attitude::ModelDescription;
 
-/// `libattitude_fmu.so` beside this executable, where `cargo build --release --workspace` puts both.
+use super::merge::{Elsewhere, Entry};
+use super::platform::Platform;
+
+/// The FMU library's file name on this platform (`libattitude_fmu.so`,
+/// `libattitude_fmu.dylib`, `attitude_fmu.dll`).
+fn library_file_name() -> String {
+    format!(
+        "{}attitude_fmu{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    )
+}
+
+/// The FMU library beside this executable, where `cargo build --release --workspace` puts both.
 fn default_library() -> Result<PathBuf, String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot locate this executable: {e}"))?;
-    Ok(exe.with_file_name("libattitude_fmu.so"))
+    Ok(exe.with_file_name(library_file_name()))
 }
 
 /// The modelDescription.xml of `d` for FMI `version` (3, else 2).
@@ -19,14 +34,6 @@ fn model_description_xml(version: u32, d: &'static ModelDescription) -> String {
     } else {
         attitude_fmu::fmi2::model_description::model_description_xml(d)
     }
-}
-
-/// Every model the FMU library serves (plants, then controllers): its name and its
-/// modelDescription.xml for FMI `version` (2 or 3).
-pub fn descriptions(version: u32) -> Vec<(&'static str, String)> {
-    attitude_fmu::catalog::entries()
-        .map(|e| (e.description.name, model_description_xml(version, e.description)))
-        .collect()
 }
 
 /// `text` with the characters XML and HTML give a meaning escaped.
@@ -90,18 +97,10 @@ fn documentation(model: &str, version: u32) -> String {
     )
 }
 
-/// The folder of the binary inside an FMU of FMI `version`.
-pub fn binaries_dir(version: u32) -> &'static str {
-    if version == 3 {
-        "binaries/x86_64-linux"
-    } else {
-        "binaries/linux64"
-    }
-}
-
-/// Writes `<out>/<model>.fmu` holding the description, the library as
-/// `<binaries>/<model>.so` and `documentation/index.html`; returns the path.
-pub fn write_fmu(out: &Path, model: &str, xml: &str, library: &[u8], version: u32) -> Result<PathBuf, String> {
+/// Writes `<out>/<model>.fmu` holding the description, the `binaries` (each a path
+/// under `binaries/` and its bytes, executable) and `documentation/index.html`;
+/// returns the path.
+fn write_fmu(out: &Path, model: &str, xml: &str, binaries: &[Entry], version: u32) -> Result<PathBuf, String> {
     let path = out.join(format!("{model}.fmu"));
     let file = std::fs::File::create(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
     let mut zip = zip::ZipWriter::new(file);
@@ -109,33 +108,34 @@ pub fn write_fmu(out: &Path, model: &str, xml: &str, library: &[u8], version: u3
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
     let docs = documentation(model, version);
-    let entries: [(String, &[u8]); 3] = [
-        ("modelDescription.xml".to_string(), xml.as_bytes()),
-        (format!("{}/{model}.so", binaries_dir(version)), library),
-        ("documentation/index.html".to_string(), docs.as_bytes()),
-    ];
-    for (name, bytes) in entries {
-        let options = if name.ends_with(".so") {
-            options.unix_permissions(0o755)
-        } else {
-            options
-        };
-        zip.start_file(name, options).map_err(|e| e.to_string())?;
+    let mut entries: Vec<(&str, &[u8], u32)> = vec![("modelDescription.xml", xml.as_bytes(), 0o644)];
+    entries.extend(
+        binaries
+            .iter()
+            .map(|(name, bytes)| (name.as_str(), bytes.as_slice(), 0o755)),
+    );
+    entries.push(("documentation/index.html", docs.as_bytes(), 0o644));
+    for (name, bytes, mode) in entries {
+        zip.start_file(name, options.unix_permissions(mode))
+            .map_err(|e| e.to_string())?;
         zip.write_all(bytes).map_err(|e| e.to_string())?;
     }
     zip.finish().map_err(|e| e.to_string())?;
     Ok(path)
 }
 
-/// The FMU library that goes into every `.fmu`.
+/// The FMU library that goes into every `.fmu`, with the platform it was built for
+/// and the FMUs built elsewhere whose binaries are added.
 pub struct Library {
-    /// The .so.
-    pub bytes: Vec<u8>,
+    bytes: Vec<u8>,
+    platform: Platform,
+    elsewhere: Elsewhere,
 }
 
 impl Library {
-    /// Reads the library at `lib`, or beside this executable.
-    pub fn load(lib: Option<PathBuf>) -> Result<Library, String> {
+    /// Reads the library at `lib`, or beside this executable; FMUs written with
+    /// [`Library::write`] also get the binaries of those built `elsewhere`.
+    pub fn load(lib: Option<PathBuf>, elsewhere: Elsewhere) -> Result<Library, String> {
         let path = match lib {
             Some(p) => p,
             None => default_library()?,
@@ -146,15 +146,40 @@ impl Library {
                 path.display()
             )
         })?;
-        Ok(Library { bytes })
+        Ok(Library {
+            bytes,
+            platform: Platform::current()?,
+            elsewhere,
+        })
     }
 
-    /// Writes the FMU of `model` in FMI `version` into `out`.
+    /// The platform the library was built for.
+    pub fn platform(&self) -> Platform {
+        self.platform
+    }
+
+    /// Writes the FMU of `model` in FMI `version` into `out`, with this platform's
+    /// binary and those of the FMUs built elsewhere.
     pub fn write(&self, out: &Path, model: &str, version: u32) -> Result<PathBuf, String> {
+        self.write_binaries(out, model, version, true)
+    }
+
+    /// Writes the FMU of `model` in FMI `version` into `out` with this platform's
+    /// binary only (a cross-check repository is laid out per platform).
+    pub fn write_this_platform(&self, out: &Path, model: &str, version: u32) -> Result<PathBuf, String> {
+        self.write_binaries(out, model, version, false)
+    }
+
+    fn write_binaries(&self, out: &Path, model: &str, version: u32, elsewhere: bool) -> Result<PathBuf, String> {
         let entry = attitude_fmu::catalog::entries()
             .find(|e| e.description.name == model)
             .ok_or_else(|| format!("the library has no model {model}"))?;
         let xml = model_description_xml(version, entry.description);
-        write_fmu(out, model, &xml, &self.bytes, version)
+        let mut binaries = vec![(self.platform.binary_path(version, model), self.bytes.clone())];
+        if elsewhere {
+            let added = self.elsewhere.binaries(model, version, &xml, &binaries)?;
+            binaries.extend(added);
+        }
+        write_fmu(out, model, &xml, &binaries, version)
     }
 }

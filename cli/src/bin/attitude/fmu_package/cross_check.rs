@@ -105,7 +105,7 @@ pub fn write(library: &Library, root: &Path, versions: &[u32], model: Option<&st
         let x = experiment(d);
         let (reference_csv, input_csv) = reference(entry, &x)?;
         for &version in versions {
-            let platform = if version == 3 { "x86_64-linux" } else { "linux64" };
+            let platform = library.platform().folder(version);
             for kind in ["cs", "me"] {
                 let dir = root.join(format!(
                     "fmus/{version}.0/{kind}/{platform}/attitude/{}/{}",
@@ -113,7 +113,7 @@ pub fn write(library: &Library, root: &Path, versions: &[u32], model: Option<&st
                     d.name
                 ));
                 std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-                library.write(&dir, d.name, version)?;
+                library.write_this_platform(&dir, d.name, version)?;
                 let opt = format!(
                     "StartTime,{:?}\nStopTime,{:?}\nStepSize,{:?}\nRelTol,{:e}\n",
                     x.start, x.stop, x.step, x.tolerance
