@@ -158,9 +158,17 @@ pub fn python() -> PathBuf {
 
 /// Runs a Python script of tests/ with arguments; returns stdout, asserting exit 0.
 pub fn run_python(script: &str, args: &[&std::ffi::OsStr]) -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests").join(script);
+    run_python_file(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests").join(script),
+        args,
+    )
+}
+
+/// Runs the Python script at `path` with arguments; returns stdout, asserting exit 0.
+pub fn run_python_file(path: &Path, args: &[&std::ffi::OsStr]) -> String {
+    let script = path.display();
     let out = Command::new(python())
-        .arg(&path)
+        .arg(path)
         .args(args)
         .output()
         .unwrap_or_else(|e| panic!("cannot run Python: {e}"));
