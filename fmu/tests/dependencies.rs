@@ -15,7 +15,7 @@ use std::collections::{BTreeSet, HashMap};
 
 use attitude::Linearize;
 use attitude::models::CatalogEntry;
-use attitude_fmu::dependencies::{self, Points};
+use attitude_fmu::dependencies::{self, JacobianRow, Points};
 use attitude_fmu::variables::{Layout, Slot};
 
 /// Seeds other than the declarations'.
@@ -78,31 +78,15 @@ fn running_list(unknown: Slot) -> &'static str {
 
 /// The Jacobian terms clearly above rounding at the plant's point: (unknown, known).
 fn clear_entries(plant: &mut dyn Linearize) -> Vec<(Slot, Slot)> {
-    let Ok(lin) = plant.linearize() else { return vec![] };
-    let d = plant.description();
-    let scales: Vec<f64> = (d.states.iter().zip(plant.state()))
-        .chain(d.inputs.iter().zip(plant.inputs()))
-        .map(|(v, x)| x.abs().max(v.nominal))
-        .collect();
-    let nx = d.states.len();
-    let rows = (0..nx).map(|i| (Slot::Derivative(i), lin.a.row(i), lin.b.row(i)));
-    let rows = rows.chain((0..d.outputs.len()).map(|i| (Slot::Output(i), lin.c.row(i), lin.d.row(i))));
-    let mut found = Vec::new();
-    for (unknown, of_states, of_inputs) in rows {
-        let terms: Vec<f64> = of_states
+    let rows = dependencies::jacobian_rows(plant).unwrap_or_default();
+    let clear = |row: &JacobianRow| {
+        let terms = row
+            .terms
             .iter()
-            .chain(of_inputs.iter())
-            .zip(&scales)
-            .map(|(e, s)| (e * s).abs())
-            .collect();
-        let largest = terms.iter().copied().filter(|t| t.is_finite()).fold(0.0, f64::max);
-        for (j, t) in terms.iter().enumerate() {
-            if t.is_finite() && *t > CLEARLY * largest {
-                found.push((unknown, if j < nx { Slot::State(j) } else { Slot::Input(j - nx) }));
-            }
-        }
-    }
-    found
+            .filter(|(_, t)| t.is_finite() && *t > CLEARLY * row.largest);
+        terms.map(|(known, _)| (row.unknown, *known)).collect::<Vec<_>>()
+    };
+    rows.iter().flat_map(clear).collect()
 }
 
 #[test]

@@ -38,6 +38,7 @@ use attitude::ModelDescription;
 use attitude::models::CatalogEntry;
 
 pub use points::{Draw, Points, scale};
+pub use witness::{JacobianRow, jacobian_rows};
 
 use crate::catalog;
 use crate::variables::Slot;

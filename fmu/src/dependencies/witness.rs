@@ -44,6 +44,61 @@ impl Values {
     }
 }
 
+/// One row of the exact Jacobian at a plant's point: a state derivative or a
+/// calculated output, and the term of each state and input (an entry of A, B or C, D
+/// times the known's scale, the larger of its value and its nominal: what a move of
+/// the known's size changes the unknown by, so terms of different units compare).
+#[derive(Debug, Clone)]
+pub struct JacobianRow {
+    /// The derivative or output.
+    pub unknown: Slot,
+    /// Each state, then each input, with its term (not finite where the unknown has
+    /// no derivative there).
+    pub terms: Vec<(Slot, f64)>,
+    /// The largest finite term.
+    pub largest: f64,
+}
+
+/// The rows of the exact Jacobian at the plant's point, derivatives then outputs;
+/// None where the model gives no Jacobian there.
+pub fn jacobian_rows(plant: &mut dyn Linearize) -> Option<Vec<JacobianRow>> {
+    let lin = plant.linearize().ok()?;
+    let d = plant.description();
+    let (x, u) = (plant.state(), plant.inputs());
+    let scales: Vec<f64> = (d.states.iter().zip(x))
+        .chain(d.inputs.iter().zip(u))
+        .map(|(v, value)| value.abs().max(v.nominal))
+        .collect();
+    let nx = d.states.len();
+    let rows = (0..nx).map(|i| (Slot::Derivative(i), lin.a.row(i), lin.b.row(i)));
+    let rows = rows.chain((0..d.outputs.len()).map(|i| (Slot::Output(i), lin.c.row(i), lin.d.row(i))));
+    let rows = rows.map(|(unknown, of_states, of_inputs)| {
+        let entries = of_states.iter().chain(of_inputs.iter());
+        JacobianRow::new(unknown, entries.copied(), &scales, nx)
+    });
+    Some(rows.collect())
+}
+
+impl JacobianRow {
+    /// The row of `unknown` from its entries (each state's, then each input's) and
+    /// the knowns' scales; `nx` states come first.
+    fn new(unknown: Slot, entries: impl Iterator<Item = f64>, scales: &[f64], nx: usize) -> Self {
+        let known = |j: usize| if j < nx { Slot::State(j) } else { Slot::Input(j - nx) };
+        let terms: Vec<(Slot, f64)> = entries
+            .zip(scales)
+            .enumerate()
+            .map(|(j, (e, s))| (known(j), (e * s).abs()))
+            .collect();
+        let finite = terms.iter().map(|(_, t)| *t).filter(|t| t.is_finite());
+        let largest = finite.fold(0.0, f64::max);
+        JacobianRow {
+            unknown,
+            terms,
+            largest,
+        }
+    }
+}
+
 /// `a` and `b`, two values of an unknown made of terms of about `size`, differ by
 /// more than the rounding of a computation that does not read the known that moved
 /// (which can still change the last bits, as (J + j) - j does).
@@ -116,33 +171,16 @@ impl<'a> Witness<'a> {
         self.move_parameters(draw, found);
     }
 
-    /// Entries of the exact Jacobian (A, B of the derivatives, C, D of the outputs)
-    /// above rounding: an entry times its known's scale (the larger of its value and
-    /// its nominal) against the largest such term of its row, so a sum that cancels to
-    /// 1e-20 of its terms (a rotation's skew part, say) is not a dependency.
+    /// Entries of the exact Jacobian above rounding ([`jacobian_rows`]): a term against
+    /// the largest of its row, so a sum that cancels to 1e-20 of its terms (a
+    /// rotation's skew part, say) is not a dependency.
     fn jacobian(&mut self, found: &mut Dependencies) {
-        let Ok(lin) = self.plant.linearize() else { return };
-        let (x, u, d) = (self.plant.state(), self.plant.inputs(), self.d);
-        let scales: Vec<f64> = (d.states.iter().zip(x))
-            .chain(d.inputs.iter().zip(u))
-            .map(|(v, value)| value.abs().max(v.nominal))
-            .collect();
-        let nx = d.states.len();
-        let known = |j: usize| if j < nx { Slot::State(j) } else { Slot::Input(j - nx) };
-        let rows = (0..nx).map(|i| (Slot::Derivative(i), lin.a.row(i), lin.b.row(i)));
-        let rows = rows.chain((0..d.outputs.len()).map(|i| (Slot::Output(i), lin.c.row(i), lin.d.row(i))));
-        for (k, (unknown, of_states, of_inputs)) in rows.enumerate() {
-            let terms: Vec<f64> = of_states
-                .iter()
-                .chain(of_inputs.iter())
-                .zip(&scales)
-                .map(|(e, s)| (e * s).abs())
-                .collect();
-            let largest = terms.iter().copied().filter(|t| t.is_finite()).fold(0.0, f64::max);
-            self.sizes[k] = largest;
-            for (j, term) in terms.iter().enumerate() {
-                if term.is_finite() && *term > ROUNDING * largest {
-                    found.mark(unknown, known(j));
+        let Some(rows) = jacobian_rows(self.plant) else { return };
+        for (k, row) in rows.iter().enumerate() {
+            self.sizes[k] = row.largest;
+            for (known, term) in &row.terms {
+                if term.is_finite() && *term > ROUNDING * row.largest {
+                    found.mark(row.unknown, *known);
                 }
             }
         }
