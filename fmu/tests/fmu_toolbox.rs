@@ -1,5 +1,5 @@
 //! The FMUs and SSP packages `attitude fmu` writes, through fmu-manipulation-toolbox
-//! (tests/requirements/fmu-importers-extra.txt; driven by fmu/tests/fmu_toolbox.py):
+//! (tests/requirements/fmi-importers.txt; driven by fmu/tests/fmu_toolbox.py):
 //! its checker accepts every FMU of both standards, and every SSP package built into
 //! one of its containers (which set inputs and read outputs before each step) runs
 //! under FMPy to the package's stop time, settles at the controller's reference and
