@@ -23,8 +23,11 @@ use attitude_fmu::variables::Slot;
 use common::*;
 use libloading::Library;
 
-const BATCH: usize = 2_000;
-const BATCHES: usize = 60;
+// Short batches (tens of microseconds for most calls) so that on a shared machine the
+// median is a batch the scheduler did not interrupt: a batch of 2,000 importer steps
+// lasts milliseconds, as long as a time slice, and nearly every one was preempted.
+const BATCH: usize = 200;
+const BATCHES: usize = 600;
 
 /// Median ns per call over the batches.
 fn median_ns(mut call: impl FnMut(usize)) -> f64 {
@@ -274,7 +277,6 @@ fn in_process(e: &CatalogEntry) -> f64 {
 fn main() {
     let path = packaged_library_path();
     let lib = unsafe { Library::new(&path) }.unwrap();
-    let _ = Slot::Time;
     println!(
         "median ns per call, batches of {BATCH}; each model at its default experiment; library {}",
         path.display()
