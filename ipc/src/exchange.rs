@@ -4,14 +4,13 @@
 //! fills it in, and a panic of the server's own becomes an Internal reply, so that
 //! one bad request cannot take every controller's plant down.
 
-use std::fmt::{self, Debug};
+use std::fmt::Debug;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use iceoryx2::prelude::ZeroCopySend;
 
-use crate::message::write_sentence;
 use crate::payload::{ControlRequest, ControlResponse, Status, StepRequest, StepResponse};
-use crate::plants::PlantTable;
+use crate::plants::{PlantTable, Reply};
 use crate::remote::{RemoteControlRequest, RemoteControlResponse, RemoteStepRequest, RemoteStepResponse};
 
 /// What the server needs to know of one kind of request.
@@ -19,7 +18,7 @@ pub(crate) trait Exchange {
     /// The request as the request-response service carries it.
     type Request: Debug + Copy;
     /// Its reply.
-    type Response: Debug + Copy;
+    type Response: Debug + Copy + Reply;
     /// The request in its remote envelope (the remote client's id beside it).
     type RemoteRequest: Debug + Copy + ZeroCopySend + 'static;
     /// The reply in its remote envelope.
@@ -30,8 +29,6 @@ pub(crate) trait Exchange {
     fn answering(request: &Self::Request, served: u64) -> Self::Response;
     /// The plant table's handler for this kind.
     fn handle(table: &mut PlantTable, owner: u128, request: &Self::Request, response: &mut Self::Response);
-    /// Makes `response` a refusal with `status` and one sentence.
-    fn refuse(response: &mut Self::Response, status: Status, sentence: fmt::Arguments<'_>);
     /// The remote client's id and the request inside an envelope.
     fn open(envelope: &Self::RemoteRequest) -> (u64, &Self::Request);
     /// A reply in the envelope for remote client `client`.
@@ -46,8 +43,8 @@ pub(crate) struct Steps;
 /// Control requests (create, describe, set, save, restore, batches, ...).
 pub(crate) struct Controls;
 
-/// The sentence of a reply whose handler panicked.
-pub(crate) const INTERNAL_FAILURE: &str = "The server failed internally while answering this request";
+/// The phrase of a reply whose handler panicked.
+pub(crate) const INTERNAL_FAILURE: &str = "the server failed internally while answering this request";
 
 /// Runs the handler of `E` on `request`; a panic leaves an Internal reply instead.
 pub(crate) fn handle_guarded<E: Exchange>(
@@ -59,7 +56,7 @@ pub(crate) fn handle_guarded<E: Exchange>(
     // Plants catch model panics themselves; this catches the server's own bugs.
     if catch_unwind(AssertUnwindSafe(|| E::handle(table, owner, request, response))).is_err() {
         *response = E::answering(request, 0);
-        E::refuse(response, Status::Internal, format_args!("{INTERNAL_FAILURE}"));
+        response.refuse(Status::Internal, format_args!("{INTERNAL_FAILURE}"));
     }
 }
 
@@ -77,10 +74,6 @@ impl Exchange for Steps {
     }
     fn handle(table: &mut PlantTable, owner: u128, request: &StepRequest, response: &mut StepResponse) {
         table.handle_step(owner, request, response);
-    }
-    fn refuse(response: &mut StepResponse, status: Status, sentence: fmt::Arguments<'_>) {
-        response.status = status as u32;
-        write_sentence(&mut response.message, sentence);
     }
     fn open(envelope: &RemoteStepRequest) -> (u64, &StepRequest) {
         (envelope.client, &envelope.request)
@@ -111,10 +104,6 @@ impl Exchange for Controls {
     }
     fn handle(table: &mut PlantTable, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
         table.handle_control(owner, request, response);
-    }
-    fn refuse(response: &mut ControlResponse, status: Status, sentence: fmt::Arguments<'_>) {
-        response.status = status as u32;
-        write_sentence(&mut response.message, sentence);
     }
     fn open(envelope: &RemoteControlRequest) -> (u64, &ControlRequest) {
         (envelope.client, &envelope.request)

@@ -154,16 +154,7 @@ fn request_error(err: *mut attitude_error, e: &RequestError) -> c_int {
     };
     match e {
         RequestError::Rejected(r) => fill(err, status, format_args!("{}", r.message())),
-        _ => fill(err, status, format_args!("{}", capital(&e.to_string()))),
-    }
-}
-
-/// `s` with its first letter in upper case (phrases relayed as sentences).
-fn capital(s: &str) -> String {
-    let mut c = s.chars();
-    match c.next() {
-        Some(first) => first.to_uppercase().chain(c).collect(),
-        None => String::new(),
+        _ => fill(err, status, format_args!("{e}")),
     }
 }
 
@@ -268,7 +259,7 @@ pub unsafe extern "C" fn attitude_client_connect(
                     err,
                     fits,
                     "The {what} must be {least} and at most 1e19 seconds but is {}",
-                    crate::message::Short(v)
+                    attitude::format::Short(v)
                 );
             }
             // Checked just above.
@@ -299,7 +290,7 @@ pub unsafe extern "C" fn attitude_client_connect(
                 unsafe { *out = Box::into_raw(Box::new(object)) };
                 0
             }
-            Err(e) => fill(err, ATTITUDE_ERROR_CONNECT, format_args!("{}", capital(&e.to_string()))),
+            Err(e) => fill(err, ATTITUDE_ERROR_CONNECT, format_args!("{e}")),
         }
     })
 }

@@ -1,37 +1,20 @@
-//! Error sentences for fixed-size message fields: short numbers, and a message that
-//! always ends as one sentence, even when it has to be cut.
+//! Error sentences for fixed-size message fields: the one place where a phrase
+//! becomes a sentence.
 //!
-//! A sentence is formatted into a scratch buffer four times the field's size, then
-//! fitted: if it is too long it is cut at the last word boundary before the limit and
-//! marked `[cut]`, so it never ends mid-number. Exactly one period ends it (texts
-//! relayed from the model core may bring their own). Nothing here allocates.
+//! The plant table, like the model core, writes phrases: lowercase, without a final
+//! period, so that one can continue another after a colon ("plant 3 of the batch:
+//! the step ... was undone: ..."). Writing a phrase into a message field makes it a
+//! sentence, once: its first letter capitalised and exactly one period at the end.
+//! It is formatted into a scratch buffer four times the field's size, then fitted: if
+//! it is too long it is cut at the last word boundary before the limit and marked
+//! `[cut]`, so it never ends mid-number. Nothing here allocates. Numbers in phrases
+//! are printed with the core's [`attitude::format::Short`].
 
 use core::fmt::{self, Write};
 
+use attitude::format::Short;
+
 use crate::payload::MESSAGE_LEN;
-
-/// An f64 printed short: the shortest text that reads back as the same number, in
-/// exponent form outside [1e-4, 1e16) so that 1e-300 is `1e-300`, not 300 digits.
-#[derive(Clone, Copy, PartialEq)]
-pub struct Short(pub f64);
-
-impl fmt::Display for Short {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let v = self.0;
-        let magnitude = v.abs();
-        if v == 0.0 || !v.is_finite() || (1e-4..1e16).contains(&magnitude) {
-            write!(f, "{v}")
-        } else {
-            write!(f, "{v:e}")
-        }
-    }
-}
-
-impl fmt::Debug for Short {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Display::fmt(self, f)
-    }
-}
 
 /// A text from elsewhere (the model core's error messages) with every long number in
 /// it printed short: a run of number characters longer than 24 bytes that parses as
@@ -113,9 +96,11 @@ impl Write for Scratch {
     }
 }
 
-/// Writes `args` into `field` as one sentence: trailing periods and spaces are
-/// trimmed and one period is put at the end; a text too long for the field is cut at
-/// a word boundary and marked [`CUT_MARK`]. Returns whether it was cut.
+/// Writes the phrase `args` into `field` as one sentence: its first letter made
+/// upper case (an ASCII letter; a phrase starting with a name such as `J_xx` or a
+/// digit stays as it is), trailing periods and spaces trimmed and one period put at
+/// the end; a text too long for the field is cut at a word boundary and marked
+/// [`CUT_MARK`]. Returns whether it was cut.
 pub fn write_sentence(field: &mut [u8; MESSAGE_LEN], args: fmt::Arguments<'_>) -> bool {
     write_text(field, args, true)
 }
@@ -133,7 +118,11 @@ fn write_text(field: &mut [u8; MESSAGE_LEN], args: fmt::Arguments<'_>, sentence:
         overflowed: false,
     };
     let _ = s.write_fmt(args);
-    // The scratch holds whole characters only, so it is valid UTF-8.
+    if sentence {
+        capitalise_first(&mut s.bytes[..s.len]);
+    }
+    // The scratch holds whole characters only (and capitalising changes one ASCII
+    // byte), so it is valid UTF-8.
     let text = core::str::from_utf8(&s.bytes[..s.len]).unwrap_or("");
     let text = if sentence {
         text.trim_end_matches(['.', ' ', '\n', '\t'])
@@ -164,6 +153,18 @@ fn write_text(field: &mut [u8; MESSAGE_LEN], args: fmt::Arguments<'_>, sentence:
     true
 }
 
+/// Upper-cases the first byte of a phrase if it is an ASCII lowercase letter that
+/// starts a plain word (letters only): "the step" becomes "The step", while a
+/// variable name such as `omega_x` or `q1` is left as it is.
+fn capitalise_first(text: &mut [u8]) {
+    let is_word_byte = |b: &u8| b.is_ascii_alphanumeric() || *b == b'_';
+    let word_end = text.iter().position(|b| !is_word_byte(b)).unwrap_or(text.len());
+    let plain_word = text[..word_end].iter().all(u8::is_ascii_alphabetic);
+    if plain_word && let Some(first) = text.first_mut() {
+        first.make_ascii_uppercase();
+    }
+}
+
 fn floor_char_boundary(text: &str, index: usize) -> usize {
     if index >= text.len() {
         return text.len();
@@ -183,21 +184,34 @@ mod tests {
     }
 
     #[test]
-    fn numbers_are_short() {
-        assert_eq!(Short(1e-300).to_string(), "1e-300");
-        assert_eq!(Short(-2.5e-301).to_string(), "-2.5e-301");
-        assert_eq!(Short(0.1 + 0.2).to_string(), "0.30000000000000004");
-        assert_eq!(Short(1e300).to_string(), "1e300");
-        assert_eq!(Short(12.5).to_string(), "12.5");
-        assert_eq!(Short(0.0).to_string(), "0");
-        assert_eq!(Short(f64::NAN).to_string(), "NaN");
-        assert_eq!(Short(f64::NEG_INFINITY).to_string(), "-inf");
+    fn long_numbers_in_a_relayed_text_are_printed_short() {
         let long = format!("the quaternion ({}, 0, -{}) is bad", 1e-300, 2.5e-301);
         assert_eq!(Relay(&long).to_string(), "the quaternion (1e-300, 0, -2.5e-301) is bad");
         assert_eq!(
             Relay("x-1 at t = 0.25 s, 12 steps").to_string(),
             "x-1 at t = 0.25 s, 12 steps"
         );
+    }
+
+    #[test]
+    fn a_phrase_becomes_a_sentence_once_and_names_keep_their_case() {
+        let s = |args| sentence(args).0;
+        assert_eq!(s(format_args!("the step was undone")), "The step was undone.");
+        assert_eq!(
+            s(format_args!("plant 3 of the batch: the step was undone.")),
+            "Plant 3 of the batch: the step was undone."
+        );
+        assert_eq!(s(format_args!("it, then")), "It, then.");
+        assert_eq!(s(format_args!("omega_x is not finite")), "omega_x is not finite.");
+        assert_eq!(s(format_args!("q1 is not finite")), "q1 is not finite.");
+        assert_eq!(
+            s(format_args!("RigidSpacecraft takes 3 inputs")),
+            "RigidSpacecraft takes 3 inputs."
+        );
+        assert_eq!(s(format_args!("\"x\" is not a name")), "\"x\" is not a name.");
+        let mut field = [0u8; MESSAGE_LEN];
+        write_line(&mut field, format_args!("omega_x\trad/s"));
+        assert_eq!(message_str(&field), "omega_x\trad/s");
     }
 
     #[test]

@@ -14,21 +14,28 @@
 //! handles can neither be guessed nor probed. A plant is destroyed with
 //! [`PlantTable::release_orphans`] once its owner is gone.
 
+mod batch;
+mod create;
+mod step;
+
+use core::fmt;
 use std::collections::HashMap;
 use std::hash::BuildHasher;
 
 use attitude::integrator::Method;
 use attitude::model::{ModelDescription, VariableType};
-use attitude::models;
 use attitude::simulator::{Plant, PlantError, PlantSnapshot};
 
 use crate::key_hash::KeyHash;
-use crate::message::{Count, Relay, Short, write_line, write_sentence};
+use attitude::format::Short;
+
+use crate::message::{Count, Relay, write_line, write_sentence};
 use crate::payload::{
-    ControlKind, ControlRequest, ControlResponse, MAX_BATCH, MAX_BULK_VALUES, MAX_INPUTS, MAX_OUTPUTS, MAX_OVERRIDES,
-    MAX_VARIABLES, PROTOCOL_VERSION, Status, StepKind, StepRequest, StepResponse, decode_name,
+    ControlKind, ControlRequest, ControlResponse, MAX_BULK_VALUES, MAX_INPUTS, MAX_OUTPUTS, MAX_VARIABLES,
+    PROTOCOL_VERSION, Status, StepKind, StepRequest, StepResponse,
 };
 use crate::snapshot;
+use step::advance;
 
 /// How much one server and one client may ask of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,15 +90,39 @@ struct Entry {
     created: PlantSnapshot,
 }
 
-/// Fills a response with an error status and one sentence, and returns.
+/// A reply the table can refuse in: a status and a one-sentence message.
+pub(crate) trait Reply {
+    /// Makes this reply a refusal with `status` and `phrase` as its one sentence.
+    fn refuse(&mut self, status: Status, phrase: fmt::Arguments<'_>);
+}
+
+impl Reply for StepResponse {
+    fn refuse(&mut self, status: Status, phrase: fmt::Arguments<'_>) {
+        self.status = status as u32;
+        write_sentence(&mut self.message, phrase);
+    }
+}
+
+impl Reply for ControlResponse {
+    fn refuse(&mut self, status: Status, phrase: fmt::Arguments<'_>) {
+        self.status = status as u32;
+        write_sentence(&mut self.message, phrase);
+    }
+}
+
+/// The request was answered with a refusal: its reply holds the status and sentence.
+#[derive(Debug)]
+pub(crate) struct Refused;
+
+/// Refuses in a reply with a status and a phrase (lowercase, no period: the reply's
+/// field makes it a sentence), as `Err(Refused)`.
 macro_rules! reject {
-    ($response:expr, $status:expr, $($fmt:tt)+) => {{
-        let r = &mut *$response;
-        r.status = $status as u32;
-        write_sentence(&mut r.message, format_args!($($fmt)+));
-        return;
+    ($reply:expr, $status:expr, $($fmt:tt)+) => {{
+        $crate::plants::Reply::refuse(&mut *$reply, $status, format_args!($($fmt)+));
+        Err($crate::plants::Refused)
     }};
 }
+pub(crate) use reject;
 
 /// What a request said about a plant it could not find.
 const NO_SUCH_PLANT: &str = "it was never created, was destroyed, or belongs to another client";
@@ -150,103 +181,73 @@ impl PlantTable {
         }
     }
 
-    fn owned(&mut self, owner: u128, handle: u64) -> Option<&mut Entry> {
-        self.plants.get_mut(&handle).filter(|e| e.owner == owner)
+    /// The entry of `owner`'s plant `handle`; a refusal naming `action` ("to destroy")
+    /// when there is none.
+    fn owned(
+        &mut self,
+        owner: u128,
+        handle: u64,
+        action: &str,
+        response: &mut impl Reply,
+    ) -> Result<&mut Entry, Refused> {
+        match self.plants.get_mut(&handle).filter(|e| e.owner == owner) {
+            Some(entry) => Ok(entry),
+            None => reject!(
+                response,
+                Status::UnknownPlant,
+                "there is no plant with handle {handle:#x}{action}: {NO_SUCH_PLANT}"
+            ),
+        }
     }
 
     /// Answers one step-service request from client `owner`. `response` must come
     /// from [`StepResponse::answering`].
     pub fn handle_step(&mut self, owner: u128, request: &StepRequest, response: &mut StepResponse) {
-        if request.version != PROTOCOL_VERSION {
-            reject!(
-                response,
-                Status::WrongVersion,
-                "The request has protocol version {} but this server speaks version {PROTOCOL_VERSION}",
-                request.version
-            );
-        }
+        // A refusal is answered in `response`: nothing more to do.
+        let _ = self.step(owner, request, response);
+    }
+
+    fn step(&mut self, owner: u128, request: &StepRequest, response: &mut StepResponse) -> Result<(), Refused> {
+        check_version(request.version, response)?;
         let Some(kind) = StepKind::from_code(request.kind) else {
-            reject!(
+            return reject!(
                 response,
                 Status::UnknownKind,
-                "The step request kind {} is not one this server knows",
+                "the step request kind {} is not one this server knows",
                 request.kind
             );
         };
         let limits = self.limits;
-        let handle = request.handle;
-        let Some(entry) = self.owned(owner, handle) else {
-            reject!(
-                response,
-                Status::UnknownPlant,
-                "There is no plant with handle {handle:#x}: {NO_SUCH_PLANT}"
-            );
-        };
-        let plant = entry.plant.as_mut();
-        let d = plant.description();
+        let plant = self.owned(owner, request.handle, "", response)?.plant.as_mut();
         if kind != StepKind::GetOutputs {
-            let n = request.n_inputs as usize;
-            if n != 0 && n != d.inputs.len() {
-                reject!(
-                    response,
-                    Status::InvalidArgument,
-                    "{} takes {} but the request carries {}",
-                    d.name,
-                    Count(d.inputs.len(), "input"),
-                    request.n_inputs
-                );
-            }
-            let inputs = &request.inputs[..n];
-            if let Some(i) = inputs.iter().position(|u| !u.is_finite()) {
-                reject!(
-                    response,
-                    Status::InvalidArgument,
-                    "The input {} is {}, which is not finite",
-                    d.inputs[i].name,
-                    Short(inputs[i])
-                );
-            }
-            if kind == StepKind::Step && step_refused(&limits, plant, request.h_s, response) {
-                return;
-            }
-            // A failed step restores the plant's state but not its inputs: put them back.
-            let mut previous = [0.0; MAX_INPUTS];
-            previous[..d.inputs.len()].copy_from_slice(plant.inputs());
-            if n != 0
-                && let Err(e) = plant.set_inputs(inputs)
-            {
-                reject!(response, status_of(&e), "The inputs were refused: {}", Explain(&e));
-            }
-            if kind == StepKind::Step
-                && let Err(e) = plant.step(request.h_s)
-            {
-                let _ = plant.set_inputs(&previous[..d.inputs.len()]);
-                reject!(
-                    response,
-                    status_of(&e),
-                    "The step from t = {} s was undone: {}",
-                    Short(plant.time()),
-                    Explain(&e)
-                );
+            let inputs = step_inputs(plant, request, response)?;
+            let h_s = (kind == StepKind::Step).then_some(request.h_s);
+            if let Err(why) = advance(&limits, plant, inputs, h_s) {
+                return reject!(response, why.status(), "{why}");
             }
         }
+        let d = plant.description();
         let n_outputs = d.states.len() + d.outputs.len();
         plant.all_outputs(&mut response.outputs[..n_outputs]);
         response.n_outputs = n_outputs as u32;
         response.t_s = plant.time();
+        Ok(())
     }
 
     /// Answers one control-service request from client `owner`. `response` must come
     /// from [`ControlResponse::answering`].
     pub fn handle_control(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
-        if request.version != PROTOCOL_VERSION {
-            reject!(
-                response,
-                Status::WrongVersion,
-                "The request has protocol version {} but this server speaks version {PROTOCOL_VERSION}",
-                request.version
-            );
-        }
+        // A refusal is answered in `response`: nothing more to do.
+        let _ = self.control(owner, request, response);
+    }
+
+    fn control(
+        &mut self,
+        owner: u128,
+        request: &ControlRequest,
+        response: &mut ControlResponse,
+    ) -> Result<(), Refused> {
+        check_version(request.version, response)?;
         match ControlKind::from_code(request.kind) {
             Some(ControlKind::Create) => self.create(owner, request, response),
             Some(ControlKind::Destroy) => self.destroy(owner, request, response),
@@ -258,236 +259,78 @@ impl PlantTable {
             None => reject!(
                 response,
                 Status::UnknownKind,
-                "The control request kind {} is not one this server knows",
+                "the control request kind {} is not one this server knows",
                 request.kind
             ),
         }
     }
 
-    fn create(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
-        if self.plants.len() >= self.limits.max_plants {
-            reject!(
-                response,
-                Status::TooManyPlants,
-                "The server already holds its maximum of {}; destroy one first",
-                Count(self.limits.max_plants, "plant")
-            );
-        }
-        let mine = self.count_of(owner);
-        if mine >= self.limits.max_plants_per_client {
-            reject!(
-                response,
-                Status::TooManyPlants,
-                "This client already holds its share of {}; destroy one first",
-                Count(self.limits.max_plants_per_client, "plant")
-            );
-        }
-        let name = match decode_name(&request.model) {
-            Ok(n) => n,
-            Err(e) => reject!(response, Status::InvalidArgument, "The model name {e}"),
-        };
-        let Some(entry) = models::find(name) else {
-            reject!(
-                response,
-                Status::UnknownModel,
-                "There is no model named \"{name}\" in the catalog"
-            );
-        };
-        let d = entry.description;
-        if let Err(why) = fits_the_wire(d) {
-            reject!(
-                response,
-                Status::ModelTooLarge,
-                "The model {} is too large for protocol version {PROTOCOL_VERSION}: {why}",
-                d.name
-            );
-        }
-        let n_overrides = request.n_overrides as usize;
-        if n_overrides > MAX_OVERRIDES {
-            reject!(
-                response,
-                Status::InvalidArgument,
-                "The request claims {n_overrides} named values but carries at most {MAX_OVERRIDES}"
-            );
-        }
-        let n_state = request.n_values as usize;
-        if n_state != 0 && n_state != d.states.len() {
-            reject!(
-                response,
-                Status::InvalidArgument,
-                "A full initial state of {} has {} but the request carries {n_state}",
-                d.name,
-                Count(d.states.len(), "value")
-            );
-        }
-        let rtol = request.rtol;
-        if rtol != 0.0 && !(rtol.is_finite() && rtol > 0.0) {
-            reject!(
-                response,
-                Status::InvalidArgument,
-                "The tolerance must be 0 (the model's default) or a positive finite number but is {}",
-                Short(rtol)
-            );
-        }
-        if rtol != 0.0 && rtol < self.limits.min_rtol {
-            reject!(
-                response,
-                Status::TooMuchWork,
-                "The tolerance {} is tighter than this server's limit of {}",
-                Short(rtol),
-                Short(self.limits.min_rtol)
-            );
-        }
-        let mut plant = match (entry.create)() {
-            Ok(p) => p,
-            Err(e) => reject!(
-                response,
-                status_of(&e),
-                "The model {} cannot be created at its defaults: {}",
-                d.name,
-                Explain(&e)
-            ),
-        };
-        // The new plant is dropped on any error below, so nothing needs undoing.
-        for o in &request.overrides[..n_overrides] {
-            let var = match decode_name(&o.name) {
-                Ok(v) => v,
-                Err(e) => reject!(response, Status::InvalidArgument, "A variable name {e}"),
-            };
-            if let Err(e) = plant.set_by_name(var, o.value) {
-                reject!(
-                    response,
-                    status_of(&e),
-                    "The value for {var} was refused: {}",
-                    Explain(&e)
-                );
-            }
-        }
-        if n_state != 0
-            && let Err(e) = plant.set_state(&request.values[..n_state])
-        {
-            reject!(
-                response,
-                status_of(&e),
-                "The initial state was refused: {}",
-                Explain(&e)
-            );
-        }
-        if rtol != 0.0
-            && let Err(e) = plant.set_method(Method::Dopri5 { rtol })
-        {
-            reject!(response, status_of(&e), "The tolerance was refused: {}", Explain(&e));
-        }
-        if let Err(e) = plant.apply_parameters() {
-            reject!(response, status_of(&e), "The parameters were refused: {}", Explain(&e));
-        }
-        // States set one by one (a quaternion) are only checked when stepping; check
-        // the whole state now so a bad initial condition fails here, not at step 1.
-        if let Err(e) = plant.check_state() {
-            reject!(
-                response,
-                status_of(&e),
-                "The initial state was refused: {}",
-                Explain(&e)
-            );
-        }
-        let handle = self.new_handle();
-        write_layout(plant.as_mut(), response);
-        response.handle = handle;
-        let created = plant.snapshot();
-        let number = self.next_number;
-        self.next_number += 1;
-        self.plants.insert(
-            handle,
-            Entry {
-                owner,
-                number,
-                plant,
-                created,
-            },
-        );
+    fn destroy(
+        &mut self,
+        owner: u128,
+        request: &ControlRequest,
+        response: &mut ControlResponse,
+    ) -> Result<(), Refused> {
+        self.owned(owner, request.handle, " to destroy", response)?;
+        self.plants.remove(&request.handle);
+        Ok(())
     }
 
-    fn destroy(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
-        let handle = request.handle;
-        if self.owned(owner, handle).is_none() {
-            reject!(
-                response,
-                Status::UnknownPlant,
-                "There is no plant with handle {handle:#x} to destroy: {NO_SUCH_PLANT}"
-            );
-        }
-        self.plants.remove(&handle);
-    }
-
-    fn reset(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
-        let handle = request.handle;
-        let Some(entry) = self.owned(owner, handle) else {
-            reject!(
-                response,
-                Status::UnknownPlant,
-                "There is no plant with handle {handle:#x} to reset: {NO_SUCH_PLANT}"
-            );
-        };
+    fn reset(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) -> Result<(), Refused> {
+        let entry = self.owned(owner, request.handle, " to reset", response)?;
         if let Err(e) = entry.plant.restore(&entry.created) {
-            reject!(
+            return reject!(
                 response,
                 Status::Internal,
-                "The plant could not be reset: {}",
+                "the plant could not be reset: {}",
                 Explain(&e)
             );
         }
         write_layout(entry.plant.as_mut(), response);
+        Ok(())
     }
 
-    fn save(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
-        let handle = request.handle;
-        let Some(entry) = self.owned(owner, handle) else {
-            reject!(
-                response,
-                Status::UnknownPlant,
-                "There is no plant with handle {handle:#x} to save: {NO_SUCH_PLANT}"
-            );
-        };
+    fn save(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) -> Result<(), Refused> {
+        let entry = self.owned(owner, request.handle, " to save", response)?;
         let d = entry.plant.description();
         let n = snapshot::encode(d, &entry.plant.snapshot(), &mut response.values);
         response.n_values = n as u32;
         response.t_s = entry.plant.time();
         write_counts(d, response);
+        Ok(())
     }
 
-    fn restore(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
-        let handle = request.handle;
+    fn restore(
+        &mut self,
+        owner: u128,
+        request: &ControlRequest,
+        response: &mut ControlResponse,
+    ) -> Result<(), Refused> {
         let limits = self.limits;
-        let Some(entry) = self.owned(owner, handle) else {
-            reject!(
-                response,
-                Status::UnknownPlant,
-                "There is no plant with handle {handle:#x} to restore: {NO_SUCH_PLANT}"
-            );
-        };
+        let entry = self.owned(owner, request.handle, " to restore", response)?;
         let d = entry.plant.description();
         let n = (request.n_values as usize).min(MAX_BULK_VALUES);
         let s = match snapshot::decode(d, &request.values[..n]) {
             Ok(s) => s,
-            Err(why) => reject!(response, Status::InvalidSnapshot, "The snapshot was refused: {why}"),
+            Err(why) => return reject!(response, Status::InvalidSnapshot, "the snapshot was refused: {why}"),
         };
-        match s.method {
-            Method::Dopri5 { rtol } if rtol < limits.min_rtol => reject!(
+        if let Method::Dopri5 { rtol } = s.method
+            && rtol < limits.min_rtol
+        {
+            return reject!(
                 response,
                 Status::TooMuchWork,
-                "The snapshot's tolerance {} is tighter than this server's limit of {}",
+                "the snapshot's tolerance {} is tighter than this server's limit of {}",
                 Short(rtol),
                 Short(limits.min_rtol)
-            ),
-            _ => {}
+            );
         }
         // Restore checks everything before it changes anything.
         if let Err(e) = entry.plant.restore(&s) {
-            reject!(
+            return reject!(
                 response,
                 Status::InvalidSnapshot,
-                "The snapshot was refused: {}",
+                "the snapshot was refused: {}",
                 Explain(&e)
             );
         }
@@ -496,217 +339,52 @@ impl PlantTable {
         response.n_values = n_outputs as u32;
         response.t_s = entry.plant.time();
         write_counts(d, response);
-    }
-
-    fn batch_step(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
-        let n = request.n_handles as usize;
-        if n == 0 || n > MAX_BATCH {
-            reject!(
-                response,
-                Status::InvalidArgument,
-                "A batch holds 1 to {MAX_BATCH} plants but the request names {n}"
-            );
-        }
-        let handles = &request.handles[..n];
-        // Check everything first: a batch that cannot be stepped as a whole changes nothing.
-        let (mut n_inputs, mut n_outputs) = (0usize, 0usize);
-        for (k, handle) in handles.iter().enumerate() {
-            if handles[..k].contains(handle) {
-                reject!(
-                    response,
-                    Status::InvalidArgument,
-                    "Plant {k} of the batch repeats handle {handle:#x}"
-                );
-            }
-            let Some(entry) = self.plants.get(handle).filter(|e| e.owner == owner) else {
-                reject!(
-                    response,
-                    Status::UnknownPlant,
-                    "Plant {k} of the batch has handle {handle:#x}, which names no plant: {NO_SUCH_PLANT}"
-                );
-            };
-            let d = entry.plant.description();
-            n_inputs += d.inputs.len();
-            n_outputs += d.states.len() + d.outputs.len();
-        }
-        let given = request.n_values as usize;
-        if given != 0 && given != n_inputs {
-            reject!(
-                response,
-                Status::InvalidArgument,
-                "The batch's plants take {} together but the request carries {given}",
-                Count(n_inputs, "input")
-            );
-        }
-        if n_outputs > MAX_BULK_VALUES {
-            reject!(
-                response,
-                Status::InvalidArgument,
-                "The batch's plants have {} together but one reply carries at most {MAX_BULK_VALUES}",
-                Count(n_outputs, "output")
-            );
-        }
-        if let Some(i) = request.values[..given].iter().position(|v| !v.is_finite()) {
-            reject!(
-                response,
-                Status::InvalidArgument,
-                "Input value {i} of the batch is {}, which is not finite",
-                Short(request.values[i])
-            );
-        }
-        let limits = self.limits;
-        let (mut at_in, mut at_out) = (0usize, 0usize);
-        let mut first_failure: Option<usize> = None;
-        // Internal integrator steps the batch's plants have taken so far.
-        let mut work: u64 = 0;
-        for (k, handle) in handles.iter().enumerate() {
-            let entry = self.plants.get_mut(handle).expect("checked above");
-            let plant = entry.plant.as_mut();
-            let d = plant.description();
-            let (ni, no) = (d.inputs.len(), d.states.len() + d.outputs.len());
-            let mut one = StepRequest::new(StepKind::Step);
-            one.h_s = request.h_s;
-            if given != 0 {
-                one.n_inputs = ni as u32;
-                one.inputs[..ni].copy_from_slice(&request.values[at_in..at_in + ni]);
-            }
-            let mut out = StepResponse::answering(&one);
-            if work >= limits.max_batch_steps {
-                out.status = Status::TooMuchWork as u32;
-                write_sentence(
-                    &mut out.message,
-                    format_args!(
-                        "it was not stepped, as the plants before it took {work} internal steps, which reaches this server's limit of {} per batch; step it in another request",
-                        limits.max_batch_steps
-                    ),
-                );
-            } else {
-                let before = internal_steps(plant);
-                step_one(&limits, plant, &one, &mut out);
-                work += internal_steps(plant).saturating_sub(before);
-            }
-            response.statuses[k] = out.status;
-            response.times_s[k] = plant.time();
-            if out.status == Status::Ok as u32 {
-                response.values[at_out..at_out + no].copy_from_slice(&out.outputs[..no]);
-            } else {
-                let all = d.states.len() + d.outputs.len();
-                plant.all_outputs(&mut response.values[at_out..at_out + all]);
-                if first_failure.is_none() {
-                    first_failure = Some(k);
-                    response.status = out.status;
-                    write_sentence(
-                        &mut response.message,
-                        format_args!("Plant {k} of the batch: {}", Uncapitalised(out.message())),
-                    );
-                }
-            }
-            at_in += if given != 0 { ni } else { 0 };
-            at_out += no;
-        }
-        response.n_handles = n as u32;
-        response.n_values = at_out as u32;
+        Ok(())
     }
 }
 
-/// Checks a step length against the arguments and the work limits; on refusal fills
-/// `response` and returns true.
-fn step_refused(limits: &Limits, plant: &dyn Plant, h: f64, response: &mut StepResponse) -> bool {
-    let refuse = |response: &mut StepResponse, status: Status, args: core::fmt::Arguments<'_>| {
-        response.status = status as u32;
-        write_sentence(&mut response.message, args);
-        true
-    };
-    if !(h.is_finite() && h > 0.0) {
-        return refuse(
+/// Refuses a request of another protocol version.
+fn check_version(version: u32, response: &mut impl Reply) -> Result<(), Refused> {
+    if version == PROTOCOL_VERSION {
+        return Ok(());
+    }
+    reject!(
+        response,
+        Status::WrongVersion,
+        "the request has protocol version {version} but this server speaks version {PROTOCOL_VERSION}"
+    )
+}
+
+/// The inputs a step request carries for `plant`: none (keep the current ones) or
+/// one finite value per input.
+fn step_inputs<'r>(
+    plant: &dyn Plant,
+    request: &'r StepRequest,
+    response: &mut StepResponse,
+) -> Result<&'r [f64], Refused> {
+    let d = plant.description();
+    let n = request.n_inputs as usize;
+    if n != 0 && n != d.inputs.len() {
+        return reject!(
             response,
             Status::InvalidArgument,
-            format_args!(
-                "The step length must be a positive finite number of seconds but is {}",
-                Short(h)
-            ),
+            "{} takes {} but the request carries {}",
+            d.name,
+            Count(d.inputs.len(), "input"),
+            request.n_inputs
         );
     }
-    if h > limits.max_step_s {
-        return refuse(
+    let inputs = &request.inputs[..n];
+    if let Some(i) = inputs.iter().position(|u| !u.is_finite()) {
+        return reject!(
             response,
-            Status::TooMuchWork,
-            format_args!(
-                "The step of {} s is longer than this server's limit of {} s per request; split it into shorter steps",
-                Short(h),
-                Short(limits.max_step_s)
-            ),
+            Status::InvalidArgument,
+            "the input {} is {}, which is not finite",
+            d.inputs[i].name,
+            Short(inputs[i])
         );
     }
-    if let Method::Rk4 { max_step } = plant.method()
-        && h / max_step > limits.max_rk4_steps
-    {
-        return refuse(
-            response,
-            Status::TooMuchWork,
-            format_args!(
-                "The step of {} s takes more than {} internal steps of {} s, this server's limit per request",
-                Short(h),
-                Short(limits.max_rk4_steps),
-                Short(max_step)
-            ),
-        );
-    }
-    false
-}
-
-/// The internal integrator steps (accepted and rejected) `plant` has taken.
-fn internal_steps(plant: &dyn Plant) -> u64 {
-    let s = plant.stats();
-    s.accepted + s.rejected
-}
-
-/// A sentence continued after a colon: its first letter in lower case (unless the
-/// first word is a name such as `J_xx` or an acronym).
-struct Uncapitalised<'a>(&'a str);
-
-impl core::fmt::Display for Uncapitalised<'_> {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        let text = self.0;
-        let first_word = text.split(' ').next().unwrap_or("");
-        let plain_word = first_word.chars().skip(1).all(|c| c.is_ascii_lowercase());
-        match text.chars().next() {
-            Some(c) if c.is_ascii_uppercase() && plain_word => {
-                write!(f, "{}{}", c.to_ascii_lowercase(), &text[1..])
-            }
-            _ => f.write_str(text),
-        }
-    }
-}
-
-/// One step of one plant, as the step service does it (used by batches).
-fn step_one(limits: &Limits, plant: &mut dyn Plant, request: &StepRequest, response: &mut StepResponse) {
-    let d = plant.description();
-    if step_refused(limits, plant, request.h_s, response) {
-        return;
-    }
-    let n = request.n_inputs as usize;
-    let mut previous = [0.0; MAX_INPUTS];
-    previous[..d.inputs.len()].copy_from_slice(plant.inputs());
-    if n != 0
-        && let Err(e) = plant.set_inputs(&request.inputs[..n])
-    {
-        reject!(response, status_of(&e), "The inputs were refused: {}", Explain(&e));
-    }
-    if let Err(e) = plant.step(request.h_s) {
-        let _ = plant.set_inputs(&previous[..d.inputs.len()]);
-        reject!(
-            response,
-            status_of(&e),
-            "The step from t = {} s was undone: {}",
-            Short(plant.time()),
-            Explain(&e)
-        );
-    }
-    let n_outputs = d.states.len() + d.outputs.len();
-    plant.all_outputs(&mut response.outputs[..n_outputs]);
-    response.n_outputs = n_outputs as u32;
-    response.t_s = plant.time();
+    Ok(inputs)
 }
 
 /// Says why a model does not fit protocol version 2's messages, if it does not.
@@ -752,28 +430,16 @@ pub fn fits_the_wire(d: &ModelDescription) -> Result<(), String> {
 }
 
 /// Answers a Describe request from the catalog alone.
-fn describe(request: &ControlRequest, response: &mut ControlResponse) {
-    let name = match decode_name(&request.model) {
-        Ok(n) => n,
-        Err(e) => reject!(response, Status::InvalidArgument, "The model name {e}"),
-    };
-    let Some(entry) = models::find(name) else {
-        reject!(
-            response,
-            Status::UnknownModel,
-            "There is no model named \"{name}\" in the catalog"
-        );
-    };
-    let d = entry.description;
+fn describe(request: &ControlRequest, response: &mut ControlResponse) -> Result<(), Refused> {
+    let d = create::catalog_entry(&request.model, response)?.description;
     write_counts(d, response);
-    let total = d.variable_count();
     let Some(placed) = d.locate(request.index as usize) else {
-        reject!(
+        return reject!(
             response,
             Status::InvalidArgument,
-            "The model {} has {}, so there is no variable {}",
+            "the model {} has {}, so there is no variable {}",
             d.name,
-            Count(total, "variable"),
+            Count(d.variable_count(), "variable"),
             request.index
         );
     };
@@ -794,6 +460,7 @@ fn describe(request: &ControlRequest, response: &mut ControlResponse) {
         ),
     );
     response.truncated = u32::from(cut);
+    Ok(())
 }
 
 /// The wire code of a variable type ([`ControlResponse::types`]).

@@ -36,7 +36,7 @@ use iceoryx2::prelude::*;
 use crate::exchange::{Controls, Exchange, Steps, handle_guarded};
 use crate::key_hash::KeyHash;
 use crate::payload::{ControlKind, ControlRequest, ControlResponse, Status, StepKind, StepRequest, StepResponse, Wake};
-use crate::plants::{Limits, PlantTable};
+use crate::plants::{Limits, PlantTable, Reply};
 use crate::remote::{REMOTE_IDLE, REMOTE_OWNER_BIT, REMOTE_POLL, RemotePorts};
 use crate::service::{
     ControlServerPort, SERVER_BLOCK_TIMEOUT, StepServerPort, WaitMode, control_service_name, create_node, limits,
@@ -661,7 +661,7 @@ impl Running {
         let response = E::reply_in(envelope);
         match remote_owner(remote_seen, wakers.capacity, client) {
             Ok(owner) => handle_guarded::<E>(table, owner, request, response),
-            Err(why) => E::refuse(response, why.status, format_args!("{}", why.sentence)),
+            Err(why) => response.refuse(why.status, format_args!("{}", why.sentence)),
         }
         // SAFETY: written in full above.
         let _ = unsafe { loan.assume_init() }.send();
@@ -750,13 +750,13 @@ fn remote_owner(seen: &mut HashMap<u64, Instant>, capacity: usize, client: u64) 
     if client == 0 {
         return Err(RemoteRefusal {
             status: Status::InvalidArgument,
-            sentence: "The remote request carries client id 0, which no client may use",
+            sentence: "the remote request carries client id 0, which no client may use",
         });
     }
     if !seen.contains_key(&client) && seen.len() >= capacity {
         return Err(RemoteRefusal {
             status: Status::TooManyPlants,
-            sentence: "The server already serves as many remote clients as it can; try again after another has been silent for a minute",
+            sentence: "the server already serves as many remote clients as it can; try again after another has been silent for a minute",
         });
     }
     seen.insert(client, Instant::now());

@@ -24,7 +24,7 @@ use attitude::integrator::{Dopri5Memory, Method};
 use attitude::model::ModelDescription;
 use attitude::simulator::PlantSnapshot;
 
-use crate::message::Short;
+use attitude::format::Short;
 
 /// First word of every snapshot ("ATS2" in ASCII).
 pub const MAGIC: f64 = 0x4154_5332 as f64;

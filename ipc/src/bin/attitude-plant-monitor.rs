@@ -9,8 +9,8 @@ use std::io::{BufWriter, Write};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
+use attitude::format::Short;
 use attitude::models;
-use attitude_ipc::message::Short;
 use attitude_ipc::service::{ServiceArgs, create_node, limits, telemetry_service_name};
 use attitude_ipc::telemetry::TelemetrySample;
 use clap::Parser;

@@ -1,7 +1,8 @@
 //! The protocol's meaning, transport-free, for every catalog model.
 
 use super::*;
-use crate::payload::{NAME_LEN, NamedValue, encode_name, message_str};
+use crate::payload::{NAME_LEN, NamedValue, decode_name, encode_name, message_str};
+use attitude::models;
 use attitude::models::CATALOG;
 
 const ALICE: u128 = 7;
