@@ -59,15 +59,65 @@ impl fmt::Display for Rejection {
     }
 }
 
-/// Why a client could not connect. Each is a sentence without its period, ending
+/// Why a client could not connect. Each is one sentence (without its period) ending
 /// with what to do.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ConnectError(pub String);
-
-impl fmt::Display for ConnectError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ConnectError {
+    /// The deadline of a request is zero.
+    #[error("the deadline must be longer than zero")]
+    ZeroDeadline,
+    /// The user's session (root directory and prefix) cannot be used, or the client's
+    /// iceoryx2 node cannot be created in it.
+    #[error("{0}")]
+    Session(String),
+    /// A service name built from the service is not one iceoryx2 accepts.
+    #[error("\"{name}\" is not a valid iceoryx2 service name")]
+    InvalidServiceName {
+        /// The name.
+        name: String,
+    },
+    /// No server appeared within the connect timeout.
+    #[error(
+        "no plant server appeared on the service \"{service}\" within {waited_ms} ms; start attitude-plant-server with the same --service and --iox2-prefix"
+    )]
+    NoServer {
+        /// The service waited on.
+        service: String,
+        /// How long the client waited [ms].
+        waited_ms: u128,
+    },
+    /// The service exists but stays in a state no client can open it in.
+    #[error(
+        "the service {name} exists but stays unusable ({cause}); a process of another iceoryx2 version may share the prefix, so stop it or choose another --iox2-prefix"
+    )]
+    Unusable {
+        /// The iceoryx2 service.
+        name: String,
+        /// iceoryx2's reason.
+        cause: String,
+    },
+    /// The service is of another protocol version or another iceoryx2 version.
+    #[error(
+        "the service {name} cannot be opened ({cause}); the server speaks another protocol version or another iceoryx2 version"
+    )]
+    Incompatible {
+        /// The iceoryx2 service.
+        name: String,
+        /// iceoryx2's reason.
+        cause: String,
+    },
+    /// The server has no room for another client.
+    #[error("the client port could not be created ({cause}); the server may be at its --max-clients")]
+    NoClientPort {
+        /// iceoryx2's reason.
+        cause: String,
+    },
+    /// The event the server wakes a blocking client with could not be created.
+    #[error("the client's wake event could not be created; use --wait busy-poll or check the session directory")]
+    NoWakeEvent,
+    /// A topic of the publish-subscribe protocol could not be opened.
+    #[error("{0}")]
+    Remote(String),
 }
 
 /// Why a request got no usable response.
@@ -186,6 +236,5 @@ impl From<TransportError> for RequestError {
     }
 }
 
-impl std::error::Error for ConnectError {}
 impl std::error::Error for TransportError {}
 impl std::error::Error for RequestError {}

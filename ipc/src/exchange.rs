@@ -7,11 +7,9 @@
 use std::fmt::Debug;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use iceoryx2::prelude::ZeroCopySend;
-
 use crate::payload::{ControlRequest, ControlResponse, Status, StepRequest, StepResponse};
 use crate::plants::{PlantTable, Reply};
-use crate::remote::{RemoteControlRequest, RemoteControlResponse, RemoteStepRequest, RemoteStepResponse};
+use crate::remote::{Envelope, RemoteControlRequest, RemoteControlResponse, RemoteStepRequest, RemoteStepResponse};
 
 /// What the server needs to know of one kind of request.
 pub(crate) trait Exchange {
@@ -20,21 +18,15 @@ pub(crate) trait Exchange {
     /// Its reply.
     type Response: Debug + Copy + Reply;
     /// The request in its remote envelope (the remote client's id beside it).
-    type RemoteRequest: Debug + Copy + ZeroCopySend + 'static;
+    type RemoteRequest: Envelope<Message = Self::Request>;
     /// The reply in its remote envelope.
-    type RemoteResponse: Debug + Copy + ZeroCopySend + 'static;
+    type RemoteResponse: Envelope<Message = Self::Response>;
 
     /// A reply to `request` that says nothing yet but how many requests the server
     /// had served before it.
     fn answering(request: &Self::Request, served: u64) -> Self::Response;
     /// The plant table's handler for this kind.
     fn handle(table: &mut PlantTable, owner: u128, request: &Self::Request, response: &mut Self::Response);
-    /// The remote client's id and the request inside an envelope.
-    fn open(envelope: &Self::RemoteRequest) -> (u64, &Self::Request);
-    /// A reply in the envelope for remote client `client`.
-    fn seal(client: u64, response: Self::Response) -> Self::RemoteResponse;
-    /// The reply inside an envelope.
-    fn reply_in(envelope: &mut Self::RemoteResponse) -> &mut Self::Response;
 }
 
 /// Step requests.
@@ -75,19 +67,6 @@ impl Exchange for Steps {
     fn handle(table: &mut PlantTable, owner: u128, request: &StepRequest, response: &mut StepResponse) {
         table.handle_step(owner, request, response);
     }
-    fn open(envelope: &RemoteStepRequest) -> (u64, &StepRequest) {
-        (envelope.client, &envelope.request)
-    }
-    fn seal(client: u64, response: StepResponse) -> RemoteStepResponse {
-        RemoteStepResponse {
-            client,
-            reserved: 0,
-            response,
-        }
-    }
-    fn reply_in(envelope: &mut RemoteStepResponse) -> &mut StepResponse {
-        &mut envelope.response
-    }
 }
 
 impl Exchange for Controls {
@@ -104,18 +83,5 @@ impl Exchange for Controls {
     }
     fn handle(table: &mut PlantTable, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
         table.handle_control(owner, request, response);
-    }
-    fn open(envelope: &RemoteControlRequest) -> (u64, &ControlRequest) {
-        (envelope.client, &envelope.request)
-    }
-    fn seal(client: u64, response: ControlResponse) -> RemoteControlResponse {
-        RemoteControlResponse {
-            client,
-            reserved: 0,
-            response,
-        }
-    }
-    fn reply_in(envelope: &mut RemoteControlResponse) -> &mut ControlResponse {
-        &mut envelope.response
     }
 }

@@ -7,6 +7,8 @@
 //! request-response services, each wrapped with the sending client's random id. A
 //! [`RemoteClient`] publishes a request and waits for the response with its id and
 //! seq; with tunnels on both hosts the topics, and so the lockstep, reach across.
+//! It is the one [`Client`] over a [`TunnelTransport`], with the same calls as a
+//! [`crate::PlantClient`].
 //!
 //! A remote client has no iceoryx2 node the server can watch (through the tunnel it
 //! is the tunnel's), so its plants are released after [`REMOTE_IDLE`] without a
@@ -14,10 +16,8 @@
 //! handle stays the capability. The tunnel itself does no authentication: run it only
 //! between trusted hosts.
 
-// The errors carry the server's sentence inline (256 B) so they stay `Copy` and a
-// failed step allocates nothing; returning them by value is the price.
-#![allow(clippy::result_large_err)]
 use std::fmt::Debug;
+use std::hash::BuildHasher;
 use std::time::{Duration, Instant};
 
 use iceoryx2::port::publisher::Publisher;
@@ -25,12 +25,9 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 
-use crate::client::{ClientOptions, PlantHandle, PlantSpec, handle_from_create};
-use crate::client_error::{ConnectError, Rejection, RequestError, TransportError};
-use crate::payload::{
-    ControlKind, ControlRequest, ControlResponse, MAX_INPUTS, NamedValue, Status, StepKind, StepRequest, StepResponse,
-    encode_name,
-};
+use crate::client::{Client, ClientOptions, Transport, deadline_passed};
+use crate::client_error::{ConnectError, TransportError};
+use crate::payload::{ControlRequest, ControlResponse, StepRequest, StepResponse};
 use crate::service::{create_node, resolve_session};
 
 /// How long a remote client may stay silent before its plants are released.
@@ -41,6 +38,21 @@ pub const REMOTE_POLL: Duration = Duration::from_millis(1);
 pub const SPIN_BEFORE_SLEEP: Duration = Duration::from_micros(100);
 /// Set in the owner key of a remote client, so it never equals a node id's.
 pub const REMOTE_OWNER_BIT: u128 = 1 << 127;
+
+/// A message of the publish-subscribe protocol: a request or a response with the id
+/// of the remote client it is from or for.
+pub trait Envelope: Debug + Copy + ZeroCopySend + 'static {
+    /// The message inside, as the request-response services carry it.
+    type Message;
+    /// `message` in the envelope of remote client `client`.
+    fn seal(client: u64, message: Self::Message) -> Self;
+    /// The client's id and the message.
+    fn open(&self) -> (u64, &Self::Message);
+    /// The message, to fill in.
+    fn message_mut(&mut self) -> &mut Self::Message;
+    /// The `seq` of the message.
+    fn seq(&self) -> u64;
+}
 
 macro_rules! envelope {
     ($name:ident, $type_name:literal, $field:ident: $inner:ty) => {
@@ -55,6 +67,26 @@ macro_rules! envelope {
             pub reserved: u64,
             /// The message, as on the request-response services.
             pub $field: $inner,
+        }
+
+        impl Envelope for $name {
+            type Message = $inner;
+            fn seal(client: u64, $field: $inner) -> Self {
+                $name {
+                    client,
+                    reserved: 0,
+                    $field,
+                }
+            }
+            fn open(&self) -> (u64, &$inner) {
+                (self.client, &self.$field)
+            }
+            fn message_mut(&mut self) -> &mut $inner {
+                &mut self.$field
+            }
+            fn seq(&self) -> u64 {
+                self.$field.seq
+            }
         }
     };
 }
@@ -117,200 +149,105 @@ impl RemotePorts {
     /// Opens the server's ports of `service`'s topics.
     pub fn open(node: &Node<ipc::Service>, service: &str) -> Result<Self, String> {
         let [sq, sr, cq, cr] = topic_names(service);
-        let e = |what: &str, err: &dyn Debug| format!("the remote {what} port could not be created ({err:?})");
         Ok(RemotePorts {
-            step_requests: topic::<RemoteStepRequest>(node, &sq)?
-                .subscriber_builder()
-                .create()
-                .map_err(|x| e("step", &x))?,
-            step_responses: topic::<RemoteStepResponse>(node, &sr)?
-                .publisher_builder()
-                .create()
-                .map_err(|x| e("step", &x))?,
-            control_requests: topic::<RemoteControlRequest>(node, &cq)?
-                .subscriber_builder()
-                .create()
-                .map_err(|x| e("control", &x))?,
-            control_responses: topic::<RemoteControlResponse>(node, &cr)?
-                .publisher_builder()
-                .create()
-                .map_err(|x| e("control", &x))?,
+            step_requests: subscriber(node, &sq)?,
+            step_responses: publisher(node, &sr)?,
+            control_requests: subscriber(node, &cq)?,
+            control_responses: publisher(node, &cr)?,
         })
     }
 }
 
-/// A controller's connection over the publish-subscribe protocol: the same lockstep
-/// as [`crate::PlantClient`], for a server reached through a tunnel.
-pub struct RemoteClient {
+/// A publisher on the topic `name`.
+fn publisher<T: Envelope>(node: &Node<ipc::Service>, name: &str) -> Result<Publisher<ipc::Service, T, ()>, String> {
+    topic::<T>(node, name)?
+        .publisher_builder()
+        .create()
+        .map_err(|e| port_error(name, &e))
+}
+
+/// A subscriber of the topic `name`.
+fn subscriber<T: Envelope>(node: &Node<ipc::Service>, name: &str) -> Result<Subscriber<ipc::Service, T, ()>, String> {
+    topic::<T>(node, name)?
+        .subscriber_builder()
+        .create()
+        .map_err(|e| port_error(name, &e))
+}
+
+fn port_error(name: &str, cause: &dyn Debug) -> String {
+    format!("the remote port of the topic {name} could not be created ({cause:?})")
+}
+
+/// The remote client: the lockstep protocol over the publish-subscribe pair, with
+/// the same calls as [`crate::PlantClient`], for a server reached through a tunnel.
+pub type RemoteClient = Client<TunnelTransport>;
+
+impl Client<TunnelTransport> {
+    /// Opens the topics of `service` in the session `options` names. There is no
+    /// server to wait for (a tunnel may bring it later): the first request's deadline
+    /// tells whether one answers.
+    pub fn connect(service: &str, options: &ClientOptions) -> Result<Self, ConnectError> {
+        TunnelTransport::connect(service, options).map(Client::new)
+    }
+}
+
+/// The publish-subscribe pair of topics as a transport: a request goes out in an
+/// envelope with this client's random id, and the response is the one on the
+/// response topic with that id and the request's seq.
+pub struct TunnelTransport {
     step_requests: Publisher<ipc::Service, RemoteStepRequest, ()>,
     step_responses: Subscriber<ipc::Service, RemoteStepResponse, ()>,
     control_requests: Publisher<ipc::Service, RemoteControlRequest, ()>,
     control_responses: Subscriber<ipc::Service, RemoteControlResponse, ()>,
     node: Node<ipc::Service>,
     id: u64,
-    seq: u64,
     deadline: Duration,
-    step: Box<RemoteStepRequest>,
-    control: Box<RemoteControlRequest>,
-    control_reply: Box<ControlResponse>,
 }
 
-impl RemoteClient {
-    /// Opens the topics of `service` in the session `options` names. There is no
-    /// server to wait for (a tunnel may bring it later): the first request's deadline
-    /// tells whether one answers.
+impl TunnelTransport {
+    /// Opens the client's ports of the topics of `service` in the session `options` names.
     pub fn connect(service: &str, options: &ClientOptions) -> Result<Self, ConnectError> {
-        let err = |s: String| ConnectError(s);
-        let session = resolve_session(options.iox2_prefix.as_deref()).map_err(err)?;
-        let node = create_node(&session, "attitude-remote-client").map_err(err)?;
+        let session = resolve_session(options.iox2_prefix.as_deref()).map_err(ConnectError::Session)?;
+        let node = create_node(&session, "attitude-remote-client").map_err(ConnectError::Session)?;
         let [sq, sr, cq, cr] = topic_names(service);
-        let e = |err: &dyn Debug| ConnectError(format!("a remote port could not be created ({err:?})"));
-        let step_requests = topic::<RemoteStepRequest>(&node, &sq)
-            .map_err(err)?
-            .publisher_builder()
-            .create()
-            .map_err(|x| e(&x))?;
-        let step_responses = topic::<RemoteStepResponse>(&node, &sr)
-            .map_err(err)?
-            .subscriber_builder()
-            .create()
-            .map_err(|x| e(&x))?;
-        let control_requests = topic::<RemoteControlRequest>(&node, &cq)
-            .map_err(err)?
-            .publisher_builder()
-            .create()
-            .map_err(|x| e(&x))?;
-        let control_responses = topic::<RemoteControlResponse>(&node, &cr)
-            .map_err(err)?
-            .subscriber_builder()
-            .create()
-            .map_err(|x| e(&x))?;
-        let id = std::hash::BuildHasher::hash_one(
-            &std::collections::hash_map::RandomState::new(),
-            (std::process::id(), Instant::now()),
-        ) | 1;
-        Ok(RemoteClient {
-            step_requests,
-            step_responses,
-            control_requests,
-            control_responses,
+        let id = std::collections::hash_map::RandomState::new().hash_one((std::process::id(), Instant::now())) | 1;
+        Ok(TunnelTransport {
+            step_requests: publisher(&node, &sq).map_err(ConnectError::Remote)?,
+            step_responses: subscriber(&node, &sr).map_err(ConnectError::Remote)?,
+            control_requests: publisher(&node, &cq).map_err(ConnectError::Remote)?,
+            control_responses: subscriber(&node, &cr).map_err(ConnectError::Remote)?,
             node,
             id,
-            seq: 0,
             deadline: options.deadline,
-            step: Box::new(RemoteStepRequest {
-                client: id,
-                reserved: 0,
-                request: StepRequest::new(StepKind::Step),
-            }),
-            control: Box::new(RemoteControlRequest {
-                client: id,
-                reserved: 0,
-                request: ControlRequest::new(ControlKind::Create),
-            }),
-            control_reply: Box::new(ControlResponse::answering(&ControlRequest::new(ControlKind::Create))),
         })
     }
 
-    /// Sets the deadline of one request (a tunnel adds milliseconds).
-    pub fn set_deadline(&mut self, deadline: Duration) {
-        self.deadline = deadline.max(Duration::from_micros(1));
-    }
-
-    fn control_exchange(&mut self) -> Result<(), RequestError> {
-        self.seq += 1;
-        self.control.request.seq = self.seq;
-        self.control_requests
-            .send_copy(*self.control)
-            .map_err(|_| TransportError::NoServer)?;
-        let start = Instant::now();
-        loop {
-            while let Some(s) = self.control_responses.receive().map_err(TransportError::Receive)? {
-                if s.client == self.id && s.response.seq == self.seq {
-                    *self.control_reply = s.response;
-                    let r = &*self.control_reply;
-                    if r.status != Status::Ok as u32 {
-                        return Err(RequestError::Rejected(Rejection::new(r.status, &r.message)));
-                    }
-                    return Ok(());
-                }
-            }
-            if start.elapsed() >= self.deadline {
-                let cleanup = self.node.try_cleanup_dead_nodes();
-                return Err(TransportError::Deadline {
-                    waited: start.elapsed(),
-                    dead_nodes_removed: cleanup.cleanups,
-                }
-                .into());
-            }
-            deliver_to_late_subscribers(&self.control_requests);
-            std::thread::sleep(Duration::from_micros(50));
-        }
-    }
-
-    /// Creates a plant as `spec` says (the reply carries its layout).
-    pub fn create_plant(&mut self, spec: &PlantSpec<'_>) -> Result<PlantHandle, RequestError> {
-        let r = &mut self.control.request;
-        *r = ControlRequest::new(ControlKind::Create);
-        r.model = encode_name(spec.model).map_err(|e| RequestError::NameTooLong { len: e.len })?;
-        for (slot, (name, value)) in r.overrides.iter_mut().zip(&spec.overrides) {
-            *slot = NamedValue {
-                name: encode_name(name).map_err(|e| RequestError::NameTooLong { len: e.len })?,
-                value: *value,
-            };
-        }
-        r.n_overrides = spec.overrides.len().min(r.overrides.len()) as u32;
-        r.rtol = spec.rtol.unwrap_or(0.0);
-        self.control_exchange()?;
-        handle_from_create(&self.control_reply, spec.model)
-    }
-
-    /// Destroys `plant`.
-    pub fn destroy(&mut self, plant: PlantHandle) -> Result<(), RequestError> {
-        self.control.request = ControlRequest::new(ControlKind::Destroy);
-        self.control.request.handle = plant.handle();
-        self.control_exchange()
-    }
-
-    /// Holds `inputs` over `h_s` seconds and advances `plant`; returns its outputs.
-    pub fn step<'h>(
-        &mut self,
-        plant: &'h mut PlantHandle,
-        inputs: &[f64],
-        h_s: f64,
-    ) -> Result<&'h [f64], RequestError> {
-        if inputs.len() > MAX_INPUTS {
-            return Err(RequestError::Count {
-                what: "inputs",
-                got: inputs.len(),
-                want: MAX_INPUTS,
-            });
-        }
-        self.seq += 1;
-        let r = &mut self.step.request;
-        r.seq = self.seq;
-        r.handle = plant.handle();
-        r.h_s = h_s;
-        r.n_inputs = inputs.len() as u32;
-        r.inputs[..inputs.len()].copy_from_slice(inputs);
-        self.step_requests
-            .send_copy(*self.step)
-            .map_err(|_| TransportError::NoServer)?;
+    /// Publishes `request` in this client's envelope and waits for the envelope that
+    /// answers it on `responses`.
+    fn exchange<Q: Envelope, R: Envelope>(
+        &self,
+        requests: &Publisher<ipc::Service, Q, ()>,
+        responses: &Subscriber<ipc::Service, R, ()>,
+        request: &Q::Message,
+        response: &mut R::Message,
+    ) -> Result<(), TransportError>
+    where
+        Q::Message: Copy,
+        R::Message: Copy,
+    {
+        let envelope = Q::seal(self.id, *request);
+        let seq = envelope.seq();
+        requests.send_copy(envelope).map_err(|_| TransportError::NoServer)?;
         let start = Instant::now();
         let mut polls = 0u32;
         loop {
-            while let Some(s) = self.step_responses.receive().map_err(TransportError::Receive)? {
-                if s.client != self.id || s.response.seq != self.seq {
-                    continue; // another client's, or a late one of ours
+            while let Some(sample) = responses.receive().map_err(TransportError::Receive)? {
+                let (client, message) = sample.open();
+                // Another client's, or a late one of ours: not the answer.
+                if client == self.id && sample.seq() == seq {
+                    *response = *message;
+                    return Ok(());
                 }
-                let resp: &StepResponse = &s.response;
-                if resp.status != Status::Ok as u32 {
-                    return Err(RequestError::Rejected(Rejection::new(resp.status, &resp.message)));
-                }
-                plant
-                    .set_outputs(resp.t_s, resp.outputs())
-                    .map_err(|_| TransportError::Malformed)?;
-                return Ok(plant.outputs());
             }
             polls = polls.wrapping_add(1);
             if !polls.is_multiple_of(64) {
@@ -319,19 +256,32 @@ impl RemoteClient {
             }
             let waited = start.elapsed();
             if waited >= self.deadline {
-                let cleanup = self.node.try_cleanup_dead_nodes();
-                return Err(TransportError::Deadline {
-                    waited,
-                    dead_nodes_removed: cleanup.cleanups,
-                }
-                .into());
+                return Err(deadline_passed(&self.node, waited));
             }
-            deliver_to_late_subscribers(&self.step_requests);
+            deliver_to_late_subscribers(requests);
             // Beyond a local round trip the answer comes through a tunnel (milliseconds):
             // leave the CPU to it.
             if waited >= SPIN_BEFORE_SLEEP {
                 std::thread::sleep(Duration::from_micros(50));
             }
         }
+    }
+}
+
+impl Transport for TunnelTransport {
+    fn step(&mut self, request: &mut StepRequest, response: &mut StepResponse) -> Result<(), TransportError> {
+        self.exchange(&self.step_requests, &self.step_responses, request, response)
+    }
+
+    fn control(&mut self, request: &mut ControlRequest, response: &mut ControlResponse) -> Result<(), TransportError> {
+        self.exchange(&self.control_requests, &self.control_responses, request, response)
+    }
+
+    fn deadline(&self) -> Duration {
+        self.deadline
+    }
+
+    fn set_deadline(&mut self, deadline: Duration) {
+        self.deadline = deadline.max(Duration::from_micros(1));
     }
 }

@@ -27,7 +27,6 @@ use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
 use iceoryx2::node::NodeWaitFailure;
-use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
@@ -37,12 +36,14 @@ use crate::exchange::{Controls, Exchange, Steps, handle_guarded};
 use crate::key_hash::KeyHash;
 use crate::payload::{ControlKind, ControlRequest, ControlResponse, Status, StepKind, StepRequest, StepResponse, Wake};
 use crate::plants::{Limits, PlantTable, Reply};
-use crate::remote::{REMOTE_IDLE, REMOTE_OWNER_BIT, REMOTE_POLL, RemotePorts};
-use crate::service::{
-    ControlServerPort, SERVER_BLOCK_TIMEOUT, StepServerPort, WaitMode, control_service_name, create_node, limits,
-    resolve_session, server_wake_name, step_service_name, telemetry_service_name, wake_service_name,
-};
+use crate::remote::{Envelope, REMOTE_IDLE, REMOTE_OWNER_BIT, REMOTE_POLL, RemotePorts};
+use crate::service::{SERVER_BLOCK_TIMEOUT, WaitMode, limits, wake_service_name};
 use crate::telemetry::TelemetrySample;
+
+mod ports;
+
+pub use ports::ServeError;
+use ports::{Ports, open_ports};
 
 /// How a server runs.
 #[derive(Debug, Clone)]
@@ -88,18 +89,6 @@ impl ServerOptions {
     }
 }
 
-/// Why the server could not start: one sentence (without its period) saying what to do.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ServeError(pub String);
-
-impl std::fmt::Display for ServeError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for ServeError {}
-
 /// Why a server that ran stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StopReason {
@@ -128,28 +117,6 @@ pub struct ServerStats {
 
 type StepActive = iceoryx2::active_request::ActiveRequest<ipc::Service, StepRequest, (), StepResponse, ()>;
 type ControlActive = iceoryx2::active_request::ActiveRequest<ipc::Service, ControlRequest, (), ControlResponse, ()>;
-
-/// Everything a running server owns besides the table.
-struct Ports {
-    prefix: String,
-    node: Node<ipc::Service>,
-    step: StepServerPort,
-    control: ControlServerPort,
-    step_service:
-        iceoryx2::service::port_factory::request_response::PortFactory<ipc::Service, StepRequest, (), StepResponse, ()>,
-    control_service: iceoryx2::service::port_factory::request_response::PortFactory<
-        ipc::Service,
-        ControlRequest,
-        (),
-        ControlResponse,
-        (),
-    >,
-    wake_listener: Listener<ipc::Service>,
-    telemetry_service:
-        iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, TelemetrySample, ()>,
-    telemetry: Publisher<ipc::Service, TelemetrySample, ()>,
-    remote: Option<RemotePorts>,
-}
 
 /// Notifiers of clients that block, by their wake tag, with the owner that uses it.
 struct Wakers {
@@ -194,100 +161,6 @@ impl Wakers {
             let _ = notifier.notify();
         }
     }
-}
-
-fn open_ports(options: &ServerOptions) -> Result<Ports, ServeError> {
-    let e = |s: String| ServeError(s);
-    if !(1..=limits::MAX_CLIENTS).contains(&options.max_clients) {
-        return Err(ServeError(format!(
-            "a server serves 1 to {} clients but {} were asked for",
-            limits::MAX_CLIENTS,
-            options.max_clients
-        )));
-    }
-    let session = resolve_session(options.iox2_prefix.as_deref()).map_err(e)?;
-    let node = create_node(&session, "attitude-plant-server").map_err(e)?;
-    let name = |s: String| {
-        ServiceName::new(&s).map_err(|_| ServeError(format!("\"{s}\" is not a valid iceoryx2 service name")))
-    };
-    let clients = options.max_clients.max(1);
-    let nodes = clients + limits::EXTRA_NODES;
-    let service_error = |what: &str, err: &dyn std::fmt::Debug| {
-        ServeError(format!(
-            "the {what} service could not be created or opened ({err:?}); is a server of another version or with other limits running?"
-        ))
-    };
-    let step_service = node
-        .service_builder(&name(step_service_name(&options.service))?)
-        .request_response::<StepRequest, StepResponse>()
-        .max_active_requests_per_client(limits::ACTIVE_REQUESTS_PER_CLIENT)
-        .max_response_buffer_size(limits::RESPONSE_BUFFER)
-        .max_servers(limits::SERVERS)
-        .max_clients(clients)
-        .max_nodes(nodes)
-        .open_or_create()
-        .map_err(|err| service_error("step", &err))?;
-    let control_service = node
-        .service_builder(&name(control_service_name(&options.service))?)
-        .request_response::<ControlRequest, ControlResponse>()
-        .max_active_requests_per_client(limits::ACTIVE_REQUESTS_PER_CLIENT)
-        .max_response_buffer_size(limits::RESPONSE_BUFFER)
-        .max_servers(limits::SERVERS)
-        .max_clients(clients)
-        .max_nodes(nodes)
-        .open_or_create()
-        .map_err(|err| service_error("control", &err))?;
-    let another = |err: &dyn std::fmt::Debug| {
-        ServeError(format!(
-            "the server port could not be created ({err:?}); is another server running on this service?"
-        ))
-    };
-    let step = step_service.server_builder().create().map_err(|err| another(&err))?;
-    let control = control_service.server_builder().create().map_err(|err| another(&err))?;
-    let wake_event = node
-        .service_builder(&name(server_wake_name(&options.service))?)
-        .event()
-        .max_notifiers(2 * clients + limits::EXTRA_NODES)
-        .max_listeners(2)
-        .max_nodes(nodes)
-        .open_or_create()
-        .map_err(|err| service_error("wake-server event", &err))?;
-    let wake_listener = wake_event
-        .listener_builder()
-        .create()
-        .map_err(|err| service_error("wake-server listener", &err))?;
-    let telemetry_service = node
-        .service_builder(&name(telemetry_service_name(&options.service))?)
-        .publish_subscribe::<TelemetrySample>()
-        .enable_safe_overflow(true)
-        .subscriber_max_buffer_size(limits::TELEMETRY_BUFFER)
-        .history_size(0)
-        .max_publishers(1)
-        .max_subscribers(limits::TELEMETRY_SUBSCRIBERS)
-        .max_nodes(nodes)
-        .open_or_create()
-        .map_err(|err| service_error("telemetry", &err))?;
-    let telemetry = telemetry_service
-        .publisher_builder()
-        .create()
-        .map_err(|err| service_error("telemetry publisher", &err))?;
-    let remote = if options.remote {
-        Some(RemotePorts::open(&node, &options.service).map_err(ServeError)?)
-    } else {
-        None
-    };
-    Ok(Ports {
-        remote,
-        prefix: session.prefix,
-        node,
-        step,
-        control,
-        step_service,
-        control_service,
-        wake_listener,
-        telemetry_service,
-        telemetry,
-    })
 }
 
 /// Serves until a signal or idleness stops it. `on_ready` runs once the services
@@ -651,14 +524,14 @@ impl Running {
         let Ok(Some(sample)) = requests.receive() else {
             return false;
         };
-        let (client, request) = E::open(&sample);
+        let (client, request) = sample.open();
         let Ok(mut loan) = responses.loan_uninit() else {
             return true;
         };
         let envelope = loan
             .payload_mut()
-            .write(E::seal(client, E::answering(request, stats.requests)));
-        let response = E::reply_in(envelope);
+            .write(E::RemoteResponse::seal(client, E::answering(request, stats.requests)));
+        let response = envelope.message_mut();
         match remote_owner(remote_seen, wakers.capacity, client) {
             Ok(owner) => handle_guarded::<E>(table, owner, request, response),
             Err(why) => response.refuse(why.status, format_args!("{}", why.sentence)),
