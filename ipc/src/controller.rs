@@ -1,51 +1,150 @@
-//! Quaternion-feedback PD attitude control for a rigid spacecraft (the example
-//! controller the plant server is tested with).
+//! A controller of the catalog (`attitude::controllers`) closing the loop around a
+//! plant on a plant server, as the example controllers do.
 //!
-//! M = -Kp J sign(q4e) q_e - Kd J omega, with q_e the vector part of the error
-//! quaternion (the rotation from the reference attitude to the body) and omega the
-//! body rate [rad/s], both in body axes; M is the body-axis torque [N.m]. For small
-//! errors q_e ≈ theta/2, so each axis obeys theta'' + Kd theta' + (Kp/2) theta = 0:
-//! Kp = 2 wn^2 and Kd = 2 zeta wn give natural frequency wn and damping zeta. The
-//! sign(q4e) factor takes the short way round. Gyroscopic coupling is not cancelled.
+//! A catalog controller is a model without states: its inputs are the plant signals
+//! it measures and its outputs the plant inputs it commands, each named as the
+//! plant's variable (the catalog tests that the names close the loop). So a
+//! [`CatalogController`] wires itself to a plant by name alone: every controller
+//! input reads the plant output of the same name, every controller output drives the
+//! plant input of the same name, and every controller parameter the plant also has
+//! (the inertia tensor `J_xx` ... of the PD law) starts at the plant's value. The
+//! law is the core's; nothing here repeats it.
 
+use attitude::controllers;
 use attitude::kinematics::{principal_angle, quaternion_conjugate, quaternion_multiply};
+use attitude::simulator::{Plant, PlantError};
 
-/// A PD law with gains scaled by the inertia tensor.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PdController {
-    /// Inertia tensor, body axes [kg.m2], row-major.
-    pub j_kg_m2: [[f64; 3]; 3],
-    /// Attitude gain Kp [1/s^2].
-    pub kp_per_s2: f64,
-    /// Rate gain Kd [1/s].
-    pub kd_per_s: f64,
-    /// Reference attitude quaternion [q1, q2, q3, q4] (reference frame to desired body).
-    pub reference: [f64; 4],
+use crate::client::PlantHandle;
+
+/// Why a catalog controller cannot drive a plant.
+#[derive(Debug, thiserror::Error)]
+pub enum ControllerError {
+    /// The catalog has no controller of that name.
+    #[error("there is no controller named \"{name}\" in the catalog")]
+    UnknownController {
+        /// The name asked for.
+        name: String,
+    },
+    /// A controller input has no plant output of its name to read.
+    #[error("the controller {controller} reads {input}, which the plant {plant} has no output of")]
+    NoSignal {
+        /// The controller.
+        controller: &'static str,
+        /// The plant's model.
+        plant: String,
+        /// The controller input.
+        input: &'static str,
+    },
+    /// A controller output has no plant input of its name to drive.
+    #[error("the controller {controller} commands {output}, which the plant {plant} has no input of")]
+    NoInput {
+        /// The controller.
+        controller: &'static str,
+        /// The plant's model.
+        plant: String,
+        /// The controller output.
+        output: &'static str,
+    },
+    /// The controller refused a setting, a parameter or its inputs.
+    #[error("the controller {controller} refused {what}: {error}")]
+    Refused {
+        /// The controller.
+        controller: &'static str,
+        /// What it refused ("the value for zeta", "the plant's outputs").
+        what: String,
+        /// Why.
+        error: PlantError,
+    },
 }
 
-impl PdController {
-    /// Gains for natural frequency `wn_rad_s` [rad/s] and damping ratio `zeta` [1].
-    pub fn new(j_kg_m2: [[f64; 3]; 3], wn_rad_s: f64, zeta: f64, reference: [f64; 4]) -> Self {
-        PdController {
-            j_kg_m2,
-            kp_per_s2: 2.0 * wn_rad_s * wn_rad_s,
-            kd_per_s: 2.0 * zeta * wn_rad_s,
-            reference,
+/// A catalog controller wired to one plant by name.
+pub struct CatalogController {
+    law: Box<dyn Plant>,
+    /// For each controller input, the index of the plant output it reads.
+    reads: Vec<usize>,
+    /// For each controller output, the index of the plant input it drives.
+    drives: Vec<usize>,
+    inputs: Vec<f64>,
+    outputs: Vec<f64>,
+}
+
+impl CatalogController {
+    /// The catalog controller `name` for `plant`: every parameter the plant also has
+    /// set to the plant's value when it was created, then `settings` by name (gains,
+    /// reference).
+    pub fn for_plant(name: &str, plant: &PlantHandle, settings: &[(&str, f64)]) -> Result<Self, ControllerError> {
+        let entry = controllers::find(name).ok_or_else(|| ControllerError::UnknownController { name: name.into() })?;
+        let d = entry.description;
+        let refused = |what: String| {
+            move |error| ControllerError::Refused {
+                controller: d.name,
+                what,
+                error,
+            }
+        };
+        let mut law = (entry.create)().map_err(refused("its defaults".into()))?;
+        let layout = plant.layout();
+        for p in d.parameters {
+            if let Some(i) = layout.parameter_index(p.name) {
+                law.set_by_name(p.name, plant.start_values()[i])
+                    .map_err(refused(format!("the plant's value for {}", p.name)))?;
+            }
         }
+        for (setting, value) in settings {
+            law.set_by_name(setting, *value)
+                .map_err(refused(format!("the value for {setting}")))?;
+        }
+        law.apply_parameters().map_err(refused("its parameters".into()))?;
+        let reads = d
+            .inputs
+            .iter()
+            .map(|v| {
+                layout.output_index(v.name).ok_or(ControllerError::NoSignal {
+                    controller: d.name,
+                    plant: plant.model().into(),
+                    input: v.name,
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let drives = d
+            .outputs
+            .iter()
+            .map(|v| {
+                layout.input_index(v.name).ok_or(ControllerError::NoInput {
+                    controller: d.name,
+                    plant: plant.model().into(),
+                    output: v.name,
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(CatalogController {
+            law,
+            inputs: vec![0.0; reads.len()],
+            outputs: vec![0.0; drives.len()],
+            reads,
+            drives,
+        })
     }
 
-    /// Body-axis torque [N.m] for attitude `q` and body rate `omega_rad_s`.
-    pub fn torque(&self, q: &[f64; 4], omega_rad_s: &[f64; 3]) -> [f64; 3] {
-        let e = error_quaternion(&self.reference, q);
-        let sign = if e[3] < 0.0 { -1.0 } else { 1.0 };
-        let mut m = [0.0; 3];
-        for (i, mi) in m.iter_mut().enumerate() {
-            let row = &self.j_kg_m2[i];
-            let jq = row[0] * e[0] + row[1] * e[1] + row[2] * e[2];
-            let jw = row[0] * omega_rad_s[0] + row[1] * omega_rad_s[1] + row[2] * omega_rad_s[2];
-            *mi = -self.kp_per_s2 * sign * jq - self.kd_per_s * jw;
+    /// Writes the controller's commands for the plant's `outputs` (states, then
+    /// calculated outputs) into the plant `inputs` it drives; the others are left as
+    /// they are. Allocates nothing.
+    pub fn command(&mut self, outputs: &[f64], inputs: &mut [f64]) -> Result<(), ControllerError> {
+        for (u, i) in self.inputs.iter_mut().zip(&self.reads) {
+            *u = outputs[*i];
         }
-        m
+        if let Err(error) = self.law.set_inputs(&self.inputs) {
+            return Err(ControllerError::Refused {
+                controller: self.law.description().name,
+                what: "the plant's outputs".into(),
+                error,
+            });
+        }
+        self.law.outputs(&mut self.outputs);
+        for (y, i) in self.outputs.iter().zip(&self.drives) {
+            inputs[*i] = *y;
+        }
+        Ok(())
     }
 }
 
@@ -76,20 +175,82 @@ pub fn attitude_error_rad(reference: &[f64; 4], q: &[f64; 4]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::payload::{ControlKind, ControlRequest, ControlResponse, encode_name};
+    use crate::plants::{Limits, PlantTable};
     use attitude::kinematics::quaternion_from_euler313;
 
+    /// A plant of `model` as a create reply describes it, away from its defaults.
+    fn plant_handle(model: &str) -> PlantHandle {
+        let mut table = PlantTable::new(Limits::default());
+        let mut request = ControlRequest::new(ControlKind::Create);
+        request.model = encode_name(model).unwrap();
+        let mut reply = Box::new(ControlResponse::answering(&request));
+        table.handle_control(1, &request, &mut reply);
+        PlantHandle::from_layout_reply(&reply, model).unwrap()
+    }
+
     #[test]
-    fn error_is_zero_at_reference_and_torque_opposes_error() {
+    fn each_controller_commands_its_plants_inputs_by_name_as_the_law_says() {
+        for (name, plants) in controllers::DESIGNED_FOR {
+            let entry = controllers::find(name).unwrap();
+            for model in *plants {
+                let plant = plant_handle(model);
+                let layout = plant.layout();
+                let mut controller = CatalogController::for_plant(name, &plant, &[]).unwrap();
+                let mut inputs = vec![f64::NAN; layout.n_inputs()];
+                controller.command(plant.outputs(), &mut inputs).unwrap();
+                // The law by hand, every value set by name.
+                let mut law = (entry.create)().unwrap();
+                for p in entry.description.parameters {
+                    if let Some(i) = layout.parameter_index(p.name) {
+                        law.set_by_name(p.name, plant.start_values()[i]).unwrap();
+                    }
+                }
+                for v in entry.description.inputs {
+                    law.set_by_name(v.name, plant.output(v.name).unwrap()).unwrap();
+                }
+                let mut y = vec![0.0; entry.description.outputs.len()];
+                law.outputs(&mut y);
+                for (v, y) in entry.description.outputs.iter().zip(&y) {
+                    let i = layout.input_index(v.name).unwrap();
+                    assert_eq!(inputs[i].to_bits(), y.to_bits(), "{name} -> {model}.{}", v.name);
+                }
+                let untouched = (0..inputs.len()).filter(|i| inputs[*i].is_nan()).count();
+                assert_eq!(
+                    untouched,
+                    layout.n_inputs() - entry.description.outputs.len(),
+                    "{name} -> {model}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_plant_without_the_controllers_signals_is_refused_by_name() {
+        assert!(matches!(
+            CatalogController::for_plant("NoSuchController", &plant_handle("RigidSpacecraft"), &[]),
+            Err(ControllerError::UnknownController { .. })
+        ));
+        for entry in controllers::CATALOG {
+            let d = entry.description;
+            for model in attitude::models::CATALOG {
+                let plant = plant_handle(model.description.name);
+                let lacks = d.inputs.iter().find(|v| plant.layout().output_index(v.name).is_none());
+                if let Some(v) = lacks {
+                    let err = CatalogController::for_plant(d.name, &plant, &[]).err().unwrap();
+                    assert!(err.to_string().contains(v.name), "{err}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_attitude_error_is_the_short_way_angle() {
         let r = quaternion_from_euler313(0.3, 0.2, 0.1);
         assert!(attitude_error_rad(&r, &r) < 1e-12);
-        let c = PdController::new(
-            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-            1.0,
-            1.0,
-            [0.0, 0.0, 0.0, 1.0],
-        );
         let small = [0.01, 0.0, 0.0, (1.0f64 - 1e-4).sqrt()];
-        assert!(c.torque(&small, &[0.0; 3])[0] < 0.0);
         assert!((attitude_error_rad(&[0.0, 0.0, 0.0, 1.0], &small) - 0.02).abs() < 1e-5);
+        let flipped = small.map(|v| -v);
+        assert!((attitude_error_rad(&[0.0, 0.0, 0.0, 1.0], &flipped) - 0.02).abs() < 1e-5);
     }
 }
