@@ -14,6 +14,7 @@ use attitude::models;
 use attitude_ipc::service::{ServiceArgs, create_node, limits, telemetry_service_name};
 use attitude_ipc::telemetry::TelemetrySample;
 use clap::Parser;
+use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
 /// Print or record the outputs a plant server publishes after every step.
@@ -51,6 +52,7 @@ fn names_of(model: &str) -> Vec<&'static str> {
     })
 }
 
+/// Follows the telemetry until the duration, the count or a signal ends it.
 fn run(args: &Args) -> Result<String, String> {
     if args.duration.is_nan() || args.duration <= 0.0 {
         return Err(format!(
@@ -58,8 +60,44 @@ fn run(args: &Args) -> Result<String, String> {
             args.duration
         ));
     }
-    let session = args.meet.session()?;
-    let node = create_node(&session, "attitude-plant-monitor")?;
+    let node = create_node(&args.meet.session()?, "attitude-plant-monitor")?;
+    let subscriber = subscribe(&node, args)?;
+    let mut out = match &args.csv {
+        Some(p) => Output::Csv {
+            file: BufWriter::new(File::create(p).map_err(|e| format!("{} cannot be created: {e}", p.display()))?),
+            header_written: false,
+        },
+        None => Output::Terminal,
+    };
+    let (mut seen, mut lost, mut last_sample): (u64, u64, Option<u64>) = (0, 0, None);
+    let begun = Instant::now();
+    while begun.elapsed().as_secs_f64() < args.duration && args.count.is_none_or(|c| seen < c) {
+        if node.wait(Duration::ZERO).is_err() {
+            break; // SIGINT/SIGTERM
+        }
+        let Some(sample) = subscriber
+            .receive()
+            .map_err(|e| format!("telemetry could not be received ({e:?})"))?
+        else {
+            std::thread::sleep(Duration::from_micros(200));
+            continue;
+        };
+        // Samples are numbered over the whole topic: a gap is what the topic dropped.
+        if let Some(prev) = last_sample {
+            lost += sample.sample.saturating_sub(prev + 1);
+        }
+        last_sample = Some(sample.sample);
+        if args.plant.is_none_or(|p| p == sample.plant) {
+            seen += 1;
+            out.write(&sample)?;
+        }
+    }
+    out.finish()?;
+    Ok(format!("monitor: {seen} samples received, {lost} lost"))
+}
+
+/// A subscriber of the server's telemetry, waiting up to the connect timeout for it.
+fn subscribe(node: &Node<ipc::Service>, args: &Args) -> Result<Subscriber<ipc::Service, TelemetrySample, ()>, String> {
     let name = ServiceName::new(&telemetry_service_name(&args.meet.service))
         .map_err(|_| "the service name is not valid".to_string())?;
     let start = Instant::now();
@@ -81,73 +119,63 @@ fn run(args: &Args) -> Result<String, String> {
             }
         }
     };
-    let subscriber = service
+    service
         .subscriber_builder()
         .buffer_size(limits::TELEMETRY_BUFFER)
         .create()
-        .map_err(|e| format!("the telemetry subscriber could not be created ({e:?})"))?;
-    let mut csv = match &args.csv {
-        Some(p) => Some(BufWriter::new(
-            File::create(p).map_err(|e| format!("{} cannot be created: {e}", p.display()))?,
-        )),
-        None => None,
-    };
-    let out = std::io::stdout();
-    let mut out = out.lock();
-    let (mut seen, mut lost, mut last_sample): (u64, u64, Option<u64>) = (0, 0, None);
-    let mut header_written = false;
-    let begun = Instant::now();
-    while begun.elapsed().as_secs_f64() < args.duration && args.count.is_none_or(|c| seen < c) {
-        if node.wait(Duration::ZERO).is_err() {
-            break; // SIGINT/SIGTERM
-        }
-        let Some(sample) = subscriber
-            .receive()
-            .map_err(|e| format!("telemetry could not be received ({e:?})"))?
-        else {
-            std::thread::sleep(Duration::from_micros(200));
-            continue;
-        };
-        if let Some(prev) = last_sample {
-            lost += sample.sample.saturating_sub(prev + 1);
-        }
-        last_sample = Some(sample.sample);
-        if args.plant.is_some_and(|p| p != sample.plant) {
-            continue;
-        }
-        seen += 1;
+        .map_err(|e| format!("the telemetry subscriber could not be created ({e:?})"))
+}
+
+/// Where the samples go: a CSV file, or one line each on the terminal.
+enum Output {
+    Csv {
+        file: BufWriter<File>,
+        header_written: bool,
+    },
+    Terminal,
+}
+
+impl Output {
+    fn write(&mut self, sample: &TelemetrySample) -> Result<(), String> {
         let names = names_of(sample.model());
-        let write = |w: &mut dyn Write| -> std::io::Result<()> {
-            write!(w, "{},{},{:?}", sample.plant, sample.model(), sample.t_s)?;
-            for v in sample.outputs() {
-                write!(w, ",{v:?}")?;
-            }
-            writeln!(w)
-        };
-        match csv.as_mut() {
-            Some(w) => {
-                if !header_written {
-                    write!(w, "plant,model,time_s")
-                        .and_then(|_| names.iter().try_for_each(|n| write!(w, ",{n}")))
-                        .and_then(|_| writeln!(w))
+        match self {
+            Output::Csv { file, header_written } => {
+                if !*header_written {
+                    write!(file, "plant,model,time_s")
+                        .and_then(|_| names.iter().try_for_each(|n| write!(file, ",{n}")))
+                        .and_then(|_| writeln!(file))
                         .map_err(|e| e.to_string())?;
-                    header_written = true;
+                    *header_written = true;
                 }
-                write(w).map_err(|e| format!("the CSV file cannot be written: {e}"))?;
+                csv_row(file, sample).map_err(|e| format!("the CSV file cannot be written: {e}"))
             }
-            None => {
+            Output::Terminal => {
                 let mut line = format!("plant {} {} t = {} s:", sample.plant, sample.model(), Short(sample.t_s));
                 for (i, v) in sample.outputs().iter().enumerate() {
                     line.push_str(&format!(" {}={}", names.get(i).unwrap_or(&"?"), Short(*v)));
                 }
-                let _ = writeln!(out, "{line}");
+                // A closed terminal is not the monitor's failure: it stops at its limit.
+                let _ = writeln!(std::io::stdout().lock(), "{line}");
+                Ok(())
             }
         }
     }
-    if let Some(mut w) = csv {
-        w.flush().map_err(|e| format!("the CSV file cannot be written: {e}"))?;
+
+    fn finish(self) -> Result<(), String> {
+        match self {
+            Output::Csv { mut file, .. } => file.flush().map_err(|e| format!("the CSV file cannot be written: {e}")),
+            Output::Terminal => Ok(()),
+        }
     }
-    Ok(format!("monitor: {seen} samples received, {lost} lost"))
+}
+
+/// One sample as a CSV row, every number exact (`{:?}`).
+fn csv_row(w: &mut impl Write, sample: &TelemetrySample) -> std::io::Result<()> {
+    write!(w, "{},{},{:?}", sample.plant, sample.model(), sample.t_s)?;
+    for v in sample.outputs() {
+        write!(w, ",{v:?}")?;
+    }
+    writeln!(w)
 }
 
 fn main() -> ExitCode {

@@ -13,14 +13,15 @@
 //! with one line:
 //! `soak: P plants at R Hz by C controllers for D s: S steps of S scheduled, M missed ticks, ...`
 
-use std::io::{BufRead, BufReader};
+use std::io::{BufRead, BufReader, Read};
 use std::process::{Child, Command, ExitCode, Stdio};
 use std::time::{Duration, Instant};
 
 use attitude::models;
+use attitude::simulator::Plant;
 use attitude_ipc::service::WaitMode;
-use attitude_ipc::{ClientOptions, PlantClient, PlantSpec};
-use clap::Parser;
+use attitude_ipc::{ClientOptions, PlantClient, PlantHandle, PlantSpec};
+use clap::{Parser, ValueEnum};
 
 /// Soak the plant server: controllers stepping plants at a fixed rate.
 #[derive(Debug, Parser)]
@@ -52,6 +53,38 @@ struct Args {
     controller: Vec<String>,
 }
 
+/// What one controller counted, sent to the soak as one line of its standard output.
+#[derive(Debug, Default)]
+struct Tally {
+    steps: u64,
+    missed: u64,
+    mismatches: u64,
+    worst_late_us: u64,
+    /// Resident memory a fifth of the way in and at the end [kB].
+    rss_kb: (u64, u64),
+}
+
+impl Tally {
+    fn line(&self, index: usize) -> String {
+        format!(
+            "controller {index}: steps {} missed {} mismatches {} worst_late_us {} rss_kb {} {}",
+            self.steps, self.missed, self.mismatches, self.worst_late_us, self.rss_kb.0, self.rss_kb.1
+        )
+    }
+
+    fn parse(line: &str) -> Tally {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        let num = |i: usize| f.get(i).and_then(|v| v.parse::<u64>().ok()).unwrap_or(0);
+        Tally {
+            steps: num(3),
+            missed: num(5),
+            mismatches: num(7),
+            worst_late_us: num(9),
+            rss_kb: (num(11), num(12)),
+        }
+    }
+}
+
 /// Resident memory of process `pid` [kB].
 fn rss_kb(pid: u32) -> Option<u64> {
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
@@ -68,81 +101,96 @@ fn inputs(n: usize, p: usize, k: u64) -> Vec<f64> {
         .collect()
 }
 
+/// A plant on the server and its in-process twin, with the twin's outputs.
+struct Pair {
+    number: usize,
+    plant: PlantHandle,
+    twin: Box<dyn Plant>,
+    twin_outputs: Vec<f64>,
+}
+
+/// The controller role: steps its share of the plants every period, each beside its twin.
 fn controller(args: &Args, index: usize, service: &str) -> Result<String, String> {
-    let share: Vec<usize> = (0..args.plants).filter(|p| p % args.controllers == index).collect();
     let options = ClientOptions {
         wait: args.wait,
         deadline: Duration::from_secs(2),
         ..ClientOptions::default()
     };
     let mut client = PlantClient::connect_with(service, options).map_err(|e| e.to_string())?;
-    let mut plants = Vec::new();
-    let mut twins = Vec::new();
-    for _ in &share {
-        plants.push(
-            client
-                .create_plant(&PlantSpec::model(&args.model))
-                .map_err(|e| e.to_string())?,
-        );
-        let mut twin = models::create_plant(&args.model)
-            .ok_or("the model is not in the catalog")?
-            .map_err(|e| e.to_string())?;
-        twin.apply_parameters().map_err(|e| e.to_string())?;
-        let mut y = vec![0.0; plants[0].layout().n_outputs()];
-        twin.all_outputs(&mut y);
-        twins.push((twin, y));
-    }
+    let share = (0..args.plants).filter(|p| p % args.controllers == index);
+    let mut pairs = share
+        .map(|number| create_pair(&mut client, &args.model, number))
+        .collect::<Result<Vec<_>, _>>()?;
     let period = Duration::from_secs_f64(1.0 / args.rate_hz);
-    let h = period.as_secs_f64();
     let ticks = (args.duration * args.rate_hz).round() as u64;
-    let (mut steps, mut missed, mut mismatches, mut worst_late) = (0u64, 0u64, 0u64, Duration::ZERO);
+    let mut tally = Tally::default();
     let start = Instant::now();
-    let pid = std::process::id();
-    let mut rss_early = None;
     for k in 0..ticks {
-        let due = start + period * (k as u32);
-        // Sleep until shortly before the tick, then spin to it.
-        let now = Instant::now();
-        if due > now + Duration::from_micros(300) {
-            std::thread::sleep(due - now - Duration::from_micros(300));
-        }
-        while Instant::now() < due {
-            std::hint::spin_loop();
-        }
-        let late = Instant::now() - due;
-        worst_late = worst_late.max(late);
-        if late > period {
-            missed += 1;
-        }
-        for (j, plant) in plants.iter_mut().enumerate() {
-            let u = inputs(plant.layout().n_inputs(), share[j], k);
-            let got = client
-                .step(plant, &u, h)
-                .map_err(|e| format!("step {k} of plant {}: {e}", share[j]))?;
-            let (twin, y) = &mut twins[j];
-            twin.set_inputs(&u).map_err(|e| e.to_string())?;
-            twin.step(h).map_err(|e| e.to_string())?;
-            twin.all_outputs(y);
-            if got.iter().zip(y.iter()).any(|(a, b)| a.to_bits() != b.to_bits()) {
-                mismatches += 1;
-            }
-            steps += 1;
+        let late = wait_for(start + period * (k as u32));
+        tally.worst_late_us = tally.worst_late_us.max(late.as_micros() as u64);
+        tally.missed += u64::from(late > period);
+        for pair in &mut pairs {
+            tally.mismatches += u64::from(!step_pair(&mut client, pair, k, period.as_secs_f64())?);
+            tally.steps += 1;
         }
         if k == ticks / 5 {
-            rss_early = rss_kb(pid);
+            tally.rss_kb.0 = rss_kb(std::process::id()).unwrap_or(0);
         }
     }
-    for p in plants {
-        let _ = client.destroy(p);
+    for pair in pairs {
+        let _ = client.destroy(pair.plant);
     }
-    Ok(format!(
-        "controller {index}: steps {steps} missed {missed} mismatches {mismatches} worst_late_us {} rss_kb {} {}",
-        worst_late.as_micros(),
-        rss_early.unwrap_or(0),
-        rss_kb(pid).unwrap_or(0)
-    ))
+    tally.rss_kb.1 = rss_kb(std::process::id()).unwrap_or(0);
+    Ok(tally.line(index))
 }
 
+fn create_pair(client: &mut PlantClient, model: &str, number: usize) -> Result<Pair, String> {
+    let plant = client
+        .create_plant(&PlantSpec::model(model))
+        .map_err(|e| e.to_string())?;
+    let mut twin = models::create_plant(model)
+        .ok_or("the model is not in the catalog")?
+        .map_err(|e| e.to_string())?;
+    twin.apply_parameters().map_err(|e| e.to_string())?;
+    let mut twin_outputs = vec![0.0; plant.layout().n_outputs()];
+    twin.all_outputs(&mut twin_outputs);
+    Ok(Pair {
+        number,
+        plant,
+        twin,
+        twin_outputs,
+    })
+}
+
+/// Sleeps until shortly before `due`, then spins to it; returns how late it is.
+fn wait_for(due: Instant) -> Duration {
+    let now = Instant::now();
+    if due > now + Duration::from_micros(300) {
+        std::thread::sleep(due - now - Duration::from_micros(300));
+    }
+    while Instant::now() < due {
+        std::hint::spin_loop();
+    }
+    Instant::now() - due
+}
+
+/// Steps the plant and its twin with the inputs of tick `k`; returns whether they
+/// agree bit for bit.
+fn step_pair(client: &mut PlantClient, pair: &mut Pair, k: u64, h: f64) -> Result<bool, String> {
+    let u = inputs(pair.plant.layout().n_inputs(), pair.number, k);
+    let got = client
+        .step(&mut pair.plant, &u, h)
+        .map_err(|e| format!("step {k} of plant {}: {e}", pair.number))?;
+    pair.twin.set_inputs(&u).map_err(|e| e.to_string())?;
+    pair.twin.step(h).map_err(|e| e.to_string())?;
+    pair.twin.all_outputs(&mut pair.twin_outputs);
+    Ok(got
+        .iter()
+        .zip(&pair.twin_outputs)
+        .all(|(a, b)| a.to_bits() == b.to_bits()))
+}
+
+/// A child process that is stopped (SIGTERM, then SIGKILL) when dropped.
 struct Killed(Child);
 
 impl Drop for Killed {
@@ -159,104 +207,106 @@ impl Drop for Killed {
     }
 }
 
+/// The command-line name of a waiting mode.
+fn wait_name(mode: WaitMode) -> String {
+    mode.to_possible_value()
+        .map_or_else(String::new, |v| v.get_name().to_string())
+}
+
+/// The soak: a server, the controllers, and the report of what they counted.
 fn run(args: &Args) -> Result<String, String> {
     if !(args.duration > 0.0 && args.rate_hz > 0.0 && args.controllers > 0 && args.plants >= args.controllers) {
         return Err("--duration and --rate-hz must be positive and --plants at least --controllers".into());
     }
     let me = std::env::current_exe().map_err(|e| e.to_string())?;
-    let server_bin = me.with_file_name("attitude-plant-server");
     let service = format!("attitude/soak/{}", std::process::id());
-    let wait_name = |w: WaitMode| match w {
-        WaitMode::BusyPoll => "busy-poll",
-        WaitMode::Blocking => "blocking",
-        WaitMode::Hybrid => "hybrid",
-    };
-    let server = Command::new(&server_bin)
-        .args([
-            "--service",
-            &service,
-            "--wait",
-            wait_name(args.server_wait),
-            "--spin-us",
-            "200",
-            "--exit-after-idle",
-            "30",
-        ])
+    let server = start_server(&me, &service, args.server_wait)?;
+    drop(PlantClient::connect(&service).map_err(|e| e.to_string())?);
+    let controllers = (0..args.controllers)
+        .map(|k| start_controller(&me, args, k, &service))
+        .collect::<Result<Vec<_>, _>>()?;
+    std::thread::sleep(Duration::from_secs_f64(args.duration / 5.0));
+    let server_early = rss_kb(server.0.id()).unwrap_or(0);
+    // Sample the server just before the first controller ends.
+    std::thread::sleep(Duration::from_secs_f64((args.duration * 0.8 - 1.0).max(0.0)));
+    let server_late = rss_kb(server.0.id()).unwrap_or(0);
+    let (tallies, failures): (Vec<_>, Vec<_>) =
+        controllers.into_iter().enumerate().map(finish).partition(Result::is_ok);
+    if !failures.is_empty() {
+        return Err(failures
+            .into_iter()
+            .filter_map(Result::err)
+            .collect::<Vec<_>>()
+            .join("; "));
+    }
+    let tallies: Vec<Tally> = tallies.into_iter().filter_map(Result::ok).collect();
+    Ok(report(args, &tallies, (server_early, server_late)))
+}
+
+fn start_server(me: &std::path::Path, service: &str, wait: WaitMode) -> Result<Killed, String> {
+    let server_bin = me.with_file_name("attitude-plant-server");
+    Command::new(&server_bin)
+        .args(["--service", service, "--wait", &wait_name(wait)])
+        .args(["--spin-us", "200", "--exit-after-idle", "30"])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
-        .map_err(|e| format!("{} cannot be started: {e}", server_bin.display()))?;
-    let server = Killed(server);
-    drop(PlantClient::connect(&service).map_err(|e| e.to_string())?);
-    let server_pid = server.0.id();
-    let mut children = Vec::new();
-    for k in 0..args.controllers {
-        let child = Command::new(&me)
-            .args([
-                "--duration",
-                &args.duration.to_string(),
-                "--controllers",
-                &args.controllers.to_string(),
-            ])
-            .args([
-                "--plants",
-                &args.plants.to_string(),
-                "--rate-hz",
-                &args.rate_hz.to_string(),
-                "--model",
-                &args.model,
-            ])
-            .args(["--wait", wait_name(args.wait), "--controller", &k.to_string(), &service])
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .map_err(|e| e.to_string())?;
-        children.push(Killed(child));
+        .map(Killed)
+        .map_err(|e| format!("{} cannot be started: {e}", server_bin.display()))
+}
+
+fn start_controller(me: &std::path::Path, args: &Args, k: usize, service: &str) -> Result<Killed, String> {
+    let (duration, controllers) = (args.duration.to_string(), args.controllers.to_string());
+    let (plants, rate) = (args.plants.to_string(), args.rate_hz.to_string());
+    Command::new(me)
+        .args(["--duration", &duration, "--controllers", &controllers])
+        .args(["--plants", &plants, "--rate-hz", &rate, "--model", &args.model])
+        .args(["--wait", &wait_name(args.wait), "--controller", &k.to_string(), service])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map(Killed)
+        .map_err(|e| e.to_string())
+}
+
+/// Waits for controller `k` and reads its tally; a failure is its sentence.
+fn finish((k, mut c): (usize, Killed)) -> Result<Tally, String> {
+    let out = c.0.stdout.take().ok_or("no controller output")?;
+    let mut line = String::new();
+    BufReader::new(out).read_line(&mut line).map_err(|e| e.to_string())?;
+    let status = c.0.wait().map_err(|e| e.to_string())?;
+    let mut err = String::new();
+    if let Some(mut e) = c.0.stderr.take() {
+        let _ = e.read_to_string(&mut err);
     }
-    std::thread::sleep(Duration::from_secs_f64(args.duration / 5.0));
-    let server_early = rss_kb(server_pid).unwrap_or(0);
-    let (mut steps, mut missed, mut mismatches, mut worst, mut growth) = (0u64, 0u64, 0u64, 0u64, 0i64);
-    let mut failures = Vec::new();
-    let mut server_late = 0;
-    for (k, mut c) in children.into_iter().enumerate() {
-        if k == 0 {
-            // Sample the server just before the first controller ends.
-            let remaining = args.duration * 0.8 - 1.0;
-            if remaining > 0.0 {
-                std::thread::sleep(Duration::from_secs_f64(remaining));
-            }
-            server_late = rss_kb(server_pid).unwrap_or(0);
-        }
-        let out = c.0.stdout.take().ok_or("no controller output")?;
-        let mut line = String::new();
-        BufReader::new(out).read_line(&mut line).map_err(|e| e.to_string())?;
-        let status = c.0.wait().map_err(|e| e.to_string())?;
-        let mut err = String::new();
-        if let Some(mut e) = c.0.stderr.take() {
-            let _ = std::io::Read::read_to_string(&mut e, &mut err);
-        }
-        if !status.success() {
-            failures.push(format!("controller {k} failed: {}", err.trim()));
-            continue;
-        }
-        let f: Vec<&str> = line.split_whitespace().collect();
-        let num = |i: usize| f.get(i).and_then(|v| v.parse::<u64>().ok()).unwrap_or(0);
-        steps += num(3);
-        missed += num(5);
-        mismatches += num(7);
-        worst = worst.max(num(9));
-        growth = growth.max(num(12) as i64 - num(11) as i64);
+    match status.success() {
+        true => Ok(Tally::parse(&line)),
+        false => Err(format!("controller {k} failed: {}", err.trim().trim_end_matches('.'))),
     }
+}
+
+/// The closing line.
+fn report(args: &Args, tallies: &[Tally], (server_early, server_late): (u64, u64)) -> String {
+    let sum = |f: fn(&Tally) -> u64| tallies.iter().map(f).sum::<u64>();
+    let worst = tallies.iter().map(|t| t.worst_late_us).max().unwrap_or(0);
+    let growth = tallies
+        .iter()
+        .map(|t| t.rss_kb.1 as i64 - t.rss_kb.0 as i64)
+        .max()
+        .unwrap_or(0);
     let scheduled = (args.duration * args.rate_hz).round() as u64 * args.plants as u64;
-    if !failures.is_empty() {
-        return Err(failures.join("; "));
-    }
-    Ok(format!(
-        "soak: {} plants at {} Hz by {} controllers for {} s: {steps} steps of {scheduled} scheduled, {missed} missed ticks \
-         (started more than a period late), worst lateness {worst} us, {mismatches} steps differing from in process, \
+    format!(
+        "soak: {} plants at {} Hz by {} controllers for {} s: {} steps of {scheduled} scheduled, {} missed ticks \
+         (started more than a period late), worst lateness {worst} us, {} steps differing from in process, \
          server RSS {server_early} kB -> {server_late} kB, largest controller RSS growth {growth} kB",
-        args.plants, args.rate_hz, args.controllers, args.duration
-    ))
+        args.plants,
+        args.rate_hz,
+        args.controllers,
+        args.duration,
+        sum(|t| t.steps),
+        sum(|t| t.missed),
+        sum(|t| t.mismatches),
+    )
 }
 
 fn main() -> ExitCode {
