@@ -4,10 +4,15 @@
 //! The topic is created with safe overflow: a subscriber that falls behind loses its
 //! oldest samples, and the server never waits for it. Plants are named by a public
 //! serial number, never by their handle (a handle is the capability to drive a plant).
+//! [`TelemetryFeed`] subscribes.
 
-use iceoryx2::prelude::ZeroCopySend;
+use std::time::{Duration, Instant};
+
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
 
 use crate::payload::{MAX_OUTPUTS, NAME_LEN, PROTOCOL_VERSION, message_str};
+use crate::service::{create_node, limits, resolve_session, telemetry_service_name};
 
 /// One plant's outputs after a step.
 ///
@@ -63,5 +68,98 @@ impl TelemetrySample {
     /// The used part of `outputs`.
     pub fn outputs(&self) -> &[f64] {
         &self.outputs[..(self.n_outputs as usize).min(MAX_OUTPUTS)]
+    }
+}
+
+/// Why telemetry could not be followed. Each is one sentence (without its period).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TelemetryError {
+    /// The user's session cannot be used, or the node not created in it.
+    #[error("{0}")]
+    Session(String),
+    /// The service name is not one iceoryx2 accepts.
+    #[error("the service name is not valid")]
+    InvalidServiceName,
+    /// No server published telemetry on the service within the connect timeout.
+    #[error(
+        "no telemetry appeared on the service \"{service}\" ({cause}); start attitude-plant-server with the same --service and --iox2-prefix"
+    )]
+    NoTelemetry {
+        /// The service waited on.
+        service: String,
+        /// iceoryx2's reason.
+        cause: String,
+    },
+    /// The subscriber could not be created (the topic has its most subscribers).
+    #[error("the telemetry subscriber could not be created ({cause})")]
+    Subscriber {
+        /// iceoryx2's reason.
+        cause: String,
+    },
+    /// A sample could not be received.
+    #[error("telemetry could not be received ({cause})")]
+    Receive {
+        /// iceoryx2's reason.
+        cause: String,
+    },
+}
+
+/// A subscription to a plant server's telemetry: every plant's outputs after every
+/// step, the oldest lost when the subscriber falls [`limits::TELEMETRY_BUFFER`]
+/// samples behind (count the gaps in [`TelemetrySample::sample`]).
+pub struct TelemetryFeed {
+    // Field order is drop order: the subscriber goes before the node that owns it.
+    subscriber: Subscriber<ipc::Service, TelemetrySample, ()>,
+    node: Node<ipc::Service>,
+}
+
+impl TelemetryFeed {
+    /// Subscribes to the telemetry of `service` in the session `iox2_prefix` names
+    /// (`None`: the user's own), waiting up to `connect_timeout` for the topic.
+    pub fn open(service: &str, iox2_prefix: Option<&str>, connect_timeout: Duration) -> Result<Self, TelemetryError> {
+        let session = resolve_session(iox2_prefix).map_err(TelemetryError::Session)?;
+        let node = create_node(&session, "attitude-plant-monitor").map_err(TelemetryError::Session)?;
+        let name =
+            ServiceName::new(&telemetry_service_name(service)).map_err(|_| TelemetryError::InvalidServiceName)?;
+        let start = Instant::now();
+        let topic = loop {
+            match node
+                .service_builder(&name)
+                .publish_subscribe::<TelemetrySample>()
+                .open()
+            {
+                Ok(topic) => break topic,
+                Err(_) if start.elapsed() < connect_timeout => std::thread::sleep(Duration::from_millis(10)),
+                Err(e) => {
+                    return Err(TelemetryError::NoTelemetry {
+                        service: service.to_string(),
+                        cause: format!("{e:?}"),
+                    });
+                }
+            }
+        };
+        let subscriber = topic
+            .subscriber_builder()
+            .buffer_size(limits::TELEMETRY_BUFFER)
+            .create()
+            .map_err(|e| TelemetryError::Subscriber {
+                cause: format!("{e:?}"),
+            })?;
+        Ok(TelemetryFeed { subscriber, node })
+    }
+
+    /// The oldest sample not yet received, if any (it does not wait).
+    pub fn receive(&self) -> Result<Option<TelemetrySample>, TelemetryError> {
+        match self.subscriber.receive() {
+            Ok(sample) => Ok(sample.map(|s| *s)),
+            Err(e) => Err(TelemetryError::Receive {
+                cause: format!("{e:?}"),
+            }),
+        }
+    }
+
+    /// Whether the process was asked to stop (SIGINT or SIGTERM).
+    pub fn stop_requested(&self) -> bool {
+        self.node.wait(Duration::ZERO).is_err()
     }
 }

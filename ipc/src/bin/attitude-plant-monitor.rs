@@ -11,11 +11,9 @@ use std::time::{Duration, Instant};
 
 use attitude::format::Short;
 use attitude::models;
-use attitude_ipc::service::{ServiceArgs, create_node, limits, telemetry_service_name};
-use attitude_ipc::telemetry::TelemetrySample;
+use attitude_ipc::service::ServiceArgs;
+use attitude_ipc::telemetry::{TelemetryFeed, TelemetrySample};
 use clap::Parser;
-use iceoryx2::port::subscriber::Subscriber;
-use iceoryx2::prelude::*;
 
 /// Print or record the outputs a plant server publishes after every step.
 #[derive(Debug, Parser)]
@@ -60,8 +58,15 @@ fn run(args: &Args) -> Result<String, String> {
             args.duration
         ));
     }
-    let node = create_node(&args.meet.session()?, "attitude-plant-monitor")?;
-    let subscriber = subscribe(&node, args)?;
+    // A negative or NaN timeout waits not at all, an infinite one forever.
+    let forever = args.connect_timeout > 0.0;
+    let timeout = Duration::try_from_secs_f64(args.connect_timeout).unwrap_or(if forever {
+        Duration::MAX
+    } else {
+        Duration::ZERO
+    });
+    let feed = TelemetryFeed::open(&args.meet.service, args.meet.iox2_prefix.as_deref(), timeout)
+        .map_err(|e| e.to_string())?;
     let mut out = match &args.csv {
         Some(p) => Output::Csv {
             file: BufWriter::new(File::create(p).map_err(|e| format!("{} cannot be created: {e}", p.display()))?),
@@ -72,13 +77,10 @@ fn run(args: &Args) -> Result<String, String> {
     let (mut seen, mut lost, mut last_sample): (u64, u64, Option<u64>) = (0, 0, None);
     let begun = Instant::now();
     while begun.elapsed().as_secs_f64() < args.duration && args.count.is_none_or(|c| seen < c) {
-        if node.wait(Duration::ZERO).is_err() {
+        if feed.stop_requested() {
             break; // SIGINT/SIGTERM
         }
-        let Some(sample) = subscriber
-            .receive()
-            .map_err(|e| format!("telemetry could not be received ({e:?})"))?
-        else {
+        let Some(sample) = feed.receive().map_err(|e| e.to_string())? else {
             std::thread::sleep(Duration::from_micros(200));
             continue;
         };
@@ -94,36 +96,6 @@ fn run(args: &Args) -> Result<String, String> {
     }
     out.finish()?;
     Ok(format!("monitor: {seen} samples received, {lost} lost"))
-}
-
-/// A subscriber of the server's telemetry, waiting up to the connect timeout for it.
-fn subscribe(node: &Node<ipc::Service>, args: &Args) -> Result<Subscriber<ipc::Service, TelemetrySample, ()>, String> {
-    let name = ServiceName::new(&telemetry_service_name(&args.meet.service))
-        .map_err(|_| "the service name is not valid".to_string())?;
-    let start = Instant::now();
-    let service = loop {
-        match node
-            .service_builder(&name)
-            .publish_subscribe::<TelemetrySample>()
-            .open()
-        {
-            Ok(s) => break s,
-            Err(_) if start.elapsed().as_secs_f64() < args.connect_timeout => {
-                std::thread::sleep(Duration::from_millis(10))
-            }
-            Err(e) => {
-                return Err(format!(
-                    "no telemetry appeared on the service \"{}\" ({e:?}); start attitude-plant-server with the same --service and --iox2-prefix",
-                    args.meet.service
-                ));
-            }
-        }
-    };
-    service
-        .subscriber_builder()
-        .buffer_size(limits::TELEMETRY_BUFFER)
-        .create()
-        .map_err(|e| format!("the telemetry subscriber could not be created ({e:?})"))
 }
 
 /// Where the samples go: a CSV file, or one line each on the terminal.
