@@ -11,10 +11,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     let mut client = PlantClient::connect("attitude/plant")?;
     let rates_rad_s = [0.1, 0.2, 0.3, 0.4];
-    let mut formation = rates_rad_s
-        .iter()
-        .map(|w| client.create_plant(&PlantSpec::model("RigidSpacecraft").with("omega_z", *w)))
-        .collect::<Result<Vec<PlantHandle>, _>>()?;
+    let mut formation: Vec<PlantHandle> = Vec::new();
+    for w in rates_rad_s {
+        formation.push(client.create_plant(&PlantSpec::model("RigidSpacecraft").with("omega_z", w))?);
+    }
     // Variables by name, from the layout the server sent back (the same for all four).
     let layout = formation[0].layout().clone();
     let omega = ["omega_x", "omega_y", "omega_z"].map(|n| layout.output_index(n).expect("a rate output"));

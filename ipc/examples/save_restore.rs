@@ -3,18 +3,18 @@
 //! server or a later one, continues bit for bit as the saved one did. Run beside
 //! `attitude-plant-server`: `cargo run --release -p attitude-ipc --example save_restore`.
 
-use attitude_ipc::{PlantClient, PlantHandle, PlantSpec, RequestError};
+use attitude_ipc::{PlantClient, PlantHandle, PlantSpec};
 
 /// 100 steps of 10 ms under a torque that changes every step; the outputs after each.
-fn run(client: &mut PlantClient, plant: &mut PlantHandle) -> Result<Vec<Vec<f64>>, RequestError> {
-    let m_y = plant.layout().input_index("M_y").expect("a torque input");
+fn run(client: &mut PlantClient, plant: &mut PlantHandle) -> Result<Vec<Vec<f64>>, Box<dyn std::error::Error>> {
+    let m_y = plant.layout().input_index("M_y").ok_or("no input M_y")?;
     let mut torque_n_m = vec![0.0; plant.layout().n_inputs()];
-    (0..100)
-        .map(|k| {
-            torque_n_m[m_y] = 50.0 * (0.1 * k as f64).sin();
-            client.step(plant, &torque_n_m, 0.01).map(<[f64]>::to_vec)
-        })
-        .collect()
+    let mut outputs = Vec::new();
+    for k in 0..100 {
+        torque_n_m[m_y] = 50.0 * (0.1 * k as f64).sin();
+        outputs.push(client.step(plant, &torque_n_m, 0.01)?.to_vec());
+    }
+    Ok(outputs)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
