@@ -18,8 +18,9 @@
  *   attitude_plant_step(c, p, u, 3, 0.01, &e);
  *   const double *y = attitude_plant_outputs(p);
  *
- * The wire structs at the end mirror ipc/src/payload.rs field by field (the tests
- * compare every offset); they are only needed for attitude_client_raw_*.
+ * The wire constants and structs (marked, near the top and at the end) are generated
+ * from ipc/src/payload.rs by the tests, which fail on any difference; the structs are
+ * only needed for attitude_client_raw_*.
  * A client is one connection, used from one thread at a time (so is a plant): a call
  * on an object another thread is using returns ATTITUDE_ERROR_ARGUMENT at once.
  * Counts beyond the protocol's limits are refused before a buffer is read.
@@ -34,7 +35,8 @@
 extern "C" {
 #endif
 
-/* Server statuses (ipc/src/payload.rs, enum Status). */
+/* BEGIN wire constants: generated from ipc/src/payload.rs by ipc/tests/wire_layout.rs */
+/* Server statuses (enum Status). */
 #define ATTITUDE_STATUS_OK 0
 #define ATTITUDE_STATUS_WRONG_VERSION 1
 #define ATTITUDE_STATUS_UNKNOWN_KIND 2
@@ -50,6 +52,32 @@ extern "C" {
 #define ATTITUDE_STATUS_INTERNAL 12
 #define ATTITUDE_STATUS_TOO_MUCH_WORK 13
 #define ATTITUDE_STATUS_INVALID_SNAPSHOT 14
+/* Step request kinds (enum StepKind) and control request kinds (enum ControlKind). */
+#define ATTITUDE_STEP_KIND_STEP 1
+#define ATTITUDE_STEP_KIND_SET_INPUTS 2
+#define ATTITUDE_STEP_KIND_GET_OUTPUTS 3
+#define ATTITUDE_CONTROL_KIND_CREATE 1
+#define ATTITUDE_CONTROL_KIND_DESTROY 2
+#define ATTITUDE_CONTROL_KIND_RESET 3
+#define ATTITUDE_CONTROL_KIND_DESCRIBE 4
+#define ATTITUDE_CONTROL_KIND_SAVE 5
+#define ATTITUDE_CONTROL_KIND_RESTORE 6
+#define ATTITUDE_CONTROL_KIND_BATCH_STEP 7
+/* Wire limits and variable types (every value travels as a double: an Integer
+ * holding an integral value, a Boolean 0 or 1). */
+#define ATTITUDE_PROTOCOL_VERSION 2
+#define ATTITUDE_MAX_INPUTS 32
+#define ATTITUDE_MAX_OUTPUTS 128
+#define ATTITUDE_MAX_VARIABLES 256
+#define ATTITUDE_MAX_OVERRIDES 128
+#define ATTITUDE_MAX_BATCH 64
+#define ATTITUDE_MAX_BULK_VALUES 4096
+#define ATTITUDE_NAME_LEN 32
+#define ATTITUDE_MESSAGE_LEN 256
+#define ATTITUDE_VARIABLE_REAL 0
+#define ATTITUDE_VARIABLE_INTEGER 1
+#define ATTITUDE_VARIABLE_BOOLEAN 2
+/* END wire constants */
 /* Library statuses (ipc/src/ffi.rs). */
 #define ATTITUDE_ERROR_ARGUMENT 100
 #define ATTITUDE_ERROR_DEADLINE 101
@@ -66,26 +94,9 @@ extern "C" {
 #define ATTITUDE_GROUP_OUTPUTS 4 /* what a step returns: states, then calculated outputs */
 #define ATTITUDE_GROUP_ALL 5
 
-/* Variable types (all values travel as double: an Integer holds an integral value,
- * a Boolean 0 or 1); attitude_plant_variable_type returns one. */
-#define ATTITUDE_VARIABLE_REAL 0
-#define ATTITUDE_VARIABLE_INTEGER 1
-#define ATTITUDE_VARIABLE_BOOLEAN 2
-
 #define ATTITUDE_WAIT_BUSY_POLL 0
 #define ATTITUDE_WAIT_BLOCKING 1
 #define ATTITUDE_WAIT_HYBRID 2
-
-/* Wire limits (ipc/src/payload.rs). */
-#define ATTITUDE_PROTOCOL_VERSION 2
-#define ATTITUDE_MAX_INPUTS 32
-#define ATTITUDE_MAX_OUTPUTS 128
-#define ATTITUDE_MAX_VARIABLES 256
-#define ATTITUDE_MAX_OVERRIDES 128
-#define ATTITUDE_MAX_BATCH 64
-#define ATTITUDE_MAX_BULK_VALUES 4096
-#define ATTITUDE_NAME_LEN 32
-#define ATTITUDE_MESSAGE_LEN 256
 
 typedef struct attitude_error {
     int status;                         /* 0, ATTITUDE_STATUS_* or ATTITUDE_ERROR_* */
@@ -137,8 +148,9 @@ int attitude_plant_batch_step(attitude_client *client, attitude_plant *const *pl
                               const double *inputs, size_t n_inputs, double h_s, attitude_error *err);
 const char *attitude_status_name(int status);
 
-/* ---- The wire format, protocol version 2 (ipc/src/payload.rs). ---- */
+/* ---- The wire format, protocol version 2: ipc/src/payload.rs documents every field. ---- */
 
+/* BEGIN wire structs: generated from ipc/src/payload.rs by ipc/tests/wire_layout.rs */
 typedef struct attitude_wake {
     uint32_t wake;
     uint32_t reserved;
@@ -152,7 +164,7 @@ typedef struct attitude_wire_named_value {
 
 typedef struct attitude_step_request {
     uint32_t version;
-    uint32_t kind; /* 1 step, 2 set inputs, 3 get outputs */
+    uint32_t kind;
     uint64_t seq;
     uint64_t handle;
     double h_s;
@@ -178,7 +190,7 @@ typedef struct attitude_step_response {
 
 typedef struct attitude_control_request {
     uint32_t version;
-    uint32_t kind; /* 1 create, 2 destroy, 3 reset, 4 describe, 5 save, 6 restore, 7 batch step */
+    uint32_t kind;
     uint64_t seq;
     uint64_t handle;
     double h_s;
@@ -212,7 +224,7 @@ typedef struct attitude_control_response {
     uint32_t statuses[ATTITUDE_MAX_BATCH];
     double times_s[ATTITUDE_MAX_BATCH];
     uint8_t names[ATTITUDE_MAX_VARIABLES][ATTITUDE_NAME_LEN];
-    uint8_t types[ATTITUDE_MAX_VARIABLES]; /* ATTITUDE_VARIABLE_* */
+    uint8_t types[ATTITUDE_MAX_VARIABLES];
     double values[ATTITUDE_MAX_BULK_VALUES];
     uint8_t message[ATTITUDE_MESSAGE_LEN];
 } attitude_control_response;
@@ -228,6 +240,7 @@ _Static_assert(sizeof(attitude_step_response) == 1336, "layout of payload.rs");
 _Static_assert(sizeof(attitude_control_request) == 38504, "layout of payload.rs");
 _Static_assert(sizeof(attitude_control_response) == 42312, "layout of payload.rs");
 #endif
+/* END wire structs */
 
 int attitude_client_raw_step(attitude_client *client, const attitude_step_request *request,
                              attitude_step_response *response, attitude_error *err);

@@ -119,9 +119,12 @@ pub enum ControlKind {
 macro_rules! from_code {
     ($ty:ident { $($variant:ident),+ }) => {
         impl $ty {
+            /// Every code, in order.
+            pub const ALL: &'static [$ty] = &[$($ty::$variant),+];
+
             /// Decodes a wire code.
             pub fn from_code(code: u32) -> Option<Self> {
-                [$($ty::$variant),+].into_iter().find(|k| *k as u32 == code)
+                Self::ALL.iter().copied().find(|k| *k as u32 == code)
             }
         }
     };
@@ -201,34 +204,105 @@ from_code!(Status {
     InvalidSnapshot
 });
 
-/// Who wants to be woken when a response is sent, carried in every request.
-///
-/// A client that blocks instead of spinning sets `wake` to 1 and `client_tag` to the
-/// tag of its wake event service ([`crate::service::wake_service_name`]); the server
-/// notifies that service after sending the response.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
-#[type_name("AttitudeWakeV2")]
-#[repr(C)]
-pub struct Wake {
-    /// 1: notify the client's wake event after answering; 0: the client spins.
-    pub wake: u32,
-    /// Zero.
-    pub reserved: u32,
-    /// The client's wake tag (random, nonzero).
-    pub client_tag: u64,
+/// A field of a wire struct as C and Python must declare it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WireField {
+    /// The field's name (the same in C and Python).
+    pub name: &'static str,
+    /// Its Rust type as written in this file (`u32`, `[f64; MAX_INPUTS]`, `Wake`).
+    pub rust_type: &'static str,
+    /// Its offset in the struct [bytes].
+    pub offset: usize,
+    /// Its size [bytes].
+    pub size: usize,
 }
 
-/// A value for a variable given by name.
-///
-/// Layout (40 bytes, align 8): `name` at 0 (32 B, UTF-8, NUL-padded), `value` at 32.
-#[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("AttitudeNamedValueV2")]
-#[repr(C)]
-pub struct NamedValue {
-    /// Variable name, UTF-8, NUL-padded.
-    pub name: [u8; NAME_LEN],
-    /// Value, in the variable's unit.
-    pub value: f64,
+/// A wire struct's layout, taken from its declaration here, from which the tests
+/// generate the C header's structs and check the Python mirror field by field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WireStruct {
+    /// The Rust name.
+    pub name: &'static str,
+    /// The name iceoryx2 compares when a service is opened (Python's `type_name()`).
+    pub type_name: &'static str,
+    /// The C name in `include/attitude_plant.h`.
+    pub c_name: &'static str,
+    /// Size [bytes].
+    pub size: usize,
+    /// Alignment [bytes].
+    pub align: usize,
+    /// Every field in order.
+    pub fields: &'static [WireField],
+}
+
+/// Declares a wire struct: `#[repr(C)]`, `ZeroCopySend` with its iceoryx2 type name,
+/// and its [`WireStruct`] layout as the associated constant `WIRE`.
+macro_rules! wire_struct {
+    (
+        $(#[doc = $doc:expr])*
+        #[derive($($derive:ident),*)]
+        #[type_name($type_name:literal)]
+        pub struct $name:ident as $c_name:literal {
+            $( $(#[doc = $fdoc:expr])* pub $field:ident : $ty:ty, )*
+        }
+    ) => {
+        $(#[doc = $doc])*
+        #[derive($($derive),*)]
+        #[type_name($type_name)]
+        #[repr(C)]
+        pub struct $name {
+            $( $(#[doc = $fdoc])* pub $field: $ty, )*
+        }
+
+        impl $name {
+            /// This struct's layout, for the C header and the layout tests.
+            pub const WIRE: WireStruct = WireStruct {
+                name: stringify!($name),
+                type_name: $type_name,
+                c_name: $c_name,
+                size: size_of::<$name>(),
+                align: align_of::<$name>(),
+                fields: &[$(WireField {
+                    name: stringify!($field),
+                    rust_type: stringify!($ty),
+                    offset: offset_of!($name, $field),
+                    size: size_of::<$ty>(),
+                }),*],
+            };
+        }
+    };
+}
+
+wire_struct! {
+    /// Who wants to be woken when a response is sent, carried in every request.
+    ///
+    /// A client that blocks instead of spinning sets `wake` to 1 and `client_tag` to the
+    /// tag of its wake event service ([`crate::service::wake_service_name`]); the server
+    /// notifies that service after sending the response.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
+    #[type_name("AttitudeWakeV2")]
+    pub struct Wake as "attitude_wake" {
+        /// 1: notify the client's wake event after answering; 0: the client spins.
+        pub wake: u32,
+        /// Zero.
+        pub reserved: u32,
+        /// The client's wake tag (random, nonzero).
+        pub client_tag: u64,
+    }
+}
+
+wire_struct! {
+    /// A value for a variable given by name.
+    ///
+    /// Layout (40 bytes, align 8): `name` at 0 (32 B, UTF-8, NUL-padded), `value` at 32.
+    #[derive(Debug, Clone, Copy, ZeroCopySend)]
+    #[type_name("AttitudeNamedValueV2")]
+    pub struct NamedValue as "attitude_wire_named_value" {
+        /// Variable name, UTF-8, NUL-padded.
+        pub name: [u8; NAME_LEN],
+        /// Value, in the variable's unit.
+        pub value: f64,
+    }
 }
 
 impl NamedValue {
@@ -239,175 +313,206 @@ impl NamedValue {
     };
 }
 
-/// A request on the step service.
-///
-/// Layout (312 bytes, align 8, no padding; offsets in bytes): `version` u32 @0,
-/// `kind` u32 @4, `seq` u64 @8, `handle` u64 @16, `h_s` f64 @24, `n_inputs` u32 @32,
-/// `reserved` u32 @36, `wake` [`Wake`] @40, `inputs` [f64; 32] @56.
-#[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("AttitudeStepRequestV2")]
-#[repr(C)]
-pub struct StepRequest {
-    /// [`PROTOCOL_VERSION`].
-    pub version: u32,
-    /// A [`StepKind`] code.
-    pub kind: u32,
-    /// Chosen by the client, echoed in the response and checked there, so that a
-    /// response to any other request is detected rather than used (iceoryx2 #1905).
-    pub seq: u64,
-    /// The plant's handle, as the create reply gave it.
-    pub handle: u64,
-    /// Step length [s]: finite, > 0 and at most the server's limit (Step only).
-    pub h_s: f64,
-    /// The number of inputs in `inputs`: the model's, or 0 to keep the current inputs.
-    pub n_inputs: u32,
-    /// Zero.
-    pub reserved: u32,
-    /// Whom to wake after answering.
-    pub wake: Wake,
-    /// Inputs in description order, in their units.
-    pub inputs: [f64; MAX_INPUTS],
+wire_struct! {
+    /// A request on the step service.
+    ///
+    /// Layout (312 bytes, align 8, no padding; offsets in bytes): `version` u32 @0,
+    /// `kind` u32 @4, `seq` u64 @8, `handle` u64 @16, `h_s` f64 @24, `n_inputs` u32 @32,
+    /// `reserved` u32 @36, `wake` [`Wake`] @40, `inputs` [f64; 32] @56.
+    #[derive(Debug, Clone, Copy, ZeroCopySend)]
+    #[type_name("AttitudeStepRequestV2")]
+    pub struct StepRequest as "attitude_step_request" {
+        /// [`PROTOCOL_VERSION`].
+        pub version: u32,
+        /// A [`StepKind`] code.
+        pub kind: u32,
+        /// Chosen by the client, echoed in the response and checked there, so that a
+        /// response to any other request is detected rather than used (iceoryx2 #1905).
+        pub seq: u64,
+        /// The plant's handle, as the create reply gave it.
+        pub handle: u64,
+        /// Step length [s]: finite, > 0 and at most the server's limit (Step only).
+        pub h_s: f64,
+        /// The number of inputs in `inputs`: the model's, or 0 to keep the current inputs.
+        pub n_inputs: u32,
+        /// Zero.
+        pub reserved: u32,
+        /// Whom to wake after answering.
+        pub wake: Wake,
+        /// Inputs in description order, in their units.
+        pub inputs: [f64; MAX_INPUTS],
+    }
 }
 
-/// A response on the step service.
-///
-/// Layout (1336 bytes, align 8, no padding): `version` u32 @0, `status` u32 @4,
-/// `seq` u64 @8, `handle` u64 @16, `t_s` f64 @24, `kind` u32 @32, `n_outputs` u32 @36,
-/// `served` u64 @40, `outputs` [f64; 128] @48, `message` [u8; 256] @1072,
-/// `reserved` u64 @1328.
-#[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("AttitudeStepResponseV2")]
-#[repr(C)]
-pub struct StepResponse {
-    /// [`PROTOCOL_VERSION`].
-    pub version: u32,
-    /// A [`Status`] code.
-    pub status: u32,
-    /// The `seq` of the request this answers.
-    pub seq: u64,
-    /// The request's handle.
-    pub handle: u64,
-    /// Plant time after the request [s].
-    pub t_s: f64,
-    /// The request's `kind`.
-    pub kind: u32,
-    /// The number of entries used in `outputs`.
-    pub n_outputs: u32,
-    /// How many requests the server had answered before this one, over both services
-    /// (lets a client see how many others were served between two of its requests).
-    pub served: u64,
-    /// The states, then the calculated outputs, in their units.
-    pub outputs: [f64; MAX_OUTPUTS],
-    /// One sentence when `status` is not Ok; UTF-8, NUL-padded.
-    pub message: [u8; MESSAGE_LEN],
-    /// Zero.
-    pub reserved: u64,
+wire_struct! {
+    /// A response on the step service.
+    ///
+    /// Layout (1336 bytes, align 8, no padding): `version` u32 @0, `status` u32 @4,
+    /// `seq` u64 @8, `handle` u64 @16, `t_s` f64 @24, `kind` u32 @32, `n_outputs` u32 @36,
+    /// `served` u64 @40, `outputs` [f64; 128] @48, `message` [u8; 256] @1072,
+    /// `reserved` u64 @1328.
+    #[derive(Debug, Clone, Copy, ZeroCopySend)]
+    #[type_name("AttitudeStepResponseV2")]
+    pub struct StepResponse as "attitude_step_response" {
+        /// [`PROTOCOL_VERSION`].
+        pub version: u32,
+        /// A [`Status`] code.
+        pub status: u32,
+        /// The `seq` of the request this answers.
+        pub seq: u64,
+        /// The request's handle.
+        pub handle: u64,
+        /// Plant time after the request [s].
+        pub t_s: f64,
+        /// The request's `kind`.
+        pub kind: u32,
+        /// The number of entries used in `outputs`.
+        pub n_outputs: u32,
+        /// How many requests the server had answered before this one, over both services
+        /// (lets a client see how many others were served between two of its requests).
+        pub served: u64,
+        /// The states, then the calculated outputs, in their units.
+        pub outputs: [f64; MAX_OUTPUTS],
+        /// One sentence when `status` is not Ok; UTF-8, NUL-padded.
+        pub message: [u8; MESSAGE_LEN],
+        /// Zero.
+        pub reserved: u64,
+    }
 }
 
-/// A request on the control service.
-///
-/// Layout (38712 bytes, align 8, no padding): `version` u32 @0, `kind` u32 @4,
-/// `seq` u64 @8, `handle` u64 @16, `h_s` f64 @24, `rtol` f64 @32, `wake` [`Wake`] @40,
-/// `n_overrides` u32 @56, `n_values` u32 @60, `n_handles` u32 @64, `index` u32 @68,
-/// `model` [u8; 32] @72, `handles` [u64; 64] @104, `overrides` [NamedValue; 128] @616,
-/// `values` [f64; 4096] @5736.
-#[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("AttitudeControlRequestV2")]
-#[repr(C)]
-pub struct ControlRequest {
-    /// [`PROTOCOL_VERSION`].
-    pub version: u32,
-    /// A [`ControlKind`] code.
-    pub kind: u32,
-    /// Chosen by the client, echoed and checked as in [`StepRequest::seq`].
-    pub seq: u64,
-    /// The plant (Destroy, Reset, Save, Restore).
-    pub handle: u64,
-    /// Step length [s] (BatchStep).
-    pub h_s: f64,
-    /// Relative tolerance of the DP5(4) integrator (Create); 0 keeps the model's.
-    pub rtol: f64,
-    /// Whom to wake after answering.
-    pub wake: Wake,
-    /// Entries used in `overrides` (Create).
-    pub n_overrides: u32,
-    /// Entries used in `values`: 0 or the number of states (Create), the snapshot's
-    /// length (Restore), the sum of the plants' inputs (BatchStep).
-    pub n_values: u32,
-    /// Entries used in `handles` (BatchStep).
-    pub n_handles: u32,
-    /// The variable's index over the four groups (Describe).
-    pub index: u32,
-    /// The model name (Create, Describe), UTF-8, NUL-padded.
-    pub model: [u8; NAME_LEN],
-    /// The plants of a batch step, in order.
-    pub handles: [u64; MAX_BATCH],
-    /// Values set by name (Create).
-    pub overrides: [NamedValue; MAX_OVERRIDES],
-    /// A full initial state (Create), a snapshot (Restore), inputs (BatchStep).
-    pub values: [f64; MAX_BULK_VALUES],
+wire_struct! {
+    /// A request on the control service.
+    ///
+    /// Layout (38712 bytes, align 8, no padding): `version` u32 @0, `kind` u32 @4,
+    /// `seq` u64 @8, `handle` u64 @16, `h_s` f64 @24, `rtol` f64 @32, `wake` [`Wake`] @40,
+    /// `n_overrides` u32 @56, `n_values` u32 @60, `n_handles` u32 @64, `index` u32 @68,
+    /// `model` [u8; 32] @72, `handles` [u64; 64] @104, `overrides` [NamedValue; 128] @616,
+    /// `values` [f64; 4096] @5736.
+    #[derive(Debug, Clone, Copy, ZeroCopySend)]
+    #[type_name("AttitudeControlRequestV2")]
+    pub struct ControlRequest as "attitude_control_request" {
+        /// [`PROTOCOL_VERSION`].
+        pub version: u32,
+        /// A [`ControlKind`] code.
+        pub kind: u32,
+        /// Chosen by the client, echoed and checked as in [`StepRequest::seq`].
+        pub seq: u64,
+        /// The plant (Destroy, Reset, Save, Restore).
+        pub handle: u64,
+        /// Step length [s] (BatchStep).
+        pub h_s: f64,
+        /// Relative tolerance of the DP5(4) integrator (Create); 0 keeps the model's.
+        pub rtol: f64,
+        /// Whom to wake after answering.
+        pub wake: Wake,
+        /// Entries used in `overrides` (Create).
+        pub n_overrides: u32,
+        /// Entries used in `values`: 0 or the number of states (Create), the snapshot's
+        /// length (Restore), the sum of the plants' inputs (BatchStep).
+        pub n_values: u32,
+        /// Entries used in `handles` (BatchStep).
+        pub n_handles: u32,
+        /// The variable's index over the four groups (Describe).
+        pub index: u32,
+        /// The model name (Create, Describe), UTF-8, NUL-padded.
+        pub model: [u8; NAME_LEN],
+        /// The plants of a batch step, in order.
+        pub handles: [u64; MAX_BATCH],
+        /// Values set by name (Create).
+        pub overrides: [NamedValue; MAX_OVERRIDES],
+        /// A full initial state (Create), a snapshot (Restore), inputs (BatchStep).
+        pub values: [f64; MAX_BULK_VALUES],
+    }
 }
 
-/// A response on the control service.
-///
-/// Layout (42312 bytes, align 8, no padding): `version` u32 @0, `status` u32 @4,
-/// `seq` u64 @8, `handle` u64 @16, `t_s` f64 @24, `served` u64 @32, `kind` u32 @40,
-/// `n_values` u32 @44, `n_parameters` u32 @48, `n_inputs` u32 @52, `n_states` u32 @56,
-/// `n_outputs` u32 @60, `n_handles` u32 @64, `truncated` u32 @68,
-/// `statuses` [u32; 64] @72, `times_s` [f64; 64] @328, `names` [[u8; 32]; 256] @840,
-/// `types` [u8; 256] @9032, `values` [f64; 4096] @9288, `message` [u8; 256] @42056.
-#[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("AttitudeControlResponseV2")]
-#[repr(C)]
-pub struct ControlResponse {
-    /// [`PROTOCOL_VERSION`].
-    pub version: u32,
-    /// A [`Status`] code.
-    pub status: u32,
-    /// The `seq` of the request this answers.
-    pub seq: u64,
-    /// The plant: the new handle after Create.
-    pub handle: u64,
-    /// Plant time after the request [s].
-    pub t_s: f64,
-    /// As [`StepResponse::served`].
-    pub served: u64,
-    /// The request's `kind`.
-    pub kind: u32,
-    /// Entries used in `values`.
-    pub n_values: u32,
-    /// The model's number of parameters (Create, Reset, Describe).
-    pub n_parameters: u32,
-    /// The model's number of inputs.
-    pub n_inputs: u32,
-    /// The model's number of states.
-    pub n_states: u32,
-    /// The model's number of calculated outputs (states not included).
-    pub n_outputs: u32,
-    /// Entries used in `statuses` and `times_s` (BatchStep).
-    pub n_handles: u32,
-    /// 1 if the Describe text in `message` was cut to fit.
-    pub truncated: u32,
-    /// One [`Status`] per plant of a batch step.
-    pub statuses: [u32; MAX_BATCH],
-    /// Each batch plant's time after the step [s].
-    pub times_s: [f64; MAX_BATCH],
-    /// Create, Reset: every variable's name in the one group order. Describe: the name.
-    pub names: [[u8; NAME_LEN]; MAX_VARIABLES],
-    /// Create, Reset: every variable's type in the one group order, as
-    /// [`VARIABLE_REAL`], [`VARIABLE_INTEGER`] or [`VARIABLE_BOOLEAN`] (all values
-    /// travel as f64: an Integer holds an integral value, a Boolean 0 or 1).
-    /// Describe: the type in `types[0]`.
-    pub types: [u8; MAX_VARIABLES],
-    /// Create, Reset: every variable's value in the one group order. Save: the
-    /// snapshot. Restore: the outputs. BatchStep: every plant's outputs in turn.
-    pub values: [f64; MAX_BULK_VALUES],
-    /// One sentence when `status` is not Ok (for a batch: the first failure).
-    pub message: [u8; MESSAGE_LEN],
+wire_struct! {
+    /// A response on the control service.
+    ///
+    /// Layout (42312 bytes, align 8, no padding): `version` u32 @0, `status` u32 @4,
+    /// `seq` u64 @8, `handle` u64 @16, `t_s` f64 @24, `served` u64 @32, `kind` u32 @40,
+    /// `n_values` u32 @44, `n_parameters` u32 @48, `n_inputs` u32 @52, `n_states` u32 @56,
+    /// `n_outputs` u32 @60, `n_handles` u32 @64, `truncated` u32 @68,
+    /// `statuses` [u32; 64] @72, `times_s` [f64; 64] @328, `names` [[u8; 32]; 256] @840,
+    /// `types` [u8; 256] @9032, `values` [f64; 4096] @9288, `message` [u8; 256] @42056.
+    #[derive(Debug, Clone, Copy, ZeroCopySend)]
+    #[type_name("AttitudeControlResponseV2")]
+    pub struct ControlResponse as "attitude_control_response" {
+        /// [`PROTOCOL_VERSION`].
+        pub version: u32,
+        /// A [`Status`] code.
+        pub status: u32,
+        /// The `seq` of the request this answers.
+        pub seq: u64,
+        /// The plant: the new handle after Create.
+        pub handle: u64,
+        /// Plant time after the request [s].
+        pub t_s: f64,
+        /// As [`StepResponse::served`].
+        pub served: u64,
+        /// The request's `kind`.
+        pub kind: u32,
+        /// Entries used in `values`.
+        pub n_values: u32,
+        /// The model's number of parameters (Create, Reset, Describe).
+        pub n_parameters: u32,
+        /// The model's number of inputs.
+        pub n_inputs: u32,
+        /// The model's number of states.
+        pub n_states: u32,
+        /// The model's number of calculated outputs (states not included).
+        pub n_outputs: u32,
+        /// Entries used in `statuses` and `times_s` (BatchStep).
+        pub n_handles: u32,
+        /// 1 if the Describe text in `message` was cut to fit.
+        pub truncated: u32,
+        /// One [`Status`] per plant of a batch step.
+        pub statuses: [u32; MAX_BATCH],
+        /// Each batch plant's time after the step [s].
+        pub times_s: [f64; MAX_BATCH],
+        /// Create, Reset: every variable's name in the one group order. Describe: the name.
+        pub names: [[u8; NAME_LEN]; MAX_VARIABLES],
+        /// Create, Reset: every variable's type in the one group order, as
+        /// [`VARIABLE_REAL`], [`VARIABLE_INTEGER`] or [`VARIABLE_BOOLEAN`] (all values
+        /// travel as f64: an Integer holds an integral value, a Boolean 0 or 1).
+        /// Describe: the type in `types[0]`.
+        pub types: [u8; MAX_VARIABLES],
+        /// Create, Reset: every variable's value in the one group order. Save: the
+        /// snapshot. Restore: the outputs. BatchStep: every plant's outputs in turn.
+        pub values: [f64; MAX_BULK_VALUES],
+        /// One sentence when `status` is not Ok (for a batch: the first failure).
+        pub message: [u8; MESSAGE_LEN],
+    }
 }
 
-// The layout is part of the protocol, declared again in C and Python: fail the build
-// if it drifts.
+/// Every wire struct of the request-response services, in the order the C header
+/// declares them.
+pub const WIRE_STRUCTS: [WireStruct; 6] = [
+    Wake::WIRE,
+    NamedValue::WIRE,
+    StepRequest::WIRE,
+    StepResponse::WIRE,
+    ControlRequest::WIRE,
+    ControlResponse::WIRE,
+];
+
+/// Every wire constant by its name here (C prefixes `ATTITUDE_`, Python uses it as is).
+pub const WIRE_CONSTANTS: [(&str, usize); 12] = [
+    ("PROTOCOL_VERSION", PROTOCOL_VERSION as usize),
+    ("MAX_INPUTS", MAX_INPUTS),
+    ("MAX_OUTPUTS", MAX_OUTPUTS),
+    ("MAX_VARIABLES", MAX_VARIABLES),
+    ("MAX_OVERRIDES", MAX_OVERRIDES),
+    ("MAX_BATCH", MAX_BATCH),
+    ("MAX_BULK_VALUES", MAX_BULK_VALUES),
+    ("NAME_LEN", NAME_LEN),
+    ("MESSAGE_LEN", MESSAGE_LEN),
+    ("VARIABLE_REAL", VARIABLE_REAL as usize),
+    ("VARIABLE_INTEGER", VARIABLE_INTEGER as usize),
+    ("VARIABLE_BOOLEAN", VARIABLE_BOOLEAN as usize),
+];
+
+// The layout is part of the protocol, declared again in C and Python (generated and
+// compared by the tests from WIRE_STRUCTS): fail the build if it drifts here.
 const _: () = assert!(size_of::<Wake>() == 16 && align_of::<Wake>() == 8);
 const _: () = assert!(size_of::<NamedValue>() == 40 && align_of::<NamedValue>() == 8);
 const _: () = assert!(size_of::<StepRequest>() == 312 && align_of::<StepRequest>() == 8);
