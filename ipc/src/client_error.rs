@@ -83,7 +83,7 @@ pub enum ConnectError {
     NoServer {
         /// The service waited on.
         service: String,
-        /// How long the client waited [ms].
+        /// How long the client waited \[ms\].
         waited_ms: u128,
     },
     /// The service exists but stays in a state no client can open it in.

@@ -154,7 +154,7 @@ pub fn error_quaternion(reference: &[f64; 4], q: &[f64; 4]) -> [f64; 4] {
     quaternion_multiply(&quaternion_conjugate(reference), q)
 }
 
-/// The attitude error [rad]: the principal angle of the error quaternion taken the
+/// The attitude error \[rad\]: the principal angle of the error quaternion taken the
 /// short way, in [0, pi].
 pub fn attitude_error_rad(reference: &[f64; 4], q: &[f64; 4]) -> f64 {
     let mut e = error_quaternion(reference, q);

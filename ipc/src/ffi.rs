@@ -6,7 +6,7 @@
 //!
 //! Every function is a thin shell: it checks its pointers, catches panics (a panic
 //! crossing the C ABI would abort the host), calls [`PlantClient`] and maps the
-//! outcome to an `int` status: 0 for success, a server [`Status`] code (1..=14) for a
+//! outcome to an `int` status: 0 for success, a server [`Status`](crate::payload::Status) code (1..=14) for a
 //! refusal, or one of the client-side codes below. Whenever it returns nonzero and
 //! `err` is not NULL, `err` holds the status and one sentence.
 //!
@@ -62,13 +62,13 @@ pub struct attitude_client_options {
     pub service: *const c_char,
     /// iceoryx2 prefix; NULL for the user's own session.
     pub iox2_prefix: *const c_char,
-    /// Deadline of one request [s] (> 0).
+    /// Deadline of one request \[s\] (> 0).
     pub deadline_s: f64,
-    /// How long to wait for the server at connect [s].
+    /// How long to wait for the server at connect \[s\].
     pub connect_timeout_s: f64,
     /// 0 busy-poll, 1 blocking, 2 hybrid.
     pub wait_mode: c_int,
-    /// Hybrid: spin before blocking [s].
+    /// Hybrid: spin before blocking \[s\].
     pub spin_s: f64,
 }
 
@@ -485,7 +485,7 @@ pub extern "C" fn attitude_plant_start_values(plant: *const attitude_plant) -> *
     with_plant(plant, |p, _| p.start_values().as_ptr()).unwrap_or(std::ptr::null())
 }
 
-/// The plant time of the latest outputs [s]; NaN for NULL.
+/// The plant time of the latest outputs \[s\]; NaN for NULL.
 #[unsafe(no_mangle)]
 pub extern "C" fn attitude_plant_time(plant: *const attitude_plant) -> f64 {
     with_plant(plant, |p, _| p.time_s()).unwrap_or(f64::NAN)

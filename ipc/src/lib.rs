@@ -13,6 +13,8 @@
 //! its own root directory and a prefix with its uid, a random token and the iceoryx2
 //! version (processes of different iceoryx2 versions must never share one).
 
+#![warn(missing_docs)]
+
 pub mod client;
 pub mod client_error;
 pub mod controller;

@@ -211,9 +211,9 @@ pub struct WireField {
     pub name: &'static str,
     /// Its Rust type as written in this file (`u32`, `[f64; MAX_INPUTS]`, `Wake`).
     pub rust_type: &'static str,
-    /// Its offset in the struct [bytes].
+    /// Its offset in the struct \[bytes\].
     pub offset: usize,
-    /// Its size [bytes].
+    /// Its size \[bytes\].
     pub size: usize,
 }
 
@@ -227,9 +227,9 @@ pub struct WireStruct {
     pub type_name: &'static str,
     /// The C name in `include/attitude_plant.h`.
     pub c_name: &'static str,
-    /// Size [bytes].
+    /// Size \[bytes\].
     pub size: usize,
-    /// Alignment [bytes].
+    /// Alignment \[bytes\].
     pub align: usize,
     /// Every field in order.
     pub fields: &'static [WireField],
@@ -331,7 +331,7 @@ wire_struct! {
         pub seq: u64,
         /// The plant's handle, as the create reply gave it.
         pub handle: u64,
-        /// Step length [s]: finite, > 0 and at most the server's limit (Step only).
+        /// Step length \[s\]: finite, > 0 and at most the server's limit (Step only).
         pub h_s: f64,
         /// The number of inputs in `inputs`: the model's, or 0 to keep the current inputs.
         pub n_inputs: u32,
@@ -362,7 +362,7 @@ wire_struct! {
         pub seq: u64,
         /// The request's handle.
         pub handle: u64,
-        /// Plant time after the request [s].
+        /// Plant time after the request \[s\].
         pub t_s: f64,
         /// The request's `kind`.
         pub kind: u32,
@@ -399,7 +399,7 @@ wire_struct! {
         pub seq: u64,
         /// The plant (Destroy, Reset, Save, Restore).
         pub handle: u64,
-        /// Step length [s] (BatchStep).
+        /// Step length \[s\] (BatchStep).
         pub h_s: f64,
         /// Relative tolerance of the DP5(4) integrator (Create); 0 keeps the model's.
         pub rtol: f64,
@@ -445,7 +445,7 @@ wire_struct! {
         pub seq: u64,
         /// The plant: the new handle after Create.
         pub handle: u64,
-        /// Plant time after the request [s].
+        /// Plant time after the request \[s\].
         pub t_s: f64,
         /// As [`StepResponse::served`].
         pub served: u64,
@@ -467,7 +467,7 @@ wire_struct! {
         pub truncated: u32,
         /// One [`Status`] per plant of a batch step.
         pub statuses: [u32; MAX_BATCH],
-        /// Each batch plant's time after the step [s].
+        /// Each batch plant's time after the step \[s\].
         pub times_s: [f64; MAX_BATCH],
         /// Create, Reset: every variable's name in the one group order. Describe: the name.
         pub names: [[u8; NAME_LEN]; MAX_VARIABLES],

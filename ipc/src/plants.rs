@@ -44,7 +44,7 @@ pub struct Limits {
     pub max_plants: usize,
     /// Most plants of one client alive at once.
     pub max_plants_per_client: usize,
-    /// Longest step one request may ask for [s]: it bounds the work of a request.
+    /// Longest step one request may ask for \[s\]: it bounds the work of a request.
     pub max_step_s: f64,
     /// Tightest relative tolerance a plant may be created or restored with.
     pub min_rtol: f64,

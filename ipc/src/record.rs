@@ -44,7 +44,7 @@ impl<W: Write> RecordWriter<W> {
         Ok(RecordWriter { out })
     }
 
-    /// One step: time after it [s], inputs held over it, outputs at its end.
+    /// One step: time after it \[s\], inputs held over it, outputs at its end.
     /// Allocates nothing (the writer buffers).
     pub fn row(&mut self, time_s: f64, inputs: &[f64], outputs: &[f64]) -> io::Result<()> {
         write!(self.out, "{time_s:?}")?;
@@ -68,7 +68,7 @@ pub struct Record {
     pub model: String,
     /// Overrides sent at creation, in order.
     pub overrides: Vec<(String, f64)>,
-    /// Step length [s].
+    /// Step length \[s\].
     pub step_s: f64,
     /// Column names after `time_s`.
     pub columns: Vec<String>,

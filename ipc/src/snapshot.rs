@@ -10,9 +10,9 @@
 //! | 0 | [`MAGIC`] |
 //! | 1, 2 | the model's fingerprint, high and low 32 bits |
 //! | 3..=6 | numbers of states, inputs, parameters, calculated outputs |
-//! | 7 | time [s] |
-//! | 8, 9 | integrator: 1 = DP5(4) with rtol, 2 = RK4 with its longest step [s] |
-//! | 10, 11 | DP5(4) memory: next step [s], ln of the previous error norm |
+//! | 7 | time \[s\] |
+//! | 8, 9 | integrator: 1 = DP5(4) with rtol, 2 = RK4 with its longest step \[s\] |
+//! | 10, 11 | DP5(4) memory: next step \[s\], ln of the previous error norm |
 //! | 12 | 1 if the angle-unwrapping reference below is set, else 0 |
 //! | then | states, inputs, parameters, unwrapping reference (one per output) |
 //! | last 2 | FNV-1a checksum of every word before, high and low 32 bits |

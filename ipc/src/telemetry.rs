@@ -31,7 +31,7 @@ pub struct TelemetrySample {
     pub plant: u64,
     /// This sample's number over the whole topic, so a subscriber can count gaps.
     pub sample: u64,
-    /// Plant time [s].
+    /// Plant time \[s\].
     pub t_s: f64,
     /// The model name, UTF-8, NUL-padded.
     pub model: [u8; NAME_LEN],

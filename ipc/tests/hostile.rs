@@ -1,5 +1,5 @@
-//! Defects found by attacking the server after issue 8's seven were fixed: each test
-//! was written before its fix and seen failing. Every test has its own prefix, so no
+//! Defects found by attacking the server after those of `regressions.rs` were fixed:
+//! each test was written before its fix and seen failing. Every test has its own prefix, so no
 //! other test's dead-node cleanup or load reaches it.
 
 mod common;

@@ -1,5 +1,6 @@
-//! One test per defect of issue 8 ("found by trying to break the server"), each
-//! written before its fix and seen failing.
+//! One test per defect found by trying to break the server, each written before its
+//! fix and seen failing (`hostile.rs` has the next round, `second_user.rs` the
+//! sessions of several users).
 
 mod common;
 
@@ -28,7 +29,7 @@ fn create_request(model: &[u8], overrides: &[(&[u8], f64)]) -> ControlRequest {
     r
 }
 
-/// Defect 1: two or more busy clients kept the server's inner receive loop going, so
+/// Two or more busy clients kept the server's inner receive loop going, so
 /// SIGTERM, dead-node cleanup and orphan release waited until they stopped.
 #[test]
 fn signals_and_cleanup_run_while_six_clients_keep_the_server_busy() {
@@ -171,7 +172,7 @@ fn pipelining_client(service: &str, prefix: &str, stop: &AtomicBool) {
     }
 }
 
-/// Defect 2: plant ids were sequential and any client could step or destroy another
+/// Plant ids were sequential and any client could step or destroy another
 /// client's plant.
 #[test]
 fn plant_handles_are_unguessable_and_checked_against_their_owner() {
@@ -208,7 +209,7 @@ fn plant_handles_are_unguessable_and_checked_against_their_owner() {
     alice.step(&mut a, &[0.0; 3], 0.01).expect("the owner still steps it");
 }
 
-/// Defect 3: one request could run a million internal steps; one client could take
+/// One request could run a million internal steps; one client could take
 /// every plant.
 #[test]
 fn the_work_of_one_request_and_the_plants_of_one_client_are_bounded() {
@@ -227,7 +228,7 @@ fn the_work_of_one_request_and_the_plants_of_one_client_are_bounded() {
     assert!(err.to_string().contains("10 s"), "{err}");
 }
 
-/// Defect 5: names that are not UTF-8 were cut at the first bad byte and accepted.
+/// Names that are not UTF-8 were cut at the first bad byte and accepted.
 #[test]
 fn names_that_are_not_utf8_are_invalid_arguments() {
     let service = unique_service("utf8");
@@ -263,7 +264,7 @@ fn names_that_are_not_utf8_are_invalid_arguments() {
     );
 }
 
-/// Defect 6: floats were printed in full (1e-300 as ~300 digits) and the message was
+/// Floats were printed in full (1e-300 as ~300 digits) and the message was
 /// cut mid-number.
 #[test]
 fn messages_print_short_numbers_and_end_as_a_sentence() {
@@ -280,7 +281,7 @@ fn messages_print_short_numbers_and_end_as_a_sentence() {
     assert!(m.ends_with('.') && !m.ends_with(".."), "{m}");
 }
 
-/// Defect 7: "1 plants", messages ending "..", `--duration 0` printing NaN and
+/// "1 plants", messages ending "..", `--duration 0` printing NaN and
 /// `--deadline-ms 0` accepted.
 #[test]
 fn small_ones() {

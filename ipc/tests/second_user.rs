@@ -1,4 +1,4 @@
-//! Defect 4 of issue 8, tested with a second user: each user's session is its own.
+//! Sessions tested with a second user: each user's session is its own.
 //!
 //! Run as root (as CI is), the test creates a throwaway user and checks that
 //! - that user runs its own server and controller although root's `/tmp/iceoryx2`

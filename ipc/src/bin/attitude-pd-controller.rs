@@ -25,6 +25,9 @@ const CONTROLLER: &str = "AttitudePdController";
 /// Slew a rigid spacecraft on an attitude-plant-server with PD control.
 #[derive(Debug, Parser)]
 #[command(version)]
+// clap prints these doc comments as --help, where a unit in brackets ("[s]") must read
+// as written, not escaped for rustdoc, which takes it for a link.
+#[allow(rustdoc::broken_intra_doc_links)]
 struct Args {
     #[command(flatten)]
     meet: ServiceArgs,
@@ -132,7 +135,7 @@ fn check_times(args: &Args) -> Result<(), String> {
 }
 
 /// Steps the plant over the duration with the controller's torque held over each
-/// step; returns every round trip [ns].
+/// step; returns every round trip \[ns\].
 fn slew(
     args: &Args,
     client: &mut PlantClient,
@@ -170,7 +173,7 @@ fn client_options(args: &Args) -> Result<ClientOptions, String> {
     })
 }
 
-/// The attitude quaternion of three comma-separated 3-1-3 Euler angles [deg].
+/// The attitude quaternion of three comma-separated 3-1-3 Euler angles \[deg\].
 fn quaternion(text: &str, what: &str) -> Result<[f64; 4], String> {
     let values: Vec<f64> = text
         .split(',')

@@ -14,6 +14,9 @@ use clap::Parser;
 /// Serve attitude-dynamics plants over iceoryx2 (request-response, with telemetry).
 #[derive(Debug, Parser)]
 #[command(version)]
+// clap prints these doc comments as --help, where a unit in brackets ("[s]") must read
+// as written, not escaped for rustdoc, which takes it for a link.
+#[allow(rustdoc::broken_intra_doc_links)]
 struct Args {
     #[command(flatten)]
     meet: ServiceArgs,

@@ -60,7 +60,7 @@ struct Tally {
     missed: u64,
     mismatches: u64,
     worst_late_us: u64,
-    /// Resident memory a fifth of the way in and at the end [kB].
+    /// Resident memory a fifth of the way in and at the end \[kB\].
     rss_kb: (u64, u64),
 }
 
@@ -85,7 +85,7 @@ impl Tally {
     }
 }
 
-/// Resident memory of process `pid` [kB].
+/// Resident memory of process `pid` \[kB\].
 fn rss_kb(pid: u32) -> Option<u64> {
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
     status

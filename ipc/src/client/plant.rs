@@ -102,7 +102,7 @@ impl PlantHandle {
     pub fn start_values(&self) -> &[f64] {
         &self.start_values
     }
-    /// Plant time of the latest outputs [s].
+    /// Plant time of the latest outputs \[s\].
     pub fn time_s(&self) -> f64 {
         self.time_s
     }
@@ -161,7 +161,7 @@ impl<'a> PlantSpec<'a> {
 pub struct Snapshot {
     /// The model it was saved from.
     pub model: String,
-    /// Plant time when saved [s].
+    /// Plant time when saved \[s\].
     pub time_s: f64,
     /// The words.
     pub words: Vec<f64>,
