@@ -12,6 +12,7 @@
 
 use attitude::controllers;
 use attitude::kinematics::{principal_angle, quaternion_conjugate, quaternion_multiply};
+use attitude::model::Variable;
 use attitude::simulator::{Plant, PlantError};
 
 use crate::client::PlantHandle;
@@ -95,28 +96,25 @@ impl CatalogController {
                 .map_err(refused(format!("the value for {setting}")))?;
         }
         law.apply_parameters().map_err(refused("its parameters".into()))?;
-        let reads = d
-            .inputs
-            .iter()
-            .map(|v| {
-                layout.output_index(v.name).ok_or(ControllerError::NoSignal {
-                    controller: d.name,
-                    plant: plant.model().into(),
-                    input: v.name,
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let drives = d
-            .outputs
-            .iter()
-            .map(|v| {
-                layout.input_index(v.name).ok_or(ControllerError::NoInput {
-                    controller: d.name,
-                    plant: plant.model().into(),
-                    output: v.name,
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let missing = |group: &str, name: &'static str| match group {
+            "input" => ControllerError::NoSignal {
+                controller: d.name,
+                plant: plant.model().into(),
+                input: name,
+            },
+            _ => ControllerError::NoInput {
+                controller: d.name,
+                plant: plant.model().into(),
+                output: name,
+            },
+        };
+        let find = |vars: &'static [Variable], group: &str, index: &dyn Fn(&str) -> Option<usize>| {
+            vars.iter()
+                .map(|v| index(v.name).ok_or_else(|| missing(group, v.name)))
+                .collect::<Result<Vec<usize>, _>>()
+        };
+        let reads = find(d.inputs, "input", &|n| layout.output_index(n))?;
+        let drives = find(d.outputs, "output", &|n| layout.input_index(n))?;
         Ok(CatalogController {
             law,
             inputs: vec![0.0; reads.len()],

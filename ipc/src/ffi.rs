@@ -761,25 +761,9 @@ pub unsafe extern "C" fn attitude_client_raw_step(
     response: *mut StepResponse,
     err: *mut attitude_error,
 ) -> c_int {
-    guarded(err, || {
-        require!(
-            err,
-            !client.is_null() && !request.is_null() && !response.is_null(),
-            "A pointer is NULL"
-        );
-        // SAFETY: the caller passes a live client; only its flag is read before the claim.
-        let c = unsafe { &*client };
-        let Some(_claim) = Claim::take(&c.busy) else {
-            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{CLIENT_IN_USE}"));
-        };
-        // SAFETY: claimed.
-        match unsafe { &mut *c.client.get() }.raw_step(unsafe { &*request }) {
-            Ok(r) => {
-                unsafe { *response = r };
-                0
-            }
-            Err(e) => request_error(err, &RequestError::Transport(e)),
-        }
+    // SAFETY: `response` is live (checked non-NULL by raw_exchange).
+    raw_exchange(client, request, response, err, |c, q| {
+        c.raw_step(q).map(|r| unsafe { *response = r })
     })
 }
 
@@ -794,6 +778,22 @@ pub unsafe extern "C" fn attitude_client_raw_control(
     response: *mut ControlResponse,
     err: *mut attitude_error,
 ) -> c_int {
+    // SAFETY: `response` is live (checked non-NULL by raw_exchange).
+    raw_exchange(client, request, response, err, |c, q| {
+        c.raw_control(q)
+            .map(|r| unsafe { std::ptr::copy_nonoverlapping(r, response, 1) })
+    })
+}
+
+/// A raw exchange: checks the pointers, claims the client, runs `exchange` (which
+/// copies the response out) and turns a transport failure into its status.
+fn raw_exchange<Q, R>(
+    client: *mut attitude_client,
+    request: *const Q,
+    response: *mut R,
+    err: *mut attitude_error,
+    exchange: impl FnOnce(&mut PlantClient, &Q) -> Result<(), TransportError>,
+) -> c_int {
     guarded(err, || {
         require!(
             err,
@@ -805,12 +805,9 @@ pub unsafe extern "C" fn attitude_client_raw_control(
         let Some(_claim) = Claim::take(&c.busy) else {
             return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{CLIENT_IN_USE}"));
         };
-        // SAFETY: claimed.
-        match unsafe { &mut *c.client.get() }.raw_control(unsafe { &*request }) {
-            Ok(r) => {
-                unsafe { std::ptr::copy_nonoverlapping(r, response, 1) };
-                0
-            }
+        // SAFETY: claimed; the caller passes a live request.
+        match exchange(unsafe { &mut *c.client.get() }, unsafe { &*request }) {
+            Ok(()) => 0,
             Err(e) => request_error(err, &RequestError::Transport(e)),
         }
     })

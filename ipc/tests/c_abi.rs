@@ -360,3 +360,71 @@ fn the_cpp_pitch_damper_closes_its_loop() {
         "{stderr}"
     );
 }
+
+/// The raw calls send a request as it is and copy the whole response out, whatever
+/// its status; only a NULL pointer or a transport failure makes them return nonzero.
+#[test]
+fn the_raw_calls_copy_every_response_out_and_refuse_null_pointers() {
+    let service = unique_service("c-raw");
+    let _server = ProcessGuard::server(&service);
+    let service_c = std::ffi::CString::new(service.as_str()).unwrap();
+    let mut options = attitude_client_options {
+        service: std::ptr::null(),
+        iox2_prefix: std::ptr::null(),
+        deadline_s: 0.0,
+        connect_timeout_s: 0.0,
+        wait_mode: 0,
+        spin_s: 0.0,
+    };
+    unsafe { attitude_client_options_default(&mut options) };
+    options.service = service_c.as_ptr();
+    let mut err = attitude_error {
+        status: 0,
+        message: [0; MESSAGE_LEN],
+    };
+    let mut client = std::ptr::null_mut();
+    assert_eq!(unsafe { attitude_client_connect(&options, &mut client, &mut err) }, 0);
+
+    let mut create = Box::new(ControlRequest::new(ControlKind::Create));
+    create.model = encode_name("RigidSpacecraft").unwrap();
+    let mut created = Box::new(ControlResponse::answering(&create));
+    assert_eq!(
+        unsafe { attitude_client_raw_control(client, &*create, &mut *created, &mut err) },
+        0
+    );
+    assert_eq!(created.status, Status::Ok as u32, "{}", created.message());
+    assert!(created.handle != 0 && created.n_values as usize == created.n_variables());
+
+    let mut step = StepRequest::new(StepKind::Step);
+    step.handle = created.handle;
+    step.h_s = 0.01;
+    let mut stepped = StepResponse::answering(&step);
+    assert_eq!(
+        unsafe { attitude_client_raw_step(client, &step, &mut stepped, &mut err) },
+        0
+    );
+    assert_eq!(stepped.status, Status::Ok as u32, "{}", stepped.message());
+    assert_eq!((stepped.handle, stepped.t_s), (created.handle, 0.01));
+    // A refusal is a response like any other: copied out, with status 0 returned.
+    step.version = PROTOCOL_VERSION + 1;
+    assert_eq!(
+        unsafe { attitude_client_raw_step(client, &step, &mut stepped, &mut err) },
+        0
+    );
+    assert_eq!(stepped.status, Status::WrongVersion as u32);
+    assert!(
+        stepped.message().starts_with("The request has protocol version 3"),
+        "{}",
+        stepped.message()
+    );
+
+    let null_step = unsafe { attitude_client_raw_step(client, std::ptr::null(), &mut stepped, &mut err) };
+    assert_eq!(
+        (null_step, err.status),
+        (ATTITUDE_ERROR_ARGUMENT, ATTITUDE_ERROR_ARGUMENT)
+    );
+    let null_control =
+        unsafe { attitude_client_raw_control(client, &*create, std::ptr::null_mut(), std::ptr::null_mut()) };
+    assert_eq!(null_control, ATTITUDE_ERROR_ARGUMENT);
+    unsafe { attitude_client_free(client) };
+}

@@ -14,9 +14,6 @@ use clap::Parser;
 /// Serve attitude-dynamics plants over iceoryx2 (request-response, with telemetry).
 #[derive(Debug, Parser)]
 #[command(version)]
-// clap prints these doc comments as --help, where a unit in brackets ("[s]") must read
-// as written, not escaped for rustdoc, which takes it for a link.
-#[allow(rustdoc::broken_intra_doc_links)]
 struct Args {
     #[command(flatten)]
     meet: ServiceArgs,
@@ -30,6 +27,8 @@ struct Args {
     #[arg(long, default_value_t = 256)]
     max_plants_per_client: usize,
     /// Longest step one request may ask for [s] (bounds the work of one request).
+    // The doc comment is the --help text: "[s]" stays as written, not escaped for rustdoc.
+    #[allow(rustdoc::broken_intra_doc_links)]
     #[arg(long, default_value_t = 10.0)]
     max_step_s: f64,
     /// Most internal integrator steps the plants of one batch request may take
