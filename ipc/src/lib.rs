@@ -3,11 +3,13 @@
 //! A plant server ([`server`], bin `attitude-plant-server`) holds any number of plants
 //! of any catalog model and steps them in lockstep for any number of controllers; the
 //! wire format is in [`payload`], its meaning in [`plants`]. Clients: [`client`] in
-//! Rust, the C ABI in [`ffi`] (header `include/attitude_plant.h`, C++ wrapper
-//! `include/attitude_plant.hpp`), and `python/attitude_plant.py`. Telemetry
-//! ([`telemetry`]) follows every step; [`remote`] offers the lockstep protocol over a
-//! publish-subscribe pair for iceoryx2's zenoh tunnel. Nothing here names a model
-//! except the example controllers.
+//! Rust (one [`Client`] over any [`Transport`]; [`PlantClient`] over this host's
+//! services), the C ABI in [`ffi`] (header `include/attitude_plant.h`, its wire part
+//! generated from [`payload`]; C++ wrapper `include/attitude_plant.hpp`), and
+//! `python/attitude_plant.py`. Telemetry ([`telemetry`]) follows every step; [`remote`]
+//! offers the lockstep protocol over a publish-subscribe pair for iceoryx2's zenoh
+//! tunnel. Nothing here names a model except the example controllers, which close
+//! their loops with the catalog's controllers ([`controller`]).
 //!
 //! iceoryx2 is pinned to 0.10, and every user has a private session ([`session`]):
 //! its own root directory and a prefix with its uid, a random token and the iceoryx2
@@ -32,7 +34,10 @@ pub mod session;
 pub mod snapshot;
 pub mod telemetry;
 
-pub use client::{ClientOptions, PlantClient, PlantHandle, PlantLayout, PlantSpec, Snapshot, VariableInfo};
+pub use client::{
+    Client, ClientOptions, LocalTransport, PlantClient, PlantHandle, PlantLayout, PlantSpec, Snapshot, Transport,
+    VariableInfo,
+};
 pub use client_error::{ConnectError, Rejection, RequestError, TransportError};
-pub use server::{ServerOptions, serve};
+pub use server::{ServeError, ServerOptions, serve};
 pub use service::{DEFAULT_SERVICE, WaitMode};
