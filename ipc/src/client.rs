@@ -247,6 +247,13 @@ impl<T: Transport> Client<T> {
                 want: plants.len(),
             });
         }
+        self.fill_batch(plants, inputs, h_s)?;
+        self.control_exchange_any_status()?;
+        self.take_batch_reply(plants)
+    }
+
+    /// The batch request: the plants' handles and their inputs in turn.
+    fn fill_batch(&mut self, plants: &[&mut PlantHandle], inputs: &[&[f64]], h_s: f64) -> Result<(), RequestError> {
         let r = &mut *self.control_request;
         *r = ControlRequest::new(ControlKind::BatchStep);
         r.h_s = h_s;
@@ -261,10 +268,16 @@ impl<T: Transport> Client<T> {
             }
         }
         r.n_values = at as u32;
-        self.control_exchange_any_status()?;
+        Ok(())
+    }
+
+    /// Every plant's outputs and time from the batch reply (also those of a batch with
+    /// a refused plant: the others were stepped), then the first refusal if any.
+    fn take_batch_reply(&mut self, plants: &mut [&mut PlantHandle]) -> Result<(), RequestError> {
         let resp = &*self.control_response;
+        let rejected = resp.status != Status::Ok as u32;
         if resp.n_handles as usize != plants.len() {
-            return Err(if resp.status != Status::Ok as u32 {
+            return Err(if rejected {
                 RequestError::Rejected(Rejection::new(resp.status, &resp.message))
             } else {
                 TransportError::Malformed.into()
@@ -279,7 +292,7 @@ impl<T: Transport> Client<T> {
             p.set_outputs(resp.times_s[k], &resp.values[at..at + n])?;
             at += n;
         }
-        if resp.status != Status::Ok as u32 {
+        if rejected {
             return Err(RequestError::Rejected(Rejection::new(resp.status, &resp.message)));
         }
         Ok(())

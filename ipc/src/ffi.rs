@@ -213,6 +213,43 @@ pub unsafe extern "C" fn attitude_client_options_default(options: *mut attitude_
     };
 }
 
+/// The service and the client options `options` (NULL: the defaults) gives, or why not.
+///
+/// # Safety
+/// `options` is NULL or valid, its strings NULL or NUL-terminated.
+unsafe fn read_options(options: *const attitude_client_options) -> Result<(String, ClientOptions), String> {
+    let mut o = ClientOptions::default();
+    let mut service = crate::service::DEFAULT_SERVICE.to_string();
+    // SAFETY: the caller passes NULL or a valid struct.
+    let Some(c) = (unsafe { options.as_ref() }) else {
+        return Ok((service, o));
+    };
+    if !c.service.is_null() {
+        service = unsafe { text(c.service, "The service name") }?.to_string();
+    }
+    if !c.iox2_prefix.is_null() {
+        o.iox2_prefix = Some(unsafe { text(c.iox2_prefix, "The iceoryx2 prefix") }?.to_string());
+    }
+    let seconds = |what: &str, v: f64, zero_ok: bool| match Duration::try_from_secs_f64(v) {
+        Ok(d) if zero_ok || !d.is_zero() => Ok(d),
+        _ => Err(format!(
+            "The {what} must be {} and at most 1e19 seconds but is {}",
+            if zero_ok { "at least 0" } else { "more than 0" },
+            attitude::format::Short(v)
+        )),
+    };
+    o.deadline = seconds("deadline", c.deadline_s, false)?;
+    o.connect_timeout = seconds("connect timeout", c.connect_timeout_s, true)?;
+    o.spin = seconds("spin", c.spin_s, true)?;
+    o.wait = match c.wait_mode {
+        0 => WaitMode::BusyPoll,
+        1 => WaitMode::Blocking,
+        2 => WaitMode::Hybrid,
+        m => return Err(format!("The wait mode {m} is not 0, 1 or 2")),
+    };
+    Ok((service, o))
+}
+
 /// Connects to a plant server; on success `*out` owns the connection (free it with
 /// `attitude_client_free`).
 ///
@@ -231,55 +268,11 @@ pub unsafe extern "C" fn attitude_client_connect(
         require!(err, !out.is_null(), "The output pointer is NULL");
         // SAFETY: checked; the caller passes a valid pointer.
         unsafe { *out = std::ptr::null_mut() };
-        let mut o = ClientOptions::default();
-        let mut service = crate::service::DEFAULT_SERVICE.to_string();
-        if !options.is_null() {
-            // SAFETY: the caller passes a valid struct.
-            let c = unsafe { &*options };
-            if !c.service.is_null() {
-                match unsafe { text(c.service, "The service name") } {
-                    Ok(s) => service = s.to_string(),
-                    Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
-                }
-            }
-            if !c.iox2_prefix.is_null() {
-                match unsafe { text(c.iox2_prefix, "The iceoryx2 prefix") } {
-                    Ok(s) => o.iox2_prefix = Some(s.to_string()),
-                    Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
-                }
-            }
-            for (what, v, zero_ok) in [
-                ("deadline", c.deadline_s, false),
-                ("connect timeout", c.connect_timeout_s, true),
-                ("spin", c.spin_s, true),
-            ] {
-                let fits = Duration::try_from_secs_f64(v).is_ok_and(|d| zero_ok || !d.is_zero());
-                let least = if zero_ok { "at least 0" } else { "more than 0" };
-                require!(
-                    err,
-                    fits,
-                    "The {what} must be {least} and at most 1e19 seconds but is {}",
-                    attitude::format::Short(v)
-                );
-            }
-            // Checked just above.
-            let seconds = |v: f64| Duration::try_from_secs_f64(v).unwrap_or_default();
-            o.deadline = seconds(c.deadline_s);
-            o.connect_timeout = seconds(c.connect_timeout_s);
-            o.spin = seconds(c.spin_s);
-            o.wait = match c.wait_mode {
-                0 => WaitMode::BusyPoll,
-                1 => WaitMode::Blocking,
-                2 => WaitMode::Hybrid,
-                m => {
-                    return fill(
-                        err,
-                        ATTITUDE_ERROR_ARGUMENT,
-                        format_args!("The wait mode {m} is not 0, 1 or 2"),
-                    );
-                }
-            };
-        }
+        // SAFETY: the caller passes NULL or a valid struct.
+        let (service, o) = match unsafe { read_options(options) } {
+            Ok(read) => read,
+            Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
+        };
         match PlantClient::connect_with(&service, o) {
             Ok(client) => {
                 // SAFETY: checked non-NULL above.
@@ -352,43 +345,63 @@ pub unsafe extern "C" fn attitude_plant_create(
         let Some(_claim) = Claim::take(&c.busy) else {
             return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{CLIENT_IN_USE}"));
         };
-        let model = match unsafe { text(model, "The model name") } {
-            Ok(m) => m,
+        // SAFETY: the caller passes a NUL-terminated model name and n_overrides values.
+        let spec = match unsafe { plant_spec(model, overrides, n_overrides, rtol) } {
+            Ok(spec) => spec,
             Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
         };
-        let mut spec = PlantSpec::model(model);
-        spec.rtol = (rtol != 0.0).then_some(rtol);
-        let given = if n_overrides == 0 {
-            &[][..]
-        } else {
-            unsafe { std::slice::from_raw_parts(overrides, n_overrides) }
-        };
-        for (i, o) in given.iter().enumerate() {
-            match unsafe { text(o.name, "An override's name") } {
-                Ok(n) => spec.overrides.push((n, o.value)),
-                Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e} (override {i})")),
-            }
-        }
         // SAFETY: claimed above.
         match unsafe { &mut *c.client.get() }.create_plant(&spec) {
             Ok(plant) => {
-                let names = plant
-                    .layout()
-                    .names()
-                    .iter()
-                    .map(|n| CString::new(n.as_str()).unwrap_or_default())
-                    .collect();
-                let object = attitude_plant {
-                    plant: UnsafeCell::new(plant),
-                    names,
-                    busy: AtomicBool::new(false),
-                };
-                unsafe { *out = Box::into_raw(Box::new(object)) };
+                // SAFETY: checked non-NULL above.
+                unsafe { *out = Box::into_raw(Box::new(plant_object(plant))) };
                 0
             }
             Err(e) => request_error(err, &e),
         }
     })
+}
+
+/// What a create request of `model` with `overrides[..n_overrides]` and `rtol` (0:
+/// the model's) carries, or why the arguments cannot be one.
+///
+/// # Safety
+/// `model` is NULL or NUL-terminated; `overrides` holds `n_overrides` values whose
+/// names are NULL or NUL-terminated.
+unsafe fn plant_spec<'a>(
+    model: *const c_char,
+    overrides: *const attitude_named_value,
+    n_overrides: usize,
+    rtol: f64,
+) -> Result<PlantSpec<'a>, String> {
+    let mut spec = PlantSpec::model(unsafe { text(model, "The model name") }?);
+    spec.rtol = (rtol != 0.0).then_some(rtol);
+    let given = if n_overrides == 0 {
+        &[][..]
+    } else {
+        // SAFETY: the caller passes n_overrides values (checked non-NULL and bounded).
+        unsafe { std::slice::from_raw_parts(overrides, n_overrides) }
+    };
+    for (i, o) in given.iter().enumerate() {
+        let name = unsafe { text(o.name, "An override's name") }.map_err(|e| format!("{e} (override {i})"))?;
+        spec.overrides.push((name, o.value));
+    }
+    Ok(spec)
+}
+
+/// The C object of a new plant: the handle and its names as C strings.
+fn plant_object(plant: PlantHandle) -> attitude_plant {
+    let names = plant
+        .layout()
+        .names()
+        .iter()
+        .map(|n| CString::new(n.as_str()).unwrap_or_default())
+        .collect();
+    attitude_plant {
+        plant: UnsafeCell::new(plant),
+        names,
+        busy: AtomicBool::new(false),
+    }
 }
 
 /// Frees a plant object (NULL is ignored). It does not destroy the plant on the
@@ -722,31 +735,44 @@ pub unsafe extern "C" fn attitude_plant_batch_step(
         }
         // SAFETY: every plant is claimed and distinct, so these are the only references.
         let mut handles: Vec<&mut PlantHandle> = ptrs.iter().map(|p| unsafe { &mut *(**p).plant.get() }).collect();
-        let mut split: Vec<&[f64]> = Vec::new();
-        if !u.is_empty() {
-            let mut at = 0;
-            for h in &handles {
-                let n = h.layout().n_inputs();
-                require!(
-                    err,
-                    at + n <= u.len(),
-                    "The batch's plants take more than the {n_inputs} inputs given"
-                );
-                split.push(&u[at..at + n]);
-                at += n;
-            }
-            require!(
-                err,
-                at == u.len(),
-                "The batch's plants take {at} inputs but {n_inputs} were given"
-            );
-        }
+        let split = match split_inputs(&handles, u) {
+            Ok(split) => split,
+            Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
+        };
         // SAFETY: claimed above.
         match unsafe { &mut *c.client.get() }.batch_step(&mut handles, &split, h_s) {
             Ok(()) => 0,
             Err(e) => request_error(err, &e),
         }
     })
+}
+
+/// The batch's inputs `u` cut into each plant's (none if `u` is empty), or why they
+/// are not as many as the plants take.
+fn split_inputs<'u>(plants: &[&mut PlantHandle], u: &'u [f64]) -> Result<Vec<&'u [f64]>, String> {
+    if u.is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut split = Vec::with_capacity(plants.len());
+    let mut at = 0;
+    for p in plants {
+        let n = p.layout().n_inputs();
+        if at + n > u.len() {
+            return Err(format!(
+                "The batch's plants take more than the {} inputs given",
+                u.len()
+            ));
+        }
+        split.push(&u[at..at + n]);
+        at += n;
+    }
+    if at != u.len() {
+        return Err(format!(
+            "The batch's plants take {at} inputs but {} were given",
+            u.len()
+        ));
+    }
+    Ok(split)
 }
 
 /// Sends a step-service request as it is and copies the response (for tools and
