@@ -7,8 +7,9 @@
 //! sentence, once: its first letter capitalised and exactly one period at the end.
 //! It is formatted into a scratch buffer four times the field's size, then fitted: if
 //! it is too long it is cut at the last word boundary before the limit and marked
-//! `[cut]`, so it never ends mid-number. Nothing here allocates. Numbers in phrases
-//! are printed with the core's [`attitude::format::Short`].
+//! `[cut]`, so it never ends mid-number. Nothing here allocates; numbers in phrases
+//! are printed with the core's [`attitude::format::Short`], which does (a refusal's
+//! path only: a request that succeeds writes no sentence).
 
 use core::fmt::{self, Write};
 
