@@ -30,6 +30,7 @@ export ATTITUDE_PYTHON="$venv/bin/python"
 status=0
 cargo fmt --all --check || { echo "cargo fmt: the tree is not formatted (run cargo fmt --all)"; status=1; }
 cargo clippy --release --workspace --all-targets -- -D warnings || { echo "cargo clippy: warnings"; status=1; }
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet || { echo "cargo doc: warnings"; status=1; }
 
 cargo build --release --workspace --all-targets
 log="$PWD/target/test-output.log"
