@@ -65,4 +65,4 @@ pub use definition::{InputChange, Scenario};
 pub use error::ScenarioError;
 pub use output_times::{MAX_ROWS, output_times};
 pub use plot_panel::{MAX_PANELS, PlotPanel, display_scale};
-pub use run::{Column, Trajectory, equilibrium_plant, initial_plant, run};
+pub use run::{Column, Trajectory, columns, equilibrium_plant, initial_plant, run, run_rows};

@@ -5,6 +5,7 @@ use super::definition::Scenario;
 use super::error::ScenarioError;
 use super::output_times::output_times;
 use crate::integrator::IntegrationError;
+use crate::model::ModelDescription;
 use crate::simulator::{Linearize, PlantError};
 
 /// A column of a trajectory.
@@ -69,10 +70,9 @@ pub fn equilibrium_plant(s: &Scenario) -> Result<Box<dyn Linearize>, ScenarioErr
     Ok(plant)
 }
 
-/// Runs a scenario from t = 0 to its stop time.
-pub fn run(s: &Scenario) -> Result<Trajectory, ScenarioError> {
-    let d = s.model.description;
-    let mut plant = initial_plant(s)?;
+/// The columns of a run of a model of description `d`: `time`, then the inputs, the
+/// states and the calculated outputs, with their units.
+pub fn columns(d: &ModelDescription) -> Vec<Column> {
     let mut columns = vec![Column {
         name: "time".into(),
         unit: "s".into(),
@@ -83,6 +83,31 @@ pub fn run(s: &Scenario) -> Result<Trajectory, ScenarioError> {
             unit: v.unit.into(),
         });
     }
+    columns
+}
+
+/// Runs a scenario from t = 0 to its stop time.
+pub fn run(s: &Scenario) -> Result<Trajectory, ScenarioError> {
+    let columns = columns(s.model.description);
+    let mut rows = Vec::new();
+    run_rows(s, |time, inputs, values| {
+        let mut row = Vec::with_capacity(columns.len());
+        row.push(time);
+        row.extend_from_slice(inputs);
+        row.extend_from_slice(values);
+        rows.push(row);
+    })?;
+    Ok(Trajectory { columns, rows })
+}
+
+/// Runs a scenario from t = 0 to its stop time as [`run`] does, handing each output
+/// row to `row` instead of keeping it: the time \[s\], the inputs, then the states and
+/// the calculated outputs (the columns of [`columns`] after `time`). For callers that
+/// write rows where they need them (a batch of runs into one array); on an error the
+/// rows already handed over are those before it.
+pub fn run_rows(s: &Scenario, mut row: impl FnMut(f64, &[f64], &[f64])) -> Result<(), ScenarioError> {
+    let d = s.model.description;
+    let mut plant = initial_plant(s)?;
     let times = output_times(s.stop_time, s.output_interval)?;
     let edges: Vec<_> = s
         .schedule
@@ -91,7 +116,6 @@ pub fn run(s: &Scenario) -> Result<Trajectory, ScenarioError> {
         .collect();
     let n_all = d.states.len() + d.outputs.len();
     let mut values = vec![0.0; n_all];
-    let mut rows = Vec::with_capacity(times.len());
     let mut next_edge = 0;
     for &t_out in &times {
         // Stop on every breakpoint before this output time, switching inputs there.
@@ -115,11 +139,7 @@ pub fn run(s: &Scenario) -> Result<Trajectory, ScenarioError> {
             let name = d.states.iter().chain(d.outputs).nth(i).map_or("?", |v| v.name);
             return Err(PlantError::from(IntegrationError::NonFiniteOutput { name, time: t_out }).into());
         }
-        let mut row = Vec::with_capacity(columns.len());
-        row.push(t_out);
-        row.extend_from_slice(plant.inputs());
-        row.extend_from_slice(&values);
-        rows.push(row);
+        row(t_out, plant.inputs(), &values);
     }
-    Ok(Trajectory { columns, rows })
+    Ok(())
 }
