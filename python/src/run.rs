@@ -1,0 +1,96 @@
+//! Runs of scenarios: the command line's `attitude run`, with the rows as one array.
+
+use attitude::scenario::{Scenario, columns, run_rows};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::scenario_error;
+
+/// What a run returns to the Python `RunResult`.
+#[pyclass(module = "attitude._native", frozen, get_all)]
+pub struct RunData {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The model it ran.
+    pub model: &'static str,
+    /// Column names: `time`, the inputs, the states, the calculated outputs.
+    pub columns: Vec<String>,
+    /// The columns' units.
+    pub units: Vec<String>,
+    /// Rows by columns, float64.
+    pub data: Py<PyArray2<f64>>,
+    /// The parameter values the run used, by name (the model's defaults with the
+    /// scenario's and `set`'s values over them).
+    pub parameters: Py<PyDict>,
+}
+
+/// The scenario called `name_or_path` (a built-in name or a TOML file) with the
+/// overrides of `attitude run`, applied in its order: `set`, then the stop time, the
+/// output interval and the tolerance.
+pub fn scenario_with(
+    name_or_path: &str,
+    set: Option<&Bound<'_, PyDict>>,
+    stop_time: Option<f64>,
+    output_interval: Option<f64>,
+    tolerance: Option<f64>,
+) -> PyResult<Scenario> {
+    let mut s = Scenario::load(name_or_path).map_err(scenario_error)?;
+    if let Some(set) = set {
+        for (name, value) in set.iter() {
+            let name: String = name.extract()?;
+            s.set(&name, value.extract()?).map_err(scenario_error)?;
+        }
+    }
+    if let Some(t) = stop_time {
+        s.set_stop_time(t).map_err(scenario_error)?;
+    }
+    if let Some(dt) = output_interval {
+        s.set_output_interval(dt).map_err(scenario_error)?;
+    }
+    if let Some(tol) = tolerance {
+        s.set_tolerance(tol).map_err(scenario_error)?;
+    }
+    Ok(s)
+}
+
+/// Runs a scenario (the GIL released while it runs); see `attitude.run`.
+#[pyfunction]
+#[pyo3(signature = (scenario, set=None, stop_time=None, output_interval=None, tolerance=None))]
+pub fn run(
+    py: Python<'_>,
+    scenario: &str,
+    set: Option<&Bound<'_, PyDict>>,
+    stop_time: Option<f64>,
+    output_interval: Option<f64>,
+    tolerance: Option<f64>,
+) -> PyResult<RunData> {
+    let s = scenario_with(scenario, set, stop_time, output_interval, tolerance)?;
+    let cols = columns(s.model.description);
+    let width = cols.len();
+    let flat = py
+        .detach(|| {
+            let mut flat = Vec::new();
+            run_rows(&s, |time, inputs, values| {
+                flat.push(time);
+                flat.extend_from_slice(inputs);
+                flat.extend_from_slice(values);
+            })
+            .map(|()| flat)
+        })
+        .map_err(scenario_error)?;
+    let rows = flat.len() / width;
+    let data = PyArray1::from_vec(py, flat).reshape([rows, width])?;
+    let parameters = PyDict::new(py);
+    for (v, value) in s.model.description.parameters.iter().zip(&s.parameters) {
+        parameters.set_item(v.name, value)?;
+    }
+    Ok(RunData {
+        scenario: s.name.clone(),
+        model: s.model.description.name,
+        columns: cols.iter().map(|c| c.name.clone()).collect(),
+        units: cols.iter().map(|c| c.unit.clone()).collect(),
+        data: data.unbind(),
+        parameters: parameters.unbind(),
+    })
+}
