@@ -1,6 +1,7 @@
 //! Runs of scenarios: the command line's `attitude run`, with the rows as one array.
 
-use attitude::scenario::{Scenario, columns, run_rows};
+use attitude::scenario::{Scenario, ScenarioError, columns, run_rows};
+use pyo3::exceptions::PyKeyError;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -39,7 +40,12 @@ pub fn scenario_with(
     if let Some(set) = set {
         for (name, value) in set.iter() {
             let name: String = name.extract()?;
-            s.set(&name, value.extract()?).map_err(scenario_error)?;
+            let known = s.model.description.find(&name).is_some();
+            s.set(&name, value.extract()?).map_err(|e| match e {
+                // The scenario's sentence, as the KeyError an unknown name is.
+                ScenarioError::Invalid(sentence) if !known => PyKeyError::new_err(sentence),
+                e => scenario_error(e),
+            })?;
         }
     }
     if let Some(t) = stop_time {
