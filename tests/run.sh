@@ -3,10 +3,11 @@
 # shared library and the plant-server binaries are used by the tests as an importer
 # or a controller would), installs into a venv the FMI importers the tests drive
 # (FMPy, with SciPy for its cross-check validation, and libcosimpy, the Open
-# Simulation Platform's libcosim) and the plant server's Python client (iceoryx2, the
-# same 0.10.0 release as the Rust crate) with matplotlib for its example plot, then
-# runs `cargo test`; tests compile C and C++ importers and examples with gcc and g++.
-# Needs only the Rust toolchain, gcc/g++ and Python 3.
+# Simulation Platform's libcosim) and the Python package (`pip install ./python`,
+# built by maturin into the workspace's target directory) with pytest, pandas,
+# polars, Gymnasium and matplotlib, then runs `cargo test` and `pytest python/tests`;
+# tests compile C and C++ importers and examples with gcc and g++. Needs only the
+# Rust toolchain, gcc/g++ and Python 3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -25,6 +26,17 @@ for file in tests/requirements/*.txt; do requirements+=(-r "$file"); done
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "${requirements[@]}"
 export ATTITUDE_PYTHON="$venv/bin/python"
 
+# The Python package, as `pip install ./python` installs it, without an isolated
+# build environment (maturin is a requirement above, and must be on PATH). maturin
+# builds into the workspace's target directory; the cargo commands below take its
+# pyo3 settings, so they reuse that build instead of building pyo3 and the extension
+# again.
+PATH="$venv/bin:$PATH" "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-build-isolation ./python
+export PYO3_BUILD_EXTENSION_MODULE=1
+for config in target/maturin/pyo3-config-*.txt; do
+    if [ -e "$config" ]; then export PYO3_CONFIG_FILE="$PWD/$config"; fi
+done
+
 # Formatting and lints are gates like any test: rustfmt.toml's format, and clippy with
 # every warning an error (each allowed lint is justified where it is allowed).
 status=0
@@ -35,7 +47,17 @@ cargo build --release --workspace --all-targets
 log="$PWD/target/test-output.log"
 # --no-fail-fast: a failure in one test binary still lets the others run and report.
 cargo test --release --workspace --no-fail-fast 2>&1 | tee "$log" || status=$?
-# One closing line for the whole run: cargo prints one summary per test binary, and
-# the last of them (doc-tests) counts none.
-awk '/^test result:/ { passed += $4; failed += $6 } END { printf "%d passed, %d failed\n", passed, failed }' "$log"
+# The Python package's tests, against the binaries just built (from the workspace
+# root, so `import attitude` is the installed package, not python/attitude).
+"$venv/bin/python" -m pytest python/tests -p no:cacheprovider 2>&1 | tee -a "$log" || status=$?
+# One closing line for the whole run: cargo prints one summary per test binary (the
+# last of them, doc-tests, counts none) and pytest one line of counts at its end.
+awk '/^test result:/ { passed += $4; failed += $6 }
+     /^=+ .*(passed|failed|error).* in [0-9.]+s/ {
+         for (i = 2; i < NF; i++) {
+             if ($(i + 1) ~ /^passed/) passed += $i
+             if ($(i + 1) ~ /^(failed|errors?)/) failed += $i
+         }
+     }
+     END { printf "%d passed, %d failed\n", passed, failed }' "$log"
 exit "$status"

@@ -1,10 +1,10 @@
 //! The wire format has one source, `src/payload.rs`: the C header's wire constants
 //! and structs are generated from it here and must equal what `include/attitude_plant.h`
-//! holds (`ATTITUDE_WRITE_HEADER=1` rewrites the header's generated parts); a C
-//! program compiled against the header reports every field's offset and size; and
-//! the Python mirror's ctypes structures, constants, kinds and status names must be
-//! payload.rs's, field by field. Any difference of a field, an offset, a size, a
-//! type name or a constant fails.
+//! holds (`ATTITUDE_WRITE_HEADER=1` rewrites the header's generated parts), and a C
+//! program compiled against the header reports every field's offset and size. Any
+//! difference of a field, an offset, a size or a constant fails. (Python reaches the
+//! server through the Rust client, in the `attitude` package, so it has no layout of
+//! its own.)
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -58,23 +58,6 @@ fn c_field(rust_type: &str, name: &str) -> String {
     };
     let dims: String = dims.iter().map(|d| format!("[{d}]")).collect();
     format!("{base} {name}{dims}")
-}
-
-/// A field's element type and dimensions, `u8[256][32]` for `[[u8; NAME_LEN]; MAX_VARIABLES]`.
-fn element(rust_type: &str) -> String {
-    let mut ty = rust_type.replace(' ', "");
-    let mut dims = String::new();
-    while let Some(inner) = ty.strip_prefix('[').and_then(|t| t.strip_suffix(']')) {
-        let (element, count) = inner.rsplit_once(';').expect("an array type");
-        let value = WIRE_CONSTANTS
-            .iter()
-            .find(|(n, _)| *n == count)
-            .expect("a wire constant")
-            .1;
-        dims += &format!("[{value}]");
-        ty = element.to_string();
-    }
-    ty + &dims
 }
 
 /// The generated constants: statuses, request kinds, limits, variable types.
@@ -261,77 +244,4 @@ fn the_header_compiled_lays_every_field_out_as_payload_rs() {
     assert!(out.status.success());
     let c = parse_layout(&String::from_utf8(out.stdout).unwrap());
     assert_same("the C header", &c, &rust_layout(|s| s.c_name));
-}
-
-fn python() -> String {
-    std::env::var("ATTITUDE_PYTHON").unwrap_or_else(|_| "python3".to_string())
-}
-
-/// What the Python mirror declares, in the format of [`rust_layout`] with its class
-/// names, and its constants as `const.NAME value` lines.
-const PYTHON_DESCRIPTION: &str = r#"
-import ctypes
-import attitude_plant as a
-SCALARS = {ctypes.c_uint8: "u8", ctypes.c_uint32: "u32", ctypes.c_uint64: "u64", ctypes.c_double: "f64"}
-def element(t):
-    dims = []
-    while hasattr(t, "_length_"):
-        dims.append(t._length_)
-        t = t._type_
-    return SCALARS.get(t, t.__name__) + "".join(f"[{d}]" for d in dims)
-for t in a.WIRE_TYPES:
-    n = t.__name__
-    print(f"{n}.type_name.{t.type_name()} 0")
-    print(f"{n}.size {ctypes.sizeof(t)}")
-    print(f"{n}.align {ctypes.alignment(t)}")
-    for i, (name, ty) in enumerate(t._fields_):
-        f = getattr(t, name)
-        print(f"{n}.{name}.type.{element(ty)} 0")
-        print(f"{n}.{name}.offset {f.offset}")
-        print(f"{n}.{name}.size {f.size}")
-        print(f"{n}.{name}.index {i}")
-for name in ["PROTOCOL_VERSION", "MAX_INPUTS", "MAX_OUTPUTS", "MAX_VARIABLES", "MAX_OVERRIDES", "MAX_BATCH",
-             "MAX_BULK_VALUES", "NAME_LEN", "MESSAGE_LEN"]:
-    print(f"const.{name} {getattr(a, name)}")
-for i, t in enumerate(a.TYPE_NAMES):
-    print(f"const.VARIABLE_{t.upper()} {i}")
-for name in ["STEP", "SET_INPUTS", "GET_OUTPUTS"]:
-    print(f"step_kind.{name} {getattr(a, name)}")
-for name in ["CREATE", "DESTROY", "RESET", "DESCRIBE", "SAVE", "RESTORE", "BATCH_STEP"]:
-    print(f"control_kind.{name} {getattr(a, name)}")
-for i, s in enumerate(a.STATUS_NAMES):
-    print(f"status.{s} {i}")
-"#;
-
-#[test]
-fn the_python_mirror_declares_payload_rs_field_by_field() {
-    let dir = ipc_dir().join("python");
-    let out = Command::new(python())
-        .args(["-c", PYTHON_DESCRIPTION])
-        .current_dir(&dir)
-        .env("PYTHONPATH", &dir)
-        .output()
-        .expect("Python runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let py = parse_layout(&String::from_utf8(out.stdout).unwrap());
-    let mut rust = rust_layout(|s| s.name);
-    for s in WIRE_STRUCTS {
-        rust.insert(format!("{}.type_name.{}", s.name, s.type_name), 0);
-        for f in s.fields {
-            rust.insert(format!("{}.{}.type.{}", s.name, f.name, element(f.rust_type)), 0);
-        }
-    }
-    for (name, value) in WIRE_CONSTANTS {
-        rust.insert(format!("const.{name}"), value);
-    }
-    for k in StepKind::ALL {
-        rust.insert(format!("step_kind.{}", screaming(&format!("{k:?}"))), *k as usize);
-    }
-    for k in ControlKind::ALL {
-        rust.insert(format!("control_kind.{}", screaming(&format!("{k:?}"))), *k as usize);
-    }
-    for s in Status::ALL {
-        rust.insert(format!("status.{s:?}"), *s as usize);
-    }
-    assert_same("python/attitude_plant.py", &py, &rust);
 }

@@ -128,6 +128,9 @@ fn thread_count(threads: Option<usize>) -> PyResult<usize> {
     }
 }
 
+/// A batch's rows, `[N, T, n_out]`, and per run None or its error's sentence.
+type Batch<'py> = (Bound<'py, PyArray3<f64>>, Vec<Option<String>>);
+
 /// Runs `values.shape[0]` runs of `model` in parallel; see `attitude.simulate_batch`.
 /// Returns the `[N, T, n_out]` array and, per run, None or its error's sentence.
 #[pyfunction]
@@ -144,7 +147,7 @@ pub fn simulate_batch<'py>(
     tolerance: Option<f64>,
     threads: Option<usize>,
     on_error: &str,
-) -> PyResult<(Bound<'py, PyArray3<f64>>, Vec<Option<String>>)> {
+) -> PyResult<Batch<'py>> {
     let stop_on_error = match on_error {
         "raise" => true,
         "record" => false,

@@ -5,6 +5,10 @@
 //! The iceoryx2 ports are tied to the thread that opened them, so these objects are
 //! used from the thread that created them (another thread gets a RuntimeError).
 
+// The Rust client's errors carry the server's sentence inline (256 B) so that they
+// stay `Copy` and a failed step allocates nothing; they pass through here by value.
+#![allow(clippy::result_large_err)]
+
 use std::cell::RefCell;
 use std::time::Duration;
 

@@ -25,6 +25,9 @@ fn refused(sentence: impl std::fmt::Display, i: usize, n: usize) -> PyErr {
     }
 }
 
+/// One quantity's values, a float64 array.
+type Column<'py> = Bound<'py, PyArray1<f64>>;
+
 /// Columns of results as float64 arrays.
 fn arrays<'py, const K: usize>(py: Python<'py>, columns: [Vec<f64>; K]) -> Vec<Bound<'py, PyArray1<f64>>> {
     columns.into_iter().map(|c| PyArray1::from_vec(py, c)).collect()
@@ -226,7 +229,7 @@ pub fn rest_to_rest_arrays<'py>(
 pub fn principal_axes_arrays<'py>(
     py: Python<'py>,
     tensors: PyReadonlyArray3<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<(Column<'py>, Column<'py>)> {
     let t = tensors.as_array();
     let n = t.shape()[0];
     let (mut moments, mut axes) = (Vec::with_capacity(3 * n), Vec::with_capacity(9 * n));

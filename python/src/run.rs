@@ -1,8 +1,8 @@
 //! Runs of scenarios: the command line's `attitude run`, with the rows as one array.
 
 use attitude::scenario::{Scenario, ScenarioError, columns, run_rows};
-use pyo3::exceptions::PyKeyError;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
