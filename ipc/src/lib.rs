@@ -5,11 +5,12 @@
 //! wire format is in [`payload`], its meaning in [`plants`]. Clients: [`client`] in
 //! Rust (one [`Client`] over any [`Transport`]; [`PlantClient`] over this host's
 //! services), the C ABI in [`ffi`] (header `include/attitude_plant.h`, its wire part
-//! generated from [`payload`]; C++ wrapper `include/attitude_plant.hpp`), and
-//! `python/attitude_plant.py`. Telemetry ([`telemetry`]) follows every step; [`remote`]
-//! offers the lockstep protocol over a publish-subscribe pair for iceoryx2's zenoh
-//! tunnel. Nothing here names a model except the example controllers, which close
-//! their loops with the catalog's controllers ([`controller`]).
+//! generated from [`payload`]; C++ wrapper `include/attitude_plant.hpp`), and in
+//! Python the `attitude` package's `PlantClient` over [`PlantClient`]. Telemetry
+//! ([`telemetry`]) follows every step; [`remote`] offers the lockstep protocol over a
+//! publish-subscribe pair for iceoryx2's zenoh tunnel. Nothing here names a model
+//! except the example controllers, which close their loops with the catalog's
+//! controllers ([`controller`]).
 //!
 //! iceoryx2 is pinned to 0.10, and every user has a private session ([`session`]):
 //! its own root directory and a prefix with its uid, a random token and the iceoryx2

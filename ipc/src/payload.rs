@@ -9,9 +9,9 @@
 //!   create (the reply holds the handle and the variable layout by name), destroy,
 //!   reset, describe, save and restore a state, and a batch step of several plants.
 //!
-//! Every message is plain `#[repr(C)]` data with fixed-size arrays only, so C, C++ and
-//! Python clients declare the same layout (`include/attitude_plant.h`,
-//! `python/attitude_plant.py`; tests compare both with this file field by field).
+//! Every message is plain `#[repr(C)]` data with fixed-size arrays only, so C and C++
+//! clients declare the same layout (`include/attitude_plant.h`, generated from this
+//! file and compared with it field by field; Python goes through the Rust client).
 //! iceoryx2 checks the type name, size and alignment when a service is opened but
 //! not the field layout, so the layout is pinned by static assertions and versioned
 //! twice: in the type names (`...V2`) and in the `version` field of every message.
