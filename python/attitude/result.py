@@ -24,6 +24,12 @@ class RunResult:
     ``result["omega_x"]`` is a column (a view of :attr:`data`), ``result.time`` the
     output times; ``to_pandas()`` and ``to_polars()`` give data frames with the same
     columns. The numbers are those of ``attitude run ... --csv`` bit for bit.
+
+    Attributes: ``scenario`` (its name), ``model`` (the model it ran), ``columns``
+    (``time``, the inputs, the states, the calculated outputs), ``units`` (each
+    column's unit by name, FMI notation), ``data`` (rows by columns, float64,
+    ``[T, len(columns)]``) and ``parameters`` (the parameter values the run used, by
+    name).
     """
 
     __slots__ = ("scenario", "model", "columns", "units", "data", "parameters", "_index")

@@ -28,6 +28,13 @@ fn refused(sentence: impl std::fmt::Display, i: usize, n: usize) -> PyErr {
 /// One quantity's values, a float64 array.
 type Column<'py> = Bound<'py, PyArray1<f64>>;
 
+/// Appends one element's results to their columns.
+fn push<const K: usize>(columns: &mut [Vec<f64>; K], row: [f64; K]) {
+    for (column, v) in columns.iter_mut().zip(row) {
+        column.push(v);
+    }
+}
+
 /// Columns of results as float64 arrays.
 fn arrays<'py, const K: usize>(py: Python<'py>, columns: [Vec<f64>; K]) -> Vec<Bound<'py, PyArray1<f64>>> {
     columns.into_iter().map(|c| PyArray1::from_vec(py, c)).collect()
@@ -55,12 +62,7 @@ pub fn atmosphere_arrays<'py>(
             return Err(refused(StateError::BelowAtmosphere { altitude: z }, i, n));
         }
         let s = standard_atmosphere(z);
-        for (column, v) in out
-            .iter_mut()
-            .zip([s.temperature, s.pressure, s.density, s.speed_of_sound])
-        {
-            column.push(v);
-        }
+        push(&mut out, [s.temperature, s.pressure, s.density, s.speed_of_sound]);
     }
     Ok(arrays(py, out))
 }
@@ -107,12 +109,7 @@ pub fn gravity_arrays<'py>(
             return Err(refused(e, i, n));
         }
         let g = field.gravity(r, lat);
-        for (column, v) in out
-            .iter_mut()
-            .zip([g.g_c, g.g_delta, g.magnitude(), field.potential(r, lat)])
-        {
-            column.push(v);
-        }
+        push(&mut out, [g.g_c, g.g_delta, g.magnitude(), field.potential(r, lat)]);
     }
     Ok(arrays(py, out))
 }
@@ -153,9 +150,7 @@ pub fn spin_axis_arrays<'py>(
             d.precession_angle(),
             d.synchronous_deflection().unwrap_or(f64::NAN),
         ];
-        for (column, v) in out.iter_mut().zip(row) {
-            column.push(v);
-        }
+        push(&mut out, row);
     }
     Ok(arrays(py, out))
 }
@@ -215,9 +210,7 @@ pub fn rest_to_rest_arrays<'py>(
             m.peak_rate(),
             m.impulse(),
         ];
-        for (column, v) in out.iter_mut().zip(row) {
-            column.push(v);
-        }
+        push(&mut out, row);
     }
     Ok(arrays(py, out))
 }
