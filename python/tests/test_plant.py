@@ -103,7 +103,8 @@ def test_a_refused_step_leaves_the_plant_as_it_was(model):
         assert_unchanged(plant, before, f"{model} wrong length")
         try:
             plant.step(np.full(len(u), 1e300), e.step_size)
-        except (attitude.IntegrationError, ValueError):
+        except attitude.IntegrationError as overflow:
+            assert "at t = " in str(overflow), str(overflow)
             assert_unchanged(plant, before, f"{model} 1e300 inputs")
         else:
             plant.restore(before[4])

@@ -105,6 +105,7 @@ def test_refusals_carry_the_clis_sentences(tmp_path):
         ("ex13_2", {"stop_time": -1.0}),
         ("ex13_2", {"output_interval": 1e-9}),
         ("ex13_2", {"tolerance": 1e-20}),
+        ("ex13_2", {"set": {"M_x": 1e300}}),
     ]
     for scenario, kwargs in cases:
         flags = []
@@ -125,6 +126,8 @@ def test_exception_types_say_what_went_wrong(tmp_path):
         attitude.run("ex13_2", set={"nope": 1.0})
     with pytest.raises(ValueError):
         attitude.run("ex13_2", stop_time=math.inf)
+    with pytest.raises(attitude.IntegrationError, match="overflows the range of double precision"):
+        attitude.run("ex13_2", set={"M_x": 1e300})
 
 
 def test_data_frames_hold_the_same_columns_and_numbers():
