@@ -149,7 +149,7 @@ impl PlantClient {
             .map(|p| {
                 p.handle
                     .try_borrow_mut()
-                    .map_err(|_| PyRuntimeError::new_err("a plant of the batch is in use"))
+                    .map_err(|_| PyRuntimeError::new_err("a plant appears twice in the batch, or is in use"))
             })
             .collect::<PyResult<Vec<_>>>()?;
         let mut handles = Vec::with_capacity(guards.len());

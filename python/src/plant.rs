@@ -155,7 +155,8 @@ impl Plant {
 
     /// `n` steps of `h` with `inputs` held, in Rust with the GIL released; returns
     /// the states and outputs after each step as an `[n, n_states + n_outputs]`
-    /// array. A failure raises with the plant after the last step taken.
+    /// array. A failure raises, the plant left after the last step taken (with
+    /// `inputs` held).
     #[pyo3(signature = (inputs, h, n))]
     fn steps<'py>(
         &self,
