@@ -1,6 +1,9 @@
-//! Symbols for the packager (`attitude fmu`): which models this binary serves and
-//! their modelDescription.xml in each standard. Names and signatures are fixed; the
-//! packager in `src/bin/attitude/fmu_package.rs` relies on them.
+//! C symbols that say which models this binary serves and give their
+//! modelDescription.xml in each standard, so a tool holding only the shared library
+//! (an importer's test rig, a C program that links `libattitude_fmu.so`) can list and
+//! describe the models without unpacking an FMU. The packager (`attitude fmu`) does not
+//! need them: it links this crate's rlib and calls the XML writers directly. Names and
+//! signatures are fixed; `fmu/tests/symbols.rs` checks that they are exported.
 
 use std::ffi::{CString, c_char};
 use std::panic::catch_unwind;
