@@ -1,5 +1,5 @@
-//! The hot path allocates nothing: SetReal, DoStep and GetReal, called through the
-//! exported functions (linked as the rlib, so a counting global allocator sees
+//! The hot path allocates nothing: SetReal, GetReal right after it (a loop solver's
+//! read of the feed-through), DoStep and GetReal, called through the exported functions (linked as the rlib, so a counting global allocator sees
 //! every allocation the FMU code makes).
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -89,6 +89,7 @@ fn set_step_get_do_not_allocate() {
             let before = ALLOCATIONS.load(Ordering::SeqCst);
             for k in 1..200 {
                 assert_eq!(fmi2SetReal(c, inputs.as_ptr(), inputs.len(), u.as_ptr()), ok);
+                assert_eq!(fmi2GetReal(c, all.as_ptr(), all.len(), y.as_mut_ptr()), ok);
                 assert_eq!(fmi2DoStep(c, k as f64 * 0.01, 0.01, 1), ok);
                 assert_eq!(fmi2GetReal(c, all.as_ptr(), all.len(), y.as_mut_ptr()), ok);
             }
