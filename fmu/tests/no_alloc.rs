@@ -1,6 +1,7 @@
 //! The hot path allocates nothing: SetReal, GetReal right after it (a loop solver's
-//! read of the feed-through), DoStep and GetReal, called through the exported functions (linked as the rlib, so a counting global allocator sees
-//! every allocation the FMU code makes).
+//! read of the feed-through), DoStep and GetReal, called through the exported
+//! functions (linked as the rlib, so a counting global allocator sees every
+//! allocation the FMU code makes).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::ffi::CString;
