@@ -360,17 +360,14 @@ fn set_rules_follow_causality_and_state() {
         "T_rot = {t}, expected {expected}"
     );
     inst.ok("exit", unsafe { (f.ExitInitializationMode)(c) });
-    // StepComplete: inputs only (parameters are fixed); a Get right after a Set is
-    // illegal until the next step.
+    // StepComplete: inputs only (parameters are fixed). A Get right after a Set, with
+    // no step in between, is answered (importers' loop solvers rely on it): the input
+    // just set, the state where it was, and nothing logged.
+    let omega_before = inst.get(&[w])[0];
+    inst.log.take();
     inst.ok("M_x in StepComplete", set(m_x, 2.0));
-    let mut v = [0.0];
-    let m = refused(&inst, "Get right after Set", false, || unsafe {
-        (f.GetReal)(c, [m_x].as_ptr(), 1, v.as_mut_ptr())
-    });
-    contains(
-        &m,
-        &["fmi2GetReal right after a Set", "expected an fmi2DoStep in between"],
-    );
+    assert_eq!(inst.get(&[m_x, w]), [2.0, omega_before]);
+    assert!(inst.log.take().is_empty(), "a Get after a Set logs nothing");
     inst.ok("step", unsafe { (f.DoStep)(c, 0.0, 0.01, 1) });
     let m = refused(&inst, "parameter in StepComplete", true, || set(j, 1.0));
     contains(
@@ -469,7 +466,6 @@ fn a_failing_step_and_bad_parameters_leave_the_instance_usable() {
     assert_eq!(
         Saved {
             machine_state: before.machine_state,
-            set_since_step: before.set_since_step,
             ..after
         },
         before
@@ -626,7 +622,14 @@ fn foreign_and_corrupt_fmu_states_are_refused() {
     bad[0] ^= 0xff;
     refused(&inst, "bad magic", true, || deserialize(&bad));
     let mut bad = bytes.clone();
-    bad[20] ^= 0x01; // inside the GUID
+    bad[20] ^= 0x01; // inside the GUID: damage, which the checksum catches
+    let m = refused(&inst, "damaged GUID", true, || deserialize(&bad));
+    contains(&m, &["checksum", "damaged"]);
+    // The same GUID with the checksum written for it: a well-formed state of another
+    // model, refused for its GUID.
+    let n = bad.len() - 8;
+    let sum = attitude_fmu::guid::fnv1a(attitude_fmu::guid::FNV_OFFSET_BASIS, &bad[..n]);
+    bad[n..].copy_from_slice(&sum.to_le_bytes());
     let m = refused(&inst, "other GUID", true, || deserialize(&bad));
     contains(&m, &["GUID"]);
     // A pointer that is not an FMU state of ours.
