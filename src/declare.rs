@@ -7,7 +7,8 @@
 //! - index modules `parameter`, `input`, `state`, `output` with one constant per
 //!   variable (`state::omega_x`) and `COUNT`;
 //! - `State = [f64; state::COUNT]`, so the state length is never written by hand;
-//! - the [`crate::model::ModelVariables`] impl for the model type.
+//! - the [`crate::model::ModelVariables`] impl for the model type;
+//! - the model's [`crate::view::ModelView`], from its optional `view` block.
 //!
 //! A parameter's declared Rust type must agree with its variable's type: the check
 //! is a compile-time assertion.
@@ -25,6 +26,21 @@
 //!     outputs { y = Variable::real("1", 0.0, "Twice the state") }
 //! }
 //! ```
+//!
+//! A model with an attitude adds, after its outputs, what a 3D view shows (see
+//! [`crate::view`]): the reference frame, which way its z axis is drawn (`Up` or
+//! `Down`), the attitude (`Quaternion(q1, q2, q3, q4)`, `Euler321(phi,
+//! theta, psi)` or `Pitch(theta)`) and vectors in `Body` or `Reference` axes, each
+//! named by its three component variables:
+//!
+//! ```ignore
+//!     view {
+//!         reference_frame: "inertial frame",
+//!         reference_z: Up,
+//!         attitude: Quaternion(q1, q2, q3, q4),
+//!         vectors { omega: Body(omega_x, omega_y, omega_z), H: Reference(H_ref_x, H_ref_y, H_ref_z) }
+//!     }
+//! ```
 
 /// Declares a model's variables once; see the [module documentation](crate::declare).
 #[macro_export]
@@ -39,6 +55,12 @@ macro_rules! declare_model {
         inputs { $( $u:ident = $uvar:expr ),* $(,)? }
         states { $( $x:ident = $xvar:expr ),* $(,)? }
         outputs { $( $y:ident = $yvar:expr ),* $(,)? }
+        $( view {
+            reference_frame: $frame:expr,
+            reference_z: $z:ident,
+            attitude: $attitude:ident ( $( $a:ident ),* $(,)? ),
+            vectors { $( $vector:ident : $vframe:ident ( $vx:ident, $vy:ident, $vz:ident ) ),* $(,)? } $(,)?
+        } )?
     ) => {
         /// The model's variables and default experiment, as every adapter reads them.
         pub static DESCRIPTION: $crate::model::ModelDescription = $crate::model::ModelDescription {
@@ -50,6 +72,7 @@ macro_rules! declare_model {
             states: &[ $( ($xvar).named(stringify!($x)) ),* ],
             outputs: &[ $( ($yvar).named(stringify!($y)) ),* ],
             default_experiment: $experiment,
+            view: $crate::__model_view!($( { $frame } $z $attitude ( $( $a ),* ) { $( $vector : $vframe ( $vx, $vy, $vz ) ),* } )?),
         };
 
         /// The model's parameters by name, in their units (see `DESCRIPTION`).
@@ -80,8 +103,21 @@ macro_rules! declare_model {
             type State = State;
         }
 
-        // A parameter's Rust type and its variable's type agree; states are real.
+        // A parameter's Rust type and its variable's type agree; states are real; the
+        // view names declared variables only.
         const _: () = {
+            #[allow(dead_code)]
+            const DECLARED: &[&str] = &[$(stringify!($p),)* $(stringify!($u),)* $(stringify!($x),)* $(stringify!($y),)*];
+            $( $( assert!(
+                $crate::declare::declares(DECLARED, stringify!($a)),
+                concat!("the view's attitude names ", stringify!($a), ", which is not a variable of the model"),
+            ); )*
+            $( assert!(
+                $crate::declare::declares(DECLARED, stringify!($vx))
+                    && $crate::declare::declares(DECLARED, stringify!($vy))
+                    && $crate::declare::declares(DECLARED, stringify!($vz)),
+                concat!("the view's vector ", stringify!($vector), " names a variable the model does not declare"),
+            ); )* )?
             $( assert!(
                 ($pvar).ty as u8 == <$pty as $crate::model::ParameterValue>::TYPE as u8,
                 concat!("the Rust type of parameter ", stringify!($p), " does not match its variable type"),
@@ -91,6 +127,46 @@ macro_rules! declare_model {
                 concat!("state ", stringify!($x), " must be Real"),
             ); )*
         };
+    };
+}
+
+/// What a model shows in a 3D view (used by [`declare_model!`]): nothing when it
+/// declares no `view` block.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __model_view {
+    () => {
+        $crate::view::ModelView::NONE
+    };
+    (
+        { $frame:expr } $z:ident $attitude:ident ( $( $a:ident ),* )
+        { $( $vector:ident : $vframe:ident ( $vx:ident, $vy:ident, $vz:ident ) ),* }
+    ) => {
+        $crate::view::ModelView {
+            reference_frame: $frame,
+            reference_z: $crate::view::ReferenceZ::$z,
+            attitude: $crate::__view_attitude!($attitude $( $a )*),
+            vectors: &[ $( $crate::view::ViewVector {
+                name: stringify!($vector),
+                frame: $crate::view::VectorFrame::$vframe,
+                components: [stringify!($vx), stringify!($vy), stringify!($vz)],
+            } ),* ],
+        }
+    };
+}
+
+/// A view's attitude from its kind and variable names (used by [`declare_model!`]).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __view_attitude {
+    (Quaternion $q1:ident $q2:ident $q3:ident $q4:ident) => {
+        $crate::view::ViewAttitude::Quaternion([stringify!($q1), stringify!($q2), stringify!($q3), stringify!($q4)])
+    };
+    (Euler321 $phi:ident $theta:ident $psi:ident) => {
+        $crate::view::ViewAttitude::Euler321([stringify!($phi), stringify!($theta), stringify!($psi)])
+    };
+    (Pitch $pitch:ident) => {
+        $crate::view::ViewAttitude::Pitch(stringify!($pitch))
     };
 }
 
@@ -125,6 +201,20 @@ pub const fn position(names: &[&str], name: &str) -> usize {
     }
     assert!(found != usize::MAX, "the name is not declared");
     found
+}
+
+/// Whether `name` is one of `names`, at compile time (used by [`declare_model!`] to
+/// check that a view names declared variables only).
+#[doc(hidden)]
+pub const fn declares(names: &[&str], name: &str) -> bool {
+    let mut i = 0;
+    while i < names.len() {
+        if same(names[i].as_bytes(), name.as_bytes()) {
+            return true;
+        }
+        i += 1;
+    }
+    false
 }
 
 const fn same(a: &[u8], b: &[u8]) -> bool {

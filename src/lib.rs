@@ -37,6 +37,7 @@ pub mod scalar;
 pub mod scenario;
 pub mod simulator;
 pub mod units;
+pub mod view;
 
 pub use model::{Model, ModelDescription, Variable};
 pub use simulator::{Linearize, Plant, PlantError, PlantSnapshot, Simulator};

@@ -217,6 +217,9 @@ pub struct ModelDescription {
     pub outputs: &'static [Variable],
     /// The experiment that reproduces the model's default example.
     pub default_experiment: DefaultExperiment,
+    /// What a 3D view of the model shows ([`crate::view::ModelView::NONE`] when it
+    /// declares nothing).
+    pub view: crate::view::ModelView,
 }
 
 /// Which group of a model's variables a name belongs to.

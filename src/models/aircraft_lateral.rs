@@ -97,6 +97,12 @@ crate::declare_model! {
         q_bar = Variable::real("Pa", 0.0, "Dynamic pressure at the current speed and altitude"),
         heading = Variable::real("rad", 0.0, "Heading Psi_e + Psi, unwrapped").unwrapped(),
     }
+    view {
+        reference_frame: "local horizon",
+        reference_z: Down,
+        attitude: Euler321(Phi, Theta_e, heading),
+        vectors {}
+    }
 }
 
 /// Speed rate along a straight path of angle `theta` and azimuth `psi` at latitude

@@ -99,6 +99,12 @@ crate::declare_model! {
         pitch_rate = Variable::real("rad/s", 0.0, "Pitch rate Q_e + Q"),
         energy_height = Variable::real("m", 0.0, "Energy height h + v^2 / (2 g_c): nearly constant in a phugoid"),
     }
+    view {
+        reference_frame: "local horizon",
+        reference_z: Down,
+        attitude: Pitch(pitch),
+        vectors {}
+    }
 }
 
 impl Model for AircraftLongitudinal {

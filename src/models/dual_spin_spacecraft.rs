@@ -99,6 +99,15 @@ crate::declare_model! {
         P_damper_r = Variable::real("W", 0.0, "Power the rotor damper dissipates, cd_r |omega_dr|^2"),
         P_bearing = Variable::real("W", 0.0, "Power the bearing friction dissipates, c_b Omega_r^2"),
     }
+    view {
+        reference_frame: "inertial frame",
+        reference_z: Up,
+        attitude: Quaternion(q1, q2, q3, q4),
+        vectors {
+            omega: Body(omega_x, omega_y, omega_z),
+            H: Reference(H_ref_x, H_ref_y, H_ref_z),
+        }
+    }
 }
 
 impl Model for DualSpinSpacecraft {

@@ -94,6 +94,18 @@ crate::declare_model! {
         H_norm = Variable::real("N.m.s", 0.0, "Magnitude of the angular momentum"),
         E_jacobi = Variable::real("J", 0.0, "Jacobi integral w.Jw/2 - n^2 o2.J o2/2 + (3 mu/2 r^3) o3.J o3, w = omega_rel: constant without external torque"),
     }
+    view {
+        reference_frame: "orbit frame",
+        reference_z: Up,
+        attitude: Quaternion(q1, q2, q3, q4),
+        vectors {
+            omega: Body(omega_x, omega_y, omega_z),
+            omega_rel: Body(omega_rel_x, omega_rel_y, omega_rel_z),
+            H: Body(H_x, H_y, H_z),
+            M_gg: Body(M_gg_x, M_gg_y, M_gg_z),
+            M: Body(M_x, M_y, M_z),
+        }
+    }
 }
 
 /// What the derivative and output functions share: the attitude and the vectors the

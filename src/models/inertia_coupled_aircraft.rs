@@ -114,6 +114,16 @@ crate::declare_model! {
         H_y = Variable::real("N.m.s", 0.0, "Angular momentum J w, body y component (J_yy Q)"),
         H_z = Variable::real("N.m.s", 0.0, "Angular momentum J w, body z component (J_zz R - J_xz P)"),
     }
+    view {
+        reference_frame: "equilibrium body axes",
+        reference_z: Down,
+        attitude: Quaternion(q1, q2, q3, q4),
+        vectors {
+            omega: Body(P, Q, R),
+            H: Body(H_x, H_y, H_z),
+            M: Body(L_c, M_c, N_c),
+        }
+    }
 }
 
 /// Values derived once from the parameters.

@@ -83,6 +83,15 @@ crate::declare_model! {
         Mc_y = Variable::real("N.m", 0.0, "Pitch control torque l_x f_T epsilon (eq. 13.175)"),
         Mc_z = Variable::real("N.m", 0.0, "Yaw control torque -l_x f_T mu (eq. 13.175)"),
     }
+    view {
+        reference_frame: "equilibrium attitude",
+        reference_z: Down,
+        attitude: Euler321(Phi, Theta, Psi),
+        vectors {
+            omega: Body(P, Q, R),
+            M: Body(Mc_x, Mc_y, Mc_z),
+        }
+    }
 }
 
 /// The coefficients of the linear model, derived once from the parameters.

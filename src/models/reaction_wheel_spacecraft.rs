@@ -163,6 +163,19 @@ crate::declare_model! {
         H_ref_y = Variable::real("N.m.s", 0.0, "Total angular momentum in reference-frame components, Y (constant without external torque)"),
         H_ref_z = Variable::real("N.m.s", 0.0, "Total angular momentum in reference-frame components, Z (constant without external torque)"),
     }
+    view {
+        reference_frame: "inertial frame",
+        reference_z: Up,
+        attitude: Quaternion(q1, q2, q3, q4),
+        vectors {
+            omega: Body(omega_x, omega_y, omega_z),
+            wheel_1: Body(a1_x, a1_y, a1_z),
+            wheel_2: Body(a2_x, a2_y, a2_z),
+            wheel_3: Body(a3_x, a3_y, a3_z),
+            wheel_4: Body(a4_x, a4_y, a4_z),
+            M: Body(M_x, M_y, M_z),
+        }
+    }
 }
 
 /// The wheel-speed states, in slot order.

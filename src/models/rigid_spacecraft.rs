@@ -84,6 +84,16 @@ crate::declare_model! {
         H_ref_y = Variable::real("N.m.s", 0.0, "Angular momentum in reference-frame components, Y (constant without torque)"),
         H_ref_z = Variable::real("N.m.s", 0.0, "Angular momentum in reference-frame components, Z (constant without torque)"),
     }
+    view {
+        reference_frame: "inertial frame",
+        reference_z: Up,
+        attitude: Quaternion(q1, q2, q3, q4),
+        vectors {
+            omega: Body(omega_x, omega_y, omega_z),
+            H: Reference(H_ref_x, H_ref_y, H_ref_z),
+            M: Body(M_x, M_y, M_z),
+        }
+    }
 }
 
 impl Model for RigidSpacecraft {

@@ -101,6 +101,17 @@ crate::declare_model! {
         H_ref_y = Variable::real("N.m.s", 0.0, "Total angular momentum in reference-frame components, Y (constant)"),
         H_ref_z = Variable::real("N.m.s", 0.0, "Total angular momentum in reference-frame components, Z (constant)"),
     }
+    view {
+        reference_frame: "inertial frame",
+        reference_z: Up,
+        attitude: Quaternion(q1, q2, q3, q4),
+        vectors {
+            omega: Body(omega_x, omega_y, omega_z),
+            H: Reference(H_ref_x, H_ref_y, H_ref_z),
+            omega_rotor: Body(omega_r_body_x, omega_r_body_y, omega_r_body_z),
+            M_rotor: Body(Mr_x, Mr_y, Mr_z),
+        }
+    }
 }
 
 impl Model for VscmgSpacecraft {
