@@ -5,9 +5,10 @@
 # (FMPy, with SciPy for its cross-check validation, and libcosimpy, the Open
 # Simulation Platform's libcosim) and the Python package (`pip install ./python`,
 # built by maturin into the workspace's target directory) with pytest, pandas,
-# polars, Gymnasium and matplotlib, then runs `cargo test` and `pytest python/tests`;
-# tests compile C and C++ importers and examples with gcc and g++. Needs only the
-# Rust toolchain, gcc/g++ and Python 3.
+# polars, Gymnasium, matplotlib and the Rerun SDK (the 3D views' tests read .rrd
+# files back with it), then runs `cargo test` and `pytest python/tests`; tests
+# compile C and C++ importers and examples with gcc and g++. Needs only the Rust
+# toolchain, gcc/g++ and Python 3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -20,6 +20,9 @@ body frame.
 - The plant server: :class:`PlantClient`, :class:`RemotePlant`,
   :class:`TelemetryFeed`.
 - Gymnasium environments: ``import attitude.gym`` (the ``attitude[gym]`` extra).
+- 3D views in Rerun: :func:`view` a run, :func:`view_runs` to overlay many (the
+  ``attitude[view]`` extra; ``python -m attitude.view`` and ``python -m
+  attitude.monitor`` on the command line).
 
 Errors are ``ValueError`` (a value that cannot be used), ``KeyError`` (an unknown
 name), :class:`IntegrationError` (a step that cannot be taken) and
@@ -65,6 +68,7 @@ from .closed_forms import (
 )
 from .linear import modes
 from .result import RunResult, run
+from .view import view, view_runs
 
 __all__ = [
     "Atmosphere",
@@ -102,4 +106,6 @@ __all__ = [
     "scenarios",
     "simulate_batch",
     "spin_axis_maneuver",
+    "view",
+    "view_runs",
 ]

@@ -3,7 +3,7 @@
 Everything here is re-exported by ``attitude``; see its docstrings there.
 """
 
-from typing import Dict, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -76,6 +76,8 @@ class ModelInfo:
     def variables(self) -> Tuple[Variable, ...]: ...
     @property
     def default_experiment(self) -> DefaultExperiment: ...
+    @property
+    def view(self) -> Dict[str, Any]: ...
     def __getitem__(self, name: str) -> Variable: ...
     def __contains__(self, name: str) -> bool: ...
 

@@ -5,9 +5,10 @@
 use attitude::model::{ModelDescription, Variable as CoreVariable, VariableGroup};
 use attitude::models::CatalogEntry;
 use attitude::scenario::{BUILTIN, Scenario};
+use attitude::view::ViewAttitude;
 use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::errors::{scenario_error, unknown_model};
 
@@ -165,6 +166,34 @@ impl ModelInfo {
             step_size: e.step_size,
             tolerance: e.tolerance,
         }
+    }
+
+    /// What a 3D view of the model shows (`attitude.view` reads it), as declared with
+    /// the model: `{"reference_frame": str, "reference_z": "up" or "down", "attitude": (kind, names) or None,
+    /// "vectors": [(name, frame, (x, y, z)), ...]}`, where kind is `"quaternion"`
+    /// (q1, q2, q3, q4, reference to body), `"euler321"` (roll, pitch, yaw) or
+    /// `"pitch"`, frame is `"body"` or `"reference"`, and every name is a variable of
+    /// the model (a parameter, or a column of its runs).
+    #[getter]
+    fn view<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let view = &self.description.view;
+        let out = PyDict::new(py);
+        out.set_item("reference_frame", view.reference_frame)?;
+        out.set_item("reference_z", view.reference_z.name())?;
+        let attitude: Option<(&str, Vec<&str>)> = match view.attitude {
+            ViewAttitude::None => None,
+            ViewAttitude::Quaternion(q) => Some(("quaternion", q.to_vec())),
+            ViewAttitude::Euler321(angles) => Some(("euler321", angles.to_vec())),
+            ViewAttitude::Pitch(pitch) => Some(("pitch", vec![pitch])),
+        };
+        out.set_item("attitude", attitude)?;
+        let vectors: Vec<(&str, &str, [&str; 3])> = view
+            .vectors
+            .iter()
+            .map(|v| (v.name, v.frame.name(), v.components))
+            .collect();
+        out.set_item("vectors", vectors)?;
+        Ok(out)
     }
 
     /// The variable called `name` (KeyError if there is none).
