@@ -30,6 +30,8 @@ name), :class:`IntegrationError` (a step that cannot be taken) and
 leaves a plant as it was.
 """
 
+import warnings
+
 from ._native import (
     DefaultExperiment,
     IntegrationError,
@@ -69,6 +71,10 @@ from .closed_forms import (
 from .linear import modes
 from .result import RunResult, run
 from .view import view, view_runs
+
+# `python -m attitude.view` runs the module this package has already imported (for the
+# function attitude.view); runpy warns of that, and the warning says nothing to a user.
+warnings.filterwarnings("ignore", message="'attitude.view' found in sys.modules", category=RuntimeWarning)
 
 __all__ = [
     "Atmosphere",

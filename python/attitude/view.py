@@ -137,15 +137,17 @@ def _rerun():
 
 def blueprint(result: RunResult, root: str = "") -> Any:
     """The layout a view opens with: the body in its reference frame on the left; the
-    states, and the outputs and inputs (tabs), as time series on the right; the
-    time panel paused on the ``time`` timeline."""
+    states, and the outputs and inputs (tabs), as time series of the whole run on the
+    right; the time cursor following the latest row (the end of a run)."""
     import rerun.blueprint as rrb
 
     info = _native.model(result.model)
+    whole = rrb.VisibleTimeRange("time", start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite())
 
     def plot(name: str, variables: Sequence[Any]) -> Any:
         contents = [f"/{root}series/{v.name}" for v in variables]
-        return rrb.TimeSeriesView(origin=f"/{root}series", contents=contents, name=name)
+        span = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite()))
+        return rrb.TimeSeriesView(origin=f"/{root}series", contents=contents, name=name, axis_x=span, time_ranges=whole)
 
     frame = info.view["reference_frame"] or "reference frame"
     others = [plot("outputs", info.outputs)] + ([plot("inputs", info.inputs)] if info.inputs else [])
@@ -155,7 +157,7 @@ def blueprint(result: RunResult, root: str = "") -> Any:
             rrb.Vertical(plot("states", info.states), rrb.Tabs(*others)),
             column_shares=[3, 2],
         ),
-        rrb.TimePanel(timeline="time", play_state="paused"),
+        rrb.TimePanel(timeline="time", play_state="following"),
         collapse_panels=True,
     )
 
@@ -212,7 +214,7 @@ def _log_body(rr: Any, rec: Any, result: RunResult, root: str) -> np.ndarray:
         rr.Arrows3D(
             vectors=np.eye(3) * AXIS_LENGTH * 1.3,
             colors=[[120, 120, 120]] * 3,
-            labels=[f"{frame} {a}" for a in "XYZ"],
+            labels=list("XYZ"),
         ),
         static=True,
     )
@@ -233,8 +235,9 @@ def _log_body(rr: Any, rec: Any, result: RunResult, root: str) -> np.ndarray:
 
 
 def _log_vectors(rr: Any, rec: Any, result: RunResult, root: str) -> None:
-    """Each declared vector as an arrow from the body's centre, in body axes (turning
-    with the body) or reference axes, scaled so its longest is VECTOR_LENGTH."""
+    """Each declared vector as an arrow from the body's centre, labelled with its name,
+    in body axes (turning with the body) or reference axes, scaled so its longest is
+    VECTOR_LENGTH (its components are series of their own)."""
     for i, (name, frame, components) in enumerate(_description(result)["vectors"]):
         v = np.stack([_values(result, c) for c in components], axis=-1)
         longest = float(np.max(np.linalg.norm(v, axis=-1))) if len(v) else 0.0
@@ -248,7 +251,7 @@ def _log_vectors(rr: Any, rec: Any, result: RunResult, root: str) -> None:
             columns=rr.Arrows3D.columns(
                 vectors=v * (VECTOR_LENGTH / longest),
                 colors=np.tile(color, (len(v), 1)),
-                labels=[f"{name} ({frame} axes, |max| {longest:.4g})"] * len(v),
+                labels=[name] * len(v),
             ),
         )
 
@@ -261,16 +264,19 @@ def _log_series(rr: Any, rec: Any, result: RunResult, root: str) -> None:
         )
 
 
-def _log_tip_traces(rr: Any, rec: Any, q: np.ndarray, root: str) -> None:
-    """The path each body axis's tip (at AXIS_LENGTH) traces in the reference frame
-    over the whole run, thin, in the axis's colour: ``reference/trace_<axis>``."""
+def _log_tip_trails(rr: Any, rec: Any, result: RunResult, q: np.ndarray, root: str) -> None:
+    """Each body axis's tip (at AXIS_LENGTH) in the reference frame at every row,
+    ``reference/tips`` (x, y, z in the axes' colours): the view shows those at the
+    time cursor; giving the 3D view a visible time range in the viewer draws the
+    trail they leave."""
     tips = axis_tips(q) * AXIS_LENGTH
-    for axis, name in enumerate("xyz"):
-        rec.log(
-            f"{root}reference/trace_{name}",
-            rr.LineStrips3D([tips[:, axis, :]], colors=[AXIS_COLORS[axis]], radii=[0.004]),
-            static=True,
-        )
+    rec.send_columns(
+        f"{root}reference/tips",
+        indexes=_times(rr, result),
+        columns=rr.Points3D.columns(
+            positions=tips.reshape(-1, 3), colors=np.tile(AXIS_COLORS, (len(q), 1)), radii=np.full(3 * len(q), 0.03)
+        ).partition([3] * len(q)),
+    )
 
 
 def log_run(rec: "rerun.RecordingStream", result: RunResult, root: str = "") -> None:
@@ -278,11 +284,10 @@ def log_run(rec: "rerun.RecordingStream", result: RunResult, root: str = "") -> 
     ``/``): ``reference`` (the model's reference frame and its axes),
     ``reference/body`` (the attitude as a transform; the box, the body axes, the
     body-axis vectors beneath it), ``reference/<vector>`` (reference-axis vectors),
-    ``reference/trace_<axis>`` (the path of each body axis's tip over the run) and
-    ``series/<column>``."""
+    ``reference/tips`` (each body axis's tip at every row) and ``series/<column>``."""
     rr = _rerun()
     q = _log_body(rr, rec, result, root)
-    _log_tip_traces(rr, rec, q, root)
+    _log_tip_trails(rr, rec, result, q, root)
     _log_vectors(rr, rec, result, root)
     _log_series(rr, rec, result, root)
 

@@ -13,7 +13,7 @@ import pytest
 
 import attitude
 from attitude.view import attitude as attitude_of
-from attitude.view import VECTOR_LENGTH, axis_tips, dcm, quaternion_from_euler321, rerun_quaternion
+from attitude.view import AXIS_LENGTH, VECTOR_LENGTH, axis_tips, dcm, quaternion_from_euler321, rerun_quaternion
 
 rr = pytest.importorskip("rerun", reason="the view tests need the attitude[view] extra (rerun-sdk[catalog])")
 
@@ -146,10 +146,13 @@ def test_every_scenarios_view_reads_back_as_its_run(tmp_path):
         want = rerun_quaternion(attitude_of(r))
         logged = frame["/reference/body:Transform3D:quaternion"]
         logged64 = frame["/reference/body/quaternion_xyzw:Scalars:scalars"]
+        tips = frame["/reference/tips:Points3D:positions"]
+        want_tips = (axis_tips(attitude_of(r)) * AXIS_LENGTH).astype(np.float32)
         for row in CHECKED_ROWS:
             row = row % len(r)
             np.testing.assert_array_equal(np.asarray(logged[row][0]), want[row].astype(np.float32), err_msg=name)
             np.testing.assert_allclose(np.asarray(logged64[row], dtype=np.float64), want[row], atol=1e-12, rtol=0)
+            np.testing.assert_array_equal(np.stack(tips[row]), want_tips[row], err_msg=name)
         for column in r.columns[1:]:
             np.testing.assert_array_equal(series(frame, column), r[column], err_msg=f"{name}: {column}")
         times = frame["time"].to_numpy().astype("timedelta64[ns]").astype(np.int64)
