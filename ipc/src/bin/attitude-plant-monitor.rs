@@ -37,6 +37,46 @@ struct Args {
     /// Wait this many seconds for the server's telemetry topic to appear.
     #[arg(long, default_value_t = 10.0)]
     connect_timeout: f64,
+    /// Stream the telemetry into a 3D view in Rerun instead (a spawned viewer, or the
+    /// .rrd FILE given), through the Python package: runs `python -m attitude.monitor
+    /// --rerun` ($ATTITUDE_PYTHON, else python3) with `attitude[view]` installed. A
+    /// slow viewer loses samples, counted; the server never waits.
+    #[arg(long, value_name = "FILE.rrd", num_args = 0..=1, default_missing_value = "", conflicts_with = "csv")]
+    rerun: Option<String>,
+}
+
+/// `--rerun`: the Python package's monitor with the same service, plant and limits.
+fn run_rerun(args: &Args, rrd: &str) -> Result<String, String> {
+    let python = std::env::var_os("ATTITUDE_PYTHON").unwrap_or_else(|| "python3".into());
+    let mut command = std::process::Command::new(&python);
+    command.args(["-m", "attitude.monitor", "--rerun", "--service", &args.meet.service]);
+    if let Some(prefix) = &args.meet.iox2_prefix {
+        command.args(["--iox2-prefix", prefix]);
+    }
+    if let Some(plant) = args.plant {
+        command.arg(format!("--plant={plant}"));
+    }
+    if let Some(count) = args.count {
+        command.arg(format!("--count={count}"));
+    }
+    if args.duration.is_finite() {
+        command.arg(format!("--duration={:?}", args.duration));
+    }
+    command.arg(format!("--connect-timeout={:?}", args.connect_timeout));
+    if !rrd.is_empty() {
+        command.args(["--rrd", rrd]);
+    }
+    let shown = python.to_string_lossy().into_owned();
+    let status = command.status().map_err(|e| {
+        format!(
+            "--rerun needs Python with the attitude package (pip install './python[view]'): cannot run {shown}: {e}"
+        )
+    })?;
+    if status.success() {
+        Ok("the Rerun monitor ended".to_string())
+    } else {
+        Err(format!("--rerun: `{shown} -m attitude.monitor` failed ({status})"))
+    }
 }
 
 fn names_of(model: &str) -> Vec<&'static str> {
@@ -153,7 +193,11 @@ fn csv_row(w: &mut impl Write, sample: &TelemetrySample) -> std::io::Result<()> 
 fn main() -> ExitCode {
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     let args = Args::parse();
-    match run(&args) {
+    let outcome = match &args.rerun {
+        Some(rrd) => run_rerun(&args, rrd),
+        None => run(&args),
+    };
+    match outcome {
         Ok(summary) => {
             eprintln!("{summary}.");
             ExitCode::SUCCESS
