@@ -24,12 +24,18 @@ pub struct RunArgs {
     /// Relative integration tolerance (DP5(4)).
     #[arg(long, allow_negative_numbers = true)]
     tolerance: Option<f64>,
-    /// Write CSV to FILE, or `-` for standard output (the default when no --plot is given).
+    /// Write CSV to FILE, or `-` for standard output (the default when neither --plot
+    /// nor --rerun is given).
     #[arg(long, value_name = "FILE|-")]
     csv: Option<String>,
     /// Draw the scenario's main outputs against time into a PNG.
     #[arg(long, value_name = "FILE.png")]
     plot: Option<PathBuf>,
+    /// Write a 3D view of the run (Rerun's .rrd; `rerun FILE.rrd` opens it) through the
+    /// Python package: runs `python -m attitude.view` ($ATTITUDE_PYTHON, else python3)
+    /// with `attitude[view]` installed.
+    #[arg(long, value_name = "FILE.rrd")]
+    rerun: Option<PathBuf>,
 }
 
 /// `NAME=VALUE`, the value a number or (for a Boolean) `true`/`false`.
@@ -63,10 +69,10 @@ pub fn run(args: RunArgs) -> Result<(), String> {
         scenario.set_tolerance(tol).map_err(|e| e.to_string())?;
     }
     let trajectory = run_scenario(&scenario).map_err(|e| e.to_string())?;
-    let csv_target = match (&args.csv, &args.plot) {
+    let csv_target = match (&args.csv, args.plot.is_some() || args.rerun.is_some()) {
         (Some(target), _) => Some(target.as_str()),
-        (None, None) => Some("-"),
-        (None, Some(_)) => None,
+        (None, false) => Some("-"),
+        (None, true) => None,
     };
     match csv_target {
         Some("-") => {
@@ -95,5 +101,44 @@ pub fn run(args: RunArgs) -> Result<(), String> {
         plot_png(path, &title, &trajectory, &scenario.plot)?;
         eprintln!("wrote {}", path.display());
     }
+    if let Some(path) = &args.rerun {
+        write_rerun(&args, path)?;
+    }
     Ok(())
+}
+
+/// The run's 3D view into `path`, by the Python package: it runs the same scenario
+/// with the same overrides on the same engine (so the numbers are this run's, bit
+/// for bit) and logs it with the Rerun SDK.
+fn write_rerun(args: &RunArgs, path: &std::path::Path) -> Result<(), String> {
+    let python = std::env::var_os("ATTITUDE_PYTHON").unwrap_or_else(|| "python3".into());
+    let mut command = std::process::Command::new(&python);
+    command.args(["-m", "attitude.view", &args.scenario]);
+    for assignment in &args.set {
+        command.arg(format!("--set={assignment}"));
+    }
+    let options = [
+        ("--stop-time", args.stop_time),
+        ("--output-interval", args.output_interval),
+        ("--tolerance", args.tolerance),
+    ];
+    for (option, value) in options {
+        if let Some(v) = value {
+            command.arg(format!("{option}={v:?}"));
+        }
+    }
+    command.arg("--rrd").arg(path);
+    let shown = python.to_string_lossy().into_owned();
+    let status = command.status().map_err(|e| {
+        format!(
+            "--rerun needs Python with the attitude package (pip install './python[view]'): cannot run {shown}: {e}"
+        )
+    })?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "--rerun: `{shown} -m attitude.view` failed ({status}); it needs the attitude package with its view extra (pip install './python[view]')"
+        ))
+    }
 }
