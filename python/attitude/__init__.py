@@ -20,12 +20,17 @@ body frame.
 - The plant server: :class:`PlantClient`, :class:`RemotePlant`,
   :class:`TelemetryFeed`.
 - Gymnasium environments: ``import attitude.gym`` (the ``attitude[gym]`` extra).
+- 3D views in Rerun: :func:`view` a run, :func:`view_runs` to overlay many (the
+  ``attitude[view]`` extra; ``python -m attitude.view`` and ``python -m
+  attitude.monitor`` on the command line).
 
 Errors are ``ValueError`` (a value that cannot be used), ``KeyError`` (an unknown
 name), :class:`IntegrationError` (a step that cannot be taken) and
 :class:`PlantServerError`, each with the core's one sentence; a call that fails
 leaves a plant as it was.
 """
+
+import warnings
 
 from ._native import (
     DefaultExperiment,
@@ -65,6 +70,11 @@ from .closed_forms import (
 )
 from .linear import modes
 from .result import RunResult, run
+from .view import view, view_runs
+
+# `python -m attitude.view` runs the module this package has already imported (for the
+# function attitude.view); runpy warns of that, and the warning says nothing to a user.
+warnings.filterwarnings("ignore", message="'attitude.view' found in sys.modules", category=RuntimeWarning)
 
 __all__ = [
     "Atmosphere",
@@ -102,4 +112,6 @@ __all__ = [
     "scenarios",
     "simulate_batch",
     "spin_axis_maneuver",
+    "view",
+    "view_runs",
 ]
