@@ -24,8 +24,9 @@
 //! request's, iceoryx2 #1905; its counts and handle are the plant's) and keeps each
 //! [`PlantHandle`]'s latest outputs; a [`Transport`] only carries a request and
 //! waits for its response. [`PlantClient`] is the client over [`LocalTransport`], the
-//! server's request-response services on this host; [`crate::remote::RemoteClient`]
-//! the one over the publish-subscribe pair a tunnel carries.
+//! server's request-response services on this host; with the `zenoh` feature,
+//! `attitude_ipc::zenoh::ZenohClient` is the one over Zenoh, for a server on another
+//! host.
 //!
 //! Every request has a deadline ([`ClientOptions::deadline`]); after it the
 //! transport says so ([`TransportError::Deadline`]) and a restarted server is found
@@ -51,7 +52,6 @@ mod transport;
 pub use local::LocalTransport;
 pub use plant::{PlantHandle, PlantLayout, PlantSpec, Snapshot, VariableInfo};
 pub use transport::Transport;
-pub(crate) use transport::deadline_passed;
 
 /// How a client connects and waits.
 #[derive(Debug, Clone, PartialEq)]

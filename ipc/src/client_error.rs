@@ -115,9 +115,53 @@ pub enum ConnectError {
     /// The event the server wakes a blocking client with could not be created.
     #[error("the client's wake event could not be created; use --wait busy-poll or check the session directory")]
     NoWakeEvent,
-    /// A topic of the publish-subscribe protocol could not be opened.
-    #[error("{0}")]
-    Remote(String),
+    /// The Zenoh configuration could not be built from the options.
+    #[error("the Zenoh client could not be configured ({cause}); check the locator and the TLS file paths")]
+    ZenohConfig {
+        /// Zenoh's reason.
+        cause: String,
+    },
+    /// Nothing accepted a connection at the locator within the connect timeout.
+    #[error(
+        "nothing accepted a connection at {locator} within {waited_ms} ms; start attitude-plant-server with --zenoh-listen there, or check the address and the firewall"
+    )]
+    ZenohUnreachable {
+        /// The locator, e.g. `tcp/192.0.2.7:7447`.
+        locator: String,
+        /// How long the client tried \[ms\].
+        waited_ms: u128,
+    },
+    /// The listener at the locator took the connection but refused the Zenoh session:
+    /// a wrong user or password, or a TLS certificate it or this client does not trust.
+    #[error(
+        "the Zenoh listener at {locator} refused the session ({cause}); check the user and password against the server's --zenoh-credentials and, for tls/, the root certificate"
+    )]
+    ZenohRefused {
+        /// The locator.
+        locator: String,
+        /// Zenoh's reason.
+        cause: String,
+    },
+    /// The Zenoh session opened but no plant server answered on the service.
+    #[error(
+        "no plant server answered on the service \"{service}\" at {locator} within {waited_ms} ms; start attitude-plant-server there with the same --service"
+    )]
+    ZenohNoServer {
+        /// The service asked for.
+        service: String,
+        /// The locator.
+        locator: String,
+        /// How long the client waited \[ms\].
+        waited_ms: u128,
+    },
+    /// The plant server refused to open a session for this client.
+    #[error("the plant server refused to open a session ({refusal:?}): {sentence}")]
+    SessionRefused {
+        /// Why, as a code.
+        refusal: RemoteRefusal,
+        /// The server's sentence (without its period).
+        sentence: String,
+    },
 }
 
 /// Why a request got no usable response.
@@ -149,6 +193,68 @@ pub enum TransportError {
     },
     /// The response is inconsistent with the request (counts, handle or version).
     Malformed,
+    /// The server's remote ingress refused the request before the plant table saw it.
+    Refused(RemoteRefusal),
+    /// The Zenoh session is closed, so the request could not be sent.
+    SessionClosed,
+}
+
+/// Why a plant server's remote (Zenoh) ingress refused a request or a session before
+/// the plant table saw it. Each is one sentence saying what to do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum RemoteRefusal {
+    /// The server knows no session with this client's token: it restarted, or it
+    /// released the session when the client's liveliness token was lost.
+    #[error("the server knows no session of this client (it restarted, or it lost the client's liveliness); reconnect")]
+    UnknownSession,
+    /// This client already has as many requests in flight as the server takes.
+    #[error("this client already has as many requests in flight as the server takes; wait for their answers")]
+    Busy,
+    /// The request is not a message of the protocol (its size is wrong).
+    #[error(
+        "the server could not read the request (its size is not the protocol's); client and server must be built from the same version"
+    )]
+    Unreadable,
+    /// The client speaks another protocol version or message layout.
+    #[error("the server speaks another protocol version or message layout; use a client of the server's version")]
+    Incompatible,
+    /// The server already serves as many remote clients as it can.
+    #[error("the server already serves as many remote clients as it can; try again after another disconnects")]
+    Full,
+    /// The server could not draw a session token.
+    #[error("the server could not draw a session token from the system's random source; see the server's host")]
+    NoRandomness,
+    /// A code this client does not know (a newer server).
+    #[error("the server refused with code {0}, which this client does not know")]
+    Other(u8),
+}
+
+impl RemoteRefusal {
+    /// The code on the wire.
+    pub fn code(self) -> u8 {
+        match self {
+            RemoteRefusal::UnknownSession => 1,
+            RemoteRefusal::Busy => 2,
+            RemoteRefusal::Unreadable => 3,
+            RemoteRefusal::Incompatible => 4,
+            RemoteRefusal::Full => 5,
+            RemoteRefusal::NoRandomness => 6,
+            RemoteRefusal::Other(code) => code,
+        }
+    }
+
+    /// The refusal of a wire code.
+    pub fn from_code(code: u8) -> Self {
+        match code {
+            1 => RemoteRefusal::UnknownSession,
+            2 => RemoteRefusal::Busy,
+            3 => RemoteRefusal::Unreadable,
+            4 => RemoteRefusal::Incompatible,
+            5 => RemoteRefusal::Full,
+            6 => RemoteRefusal::NoRandomness,
+            other => RemoteRefusal::Other(other),
+        }
+    }
 }
 
 impl fmt::Display for TransportError {
@@ -180,6 +286,13 @@ impl fmt::Display for TransportError {
                 write!(f, "the response carries seq {received} but the request had seq {sent}")
             }
             TransportError::Malformed => write!(f, "the response is inconsistent with the request"),
+            TransportError::Refused(r) => write!(f, "{r}"),
+            TransportError::SessionClosed => {
+                write!(
+                    f,
+                    "the Zenoh session is closed, so the request could not be sent; reconnect"
+                )
+            }
         }
     }
 }

@@ -1,6 +1,5 @@
 //! The two kinds of request, step and control, answered the same way whatever
-//! carried them (the request-response services or the remote publish-subscribe
-//! topics): the reply starts as `answering(request)`, the plant table's handler
+//! carried them (the request-response services or the Zenoh ingress): the reply starts as `answering(request)`, the plant table's handler
 //! fills it in, and a panic of the server's own becomes an Internal reply, so that
 //! one bad request cannot take every controller's plant down.
 
@@ -9,7 +8,6 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use crate::payload::{ControlRequest, ControlResponse, Status, StepRequest, StepResponse};
 use crate::plants::{PlantTable, Reply};
-use crate::remote::{Envelope, RemoteControlRequest, RemoteControlResponse, RemoteStepRequest, RemoteStepResponse};
 
 /// What the server needs to know of one kind of request.
 pub(crate) trait Exchange {
@@ -17,10 +15,6 @@ pub(crate) trait Exchange {
     type Request: Debug + Copy;
     /// Its reply.
     type Response: Debug + Copy + Reply;
-    /// The request in its remote envelope (the remote client's id beside it).
-    type RemoteRequest: Envelope<Message = Self::Request>;
-    /// The reply in its remote envelope.
-    type RemoteResponse: Envelope<Message = Self::Response>;
 
     /// A reply to `request` that says nothing yet but how many requests the server
     /// had served before it.
@@ -55,8 +49,6 @@ pub(crate) fn handle_guarded<E: Exchange>(
 impl Exchange for Steps {
     type Request = StepRequest;
     type Response = StepResponse;
-    type RemoteRequest = RemoteStepRequest;
-    type RemoteResponse = RemoteStepResponse;
 
     fn answering(request: &StepRequest, served: u64) -> StepResponse {
         StepResponse {
@@ -72,8 +64,6 @@ impl Exchange for Steps {
 impl Exchange for Controls {
     type Request = ControlRequest;
     type Response = ControlResponse;
-    type RemoteRequest = RemoteControlRequest;
-    type RemoteResponse = RemoteControlResponse;
 
     fn answering(request: &ControlRequest, served: u64) -> ControlResponse {
         ControlResponse {

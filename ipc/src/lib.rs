@@ -6,10 +6,11 @@
 //! Rust (one [`Client`] over any [`Transport`]; [`PlantClient`] over this host's
 //! services), the C ABI in [`ffi`] (header `include/attitude_plant.h`, its wire part
 //! generated from [`payload`]; C++ wrapper `include/attitude_plant.hpp`), and
-//! `python/attitude_plant.py`. Telemetry ([`telemetry`]) follows every step; [`remote`]
-//! offers the lockstep protocol over a publish-subscribe pair for iceoryx2's zenoh
-//! tunnel. Nothing here names a model except the example controllers, which close
-//! their loops with the catalog's controllers ([`controller`]).
+//! `python/attitude_plant.py`. Telemetry ([`telemetry`]) follows every step. With the
+//! cargo feature `zenoh` the server also serves clients on other hosts over Zenoh,
+//! with user/password authentication and TLS, and `zenoh::ZenohClient` is the same
+//! client over that transport. Nothing here names a model except the example
+//! controllers, which close their loops with the catalog's controllers ([`controller`]).
 //!
 //! iceoryx2 is pinned to 0.10, and every user has a private session ([`session`]):
 //! its own root directory and a prefix with its uid, a random token and the iceoryx2
@@ -27,17 +28,18 @@ pub mod message;
 pub mod payload;
 pub mod plants;
 pub mod record;
-pub mod remote;
 pub mod server;
 pub mod service;
 pub mod session;
 pub mod snapshot;
 pub mod telemetry;
+#[cfg(feature = "zenoh")]
+pub mod zenoh;
 
 pub use client::{
     Client, ClientOptions, LocalTransport, PlantClient, PlantHandle, PlantLayout, PlantSpec, Snapshot, Transport,
     VariableInfo,
 };
-pub use client_error::{ConnectError, Rejection, RequestError, TransportError};
-pub use server::{ServeError, ServerOptions, serve};
+pub use client_error::{ConnectError, Rejection, RemoteRefusal, RequestError, TransportError};
+pub use server::{ServeError, ServerOptions, ZenohServerOptions, serve};
 pub use service::{DEFAULT_SERVICE, WaitMode};

@@ -22,28 +22,34 @@
 //! After answering a client that asked to be woken ([`crate::payload::Wake`]) the
 //! server notifies that client's wake event; after each step it publishes the plant's
 //! outputs on the telemetry topic while anyone subscribes.
+//!
+//! With [`ServerOptions::zenoh`] (cargo feature `zenoh`) the server also answers
+//! clients on other hosts: its Zenoh ingress queues their requests, and every turn
+//! the loop answers those waiting, as many as a sweep takes, from the same table with
+//! the same code; a blocked server is woken for them (`remote.rs` is the seam).
 
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
 use iceoryx2::node::NodeWaitFailure;
 use iceoryx2::port::notifier::Notifier;
-use iceoryx2::port::publisher::Publisher;
-use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
 use crate::exchange::{Controls, Exchange, Steps, handle_guarded};
 use crate::key_hash::KeyHash;
 use crate::payload::{ControlKind, ControlRequest, ControlResponse, Status, StepKind, StepRequest, StepResponse, Wake};
-use crate::plants::{Limits, PlantTable, Reply};
-use crate::remote::{Envelope, REMOTE_IDLE, REMOTE_OWNER_BIT, REMOTE_POLL, RemotePorts};
+use crate::plants::{Limits, PlantTable};
 use crate::service::{SERVER_BLOCK_TIMEOUT, WaitMode, limits, wake_service_name};
 use crate::telemetry::TelemetrySample;
 
 mod ports;
+mod remote;
 
 pub use ports::ServeError;
 use ports::{Ports, open_ports};
+pub(crate) use remote::RemoteAnswers;
+pub use remote::ZenohServerOptions;
+use remote::{Ingress, open_ingress};
 
 /// How a server runs.
 #[derive(Debug, Clone)]
@@ -67,8 +73,8 @@ pub struct ServerOptions {
     pub exit_after_idle: Option<Duration>,
     /// Publish telemetry after every step.
     pub telemetry: bool,
-    /// Also answer the lockstep protocol over the publish-subscribe pair ([`crate::remote`]).
-    pub remote: bool,
+    /// Also serve clients on other hosts over Zenoh (needs the `zenoh` feature).
+    pub zenoh: Option<ZenohServerOptions>,
 }
 
 impl ServerOptions {
@@ -84,7 +90,7 @@ impl ServerOptions {
             cleanup_interval: Duration::from_secs(1),
             exit_after_idle: None,
             telemetry: true,
-            remote: false,
+            zenoh: None,
         }
     }
 }
@@ -167,10 +173,11 @@ impl Wakers {
 /// exist, with the session's prefix, so a caller can tell clients to start.
 pub fn serve(options: &ServerOptions, on_ready: impl FnOnce(&str)) -> Result<(StopReason, ServerStats), ServeError> {
     let ports = open_ports(options)?;
+    let ingress = open_ingress(options, &ports.prefix)?;
     let mut server = Running {
         table: PlantTable::new(options.limits),
         owners: HashMap::with_capacity_and_hasher(4 * options.max_clients.max(1), KeyHash::default()),
-        remote_seen: HashMap::new(),
+        ingress,
         wakers: Wakers {
             service: options.service.clone(),
             by_tag: HashMap::new(),
@@ -205,8 +212,8 @@ struct Running {
     table: PlantTable,
     /// Client port id to node id (the owner key), for the clients seen so far.
     owners: HashMap<u128, u128, KeyHash>,
-    /// Remote clients (publish-subscribe protocol) and when each last asked something.
-    remote_seen: HashMap<u64, Instant>,
+    /// The ingress of remote (Zenoh) clients, if the server has one.
+    ingress: Option<Ingress>,
     wakers: Wakers,
     stats: ServerStats,
     subscribers: usize,
@@ -240,7 +247,7 @@ impl Running {
             if let Some(reason) = self.answer(&mut steps, &mut controls, &mut clock, options) {
                 return reason;
             }
-            let (remote_answered, stop) = self.serve_remote(options.max_clients.max(1), &mut clock, options);
+            let (remote_answered, stop) = self.serve_remote(sweep_capacity, &mut clock, options);
             if let Some(reason) = stop {
                 return reason;
             }
@@ -273,16 +280,16 @@ impl Running {
                 WaitMode::BusyPoll => std::thread::yield_now(),
                 WaitMode::Blocking | WaitMode::Hybrid => {
                     let until_cleanup = options.cleanup_interval.saturating_sub(now - clock.last_cleanup);
-                    // Remote requests come without a doorbell: look at their topics every
-                    // millisecond (a tunnel adds milliseconds anyway).
-                    let longest = if options.remote {
-                        REMOTE_POLL
-                    } else {
-                        SERVER_BLOCK_TIMEOUT
-                    };
-                    let timeout = longest.min(until_cleanup).max(Duration::from_micros(100));
+                    let timeout = SERVER_BLOCK_TIMEOUT.min(until_cleanup).max(Duration::from_micros(100));
+                    // Remote work that came meanwhile: answer it instead of sleeping.
+                    if self.ingress.as_mut().is_some_and(|i| !i.announce_sleep()) {
+                        continue;
+                    }
                     // Events are only a doorbell: drain them all and look at the services.
                     let _ = self.ports.wake_listener.timed_wait(|_| {}, timeout);
+                    if let Some(ingress) = &self.ingress {
+                        ingress.awake();
+                    }
                 }
             }
         }
@@ -418,10 +425,18 @@ impl Running {
         handle_guarded::<Controls>(&mut self.table, owner, request, response);
         // SAFETY: the payload was fully written by `write` above.
         let loan = unsafe { loan.assume_init() };
+        let pending = self.batch_samples(request, loan.payload());
+        self.send_and_wake(loan, owner, &request.wake);
+        for s in pending {
+            self.publish(s);
+        }
+    }
+
+    /// The telemetry of a batch step's plants that stepped, if anyone subscribes.
+    fn batch_samples(&mut self, request: &ControlRequest, r: &ControlResponse) -> Vec<TelemetrySample> {
         let batch = request.kind == ControlKind::BatchStep as u32 && self.telemetry && self.subscribers > 0;
         let mut pending: Vec<TelemetrySample> = Vec::new();
         if batch {
-            let r = loan.payload();
             let mut at = 0;
             for k in 0..(r.n_handles as usize) {
                 let handle = request.handles[k];
@@ -435,10 +450,7 @@ impl Running {
                 at += n;
             }
         }
-        self.send_and_wake(loan, owner, &request.wake);
-        for s in pending {
-            self.publish(s);
-        }
+        pending
     }
 
     fn send_and_wake<R: std::fmt::Debug + ZeroCopySend>(
@@ -472,74 +484,23 @@ impl Running {
         self.subscribers = self.ports.telemetry_service.dynamic_config().number_of_subscribers();
     }
 
-    /// Answers up to `limit` requests of each remote topic, looking at the clock after
-    /// each; returns whether any came, and why to stop if the server must.
+    /// Answers up to `limit` remote requests, looking at the clock after each; returns
+    /// whether any came, and why to stop if the server must.
     fn serve_remote(&mut self, limit: usize, clock: &mut Clock, options: &ServerOptions) -> (bool, Option<StopReason>) {
-        if self.ports.remote.is_none() {
-            return (false, None);
-        }
         let mut any = false;
-        for step in [true, false] {
-            for _ in 0..limit {
-                let came = if step {
-                    self.serve_remote_one::<Steps>(|r| (&r.step_requests, &r.step_responses))
-                } else {
-                    self.serve_remote_one::<Controls>(|r| (&r.control_requests, &r.control_responses))
-                };
-                if !came {
-                    break;
-                }
-                any = true;
-                if let Some(reason) = self.on_the_clock(Instant::now(), clock, options) {
-                    return (any, Some(reason));
-                }
+        for _ in 0..limit {
+            let Some(pending) = self.ingress.as_mut().and_then(Ingress::next) else {
+                break;
+            };
+            any = true;
+            if !pending.serve(self) {
+                self.stats.send_failures += 1;
+            }
+            if let Some(reason) = self.on_the_clock(Instant::now(), clock, options) {
+                return (any, Some(reason));
             }
         }
         (any, None)
-    }
-
-    /// Answers one request of a remote topic (`ports` picks the step or the control
-    /// pair); returns whether one came.
-    fn serve_remote_one<E: Exchange>(
-        &mut self,
-        ports: impl FnOnce(
-            &RemotePorts,
-        ) -> (
-            &Subscriber<ipc::Service, E::RemoteRequest, ()>,
-            &Publisher<ipc::Service, E::RemoteResponse, ()>,
-        ),
-    ) -> bool {
-        let Running {
-            ports: own,
-            remote_seen,
-            wakers,
-            table,
-            stats,
-            ..
-        } = self;
-        let Some(remote) = own.remote.as_ref() else {
-            return false;
-        };
-        let (requests, responses) = ports(remote);
-        let Ok(Some(sample)) = requests.receive() else {
-            return false;
-        };
-        let (client, request) = sample.open();
-        let Ok(mut loan) = responses.loan_uninit() else {
-            return true;
-        };
-        let envelope = loan
-            .payload_mut()
-            .write(E::RemoteResponse::seal(client, E::answering(request, stats.requests)));
-        let response = envelope.message_mut();
-        match remote_owner(remote_seen, wakers.capacity, client) {
-            Ok(owner) => handle_guarded::<E>(table, owner, request, response),
-            Err(why) => response.refuse(why.status, format_args!("{}", why.sentence)),
-        }
-        // SAFETY: written in full above.
-        let _ = unsafe { loan.assume_init() }.send();
-        stats.requests += 1;
-        true
     }
 
     /// The owner key of a client port: the id of the node it belongs to, so that a
@@ -580,12 +541,10 @@ impl Running {
         // Clients that crashed are gone from the services after the cleanup above;
         // clients that disconnected are gone already. Their plants go with them.
         let (live_nodes, live_clients) = live_client_nodes(&self.ports);
-        let now = Instant::now();
-        self.remote_seen.retain(|_, seen| now - *seen < REMOTE_IDLE);
-        let remote_seen = &self.remote_seen;
+        let remote_owners = self.ingress.as_ref().map(Ingress::live_owners).unwrap_or_default();
         let alive = |owner: u128| {
-            if owner & REMOTE_OWNER_BIT != 0 {
-                remote_seen.contains_key(&(owner as u64))
+            if Ingress::is_remote(owner) {
+                remote_owners.contains(&owner)
             } else {
                 live_nodes.contains(&owner)
             }
@@ -594,6 +553,33 @@ impl Running {
         self.wakers.by_tag.retain(|_, (owner, _)| live_nodes.contains(owner));
         self.owners.retain(|client, _| live_clients.contains(client));
         self.refresh_subscribers();
+    }
+}
+
+/// Remote requests are answered as local ones are (the same handler, the same
+/// telemetry), except that the response goes back through the ingress and no local
+/// wake event is rung.
+impl RemoteAnswers for Running {
+    fn answer_step(&mut self, owner: u128, request: &StepRequest) -> StepResponse {
+        let mut response = Steps::answering(request, self.stats.requests);
+        handle_guarded::<Steps>(&mut self.table, owner, request, &mut response);
+        self.stats.requests += 1;
+        let stepped = response.status == Status::Ok as u32 && request.kind == StepKind::Step as u32;
+        if self.telemetry && self.subscribers > 0 && stepped {
+            let sample = self.sample(response.handle, response.t_s, response.outputs());
+            self.publish(sample);
+        }
+        response
+    }
+
+    fn answer_control(&mut self, owner: u128, request: &ControlRequest) -> Box<ControlResponse> {
+        let mut response = Box::new(Controls::answering(request, self.stats.requests));
+        handle_guarded::<Controls>(&mut self.table, owner, request, &mut response);
+        self.stats.requests += 1;
+        for sample in self.batch_samples(request, &response) {
+            self.publish(sample);
+        }
+        response
     }
 }
 
@@ -609,29 +595,4 @@ fn live_client_nodes(ports: &Ports) -> (Vec<u128>, Vec<u128>) {
     ports.control_service.dynamic_config().list_clients(&mut collect);
     ports.step_service.dynamic_config().list_clients(&mut collect);
     (live_nodes, live_clients)
-}
-
-/// Why a remote request cannot be answered for its client.
-struct RemoteRefusal {
-    status: Status,
-    sentence: &'static str,
-}
-
-/// The owner key of remote client `client`, noting that it is alive; a refusal for
-/// id 0 or when the server already knows `capacity` remote clients.
-fn remote_owner(seen: &mut HashMap<u64, Instant>, capacity: usize, client: u64) -> Result<u128, RemoteRefusal> {
-    if client == 0 {
-        return Err(RemoteRefusal {
-            status: Status::InvalidArgument,
-            sentence: "the remote request carries client id 0, which no client may use",
-        });
-    }
-    if !seen.contains_key(&client) && seen.len() >= capacity {
-        return Err(RemoteRefusal {
-            status: Status::TooManyPlants,
-            sentence: "the server already serves as many remote clients as it can; try again after another has been silent for a minute",
-        });
-    }
-    seen.insert(client, Instant::now());
-    Ok(REMOTE_OWNER_BIT | u128::from(client))
 }

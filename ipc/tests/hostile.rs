@@ -10,9 +10,6 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use attitude_ipc::payload::{ControlKind, ControlRequest, Status, StepKind, StepRequest, StepResponse, Wake};
-use attitude_ipc::remote::{
-    RemoteControlRequest, RemoteControlResponse, deliver_to_late_subscribers, topic, topic_names,
-};
 use attitude_ipc::service::{create_node, resolve_session, step_service_name, wake_service_name};
 use attitude_ipc::{ClientOptions, PlantClient, PlantSpec, RequestError, WaitMode};
 use common::{ProcessGuard, SERVER, remove_prefix_leftovers, unique_prefix, unique_service};
@@ -203,66 +200,6 @@ fn a_client_making_up_wake_tags_cannot_keep_the_others_from_being_woken() {
     );
     drop((flooder_port, honest_port, listener, event));
     drop((flooder, honest));
-}
-
-/// A remote (publish-subscribe) request from client id 0, or from one client too
-/// many, was dropped without a reply: the client could only wait for its deadline.
-#[test]
-fn remote_requests_the_server_will_not_serve_get_a_reply_saying_why() {
-    // --max-clients 1 leaves room for 4 remote clients.
-    let (_server, service, options) = server("remote-refusals", &["--remote", "--max-clients", "1"]);
-    drop(PlantClient::connect_with(&service, options.clone()).unwrap());
-    let session = resolve_session(options.iox2_prefix.as_deref()).unwrap();
-    let node = create_node(&session, "remote-prober").unwrap();
-    let [_, _, cq, cr] = topic_names(&service);
-    let requests = topic::<RemoteControlRequest>(&node, &cq)
-        .unwrap()
-        .publisher_builder()
-        .create()
-        .unwrap();
-    let responses = topic::<RemoteControlResponse>(&node, &cr)
-        .unwrap()
-        .subscriber_builder()
-        .create()
-        .unwrap();
-    let ask = |client: u64, seq: u64| -> Option<(Status, String)> {
-        let mut request = ControlRequest::new(ControlKind::Describe);
-        request.model = attitude_ipc::payload::encode_name(MODEL).unwrap();
-        request.seq = seq;
-        requests
-            .send_copy(RemoteControlRequest {
-                client,
-                reserved: 0,
-                request,
-            })
-            .unwrap();
-        let start = Instant::now();
-        while start.elapsed() < Duration::from_secs(3) {
-            while let Some(s) = responses.receive().unwrap() {
-                if s.client == client && s.response.seq == seq {
-                    return Some((Status::from_code(s.response.status)?, s.response.message().to_string()));
-                }
-            }
-            // As the remote client does: the server's subscriber may come after the
-            // request (it opens its remote topics last when it starts).
-            deliver_to_late_subscribers(&requests);
-            std::thread::sleep(Duration::from_millis(1));
-        }
-        None
-    };
-    let (status, m) = ask(0, 1).expect("no reply to a request of client id 0");
-    assert_eq!(status, Status::InvalidArgument, "{m}");
-    assert!(m.contains("client id 0") && m.ends_with('.'), "{m}");
-    for client in 1..=4 {
-        assert_eq!(
-            ask(client, 10 + client).map(|r| r.0),
-            Some(Status::Ok),
-            "remote client {client}"
-        );
-    }
-    let (status, m) = ask(5, 20).expect("no reply to a fifth remote client");
-    assert_eq!(status, Status::TooManyPlants, "{m}");
-    assert!(m.contains("remote clients") && m.ends_with('.'), "{m}");
 }
 
 /// `--max-clients` was unbounded: iceoryx2 sizes shared memory by it, and 1e8

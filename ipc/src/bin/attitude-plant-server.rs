@@ -1,13 +1,16 @@
 //! attitude-plant-server: serves every catalog model over iceoryx2 until SIGINT/SIGTERM.
 //!
 //! Started without arguments it serves on the default service in the user's own
-//! session, where `attitude-pd-controller` started without arguments finds it.
+//! session, where `attitude-pd-controller` started without arguments finds it. With
+//! `--zenoh-listen` (a build with the `zenoh` feature) it also serves controllers on
+//! other hosts over Zenoh.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
 use attitude_ipc::plants::Limits;
-use attitude_ipc::server::{ServerOptions, StopReason, serve};
+use attitude_ipc::server::{ServerOptions, StopReason, ZenohServerOptions, serve};
 use attitude_ipc::service::{ServiceArgs, WaitMode, limits};
 use clap::Parser;
 
@@ -52,10 +55,55 @@ struct Args {
     /// Do not publish telemetry.
     #[arg(long)]
     no_telemetry: bool,
-    /// Also serve the lockstep protocol over a publish-subscribe pair, for controllers
-    /// on other hosts behind iceoryx2's zenoh tunnel.
-    #[arg(long)]
-    remote: bool,
+    #[command(flatten)]
+    zenoh: ZenohArgs,
+}
+
+/// Serving controllers on other hosts over Zenoh (a server built with the `zenoh`
+/// feature).
+#[derive(Debug, clap::Args)]
+struct ZenohArgs {
+    /// Also serve controllers on other hosts over Zenoh, listening on this endpoint
+    /// (tcp/ADDRESS:PORT or tls/ADDRESS:PORT; repeat for several).
+    #[arg(long = "zenoh-listen", value_name = "ENDPOINT")]
+    listen: Vec<String>,
+    /// The file of user:password lines (one per line) a Zenoh client must match.
+    #[arg(long = "zenoh-credentials", value_name = "FILE")]
+    credentials: Option<PathBuf>,
+    /// The server's TLS certificate (PEM), for tls/ endpoints.
+    #[arg(long = "zenoh-tls-certificate", value_name = "FILE")]
+    tls_certificate: Option<PathBuf>,
+    /// The private key of that certificate (PEM).
+    #[arg(long = "zenoh-tls-private-key", value_name = "FILE")]
+    tls_private_key: Option<PathBuf>,
+    /// Take Zenoh sessions without user and password (only where everyone on the
+    /// network may drive plants).
+    #[arg(long = "zenoh-anonymous")]
+    anonymous: bool,
+}
+
+impl ZenohArgs {
+    /// The Zenoh options, if any endpoint was given; Zenoh options without one are
+    /// refused rather than ignored.
+    fn options(&self) -> Result<Option<ZenohServerOptions>, String> {
+        let others = self.credentials.is_some()
+            || self.tls_certificate.is_some()
+            || self.tls_private_key.is_some()
+            || self.anonymous;
+        if self.listen.is_empty() {
+            return match others {
+                true => Err("--zenoh-credentials, --zenoh-tls-* and --zenoh-anonymous need --zenoh-listen".into()),
+                false => Ok(None),
+            };
+        }
+        Ok(Some(ZenohServerOptions {
+            listen: self.listen.clone(),
+            credentials: self.credentials.clone(),
+            tls_certificate: self.tls_certificate.clone(),
+            tls_private_key: self.tls_private_key.clone(),
+            anonymous: self.anonymous,
+        }))
+    }
 }
 
 fn seconds(value: f64, what: &str) -> Result<Duration, String> {
@@ -94,7 +142,7 @@ fn options(args: &Args) -> Result<ServerOptions, String> {
         .map(|s| seconds(s, "--exit-after-idle"))
         .transpose()?;
     options.telemetry = !args.no_telemetry;
-    options.remote = args.remote;
+    options.zenoh = args.zenoh.options()?;
     Ok(options)
 }
 
@@ -110,9 +158,14 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let zenoh = options
+        .zenoh
+        .as_ref()
+        .map(|z| format!(", Zenoh on {}", z.listen.join(" ")))
+        .unwrap_or_default();
     let ready = |prefix: &str| {
         eprintln!(
-            "attitude-plant-server: serving on service \"{}\" (iceoryx2 0.10, prefix {prefix}, up to {} clients, wait {:?})",
+            "attitude-plant-server: serving on service \"{}\" (iceoryx2 0.10, prefix {prefix}, up to {} clients, wait {:?}{zenoh})",
             options.service, options.max_clients, options.wait
         )
     };

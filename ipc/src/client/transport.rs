@@ -17,8 +17,8 @@ use crate::payload::{ControlRequest, ControlResponse, StepRequest, StepResponse}
 /// request-response client) and must give up after its deadline with
 /// [`TransportError::Deadline`] rather than wait forever. Implementations: the local
 /// iceoryx2 request-response services ([`LocalTransport`](super::LocalTransport))
-/// and the publish-subscribe pair for a tunnel
-/// ([`TunnelTransport`](crate::remote::TunnelTransport)).
+/// and, with the `zenoh` feature, a Zenoh session to a server on another host
+/// (`attitude_ipc::zenoh::ZenohTransport`).
 pub trait Transport {
     /// Sends `request` on the step service and waits for its response into `response`.
     fn step(&mut self, request: &mut StepRequest, response: &mut StepResponse) -> Result<(), TransportError>;

@@ -1,6 +1,6 @@
 //! What a server opens before it serves: its node, the step and control services
-//! with their server ports, the doorbell it sleeps on, the telemetry topic and, with
-//! `--remote`, the remote topics. Each failure is a [`ServeError`] saying what to do.
+//! with their server ports, the doorbell it sleeps on and the telemetry topic. Each
+//! failure is a [`ServeError`] saying what to do (the Zenoh ingress's too).
 
 use std::fmt::Debug;
 
@@ -12,7 +12,6 @@ use iceoryx2::service::port_factory::{publish_subscribe, request_response};
 
 use super::ServerOptions;
 use crate::payload::{ControlRequest, ControlResponse, StepRequest, StepResponse};
-use crate::remote::RemotePorts;
 use crate::service::{
     ControlServerPort, StepServerPort, control_service_name, create_node, limits, resolve_session, server_wake_name,
     step_service_name, telemetry_service_name,
@@ -56,9 +55,15 @@ pub enum ServeError {
         /// iceoryx2's reason.
         cause: String,
     },
-    /// The remote topics could not be opened.
+    /// The Zenoh options cannot be served as they are (the sentence says why).
     #[error("{0}")]
-    Remote(String),
+    ZenohOptions(String),
+    /// The Zenoh ingress could not start (the sentence says why).
+    #[error("{0}")]
+    ZenohStart(String),
+    /// Zenoh options were given to a server built without the `zenoh` feature.
+    #[error("this server was built without Zenoh; build attitude-ipc with --features zenoh to use --zenoh-listen")]
+    ZenohUnavailable,
 }
 
 type RequestResponse<Q, R> = request_response::PortFactory<ipc::Service, Q, (), R, ()>;
@@ -74,7 +79,6 @@ pub(super) struct Ports {
     pub(super) wake_listener: Listener<ipc::Service>,
     pub(super) telemetry_service: publish_subscribe::PortFactory<ipc::Service, TelemetrySample, ()>,
     pub(super) telemetry: Publisher<ipc::Service, TelemetrySample, ()>,
-    pub(super) remote: Option<RemotePorts>,
 }
 
 /// How many clients and nodes the services are created for.
@@ -109,12 +113,7 @@ pub(super) fn open_ports(options: &ServerOptions) -> Result<Ports, ServeError> {
         .publisher_builder()
         .create()
         .map_err(|err| service_error("telemetry publisher", &err))?;
-    let remote = match options.remote {
-        true => Some(RemotePorts::open(&node, service).map_err(ServeError::Remote)?),
-        false => None,
-    };
     Ok(Ports {
-        remote,
         prefix: session.prefix,
         node,
         step,

@@ -1,0 +1,547 @@
+//! The plant protocol over Zenoh (feature `zenoh`): a server with `--zenoh-listen` on
+//! 127.0.0.1 and clients over TCP and TLS. Every catalog model steps over Zenoh bit for
+//! bit as over the local services; the control calls work; no client can touch
+//! another's plants or see its requests; wrong credentials and untrusted certificates
+//! are refused; a departed client's plants are destroyed.
+
+mod common;
+
+use std::net::TcpListener;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use attitude::models::CATALOG;
+use attitude_ipc::payload::{ControlRequest, Status, StepKind, StepRequest};
+use attitude_ipc::zenoh::{ZenohClient, ZenohOptions};
+use attitude_ipc::{ClientOptions, ConnectError, PlantClient, PlantSpec, RemoteRefusal, RequestError, TransportError};
+use common::{ProcessGuard, SERVER, assert_bits_equal, reference_plant, unique_path, unique_prefix, unique_service};
+use zenoh::Wait;
+
+const USER: &str = "alice";
+const PASSWORD: &str = "correct horse battery staple";
+const OTHER_USER: &str = "mallory";
+const OTHER_PASSWORD: &str = "mallory's own password";
+
+/// A TCP port nobody listens on now.
+fn free_port() -> u16 {
+    TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+
+/// A file removed when the test ends.
+struct TempFile(PathBuf);
+
+impl TempFile {
+    fn with(tag: &str, ext: &str, text: &str) -> Self {
+        let path = unique_path(tag, ext);
+        std::fs::write(&path, text).unwrap();
+        TempFile(path)
+    }
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+/// A server with a Zenoh listener, and what its clients need.
+struct ZenohServer {
+    process: ProcessGuard,
+    service: String,
+    prefix: String,
+    locator: String,
+    _files: Vec<TempFile>,
+}
+
+impl ZenohServer {
+    /// Listens on `tcp/127.0.0.1:PORT` with the two users' credentials, plus `extra`.
+    fn start(tag: &str, extra: &[&str]) -> Self {
+        let credentials = TempFile::with(
+            tag,
+            "users",
+            &format!("{USER}:{PASSWORD}\n{OTHER_USER}:{OTHER_PASSWORD}\n"),
+        );
+        let locator = format!("tcp/127.0.0.1:{}", free_port());
+        let mut args = vec!["--zenoh-listen", &locator, "--zenoh-credentials"];
+        let path = credentials.0.to_str().unwrap().to_string();
+        args.push(&path);
+        args.extend_from_slice(extra);
+        Self::with_args(tag, locator.clone(), &args, vec![credentials])
+    }
+
+    fn with_args(tag: &str, locator: String, args: &[&str], files: Vec<TempFile>) -> Self {
+        let prefix = unique_prefix(tag);
+        let service = unique_service(tag);
+        let mut all = vec!["--iox2-prefix", prefix.as_str()];
+        all.extend_from_slice(args);
+        let process = ProcessGuard::server_with(&service, &all);
+        ZenohServer {
+            process,
+            service,
+            prefix,
+            locator,
+            _files: files,
+        }
+    }
+
+    fn options(&self, user: &str, password: &str) -> ZenohOptions {
+        ZenohOptions::new(&self.locator)
+            .with_service(&self.service)
+            .with_credentials(user, password)
+    }
+
+    fn client(&self) -> ZenohClient {
+        ZenohClient::connect_with(self.options(USER, PASSWORD)).expect("connects over Zenoh")
+    }
+
+    fn local(&self) -> PlantClient {
+        let options = ClientOptions {
+            iox2_prefix: Some(self.prefix.clone()),
+            ..ClientOptions::default()
+        };
+        PlantClient::connect_with(&self.service, options).expect("connects locally")
+    }
+}
+
+fn inputs(n: usize, k: usize) -> Vec<f64> {
+    (0..n).map(|i| 0.01 * ((k + i) as f64).cos()).collect()
+}
+
+#[test]
+fn every_model_steps_over_zenoh_bit_for_bit_as_over_the_local_services() {
+    let server = ZenohServer::start("zenoh-models", &[]);
+    let mut remote = server.client();
+    let mut local = server.local();
+    for entry in CATALOG {
+        let d = entry.description;
+        let mut far = remote
+            .create_plant(&PlantSpec::model(d.name))
+            .expect("creates over Zenoh");
+        let mut near = local.create_plant(&PlantSpec::model(d.name)).unwrap();
+        let (mut twin, y0) = reference_plant(d.name, &[]);
+        assert_bits_equal("start", far.outputs(), &y0);
+        let mut y = y0.clone();
+        for k in 0..50 {
+            let u = inputs(d.inputs.len(), k);
+            let got = remote.step(&mut far, &u, 0.01).expect("steps over Zenoh").to_vec();
+            let want = local.step(&mut near, &u, 0.01).unwrap().to_vec();
+            assert_bits_equal(&format!("{} step {k}, Zenoh against local", d.name), &got, &want);
+            twin.set_inputs(&u).unwrap();
+            twin.step(0.01).unwrap();
+            twin.all_outputs(&mut y);
+            assert_bits_equal(&format!("{} step {k}, Zenoh against in process", d.name), &got, &y);
+        }
+        assert_eq!(far.time_s().to_bits(), near.time_s().to_bits());
+        let described = remote.describe(d.name, 0).unwrap();
+        assert_eq!(described, local.describe(d.name, 0).unwrap());
+        remote.destroy(far).unwrap();
+        local.destroy(near).unwrap();
+    }
+}
+
+#[test]
+fn create_destroy_save_restore_reset_and_batches_work_over_zenoh() {
+    let server = ZenohServer::start("zenoh-control", &[]);
+    let mut client = server.client();
+    let model = "RigidSpacecraft";
+    let spec = PlantSpec::model(model).with("J_xx", 4000.0);
+    let mut plant = client.create_plant(&spec).unwrap();
+    let start = plant.outputs().to_vec();
+    let n = plant.layout().n_inputs();
+    for k in 0..20 {
+        client.step(&mut plant, &inputs(n, k), 0.01).unwrap();
+    }
+    let snapshot = client.save(&plant).unwrap();
+    let continued: Vec<Vec<f64>> = (20..30)
+        .map(|k| client.step(&mut plant, &inputs(n, k), 0.01).unwrap().to_vec())
+        .collect();
+    client.restore(&mut plant, &snapshot).unwrap();
+    for (k, want) in (20..30).zip(&continued) {
+        let got = client.step(&mut plant, &inputs(n, k), 0.01).unwrap().to_vec();
+        assert_bits_equal(&format!("step {k} after the restore"), &got, want);
+    }
+    client.reset(&mut plant).unwrap();
+    assert_bits_equal("after the reset", plant.outputs(), &start);
+
+    // A batch of three steps each plant as a single step of its twin would.
+    let mut plants: Vec<_> = (0..3).map(|_| client.create_plant(&spec).unwrap()).collect();
+    let mut twins: Vec<_> = (0..3).map(|_| reference_plant(model, &[("J_xx", 4000.0)]).0).collect();
+    let us: Vec<Vec<f64>> = (0..3).map(|k| inputs(n, 7 * k)).collect();
+    let slices: Vec<&[f64]> = us.iter().map(Vec::as_slice).collect();
+    let mut handles: Vec<&mut _> = plants.iter_mut().collect();
+    client.batch_step(&mut handles, &slices, 0.02).unwrap();
+    for (k, (p, twin)) in plants.iter().zip(&mut twins).enumerate() {
+        twin.set_inputs(&us[k]).unwrap();
+        twin.step(0.02).unwrap();
+        let mut y = vec![0.0; p.outputs().len()];
+        twin.all_outputs(&mut y);
+        assert_bits_equal(&format!("batch plant {k}"), p.outputs(), &y);
+    }
+    let mut gone = plant.clone();
+    client.destroy(plant).unwrap();
+    let err = client.get_outputs(&mut gone).unwrap_err();
+    assert_eq!(err.status(), Some(Status::UnknownPlant), "{err}");
+    // A refusal of the plant table comes back with its status and sentence.
+    let err = client.create_plant(&PlantSpec::model("NoSuchModel")).unwrap_err();
+    assert_eq!(err.status(), Some(Status::UnknownModel), "{err}");
+}
+
+/// A raw Zenoh session as `user`, for a client that does not follow the protocol.
+fn raw_session(locator: &str, user: &str, password: &str) -> zenoh::Session {
+    let mut config = zenoh::Config::default();
+    for (key, value) in [
+        ("mode", "\"client\"".to_string()),
+        ("connect/endpoints", format!("[\"{locator}\"]")),
+        ("scouting/multicast/enabled", "false".into()),
+        ("transport/auth/usrpwd/user", format!("\"{user}\"")),
+        ("transport/auth/usrpwd/password", format!("\"{password}\"")),
+    ] {
+        config.insert_json5(key, &value).unwrap();
+    }
+    zenoh::open(config).wait().expect("a raw session opens")
+}
+
+#[test]
+fn no_other_client_can_touch_a_plant_or_see_its_requests() {
+    let server = ZenohServer::start("zenoh-intruder", &[]);
+    let mut owner = server.client();
+    let mut plant = owner.create_plant(&PlantSpec::model("RigidSpacecraft")).unwrap();
+    let n = plant.layout().n_inputs();
+    owner.step(&mut plant, &inputs(n, 0), 0.01).unwrap();
+    let before = plant.outputs().to_vec();
+
+    // An eavesdropper with valid credentials of its own listens on everything and
+    // offers to answer every key of the service.
+    let eavesdropper = raw_session(&server.locator, OTHER_USER, OTHER_PASSWORD);
+    let queries = Arc::new(AtomicUsize::new(0));
+    let samples = Arc::new(AtomicUsize::new(0));
+    let seen = Arc::clone(&queries);
+    let _queryable = eavesdropper
+        .declare_queryable(format!("{}/**", server.service))
+        .callback(move |_| {
+            seen.fetch_add(1, Ordering::Relaxed);
+        })
+        .wait()
+        .unwrap();
+    let heard = Arc::clone(&samples);
+    let _subscriber = eavesdropper
+        .declare_subscriber("**")
+        .callback(move |_| {
+            heard.fetch_add(1, Ordering::Relaxed);
+        })
+        .wait()
+        .unwrap();
+    let tokens = Arc::new(AtomicUsize::new(0));
+    let counted = Arc::clone(&tokens);
+    let _liveliness = eavesdropper
+        .liveliness()
+        .declare_subscriber(format!("{}/**", server.service))
+        .history(true)
+        .callback(move |_| {
+            counted.fetch_add(1, Ordering::Relaxed);
+        })
+        .wait()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+
+    // Other clients, of another user and of the same user, with the stolen handle.
+    let mut intruders = [
+        ZenohClient::connect_with(server.options(OTHER_USER, OTHER_PASSWORD)).unwrap(),
+        server.client(),
+    ];
+    let mut after_owner = plant.outputs().to_vec();
+    for k in 1..21 {
+        after_owner = owner.step(&mut plant, &inputs(n, k), 0.01).unwrap().to_vec();
+    }
+    for intruder in &mut intruders {
+        let mut stolen = plant.clone();
+        let refusals = [
+            intruder
+                .step(&mut stolen, &inputs(n, 99), 0.01)
+                .map(|_| ())
+                .unwrap_err(),
+            intruder.get_outputs(&mut stolen).map(|_| ()).unwrap_err(),
+            intruder.save(&stolen).map(|_| ()).unwrap_err(),
+            intruder.reset(&mut stolen).unwrap_err(),
+            intruder.destroy(stolen.clone()).unwrap_err(),
+        ];
+        for err in refusals {
+            assert_eq!(err.status(), Some(Status::UnknownPlant), "{err}");
+        }
+    }
+    let now = owner.get_outputs(&mut plant).unwrap().to_vec();
+    assert_bits_equal("the owner's plant after the intruders", &now, &after_owner);
+    assert_ne!(before, now);
+    assert_eq!(queries.load(Ordering::Relaxed), 0, "the eavesdropper received a query");
+    assert_eq!(samples.load(Ordering::Relaxed), 0, "the eavesdropper received a sample");
+    assert_eq!(
+        tokens.load(Ordering::Relaxed),
+        0,
+        "the eavesdropper saw a liveliness token"
+    );
+
+    // A request with a made-up session token is refused before the plant table.
+    let mut request = StepRequest::new(StepKind::GetOutputs);
+    request.handle = plant.handle();
+    let mut payload = vec![0x5a; 16];
+    // SAFETY: a #[repr(C)] struct of integers and floats without padding.
+    payload.extend_from_slice(unsafe {
+        std::slice::from_raw_parts((&request as *const StepRequest).cast::<u8>(), size_of::<StepRequest>())
+    });
+    let reply = eavesdropper
+        .get(format!("{}/step", server.service))
+        .payload(payload)
+        .wait()
+        .unwrap()
+        .recv()
+        .expect("an answer to a forged token");
+    let error = reply.result().expect_err("refused");
+    assert_eq!(error.payload().to_bytes()[0], RemoteRefusal::UnknownSession.code());
+    owner.destroy(plant).unwrap();
+}
+
+#[test]
+fn a_wrong_password_an_unknown_user_and_no_credentials_are_refused() {
+    let server = ZenohServer::start("zenoh-auth", &[]);
+    drop(server.client());
+    let short = |options: ZenohOptions| ZenohOptions {
+        connect_timeout: Duration::from_secs(3),
+        ..options
+    };
+    for (what, options) in [
+        ("a wrong password", server.options(USER, "wrong")),
+        ("another user's password", server.options(USER, OTHER_PASSWORD)),
+        ("an unknown user", server.options("eve", PASSWORD)),
+        (
+            "no credentials",
+            ZenohOptions::new(&server.locator).with_service(&server.service),
+        ),
+    ] {
+        let start = Instant::now();
+        match ZenohClient::connect_with(short(options)) {
+            Err(ConnectError::ZenohRefused { .. }) => {}
+            Err(other) => panic!("{what}: refused for the wrong reason: {other}"),
+            Ok(_) => panic!("{what}: connected"),
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(3),
+            "{what}: refused only at the timeout"
+        );
+    }
+    let mut client = server.client();
+    client.create_plant(&PlantSpec::model("RigidSpacecraft")).unwrap();
+    // Nothing at a port: unreachable, said as such.
+    let nobody = ZenohOptions {
+        connect_timeout: Duration::from_millis(300),
+        ..ZenohOptions::new(&format!("tcp/127.0.0.1:{}", free_port())).with_credentials(USER, PASSWORD)
+    };
+    assert!(matches!(
+        ZenohClient::connect_with(nobody),
+        Err(ConnectError::ZenohUnreachable { .. })
+    ));
+}
+
+/// A certificate authority and a server certificate for `localhost` signed by it.
+struct Certificates {
+    ca: TempFile,
+    server_certificate: TempFile,
+    server_key: TempFile,
+}
+
+fn certificates(tag: &str) -> Certificates {
+    let mut ca_params = rcgen::CertificateParams::new(Vec::new()).unwrap();
+    ca_params.is_ca = rcgen::IsCa::Ca(rcgen::BasicConstraints::Unconstrained);
+    ca_params
+        .distinguished_name
+        .push(rcgen::DnType::CommonName, "attitude test authority");
+    ca_params.key_usages = vec![rcgen::KeyUsagePurpose::KeyCertSign, rcgen::KeyUsagePurpose::CrlSign];
+    let ca_key = rcgen::KeyPair::generate().unwrap();
+    let ca_certificate = ca_params.self_signed(&ca_key).unwrap();
+    let issuer = rcgen::Issuer::new(ca_params, ca_key);
+    let mut params = rcgen::CertificateParams::new(vec!["localhost".to_string()]).unwrap();
+    params.distinguished_name.push(rcgen::DnType::CommonName, "localhost");
+    let key = rcgen::KeyPair::generate().unwrap();
+    let certificate = params.signed_by(&key, &issuer).unwrap();
+    Certificates {
+        ca: TempFile::with(tag, "ca.pem", &ca_certificate.pem()),
+        server_certificate: TempFile::with(tag, "cert.pem", &certificate.pem()),
+        server_key: TempFile::with(tag, "key.pem", &key.serialize_pem()),
+    }
+}
+
+fn path(file: &TempFile) -> &str {
+    file.0.to_str().unwrap()
+}
+
+#[test]
+fn a_tls_session_is_had_with_the_servers_authority_and_refused_without_it() {
+    let mine = certificates("zenoh-tls");
+    let foreign = certificates("zenoh-tls-foreign");
+    let port = free_port();
+    let server = ZenohServer::start(
+        "zenoh-tls",
+        &[
+            "--zenoh-listen",
+            &format!("tls/127.0.0.1:{port}"),
+            "--zenoh-tls-certificate",
+            path(&mine.server_certificate),
+            "--zenoh-tls-private-key",
+            path(&mine.server_key),
+        ],
+    );
+    let tls = |ca: &TempFile| ZenohOptions {
+        connect_timeout: Duration::from_secs(5),
+        ..ZenohOptions::new(&format!("tls/localhost:{port}"))
+            .with_service(&server.service)
+            .with_credentials(USER, PASSWORD)
+            .with_tls_root_ca(ca.0.clone())
+    };
+    let mut client = ZenohClient::connect_with(tls(&mine.ca)).expect("a TLS session with the right authority");
+    let model = "RigidSpacecraft";
+    let mut plant = client.create_plant(&PlantSpec::model(model)).unwrap();
+    let (mut twin, _) = reference_plant(model, &[]);
+    let mut y = vec![0.0; plant.outputs().len()];
+    for k in 0..20 {
+        let u = inputs(plant.layout().n_inputs(), k);
+        let got = client.step(&mut plant, &u, 0.01).unwrap().to_vec();
+        twin.set_inputs(&u).unwrap();
+        twin.step(0.01).unwrap();
+        twin.all_outputs(&mut y);
+        assert_bits_equal(&format!("step {k} over TLS"), &got, &y);
+    }
+    match ZenohClient::connect_with(tls(&foreign.ca)) {
+        Err(ConnectError::ZenohRefused { .. }) => {}
+        Err(other) => panic!("another authority: refused for the wrong reason: {other}"),
+        Ok(_) => panic!("a server certificate of another authority was trusted"),
+    }
+    // Plain TCP to the TLS port is no session either.
+    let plain = ZenohOptions {
+        locator: format!("tcp/127.0.0.1:{port}"),
+        ..tls(&mine.ca)
+    };
+    assert!(ZenohClient::connect_with(plain).is_err(), "plain TCP to the TLS port");
+}
+
+#[test]
+fn a_departed_clients_plants_are_destroyed_and_its_token_refused() {
+    let server = ZenohServer::start("zenoh-departed", &["--max-plants", "1"]);
+    let mut first = server.client();
+    first.create_plant(&PlantSpec::model("RigidSpacecraft")).unwrap();
+    let mut second = server.client();
+    let err = second.create_plant(&PlantSpec::model("RigidSpacecraft")).unwrap_err();
+    assert_eq!(err.status(), Some(Status::TooManyPlants), "{err}");
+    drop(first);
+    let start = Instant::now();
+    loop {
+        match second.create_plant(&PlantSpec::model("RigidSpacecraft")) {
+            Ok(_) => break,
+            Err(e) if start.elapsed() < Duration::from_secs(10) => {
+                assert_eq!(e.status(), Some(Status::TooManyPlants), "{e}");
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            Err(e) => panic!("the departed client's plant was never destroyed: {e}"),
+        }
+    }
+}
+
+#[test]
+fn a_blocking_server_answers_zenoh_clients_as_they_come() {
+    let server = ZenohServer::start("zenoh-blocking", &["--wait", "blocking"]);
+    let mut client = server.client();
+    client.set_deadline(Duration::from_millis(500));
+    let mut plant = client.create_plant(&PlantSpec::model("RigidSpacecraft")).unwrap();
+    let n = plant.layout().n_inputs();
+    for k in 0..50 {
+        // Long enough apart that the server is asleep when each request comes.
+        std::thread::sleep(Duration::from_millis(2));
+        client.step(&mut plant, &inputs(n, k), 0.01).expect("answered");
+    }
+}
+
+#[test]
+fn requests_the_ingress_cannot_take_are_refused_with_a_reason() {
+    let server = ZenohServer::start("zenoh-refusals", &["--max-clients", "1"]);
+    let _only = server.client();
+    match ZenohClient::connect_with(server.options(USER, PASSWORD)) {
+        Err(ConnectError::SessionRefused {
+            refusal: RemoteRefusal::Full,
+            sentence,
+        }) => assert!(sentence.contains("remote clients"), "{sentence}"),
+        Err(other) => panic!("refused for the wrong reason: {other}"),
+        Ok(_) => panic!("a second session beyond --max-clients 1"),
+    }
+    let raw = raw_session(&server.locator, USER, PASSWORD);
+    let ask = |key: &str, payload: Vec<u8>| {
+        let reply = raw
+            .get(format!("{}/{key}", server.service))
+            .payload(payload)
+            .wait()
+            .unwrap()
+            .recv()
+            .expect("an answer");
+        let bytes = reply.result().expect_err("refused").payload().to_bytes().to_vec();
+        (
+            RemoteRefusal::from_code(bytes[0]),
+            String::from_utf8(bytes[1..].to_vec()).unwrap(),
+        )
+    };
+    let (refusal, sentence) = ask("control", vec![1, 2, 3]);
+    assert_eq!(refusal, RemoteRefusal::Unreadable, "{sentence}");
+    let mut open = b"ATTZ".to_vec();
+    open.extend_from_slice(&1u32.to_le_bytes());
+    open.extend_from_slice(&[0; 16]);
+    let (refusal, sentence) = ask("open", open);
+    assert_eq!(refusal, RemoteRefusal::Incompatible, "{sentence}");
+    assert!(sentence.contains("protocol"), "{sentence}");
+    // A control request of the right size but a stale token.
+    let mut payload = vec![0; 16];
+    payload.resize(16 + size_of::<ControlRequest>(), 0);
+    let (refusal, _) = ask("control", payload);
+    assert_eq!(refusal, RemoteRefusal::UnknownSession);
+}
+
+#[test]
+fn a_client_of_a_server_that_stopped_is_told_so() {
+    let mut server = ZenohServer::start("zenoh-stopped", &[]);
+    let mut client = server.client();
+    client.set_deadline(Duration::from_millis(300));
+    let mut plant = client.create_plant(&PlantSpec::model("RigidSpacecraft")).unwrap();
+    server
+        .process
+        .terminate(Duration::from_secs(5))
+        .expect("stops on SIGTERM");
+    match client.get_outputs(&mut plant) {
+        Err(RequestError::Transport(
+            TransportError::NoServer | TransportError::Deadline { .. } | TransportError::SessionClosed,
+        )) => {}
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn zenoh_options_without_what_they_need_are_refused_with_a_sentence() {
+    let service = unique_service("zenoh-options");
+    let port = free_port();
+    let listen = format!("tcp/127.0.0.1:{port}");
+    for (args, says) in [
+        (vec!["--zenoh-listen", listen.as_str()], "--zenoh-credentials"),
+        (vec!["--zenoh-anonymous"], "need --zenoh-listen"),
+        (
+            vec!["--zenoh-listen", "tls/127.0.0.1:1", "--zenoh-anonymous"],
+            "--zenoh-tls-certificate",
+        ),
+    ] {
+        let out = Command::new(SERVER)
+            .args(["--service", &service, "--exit-after-idle", "5"])
+            .args(&args)
+            .stdout(Stdio::null())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} started: {err}");
+        assert!(err.contains(says) && err.trim_end().ends_with('.'), "{args:?}: {err}");
+    }
+}
