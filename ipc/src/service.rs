@@ -76,13 +76,6 @@ pub fn wake_service_name(service: &str, client_tag: u64) -> String {
 pub fn telemetry_service_name(service: &str) -> String {
     format!("{service}/telemetry")
 }
-/// The publish-subscribe pair of the lockstep protocol (for the zenoh tunnel).
-pub fn remote_service_names(service: &str) -> (String, String) {
-    (
-        format!("{service}/remote/request"),
-        format!("{service}/remote/response"),
-    )
-}
 
 /// The step service's server port.
 pub type StepServerPort = Server<ipc::Service, StepRequest, (), StepResponse, ()>;

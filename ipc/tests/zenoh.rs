@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use attitude::models::CATALOG;
-use attitude_ipc::payload::{ControlRequest, Status, StepKind, StepRequest};
+use attitude_ipc::payload::{ControlRequest, Status, StepRequest};
 use attitude_ipc::zenoh::{ZenohClient, ZenohOptions};
 use attitude_ipc::{ClientOptions, ConnectError, PlantClient, PlantSpec, RemoteRefusal, RequestError, TransportError};
 use common::{ProcessGuard, SERVER, assert_bits_equal, reference_plant, unique_path, unique_prefix, unique_service};
@@ -204,6 +204,22 @@ fn raw_session(locator: &str, user: &str, password: &str) -> zenoh::Session {
     zenoh::open(config).wait().expect("a raw session opens")
 }
 
+/// The refusal a raw query of `key` with `payload` gets: its code and its sentence.
+fn refusal_of(session: &zenoh::Session, key: &str, payload: Vec<u8>) -> (RemoteRefusal, String) {
+    let reply = session
+        .get(key)
+        .payload(payload)
+        .wait()
+        .unwrap()
+        .recv()
+        .expect("an answer");
+    let bytes = reply.result().expect_err("refused").payload().to_bytes().to_vec();
+    (
+        RemoteRefusal::from_code(bytes[0]),
+        String::from_utf8(bytes[1..].to_vec()).unwrap(),
+    )
+}
+
 #[test]
 fn no_other_client_can_touch_a_plant_or_see_its_requests() {
     let server = ZenohServer::start("zenoh-intruder", &[]);
@@ -283,23 +299,11 @@ fn no_other_client_can_touch_a_plant_or_see_its_requests() {
         "the eavesdropper saw a liveliness token"
     );
 
-    // A request with a made-up session token is refused before the plant table.
-    let mut request = StepRequest::new(StepKind::GetOutputs);
-    request.handle = plant.handle();
+    // A step request with a made-up session token is refused before the plant table.
     let mut payload = vec![0x5a; 16];
-    // SAFETY: a #[repr(C)] struct of integers and floats without padding.
-    payload.extend_from_slice(unsafe {
-        std::slice::from_raw_parts((&request as *const StepRequest).cast::<u8>(), size_of::<StepRequest>())
-    });
-    let reply = eavesdropper
-        .get(format!("{}/step", server.service))
-        .payload(payload)
-        .wait()
-        .unwrap()
-        .recv()
-        .expect("an answer to a forged token");
-    let error = reply.result().expect_err("refused");
-    assert_eq!(error.payload().to_bytes()[0], RemoteRefusal::UnknownSession.code());
+    payload.resize(16 + size_of::<StepRequest>(), 0);
+    let (refusal, sentence) = refusal_of(&eavesdropper, &format!("{}/step", server.service), payload);
+    assert_eq!(refusal, RemoteRefusal::UnknownSession, "{sentence}");
     owner.destroy(plant).unwrap();
 }
 
@@ -474,20 +478,7 @@ fn requests_the_ingress_cannot_take_are_refused_with_a_reason() {
         Ok(_) => panic!("a second session beyond --max-clients 1"),
     }
     let raw = raw_session(&server.locator, USER, PASSWORD);
-    let ask = |key: &str, payload: Vec<u8>| {
-        let reply = raw
-            .get(format!("{}/{key}", server.service))
-            .payload(payload)
-            .wait()
-            .unwrap()
-            .recv()
-            .expect("an answer");
-        let bytes = reply.result().expect_err("refused").payload().to_bytes().to_vec();
-        (
-            RemoteRefusal::from_code(bytes[0]),
-            String::from_utf8(bytes[1..].to_vec()).unwrap(),
-        )
-    };
+    let ask = |key: &str, payload: Vec<u8>| refusal_of(&raw, &format!("{}/{key}", server.service), payload);
     let (refusal, sentence) = ask("control", vec![1, 2, 3]);
     assert_eq!(refusal, RemoteRefusal::Unreadable, "{sentence}");
     let mut open = b"ATTZ".to_vec();

@@ -227,7 +227,7 @@ pub(crate) fn decode_refusal(bytes: &[u8]) -> (RemoteRefusal, &str) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::payload::{NamedValue, Wake, WireStruct};
+    use crate::payload::{WIRE_STRUCTS, WireStruct};
 
     /// Every field is a number or an array of numbers or of the plain structs, and
     /// the fields fill the struct without a gap: what [`Message`]'s safety needs.
@@ -253,15 +253,8 @@ mod tests {
 
     #[test]
     fn the_messages_are_plain_bytes() {
-        for wire in [
-            Wake::WIRE,
-            NamedValue::WIRE,
-            StepRequest::WIRE,
-            StepResponse::WIRE,
-            ControlRequest::WIRE,
-            ControlResponse::WIRE,
-        ] {
-            assert_plain(&wire);
+        for wire in &WIRE_STRUCTS {
+            assert_plain(wire);
         }
     }
 

@@ -322,6 +322,13 @@ fn unreadable_reply(options: &ZenohOptions) -> ConnectError {
 mod tests {
     use super::*;
 
+    /// Wrappers in other languages (a Python class, say) move the client between threads.
+    #[test]
+    fn the_client_can_move_between_threads() {
+        fn send<T: Send>() {}
+        send::<ZenohClient>();
+    }
+
     #[test]
     fn locators_name_socket_addresses() {
         assert_eq!(
