@@ -79,6 +79,8 @@ impl Pending {
     fn reply<M: Message>(&self, response: &M) -> bool {
         self.query
             .reply(self.query.key_expr().clone(), response.as_bytes())
+            // Sent at once rather than held for a batch: the client waits for it.
+            .express(true)
             .wait()
             .is_ok()
     }

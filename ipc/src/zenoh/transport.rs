@@ -174,6 +174,8 @@ impl ZenohTransport {
             .get(key)
             .payload(payload)
             .consolidation(ConsolidationMode::None)
+            // Sent at once rather than held for a batch: one request at a time is lockstep.
+            .express(true)
             .timeout(deadline + ZENOH_TIMEOUT_MARGIN)
             .wait()
             .map_err(|_| TransportError::SessionClosed)?;
