@@ -3,11 +3,12 @@
 # shared library and the plant-server binaries are used by the tests as an importer
 # or a controller would), installs into a venv the FMI importers the tests drive
 # (FMPy, with SciPy for its cross-check validation, and libcosimpy, the Open
-# Simulation Platform's libcosim) and the plant server's Python client (iceoryx2, the
-# same 0.10.0 release as the Rust crate) with matplotlib for its example plot, then
-# runs `cargo test` with the plant server's Zenoh transport built in; tests compile C and
-# C++ importers and examples with gcc and g++.
-# Needs only the Rust toolchain, gcc/g++ and Python 3.
+# Simulation Platform's libcosim) and the Python package (`pip install ./python`,
+# built by maturin into the workspace's target directory) with pytest, pandas,
+# polars, Gymnasium and matplotlib, then runs `cargo test` (with the plant server's
+# Zenoh transport built in) and `pytest python/tests`; tests compile C and C++
+# importers and examples with gcc and g++. Needs only the Rust toolchain, gcc/g++ and
+# Python 3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -26,8 +27,22 @@ for file in tests/requirements/*.txt; do requirements+=(-r "$file"); done
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "${requirements[@]}"
 export ATTITUDE_PYTHON="$venv/bin/python"
 
+# The Python package, as `pip install ./python` installs it, without an isolated
+# build environment (maturin is a requirement above, and must be on PATH). maturin
+# builds into the workspace's target directory; the cargo commands below take its
+# pyo3 settings, so they reuse that build instead of building pyo3 and the extension
+# again.
+PATH="$venv/bin:$PATH" "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-build-isolation ./python
+export PYO3_BUILD_EXTENSION_MODULE=1
+for config in target/maturin/pyo3-config-*.txt; do
+    if [ -e "$config" ]; then export PYO3_CONFIG_FILE="$PWD/$config"; fi
+done
+
 # The plant server's Zenoh transport is a cargo feature; the tests build it, in the one
-# build of the whole run (every command below names the same features).
+# build of the workspace (every cargo command below names the same features). maturin
+# built the Python package above without it (the package uses only the local client),
+# so cargo compiles attitude-ipc and the extension once more, with it: those two
+# crates, not the workspace.
 features=(--features attitude-ipc/zenoh)
 
 # Formatting and lints are gates like any test: rustfmt.toml's format, and clippy with
@@ -37,12 +52,23 @@ status=0
 cargo fmt --all --check || { echo "cargo fmt: the tree is not formatted (run cargo fmt --all)"; status=1; }
 cargo clippy --release --workspace --all-targets "${features[@]}" -- -D warnings || { echo "cargo clippy: warnings"; status=1; }
 cargo clippy --release -p attitude-ipc -- -D warnings || { echo "cargo clippy (attitude-ipc without zenoh): warnings"; status=1; }
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet "${features[@]}" || { echo "cargo doc: warnings"; status=1; }
 
 cargo build --release --workspace --all-targets "${features[@]}"
 log="$PWD/target/test-output.log"
 # --no-fail-fast: a failure in one test binary still lets the others run and report.
 cargo test --release --workspace --no-fail-fast "${features[@]}" 2>&1 | tee "$log" || status=$?
-# One closing line for the whole run: cargo prints one summary per test binary, and
-# the last of them (doc-tests) counts none.
-awk '/^test result:/ { passed += $4; failed += $6 } END { printf "%d passed, %d failed\n", passed, failed }' "$log"
+# The Python package's tests, against the binaries just built (from the workspace
+# root, so `import attitude` is the installed package, not python/attitude).
+"$venv/bin/python" -m pytest python/tests -p no:cacheprovider 2>&1 | tee -a "$log" || status=$?
+# One closing line for the whole run: cargo prints one summary per test binary (the
+# last of them, doc-tests, counts none) and pytest one line of counts at its end.
+awk '/^test result:/ { passed += $4; failed += $6 }
+     /^=+ .*(passed|failed|error).* in [0-9.]+s/ {
+         for (i = 2; i < NF; i++) {
+             if ($(i + 1) ~ /^passed/) passed += $i
+             if ($(i + 1) ~ /^(failed|errors?)/) failed += $i
+         }
+     }
+     END { printf "%d passed, %d failed\n", passed, failed }' "$log"
 exit "$status"
