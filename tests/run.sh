@@ -6,9 +6,9 @@
 # Simulation Platform's libcosim) and the Python package (`pip install ./python`,
 # built by maturin into the workspace's target directory) with pytest, pandas,
 # polars, Gymnasium, matplotlib and the Rerun SDK (the 3D views' tests read .rrd
-# files back with it), then runs `cargo test` and `pytest python/tests`; tests
-# compile C and C++ importers and examples with gcc and g++. Needs only the Rust
-# toolchain, gcc/g++ and Python 3.
+# files back with it), then runs `cargo test` (with the plant server's Zenoh
+# transport built in) and `pytest python/tests`; tests compile C and C++ importers
+# and examples with gcc and g++. Needs only the Rust toolchain, gcc/g++ and Python 3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -38,17 +38,26 @@ for config in target/maturin/pyo3-config-*.txt; do
     if [ -e "$config" ]; then export PYO3_CONFIG_FILE="$PWD/$config"; fi
 done
 
+# The plant server's Zenoh transport is a cargo feature; the tests build it, in the one
+# build of the workspace (every cargo command below names the same features). maturin
+# built the Python package above without it (the package uses only the local client),
+# so cargo compiles attitude-ipc and the extension once more, with it: those two
+# crates, not the workspace.
+features=(--features attitude-ipc/zenoh)
+
 # Formatting and lints are gates like any test: rustfmt.toml's format, and clippy with
-# every warning an error (each allowed lint is justified where it is allowed).
+# every warning an error (each allowed lint is justified where it is allowed), with the
+# feature and, for the plant server's library and binaries, without it.
 status=0
 cargo fmt --all --check || { echo "cargo fmt: the tree is not formatted (run cargo fmt --all)"; status=1; }
-cargo clippy --release --workspace --all-targets -- -D warnings || { echo "cargo clippy: warnings"; status=1; }
-RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet || { echo "cargo doc: warnings"; status=1; }
+cargo clippy --release --workspace --all-targets "${features[@]}" -- -D warnings || { echo "cargo clippy: warnings"; status=1; }
+cargo clippy --release -p attitude-ipc -- -D warnings || { echo "cargo clippy (attitude-ipc without zenoh): warnings"; status=1; }
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet "${features[@]}" || { echo "cargo doc: warnings"; status=1; }
 
-cargo build --release --workspace --all-targets
+cargo build --release --workspace --all-targets "${features[@]}"
 log="$PWD/target/test-output.log"
 # --no-fail-fast: a failure in one test binary still lets the others run and report.
-cargo test --release --workspace --no-fail-fast 2>&1 | tee "$log" || status=$?
+cargo test --release --workspace --no-fail-fast "${features[@]}" 2>&1 | tee "$log" || status=$?
 # The Python package's tests, against the binaries just built (from the workspace
 # root, so `import attitude` is the installed package, not python/attitude).
 "$venv/bin/python" -m pytest python/tests -p no:cacheprovider 2>&1 | tee -a "$log" || status=$?
