@@ -1,7 +1,8 @@
 //! attitude: attitude-dynamics plants for spacecraft and aircraft.
 //!
 //! One model core ([`model`], [`declare`], the catalogs [`models`] and
-//! [`controllers`]) and one stepping engine ([`simulator`], [`integrator`]), with
+//! [`controllers`]) and one stepping engine ([`simulator`], [`integrator`]) with its
+//! closed loop of a plant and a controller by names ([`closed_loop`]), with
 //! what is computed beside a run ([`analysis`]: the chapter's closed forms and
 //! approximations, linear modes), the flight [`environment`] and the [`scenario`]
 //! format. The adapters are crates of their own over this one: the command line
@@ -23,6 +24,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod closed_loop;
 pub mod controllers;
 pub mod declare;
 pub mod environment;
