@@ -99,4 +99,8 @@ impl SampledController for CatalogLaw {
             what: format!("could not step: {error}"),
         })
     }
+
+    fn value(&mut self, name: &str) -> Option<f64> {
+        super::read_back(self.law.as_ref(), name)
+    }
 }

@@ -55,4 +55,7 @@ pub trait SampledController: Send {
     fn sample(&mut self, time: f64, inputs: &[f64], outputs: &mut [f64]) -> Result<(), ControllerError>;
     /// Advances from `time` by `h` \[s\] with the inputs of the last sample held.
     fn advance(&mut self, time: f64, h: f64) -> Result<(), ControllerError>;
+    /// The value it holds for the parameter or input called `name` (what it runs
+    /// with, read back), if it has one.
+    fn value(&mut self, name: &str) -> Option<f64>;
 }

@@ -60,9 +60,20 @@ impl ClosedLoop {
         self.plant.as_ref()
     }
 
+    /// The plant, to set an input the controller does not drive (a scheduled
+    /// disturbance torque, say) between steps.
+    pub fn plant_mut(&mut self) -> &mut dyn Plant {
+        self.plant.as_mut()
+    }
+
     /// The controller.
     pub fn controller(&self) -> &dyn SampledController {
         self.controller.as_ref()
+    }
+
+    /// The controller, to read back what it runs with.
+    pub fn controller_mut(&mut self) -> &mut dyn SampledController {
+        self.controller.as_mut()
     }
 
     /// The wiring by names.
@@ -111,9 +122,16 @@ impl ClosedLoop {
     /// Advances the plant by `h` \[s\] with its inputs held, then the controller over
     /// the same step.
     pub fn advance(&mut self, h: f64) -> Result<(), LoopError> {
+        self.advance_to(self.plant.time() + h)
+    }
+
+    /// Advances the plant to `t_end` \[s\] with its inputs held, then the controller
+    /// over the same step (a caller that keeps its communication points as k h,
+    /// multiplied rather than summed, steps to each with this).
+    pub fn advance_to(&mut self, t_end: f64) -> Result<(), LoopError> {
         let time = self.plant.time();
-        self.plant.step(h)?;
-        self.controller.advance(time, h)?;
+        self.plant.advance_to(t_end)?;
+        self.controller.advance(time, t_end - time)?;
         Ok(())
     }
 
