@@ -3,5 +3,7 @@
 
 fn main() {
     println!("cargo:rerun-if-changed=src/fmi/logger.c");
-    cc::Build::new().file("src/fmi/logger.c").compile("attitude_campaign_fmi2_logger");
+    cc::Build::new()
+        .file("src/fmi/logger.c")
+        .compile("attitude_campaign_fmi2_logger");
 }

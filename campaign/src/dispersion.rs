@@ -179,7 +179,10 @@ impl Dispersion {
                     SpecError::Invalid(format!("{what}: the campaign has no controller to disperse {name} of"))
                 })?;
                 let nominal = c.nominal_parameter(name).ok_or_else(|| {
-                    SpecError::Invalid(format!("{what}: the controller {} has no parameter named {name}", c.name()))
+                    SpecError::Invalid(format!(
+                        "{what}: the controller {} has no parameter named {name}",
+                        c.name()
+                    ))
                 })?;
                 (Target::Controller, name, nominal)
             }
@@ -525,7 +528,9 @@ mod tests {
         });
         let s = scenario();
         let d = Dispersion::from_file(&f, &s, None).unwrap();
-        let Dispersion::Attitude { nominal, .. } = d.clone() else { unreachable!() };
+        let Dispersion::Attitude { nominal, .. } = d.clone() else {
+            unreachable!()
+        };
         for run in 0..200 {
             let (drawn, set) = d.draw(5, run).unwrap();
             let q: Vec<f64> = set.iter().map(|a| a.value).collect();

@@ -60,7 +60,10 @@ impl Distribution {
     ) -> Result<Distribution, SpecError> {
         let finite = |name: &str, v: Option<f64>| match v {
             Some(v) if v.is_finite() => Ok(Some(v)),
-            Some(v) => Err(SpecError::Invalid(format!("{what}: {name} = {} is not finite", Short(v)))),
+            Some(v) => Err(SpecError::Invalid(format!(
+                "{what}: {name} = {} is not finite",
+                Short(v)
+            ))),
             None => Ok(None),
         };
         let (mean, sigma, low, high) = (
@@ -82,7 +85,10 @@ impl Distribution {
             if sigma > 0.0 {
                 Ok(sigma)
             } else {
-                Err(SpecError::Invalid(format!("{what}: sigma must be > 0 but is {}", Short(sigma))))
+                Err(SpecError::Invalid(format!(
+                    "{what}: sigma must be > 0 but is {}",
+                    Short(sigma)
+                )))
             }
         };
         let ordered = |low: f64, high: f64| {
@@ -187,7 +193,11 @@ impl Deviation {
     /// The dispersed value for the nominal `nominal`, drawn from `stream`.
     pub fn sample(&self, nominal: f64, stream: &mut Stream) -> f64 {
         let x = self.distribution.sample(stream);
-        if self.relative { nominal * (1.0 + x) } else { nominal + x }
+        if self.relative {
+            nominal * (1.0 + x)
+        } else {
+            nominal + x
+        }
     }
 }
 

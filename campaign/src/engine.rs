@@ -74,9 +74,8 @@ pub fn prepare_dir(c: &Campaign, dir: &Path, resume: bool) -> Result<(), Campaig
     std::fs::create_dir_all(dir).map_err(io)?;
     let copy = dir.join(SPEC_COPY);
     if resume {
-        let before = std::fs::read_to_string(&copy).map_err(|e| {
-            CampaignError::OtherCampaign(format!("{} holds no campaign to resume: {e}", dir.display()))
-        })?;
+        let before = std::fs::read_to_string(&copy)
+            .map_err(|e| CampaignError::OtherCampaign(format!("{} holds no campaign to resume: {e}", dir.display())))?;
         if before != c.text {
             return Err(CampaignError::OtherCampaign(format!(
                 "{} holds another campaign (its {SPEC_COPY} differs from this spec)",
@@ -141,7 +140,9 @@ pub fn run_local(
             let (todo, cursor, steps) = (&todo, &cursor, &steps);
             scope.spawn(move || {
                 while !stop.load(Ordering::Relaxed) {
-                    let Some(&k) = todo.get(cursor.fetch_add(1, Ordering::Relaxed)) else { break };
+                    let Some(&k) = todo.get(cursor.fetch_add(1, Ordering::Relaxed)) else {
+                        break;
+                    };
                     if send.send(run_record(c, k, steps, stop)).is_err() {
                         break;
                     }

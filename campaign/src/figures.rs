@@ -147,7 +147,11 @@ fn envelope(c: &Campaign, records: &[RunRecord], v: usize, path: &Path) -> Resul
         .iter()
         .enumerate()
         .map(|(j, &k)| {
-            let mut at: Vec<f64> = with.iter().map(|r| r.envelope[j * n_vars + v]).filter(|x| x.is_finite()).collect();
+            let mut at: Vec<f64> = with
+                .iter()
+                .map(|r| r.envelope[j * n_vars + v])
+                .filter(|x| x.is_finite())
+                .collect();
             at.sort_by(f64::total_cmp);
             let p = |q| percentile(&at, q);
             [c.time_of(k), p(0.01), p(0.05), p(0.5), p(0.95), p(0.99)]
@@ -161,7 +165,11 @@ fn envelope(c: &Campaign, records: &[RunRecord], v: usize, path: &Path) -> Resul
     let name = &c.output.envelopes[v];
     let mut chart = ChartBuilder::on(&root)
         .caption(
-            format!("{}: {name}, percentiles 1-99, 5-95 and median of {} runs", c.name, with.len()),
+            format!(
+                "{}: {name}, percentiles 1-99, 5-95 and median of {} runs",
+                c.name,
+                with.len()
+            ),
             ("sans-serif", 20),
         )
         .margin(12)
@@ -221,13 +229,20 @@ fn influence(c: &Campaign, records: &[RunRecord], summary: &Summary, m: usize, p
         )
         .map_err(err)?;
     for (area, (name, rho)) in root.split_evenly((rows, cols)).iter().zip(&ranked) {
-        let i = c.plan.columns.iter().position(|n| n == name).expect("a factor is a column");
+        let i = c
+            .plan
+            .columns
+            .iter()
+            .position(|n| n == name)
+            .expect("a factor is a column");
         let points: Vec<(f64, f64)> = records
             .iter()
             .map(|r| (r.values[i], r.metrics[m]))
             .filter(|(x, y)| x.is_finite() && y.is_finite())
             .collect();
-        let Some((x0, x1)) = range(points.iter().map(|p| p.0)) else { continue };
+        let Some((x0, x1)) = range(points.iter().map(|p| p.0)) else {
+            continue;
+        };
         let mut chart = ChartBuilder::on(area)
             .caption(format!("{name} (rho {rho:+.2})"), ("sans-serif", 15))
             .margin(8)
@@ -235,7 +250,11 @@ fn influence(c: &Campaign, records: &[RunRecord], summary: &Summary, m: usize, p
             .y_label_area_size(60)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
-        chart.configure_mesh().label_style(("sans-serif", 12)).draw().map_err(err)?;
+        chart
+            .configure_mesh()
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(err)?;
         chart
             .draw_series(points.iter().map(|p| Circle::new(*p, 2, BLUE.mix(0.5).filled())))
             .map_err(err)?;

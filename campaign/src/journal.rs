@@ -43,11 +43,15 @@ pub fn read_frames(bytes: &[u8]) -> (Vec<RunRecord>, usize) {
     while bytes.len() - at >= 12 {
         let len = u32::from_le_bytes(bytes[at..at + 4].try_into().expect("4 bytes")) as usize;
         let sum = u64::from_le_bytes(bytes[at + 4..at + 12].try_into().expect("8 bytes"));
-        let Some(payload) = bytes.get(at + 12..at + 12 + len) else { break };
+        let Some(payload) = bytes.get(at + 12..at + 12 + len) else {
+            break;
+        };
         if fnv1a64(payload) != sum {
             break;
         }
-        let Ok(record) = RunRecord::from_bytes(payload) else { break };
+        let Ok(record) = RunRecord::from_bytes(payload) else {
+            break;
+        };
         records.push(record);
         at += 12 + len;
     }

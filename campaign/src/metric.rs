@@ -42,7 +42,10 @@ impl MetricKind {
             "max_abs" => MetricKind::MaxAbs,
             "settling_time" => {
                 let bound = m.bound.ok_or_else(|| {
-                    SpecError::Invalid(format!("metric {}: settling_time needs a bound on |{}|", m.name, m.variable))
+                    SpecError::Invalid(format!(
+                        "metric {}: settling_time needs a bound on |{}|",
+                        m.name, m.variable
+                    ))
                 })?;
                 if !(bound.is_finite() && bound > 0.0) {
                     return Err(SpecError::Invalid(format!(
@@ -162,7 +165,10 @@ impl Requirement {
         let mut out: Vec<Requirement> = Vec::new();
         for r in files {
             let metric = metrics.iter().position(|m| m.name == r.metric).ok_or_else(|| {
-                SpecError::Invalid(format!("a requirement names the metric {}, which is not defined", r.metric))
+                SpecError::Invalid(format!(
+                    "a requirement names the metric {}, which is not defined",
+                    r.metric
+                ))
             })?;
             let name = r.name.clone().unwrap_or_else(|| r.metric.clone());
             check_identifier("a requirement's name", &name)?;
@@ -175,7 +181,9 @@ impl Requirement {
                 return Err(SpecError::Invalid(format!("requirement {name} needs min or max")));
             }
             if r.min.into_iter().chain(r.max).any(f64::is_nan) {
-                return Err(SpecError::Invalid(format!("requirement {name} has a bound that is NaN")));
+                return Err(SpecError::Invalid(format!(
+                    "requirement {name} has a bound that is NaN"
+                )));
             }
             out.push(Requirement {
                 name,
@@ -199,8 +207,12 @@ impl Requirement {
             return f64::INFINITY;
         }
         let over = |bound: f64, by: f64| by / bound.abs().max(f64::MIN_POSITIVE);
-        let above = self.max.map_or(0.0, |m| if value > m { over(m, value - m) } else { 0.0 });
-        let below = self.min.map_or(0.0, |m| if value < m { over(m, m - value) } else { 0.0 });
+        let above = self
+            .max
+            .map_or(0.0, |m| if value > m { over(m, value - m) } else { 0.0 });
+        let below = self
+            .min
+            .map_or(0.0, |m| if value < m { over(m, m - value) } else { 0.0 });
         above.max(below)
     }
 

@@ -48,7 +48,8 @@ pub fn write_outputs(c: &Campaign, dir: &Path) -> Result<Summary, OutputError> {
     write_runs(c, &records, &dir.join(RUNS)).map_err(OutputError)?;
     let summary = summarize(c, &records);
     let json = serde_json::to_string_pretty(&summary).map_err(|e| OutputError(e.to_string()))?;
-    std::fs::write(dir.join(SUMMARY), json + "\n").map_err(|e| OutputError(format!("cannot write the summary: {e}")))?;
+    std::fs::write(dir.join(SUMMARY), json + "\n")
+        .map_err(|e| OutputError(format!("cannot write the summary: {e}")))?;
     crate::figures::draw_all(c, &records, &summary, &dir.join(FIGURES)).map_err(OutputError)?;
     Ok(summary)
 }

@@ -94,7 +94,10 @@ pub fn write_runs(c: &Campaign, records: &[RunRecord], path: &Path) -> Result<()
     for rows in records.chunks(ROW_GROUP) {
         let mut group = writer.next_row_group().map_err(fail)?;
         for column in columns(c, rows) {
-            let mut w = group.next_column().map_err(fail)?.ok_or("the schema has fewer columns than a row")?;
+            let mut w = group
+                .next_column()
+                .map_err(fail)?
+                .ok_or("the schema has fewer columns than a row")?;
             match &column {
                 Column::Int(v) => w.typed::<Int64Type>().write_batch(v, None, None),
                 Column::Bool(v) => w.typed::<BoolType>().write_batch(v, None, None),

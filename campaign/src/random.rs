@@ -114,7 +114,11 @@ mod tests {
     #[test]
     fn philox_reproduces_the_published_known_answers() {
         let cases = [
-            ([0, 0, 0, 0], [0, 0], [0x6627_e8d5, 0xe169_c58d, 0xbc57_ac4c, 0x9b00_dbd8]),
+            (
+                [0, 0, 0, 0],
+                [0, 0],
+                [0x6627_e8d5, 0xe169_c58d, 0xbc57_ac4c, 0x9b00_dbd8],
+            ),
             (
                 [u32::MAX; 4],
                 [u32::MAX; 2],
@@ -151,7 +155,10 @@ mod tests {
         let u: Vec<f64> = (0..n).map(|_| s.uniform()).collect();
         assert!(u.iter().all(|&x| x > 0.0 && x < 1.0));
         let mean = u.iter().sum::<f64>() / n as f64;
-        assert!((mean - 0.5).abs() < 3.0 * (1.0 / 12.0f64 / n as f64).sqrt() * 2.0, "{mean}");
+        assert!(
+            (mean - 0.5).abs() < 3.0 * (1.0 / 12.0f64 / n as f64).sqrt() * 2.0,
+            "{mean}"
+        );
         let z: Vec<f64> = (0..n).map(|_| s.normal()).collect();
         let mean = z.iter().sum::<f64>() / n as f64;
         let var = z.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1) as f64;

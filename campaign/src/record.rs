@@ -91,7 +91,8 @@ impl RunRecord {
         let failure = match r.u32()? {
             u32::MAX => None,
             n => Some(
-                String::from_utf8(r.take(n as usize)?.to_vec()).map_err(|_| RecordError("its sentence is not UTF-8"))?,
+                String::from_utf8(r.take(n as usize)?.to_vec())
+                    .map_err(|_| RecordError("its sentence is not UTF-8"))?,
             ),
         };
         let envelope = r.f64s()?;

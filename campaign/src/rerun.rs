@@ -43,7 +43,10 @@ impl Observer for Rows {
 /// sentence of its failure if it failed (the trajectory then ends there).
 pub fn rerun(c: &Campaign, k: u64) -> Result<(Trajectory, Option<String>), RunError> {
     if k >= c.runs {
-        return Err(RunError::Setup(format!("the campaign has runs 0 to {}, not {k}", c.runs - 1)));
+        return Err(RunError::Setup(format!(
+            "the campaign has runs 0 to {}, not {k}",
+            c.runs - 1
+        )));
     }
     let mut c = c.clone();
     c.plan.evaluate_outputs = true;

@@ -87,7 +87,10 @@ impl Signal {
         match *self {
             Signal::Input(i) => inputs[i],
             Signal::Measured(i) => measured[i],
-            Signal::AttitudeError { q, reference_conjugate: r } => {
+            Signal::AttitudeError {
+                q,
+                reference_conjugate: r,
+            } => {
                 let b = [measured[q], measured[q + 1], measured[q + 2], measured[q + 3]];
                 // conj(r) ⊗ b in the kinematics' product convention, written out so that
                 // a sample allocates and copies nothing.

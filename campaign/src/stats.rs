@@ -171,9 +171,15 @@ mod tests {
         // R: binom.test(5, 10)$conf.int = 0.1870860 0.8129140; binom.test(95, 100):
         // 0.8871651 0.9835681.
         let [lo, hi] = clopper_pearson(5, 10, 0.05);
-        assert!((lo - 0.187_086_0).abs() < 1e-7 && (hi - 0.812_914_0).abs() < 1e-7, "{lo} {hi}");
+        assert!(
+            (lo - 0.187_086_0).abs() < 1e-7 && (hi - 0.812_914_0).abs() < 1e-7,
+            "{lo} {hi}"
+        );
         let [lo, hi] = clopper_pearson(95, 100, 0.05);
-        assert!((lo - 0.887_165_1).abs() < 1e-7 && (hi - 0.983_568_1).abs() < 1e-7, "{lo} {hi}");
+        assert!(
+            (lo - 0.887_165_1).abs() < 1e-7 && (hi - 0.983_568_1).abs() < 1e-7,
+            "{lo} {hi}"
+        );
     }
 
     #[test]

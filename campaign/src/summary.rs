@@ -236,7 +236,10 @@ impl Summary {
             let p: Vec<String> = m
                 .percentiles
                 .values()
-                .map(|v| v.as_f64().map_or("-".into(), |x| format!("{}", attitude::format::Short(x))))
+                .map(|v| {
+                    v.as_f64()
+                        .map_or("-".into(), |x| format!("{}", attitude::format::Short(x)))
+                })
                 .collect();
             let top = m
                 .influence

@@ -1,6 +1,7 @@
 //! The closed-loop stepper: sample the plant, command it, advance both.
 
 use super::{ControllerError, SampledController, Wiring, WiringError};
+use crate::integrator::IntegrationError;
 use crate::simulator::{Plant, PlantError};
 
 /// Why a closed loop could not take a step.
@@ -92,13 +93,26 @@ impl ClosedLoop {
         &self.controller_outputs
     }
 
-    /// Samples the plant at its current time into [`ClosedLoop::measured`].
-    pub fn sample(&mut self) {
-        let n = self.plant.description().states.len();
-        if self.evaluate_outputs {
-            self.plant.all_outputs(&mut self.measured);
-        } else {
+    /// Samples the plant at its current time into [`ClosedLoop::measured`]. Where
+    /// the outputs are evaluated, one that is not finite is refused: the engine
+    /// checks the outputs only at the first step after a value was set from outside,
+    /// so an output that overflows while the state stays finite is caught here, as
+    /// the scenario runner catches it at each row.
+    pub fn sample(&mut self) -> Result<(), LoopError> {
+        let d = self.plant.description();
+        let n = d.states.len();
+        if !self.evaluate_outputs {
             self.measured[..n].copy_from_slice(self.plant.state());
+            return Ok(());
+        }
+        self.plant.all_outputs(&mut self.measured);
+        match self.measured[n..].iter().position(|v| !v.is_finite()) {
+            None => Ok(()),
+            Some(i) => Err(PlantError::from(IntegrationError::NonFiniteOutput {
+                name: d.outputs[i].name,
+                time: self.plant.time(),
+            })
+            .into()),
         }
     }
 
@@ -106,7 +120,7 @@ impl ClosedLoop {
     /// plant inputs they drive: what happens at each communication point before the
     /// step. Allocates nothing.
     pub fn command(&mut self) -> Result<(), LoopError> {
-        self.sample();
+        self.sample()?;
         for (u, &i) in self.controller_inputs.iter_mut().zip(&self.wiring.reads) {
             *u = self.measured[i];
         }

@@ -93,8 +93,15 @@ unsafe extern "C" fn free(p: *mut c_void) {
 }
 
 type Instance = *mut c_void;
-type Fmi2Instantiate =
-    unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Fmi2Callbacks, c_int, c_int) -> Instance;
+type Fmi2Instantiate = unsafe extern "C" fn(
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const Fmi2Callbacks,
+    c_int,
+    c_int,
+) -> Instance;
 type Fmi2Setup = unsafe extern "C" fn(Instance, c_int, f64, f64, c_int, f64) -> Status;
 type Call = unsafe extern "C" fn(Instance) -> Status;
 type Free = unsafe extern "C" fn(Instance);
@@ -288,9 +295,20 @@ impl FmuInstance {
             (Functions::Fmi2 { set_real, .. }, ValueType::Real) => unsafe {
                 set_real(self.instance, vrs.as_ptr(), n, values.as_ptr())
             },
-            (Functions::Fmi2 { set_integer, set_boolean, .. }, _) => {
+            (
+                Functions::Fmi2 {
+                    set_integer,
+                    set_boolean,
+                    ..
+                },
+                _,
+            ) => {
                 let ints: Vec<c_int> = values.iter().map(|v| *v as c_int).collect();
-                let f = if ty == ValueType::Integer { set_integer } else { set_boolean };
+                let f = if ty == ValueType::Integer {
+                    set_integer
+                } else {
+                    set_boolean
+                };
                 unsafe { f(self.instance, vrs.as_ptr(), n, ints.as_ptr()) }
             }
             (Functions::Fmi3 { set_float64, .. }, ValueType::Real) => unsafe {
@@ -312,7 +330,9 @@ impl FmuInstance {
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
         let n = vrs.len();
         let status = match self.functions {
-            Functions::Fmi2 { get_real, .. } => unsafe { get_real(self.instance, vrs.as_ptr(), n, values.as_mut_ptr()) },
+            Functions::Fmi2 { get_real, .. } => unsafe {
+                get_real(self.instance, vrs.as_ptr(), n, values.as_mut_ptr())
+            },
             Functions::Fmi3 { get_float64, .. } => unsafe {
                 get_float64(self.instance, vrs.as_ptr(), n, values.as_mut_ptr(), n)
             },
@@ -330,7 +350,9 @@ impl FmuInstance {
                 exit_init,
                 ..
             } => {
-                self.check("fmi2SetupExperiment", unsafe { setup(self.instance, 0, 0.0, start, 1, stop) })?;
+                self.check("fmi2SetupExperiment", unsafe {
+                    setup(self.instance, 0, 0.0, start, 1, stop)
+                })?;
                 self.check("fmi2EnterInitializationMode", unsafe { enter_init(self.instance) })?;
                 self.check("fmi2ExitInitializationMode", unsafe { exit_init(self.instance) })?;
             }

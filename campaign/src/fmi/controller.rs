@@ -52,15 +52,23 @@ impl FmuController {
     fn names(&self, vrs: &[u32]) -> Vec<String> {
         let d = &self.unit.description;
         vrs.iter()
-            .filter_map(|vr| d.variables.iter().find(|v| v.value_reference == *vr && v.ty == ValueType::Real))
+            .filter_map(|vr| {
+                d.variables
+                    .iter()
+                    .find(|v| v.value_reference == *vr && v.ty == ValueType::Real)
+            })
             .map(|v| v.name.clone())
             .collect()
     }
 
     fn refused(&self, e: FmuError) -> ControllerError {
+        let what = match e {
+            FmuError::Call(why) => format!("failed in its FMU: {why}"),
+            other => format!("failed: {other}"),
+        };
         ControllerError {
             controller: self.unit.description.model_name.clone(),
-            what: format!("(FMU) {e}"),
+            what,
         }
     }
 }

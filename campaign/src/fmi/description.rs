@@ -58,7 +58,10 @@ pub struct FmuDescription {
 
 fn attribute<'a>(node: &roxmltree::Node<'a, 'a>, name: &str) -> Result<&'a str, FmuError> {
     node.attribute(name).ok_or_else(|| {
-        FmuError::Description(format!("the element {} has no {name} attribute", node.tag_name().name()))
+        FmuError::Description(format!(
+            "the element {} has no {name} attribute",
+            node.tag_name().name()
+        ))
     })
 }
 
@@ -81,7 +84,10 @@ fn fmi2_variables(root: &roxmltree::Node) -> Result<Vec<FmuVariable>, FmuError> 
     let mut derivative_of = Vec::new();
     for v in &scalars {
         let typed = v.children().find(|n| n.is_element()).ok_or_else(|| {
-            FmuError::Description(format!("the variable {} has no type element", v.attribute("name").unwrap_or("?")))
+            FmuError::Description(format!(
+                "the variable {} has no type element",
+                v.attribute("name").unwrap_or("?")
+            ))
         })?;
         let ty = match typed.tag_name().name() {
             "Real" => ValueType::Real,

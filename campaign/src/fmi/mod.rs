@@ -79,7 +79,8 @@ fn extraction_dir() -> PathBuf {
 
 /// Extracts the archive at `path` into `dir`, refusing entries that would leave it.
 fn extract(path: &Path, dir: &Path) -> Result<(), FmuError> {
-    let file = std::fs::File::open(path).map_err(|e| FmuError::Archive(format!("cannot open {}: {e}", path.display())))?;
+    let file =
+        std::fs::File::open(path).map_err(|e| FmuError::Archive(format!("cannot open {}: {e}", path.display())))?;
     let mut zip = zip::ZipArchive::new(file).map_err(|e| FmuError::Archive(format!("{}: {e}", path.display())))?;
     for i in 0..zip.len() {
         let mut entry = zip.by_index(i).map_err(|e| FmuError::Archive(e.to_string()))?;
@@ -98,7 +99,9 @@ fn extract(path: &Path, dir: &Path) -> Result<(), FmuError> {
             std::fs::create_dir_all(parent).map_err(|e| FmuError::Archive(e.to_string()))?;
         }
         let mut bytes = Vec::new();
-        entry.read_to_end(&mut bytes).map_err(|e| FmuError::Archive(e.to_string()))?;
+        entry
+            .read_to_end(&mut bytes)
+            .map_err(|e| FmuError::Archive(e.to_string()))?;
         std::fs::write(&target, bytes).map_err(|e| FmuError::Archive(e.to_string()))?;
     }
     Ok(())
@@ -122,7 +125,11 @@ impl FmuUnit {
         let description = FmuDescription::parse(&xml)?;
         let binary = platforms(description.version)
             .iter()
-            .map(|p| dir.join("binaries").join(p).join(format!("{}.so", description.model_identifier)))
+            .map(|p| {
+                dir.join("binaries")
+                    .join(p)
+                    .join(format!("{}.so", description.model_identifier))
+            })
             .find(|p| p.exists())
             .ok_or_else(|| {
                 FmuError::Binary(format!(
@@ -145,7 +152,12 @@ impl FmuUnit {
 
     /// A new co-simulation instance called `name`.
     pub fn instantiate(&self, name: &str) -> Result<FmuInstance, FmuError> {
-        FmuInstance::instantiate(self.functions, &self.description.token, &self.dir.join("resources"), name)
+        FmuInstance::instantiate(
+            self.functions,
+            &self.description.token,
+            &self.dir.join("resources"),
+            name,
+        )
     }
 }
 

@@ -3,6 +3,7 @@
 //! gravity, and package the models as FMUs.
 
 mod atmosphere_command;
+mod campaign_command;
 mod docs_command;
 mod fmu_package;
 mod gravity_command;
@@ -54,6 +55,9 @@ enum Command {
     Modes(modes_command::ModesArgs),
     /// Write the models' reference pages (docs/models/<Model>.md) from their declarations.
     Docs(docs_command::DocsArgs),
+    /// A Monte Carlo campaign: dispersed runs of a scenario, open or closed loop, on
+    /// every core, into runs.parquet, summary.json and figures; `rerun` one run again.
+    Campaign(campaign_command::CampaignArgs),
 }
 
 fn list() {
@@ -141,6 +145,7 @@ fn dispatch(command: Command) -> Result<(), String> {
         Command::Fmu(args) => fmu_package::run(args),
         Command::Modes(args) => modes_command::run(args),
         Command::Docs(args) => docs_command::run(args),
+        Command::Campaign(args) => campaign_command::run(args),
     }
 }
 

@@ -1,0 +1,164 @@
+//! `attitude campaign SPEC.toml --out DIR`: a Monte Carlo campaign on every core,
+//! with a progress bar on a terminal, Ctrl-C stopping it with what finished written
+//! and `--resume` finishing it; `attitude campaign rerun DIR --run K`: one run's
+//! full trajectory as CSV and a figure.
+
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+
+use attitude::scenario::PlotPanel;
+use attitude_campaign::engine::{Progress, run_local};
+use attitude_campaign::{Campaign, rerun};
+use attitude_cli::csv::write_csv;
+use attitude_cli::plot::plot_png;
+
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct CampaignArgs {
+    #[command(subcommand)]
+    command: Option<CampaignCommand>,
+    /// The campaign file (TOML; the format is documented in the README and in
+    /// attitude_campaign::spec).
+    #[arg(required = true)]
+    spec: Option<PathBuf>,
+    /// Directory for the results: runs.parquet, summary.json, figures/, and the
+    /// journal that --resume continues from.
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+    /// Threads (default: one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Finish an interrupted campaign in --out: run only what its journal lacks.
+    #[arg(long)]
+    resume: bool,
+}
+
+#[derive(clap::Subcommand)]
+enum CampaignCommand {
+    /// Run one run of a finished campaign again, writing its full trajectory.
+    Rerun(RerunArgs),
+}
+
+#[derive(clap::Args)]
+struct RerunArgs {
+    /// The campaign's results directory.
+    dir: PathBuf,
+    /// The run's index.
+    #[arg(long)]
+    run: u64,
+    /// CSV file (default DIR/run-K.csv), `-` for standard output.
+    #[arg(long, value_name = "FILE|-")]
+    csv: Option<String>,
+    /// Figure (default DIR/run-K.png).
+    #[arg(long, value_name = "FILE.png")]
+    plot: Option<PathBuf>,
+}
+
+/// "1234/10000 runs  512.3 runs/s  3 failed  ETA 17 s", behind a bar of `width`.
+fn progress_line(p: &Progress, width: usize) -> String {
+    let share = p.done as f64 / p.total.max(1) as f64;
+    let filled = ((share * width as f64) as usize).min(width);
+    let rate = p.done_now as f64 / p.elapsed.as_secs_f64().max(1e-9);
+    let eta = if rate > 0.0 {
+        format!("{:.0} s", (p.total - p.done) as f64 / rate)
+    } else {
+        "-".into()
+    };
+    format!(
+        "[{}{}] {}/{} runs  {:.1} runs/s  {} failed  ETA {eta}",
+        "=".repeat(filled),
+        " ".repeat(width - filled),
+        p.done,
+        p.total,
+        rate,
+        p.failed
+    )
+}
+
+fn run_campaign(args: CampaignArgs) -> Result<(), String> {
+    let (Some(spec), Some(out)) = (args.spec, args.out) else {
+        return Err("attitude campaign needs SPEC.toml and --out DIR".into());
+    };
+    let campaign = Campaign::load(&spec).map_err(|e| format!("{}: {e}", spec.display()))?;
+    let stop = attitude_campaign::interrupt::stop_on_sigint();
+    let terminal = std::io::stderr().is_terminal();
+    let mut show = |p: &Progress| {
+        if terminal {
+            eprint!("\r{}\x1b[K", progress_line(p, 30));
+            let _ = std::io::stderr().flush();
+        }
+    };
+    let report = run_local(&campaign, &out, args.threads, args.resume, stop, &mut show);
+    if terminal {
+        eprintln!();
+    }
+    let report = report.map_err(|e| e.to_string())?;
+    print!("{}", report.summary.text());
+    println!("wrote {}", out.display());
+    if report.stopped {
+        return Err(format!(
+            "stopped after {} of {} runs; what finished is in {}, and --resume finishes it",
+            report.summary.runs_done,
+            report.summary.runs,
+            out.display()
+        ));
+    }
+    Ok(())
+}
+
+/// The scenario's figure panels, or the plant's first three states where it has none.
+fn panels(campaign: &Campaign) -> Vec<PlotPanel> {
+    if !campaign.scenario.plot.is_empty() {
+        return campaign.scenario.plot.clone();
+    }
+    let states = campaign.scenario.model.description.states;
+    vec![PlotPanel {
+        variables: states.iter().take(3).map(|v| v.name.to_string()).collect(),
+        unit: None,
+        relative: false,
+        label: None,
+        x: None,
+        x_unit: None,
+        x_label: None,
+        time_range: None,
+    }]
+}
+
+fn run_rerun(args: RerunArgs) -> Result<(), String> {
+    let campaign = rerun::campaign_in(&args.dir).map_err(|e| format!("{}: {e}", args.dir.display()))?;
+    let (trajectory, failure) = rerun::rerun(&campaign, args.run).map_err(|e| e.to_string())?;
+    let csv = args
+        .csv
+        .unwrap_or_else(|| args.dir.join(format!("run-{}.csv", args.run)).display().to_string());
+    if csv == "-" {
+        let stdout = std::io::stdout();
+        let mut lock = stdout.lock();
+        write_csv(&mut lock, &trajectory)
+            .and_then(|()| lock.flush())
+            .map_err(|e| format!("cannot write CSV: {e}"))?;
+    } else {
+        let file = std::fs::File::create(&csv).map_err(|e| format!("cannot create {csv}: {e}"))?;
+        let mut out = std::io::BufWriter::new(file);
+        write_csv(&mut out, &trajectory)
+            .and_then(|()| out.flush())
+            .map_err(|e| format!("cannot write {csv}: {e}"))?;
+        eprintln!("wrote {} rows to {csv}", trajectory.rows.len());
+    }
+    let plot = args
+        .plot
+        .unwrap_or_else(|| args.dir.join(format!("run-{}.png", args.run)));
+    let title = format!("{}: run {}", campaign.name, args.run);
+    plot_png(&plot, &title, &trajectory, &panels(&campaign))?;
+    eprintln!("wrote {}", plot.display());
+    match failure {
+        Some(why) => Err(format!("run {} failed {why}", args.run)),
+        None => Ok(()),
+    }
+}
+
+pub fn run(args: CampaignArgs) -> Result<(), String> {
+    match args.command {
+        Some(CampaignCommand::Rerun(rerun)) => run_rerun(rerun),
+        None => run_campaign(args),
+    }
+}
