@@ -162,3 +162,24 @@ pub fn run(args: CampaignArgs) -> Result<(), String> {
         None => run_campaign(args),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    #[test]
+    fn the_progress_line_says_runs_rate_failures_and_time_left() {
+        let p = Progress {
+            done: 250,
+            total: 1000,
+            failed: 3,
+            done_now: 200,
+            elapsed: Duration::from_secs(4),
+        };
+        assert_eq!(
+            progress_line(&p, 8),
+            "[==      ] 250/1000 runs  50.0 runs/s  3 failed  ETA 15 s"
+        );
+    }
+}

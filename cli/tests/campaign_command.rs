@@ -1,0 +1,234 @@
+//! `attitude campaign`: a real SIGINT stops a campaign with what finished written,
+//! `--resume` finishes it into the same files an uninterrupted campaign writes, and
+//! `rerun` gives one run's trajectory.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use support::attitude;
+
+/// A fresh folder under the target directory.
+fn folder(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_BIN_EXE_attitude"))
+        .parent()
+        .unwrap()
+        .join("campaign-cli-tests")
+        .join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Ex. 13.2 under the PD law with dispersed rates and inertia; `runs` runs of
+/// `stop_time` s.
+fn spec(runs: u32, stop_time: f64) -> String {
+    format!(
+        r#"
+name = "interrupted"
+scenario = "ex13_2"
+runs = {runs}
+seed = 11
+stop_time = {stop_time:?}
+step = 0.01
+
+[controller]
+catalog = "AttitudePdController"
+
+[[dispersion]]
+kind = "inertia"
+moments = {{ distribution = "normal", sigma = 0.05, relative = true }}
+
+[[dispersion]]
+variable = "omega_y"
+distribution = "normal"
+sigma = 0.1
+
+[[metric]]
+name = "final_rate"
+variable = "omega_x"
+kind = "final"
+
+[[metric]]
+name = "settling"
+variable = "attitude_error"
+kind = "settling_time"
+bound = 0.01
+
+[[requirement]]
+metric = "settling"
+max = 21.0
+
+[output]
+envelopes = ["omega_x"]
+"#
+    )
+}
+
+fn file_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut names = vec!["runs.parquet".to_string(), "summary.json".to_string()];
+    let mut figures: Vec<String> = std::fs::read_dir(dir.join("figures"))
+        .unwrap()
+        .map(|e| format!("figures/{}", e.unwrap().file_name().to_string_lossy()))
+        .collect();
+    figures.sort();
+    names.extend(figures);
+    names
+        .into_iter()
+        .map(|n| (n.clone(), std::fs::read(dir.join(&n)).unwrap()))
+        .collect()
+}
+
+#[test]
+fn ctrl_c_stops_with_what_finished_and_resume_writes_what_one_go_writes() {
+    let dir = folder("interrupt");
+    let path = dir.join("spec.toml");
+    // 240 runs of 300 s (30,000 steps each): some seconds of work, so the signal
+    // lands while runs are going on.
+    std::fs::write(&path, spec(240, 300.0)).unwrap();
+    let out = dir.join("out");
+    let exe = env!("CARGO_BIN_EXE_attitude");
+    let child = Command::new(exe)
+        .args(["campaign", path.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for the first runs to reach the journal, then send a real SIGINT.
+    let started = Instant::now();
+    let journal = out.join("journal.bin");
+    while std::fs::metadata(&journal).map_or(0, |m| m.len()) == 0 {
+        assert!(started.elapsed() < Duration::from_secs(120), "no run finished in 120 s");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !output.status.success(),
+        "a stopped campaign is not a success: {stderr}"
+    );
+    let line = stderr.lines().last().unwrap_or_default();
+    assert!(line.starts_with("attitude: stopped after "), "{stderr}");
+    assert!(line.contains("--resume finishes it"), "{line}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let done = summary["runs_done"].as_u64().unwrap();
+    assert!(done > 0 && done < 240, "{done} runs done");
+    assert_eq!(summary["complete"], serde_json::json!(false));
+    assert!(out.join("runs.parquet").exists());
+    // --resume runs only the rest.
+    let (ok, stdout, stderr) = attitude(&[
+        "campaign",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.starts_with("interrupted: 240 of 240 runs, "), "{stdout}");
+    // One go, on one thread, writes the same bytes.
+    let whole = dir.join("whole");
+    let (ok, _, stderr) = attitude(&[
+        "campaign",
+        path.to_str().unwrap(),
+        "--out",
+        whole.to_str().unwrap(),
+        "--threads",
+        "1",
+    ]);
+    assert!(ok, "{stderr}");
+    let (resumed, at_once) = (file_bytes(&out), file_bytes(&whole));
+    assert_eq!(resumed.len(), at_once.len());
+    for ((name, a), (_, b)) in resumed.iter().zip(&at_once) {
+        assert!(a == b, "{name} differs after --resume");
+    }
+}
+
+#[test]
+fn resume_refuses_another_campaigns_folder() {
+    let dir = folder("other");
+    let (a, b) = (dir.join("a.toml"), dir.join("b.toml"));
+    std::fs::write(&a, spec(4, 1.0)).unwrap();
+    std::fs::write(&b, spec(5, 1.0)).unwrap();
+    let out = dir.join("out");
+    let (ok, _, stderr) = attitude(&["campaign", a.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    let (ok, _, stderr) = attitude(&[
+        "campaign",
+        b.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+    ]);
+    assert!(!ok);
+    assert!(stderr.contains("holds another campaign"), "{stderr}");
+}
+
+#[test]
+fn rerun_writes_one_runs_trajectory_as_the_campaign_ran_it() {
+    let dir = folder("rerun");
+    let path = dir.join("spec.toml");
+    std::fs::write(&path, spec(6, 5.0)).unwrap();
+    let out = dir.join("out");
+    let (ok, stdout, stderr) = attitude(&["campaign", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("pass rate (95 % Clopper-Pearson interval):"),
+        "{stdout}"
+    );
+    let (ok, _, stderr) = attitude(&["campaign", "rerun", out.to_str().unwrap(), "--run", "4"]);
+    assert!(ok, "{stderr}");
+    let csv = std::fs::read_to_string(out.join("run-4.csv")).unwrap();
+    assert!(out.join("run-4.png").exists());
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').map(|h| h.trim_matches('"')).collect();
+    assert_eq!(header[0], "time");
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 501);
+    let omega_x = header.iter().position(|h| *h == "omega_x").unwrap();
+    let records = attitude_campaign::journal::read_journal(&out).unwrap();
+    let record = records.iter().find(|r| r.run == 4).unwrap();
+    assert_eq!(
+        rows[500][omega_x].to_bits(),
+        record.metrics[0].to_bits(),
+        "the CSV's last omega_x is run 4's final_rate"
+    );
+    let (ok, _, stderr) = attitude(&["campaign", "rerun", out.to_str().unwrap(), "--run", "6"]);
+    assert!(
+        !ok && stderr.trim() == "attitude: the campaign has runs 0 to 5, not 6",
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_campaign_that_cannot_be_read_is_refused_in_one_line() {
+    let dir = folder("refused");
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, spec(4, 1.0).replace("seed = 11", "seed = 11\nrunz = 3")).unwrap();
+    let (ok, _, stderr) = attitude(&[
+        "campaign",
+        path.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("unknown field `runz`") && stderr.contains("line 6, column 1"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = attitude(&["campaign", "missing.toml", "--out", "x"]);
+    assert!(
+        !ok && stderr.starts_with("attitude: missing.toml: cannot read missing.toml"),
+        "{stderr}"
+    );
+}
