@@ -193,8 +193,9 @@ pub fn run_local(
 }
 
 /// Runs `runs` of campaign `c` on one thread and returns their records' frames, as
-/// the journal holds them: what a Dask worker does with its chunk.
-pub fn run_chunk(c: &Campaign, runs: std::ops::Range<u64>) -> Result<Vec<u8>, RunError> {
+/// the journal holds them: what a Dask worker does with its chunk (a range of run
+/// indices, or on `--resume` the indices its journal lacks).
+pub fn run_chunk(c: &Campaign, runs: impl IntoIterator<Item = u64>) -> Result<Vec<u8>, RunError> {
     let steps = envelope_steps(c);
     let stop = AtomicBool::new(false);
     let mut out = Vec::new();
