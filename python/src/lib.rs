@@ -7,11 +7,13 @@
 //! scenarios (`run.rs`), a plant to step (`plant.rs`) and its snapshot
 //! (`snapshot.rs`), linearisation and modes (`linear.rs`), batches of runs on every
 //! core (`batch.rs`), the environment and closed forms over arrays
-//! (`closed_forms.rs`) and the plant server's client (`client.rs`).
+//! (`closed_forms.rs`), the plant server's client (`client.rs`) and campaigns, local
+//! or chunk by chunk on Dask workers (`campaign.rs`).
 
 use pyo3::prelude::*;
 
 mod batch;
+mod campaign;
 mod catalog;
 mod client;
 mod closed_forms;
@@ -50,6 +52,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(closed_forms::spin_axis_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(closed_forms::rest_to_rest_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(closed_forms::principal_axes_arrays, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::campaign_run_local, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::campaign_run_chunk, m)?)?;
+    m.add_class::<campaign::CampaignDriver>()?;
     m.add_class::<client::PlantClient>()?;
     m.add_class::<client::RemotePlant>()?;
     m.add_class::<client::TelemetryFeed>()?;

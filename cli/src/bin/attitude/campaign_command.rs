@@ -1,10 +1,11 @@
 //! `attitude campaign SPEC.toml --out DIR`: a Monte Carlo campaign on every core,
 //! with a progress bar on a terminal, Ctrl-C stopping it with what finished written
-//! and `--resume` finishing it; `attitude campaign rerun DIR --run K`: one run's
+//! and `--resume` finishing it, or (`--dask ADDRESS`) on a Dask cluster through the
+//! Python package; `attitude campaign rerun DIR --run K`: one run's
 //! full trajectory as CSV and a figure.
 
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use attitude::scenario::PlotPanel;
 use attitude_campaign::engine::{Progress, run_local};
@@ -31,6 +32,11 @@ pub struct CampaignArgs {
     /// Finish an interrupted campaign in --out: run only what its journal lacks.
     #[arg(long)]
     resume: bool,
+    /// Run on the Dask cluster of this scheduler (tcp://HOST:8786), in chunks of
+    /// about a second of work, through the Python package: `$ATTITUDE_PYTHON` (or
+    /// python3) with `attitude` and `distributed` installed, as on the workers.
+    #[arg(long, value_name = "ADDRESS", conflicts_with = "threads")]
+    dask: Option<String>,
 }
 
 #[derive(clap::Subcommand)]
@@ -80,6 +86,9 @@ fn run_campaign(args: CampaignArgs) -> Result<(), String> {
         return Err("attitude campaign needs SPEC.toml and --out DIR".into());
     };
     let campaign = Campaign::load(&spec).map_err(|e| format!("{}: {e}", spec.display()))?;
+    if let Some(address) = &args.dask {
+        return run_on_dask(&spec, &out, address, args.resume);
+    }
     let stop = attitude_campaign::interrupt::stop_on_sigint();
     let terminal = std::io::stderr().is_terminal();
     let mut show = |p: &Progress| {
@@ -104,6 +113,39 @@ fn run_campaign(args: CampaignArgs) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// Runs the campaign on a Dask cluster through the Python package's driver
+/// (`python -m attitude.campaign`), which prints the same summary and writes the
+/// same files; its exit status is this command's.
+fn run_on_dask(spec: &Path, out: &Path, address: &str, resume: bool) -> Result<(), String> {
+    let python = std::env::var_os("ATTITUDE_PYTHON").unwrap_or_else(|| "python3".into());
+    let mut command = std::process::Command::new(&python);
+    command
+        .args(["-m", "attitude.campaign"])
+        .arg(spec)
+        .arg("--out")
+        .arg(out);
+    command.args(["--dask", address]);
+    if resume {
+        command.arg("--resume");
+    }
+    let status = command.status().map_err(|e| {
+        format!(
+            "--dask runs the campaign through the Python package, but {} cannot be started: {e}; \
+             set ATTITUDE_PYTHON to a Python with attitude and distributed installed",
+            python.to_string_lossy()
+        )
+    })?;
+    match status.code() {
+        Some(0) => Ok(()),
+        // The driver has said why; its status is the command's.
+        Some(code) => std::process::exit(code),
+        None => Err(format!(
+            "the Dask driver ({}) was killed by a signal",
+            python.to_string_lossy()
+        )),
+    }
 }
 
 /// The scenario's figure panels, or the plant's first three states where it has none.

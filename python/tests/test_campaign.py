@@ -1,0 +1,170 @@
+"""attitude.campaign: the same files as ``attitude campaign``, byte for byte, from
+the local engine and from a real Dask cluster on 127.0.0.1 (a scheduler and two
+worker processes), also when a worker is killed mid-campaign."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Dict, Iterator, List
+
+import pytest
+
+import attitude.campaign
+from support import WORKSPACE, cli
+
+# A short campaign of the repository's closed loop (catalog PD law, dispersed
+# inertia, rates and attitude): 20 s runs, so a few seconds of work in all.
+SPEC = (WORKSPACE / "campaigns/pd_dispersed.toml").read_text()
+
+
+def spec_file(tmp_path: Path, runs: int) -> Path:
+    """The repository's PD campaign cut to ``runs`` runs of 20 s."""
+    text = SPEC.replace("runs = 1000", f"runs = {runs}").replace("stop_time = 60.0", "stop_time = 20.0")
+    assert text != SPEC
+    path = tmp_path / "spec" / "campaign.toml"
+    path.parent.mkdir(exist_ok=True)
+    path.write_text(text)
+    return path
+
+
+def outputs(out: Path) -> Dict[str, bytes]:
+    """Every file a campaign wrote but the journal (whose frames come in the order
+    runs finished)."""
+    files = {str(p.relative_to(out)): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    files.pop("journal.bin")
+    return files
+
+
+def assert_same_files(a: Path, b: Path) -> None:
+    fa, fb = outputs(a), outputs(b)
+    assert sorted(fa) == sorted(fb)
+    assert {"runs.parquet", "summary.json", "spec.toml"} <= set(fa)
+    for name in fa:
+        assert fa[name] == fb[name], f"{name} differs"
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_the_local_engine_writes_what_the_command_line_writes(tmp_path):
+    spec = spec_file(tmp_path, 40)
+    done = cli("campaign", str(spec), "--out", str(tmp_path / "cli"))
+    result = attitude.campaign.run(spec, out=tmp_path / "python")
+    assert_same_files(tmp_path / "cli", tmp_path / "python")
+    assert result.text + f"wrote {tmp_path / 'cli'}\n" == done.stdout
+    assert result.summary["runs_done"] == 40 and not result.stopped
+
+
+def test_a_campaign_that_is_not_valid_is_refused_with_its_sentence(tmp_path):
+    with pytest.raises(ValueError, match="runs must be 1"):
+        attitude.campaign.run(SPEC.replace("runs = 1000", "runs = 0"), out=tmp_path / "bad")
+    with pytest.raises(FileNotFoundError):
+        attitude.campaign.run(tmp_path / "missing.toml", out=tmp_path / "bad")
+
+
+class Cluster:
+    """A Dask scheduler and two single-threaded worker processes (no nanny, so a
+    killed worker stays dead) on 127.0.0.1."""
+
+    def __init__(self, tmp: Path) -> None:
+        self.address = f"tcp://127.0.0.1:{free_port()}"
+        bin_dir = Path(sys.executable).parent
+        dask = [str(bin_dir / "dask")]
+        env = dict(os.environ, PATH=f"{bin_dir}{os.pathsep}{os.environ.get('PATH', '')}")
+        self.log = open(tmp / "dask.log", "w")
+        port = self.address.rsplit(":", 1)[1]
+        self.scheduler = subprocess.Popen(
+            [*dask, "scheduler", "--host", "127.0.0.1", "--port", port, "--no-dashboard"],
+            stdout=self.log, stderr=subprocess.STDOUT, env=env, cwd=tmp,
+        )
+        self.workers: List[subprocess.Popen] = [
+            subprocess.Popen(
+                [*dask, "worker", self.address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
+                 "--name", f"w{i}", "--local-directory", str(tmp / f"w{i}")],
+                stdout=self.log, stderr=subprocess.STDOUT, env=env, cwd=tmp,
+            )
+            for i in range(2)
+        ]
+        from distributed import Client
+
+        self.client = Client(self.address, timeout=60)
+        self.client.wait_for_workers(2, timeout=60)
+
+    def stop(self) -> None:
+        self.client.close()
+        for p in [*self.workers, self.scheduler]:
+            if p.poll() is None:
+                p.terminate()
+        for p in [*self.workers, self.scheduler]:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+        self.log.close()
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory) -> Iterator[Cluster]:
+    c = Cluster(tmp_path_factory.mktemp("dask"))
+    try:
+        yield c
+    finally:
+        c.stop()
+
+
+def test_dask_writes_what_the_local_engine_writes(tmp_path, cluster):
+    spec = spec_file(tmp_path, 60)
+    attitude.campaign.run(spec, out=tmp_path / "local")
+    result = attitude.campaign.run(spec, out=tmp_path / "dask", client=cluster.client, chunk_runs=7)
+    assert_same_files(tmp_path / "local", tmp_path / "dask")
+    assert result.summary["runs_done"] == 60
+    # The command line's --dask goes through the same driver.
+    env = dict(os.environ, ATTITUDE_PYTHON=sys.executable)
+    done = subprocess.run(
+        [str(WORKSPACE / "target/release/attitude"), "campaign", str(spec), "--out", str(tmp_path / "cli"),
+         "--dask", cluster.address],
+        capture_output=True, text=True, env=env, timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert_same_files(tmp_path / "local", tmp_path / "cli")
+
+
+def test_a_worker_killed_mid_campaign_loses_no_run(tmp_path, cluster):
+    spec = spec_file(tmp_path, 400)
+    attitude.campaign.run(spec, out=tmp_path / "local")
+    chunks_done = threading.Event()
+    seen = []
+
+    def progress(p):
+        seen.append(p.done)
+        if len(seen) == 2:
+            chunks_done.set()
+
+    outcome = {}
+
+    def drive():
+        outcome["result"] = attitude.campaign.run(
+            spec, out=tmp_path / "dask", client=cluster.client, chunk_runs=5, progress=progress
+        )
+
+    driver = threading.Thread(target=drive)
+    driver.start()
+    assert chunks_done.wait(timeout=120)
+    victim = cluster.workers[0]
+    victim.send_signal(signal.SIGKILL)
+    victim.wait(timeout=20)
+    driver.join(timeout=300)
+    assert not driver.is_alive()
+    assert seen[-1] == 400 and seen[-1] > seen[1], "the kill came after the campaign ended"
+    assert outcome["result"].summary["runs_done"] == 400
+    assert_same_files(tmp_path / "local", tmp_path / "dask")
