@@ -71,14 +71,21 @@ envelopes = ["attitude_error", "M_x"]
 }
 
 fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut names = vec!["runs.parquet".to_string(), "summary.json".to_string(), "run-7.csv".to_string()];
+    let mut names = vec![
+        "runs.parquet".to_string(),
+        "summary.json".to_string(),
+        "run-7.csv".to_string(),
+    ];
     let mut figures: Vec<String> = std::fs::read_dir(dir.join("figures"))
         .unwrap()
         .map(|e| format!("figures/{}", e.unwrap().file_name().to_string_lossy()))
         .collect();
     figures.sort();
     names.extend(figures);
-    names.into_iter().map(|n| (n.clone(), std::fs::read(dir.join(&n)).unwrap())).collect()
+    names
+        .into_iter()
+        .map(|n| (n.clone(), std::fs::read(dir.join(&n)).unwrap()))
+        .collect()
 }
 
 #[test]
@@ -100,8 +107,14 @@ fn fmi2_and_fmi3_controller_fmus_fly_the_catalog_laws_loop_bit_for_bit() {
     let mut results = Vec::new();
     for (name, controller) in [
         ("catalog", "catalog = \"AttitudePdController\"".to_string()),
-        ("fmi2", format!("fmu = {:?}", fmus.join("fmi2/AttitudePdController.fmu"))),
-        ("fmi3", format!("fmu = {:?}", fmus.join("fmi3/AttitudePdController.fmu"))),
+        (
+            "fmi2",
+            format!("fmu = {:?}", fmus.join("fmi2/AttitudePdController.fmu")),
+        ),
+        (
+            "fmi3",
+            format!("fmu = {:?}", fmus.join("fmi3/AttitudePdController.fmu")),
+        ),
     ] {
         let path = dir.join(format!("{name}.toml"));
         std::fs::write(&path, spec(&controller)).unwrap();
@@ -140,13 +153,26 @@ fn an_fmu_that_cannot_close_the_loop_is_refused_by_name() {
     let path = dir.join("spec.toml");
     let controller = format!("fmu = {:?}", fmus.join("ReactionWheelController.fmu"));
     std::fs::write(&path, spec(&controller)).unwrap();
-    let (ok, _, stderr) = attitude(&["campaign", path.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
+    let (ok, _, stderr) = attitude(&[
+        "campaign",
+        path.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
     assert!(!ok);
     assert!(
         stderr.contains("commands u_1, which the plant RigidSpacecraft has no input of"),
         "{stderr}"
     );
     std::fs::write(&path, spec("fmu = \"no_such.fmu\"")).unwrap();
-    let (ok, _, stderr) = attitude(&["campaign", path.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
-    assert!(!ok && stderr.contains("no_such.fmu") && stderr.lines().count() == 1, "{stderr}");
+    let (ok, _, stderr) = attitude(&[
+        "campaign",
+        path.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && stderr.contains("no_such.fmu") && stderr.lines().count() == 1,
+        "{stderr}"
+    );
 }
