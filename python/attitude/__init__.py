@@ -20,6 +20,8 @@ body frame.
 - The plant server: :class:`PlantClient`, :class:`RemotePlant`,
   :class:`TelemetryFeed`.
 - Gymnasium environments: ``import attitude.gym`` (the ``attitude[gym]`` extra).
+- Monte Carlo campaigns, on every core or a Dask cluster: ``import attitude.campaign``
+  (``attitude.campaign.run(spec, out=DIR, client=None)``).
 
 Errors are ``ValueError`` (a value that cannot be used), ``KeyError`` (an unknown
 name), :class:`IntegrationError` (a step that cannot be taken) and
