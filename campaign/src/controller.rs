@@ -98,7 +98,7 @@ impl ControllerSpec {
                 // One instance now, so that an FMU that cannot run is refused before
                 // the campaign starts, and its names are checked against the plant's.
                 let c = spec
-                    .instantiate(&[], 0.0, scenario.stop_time)
+                    .instantiate(&[], 0.0, scenario.stop_time, scenario.stop_time)
                     .map_err(|e| SpecError::Invalid(format!("controller {path}: {e}")))?;
                 attitude::closed_loop::Wiring::by_name(plant, c.name(), &c.input_names(), &c.output_names())
                     .map_err(|e| SpecError::Invalid(format!("controller {path}: {e}")))?;
@@ -126,13 +126,15 @@ impl ControllerSpec {
         self.nominal.iter().find(|(n, _)| n == name).map(|(_, v)| *v)
     }
 
-    /// A fresh controller for one run from `start` to `stop` \[s\], with `overrides`
-    /// (the run's dispersions of the controller) set over the nominal values.
+    /// A fresh controller for one run from `start` to `stop` \[s\] sampled every
+    /// `step` \[s\], with `overrides` (the run's dispersions of the controller) set
+    /// over the nominal values.
     pub fn instantiate(
         &self,
         overrides: &[(String, f64)],
         start: f64,
         stop: f64,
+        step: f64,
     ) -> Result<Box<dyn SampledController>, String> {
         match &self.kind {
             ControllerKind::Catalog(name) => {
@@ -149,7 +151,8 @@ impl ControllerSpec {
                         None => parameters.push((name.clone(), *value)),
                     }
                 }
-                let c = FmuController::new(unit.clone(), &parameters, start, stop).map_err(|e| e.to_string())?;
+                let c =
+                    FmuController::new(unit.clone(), &parameters, (start, stop), step).map_err(|e| e.to_string())?;
                 Ok(Box::new(c))
             }
         }

@@ -131,7 +131,7 @@ fn build(c: &Campaign, assignments: &[Vec<Assignment>]) -> Result<Result<ClosedL
         return Ok(Err(format!("the plant refused its dispersed values: {e}")));
     }
     let controller: Box<dyn SampledController> = match &c.controller {
-        Some(spec) => match spec.instantiate(&overrides, 0.0, c.scenario.stop_time) {
+        Some(spec) => match spec.instantiate(&overrides, 0.0, c.scenario.stop_time, c.step) {
             Ok(controller) => controller,
             Err(e) => return Ok(Err(format!("the controller refused its values: {e}"))),
         },

@@ -8,21 +8,32 @@ use super::description::ValueType;
 use super::{FmuError, FmuInstance, FmuUnit};
 
 /// A controller FMU: its Real inputs read the plant, its Real outputs (other than
-/// its states) drive it. At a communication point its inputs are set and its outputs
-/// got (an FMU with direct feedthrough answers for the new inputs); `fmi2DoStep` /
-/// `fmi3DoStep` then advance it over the step.
+/// its states) drive it. Both standards forbid a Get right after a Set in the step
+/// state, so at a communication point t its inputs are set, `fmi2DoStep` /
+/// `fmi3DoStep` advances it over the step to t + h with them held, and the outputs it
+/// then gives drive the plant over that step (co-simulation's sample and hold: a
+/// memoryless law gives exactly its value for the inputs at t). The last sample, at
+/// the stop time, steps it one step past the stop time, which it is initialised for.
 pub struct FmuController {
     // Declared before `unit`, so the instance is freed before its library unloads.
     instance: FmuInstance,
     unit: Arc<FmuUnit>,
     inputs: Vec<u32>,
     outputs: Vec<u32>,
+    /// The communication step \[s\]: each sample advances the FMU by it.
+    step: f64,
 }
 
 impl FmuController {
     /// A new instance of `unit` with `parameters` set by name (each must be a
-    /// variable of the FMU), initialised for a run from `start` to `stop` \[s\].
-    pub fn new(unit: Arc<FmuUnit>, parameters: &[(String, f64)], start: f64, stop: f64) -> Result<Self, FmuError> {
+    /// variable of the FMU), initialised for a run over `(start, stop)` \[s\] sampled
+    /// every `step` \[s\].
+    pub fn new(
+        unit: Arc<FmuUnit>,
+        parameters: &[(String, f64)],
+        (start, stop): (f64, f64),
+        step: f64,
+    ) -> Result<Self, FmuError> {
         let d = &unit.description;
         let mut instance = unit.instantiate("controller")?;
         for (name, value) in parameters {
@@ -33,7 +44,7 @@ impl FmuController {
                 .set(v.ty, &[v.value_reference], &[*value])
                 .map_err(|e| FmuError::Call(format!("setting {name}: {e}")))?;
         }
-        instance.initialise(start, stop)?;
+        instance.initialise(start, stop + step)?;
         let of = |causality: &str| {
             d.variables
                 .iter()
@@ -46,6 +57,7 @@ impl FmuController {
             outputs: of("output"),
             instance,
             unit,
+            step,
         })
     }
 
@@ -86,17 +98,18 @@ impl SampledController for FmuController {
         self.names(&self.outputs)
     }
 
-    fn sample(&mut self, _time: f64, inputs: &[f64], outputs: &mut [f64]) -> Result<(), ControllerError> {
+    fn sample(&mut self, time: f64, inputs: &[f64], outputs: &mut [f64]) -> Result<(), ControllerError> {
         let result = self
             .instance
             .set(ValueType::Real, &self.inputs, inputs)
+            .and_then(|()| self.instance.do_step(time, self.step))
             .and_then(|()| self.instance.get_real(&self.outputs, outputs));
         result.map_err(|e| self.refused(e))
     }
 
-    fn advance(&mut self, time: f64, h: f64) -> Result<(), ControllerError> {
-        let result = self.instance.do_step(time, h);
-        result.map_err(|e| self.refused(e))
+    fn advance(&mut self, _time: f64, _h: f64) -> Result<(), ControllerError> {
+        // The sample at the step's start advanced the FMU over it.
+        Ok(())
     }
 
     fn value(&mut self, name: &str) -> Option<f64> {
