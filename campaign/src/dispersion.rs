@@ -340,7 +340,7 @@ impl Dispersion {
     /// Run `run`'s draw of a campaign seeded `seed`: what was drawn (as
     /// [`Dispersion::drawn_names`]) and the values to set (as
     /// [`Dispersion::assigned_names`]). A body that stays unphysical over
-    /// [`MAX_BODY_DRAWS`] draws is refused with a sentence.
+    /// `MAX_BODY_DRAWS` (1000) draws is refused with a sentence.
     pub fn draw(&self, seed: u64, run: u64) -> Result<(Vec<f64>, Vec<Assignment>), String> {
         let mut stream = Stream::new(seed, run, stream_id(&self.stream_name()));
         let plant = |name: String, value: f64| Assignment {

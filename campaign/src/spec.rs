@@ -16,7 +16,7 @@
 //! [controller]                     # optional: closes the loop by variable names; one of
 //! catalog = "AttitudePdController" #   catalog = a controller of the catalog,
 //! # fmu = "pd.fmu"                 #   fmu = a co-simulation FMU (FMI 2.0 or 3.0), relative to this file,
-//! # command = "my-controller --service {service} --plant {plant}"   # an external process
+//! # command = "my-controller --service {service} --plant {plant}"   # an external process (not yet: refused when read)
 //! parameters = { omega_n = 0.3 }   # controller parameters by name
 //!
 //! [[dispersion]]                   # a plant parameter, state or input by name, or a
