@@ -23,6 +23,8 @@ body frame.
 - 3D views in Rerun: :func:`view` a run, :func:`view_runs` to overlay many (the
   ``attitude[view]`` extra; ``python -m attitude.view`` and ``python -m
   attitude.monitor`` on the command line).
+- Monte Carlo campaigns, on every core or a Dask cluster: ``import attitude.campaign``
+  (``attitude.campaign.run(spec, out=DIR, client=None)``).
 
 Errors are ``ValueError`` (a value that cannot be used), ``KeyError`` (an unknown
 name), :class:`IntegrationError` (a step that cannot be taken) and
