@@ -11,7 +11,7 @@ use std::f64::consts::{PI, TAU};
 use attitude::integrator::Method;
 use attitude::model::{ModelDescription, VariableGroup, VariableType};
 use attitude::models::{CATALOG, CatalogEntry};
-use attitude::simulator::{Linearize, Plant, PlantError};
+use attitude::simulator::{Advance, Linearize, Plant, PlantError};
 use attitude::units::{DIMENSIONLESS, base_unit};
 
 struct Counting;
@@ -399,6 +399,131 @@ fn a_snapshot_continues_bit_for_bit_in_a_new_plant() {
             assert!(c.restore(&snap).is_err());
             assert_eq!(c.snapshot(), before);
         }
+    }
+}
+
+/// Advances `p` to `t_end` in slices of `budget` internal steps; checks that the plant
+/// shows the point it started from while paused; returns the number of slices.
+fn advance_in_slices(p: &mut dyn Plant, t_end: f64, budget: u64) -> usize {
+    let (time, state) = (p.time(), bits(p.state()));
+    for slice in 1.. {
+        match p.advance_within(t_end, budget).unwrap() {
+            Advance::Reached => return slice,
+            Advance::Paused { internal_steps, .. } => {
+                assert_eq!(
+                    (p.time(), bits(p.state())),
+                    (time, state.clone()),
+                    "a paused plant moved"
+                );
+                assert!(
+                    internal_steps >= budget * slice as u64,
+                    "a slice took fewer steps than its budget"
+                );
+            }
+        }
+    }
+    unreachable!()
+}
+
+#[test]
+fn an_advance_in_slices_ends_bit_for_bit_where_one_advance_ends() {
+    for e in CATALOG {
+        for budget in [1, 2, 3, 17] {
+            let mut whole = plant(e);
+            let mut sliced = plant(e);
+            let d = whole.description();
+            let h = d.default_experiment.step_size;
+            let mut slices = 0;
+            for k in 0..24 {
+                let u = nudged_inputs(d, k);
+                // Every fourth step is long, so that it takes many slices.
+                let t_end = whole.time() + if k % 4 == 3 { 10.0 * h } else { h };
+                whole.set_inputs(&u).unwrap();
+                whole.advance_to(t_end).unwrap();
+                sliced.set_inputs(&u).unwrap();
+                slices += advance_in_slices(sliced.as_mut(), t_end, budget);
+                assert_eq!(
+                    bits(&all_outputs(sliced.as_mut())),
+                    bits(&all_outputs(whole.as_mut())),
+                    "{} with a budget of {budget}, step {k}",
+                    d.name
+                );
+                let (a, b) = (whole.stats(), sliced.stats());
+                assert_eq!((a.accepted, a.rejected), (b.accepted, b.rejected), "{}", d.name);
+            }
+            assert_eq!(sliced.snapshot(), whole.snapshot(), "{}", d.name);
+            if !d.states.is_empty() && budget == 1 {
+                assert!(slices > 24, "{}: no advance was ever paused", d.name);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_paused_advance_dropped_leaves_the_plant_as_it_was() {
+    for e in CATALOG {
+        let mut p = plant(e);
+        let mut never_paused = plant(e);
+        let d = p.description();
+        if d.states.is_empty() {
+            continue;
+        }
+        let h = d.default_experiment.step_size;
+        for q in [&mut p, &mut never_paused] {
+            q.step(h).unwrap();
+            all_outputs(q.as_mut());
+        }
+        let before = p.snapshot();
+        let t_end = p.time() + 10.0 * h;
+        assert!(matches!(p.advance_within(t_end, 1).unwrap(), Advance::Paused { .. }));
+        assert_eq!(p.snapshot(), before, "{}: a paused plant's snapshot moved", d.name);
+        // Dropped by hand, and by an input that changes: each as if never begun.
+        p.cancel_advance();
+        assert_eq!(p.snapshot(), before, "{}", d.name);
+        assert!(matches!(p.advance_within(t_end, 1).unwrap(), Advance::Paused { .. }));
+        let u = nudged_inputs(d, 5);
+        p.set_inputs(&u).unwrap();
+        never_paused.set_inputs(&u).unwrap();
+        for q in [&mut p, &mut never_paused] {
+            q.advance_to(t_end).unwrap();
+        }
+        assert_eq!(
+            bits(&all_outputs(p.as_mut())),
+            bits(&all_outputs(never_paused.as_mut())),
+            "{}",
+            d.name
+        );
+        // A slice allocates nothing.
+        let t_end = p.time() + 10.0 * h;
+        let allocations = allocations_during(
+            || {
+                while let Advance::Paused { .. } = p.advance_within(t_end, 3).unwrap() {}
+            },
+        );
+        assert_eq!(allocations, 0, "{}: an advance in slices allocated", d.name);
+    }
+}
+
+#[test]
+fn an_advance_in_slices_fails_where_one_advance_fails_and_changes_nothing() {
+    for e in CATALOG {
+        let mut p = plant(e);
+        let d = p.description();
+        if d.states.is_empty() {
+            continue;
+        }
+        // More fixed steps than one advance may take.
+        p.set_method(Method::Rk4 { max_step: 1e-9 }).unwrap();
+        let before = p.snapshot();
+        let whole = p.advance_to(p.time() + 10.0).unwrap_err();
+        let sliced = p.advance_within(p.time() + 10.0, 5).unwrap_err();
+        assert_eq!(whole, sliced, "{}", d.name);
+        assert_eq!(p.snapshot(), before, "{}", d.name);
+        // A step backwards, refused alike.
+        assert_eq!(
+            p.advance_to(p.time() - 1.0).unwrap_err(),
+            p.advance_within(p.time() - 1.0, 5).unwrap_err()
+        );
     }
 }
 

@@ -301,6 +301,10 @@ impl<V: StateArray> Dopri5<V> {
     /// first-same-as-last derivative left by the previous advance is f(t, y) with the
     /// current inputs, so it need not be evaluated again. On error the caller restores
     /// `y` and the memory (the simulator does).
+    ///
+    /// It is [`Dopri5::begin`] and then [`Dopri5::resume`] without a budget: an advance
+    /// taken in slices goes through exactly the same arithmetic.
+    #[inline]
     pub fn advance<F: RightHandSide>(
         &mut self,
         f: &mut F,
@@ -309,7 +313,27 @@ impl<V: StateArray> Dopri5<V> {
         t_end: f64,
         k1_valid: bool,
     ) -> Result<(), IntegrationError> {
-        let mut t = t_start;
+        if let Some(mut cursor) = self.begin(f, t_start, y, t_end, k1_valid)? {
+            self.resume(f, &mut cursor, y, t_end, u64::MAX)?;
+        }
+        Ok(())
+    }
+
+    /// Starts an advance of `y` from `t_start` to `t_end` (> `t_start`) that
+    /// [`Dopri5::resume`] carries on: evaluates the first stage unless `k1_valid`
+    /// says it holds f(t_start, y), and chooses the first step. A span too short for
+    /// the step-size controller is taken at once: then `y` is at `t_end` and the
+    /// answer is `None`. On error the caller restores `y` and the memory.
+    #[inline]
+    pub fn begin<F: RightHandSide>(
+        &mut self,
+        f: &mut F,
+        t_start: f64,
+        y: &mut V,
+        t_end: f64,
+        k1_valid: bool,
+    ) -> Result<Option<Dopri5Cursor>, IntegrationError> {
+        let t = t_start;
         if !k1_valid {
             f.eval(t, y.as_ref(), self.ws.k[0].as_mut());
             self.stats.evaluations += 1;
@@ -318,7 +342,8 @@ impl<V: StateArray> Dopri5<V> {
             return Err(IntegrationError::NonFiniteDerivative { time: t });
         }
         if below_resolution(t_end - t, t) {
-            return self.short_advance(f, t, y, t_end);
+            self.short_advance(f, t, y, t_end)?;
+            return Ok(None);
         }
         let mut h = self.memory.next_step;
         // 0 asks for a first guess; so does a remembered step the controller could not
@@ -326,12 +351,50 @@ impl<V: StateArray> Dopri5<V> {
         if h <= 0.0 || below_resolution(h, t) {
             h = self.initial_step(f, t, y, t_end - t)?;
         }
-        let mut rejected_last = false;
-        // The last rejection was for a non-finite stage (an overflow), not for a
-        // finite error too large: it decides which cause an underflow reports.
-        let mut overflowed_last = false;
-        let mut steps: u64 = 0;
+        Ok(Some(Dopri5Cursor {
+            t,
+            h,
+            rejected_last: false,
+            overflowed_last: false,
+            steps: 0,
+        }))
+    }
+
+    /// Carries on the advance `cursor` stands for, with `y` at the cursor's time (as
+    /// [`Dopri5::begin`] or the last call left it), for at most `budget` internal
+    /// steps (accepted or rejected). Returns whether `y` reached `t_end`; if not, the
+    /// cursor and `y` say where it stopped, and the next call continues exactly as if
+    /// it had not (the same steps, bit for bit). On error the caller restores `y` and
+    /// the memory.
+    pub fn resume<F: RightHandSide>(
+        &mut self,
+        f: &mut F,
+        cursor: &mut Dopri5Cursor,
+        y: &mut V,
+        t_end: f64,
+        budget: u64,
+    ) -> Result<bool, IntegrationError> {
+        let Dopri5Cursor {
+            mut t,
+            mut h,
+            mut rejected_last,
+            // The last rejection was for a non-finite stage (an overflow), not for a
+            // finite error too large: it decides which cause an underflow reports.
+            mut overflowed_last,
+            mut steps,
+        } = *cursor;
+        let stop_at = steps.saturating_add(budget);
         loop {
+            if steps >= stop_at {
+                *cursor = Dopri5Cursor {
+                    t,
+                    h,
+                    rejected_last,
+                    overflowed_last,
+                    steps,
+                };
+                return Ok(false);
+            }
             steps += 1;
             if steps > MAX_STEPS_PER_ADVANCE {
                 return Err(IntegrationError::TooManySteps {
@@ -382,7 +445,7 @@ impl<V: StateArray> Dopri5<V> {
                     // A step shortened only to hit t_end says nothing against the longer
                     // step proposed before it; keep the longer one for the next advance.
                     self.memory.next_step = if rejected_last { h_new } else { h_new.max(proposed) };
-                    return Ok(());
+                    return Ok(true);
                 }
                 rejected_last = false;
                 h = h_new;
@@ -392,5 +455,34 @@ impl<V: StateArray> Dopri5<V> {
                 rejected_last = true;
             }
         }
+    }
+}
+
+/// Where an advance of DP5(4) stands between two of its internal steps (plain data):
+/// with the state at its time, everything [`Dopri5::resume`] needs to carry the
+/// advance on exactly as if it had not stopped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dopri5Cursor {
+    /// The time the state has reached \[s\].
+    t: f64,
+    /// The step size to try next \[s\].
+    h: f64,
+    /// The last attempt was rejected.
+    rejected_last: bool,
+    /// The last attempt was rejected for a stage that was not finite.
+    overflowed_last: bool,
+    /// Internal steps attempted so far (accepted and rejected).
+    steps: u64,
+}
+
+impl Dopri5Cursor {
+    /// The time the advance has reached \[s\].
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Internal steps attempted so far, accepted and rejected.
+    pub fn steps(&self) -> u64 {
+        self.steps
     }
 }

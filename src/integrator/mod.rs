@@ -10,8 +10,8 @@
 mod dopri5;
 mod rk4;
 
-pub use dopri5::{Dopri5, Dopri5Memory, Dopri5Workspace, MemoryError, dopri5_step};
-pub use rk4::{Rk4, rk4_step};
+pub use dopri5::{Dopri5, Dopri5Cursor, Dopri5Memory, Dopri5Workspace, MemoryError, dopri5_step};
+pub use rk4::{Rk4, Rk4Cursor, rk4_step};
 
 use crate::format::Short;
 

@@ -59,6 +59,9 @@ impl Rk4 {
 
     /// Advances `y` from `t` to exactly `t_end` (> `t`). On error `y` is unchanged
     /// only if the caller restores it; the simulator does.
+    ///
+    /// It is [`Rk4::begin`] and then [`Rk4::resume`] without a budget.
+    #[inline]
     pub fn advance<F: RightHandSide>(
         &mut self,
         f: &mut F,
@@ -66,6 +69,15 @@ impl Rk4 {
         y: &mut [f64],
         t_end: f64,
     ) -> Result<(), IntegrationError> {
+        let mut cursor = self.begin(t, t_end)?;
+        self.resume(f, &mut cursor, y, u64::MAX)?;
+        Ok(())
+    }
+
+    /// Plans an advance from `t` to exactly `t_end` (> `t`) in equal steps no longer
+    /// than `max_step`, which [`Rk4::resume`] takes; refuses one of more steps than
+    /// an advance may take.
+    pub fn begin(&self, t: f64, t_end: f64) -> Result<Rk4Cursor, IntegrationError> {
         let span = t_end - t;
         // Equal substeps; the count is computed from the span, not accumulated, so the
         // same call always takes the same steps. The tiny slack avoids an extra step
@@ -77,9 +89,33 @@ impl Rk4 {
                 max_steps: super::MAX_STEPS_PER_ADVANCE,
             });
         }
-        let steps = steps as u64;
+        Ok(Rk4Cursor {
+            t_start: t,
+            span,
+            steps: steps as u64,
+            next: 0,
+        })
+    }
+
+    /// Takes at most `budget` of the steps `cursor` plans, `y` at the state the last
+    /// call left; returns whether `y` reached the end. The steps are the same however
+    /// the advance is cut into calls.
+    pub fn resume<F: RightHandSide>(
+        &mut self,
+        f: &mut F,
+        cursor: &mut Rk4Cursor,
+        y: &mut [f64],
+        budget: u64,
+    ) -> Result<bool, IntegrationError> {
+        let Rk4Cursor {
+            t_start: t,
+            span,
+            steps,
+            next,
+        } = *cursor;
         let h = span / steps as f64;
-        for i in 0..steps {
+        let stop = steps.min(next.saturating_add(budget));
+        for i in next..stop {
             let ti = t + span * (i as f64 / steps as f64);
             rk4_step(f, ti, y, h, &mut self.k, &mut self.tmp, &mut self.y_next);
             self.stats.evaluations += 4;
@@ -89,6 +125,32 @@ impl Rk4 {
             y.copy_from_slice(&self.y_next);
             self.stats.accepted += 1;
         }
-        Ok(())
+        cursor.next = stop;
+        Ok(stop == steps)
+    }
+}
+
+/// Where a fixed-step advance stands (plain data): its plan and the next step to take.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rk4Cursor {
+    /// The time the advance started from \[s\].
+    t_start: f64,
+    /// Its span \[s\].
+    span: f64,
+    /// Its number of equal steps.
+    steps: u64,
+    /// The next step to take (0-based).
+    next: u64,
+}
+
+impl Rk4Cursor {
+    /// The time the advance has reached \[s\].
+    pub fn time(&self) -> f64 {
+        self.t_start + self.span * (self.next as f64 / self.steps as f64)
+    }
+
+    /// Internal steps taken so far.
+    pub fn steps(&self) -> u64 {
+        self.next
     }
 }

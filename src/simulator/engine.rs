@@ -6,7 +6,8 @@ use super::checks::{check_finite, check_index, check_length, check_method, check
 use super::freshness::Freshness;
 use super::guarded::{check_point, guarded, model_check_state, model_data};
 use super::linearization::DualScratch;
-use super::{Plant, PlantError, PlantSnapshot};
+use super::sliced::Paused;
+use super::{Advance, Plant, PlantError, PlantSnapshot};
 use crate::integrator::{Dopri5, Dopri5Memory, IntegrationError, Method, RightHandSide, Rk4, StateArray, Stats};
 use crate::model::{Model, ModelDescription, VariableGroup};
 
@@ -32,13 +33,15 @@ pub struct Simulator<M: Model> {
     /// What the caches below and the integrator's first stage still hold.
     pub(super) fresh: Freshness,
     /// The state a failed step puts back.
-    backup_state: M::State,
+    pub(super) backup_state: M::State,
     /// The calculated outputs before unwrapping, at the current time, state, inputs
     /// and parameters when `fresh` says so.
     pub(super) raw_outputs: Vec<f64>,
     /// The outputs last read, which the next read's angles unwrap from.
     pub(super) angle_reference: Vec<f64>,
     pub(super) dual: DualScratch,
+    /// An advance taken in slices ([`Plant::advance_within`]) that has not reached its end.
+    pub(super) paused: Option<Paused<M::State>>,
 }
 
 impl<M: Model> Simulator<M> {
@@ -75,6 +78,7 @@ impl<M: Model> Simulator<M> {
             raw_outputs: vec![0.0; d.outputs.len()],
             angle_reference: vec![0.0; d.outputs.len()],
             dual: DualScratch::new(d),
+            paused: None,
             state,
         })
     }
@@ -120,24 +124,35 @@ impl<M: Model> Simulator<M> {
     fn advance(&mut self, t_end: f64) -> Result<(), PlantError> {
         // Keep what a failed step must restore; copies, not allocations.
         self.backup_state = self.state;
-        let backup_memory = match &self.integrator {
-            Integrator::Dopri5(ig) => ig.memory,
-            Integrator::Rk4(_) => Dopri5Memory::default(),
-        };
+        let backup_memory = self.memory();
         let start = self.time;
         let advanced = guarded(start, || {
             self.try_advance(t_end)?;
-            self.time = t_end;
-            // Renormalise; a projected state invalidates the stored derivative.
-            Ok(self.model.project(self.state.as_mut()))
+            self.arrive(t_end)
         });
-        let mut result = match advanced {
-            Ok(Ok(projected)) => {
-                self.fresh.stepped(projected);
-                Ok(())
-            }
-            Ok(Err(e)) | Err(e) => Err(e),
-        };
+        self.settle(start, backup_memory, advanced.and_then(|projected| projected))
+    }
+
+    /// Puts the time at the end of a step whose state is in place, and projects the
+    /// state onto its manifold; returns whether the projection changed it. Model code:
+    /// the caller guards it.
+    pub(super) fn arrive(&mut self, t_end: f64) -> Result<bool, PlantError> {
+        self.time = t_end;
+        Ok(self.model.project(self.state.as_mut()))
+    }
+
+    /// Ends a step that started at `start` [s] with `backup_memory` and whose state and
+    /// time are in place (`advanced`: whether the projection changed the state, or why
+    /// it failed): the first step from a point set from outside has its outputs
+    /// vetted, and a step that failed leaves the point it started from
+    /// (`backup_state`) as it was.
+    pub(super) fn settle(
+        &mut self,
+        start: f64,
+        backup_memory: Dopri5Memory,
+        advanced: Result<bool, PlantError>,
+    ) -> Result<(), PlantError> {
+        let mut result = advanced.map(|projected| self.fresh.stepped(projected));
         // The first step from a point set from outside is accepted only where every
         // output is finite (a parameter of 1e300 can make one infinite while the
         // states stay finite); the outputs it evaluates are the ones read next.
@@ -149,13 +164,42 @@ impl<M: Model> Simulator<M> {
         }
         if result.is_err() {
             self.state = self.backup_state;
-            if let Integrator::Dopri5(ig) = &mut self.integrator {
-                ig.memory = backup_memory;
-            }
+            self.set_memory(backup_memory);
             self.time = start;
             self.fresh.step_refused();
         }
         result
+    }
+
+    /// What the step-size controller remembers (the default for RK4, which has none).
+    pub(super) fn memory(&self) -> Dopri5Memory {
+        match &self.integrator {
+            Integrator::Dopri5(ig) => ig.memory,
+            Integrator::Rk4(_) => Dopri5Memory::default(),
+        }
+    }
+
+    /// Puts back what the step-size controller remembered.
+    pub(super) fn set_memory(&mut self, memory: Dopri5Memory) {
+        if let Integrator::Dopri5(ig) = &mut self.integrator {
+            ig.memory = memory;
+        }
+    }
+
+    /// The checks every advance to `t_end` [s] passes before it starts: forward in
+    /// time, pending parameters applied, a state set from outside admitted.
+    fn prepare_advance(&mut self, t_end: f64) -> Result<(), PlantError> {
+        if !(t_end.is_finite() && t_end > self.time) {
+            return Err(PlantError::StepNotForward {
+                time: self.time,
+                end: t_end,
+            });
+        }
+        self.apply_parameters()?;
+        if self.fresh.state_needs_check() {
+            self.admit_state()?;
+        }
+        Ok(())
     }
 
     fn try_advance(&mut self, t_end: f64) -> Result<(), PlantError> {
@@ -202,10 +246,10 @@ impl<M: Model> Simulator<M> {
 
 /// A model's derivatives with its data and held inputs, as the integrator's stages
 /// call them: inlined into every stage, whatever the model's size.
-struct ModelStages<'a, M: Model> {
-    model: &'a M,
-    data: &'a M::Data,
-    inputs: &'a [f64],
+pub(super) struct ModelStages<'a, M: Model> {
+    pub(super) model: &'a M,
+    pub(super) data: &'a M::Data,
+    pub(super) inputs: &'a [f64],
 }
 
 impl<M: Model> RightHandSide for ModelStages<'_, M> {
@@ -226,6 +270,7 @@ impl<M: Model> Plant for Simulator<M> {
 
     fn set_time(&mut self, time: f64) -> Result<(), PlantError> {
         check_finite("time", time)?;
+        self.cancel_paused();
         self.time = time;
         self.fresh.time_set();
         Ok(())
@@ -237,12 +282,14 @@ impl<M: Model> Plant for Simulator<M> {
 
     fn set_state(&mut self, state: &[f64]) -> Result<(), PlantError> {
         self.replace_state(state)?;
+        self.cancel_paused();
         self.fresh.state_set();
         Ok(())
     }
 
     fn set_state_continuous(&mut self, state: &[f64]) -> Result<(), PlantError> {
         self.replace_state(state)?;
+        self.cancel_paused();
         self.fresh.state_set_continuously();
         Ok(())
     }
@@ -253,6 +300,7 @@ impl<M: Model> Plant for Simulator<M> {
         check_finite(d.states[index].name, value)?;
         // A single component may leave the state inadmissible until the others are set
         // (a quaternion set one element at a time), so it is checked when stepping.
+        self.cancel_paused();
         self.state.as_mut()[index] = value;
         self.fresh.state_set();
         Ok(())
@@ -274,6 +322,7 @@ impl<M: Model> Plant for Simulator<M> {
         }
         // Compare bits: an unchanged input keeps the first-same-as-last derivative valid.
         if self.inputs.iter().zip(inputs).any(|(a, b)| a.to_bits() != b.to_bits()) {
+            self.cancel_paused();
             self.inputs.copy_from_slice(inputs);
             self.fresh.inputs_set();
         }
@@ -285,6 +334,7 @@ impl<M: Model> Plant for Simulator<M> {
         check_index("input", index, d.inputs.len())?;
         check_value(&d.inputs[index], value)?;
         if self.inputs[index].to_bits() != value.to_bits() {
+            self.cancel_paused();
             self.inputs[index] = value;
             self.fresh.inputs_set();
         }
@@ -302,6 +352,7 @@ impl<M: Model> Plant for Simulator<M> {
         // Checked as a whole by apply_parameters (or the next step): a tensor set one
         // entry at a time may pass through inadmissible values on the way.
         if self.parameters[index].to_bits() != value.to_bits() {
+            self.cancel_paused();
             self.parameters[index] = value;
             self.fresh.parameter_set();
         }
@@ -335,6 +386,7 @@ impl<M: Model> Plant for Simulator<M> {
 
     fn set_method(&mut self, method: Method) -> Result<(), PlantError> {
         check_method(method)?;
+        self.cancel_paused();
         self.integrator = Self::build_integrator(self.model.description(), method);
         self.method = method;
         self.fresh.method_set();
@@ -346,17 +398,22 @@ impl<M: Model> Plant for Simulator<M> {
     }
 
     fn advance_to(&mut self, t_end: f64) -> Result<(), PlantError> {
-        if !(t_end.is_finite() && t_end > self.time) {
-            return Err(PlantError::StepNotForward {
-                time: self.time,
-                end: t_end,
-            });
-        }
-        self.apply_parameters()?;
-        if self.fresh.state_needs_check() {
-            self.admit_state()?;
-        }
+        self.cancel_paused();
+        self.prepare_advance(t_end)?;
         self.advance(t_end)
+    }
+
+    fn advance_within(&mut self, t_end: f64, budget: u64) -> Result<Advance, PlantError> {
+        if !self.paused_toward(t_end) {
+            self.cancel_paused();
+            self.prepare_advance(t_end)?;
+            self.begin_paused(t_end)?;
+        }
+        self.resume_paused(budget)
+    }
+
+    fn cancel_advance(&mut self) {
+        self.cancel_paused();
     }
 
     fn outputs(&mut self, y: &mut [f64]) {
@@ -397,6 +454,7 @@ impl<M: Model> Plant for Simulator<M> {
     }
 
     fn restore(&mut self, snapshot: &PlantSnapshot) -> Result<(), PlantError> {
+        // A paused advance is dropped once the snapshot passed its checks (by set_method).
         self.restore_snapshot(snapshot)
     }
 }

@@ -103,6 +103,13 @@ impl Freshness {
         self.outputs = false;
     }
 
+    /// An advance in slices began from the current point (or a paused one was
+    /// dropped): the integrator's first stage moves on with it, away from the point.
+    #[inline]
+    pub(super) fn advance_begun(&mut self) {
+        self.derivative = false;
+    }
+
     /// A step failed and the point it started from was put back; the integrator's
     /// stages and the outputs no longer match it.
     #[inline]

@@ -11,8 +11,8 @@
 //! One file per concept: the two traits (`plant.rs`), the errors (`error.rs`), the
 //! argument checks (`checks.rs`), the guarded calls into model code (`guarded.rs`),
 //! what the caches still hold (`freshness.rs`), the stepping engine (`engine.rs`), the
-//! outputs (`outputs.rs`), the linearisation (`linearization.rs`) and the snapshot
-//! with its checks (`snapshot.rs`).
+//! outputs (`outputs.rs`), the advance taken in slices (`sliced.rs`), the
+//! linearisation (`linearization.rs`) and the snapshot with its checks (`snapshot.rs`).
 //!
 //! [`Model`]: crate::model::Model
 
@@ -24,12 +24,13 @@ mod guarded;
 mod linearization;
 mod outputs;
 mod plant;
+mod sliced;
 mod snapshot;
 
 pub use engine::Simulator;
 pub use error::{InvalidState, MethodError, PlantError};
 pub use guarded::panic_message;
-pub use plant::{Linearize, Plant};
+pub use plant::{Advance, Linearize, Plant};
 pub use snapshot::{PlantSnapshot, SnapshotError};
 
 /// Default relative tolerance when a caller gives none.

@@ -66,6 +66,21 @@ pub trait Plant: Send {
     /// finite (it evaluates them, so reading them next costs nothing); later steps
     /// leave the outputs to the read.
     fn advance_to(&mut self, t_end: f64) -> Result<(), PlantError>;
+    /// Advances toward `t_end` \[s\] as [`Plant::advance_to`] does, but by at most
+    /// `budget` internal integrator steps (accepted and rejected) in this call: the
+    /// answer says whether it reached `t_end` (then it is committed exactly as
+    /// `advance_to(t_end)` would have left it, bit for bit) or paused. Calling it again
+    /// with the same `t_end` continues a paused advance; the slices together take the
+    /// very steps one `advance_to` takes, so they fail where it would fail, and a
+    /// failure leaves the plant as it was before the first slice.
+    ///
+    /// While paused the plant shows the point it started from (time, state, outputs,
+    /// snapshot). The paused advance is dropped by [`Plant::cancel_advance`], by any
+    /// call that changes the time, the state, the inputs, the parameters or the
+    /// method, and by an advance to another end. Allocates nothing.
+    fn advance_within(&mut self, t_end: f64, budget: u64) -> Result<Advance, PlantError>;
+    /// Drops a paused [`Plant::advance_within`], if any: the plant is as before it began.
+    fn cancel_advance(&mut self);
     /// Advances by `h` \[s\]: `advance_to(time + h)`.
     fn step(&mut self, h: f64) -> Result<(), PlantError> {
         if !(h.is_finite() && h > 0.0) {
@@ -120,6 +135,21 @@ pub trait Plant: Send {
     fn snapshot(&self) -> PlantSnapshot;
     /// Restores a snapshot of a plant of the same model.
     fn restore(&mut self, snapshot: &PlantSnapshot) -> Result<(), PlantError>;
+}
+
+/// How far one slice of [`Plant::advance_within`] took an advance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Advance {
+    /// The advance reached its end and is committed.
+    Reached,
+    /// The budget ran out first; the advance waits for the next call.
+    Paused {
+        /// The time the integration has reached \[s\] (the plant still shows the
+        /// time it started from).
+        internal_time_s: f64,
+        /// Internal steps the advance has taken so far.
+        internal_steps: u64,
+    },
 }
 
 /// The exact linearisation of a plant about its current point, from dual numbers:

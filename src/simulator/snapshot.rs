@@ -3,7 +3,7 @@
 //! state is refused with a clear error and the plant stays as it was.
 
 use super::checks::{check_finite, check_length, check_method, check_value};
-use super::engine::{Integrator, Simulator};
+use super::engine::Simulator;
 use super::guarded::{check_point, model_data};
 use super::{Plant, PlantError};
 use crate::format::Short;
@@ -113,10 +113,9 @@ impl<M: Model> Simulator<M> {
             inputs: self.inputs.clone(),
             parameters: self.parameters.clone(),
             method: self.method,
-            dopri5: match &self.integrator {
-                Integrator::Dopri5(ig) => ig.memory,
-                Integrator::Rk4(_) => Dopri5Memory::default(),
-            },
+            // A paused advance has moved the controller's memory on; the snapshot is of
+            // the point it started from.
+            dopri5: self.paused.as_ref().map_or_else(|| self.memory(), |p| p.memory_before),
             angle_reference: self.fresh.has_angle_reference().then(|| self.angle_reference.clone()),
         }
     }
@@ -158,9 +157,7 @@ impl<M: Model> Simulator<M> {
         self.data = data;
         self.parameters.copy_from_slice(&s.parameters);
         self.set_method(s.method)?;
-        if let Integrator::Dopri5(ig) = &mut self.integrator {
-            ig.memory = s.dopri5;
-        }
+        self.set_memory(s.dopri5);
         self.time = s.time;
         self.state.as_mut().copy_from_slice(&s.state);
         self.inputs.copy_from_slice(&s.inputs);
