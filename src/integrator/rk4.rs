@@ -92,7 +92,7 @@ impl Rk4 {
         Ok(Rk4Cursor {
             t_start: t,
             span,
-            steps: steps as u64,
+            planned: steps as u64,
             next: 0,
         })
     }
@@ -110,7 +110,7 @@ impl Rk4 {
         let Rk4Cursor {
             t_start: t,
             span,
-            steps,
+            planned: steps,
             next,
         } = *cursor;
         let h = span / steps as f64;
@@ -138,7 +138,7 @@ pub struct Rk4Cursor {
     /// Its span \[s\].
     span: f64,
     /// Its number of equal steps.
-    steps: u64,
+    planned: u64,
     /// The next step to take (0-based).
     next: u64,
 }
@@ -146,7 +146,7 @@ pub struct Rk4Cursor {
 impl Rk4Cursor {
     /// The time the advance has reached \[s\].
     pub fn time(&self) -> f64 {
-        self.t_start + self.span * (self.next as f64 / self.steps as f64)
+        self.t_start + self.span * (self.next as f64 / self.planned as f64)
     }
 
     /// Internal steps taken so far.
