@@ -55,6 +55,43 @@ impl fmt::Display for Relay<'_> {
     }
 }
 
+/// Text from elsewhere (a name a client sent, a prefix given on a command line) in a
+/// sentence: in double quotes, with quotes, backslashes and every character that is
+/// not printable (a newline, ESC, a direction override) escaped as Rust writes them
+/// (`\n`, `\u{1b}`), so that nothing a client sends reaches a log line raw.
+/// Allocation-free.
+pub struct Quoted<'a>(pub &'a str);
+
+impl fmt::Display for Quoted<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "\"{}\"", self.0.escape_debug())
+    }
+}
+
+/// As [`Quoted`], with the middle of a text longer than `.1` characters left out
+/// (`"attitude_aaaa...zzzz_" (80 bytes)`), so that a long name cannot push what a
+/// sentence says to do past the end of its field.
+pub struct Elided<'a>(pub &'a str, pub usize);
+
+impl fmt::Display for Elided<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Elided(text, keep) = *self;
+        let n = text.chars().count();
+        if n <= keep {
+            return Quoted(text).fmt(f);
+        }
+        let head: usize = text.chars().take(keep / 2).map(char::len_utf8).sum();
+        let tail: usize = text.chars().rev().take(keep - keep / 2).map(char::len_utf8).sum();
+        write!(
+            f,
+            "\"{}...{}\" ({} bytes)",
+            text[..head].escape_debug(),
+            text[text.len() - tail..].escape_debug(),
+            text.len()
+        )
+    }
+}
+
 /// `n thing` or `n things`.
 pub struct Count(pub usize, pub &'static str);
 
@@ -79,19 +116,32 @@ struct Scratch {
     bytes: [u8; SCRATCH],
     len: usize,
     overflowed: bool,
+    /// Write control characters as escapes (a sentence is one line, whatever a
+    /// phrase holds; every client text in it is [`Quoted`] already).
+    escape_controls: bool,
+}
+
+impl Scratch {
+    fn push(&mut self, c: char) {
+        let mut tmp = [0u8; 4];
+        let encoded = c.encode_utf8(&mut tmp).as_bytes();
+        if self.len + encoded.len() > SCRATCH {
+            self.overflowed = true;
+            return;
+        }
+        self.bytes[self.len..self.len + encoded.len()].copy_from_slice(encoded);
+        self.len += encoded.len();
+    }
 }
 
 impl Write for Scratch {
     fn write_str(&mut self, s: &str) -> fmt::Result {
         for c in s.chars() {
-            let mut tmp = [0u8; 4];
-            let encoded = c.encode_utf8(&mut tmp).as_bytes();
-            if self.len + encoded.len() > SCRATCH {
-                self.overflowed = true;
-                return Ok(());
+            if self.escape_controls && c.is_control() {
+                c.escape_default().for_each(|e| self.push(e));
+            } else {
+                self.push(c);
             }
-            self.bytes[self.len..self.len + encoded.len()].copy_from_slice(encoded);
-            self.len += encoded.len();
         }
         Ok(())
     }
@@ -117,6 +167,7 @@ fn write_text(field: &mut [u8; MESSAGE_LEN], args: fmt::Arguments<'_>, sentence:
         bytes: [0; SCRATCH],
         len: 0,
         overflowed: false,
+        escape_controls: sentence,
     };
     let _ = s.write_fmt(args);
     if sentence {
@@ -126,7 +177,7 @@ fn write_text(field: &mut [u8; MESSAGE_LEN], args: fmt::Arguments<'_>, sentence:
     // byte), so it is valid UTF-8.
     let text = core::str::from_utf8(&s.bytes[..s.len]).unwrap_or("");
     let text = if sentence {
-        text.trim_end_matches(['.', ' ', '\n', '\t'])
+        text.trim_end_matches(['.', ' '])
     } else {
         text
     };
@@ -236,6 +287,23 @@ mod tests {
         assert!(long.split(' ').any(|w| w == last), "{last} was cut mid-number");
         let (m, _) = sentence(format_args!("{}", "é".repeat(300)));
         assert!(m.len() <= MESSAGE_LEN && m.ends_with('.'));
+    }
+
+    #[test]
+    fn client_text_is_quoted_and_no_control_character_reaches_a_sentence() {
+        let name = "Rigid\nSpacecraft\u{1b}[31m\"";
+        let (m, _) = sentence(format_args!("there is no model named {} in the catalog", Quoted(name)));
+        assert_eq!(
+            m,
+            "There is no model named \"Rigid\\nSpacecraft\\u{1b}[31m\\\"\" in the catalog."
+        );
+        assert!(!m.chars().any(char::is_control), "{m:?}");
+        // Even a phrase that forgot to quote cannot break the line.
+        let (m, _) = sentence(format_args!("a\nb\u{1b}c\td"));
+        assert!(!m.chars().any(char::is_control), "{m:?}");
+        let long = "x".repeat(100);
+        assert_eq!(Elided(&long, 8).to_string(), "\"xxxx...xxxx\" (100 bytes)");
+        assert_eq!(Elided("short", 8).to_string(), "\"short\"");
     }
 
     #[test]
