@@ -98,7 +98,7 @@ pub type ControlClientPort = Client<ipc::Service, ControlRequest, (), ControlRes
 pub fn iceoryx2_config(session: &Session) -> Result<Config, String> {
     let mut config = Config::global_config().clone();
     config.global.prefix = FileName::new(session.prefix.as_bytes())
-        .map_err(|_| format!("the iceoryx2 prefix \"{}\" is not a valid file name", session.prefix))?;
+        .map_err(|_| format!("the iceoryx2 prefix {:?} is not a valid file name", session.prefix))?;
     let root = session.root.to_str().ok_or("the session directory is not UTF-8")?;
     let root = iceoryx2::prelude::Path::new(root.as_bytes())
         .map_err(|_| format!("the session directory {root} is not a valid iceoryx2 path"))?;
@@ -106,11 +106,16 @@ pub fn iceoryx2_config(session: &Session) -> Result<Config, String> {
     Ok(config)
 }
 
-/// Creates an iceoryx2 node of the session: checks the session's segments first (a
-/// damaged or foreign one is refused in a sentence instead of hanging) and makes them
-/// private after.
+/// Creates an iceoryx2 node of the session: makes or checks the session's management
+/// segment first, so that iceoryx2 never makes it open to others and a damaged or
+/// foreign one is refused in a sentence instead of hanging (`session::management`),
+/// and makes the prefix's files private after.
 pub fn create_node(session: &Session, name: &str) -> Result<Node<ipc::Service>, String> {
-    session::check_segments(&session.prefix)?;
+    session::management::prepare(&session.prefix).map_err(|damage| {
+        format!(
+            "{damage}; stop the processes of this session and remove that file (the default session moves by itself)"
+        )
+    })?;
     let config = iceoryx2_config(session)?;
     let node = NodeBuilder::new()
         .config(&config)

@@ -5,40 +5,50 @@
 //! by default: node and service records, event sockets) and `/dev/shm` (shared memory,
 //! named by the prefix). Shared by default between users, that lets one user break
 //! another: once root has created `/tmp/iceoryx2` (mode 0750) a non-root server fails
-//! with "InternalError"; and the prefix's `...global_mgmt` segment is created 0666,
-//! so any user can truncate it, after which every process of the prefix hangs in
-//! node creation.
+//! with "InternalError"; and the prefix's `...global_mgmt` segment is made 0666, so
+//! any user can hold it open and later scribble on it or truncate it, after which
+//! every process of the prefix fails or hangs in node creation.
 //!
 //! So each user gets:
-//! - a **root** of its own, `$XDG_RUNTIME_DIR/attitude-iox2` when that is a private
-//!   directory of this user short enough for iceoryx2's event sockets in it (a Unix
-//!   socket path holds 107 bytes), else `/tmp/attitude-iox2-<uid>`; created 0700 and checked
-//!   (a directory, not a link, owned by this user, closed to others) before every use;
+//! - a **root** of its own ([`default_root`], `session/root.rs`): under
+//!   `$XDG_RUNTIME_DIR`, or else a directory with a random name that only the user's
+//!   home directory names; created 0700 and checked (a directory, not a link, owned
+//!   by this user, closed to others) before every use;
 //! - a **prefix** of its own, `attitude_iox2v0_10_u<uid>_<token>_`, where the token is
 //!   random, drawn once and kept in the root (readable by this user only), so that no
-//!   other user can create files under it before this user does.
+//!   other user can create files under it before this user does;
+//! - a **management segment** that is never open to another user, not for an instant
+//!   ([`management`]): this crate makes it, 0600 from the start, before iceoryx2
+//!   would make it 0666, and checks it whole before every node is created.
 //!
 //! Every user can list /dev/shm, so the prefix is no secret once the session's first
 //! segment exists, and anyone may create files there. Of all of iceoryx2's names only
-//! the management segment's (`<prefix>..._node.<version>.global_mgmt`) is known in
-//! advance: every other name carries an iceoryx2 unique id (creation time in
-//! nanoseconds, process id, counter) that nobody can predict, and a name in use
-//! cannot be taken over (/dev/shm is sticky). So before a node is created only the
-//! management segment is checked ([`check_segments`]): it must be this user's and
-//! whole. Another user's file under the prefix of any other name is ignored: it can
-//! never be one iceoryx2 opens, and refusing it would let anyone block the session
-//! with one `touch`. A foreign or damaged management segment of the user's own
-//! session makes [`user_session`] draw a new token (once for all of the user's
-//! processes, under a lock), so the session moves rather than stops; with an explicit
-//! prefix the sentence says what to do. After a node is created the management
-//! segment is made 0600 ([`make_segments_private`]). One gap stays: between iceoryx2
-//! making the segment 0666 and this crate making it 0600 (once per prefix), a user
-//! watching /dev/shm could open it; the random token keeps the name unknown until then.
+//! the management segment's is known in advance: every other name carries an
+//! iceoryx2 unique id (creation time in nanoseconds, process id, counter) that nobody
+//! can predict, a name in use cannot be taken over (/dev/shm is sticky), and iceoryx2
+//! makes those files 0600 (0700 for directories) itself. Another user's file under
+//! the prefix of any other name is ignored: it can never be one iceoryx2 opens, and
+//! refusing it would let anyone block the session with one `touch`.
+//!
+//! A management segment that is another user's, open to others, or damaged (the
+//! wrong size or version word: truncated or scribbled on) makes [`user_session`]
+//! leave the session for a fresh one: it draws a new token (once for all of the
+//! user's processes, under a lock) and says why in [`Session::moved`], naming the
+//! file; a running server follows within a second (`crate::server`). A segment being
+//! created by another process of the session is waited for, never taken for damaged.
+//! With an explicit prefix the sentence says what to do instead.
+
+pub mod management;
+mod root;
 
 use std::fs;
 use std::io::Write;
-use std::os::unix::fs::{DirBuilderExt, MetadataExt, OpenOptionsExt, PermissionsExt};
+use std::os::unix::fs::{MetadataExt, OpenOptionsExt, PermissionsExt};
 use std::path::{Path, PathBuf};
+
+pub use management::Damage;
+use root::check_socket_room;
+pub use root::{POINTER_FILE, default_root, ensure_private_dir};
 
 /// The iceoryx2 version this crate is built for, in prefixes (never mix versions on one prefix).
 pub const IOX2_VERSION_TAG: &str = "iox2v0_10";
@@ -50,6 +60,9 @@ pub struct Session {
     pub root: PathBuf,
     /// The iceoryx2 prefix of /dev/shm names.
     pub prefix: String,
+    /// Why the user's default session left the one it was in for this one (a
+    /// sentence's phrase naming the damaged file), if it just did.
+    pub moved: Option<String>,
 }
 
 /// The effective user id.
@@ -63,119 +76,71 @@ unsafe extern "C" {
     fn libc_geteuid() -> u32;
 }
 
-/// This user's private root directory: under `$XDG_RUNTIME_DIR` if that is this
-/// user's and closed to others, else in /tmp with the uid in its name.
-pub fn default_root() -> PathBuf {
-    let uid = euid();
-    if let Some(dir) = std::env::var_os("XDG_RUNTIME_DIR").map(PathBuf::from)
-        && fs::symlink_metadata(&dir).is_ok_and(|m| m.is_dir() && m.uid() == uid && m.mode() & 0o077 == 0)
-        && sockets_fit(&dir.join("attitude-iox2"), &user_prefix("00000000"))
-    {
-        return dir.join("attitude-iox2");
-    }
-    PathBuf::from(format!("/tmp/attitude-iox2-{uid}"))
-}
-
-/// Longest path of a Unix-domain socket (`sun_path` holds 108 bytes with the NUL).
-const SOCKET_PATH_MAX: usize = 107;
-/// What iceoryx2 appends to the root and the prefix for an event's socket: a 128-bit
-/// id in decimal (up to 39 digits) and `.event`.
-const EVENT_SOCKET_TAIL: usize = 39 + ".event".len();
-
-/// Whether iceoryx2's event sockets of `prefix` in `root` have paths a Unix socket
-/// takes (a longer one fails deep in iceoryx2 as "ResourceCreationFailed").
-fn sockets_fit(root: &Path, prefix: &str) -> bool {
-    socket_path_len(root, prefix) <= SOCKET_PATH_MAX
-}
-
-fn socket_path_len(root: &Path, prefix: &str) -> usize {
-    root.as_os_str().len() + 1 + prefix.len() + EVENT_SOCKET_TAIL
-}
-
-/// Refuses a session whose event sockets would not fit, with what to do.
-fn check_socket_room(root: &Path, prefix: &str) -> Result<(), String> {
-    if sockets_fit(root, prefix) {
-        return Ok(());
+/// This user's session: the private root and the prefix with this user's token
+/// (drawn and stored in the root on first use), its management segment made or
+/// found whole; a damaged one is left for a fresh token ([`Session::moved`] says why).
+pub fn user_session() -> Result<Session, String> {
+    let root = default_root()?;
+    ensure_private_dir(&root)?;
+    let mut token = session_token(&root)?;
+    let mut moved = None;
+    // A fresh token's segment does not exist yet, so one move normally suffices; a
+    // few allow for an attacker who guesses right (it cannot).
+    for _ in 0..4 {
+        let prefix = user_prefix(&token);
+        check_socket_room(&root, &prefix)?;
+        match management::prepare(&prefix) {
+            Ok(()) => {
+                return Ok(Session {
+                    prefix,
+                    root: with_slash(root),
+                    moved,
+                });
+            }
+            Err(damage) => {
+                moved = Some(damage.to_string());
+                token = replace_token(&root, &token)?;
+            }
+        }
     }
     Err(format!(
-        "the session directory {} and the prefix {prefix} make iceoryx2 event socket paths of up to {} bytes but a Unix socket path holds {SOCKET_PATH_MAX}; set XDG_RUNTIME_DIR to a shorter directory or choose a shorter --iox2-prefix",
-        root.display(),
-        socket_path_len(root, prefix)
+        "{}, and so were the segments of three fresh sessions; look at /dev/shm",
+        moved.unwrap_or_default()
     ))
 }
 
-/// Creates `root` (mode 0700) if missing and checks it is this user's private
-/// directory; the error is a sentence without its period saying what to do.
-pub fn ensure_private_dir(root: &Path) -> Result<(), String> {
-    match fs::DirBuilder::new().mode(0o700).create(root) {
-        Ok(()) => {}
-        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-        Err(e) => {
-            return Err(format!(
-                "the session directory {} cannot be created ({e}); set XDG_RUNTIME_DIR to a directory of yours",
-                root.display()
-            ));
-        }
-    }
-    let m = fs::symlink_metadata(root)
-        .map_err(|e| format!("the session directory {} cannot be read ({e})", root.display()))?;
-    let uid = euid();
-    if !m.is_dir() {
-        return Err(format!(
-            "{} is not a directory (a link or a file is in its place); remove it so a private session directory can be made",
-            root.display()
-        ));
-    }
-    if m.uid() != uid {
-        return Err(format!(
-            "the session directory {} belongs to uid {} but this process runs as uid {uid}, so another user could read or block the session; remove it or set XDG_RUNTIME_DIR",
-            root.display(),
-            m.uid()
-        ));
-    }
-    if m.mode() & 0o077 != 0 {
-        // Ours, but open: close it (we made it, or an older run with another umask did).
-        fs::set_permissions(root, fs::Permissions::from_mode(0o700))
-            .map_err(|e| format!("the session directory {} cannot be made private ({e})", root.display()))?;
-    }
-    Ok(())
-}
-
-/// This user's session: the private root and the prefix with this user's token
-/// (drawn and stored in the root on first use).
-pub fn user_session() -> Result<Session, String> {
-    let root = default_root();
-    ensure_private_dir(&root)?;
-    let mut token = session_token(&root)?;
-    // A new token's management segment does not exist yet, so one draw normally
-    // suffices; a few allow for an attacker who guesses right (it cannot).
-    for _ in 0..4 {
-        if check_segments(&user_prefix(&token)).is_ok() {
-            break;
-        }
-        token = replace_token(&root, &token)?;
-    }
-    check_socket_room(&root, &user_prefix(&token))?;
-    Ok(Session {
-        prefix: user_prefix(&token),
-        root: with_slash(root),
-    })
-}
-
+/// The prefix of this user's session of token `token`.
 fn user_prefix(token: &str) -> String {
     format!("attitude_{IOX2_VERSION_TAG}_u{}_{token}_", euid())
 }
 
 /// A session with an explicit prefix (tests, and installations that choose their own)
-/// in this user's private root.
+/// in this user's private root, its management segment made or found whole.
 pub fn session_with_prefix(prefix: &str) -> Result<Session, String> {
-    let root = default_root();
+    let root = default_root()?;
     ensure_private_dir(&root)?;
     check_socket_room(&root, prefix)?;
+    management::prepare(prefix).map_err(|damage| {
+        format!("{damage}; stop the processes of this prefix and remove that file, or choose another --iox2-prefix")
+    })?;
     Ok(Session {
         root: with_slash(root),
         prefix: prefix.to_string(),
+        moved: None,
     })
+}
+
+/// Why `session`, a user's default session, is no longer the one its processes
+/// find, if it is not: its management segment damaged (the phrase names the file),
+/// or its token replaced by another process of this user (which may have found the
+/// damage first). A server asks this now and then and moves when there is a reason.
+pub fn why_left(session: &Session) -> Option<String> {
+    if let Err(damage) = management::prepare(&session.prefix) {
+        return Some(damage.to_string());
+    }
+    let root = session.root.as_path();
+    let in_force = read_token(&root.join("prefix-token")).is_ok_and(|t| user_prefix(&t) == session.prefix);
+    (!in_force).then(|| "another process of this user replaced its token".to_string())
 }
 
 fn with_slash(mut root: PathBuf) -> PathBuf {
@@ -227,12 +192,18 @@ fn replace_token(root: &Path, old: &str) -> Result<String, String> {
     read_token(&path)
 }
 
+/// `n` random bytes from /dev/urandom in hexadecimal.
+fn random_hex(n: usize) -> Result<String, String> {
+    let mut bytes = [0u8; 16];
+    let bytes = &mut bytes[..n.min(16)];
+    let mut urandom = fs::File::open("/dev/urandom").map_err(|e| format!("/dev/urandom cannot be read ({e})"))?;
+    std::io::Read::read_exact(&mut urandom, bytes).map_err(|e| format!("/dev/urandom cannot be read ({e})"))?;
+    Ok(bytes.iter().map(|b| format!("{b:02x}")).collect())
+}
+
 /// A fresh random token in a new private file of `root`; returns its path.
 fn write_new_token_file(root: &Path) -> Result<PathBuf, String> {
-    let mut bytes = [0u8; 4];
-    let mut urandom = fs::File::open("/dev/urandom").map_err(|e| format!("/dev/urandom cannot be read ({e})"))?;
-    std::io::Read::read_exact(&mut urandom, &mut bytes).map_err(|e| format!("/dev/urandom cannot be read ({e})"))?;
-    let token = format!("{:08x}", u32::from_le_bytes(bytes));
+    let token = random_hex(4)?;
     let tmp = root.join(format!("prefix-token.{}.{token}", std::process::id()));
     let mut f = fs::OpenOptions::new()
         .write(true)
@@ -255,47 +226,9 @@ fn read_token(path: &Path) -> Result<String, String> {
     }
 }
 
-/// Checks the management segment of `prefix` in /dev/shm, the one file of the prefix
-/// whose name is known before it exists: it must belong to this user and not be
-/// empty. Other files of the prefix are not looked at (see the module's text). The
-/// error says what to do.
-pub fn check_segments(prefix: &str) -> Result<(), String> {
-    let uid = euid();
-    let Ok(entries) = fs::read_dir("/dev/shm") else {
-        return Ok(());
-    };
-    for e in entries.flatten() {
-        let name = e.file_name();
-        let name = name.to_string_lossy();
-        if !(name.starts_with(prefix) && name.ends_with(MANAGEMENT_SUFFIX)) {
-            continue;
-        }
-        let Ok(m) = fs::symlink_metadata(e.path()) else {
-            continue;
-        };
-        if m.uid() != uid {
-            return Err(format!(
-                "/dev/shm/{name} belongs to uid {} but the session of prefix {prefix} is uid {uid}'s, so another user could block it; choose another --iox2-prefix (the default session moves to a new prefix by itself)",
-                m.uid()
-            ));
-        }
-        // iceoryx2 creates the segment empty and write-only and makes it readable once
-        // it is whole: an empty write-only segment is another process's being created.
-        let being_created = m.mode() & 0o444 == 0;
-        if !m.is_file() || (m.len() == 0 && !being_created) {
-            return Err(format!(
-                "/dev/shm/{name} is empty or not a file (it was truncated), which would make every process of this session hang; stop them and remove that file"
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// How the name of iceoryx2's management segment of a prefix ends.
-const MANAGEMENT_SUFFIX: &str = ".global_mgmt";
-
 /// Makes this user's /dev/shm files of `prefix` readable and writable by this user
-/// only (iceoryx2 creates the management segment 0666).
+/// only: a net under [`management`], for a segment some other program of this user
+/// (not of this crate) made 0666.
 pub fn make_segments_private(prefix: &str) {
     let uid = euid();
     let Ok(entries) = fs::read_dir("/dev/shm") else { return };

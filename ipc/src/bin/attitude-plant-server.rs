@@ -110,10 +110,13 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let ready = |prefix: &str| {
+    let ready = |session: &attitude_ipc::session::Session| {
+        if let Some(why) = &session.moved {
+            eprintln!("attitude-plant-server: {why}; the session moved to a fresh prefix.");
+        }
         eprintln!(
-            "attitude-plant-server: serving on service \"{}\" (iceoryx2 0.10, prefix {prefix}, up to {} clients, wait {:?})",
-            options.service, options.max_clients, options.wait
+            "attitude-plant-server: serving on service {:?} (iceoryx2 0.10, prefix {}, up to {} clients, wait {:?})",
+            options.service, session.prefix, options.max_clients, options.wait
         )
     };
     match serve(&options, ready) {

@@ -17,6 +17,7 @@ use crate::service::{
     ControlServerPort, StepServerPort, control_service_name, create_node, limits, resolve_session, server_wake_name,
     step_service_name, telemetry_service_name,
 };
+use crate::session::Session;
 use crate::telemetry::TelemetrySample;
 
 /// Why a server could not start. Each is one sentence (without its period) saying
@@ -65,7 +66,7 @@ type RequestResponse<Q, R> = request_response::PortFactory<ipc::Service, Q, (), 
 
 /// Everything a running server owns besides the table.
 pub(super) struct Ports {
-    pub(super) prefix: String,
+    pub(super) session: Session,
     pub(super) node: Node<ipc::Service>,
     pub(super) step: StepServerPort,
     pub(super) control: ControlServerPort,
@@ -115,7 +116,7 @@ pub(super) fn open_ports(options: &ServerOptions) -> Result<Ports, ServeError> {
     };
     Ok(Ports {
         remote,
-        prefix: session.prefix,
+        session,
         node,
         step,
         control,
