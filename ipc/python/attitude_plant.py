@@ -6,7 +6,12 @@ ipc/src/payload.rs (the Rust tests compare every field offset with payload.rs).
 Lockstep, as in Rust: create a plant (the reply carries its handle and the layout
 of its variables by name: parameters, inputs, states, outputs), step it, save,
 restore, reset, destroy. Every request has a deadline; on expiry the client removes
-dead nodes (a crashed server is only noticed that way) and raises PlantError.
+dead nodes (a crashed server is only noticed that way) and raises PlantError. The
+deadline travels with the request (CLOCK_MONOTONIC, which time.monotonic_ns reads):
+a server that takes it up later drops it. Steps are idempotent (protocol version 3):
+each starts from the plant's time of its last reply, and a step the plant has left
+is refused with WrongStartTime, the plant taking the server's time and outputs, so
+after a failed step just step again.
 
     client = PlantClient.connect("attitude/plant")
     plant = client.create("RigidSpacecraft", {"J_xx": 5000.0})
@@ -28,7 +33,7 @@ import iceoryx2 as iox2
 # IOX2_LOG_LEVEL asks for more.
 iox2.set_log_level_from_env_or(iox2.LogLevel.Error)
 
-PROTOCOL_VERSION = 2
+PROTOCOL_VERSION = 3
 MAX_INPUTS = 32
 MAX_OUTPUTS = 128
 MAX_VARIABLES = 256
@@ -44,9 +49,11 @@ CREATE, DESTROY, RESET, DESCRIBE, SAVE, RESTORE, BATCH_STEP = 1, 2, 3, 4, 5, 6, 
 STATUS_NAMES = [
     "Ok", "WrongVersion", "UnknownKind", "UnknownModel", "UnknownPlant", "InvalidArgument",
     "UnknownVariable", "InvalidParameters", "InvalidState", "StepFailed", "TooManyPlants",
-    "ModelTooLarge", "Internal", "TooMuchWork", "InvalidSnapshot",
+    "ModelTooLarge", "Internal", "TooMuchWork", "InvalidSnapshot", "WrongStartTime", "Expired",
+    "PlantBusy",
 ]
 IOX2_VERSION_TAG = "iox2v0_10"
+WRONG_START_TIME = 15
 TYPE_NAMES = ["Real", "Integer", "Boolean"]  # ControlResponse.types; every value travels as a double
 
 
@@ -55,7 +62,7 @@ class Wake(ctypes.Structure):
 
     @staticmethod
     def type_name() -> str:
-        return "AttitudeWakeV2"
+        return "AttitudeWakeV3"
 
 
 class NamedValue(ctypes.Structure):
@@ -63,7 +70,7 @@ class NamedValue(ctypes.Structure):
 
     @staticmethod
     def type_name() -> str:
-        return "AttitudeNamedValueV2"
+        return "AttitudeNamedValueV3"
 
 
 class StepRequest(ctypes.Structure):
@@ -72,7 +79,9 @@ class StepRequest(ctypes.Structure):
         ("kind", ctypes.c_uint32),
         ("seq", ctypes.c_uint64),
         ("handle", ctypes.c_uint64),
+        ("t_start_s", ctypes.c_double),
         ("h_s", ctypes.c_double),
+        ("deadline_ns", ctypes.c_uint64),
         ("n_inputs", ctypes.c_uint32),
         ("reserved", ctypes.c_uint32),
         ("wake", Wake),
@@ -81,7 +90,7 @@ class StepRequest(ctypes.Structure):
 
     @staticmethod
     def type_name() -> str:
-        return "AttitudeStepRequestV2"
+        return "AttitudeStepRequestV3"
 
 
 class StepResponse(ctypes.Structure):
@@ -94,14 +103,15 @@ class StepResponse(ctypes.Structure):
         ("kind", ctypes.c_uint32),
         ("n_outputs", ctypes.c_uint32),
         ("served", ctypes.c_uint64),
+        ("work_steps", ctypes.c_uint32),
+        ("work_budget_steps", ctypes.c_uint32),
         ("outputs", ctypes.c_double * MAX_OUTPUTS),
         ("message", ctypes.c_uint8 * MESSAGE_LEN),
-        ("reserved", ctypes.c_uint64),
     ]
 
     @staticmethod
     def type_name() -> str:
-        return "AttitudeStepResponseV2"
+        return "AttitudeStepResponseV3"
 
 
 class ControlRequest(ctypes.Structure):
@@ -112,6 +122,7 @@ class ControlRequest(ctypes.Structure):
         ("handle", ctypes.c_uint64),
         ("h_s", ctypes.c_double),
         ("rtol", ctypes.c_double),
+        ("deadline_ns", ctypes.c_uint64),
         ("wake", Wake),
         ("n_overrides", ctypes.c_uint32),
         ("n_values", ctypes.c_uint32),
@@ -119,13 +130,14 @@ class ControlRequest(ctypes.Structure):
         ("index", ctypes.c_uint32),
         ("model", ctypes.c_uint8 * NAME_LEN),
         ("handles", ctypes.c_uint64 * MAX_BATCH),
+        ("start_times_s", ctypes.c_double * MAX_BATCH),
         ("overrides", NamedValue * MAX_OVERRIDES),
         ("values", ctypes.c_double * MAX_BULK_VALUES),
     ]
 
     @staticmethod
     def type_name() -> str:
-        return "AttitudeControlRequestV2"
+        return "AttitudeControlRequestV3"
 
 
 class ControlResponse(ctypes.Structure):
@@ -144,6 +156,8 @@ class ControlResponse(ctypes.Structure):
         ("n_outputs", ctypes.c_uint32),
         ("n_handles", ctypes.c_uint32),
         ("truncated", ctypes.c_uint32),
+        ("work_steps", ctypes.c_uint32),
+        ("work_budget_steps", ctypes.c_uint32),
         ("statuses", ctypes.c_uint32 * MAX_BATCH),
         ("times_s", ctypes.c_double * MAX_BATCH),
         ("names", (ctypes.c_uint8 * NAME_LEN) * MAX_VARIABLES),
@@ -154,7 +168,7 @@ class ControlResponse(ctypes.Structure):
 
     @staticmethod
     def type_name() -> str:
-        return "AttitudeControlResponseV2"
+        return "AttitudeControlResponseV3"
 
 
 WIRE_TYPES = [Wake, NamedValue, StepRequest, StepResponse, ControlRequest, ControlResponse]
@@ -188,56 +202,100 @@ def _text(field) -> str:
 def _name(text: str):
     raw = text.encode("utf-8")
     if len(raw) > NAME_LEN:
-        raise PlantError("InvalidArgument", f"The name {text} is longer than {NAME_LEN} bytes.")
+        # repr: the caller's text quoted and escaped, never raw in a message.
+        raise PlantError("InvalidArgument", f"The name {text!r} is longer than {NAME_LEN} bytes.")
     return (ctypes.c_uint8 * NAME_LEN)(*raw)
+
+
+POINTER_FILE = ".attitude-iox2-session"
+# iceoryx2 0.10.0's management segment after the prefix, its version word and size
+# (ipc/src/session/management.rs; tests/management_segment.rs pins them).
+MANAGEMENT_NAME = "9204dd183d1c4d8e1ff592a30766ffa6765aa8b5_node.0_10_0.global_mgmt"
+VERSION_WORD = 10 << 16
+MANAGEMENT_LEN = 16
+
+
+def _private_dir(path, uid):
+    try:
+        st = os.lstat(path)
+    except OSError:
+        return False
+    return stat.S_ISDIR(st.st_mode) and st.st_uid == uid and st.st_mode & 0o077 == 0
+
+
+def _default_root(uid):
+    """The session directory, as ipc/src/session/root.rs finds it: under a private
+    XDG_RUNTIME_DIR, else the one $HOME/.attitude-iox2-session names."""
+    runtime = os.environ.get("XDG_RUNTIME_DIR")
+    if runtime:
+        candidate = os.path.join(runtime, "attitude-iox2")
+        # iceoryx2's event sockets live there: their paths must fit a Unix socket's
+        # 107 bytes (root, "/", a prefix of this length, 39 digits, ".event").
+        fits = len(candidate) + 1 + len(f"attitude_{IOX2_VERSION_TAG}_u{uid}_00000000_") + 45 <= 107
+        if _private_dir(runtime, uid) and fits:
+            return candidate
+    pointer = os.path.join(os.environ.get("HOME", "/nonexistent"), POINTER_FILE)
+    try:
+        st = os.lstat(pointer)
+        with open(pointer) as f:
+            root = f.read().strip()
+    except OSError:
+        raise PlantError("Connect", f"No session is named in {pointer!r}; start attitude-plant-server first.")
+    if not stat.S_ISREG(st.st_mode) or st.st_uid != uid or not os.path.isabs(root):
+        raise PlantError("Connect", f"{pointer!r} is not a session file of uid {uid}; start attitude-plant-server, which writes it.")
+    return root
 
 
 def user_session():
     """This user's iceoryx2 root and prefix, as the Rust side (ipc/src/session.rs) makes them."""
     uid = os.geteuid()
-    runtime = os.environ.get("XDG_RUNTIME_DIR")
-    root = f"/tmp/attitude-iox2-{uid}"
-    if runtime:
-        try:
-            st = os.lstat(runtime)
-            candidate = os.path.join(runtime, "attitude-iox2")
-            # iceoryx2's event sockets live there: their paths must fit a Unix socket's
-            # 107 bytes (root, "/", a prefix of this length, 39 digits, ".event").
-            fits = len(candidate) + 1 + len(f"attitude_{IOX2_VERSION_TAG}_u{uid}_00000000_") + 45 <= 107
-            if os.path.isdir(runtime) and not os.path.islink(runtime) and st.st_uid == uid and st.st_mode & 0o077 == 0 and fits:
-                root = candidate
-        except OSError:
-            pass
-    try:
-        st = os.lstat(root)
-    except OSError:
-        raise PlantError("Connect", f"No session directory {root} exists; start attitude-plant-server first.")
-    if not os.path.isdir(root) or os.path.islink(root) or st.st_uid != uid or st.st_mode & 0o077:
-        raise PlantError("Connect", f"The session directory {root} is not a private directory of uid {uid}, so another user could read or block the session; remove it or set XDG_RUNTIME_DIR.")
+    root = _default_root(uid)
+    if not os.path.exists(root):
+        raise PlantError("Connect", f"No session directory {root!r} exists; start attitude-plant-server first.")
+    if not _private_dir(root, uid):
+        raise PlantError("Connect", f"The session directory {root!r} is not a private directory of uid {uid}, so another user could read or block the session; remove it or set XDG_RUNTIME_DIR.")
     try:
         with open(os.path.join(root, "prefix-token")) as f:
             token = f.read().strip()
     except OSError:
-        raise PlantError("Connect", f"No session token is in {root}; start attitude-plant-server first.")
+        raise PlantError("Connect", f"No session token is in {root!r}; start attitude-plant-server first.")
     return root + "/", f"attitude_{IOX2_VERSION_TAG}_u{uid}_{token}_"
 
 
-def _check_segments(prefix):
-    """Refuses a session another user could block, as ipc/src/session.rs does: only the
-    management segment has a name known in advance, so only it is checked."""
+def _prepare_segment(prefix):
+    """Makes the management segment of `prefix` private from its first instant, or
+    checks the one there, as ipc/src/session/management.rs does: iceoryx2 would make
+    it 0666, open to every user, so it is made here first, write-only while written
+    and then 0600; one being made by another process is waited for."""
     uid = os.geteuid()
-    for name in os.listdir("/dev/shm"):
-        if not (name.startswith(prefix) and name.endswith(".global_mgmt")):
-            continue
+    path = "/dev/shm/" + prefix + MANAGEMENT_NAME
+    start = time.monotonic()
+    while True:
         try:
-            st = os.lstat("/dev/shm/" + name)
-        except OSError:
-            continue
+            st = os.lstat(path)
+        except FileNotFoundError:
+            try:
+                fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o200)
+            except FileExistsError:
+                continue
+            try:
+                os.write(fd, VERSION_WORD.to_bytes(8, "little") + bytes(MANAGEMENT_LEN - 8))
+                os.fchmod(fd, 0o600)
+            finally:
+                os.close(fd)
+            return
         if st.st_uid != uid:
-            raise PlantError("Connect", f"/dev/shm/{name} belongs to uid {st.st_uid}; start attitude-plant-server, which moves the default session to a new prefix, or choose another prefix.")
-        being_created = st.st_mode & 0o444 == 0
-        if not stat.S_ISREG(st.st_mode) or (st.st_size == 0 and not being_created):
-            raise PlantError("Connect", f"/dev/shm/{name} is empty (truncated); stop the session's processes and remove it.")
+            raise PlantError("Connect", f"The management segment {path!r} belongs to uid {st.st_uid}; start attitude-plant-server, which moves the default session to a new prefix, or choose another prefix.")
+        if st.st_mode & 0o444 == 0:  # being made by another process of the session
+            if time.monotonic() - start > 2.0:
+                raise PlantError("Connect", f"The management segment {path!r} has stayed half-made for 2 s; start attitude-plant-server, which moves the session.")
+            time.sleep(0.001)
+            continue
+        with open(path, "rb") as f:
+            word = f.read(8)
+        if not stat.S_ISREG(st.st_mode) or st.st_mode & 0o077 or st.st_size != MANAGEMENT_LEN or int.from_bytes(word, "little") != VERSION_WORD:
+            raise PlantError("Connect", f"The management segment {path!r} is damaged or open to other users; start attitude-plant-server, which moves the default session to a fresh prefix.")
+        return
 
 
 class Plant:
@@ -258,6 +316,8 @@ class Plant:
         first = self.counts[0] + self.counts[1]
         self.outputs = list(r.values[first:n])
         self.time_s = r.t_s
+        # The most internal integrator steps one step may take on the server.
+        self.work_budget_steps = r.work_budget_steps
 
     @property
     def n_inputs(self):
@@ -317,6 +377,7 @@ class PlantClient:
         self.doorbell = doorbell
         self.deadline_s = deadline_s
         self.seq = 0
+        self.last_work_steps = 0  # internal steps the last answered request took on the server
         self.step_request = StepRequest()
         self.control_request = ControlRequest()
 
@@ -326,7 +387,7 @@ class PlantClient:
             raise PlantError("InvalidArgument", "The deadline must be longer than zero.")
         root, own_prefix = user_session()
         prefix = prefix or own_prefix
-        _check_segments(prefix)
+        _prepare_segment(prefix)
         iox2.set_log_level_from_env_or(iox2.LogLevel.Error)
         cfg = iox2.config.default()
         cfg.global_cfg.prefix = iox2.FileName.new(prefix)
@@ -356,6 +417,7 @@ class PlantClient:
     def _exchange(self, client, request, response_type):
         self.seq += 1
         request.seq = self.seq
+        request.deadline_ns = time.monotonic_ns() + int(self.deadline_s * 1e9)
         pending = client.send_copy(request)
         start = time.monotonic()
         rang = False
@@ -379,7 +441,8 @@ class PlantClient:
                 raise PlantError("Deadline", f"No response within {self.deadline_s * 1e3:.0f} ms, so the server is gone or stuck; restart it and reconnect.")
         if r.seq != self.seq:
             raise PlantError("Transport", f"The response carries seq {r.seq} but the request had seq {self.seq}.")
-        if r.status != 0:
+        self.last_work_steps = r.work_steps
+        if r.status != 0 and not (response_type is StepResponse and r.status == WRONG_START_TIME):
             status = STATUS_NAMES[r.status] if r.status < len(STATUS_NAMES) else f"status {r.status}"
             raise PlantError(status, _text(r.message))
         return r
@@ -389,14 +452,18 @@ class PlantClient:
             raise PlantError("InvalidArgument", f"{len(inputs)} inputs are more than {MAX_INPUTS}.")
         q = self.step_request
         q.version, q.kind, q.handle, q.h_s, q.n_inputs = PROTOCOL_VERSION, kind, plant.handle, h_s, len(inputs)
+        q.t_start_s = plant.time_s
         for i, u in enumerate(inputs):
             q.inputs[i] = u
         r = self._exchange(self.step_client, q, StepResponse)
         plant.outputs = list(r.outputs[: r.n_outputs])
         plant.time_s = r.t_s
+        if r.status == WRONG_START_TIME:  # resynced: the plant is where the server has it
+            raise PlantError("WrongStartTime", _text(r.message))
         return plant.outputs
 
-    def _control(self, kind, handle=0, model=None, overrides=None, values=None, rtol=0.0, h_s=0.0, handles=None):
+    def _control(self, kind, handle=0, model=None, overrides=None, values=None, rtol=0.0, h_s=0.0, handles=None,
+                 start_times=None):
         q = ControlRequest()
         q.version, q.kind, q.handle, q.rtol, q.h_s = PROTOCOL_VERSION, kind, handle, rtol, h_s
         if model is not None:
@@ -409,6 +476,8 @@ class PlantClient:
         q.n_values = len(values or [])
         for i, h in enumerate(handles or []):
             q.handles[i] = h
+        for i, t in enumerate(start_times or []):
+            q.start_times_s[i] = t
         q.n_handles = len(handles or [])
         return self._exchange(self.control_client, q, ControlResponse)
 
@@ -422,7 +491,8 @@ class PlantClient:
     def batch_step(self, plants, inputs, h_s):
         """Steps every plant by h_s in one request; inputs[k] for plants[k]."""
         flat = [u for vector in inputs for u in vector]
-        r = self._control(BATCH_STEP, values=flat, h_s=h_s, handles=[p.handle for p in plants])
+        r = self._control(BATCH_STEP, values=flat, h_s=h_s, handles=[p.handle for p in plants],
+                          start_times=[p.time_s for p in plants])
         at = 0
         for k, p in enumerate(plants):
             n = len(p.outputs)

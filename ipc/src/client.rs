@@ -30,7 +30,15 @@
 //! Every request has a deadline ([`ClientOptions::deadline`]); after it the
 //! transport says so ([`TransportError::Deadline`]) and a restarted server is found
 //! by the next request (the plants are gone with the old server: create them again,
-//! and restore a saved snapshot to continue). A step allocates nothing in this crate.
+//! and restore a saved snapshot to continue). The deadline travels with the request:
+//! a server that takes it up later (it was stopped, say) drops it unstepped.
+//!
+//! Steps are idempotent: each names the plant time it starts from (the time of the
+//! plant's last reply, [`PlantHandle::time_s`]). After a failed request a client may
+//! simply step again: if the first request was carried out after all, the second is
+//! refused with [`Status::WrongStartTime`] and the handle takes the plant's time and
+//! outputs from that reply (it is resynced), so no step is ever taken twice. A step
+//! allocates nothing in this crate.
 
 // The errors carry the server's sentence inline (256 B) so they stay `Copy` and a
 // failed step allocates nothing; returning them by value is the price.
@@ -98,6 +106,8 @@ pub struct Client<T: Transport> {
     step_response: StepResponse,
     control_request: Box<ControlRequest>,
     control_response: Box<ControlResponse>,
+    /// Internal integrator steps the last reply says its request took.
+    last_work_steps: u32,
 }
 
 /// A connection to the plant server on this host (iceoryx2 request-response).
@@ -140,12 +150,19 @@ impl<T: Transport> Client<T> {
             step_response: StepResponse::answering(&StepRequest::new(StepKind::Step)),
             control_request: Box::new(ControlRequest::new(ControlKind::Create)),
             control_response: Box::new(ControlResponse::answering(&ControlRequest::new(ControlKind::Create))),
+            last_work_steps: 0,
         }
     }
 
     /// The transport.
     pub fn transport(&self) -> &T {
         &self.transport
+    }
+
+    /// Internal integrator steps (accepted and rejected) the last answered request
+    /// took on the server; its budget is [`PlantHandle::work_budget_steps`].
+    pub fn last_work_steps(&self) -> u32 {
+        self.last_work_steps
     }
 
     /// Changes the per-request deadline (> 0).
@@ -177,8 +194,12 @@ impl<T: Transport> Client<T> {
         Ok(PlantHandle::from_layout_reply(&self.control_response, spec.model)?)
     }
 
-    /// Holds `inputs` over `h_s` seconds and advances `plant`; returns all outputs at
-    /// the new time (states, then calculated outputs). Allocates nothing itself.
+    /// Holds `inputs` over `h_s` seconds and advances `plant` from the time of its
+    /// last reply; returns all outputs at the new time (states, then calculated
+    /// outputs). If the plant has left that time (an earlier request, whose reply was
+    /// lost, was carried out), the step is refused ([`Status::WrongStartTime`]) and
+    /// `plant` takes the time and outputs the server has: step again from there.
+    /// Allocates nothing itself.
     pub fn step<'h>(
         &mut self,
         plant: &'h mut PlantHandle,
@@ -209,24 +230,35 @@ impl<T: Transport> Client<T> {
         let r = &mut self.step_request;
         r.kind = kind as u32;
         r.handle = plant.handle();
+        r.t_start_s = plant.time_s();
         r.h_s = h_s;
+        // The transport sets it from its own deadline.
+        r.deadline_ns = 0;
         r.n_inputs = inputs.len() as u32;
         r.inputs[..inputs.len()].copy_from_slice(inputs);
         self.step_exchange()?;
         let resp = &self.step_response;
-        if resp.status != Status::Ok as u32 {
+        self.last_work_steps = resp.work_steps;
+        let resync = resp.status == Status::WrongStartTime as u32;
+        if resp.status != Status::Ok as u32 && !resync {
             return Err(RequestError::Rejected(Rejection::new(resp.status, &resp.message)));
         }
         if resp.handle != plant.handle() {
             return Err(TransportError::Malformed.into());
         }
         plant.set_outputs(resp.t_s, resp.outputs())?;
+        if resync {
+            return Err(RequestError::Rejected(Rejection::new(resp.status, &resp.message)));
+        }
         Ok(plant.outputs())
     }
 
-    /// Steps every plant of `plants` by `h_s` in one request, each with its own
-    /// inputs (`inputs[k]`, or the current inputs if `inputs` is empty). On a refusal
-    /// of one plant the others are still stepped; the error names the first.
+    /// Steps every plant of `plants` by `h_s` in one request, each from the time of its
+    /// last reply and with its own inputs (`inputs[k]`, or the current inputs if
+    /// `inputs` is empty). On a refusal of one plant the others are still stepped; the
+    /// error names the first. Every plant takes the time and outputs the reply has
+    /// for it, stepped or not (a plant refused with [`Status::WrongStartTime`] is so
+    /// resynced).
     pub fn batch_step(
         &mut self,
         plants: &mut [&mut PlantHandle],
@@ -261,6 +293,7 @@ impl<T: Transport> Client<T> {
         let mut at = 0;
         for (k, p) in plants.iter().enumerate() {
             r.handles[k] = p.handle();
+            r.start_times_s[k] = p.time_s();
             if let Some(u) = inputs.get(k) {
                 at_most("batch inputs", at + u.len(), MAX_BULK_VALUES)?;
                 r.values[at..at + u.len()].copy_from_slice(u);
@@ -275,6 +308,7 @@ impl<T: Transport> Client<T> {
     /// a refused plant: the others were stepped), then the first refusal if any.
     fn take_batch_reply(&mut self, plants: &mut [&mut PlantHandle]) -> Result<(), RequestError> {
         let resp = &*self.control_response;
+        self.last_work_steps = resp.work_steps;
         let rejected = resp.status != Status::Ok as u32;
         if resp.n_handles as usize != plants.len() {
             return Err(if rejected {
@@ -369,8 +403,9 @@ impl<T: Transport> Client<T> {
     }
 
     /// Sends `request` on the step service as it is (its `seq` and wake fields are
-    /// replaced) and returns the response, whatever its status: for tools and tests
-    /// that need to send malformed requests.
+    /// replaced, and a `deadline_ns` of 0 becomes the transport's deadline) and
+    /// returns the response, whatever its status: for tools and tests that need to
+    /// send malformed requests.
     pub fn raw_step(&mut self, request: &StepRequest) -> Result<StepResponse, TransportError> {
         self.step_request = *request;
         self.step_exchange()?;

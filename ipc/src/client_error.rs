@@ -71,14 +71,14 @@ pub enum ConnectError {
     #[error("{0}")]
     Session(String),
     /// A service name built from the service is not one iceoryx2 accepts.
-    #[error("\"{name}\" is not a valid iceoryx2 service name")]
+    #[error("{name:?} is not a valid iceoryx2 service name")]
     InvalidServiceName {
         /// The name.
         name: String,
     },
     /// No server appeared within the connect timeout.
     #[error(
-        "no plant server appeared on the service \"{service}\" within {waited_ms} ms; start attitude-plant-server with the same --service and --iox2-prefix"
+        "no plant server appeared on the service {service:?} within {waited_ms} ms; start attitude-plant-server with the same --service and --iox2-prefix"
     )]
     NoServer {
         /// The service waited on.
@@ -86,9 +86,22 @@ pub enum ConnectError {
         /// How long the client waited \[ms\].
         waited_ms: u128,
     },
+    /// No server appeared in the fresh session this client moved to, having found
+    /// the old one damaged (its server moves there within a second, unless it stopped).
+    #[error(
+        "no plant server appeared on the service {service:?} within {waited_ms} ms in the fresh session this client moved to, as {why}; start attitude-plant-server again if it does not follow"
+    )]
+    NoServerAfterMove {
+        /// The service waited on.
+        service: String,
+        /// How long the client waited \[ms\].
+        waited_ms: u128,
+        /// Why the session moved, naming the damaged file.
+        why: String,
+    },
     /// The service exists but stays in a state no client can open it in.
     #[error(
-        "the service {name} exists but stays unusable ({cause}); a process of another iceoryx2 version may share the prefix, so stop it or choose another --iox2-prefix"
+        "the service {name:?} exists but cannot be opened ({cause}); a process of another iceoryx2 version may share the prefix, so stop it or choose another --iox2-prefix"
     )]
     Unusable {
         /// The iceoryx2 service.
@@ -98,13 +111,21 @@ pub enum ConnectError {
     },
     /// The service is of another protocol version or another iceoryx2 version.
     #[error(
-        "the service {name} cannot be opened ({cause}); the server speaks another protocol version or another iceoryx2 version"
+        "the service {name:?} cannot be opened ({cause}); the server speaks another protocol version or another iceoryx2 version"
     )]
     Incompatible {
         /// The iceoryx2 service.
         name: String,
         /// iceoryx2's reason.
         cause: String,
+    },
+    /// As many nodes as the service was created for have opened it already.
+    #[error(
+        "the service {name:?} already has as many nodes (clients, monitors, tools) as its server was started for (ExceedsMaxNumberOfNodes); stop some or restart the server with a larger --max-clients"
+    )]
+    TooManyNodes {
+        /// The iceoryx2 service.
+        name: String,
     },
     /// The server has no room for another client.
     #[error("the client port could not be created ({cause}); the server may be at its --max-clients")]

@@ -19,6 +19,7 @@
 
 pub mod client;
 pub mod client_error;
+pub mod clock;
 pub mod controller;
 pub(crate) mod exchange;
 pub mod ffi;

@@ -1,4 +1,4 @@
-//! The wire format of the plant service, protocol version 2.
+//! The wire format of the plant service, protocol version 3.
 //!
 //! Two request-response services carry it (names in [`crate::service`]):
 //!
@@ -14,7 +14,23 @@
 //! `python/attitude_plant.py`; tests compare both with this file field by field).
 //! iceoryx2 checks the type name, size and alignment when a service is opened but
 //! not the field layout, so the layout is pinned by static assertions and versioned
-//! twice: in the type names (`...V2`) and in the `version` field of every message.
+//! twice: in the type names (`...V3`) and in the `version` field of every message.
+//! A client of another version cannot open the services (iceoryx2 refuses the
+//! type names), and a request of another `version` is refused with
+//! [`Status::WrongVersion`].
+//!
+//! # Idempotent steps and deadlines (new in version 3)
+//!
+//! A step names the plant time it starts from ([`StepRequest::t_start_s`], and
+//! [`ControlRequest::start_times_s`] for each plant of a batch): a request for a
+//! time the plant has left is refused with [`Status::WrongStartTime`] and the reply
+//! carries where the plant is, so a client that lost a reply resyncs instead of
+//! stepping twice. Every request may carry a deadline (`deadline_ns`, on this
+//! host's `CLOCK_MONOTONIC`, 0 for none): one whose deadline has passed when the
+//! server takes it up, or before a later slice of its work, is dropped, unanswered
+//! but for [`Status::Expired`], and changes nothing. The work a request may cause is
+//! a budget of internal integrator steps that every reply states
+//! (`work_budget_steps`, beside the `work_steps` the request took).
 //!
 //! Enumerations travel as `u32` codes, never as Rust enums: a foreign client may send
 //! any bit pattern, and an invalid discriminant of a Rust enum would be undefined
@@ -48,7 +64,7 @@ use core::mem::{align_of, offset_of, size_of};
 use iceoryx2::prelude::ZeroCopySend;
 
 /// The protocol version in every message; a server rejects any other.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 /// Most inputs of a model.
 pub const MAX_INPUTS: usize = 32;
 /// Most outputs (states plus calculated outputs) of a model.
@@ -184,6 +200,13 @@ pub enum Status {
     TooMuchWork = 13,
     /// A snapshot is corrupted, of another model, or of another layout.
     InvalidSnapshot = 14,
+    /// A step starts from a time the plant is not at (it has left it: an earlier
+    /// request with that start was carried out); the reply says where the plant is.
+    WrongStartTime = 15,
+    /// The request's deadline passed before the server carried it out; it was dropped.
+    Expired = 16,
+    /// Another request of this client is still working on the plant.
+    PlantBusy = 17,
 }
 
 from_code!(Status {
@@ -201,7 +224,10 @@ from_code!(Status {
     ModelTooLarge,
     Internal,
     TooMuchWork,
-    InvalidSnapshot
+    InvalidSnapshot,
+    WrongStartTime,
+    Expired,
+    PlantBusy
 });
 
 /// A field of a wire struct as C and Python must declare it.
@@ -280,7 +306,7 @@ wire_struct! {
     /// tag of its wake event service ([`crate::service::wake_service_name`]); the server
     /// notifies that service after sending the response.
     #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
-    #[type_name("AttitudeWakeV2")]
+    #[type_name("AttitudeWakeV3")]
     pub struct Wake as "attitude_wake" {
         /// 1: notify the client's wake event after answering; 0: the client spins.
         pub wake: u32,
@@ -294,9 +320,9 @@ wire_struct! {
 wire_struct! {
     /// A value for a variable given by name.
     ///
-    /// Layout (40 bytes, align 8): `name` at 0 (32 B, UTF-8, NUL-padded), `value` at 32.
+    /// Layout (40 bytes, align 8): `name` [u8; 32] @0 (UTF-8, NUL-padded), `value` f64 @32.
     #[derive(Debug, Clone, Copy, ZeroCopySend)]
-    #[type_name("AttitudeNamedValueV2")]
+    #[type_name("AttitudeNamedValueV3")]
     pub struct NamedValue as "attitude_wire_named_value" {
         /// Variable name, UTF-8, NUL-padded.
         pub name: [u8; NAME_LEN],
@@ -316,11 +342,12 @@ impl NamedValue {
 wire_struct! {
     /// A request on the step service.
     ///
-    /// Layout (312 bytes, align 8, no padding; offsets in bytes): `version` u32 @0,
-    /// `kind` u32 @4, `seq` u64 @8, `handle` u64 @16, `h_s` f64 @24, `n_inputs` u32 @32,
-    /// `reserved` u32 @36, `wake` [`Wake`] @40, `inputs` [f64; 32] @56.
+    /// Layout (328 bytes, align 8, no padding; offsets in bytes): `version` u32 @0,
+    /// `kind` u32 @4, `seq` u64 @8, `handle` u64 @16, `t_start_s` f64 @24, `h_s` f64 @32,
+    /// `deadline_ns` u64 @40, `n_inputs` u32 @48, `reserved` u32 @52, `wake` [`Wake`] @56,
+    /// `inputs` [f64; 32] @72.
     #[derive(Debug, Clone, Copy, ZeroCopySend)]
-    #[type_name("AttitudeStepRequestV2")]
+    #[type_name("AttitudeStepRequestV3")]
     pub struct StepRequest as "attitude_step_request" {
         /// [`PROTOCOL_VERSION`].
         pub version: u32,
@@ -331,8 +358,16 @@ wire_struct! {
         pub seq: u64,
         /// The plant's handle, as the create reply gave it.
         pub handle: u64,
+        /// The plant time the step starts from \[s\] (Step only): the time of the
+        /// plant's last reply. A step from a time the plant is not at is refused with
+        /// [`Status::WrongStartTime`], so a step sent twice is carried out once.
+        pub t_start_s: f64,
         /// Step length \[s\]: finite, > 0 and at most the server's limit (Step only).
         pub h_s: f64,
+        /// When the client stops waiting: `CLOCK_MONOTONIC` of this host \[ns\], 0 for
+        /// never. A request the server takes up, or would work on further, after it is
+        /// dropped ([`Status::Expired`]) and changes nothing.
+        pub deadline_ns: u64,
         /// The number of inputs in `inputs`: the model's, or 0 to keep the current inputs.
         pub n_inputs: u32,
         /// Zero.
@@ -349,10 +384,10 @@ wire_struct! {
     ///
     /// Layout (1336 bytes, align 8, no padding): `version` u32 @0, `status` u32 @4,
     /// `seq` u64 @8, `handle` u64 @16, `t_s` f64 @24, `kind` u32 @32, `n_outputs` u32 @36,
-    /// `served` u64 @40, `outputs` [f64; 128] @48, `message` [u8; 256] @1072,
-    /// `reserved` u64 @1328.
+    /// `served` u64 @40, `work_steps` u32 @48, `work_budget_steps` u32 @52,
+    /// `outputs` [f64; 128] @56, `message` [u8; 256] @1080.
     #[derive(Debug, Clone, Copy, ZeroCopySend)]
-    #[type_name("AttitudeStepResponseV2")]
+    #[type_name("AttitudeStepResponseV3")]
     pub struct StepResponse as "attitude_step_response" {
         /// [`PROTOCOL_VERSION`].
         pub version: u32,
@@ -371,25 +406,30 @@ wire_struct! {
         /// How many requests the server had answered before this one, over both services
         /// (lets a client see how many others were served between two of its requests).
         pub served: u64,
-        /// The states, then the calculated outputs, in their units.
+        /// Internal integrator steps (accepted and rejected) this request took.
+        pub work_steps: u32,
+        /// The most internal integrator steps one request may take on this server: a
+        /// step that needs more is refused with [`Status::TooMuchWork`], unstepped.
+        pub work_budget_steps: u32,
+        /// The states, then the calculated outputs, in their units: also with
+        /// [`Status::WrongStartTime`], where the plant is.
         pub outputs: [f64; MAX_OUTPUTS],
         /// One sentence when `status` is not Ok; UTF-8, NUL-padded.
         pub message: [u8; MESSAGE_LEN],
-        /// Zero.
-        pub reserved: u64,
     }
 }
 
 wire_struct! {
     /// A request on the control service.
     ///
-    /// Layout (38712 bytes, align 8, no padding): `version` u32 @0, `kind` u32 @4,
-    /// `seq` u64 @8, `handle` u64 @16, `h_s` f64 @24, `rtol` f64 @32, `wake` [`Wake`] @40,
-    /// `n_overrides` u32 @56, `n_values` u32 @60, `n_handles` u32 @64, `index` u32 @68,
-    /// `model` [u8; 32] @72, `handles` [u64; 64] @104, `overrides` [NamedValue; 128] @616,
-    /// `values` [f64; 4096] @5736.
+    /// Layout (39024 bytes, align 8, no padding): `version` u32 @0, `kind` u32 @4,
+    /// `seq` u64 @8, `handle` u64 @16, `h_s` f64 @24, `rtol` f64 @32, `deadline_ns` u64 @40,
+    /// `wake` [`Wake`] @48, `n_overrides` u32 @64, `n_values` u32 @68, `n_handles` u32 @72,
+    /// `index` u32 @76, `model` [u8; 32] @80, `handles` [u64; 64] @112,
+    /// `start_times_s` [f64; 64] @624, `overrides` [NamedValue; 128] @1136,
+    /// `values` [f64; 4096] @6256.
     #[derive(Debug, Clone, Copy, ZeroCopySend)]
-    #[type_name("AttitudeControlRequestV2")]
+    #[type_name("AttitudeControlRequestV3")]
     pub struct ControlRequest as "attitude_control_request" {
         /// [`PROTOCOL_VERSION`].
         pub version: u32,
@@ -403,6 +443,8 @@ wire_struct! {
         pub h_s: f64,
         /// Relative tolerance of the DP5(4) integrator (Create); 0 keeps the model's.
         pub rtol: f64,
+        /// As [`StepRequest::deadline_ns`].
+        pub deadline_ns: u64,
         /// Whom to wake after answering.
         pub wake: Wake,
         /// Entries used in `overrides` (Create).
@@ -418,6 +460,9 @@ wire_struct! {
         pub model: [u8; NAME_LEN],
         /// The plants of a batch step, in order.
         pub handles: [u64; MAX_BATCH],
+        /// The time each plant of a batch step starts from \[s\], as
+        /// [`StepRequest::t_start_s`].
+        pub start_times_s: [f64; MAX_BATCH],
         /// Values set by name (Create).
         pub overrides: [NamedValue; MAX_OVERRIDES],
         /// A full initial state (Create), a snapshot (Restore), inputs (BatchStep).
@@ -428,14 +473,15 @@ wire_struct! {
 wire_struct! {
     /// A response on the control service.
     ///
-    /// Layout (42312 bytes, align 8, no padding): `version` u32 @0, `status` u32 @4,
+    /// Layout (42320 bytes, align 8, no padding): `version` u32 @0, `status` u32 @4,
     /// `seq` u64 @8, `handle` u64 @16, `t_s` f64 @24, `served` u64 @32, `kind` u32 @40,
     /// `n_values` u32 @44, `n_parameters` u32 @48, `n_inputs` u32 @52, `n_states` u32 @56,
-    /// `n_outputs` u32 @60, `n_handles` u32 @64, `truncated` u32 @68,
-    /// `statuses` [u32; 64] @72, `times_s` [f64; 64] @328, `names` [[u8; 32]; 256] @840,
-    /// `types` [u8; 256] @9032, `values` [f64; 4096] @9288, `message` [u8; 256] @42056.
+    /// `n_outputs` u32 @60, `n_handles` u32 @64, `truncated` u32 @68, `work_steps` u32 @72,
+    /// `work_budget_steps` u32 @76, `statuses` [u32; 64] @80, `times_s` [f64; 64] @336,
+    /// `names` [[u8; 32]; 256] @848, `types` [u8; 256] @9040, `values` [f64; 4096] @9296,
+    /// `message` [u8; 256] @42064.
     #[derive(Debug, Clone, Copy, ZeroCopySend)]
-    #[type_name("AttitudeControlResponseV2")]
+    #[type_name("AttitudeControlResponseV3")]
     pub struct ControlResponse as "attitude_control_response" {
         /// [`PROTOCOL_VERSION`].
         pub version: u32,
@@ -465,6 +511,11 @@ wire_struct! {
         pub n_handles: u32,
         /// 1 if the Describe text in `message` was cut to fit.
         pub truncated: u32,
+        /// As [`StepResponse::work_steps`] (a batch: all its plants' together).
+        pub work_steps: u32,
+        /// As [`StepResponse::work_budget_steps`] (a batch: all its plants' together);
+        /// the create reply tells it before the first step.
+        pub work_budget_steps: u32,
         /// One [`Status`] per plant of a batch step.
         pub statuses: [u32; MAX_BATCH],
         /// Each batch plant's time after the step \[s\].
@@ -515,17 +566,17 @@ pub const WIRE_CONSTANTS: [(&str, usize); 12] = [
 // compared by the tests from WIRE_STRUCTS): fail the build if it drifts here.
 const _: () = assert!(size_of::<Wake>() == 16 && align_of::<Wake>() == 8);
 const _: () = assert!(size_of::<NamedValue>() == 40 && align_of::<NamedValue>() == 8);
-const _: () = assert!(size_of::<StepRequest>() == 312 && align_of::<StepRequest>() == 8);
-const _: () = assert!(offset_of!(StepRequest, wake) == 40 && offset_of!(StepRequest, inputs) == 56);
+const _: () = assert!(size_of::<StepRequest>() == 328 && align_of::<StepRequest>() == 8);
+const _: () = assert!(offset_of!(StepRequest, wake) == 56 && offset_of!(StepRequest, inputs) == 72);
 const _: () = assert!(size_of::<StepResponse>() == 1336 && align_of::<StepResponse>() == 8);
-const _: () = assert!(offset_of!(StepResponse, outputs) == 48 && offset_of!(StepResponse, message) == 1072);
-const _: () = assert!(size_of::<ControlRequest>() == 38504 && align_of::<ControlRequest>() == 8);
-const _: () = assert!(offset_of!(ControlRequest, handles) == 104 && offset_of!(ControlRequest, overrides) == 616);
-const _: () = assert!(offset_of!(ControlRequest, values) == 5736);
-const _: () = assert!(size_of::<ControlResponse>() == 42312 && align_of::<ControlResponse>() == 8);
-const _: () = assert!(offset_of!(ControlResponse, statuses) == 72 && offset_of!(ControlResponse, times_s) == 328);
-const _: () = assert!(offset_of!(ControlResponse, names) == 840 && offset_of!(ControlResponse, types) == 9032);
-const _: () = assert!(offset_of!(ControlResponse, values) == 9288 && offset_of!(ControlResponse, message) == 42056);
+const _: () = assert!(offset_of!(StepResponse, outputs) == 56 && offset_of!(StepResponse, message) == 1080);
+const _: () = assert!(size_of::<ControlRequest>() == 39024 && align_of::<ControlRequest>() == 8);
+const _: () = assert!(offset_of!(ControlRequest, handles) == 112 && offset_of!(ControlRequest, overrides) == 1136);
+const _: () = assert!(offset_of!(ControlRequest, values) == 6256);
+const _: () = assert!(size_of::<ControlResponse>() == 42320 && align_of::<ControlResponse>() == 8);
+const _: () = assert!(offset_of!(ControlResponse, statuses) == 80 && offset_of!(ControlResponse, times_s) == 336);
+const _: () = assert!(offset_of!(ControlResponse, names) == 848 && offset_of!(ControlResponse, types) == 9040);
+const _: () = assert!(offset_of!(ControlResponse, values) == 9296 && offset_of!(ControlResponse, message) == 42064);
 
 impl StepRequest {
     /// A request of `kind` with every other field zero.
@@ -535,7 +586,9 @@ impl StepRequest {
             kind: kind as u32,
             seq: 0,
             handle: 0,
+            t_start_s: 0.0,
             h_s: 0.0,
+            deadline_ns: 0,
             n_inputs: 0,
             reserved: 0,
             wake: Wake {
@@ -560,9 +613,10 @@ impl StepResponse {
             kind: request.kind,
             n_outputs: 0,
             served: 0,
+            work_steps: 0,
+            work_budget_steps: 0,
             outputs: [0.0; MAX_OUTPUTS],
             message: [0; MESSAGE_LEN],
-            reserved: 0,
         }
     }
 
@@ -587,6 +641,7 @@ impl ControlRequest {
             handle: 0,
             h_s: 0.0,
             rtol: 0.0,
+            deadline_ns: 0,
             wake: Wake {
                 wake: 0,
                 reserved: 0,
@@ -598,6 +653,7 @@ impl ControlRequest {
             index: 0,
             model: [0; NAME_LEN],
             handles: [0; MAX_BATCH],
+            start_times_s: [0.0; MAX_BATCH],
             overrides: [NamedValue::ZERO; MAX_OVERRIDES],
             values: [0.0; MAX_BULK_VALUES],
         }
@@ -622,6 +678,8 @@ impl ControlResponse {
             n_outputs: 0,
             n_handles: 0,
             truncated: 0,
+            work_steps: 0,
+            work_budget_steps: 0,
             statuses: [0; MAX_BATCH],
             times_s: [0.0; MAX_BATCH],
             names: [[0; NAME_LEN]; MAX_VARIABLES],

@@ -1,9 +1,14 @@
 //! The plant table: every plant a server holds, and the meaning of each request.
 //!
-//! This is the whole protocol without the transport: the iceoryx2 server, the
-//! publish-subscribe bridge, the Unix-socket benchmark and the unit tests all answer
-//! requests through [`PlantTable::handle_step`] and [`PlantTable::handle_control`].
-//! It never names a model: models come from `attitude::models` by the request's name.
+//! This is the whole protocol without the transport. The iceoryx2 server takes every
+//! request up with [`PlantTable::begin_step`] or [`PlantTable::begin_control`] and
+//! hands a request that needs more than one slice of work back on later turns
+//! ([`PlantTable::resume_step`], [`PlantTable::resume_control`]; see [`Job`]), so
+//! that one long request cannot keep the other clients waiting. A transport that
+//! answers one request at a time (the publish-subscribe bridge, the Unix-socket
+//! benchmark, the unit tests) uses [`PlantTable::handle_step`] and
+//! [`PlantTable::handle_control`], which work a request to its end. It never names a
+//! model: models come from `attitude::models` by the request's name.
 //!
 //! Every rejected request gets a [`Status`] and one sentence, and leaves every plant
 //! exactly as it was. A step allocates nothing.
@@ -16,26 +21,30 @@
 
 mod batch;
 mod create;
+mod saved;
 mod step;
+mod work;
 
 use core::fmt;
 use std::collections::HashMap;
 use std::hash::BuildHasher;
 
-use attitude::integrator::Method;
 use attitude::model::{ModelDescription, VariableType};
 use attitude::simulator::{Plant, PlantError, PlantSnapshot};
 
 use crate::key_hash::KeyHash;
 use attitude::format::Short;
 
-use crate::message::{Count, Relay, write_line, write_sentence};
+use crate::clock::monotonic_ns;
+use crate::message::{Count, Quoted, Relay, write_line, write_sentence};
 use crate::payload::{
     ControlKind, ControlRequest, ControlResponse, MAX_BULK_VALUES, MAX_INPUTS, MAX_OUTPUTS, MAX_VARIABLES,
     PROTOCOL_VERSION, Status, StepKind, StepRequest, StepResponse,
 };
 use crate::snapshot;
-use step::advance;
+use step::{Sliced, StepArgs};
+pub use work::{Job, Progress};
+use work::{Mark, Task, check_deadline, refuse_late, slice_budget};
 
 /// How much one server and one client may ask of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,9 +61,16 @@ pub struct Limits {
     pub max_rk4_steps: f64,
     /// Most internal integrator steps the plants of one batch may take together: once
     /// they have, the rest of the batch is refused unstepped. One plant's step is
-    /// bounded by the integrator itself (a million internal steps, a fraction of a
-    /// second); without this a batch of 64 would take 64 times that.
+    /// bounded by `max_request_steps`; without this a batch of 64 would take 64 times that.
     pub max_batch_steps: u64,
+    /// Most internal integrator steps one step request (and one plant of a batch) may
+    /// take: a step that needs more is undone and refused ([`Status::TooMuchWork`]).
+    /// Every reply states it (`work_budget_steps`). At most the integrator's own
+    /// bound of a million ([`attitude::integrator::MAX_STEPS_PER_ADVANCE`]).
+    pub max_request_steps: u64,
+    /// Internal integrator steps of one slice: a request that needs more is worked on
+    /// a slice per turn, the other clients answered in between.
+    pub slice_steps: u64,
 }
 
 impl Default for Limits {
@@ -66,6 +82,8 @@ impl Default for Limits {
             min_rtol: 1e-14,
             max_rk4_steps: 1e5,
             max_batch_steps: 1_000_000,
+            max_request_steps: attitude::integrator::MAX_STEPS_PER_ADVANCE,
+            slice_steps: 256,
         }
     }
 }
@@ -79,6 +97,8 @@ pub struct PlantTable {
     handle_keys: std::collections::hash_map::RandomState,
     handle_counter: u64,
     next_number: u64,
+    /// The last job id given out.
+    next_job: u64,
 }
 
 /// A plant, whom it belongs to, and what Reset returns it to.
@@ -88,6 +108,8 @@ struct Entry {
     number: u64,
     plant: Box<dyn Plant>,
     created: PlantSnapshot,
+    /// The job working on the plant, if one is.
+    mark: Option<Mark>,
 }
 
 /// A reply the table can refuse in: a status and a one-sentence message.
@@ -136,6 +158,7 @@ impl PlantTable {
             handle_keys: std::collections::hash_map::RandomState::new(),
             handle_counter: 0,
             next_number: 1,
+            next_job: 0,
         }
     }
 
@@ -181,17 +204,21 @@ impl PlantTable {
         }
     }
 
-    /// The entry of `owner`'s plant `handle`; a refusal naming `action` ("to destroy")
-    /// when there is none.
-    fn owned(
+    /// The entry of `owner`'s plant `handle`, free for a new request at `now_ns` (no
+    /// job works on it); a refusal naming `action` ("to destroy") when there is none.
+    fn available(
         &mut self,
         owner: u128,
         handle: u64,
         action: &str,
+        now_ns: u64,
         response: &mut impl Reply,
     ) -> Result<&mut Entry, Refused> {
         match self.plants.get_mut(&handle).filter(|e| e.owner == owner) {
-            Some(entry) => Ok(entry),
+            Some(entry) => {
+                Self::free_for_use(entry, now_ns, response)?;
+                Ok(entry)
+            }
             None => reject!(
                 response,
                 Status::UnknownPlant,
@@ -200,14 +227,84 @@ impl PlantTable {
         }
     }
 
-    /// Answers one step-service request from client `owner`. `response` must come
-    /// from [`StepResponse::answering`].
+    /// Answers one step-service request from client `owner`, working it to its end.
+    /// `response` must come from [`StepResponse::answering`].
     pub fn handle_step(&mut self, owner: u128, request: &StepRequest, response: &mut StepResponse) {
-        // A refusal is answered in `response`: nothing more to do.
-        let _ = self.step(owner, request, response);
+        if let Progress::Working(mut job) = self.begin_step(owner, request, response, monotonic_ns()) {
+            while !self.resume_step(&mut job, response, monotonic_ns()) {}
+        }
     }
 
-    fn step(&mut self, owner: u128, request: &StepRequest, response: &mut StepResponse) -> Result<(), Refused> {
+    /// Takes up a step-service request from client `owner` at `now_ns`
+    /// (`CLOCK_MONOTONIC`): answers it, or does its first slice of work and returns the
+    /// job to hand back with the same request and response. `response` must come from
+    /// [`StepResponse::answering`].
+    pub fn begin_step(
+        &mut self,
+        owner: u128,
+        request: &StepRequest,
+        response: &mut StepResponse,
+        now_ns: u64,
+    ) -> Progress {
+        response.work_budget_steps = work_field(self.limits.max_request_steps);
+        match self.step(owner, request, response, now_ns) {
+            Ok(Some(job)) => Progress::Working(job),
+            Ok(None) | Err(Refused) => Progress::Answered,
+        }
+    }
+
+    /// One more slice of a step request's `job` at `now_ns`, with the response it was
+    /// begun with; returns whether the response is complete.
+    pub fn resume_step(&mut self, job: &mut Job, response: &mut StepResponse, now_ns: u64) -> bool {
+        let Task::Step {
+            handle,
+            t_end,
+            mut work,
+        } = job.task
+        else {
+            unreachable!("a step request's job is a step");
+        };
+        if !self.job_holds(job, handle) {
+            let _: Result<(), Refused> = reject!(
+                response,
+                Status::Expired,
+                "the request's deadline passed while the server worked on it, and the plant was taken over by a later request or is gone"
+            );
+            return true;
+        }
+        if refuse_late(job, now_ns, response).is_err() {
+            self.release_job(job.id);
+            return true;
+        }
+        let limits = self.limits;
+        let entry = self.plants.get_mut(&handle).expect("held by the job");
+        let mark = entry.mark.expect("held by the job");
+        let budget = slice_budget(&limits, work, limits.max_request_steps);
+        let sliced = step::carry_on(&limits, entry.plant.as_mut(), t_end, &mark, &mut work, budget);
+        response.work_steps = work_field(work);
+        job.task = Task::Step { handle, t_end, work };
+        match sliced {
+            Ok(Sliced::Paused) => false,
+            Ok(Sliced::Done) => {
+                entry.mark = None;
+                write_step_outputs(entry.plant.as_mut(), response);
+                true
+            }
+            Err(why) => {
+                entry.mark = None;
+                let _: Result<(), Refused> = reject!(response, why.status(), "{why}");
+                true
+            }
+        }
+    }
+
+    fn step(
+        &mut self,
+        owner: u128,
+        request: &StepRequest,
+        response: &mut StepResponse,
+        now_ns: u64,
+    ) -> Result<Option<Job>, Refused> {
         check_version(request.version, response)?;
         let Some(kind) = StepKind::from_code(request.kind) else {
             return reject!(
@@ -217,28 +314,91 @@ impl PlantTable {
                 request.kind
             );
         };
+        check_deadline(request.deadline_ns, now_ns, response)?;
         let limits = self.limits;
-        let plant = self.owned(owner, request.handle, "", response)?.plant.as_mut();
-        if kind != StepKind::GetOutputs {
-            let inputs = step_inputs(plant, request, response)?;
-            let h_s = (kind == StepKind::Step).then_some(request.h_s);
-            if let Err(why) = advance(&limits, plant, inputs, h_s) {
-                return reject!(response, why.status(), "{why}");
+        let entry = self.available(owner, request.handle, "", now_ns, response)?;
+        let plant = entry.plant.as_mut();
+        match kind {
+            StepKind::GetOutputs => {}
+            StepKind::SetInputs => {
+                let inputs = step_inputs(plant, request, response)?;
+                if let Err(why) = step::set_inputs(plant, inputs) {
+                    return reject!(response, why.status(), "{why}");
+                }
+            }
+            StepKind::Step => {
+                let inputs = step_inputs(plant, request, response)?;
+                let args = StepArgs {
+                    inputs,
+                    h_s: request.h_s,
+                    t_start_s: request.t_start_s,
+                };
+                let mut mark = Mark::new(0, request.deadline_ns);
+                let mut work = 0;
+                let budget = slice_budget(&limits, 0, limits.max_request_steps);
+                let sliced = step::start(&limits, plant, args, &mut mark, &mut work, budget);
+                response.work_steps = work_field(work);
+                match sliced {
+                    Ok(Sliced::Done) => {}
+                    Ok(Sliced::Paused) => {
+                        let t_end = plant.time() + request.h_s;
+                        let handle = request.handle;
+                        let job = self.new_job(owner, request.deadline_ns, Task::Step { handle, t_end, work });
+                        mark.job = job.id;
+                        self.plants.get_mut(&handle).expect("found above").mark = Some(mark);
+                        return Ok(Some(job));
+                    }
+                    Err(why) => {
+                        if let step::Unstepped::WrongStart { .. } = why {
+                            // Where the plant is, so the client resyncs.
+                            write_step_outputs(plant, response);
+                        }
+                        return reject!(response, why.status(), "{why}");
+                    }
+                }
             }
         }
-        let d = plant.description();
-        let n_outputs = d.states.len() + d.outputs.len();
-        plant.all_outputs(&mut response.outputs[..n_outputs]);
-        response.n_outputs = n_outputs as u32;
-        response.t_s = plant.time();
-        Ok(())
+        write_step_outputs(plant, response);
+        Ok(None)
     }
 
-    /// Answers one control-service request from client `owner`. `response` must come
-    /// from [`ControlResponse::answering`].
+    /// Answers one control-service request from client `owner`, working it to its
+    /// end. `response` must come from [`ControlResponse::answering`].
     pub fn handle_control(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
-        // A refusal is answered in `response`: nothing more to do.
-        let _ = self.control(owner, request, response);
+        if let Progress::Working(mut job) = self.begin_control(owner, request, response, monotonic_ns()) {
+            while !self.resume_control(&mut job, request, response, monotonic_ns()) {}
+        }
+    }
+
+    /// As [`PlantTable::begin_step`], for a control-service request (only a batch
+    /// step takes more than one slice). `response` must come from
+    /// [`ControlResponse::answering`].
+    pub fn begin_control(
+        &mut self,
+        owner: u128,
+        request: &ControlRequest,
+        response: &mut ControlResponse,
+        now_ns: u64,
+    ) -> Progress {
+        response.work_budget_steps = work_field(match request.kind == ControlKind::BatchStep as u32 {
+            true => self.limits.max_batch_steps,
+            false => self.limits.max_request_steps,
+        });
+        match self.control(owner, request, response, now_ns) {
+            Ok(Some(job)) => Progress::Working(job),
+            Ok(None) | Err(Refused) => Progress::Answered,
+        }
+    }
+
+    /// As [`PlantTable::resume_step`], for a control-service request.
+    pub fn resume_control(
+        &mut self,
+        job: &mut Job,
+        request: &ControlRequest,
+        response: &mut ControlResponse,
+        now_ns: u64,
+    ) -> bool {
+        self.resume_batch(job, request, response, now_ns)
     }
 
     fn control(
@@ -246,101 +406,43 @@ impl PlantTable {
         owner: u128,
         request: &ControlRequest,
         response: &mut ControlResponse,
-    ) -> Result<(), Refused> {
+        now_ns: u64,
+    ) -> Result<Option<Job>, Refused> {
         check_version(request.version, response)?;
-        match ControlKind::from_code(request.kind) {
-            Some(ControlKind::Create) => self.create(owner, request, response),
-            Some(ControlKind::Destroy) => self.destroy(owner, request, response),
-            Some(ControlKind::Reset) => self.reset(owner, request, response),
-            Some(ControlKind::Describe) => describe(request, response),
-            Some(ControlKind::Save) => self.save(owner, request, response),
-            Some(ControlKind::Restore) => self.restore(owner, request, response),
-            Some(ControlKind::BatchStep) => self.batch_step(owner, request, response),
-            None => reject!(
+        let Some(kind) = ControlKind::from_code(request.kind) else {
+            return reject!(
                 response,
                 Status::UnknownKind,
                 "the control request kind {} is not one this server knows",
                 request.kind
-            ),
-        }
-    }
-
-    fn destroy(
-        &mut self,
-        owner: u128,
-        request: &ControlRequest,
-        response: &mut ControlResponse,
-    ) -> Result<(), Refused> {
-        self.owned(owner, request.handle, " to destroy", response)?;
-        self.plants.remove(&request.handle);
-        Ok(())
-    }
-
-    fn reset(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) -> Result<(), Refused> {
-        let entry = self.owned(owner, request.handle, " to reset", response)?;
-        if let Err(e) = entry.plant.restore(&entry.created) {
-            return reject!(
-                response,
-                Status::Internal,
-                "the plant could not be reset: {}",
-                Explain(&e)
             );
-        }
-        write_layout(entry.plant.as_mut(), response);
-        Ok(())
-    }
-
-    fn save(&mut self, owner: u128, request: &ControlRequest, response: &mut ControlResponse) -> Result<(), Refused> {
-        let entry = self.owned(owner, request.handle, " to save", response)?;
-        let d = entry.plant.description();
-        let n = snapshot::encode(d, &entry.plant.snapshot(), &mut response.values);
-        response.n_values = n as u32;
-        response.t_s = entry.plant.time();
-        write_counts(d, response);
-        Ok(())
-    }
-
-    fn restore(
-        &mut self,
-        owner: u128,
-        request: &ControlRequest,
-        response: &mut ControlResponse,
-    ) -> Result<(), Refused> {
-        let limits = self.limits;
-        let entry = self.owned(owner, request.handle, " to restore", response)?;
-        let d = entry.plant.description();
-        let n = (request.n_values as usize).min(MAX_BULK_VALUES);
-        let s = match snapshot::decode(d, &request.values[..n]) {
-            Ok(s) => s,
-            Err(why) => return reject!(response, Status::InvalidSnapshot, "the snapshot was refused: {why}"),
         };
-        if let Method::Dopri5 { rtol } = s.method
-            && rtol < limits.min_rtol
-        {
-            return reject!(
-                response,
-                Status::TooMuchWork,
-                "the snapshot's tolerance {} is tighter than this server's limit of {}",
-                Short(rtol),
-                Short(limits.min_rtol)
-            );
+        check_deadline(request.deadline_ns, now_ns, response)?;
+        match kind {
+            ControlKind::Create => self.create(owner, request, response),
+            ControlKind::Destroy => self.destroy(owner, request, response, now_ns),
+            ControlKind::Reset => self.reset(owner, request, response, now_ns),
+            ControlKind::Describe => describe(request, response),
+            ControlKind::Save => self.save(owner, request, response, now_ns),
+            ControlKind::Restore => self.restore(owner, request, response, now_ns),
+            ControlKind::BatchStep => return self.begin_batch(owner, request, response, now_ns),
         }
-        // Restore checks everything before it changes anything.
-        if let Err(e) = entry.plant.restore(&s) {
-            return reject!(
-                response,
-                Status::InvalidSnapshot,
-                "the snapshot was refused: {}",
-                Explain(&e)
-            );
-        }
-        let n_outputs = d.states.len() + d.outputs.len();
-        entry.plant.all_outputs(&mut response.values[..n_outputs]);
-        response.n_values = n_outputs as u32;
-        response.t_s = entry.plant.time();
-        write_counts(d, response);
-        Ok(())
+        .map(|()| None)
     }
+}
+
+/// A count of internal steps as the replies carry it (saturated at `u32::MAX`).
+pub(crate) fn work_field(steps: u64) -> u32 {
+    u32::try_from(steps).unwrap_or(u32::MAX)
+}
+
+/// The time and every output of `plant` into a step reply.
+fn write_step_outputs(plant: &mut dyn Plant, response: &mut StepResponse) {
+    let d = plant.description();
+    let n_outputs = d.states.len() + d.outputs.len();
+    plant.all_outputs(&mut response.outputs[..n_outputs]);
+    response.n_outputs = n_outputs as u32;
+    response.t_s = plant.time();
 }
 
 /// Refuses a request of another protocol version.
@@ -518,6 +620,13 @@ impl core::fmt::Display for Explain<'_> {
                     Short(*end)
                 )
             }
+            // A name a client sent, quoted and escaped (it may hold anything).
+            PlantError::UnknownVariable { model, name } => {
+                write!(f, "the model {model} has no variable named {}", Quoted(name))
+            }
+            PlantError::NotSettable { model, name } => {
+                write!(f, "{} is an output of {model} and cannot be set", Quoted(name))
+            }
             other => write!(f, "{}", Relay(&other.to_string())),
         }
     }
@@ -541,3 +650,5 @@ fn status_of(e: &PlantError) -> Status {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod work_tests;

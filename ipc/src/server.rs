@@ -32,12 +32,14 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
-use crate::exchange::{Controls, Exchange, Steps, handle_guarded};
+use crate::clock::monotonic_ns;
+use crate::exchange::{Controls, Exchange, Steps, begin_guarded, handle_guarded, resume_guarded};
 use crate::key_hash::KeyHash;
-use crate::payload::{ControlKind, ControlRequest, ControlResponse, Status, StepKind, StepRequest, StepResponse, Wake};
-use crate::plants::{Limits, PlantTable, Reply};
+use crate::payload::{ControlKind, ControlRequest, Status, StepKind, StepRequest, Wake};
+use crate::plants::{Job, Limits, PlantTable, Progress, Reply};
 use crate::remote::{Envelope, REMOTE_IDLE, REMOTE_OWNER_BIT, REMOTE_POLL, RemotePorts};
 use crate::service::{SERVER_BLOCK_TIMEOUT, WaitMode, limits, wake_service_name};
+use crate::session::{self, Session};
 use crate::telemetry::TelemetrySample;
 
 mod ports;
@@ -113,10 +115,100 @@ pub struct ServerStats {
     pub orphans_released: u64,
     /// Telemetry samples published.
     pub telemetry_samples: u64,
+    /// Requests dropped unanswered because their client had stopped waiting.
+    pub dropped: u64,
 }
 
-type StepActive = iceoryx2::active_request::ActiveRequest<ipc::Service, StepRequest, (), StepResponse, ()>;
-type ControlActive = iceoryx2::active_request::ActiveRequest<ipc::Service, ControlRequest, (), ControlResponse, ()>;
+/// A request of kind `E` as the request-response service hands it over.
+type Active<E> =
+    iceoryx2::active_request::ActiveRequest<ipc::Service, <E as Exchange>::Request, (), <E as Exchange>::Response, ()>;
+type StepActive = Active<Steps>;
+type ControlActive = Active<Controls>;
+
+/// A request of kind `E` with its reply, written in place; between turns also the
+/// job the table works on in slices.
+struct InFlight<E: Exchange, J = Job> {
+    active: Active<E>,
+    reply: iceoryx2::response_mut::ResponseMut<ipc::Service, E::Response, ()>,
+    owner: u128,
+    job: J,
+}
+
+/// How a slice of a job ended.
+enum Slice {
+    /// More to do.
+    Working,
+    /// The reply is complete.
+    Answered,
+    /// The client stopped waiting: the job was abandoned, nothing is sent.
+    Dropped,
+}
+
+/// One slice of work on `job`, unless its client stopped waiting.
+fn slice<E: Exchange>(table: &mut PlantTable, job: &mut InFlight<E>, stats: &mut ServerStats) -> Slice {
+    if !job.active.is_connected() {
+        table.abandon(&job.job);
+        stats.dropped += 1;
+        return Slice::Dropped;
+    }
+    let request: &E::Request = job.active.payload();
+    match resume_guarded::<E>(table, &mut job.job, request, job.reply.payload_mut(), monotonic_ns()) {
+        true => Slice::Answered,
+        false => Slice::Working,
+    }
+}
+
+/// What the loop does with each kind of request beside what [`Exchange`] says: where
+/// its jobs wait, and how a complete reply is sent.
+trait Served: Exchange + Sized {
+    /// The jobs of this kind in the works.
+    fn jobs(server: &mut Running) -> &mut Vec<InFlight<Self>>;
+    /// Sends the reply, wakes the client, publishes telemetry.
+    fn finish<J>(server: &mut Running, done: InFlight<Self, J>);
+}
+
+impl Served for Steps {
+    fn jobs(server: &mut Running) -> &mut Vec<InFlight<Self>> {
+        &mut server.step_jobs
+    }
+    fn finish<J>(server: &mut Running, done: InFlight<Self, J>) {
+        server.finish_step(done);
+    }
+}
+
+impl Served for Controls {
+    fn jobs(server: &mut Running) -> &mut Vec<InFlight<Self>> {
+        &mut server.control_jobs
+    }
+    fn finish<J>(server: &mut Running, done: InFlight<Self, J>) {
+        server.finish_control(done);
+    }
+}
+
+/// The requests of one turn, and the clock looked at between them.
+struct Turn<'a> {
+    first: bool,
+    clock: &'a mut Clock,
+    options: &'a ServerOptions,
+}
+
+impl Turn<'_> {
+    /// Before each request but the first: what runs by the clock, and why to stop.
+    fn next(&mut self, server: &mut Running) -> Option<StopReason> {
+        if std::mem::take(&mut self.first) {
+            return None;
+        }
+        server.on_the_clock(Instant::now(), self.clock, self.options)
+    }
+}
+
+/// Moves the first `by % len` items to the end, so that each turn starts elsewhere.
+fn rotate<T>(items: &mut [T], by: usize) {
+    if !items.is_empty() {
+        let n = items.len();
+        items.rotate_left(by % n);
+    }
+}
 
 /// Notifiers of clients that block, by their wake tag, with the owner that uses it.
 struct Wakers {
@@ -164,9 +256,21 @@ impl Wakers {
 }
 
 /// Serves until a signal or idleness stops it. `on_ready` runs once the services
-/// exist, with the session's prefix, so a caller can tell clients to start.
-pub fn serve(options: &ServerOptions, on_ready: impl FnOnce(&str)) -> Result<(StopReason, ServerStats), ServeError> {
+/// exist, with the session (its prefix, and why it moved if it just left a damaged
+/// one), so a caller can tell clients to start.
+///
+/// A server on the user's default session looks every cleanup interval whether the
+/// session is still the one its user's processes find (`session::why_left`):
+/// when another process left it for a fresh one (its management segment was found
+/// damaged), the server moves there too, saying so on standard error, so that later
+/// clients find it; the plants of the clients of the old session are released.
+pub fn serve(
+    options: &ServerOptions,
+    on_ready: impl FnOnce(&Session),
+) -> Result<(StopReason, ServerStats), ServeError> {
     let ports = open_ports(options)?;
+    // At most this many requests can be waiting for answers at once.
+    let jobs = limits::ACTIVE_REQUESTS_PER_CLIENT * options.max_clients.max(1);
     let mut server = Running {
         table: PlantTable::new(options.limits),
         owners: HashMap::with_capacity_and_hasher(4 * options.max_clients.max(1), KeyHash::default()),
@@ -180,6 +284,8 @@ pub fn serve(options: &ServerOptions, on_ready: impl FnOnce(&str)) -> Result<(St
         subscribers: 0,
         telemetry: options.telemetry,
         rotation: 0,
+        step_jobs: Vec::with_capacity(jobs),
+        control_jobs: Vec::with_capacity(jobs),
         ports,
     };
     // Installs iceoryx2's SIGINT/SIGTERM handler before the first request.
@@ -187,7 +293,7 @@ pub fn serve(options: &ServerOptions, on_ready: impl FnOnce(&str)) -> Result<(St
         return Ok((StopReason::Signal, server.stats));
     }
     server.refresh_subscribers();
-    on_ready(&server.ports.prefix);
+    on_ready(&server.ports.session);
     let reason = server.run(options);
     Ok((reason, server.stats))
 }
@@ -212,6 +318,9 @@ struct Running {
     subscribers: usize,
     telemetry: bool,
     rotation: usize,
+    /// Requests in the works (more than one slice of work), kept between turns.
+    step_jobs: Vec<InFlight<Steps>>,
+    control_jobs: Vec<InFlight<Controls>>,
     ports: Ports,
 }
 
@@ -236,7 +345,11 @@ impl Running {
             // wait at most three turns longer, ~0.3 us when idle.
             let look_at_control = polls.is_multiple_of(4);
             self.sweep(&mut steps, &mut controls, sweep_capacity, look_at_control);
-            let mut answered = !steps.is_empty() || !controls.is_empty();
+            // Requests in the works keep the loop turning as new ones do.
+            let mut answered = !steps.is_empty()
+                || !controls.is_empty()
+                || !self.step_jobs.is_empty()
+                || !self.control_jobs.is_empty();
             if let Some(reason) = self.answer(&mut steps, &mut controls, &mut clock, options) {
                 return reason;
             }
@@ -304,6 +417,7 @@ impl Running {
         }
         if now - clock.last_cleanup >= options.cleanup_interval {
             clock.last_cleanup = now;
+            self.follow_session(options);
             self.housekeeping();
         }
         None
@@ -339,9 +453,10 @@ impl Running {
         }
     }
 
-    /// Answers the swept requests, starting at a position that moves every turn, and
-    /// looks at the clock after each one. On a signal the rest are dropped unanswered
-    /// (their clients see the server go) and the reason is returned.
+    /// Answers the swept requests, starting at a position that moves every turn, then
+    /// gives every request still in the works one slice of work, looking at the clock
+    /// after each. On a signal the rest are dropped unanswered (their clients see the
+    /// server go) and the reason is returned.
     fn answer(
         &mut self,
         steps: &mut Vec<StepActive>,
@@ -350,78 +465,134 @@ impl Running {
         options: &ServerOptions,
     ) -> Option<StopReason> {
         self.rotation = self.rotation.wrapping_add(1);
+        // One clock read for the deadlines of the whole turn (~20 ns).
+        let now_ns = monotonic_ns();
+        let mut turn = Turn {
+            first: true,
+            clock,
+            options,
+        };
+        self.take_up_all::<Steps>(steps, now_ns, &mut turn)
+            .or_else(|| self.take_up_all::<Controls>(controls, now_ns, &mut turn))
+            .or_else(|| self.work_all::<Steps>(&mut turn))
+            .or_else(|| self.work_all::<Controls>(&mut turn))
+    }
+
+    /// Takes up every swept request of kind `E`, starting at a position that moves
+    /// every turn; keeps those that need more than one slice of work.
+    fn take_up_all<E: Served>(
+        &mut self,
+        requests: &mut Vec<Active<E>>,
+        now_ns: u64,
+        turn: &mut Turn<'_>,
+    ) -> Option<StopReason> {
+        rotate(requests, self.rotation);
+        for active in requests.drain(..) {
+            if let Some(stop) = turn.next(self) {
+                return Some(stop);
+            }
+            if let Some(job) = self.take_up::<E>(active, now_ns) {
+                E::jobs(self).push(job);
+            }
+        }
+        None
+    }
+
+    /// Gives every job of kind `E` in the works one slice of work; sends the replies
+    /// that are complete.
+    fn work_all<E: Served>(&mut self, turn: &mut Turn<'_>) -> Option<StopReason> {
+        let mut jobs = std::mem::take(E::jobs(self));
         let mut stop = None;
-        // The clock is read between requests, not after the last one: the loop reads
-        // it right after the turn (a read costs ~20 ns, a tenth of the overhead the
-        // server adds to a round trip).
-        let (n_steps, n_controls) = (steps.len(), controls.len());
-        for i in 0..n_steps {
-            if i > 0 {
-                stop = self.on_the_clock(Instant::now(), clock, options);
-                if stop.is_some() {
-                    break;
-                }
+        let mut i = 0;
+        while i < jobs.len() {
+            stop = turn.next(self);
+            if stop.is_some() {
+                break;
             }
-            self.answer_step(&steps[(self.rotation + i) % n_steps]);
-        }
-        steps.clear();
-        let n = if stop.is_some() { 0 } else { n_controls };
-        for i in 0..n {
-            if i > 0 || n_steps > 0 {
-                stop = self.on_the_clock(Instant::now(), clock, options);
-                if stop.is_some() {
-                    break;
+            match slice::<E>(&mut self.table, &mut jobs[i], &mut self.stats) {
+                Slice::Working => i += 1,
+                Slice::Answered => {
+                    let done = jobs.swap_remove(i);
+                    E::finish(self, done);
                 }
+                Slice::Dropped => drop(jobs.swap_remove(i)),
             }
-            self.answer_control(&controls[(self.rotation + i) % n]);
         }
-        controls.clear();
+        *E::jobs(self) = jobs;
         stop
     }
 
-    fn answer_step(&mut self, active: &StepActive) {
-        let request: &StepRequest = active;
+    /// Takes a new request up: drops it if its client stopped waiting, else answers it
+    /// or, if it needs more than a slice of work, returns it to keep in the works.
+    fn take_up<E: Served>(&mut self, active: Active<E>, now_ns: u64) -> Option<InFlight<E>> {
+        if !active.is_connected() {
+            // The client gave up on it (its deadline passed): nobody waits for the reply.
+            self.stats.dropped += 1;
+            return None;
+        }
         let owner = self.owner_of(active.origin().value());
         let Ok(mut loan) = active.loan_uninit() else {
             self.stats.send_failures += 1;
-            return;
+            return None;
         };
         // Written in place in the shared segment: no copy of the response.
-        let response = loan.payload_mut().write(Steps::answering(request, self.stats.requests));
-        handle_guarded::<Steps>(&mut self.table, owner, request, response);
-        let published = (response.status == Status::Ok as u32 && request.kind == StepKind::Step as u32)
-            .then_some((response.handle, response.t_s));
+        let response = loan.payload_mut().write(E::answering(&active, self.stats.requests));
+        let progress = begin_guarded::<E>(&mut self.table, owner, &active, response, now_ns);
         // SAFETY: the payload was fully written by `write` above.
-        let loan = unsafe { loan.assume_init() };
+        let reply = unsafe { loan.assume_init() };
+        match progress {
+            Progress::Answered => {
+                E::finish(
+                    self,
+                    InFlight {
+                        active,
+                        reply,
+                        owner,
+                        job: (),
+                    },
+                );
+                None
+            }
+            Progress::Working(job) => Some(InFlight {
+                active,
+                reply,
+                owner,
+                job,
+            }),
+        }
+    }
+
+    /// Sends a step reply and wakes its client; publishes the plant's telemetry.
+    fn finish_step<J>(&mut self, done: InFlight<Steps, J>) {
+        let InFlight {
+            active, reply, owner, ..
+        } = done;
+        let request: &StepRequest = &active;
+        let r = reply.payload();
+        let published =
+            (r.status == Status::Ok as u32 && request.kind == StepKind::Step as u32).then_some((r.handle, r.t_s));
         if self.telemetry
             && self.subscribers > 0
             && let Some((handle, t_s)) = published
         {
-            let sample = self.sample(handle, t_s, loan.payload().outputs());
-            self.send_and_wake(loan, owner, &request.wake);
+            let sample = self.sample(handle, t_s, reply.payload().outputs());
+            self.send_and_wake(reply, owner, &request.wake);
             self.publish(sample);
         } else {
-            self.send_and_wake(loan, owner, &request.wake);
+            self.send_and_wake(reply, owner, &request.wake);
         }
     }
 
-    fn answer_control(&mut self, active: &ControlActive) {
-        let request: &ControlRequest = active;
-        let owner = self.owner_of(active.origin().value());
-        let Ok(mut loan) = active.loan_uninit() else {
-            self.stats.send_failures += 1;
-            return;
-        };
-        let response = loan
-            .payload_mut()
-            .write(Controls::answering(request, self.stats.requests));
-        handle_guarded::<Controls>(&mut self.table, owner, request, response);
-        // SAFETY: the payload was fully written by `write` above.
-        let loan = unsafe { loan.assume_init() };
+    /// Sends a control reply and wakes its client; publishes a batch's telemetry.
+    fn finish_control<J>(&mut self, done: InFlight<Controls, J>) {
+        let InFlight {
+            active, reply, owner, ..
+        } = done;
+        let request: &ControlRequest = &active;
         let batch = request.kind == ControlKind::BatchStep as u32 && self.telemetry && self.subscribers > 0;
         let mut pending: Vec<TelemetrySample> = Vec::new();
         if batch {
-            let r = loan.payload();
+            let r = reply.payload();
             let mut at = 0;
             for k in 0..(r.n_handles as usize) {
                 let handle = request.handles[k];
@@ -435,7 +606,7 @@ impl Running {
                 at += n;
             }
         }
-        self.send_and_wake(loan, owner, &request.wake);
+        self.send_and_wake(reply, owner, &request.wake);
         for s in pending {
             self.publish(s);
         }
@@ -571,6 +742,39 @@ impl Running {
             self.owners.insert(client_id, node);
         }
         node
+    }
+
+    /// Moves to the user's fresh default session if another process left this one
+    /// (see [`serve`]); an explicit prefix stays where it is.
+    fn follow_session(&mut self, options: &ServerOptions) {
+        if options.iox2_prefix.is_some() {
+            return;
+        }
+        let Some(left_because) = session::why_left(&self.ports.session) else {
+            return;
+        };
+        let old = self.ports.session.prefix.clone();
+        match open_ports(options) {
+            Ok(ports) => {
+                // Requests of the old session's clients: nobody will read their replies.
+                for job in self.step_jobs.drain(..) {
+                    self.table.abandon(&job.job);
+                }
+                for job in self.control_jobs.drain(..) {
+                    self.table.abandon(&job.job);
+                }
+                self.ports = ports;
+                self.owners.clear();
+                self.wakers.by_tag.clear();
+                eprintln!(
+                    "attitude-plant-server: the session of prefix {old} was left for a fresh one ({left_because}); now serving in prefix {}.",
+                    self.ports.session.prefix
+                );
+            }
+            Err(e) => eprintln!(
+                "attitude-plant-server: the session of prefix {old} was left, but the server cannot move to a fresh one yet ({e}); it tries again in a second."
+            ),
+        }
     }
 
     /// Dead nodes, departed clients' plants and wakers, telemetry subscribers.

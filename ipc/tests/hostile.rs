@@ -46,7 +46,13 @@ fn fast_plant() -> PlantSpec<'static> {
 #[test]
 fn a_batch_of_plants_is_bounded_in_work_not_only_in_plants() {
     let (_server, service, options) = server("heavy-batch", &[]);
-    let mut client = PlantClient::connect_with(&service, options.clone()).unwrap();
+    // The batch's million internal steps take about a second of a free core; on a
+    // loaded machine more than the default deadline of a second.
+    let patient = ClientOptions {
+        deadline: Duration::from_secs(20),
+        ..options.clone()
+    };
+    let mut client = PlantClient::connect_with(&service, patient).unwrap();
     let plants: Vec<_> = (0..8).map(|_| client.create_plant(&fast_plant()).unwrap()).collect();
     let mut batch = ControlRequest::new(ControlKind::BatchStep);
     batch.h_s = 1.0;

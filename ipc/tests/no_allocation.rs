@@ -80,6 +80,8 @@ fn the_request_handler_steps_without_allocating() {
         let mut resp = StepResponse::answering(&step);
         table.handle_step(1, &step, &mut resp);
         assert_eq!(resp.status, 0, "{}", resp.message());
+        // The next step starts where this one ended.
+        step.t_start_s = resp.t_s;
     }
     assert_eq!(stop_counting(), 0);
 }

@@ -66,14 +66,19 @@ fn the_ctypes_payloads_match_payload_rs_field_by_field() {
     let rust = rust_layout! {
         "Wake" => Wake { wake, reserved, client_tag },
         "NamedValue" => NamedValue { name, value },
-        "StepRequest" => StepRequest { version, kind, seq, handle, h_s, n_inputs, reserved, wake, inputs },
-        "StepResponse" => StepResponse { version, status, seq, handle, t_s, kind, n_outputs, served, outputs, message, reserved },
+        "StepRequest" => StepRequest {
+            version, kind, seq, handle, t_start_s, h_s, deadline_ns, n_inputs, reserved, wake, inputs
+        },
+        "StepResponse" => StepResponse {
+            version, status, seq, handle, t_s, kind, n_outputs, served, work_steps, work_budget_steps, outputs, message
+        },
         "ControlRequest" => ControlRequest {
-            version, kind, seq, handle, h_s, rtol, wake, n_overrides, n_values, n_handles, index, model, handles, overrides, values
+            version, kind, seq, handle, h_s, rtol, deadline_ns, wake, n_overrides, n_values, n_handles, index, model,
+            handles, start_times_s, overrides, values
         },
         "ControlResponse" => ControlResponse {
             version, status, seq, handle, t_s, served, kind, n_values, n_parameters, n_inputs, n_states, n_outputs,
-            n_handles, truncated, statuses, times_s, names, types, values, message
+            n_handles, truncated, work_steps, work_budget_steps, statuses, times_s, names, types, values, message
         },
     };
     for (key, offset) in &rust {
@@ -88,7 +93,7 @@ fn the_ctypes_payloads_match_payload_rs_field_by_field() {
     let names = String::from_utf8(names.stdout).unwrap();
     assert_eq!(
         names.trim(),
-        "AttitudeWakeV2 AttitudeNamedValueV2 AttitudeStepRequestV2 AttitudeStepResponseV2 AttitudeControlRequestV2 AttitudeControlResponseV2"
+        "AttitudeWakeV3 AttitudeNamedValueV3 AttitudeStepRequestV3 AttitudeStepResponseV3 AttitudeControlRequestV3 AttitudeControlResponseV3"
     );
 }
 

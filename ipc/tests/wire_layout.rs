@@ -335,3 +335,46 @@ fn the_python_mirror_declares_payload_rs_field_by_field() {
     }
     assert_same("python/attitude_plant.py", &py, &rust);
 }
+
+/// The layout each wire struct's documentation states ("Layout (N bytes ...):
+/// `field` type @offset, ..."), read from payload.rs, is the compiled one: the
+/// ControlRequest's said 38712 bytes where the static assertion said 38504.
+#[test]
+fn the_documented_layouts_are_the_compiled_ones() {
+    let source = std::fs::read_to_string(ipc_dir().join("src/payload.rs")).unwrap();
+    for s in WIRE_STRUCTS {
+        let decl = format!("pub struct {} as", s.name);
+        let at = source
+            .find(&decl)
+            .unwrap_or_else(|| panic!("{} is not declared", s.name));
+        // The doc comment before the declaration, back to the macro's opening.
+        let start = source[..at].rfind("wire_struct! {").unwrap();
+        let doc: String = source[start..at]
+            .lines()
+            .filter_map(|l| l.trim().strip_prefix("///"))
+            .collect::<Vec<_>>()
+            .join(" ");
+        let Some(layout) = doc.split("Layout (").nth(1) else {
+            continue;
+        };
+        let bytes: usize = layout.split_whitespace().next().unwrap().parse().unwrap();
+        assert_eq!(bytes, s.size, "{}: the documentation says {bytes} bytes", s.name);
+        for f in s.fields {
+            let said = format!("`{}` ", f.name);
+            let Some(rest) = layout.split(&said).nth(1) else {
+                continue;
+            };
+            let offset: usize = rest
+                .split('@')
+                .nth(1)
+                .and_then(|o| o.trim_start().split(|c: char| !c.is_ascii_digit()).next())
+                .and_then(|o| o.parse().ok())
+                .unwrap_or_else(|| panic!("{}.{}: no offset in {rest:.40}", s.name, f.name));
+            assert_eq!(
+                offset, f.offset,
+                "{}.{}: the documentation says @{offset}",
+                s.name, f.name
+            );
+        }
+    }
+}

@@ -26,6 +26,7 @@ use iceoryx2::prelude::*;
 use super::ClientOptions;
 use super::transport::{Transport, deadline_passed};
 use crate::client_error::{ConnectError, TransportError};
+use crate::clock::deadline_after;
 use crate::payload::{ControlRequest, ControlResponse, StepRequest, StepResponse, Wake};
 use crate::service::{
     ControlClientPort, StepClientPort, WaitMode, control_service_name, create_node, resolve_session, server_wake_name,
@@ -54,6 +55,18 @@ impl LocalTransport {
         }
         let session = resolve_session(options.iox2_prefix.as_deref()).map_err(ConnectError::Session)?;
         let node = create_node(&session, "attitude-plant-client").map_err(ConnectError::Session)?;
+        Self::open(node, service, options).map_err(|e| match (e, session.moved) {
+            (ConnectError::NoServer { service, waited_ms }, Some(why)) => ConnectError::NoServerAfterMove {
+                service,
+                waited_ms,
+                why,
+            },
+            (e, _) => e,
+        })
+    }
+
+    /// Opens the services on `node` and this client's ports and events.
+    fn open(node: Node<ipc::Service>, service: &str, options: ClientOptions) -> Result<Self, ConnectError> {
         let start = Instant::now();
         let step_service =
             open_service::<StepRequest, StepResponse>(&node, &step_service_name(service), &options, start)?;
@@ -113,6 +126,16 @@ impl LocalTransport {
         }
     }
 
+    /// The deadline a request carries: `given`, or this transport's own if 0. The
+    /// server shares this host's monotonic clock, so it drops a request it would take
+    /// up after the client stopped waiting.
+    fn deadline_ns(&self, given: u64) -> u64 {
+        match given {
+            0 => deadline_after(self.options.deadline),
+            set => set,
+        }
+    }
+
     fn waiter(&self) -> Waiter<'_> {
         Waiter {
             node: &self.node,
@@ -126,11 +149,13 @@ impl LocalTransport {
 impl Transport for LocalTransport {
     fn step(&mut self, request: &mut StepRequest, response: &mut StepResponse) -> Result<(), TransportError> {
         request.wake = self.wake_field();
+        request.deadline_ns = self.deadline_ns(request.deadline_ns);
         exchange(&self.step_port, request, response, &mut self.waiter())
     }
 
     fn control(&mut self, request: &mut ControlRequest, response: &mut ControlResponse) -> Result<(), TransportError> {
         request.wake = self.wake_field();
+        request.deadline_ns = self.deadline_ns(request.deadline_ns);
         exchange(&self.control_port, request, response, &mut self.waiter())
     }
 
@@ -184,8 +209,17 @@ fn open_service<Q: Debug + ZeroCopySend, R: Debug + ZeroCopySend>(
                 }
                 std::thread::sleep(Duration::from_millis(5));
             }
-            Err(e) => {
+            Err(E::ExceedsMaxNumberOfNodes) => {
+                return Err(ConnectError::TooManyNodes { name: name.to_string() });
+            }
+            Err(e @ (E::IncompatibleRequestOrResponseType | E::IncompatibleMessagingPattern)) => {
                 return Err(ConnectError::Incompatible {
+                    name: name.to_string(),
+                    cause: format!("{e:?}"),
+                });
+            }
+            Err(e) => {
+                return Err(ConnectError::Unusable {
                     name: name.to_string(),
                     cause: format!("{e:?}"),
                 });

@@ -83,6 +83,7 @@ pub struct PlantHandle {
     start_values: Vec<f64>,
     time_s: f64,
     outputs: [f64; MAX_OUTPUTS],
+    work_budget_steps: u32,
 }
 
 impl PlantHandle {
@@ -102,7 +103,12 @@ impl PlantHandle {
     pub fn start_values(&self) -> &[f64] {
         &self.start_values
     }
-    /// Plant time of the latest outputs \[s\].
+    /// The most internal integrator steps one step request may take on its server,
+    /// as the create (or reset) reply said: a longer step is refused unstepped.
+    pub fn work_budget_steps(&self) -> u32 {
+        self.work_budget_steps
+    }
+    /// Plant time of the latest outputs \[s\]: the time the next step starts from.
     pub fn time_s(&self) -> f64 {
         self.time_s
     }
@@ -222,6 +228,7 @@ impl PlantHandle {
             start_values: resp.values().to_vec(),
             time_s: resp.t_s,
             outputs,
+            work_budget_steps: resp.work_budget_steps,
         })
     }
 }

@@ -2,13 +2,14 @@
 //! state and tolerance, checked in full before it joins the table.
 
 use attitude::integrator::Method;
+use attitude::model::VariableGroup;
 use attitude::models::{self, CatalogEntry};
-use attitude::simulator::Plant;
+use attitude::simulator::{Plant, PlantError};
 
 use super::{Entry, Explain, PlantTable, Refused, fits_the_wire, reject, status_of, write_layout};
 use attitude::format::Short;
 
-use crate::message::Count;
+use crate::message::{Count, Quoted};
 use crate::payload::{ControlRequest, ControlResponse, MAX_OVERRIDES, NAME_LEN, PROTOCOL_VERSION, Status, decode_name};
 
 /// The counts and the tolerance of a create request, checked against the model.
@@ -54,6 +55,7 @@ impl PlantTable {
                 number,
                 plant,
                 created,
+                mark: None,
             },
         );
         Ok(())
@@ -143,7 +145,8 @@ pub(super) fn catalog_entry(model: &[u8; NAME_LEN], response: &mut ControlRespon
         None => reject!(
             response,
             Status::UnknownModel,
-            "there is no model named \"{name}\" in the catalog"
+            "there is no model named {} in the catalog",
+            Quoted(name)
         ),
     }
 }
@@ -177,7 +180,8 @@ fn build(
             return reject!(
                 response,
                 status_of(&e),
-                "the value for {var} was refused: {}",
+                "the value for {} was refused: {}",
+                Quoted(var),
                 Explain(&e)
             );
         }
@@ -202,12 +206,55 @@ fn build(
     }
     // States set one by one (a quaternion) are only checked when stepping.
     if let Err(e) = plant.check_state() {
-        return reject!(
-            response,
-            status_of(&e),
-            "the initial state was refused: {}",
-            Explain(&e)
-        );
+        if !at_a_point(&e) {
+            return reject!(
+                response,
+                status_of(&e),
+                "the initial state was refused: {}",
+                Explain(&e)
+            );
+        }
+        return match parameters_alone_refused(entry, request, args) {
+            Some(at_defaults) => reject!(
+                response,
+                Status::InvalidParameters,
+                "the parameters were refused: at the model's default state {}",
+                Explain(&at_defaults)
+            ),
+            None => reject!(
+                response,
+                Status::InvalidState,
+                "the initial state was refused: {}",
+                Explain(&e)
+            ),
+        };
     }
     Ok(plant)
+}
+
+/// Whether a refusal of `check_state` is about the point (a derivative or an output
+/// that is not finite there, or a model that panics there) rather than the state's
+/// own check: then either the parameters or the state may be to blame.
+fn at_a_point(e: &PlantError) -> bool {
+    matches!(e, PlantError::Integration(_) | PlantError::ModelPanicked { .. })
+}
+
+/// Why the request's parameters alone, at the model's default state and inputs, make
+/// a point that cannot be stepped from, if they do: then they are to blame
+/// ([`Status::InvalidParameters`]), else the initial state ([`Status::InvalidState`]).
+fn parameters_alone_refused(entry: CatalogEntry, request: &ControlRequest, args: &CreateArgs) -> Option<PlantError> {
+    let mut plant = match (entry.create)() {
+        Ok(p) => p,
+        Err(e) => return Some(e),
+    };
+    let d = entry.description;
+    for o in &request.overrides[..args.n_overrides] {
+        if let Ok(name) = decode_name(&o.name)
+            && let Some((VariableGroup::Parameter, _)) = d.find(name)
+            && let Err(e) = plant.set_by_name(name, o.value)
+        {
+            return Some(e);
+        }
+    }
+    plant.apply_parameters().and_then(|()| plant.check_state()).err()
 }

@@ -5,10 +5,11 @@
 use core::fmt;
 
 use attitude::integrator::Method;
-use attitude::simulator::{Plant, PlantError};
+use attitude::simulator::{Advance, Plant, PlantError};
 
+use super::work::Mark;
 use super::{Explain, Limits, status_of};
-use crate::payload::{MAX_INPUTS, Status};
+use crate::payload::Status;
 use attitude::format::Short;
 
 /// Why a plant was not stepped; it is as it was. Displayed as a phrase (lowercase, no
@@ -45,6 +46,22 @@ pub(super) enum Unstepped {
         /// Why it failed.
         error: PlantError,
     },
+    /// The step starts from a time the plant is not at.
+    WrongStart {
+        /// The time the request starts from [s].
+        asked_s: f64,
+        /// The plant's time [s].
+        at_s: f64,
+    },
+    /// The step needed more internal steps than one request may take, and was undone.
+    OverBudget {
+        /// Internal steps it had taken.
+        work: u64,
+        /// The server's budget per request.
+        limit: u64,
+    },
+    /// The batch's deadline passed before this plant was stepped.
+    Expired,
     /// The plants before this one in its batch used up the batch's work.
     BatchWorkSpent {
         /// Internal steps the batch's earlier plants took.
@@ -59,9 +76,12 @@ impl Unstepped {
     pub(super) fn status(&self) -> Status {
         match self {
             Unstepped::NotPositive { .. } => Status::InvalidArgument,
-            Unstepped::TooLong { .. } | Unstepped::TooManyFixedSteps { .. } | Unstepped::BatchWorkSpent { .. } => {
-                Status::TooMuchWork
-            }
+            Unstepped::TooLong { .. }
+            | Unstepped::TooManyFixedSteps { .. }
+            | Unstepped::OverBudget { .. }
+            | Unstepped::BatchWorkSpent { .. } => Status::TooMuchWork,
+            Unstepped::WrongStart { .. } => Status::WrongStartTime,
+            Unstepped::Expired => Status::Expired,
             Unstepped::InputsRefused(e) | Unstepped::Undone { error: e, .. } => status_of(e),
         }
     }
@@ -92,6 +112,19 @@ impl fmt::Display for Unstepped {
             Unstepped::Undone { t_s, error } => {
                 write!(f, "the step from t = {} s was undone: {}", Short(*t_s), Explain(error))
             }
+            // Full precision: two times a short form would print alike may differ.
+            Unstepped::WrongStart { asked_s, at_s } => write!(
+                f,
+                "the step starts from t = {asked_s} s but the plant is at t = {at_s} s (a request from that time was carried out already); the reply holds the plant's outputs there"
+            ),
+            Unstepped::OverBudget { work, limit } => write!(
+                f,
+                "the step took {work} internal steps without reaching its end, which is this server's budget of {limit} per request, so it was undone; split it into shorter steps"
+            ),
+            Unstepped::Expired => write!(
+                f,
+                "the batch's deadline passed before this plant was stepped, so it was not"
+            ),
             Unstepped::BatchWorkSpent { work, limit } => write!(
                 f,
                 "it was not stepped, as the plants before it took {work} internal steps, which reaches this server's limit of {limit} per batch; step it in another request"
@@ -100,35 +133,105 @@ impl fmt::Display for Unstepped {
     }
 }
 
-/// Sets `inputs` (none: keep the current ones) and, given a step length `h_s`,
-/// advances `plant` by it. On a refusal the plant is exactly as it was. Allocates
-/// nothing unless the plant refuses.
-pub(super) fn advance(
-    limits: &Limits,
-    plant: &mut dyn Plant,
-    inputs: &[f64],
-    h_s: Option<f64>,
-) -> Result<(), Unstepped> {
-    if let Some(h) = h_s {
-        check_step_length(limits, plant, h)?;
-    }
-    let n = plant.description().inputs.len();
-    // A failed step restores the plant's state but not its inputs: put them back.
-    let mut previous = [0.0; MAX_INPUTS];
-    previous[..n].copy_from_slice(plant.inputs());
+/// Sets `inputs` (none: keep the current ones) without stepping. On a refusal the
+/// plant is exactly as it was. Allocates nothing unless the plant refuses.
+pub(super) fn set_inputs(plant: &mut dyn Plant, inputs: &[f64]) -> Result<(), Unstepped> {
     if !inputs.is_empty() {
         plant.set_inputs(inputs).map_err(Unstepped::InputsRefused)?;
     }
-    if let Some(h) = h_s
-        && let Err(error) = plant.step(h)
-    {
-        let _ = plant.set_inputs(&previous[..n]);
-        return Err(Unstepped::Undone {
-            t_s: plant.time(),
-            error,
+    Ok(())
+}
+
+/// Where one plant's step stands after a slice of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Sliced {
+    /// The step reached its end.
+    Done,
+    /// The step waits for its next slice.
+    Paused,
+}
+
+/// Starts a step of `plant` by `h_s` from `t_start_s` (the time the request says the
+/// plant is at) with `inputs` (none: keep the current ones): checks it, sets the
+/// inputs, keeping the ones before in `mark`, and takes a first slice of at most
+/// `budget` internal steps, counted into `work`. On a refusal the plant is exactly as
+/// it was; once paused it is marked as advancing.
+pub(super) fn start(
+    limits: &Limits,
+    plant: &mut dyn Plant,
+    step: StepArgs<'_>,
+    mark: &mut Mark,
+    work: &mut u64,
+    budget: u64,
+) -> Result<Sliced, Unstepped> {
+    if step.t_start_s != plant.time() {
+        return Err(Unstepped::WrongStart {
+            asked_s: step.t_start_s,
+            at_s: plant.time(),
         });
     }
-    Ok(())
+    check_step_length(limits, plant, step.h_s)?;
+    let n = plant.description().inputs.len();
+    mark.undo_inputs[..n].copy_from_slice(plant.inputs());
+    set_inputs(plant, step.inputs)?;
+    mark.advancing = true;
+    let t_end = plant.time() + step.h_s;
+    let sliced = carry_on(limits, plant, t_end, mark, work, budget);
+    if !matches!(sliced, Ok(Sliced::Paused)) {
+        mark.advancing = false;
+    }
+    sliced
+}
+
+/// What a step request asks of one plant.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct StepArgs<'a> {
+    /// The inputs to hold (empty: keep the current ones).
+    pub(super) inputs: &'a [f64],
+    /// The step length \[s\].
+    pub(super) h_s: f64,
+    /// The time the request says the plant is at \[s\].
+    pub(super) t_start_s: f64,
+}
+
+/// One more slice of a step of `plant` to `t_end` that [`start`] began (or the first),
+/// of at most `budget` internal steps, counted into `work`. A step that fails or
+/// outgrows the budget per request is undone: the plant as before [`start`], its
+/// inputs from `mark`.
+pub(super) fn carry_on(
+    limits: &Limits,
+    plant: &mut dyn Plant,
+    t_end: f64,
+    mark: &Mark,
+    work: &mut u64,
+    budget: u64,
+) -> Result<Sliced, Unstepped> {
+    let before = internal_steps(plant);
+    let advanced = plant.advance_within(t_end, budget);
+    *work += internal_steps(plant).saturating_sub(before);
+    let undo = |plant: &mut dyn Plant| {
+        let n = plant.description().inputs.len();
+        let _ = plant.set_inputs(&mark.undo_inputs[..n]);
+    };
+    match advanced {
+        Ok(Advance::Reached) => Ok(Sliced::Done),
+        Ok(Advance::Paused { .. }) if *work >= limits.max_request_steps => {
+            plant.cancel_advance();
+            undo(plant);
+            Err(Unstepped::OverBudget {
+                work: *work,
+                limit: limits.max_request_steps,
+            })
+        }
+        Ok(Advance::Paused { .. }) => Ok(Sliced::Paused),
+        Err(error) => {
+            undo(plant);
+            Err(Unstepped::Undone {
+                t_s: plant.time(),
+                error,
+            })
+        }
+    }
 }
 
 /// The one check of a step length: positive and finite, and within the work limits.

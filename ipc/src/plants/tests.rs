@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::payload::{NAME_LEN, NamedValue, decode_name, encode_name, message_str};
+use attitude::integrator::Method;
 use attitude::models;
 use attitude::models::CATALOG;
 
@@ -30,6 +31,8 @@ fn control(table: &mut PlantTable, owner: u128, r: &ControlRequest) -> Box<Contr
 fn step(table: &mut PlantTable, owner: u128, handle: u64, inputs: &[f64], h: f64) -> StepResponse {
     let mut r = StepRequest::new(StepKind::Step);
     r.handle = handle;
+    // From where the plant is, as a client that has its last reply sends it.
+    r.t_start_s = table.plants.get(&handle).map_or(0.0, |e| e.plant.time());
     r.h_s = h;
     r.n_inputs = inputs.len() as u32;
     r.inputs[..inputs.len()].copy_from_slice(inputs);
@@ -274,6 +277,7 @@ fn a_batch_steps_each_plant_as_a_single_step_would() {
         assert_eq!(r.times_s[k], single.t_s);
     }
     // A foreign or repeated handle refuses the whole batch and changes nothing.
+    batch.start_times_s[..5].fill(r.times_s[0]);
     batch.handles[1] = batch.handles[0];
     assert_eq!(
         control(&mut table, ALICE, &batch).status,
@@ -389,4 +393,108 @@ fn a_model_too_large_for_the_wire_is_named_with_the_limit_it_breaks() {
         let why = fits_the_wire(&d).unwrap_err();
         assert!(why.contains(limit), "{why}");
     }
+}
+
+/// Refused for their cause: a parameter of 1e300 made a point with an infinite output
+/// and was answered StepFailed, as was an angular rate of 1e154 whose square
+/// overflows; now the parameters, or the state, are named.
+#[test]
+fn absurd_parameters_and_states_are_refused_for_their_cause_not_as_a_failed_step() {
+    let mut table = PlantTable::new(Limits::default());
+    let status = |table: &mut PlantTable, model: &str, name: &str, value: f64| {
+        let r = control(table, ALICE, &create_request(model, &[(name, value)]));
+        (Status::from_code(r.status), r.message().to_string())
+    };
+    // The cases found, on the model they were found on.
+    let (s, m) = status(&mut table, "RigidSpacecraft", "J_xx", 1e300);
+    assert_eq!(s, Some(Status::InvalidParameters), "{m}");
+    let (s, m) = status(&mut table, "RigidSpacecraft", "omega_x", 1e154);
+    assert_eq!(s, Some(Status::InvalidState), "{m}");
+    // Every model: a huge parameter is taken or refused as a parameter, a huge state
+    // as a state, never as a step that failed.
+    for entry in CATALOG {
+        let d = entry.description;
+        for p in d.parameters.iter().filter(|p| p.ty == VariableType::Real) {
+            let (s, m) = status(&mut table, d.name, p.name, 1e300);
+            assert!(
+                matches!(
+                    s,
+                    Some(Status::Ok | Status::InvalidParameters | Status::InvalidArgument)
+                ),
+                "{} {}: {s:?} {m}",
+                d.name,
+                p.name
+            );
+        }
+        for x in d.states {
+            let (s, m) = status(&mut table, d.name, x.name, 1e154);
+            assert!(
+                matches!(s, Some(Status::Ok | Status::InvalidState | Status::InvalidArgument)),
+                "{} {}: {s:?} {m}",
+                d.name,
+                x.name
+            );
+        }
+        table = PlantTable::new(Limits::default());
+    }
+}
+
+/// A snapshot with a tolerance of 0 or -1 was answered TooMuchWork; one at t = 1e20
+/// was taken, after which every step was refused; a claimed length of 0xffffffff
+/// words was reported as the 4096 the message carries.
+#[test]
+fn snapshots_no_plant_could_have_saved_are_refused_at_restore_for_their_cause() {
+    for entry in CATALOG {
+        let d = entry.description;
+        let mut table = PlantTable::new(Limits::default());
+        let handle = control(&mut table, ALICE, &create_request(d.name, &[])).handle;
+        let saved = table.plants[&handle].plant.snapshot();
+        let restore = |table: &mut PlantTable, s: &PlantSnapshot, claimed: Option<u32>| {
+            let mut r = ControlRequest::new(ControlKind::Restore);
+            r.handle = handle;
+            r.n_values = snapshot::encode(d, s, &mut r.values) as u32;
+            if let Some(n) = claimed {
+                r.n_values = n;
+            }
+            let resp = control(table, ALICE, &r);
+            (Status::from_code(resp.status), resp.message().to_string())
+        };
+        for rtol in [0.0, -1.0] {
+            let s = PlantSnapshot {
+                method: Method::Dopri5 { rtol },
+                ..saved.clone()
+            };
+            let (status, m) = restore(&mut table, &s, None);
+            assert_eq!(status, Some(Status::InvalidSnapshot), "{}: {m}", d.name);
+        }
+        let far = PlantSnapshot {
+            time: 1e20,
+            ..saved.clone()
+        };
+        let (status, m) = restore(&mut table, &far, None);
+        assert_eq!(status, Some(Status::InvalidSnapshot), "{}: {m}", d.name);
+        assert!(m.contains("1e20 s"), "{m}");
+        let (status, m) = restore(&mut table, &saved, Some(u32::MAX));
+        assert_eq!(status, Some(Status::InvalidArgument), "{}: {m}", d.name);
+        assert!(m.contains("4294967295") && m.contains("at most 4096"), "{m}");
+        assert_eq!(table.plants[&handle].plant.snapshot(), saved, "{}", d.name);
+        assert_eq!(restore(&mut table, &saved, None).0, Some(Status::Ok));
+    }
+}
+
+/// A model name with a newline and a terminal escape went raw into the sentence.
+#[test]
+fn text_a_client_sent_is_quoted_and_escaped_in_the_reply() {
+    let mut table = PlantTable::new(Limits::default());
+    let r = control(&mut table, ALICE, &create_request("Evil\n\u{1b}[31m", &[]));
+    assert_eq!(r.status, Status::UnknownModel as u32);
+    assert_eq!(
+        r.message(),
+        "There is no model named \"Evil\\n\\u{1b}[31m\" in the catalog."
+    );
+    let d = CATALOG[0].description;
+    let r = control(&mut table, ALICE, &create_request(d.name, &[("x\r\u{7}", 1.0)]));
+    assert_eq!(r.status, Status::UnknownVariable as u32);
+    assert!(!r.message().chars().any(char::is_control), "{:?}", r.message());
+    assert!(r.message().contains("\"x\\r\\u{7}\""), "{}", r.message());
 }
