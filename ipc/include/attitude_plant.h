@@ -6,8 +6,15 @@
  * variable layout by name: parameters, inputs, states, outputs), steps it in
  * lockstep, and may save, restore, reset, batch-step and destroy it. Every call has
  * a deadline; every failing call returns a nonzero status and, when `err` is not
- * NULL, one sentence saying what went wrong. Status 1..14 are the server's
+ * NULL, one sentence saying what went wrong. Status 1..17 are the server's
  * (ATTITUDE_STATUS_*), 100..105 the library's (ATTITUDE_ERROR_*).
+ *
+ * Steps are idempotent (protocol version 3): each starts from the plant time of its
+ * last reply (attitude_plant_time). After a failed call (ATTITUDE_ERROR_DEADLINE,
+ * say) just step again: if the lost request was carried out after all, the step is
+ * refused with ATTITUDE_STATUS_WRONG_START_TIME and the plant object takes the time
+ * and outputs the server has (it is resynced), so no step is taken twice. A request
+ * the server takes up after its deadline is dropped, changing nothing.
  *
  *   attitude_client_options o; attitude_client_options_default(&o);
  *   attitude_client *c; attitude_plant *p; attitude_error e;
@@ -23,6 +30,10 @@
  * only needed for attitude_client_raw_*.
  * A client is one connection, used from one thread at a time (so is a plant): a call
  * on an object another thread is using returns ATTITUDE_ERROR_ARGUMENT at once.
+ * A call on an object that was freed, and a second free, return
+ * ATTITUDE_ERROR_ARGUMENT (with a sentence saying it was freed, where the call takes
+ * `err`) for the last 4096 freed objects of each kind; a call on an object freed
+ * longer ago, or on a pointer that never was one, is undefined, as after free().
  * Counts beyond the protocol's limits are refused before a buffer is read.
  */
 #ifndef ATTITUDE_PLANT_H
@@ -52,6 +63,9 @@ extern "C" {
 #define ATTITUDE_STATUS_INTERNAL 12
 #define ATTITUDE_STATUS_TOO_MUCH_WORK 13
 #define ATTITUDE_STATUS_INVALID_SNAPSHOT 14
+#define ATTITUDE_STATUS_WRONG_START_TIME 15
+#define ATTITUDE_STATUS_EXPIRED 16
+#define ATTITUDE_STATUS_PLANT_BUSY 17
 /* Step request kinds (enum StepKind) and control request kinds (enum ControlKind). */
 #define ATTITUDE_STEP_KIND_STEP 1
 #define ATTITUDE_STEP_KIND_SET_INPUTS 2
@@ -65,7 +79,7 @@ extern "C" {
 #define ATTITUDE_CONTROL_KIND_BATCH_STEP 7
 /* Wire limits and variable types (every value travels as a double: an Integer
  * holding an integral value, a Boolean 0 or 1). */
-#define ATTITUDE_PROTOCOL_VERSION 2
+#define ATTITUDE_PROTOCOL_VERSION 3
 #define ATTITUDE_MAX_INPUTS 32
 #define ATTITUDE_MAX_OUTPUTS 128
 #define ATTITUDE_MAX_VARIABLES 256
@@ -122,11 +136,11 @@ typedef struct attitude_plant attitude_plant;
 
 void attitude_client_options_default(attitude_client_options *options);
 int attitude_client_connect(const attitude_client_options *options, attitude_client **out, attitude_error *err);
-void attitude_client_free(attitude_client *client);
+int attitude_client_free(attitude_client *client); /* 0, or ATTITUDE_ERROR_ARGUMENT: freed already, in use */
 
 int attitude_plant_create(attitude_client *client, const char *model, const attitude_named_value *overrides,
                           size_t n_overrides, double rtol, attitude_plant **out, attitude_error *err);
-void attitude_plant_free(attitude_plant *plant);
+int attitude_plant_free(attitude_plant *plant); /* as attitude_client_free */
 size_t attitude_plant_count(const attitude_plant *plant, int group);
 const char *attitude_plant_variable_name(const attitude_plant *plant, size_t index);
 int attitude_plant_variable_type(const attitude_plant *plant, size_t index); /* -1 past the end */
@@ -148,7 +162,7 @@ int attitude_plant_batch_step(attitude_client *client, attitude_plant *const *pl
                               const double *inputs, size_t n_inputs, double h_s, attitude_error *err);
 const char *attitude_status_name(int status);
 
-/* ---- The wire format, protocol version 2: ipc/src/payload.rs documents every field. ---- */
+/* ---- The wire format, protocol version 3: ipc/src/payload.rs documents every field. ---- */
 
 /* BEGIN wire structs: generated from ipc/src/payload.rs by ipc/tests/wire_layout.rs */
 typedef struct attitude_wake {
@@ -167,7 +181,9 @@ typedef struct attitude_step_request {
     uint32_t kind;
     uint64_t seq;
     uint64_t handle;
+    double t_start_s;
     double h_s;
+    uint64_t deadline_ns;
     uint32_t n_inputs;
     uint32_t reserved;
     attitude_wake wake;
@@ -183,9 +199,10 @@ typedef struct attitude_step_response {
     uint32_t kind;
     uint32_t n_outputs;
     uint64_t served;
+    uint32_t work_steps;
+    uint32_t work_budget_steps;
     double outputs[ATTITUDE_MAX_OUTPUTS];
     uint8_t message[ATTITUDE_MESSAGE_LEN];
-    uint64_t reserved;
 } attitude_step_response;
 
 typedef struct attitude_control_request {
@@ -195,6 +212,7 @@ typedef struct attitude_control_request {
     uint64_t handle;
     double h_s;
     double rtol;
+    uint64_t deadline_ns;
     attitude_wake wake;
     uint32_t n_overrides;
     uint32_t n_values;
@@ -202,6 +220,7 @@ typedef struct attitude_control_request {
     uint32_t index;
     uint8_t model[ATTITUDE_NAME_LEN];
     uint64_t handles[ATTITUDE_MAX_BATCH];
+    double start_times_s[ATTITUDE_MAX_BATCH];
     attitude_wire_named_value overrides[ATTITUDE_MAX_OVERRIDES];
     double values[ATTITUDE_MAX_BULK_VALUES];
 } attitude_control_request;
@@ -221,6 +240,8 @@ typedef struct attitude_control_response {
     uint32_t n_outputs;
     uint32_t n_handles;
     uint32_t truncated;
+    uint32_t work_steps;
+    uint32_t work_budget_steps;
     uint32_t statuses[ATTITUDE_MAX_BATCH];
     double times_s[ATTITUDE_MAX_BATCH];
     uint8_t names[ATTITUDE_MAX_VARIABLES][ATTITUDE_NAME_LEN];
@@ -230,15 +251,15 @@ typedef struct attitude_control_response {
 } attitude_control_response;
 
 #ifdef __cplusplus
-static_assert(sizeof(attitude_step_request) == 312, "layout of payload.rs");
+static_assert(sizeof(attitude_step_request) == 328, "layout of payload.rs");
 static_assert(sizeof(attitude_step_response) == 1336, "layout of payload.rs");
-static_assert(sizeof(attitude_control_request) == 38504, "layout of payload.rs");
-static_assert(sizeof(attitude_control_response) == 42312, "layout of payload.rs");
+static_assert(sizeof(attitude_control_request) == 39024, "layout of payload.rs");
+static_assert(sizeof(attitude_control_response) == 42320, "layout of payload.rs");
 #else
-_Static_assert(sizeof(attitude_step_request) == 312, "layout of payload.rs");
+_Static_assert(sizeof(attitude_step_request) == 328, "layout of payload.rs");
 _Static_assert(sizeof(attitude_step_response) == 1336, "layout of payload.rs");
-_Static_assert(sizeof(attitude_control_request) == 38504, "layout of payload.rs");
-_Static_assert(sizeof(attitude_control_response) == 42312, "layout of payload.rs");
+_Static_assert(sizeof(attitude_control_request) == 39024, "layout of payload.rs");
+_Static_assert(sizeof(attitude_control_response) == 42320, "layout of payload.rs");
 #endif
 /* END wire structs */
 

@@ -6,7 +6,7 @@
 //!
 //! Every function is a thin shell: it checks its pointers, catches panics (a panic
 //! crossing the C ABI would abort the host), calls [`PlantClient`] and maps the
-//! outcome to an `int` status: 0 for success, a server [`Status`](crate::payload::Status) code (1..=14) for a
+//! outcome to an `int` status: 0 for success, a server [`Status`](crate::payload::Status) code (1..=17) for a
 //! refusal, or one of the client-side codes below. Whenever it returns nonzero and
 //! `err` is not NULL, `err` holds the status and one sentence.
 //!
@@ -14,15 +14,22 @@
 //! plant on the server, with its layout and latest outputs). Each is used by one
 //! thread at a time: a call that finds its object in use by another thread returns
 //! `ATTITUDE_ERROR_ARGUMENT` at once (a flag claimed for the call's duration) instead
-//! of racing on it. Counts are checked against the protocol's limits before any
-//! buffer is read. Strings passed in are NUL-terminated UTF-8; strings returned live
-//! as long as their object.
+//! of racing on it. A call on an object that was freed, and a second free, return
+//! `ATTITUDE_ERROR_ARGUMENT` with a sentence saying so, for the last 4096 freed
+//! objects of each kind ([`objects`]); on an object freed longer ago, or a pointer
+//! that never was one, a call is undefined, as after `free` in C. Counts are checked
+//! against the protocol's limits before any buffer is read. Strings passed in are
+//! NUL-terminated UTF-8; strings returned live as long as their object.
 
-use std::cell::UnsafeCell;
+mod objects;
+
+use std::collections::VecDeque;
 use std::ffi::{CStr, CString, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 use std::time::Duration;
+
+pub use objects::{Kind, Misuse, Object, QUARANTINE};
 
 use crate::client::{ClientOptions, PlantClient, PlantHandle, PlantSpec, Snapshot};
 use crate::client_error::{RequestError, TransportError};
@@ -49,7 +56,7 @@ pub const ATTITUDE_ERROR_PANIC: c_int = 105;
 /// A status and one sentence.
 #[repr(C)]
 pub struct attitude_error {
-    /// The status: 0, a server status (1..=14) or an `ATTITUDE_ERROR_*` code.
+    /// The status: 0, a server status (1..=17) or an `ATTITUDE_ERROR_*` code.
     pub status: c_int,
     /// One sentence, UTF-8, NUL-terminated.
     pub message: [c_char; MESSAGE_LEN],
@@ -81,52 +88,52 @@ pub struct attitude_named_value {
     pub value: f64,
 }
 
-/// A connection to a plant server.
-pub struct attitude_client {
-    /// Reached only while `busy` is claimed.
-    client: UnsafeCell<PlantClient>,
-    busy: AtomicBool,
-}
+/// A connection to a plant server (C: `attitude_client`).
+pub struct ClientObject(PlantClient);
 
-/// A plant on the server.
-pub struct attitude_plant {
-    /// Reached only while `busy` is claimed.
-    plant: UnsafeCell<PlantHandle>,
+/// A plant on the server, with its names as C strings (C: `attitude_plant`).
+pub struct PlantObject {
+    plant: PlantHandle,
     names: Vec<CString>,
-    busy: AtomicBool,
 }
 
-/// An object's flag, claimed for one call: the C caller may share an object between
-/// threads by mistake, and two calls at once would race on it.
-struct Claim<'a>(&'a AtomicBool);
+/// The C type `attitude_client`.
+pub type attitude_client = Object<ClientObject>;
+/// The C type `attitude_plant`.
+pub type attitude_plant = Object<PlantObject>;
 
-impl<'a> Claim<'a> {
-    fn take(flag: &'a AtomicBool) -> Option<Self> {
-        flag.compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)
-            .ok()
-            .map(|_| Claim(flag))
+static FREED_CLIENTS: Mutex<VecDeque<usize>> = Mutex::new(VecDeque::new());
+static FREED_PLANTS: Mutex<VecDeque<usize>> = Mutex::new(VecDeque::new());
+
+impl Kind for ClientObject {
+    const LIVE: u64 = 0x6174_745f_636c_6e74;
+    const NAME: &'static str = "client";
+    const FREE: &'static str = "attitude_client_free";
+    fn quarantine() -> &'static Mutex<VecDeque<usize>> {
+        &FREED_CLIENTS
     }
 }
 
-impl Drop for Claim<'_> {
-    fn drop(&mut self) {
-        self.0.store(false, Ordering::Release);
+impl Kind for PlantObject {
+    const LIVE: u64 = 0x6174_745f_706c_6e74;
+    const NAME: &'static str = "plant";
+    const FREE: &'static str = "attitude_plant_free";
+    fn quarantine() -> &'static Mutex<VecDeque<usize>> {
+        &FREED_PLANTS
     }
 }
 
-const CLIENT_IN_USE: &str =
-    "The client is in use by another thread at the same time; use one client per thread or a lock around it";
-const PLANT_IN_USE: &str = "The plant is in use by another thread at the same time, or named twice in one call";
-
-/// Runs `f` on the plant object behind `p` while claiming it; `None` for NULL or a
-/// plant in use by another thread.
+/// Runs `f` on the plant object behind `p` while claiming it; `None` for NULL, a
+/// freed plant or one in use by another thread.
 fn with_plant<T>(p: *const attitude_plant, f: impl FnOnce(&PlantHandle, &[CString]) -> T) -> Option<T> {
-    // SAFETY: the caller passes NULL or a live plant; only the flag is read before it
-    // is claimed.
-    let p = unsafe { p.as_ref() }?;
-    let _claim = Claim::take(&p.busy)?;
-    // SAFETY: claimed, so no other call reaches the handle now.
-    Some(f(unsafe { &*p.plant.get() }, &p.names))
+    // SAFETY: the caller passes NULL, a plant, or a plant freed lately.
+    let (_claim, o) = unsafe { Object::claim(p) }.ok()?;
+    Some(f(&o.plant, &o.names))
+}
+
+/// Refuses a call on an object of kind `K` that cannot be used, with its sentence.
+fn misuse<K: Kind>(err: *mut attitude_error, why: Misuse) -> c_int {
+    fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{}", why.sentence::<K>()))
 }
 
 fn fill(err: *mut attitude_error, status: c_int, args: std::fmt::Arguments<'_>) -> c_int {
@@ -276,11 +283,7 @@ pub unsafe extern "C" fn attitude_client_connect(
         match PlantClient::connect_with(&service, o) {
             Ok(client) => {
                 // SAFETY: checked non-NULL above.
-                let object = attitude_client {
-                    client: UnsafeCell::new(client),
-                    busy: AtomicBool::new(false),
-                };
-                unsafe { *out = Box::into_raw(Box::new(object)) };
+                unsafe { *out = Object::into_raw(ClientObject(client)) };
                 0
             }
             Err(e) => fill(err, ATTITUDE_ERROR_CONNECT, format_args!("{e}")),
@@ -289,20 +292,18 @@ pub unsafe extern "C" fn attitude_client_connect(
 }
 
 /// Closes a connection (NULL is ignored). The server destroys the plants it held.
+/// Returns 0, or `ATTITUDE_ERROR_ARGUMENT` for a client that was freed already (a
+/// double free, detected for the last 4096 freed), one in use by another thread
+/// (left alone), or a pointer that is not a client.
 ///
 /// # Safety
-/// `client` is NULL or from `attitude_client_connect`, not freed before.
+/// `client` is NULL or from `attitude_client_connect`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn attitude_client_free(client: *mut attitude_client) {
-    // A client in use by another thread is left alone (leaked) rather than freed
-    // under that thread's feet.
-    // SAFETY: the caller passes NULL or a pointer from attitude_client_connect.
-    if let Some(c) = unsafe { client.as_ref() }
-        && let Some(claim) = Claim::take(&c.busy)
-    {
-        std::mem::forget(claim);
-        // SAFETY: claimed for good: no call reaches it any more.
-        let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(client) })));
+pub unsafe extern "C" fn attitude_client_free(client: *mut attitude_client) -> c_int {
+    // SAFETY: the caller passes NULL, a client, or one freed lately.
+    match unsafe { Object::free(client) } {
+        Ok(()) => 0,
+        Err(_) => ATTITUDE_ERROR_ARGUMENT,
     }
 }
 
@@ -340,21 +341,20 @@ pub unsafe extern "C" fn attitude_plant_create(
         );
         // SAFETY: checked non-NULL.
         unsafe { *out = std::ptr::null_mut() };
-        // SAFETY: the caller passes a live client; only its flag is read before the claim.
-        let c = unsafe { &*client };
-        let Some(_claim) = Claim::take(&c.busy) else {
-            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{CLIENT_IN_USE}"));
+        // SAFETY: the caller passes a client, or one freed lately.
+        let (_claim, c) = match unsafe { Object::claim(client) } {
+            Ok(claimed) => claimed,
+            Err(why) => return misuse::<ClientObject>(err, why),
         };
         // SAFETY: the caller passes a NUL-terminated model name and n_overrides values.
         let spec = match unsafe { plant_spec(model, overrides, n_overrides, rtol) } {
             Ok(spec) => spec,
             Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
         };
-        // SAFETY: claimed above.
-        match unsafe { &mut *c.client.get() }.create_plant(&spec) {
+        match c.0.create_plant(&spec) {
             Ok(plant) => {
                 // SAFETY: checked non-NULL above.
-                unsafe { *out = Box::into_raw(Box::new(plant_object(plant))) };
+                unsafe { *out = Object::into_raw(plant_object(plant)) };
                 0
             }
             Err(e) => request_error(err, &e),
@@ -389,36 +389,29 @@ unsafe fn plant_spec<'a>(
     Ok(spec)
 }
 
-/// The C object of a new plant: the handle and its names as C strings.
-fn plant_object(plant: PlantHandle) -> attitude_plant {
+/// The contents of a new plant object: the handle and its names as C strings.
+fn plant_object(plant: PlantHandle) -> PlantObject {
     let names = plant
         .layout()
         .names()
         .iter()
         .map(|n| CString::new(n.as_str()).unwrap_or_default())
         .collect();
-    attitude_plant {
-        plant: UnsafeCell::new(plant),
-        names,
-        busy: AtomicBool::new(false),
-    }
+    PlantObject { plant, names }
 }
 
 /// Frees a plant object (NULL is ignored). It does not destroy the plant on the
 /// server: call `attitude_plant_destroy` first, or let the connection's end do it.
+/// Returns as `attitude_client_free`.
 ///
 /// # Safety
-/// `plant` is NULL or from `attitude_plant_create`, not freed before.
+/// `plant` is NULL or from `attitude_plant_create`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn attitude_plant_free(plant: *mut attitude_plant) {
-    // As attitude_client_free: a plant in use by another thread is left alone.
-    // SAFETY: the caller passes NULL or a pointer from attitude_plant_create.
-    if let Some(p) = unsafe { plant.as_ref() }
-        && let Some(claim) = Claim::take(&p.busy)
-    {
-        std::mem::forget(claim);
-        // SAFETY: claimed for good: no call reaches it any more.
-        drop(unsafe { Box::from_raw(plant) });
+pub unsafe extern "C" fn attitude_plant_free(plant: *mut attitude_plant) -> c_int {
+    // SAFETY: the caller passes NULL, a plant, or one freed lately.
+    match unsafe { Object::free(plant) } {
+        Ok(()) => 0,
+        Err(_) => ATTITUDE_ERROR_ARGUMENT,
     }
 }
 
@@ -516,17 +509,17 @@ fn with_both(
             !client.is_null() && !plant.is_null(),
             "The client or the plant is NULL"
         );
-        // SAFETY: checked non-NULL; the caller passes live objects. Only their flags are
-        // read before they are claimed.
-        let (c, p) = unsafe { (&*client, &*plant) };
-        let Some(_client) = Claim::take(&c.busy) else {
-            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{CLIENT_IN_USE}"));
+        // SAFETY: the caller passes objects, or ones freed lately.
+        let (_client, c) = match unsafe { Object::claim(client) } {
+            Ok(claimed) => claimed,
+            Err(why) => return misuse::<ClientObject>(err, why),
         };
-        let Some(_plant) = Claim::take(&p.busy) else {
-            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{PLANT_IN_USE}"));
+        // SAFETY: as above.
+        let (_plant, p) = match unsafe { Object::claim(plant) } {
+            Ok(claimed) => claimed,
+            Err(why) => return misuse::<PlantObject>(err, why),
         };
-        // SAFETY: both claimed, so no other call reaches them now.
-        match f(unsafe { &mut *c.client.get() }, unsafe { &mut *p.plant.get() }) {
+        match f(&mut c.0, &mut p.plant) {
             Ok(()) => 0,
             Err(e) => request_error(err, &e),
         }
@@ -534,14 +527,14 @@ fn with_both(
 }
 
 /// `n` doubles at `values`, or why not: NULL with a count, or more than `limit`.
-/// The count is checked before the memory is touched.
+/// The count is checked before the memory is touched. `what` is plural ("inputs").
 fn doubles<'a>(values: *const f64, n: usize, limit: usize, what: &str) -> Result<&'a [f64], String> {
     if n == 0 {
         Ok(&[])
     } else if n > limit {
-        Err(format!("The {what} count is {n} but a request carries at most {limit}"))
+        Err(format!("{n} {what} were given but a request carries at most {limit}"))
     } else if values.is_null() {
-        Err(format!("The {what} are NULL but their count is {n}"))
+        Err(format!("The {what} pointer is NULL but {n} {what} were given"))
     } else {
         // SAFETY: the caller passes n readable doubles; n is small (checked above).
         Ok(unsafe { std::slice::from_raw_parts(values, n) })
@@ -563,7 +556,7 @@ pub unsafe extern "C" fn attitude_plant_step(
     h_s: f64,
     err: *mut attitude_error,
 ) -> c_int {
-    let u = match doubles(inputs, n_inputs, MAX_INPUTS, "input") {
+    let u = match doubles(inputs, n_inputs, MAX_INPUTS, "inputs") {
         Ok(u) => u,
         Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
     };
@@ -666,7 +659,7 @@ pub unsafe extern "C" fn attitude_plant_restore(
     n_words: usize,
     err: *mut attitude_error,
 ) -> c_int {
-    let w = match doubles(words, n_words, MAX_BULK_VALUES, "snapshot word") {
+    let w = match doubles(words, n_words, MAX_BULK_VALUES, "snapshot words") {
         Ok(w) => w,
         Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
     };
@@ -706,7 +699,7 @@ pub unsafe extern "C" fn attitude_plant_batch_step(
             n_plants <= MAX_BATCH,
             "A batch holds at most {MAX_BATCH} plants but {n_plants} were given"
         );
-        let u = match doubles(inputs, n_inputs, MAX_BULK_VALUES, "input") {
+        let u = match doubles(inputs, n_inputs, MAX_BULK_VALUES, "inputs") {
             Ok(u) => u,
             Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
         };
@@ -720,27 +713,28 @@ pub unsafe extern "C" fn attitude_plant_batch_step(
                 "Plant {k} of the batch is the same object as an earlier one"
             );
         }
-        // SAFETY: the caller passes a live client; only its flag is read before the claim.
-        let c = unsafe { &*client };
-        let Some(_client) = Claim::take(&c.busy) else {
-            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{CLIENT_IN_USE}"));
+        // SAFETY: the caller passes a client, or one freed lately.
+        let (_client, c) = match unsafe { Object::claim(client) } {
+            Ok(claimed) => claimed,
+            Err(why) => return misuse::<ClientObject>(err, why),
         };
         let mut claims = Vec::with_capacity(n_plants);
+        let mut handles: Vec<&mut PlantHandle> = Vec::with_capacity(n_plants);
         for p in ptrs {
-            // SAFETY: live plants (the caller's promise); only the flag is read.
-            match Claim::take(unsafe { &(**p).busy }) {
-                Some(claim) => claims.push(claim),
-                None => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{PLANT_IN_USE}")),
+            // SAFETY: plants, or ones freed lately (the caller's promise); distinct.
+            match unsafe { Object::claim(*p) } {
+                Ok((claim, o)) => {
+                    claims.push(claim);
+                    handles.push(&mut o.plant);
+                }
+                Err(why) => return misuse::<PlantObject>(err, why),
             }
         }
-        // SAFETY: every plant is claimed and distinct, so these are the only references.
-        let mut handles: Vec<&mut PlantHandle> = ptrs.iter().map(|p| unsafe { &mut *(**p).plant.get() }).collect();
         let split = match split_inputs(&handles, u) {
             Ok(split) => split,
             Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
         };
-        // SAFETY: claimed above.
-        match unsafe { &mut *c.client.get() }.batch_step(&mut handles, &split, h_s) {
+        match c.0.batch_step(&mut handles, &split, h_s) {
             Ok(()) => 0,
             Err(e) => request_error(err, &e),
         }
@@ -826,13 +820,13 @@ fn raw_exchange<Q, R>(
             !client.is_null() && !request.is_null() && !response.is_null(),
             "A pointer is NULL"
         );
-        // SAFETY: the caller passes a live client; only its flag is read before the claim.
-        let c = unsafe { &*client };
-        let Some(_claim) = Claim::take(&c.busy) else {
-            return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{CLIENT_IN_USE}"));
+        // SAFETY: the caller passes a client, or one freed lately.
+        let (_claim, c) = match unsafe { Object::claim(client) } {
+            Ok(claimed) => claimed,
+            Err(why) => return misuse::<ClientObject>(err, why),
         };
-        // SAFETY: claimed; the caller passes a live request.
-        match exchange(unsafe { &mut *c.client.get() }, unsafe { &*request }) {
+        // SAFETY: the caller passes a live request.
+        match exchange(&mut c.0, unsafe { &*request }) {
             Ok(()) => 0,
             Err(e) => request_error(err, &RequestError::Transport(e)),
         }
@@ -857,7 +851,7 @@ pub extern "C" fn attitude_status_name(status: c_int) -> *const c_char {
     name.as_ptr()
 }
 
-const STATUS_NAMES: [&CStr; 15] = [
+const STATUS_NAMES: [&CStr; 18] = [
     c"Ok",
     c"WrongVersion",
     c"UnknownKind",
@@ -873,4 +867,7 @@ const STATUS_NAMES: [&CStr; 15] = [
     c"Internal",
     c"TooMuchWork",
     c"InvalidSnapshot",
+    c"WrongStartTime",
+    c"Expired",
+    c"PlantBusy",
 ];

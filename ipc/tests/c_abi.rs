@@ -74,14 +74,19 @@ fn the_header_matches_payload_rs_field_by_field() {
     let rust = rust_layout! {
         "attitude_wake" => Wake { wake, reserved, client_tag },
         "attitude_wire_named_value" => NamedValue { name, value },
-        "attitude_step_request" => StepRequest { version, kind, seq, handle, h_s, n_inputs, reserved, wake, inputs },
-        "attitude_step_response" => StepResponse { version, status, seq, handle, t_s, kind, n_outputs, served, outputs, message, reserved },
+        "attitude_step_request" => StepRequest {
+            version, kind, seq, handle, t_start_s, h_s, deadline_ns, n_inputs, reserved, wake, inputs
+        },
+        "attitude_step_response" => StepResponse {
+            version, status, seq, handle, t_s, kind, n_outputs, served, work_steps, work_budget_steps, outputs, message
+        },
         "attitude_control_request" => ControlRequest {
-            version, kind, seq, handle, h_s, rtol, wake, n_overrides, n_values, n_handles, index, model, handles, overrides, values
+            version, kind, seq, handle, h_s, rtol, deadline_ns, wake, n_overrides, n_values, n_handles, index, model,
+            handles, start_times_s, overrides, values
         },
         "attitude_control_response" => ControlResponse {
             version, status, seq, handle, t_s, served, kind, n_values, n_parameters, n_inputs, n_states, n_outputs,
-            n_handles, truncated, statuses, times_s, names, types, values, message
+            n_handles, truncated, work_steps, work_budget_steps, statuses, times_s, names, types, values, message
         },
     };
     for (key, offset) in &rust {
@@ -413,7 +418,9 @@ fn the_raw_calls_copy_every_response_out_and_refuse_null_pointers() {
     );
     assert_eq!(stepped.status, Status::WrongVersion as u32);
     assert!(
-        stepped.message().starts_with("The request has protocol version 3"),
+        stepped
+            .message()
+            .starts_with(&format!("The request has protocol version {}", PROTOCOL_VERSION + 1)),
         "{}",
         stepped.message()
     );
@@ -427,4 +434,86 @@ fn the_raw_calls_copy_every_response_out_and_refuse_null_pointers() {
         unsafe { attitude_client_raw_control(client, &*create, std::ptr::null_mut(), std::ptr::null_mut()) };
     assert_eq!(null_control, ATTITUDE_ERROR_ARGUMENT);
     unsafe { attitude_client_free(client) };
+}
+
+/// A call on a freed plant or client, and a second free, answered "in use by another
+/// thread" (reading freed memory); they are refused with a sentence saying the object
+/// was freed, and nothing happens.
+#[test]
+fn a_freed_object_is_refused_as_freed_and_a_second_free_is_detected() {
+    let service = unique_service("c-freed");
+    let _server = ProcessGuard::server(&service);
+    let service_c = std::ffi::CString::new(service.as_str()).unwrap();
+    let mut options = attitude_client_options {
+        service: std::ptr::null(),
+        iox2_prefix: std::ptr::null(),
+        deadline_s: 0.0,
+        connect_timeout_s: 0.0,
+        wait_mode: 0,
+        spin_s: 0.0,
+    };
+    unsafe { attitude_client_options_default(&mut options) };
+    options.service = service_c.as_ptr();
+    let mut err = attitude_error {
+        status: 0,
+        message: [0; MESSAGE_LEN],
+    };
+    let message = |e: &attitude_error| {
+        unsafe { std::ffi::CStr::from_ptr(e.message.as_ptr()) }
+            .to_string_lossy()
+            .to_string()
+    };
+    let mut client = std::ptr::null_mut();
+    assert_eq!(unsafe { attitude_client_connect(&options, &mut client, &mut err) }, 0);
+    let model = c"RigidSpacecraft";
+    let mut plant = std::ptr::null_mut();
+    let s = unsafe { attitude_plant_create(client, model.as_ptr(), std::ptr::null(), 0, 0.0, &mut plant, &mut err) };
+    assert_eq!(s, 0, "{}", message(&err));
+    let u = [0.0; 3];
+    assert_eq!(
+        unsafe { attitude_plant_step(client, plant, u.as_ptr(), 3, 0.01, &mut err) },
+        0
+    );
+
+    assert_eq!(unsafe { attitude_plant_free(plant) }, 0);
+    let s = unsafe { attitude_plant_step(client, plant, u.as_ptr(), 3, 0.01, &mut err) };
+    assert_eq!((s, err.status), (ATTITUDE_ERROR_ARGUMENT, ATTITUDE_ERROR_ARGUMENT));
+    assert!(
+        message(&err).starts_with("The plant was freed (attitude_plant_free)"),
+        "{}",
+        message(&err)
+    );
+    assert!(attitude_plant_time(plant).is_nan());
+    assert_eq!(attitude_plant_count(plant, 1), 0);
+    assert_eq!(
+        unsafe { attitude_plant_free(plant) },
+        ATTITUDE_ERROR_ARGUMENT,
+        "a double free"
+    );
+
+    assert_eq!(unsafe { attitude_client_free(client) }, 0);
+    let s = unsafe { attitude_plant_create(client, model.as_ptr(), std::ptr::null(), 0, 0.0, &mut plant, &mut err) };
+    assert_eq!(s, ATTITUDE_ERROR_ARGUMENT);
+    assert!(plant.is_null());
+    assert!(
+        message(&err).starts_with("The client was freed (attitude_client_free)"),
+        "{}",
+        message(&err)
+    );
+    assert_eq!(
+        unsafe { attitude_client_free(client) },
+        ATTITUDE_ERROR_ARGUMENT,
+        "a double free"
+    );
+    // A pointer that never was an object, but points to readable memory, is told apart.
+    let junk = [0u64; 8];
+    let s = unsafe {
+        attitude_plant_get_outputs(
+            junk.as_ptr() as *mut attitude_client,
+            junk.as_ptr() as *mut attitude_plant,
+            &mut err,
+        )
+    };
+    assert_eq!(s, ATTITUDE_ERROR_ARGUMENT);
+    assert!(message(&err).contains("not a live client"), "{}", message(&err));
 }

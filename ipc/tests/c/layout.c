@@ -22,7 +22,9 @@ int main(void) {
     FIELD(attitude_step_request, kind);
     FIELD(attitude_step_request, seq);
     FIELD(attitude_step_request, handle);
+    FIELD(attitude_step_request, t_start_s);
     FIELD(attitude_step_request, h_s);
+    FIELD(attitude_step_request, deadline_ns);
     FIELD(attitude_step_request, n_inputs);
     FIELD(attitude_step_request, reserved);
     FIELD(attitude_step_request, wake);
@@ -36,9 +38,10 @@ int main(void) {
     FIELD(attitude_step_response, kind);
     FIELD(attitude_step_response, n_outputs);
     FIELD(attitude_step_response, served);
+    FIELD(attitude_step_response, work_steps);
+    FIELD(attitude_step_response, work_budget_steps);
     FIELD(attitude_step_response, outputs);
     FIELD(attitude_step_response, message);
-    FIELD(attitude_step_response, reserved);
     SIZE(attitude_control_request);
     FIELD(attitude_control_request, version);
     FIELD(attitude_control_request, kind);
@@ -46,6 +49,7 @@ int main(void) {
     FIELD(attitude_control_request, handle);
     FIELD(attitude_control_request, h_s);
     FIELD(attitude_control_request, rtol);
+    FIELD(attitude_control_request, deadline_ns);
     FIELD(attitude_control_request, wake);
     FIELD(attitude_control_request, n_overrides);
     FIELD(attitude_control_request, n_values);
@@ -53,6 +57,7 @@ int main(void) {
     FIELD(attitude_control_request, index);
     FIELD(attitude_control_request, model);
     FIELD(attitude_control_request, handles);
+    FIELD(attitude_control_request, start_times_s);
     FIELD(attitude_control_request, overrides);
     FIELD(attitude_control_request, values);
     SIZE(attitude_control_response);
@@ -70,6 +75,8 @@ int main(void) {
     FIELD(attitude_control_response, n_outputs);
     FIELD(attitude_control_response, n_handles);
     FIELD(attitude_control_response, truncated);
+    FIELD(attitude_control_response, work_steps);
+    FIELD(attitude_control_response, work_budget_steps);
     FIELD(attitude_control_response, statuses);
     FIELD(attitude_control_response, times_s);
     FIELD(attitude_control_response, names);
