@@ -335,3 +335,64 @@ fn a_long_runtime_directory_is_not_used_for_the_session() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(!used, "the session directory was put where its sockets do not fit");
 }
+
+/// A step whose client timed out while the server was stopped (SIGSTOP) was carried
+/// out when the server resumed: the client was told it failed, and the plant moved.
+/// Now the request carries its deadline and is dropped once it has passed.
+#[test]
+fn a_step_whose_client_gave_up_while_the_server_was_stopped_is_not_carried_out() {
+    let (server, service, options) = server("stopped", &[]);
+    let quick = ClientOptions {
+        deadline: Duration::from_millis(300),
+        ..options.clone()
+    };
+    let mut client = PlantClient::connect_with(&service, quick).unwrap();
+    let mut plant = client.create_plant(&PlantSpec::model(MODEL)).unwrap();
+    client.step(&mut plant, &[], 0.01).unwrap();
+    let t = plant.time_s();
+    let pid = server.id().to_string();
+    let kill = |signal: &str| assert!(Command::new("kill").args([signal, &pid]).status().unwrap().success());
+    kill("-STOP");
+    let lost = client.step(&mut plant, &[], 0.01);
+    kill("-CONT");
+    assert!(lost.is_err(), "a step answered by a stopped server: {lost:?}");
+    assert_eq!(plant.time_s(), t, "the client's plant moved on a failed step");
+    std::thread::sleep(Duration::from_millis(100));
+    client.get_outputs(&mut plant).unwrap();
+    assert_eq!(plant.time_s(), t, "the step the client gave up on was carried out");
+    client.step(&mut plant, &[], 0.01).unwrap();
+    assert!(plant.time_s() > t, "the plant did not step after the server resumed");
+}
+
+/// Nodes that open the service up to its limit made the next client's connection
+/// fail as "the server speaks another protocol version"; the cause is that the
+/// service has as many nodes as it was made for (ExceedsMaxNumberOfNodes).
+#[test]
+fn a_node_flood_is_named_for_its_cause() {
+    let (_server, service, options) = server("node-flood", &["--max-clients", "1"]);
+    drop(PlantClient::connect_with(&service, options.clone()).unwrap());
+    let session = resolve_session(options.iox2_prefix.as_deref()).unwrap();
+    let name = ServiceName::new(&step_service_name(&service)).unwrap();
+    let mut flood = Vec::new();
+    let refused = loop {
+        assert!(flood.len() < 64, "64 nodes opened a service made for 1 client");
+        let node = create_node(&session, "node-flooder").unwrap();
+        let opened = node
+            .service_builder(&name)
+            .request_response::<StepRequest, StepResponse>()
+            .open();
+        match opened {
+            Ok(svc) => flood.push((node, svc)),
+            Err(_) => {
+                break PlantClient::connect_with(&service, options.clone())
+                    .err()
+                    .expect("a client beyond the nodes");
+            }
+        }
+    };
+    let m = refused.to_string();
+    assert!(
+        m.contains("ExceedsMaxNumberOfNodes") && !m.contains("protocol version"),
+        "{m}"
+    );
+}

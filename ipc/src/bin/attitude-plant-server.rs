@@ -35,6 +35,11 @@ struct Args {
     /// together; the rest of the batch is refused unstepped (bounds a batch's work).
     #[arg(long, default_value_t = 1_000_000)]
     max_batch_steps: u64,
+    /// Most internal integrator steps one step request (and one plant of a batch) may
+    /// take, its work budget, stated in every reply; a step that needs more is refused
+    /// unstepped. At most the integrator's own bound of a million.
+    #[arg(long, default_value_t = 1_000_000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    max_request_steps: u64,
     /// Tightest integration tolerance a plant may use.
     #[arg(long, default_value_t = 1e-14)]
     min_rtol: f64,
@@ -85,6 +90,7 @@ fn options(args: &Args) -> Result<ServerOptions, String> {
         max_step_s: args.max_step_s,
         min_rtol: args.min_rtol,
         max_batch_steps: args.max_batch_steps,
+        max_request_steps: args.max_request_steps,
         ..Limits::default()
     };
     options.wait = args.wait;
