@@ -188,6 +188,13 @@ impl PlantClient {
         Ok(d)
     }
 
+    /// Internal integrator steps (accepted and rejected) the last step or batch took
+    /// on the server, also when it was refused.
+    #[getter]
+    fn last_work_steps(&self) -> u32 {
+        self.client.borrow().last_work_steps()
+    }
+
     /// The service connected to.
     #[getter]
     fn service(&self) -> &str {
@@ -339,6 +346,13 @@ impl RemotePlant {
         Ok(self.handle.borrow().as_ref().ok_or_else(destroyed)?.time_s())
     }
     /// The model's name.
+    /// The most internal integrator steps one step of this plant may take on its
+    /// server: a step that needs more is refused (status "TooMuchWork"), unstepped.
+    #[getter]
+    fn work_budget_steps(&self) -> PyResult<u32> {
+        Ok(self.handle.borrow().as_ref().ok_or_else(destroyed)?.work_budget_steps())
+    }
+
     #[getter]
     fn model(&self) -> &str {
         &self.model

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import attitude
-from support import PYTHON_DIR, assert_bits_equal, catalog_names, python_command, wait_until
+from support import PYTHON_DIR, Server, assert_bits_equal, catalog_names, python_command, unique_service, wait_until
 
 
 def inputs_of(plant):
@@ -151,3 +151,29 @@ def test_the_example_controller_closes_its_loop_and_plots_it(server, tmp_path):
     assert "steps: 2000" in last, last
     data = png.read_bytes()
     assert data.startswith(b"\x89PNG\r\n\x1a\n") and len(data) > 10_000, "not a real PNG"
+
+
+def test_each_plant_states_its_work_budget_and_a_step_beyond_it_is_refused_unstepped():
+    budget = 20
+    server = Server(unique_service("budget"), ["--max-request-steps", str(budget)])
+    try:
+        client = attitude.PlantClient(server.service)
+        refused = 0
+        for model in catalog_names():
+            plant = client.create(model)
+            assert plant.work_budget_steps == budget, model
+            before = (plant.time, plant.all_outputs.copy())
+            try:
+                plant.step(inputs_of(plant), 2.0)
+            except attitude.PlantServerError as e:
+                assert e.status == "TooMuchWork", f"{model}: {e}"
+                assert client.last_work_steps >= budget, model
+                assert plant.time == before[0], model
+                assert_bits_equal(plant.all_outputs, before[1], f"{model} after a step beyond its budget")
+                refused += 1
+            else:
+                assert 0 < client.last_work_steps <= budget, model
+            plant.destroy()
+        assert refused > 0, "no model needed more than 20 internal steps for a step of 2 s"
+    finally:
+        server.stop()
