@@ -46,6 +46,7 @@ use std::io::Write;
 use std::os::unix::fs::{MetadataExt, OpenOptionsExt, PermissionsExt};
 use std::path::{Path, PathBuf};
 
+use crate::message::Quoted;
 pub use management::Damage;
 use root::check_socket_room;
 pub use root::{POINTER_FILE, default_root, ensure_private_dir};
@@ -173,16 +174,7 @@ fn session_token(root: &Path) -> Result<String, String> {
 /// now in force. The lock makes every process that finds `old` bad agree on one.
 fn replace_token(root: &Path, old: &str) -> Result<String, String> {
     let path = root.join("prefix-token");
-    let lock_path = root.join("prefix-token.lock");
-    let lock = fs::OpenOptions::new()
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .mode(0o600)
-        .open(&lock_path)
-        .map_err(|e| format!("the session lock {} cannot be opened ({e})", lock_path.display()))?;
-    lock.lock()
-        .map_err(|e| format!("the session lock {} cannot be taken ({e})", lock_path.display()))?;
+    let _lock = take_lock(&root.join("prefix-token.lock"))?;
     let current = read_token(&path)?;
     if current != old {
         return Ok(current);
@@ -190,6 +182,23 @@ fn replace_token(root: &Path, old: &str) -> Result<String, String> {
     let tmp = write_new_token_file(root)?;
     fs::rename(&tmp, &path).map_err(|e| format!("the session token {} cannot be replaced ({e})", path.display()))?;
     read_token(&path)
+}
+
+/// Opens (0600, made if missing) and exclusively locks the file `path`, so that the
+/// processes of this user change the session one at a time; the lock is held
+/// until the file returned is dropped.
+fn take_lock(path: &Path) -> Result<fs::File, String> {
+    let shown = || Quoted(&path.to_string_lossy()).to_string();
+    let lock = fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .mode(0o600)
+        .open(path)
+        .map_err(|e| format!("the session lock {} cannot be opened ({e})", shown()))?;
+    lock.lock()
+        .map_err(|e| format!("the session lock {} cannot be taken ({e})", shown()))?;
+    Ok(lock)
 }
 
 /// `n` random bytes from /dev/urandom in hexadecimal.

@@ -587,6 +587,18 @@ impl OwnDefaultSession {
         c
     }
 
+    /// A server of this session on `service`, its standard error kept for the test.
+    fn server(&self, service: &str) -> ProcessGuard {
+        let server = self
+            .command(SERVER, service)
+            .args(["--exit-after-idle", "20"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        ProcessGuard::of(server)
+    }
+
     fn token(&self) -> String {
         std::fs::read_to_string(self.runtime.join("attitude-iox2/prefix-token"))
             .unwrap_or_default()
@@ -618,14 +630,7 @@ fn a_damaged_management_segment_moves_the_session_and_the_server_follows() {
     for damage in ["scribbled", "truncated"] {
         let session = OwnDefaultSession::new(&damage[..1]);
         let service = unique_service(damage);
-        let server = session
-            .command(SERVER, &service)
-            .args(["--exit-after-idle", "20"])
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let mut server = ProcessGuard::of(server);
+        let mut server = session.server(&service);
         let run = || {
             session
                 .command(CONTROLLER, &service)
@@ -672,14 +677,7 @@ fn processes_that_start_with_the_server_of_a_fresh_session_keep_its_token() {
     for round in 0..4 {
         let session = OwnDefaultSession::new(&format!("r{round}"));
         let service = unique_service("race");
-        let server = session
-            .command(SERVER, &service)
-            .args(["--exit-after-idle", "20"])
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let mut server = ProcessGuard::of(server);
+        let mut server = session.server(&service);
         let controllers: Vec<_> = (0..6)
             .map(|_| {
                 session

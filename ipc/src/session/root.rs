@@ -18,7 +18,7 @@ use std::io::Write;
 use std::os::unix::fs::{DirBuilderExt, MetadataExt, OpenOptionsExt, PermissionsExt};
 use std::path::{Path, PathBuf};
 
-use super::{euid, random_hex, user_prefix};
+use super::{euid, random_hex, take_lock, user_prefix};
 use crate::message::{Elided, Quoted};
 
 /// This user's private session directory: under `$XDG_RUNTIME_DIR` if that is this
@@ -50,24 +50,7 @@ fn drawn_root() -> Result<PathBuf, String> {
     }
     // Draw under a lock, so that every process of the user agrees on one.
     let lock_path = home.join(format!("{POINTER_FILE}.lock"));
-    let lock = fs::OpenOptions::new()
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .mode(0o600)
-        .open(&lock_path)
-        .map_err(|e| {
-            format!(
-                "the session lock {} cannot be opened ({e})",
-                Quoted(&lock_path.to_string_lossy())
-            )
-        })?;
-    lock.lock().map_err(|e| {
-        format!(
-            "the session lock {} cannot be taken ({e})",
-            Quoted(&lock_path.to_string_lossy())
-        )
-    })?;
+    let _lock = take_lock(&lock_path)?;
     if let Some(root) = read_pointer(&pointer)
         && is_private_dir(&root)
     {
