@@ -16,7 +16,7 @@
 //! `ATTITUDE_ERROR_ARGUMENT` at once (a flag claimed for the call's duration) instead
 //! of racing on it. A call on an object that was freed, and a second free, return
 //! `ATTITUDE_ERROR_ARGUMENT` with a sentence saying so, for the last 4096 freed
-//! objects of each kind ([`objects`]); on an object freed longer ago, or a pointer
+//! objects of each kind (`ffi/objects.rs`); on an object freed longer ago, or a pointer
 //! that never was one, a call is undefined, as after `free` in C. Counts are checked
 //! against the protocol's limits before any buffer is read. Strings passed in are
 //! NUL-terminated UTF-8; strings returned live as long as their object.
