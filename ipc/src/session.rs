@@ -286,6 +286,25 @@ mod tests {
         assert_eq!(token.mode() & 0o077, 0);
     }
 
+    /// A long prefix was named in full before the advice, so a reply's 256-byte
+    /// sentence ended "...and the prefix [cut]." without saying what to do.
+    #[test]
+    fn a_prefix_too_long_is_refused_with_its_advice_whole_in_a_replys_sentence() {
+        let prefix = format!("attitude_{}_", "p".repeat(200));
+        let e = session_with_prefix(&prefix).unwrap_err();
+        let mut field = [0u8; crate::payload::MESSAGE_LEN];
+        let cut = crate::message::write_sentence(&mut field, format_args!("{e}"));
+        let m = String::from_utf8_lossy(&field).trim_end_matches('\0').to_string();
+        assert!(
+            !cut && m.contains("choose a shorter --iox2-prefix") && m.ends_with('.'),
+            "{m}"
+        );
+        assert!(
+            m.contains("...") && m.contains("bytes)"),
+            "the prefix was not shortened: {m}"
+        );
+    }
+
     #[test]
     fn a_link_in_place_of_the_root_is_refused() {
         let dir = std::env::temp_dir().join(format!("attitude-session-test-{}", std::process::id()));

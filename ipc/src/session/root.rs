@@ -152,10 +152,10 @@ pub(super) fn check_socket_room(root: &Path, prefix: &str) -> Result<(), String>
         return Ok(());
     }
     Err(format!(
-        "iceoryx2's event sockets would have paths of {} bytes but a Unix socket path holds {SOCKET_PATH_MAX}; choose a shorter --iox2-prefix or set XDG_RUNTIME_DIR to a shorter directory (the prefix is {}, the session directory {})",
+        "iceoryx2's event socket paths would be {} bytes, over the {SOCKET_PATH_MAX} a Unix socket takes; choose a shorter --iox2-prefix or set XDG_RUNTIME_DIR to a shorter directory (prefix {}, directory {})",
         socket_path_len(root, prefix),
-        Elided(prefix, 24),
-        Elided(&root.to_string_lossy(), 24)
+        Elided(prefix, 20),
+        Elided(&root.to_string_lossy(), 20)
     ))
 }
 
