@@ -38,6 +38,11 @@ struct Args {
     /// together; the rest of the batch is refused unstepped (bounds a batch's work).
     #[arg(long, default_value_t = 1_000_000)]
     max_batch_steps: u64,
+    /// Most internal integrator steps one step request (and one plant of a batch) may
+    /// take, its work budget, stated in every reply; a step that needs more is refused
+    /// unstepped. At most the integrator's own bound of a million.
+    #[arg(long, default_value_t = 1_000_000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    max_request_steps: u64,
     /// Tightest integration tolerance a plant may use.
     #[arg(long, default_value_t = 1e-14)]
     min_rtol: f64,
@@ -133,6 +138,7 @@ fn options(args: &Args) -> Result<ServerOptions, String> {
         max_step_s: args.max_step_s,
         min_rtol: args.min_rtol,
         max_batch_steps: args.max_batch_steps,
+        max_request_steps: args.max_request_steps,
         ..Limits::default()
     };
     options.wait = args.wait;
@@ -163,10 +169,13 @@ fn main() -> ExitCode {
         .as_ref()
         .map(|z| format!(", Zenoh on {}", z.listen.join(" ")))
         .unwrap_or_default();
-    let ready = |prefix: &str| {
+    let ready = |session: &attitude_ipc::session::Session| {
+        if let Some(why) = &session.moved {
+            eprintln!("attitude-plant-server: {why}; the session moved to a fresh prefix.");
+        }
         eprintln!(
-            "attitude-plant-server: serving on service \"{}\" (iceoryx2 0.10, prefix {prefix}, up to {} clients, wait {:?}{zenoh})",
-            options.service, options.max_clients, options.wait
+            "attitude-plant-server: serving on service {:?} (iceoryx2 0.10, prefix {}, up to {} clients, wait {:?}{zenoh})",
+            options.service, session.prefix, options.max_clients, options.wait
         )
     };
     match serve(&options, ready) {
