@@ -74,6 +74,10 @@ trait Driver {
     fn completed(&self);
     fn serialize(&self) -> Vec<u8>;
     fn deserialize_into(&self, bytes: &[u8]) -> Result<(), String>;
+    /// Deserializes with `incoming` in the state variable on entry; the new state.
+    fn deserialize_over(&self, bytes: &[u8], incoming: *mut c_void) -> Result<*mut c_void, String>;
+    /// Restores a state and frees it.
+    fn restore_and_free(&self, state: *mut c_void);
     fn partial(&self, unknowns: &[u32], knowns: &[u32], seed: &[f64], adjoint: bool) -> Vec<f64>;
 }
 
@@ -179,6 +183,17 @@ impl Driver for Fmi2 {
             self.ok(fmi2FreeFMUstate(self.c, &mut s));
             Ok(())
         }
+    }
+    fn deserialize_over(&self, bytes: &[u8], incoming: *mut c_void) -> Result<*mut c_void, String> {
+        let mut s: fmi2FMUstate = incoming;
+        if unsafe { fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut s) } != OK {
+            return Err(one_error_sentence("deserialize", &self.log.take()));
+        }
+        Ok(s)
+    }
+    fn restore_and_free(&self, mut state: *mut c_void) {
+        self.ok(unsafe { fmi2SetFMUstate(self.c, state) });
+        self.ok(unsafe { fmi2FreeFMUstate(self.c, &mut state) });
     }
     fn partial(&self, unknowns: &[u32], knowns: &[u32], seed: &[f64], adjoint: bool) -> Vec<f64> {
         assert!(!adjoint, "FMI 2.0 has no adjoint derivatives");
@@ -330,6 +345,17 @@ impl Driver for Fmi3 {
             assert_eq!(fmi3FreeFMUState(self.c, &mut s), OK3);
             Ok(())
         }
+    }
+    fn deserialize_over(&self, bytes: &[u8], incoming: *mut c_void) -> Result<*mut c_void, String> {
+        let mut s: fmi3FMUState = incoming;
+        if unsafe { fmi3DeserializeFMUState(self.c, bytes.as_ptr(), bytes.len(), &mut s) } != OK3 {
+            return Err(std::mem::take(&mut *self.log.lock().unwrap()).join(" "));
+        }
+        Ok(s)
+    }
+    fn restore_and_free(&self, mut state: *mut c_void) {
+        assert_eq!(unsafe { fmi3SetFMUState(self.c, state) }, OK3);
+        assert_eq!(unsafe { fmi3FreeFMUState(self.c, &mut state) }, OK3);
     }
     fn partial(&self, unknowns: &[u32], knowns: &[u32], seed: &[f64], adjoint: bool) -> Vec<f64> {
         let mut out = vec![0.0; if adjoint { knowns.len() } else { unknowns.len() }];
@@ -502,6 +528,39 @@ fn every_corrupt_field_of_a_serialized_state_is_refused_when_read() {
                     .deserialize_into(&bytes)
                     .is_err()
             );
+        }
+    }
+}
+
+/// The state argument of DeSerialize is output only in both standards: whatever it
+/// holds on entry (junk, as in an uninitialised variable, or a live state) is neither
+/// read nor overwritten; a new state comes back, and the live one keeps what it held.
+#[test]
+fn deserialize_returns_a_new_state_whatever_the_state_variable_held() {
+    for e in attitude_fmu::catalog::entries() {
+        for standard in [2, 3] {
+            let what = format!("{} FMI {standard}", e.description.name);
+            let a = make(e, standard, Interface::CoSimulation, true);
+            let early = a.serialize();
+            for k in 0..5 {
+                advance(a.as_ref(), Interface::CoSimulation, k);
+            }
+            let late = a.serialize();
+            let mut junk = [0x5a5a_5a5a_5a5a_5a5au64; 16];
+            let from_junk = a
+                .deserialize_over(&late, junk.as_mut_ptr().cast())
+                .unwrap_or_else(|m| panic!("{what}, junk on entry: {m}"));
+            assert_ne!(from_junk, junk.as_mut_ptr().cast(), "{what}: junk came back");
+            a.restore_and_free(from_junk);
+            let live = a.deserialize_over(&early, null_mut()).unwrap();
+            let fresh = a
+                .deserialize_over(&late, live)
+                .unwrap_or_else(|m| panic!("{what}, live state on entry: {m}"));
+            assert_ne!(fresh, live, "{what}: the live state was overwritten in place");
+            a.restore_and_free(live);
+            assert_eq!(a.serialize(), early, "{what}: the live state changed");
+            a.restore_and_free(fresh);
+            assert_eq!(a.serialize(), late, "{what}: the new state is not the one read");
         }
     }
 }

@@ -145,12 +145,14 @@ pub unsafe fn serialize<S: Standard>(
     OK
 }
 
-/// Reads a serialized state into `*state` (new if NULL, else overwritten), after
-/// checking every field of it; [`set`] can then restore it, also into a freshly
-/// instantiated instance.
+/// Reads a serialized state into a new FMU state returned in `*state`, after checking
+/// every field of it; [`set`] can then restore it, also into a freshly instantiated
+/// instance. `*state` is output only in both standards ("returns FMUstate, the pointer
+/// to this copy"), so its value on entry is never read: an importer may pass the
+/// address of an uninitialised variable, and a live state there is not overwritten.
 ///
 /// # Safety
-/// A non-NULL `bytes` holds `size` bytes; `state` is NULL or valid, `*state` NULL or ours.
+/// A non-NULL `bytes` holds `size` bytes; `state` is NULL or valid.
 pub unsafe fn deserialize<S: Standard>(
     comp: &mut Component<S>,
     bytes: *const u8,
@@ -161,7 +163,7 @@ pub unsafe fn deserialize<S: Standard>(
     let slot = unsafe { slot::<S>(state) }?;
     let saved = snapshot::deserialize(comp.instance.guid(), bytes)?;
     check(comp, &saved)?;
-    unsafe { FmuState::store(slot, comp.instance.guid(), saved) }?;
+    *slot = FmuState::into_raw(comp.instance.guid().to_string(), saved);
     OK
 }
 
@@ -257,13 +259,13 @@ macro_rules! fmu_state_functions {
             }
         }
 
-        /// Reads a serialized state into `*state` (new if NULL, else overwritten) after
-        /// checking every field of it; it can then be restored, also into a freshly
-        /// instantiated instance.
+        /// Reads a serialized state into a new state returned in `*state` (its value on
+        /// entry is never read) after checking every field of it; it can then be
+        /// restored, also into a freshly instantiated instance.
         ///
         /// # Safety
         /// `instance` is NULL or live; `serialized` holds `size` bytes; `state` is NULL
-        /// or valid, `*state` NULL or ours.
+        /// or valid.
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $deserialize(
             instance: $instance,
