@@ -182,14 +182,15 @@ pub fn simulate_batch<'py>(
     let t = scenario::output_times(base.stop_time, base.output_interval)
         .map_err(scenario_error)?
         .len();
-    let values = values
-        .as_slice()
-        .map(<[f64]>::to_vec)
-        .unwrap_or_else(|_| values.as_array().iter().copied().collect());
+    let mut out = crate::buffer::filled(&[n, t, kept.len()], f64::NAN, "the batch")?;
+    let mut copied = crate::buffer::filled(&[n, k], 0.0, "the batch's values")?;
+    for (slot, &v) in copied.iter_mut().zip(values.as_array().iter()) {
+        *slot = v;
+    }
+    let values = copied;
     let threads = thread_count(threads)?;
     let per_run = t * kept.len();
     let (out, errors) = py.detach(|| {
-        let mut out = vec![f64::NAN; n * per_run];
         let errors = if n == 0 || per_run == 0 {
             (0..n).map(|_| None).collect()
         } else {

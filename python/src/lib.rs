@@ -6,12 +6,13 @@
 //! One file per face: the errors (`errors.rs`), the catalogs (`catalog.rs`), runs of
 //! scenarios (`run.rs`), a plant to step (`plant.rs`) and its snapshot
 //! (`snapshot.rs`), linearisation and modes (`linear.rs`), batches of runs on every
-//! core (`batch.rs`), the environment and closed forms over arrays
+//! core (`batch.rs`) and their buffers sized by the caller (`buffer.rs`), the environment and closed forms over arrays
 //! (`closed_forms.rs`) and the plant server's client (`client.rs`).
 
 use pyo3::prelude::*;
 
 mod batch;
+mod buffer;
 mod catalog;
 mod client;
 mod closed_forms;

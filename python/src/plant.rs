@@ -165,15 +165,15 @@ impl Plant {
         h: f64,
         n: usize,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let width = self.description.states.len() + self.description.outputs.len();
+        let mut rows = crate::buffer::filled(&[n, width], 0.0, "the rows of steps")?;
         let mut inner = self.lock();
         if let Some(u) = inputs {
             let plant = &mut inner.plant;
             with_inputs(u, |u| plant.set_inputs(u))?.map_err(plant_error)?;
         }
-        let width = self.description.states.len() + self.description.outputs.len();
         let plant = &mut inner.plant;
         let (rows, result) = py.detach(|| {
-            let mut rows = vec![0.0; n * width];
             for row in rows.chunks_exact_mut(width.max(1)).take(n) {
                 if let Err(e) = plant.step(h) {
                     return (rows, Err(e));

@@ -126,3 +126,11 @@ def test_a_batch_of_no_runs_and_of_no_names():
     same = attitude.simulate_batch(m.name, np.zeros((2, 0)), [], 1.0, 0.5)
     assert_bits_equal(same[0], same[1], "two runs of the defaults")
     assert not math.isnan(same[0, -1, 0])
+
+
+def test_a_batch_too_large_to_hold_raises_before_any_run():
+    m = attitude.models()[0]
+    name = m.parameters[0].name
+    with pytest.raises(MemoryError, match="more than the memory available"):
+        attitude.simulate_batch(m.name, np.full((2**20, 1), m.parameters[0].default), [name], 999.0, 1e-3)
+

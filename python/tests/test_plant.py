@@ -115,6 +115,19 @@ def test_a_refused_step_leaves_the_plant_as_it_was(model):
 
 
 @pytest.mark.parametrize("model", MODELS)
+def test_steps_too_many_to_hold_raise_and_leave_the_plant_as_it_was(model):
+    plant = attitude.Plant(model)
+    before = snapshot_of(plant)
+    u = inputs_of(plant)
+    with pytest.raises(MemoryError, match="more than the memory available"):
+        plant.steps(u, 0.01, 2**60 // 8)
+    assert_unchanged(plant, before, f"{model} steps too many for the memory")
+    with pytest.raises(ValueError, match="more values than an array can index"):
+        plant.steps(u, 0.01, 2**63)
+    assert_unchanged(plant, before, f"{model} steps too many to index")
+
+
+@pytest.mark.parametrize("model", MODELS)
 def test_snapshots_and_pickles_continue_bit_for_bit(model):
     e = attitude.model(model).default_experiment
     plant = attitude.Plant(model)
