@@ -182,7 +182,7 @@ class Plant:
     def advance_to(self, inputs: Optional[Inputs], t_end: float) -> None:
         """As ``step``, to the absolute time ``t_end`` [s]."""
     def steps(self, inputs: Optional[Inputs], h: float, n: int) -> FloatArray:
-        """``n`` steps in Rust (GIL released); the all-outputs after each, ``[n, n_all]``."""
+        """``n`` steps in Rust (GIL released); the all-outputs after each, ``[n, n_all]``. A failure at the first step leaves the plant, inputs included, as it was."""
     def set(self, **values: Value) -> None:
         """Sets parameters, states and inputs by name, all or none."""
     def __getitem__(self, name: str) -> float: ...

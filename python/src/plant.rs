@@ -155,8 +155,9 @@ impl Plant {
 
     /// `n` steps of `h` with `inputs` held, in Rust with the GIL released; returns
     /// the states and outputs after each step as an `[n, n_states + n_outputs]`
-    /// array. A failure raises, the plant left after the last step taken (with
-    /// `inputs` held).
+    /// array. A failure raises: at the first step (a bad `h`, a step the integrator
+    /// cannot take) the plant, inputs included, is as it was; later, the plant is
+    /// left after the last step taken (with `inputs` held).
     #[pyo3(signature = (inputs, h, n))]
     fn steps<'py>(
         &self,
@@ -168,22 +169,30 @@ impl Plant {
         let width = self.description.states.len() + self.description.outputs.len();
         let mut rows = crate::buffer::filled(&[n, width], 0.0, "the rows of steps")?;
         let mut inner = self.lock();
+        let Inner {
+            plant, previous_inputs, ..
+        } = &mut *inner;
         if let Some(u) = inputs {
-            let plant = &mut inner.plant;
+            previous_inputs.copy_from_slice(plant.inputs());
             with_inputs(u, |u| plant.set_inputs(u))?.map_err(plant_error)?;
         }
-        let plant = &mut inner.plant;
         let (rows, result) = py.detach(|| {
-            for row in rows.chunks_exact_mut(width.max(1)).take(n) {
+            for (k, row) in rows.chunks_exact_mut(width.max(1)).take(n).enumerate() {
                 if let Err(e) = plant.step(h) {
-                    return (rows, Err(e));
+                    return (rows, Err((k, e)));
                 }
                 plant.all_outputs(&mut row[..width]);
             }
             (rows, Ok(()))
         });
+        if let Err((0, _)) = result
+            && inputs.is_some()
+        {
+            // No step taken: the plant as it was, its inputs too, as step() leaves it.
+            plant.set_inputs(previous_inputs).map_err(plant_error)?;
+        }
         self.refresh(py, &mut inner);
-        result.map_err(plant_error)?;
+        result.map_err(|(_, e)| plant_error(e))?;
         PyArray1::from_vec(py, rows).reshape([n, width])
     }
 

@@ -109,6 +109,10 @@ def test_a_refused_step_leaves_the_plant_as_it_was(model):
         else:
             plant.restore(before[4])
             plant.set()
+    for h in (0.0, math.nan):
+        with pytest.raises(ValueError):
+            plant.steps(inputs_of(plant, scale=0.02), h, 10)
+        assert_unchanged(plant, before, f"{model} steps with h={h}")
     plant.step(u, e.step_size)
     twin.step(u, e.step_size)
     assert_bits_equal(plant.all_outputs, twin.all_outputs, f"{model} after the refusals")
