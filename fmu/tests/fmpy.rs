@@ -3,7 +3,9 @@
 //! Co-Simulation (start values, input ramps, 10 ms output interval) agrees with the
 //! library's in-process run to 1e-12 relative (it is in fact bit-exact); and in Model
 //! Exchange FMPy's CVODE, an independent integrator, agrees with a tight in-process
-//! run to 1e-6 relative, the tolerance asked for here.
+//! run to 1e-6 relative, the tolerance asked for here. Start values of inputs given
+//! as a user gives them (`simulate_fmu(start_values=...)`, set in Instantiated) work
+//! in both standards and equal the same values held as an input signal.
 //!
 //! The FMUs are the ones `attitude fmu --fmi all` packaged from the library under
 //! test. The interpreter is `$ATTITUDE_PYTHON`, else target/venv (tests/run.sh).
@@ -180,4 +182,25 @@ fn fmpy_model_exchange_with_cvode_agrees_with_the_library() {
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn fmpy_start_values_of_inputs_work_in_both_standards() {
+    let mut args: Vec<String> = vec![format!("{:?}", 0.5), format!("{INTERVAL:?}")];
+    for entry in attitude_fmu::catalog::entries() {
+        for version in [2, 3] {
+            args.push(fmu_path(version, entry.description.name).display().to_string());
+        }
+    }
+    let args: Vec<&OsStr> = args.iter().map(OsStr::new).collect();
+    let stdout = run_python_file(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fmpy_start_values.py"),
+        &args,
+    );
+    let s = summary(&stdout);
+    assert_eq!(s["fmus"], (2 * attitude_fmu::catalog::entries().count()).to_string());
+    let inputs: usize = attitude_fmu::catalog::entries()
+        .map(|e| e.description.inputs.len())
+        .sum();
+    assert_eq!(s["inputs"], (2 * inputs).to_string());
 }

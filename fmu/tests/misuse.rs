@@ -325,22 +325,16 @@ fn set_rules_follow_causality_and_state() {
     let (f, c) = (&fmu, inst.c);
     let (j, w, m_x, t_rot) = (inst.vr("J_xx"), inst.vr("omega_x"), inst.vr("M_x"), inst.vr("T_rot"));
     let set = |vr: u32, v: f64| unsafe { (f.SetReal)(c, &vr, 1, &v) };
-    // Instantiated: parameters and states, not inputs, never calculated outputs.
+    // Instantiated: parameters, states and inputs (as importers set start values),
+    // never calculated outputs.
     inst.ok("J_xx in Instantiated", set(j, 5000.0));
     inst.ok("omega_x in Instantiated", set(w, 0.2));
-    let m = refused(&inst, "input in Instantiated", false, || set(m_x, 1.0));
-    contains(
-        &m,
-        &[
-            "M_x",
-            "an input",
-            "state Instantiated",
-            "expected InitializationMode, EventMode, ContinuousTimeMode or StepComplete",
-        ],
-    );
-    refused(&inst, "output in Instantiated", false, || set(t_rot, 1.0));
+    inst.ok("M_x in Instantiated", set(m_x, 0.5));
+    let m = refused(&inst, "output in Instantiated", false, || set(t_rot, 1.0));
+    contains(&m, &["T_rot", "a calculated output", "state Instantiated"]);
     setup(&inst, None);
     inst.ok("enter", unsafe { (f.EnterInitializationMode)(c) });
+    assert_eq!(inst.get(&[m_x]), [0.5], "the input set in Instantiated");
     inst.ok("J_xx in InitializationMode", set(j, 4500.0));
     inst.ok("omega_x in InitializationMode", set(w, 0.25));
     inst.ok("M_x in InitializationMode", set(m_x, 1.0));

@@ -120,11 +120,14 @@ functions! {
 /// exact or approx (parameters, states); (3) initialization: initial exact, or
 /// inputs; (4) event mode: inputs (no parameter is tunable); (5) continuous-time
 /// mode: continuous inputs and continuous-time states; (6) stepComplete: inputs.
+/// Inputs are also accepted in Instantiated, which footnote (1) reserves for initial
+/// exact or approx: importers (FMPy, the Reference FMUs' fmusim) set every start
+/// value there, inputs included, and FMI 3.0 allows it.
 pub const fn settable_in(slot: Slot) -> Mask {
     match slot {
         Slot::Parameter(_) => I | N,
         Slot::State(_) => I | N | C,
-        Slot::Input(_) => N | E | C | P,
+        Slot::Input(_) => I | N | E | C | P,
         Slot::Output(_) | Slot::Derivative(_) | Slot::Time => 0,
     }
 }
@@ -296,10 +299,10 @@ mod tests {
         let discrete = |s: Slot| settable_states::<State>(s, false);
         assert_eq!(kinds(Slot::Parameter(0)), [Inst, Init]);
         assert_eq!(kinds(Slot::State(0)), [Inst, Init, Cont]);
-        assert_eq!(kinds(Slot::Input(0)), [Init, Ev, Cont, Comp]);
+        assert_eq!(kinds(Slot::Input(0)), [Inst, Init, Ev, Cont, Comp]);
         assert_eq!(
             discrete(Slot::Input(0)),
-            [Init, Ev, Comp],
+            [Inst, Init, Ev, Comp],
             "footnote 5: continuous inputs only"
         );
         assert!(kinds(Slot::Output(0)).is_empty() && kinds(Slot::Derivative(0)).is_empty());
