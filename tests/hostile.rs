@@ -609,3 +609,77 @@ fn a_model_that_panics_anywhere_gets_a_refusal_and_an_unchanged_plant() {
         outcome.err().map(|e| attitude::simulator::panic_message(e.as_ref()))
     );
 }
+
+/// The quaternions among a model's states: the index of each `q1` whose `q2`, `q3`
+/// and `q4` (same prefix) follow it.
+fn quaternions(e: &CatalogEntry) -> Vec<usize> {
+    let states = e.description.states;
+    (0..states.len().saturating_sub(3))
+        .filter(|&i| {
+            let Some(prefix) = states[i].name.strip_suffix('1') else {
+                return false;
+            };
+            prefix.starts_with('q') && (2..=4).all(|k| states[i + k - 1].name == format!("{prefix}{k}"))
+        })
+        .collect()
+}
+
+/// One rule for a non-unit initial quaternion, wherever a run starts: it is the
+/// attitude it points along, so the state and every output at the start are those
+/// of the normalised quaternion (not those of the quaternion as given, which the
+/// first step would renormalise), and the trajectory is that of the unit one.
+#[test]
+fn a_non_unit_initial_quaternion_starts_the_run_normalised() {
+    let mut checked = 0;
+    for e in CATALOG {
+        for q1 in quaternions(e) {
+            let name = e.description.name;
+            let mut scaled = plant(e);
+            let mut unit = plant(e);
+            // A quarter turn about z, given three times too long.
+            let (c, s) = (std::f64::consts::FRAC_PI_8.cos(), std::f64::consts::FRAC_PI_8.sin());
+            let given = [0.0, 0.0, 3.0 * s, 3.0 * c];
+            let mut normalised = given;
+            attitude::kinematics::normalize_quaternion(&mut normalised);
+            for k in 0..4 {
+                scaled.set_state_value(q1 + k, given[k]).unwrap();
+                unit.set_state_value(q1 + k, normalised[k]).unwrap();
+            }
+            scaled.start_from_state().unwrap_or_else(|err| panic!("{name}: {err}"));
+            unit.start_from_state().unwrap_or_else(|err| panic!("{name}: {err}"));
+            let (a, b) = (all_outputs(scaled.as_mut()), all_outputs(unit.as_mut()));
+            assert_eq!(
+                a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                "{name}: the start from ({given:?}) is not that of its unit quaternion"
+            );
+            let h = e.description.default_experiment.step_size;
+            scaled.advance_to(h).unwrap();
+            unit.advance_to(h).unwrap();
+            assert_eq!(
+                all_outputs(scaled.as_mut()),
+                all_outputs(unit.as_mut()),
+                "{name} after a step"
+            );
+            // A scenario's run (the command line's, Python's attitude.run) agrees.
+            let rows = |q: &[f64; 4]| {
+                let mut s = attitude::scenario::Scenario::new(name).unwrap();
+                for k in 0..4 {
+                    s.set(e.description.states[q1 + k].name, q[k]).unwrap();
+                }
+                attitude::scenario::run(&s).unwrap().rows
+            };
+            assert_eq!(rows(&given)[0], rows(&normalised)[0], "{name}: a scenario's first row");
+            // A zero quaternion is still refused, and changes nothing.
+            let mut zero = plant(e);
+            for k in 0..4 {
+                zero.set_state_value(q1 + k, 0.0).unwrap();
+            }
+            let before = zero.snapshot();
+            let refused = zero.start_from_state();
+            assert_refused_unchanged(&format!("{name} zero quaternion"), zero.as_ref(), &before, refused);
+            checked += 1;
+        }
+    }
+    assert!(checked > 0, "no model of the catalog has a quaternion state");
+}

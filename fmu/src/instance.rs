@@ -196,7 +196,7 @@ impl Instance {
             .apply_parameters()
             .map_err(|e| format!("the parameters are not admissible: {e}"))?;
         self.plant
-            .check_state()
+            .start_from_state()
             .map_err(|e| format!("the initial state is not admissible: {e}"))?;
         self.plant.outputs(&mut self.outputs);
         self.outputs_valid = true;

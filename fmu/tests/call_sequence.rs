@@ -66,6 +66,8 @@ fn in_process(steps: usize, names: &[(String, u32)]) -> Result<Vec<Vec<f64>>, Pl
         plant.set_by_name(n, v)?;
     }
     plant.apply_parameters()?;
+    // The run starts: STATES' q3 leaves the quaternion off unit norm, normalised here.
+    plant.start_from_state()?;
     let mut rows = vec![plant_values(plant.as_mut(), names)];
     for k in 0..steps {
         let t = T0 + k as f64 * H;

@@ -115,6 +115,8 @@ impl Plant {
         }
         let empty = PyDict::new(py);
         apply_values(plant.as_mut(), values.unwrap_or(&empty))?;
+        // The run starts here: a non-unit quaternion is normalised before any output.
+        plant.start_from_state().map_err(plant_error)?;
         let d = entry.description;
         let (n_states, n_all) = (d.states.len(), d.states.len() + d.outputs.len());
         let buffer = PyArray1::<f64>::zeros(py, n_all, false);

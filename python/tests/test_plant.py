@@ -275,3 +275,17 @@ def test_a_plant_steps_from_another_thread():
     t.start()
     t.join()
     assert not errors and abs(plant.time - 1.0) < 1e-12
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_a_non_unit_initial_quaternion_starts_the_plant_normalised(model):
+    names = [v.name for v in attitude.model(model).states]
+    if not all(q in names for q in ("q1", "q2", "q3", "q4")):
+        pytest.skip("no attitude quaternion")
+    half = math.pi / 8
+    given = dict(q1=0.0, q2=0.0, q3=3 * math.sin(half), q4=3 * math.cos(half))
+    norm = math.sqrt(sum(v * v for v in given.values()))
+    scaled, unit = attitude.Plant(model, **given), attitude.Plant(model, **{k: v / norm for k, v in given.items()})
+    q = np.array([scaled[k] for k in ("q1", "q2", "q3", "q4")])
+    assert abs(np.linalg.norm(q) - 1.0) < 1e-15
+    np.testing.assert_allclose(scaled.all_outputs, unit.all_outputs, rtol=1e-15, atol=1e-15)

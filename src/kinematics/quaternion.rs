@@ -131,7 +131,7 @@ pub fn normalize_quaternion(q: &mut [f64]) -> bool {
 }
 
 /// An attitude quaternion [q1, q2, q3, q4] as a state must be finite and not near
-/// zero (it is renormalised on stepping, so it need not be of unit norm).
+/// zero (a run normalises it at its start and on stepping, so it need not be of unit norm).
 pub fn check_quaternion(q: &[f64]) -> Result<(), StateError> {
     let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
     if !norm.is_finite() || norm < 1e-6 {

@@ -49,6 +49,7 @@ pub fn initial_plant(s: &Scenario) -> Result<Box<dyn Linearize>, ScenarioError> 
     for c in s.schedule.iter().filter(|c| c.time <= 0.0) {
         plant.set_input(c.index, c.value)?;
     }
+    plant.start_from_state()?;
     Ok(plant)
 }
 

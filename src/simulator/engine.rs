@@ -262,6 +262,21 @@ impl<M: Model> Plant for Simulator<M> {
         check_point(&self.model, &self.data, self.time, self.state.as_ref(), &self.inputs)
     }
 
+    fn start_from_state(&mut self) -> Result<(), PlantError> {
+        // A zero quaternion is refused before the projection, which leaves it zero.
+        model_check_state(&self.model, self.state.as_ref(), self.time)?;
+        let mut projected = self.state;
+        let changed = guarded(self.time, || self.model.project(projected.as_mut()))?;
+        check_point(&self.model, &self.data, self.time, projected.as_ref(), &self.inputs)?;
+        if changed {
+            // A new initial condition: what was read of the unprojected one is stale.
+            self.state = projected;
+            self.fresh.state_set();
+        }
+        self.fresh.state_admitted(changed);
+        Ok(())
+    }
+
     fn inputs(&self) -> &[f64] {
         &self.inputs
     }

@@ -40,6 +40,13 @@ pub trait Plant: Send {
     /// without changing it: for adapters that check an initial condition set one
     /// component at a time before the first step. Allocates (it is for set-up).
     fn check_state(&self) -> Result<(), PlantError>;
+    /// Starts a run from the current state: checks it as [`Plant::check_state`] does
+    /// and projects it onto its manifold now instead of at the first step, so a
+    /// non-unit attitude quaternion (not near zero) is normalised and the state and
+    /// the outputs at the start are those of the unit quaternion, the attitude it
+    /// points along. For adapters, once an initial condition set one component at a
+    /// time is complete; on an error the plant is unchanged. Allocates (it is for set-up).
+    fn start_from_state(&mut self) -> Result<(), PlantError>;
     /// Current inputs, in description order.
     fn inputs(&self) -> &[f64];
     /// Replaces all inputs.
