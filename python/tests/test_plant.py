@@ -289,3 +289,21 @@ def test_a_non_unit_initial_quaternion_starts_the_plant_normalised(model):
     q = np.array([scaled[k] for k in ("q1", "q2", "q3", "q4")])
     assert abs(np.linalg.norm(q) - 1.0) < 1e-15
     np.testing.assert_allclose(scaled.all_outputs, unit.all_outputs, rtol=1e-15, atol=1e-15)
+
+
+@pytest.mark.parametrize("controller", [c.name for c in attitude.controllers()])
+def test_a_controllers_measured_quaternion_is_normalised_and_a_zero_one_refused(controller):
+    names = [v.name for v in attitude.model(controller).inputs]
+    rates, q = [0.01, -0.02, 0.03], {"q1": 0.5, "q2": 0.5, "q3": 0.5, "q4": 0.5}
+
+    def torque(scale):
+        plant = attitude.Plant(controller)
+        plant.step([q[n] * scale if n in q else rates[i] for i, n in enumerate(names)], 0.01)
+        return plant.outputs.copy()
+
+    np.testing.assert_allclose(torque(10.0), torque(1.0), rtol=1e-12)
+    plant = attitude.Plant(controller)
+    before = snapshot_of(plant)
+    with pytest.raises(attitude.IntegrationError, match="not finite"):
+        plant.step([0.0 if n in q else rates[i] for i, n in enumerate(names)], 0.01)
+    assert_unchanged(plant, before, f"{controller} zero measured quaternion")

@@ -108,16 +108,30 @@ pub(super) fn gains(j: Matrix3<f64>, omega_n: f64, zeta: f64, r: [f64; 4]) -> Re
     })
 }
 
-/// Vector and scalar part of conj(q_ref) ⊗ q, with `a` = conj(q_ref), in the
+/// Vector and scalar part of conj(q_ref) ⊗ q/|q|, with `a` = conj(q_ref), in the
 /// product convention of [`crate::kinematics::quaternion_multiply`] (C(a ⊗ b) = C(b) C(a)),
-/// here C(e) = C(q) C(q_ref)^T.
+/// here C(e) = C(q) C(q_ref)^T. The measured quaternion is normalised (it is the
+/// attitude it points along, as the reference is), so the torque does not scale with
+/// its norm; a (near-)zero one, which is no rotation, gives NaN, which the engine and
+/// the FMUs refuse as a calculated output that is not finite, never a zero torque.
 pub(super) fn error_quaternion<S: Scalar>(a: &[f64; 4], q: &[S; 4]) -> (Vector3<S>, S) {
+    let norm = q.iter().fold(S::zero(), |sum, v| sum + *v * *v).sqrt();
+    let scale = if norm > c::<S>(MIN_MEASURED_NORM) {
+        S::one() / norm
+    } else {
+        c::<S>(f64::NAN)
+    };
     let va = Vector3::new(c::<S>(a[0]), c::<S>(a[1]), c::<S>(a[2]));
-    let vq = Vector3::new(q[0], q[1], q[2]);
+    let vq = Vector3::new(q[0], q[1], q[2]) * scale;
+    let q4 = q[3] * scale;
     let a4 = c::<S>(a[3]);
-    let v = va * q[3] + vq * a4 - vq.cross(&va);
-    (v, a4 * q[3] - va.dot(&vq))
+    let v = va * q4 + vq * a4 - vq.cross(&va);
+    (v, a4 * q4 - va.dot(&vq))
 }
+
+/// The smallest norm of a measured quaternion taken as a rotation: the reference
+/// quaternion's bound.
+const MIN_MEASURED_NORM: f64 = 1e-6;
 
 #[cfg(test)]
 mod tests {
@@ -163,6 +177,25 @@ mod tests {
             &mut y2,
         );
         assert_eq!(y, y2);
+    }
+
+    #[test]
+    fn the_measured_quaternion_is_normalised_and_a_zero_one_gives_no_torque_to_use() {
+        let ctl = AttitudePdController;
+        let d = ctl
+            .data(&Parameters::from_values(&DESCRIPTION.default_parameters()))
+            .unwrap();
+        let torque = |q: [f64; 4]| {
+            let mut y = [0.0; 3];
+            ctl.outputs(&d, 0.0, &[], &[0.01, -0.02, 0.03, q[0], q[1], q[2], q[3]], &mut y);
+            y
+        };
+        let unit = torque([0.5, 0.5, 0.5, 0.5]);
+        for (k, y) in torque([5.0, 5.0, 5.0, 5.0]).iter().enumerate() {
+            assert!((y - unit[k]).abs() <= 1e-12 * unit[k].abs(), "{y} vs {}", unit[k]);
+        }
+        assert!(torque([0.0; 4]).iter().all(|y| y.is_nan()));
+        assert!(torque([1e-9, 0.0, 0.0, 0.0]).iter().all(|y| y.is_nan()));
     }
 
     #[test]
