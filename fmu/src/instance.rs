@@ -170,12 +170,17 @@ impl Instance {
         if !start_time.is_finite() {
             return Err(format!("expected a finite startTime but it was {start_time:?}"));
         }
-        if let Some(stop) = stop_time
-            && !(stop.is_finite() && stop >= start_time)
-        {
-            return Err(format!(
-                "expected stopTime >= startTime = {start_time:?} but it was {stop:?}"
-            ));
+        if let Some(stop) = stop_time {
+            if !stop.is_finite() {
+                return Err(format!(
+                    "expected a finite stopTime (or stopTimeDefined = false for none) but it was {stop:?}"
+                ));
+            }
+            if stop < start_time {
+                return Err(format!(
+                    "expected stopTime >= startTime = {start_time:?} but it was {stop:?}"
+                ));
+            }
         }
         // The plant refuses a tolerance that is not positive, or that no step in
         // double precision can meet, with the reason.

@@ -560,6 +560,12 @@ fn setup_experiment_arguments_are_checked() {
     refused(&inst, "infinite start", false, || unsafe {
         (f.SetupExperiment)(c, 0, 0.0, f64::INFINITY, 0, 0.0)
     });
+    for stop in [f64::INFINITY, f64::NAN] {
+        let m = refused(&inst, "stop time not finite", false, || unsafe {
+            (f.SetupExperiment)(c, 0, 0.0, 0.0, 1, stop)
+        });
+        contains(&m, &["expected a finite stopTime", "stopTimeDefined = false"]);
+    }
 }
 
 #[test]
