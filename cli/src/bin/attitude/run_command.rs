@@ -43,6 +43,9 @@ pub fn parse_assignment(text: &str) -> Result<(String, f64), String> {
     let (name, value) = text
         .split_once('=')
         .ok_or_else(|| format!("--set {text}: expected NAME=VALUE"))?;
+    if name.trim().is_empty() {
+        return Err(format!("--set {text}: expected NAME=VALUE but the name is empty"));
+    }
     let value = match value.trim() {
         "true" => 1.0,
         "false" => 0.0,
