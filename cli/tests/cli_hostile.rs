@@ -120,6 +120,11 @@ fn hostile_settings_are_refused_in_one_sentence() {
     refused(&["run", "ex13_2", "--tolerance", "1e300", "--stop-time", "1"]);
     refused(&["run", "ex13_2", "--set", "J_xx=1e300", "--stop-time", "1"]);
     refused(&["run", "ex13_2", "--set", "omega_x=1e300", "--stop-time", "1"]);
+    let line = refused(&["run", "ex13_2x"]);
+    assert!(
+        line.ends_with("no built-in scenario of that name (the nearest built-in ones: ex13_2)"),
+        "{line}"
+    );
     for set in ["=1", " =1"] {
         let line = refused(&["run", "ex13_2", "--set", set]);
         assert!(line.contains("the name is empty"), "{line}");

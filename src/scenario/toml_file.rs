@@ -100,10 +100,37 @@ impl Scenario {
         }
         let text = std::fs::read_to_string(name_or_path).map_err(|source| ScenarioError::Io {
             path: name_or_path.to_string(),
-            source,
+            source: not_a_builtin(name_or_path, source),
         })?;
         Scenario::from_toml(&text)
     }
+}
+
+/// A missing file named like a built-in scenario (no directory, no extension) is
+/// most likely a mistyped built-in name: the error says so and names them, keeping
+/// its kind (NotFound), so callers that act on the cause still can.
+fn not_a_builtin(name: &str, source: std::io::Error) -> std::io::Error {
+    let bare = !name.contains(['/', '\\', '.']);
+    if source.kind() != std::io::ErrorKind::NotFound || !bare {
+        return source;
+    }
+    let names: Vec<&str> = super::builtin::BUILTIN.iter().map(|(n, _)| *n).collect();
+    let shared = |n: &str| n.bytes().zip(name.bytes()).take_while(|(a, b)| a == b).count();
+    let longest = names.iter().map(|n| shared(n)).max().unwrap_or(0);
+    let nearest: Vec<&str> = names
+        .iter()
+        .copied()
+        .filter(|n| longest >= 2 && shared(n) == longest)
+        .collect();
+    let hint = if nearest.is_empty() || nearest.len() > 8 {
+        format!("none of the {} built-in scenarios is called that", names.len())
+    } else {
+        format!("the nearest built-in ones: {}", nearest.join(", "))
+    };
+    std::io::Error::new(
+        source.kind(),
+        format!("no such file, and no built-in scenario of that name ({hint})"),
+    )
 }
 
 /// A TOML error as one line, "line L, column C: message" (the parser's own text
