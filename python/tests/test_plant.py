@@ -109,9 +109,26 @@ def test_a_refused_step_leaves_the_plant_as_it_was(model):
         else:
             plant.restore(before[4])
             plant.set()
+    for h in (0.0, math.nan):
+        with pytest.raises(ValueError):
+            plant.steps(inputs_of(plant, scale=0.02), h, 10)
+        assert_unchanged(plant, before, f"{model} steps with h={h}")
     plant.step(u, e.step_size)
     twin.step(u, e.step_size)
     assert_bits_equal(plant.all_outputs, twin.all_outputs, f"{model} after the refusals")
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_steps_too_many_to_hold_raise_and_leave_the_plant_as_it_was(model):
+    plant = attitude.Plant(model)
+    before = snapshot_of(plant)
+    u = inputs_of(plant)
+    with pytest.raises(MemoryError, match="more than the memory available"):
+        plant.steps(u, 0.01, 2**60 // 8)
+    assert_unchanged(plant, before, f"{model} steps too many for the memory")
+    with pytest.raises(ValueError, match="more values than an array can index"):
+        plant.steps(u, 0.01, 2**63)
+    assert_unchanged(plant, before, f"{model} steps too many to index")
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -258,3 +275,35 @@ def test_a_plant_steps_from_another_thread():
     t.start()
     t.join()
     assert not errors and abs(plant.time - 1.0) < 1e-12
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_a_non_unit_initial_quaternion_starts_the_plant_normalised(model):
+    names = [v.name for v in attitude.model(model).states]
+    if not all(q in names for q in ("q1", "q2", "q3", "q4")):
+        pytest.skip("no attitude quaternion")
+    half = math.pi / 8
+    given = dict(q1=0.0, q2=0.0, q3=3 * math.sin(half), q4=3 * math.cos(half))
+    norm = math.sqrt(sum(v * v for v in given.values()))
+    scaled, unit = attitude.Plant(model, **given), attitude.Plant(model, **{k: v / norm for k, v in given.items()})
+    q = np.array([scaled[k] for k in ("q1", "q2", "q3", "q4")])
+    assert abs(np.linalg.norm(q) - 1.0) < 1e-15
+    np.testing.assert_allclose(scaled.all_outputs, unit.all_outputs, rtol=1e-15, atol=1e-15)
+
+
+@pytest.mark.parametrize("controller", [c.name for c in attitude.controllers()])
+def test_a_controllers_measured_quaternion_is_normalised_and_a_zero_one_refused(controller):
+    names = [v.name for v in attitude.model(controller).inputs]
+    rates, q = [0.01, -0.02, 0.03], {"q1": 0.5, "q2": 0.5, "q3": 0.5, "q4": 0.5}
+
+    def torque(scale):
+        plant = attitude.Plant(controller)
+        plant.step([q[n] * scale if n in q else rates[i] for i, n in enumerate(names)], 0.01)
+        return plant.outputs.copy()
+
+    np.testing.assert_allclose(torque(10.0), torque(1.0), rtol=1e-12)
+    plant = attitude.Plant(controller)
+    before = snapshot_of(plant)
+    with pytest.raises(attitude.IntegrationError, match="not finite"):
+        plant.step([0.0 if n in q else rates[i] for i, n in enumerate(names)], 0.01)
+    assert_unchanged(plant, before, f"{controller} zero measured quaternion")

@@ -204,8 +204,10 @@ fn build(
     if let Err(e) = plant.apply_parameters() {
         return reject!(response, status_of(&e), "the parameters were refused: {}", Explain(&e));
     }
-    // States set one by one (a quaternion) are only checked when stepping.
-    if let Err(e) = plant.check_state() {
+    // States set one by one (a quaternion) are checked once all are set, and the run
+    // starts from them as the CLI's, the FMU's and Python's do (a non-unit attitude
+    // quaternion normalised).
+    if let Err(e) = plant.start_from_state() {
         if !at_a_point(&e) {
             return reject!(
                 response,
