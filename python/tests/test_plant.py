@@ -292,18 +292,18 @@ def test_a_non_unit_initial_quaternion_starts_the_plant_normalised(model):
 
 
 @pytest.mark.parametrize("controller", [c.name for c in attitude.controllers()])
-def test_a_controllers_measured_quaternion_is_normalised_and_a_zero_one_refused(controller):
+def test_a_controllers_measured_quaternion_is_normalised_and_a_zero_one_carries_no_attitude(controller):
     names = [v.name for v in attitude.model(controller).inputs]
-    rates, q = [0.01, -0.02, 0.03], {"q1": 0.5, "q2": 0.5, "q3": 0.5, "q4": 0.5}
+    rates = [0.01, -0.02, 0.03]
 
-    def torque(scale):
+    def torque(q):
         plant = attitude.Plant(controller)
-        plant.step([q[n] * scale if n in q else rates[i] for i, n in enumerate(names)], 0.01)
+        plant.step([q[n] if n in q else rates[i] for i, n in enumerate(names)], 0.01)
         return plant.outputs.copy()
 
-    np.testing.assert_allclose(torque(10.0), torque(1.0), rtol=1e-12)
-    plant = attitude.Plant(controller)
-    before = snapshot_of(plant)
-    with pytest.raises(attitude.IntegrationError, match="not finite"):
-        plant.step([0.0 if n in q else rates[i] for i, n in enumerate(names)], 0.01)
-    assert_unchanged(plant, before, f"{controller} zero measured quaternion")
+    half = {"q1": 0.5, "q2": 0.5, "q3": 0.5, "q4": 0.5}
+    np.testing.assert_allclose(torque({n: 10.0 * v for n, v in half.items()}), torque(half), rtol=1e-12)
+    # A zero quaternion (an importer's first step before the plant's outputs arrive)
+    # leaves the rate term alone, as at the reference attitude (the identity here).
+    at_reference = torque({"q1": 0.0, "q2": 0.0, "q3": 0.0, "q4": 1.0})
+    np.testing.assert_array_equal(torque({"q1": 0.0, "q2": 0.0, "q3": 0.0, "q4": 0.0}), at_reference)

@@ -112,14 +112,15 @@ pub(super) fn gains(j: Matrix3<f64>, omega_n: f64, zeta: f64, r: [f64; 4]) -> Re
 /// product convention of [`crate::kinematics::quaternion_multiply`] (C(a ⊗ b) = C(b) C(a)),
 /// here C(e) = C(q) C(q_ref)^T. The measured quaternion is normalised (it is the
 /// attitude it points along, as the reference is), so the torque does not scale with
-/// its norm; a (near-)zero one, which is no rotation, gives NaN, which the engine and
-/// the FMUs refuse as a calculated output that is not finite, never a zero torque.
+/// its norm. A (near-)zero one carries no attitude: its error is taken as zero, so only
+/// the rate term acts. (Refusing it broke importers whose first step runs before the
+/// plant's outputs reach the controller: FMPy's SSP simulation steps it with zeros.)
 pub(super) fn error_quaternion<S: Scalar>(a: &[f64; 4], q: &[S; 4]) -> (Vector3<S>, S) {
     let norm = q.iter().fold(S::zero(), |sum, v| sum + *v * *v).sqrt();
     let scale = if norm > c::<S>(MIN_MEASURED_NORM) {
         S::one() / norm
     } else {
-        c::<S>(f64::NAN)
+        S::zero()
     };
     let va = Vector3::new(c::<S>(a[0]), c::<S>(a[1]), c::<S>(a[2]));
     let vq = Vector3::new(q[0], q[1], q[2]) * scale;
@@ -180,7 +181,7 @@ mod tests {
     }
 
     #[test]
-    fn the_measured_quaternion_is_normalised_and_a_zero_one_gives_no_torque_to_use() {
+    fn the_measured_quaternion_is_normalised_and_a_zero_one_gives_no_attitude_torque() {
         let ctl = AttitudePdController;
         let d = ctl
             .data(&Parameters::from_values(&DESCRIPTION.default_parameters()))
@@ -194,8 +195,11 @@ mod tests {
         for (k, y) in torque([5.0, 5.0, 5.0, 5.0]).iter().enumerate() {
             assert!((y - unit[k]).abs() <= 1e-12 * unit[k].abs(), "{y} vs {}", unit[k]);
         }
-        assert!(torque([0.0; 4]).iter().all(|y| y.is_nan()));
-        assert!(torque([1e-9, 0.0, 0.0, 0.0]).iter().all(|y| y.is_nan()));
+        // No attitude term: the rate term alone, as at the reference attitude.
+        let rate_only = torque([0.0, 0.0, 0.0, 1.0]);
+        for q in [[0.0; 4], [1e-9, 0.0, 0.0, 0.0]] {
+            assert_eq!(torque(q), rate_only, "{q:?}");
+        }
     }
 
     #[test]

@@ -47,7 +47,7 @@ impl Draw {
         2.0 * self.unit() - 1.0
     }
 
-    /// A spread of 10^u, u uniform in [`SPREAD_DECADES`].
+    /// A spread of 10^u, u uniform in `SPREAD_DECADES`.
     pub fn spread(&mut self) -> f64 {
         let (lo, hi) = SPREAD_DECADES;
         10f64.powf(lo + (hi - lo) * self.unit())
@@ -99,8 +99,8 @@ fn discrete_values(v: &Variable) -> Vec<f64> {
     }
 }
 
-/// The admissible points of one model: [`PARAMETER_SETS`] parameter sets, each with
-/// [`POINTS`] points of time, state and inputs.
+/// The admissible points of one model: `PARAMETER_SETS` parameter sets, each with
+/// `POINTS` points of time, state and inputs.
 pub struct Points {
     draw: Draw,
     entry: &'static CatalogEntry,
@@ -125,7 +125,7 @@ impl Points {
     /// false after the last.
     ///
     /// # Panics
-    /// If the model admits none of [`ATTEMPTS`] draws.
+    /// If the model admits none of `ATTEMPTS` draws.
     pub fn advance(&mut self) -> bool {
         if self.point == POINTS {
             self.point = 0;

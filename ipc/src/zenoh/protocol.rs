@@ -269,7 +269,8 @@ mod tests {
         assert_eq!(copy.as_bytes(), request.as_bytes());
         let before = copy.as_bytes().to_vec();
         let err = copy.copy_from(&request.as_bytes()[1..]).unwrap_err();
-        assert_eq!(err, WrongSize { got: 311, want: 312 });
+        let want = std::mem::size_of::<StepRequest>();
+        assert_eq!(err, WrongSize { got: want - 1, want });
         assert_eq!(copy.as_bytes(), &before[..], "unchanged");
     }
 
