@@ -17,6 +17,11 @@ path as here.
 
 ``python -m attitude.campaign SPEC --out DIR [--dask tcp://HOST:8786] [--resume]``
 is what ``attitude campaign ... --dask`` starts.
+
+:func:`view` shows a finished campaign in Rerun (the ``attitude[view]`` extra): its
+runs flown again, overlaid, the failed ones marked, one opened in full;
+``python -m attitude.campaign view DIR [--full K] [--rrd FILE]`` does it from the
+shell.
 """
 
 from __future__ import annotations
@@ -28,11 +33,19 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Optional, Union
+from typing import TYPE_CHECKING, Any, Callable, Dict, Iterable, List, Optional, Tuple, Union
 
 from . import _native
+from .result import RunResult
 
-__all__ = ["CampaignResult", "Progress", "run", "main"]
+if TYPE_CHECKING:  # the Rerun SDK is an optional extra (its name is taken by rerun() here)
+    import rerun as rerun_sdk
+
+__all__ = ["CampaignResult", "Progress", "VIEW_RUNS", "rerun", "records", "run", "view", "main"]
+
+#: The most runs :func:`view` flies again when not told which (the first ones): a run
+#: of the repository's PD campaign holds about a megabyte of rows.
+VIEW_RUNS = 200
 
 
 @dataclass(frozen=True)
@@ -166,6 +179,79 @@ def run(
     return _result(out, text, stopped)
 
 
+def records(out: Union[str, "os.PathLike[str]"]) -> List[Tuple[int, bool, str]]:
+    """The runs recorded in the campaign directory ``out`` (its journal), in run
+    order, as runs.parquet has them: ``(run, passes, reason)``, the reason (a
+    failure to run, or the requirements missed) empty for a run that passes."""
+    return _native.campaign_records(os.fspath(out))
+
+
+def rerun(out: Union[str, "os.PathLike[str]"], runs: Iterable[int]) -> List[Tuple[RunResult, Optional[str]]]:
+    """The runs ``runs`` of the campaign in ``out`` flown again (the GIL released),
+    each as the :class:`RunResult` ``attitude.run`` gives, with every variable at
+    every communication point (the rows of ``attitude campaign rerun DIR --run K``),
+    and why it failed to run (None when it integrated to the end; its rows stop
+    there). Raises ValueError for a run the campaign does not have."""
+    flown = _native.campaign_rerun(os.fspath(out), [int(k) for k in runs])
+    return [(RunResult(data), failure) for data, failure in flown]
+
+
+def view(
+    out_dir: Union[str, "os.PathLike[str]"],
+    runs: Optional[Iterable[int]] = None,
+    full: Optional[int] = None,
+    path: Optional[Union[str, "os.PathLike[str]"]] = None,
+    spawn: bool = False,
+) -> "rerun_sdk.RecordingStream":
+    """Shows the campaign in ``out_dir`` in Rerun (``attitude.view_runs``): the runs
+    ``runs`` (default: those its journal records, the first :data:`VIEW_RUNS` of them,
+    with a note on stderr when there are more) flown again and overlaid, every run's
+    body-axis tips as traces ``runs/<run>/tip_<axis>``, the runs that fail (to run,
+    or a requirement) grey, labelled with why and marked at their last row, and run
+    ``full`` (flown too if not among them) in full under ``run/``. ``path`` (an
+    ``.rrd`` file) and ``spawn`` as in ``attitude.view``."""
+    from .view import view_runs
+
+    recorded = records(out_dir)
+    if runs is None:
+        selected = [k for k, _, _ in recorded[:VIEW_RUNS]]
+        if len(recorded) > VIEW_RUNS:
+            print(f"viewing the first {VIEW_RUNS} of {len(recorded)} runs; runs= chooses others", file=sys.stderr)
+    else:
+        selected = [int(k) for k in runs]
+    if full is not None and full not in selected:
+        selected.append(int(full))
+    why = {k: reason for k, passes, reason in recorded if not passes}
+    flown = rerun(out_dir, selected)
+    failed = {}
+    for k, (_, failure) in zip(selected, flown):
+        if k in why or failure is not None:
+            failed[k] = why.get(k) or failure
+    return view_runs([r for r, _ in flown], failed=failed, full=full, path=path, spawn=spawn, indices=selected)
+
+
+def _view_main(argv: List[str]) -> int:
+    """``python -m attitude.campaign view DIR [--full K] [--runs K ...] [--rrd FILE]
+    [--spawn]``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m attitude.campaign view", description=view.__doc__)
+    parser.add_argument("dir", help="the campaign's output directory")
+    parser.add_argument("--full", type=int, metavar="K", help="open run K in full")
+    parser.add_argument("--runs", type=int, nargs="+", metavar="K", help="the runs to overlay")
+    parser.add_argument("--rrd", help="write the recording to this .rrd file")
+    parser.add_argument("--spawn", action="store_true", help="show it in a viewer (the default without --rrd)")
+    args = parser.parse_args(argv)
+    try:
+        view(args.dir, args.runs, args.full, args.rrd, args.spawn)
+    except (ValueError, OSError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    if args.rrd:
+        print(f"wrote {args.rrd}", file=sys.stderr)
+    return 0
+
+
 def _progress_line(p: Progress, width: int = 30) -> str:
     """The command line's progress bar."""
     filled = min(width, int(width * p.done / max(p.total, 1)))
@@ -176,9 +262,14 @@ def _progress_line(p: Progress, width: int = 30) -> str:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    """``python -m attitude.campaign SPEC --out DIR [--dask ADDRESS] [--resume]``."""
+    """``python -m attitude.campaign SPEC --out DIR [--dask ADDRESS] [--resume]``, or
+    ``python -m attitude.campaign view DIR ...`` (:func:`view`; a spec file called
+    ``view`` is ``./view``)."""
     import argparse
 
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["view"]:
+        return _view_main(argv[1:])
     parser = argparse.ArgumentParser(prog="attitude campaign", description="A Monte Carlo campaign.")
     parser.add_argument("spec", help="the campaign file (TOML)")
     parser.add_argument("--out", required=True, help="directory for the results")

@@ -319,6 +319,7 @@ def view_runs(
     full: Optional[int] = None,
     path: Optional[Union[str, "os.PathLike[str]"]] = None,
     spawn: bool = False,
+    indices: Optional[Sequence[int]] = None,
 ) -> "rerun.RecordingStream":
     """Overlays many runs of one reference frame: every run's body-axis tips as
     traces ``runs/<i>/tip_<axis>`` (x red, y green, z blue), the run's current tips
@@ -326,13 +327,18 @@ def view_runs(
     grey, labelled with why, with a marker at their last row. ``full`` logs that run
     in full (as :func:`view`) under ``run/``. ``path`` and ``spawn`` as in :func:`view`.
 
-    A run that failed before its first row is given as an empty result or left out;
-    a campaign API is not wired here yet: pass its run results as a list.
+    A run's index is its position in ``results``, or ``indices[position]`` when
+    given (a campaign's run numbers: ``attitude.campaign.view`` passes them), in the
+    entity paths, the labels and the keys of ``failed`` and ``full``. A run that
+    failed before its first row is given as an empty result or left out.
     """
     rr = _rerun()
     failed = dict(failed or {})
+    names = list(range(len(results))) if indices is None else [int(i) for i in indices]
+    if len(names) != len(results):
+        raise ValueError(f"{len(results)} runs but {len(names)} indices")
     rec = _recording(f"{len(results)} runs", path, spawn)
-    for i, result in enumerate(results):
+    for i, result in zip(names, results):
         if len(result) == 0:
             continue
         tips = axis_tips(attitude(result))
@@ -357,7 +363,9 @@ def view_runs(
                 static=True,
             )
     if full is not None:
-        log_run(rec, results[full], "run/")
+        if indices is not None and full not in names:
+            raise ValueError(f"run {full} to open in full is not among the runs given")
+        log_run(rec, results[full if indices is None else names.index(full)], "run/")
     rec.flush()
     return rec
 

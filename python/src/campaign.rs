@@ -10,12 +10,17 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use attitude_campaign::engine::{CampaignError, pending, prepare_dir, run_chunk, run_local};
-use attitude_campaign::journal::{Journal, read_frames};
+use attitude_campaign::journal::{Journal, read_frames, read_journal};
 use attitude_campaign::outputs::write_outputs;
+use attitude_campaign::record::RunRecord;
+use attitude_campaign::rerun::{campaign_in, rerun};
+use attitude_campaign::summary::{passes, reason};
 use attitude_campaign::{Campaign, SpecError};
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
+
+use crate::run::{RunData, run_data};
 
 /// The exception for a campaign that cannot be read, its sentence after `context`
 /// (the file's name, as the command line says it).
@@ -191,4 +196,75 @@ impl CampaignDriver {
             .map_err(|e| PyOSError::new_err(e.to_string()))?;
         Ok((summary.text(), summary.runs_done < summary.runs))
     }
+}
+
+/// The campaign whose results are in `dir`, and its journal's records by run index
+/// (each run once).
+fn recorded(dir: &str) -> PyResult<(Campaign, Vec<RunRecord>)> {
+    let campaign = campaign_in(Path::new(dir)).map_err(|e| spec_error(e, &format!("{dir}: ")))?;
+    let mut records = read_journal(Path::new(dir))
+        .map_err(|e| PyOSError::new_err(format!("cannot read the journal in {dir}: {e}")))?;
+    records.sort_by_key(|r| r.run);
+    records.dedup_by_key(|r| r.run);
+    Ok((campaign, records))
+}
+
+/// The runs recorded in the campaign directory `dir`, in run order: `(run, pass,
+/// reason)` as runs.parquet has them (the reason empty for a run that passes).
+#[pyfunction]
+pub fn campaign_records(dir: &str) -> PyResult<Vec<(u64, bool, String)>> {
+    let (campaign, records) = recorded(dir)?;
+    Ok(records
+        .iter()
+        .map(|r| (r.run, passes(&campaign, r), reason(&campaign, r)))
+        .collect())
+}
+
+/// The parameter values run `record` flew with: the campaign's nominal ones with
+/// the dispersed values that name a plant parameter over them.
+fn run_parameters(c: &Campaign, record: Option<&RunRecord>) -> Vec<f64> {
+    let mut parameters = c.scenario.parameters.clone();
+    let Some(record) = record else {
+        return parameters;
+    };
+    for (name, value) in c.plan.columns.iter().zip(&record.values) {
+        if let Some(i) = c
+            .scenario
+            .model
+            .description
+            .parameters
+            .iter()
+            .position(|v| v.name == name)
+        {
+            parameters[i] = *value;
+        }
+    }
+    parameters
+}
+
+/// The runs `runs` of the campaign in directory `dir` flown again (the GIL
+/// released), each with every variable at every communication point, as
+/// `attitude campaign rerun DIR --run K` writes it: for each, its `RunData` and
+/// why it failed to run (None when it integrated to the end).
+#[pyfunction]
+pub fn campaign_rerun(py: Python<'_>, dir: &str, runs: Vec<u64>) -> PyResult<Vec<(RunData, Option<String>)>> {
+    let (campaign, records) = recorded(dir)?;
+    let flown = py
+        .detach(|| runs.iter().map(|&k| rerun(&campaign, k)).collect::<Result<Vec<_>, _>>())
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    runs.iter()
+        .zip(flown)
+        .map(|(&k, (trajectory, failure))| {
+            let record = records.binary_search_by_key(&k, |r| r.run).ok().map(|i| &records[i]);
+            let flat = trajectory.rows.concat();
+            let data = run_data(
+                py,
+                &campaign.scenario,
+                &trajectory.columns,
+                flat,
+                &run_parameters(&campaign, record),
+            )?;
+            Ok((data, failure))
+        })
+        .collect()
 }

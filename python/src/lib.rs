@@ -55,6 +55,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(campaign::campaign_run_local, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::campaign_run_chunk, m)?)?;
     m.add_class::<campaign::CampaignDriver>()?;
+    m.add_function(wrap_pyfunction!(campaign::campaign_records, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::campaign_rerun, m)?)?;
     m.add_class::<client::PlantClient>()?;
     m.add_class::<client::RemotePlant>()?;
     m.add_class::<client::TelemetryFeed>()?;

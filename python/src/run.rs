@@ -1,6 +1,6 @@
 //! Runs of scenarios: the command line's `attitude run`, with the rows as one array.
 
-use attitude::scenario::{Scenario, ScenarioError, columns, run_rows};
+use attitude::scenario::{Column, Scenario, ScenarioError, columns, run_rows};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
@@ -73,7 +73,6 @@ pub fn run(
 ) -> PyResult<RunData> {
     let s = scenario_with(scenario, set, stop_time, output_interval, tolerance)?;
     let cols = columns(s.model.description);
-    let width = cols.len();
     let flat = py
         .detach(|| {
             let mut flat = Vec::new();
@@ -85,11 +84,25 @@ pub fn run(
             .map(|()| flat)
         })
         .map_err(scenario_error)?;
-    let rows = flat.len() / width;
-    let data = PyArray1::from_vec(py, flat).reshape([rows, width])?;
-    let parameters = PyDict::new(py);
-    for (v, value) in s.model.description.parameters.iter().zip(&s.parameters) {
-        parameters.set_item(v.name, value)?;
+    run_data(py, &s, &cols, flat, &s.parameters)
+}
+
+/// The `RunData` of a run of scenario `s` (its name and model) with the parameter
+/// values `parameters` (the model's order): `flat` holds its rows one after the
+/// other, each as wide as `cols`. Both `attitude.run` and a campaign's run flown
+/// again (`campaign_rerun`) return this.
+pub fn run_data(
+    py: Python<'_>,
+    s: &Scenario,
+    cols: &[Column],
+    flat: Vec<f64>,
+    parameters: &[f64],
+) -> PyResult<RunData> {
+    let rows = flat.len() / cols.len();
+    let data = PyArray1::from_vec(py, flat).reshape([rows, cols.len()])?;
+    let by_name = PyDict::new(py);
+    for (v, value) in s.model.description.parameters.iter().zip(parameters) {
+        by_name.set_item(v.name, value)?;
     }
     Ok(RunData {
         scenario: s.name.clone(),
@@ -97,6 +110,6 @@ pub fn run(
         columns: cols.iter().map(|c| c.name.clone()).collect(),
         units: cols.iter().map(|c| c.unit.clone()).collect(),
         data: data.unbind(),
-        parameters: parameters.unbind(),
+        parameters: by_name.unbind(),
     })
 }
