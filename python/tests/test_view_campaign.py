@@ -26,16 +26,18 @@ FULL = 1
 
 @pytest.fixture(scope="module")
 def campaign(tmp_path_factory) -> Path:
-    """The repository's PD campaign cut to a few 20 s runs, too short to settle, so
-    its settling requirement is swapped for a bound on the final error that some
-    runs meet and some miss."""
+    """The repository's PD campaign cut to a few 20 s runs at a 50 ms step (a few
+    hundred rows a run: the SDK's reader slows with rows), too short to settle, so its
+    settling requirement is swapped for a bound on the final error that some runs
+    meet and some miss."""
     spec = (WORKSPACE / "campaigns/pd_dispersed.toml").read_text()
     cut = (
         spec.replace("runs = 1000", f"runs = {RUNS}")
         .replace("stop_time = 60.0", "stop_time = 20.0")
+        .replace("step = 0.01", "step = 0.05")
         .replace('metric = "settling_time"\nmax = 30.0', f'metric = "final_error"\nmax = {FINAL_ERROR_BOUND}')
     )
-    assert cut.count("runs = ") == 1 and f"max = {FINAL_ERROR_BOUND}" in cut
+    assert cut.count("runs = ") == 1 and "step = 0.05" in cut and f"max = {FINAL_ERROR_BOUND}" in cut
     tmp = tmp_path_factory.mktemp("campaign")
     (tmp / "campaign.toml").write_text(cut)
     attitude.campaign.run(tmp / "campaign.toml", out=tmp / "out")
@@ -43,8 +45,8 @@ def campaign(tmp_path_factory) -> Path:
 
 
 #: Bound on the final attitude error [rad], between the runs' final errors at 20 s
-#: (0.013 to 0.025 for this seed), so that runs pass and fail.
-FINAL_ERROR_BOUND = 0.018
+#: (0.013 to 0.024 for this seed), so that runs pass and fail.
+FINAL_ERROR_BOUND = 0.02
 
 
 def test_the_records_are_the_journals_with_pass_and_reason(campaign):
