@@ -68,7 +68,8 @@ def test_a_campaigns_overlay_traces_each_run_and_marks_the_failing(campaign, tmp
     frames = read_rrd({"campaign": path, "shell": shell})
     frame = frames["campaign"]
     assert sorted(frames["shell"].columns) == sorted(frame.columns)
-    traced = {int(m.group(1)) for c in frame.columns if (m := re.fullmatch(r"/runs/(\d+)/tip_x:LineStrips3D:strips", c))}
+    trace = re.compile(r"/runs/(\d+)/tip_x:LineStrips3D:strips")
+    traced = {int(m.group(1)) for m in map(trace.fullmatch, frame.columns) if m}
     assert traced == set(range(RUNS)), "one trace per run"
     why = {k: reason for k, passes, reason in attitude.campaign.records(campaign) if not passes}
     flown = attitude.campaign.rerun(campaign, range(RUNS))
@@ -79,7 +80,8 @@ def test_a_campaigns_overlay_traces_each_run_and_marks_the_failing(campaign, tmp
         for row in CHECKED_ROWS:
             np.testing.assert_array_equal(np.stack(logged[row % len(r)]), tips[row % len(r)])
         for axis, name in enumerate("xyz"):
-            np.testing.assert_array_equal(np.stack(frame[f"/runs/{k}/tip_{name}:LineStrips3D:strips"][0][0]), tips[:, axis, :])
+            strip = frame[f"/runs/{k}/tip_{name}:LineStrips3D:strips"][0][0]
+            np.testing.assert_array_equal(np.stack(strip), tips[:, axis, :])
             label = frame[f"/runs/{k}/tip_{name}:LineStrips3D:labels"][0][0]
             assert (f"failed, {why[k]}" in label) if k in why else ("failed" not in label), label
         assert (f"/runs/{k}/failed:Points3D:positions" in frame.columns) == (k in why)
@@ -89,9 +91,9 @@ def test_the_full_runs_series_equal_the_command_lines_rerun_csv(campaign, tmp_pa
     path = tmp_path / "full.rrd"
     attitude.campaign.view(campaign, runs=[0, 3], full=FULL, path=path)
     frame = read_rrd({"full": path})["full"]
-    names, rows = read_csv(cli("campaign", "rerun", str(campaign), "--run", str(FULL), "--csv", "-",
-                               "--plot", str(tmp_path / "full.png")).stdout)
-    traced = {c.split("/")[2] for c in frame.columns if c.startswith("/runs/") and c.endswith("tip_x:LineStrips3D:strips")}
+    rerun = cli("campaign", "rerun", str(campaign), "--run", str(FULL), "--csv", "-", "--plot", str(tmp_path / "k.png"))
+    names, rows = read_csv(rerun.stdout)
+    traced = {c.split("/")[2] for c in frame.columns if re.fullmatch(r"/runs/\d+/tip_x:LineStrips3D:strips", c)}
     assert traced == {"0", "1", "3"}, "the full run is flown beside the runs asked for"
     full = frame.rename(columns=lambda c: c.replace("/run/", "/"))
     assert len(rows) > 100
