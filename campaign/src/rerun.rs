@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-use attitude::scenario::{Column, Trajectory};
+use attitude::scenario::{Trajectory, columns};
 
 use crate::engine::{BASE_DIR, SPEC_COPY};
 use crate::run::{Observer, RunError, execute};
@@ -52,16 +52,6 @@ pub fn rerun(c: &Campaign, k: u64) -> Result<(Trajectory, Option<String>), RunEr
     c.plan.evaluate_outputs = true;
     let mut rows = Rows(Vec::with_capacity(c.steps() as usize + 1));
     let outcome = execute(&c, k, &mut rows, &AtomicBool::new(false))?;
-    let d = c.scenario.model.description;
-    let mut columns = vec![Column {
-        name: "time".into(),
-        unit: "s".into(),
-    }];
-    for v in d.inputs.iter().chain(d.states).chain(d.outputs) {
-        columns.push(Column {
-            name: v.name.into(),
-            unit: v.unit.into(),
-        });
-    }
+    let columns = columns(c.scenario.model.description);
     Ok((Trajectory { columns, rows: rows.0 }, outcome.failure))
 }
