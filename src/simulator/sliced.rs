@@ -56,6 +56,24 @@ impl Cursor {
 }
 
 impl<M: Model> Simulator<M> {
+    /// The model's stages over its data and held inputs, beside the integrator that
+    /// takes them: borrowed apart, so that one can drive the other.
+    fn stages_and_integrator(&mut self) -> (ModelStages<'_, M>, &mut Integrator<M::State>) {
+        let Simulator {
+            model,
+            data,
+            inputs,
+            integrator,
+            ..
+        } = self;
+        let stages = ModelStages {
+            model: &*model,
+            data: &*data,
+            inputs: &inputs[..],
+        };
+        (stages, integrator)
+    }
+
     /// Whether a paused advance goes to `t_end` (bit for bit), so a call continues it.
     pub(super) fn paused_toward(&self, t_end: f64) -> bool {
         self.paused
@@ -79,18 +97,7 @@ impl<M: Model> Simulator<M> {
         let start = self.time;
         let mut state = self.state;
         let k1_valid = self.fresh.derivative_current();
-        let Simulator {
-            model,
-            data,
-            inputs,
-            integrator,
-            ..
-        } = self;
-        let mut rhs = ModelStages {
-            model: &*model,
-            data: &*data,
-            inputs: &inputs[..],
-        };
+        let (mut rhs, integrator) = self.stages_and_integrator();
         let begun = guarded(start, || -> Result<Cursor, IntegrationError> {
             if M::State::LEN == 0 {
                 // Nothing to integrate (a controller's pure output map): time only moves.
@@ -105,8 +112,8 @@ impl<M: Model> Simulator<M> {
         });
         // The first stage is evaluated at the point, or moved on to the end.
         self.fresh.advance_begun();
-        match begun {
-            Ok(Ok(cursor)) => {
+        match begun.and_then(|r| r.map_err(PlantError::from)) {
+            Ok(cursor) => {
                 self.paused = Some(Paused {
                     t_end,
                     state,
@@ -114,10 +121,6 @@ impl<M: Model> Simulator<M> {
                     memory_before,
                 });
                 Ok(())
-            }
-            Ok(Err(e)) => {
-                self.set_memory(memory_before);
-                Err(e.into())
             }
             Err(e) => {
                 self.set_memory(memory_before);
@@ -133,18 +136,7 @@ impl<M: Model> Simulator<M> {
             unreachable!("resume_paused follows begin_paused or finds a paused advance");
         };
         let start = self.time;
-        let Simulator {
-            model,
-            data,
-            inputs,
-            integrator,
-            ..
-        } = self;
-        let mut rhs = ModelStages {
-            model: &*model,
-            data: &*data,
-            inputs: &inputs[..],
-        };
+        let (mut rhs, integrator) = self.stages_and_integrator();
         let resumed = guarded(start, || -> Result<bool, IntegrationError> {
             match (&mut p.cursor, integrator) {
                 (Cursor::Dopri5(c), Integrator::Dopri5(ig)) => ig.resume(&mut rhs, c, &mut p.state, p.t_end, budget),
@@ -153,8 +145,8 @@ impl<M: Model> Simulator<M> {
                 _ => unreachable!("set_method drops a paused advance"),
             }
         });
-        match resumed {
-            Ok(Ok(false)) => {
+        match resumed.and_then(|r| r.map_err(PlantError::from)) {
+            Ok(false) => {
                 let (time, steps) = p.cursor.progress(p.t_end);
                 self.paused = Some(p);
                 Ok(Advance::Paused {
@@ -162,16 +154,12 @@ impl<M: Model> Simulator<M> {
                     internal_steps: steps,
                 })
             }
-            Ok(Ok(true)) => {
+            Ok(true) => {
                 self.backup_state = self.state;
                 self.state = p.state;
                 let arrived = guarded(start, || self.arrive(p.t_end));
                 self.settle(start, p.memory_before, arrived.and_then(|projected| projected))?;
                 Ok(Advance::Reached)
-            }
-            Ok(Err(e)) => {
-                self.set_memory(p.memory_before);
-                Err(e.into())
             }
             Err(e) => {
                 self.set_memory(p.memory_before);
