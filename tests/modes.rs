@@ -74,6 +74,11 @@ fn a_point_that_is_not_steady_is_refused_naming_the_largest_derivative() {
     assert!(err.contains("dq") && err.contains("--states"), "{err}");
     let err = state_indices(p.as_ref(), &["omega_w"]).unwrap_err().to_string();
     assert!(err.contains("omega_w") && err.contains("omega_x"), "{err}");
+    let err = state_indices(p.as_ref(), &["omega_x", "omega_y", "omega_x"]).unwrap_err();
+    assert!(
+        matches!(&err, ModesError::DuplicateState { name } if name == "omega_x"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -91,9 +91,48 @@ fn relative_change(name: &str, values: Vec<f64>) -> Result<Vec<f64>, String> {
     Ok(values.iter().map(|v| (v - start) / start.abs()).collect())
 }
 
+/// Whether a figure can be written at `path`: a `.png` file name in a directory that
+/// exists. Checked before a run, so that a mistyped path is said at once in a sentence
+/// rather than after the whole run in the image library's words.
+pub fn check_png_path(path: &Path) -> Result<(), String> {
+    let shown = path.display();
+    if path.is_dir() {
+        return Err(format!(
+            "cannot draw into {shown}: it is a directory; give a file name ending in .png"
+        ));
+    }
+    let is_png = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !is_png {
+        return Err(format!(
+            "cannot draw into {shown}: figures are PNG images, so the name must end in .png"
+        ));
+    }
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !parent.is_dir() {
+        return Err(format!(
+            "cannot draw into {shown}: the directory {} does not exist",
+            parent.display()
+        ));
+    }
+    Ok(())
+}
+
+/// The sentence for a figure that could not be written to `path` after the checks
+/// passed (a full disk, a permission): the image library's error, named as such.
+pub(crate) fn write_failed(path: &Path, e: impl std::fmt::Display) -> String {
+    format!("cannot write the figure {}: {e}", path.display())
+}
+
 /// Draws `panels` of `trajectory` into a PNG at `path`; `title` heads the figure.
 pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[PlotPanel]) -> Result<(), String> {
     register_font();
+    check_png_path(path)?;
     if panels.is_empty() {
         return Err("the scenario names no variables to plot".to_string());
     }
@@ -192,7 +231,7 @@ pub fn plot_png(path: &Path, title: &str, trajectory: &Trajectory, panels: &[Plo
             .draw()
             .map_err(|e| e.to_string())?;
     }
-    root.present().map_err(|e| e.to_string())?;
+    root.present().map_err(|e| write_failed(path, e))?;
     Ok(())
 }
 

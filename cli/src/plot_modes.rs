@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::plot::register_font;
+use crate::plot::{check_png_path, register_font, write_failed};
 use attitude::analysis::modes::ModalAnalysis;
 
 const SIZE_PX: (u32, u32) = (900, 700);
@@ -13,6 +13,7 @@ const SIZE_PX: (u32, u32) = (900, 700);
 /// Draws the eigenvalues of `analysis` into a PNG at `path`.
 pub fn plot_eigenvalues(path: &Path, title: &str, analysis: &ModalAnalysis) -> Result<(), String> {
     register_font();
+    check_png_path(path)?;
     let points = &analysis.eigenvalues;
     let extent = |f: fn(&(f64, f64)) -> f64| {
         points
@@ -86,6 +87,6 @@ pub fn plot_eigenvalues(path: &Path, title: &str, analysis: &ModalAnalysis) -> R
             )))
             .map_err(|e| e.to_string())?;
     }
-    root.present().map_err(|e| e.to_string())?;
+    root.present().map_err(|e| write_failed(path, e))?;
     Ok(())
 }

@@ -132,6 +132,26 @@ fn hostile_settings_are_refused_in_one_sentence() {
 }
 
 #[test]
+fn a_figure_path_that_cannot_be_written_is_refused_before_the_run() {
+    let dir = std::env::temp_dir();
+    let cases = [
+        ("/nonexistent-dir/x.png".to_string(), "does not exist"),
+        (dir.join("x.svg").display().to_string(), "must end in .png"),
+        (dir.display().to_string(), "is a directory"),
+    ];
+    for (path, says) in &cases {
+        for command in [&["run", "ex13_2"][..], &["modes", "ex13_3"][..]] {
+            let args: Vec<&str> = command.iter().copied().chain(["--plot", path.as_str()]).collect();
+            let line = refused(&args);
+            assert!(
+                line.contains(says) && line.contains("cannot draw into"),
+                "{args:?}: {line}"
+            );
+        }
+    }
+}
+
+#[test]
 fn scenario_files_of_every_wrong_kind_are_refused_in_one_line() {
     let cases: [(&str, &str, &str); 16] = [
         ("duplicate_key", "stop_time = 2.0", "line 5, column 1: duplicate key"),
@@ -173,7 +193,10 @@ fn scenario_files_of_every_wrong_kind_are_refused_in_one_line() {
     ];
     for (tag, extra, says) in cases {
         let path = scenario(tag, extra);
-        let line = refused(&["run", path.to_str().unwrap(), "--plot", "/nonexistent-dir/x.png"]);
+        // A writable figure path: an unwritable one is refused before the run, and
+        // these are the scenario's own mistakes.
+        let figure = std::env::temp_dir().join(format!("attitude-hostile-{tag}.png"));
+        let line = refused(&["run", path.to_str().unwrap(), "--plot", figure.to_str().unwrap()]);
         assert!(line.contains(says), "{tag}: {line}");
     }
     let many_panels = "[[plot]]\nvariables = [\"omega_x\"]\n".repeat(17);

@@ -160,7 +160,13 @@ class AttitudeEnv(gymnasium.Env):
 
     def step(self, action: np.ndarray) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         """Holds ``action`` (clipped to the action space) over ``dt`` and advances."""
-        a = np.clip(np.asarray(action, dtype=np.float64), self.action_space.low, self.action_space.high)
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != self.action_space.shape:
+            raise ValueError(
+                f"the action has shape {a.shape}, but this environment takes {self.action_space.shape}: "
+                f"one value per actuated input ({', '.join(self.actuated)})"
+            )
+        a = np.clip(a, self.action_space.low, self.action_space.high)
         self._inputs[self._input_index] = a
         self._steps += 1
         try:

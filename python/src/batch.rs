@@ -175,7 +175,12 @@ pub fn simulate_batch<'py>(
             names.len()
         )));
     }
-    for name in &names {
+    for (k, name) in names.iter().enumerate() {
+        if names[..k].contains(name) {
+            return Err(PyValueError::new_err(format!(
+                "{name} is named twice in names, so one of its columns would be overwritten by the other"
+            )));
+        }
         check_settable(&base, name)?;
     }
     let kept = kept_columns(&base, outputs.as_deref())?;

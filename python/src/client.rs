@@ -319,6 +319,7 @@ impl RemotePlant {
     /// Restores a snapshot of a plant of the same model; the plant then continues
     /// bit for bit as the saved one would.
     fn restore(&self, py: Python<'_>, snapshot: &Snapshot) -> PyResult<()> {
+        snapshot.checked()?;
         let s = CoreSnapshot {
             model: snapshot.model.clone(),
             time_s: snapshot.time,

@@ -70,7 +70,9 @@ pub fn modes_error(e: ModesError, context: Option<&str>) -> PyErr {
         ModesError::Plant(PlantError::Integration(_) | PlantError::ModelPanicked { .. }) => {
             IntegrationError::new_err(message)
         }
-        ModesError::Plant(_) | ModesError::NotAnEquilibrium { .. } => PyValueError::new_err(message),
+        ModesError::Plant(_) | ModesError::NotAnEquilibrium { .. } | ModesError::DuplicateState { .. } => {
+            PyValueError::new_err(message)
+        }
     }
 }
 

@@ -84,6 +84,35 @@ impl Snapshot {
     /// The plant snapshot these words hold, for a plant of `d`; a `ValueError` with
     /// the reason when they are of another model or damaged.
     pub fn decoded(&self, d: &'static ModelDescription) -> PyResult<PlantSnapshot> {
-        decode(d, &self.words).map_err(PyValueError::new_err)
+        let s = decode(d, &self.words).map_err(PyValueError::new_err)?;
+        self.agrees_with(&s)?;
+        Ok(s)
+    }
+
+    /// Checks that `model` and `time` are what the words hold, decoding them by the
+    /// model the snapshot names (for a plant on a server, which decodes the words
+    /// itself and would otherwise never see the two fields).
+    pub fn checked(&self) -> PyResult<()> {
+        let entry = attitude::models::find(&self.model)
+            .or_else(|| attitude::controllers::find(&self.model))
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "the snapshot names the model {:?}, which the catalog has not",
+                    self.model
+                ))
+            })?;
+        self.decoded(entry.description).map(|_| ())
+    }
+
+    /// Refuses a snapshot whose `model` or `time` field is not what its words hold:
+    /// one made or edited by hand would otherwise restore a state it does not describe.
+    fn agrees_with(&self, s: &PlantSnapshot) -> PyResult<()> {
+        if s.model != self.model || s.time.to_bits() != self.time.to_bits() {
+            return Err(PyValueError::new_err(format!(
+                "the snapshot says model {:?} at t = {:?} s, but its words hold {:?} at t = {:?} s",
+                self.model, self.time, s.model, s.time
+            )));
+        }
+        Ok(())
     }
 }

@@ -70,6 +70,8 @@ def test_outputs_choose_columns_and_names_are_checked_before_any_run():
         attitude.simulate_batch(m.name, values, [m.parameters[0].name, m.parameters[1].name], 1.0, 0.1)
     with pytest.raises(ValueError, match="stop time must be a positive finite number but is -1"):
         attitude.simulate_batch(m.name, values, [m.parameters[0].name], -1.0, 0.1)
+    with pytest.raises(ValueError, match="is named twice in names"):
+        attitude.simulate_batch(m.name, np.hstack([values, values]), [m.parameters[0].name] * 2, 1.0, 0.1)
     with pytest.raises(ValueError, match="at least one thread"):
         attitude.simulate_batch(m.name, values, [m.parameters[0].name], 1.0, 0.1, threads=0)
 

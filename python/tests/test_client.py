@@ -84,6 +84,10 @@ def test_refusals_carry_the_servers_status_and_leave_the_plant_as_it_was(server)
     with pytest.raises(attitude.PlantServerError) as bad:
         client.create(catalog_names()[0], nope=1.0)
     assert bad.value.status == "UnknownVariable"
+    saved = plant.save()
+    with pytest.raises(ValueError, match="but its words hold"):
+        plant.restore(attitude.Snapshot(saved.model, saved.time + 1.0, saved.words))
+    assert plant.time == before[0]
     with pytest.raises(ValueError, match="longer than the protocol"):
         client.create("M" * 40)
     plant.destroy()

@@ -93,3 +93,15 @@ def test_a_pd_law_completes_the_task(env_id):
     idle, _ = env.reset(seed=1)
     idle_return = sum(env.step(np.zeros(env.action_space.shape, np.float32))[1] for _ in range(len(rewards)))
     assert sum(rewards) > idle_return, "the law should earn more than doing nothing"
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_an_action_of_the_wrong_shape_is_refused_with_the_inputs_named(env_id):
+    env = gymnasium.make(env_id).unwrapped
+    env.reset(seed=1)
+    before = env.plant.save()
+    n = env.action_space.shape[0]
+    for action in (np.zeros(n + 1), np.zeros((n, 1)), 0.0 if n > 1 else np.zeros(2)):
+        with pytest.raises(ValueError, match="one value per actuated input"):
+            env.step(action)
+    assert env.plant.save() == before

@@ -161,6 +161,9 @@ def test_a_snapshot_of_another_model_or_damaged_is_refused():
     words[len(words) // 2] += 1.0
     with pytest.raises(ValueError):
         b.restore(attitude.Snapshot(s.model, s.time, words))
+    for model, time in [("Nope", s.time), (s.model, float("nan")), (s.model, s.time + 1.0)]:
+        with pytest.raises(ValueError, match="but its words hold"):
+            b.restore(attitude.Snapshot(model, time, s.words))
     assert_unchanged(b, before, "refused snapshots")
 
 

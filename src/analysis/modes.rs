@@ -86,6 +86,12 @@ pub enum ModesError {
         /// The model's state names.
         known: String,
     },
+    /// A state name was given twice, so the selection is not what was meant.
+    #[error("the state {name} is named twice in the states to linearise")]
+    DuplicateState {
+        /// The name given twice.
+        name: String,
+    },
     /// The point is not an equilibrium of the states linearised.
     #[error(
         "the point is not an equilibrium of the states linearised: d{name}/dt = {} {} is the largest derivative; \
@@ -167,9 +173,13 @@ pub fn analyse(plant: &mut dyn Linearize, states: Option<&[usize]>) -> Result<Mo
     })
 }
 
-/// Indices of the states called `names`, or the sentence naming the unknown one.
+/// Indices of the states called `names` in description order, or the sentence naming
+/// the unknown one or the one named twice.
 pub fn state_indices(plant: &dyn Plant, names: &[&str]) -> Result<Vec<usize>, ModesError> {
     let d = plant.description();
+    if let Some((_, name)) = names.iter().enumerate().find(|(k, n)| names[..*k].contains(n)) {
+        return Err(ModesError::DuplicateState { name: name.to_string() });
+    }
     let mut indices: Vec<usize> = names
         .iter()
         .map(|name| {
@@ -184,7 +194,6 @@ pub fn state_indices(plant: &dyn Plant, names: &[&str]) -> Result<Vec<usize>, Mo
         })
         .collect::<Result<_, _>>()?;
     indices.sort_unstable();
-    indices.dedup();
     Ok(indices)
 }
 

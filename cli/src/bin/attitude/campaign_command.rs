@@ -11,7 +11,7 @@ use attitude::scenario::PlotPanel;
 use attitude_campaign::engine::{Progress, run_local};
 use attitude_campaign::{Campaign, rerun};
 use attitude_cli::csv::write_csv;
-use attitude_cli::plot::plot_png;
+use attitude_cli::plot::{check_png_path, plot_png};
 
 #[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
@@ -168,6 +168,11 @@ fn panels(campaign: &Campaign) -> Vec<PlotPanel> {
 
 fn run_rerun(args: RerunArgs) -> Result<(), String> {
     let campaign = rerun::campaign_in(&args.dir).map_err(|e| format!("{}: {e}", args.dir.display()))?;
+    let plot = args
+        .plot
+        .clone()
+        .unwrap_or_else(|| args.dir.join(format!("run-{}.png", args.run)));
+    check_png_path(&plot)?;
     let (trajectory, failure) = rerun::rerun(&campaign, args.run).map_err(|e| e.to_string())?;
     let csv = args
         .csv
@@ -186,9 +191,6 @@ fn run_rerun(args: RerunArgs) -> Result<(), String> {
             .map_err(|e| format!("cannot write {csv}: {e}"))?;
         eprintln!("wrote {} rows to {csv}", trajectory.rows.len());
     }
-    let plot = args
-        .plot
-        .unwrap_or_else(|| args.dir.join(format!("run-{}.png", args.run)));
     let title = format!("{}: run {}", campaign.name, args.run);
     plot_png(&plot, &title, &trajectory, &panels(&campaign))?;
     eprintln!("wrote {}", plot.display());

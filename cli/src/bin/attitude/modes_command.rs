@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use attitude::analysis::modes::{ModalAnalysis, analyse, state_indices};
 use attitude::format::Short;
 use attitude::scenario::{Scenario, equilibrium_plant};
+use attitude_cli::plot::check_png_path;
 use attitude_cli::plot_modes::plot_eigenvalues;
 
 use crate::run_command::parse_assignment;
@@ -36,6 +37,9 @@ pub fn run(args: ModesArgs) -> Result<(), String> {
     for assignment in &args.set {
         let (name, value) = parse_assignment(assignment)?;
         scenario.set(&name, value).map_err(|e| e.to_string())?;
+    }
+    if let Some(path) = &args.plot {
+        check_png_path(path)?;
     }
     let mut plant = equilibrium_plant(&scenario).map_err(|e| e.to_string())?;
     let mut names: Vec<&str> = args.states.iter().map(|s| s.trim()).filter(|s| !s.is_empty()).collect();

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use attitude::scenario::{Scenario, run as run_scenario};
 use attitude_cli::csv::write_csv;
-use attitude_cli::plot::plot_png;
+use attitude_cli::plot::{check_png_path, plot_png};
 
 #[derive(clap::Args)]
 pub struct RunArgs {
@@ -70,6 +70,9 @@ pub fn run(args: RunArgs) -> Result<(), String> {
     }
     if let Some(tol) = args.tolerance {
         scenario.set_tolerance(tol).map_err(|e| e.to_string())?;
+    }
+    if let Some(path) = &args.plot {
+        check_png_path(path)?;
     }
     let trajectory = run_scenario(&scenario).map_err(|e| e.to_string())?;
     let csv_target = match (&args.csv, args.plot.is_some() || args.rerun.is_some()) {
