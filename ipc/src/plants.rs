@@ -28,6 +28,7 @@ mod work;
 use core::fmt;
 use std::collections::HashMap;
 use std::hash::BuildHasher;
+use std::time::Duration;
 
 use attitude::model::{ModelDescription, VariableType};
 use attitude::simulator::{Plant, PlantError, PlantSnapshot};
@@ -44,7 +45,7 @@ use crate::payload::{
 use crate::snapshot;
 use step::{Sliced, StepArgs};
 pub use work::{Job, Progress};
-use work::{Mark, Task, check_deadline, refuse_late, slice_budget};
+use work::{Mark, SliceClock, Task, check_deadline, refuse_late, slice_budget};
 
 /// How much one server and one client may ask of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,8 +69,11 @@ pub struct Limits {
     /// Every reply states it (`work_budget_steps`). At most the integrator's own
     /// bound of a million ([`attitude::integrator::MAX_STEPS_PER_ADVANCE`]).
     pub max_request_steps: u64,
-    /// Internal integrator steps of one slice: a request that needs more is worked on
-    /// a slice per turn, the other clients answered in between.
+    /// Longest work on one request in one turn: a request that needs more is worked
+    /// on a slice per turn, the other clients answered in between. Looked at every
+    /// 16 internal integrator steps, so a slice may run over by that many.
+    pub slice_time: Duration,
+    /// Most internal integrator steps of one slice, whatever its time.
     pub slice_steps: u64,
 }
 
@@ -83,7 +87,8 @@ impl Default for Limits {
             max_rk4_steps: 1e5,
             max_batch_steps: 1_000_000,
             max_request_steps: attitude::integrator::MAX_STEPS_PER_ADVANCE,
-            slice_steps: 256,
+            slice_time: Duration::from_micros(100),
+            slice_steps: 65_536,
         }
     }
 }
@@ -280,7 +285,8 @@ impl PlantTable {
         let entry = self.plants.get_mut(&handle).expect("held by the job");
         let mark = entry.mark.expect("held by the job");
         let budget = slice_budget(&limits, work, limits.max_request_steps);
-        let sliced = step::carry_on(&limits, entry.plant.as_mut(), t_end, &mark, &mut work, budget);
+        let slice = (budget, &mut SliceClock::new(&limits));
+        let sliced = step::carry_on(&limits, entry.plant.as_mut(), t_end, &mark, &mut work, slice);
         response.work_steps = work_field(work);
         job.task = Task::Step { handle, t_end, work };
         match sliced {
@@ -336,7 +342,8 @@ impl PlantTable {
                 let mut mark = Mark::new(0, request.deadline_ns);
                 let mut work = 0;
                 let budget = slice_budget(&limits, 0, limits.max_request_steps);
-                let sliced = step::start(&limits, plant, args, &mut mark, &mut work, budget);
+                let slice = (budget, &mut SliceClock::new(&limits));
+                let sliced = step::start(&limits, plant, args, &mut mark, &mut work, slice);
                 response.work_steps = work_field(work);
                 match sliced {
                     Ok(Sliced::Done) => {}

@@ -4,7 +4,7 @@
 //! its own; then a plant that fails is undone alone, and the reply names the first.
 
 use super::step::{self, Sliced, StepArgs, Unstepped};
-use super::work::{Job, Mark, Task, expired, unmark};
+use super::work::{Job, Mark, SliceClock, Task, expired, unmark};
 use super::{Entry, NO_SUCH_PLANT, PlantTable, Refused, reject, work_field};
 use attitude::format::Short;
 
@@ -97,7 +97,8 @@ impl PlantTable {
 
     /// Works on a batch job for one slice: steps its plants in turn, each with its
     /// inputs taken in turn from the request's values (none: each keeps its own),
-    /// until the slice's budget is spent; returns whether the reply is complete.
+    /// until the slice's steps or its time are spent (the clock looked at after each
+    /// plant); returns whether the reply is complete.
     pub(super) fn resume_batch(
         &mut self,
         job: &mut Job,
@@ -111,6 +112,7 @@ impl PlantTable {
         let limits = self.limits;
         let late = expired(job.deadline_ns, now_ns);
         let mut slice = limits.slice_steps;
+        let mut clock = SliceClock::new(&limits);
         let n = request.n_handles as usize;
         while c.next < n {
             let handle = request.handles[c.next];
@@ -127,7 +129,7 @@ impl PlantTable {
                 }
                 Err(Unstepped::Expired)
             } else {
-                step_one(&limits, entry, request, &mut c, slice)
+                step_one(&limits, entry, request, &mut c, (slice, &mut clock))
             };
             let delta = c.plant_work - plant_before;
             c.work += delta;
@@ -141,7 +143,7 @@ impl PlantTable {
                     finish_plant(entry, request, response, &mut c, done.err());
                 }
             }
-            if slice == 0 && c.next < n {
+            if c.next < n && (slice == 0 || clock.spent()) {
                 job.task = Task::Batch(c);
                 response.work_steps = work_field(c.work);
                 return false;
@@ -155,19 +157,27 @@ impl PlantTable {
 }
 
 /// Starts or carries on the step of the batch's current plant, with at most `slice`
-/// internal steps (and at most what the plant's own budget per request leaves).
+/// internal steps (and at most what the plant's own budget per request leaves) in the
+/// time `clock` leaves.
 fn step_one(
     limits: &super::Limits,
     entry: &mut Entry,
     request: &ControlRequest,
     c: &mut BatchCursor,
-    slice: u64,
+    (slice, clock): (u64, &mut SliceClock),
 ) -> Result<Sliced, Unstepped> {
     let Entry { plant, mark, .. } = entry;
     let mark = mark.as_mut().expect("held by the job");
     let budget = slice.min(limits.max_request_steps.saturating_sub(c.plant_work)).max(1);
     if c.advancing {
-        return step::carry_on(limits, plant.as_mut(), c.t_end, mark, &mut c.plant_work, budget);
+        return step::carry_on(
+            limits,
+            plant.as_mut(),
+            c.t_end,
+            mark,
+            &mut c.plant_work,
+            (budget, clock),
+        );
     }
     if c.work >= limits.max_batch_steps {
         return Err(Unstepped::BatchWorkSpent {
@@ -186,7 +196,7 @@ fn step_one(
         h_s: request.h_s,
         t_start_s: request.start_times_s[c.next],
     };
-    step::start(limits, plant.as_mut(), args, mark, &mut c.plant_work, budget)
+    step::start(limits, plant.as_mut(), args, mark, &mut c.plant_work, (budget, clock))
 }
 
 /// Writes where plant `c.next` of the batch is now (stepped or not) and its status,

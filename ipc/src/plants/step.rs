@@ -7,7 +7,7 @@ use core::fmt;
 use attitude::integrator::Method;
 use attitude::simulator::{Advance, Plant, PlantError};
 
-use super::work::Mark;
+use super::work::{CLOCK_CHECK_STEPS, Mark, SliceClock};
 use super::{Explain, Limits, status_of};
 use crate::payload::Status;
 use attitude::format::Short;
@@ -154,15 +154,15 @@ pub(super) enum Sliced {
 /// Starts a step of `plant` by `h_s` from `t_start_s` (the time the request says the
 /// plant is at) with `inputs` (none: keep the current ones): checks it, sets the
 /// inputs, keeping the ones before in `mark`, and takes a first slice of at most
-/// `budget` internal steps, counted into `work`. On a refusal the plant is exactly as
-/// it was; once paused it is marked as advancing.
+/// `budget` internal steps (and the time `clock` leaves), counted into `work`. On a
+/// refusal the plant is exactly as it was; once paused it is marked as advancing.
 pub(super) fn start(
     limits: &Limits,
     plant: &mut dyn Plant,
     step: StepArgs<'_>,
     mark: &mut Mark,
     work: &mut u64,
-    budget: u64,
+    (budget, clock): (u64, &mut SliceClock),
 ) -> Result<Sliced, Unstepped> {
     if step.t_start_s != plant.time() {
         return Err(Unstepped::WrongStart {
@@ -176,7 +176,7 @@ pub(super) fn start(
     set_inputs(plant, step.inputs)?;
     mark.advancing = true;
     let t_end = plant.time() + step.h_s;
-    let sliced = carry_on(limits, plant, t_end, mark, work, budget);
+    let sliced = carry_on(limits, plant, t_end, mark, work, (budget, clock));
     if !matches!(sliced, Ok(Sliced::Paused)) {
         mark.advancing = false;
     }
@@ -195,7 +195,8 @@ pub(super) struct StepArgs<'a> {
 }
 
 /// One more slice of a step of `plant` to `t_end` that [`start`] began (or the first),
-/// of at most `budget` internal steps, counted into `work`. A step that fails or
+/// of at most `budget` internal steps, counted into `work`, and at most the time
+/// `clock` leaves (looked at every [`CLOCK_CHECK_STEPS`]). A step that fails or
 /// outgrows the budget per request is undone: the plant as before [`start`], its
 /// inputs from `mark`.
 pub(super) fn carry_on(
@@ -204,11 +205,19 @@ pub(super) fn carry_on(
     t_end: f64,
     mark: &Mark,
     work: &mut u64,
-    budget: u64,
+    (budget, clock): (u64, &mut SliceClock),
 ) -> Result<Sliced, Unstepped> {
-    let before = internal_steps(plant);
-    let advanced = plant.advance_within(t_end, budget);
-    *work += internal_steps(plant).saturating_sub(before);
+    let mut left = budget;
+    let advanced = loop {
+        let before = internal_steps(plant);
+        let advanced = plant.advance_within(t_end, left.min(CLOCK_CHECK_STEPS));
+        let took = internal_steps(plant).saturating_sub(before);
+        *work += took;
+        left = left.saturating_sub(took.max(1));
+        if !matches!(advanced, Ok(Advance::Paused { .. })) || left == 0 || clock.spent() {
+            break advanced;
+        }
+    };
     let undo = |plant: &mut dyn Plant| {
         let n = plant.description().inputs.len();
         let _ = plant.set_inputs(&mark.undo_inputs[..n]);

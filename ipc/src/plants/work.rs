@@ -1,8 +1,10 @@
 //! Requests worked on in slices, so that service is fair in time, not only in order:
-//! a request whose work does not fit one slice (a budget of internal integrator
-//! steps, [`Limits::slice_steps`]) becomes a [`Job`], which the transport keeps with
+//! a request whose work does not fit one slice (at most [`Limits::slice_time`] of
+//! work, looked at every [`CLOCK_CHECK_STEPS`] internal integrator steps, and at most
+//! [`Limits::slice_steps`] of them) becomes a [`Job`], which the transport keeps with
 //! the request and its reply and hands back for one more slice on each turn, after
-//! answering the other clients' requests of that turn.
+//! answering the other clients' requests of that turn. A slice bounded in time, not
+//! in steps, keeps the other clients' wait the same whatever a model's step costs.
 //!
 //! While a job works on a plant the plant is marked with it: any other request
 //! naming the plant is refused ([`Status::PlantBusy`]) unless the job's deadline has
@@ -18,6 +20,7 @@
 use attitude::format::Short;
 
 use super::{Entry, Limits, PlantTable, Refused, Reply, reject};
+use crate::clock::monotonic_ns;
 use crate::payload::{MAX_INPUTS, Status};
 
 /// A request the table is still working on, between two slices of its work: the
@@ -195,4 +198,34 @@ pub(super) fn refuse_late(job: &Job, now_ns: u64, response: &mut impl Reply) -> 
 /// The budget of one slice of a request that has taken `work` of its `limit`.
 pub(super) fn slice_budget(limits: &Limits, work: u64, limit: u64) -> u64 {
     limits.slice_steps.min(limit.saturating_sub(work)).max(1)
+}
+
+/// Internal steps a slice takes between two looks at the clock (~20 ns each): a step
+/// of fewer costs no clock read, and a slice overruns its time by at most this many.
+pub(super) const CLOCK_CHECK_STEPS: u64 = 16;
+
+/// The time of the slice in progress: started at its first look at the clock (so a
+/// request that takes fewer than [`CLOCK_CHECK_STEPS`] internal steps reads no clock),
+/// spent once [`Limits::slice_time`] has passed since.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct SliceClock {
+    length_ns: u64,
+    started_ns: Option<u64>,
+}
+
+impl SliceClock {
+    /// A slice of `limits.slice_time`, its clock not started yet.
+    pub(super) fn new(limits: &Limits) -> Self {
+        SliceClock {
+            length_ns: u64::try_from(limits.slice_time.as_nanos()).unwrap_or(u64::MAX),
+            started_ns: None,
+        }
+    }
+
+    /// Whether the slice has used its time; the first call starts its clock.
+    pub(super) fn spent(&mut self) -> bool {
+        let now = monotonic_ns();
+        let started = *self.started_ns.get_or_insert(now);
+        now.saturating_sub(started) >= self.length_ns
+    }
 }
