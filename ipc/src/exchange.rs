@@ -22,8 +22,6 @@ pub(crate) trait Exchange {
     /// A reply to `request` that says nothing yet but how many requests the server
     /// had served before it.
     fn answering(request: &Self::Request, served: u64) -> Self::Response;
-    /// The plant table's handler for this kind, which works the request to its end.
-    fn handle(table: &mut PlantTable, owner: u128, request: &Self::Request, response: &mut Self::Response);
     /// Takes the request up at `now_ns`: answered, or a job for later slices.
     fn begin(
         table: &mut PlantTable,
@@ -50,20 +48,6 @@ pub(crate) struct Controls;
 
 /// The phrase of a reply whose handler panicked.
 pub(crate) const INTERNAL_FAILURE: &str = "the server failed internally while answering this request";
-
-/// Runs the handler of `E` on `request`; a panic leaves an Internal reply instead.
-pub(crate) fn handle_guarded<E: Exchange>(
-    table: &mut PlantTable,
-    owner: u128,
-    request: &E::Request,
-    response: &mut E::Response,
-) {
-    // Plants catch model panics themselves; this catches the server's own bugs.
-    if catch_unwind(AssertUnwindSafe(|| E::handle(table, owner, request, response))).is_err() {
-        *response = E::answering(request, 0);
-        response.refuse(Status::Internal, format_args!("{INTERNAL_FAILURE}"));
-    }
-}
 
 /// Takes `request` up as [`Exchange::begin`] does; a panic leaves an Internal reply
 /// (and every plant the unfinished job marked as before it) instead.
@@ -115,9 +99,6 @@ impl Exchange for Steps {
             ..StepResponse::answering(request)
         }
     }
-    fn handle(table: &mut PlantTable, owner: u128, request: &StepRequest, response: &mut StepResponse) {
-        table.handle_step(owner, request, response);
-    }
     fn begin(
         table: &mut PlantTable,
         owner: u128,
@@ -147,9 +128,6 @@ impl Exchange for Controls {
             served,
             ..ControlResponse::answering(request)
         }
-    }
-    fn handle(table: &mut PlantTable, owner: u128, request: &ControlRequest, response: &mut ControlResponse) {
-        table.handle_control(owner, request, response);
     }
     fn begin(
         table: &mut PlantTable,

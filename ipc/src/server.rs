@@ -7,7 +7,11 @@
 //! sweep is bounded), then answers them starting from a position that moves by one
 //! every turn, so no client is always first; iceoryx2 itself hands requests out by
 //! connection index, which alone would let low-index clients starve the others. One
-//! request's work is bounded by the table's [`Limits`]. So a turn takes a bounded time,
+//! request's work in a turn is bounded by the table's [`Limits`]: a request that
+//! needs more than a slice ([`Limits::slice_time`], ~100 µs) is kept in the works and
+//! given one slice per turn, and before each slice the server sweeps again and takes
+//! up what came meanwhile, so a light request waits for at most one slice of a long
+//! one. So a turn takes a bounded time,
 //! and after each turn the server looks at the clock: every millisecond it checks for
 //! SIGINT/SIGTERM, every [`ServerOptions::cleanup_interval`] it removes dead nodes'
 //! resources and destroys the plants of clients that are gone.
@@ -27,8 +31,9 @@
 //! clients on other hosts: its Zenoh ingress queues their requests, and every turn
 //! the loop answers those waiting, as many as a sweep takes, from the same table with
 //! the same code; a blocked server is woken for them (`remote.rs` is the seam).
-//! A remote request is answered whole in its turn (within the table's work budget),
-//! not in slices, and its deadline is not checked: the two hosts' clocks differ.
+//! A remote request is worked in slices as a local one is (a remote light request
+//! waits for the remote jobs' slices of one turn, a local one for at most one slice);
+//! the Zenoh client sets no deadline on its requests, as the two hosts' clocks differ.
 
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
@@ -38,7 +43,7 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
 
 use crate::clock::monotonic_ns;
-use crate::exchange::{Controls, Exchange, Steps, begin_guarded, handle_guarded, resume_guarded};
+use crate::exchange::{Controls, Exchange, Steps, begin_guarded, resume_guarded};
 use crate::key_hash::KeyHash;
 use crate::payload::{ControlKind, ControlRequest, ControlResponse, Status, StepKind, StepRequest, StepResponse, Wake};
 use crate::plants::{Job, Limits, PlantTable, Progress};
@@ -53,7 +58,7 @@ pub use ports::ServeError;
 use ports::{Ports, open_ports};
 pub(crate) use remote::RemoteAnswers;
 pub use remote::ZenohServerOptions;
-use remote::{Ingress, open_ingress};
+use remote::{Ingress, RemoteJob, open_ingress};
 
 /// How a server runs.
 #[derive(Debug, Clone)]
@@ -167,17 +172,22 @@ fn slice<E: Exchange>(table: &mut PlantTable, job: &mut InFlight<E>, stats: &mut
 }
 
 /// What the loop does with each kind of request beside what [`Exchange`] says: where
-/// its jobs wait, and how a complete reply is sent.
+/// its swept requests and its jobs wait, and how a complete reply is sent.
 trait Served: Exchange + Sized {
-    /// The jobs of this kind in the works.
-    fn jobs(server: &mut Running) -> &mut Vec<InFlight<Self>>;
+    /// The requests of this kind taken from the service and not yet taken up.
+    fn swept(server: &mut Running) -> &mut Vec<Active<Self>>;
+    /// The table, the jobs of this kind in the works and the counters, borrowed apart.
+    fn jobs(server: &mut Running) -> (&mut PlantTable, &mut Vec<InFlight<Self>>, &mut ServerStats);
     /// Sends the reply, wakes the client, publishes telemetry.
     fn finish<J>(server: &mut Running, done: InFlight<Self, J>);
 }
 
 impl Served for Steps {
-    fn jobs(server: &mut Running) -> &mut Vec<InFlight<Self>> {
-        &mut server.step_jobs
+    fn swept(server: &mut Running) -> &mut Vec<Active<Self>> {
+        &mut server.swept_steps
+    }
+    fn jobs(server: &mut Running) -> (&mut PlantTable, &mut Vec<InFlight<Self>>, &mut ServerStats) {
+        (&mut server.table, &mut server.step_jobs, &mut server.stats)
     }
     fn finish<J>(server: &mut Running, done: InFlight<Self, J>) {
         server.finish_step(done);
@@ -185,8 +195,11 @@ impl Served for Steps {
 }
 
 impl Served for Controls {
-    fn jobs(server: &mut Running) -> &mut Vec<InFlight<Self>> {
-        &mut server.control_jobs
+    fn swept(server: &mut Running) -> &mut Vec<Active<Self>> {
+        &mut server.swept_controls
+    }
+    fn jobs(server: &mut Running) -> (&mut PlantTable, &mut Vec<InFlight<Self>>, &mut ServerStats) {
+        (&mut server.table, &mut server.control_jobs, &mut server.stats)
     }
     fn finish<J>(server: &mut Running, done: InFlight<Self, J>) {
         server.finish_control(done);
@@ -293,8 +306,11 @@ pub fn serve(
         subscribers: 0,
         telemetry: options.telemetry,
         rotation: 0,
+        swept_steps: Vec::with_capacity(jobs),
+        swept_controls: Vec::with_capacity(jobs),
         step_jobs: Vec::with_capacity(jobs),
         control_jobs: Vec::with_capacity(jobs),
+        remote_jobs: Vec::new(),
         ports,
     };
     // Installs iceoryx2's SIGINT/SIGTERM handler before the first request.
@@ -327,17 +343,20 @@ struct Running {
     subscribers: usize,
     telemetry: bool,
     rotation: usize,
+    /// Requests taken from the services, to be taken up in this turn.
+    swept_steps: Vec<StepActive>,
+    swept_controls: Vec<ControlActive>,
     /// Requests in the works (more than one slice of work), kept between turns.
     step_jobs: Vec<InFlight<Steps>>,
     control_jobs: Vec<InFlight<Controls>>,
+    /// Remote requests in the works.
+    remote_jobs: Vec<RemoteJob>,
     ports: Ports,
 }
 
 impl Running {
     fn run(&mut self, options: &ServerOptions) -> StopReason {
         let sweep_capacity = limits::ACTIVE_REQUESTS_PER_CLIENT * options.max_clients.max(1);
-        let mut steps: Vec<StepActive> = Vec::with_capacity(sweep_capacity);
-        let mut controls: Vec<ControlActive> = Vec::with_capacity(sweep_capacity);
         let mut last_request = Instant::now();
         let mut clock = Clock {
             last_signal_check: last_request,
@@ -353,13 +372,13 @@ impl Running {
             // elsewhere waits for it. Control requests (create, describe, batches)
             // wait at most three turns longer, ~0.3 us when idle.
             let look_at_control = polls.is_multiple_of(4);
-            self.sweep(&mut steps, &mut controls, sweep_capacity, look_at_control);
+            self.sweep(look_at_control);
             // Requests in the works keep the loop turning as new ones do.
-            let mut answered = !steps.is_empty()
-                || !controls.is_empty()
+            let mut answered = !self.swept_steps.is_empty()
+                || !self.swept_controls.is_empty()
                 || !self.step_jobs.is_empty()
                 || !self.control_jobs.is_empty();
-            if let Some(reason) = self.answer(&mut steps, &mut controls, &mut clock, options) {
+            if let Some(reason) = self.answer(&mut clock, options) {
                 return reason;
             }
             let (remote_answered, stop) = self.serve_remote(sweep_capacity, &mut clock, options);
@@ -432,17 +451,12 @@ impl Running {
         None
     }
 
-    /// Takes every waiting request of both services, up to `capacity` each.
-    fn sweep(
-        &mut self,
-        steps: &mut Vec<StepActive>,
-        controls: &mut Vec<ControlActive>,
-        capacity: usize,
-        control: bool,
-    ) {
-        while steps.len() < capacity {
+    /// Takes every waiting request of the step service, and of the control service if
+    /// `control`, up to the capacity of the sweep (a bounded number per client).
+    fn sweep(&mut self, control: bool) {
+        while self.swept_steps.len() < self.swept_steps.capacity() {
             match self.ports.step.receive() {
-                Ok(Some(a)) => steps.push(a),
+                Ok(Some(a)) => self.swept_steps.push(a),
                 Ok(None) => break,
                 Err(_) => {
                     self.stats.receive_failures += 1;
@@ -450,9 +464,9 @@ impl Running {
                 }
             }
         }
-        while control && controls.len() < capacity {
+        while control && self.swept_controls.len() < self.swept_controls.capacity() {
             match self.ports.control.receive() {
-                Ok(Some(a)) => controls.push(a),
+                Ok(Some(a)) => self.swept_controls.push(a),
                 Ok(None) => break,
                 Err(_) => {
                     self.stats.receive_failures += 1;
@@ -464,15 +478,11 @@ impl Running {
 
     /// Answers the swept requests, starting at a position that moves every turn, then
     /// gives every request still in the works one slice of work, looking at the clock
-    /// after each. On a signal the rest are dropped unanswered (their clients see the
-    /// server go) and the reason is returned.
-    fn answer(
-        &mut self,
-        steps: &mut Vec<StepActive>,
-        controls: &mut Vec<ControlActive>,
-        clock: &mut Clock,
-        options: &ServerOptions,
-    ) -> Option<StopReason> {
+    /// and taking up the requests that came meanwhile before each slice (so a light
+    /// request waits for at most one slice of a long one, not for a slice of each).
+    /// On a signal the rest are dropped unanswered (their clients see the server go)
+    /// and the reason is returned.
+    fn answer(&mut self, clock: &mut Clock, options: &ServerOptions) -> Option<StopReason> {
         self.rotation = self.rotation.wrapping_add(1);
         // One clock read for the deadlines of the whole turn (~20 ns).
         let now_ns = monotonic_ns();
@@ -481,44 +491,60 @@ impl Running {
             clock,
             options,
         };
-        self.take_up_all::<Steps>(steps, now_ns, &mut turn)
-            .or_else(|| self.take_up_all::<Controls>(controls, now_ns, &mut turn))
+        self.take_up_all::<Steps>(now_ns, &mut turn)
+            .or_else(|| self.take_up_all::<Controls>(now_ns, &mut turn))
             .or_else(|| self.work_all::<Steps>(&mut turn))
             .or_else(|| self.work_all::<Controls>(&mut turn))
     }
 
-    /// Takes up every swept request of kind `E`, starting at a position that moves
-    /// every turn; keeps those that need more than one slice of work.
-    fn take_up_all<E: Served>(
-        &mut self,
-        requests: &mut Vec<Active<E>>,
-        now_ns: u64,
-        turn: &mut Turn<'_>,
-    ) -> Option<StopReason> {
-        rotate(requests, self.rotation);
-        for active in requests.drain(..) {
-            if let Some(stop) = turn.next(self) {
-                return Some(stop);
-            }
-            if let Some(job) = self.take_up::<E>(active, now_ns) {
-                E::jobs(self).push(job);
-            }
+    /// Between two slices of long requests: takes up the requests that came since the
+    /// turn began, of both services.
+    fn take_up_arrivals(&mut self, turn: &mut Turn<'_>) -> Option<StopReason> {
+        self.sweep(true);
+        if self.swept_steps.is_empty() && self.swept_controls.is_empty() {
+            return None;
         }
-        None
+        let now_ns = monotonic_ns();
+        self.take_up_all::<Steps>(now_ns, turn)
+            .or_else(|| self.take_up_all::<Controls>(now_ns, turn))
     }
 
-    /// Gives every job of kind `E` in the works one slice of work; sends the replies
-    /// that are complete.
-    fn work_all<E: Served>(&mut self, turn: &mut Turn<'_>) -> Option<StopReason> {
-        let mut jobs = std::mem::take(E::jobs(self));
+    /// Takes up every swept request of kind `E`, starting at a position that moves
+    /// every turn; keeps those that need more than one slice of work.
+    fn take_up_all<E: Served>(&mut self, now_ns: u64, turn: &mut Turn<'_>) -> Option<StopReason> {
+        // Taken out and put back, so its capacity stays (nothing allocates).
+        let mut requests = std::mem::take(E::swept(self));
+        rotate(&mut requests, self.rotation);
         let mut stop = None;
-        let mut i = 0;
-        while i < jobs.len() {
-            stop = turn.next(self);
+        for active in requests.drain(..) {
+            if stop.is_none() {
+                stop = turn.next(self);
+            }
             if stop.is_some() {
+                // Dropped unanswered: the server stops.
+                continue;
+            }
+            if let Some(job) = self.take_up::<E>(active, now_ns) {
+                E::jobs(self).1.push(job);
+            }
+        }
+        *E::swept(self) = requests;
+        stop
+    }
+
+    /// Gives every job of kind `E` in the works one slice of work, taking up the
+    /// requests that came meanwhile before each; sends the replies that are complete.
+    fn work_all<E: Served>(&mut self, turn: &mut Turn<'_>) -> Option<StopReason> {
+        let mut i = 0;
+        while i < E::jobs(self).1.len() {
+            if let Some(stop) = turn.next(self).or_else(|| self.take_up_arrivals(turn)) {
+                return Some(stop);
+            }
+            let (table, jobs, stats) = E::jobs(self);
+            if i >= jobs.len() {
                 break;
             }
-            match slice::<E>(&mut self.table, &mut jobs[i], &mut self.stats) {
+            match slice::<E>(table, &mut jobs[i], stats) {
                 Slice::Working => i += 1,
                 Slice::Answered => {
                     let done = jobs.swap_remove(i);
@@ -527,8 +553,7 @@ impl Running {
                 Slice::Dropped => drop(jobs.swap_remove(i)),
             }
         }
-        *E::jobs(self) = jobs;
-        stop
+        None
     }
 
     /// Takes a new request up: drops it if its client stopped waiting, else answers it
@@ -657,23 +682,53 @@ impl Running {
         self.subscribers = self.ports.telemetry_service.dynamic_config().number_of_subscribers();
     }
 
-    /// Answers up to `limit` remote requests, looking at the clock after each; returns
-    /// whether any came, and why to stop if the server must.
+    /// Takes up to `limit` remote requests up, then gives every remote request in the
+    /// works one slice, looking at the clock after each and taking up the local
+    /// requests that came meanwhile before each slice; returns whether there was any
+    /// remote work, and why to stop if the server must.
     fn serve_remote(&mut self, limit: usize, clock: &mut Clock, options: &ServerOptions) -> (bool, Option<StopReason>) {
-        let mut any = false;
+        let mut any = !self.remote_jobs.is_empty();
         for _ in 0..limit {
             let Some(pending) = self.ingress.as_mut().and_then(Ingress::next) else {
                 break;
             };
             any = true;
-            if !pending.serve(self) {
-                self.stats.send_failures += 1;
+            match pending.serve(self) {
+                Ok(sent) => self.stats.send_failures += u64::from(!sent),
+                Err(job) => self.remote_jobs.push(*job),
             }
             if let Some(reason) = self.on_the_clock(Instant::now(), clock, options) {
                 return (any, Some(reason));
             }
         }
-        (any, None)
+        let mut turn = Turn {
+            first: true,
+            clock,
+            options,
+        };
+        // Taken out and put back: nothing below adds remote jobs.
+        let mut jobs = std::mem::take(&mut self.remote_jobs);
+        let mut stop = None;
+        let mut i = 0;
+        while i < jobs.len() {
+            stop = turn.next(self).or_else(|| self.take_up_arrivals(&mut turn));
+            if stop.is_some() {
+                break;
+            }
+            match jobs[i].resume(self) {
+                None => i += 1,
+                Some(sent) => {
+                    self.stats.send_failures += u64::from(!sent);
+                    // Swapped to the end and dropped there (swap_remove would hand out
+                    // a value of a type that, without the `zenoh` feature, has none).
+                    let last = jobs.len() - 1;
+                    jobs.swap(i, last);
+                    jobs.truncate(last);
+                }
+            }
+        }
+        self.remote_jobs = jobs;
+        (any, stop)
     }
 
     /// The owner key of a client port: the id of the node it belongs to, so that a
@@ -720,6 +775,8 @@ impl Running {
         match open_ports(options) {
             Ok(ports) => {
                 // Requests of the old session's clients: nobody will read their replies.
+                self.swept_steps.clear();
+                self.swept_controls.clear();
                 for job in self.step_jobs.drain(..) {
                     self.table.abandon(&job.job);
                 }
@@ -762,30 +819,66 @@ impl Running {
     }
 }
 
-/// Remote requests are answered as local ones are (the same handler, the same
-/// telemetry), except that the response goes back through the ingress and no local
-/// wake event is rung.
+/// Remote requests are answered as local ones are (the same handler, in slices, the
+/// same telemetry), except that the response goes back through the ingress and no
+/// local wake event is rung.
 impl RemoteAnswers for Running {
-    fn answer_step(&mut self, owner: u128, request: &StepRequest) -> StepResponse {
+    fn begin_step(&mut self, owner: u128, request: &StepRequest) -> (StepResponse, Option<Job>) {
         let mut response = Steps::answering(request, self.stats.requests);
-        handle_guarded::<Steps>(&mut self.table, owner, request, &mut response);
+        match begin_guarded::<Steps>(&mut self.table, owner, request, &mut response, monotonic_ns()) {
+            Progress::Answered => {
+                self.remote_step_answered(request, &response);
+                (response, None)
+            }
+            Progress::Working(job) => (response, Some(job)),
+        }
+    }
+
+    fn begin_control(&mut self, owner: u128, request: &ControlRequest) -> (Box<ControlResponse>, Option<Job>) {
+        let mut response = Box::new(Controls::answering(request, self.stats.requests));
+        match begin_guarded::<Controls>(&mut self.table, owner, request, &mut response, monotonic_ns()) {
+            Progress::Answered => {
+                self.remote_control_answered(request, &response);
+                (response, None)
+            }
+            Progress::Working(job) => (response, Some(job)),
+        }
+    }
+
+    fn resume_step(&mut self, job: &mut Job, request: &StepRequest, response: &mut StepResponse) -> bool {
+        let done = resume_guarded::<Steps>(&mut self.table, job, request, response, monotonic_ns());
+        if done {
+            self.remote_step_answered(request, response);
+        }
+        done
+    }
+
+    fn resume_control(&mut self, job: &mut Job, request: &ControlRequest, response: &mut ControlResponse) -> bool {
+        let done = resume_guarded::<Controls>(&mut self.table, job, request, response, monotonic_ns());
+        if done {
+            self.remote_control_answered(request, response);
+        }
+        done
+    }
+}
+
+impl Running {
+    /// Counts a complete remote step reply and publishes its telemetry.
+    fn remote_step_answered(&mut self, request: &StepRequest, response: &StepResponse) {
         self.stats.requests += 1;
         let stepped = response.status == Status::Ok as u32 && request.kind == StepKind::Step as u32;
         if self.telemetry && self.subscribers > 0 && stepped {
             let sample = self.sample(response.handle, response.t_s, response.outputs());
             self.publish(sample);
         }
-        response
     }
 
-    fn answer_control(&mut self, owner: u128, request: &ControlRequest) -> Box<ControlResponse> {
-        let mut response = Box::new(Controls::answering(request, self.stats.requests));
-        handle_guarded::<Controls>(&mut self.table, owner, request, &mut response);
+    /// Counts a complete remote control reply and publishes a batch's telemetry.
+    fn remote_control_answered(&mut self, request: &ControlRequest, response: &ControlResponse) {
         self.stats.requests += 1;
-        for sample in self.batch_samples(request, &response) {
+        for sample in self.batch_samples(request, response) {
             self.publish(sample);
         }
-        response
     }
 }
 

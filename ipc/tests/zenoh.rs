@@ -536,3 +536,53 @@ fn zenoh_options_without_what_they_need_are_refused_with_a_sentence() {
         assert!(err.contains(says) && err.trim_end().ends_with('.'), "{args:?}: {err}");
     }
 }
+
+/// A remote request is worked in slices like a local one (issue 15 item 3 over
+/// Zenoh): while a remote neighbour takes two long steps of a fast-spinning plant
+/// (about 8 x 10^5 internal steps each), a local light client is answered many times.
+/// Answered whole, as remote requests were before, each long step kept the local
+/// client waiting for all of it: a handful of light steps in all.
+#[test]
+fn a_local_client_is_answered_while_a_remote_neighbour_takes_long_steps() {
+    let server = ZenohServer::start("zenoh-fair", &[]);
+    let mut local = server.local();
+    let mut light = local.create_plant(&PlantSpec::model("RigidSpacecraft")).unwrap();
+    let busy = Arc::new(AtomicUsize::new(1));
+    let neighbour = {
+        let options = ZenohOptions {
+            deadline: Duration::from_secs(60),
+            ..server.options(USER, PASSWORD)
+        };
+        let busy = busy.clone();
+        let mut remote = ZenohClient::connect_with(options).expect("connects over Zenoh");
+        let spinning = PlantSpec::model("RigidSpacecraft")
+            .with("omega_x", 1e4)
+            .with("omega_y", 1e4);
+        let mut heavy = remote.create_plant(&spinning).unwrap();
+        std::thread::spawn(move || {
+            let start = Instant::now();
+            for _ in 0..2 {
+                remote
+                    .step(&mut heavy, &[], 4.0)
+                    .expect("a heavy step within the budget");
+            }
+            busy.store(0, Ordering::SeqCst);
+            start.elapsed()
+        })
+    };
+    let mut steps = 0usize;
+    while busy.load(Ordering::SeqCst) > 0 {
+        local
+            .step(&mut light, &[], 1e-3)
+            .unwrap_or_else(|e| panic!("a light step beside the remote neighbour failed: {e}"));
+        steps += 1;
+        std::thread::sleep(Duration::from_micros(500));
+    }
+    let heavy = neighbour.join().unwrap().as_secs_f64();
+    let want = (20.0 * heavy).max(10.0) as usize;
+    eprintln!("{steps} light steps beside {heavy:.2} s of a remote neighbour's long steps");
+    assert!(
+        steps >= want,
+        "only {steps} light steps in {heavy:.2} s of a remote neighbour's long steps (want {want})"
+    );
+}

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use super::{ServeError, ServerOptions};
 use crate::payload::{ControlRequest, ControlResponse, StepRequest, StepResponse};
+use crate::plants::Job;
 
 /// Where and how a server listens for clients on other hosts, over Zenoh.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -26,7 +27,10 @@ pub struct ZenohServerOptions {
     pub anonymous: bool,
 }
 
-/// What the ingress has the server loop do with a remote request.
+/// What the ingress has the server loop do with a remote request: take it up (the
+/// reply begun, and a job if it needs more than one slice), then one slice per turn
+/// until the reply is complete, the same as a local request. A reply completed here
+/// is counted and its telemetry published.
 #[cfg_attr(
     not(feature = "zenoh"),
     allow(
@@ -35,14 +39,18 @@ pub struct ZenohServerOptions {
     )
 )]
 pub(crate) trait RemoteAnswers {
-    /// The response to `request` of the client with owner key `owner`.
-    fn answer_step(&mut self, owner: u128, request: &StepRequest) -> StepResponse;
-    /// The response to control `request` of the client with owner key `owner`.
-    fn answer_control(&mut self, owner: u128, request: &ControlRequest) -> Box<ControlResponse>;
+    /// Takes up step `request` of the client with owner key `owner`.
+    fn begin_step(&mut self, owner: u128, request: &StepRequest) -> (StepResponse, Option<Job>);
+    /// Takes up control `request` of the client with owner key `owner`.
+    fn begin_control(&mut self, owner: u128, request: &ControlRequest) -> (Box<ControlResponse>, Option<Job>);
+    /// One more slice of a step job; whether `response` is complete.
+    fn resume_step(&mut self, job: &mut Job, request: &StepRequest, response: &mut StepResponse) -> bool;
+    /// One more slice of a control job; whether `response` is complete.
+    fn resume_control(&mut self, job: &mut Job, request: &ControlRequest, response: &mut ControlResponse) -> bool;
 }
 
 #[cfg(feature = "zenoh")]
-pub(super) use crate::zenoh::ingress::ZenohIngress as Ingress;
+pub(super) use crate::zenoh::ingress::{RemoteJob, ZenohIngress as Ingress};
 
 /// The ingress `options` ask for, if any; `prefix` is the server's session prefix.
 #[cfg(feature = "zenoh")]
@@ -55,7 +63,7 @@ pub(super) fn open_ingress(options: &ServerOptions, prefix: &str) -> Result<Opti
 }
 
 #[cfg(not(feature = "zenoh"))]
-pub(super) use absent::Ingress;
+pub(super) use absent::{Ingress, RemoteJob};
 
 /// The ingress `options` ask for: none can be had without the feature.
 #[cfg(not(feature = "zenoh"))]
@@ -77,6 +85,9 @@ mod absent {
     /// No remote request.
     pub(crate) enum Pending {}
 
+    /// No remote request in the works.
+    pub(crate) enum RemoteJob {}
+
     impl Ingress {
         pub(crate) fn next(&mut self) -> Option<Pending> {
             match *self {}
@@ -96,8 +107,14 @@ mod absent {
     }
 
     impl Pending {
-        pub(crate) fn serve(self, _answers: &mut impl RemoteAnswers) -> bool {
+        pub(crate) fn serve(self, _answers: &mut impl RemoteAnswers) -> Result<bool, Box<RemoteJob>> {
             match self {}
+        }
+    }
+
+    impl RemoteJob {
+        pub(crate) fn resume(&mut self, _answers: &mut impl RemoteAnswers) -> Option<bool> {
+            match *self {}
         }
     }
 }

@@ -21,7 +21,10 @@ use zenoh::query::{Query, Queryable};
 use zenoh::sample::SampleKind;
 
 use crate::client_error::RemoteRefusal;
-use crate::payload::{ControlKind, ControlRequest, PROTOCOL_VERSION, StepKind, StepRequest};
+use crate::payload::{
+    ControlKind, ControlRequest, ControlResponse, PROTOCOL_VERSION, StepKind, StepRequest, StepResponse,
+};
+use crate::plants::Job;
 use crate::server::{RemoteAnswers, ServeError, ZenohServerOptions};
 use crate::session::Session as Iox2Session;
 use crate::zenoh::config::server_config;
@@ -60,22 +63,41 @@ enum Request {
     Control(Box<ControlRequest>),
 }
 
-impl Pending {
-    /// Has `answers` answer the request for its owner and sends the response to this
-    /// request's client only; false if Zenoh could not send it.
-    pub(crate) fn serve(self, answers: &mut impl RemoteAnswers) -> bool {
-        match &self.request {
-            Request::Step(request) => {
-                let response = answers.answer_step(self.owner, request);
-                self.reply(&response)
-            }
-            Request::Control(request) => {
-                let response = answers.answer_control(self.owner, request);
-                self.reply(&*response)
-            }
-        }
-    }
+/// A remote request the server loop works on over several turns, in slices like a
+/// local one: the request with its query, the reply written so far, and the job.
+pub(crate) struct RemoteJob {
+    pending: Pending,
+    reply: Reply,
+    job: Job,
+}
 
+/// The reply of a remote request in the works.
+enum Reply {
+    Step(Box<StepResponse>),
+    Control(Box<ControlResponse>),
+}
+
+impl Pending {
+    /// Has `answers` take the request up for its owner: answered, with the response
+    /// sent to this request's client only (`Ok`, false if Zenoh could not send it),
+    /// or a job to give a slice every turn.
+    pub(crate) fn serve(self, answers: &mut impl RemoteAnswers) -> Result<bool, Box<RemoteJob>> {
+        let (reply, job) = match &self.request {
+            Request::Step(request) => match answers.begin_step(self.owner, request) {
+                (response, None) => return Ok(self.reply(&response)),
+                (response, Some(job)) => (Reply::Step(Box::new(response)), job),
+            },
+            Request::Control(request) => match answers.begin_control(self.owner, request) {
+                (response, None) => return Ok(self.reply(&*response)),
+                (response, Some(job)) => (Reply::Control(response), job),
+            },
+        };
+        Err(Box::new(RemoteJob {
+            pending: self,
+            reply,
+            job,
+        }))
+    }
     fn reply<M: Message>(&self, response: &M) -> bool {
         self.query
             .reply(self.query.key_expr().clone(), response.as_bytes())
@@ -83,6 +105,23 @@ impl Pending {
             .express(true)
             .wait()
             .is_ok()
+    }
+}
+
+impl RemoteJob {
+    /// Has `answers` work one more slice; once the reply is complete, sends it and
+    /// says whether Zenoh could.
+    pub(crate) fn resume(&mut self, answers: &mut impl RemoteAnswers) -> Option<bool> {
+        let RemoteJob { pending, reply, job } = self;
+        match (&pending.request, reply) {
+            (Request::Step(request), Reply::Step(response)) => answers
+                .resume_step(job, request, response)
+                .then(|| pending.reply(&**response)),
+            (Request::Control(request), Reply::Control(response)) => answers
+                .resume_control(job, request, response)
+                .then(|| pending.reply(&**response)),
+            _ => unreachable!("a job's reply is of its request's kind"),
+        }
     }
 }
 
