@@ -73,8 +73,9 @@ pub struct ClientOptions {
     /// Hybrid: spin this long before blocking (long enough for a round trip with a
     /// spinning server, short enough not to crowd a small machine).
     pub spin: Duration,
-    /// Busy poll: spin this long before yielding the CPU between polls (so a client
-    /// waiting on a descheduled server does not starve it on a small machine).
+    /// Busy poll: spin this long, then sleep between polls (a sixteenth of the wait so
+    /// far, 10 us to 1 ms), so that a client waiting for a long request, or for a
+    /// descheduled server, does not take the cores the server needs.
     pub yield_after: Duration,
     /// Busy poll: ring the server's doorbell if no response came within this long
     /// (a blocking or hybrid server may be asleep).

@@ -8,7 +8,11 @@
 //! [`TransportError::Deadline`]; a restarted server is then found by the next request.
 //!
 //! Busy polling rings the server's doorbell if no answer comes within
-//! [`ClientOptions::nudge_after`], in case the server sleeps; blocking rings it and
+//! [`ClientOptions::nudge_after`], in case the server sleeps, and once it has waited
+//! [`ClientOptions::yield_after`] it sleeps between polls (a sixteenth of the wait so
+//! far, 10 us to 1 ms): a long request is then answered at most that much, plus the
+//! timer's slack, late, and the cores go to the server that works on it and to the
+//! other clients. Blocking rings it and
 //! sleeps on the client's own wake event, which the server notifies after answering;
 //! the hybrid spins for [`ClientOptions::spin`] and then blocks. A request allocates
 //! nothing here (iceoryx2 0.10 itself allocates one small `Rc` per loan;
@@ -250,6 +254,12 @@ fn create_wake(node: &Node<ipc::Service>, service: &str) -> Result<(Listener<ipc
     Err(ConnectError::NoWakeEvent)
 }
 
+/// How long a busy-polling client that has waited `waited` sleeps before its next
+/// polls: a sixteenth of that, at least 10 us and at most 1 ms.
+fn backoff(waited: Duration) -> Duration {
+    (waited / 16).clamp(Duration::from_micros(10), Duration::from_millis(1))
+}
+
 /// What one exchange waits with.
 struct Waiter<'a> {
     node: &'a Node<ipc::Service>,
@@ -332,7 +342,9 @@ fn exchange<Q: Debug + ZeroCopySend + Copy, R: Debug + ZeroCopySend + Copy>(
                     rang = true;
                 }
                 if waited >= options.yield_after {
-                    std::thread::yield_now();
+                    // A request this long is a long one (worked in slices) or its server
+                    // lost its core: spinning on would take a core from the server.
+                    std::thread::sleep(backoff(waited));
                 }
             }
             WaitMode::Hybrid if waited < options.spin => {}
