@@ -7,8 +7,8 @@
 //! `attitude-plant-server` (the binary beside this one) on a service of its own,
 //! then `--controllers` copies of itself in the controller role. Each controller
 //! holds its share of the plants and an in-process twin of each, and every period
-//! steps every plant once (sleeping until shortly before the tick, then spinning),
-//! comparing the outputs with the twin's. A tick that starts more than one period
+//! steps all its plants in one batch request (sleeping until the tick, never
+//! spinning), comparing each plant's outputs with its twin's. A tick that starts more than one period
 //! late counts as missed (the step is still done: none is skipped). The report ends
 //! with one line:
 //! `soak: P plants at R Hz by C controllers for D s: S steps of S scheduled, M missed ticks, ...`
@@ -19,6 +19,7 @@ use std::time::{Duration, Instant};
 
 use attitude::models;
 use attitude::simulator::Plant;
+use attitude_ipc::payload::{MAX_BATCH, MAX_BULK_VALUES};
 use attitude_ipc::service::WaitMode;
 use attitude_ipc::{ClientOptions, PlantClient, PlantHandle, PlantSpec};
 use clap::{Parser, ValueEnum};
@@ -45,6 +46,9 @@ struct Args {
     /// How the server waits for requests.
     #[arg(long, value_enum, default_value_t = WaitMode::Hybrid)]
     server_wait: WaitMode,
+    /// The server's spin before it blocks (hybrid) or yields (busy-poll) [us].
+    #[arg(long, default_value_t = 200.0)]
+    server_spin_us: f64,
     /// The model of every plant (a catalog name).
     #[arg(long, default_value = "RigidSpacecraft")]
     model: String,
@@ -124,14 +128,15 @@ fn controller(args: &Args, index: usize, service: &str) -> Result<String, String
     let period = Duration::from_secs_f64(1.0 / args.rate_hz);
     let ticks = (args.duration * args.rate_hz).round() as u64;
     let mut tally = Tally::default();
+    let per_batch = batch_size(&pairs);
     let start = Instant::now();
     for k in 0..ticks {
-        let late = wait_for(start + period * (k as u32));
+        let late = sleep_until(start + period * (k as u32));
         tally.worst_late_us = tally.worst_late_us.max(late.as_micros() as u64);
         tally.missed += u64::from(late > period);
-        for pair in &mut pairs {
-            tally.mismatches += u64::from(!step_pair(&mut client, pair, k, period.as_secs_f64())?);
-            tally.steps += 1;
+        for batch in pairs.chunks_mut(per_batch) {
+            tally.mismatches += step_batch(&mut client, batch, k, period.as_secs_f64())?;
+            tally.steps += batch.len() as u64;
         }
         if k == ticks / 5 {
             tally.rss_kb.0 = rss_kb(std::process::id()).unwrap_or(0);
@@ -162,32 +167,53 @@ fn create_pair(client: &mut PlantClient, model: &str, number: usize) -> Result<P
     })
 }
 
-/// Sleeps until shortly before `due`, then spins to it; returns how late it is.
-fn wait_for(due: Instant) -> Duration {
+/// Sleeps until `due` (without spinning: a spinning controller takes a core from the
+/// server and the other controllers); returns how late it woke.
+fn sleep_until(due: Instant) -> Duration {
     let now = Instant::now();
-    if due > now + Duration::from_micros(300) {
-        std::thread::sleep(due - now - Duration::from_micros(300));
+    if due > now {
+        std::thread::sleep(due - now);
     }
-    while Instant::now() < due {
-        std::hint::spin_loop();
-    }
-    Instant::now() - due
+    Instant::now().saturating_duration_since(due)
 }
 
-/// Steps the plant and its twin with the inputs of tick `k`; returns whether they
-/// agree bit for bit.
-fn step_pair(client: &mut PlantClient, pair: &mut Pair, k: u64, h: f64) -> Result<bool, String> {
-    let u = inputs(pair.plant.layout().n_inputs(), pair.number, k);
-    let got = client
-        .step(&mut pair.plant, &u, h)
-        .map_err(|e| format!("step {k} of plant {}: {e}", pair.number))?;
-    pair.twin.set_inputs(&u).map_err(|e| e.to_string())?;
-    pair.twin.step(h).map_err(|e| e.to_string())?;
-    pair.twin.all_outputs(&mut pair.twin_outputs);
-    Ok(got
+/// Plants per batch request: all of a controller's, as many as one request carries.
+fn batch_size(pairs: &[Pair]) -> usize {
+    let widest = pairs
         .iter()
-        .zip(&pair.twin_outputs)
-        .all(|(a, b)| a.to_bits() == b.to_bits()))
+        .map(|p| p.plant.layout().n_outputs().max(p.plant.layout().n_inputs()))
+        .max()
+        .unwrap_or(1)
+        .max(1);
+    (MAX_BULK_VALUES / widest).clamp(1, MAX_BATCH)
+}
+
+/// Steps the plants of `batch` in one request, and their twins, with the inputs of
+/// tick `k`; returns how many differ from their twin in any bit.
+fn step_batch(client: &mut PlantClient, batch: &mut [Pair], k: u64, h: f64) -> Result<u64, String> {
+    let inputs: Vec<Vec<f64>> = batch
+        .iter()
+        .map(|p| inputs(p.plant.layout().n_inputs(), p.number, k))
+        .collect();
+    let views: Vec<&[f64]> = inputs.iter().map(Vec::as_slice).collect();
+    let mut plants: Vec<&mut PlantHandle> = batch.iter_mut().map(|p| &mut p.plant).collect();
+    client
+        .batch_step(&mut plants, &views, h)
+        .map_err(|e| format!("tick {k}: {e}"))?;
+    let mut differing = 0;
+    for (pair, u) in batch.iter_mut().zip(&inputs) {
+        pair.twin.set_inputs(u).map_err(|e| e.to_string())?;
+        pair.twin.step(h).map_err(|e| e.to_string())?;
+        pair.twin.all_outputs(&mut pair.twin_outputs);
+        let same = pair
+            .plant
+            .outputs()
+            .iter()
+            .zip(&pair.twin_outputs)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        differing += u64::from(!same);
+    }
+    Ok(differing)
 }
 
 /// A child process that is stopped (SIGTERM, then SIGKILL) when dropped.
@@ -220,7 +246,7 @@ fn run(args: &Args) -> Result<String, String> {
     }
     let me = std::env::current_exe().map_err(|e| e.to_string())?;
     let service = format!("attitude/soak/{}", std::process::id());
-    let server = start_server(&me, &service, args.server_wait)?;
+    let server = start_server(&me, &service, args)?;
     drop(PlantClient::connect(&service).map_err(|e| e.to_string())?);
     let controllers = (0..args.controllers)
         .map(|k| start_controller(&me, args, k, &service))
@@ -243,11 +269,11 @@ fn run(args: &Args) -> Result<String, String> {
     Ok(report(args, &tallies, (server_early, server_late)))
 }
 
-fn start_server(me: &std::path::Path, service: &str, wait: WaitMode) -> Result<Killed, String> {
+fn start_server(me: &std::path::Path, service: &str, args: &Args) -> Result<Killed, String> {
     let server_bin = me.with_file_name("attitude-plant-server");
     Command::new(&server_bin)
-        .args(["--service", service, "--wait", &wait_name(wait)])
-        .args(["--spin-us", "200", "--exit-after-idle", "30"])
+        .args(["--service", service, "--wait", &wait_name(args.server_wait)])
+        .args(["--spin-us", &args.server_spin_us.to_string(), "--exit-after-idle", "30"])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
