@@ -5,6 +5,14 @@
 //! 1 s deadline passed, or it got a handful of steps through). The round trips are
 //! printed; their figures on a quiet machine are in BENCHMARKS.md (speed is measured
 //! there, never asserted here).
+//!
+//! Every client here waits as a client does by default (busy-poll). A busy-polling
+//! neighbour stops spinning once its request has taken 200 us and sleeps between
+//! polls, so the cores are left to the server working on the neighbours' requests
+//! and to the light client; the neighbours still ask for as much work as before,
+//! which is the scenario. A neighbour that spins on a core of its own accord
+//! (its own loop, not a wait for the server) competes with the server and the light
+//! client through the operating system's scheduler, which no server can prevent.
 
 mod common;
 
