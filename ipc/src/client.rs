@@ -91,7 +91,7 @@ impl Default for ClientOptions {
             connect_timeout: Duration::from_secs(10),
             wait: WaitMode::BusyPoll,
             spin: Duration::from_micros(20),
-            yield_after: Duration::from_micros(200),
+            yield_after: Duration::from_micros(50),
             nudge_after: Duration::from_micros(50),
             iox2_prefix: None,
         }

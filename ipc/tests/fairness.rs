@@ -7,7 +7,7 @@
 //! there, never asserted here).
 //!
 //! Every client here waits as a client does by default (busy-poll). A busy-polling
-//! neighbour stops spinning once its request has taken 200 us and sleeps between
+//! neighbour stops spinning once its request has taken 50 us and sleeps between
 //! polls, so the cores are left to the server working on the neighbours' requests
 //! and to the light client; the neighbours still ask for as much work as before,
 //! which is the scenario. A neighbour that spins on a core of its own accord
