@@ -11,7 +11,9 @@
 //!
 //! Every message is plain `#[repr(C)]` data with fixed-size arrays only, so C and C++
 //! clients declare the same layout (`include/attitude_plant.h`, generated from this
-//! file and compared with it field by field; Python goes through the Rust client).
+//! file and compared with it field by field; Python's local client goes through the
+//! Rust client, and its Zenoh client `attitude.remote` declares the layout once more
+//! in `python/attitude/_wire.py`, which its tests compare with the C header).
 //! iceoryx2 checks the type name, size and alignment when a service is opened but
 //! not the field layout, so the layout is pinned by static assertions and versioned
 //! twice: in the type names (`...V3`) and in the `version` field of every message.

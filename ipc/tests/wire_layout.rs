@@ -2,9 +2,9 @@
 //! and structs are generated from it here and must equal what `include/attitude_plant.h`
 //! holds (`ATTITUDE_WRITE_HEADER=1` rewrites the header's generated parts), and a C
 //! program compiled against the header reports every field's offset and size. Any
-//! difference of a field, an offset, a size or a constant fails. (Python reaches the
-//! server through the Rust client, in the `attitude` package, so it has no layout of
-//! its own.)
+//! difference of a field, an offset, a size or a constant fails. (Python's Zenoh
+//! client, `attitude.remote`, has its own layout, `python/attitude/_wire.py`, which
+//! `python/tests/test_remote_wire.py` compares with the header the same way.)
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;

@@ -18,7 +18,8 @@ body frame.
   :func:`gravity`, :func:`spin_axis_maneuver`, :func:`rest_to_rest`,
   :func:`principal_axes`.
 - The plant server: :class:`PlantClient`, :class:`RemotePlant`,
-  :class:`TelemetryFeed`.
+  :class:`TelemetryFeed`; on another host, over Zenoh: ``import attitude.remote``
+  (``attitude.remote.RemotePlantClient``, the ``attitude[remote]`` extra).
 - Gymnasium environments: ``import attitude.gym`` (the ``attitude[gym]`` extra).
 - 3D views in Rerun: :func:`view` a run, :func:`view_runs` to overlay many (the
   ``attitude[view]`` extra; ``python -m attitude.view`` and ``python -m

@@ -107,9 +107,10 @@ class Server:
                 self.process.wait()
 
 
-def python_command(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    """Runs this Python (the venv the package is installed in) with ``args``."""
-    return subprocess.run([sys.executable, *args], capture_output=True, text=True, timeout=timeout)
+def python_command(*args: str, timeout: float = 120, env=None) -> subprocess.CompletedProcess:
+    """Runs this Python (the venv the package is installed in) with ``args``, in
+    ``env`` (None: this process's environment)."""
+    return subprocess.run([sys.executable, *args], capture_output=True, text=True, timeout=timeout, env=env)
 
 
 def wait_until(predicate, timeout: float = 5.0) -> bool:
