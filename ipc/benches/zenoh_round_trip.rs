@@ -7,7 +7,7 @@
 //! 10.231.0.1 and 10.231.0.2), so it needs root; it removes them when it ends, also
 //! on a failure. The server (`attitude-plant-server --zenoh-listen tcp/10.231.0.1:PORT`)
 //! runs in namespace A; the Zenoh client is this program again, run in namespace B.
-//! Rows: the server's three waiting modes over TCP, TLS with the hybrid server, and
+//! Rows: the server's three waiting modes over TCP, TLS and QUIC with the hybrid server, and
 //! for reference the local client and a Zenoh client on 127.0.0.1 in namespace A.
 //!
 //! Run with `cargo bench -p attitude-ipc --features zenoh --bench zenoh_round_trip`.
@@ -236,6 +236,15 @@ fn free_port() -> u16 {
     TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
+/// A UDP port nobody uses now (QUIC's).
+fn free_udp_port() -> u16 {
+    std::net::UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
 /// A server in namespace A listening on `tcp/ADDRESS_A:P`, `tls/ADDRESS_A:P+1`... as
 /// `listen` says, with `wait`.
 struct Server {
@@ -336,11 +345,12 @@ fn main() {
     let ns = Namespaces::create();
     let tls = certificates();
     let users = TempFile::with("bench-users", &format!("{USER}:{PASSWORD}\n"));
-    let (tcp_port, tls_port) = (free_port(), free_port());
+    let (tcp_port, tls_port, quic_port) = (free_port(), free_port(), free_udp_port());
     let listen = [
         format!("tcp/{ADDRESS_A}:{tcp_port}"),
         format!("tls/{ADDRESS_A}:{tls_port}"),
         format!("tcp/127.0.0.1:{tcp_port}"),
+        format!("quic/{ADDRESS_A}:{quic_port}"),
     ];
     println!(
         "\n{steps} round trips after {warmup} warm-up, {MODEL}, h = {H_S} s; every remote step compared with an in-process twin\n"
@@ -356,6 +366,8 @@ fn main() {
         if wait == "hybrid" {
             let secure = remote_client(&ns, &ns.b, &listen[1], &server.service, Some(&tls[0]));
             row(&format!("{wait}: Zenoh TLS, namespace B to A"), &secure);
+            let quic = remote_client(&ns, &ns.b, &listen[3], &server.service, Some(&tls[0]));
+            row(&format!("{wait}: Zenoh QUIC, namespace B to A"), &quic);
             let loopback = remote_client(&ns, &ns.a, &listen[2], &server.service, None);
             row(&format!("{wait}: Zenoh TCP, 127.0.0.1 in namespace A"), &loopback);
         }

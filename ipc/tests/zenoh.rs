@@ -429,6 +429,64 @@ fn a_tls_session_is_had_with_the_servers_authority_and_refused_without_it() {
     assert!(ZenohClient::connect_with(plain).is_err(), "plain TCP to the TLS port");
 }
 
+/// A UDP port nobody uses now (a `quic/` listener's).
+fn free_udp_port() -> u16 {
+    std::net::UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+/// QUIC (TLS 1.3 over UDP) is the encrypted link that keeps its session under a
+/// steady stream of requests: Zenoh 1.10's `tls/` link drops after a few hundred to a
+/// few thousand of them (eclipse-zenoh/zenoh#2557, BENCHMARKS.md).
+#[test]
+fn a_quic_session_keeps_its_link_for_thousands_of_steps_and_refuses_another_authority() {
+    let mine = certificates("zenoh-quic");
+    let foreign = certificates("zenoh-quic-foreign");
+    let port = free_udp_port();
+    let server = ZenohServer::start(
+        "zenoh-quic",
+        &[
+            "--zenoh-listen",
+            &format!("quic/127.0.0.1:{port}"),
+            "--zenoh-tls-certificate",
+            path(&mine.server_certificate),
+            "--zenoh-tls-private-key",
+            path(&mine.server_key),
+        ],
+    );
+    let quic = |ca: &TempFile, wait: u64| ZenohOptions {
+        connect_timeout: Duration::from_secs(wait),
+        ..ZenohOptions::new(&format!("quic/localhost:{port}"))
+            .with_service(&server.service)
+            .with_credentials(USER, PASSWORD)
+            .with_tls_root_ca(ca.0.clone())
+    };
+    let mut client = ZenohClient::connect_with(quic(&mine.ca, 10)).expect("a QUIC session with the right authority");
+    let model = "RigidSpacecraft";
+    let mut plant = client.create_plant(&PlantSpec::model(model)).unwrap();
+    let (mut twin, _) = reference_plant(model, &[]);
+    let mut y = vec![0.0; plant.outputs().len()];
+    for k in 0..5000 {
+        let u = inputs(plant.layout().n_inputs(), k);
+        let got = client
+            .step(&mut plant, &u, 0.01)
+            .unwrap_or_else(|e| panic!("step {k} over QUIC: {e}"))
+            .to_vec();
+        twin.set_inputs(&u).unwrap();
+        twin.step(0.01).unwrap();
+        twin.all_outputs(&mut y);
+        assert_bits_equal(&format!("step {k} over QUIC"), &got, &y);
+    }
+    match ZenohClient::connect_with(quic(&foreign.ca, 2)) {
+        Err(ConnectError::ZenohRefused { .. }) => {}
+        Err(other) => panic!("another authority: refused for the wrong reason: {other}"),
+        Ok(_) => panic!("a server certificate of another authority was trusted over QUIC"),
+    }
+}
+
 #[test]
 fn a_departed_clients_plants_are_destroyed_and_its_token_refused() {
     let server = ZenohServer::start("zenoh-departed", &["--max-plants", "1"]);

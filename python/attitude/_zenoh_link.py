@@ -70,8 +70,10 @@ def ingress_refusal(payload: bytes) -> IngressRefusal:
 
 def _socket_address(locator: str) -> Optional[Tuple[str, int]]:
     """The host and port of a ``tcp/`` or ``tls/`` locator (Zenoh's ``#...`` and
-    ``?...`` suffixes ignored), if it names them."""
-    _, _, address = locator.partition("/")
+    ``?...`` suffixes ignored), if it names them: the TCP address to wait for."""
+    protocol, _, address = locator.partition("/")
+    if protocol not in ("tcp", "tls"):
+        return None
     address = address.split("#")[0].split("?")[0]
     host, sep, port = address.rpartition(":")
     if not sep or not port.isdigit():
@@ -103,13 +105,19 @@ def client_config(locator: str, user: Optional[str], password: Optional[str], tl
 def _open_session(config, locator: str, connect_timeout: float, start: float):
     """The Zenoh session. A listener that takes the TCP connection and then fails the
     Zenoh handshake refused this client (credentials or TLS); one that takes none may
-    not be up yet, so it is tried again until the connect timeout."""
+    not be up yet, so it is tried again until the connect timeout. A ``quic/``
+    listener (UDP) cannot be probed, so the session itself is tried again until then,
+    and a refusal is known only at the timeout."""
     address = _socket_address(locator)
+    udp = locator.startswith("quic/")
     while True:
         if address is None or _accepts(address):
             try:
                 return zenoh.open(config)
             except zenoh.ZError as e:
+                if udp and time.monotonic() - start < connect_timeout:
+                    time.sleep(0.02)
+                    continue
                 raise ConnectionError(
                     f"the Zenoh listener at {locator} refused the session ({e}); check the user and password "
                     "against the server's --zenoh-credentials and, for tls/, the root certificate"

@@ -69,13 +69,13 @@ struct Args {
 #[derive(Debug, clap::Args)]
 struct ZenohArgs {
     /// Also serve controllers on other hosts over Zenoh, listening on this endpoint
-    /// (tcp/ADDRESS:PORT or tls/ADDRESS:PORT; repeat for several).
+    /// (tcp/ADDRESS:PORT, tls/ADDRESS:PORT or quic/ADDRESS:PORT; repeat for several).
     #[arg(long = "zenoh-listen", value_name = "ENDPOINT")]
     listen: Vec<String>,
     /// The file of user:password lines (one per line) a Zenoh client must match.
     #[arg(long = "zenoh-credentials", value_name = "FILE")]
     credentials: Option<PathBuf>,
-    /// The server's TLS certificate (PEM), for tls/ endpoints.
+    /// The server's TLS certificate (PEM), for tls/ and quic/ endpoints.
     #[arg(long = "zenoh-tls-certificate", value_name = "FILE")]
     tls_certificate: Option<PathBuf>,
     /// The private key of that certificate (PEM).

@@ -56,9 +56,10 @@ fn closed(config: &mut zenoh::Config) -> Result<(), String> {
     set(config, "scouting/gossip/enabled", "false")
 }
 
-/// Whether an endpoint is a TLS one.
+/// Whether an endpoint is an encrypted one: TLS over TCP, or QUIC (TLS 1.3 over UDP),
+/// both served with the server's certificate.
 fn is_tls(endpoint: &str) -> bool {
-    endpoint.starts_with("tls/")
+    endpoint.starts_with("tls/") || endpoint.starts_with("quic/")
 }
 
 /// The server's configuration for `service`, or a sentence saying what is missing.
@@ -101,7 +102,7 @@ fn check_server_options(options: &ZenohServerOptions) -> Result<(), String> {
     }
     if let Some(bad) = options.listen.iter().find(|e| !(e.starts_with("tcp/") || is_tls(e))) {
         return Err(format!(
-            "the Zenoh endpoint {} is neither tcp/ nor tls/, the two this server is built with",
+            "the Zenoh endpoint {} is none of tcp/, tls/ and quic/, the three this server is built with",
             json_string(bad)
         ));
     }
@@ -111,10 +112,12 @@ fn check_server_options(options: &ZenohServerOptions) -> Result<(), String> {
     let tls = options.listen.iter().any(|e| is_tls(e));
     let files = options.tls_certificate.is_some() && options.tls_private_key.is_some();
     if tls && !files {
-        return Err("a tls/ endpoint needs --zenoh-tls-certificate and --zenoh-tls-private-key (PEM files)".into());
+        return Err(
+            "a tls/ or quic/ endpoint needs --zenoh-tls-certificate and --zenoh-tls-private-key (PEM files)".into(),
+        );
     }
     if !tls && (options.tls_certificate.is_some() || options.tls_private_key.is_some()) {
-        return Err("a TLS certificate or key was given but no tls/ endpoint to serve it on".into());
+        return Err("a TLS certificate or key was given but no tls/ or quic/ endpoint to serve it on".into());
     }
     Ok(())
 }
@@ -142,11 +145,12 @@ fn access_control(service: &str) -> String {
 /// What a client needs to reach a server.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub(crate) struct ClientLink<'a> {
-    /// The server's locator (`tcp/HOST:PORT` or `tls/HOST:PORT`).
+    /// The server's locator (`tcp/HOST:PORT`, `tls/HOST:PORT` or `quic/HOST:PORT`).
     pub(crate) locator: &'a str,
     /// User and password, if the server asks for them.
     pub(crate) credentials: Option<(&'a str, &'a str)>,
-    /// The certificate (PEM) of the authority that signed the server's, for `tls/`.
+    /// The certificate (PEM) of the authority that signed the server's, for `tls/`
+    /// and `quic/`.
     pub(crate) tls_root_ca: Option<&'a PathBuf>,
 }
 
@@ -214,7 +218,16 @@ mod tests {
             tls_private_key: Some("key.pem".into()),
             ..options(&["tcp/127.0.0.1:7447"])
         };
-        assert!(check_server_options(&stray).unwrap_err().contains("no tls/ endpoint"));
+        assert!(
+            check_server_options(&stray)
+                .unwrap_err()
+                .contains("no tls/ or quic/ endpoint")
+        );
+        assert!(
+            check_server_options(&options(&["quic/127.0.0.1:7447"]))
+                .unwrap_err()
+                .contains("certificate")
+        );
     }
 
     #[test]
@@ -222,7 +235,7 @@ mod tests {
         let tls = ZenohServerOptions {
             tls_certificate: Some("cert.pem".into()),
             tls_private_key: Some("key.pem".into()),
-            ..options(&["tcp/127.0.0.1:7447", "tls/127.0.0.1:7448"])
+            ..options(&["tcp/127.0.0.1:7447", "tls/127.0.0.1:7448", "quic/127.0.0.1:7449"])
         };
         server_config(&tls, "attitude/plant").unwrap();
         let ca = PathBuf::from("ca.pem");

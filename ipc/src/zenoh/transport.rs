@@ -22,8 +22,8 @@ use crate::zenoh::sessions::Token;
 /// a path, durations), so other languages' wrappers fill it in directly.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ZenohOptions {
-    /// The server's locator: `tcp/HOST:PORT`, or `tls/HOST:PORT` with the name the
-    /// server's certificate carries.
+    /// The server's locator: `tcp/HOST:PORT`, or `tls/HOST:PORT` or `quic/HOST:PORT`
+    /// with the name the server's certificate carries.
     pub locator: String,
     /// The service the server serves (its `--service`).
     pub service: String,
@@ -32,7 +32,7 @@ pub struct ZenohOptions {
     pub user: Option<String>,
     /// That user's password.
     pub password: Option<String>,
-    /// For `tls/`: the certificate (PEM) of the authority that signed the server's;
+    /// For `tls/` and `quic/`: the certificate (PEM) of the authority that signed the server's;
     /// `None` trusts the usual public authorities.
     pub tls_root_ca: Option<PathBuf>,
     /// Longest wait for one response before giving up (> 0).
@@ -230,17 +230,22 @@ impl Transport for ZenohTransport {
     }
 }
 
-/// The socket address of a `tcp/` or `tls/` locator (Zenoh's `#...` and `?...`
-/// suffixes ignored), if it names one.
+/// The TCP socket address of a `tcp/` or `tls/` locator (Zenoh's `#...` and `?...`
+/// suffixes ignored), if it names one (a `quic/` listener is UDP: none).
 fn socket_address(locator: &str) -> Option<std::net::SocketAddr> {
-    let (_, address) = locator.split_once('/')?;
+    let (protocol, address) = locator.split_once('/')?;
+    if !matches!(protocol, "tcp" | "tls") {
+        return None;
+    }
     let address = address.split(['#', '?']).next()?;
     address.to_socket_addrs().ok()?.next()
 }
 
 /// Opens the Zenoh session. A listener that takes the TCP connection and then fails
 /// the Zenoh handshake refused this client (credentials or TLS); one that takes no
-/// connection may not be up yet, so it is tried again until the connect timeout.
+/// connection may not be up yet, so it is tried again until the connect timeout. A
+/// `quic/` listener (UDP) cannot be probed, so the session itself is tried again until
+/// then, and a refusal is known only at the timeout.
 fn open_session(options: &ZenohOptions, start: Instant) -> Result<zenoh::Session, ConnectError> {
     let link = ClientLink {
         locator: &options.locator,
@@ -249,15 +254,19 @@ fn open_session(options: &ZenohOptions, start: Instant) -> Result<zenoh::Session
     };
     let config = client_config(&link).map_err(|cause| ConnectError::ZenohConfig { cause })?;
     let address = socket_address(&options.locator);
+    let udp = options.locator.starts_with("quic/");
     loop {
         let listening = address.is_none_or(|a| TcpStream::connect_timeout(&a, Duration::from_secs(1)).is_ok());
         if listening {
-            return zenoh::open(config).wait().map_err(|e| ConnectError::ZenohRefused {
-                locator: options.locator.clone(),
-                cause: e.to_string(),
-            });
-        }
-        if start.elapsed() >= options.connect_timeout {
+            let opened = zenoh::open(config.clone()).wait();
+            let retry = udp && opened.is_err() && start.elapsed() < options.connect_timeout;
+            if !retry {
+                return opened.map_err(|e| ConnectError::ZenohRefused {
+                    locator: options.locator.clone(),
+                    cause: e.to_string(),
+                });
+            }
+        } else if start.elapsed() >= options.connect_timeout {
             return Err(ConnectError::ZenohUnreachable {
                 locator: options.locator.clone(),
                 waited_ms: start.elapsed().as_millis(),
@@ -339,5 +348,6 @@ mod tests {
         );
         assert_eq!(socket_address("tls/[::1]:7448"), Some("[::1]:7448".parse().unwrap()));
         assert_eq!(socket_address("tcp/no-port"), None);
+        assert_eq!(socket_address("quic/127.0.0.1:7447"), None);
     }
 }
