@@ -112,6 +112,10 @@ def _open_session(config, locator: str, connect_timeout: float, start: float):
     udp = locator.startswith("quic/")
     while True:
         if address is None or _accepts(address):
+            # Zenoh's link-opening timeout (10 s by default), so that an attempt ends
+            # within the connect timeout.
+            left = max(connect_timeout - (time.monotonic() - start), 0.001)
+            config.insert_json5("transport/unicast/open_timeout", str(max(int(left * 1000), 1)))
             try:
                 return zenoh.open(config)
             except zenoh.ZError as e:

@@ -258,7 +258,11 @@ fn open_session(options: &ZenohOptions, start: Instant) -> Result<zenoh::Session
     loop {
         let listening = address.is_none_or(|a| TcpStream::connect_timeout(&a, Duration::from_secs(1)).is_ok());
         if listening {
-            let opened = zenoh::open(config.clone()).wait();
+            let opened = zenoh::open(within(
+                &config,
+                options.connect_timeout.saturating_sub(start.elapsed()),
+            )?)
+            .wait();
             let retry = udp && opened.is_err() && start.elapsed() < options.connect_timeout;
             if !retry {
                 return opened.map_err(|e| ConnectError::ZenohRefused {
@@ -274,6 +278,19 @@ fn open_session(options: &ZenohOptions, start: Instant) -> Result<zenoh::Session
         }
         std::thread::sleep(Duration::from_millis(20));
     }
+}
+
+/// `config` with Zenoh's link-opening timeout (10 s by default) set to `left`, so that
+/// an attempt ends within the connect timeout.
+fn within(config: &zenoh::Config, left: Duration) -> Result<zenoh::Config, ConnectError> {
+    let mut attempt = config.clone();
+    let ms = left.as_millis().max(1);
+    attempt
+        .insert_json5("transport/unicast/open_timeout", &ms.to_string())
+        .map_err(|e| ConnectError::ZenohConfig {
+            cause: format!("the link-opening timeout of {ms} ms was refused ({e})"),
+        })?;
+    Ok(attempt)
 }
 
 /// Opens the plant-protocol session: retried until a server answers on the
