@@ -5,8 +5,9 @@
 # (FMPy, with SciPy for its cross-check validation, and libcosimpy, the Open
 # Simulation Platform's libcosim) and the Python package (`pip install ./python`,
 # built by maturin into the workspace's target directory) with pytest, pandas,
-# polars, Gymnasium, matplotlib and the Rerun SDK (the 3D views' tests read .rrd
-# files back with it), then runs `cargo test` (with the plant server's Zenoh
+# polars, Gymnasium, matplotlib, the Rerun SDK (the 3D views' tests read .rrd
+# files back with it) and eclipse-zenoh with cryptography (the Zenoh client's tests
+# and their certificates), then runs `cargo test` (with the plant server's Zenoh
 # transport built in) and `pytest python/tests`; tests compile C and C++ importers
 # and examples with gcc and g++. Needs only the Rust toolchain, gcc/g++ and Python 3.
 set -euo pipefail

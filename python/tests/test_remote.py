@@ -3,7 +3,9 @@ loop of every catalog model steps as over the native local client and in process
 bit for bit; the control calls match the native client's; a wrong password is
 refused with a sentence; a bad request gets the server's status and sentence, the
 same as the native client's; no other client can drive a plant without its
-session; a closed client's plants are destroyed; the example detumbles."""
+session; a closed client's plants are destroyed; a late reply is not stepped twice;
+QUIC keeps its link for thousands of steps, and QUIC and TLS take the server's
+authority and refuse another; the example and the README's example run."""
 
 import math
 import re
@@ -342,3 +344,92 @@ def test_a_step_whose_reply_came_too_late_is_not_taken_twice(zenoh_server):
     twin.step(u, 0.01)
     assert_bits_equal(plant.all_outputs, twin.all_outputs, "after the resync")
     client.close()
+
+
+def certificates(directory: Path, tag: str):
+    """An authority and a certificate for ``localhost`` signed by it, as PEM files:
+    (authority, certificate, key)."""
+    import datetime
+
+    from cryptography import x509
+    from cryptography.hazmat.primitives import hashes, serialization
+    from cryptography.hazmat.primitives.asymmetric import ec
+    from cryptography.x509.oid import NameOID
+
+    def name(text):
+        return x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, text)])
+
+    now = datetime.datetime.now(datetime.timezone.utc)
+    ca_key, key = ec.generate_private_key(ec.SECP256R1()), ec.generate_private_key(ec.SECP256R1())
+    ca = (
+        x509.CertificateBuilder()
+        .subject_name(name(f"attitude test authority {tag}"))
+        .issuer_name(name(f"attitude test authority {tag}"))
+        .public_key(ca_key.public_key())
+        .serial_number(x509.random_serial_number())
+        .not_valid_before(now - datetime.timedelta(hours=1))
+        .not_valid_after(now + datetime.timedelta(days=1))
+        .add_extension(x509.BasicConstraints(ca=True, path_length=None), critical=True)
+        .sign(ca_key, hashes.SHA256())
+    )
+    certificate = (
+        x509.CertificateBuilder()
+        .subject_name(name("localhost"))
+        .issuer_name(ca.subject)
+        .public_key(key.public_key())
+        .serial_number(x509.random_serial_number())
+        .not_valid_before(now - datetime.timedelta(hours=1))
+        .not_valid_after(now + datetime.timedelta(days=1))
+        .add_extension(x509.SubjectAlternativeName([x509.DNSName("localhost")]), critical=False)
+        .sign(ca_key, hashes.SHA256())
+    )
+    paths = [directory / f"{tag}-{what}.pem" for what in ("ca", "certificate", "key")]
+    paths[0].write_bytes(ca.public_bytes(serialization.Encoding.PEM))
+    paths[1].write_bytes(certificate.public_bytes(serialization.Encoding.PEM))
+    key_pem = key.private_bytes(
+        serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8, serialization.NoEncryption()
+    )
+    paths[2].write_bytes(key_pem)
+    return [str(p) for p in paths]
+
+
+def free_udp_port() -> int:
+    """A UDP port nobody uses now (a quic/ listener's)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_over_quic_and_tls_with_the_servers_authority_and_refused_with_another(tmp_path):
+    ca, certificate, key = certificates(tmp_path, "mine")
+    foreign_ca = certificates(tmp_path, "foreign")[0]
+    quic, tls = f"quic/localhost:{free_udp_port()}", f"tls/localhost:{free_port()}"
+    listen = []
+    for locator in (quic, tls):
+        listen += ["--zenoh-listen", locator.replace("localhost", "127.0.0.1")]
+    server = ZenohServer("zenoh-tls", [*listen, "--zenoh-tls-certificate", certificate, "--zenoh-tls-private-key", key])
+    try:
+        def client(locator, authority, **options):
+            return RemotePlantClient(
+                server.service, connect=locator, user=USER, password=PASSWORD, tls_root_ca=authority, **options
+            )
+
+        # QUIC keeps its link for thousands of steps (Zenoh 1.10's TLS link drops now
+        # and then under a steady stream: BENCHMARKS.md).
+        over_quic = client(quic, ca)
+        plant, twin = over_quic.create("RigidSpacecraft"), attitude.Plant("RigidSpacecraft")
+        for k in range(2000):
+            u = [0.01 * math.cos(k), -0.02, 0.005]
+            plant.step(u, 0.01)
+            twin.step(u, 0.01)
+            assert_bits_equal(plant.all_outputs, twin.all_outputs, f"step {k} over QUIC")
+        over_quic.close()
+        over_tls = client(tls, ca)
+        plant = over_tls.create("RigidSpacecraft")
+        plant.step([0.1, 0.0, 0.0], 0.01)
+        over_tls.close()
+        for locator in (quic, tls):
+            with pytest.raises(ConnectionError, match="refused the session"):
+                client(locator, foreign_ca, connect_timeout=1.0)
+    finally:
+        server.stop()
