@@ -194,6 +194,48 @@ impl<T: Transport> Client<T> {
         Ok(PlantHandle::from_layout_reply(&self.control_response, spec.model)?)
     }
 
+    /// Drives a plant another client created, by its `handle` and `model` name: a
+    /// controller process handed the handle of a plant (an `attitude campaign`'s
+    /// external controller, say). The layout comes from one Describe request per
+    /// variable, the time and outputs from a GetOutputs request. A server answers a
+    /// handle of another client's plant as one of no plant, so this reaches only
+    /// plants the server lets this client drive (the campaign's plant service lets
+    /// its controller drive its one plant). The attached handle does not know the
+    /// values the plant was created with: its [`PlantHandle::start_values`] are the
+    /// model's start values as Describe gives them.
+    pub fn attach(&mut self, handle: u64, model: &str) -> Result<PlantHandle, RequestError> {
+        let first = self.describe_raw(model, 0)?;
+        let counts = [first.n_parameters, first.n_inputs, first.n_states, first.n_outputs].map(|n| n as usize);
+        let n: usize = counts.iter().sum();
+        let mut names = Vec::with_capacity(n);
+        let mut types = Vec::with_capacity(n);
+        let mut start_values = Vec::with_capacity(n);
+        for index in 0..n {
+            let r = self.describe_raw(model, index as u32)?;
+            names.push(
+                crate::payload::decode_name(&r.names[0])
+                    .map_err(|_| TransportError::Malformed)?
+                    .to_string(),
+            );
+            types.push(r.types[0]);
+            start_values.push(r.values[0]);
+        }
+        let mut plant = PlantHandle::attached(handle, model, names, types, counts, start_values)?;
+        self.get_outputs(&mut plant)?;
+        plant.set_work_budget_steps(self.step_response.work_budget_steps);
+        Ok(plant)
+    }
+
+    /// A Describe request's reply, checked for its status only.
+    fn describe_raw(&mut self, model: &str, index: u32) -> Result<&ControlResponse, RequestError> {
+        let r = &mut *self.control_request;
+        *r = ControlRequest::new(ControlKind::Describe);
+        r.model = encode_name(model).map_err(|e| RequestError::NameTooLong { len: e.len })?;
+        r.index = index;
+        self.control_exchange()?;
+        Ok(&self.control_response)
+    }
+
     /// Holds `inputs` over `h_s` seconds and advances `plant` from the time of its
     /// last reply; returns all outputs at the new time (states, then calculated
     /// outputs). If the plant has left that time (an earlier request, whose reply was
@@ -379,12 +421,7 @@ impl<T: Transport> Client<T> {
     /// Describes variable `index` of `model` (parameters, inputs, states, outputs in
     /// that order).
     pub fn describe(&mut self, model: &str, index: u32) -> Result<VariableInfo, RequestError> {
-        let r = &mut *self.control_request;
-        *r = ControlRequest::new(ControlKind::Describe);
-        r.model = encode_name(model).map_err(|e| RequestError::NameTooLong { len: e.len })?;
-        r.index = index;
-        self.control_exchange()?;
-        let resp = &*self.control_response;
+        let resp = self.describe_raw(model, index)?;
         let mut fields = resp.message().splitn(5, '\t');
         let mut next = || fields.next().unwrap_or("").to_string();
         let (name, unit, group, ty, description) = (next(), next(), next(), next(), next());

@@ -2,6 +2,13 @@
 //! reference attitude with the catalog's quaternion-feedback PD controller
 //! (`AttitudePdController`), in lockstep, timing every step's round trip.
 //!
+//! With `--plant HANDLE` it drives a plant it did not create (the handle an
+//! `attitude campaign` hands its external controller, with the campaign's `--step`
+//! and the stop time as `--duration`): it attaches, steps from the plant's time to
+//! the duration, and leaves the plant to its creator; `--parameter NAME=VALUE`
+//! sets a controller parameter (the nominal inertia the gains are scaled with, say)
+//! over the plant's start values.
+//!
 //! The last line it prints is exactly
 //! `final attitude error: E rad, steps: N, rtt p50: A us, p99: B us`.
 
@@ -71,6 +78,14 @@ struct Args {
     /// Wait this many seconds for the server to appear.
     #[arg(long, default_value_t = 10.0)]
     connect_timeout: f64,
+    /// Drive the existing plant of this handle (created by another client, which
+    /// lets this one drive it) instead of creating one; the initial attitude is the plant's.
+    #[arg(long, value_name = "HANDLE")]
+    plant: Option<u64>,
+    /// A controller parameter NAME=VALUE, set after the plant's values and the gains
+    /// (repeatable).
+    #[arg(long = "parameter", value_name = "NAME=VALUE")]
+    parameters: Vec<String>,
 }
 
 /// Connects, creates the plant at rest at the initial attitude, slews it, summarises.
@@ -88,14 +103,22 @@ fn run(args: &Args) -> Result<String, String> {
         ("q4", q0[3]),
     ];
     let mut client = PlantClient::connect_with(&args.meet.service, client_options(args)?).map_err(|e| e.to_string())?;
-    let spec = PlantSpec {
-        overrides: overrides.to_vec(),
-        ..PlantSpec::model(MODEL)
+    let mut plant = match args.plant {
+        Some(handle) => client
+            .attach(handle, MODEL)
+            .map_err(|e| format!("attaching to plant {handle} failed: {e}"))?,
+        None => {
+            let spec = PlantSpec {
+                overrides: overrides.to_vec(),
+                ..PlantSpec::model(MODEL)
+            };
+            client
+                .create_plant(&spec)
+                .map_err(|e| format!("creating the plant failed: {e}"))?
+        }
     };
-    let mut plant = client
-        .create_plant(&spec)
-        .map_err(|e| format!("creating the plant failed: {e}"))?;
-    let settings = [
+    let extra = parameters(&args.parameters)?;
+    let mut settings = vec![
         ("omega_n", args.natural_frequency),
         ("zeta", args.damping),
         ("q1_ref", reference[0]),
@@ -103,19 +126,38 @@ fn run(args: &Args) -> Result<String, String> {
         ("q3_ref", reference[2]),
         ("q4_ref", reference[3]),
     ];
+    settings.extend(extra.iter().map(|(n, v)| (n.as_str(), *v)));
     let mut controller = CatalogController::for_plant(CONTROLLER, &plant, &settings).map_err(|e| e.to_string())?;
     let mut record = args
         .record
         .as_deref()
-        .map(|path| open_record(path, &plant, &overrides, args.step))
+        .map(|path| {
+            // An attached plant was created by another client with what it chose.
+            let sent: &[(&str, f64)] = if args.plant.is_some() { &[] } else { &overrides };
+            open_record(path, &plant, sent, args.step)
+        })
         .transpose()?;
     let rtt_ns = slew(args, &mut client, &mut plant, &mut controller, record.as_mut())?;
     if let Some(w) = record {
         w.finish().map_err(record_error)?;
     }
     let q = ["q1", "q2", "q3", "q4"].map(|n| plant.output(n).unwrap_or(f64::NAN));
-    let _ = client.destroy(plant);
+    if args.plant.is_none() {
+        let _ = client.destroy(plant);
+    }
     Ok(summary(attitude_error_rad(&reference, &q), rtt_ns))
+}
+
+/// `--parameter NAME=VALUE` options as pairs.
+fn parameters(options: &[String]) -> Result<Vec<(String, f64)>, String> {
+    options
+        .iter()
+        .map(|o| {
+            o.split_once('=')
+                .and_then(|(n, v)| Some((n.trim().to_string(), v.trim().parse::<f64>().ok()?)))
+                .ok_or_else(|| format!("--parameter must be NAME=VALUE with a number but is \"{o}\""))
+        })
+        .collect()
 }
 
 fn check_times(args: &Args) -> Result<(), String> {
@@ -143,7 +185,8 @@ fn slew(
     controller: &mut CatalogController,
     mut record: Option<&mut RecordWriter<BufWriter<File>>>,
 ) -> Result<Vec<u64>, String> {
-    let steps = (args.duration / args.step).round() as usize;
+    // An attached plant may not start at 0: step from its time to the duration.
+    let steps = ((args.duration - plant.time_s()) / args.step).round().max(0.0) as usize;
     let mut rtt_ns = Vec::with_capacity(steps.min(1 << 20));
     let mut torque = vec![0.0; plant.layout().n_inputs()];
     for _ in 0..steps {

@@ -99,7 +99,8 @@ impl PlantHandle {
     pub fn layout(&self) -> &PlantLayout {
         &self.layout
     }
-    /// Every variable's value when the plant was created (or last reset), in layout order.
+    /// Every variable's value when the plant was created (or last reset), in layout
+    /// order; for a handle of [`crate::Client::attach`], the model's start values.
     pub fn start_values(&self) -> &[f64] {
         &self.start_values
     }
@@ -119,6 +120,35 @@ impl PlantHandle {
     /// The latest value of state or output `name`.
     pub fn output(&self, name: &str) -> Option<f64> {
         self.layout.output_index(name).map(|i| self.outputs[i])
+    }
+
+    /// A plant another client created, with the layout Describe gave (see
+    /// [`crate::Client::attach`]); its time and outputs are set by the GetOutputs after.
+    pub(crate) fn attached(
+        handle: u64,
+        model: &str,
+        names: Vec<String>,
+        types: Vec<u8>,
+        counts: [usize; 4],
+        start_values: Vec<f64>,
+    ) -> Result<PlantHandle, TransportError> {
+        if counts[1] > MAX_INPUTS || counts[2] + counts[3] > MAX_OUTPUTS {
+            return Err(TransportError::Malformed);
+        }
+        Ok(PlantHandle {
+            handle,
+            model: model.to_string(),
+            layout: PlantLayout { names, types, counts },
+            start_values,
+            time_s: 0.0,
+            outputs: [0.0; MAX_OUTPUTS],
+            work_budget_steps: 0,
+        })
+    }
+
+    /// Takes the work budget a reply states.
+    pub(crate) fn set_work_budget_steps(&mut self, steps: u32) {
+        self.work_budget_steps = steps;
     }
 
     /// Takes the outputs and time a reply carries; refuses a count that is not the
