@@ -1,5 +1,5 @@
 //! The controller that closes a campaign's loop: a law of the catalog, a
-//! co-simulation FMU, or an external process.
+//! co-simulation FMU, or an external process ([`crate::process`]).
 //!
 //! Whichever it is, every controller parameter the plant also has (the inertia
 //! tensor that scales the PD law's gains) starts at the plant's *nominal* value,
@@ -14,6 +14,7 @@ use attitude::model::ModelDescription;
 use attitude::scenario::Scenario;
 
 use crate::fmi::{FmuController, FmuUnit};
+use crate::process::command::CommandSpec;
 use crate::spec::{ControllerFile, SpecError};
 
 /// Which controller closes the loop.
@@ -23,6 +24,9 @@ pub enum ControllerKind {
     Catalog(&'static str),
     /// A co-simulation FMU, extracted and loaded once for the campaign.
     Fmu(Arc<FmuUnit>),
+    /// An external process started per run, stepping the run's plant through its
+    /// plant service ([`crate::process`]).
+    Command(Arc<CommandSpec>),
 }
 
 /// The campaign's controller, checked.
@@ -43,6 +47,11 @@ pub struct ControllerSpec {
 impl ControllerSpec {
     pub(crate) fn from_file(file: ControllerFile, scenario: &Scenario, base_dir: &Path) -> Result<Self, SpecError> {
         let settings: Vec<(String, f64)> = file.parameters.into_iter().collect();
+        if file.timeout.is_some() && file.command.is_none() {
+            return Err(SpecError::Invalid(
+                "controller.timeout is the time limit of an external controller process, which needs command".into(),
+            ));
+        }
         let plant = scenario.model.description;
         let plant_parameters = scenario.parameters.clone();
         match (file.catalog, file.fmu, file.command) {
@@ -104,20 +113,37 @@ impl ControllerSpec {
                     .map_err(|e| SpecError::Invalid(format!("controller {path}: {e}")))?;
                 Ok(spec)
             }
-            (None, None, Some(_)) => Err(SpecError::Invalid(
-                "controller.command: an external controller process needs the plant server's shared plants".into(),
-            )),
+            (None, None, Some(text)) => {
+                let command = CommandSpec::new(&text, file.timeout, scenario, base_dir)?;
+                check_command_campaign(&settings, scenario)?;
+                Ok(ControllerSpec {
+                    kind: ControllerKind::Command(Arc::new(command)),
+                    settings,
+                    nominal: Vec::new(),
+                    plant_parameters,
+                    plant,
+                })
+            }
             _ => Err(SpecError::Invalid(
                 "[controller] needs exactly one of catalog, fmu and command".into(),
             )),
         }
     }
 
-    /// The controller's name.
+    /// The controller's name (an external process's: its program's file name).
     pub fn name(&self) -> &str {
         match &self.kind {
             ControllerKind::Catalog(name) => name,
             ControllerKind::Fmu(unit) => &unit.description.model_name,
+            ControllerKind::Command(command) => command.program(),
+        }
+    }
+
+    /// The external process's command, if the controller is one.
+    pub fn command(&self) -> Option<&CommandSpec> {
+        match &self.kind {
+            ControllerKind::Command(command) => Some(command),
+            _ => None,
         }
     }
 
@@ -155,6 +181,28 @@ impl ControllerSpec {
                     FmuController::new(unit.clone(), &parameters, (start, stop), step).map_err(|e| e.to_string())?;
                 Ok(Box::new(c))
             }
+            ControllerKind::Command(command) => Err(format!(
+                "the controller process {} runs in its own process, not in the campaign's",
+                command.program()
+            )),
         }
     }
+}
+
+/// What an external controller process cannot be combined with: parameters (they
+/// go into its command) and an input schedule (it sends every plant input each step).
+fn check_command_campaign(settings: &[(String, f64)], scenario: &Scenario) -> Result<(), SpecError> {
+    if !settings.is_empty() {
+        return Err(SpecError::Invalid(
+            "controller.parameters: an external controller process takes its parameters in its command, not from the campaign"
+                .into(),
+        ));
+    }
+    if scenario.schedule.iter().any(|e| e.time > 0.0) {
+        return Err(SpecError::Invalid(
+            "the scenario's input schedule cannot be flown with an external controller process, which sends every plant input at each step"
+                .into(),
+        ));
+    }
+    Ok(())
 }

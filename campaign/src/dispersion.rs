@@ -178,6 +178,11 @@ impl Dispersion {
                 let c = controller.ok_or_else(|| {
                     SpecError::Invalid(format!("{what}: the campaign has no controller to disperse {name} of"))
                 })?;
+                if c.command().is_some() {
+                    return Err(SpecError::Invalid(format!(
+                        "{what}: a controller process's parameters cannot be read back from another process, so they cannot be dispersed; pass a fixed value in its command"
+                    )));
+                }
                 let nominal = c.nominal_parameter(name).ok_or_else(|| {
                     SpecError::Invalid(format!(
                         "{what}: the controller {} has no parameter named {name}",

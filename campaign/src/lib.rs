@@ -27,6 +27,7 @@ pub mod observe;
 pub mod outputs;
 pub mod parquet_out;
 pub mod plan;
+pub mod process;
 pub mod random;
 pub mod record;
 pub mod rerun;

@@ -1,14 +1,18 @@
 //! One run of a campaign: the nominal scenario with run k's draws set on the plant
 //! and the controller, read back, and the loop stepped to the stop time with every
-//! communication point handed to an observer.
+//! communication point handed to an observer; or, with an external controller
+//! process, the plant stepped by that process ([`crate::process`]).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use attitude::closed_loop::{ClosedLoop, ControllerError, SampledController, read_back};
 use attitude::format::Short;
 use attitude::scenario::initial_plant;
+use attitude::simulator::{Linearize, Plant};
 
+use crate::controller::ControllerSpec;
 use crate::dispersion::{Assignment, Target};
+use crate::process::command::CommandSpec;
 use crate::spec::Campaign;
 
 /// How often (in communication steps) a run looks at the stop flag.
@@ -112,9 +116,11 @@ fn as_set(c: &Campaign, drawn: &[f64], assignments: &[Vec<Assignment>]) -> Vec<f
     values
 }
 
-/// The loop of run `k`, its plant and controller set up with the draws; a sentence
-/// (the run fails) where the plant or controller refuses a value.
-fn build(c: &Campaign, assignments: &[Vec<Assignment>]) -> Result<Result<ClosedLoop, String>, RunError> {
+/// Run `k`'s plant set up with the draws, and the controller's overrides; a
+/// sentence (the run fails) where the plant refuses a value.
+type Built = (Box<dyn Linearize>, Vec<(String, f64)>);
+
+fn build_plant(c: &Campaign, assignments: &[Vec<Assignment>]) -> Result<Result<Built, String>, RunError> {
     let mut plant = initial_plant(&c.scenario).map_err(|e| RunError::Setup(e.to_string()))?;
     let mut overrides = Vec::new();
     for a in assignments.iter().flatten() {
@@ -130,6 +136,16 @@ fn build(c: &Campaign, assignments: &[Vec<Assignment>]) -> Result<Result<ClosedL
     if let Err(e) = plant.apply_parameters().and_then(|()| plant.check_state()) {
         return Ok(Err(format!("the plant refused its dispersed values: {e}")));
     }
+    Ok(Ok((plant, overrides)))
+}
+
+/// The loop of run `k`, its plant and controller set up with the draws; a sentence
+/// (the run fails) where the plant or controller refuses a value.
+fn build(c: &Campaign, assignments: &[Vec<Assignment>]) -> Result<Result<ClosedLoop, String>, RunError> {
+    let (plant, overrides) = match build_plant(c, assignments)? {
+        Ok(built) => built,
+        Err(failure) => return Ok(Err(failure)),
+    };
     let controller: Box<dyn SampledController> = match &c.controller {
         Some(spec) => match spec.instantiate(&overrides, 0.0, c.scenario.stop_time, c.step) {
             Ok(controller) => controller,
@@ -144,16 +160,20 @@ fn build(c: &Campaign, assignments: &[Vec<Assignment>]) -> Result<Result<ClosedL
     Ok(Ok(lp))
 }
 
-/// Reads every assigned value back from the loop after its first command; refuses
-/// one that is not what was set, bit for bit.
-fn read_back_all(lp: &mut ClosedLoop, assignments: &[Vec<Assignment>], k: u64) -> Result<Vec<f64>, RunError> {
+/// Reads every assigned value back (`value` of each) after the first command;
+/// refuses one that is not what was set, bit for bit.
+fn check_read_back(
+    assignments: &[Vec<Assignment>],
+    k: u64,
+    mut value: impl FnMut(&Assignment) -> Option<f64>,
+) -> Result<Vec<f64>, RunError> {
     let mut values = Vec::new();
     for a in assignments.iter().flatten() {
-        let (side, value) = match a.target {
-            Target::Plant => ("plant", read_back(lp.plant(), &a.name)),
-            Target::Controller => ("controller", lp.controller_mut().value(&a.name)),
+        let side = match a.target {
+            Target::Plant => "plant",
+            Target::Controller => "controller",
         };
-        let runs_with = value.unwrap_or(f64::NAN);
+        let runs_with = value(a).unwrap_or(f64::NAN);
         if runs_with.to_bits() != a.value.to_bits() {
             return Err(RunError::NotReached {
                 name: a.name.clone(),
@@ -166,6 +186,45 @@ fn read_back_all(lp: &mut ClosedLoop, assignments: &[Vec<Assignment>], k: u64) -
         values.push(runs_with);
     }
     Ok(values)
+}
+
+/// Reads every assigned value back from the loop after its first command.
+fn read_back_all(lp: &mut ClosedLoop, assignments: &[Vec<Assignment>], k: u64) -> Result<Vec<f64>, RunError> {
+    check_read_back(assignments, k, |a| match a.target {
+        Target::Plant => read_back(lp.plant(), &a.name),
+        Target::Controller => lp.controller_mut().value(&a.name),
+    })
+}
+
+/// Runs run `k` with its plant stepped by the external controller process `command`.
+fn execute_external(
+    c: &Campaign,
+    k: u64,
+    command: &CommandSpec,
+    assignments: &[Vec<Assignment>],
+    mut values: Vec<f64>,
+    observer: &mut dyn Observer,
+    stop: &AtomicBool,
+) -> Result<Outcome, RunError> {
+    let plant = match build_plant(c, assignments)? {
+        Ok((plant, _)) => plant,
+        Err(failure) => {
+            return Ok(Outcome {
+                values,
+                failure: Some(failure),
+            });
+        }
+    };
+    let mut read_back_plant = |plant: &dyn Plant| -> Result<(), RunError> {
+        // A controller process has no parameters to read back: the spec refuses their dispersions.
+        let back = check_read_back(assignments, k, |a| read_back(plant, &a.name))?;
+        for (&at, x) in c.plan.assigned_positions.iter().zip(back) {
+            values[at] = x;
+        }
+        Ok(())
+    };
+    let failure = crate::process::execute(c, k, command, plant, &mut read_back_plant, observer, stop)?;
+    Ok(Outcome { values, failure })
 }
 
 /// The schedule's input changes after t = 0, each at its communication point.
@@ -191,6 +250,9 @@ pub fn execute(c: &Campaign, k: u64, observer: &mut dyn Observer, stop: &AtomicB
         }
     };
     let set = as_set(c, &drawn, &assignments);
+    if let Some(command) = c.controller.as_ref().and_then(ControllerSpec::command) {
+        return execute_external(c, k, command, &assignments, set, observer, stop);
+    }
     let mut lp = match build(c, &assignments)? {
         Ok(lp) => lp,
         Err(failure) => {

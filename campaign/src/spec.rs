@@ -107,6 +107,7 @@ pub(crate) struct ControllerFile {
     pub catalog: Option<String>,
     pub fmu: Option<String>,
     pub command: Option<String>,
+    pub timeout: Option<f64>,
     #[serde(default)]
     pub parameters: BTreeMap<String, f64>,
 }

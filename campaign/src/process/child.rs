@@ -1,0 +1,117 @@
+//! A run's controller process: started without a shell, its standard error kept
+//! (the last lines go into a failed run's sentence), killed when the run ends in any
+//! way (stopped, failed, an error or a panic of the campaign) by dropping it.
+
+use std::io::Read;
+use std::os::unix::process::CommandExt;
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// The most bytes of standard error kept: the end of it.
+const STDERR_KEPT: usize = 4096;
+/// The lines of standard error a failure sentence quotes.
+const STDERR_LINES: usize = 3;
+/// How long to wait for the reader of standard error to see its end after the exit.
+const STDERR_GRACE: Duration = Duration::from_millis(200);
+
+/// The end of a process's standard error, and whether it was read to its end.
+#[derive(Default)]
+struct Tail {
+    bytes: Vec<u8>,
+    closed: bool,
+}
+
+/// A running controller process.
+pub struct ControllerProcess {
+    child: Child,
+    tail: Arc<Mutex<Tail>>,
+    exited: Option<ExitStatus>,
+}
+
+impl ControllerProcess {
+    /// Starts `argv` with `env` added to this process's environment; standard input
+    /// and output are closed, standard error kept.
+    pub fn start(argv: &[String], env: &[(&str, String)]) -> Result<Self, String> {
+        let mut command = Command::new(&argv[0]);
+        // Its own process group, so that a kill reaches what it started (a shell
+        // wrapper's children) and a terminal's Ctrl-C reaches the campaign only, which
+        // stops and kills it.
+        command
+            .process_group(0)
+            .args(&argv[1..])
+            .envs(env.iter().map(|(k, v)| (*k, v.as_str())))
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
+        let mut child = command
+            .spawn()
+            .map_err(|e| format!("the controller command {} could not be started: {e}", argv[0]))?;
+        let tail = Arc::new(Mutex::new(Tail::default()));
+        if let Some(mut stderr) = child.stderr.take() {
+            let tail = tail.clone();
+            // Detached: a grandchild that inherited the pipe may keep it open.
+            std::thread::spawn(move || {
+                let mut buffer = [0u8; 1024];
+                while let Ok(n @ 1..) = stderr.read(&mut buffer) {
+                    let mut t = tail.lock().unwrap_or_else(|p| p.into_inner());
+                    t.bytes.extend_from_slice(&buffer[..n]);
+                    let excess = t.bytes.len().saturating_sub(STDERR_KEPT);
+                    t.bytes.drain(..excess);
+                }
+                tail.lock().unwrap_or_else(|p| p.into_inner()).closed = true;
+            });
+        }
+        Ok(ControllerProcess {
+            child,
+            tail,
+            exited: None,
+        })
+    }
+
+    /// How it exited, if it has (it does not wait).
+    pub fn exited(&mut self) -> Option<ExitStatus> {
+        if self.exited.is_none() {
+            self.exited = self.child.try_wait().ok().flatten();
+        }
+        self.exited
+    }
+
+    /// Kills it and its process group (if it still runs) and reaps it.
+    pub fn kill(&mut self) {
+        if self.exited().is_none() {
+            // SAFETY: kill has no memory preconditions; the group is the child's own.
+            unsafe { libc::kill(-(self.child.id() as libc::pid_t), libc::SIGKILL) };
+            let _ = self.child.kill();
+            self.exited = self.child.wait().ok();
+        }
+    }
+
+    /// The last lines of its standard error, joined with " / ", or "" if it wrote none.
+    pub fn stderr_tail(&self) -> String {
+        let start = Instant::now();
+        while !self.tail.lock().unwrap_or_else(|p| p.into_inner()).closed && start.elapsed() < STDERR_GRACE {
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        let t = self.tail.lock().unwrap_or_else(|p| p.into_inner());
+        let text = String::from_utf8_lossy(&t.bytes);
+        let lines: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+        lines[lines.len().saturating_sub(STDERR_LINES)..].join(" / ")
+    }
+}
+
+impl Drop for ControllerProcess {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+/// How a process exited, as a phrase: "exited with status 3", "was killed by signal 9".
+pub fn describe_exit(status: ExitStatus) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    match (status.code(), status.signal()) {
+        (Some(code), _) => format!("exited with status {code}"),
+        (None, Some(signal)) => format!("was killed by signal {signal}"),
+        (None, None) => "ended".to_string(),
+    }
+}

@@ -1,0 +1,208 @@
+//! The plant service of one run: the plant server's wire protocol (the step and
+//! control services of `attitude-ipc`, its doorbell and its clients' wake events) on
+//! a service name and iceoryx2 prefix drawn at random for the run, so nobody else
+//! can find it, answered by the run itself ([`Answer`]). Its node, services and
+//! /dev/shm files are gone when it is dropped.
+//!
+//! Why not the `attitude-ipc` server on a thread: its plants belong to the client
+//! that created them (a request of any other client for the handle is answered as
+//! one for no plant, by design), it steps a plant to `t + h` where the campaign's
+//! loop steps to `k h`, so the runs could not equal the in-process ones bit for
+//! bit, and it stops on SIGINT only. The run answers the same requests over the
+//! same payloads, so any client of the plant server (Rust, C, C++, Python) can be a
+//! campaign's controller.
+
+use std::hash::BuildHasher;
+use std::time::{Duration, SystemTime};
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::prelude::*;
+
+use attitude_ipc::payload::{ControlRequest, ControlResponse, StepRequest, StepResponse, Wake};
+use attitude_ipc::service::{
+    ControlServerPort, StepServerPort, control_service_name, create_node, limits, server_wake_name, step_service_name,
+    wake_service_name,
+};
+use attitude_ipc::session::{IOX2_VERSION_TAG, euid, remove_prefix_leftovers, session_with_prefix};
+
+/// Clients one run's service takes: the controller's (a step and a control port
+/// each), with room for a controller that reconnects.
+const CLIENTS: usize = 4;
+/// Nodes one run's service takes.
+const NODES: usize = 8;
+/// Wake events of blocking clients the service notifies.
+const WAKERS: usize = 4;
+
+/// What answers a run's requests.
+pub trait Answer {
+    /// Answers a step-service request; `response` comes filled by
+    /// [`StepResponse::answering`].
+    fn step(&mut self, request: &StepRequest, response: &mut StepResponse);
+    /// Answers a control-service request; `response` comes filled by
+    /// [`ControlResponse::answering`].
+    fn control(&mut self, request: &ControlRequest, response: &mut ControlResponse);
+}
+
+/// A number nobody can predict (std's keyed SipHash, its key from the operating
+/// system's random source, over the time and a counter).
+pub fn unpredictable() -> u64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let nanos = SystemTime::now()
+        .duration_since(SystemTime::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    std::collections::hash_map::RandomState::new().hash_one((
+        nanos,
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed),
+    ))
+}
+
+/// What the service owns; dropped before the prefix's files are removed.
+struct Ports {
+    // Field order is drop order: the ports and events go before the node.
+    step: StepServerPort,
+    control: ControlServerPort,
+    doorbell: Listener<ipc::Service>,
+    wakers: Vec<(u64, Option<Notifier<ipc::Service>>)>,
+    node: Node<ipc::Service>,
+}
+
+/// One run's plant service.
+pub struct PlantService {
+    ports: Option<Ports>,
+    /// Its service name.
+    pub service: String,
+    /// Its iceoryx2 prefix.
+    pub prefix: String,
+}
+
+impl PlantService {
+    /// Opens a service of a fresh name in a fresh prefix of this user.
+    pub fn open() -> Result<Self, String> {
+        let prefix = format!("attitude_{IOX2_VERSION_TAG}_u{}_c{:016x}_", euid(), unpredictable());
+        let service = format!("attitude-campaign/{:016x}", unpredictable());
+        // Made now so that a failure below still removes what was created.
+        let mut opened = PlantService {
+            ports: None,
+            service,
+            prefix,
+        };
+        opened.ports = Some(open_ports(&opened.service, &opened.prefix)?);
+        Ok(opened)
+    }
+
+    fn ports(&mut self) -> &mut Ports {
+        self.ports.as_mut().expect("the ports live as long as the service")
+    }
+
+    /// Answers every request waiting on either service; returns whether there were any.
+    pub fn answer_waiting(&mut self, answer: &mut dyn Answer) -> bool {
+        let mut any = false;
+        while let Ok(Some(active)) = self.ports().step.receive() {
+            any = true;
+            let Ok(mut loan) = active.loan_uninit() else { continue };
+            let response = loan.payload_mut().write(StepResponse::answering(active.payload()));
+            answer.step(active.payload(), response);
+            // SAFETY: the payload was fully written by `write` above.
+            let reply = unsafe { loan.assume_init() };
+            let _ = reply.send();
+            self.wake(&active.payload().wake);
+        }
+        while let Ok(Some(active)) = self.ports().control.receive() {
+            any = true;
+            let Ok(mut loan) = active.loan_uninit() else { continue };
+            let response = loan.payload_mut().write(ControlResponse::answering(active.payload()));
+            answer.control(active.payload(), response);
+            // SAFETY: as above.
+            let reply = unsafe { loan.assume_init() };
+            let _ = reply.send();
+            self.wake(&active.payload().wake);
+        }
+        any
+    }
+
+    /// Sleeps until a client rings the doorbell or `timeout` passes.
+    pub fn wait(&mut self, timeout: Duration) {
+        let _ = self.ports().doorbell.timed_wait(|_| {}, timeout);
+    }
+
+    /// Notifies the wake event of a client that blocks, opening it on first use.
+    fn wake(&mut self, wake: &Wake) {
+        if wake.wake == 0 || wake.client_tag == 0 {
+            return;
+        }
+        let service = self.service.clone();
+        let ports = self.ports();
+        if !ports.wakers.iter().any(|(tag, _)| *tag == wake.client_tag) {
+            if ports.wakers.len() >= WAKERS {
+                return;
+            }
+            let notifier = ServiceName::new(&wake_service_name(&service, wake.client_tag))
+                .ok()
+                .and_then(|name| ports.node.service_builder(&name).event().open().ok())
+                .and_then(|event| event.notifier_builder().create().ok());
+            ports.wakers.push((wake.client_tag, notifier));
+        }
+        if let Some((_, Some(notifier))) = ports.wakers.iter().find(|(tag, _)| *tag == wake.client_tag) {
+            let _ = notifier.notify();
+        }
+    }
+}
+
+impl Drop for PlantService {
+    fn drop(&mut self) {
+        drop(self.ports.take());
+        remove_prefix_leftovers(&self.prefix);
+    }
+}
+
+/// The node, both services with their server ports, and the doorbell.
+fn open_ports(service: &str, prefix: &str) -> Result<Ports, String> {
+    let session = session_with_prefix(prefix)?;
+    let node = create_node(&session, "attitude-campaign")?;
+    let step = request_response::<StepRequest, StepResponse>(&node, &step_service_name(service))?;
+    let control = request_response::<ControlRequest, ControlResponse>(&node, &control_service_name(service))?;
+    let doorbell = node
+        .service_builder(&name(&server_wake_name(service))?)
+        .event()
+        .max_notifiers(2 * CLIENTS)
+        .max_listeners(2)
+        .max_nodes(NODES)
+        .create()
+        .map_err(|e| format!("the doorbell could not be created ({e:?})"))?
+        .listener_builder()
+        .create()
+        .map_err(|e| format!("the doorbell's listener could not be created ({e:?})"))?;
+    Ok(Ports {
+        step,
+        control,
+        doorbell,
+        wakers: Vec::with_capacity(WAKERS),
+        node,
+    })
+}
+
+fn name(text: &str) -> Result<ServiceName, String> {
+    ServiceName::new(text).map_err(|_| format!("\"{text}\" is not a valid iceoryx2 service name"))
+}
+
+/// Creates a request-response service and its server port.
+fn request_response<Q: std::fmt::Debug + ZeroCopySend, R: std::fmt::Debug + ZeroCopySend>(
+    node: &Node<ipc::Service>,
+    service: &str,
+) -> Result<iceoryx2::port::server::Server<ipc::Service, Q, (), R, ()>, String> {
+    node.service_builder(&name(service)?)
+        .request_response::<Q, R>()
+        .max_active_requests_per_client(limits::ACTIVE_REQUESTS_PER_CLIENT)
+        .max_response_buffer_size(limits::RESPONSE_BUFFER)
+        .max_servers(1)
+        .max_clients(CLIENTS)
+        .max_nodes(NODES)
+        .create()
+        .map_err(|e| format!("the service {service} could not be created ({e:?})"))?
+        .server_builder()
+        .create()
+        .map_err(|e| format!("the server port of {service} could not be created ({e:?})"))
+}
