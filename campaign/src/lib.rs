@@ -3,7 +3,9 @@
 //! A campaign ([`Campaign`], read from TOML: see [`spec`]) flies a scenario many
 //! times, each run with its own dispersions of plant and controller variables
 //! ([`dispersion`]), optionally closing the loop by variable names with a controller
-//! of the catalog or an FMU ([`controller`], [`fmi`]); it records what each plant
+//! of the catalog or an FMU ([`controller`], [`fmi`]) or with an external controller
+//! process stepping the plant through a plant service of the run's own
+//! ([`process`]); it records what each plant
 //! actually ran with, computes metrics and checks requirements ([`metric`]), and
 //! writes runs.parquet, summary.json and figures ([`outputs`]).
 //!

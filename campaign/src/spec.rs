@@ -16,8 +16,10 @@
 //! [controller]                     # optional: closes the loop by variable names; one of
 //! catalog = "AttitudePdController" #   catalog = a controller of the catalog,
 //! # fmu = "pd.fmu"                 #   fmu = a co-simulation FMU (FMI 2.0 or 3.0), relative to this file,
-//! # command = "my-controller --service {service} --plant {plant}"   # an external process (not yet: refused when read)
-//! parameters = { omega_n = 0.3 }   # controller parameters by name
+//! # command = "my-controller --service {service} --iox2-prefix {prefix} --plant {plant}"
+//!                                  #   command = an external controller process, started per run
+//! # timeout = 60.0                 # s, command only: a run's process is killed (and the run fails) after this
+//! parameters = { omega_n = 0.3 }   # controller parameters by name (catalog and fmu only)
 //!
 //! [[dispersion]]                   # a plant parameter, state or input by name, or a
 //! variable = "omega_x"             #   controller parameter as controller.NAME
@@ -53,6 +55,25 @@
 //! envelope_runs = 1000             # the envelopes are drawn from the first runs (default 1000)
 //! worst = 10                       # the worst runs summary.json lists (default 10)
 //! ```
+//!
+//! `command` is split into words at white space (single or double quotes group; no
+//! shell runs it: write `sh -c '...'` for one), a program with a `/` relative to this
+//! file. In every word `{service}`, `{prefix}`, `{plant}` (the plant's handle),
+//! `{model}`, `{step}`, `{stop}` (the stop time), `{run}` and `{nominal:PARAMETER}`
+//! (a plant parameter's nominal value) are replaced, numbers written so they read
+//! back as the same f64; the process also finds them in its environment as
+//! `ATTITUDE_SERVICE`, `ATTITUDE_IOX2_PREFIX`, `ATTITUDE_PLANT`, `ATTITUDE_MODEL`,
+//! `ATTITUDE_STEP`, `ATTITUDE_STOP` and `ATTITUDE_RUN`. It attaches to the plant
+//! (`attitude_ipc::Client::attach`, or `attitude-pd-controller --plant {plant}`),
+//! steps it by `step` from t = 0 to the stop time, sending every plant input each
+//! step, and exits 0; anything else fails the run with a sentence (see
+//! [`crate::process`]). The plant is created with the run's dispersed values, which
+//! are read back after the process's first step as in process; the controller's
+//! parameters are its own (in its command): `parameters` and `controller.NAME`
+//! dispersions are refused, since nothing could read them back from another
+//! process, and so is an input schedule (the process sends every input). At the
+//! stop time the inputs observed are those the process last sent; `attitude_error`
+//! is measured from the identity.
 //!
 //! Refused when read, each with one sentence: TOML errors by line and column, unknown
 //! fields, names neither the plant nor the controller has, a dispersion of an output

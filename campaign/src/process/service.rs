@@ -81,6 +81,10 @@ pub struct PlantService {
 impl PlantService {
     /// Opens a service of a fresh name in a fresh prefix of this user.
     pub fn open() -> Result<Self, String> {
+        // iceoryx2 warns on every node that no config file exists, as the plant
+        // server's binaries say: show only errors unless IOX2_LOG_LEVEL asks for more.
+        static QUIET: std::sync::Once = std::sync::Once::new();
+        QUIET.call_once(|| set_log_level_from_env_or(LogLevel::Error));
         let prefix = format!("attitude_{IOX2_VERSION_TAG}_u{}_c{:016x}_", euid(), unpredictable());
         let service = format!("attitude-campaign/{:016x}", unpredictable());
         // Made now so that a failure below still removes what was created.
