@@ -241,3 +241,16 @@ fn what_a_controller_process_cannot_take_is_refused_when_read() {
     let e = refuse("catalog = \"AttitudePdController\"\ntimeout = 3.0", "");
     assert!(e.contains("needs command"), "{e}");
 }
+
+#[test]
+fn a_controller_that_blocks_on_its_wake_event_is_woken_after_each_answer() {
+    for wait in ["blocking", "hybrid"] {
+        let command = pd_command().replace("--plant {plant}", &format!("--plant {{plant}} --wait {wait}"));
+        let c = campaign(&spec(2, &command));
+        let dir = out_dir(&format!("external-{wait}"));
+        run(&c, &dir, 1);
+        for r in records(&dir) {
+            assert_eq!(r.failure, None, "{wait}, run {}", r.run);
+        }
+    }
+}

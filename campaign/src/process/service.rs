@@ -137,13 +137,14 @@ impl PlantService {
         if wake.wake == 0 || wake.client_tag == 0 {
             return;
         }
-        let service = self.service.clone();
-        let ports = self.ports();
+        // The fields apart, so the service's name is borrowed, not copied, on each request.
+        let Some(ports) = self.ports.as_mut() else { return };
+        let service = &self.service;
         if !ports.wakers.iter().any(|(tag, _)| *tag == wake.client_tag) {
             if ports.wakers.len() >= WAKERS {
                 return;
             }
-            let notifier = ServiceName::new(&wake_service_name(&service, wake.client_tag))
+            let notifier = ServiceName::new(&wake_service_name(service, wake.client_tag))
                 .ok()
                 .and_then(|name| ports.node.service_builder(&name).event().open().ok())
                 .and_then(|event| event.notifier_builder().create().ok());
