@@ -79,7 +79,9 @@ class Cluster:
     def __init__(self, tmp: Path) -> None:
         self.address = f"tcp://127.0.0.1:{free_port()}"
         bin_dir = Path(sys.executable).parent
-        dask = [str(bin_dir / "dask")]
+        # The script run by this interpreter, not by its shebang's (a venv copied from
+        # elsewhere keeps the shebang of where it was made, and that one's package).
+        dask = [sys.executable, str(bin_dir / "dask")]
         env = dict(os.environ, PATH=f"{bin_dir}{os.pathsep}{os.environ.get('PATH', '')}")
         self.log = open(tmp / "dask.log", "w")
         port = self.address.rsplit(":", 1)[1]
@@ -168,3 +170,20 @@ def test_a_worker_killed_mid_campaign_loses_no_run(tmp_path, cluster):
     assert seen[-1] == 400 and seen[-1] > seen[1], "the kill came after the campaign ended"
     assert outcome["result"].summary["runs_done"] == 400
     assert_same_files(tmp_path / "local", tmp_path / "dask")
+
+
+def test_dask_flies_the_external_controller_process_as_the_local_engine_does(tmp_path, cluster):
+    # Each worker starts the controller processes of its chunk itself, from the same path.
+    pd = WORKSPACE / "target/release/attitude-pd-controller"
+    text = (WORKSPACE / "campaigns/external_pd.toml").read_text()
+    cut = (text.replace("runs = 200", "runs = 12").replace("stop_time = 60.0", "stop_time = 2.0")
+           .replace("../target/release/attitude-pd-controller", str(pd)))
+    assert cut.count(str(pd)) == 1 and "runs = 12" in cut
+    spec = tmp_path / "spec" / "campaign.toml"
+    spec.parent.mkdir(exist_ok=True)
+    spec.write_text(cut)
+    attitude.campaign.run(spec, out=tmp_path / "local")
+    result = attitude.campaign.run(spec, out=tmp_path / "dask", client=cluster.client, chunk_runs=5)
+    assert_same_files(tmp_path / "local", tmp_path / "dask")
+    assert result.summary["runs_done"] == 12
+    assert result.summary["failed_to_run"] == 0
