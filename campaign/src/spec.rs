@@ -66,7 +66,7 @@
 //! `ATTITUDE_STEP`, `ATTITUDE_STOP` and `ATTITUDE_RUN`. It attaches to the plant
 //! (`attitude_ipc::Client::attach`, or `attitude-pd-controller --plant {plant}`),
 //! steps it by `step` from t = 0 to the stop time, sending every plant input each
-//! step, and exits 0; anything else fails the run with a sentence (see
+//! step (or none, to keep those it sent or set), and exits 0; anything else fails the run with a sentence (see
 //! [`crate::process`]). The plant is created with the run's dispersed values, which
 //! are read back after the process's first step as in process; the controller's
 //! parameters are its own (in its command): `parameters` and `controller.NAME`

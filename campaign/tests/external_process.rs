@@ -254,3 +254,103 @@ fn a_controller_that_blocks_on_its_wake_event_is_woken_after_each_answer() {
         }
     }
 }
+
+/// `ipc/examples/c/campaign_rate_damper.c`, compiled with gcc against the header and
+/// `libattitude_ipc.so` the workspace build made.
+fn c_rate_damper() -> PathBuf {
+    let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let lib_dir = profile_dir();
+    assert!(lib_dir.join("libattitude_ipc.so").exists(), "build the workspace first");
+    let out_dir = lib_dir.join("campaign-tests");
+    std::fs::create_dir_all(&out_dir).unwrap();
+    let exe = out_dir.join("campaign_rate_damper");
+    let status = std::process::Command::new("gcc")
+        .args(["-O2", "-Wall", "-Wextra", "-Werror", "-I"])
+        .arg(workspace.join("ipc/include"))
+        .arg(workspace.join("ipc/examples/c/campaign_rate_damper.c"))
+        .arg("-o")
+        .arg(&exe)
+        .arg(format!("-L{}", lib_dir.display()))
+        .arg(format!("-Wl,-rpath,{}", lib_dir.display()))
+        .arg("-lattitude_ipc")
+        .status()
+        .expect("gcc runs");
+    assert!(status.success(), "gcc failed on campaign_rate_damper.c");
+    exe
+}
+
+/// Ex. 13.2's tumbling body with dispersed inertia and rates, 4 s, and `controller`
+/// as its `[controller]` table (none: open loop).
+fn tumbling(controller: Option<&str>) -> String {
+    let controller = controller.map_or(String::new(), |c| format!("[controller]\n{c}\n"));
+    format!(
+        r#"
+name = "tumbling"
+scenario = "ex13_2"
+runs = 3
+seed = 5
+stop_time = 4.0
+step = 0.02
+{controller}
+[[dispersion]]
+kind = "inertia"
+moments = {{ distribution = "normal", sigma = 0.05, relative = true }}
+axes = {{ distribution = "normal", sigma = 0.02 }}
+
+[[dispersion]]
+variable = "omega_y"
+distribution = "normal"
+sigma = 0.05
+
+[[metric]]
+name = "final_rate_x"
+variable = "omega_x"
+kind = "final"
+
+[[metric]]
+name = "final_rate_y"
+variable = "omega_y"
+kind = "final"
+
+[[metric]]
+name = "final_rate_z"
+variable = "omega_z"
+kind = "final"
+
+[[metric]]
+name = "peak_error"
+variable = "attitude_error"
+kind = "max_abs"
+"#
+    )
+}
+
+#[test]
+fn a_c_controller_attaches_through_the_c_abi_and_flies_its_runs() {
+    let exe = c_rate_damper();
+    let command = |gain: f64| {
+        format!(
+            "command = '{} --gain {gain} --inertia {{nominal:J_xx}},{{nominal:J_yy}},{{nominal:J_zz}}'",
+            exe.display()
+        )
+    };
+    let (open, idle, damped) = (out_dir("c-open"), out_dir("c-idle"), out_dir("c-damped"));
+    run(&campaign(&tumbling(None)), &open, 2);
+    run(&campaign(&tumbling(Some(&command(0.0)))), &idle, 2);
+    run(&campaign(&tumbling(Some(&command(2.0)))), &damped, 2);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for ((o, i), d) in records(&open).iter().zip(&records(&idle)).zip(&records(&damped)) {
+        assert_eq!((&i.failure, &d.failure), (&None, &None), "run {}", o.run);
+        // No torque from C is the open loop, bit for bit.
+        assert_eq!(bits(&o.values), bits(&i.values), "run {}", o.run);
+        assert_eq!(bits(&o.metrics), bits(&i.metrics), "run {}", o.run);
+        // Rate damping at 2 /s for 4 s takes the rates (their 1-norm) down by far more than half.
+        let one_norm = |m: &[f64]| m[..3].iter().map(|w| w.abs()).sum::<f64>();
+        let (open_rate, damped_rate) = (one_norm(&o.metrics), one_norm(&d.metrics));
+        assert!(
+            damped_rate < 0.2 * open_rate,
+            "run {}: {damped_rate} against {open_rate}",
+            o.run
+        );
+    }
+}

@@ -16,15 +16,16 @@
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "../tests/common/network.rs"]
+mod network;
 
-use std::net::TcpListener;
-use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
 use attitude_ipc::zenoh::{ZenohClient, ZenohOptions};
 use attitude_ipc::{ClientOptions, PlantClient, PlantSpec};
-use common::{ProcessGuard, SERVER, reference_plant, unique_path, unique_prefix, unique_service};
+use common::{ProcessGuard, SERVER, reference_plant, unique_prefix, unique_service};
+use network::{Certificates, TempFile, certificates, free_tcp_port, free_udp_port};
 
 const MODEL: &str = "RigidSpacecraft";
 const H_S: f64 = 0.01;
@@ -191,60 +192,6 @@ fn ip(args: &[&str]) {
     assert!(ok, "ip {args:?} failed");
 }
 
-/// A file removed on drop.
-struct TempFile(PathBuf);
-
-impl TempFile {
-    fn with(tag: &str, text: &str) -> Self {
-        let path = unique_path(tag, "pem");
-        std::fs::write(&path, text).unwrap();
-        TempFile(path)
-    }
-    fn path(&self) -> &str {
-        self.0.to_str().unwrap()
-    }
-}
-
-impl Drop for TempFile {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
-    }
-}
-
-/// An authority, and a certificate for `ADDRESS_A` and `localhost` signed by it, with its key.
-fn certificates() -> [TempFile; 3] {
-    let mut ca = rcgen::CertificateParams::new(Vec::new()).unwrap();
-    ca.is_ca = rcgen::IsCa::Ca(rcgen::BasicConstraints::Unconstrained);
-    ca.key_usages = vec![rcgen::KeyUsagePurpose::KeyCertSign];
-    let ca_key = rcgen::KeyPair::generate().unwrap();
-    let ca_pem = ca.self_signed(&ca_key).unwrap().pem();
-    let issuer = rcgen::Issuer::new(ca, ca_key);
-    let names = vec![ADDRESS_A.to_string(), "localhost".to_string()];
-    let key = rcgen::KeyPair::generate().unwrap();
-    let certificate = rcgen::CertificateParams::new(names)
-        .unwrap()
-        .signed_by(&key, &issuer)
-        .unwrap();
-    [
-        TempFile::with("bench-ca", &ca_pem),
-        TempFile::with("bench-cert", &certificate.pem()),
-        TempFile::with("bench-key", &key.serialize_pem()),
-    ]
-}
-
-fn free_port() -> u16 {
-    TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
-
-/// A UDP port nobody uses now (QUIC's).
-fn free_udp_port() -> u16 {
-    std::net::UdpSocket::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
-
 /// A server in namespace A listening on `tcp/ADDRESS_A:P`, `tls/ADDRESS_A:P+1`... as
 /// `listen` says, with `wait`.
 struct Server {
@@ -253,7 +200,7 @@ struct Server {
     prefix: String,
 }
 
-fn start_server(ns: &Namespaces, wait: &str, listen: &[String], tls: &[TempFile; 3], users: &TempFile) -> Server {
+fn start_server(ns: &Namespaces, wait: &str, listen: &[String], tls: &Certificates, users: &TempFile) -> Server {
     let (service, prefix) = (unique_service("zenoh-bench"), unique_prefix("zenoh_bench"));
     let mut command = ns.command(&ns.a, SERVER);
     command.args([
@@ -268,9 +215,9 @@ fn start_server(ns: &Namespaces, wait: &str, listen: &[String], tls: &[TempFile;
     command.args(["--exit-after-idle", "60", "--zenoh-credentials", users.path()]);
     command.args([
         "--zenoh-tls-certificate",
-        tls[1].path(),
+        tls.server_certificate.path(),
         "--zenoh-tls-private-key",
-        tls[2].path(),
+        tls.server_key.path(),
     ]);
     for endpoint in listen {
         command.args(["--zenoh-listen", endpoint]);
@@ -343,9 +290,9 @@ fn main() {
     let (warmup, steps) = (env_usize("WARMUP", 2000), env_usize("STEPS", 20000));
     println!("load average before: {}", load());
     let ns = Namespaces::create();
-    let tls = certificates();
-    let users = TempFile::with("bench-users", &format!("{USER}:{PASSWORD}\n"));
-    let (tcp_port, tls_port, quic_port) = (free_port(), free_port(), free_udp_port());
+    let tls = certificates("zenoh-bench", &[ADDRESS_A, "localhost"]);
+    let users = TempFile::with("zenoh-bench", "users", &format!("{USER}:{PASSWORD}\n"));
+    let (tcp_port, tls_port, quic_port) = (free_tcp_port(), free_tcp_port(), free_udp_port());
     let listen = [
         format!("tcp/{ADDRESS_A}:{tcp_port}"),
         format!("tls/{ADDRESS_A}:{tls_port}"),
@@ -364,9 +311,9 @@ fn main() {
         let tcp = remote_client(&ns, &ns.b, &listen[0], &server.service, None);
         row(&format!("{wait}: Zenoh TCP, namespace B to A"), &tcp);
         if wait == "hybrid" {
-            let secure = remote_client(&ns, &ns.b, &listen[1], &server.service, Some(&tls[0]));
+            let secure = remote_client(&ns, &ns.b, &listen[1], &server.service, Some(&tls.ca));
             row(&format!("{wait}: Zenoh TLS, namespace B to A"), &secure);
-            let quic = remote_client(&ns, &ns.b, &listen[3], &server.service, Some(&tls[0]));
+            let quic = remote_client(&ns, &ns.b, &listen[3], &server.service, Some(&tls.ca));
             row(&format!("{wait}: Zenoh QUIC, namespace B to A"), &quic);
             let loopback = remote_client(&ns, &ns.a, &listen[2], &server.service, None);
             row(&format!("{wait}: Zenoh TCP, 127.0.0.1 in namespace A"), &loopback);

@@ -140,6 +140,12 @@ int attitude_client_free(attitude_client *client); /* 0, or ATTITUDE_ERROR_ARGUM
 
 int attitude_plant_create(attitude_client *client, const char *model, const attitude_named_value *overrides,
                           size_t n_overrides, double rtol, attitude_plant **out, attitude_error *err);
+/* Drives a plant another client created (a campaign's external controller is handed
+ * ATTITUDE_PLANT and ATTITUDE_MODEL): the layout from the server, the time and outputs
+ * from a GetOutputs request, the start values the model's. Free it with
+ * attitude_plant_free; do not destroy it (it is its creator's). */
+int attitude_plant_attach(attitude_client *client, uint64_t handle, const char *model, attitude_plant **out,
+                          attitude_error *err);
 int attitude_plant_free(attitude_plant *plant); /* as attitude_client_free */
 size_t attitude_plant_count(const attitude_plant *plant, int group);
 const char *attitude_plant_variable_name(const attitude_plant *plant, size_t index);
@@ -148,6 +154,7 @@ int attitude_plant_index(const attitude_plant *plant, int group, const char *nam
 const double *attitude_plant_outputs(const attitude_plant *plant);
 const double *attitude_plant_start_values(const attitude_plant *plant);
 double attitude_plant_time(const attitude_plant *plant);
+uint64_t attitude_plant_handle(const attitude_plant *plant); /* on its server; 0 for NULL */
 
 int attitude_plant_step(attitude_client *client, attitude_plant *plant, const double *inputs, size_t n_inputs,
                         double h_s, attitude_error *err);

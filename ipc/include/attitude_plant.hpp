@@ -55,17 +55,21 @@ struct Options {
 /// A saved plant state.
 using Snapshot = std::vector<double>;
 
-/// A plant on the server: its layout by name and its latest outputs.
+/// A plant on the server: its layout by name and its latest outputs. A plant this
+/// client created is destroyed on the server when the object goes; one it attached
+/// to (Client::attach) is left to its creator.
 class Plant {
 public:
     Plant() = default;
-    Plant(attitude_client* client, attitude_plant* plant) : client_(client), plant_(plant) {}
-    Plant(Plant&& o) noexcept : client_(o.client_), plant_(std::exchange(o.plant_, nullptr)) {}
+    Plant(attitude_client* client, attitude_plant* plant, bool owned = true)
+        : client_(client), plant_(plant), owned_(owned) {}
+    Plant(Plant&& o) noexcept : client_(o.client_), plant_(std::exchange(o.plant_, nullptr)), owned_(o.owned_) {}
     Plant& operator=(Plant&& o) noexcept {
         if (this != &o) {
             release();
             client_ = o.client_;
             plant_ = std::exchange(o.plant_, nullptr);
+            owned_ = o.owned_;
         }
         return *this;
     }
@@ -123,13 +127,14 @@ public:
 private:
     void release() noexcept {
         if (plant_) {
-            attitude_plant_destroy(client_, plant_, nullptr);
+            if (owned_) attitude_plant_destroy(client_, plant_, nullptr);
             attitude_plant_free(plant_);
             plant_ = nullptr;
         }
     }
     attitude_client* client_ = nullptr;
     attitude_plant* plant_ = nullptr;
+    bool owned_ = true;
 };
 
 /// A connection to a plant server.
@@ -187,6 +192,23 @@ public:
                  double rtol = 0.0) {
         Plant p;
         Error e = try_create(model, overrides, rtol, p);
+        if (e) throw Failure(e);
+        return p;
+    }
+
+    /// Drives a plant another client created, by its handle and model (a campaign's
+    /// external controller is handed ATTITUDE_PLANT and ATTITUDE_MODEL); errors as a value.
+    Error try_attach(uint64_t handle, const std::string& model, Plant& out) noexcept {
+        attitude_error e{};
+        attitude_plant* p = nullptr;
+        if (attitude_plant_attach(client_, handle, model.c_str(), &p, &e)) return Error::of(e);
+        out = Plant(client_, p, false);
+        return Error{};
+    }
+    /// Drives a plant another client created; throws Failure.
+    Plant attach(uint64_t handle, const std::string& model) {
+        Plant p;
+        Error e = try_attach(handle, model, p);
         if (e) throw Failure(e);
         return p;
     }

@@ -362,6 +362,54 @@ pub unsafe extern "C" fn attitude_plant_create(
     })
 }
 
+/// Drives a plant another client created, from its `handle` and `model` name: an
+/// `attitude campaign` hands its external controller process both (`{plant}` and
+/// `{model}`, or `ATTITUDE_PLANT` and `ATTITUDE_MODEL`). The layout comes from the
+/// server (one Describe request per variable), the time and outputs from a
+/// GetOutputs request; `attitude_plant_start_values` are the model's, not the
+/// values the plant was created with. On success `*out` owns the plant object (free
+/// it with `attitude_plant_free`). A server answers a handle of another client's
+/// plant as one of no plant (`ATTITUDE_STATUS_UNKNOWN_PLANT`).
+///
+/// # Safety
+/// Pointers are valid or NULL as documented; `model` is NUL-terminated.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn attitude_plant_attach(
+    client: *mut attitude_client,
+    handle: u64,
+    model: *const c_char,
+    out: *mut *mut attitude_plant,
+    err: *mut attitude_error,
+) -> c_int {
+    guarded(err, || {
+        require!(
+            err,
+            !client.is_null() && !out.is_null(),
+            "The client or the output pointer is NULL"
+        );
+        // SAFETY: checked non-NULL.
+        unsafe { *out = std::ptr::null_mut() };
+        // SAFETY: the caller passes a client, or one freed lately.
+        let (_claim, c) = match unsafe { Object::claim(client) } {
+            Ok(claimed) => claimed,
+            Err(why) => return misuse::<ClientObject>(err, why),
+        };
+        // SAFETY: the caller passes a NUL-terminated model name.
+        let model = match unsafe { text(model, "The model name") } {
+            Ok(model) => model,
+            Err(e) => return fill(err, ATTITUDE_ERROR_ARGUMENT, format_args!("{e}")),
+        };
+        match c.0.attach(handle, model) {
+            Ok(plant) => {
+                // SAFETY: checked non-NULL above.
+                unsafe { *out = Object::into_raw(plant_object(plant)) };
+                0
+            }
+            Err(e) => request_error(err, &e),
+        }
+    })
+}
+
 /// What a create request of `model` with `overrides[..n_overrides]` and `rtol` (0:
 /// the model's) carries, or why the arguments cannot be one.
 ///
@@ -495,6 +543,13 @@ pub extern "C" fn attitude_plant_start_values(plant: *const attitude_plant) -> *
 #[unsafe(no_mangle)]
 pub extern "C" fn attitude_plant_time(plant: *const attitude_plant) -> f64 {
     with_plant(plant, |p, _| p.time_s()).unwrap_or(f64::NAN)
+}
+
+/// The plant's handle on its server (what another client attaches with, see
+/// `attitude_plant_attach`); 0, which no plant has, for NULL.
+#[unsafe(no_mangle)]
+pub extern "C" fn attitude_plant_handle(plant: *const attitude_plant) -> u64 {
+    with_plant(plant, |p, _| p.handle()).unwrap_or(0)
 }
 
 fn with_both(

@@ -517,3 +517,81 @@ fn a_freed_object_is_refused_as_freed_and_a_second_free_is_detected() {
     assert_eq!(s, ATTITUDE_ERROR_ARGUMENT);
     assert!(message(&err).contains("not a live client"), "{}", message(&err));
 }
+
+#[test]
+fn a_plant_is_attached_by_its_handle_and_no_plant_is_refused_with_the_servers_status() {
+    let service = unique_service("c-attach");
+    let _server = ProcessGuard::server(&service);
+    let service_c = std::ffi::CString::new(service.as_str()).unwrap();
+    let mut options = attitude_client_options {
+        service: std::ptr::null(),
+        iox2_prefix: std::ptr::null(),
+        deadline_s: 0.0,
+        connect_timeout_s: 0.0,
+        wait_mode: 0,
+        spin_s: 0.0,
+    };
+    unsafe { attitude_client_options_default(&mut options) };
+    options.service = service_c.as_ptr();
+    let mut err = attitude_error {
+        status: 0,
+        message: [0; MESSAGE_LEN],
+    };
+    let message = |e: &attitude_error| {
+        unsafe { std::ffi::CStr::from_ptr(e.message.as_ptr()) }
+            .to_string_lossy()
+            .to_string()
+    };
+    let mut client = std::ptr::null_mut();
+    assert_eq!(unsafe { attitude_client_connect(&options, &mut client, &mut err) }, 0);
+    let model = c"RigidSpacecraft";
+    let omega = attitude_named_value {
+        name: c"omega_z".as_ptr(),
+        value: 0.4,
+    };
+    let (mut created, mut attached) = (std::ptr::null_mut(), std::ptr::null_mut());
+    let s = unsafe { attitude_plant_create(client, model.as_ptr(), &omega, 1, 0.0, &mut created, &mut err) };
+    assert_eq!(s, 0, "{}", message(&err));
+    let u = [0.5, 0.0, -0.5];
+    assert_eq!(
+        unsafe { attitude_plant_step(client, created, u.as_ptr(), 3, 0.1, &mut err) },
+        0
+    );
+    let handle = attitude_plant_handle(created);
+    assert_ne!(handle, 0);
+    assert_eq!(attitude_plant_handle(std::ptr::null()), 0);
+
+    let s = unsafe { attitude_plant_attach(client, handle, model.as_ptr(), &mut attached, &mut err) };
+    assert_eq!(s, 0, "{}", message(&err));
+    let n_all = attitude_plant_count(created, 4);
+    assert_eq!(attitude_plant_count(attached, 5), attitude_plant_count(created, 5));
+    let outputs = |p| unsafe { std::slice::from_raw_parts(attitude_plant_outputs(p), n_all) }.to_vec();
+    assert_eq!(outputs(attached), outputs(created));
+    assert_eq!(
+        attitude_plant_time(attached).to_bits(),
+        attitude_plant_time(created).to_bits()
+    );
+    // The attached object steps the same plant: the creator's object is then behind.
+    assert_eq!(
+        unsafe { attitude_plant_step(client, attached, u.as_ptr(), 3, 0.1, &mut err) },
+        0
+    );
+    let s = unsafe { attitude_plant_step(client, created, u.as_ptr(), 3, 0.1, &mut err) };
+    assert_eq!(s, Status::WrongStartTime as i32, "{}", message(&err));
+    assert_eq!(outputs(attached), outputs(created), "resynced to where the plant is");
+
+    let mut none = std::ptr::null_mut();
+    let s = unsafe { attitude_plant_attach(client, handle ^ 2, model.as_ptr(), &mut none, &mut err) };
+    assert_eq!(s, Status::UnknownPlant as i32, "{}", message(&err));
+    assert!(none.is_null());
+    let s = unsafe { attitude_plant_attach(client, handle, std::ptr::null(), &mut none, &mut err) };
+    assert_eq!((s, err.status), (ATTITUDE_ERROR_ARGUMENT, ATTITUDE_ERROR_ARGUMENT));
+    assert!(message(&err).contains("model name is NULL"), "{}", message(&err));
+    let s = unsafe { attitude_plant_attach(client, handle, c"NoSuchModel".as_ptr(), &mut none, &mut err) };
+    assert_eq!(s, Status::UnknownModel as i32, "{}", message(&err));
+    unsafe {
+        attitude_plant_free(attached);
+        attitude_plant_free(created);
+        attitude_client_free(client);
+    }
+}

@@ -38,3 +38,20 @@ fn sixteen_plants_at_one_kilohertz_by_four_controllers_for_thirty_seconds() {
     );
     assert!(number_after("largest controller RSS growth ") < 1024, "{line}");
 }
+
+#[test]
+fn the_floor_counts_every_tick_of_processes_that_only_sleep() {
+    let out = Command::new(SOAK)
+        .args(["--floor", "--duration", "1", "--controllers", "3"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    let line = stdout.lines().last().unwrap();
+    println!("{line}");
+    assert!(
+        line.starts_with("soak floor: 3 processes sleeping to 1000 Hz ticks for 1 s, nothing else: "),
+        "{line}"
+    );
+    assert!(line.contains(" missed ticks of 3000, worst lateness "), "{line}");
+}

@@ -5,9 +5,9 @@
 //! are refused; a departed client's plants are destroyed.
 
 mod common;
+#[path = "common/network.rs"]
+mod network;
 
-use std::net::TcpListener;
-use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -17,35 +17,14 @@ use attitude::models::CATALOG;
 use attitude_ipc::payload::{ControlRequest, Status, StepRequest};
 use attitude_ipc::zenoh::{ZenohClient, ZenohOptions};
 use attitude_ipc::{ClientOptions, ConnectError, PlantClient, PlantSpec, RemoteRefusal, RequestError, TransportError};
-use common::{ProcessGuard, SERVER, assert_bits_equal, reference_plant, unique_path, unique_prefix, unique_service};
+use common::{ProcessGuard, SERVER, assert_bits_equal, reference_plant, unique_prefix, unique_service};
+use network::{TempFile, certificates, free_tcp_port, free_udp_port};
 use zenoh::Wait;
 
 const USER: &str = "alice";
 const PASSWORD: &str = "correct horse battery staple";
 const OTHER_USER: &str = "mallory";
 const OTHER_PASSWORD: &str = "mallory's own password";
-
-/// A TCP port nobody listens on now.
-fn free_port() -> u16 {
-    TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
-
-/// A file removed when the test ends.
-struct TempFile(PathBuf);
-
-impl TempFile {
-    fn with(tag: &str, ext: &str, text: &str) -> Self {
-        let path = unique_path(tag, ext);
-        std::fs::write(&path, text).unwrap();
-        TempFile(path)
-    }
-}
-
-impl Drop for TempFile {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
-    }
-}
 
 /// A server with a Zenoh listener, and what its clients need.
 struct ZenohServer {
@@ -64,7 +43,7 @@ impl ZenohServer {
             "users",
             &format!("{USER}:{PASSWORD}\n{OTHER_USER}:{OTHER_PASSWORD}\n"),
         );
-        let locator = format!("tcp/127.0.0.1:{}", free_port());
+        let locator = format!("tcp/127.0.0.1:{}", free_tcp_port());
         let mut args = vec!["--zenoh-listen", &locator, "--zenoh-credentials"];
         let path = credentials.0.to_str().unwrap().to_string();
         args.push(&path);
@@ -340,7 +319,7 @@ fn a_wrong_password_an_unknown_user_and_no_credentials_are_refused() {
     // Nothing at a port: unreachable, said as such.
     let nobody = ZenohOptions {
         connect_timeout: Duration::from_millis(300),
-        ..ZenohOptions::new(&format!("tcp/127.0.0.1:{}", free_port())).with_credentials(USER, PASSWORD)
+        ..ZenohOptions::new(&format!("tcp/127.0.0.1:{}", free_tcp_port())).with_credentials(USER, PASSWORD)
     };
     assert!(matches!(
         ZenohClient::connect_with(nobody),
@@ -348,52 +327,20 @@ fn a_wrong_password_an_unknown_user_and_no_credentials_are_refused() {
     ));
 }
 
-/// A certificate authority and a server certificate for `localhost` signed by it.
-struct Certificates {
-    ca: TempFile,
-    server_certificate: TempFile,
-    server_key: TempFile,
-}
-
-fn certificates(tag: &str) -> Certificates {
-    let mut ca_params = rcgen::CertificateParams::new(Vec::new()).unwrap();
-    ca_params.is_ca = rcgen::IsCa::Ca(rcgen::BasicConstraints::Unconstrained);
-    ca_params
-        .distinguished_name
-        .push(rcgen::DnType::CommonName, "attitude test authority");
-    ca_params.key_usages = vec![rcgen::KeyUsagePurpose::KeyCertSign, rcgen::KeyUsagePurpose::CrlSign];
-    let ca_key = rcgen::KeyPair::generate().unwrap();
-    let ca_certificate = ca_params.self_signed(&ca_key).unwrap();
-    let issuer = rcgen::Issuer::new(ca_params, ca_key);
-    let mut params = rcgen::CertificateParams::new(vec!["localhost".to_string()]).unwrap();
-    params.distinguished_name.push(rcgen::DnType::CommonName, "localhost");
-    let key = rcgen::KeyPair::generate().unwrap();
-    let certificate = params.signed_by(&key, &issuer).unwrap();
-    Certificates {
-        ca: TempFile::with(tag, "ca.pem", &ca_certificate.pem()),
-        server_certificate: TempFile::with(tag, "cert.pem", &certificate.pem()),
-        server_key: TempFile::with(tag, "key.pem", &key.serialize_pem()),
-    }
-}
-
-fn path(file: &TempFile) -> &str {
-    file.0.to_str().unwrap()
-}
-
 #[test]
 fn a_tls_session_is_had_with_the_servers_authority_and_refused_without_it() {
-    let mine = certificates("zenoh-tls");
-    let foreign = certificates("zenoh-tls-foreign");
-    let port = free_port();
+    let mine = certificates("zenoh-tls", &["localhost"]);
+    let foreign = certificates("zenoh-tls-foreign", &["localhost"]);
+    let port = free_tcp_port();
     let server = ZenohServer::start(
         "zenoh-tls",
         &[
             "--zenoh-listen",
             &format!("tls/127.0.0.1:{port}"),
             "--zenoh-tls-certificate",
-            path(&mine.server_certificate),
+            mine.server_certificate.path(),
             "--zenoh-tls-private-key",
-            path(&mine.server_key),
+            mine.server_key.path(),
         ],
     );
     let tls = |ca: &TempFile| ZenohOptions {
@@ -429,22 +376,10 @@ fn a_tls_session_is_had_with_the_servers_authority_and_refused_without_it() {
     assert!(ZenohClient::connect_with(plain).is_err(), "plain TCP to the TLS port");
 }
 
-/// A UDP port nobody uses now (a `quic/` listener's).
-fn free_udp_port() -> u16 {
-    std::net::UdpSocket::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
-
-/// QUIC (TLS 1.3 over UDP) is the encrypted link that keeps its session under a
-/// steady stream of requests: Zenoh 1.10's `tls/` link drops after a few hundred to a
-/// few thousand of them (eclipse-zenoh/zenoh#2557, BENCHMARKS.md).
 #[test]
 fn a_quic_session_keeps_its_link_for_thousands_of_steps_and_refuses_another_authority() {
-    let mine = certificates("zenoh-quic");
-    let foreign = certificates("zenoh-quic-foreign");
+    let mine = certificates("zenoh-quic", &["localhost"]);
+    let foreign = certificates("zenoh-quic-foreign", &["localhost"]);
     let port = free_udp_port();
     let server = ZenohServer::start(
         "zenoh-quic",
@@ -452,9 +387,9 @@ fn a_quic_session_keeps_its_link_for_thousands_of_steps_and_refuses_another_auth
             "--zenoh-listen",
             &format!("quic/127.0.0.1:{port}"),
             "--zenoh-tls-certificate",
-            path(&mine.server_certificate),
+            mine.server_certificate.path(),
             "--zenoh-tls-private-key",
-            path(&mine.server_key),
+            mine.server_key.path(),
         ],
     );
     let quic = |ca: &TempFile, wait: u64| ZenohOptions {
@@ -573,7 +508,7 @@ fn a_client_of_a_server_that_stopped_is_told_so() {
 #[test]
 fn zenoh_options_without_what_they_need_are_refused_with_a_sentence() {
     let service = unique_service("zenoh-options");
-    let port = free_port();
+    let port = free_tcp_port();
     let listen = format!("tcp/127.0.0.1:{port}");
     for (args, says) in [
         (vec!["--zenoh-listen", listen.as_str()], "--zenoh-credentials"),

@@ -129,6 +129,9 @@ class Snapshot:
     def time(self) -> float: ...
     @property
     def words(self) -> FloatArray: ...
+    def check(self) -> None:
+        """Raises ValueError unless the words are a snapshot of the catalog model the
+        snapshot names, at the time it says (what every restore checks first)."""
 
 class Linearization:
     """dx/dt = A x + B u, y = C x + D u; unpacks as ``A, B, C, D``."""
@@ -289,6 +292,9 @@ class PlantClient:
         tolerance: Optional[float] = None,
         **values: Value,
     ) -> "RemotePlant": ...
+    def attach(self, handle: int, model: str) -> "RemotePlant":
+        """Drives a plant another client created (a campaign's external controller is
+        handed ``ATTITUDE_PLANT`` and ``ATTITUDE_MODEL``)."""
     def batch(self, plants: Sequence["RemotePlant"], inputs: Optional[Sequence[Sequence[float]]], h: float) -> None: ...
     def describe(self, model: str, index: int) -> Dict[str, object]: ...
     @property

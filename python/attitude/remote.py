@@ -412,8 +412,10 @@ class RemotePlant:
 
     def restore(self, snapshot: Snapshot) -> None:
         """Restores a snapshot of a plant of the same model; the plant then continues
-        bit for bit as the saved one would."""
+        bit for bit as the saved one would. Raises ValueError, the plant unchanged,
+        if the snapshot's model or time is not what its words hold."""
         handle = self._live_handle()
+        snapshot.check()
         words = np.asarray(snapshot.words, dtype=np.float64)
         _at_most("snapshot words", len(words), _wire.MAX_BULK_VALUES)
         with self._client._lock:

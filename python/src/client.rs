@@ -133,6 +133,24 @@ impl PlantClient {
         RemotePlant::new(py, slf.clone().unbind(), handle)
     }
 
+    /// Drives a plant another client created, from its `handle` and `model` name: an
+    /// `attitude campaign` hands its external controller process both (`{plant}` and
+    /// `{model}` in its command, `ATTITUDE_PLANT` and `ATTITUDE_MODEL` in its
+    /// environment). The layout comes from the server (one Describe per variable),
+    /// the time and outputs from a GetOutputs request; `start_values` are the model's,
+    /// not the values the plant was created with. A server answers a handle of another
+    /// client's plant as one of no plant (`UnknownPlant`).
+    fn attach(slf: &Bound<'_, Self>, handle: u64, model: &str) -> PyResult<RemotePlant> {
+        let py = slf.py();
+        let plant = slf
+            .borrow()
+            .client
+            .borrow_mut()
+            .attach(handle, model)
+            .map_err(|e| request_error(py, e))?;
+        RemotePlant::new(py, slf.clone().unbind(), plant)
+    }
+
     /// Steps every plant of `plants` by `h` seconds in one request, each with its
     /// own inputs (`inputs[k]`; None keeps every plant's current inputs). On a
     /// refusal of one plant the others are still stepped and the error names the first.

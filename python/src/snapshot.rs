@@ -39,6 +39,12 @@ impl Snapshot {
         PyArray1::from_slice(py, &self.words)
     }
 
+    /// Raises ValueError unless the words are a snapshot of the catalog model the
+    /// snapshot names, at the time it says (what every restore checks first).
+    fn check(&self) -> PyResult<()> {
+        self.checked()
+    }
+
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let s = slf.get();
         let args = (s.model.clone(), s.time, s.words.clone());

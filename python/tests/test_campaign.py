@@ -187,3 +187,49 @@ def test_dask_flies_the_external_controller_process_as_the_local_engine_does(tmp
     assert_same_files(tmp_path / "local", tmp_path / "dask")
     assert result.summary["runs_done"] == 12
     assert result.summary["failed_to_run"] == 0
+
+
+def test_a_python_controller_process_flies_the_catalog_laws_runs_bit_for_bit(tmp_path):
+    # campaigns/external_python.toml, short, with this interpreter; and the same
+    # campaign with the catalog law in process in its place.
+    text = (WORKSPACE / "campaigns/external_python.toml").read_text()
+    example = WORKSPACE / "python/examples/campaign_controller.py"
+    short = text.replace("runs = 100", "runs = 6").replace("stop_time = 60.0", "stop_time = 3.0")
+    external = short.replace("python3 ../python/examples/campaign_controller.py", f"{sys.executable} {example}")
+    start, end = short.index("[controller]"), short.index("[[dispersion]]")
+    catalog = (short[:start] + '[controller]\ncatalog = "AttitudePdController"\n'
+               'parameters = { omega_n = 0.3, zeta = 0.9 }\n\n' + short[end:])
+    assert external.count(str(example)) == 1 and "runs = 6" in catalog
+    spec = tmp_path / "spec"
+    spec.mkdir()
+    (spec / "external.toml").write_text(external)
+    (spec / "catalog.toml").write_text(catalog)
+    a = attitude.campaign.run(spec / "external.toml", out=tmp_path / "external")
+    b = attitude.campaign.run(spec / "catalog.toml", out=tmp_path / "catalog")
+    assert a.summary["runs_done"] == 6 and a.summary["failed_to_run"] == 0, a.text
+    import pandas as pd
+
+    ra, rb = pd.read_parquet(tmp_path / "external/runs.parquet"), pd.read_parquet(tmp_path / "catalog/runs.parquet")
+    assert list(ra.columns) == list(rb.columns)
+    for column in ra.columns:
+        if ra[column].dtype.kind == "f":
+            bits_a, bits_b = ra[column].to_numpy().view("u8"), rb[column].to_numpy().view("u8")
+            assert (bits_a == bits_b).all(), f"{column}: {ra[column].tolist()} != {rb[column].tolist()}"
+        else:
+            assert ra[column].tolist() == rb[column].tolist(), column
+
+
+def test_a_python_controller_that_fails_fails_its_run_with_its_stderr(tmp_path):
+    text = (WORKSPACE / "campaigns/external_python.toml").read_text()
+    example = WORKSPACE / "python/examples/campaign_controller.py"
+    bad = (text.replace("runs = 100", "runs = 2").replace("stop_time = 60.0", "stop_time = 1.0")
+           .replace("python3 ../python/examples/campaign_controller.py",
+                    f"{sys.executable} {example} --parameter no_such_gain=1"))
+    spec = tmp_path / "bad.toml"
+    spec.write_text(bad)
+    result = attitude.campaign.run(spec, out=tmp_path / "bad")
+    assert result.summary["failed_to_run"] == 2, result.text
+    reasons = [reason for _, _, reason in attitude.campaign.records(tmp_path / "bad")]
+    assert len(reasons) == 2 and all(
+        "exited with status 1 after 0 of 100 steps" in r and "no_such_gain" in r for r in reasons
+    ), reasons

@@ -112,6 +112,11 @@ def test_save_restore_reset_batch_describe_and_inputs_match_the_local_client(zen
     for _ in range(5):
         far.step(u, 0.02)
         continued.append(far.all_outputs.copy())
+    with pytest.raises(ValueError, match="but its words hold"):
+        far.restore(attitude.Snapshot(saved.model, saved.time + 1.0, saved.words))
+    with pytest.raises(ValueError, match="which the catalog has not"):
+        far.restore(attitude.Snapshot("NoSuchModel", saved.time, saved.words))
+    assert_bits_equal(far.all_outputs, continued[-1], "after the refused restores")
     far.restore(saved)
     assert far.time == near.time
     for k in range(5):

@@ -3,7 +3,8 @@
 //! communication points, every point handed to the run's observer.
 //!
 //! A Step request at point k (the plant at t_k = k h) sets the inputs it carries
-//! (every plant input), the observer takes point k (the plant's states and outputs
+//! (every plant input, or none to keep the current ones, as the plant server takes
+//! them), the observer takes point k (the plant's states and outputs
 //! at t_k, as the previous reply carried them, and those inputs), and the plant
 //! advances to t_(k+1) = (k + 1) h, multiplied, as the in-process loop does, so a
 //! controller that computes the same commands gives the same run bit for bit. The
@@ -123,7 +124,7 @@ impl<'a, 'r> Lockstep<'a, 'r> {
             );
             return self.fail(response, Status::InvalidArgument, why);
         }
-        if let Err(e) = self.plant.set_inputs(&request.inputs[..request.n_inputs as usize]) {
+        if let Err(e) = set_carried_inputs(self.plant.as_mut(), request) {
             return self.fail(
                 response,
                 Status::InvalidArgument,
@@ -160,6 +161,15 @@ impl<'a, 'r> Lockstep<'a, 'r> {
     }
 }
 
+/// Sets the inputs `request` carries on `plant`: all of them (checked by the plant,
+/// which keeps its inputs if it refuses one), or none.
+fn set_carried_inputs(plant: &mut dyn Plant, request: &StepRequest) -> Result<(), attitude::PlantError> {
+    match request.n_inputs as usize {
+        0 => Ok(()),
+        n => plant.set_inputs(&request.inputs[..n]),
+    }
+}
+
 /// Makes `response` a refusal with `status` and the sentence `why`.
 fn refuse(response: &mut StepResponse, status: Status, why: &str) {
     response.status = status as u32;
@@ -187,11 +197,10 @@ impl Answer for Lockstep<'_, '_> {
         }
         let n_inputs = self.plant.description().inputs.len();
         let kind = StepKind::from_code(request.kind);
-        if kind != Some(StepKind::GetOutputs) && request.n_inputs as usize != n_inputs {
-            let why = format!(
-                "the plant takes {n_inputs} inputs, but the request carries {}",
-                request.n_inputs
-            );
+        let carried = request.n_inputs as usize;
+        if kind != Some(StepKind::GetOutputs) && carried != 0 && carried != n_inputs {
+            let why =
+                format!("the plant takes {n_inputs} inputs (or none, to keep them), but the request carries {carried}");
             return refuse(response, Status::InvalidArgument, &why);
         }
         if kind == Some(StepKind::Step) && request.t_start_s.to_bits() != self.plant.time().to_bits() {
@@ -205,7 +214,7 @@ impl Answer for Lockstep<'_, '_> {
         }
         match kind {
             Some(StepKind::Step) => self.step(request, response),
-            Some(StepKind::SetInputs) => match self.plant.set_inputs(&request.inputs[..n_inputs]) {
+            Some(StepKind::SetInputs) => match set_carried_inputs(self.plant.as_mut(), request) {
                 Ok(()) => {
                     self.plant.all_outputs(&mut self.measured);
                     self.reply(response);
@@ -231,5 +240,257 @@ impl Answer for Lockstep<'_, '_> {
             &mut response.message,
             format_args!("a campaign run's plant service answers Describe only: its one plant is the campaign's"),
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The lockstep against the requests of a controller that gets them wrong: each is
+    //! refused with its status and a sentence, and leaves the plant where it was; the
+    //! mistakes that make the run meaningless end it.
+
+    use std::path::Path;
+
+    use attitude::scenario::initial_plant;
+    use attitude_ipc::payload::{MAX_INPUTS, encode_name};
+
+    use super::*;
+
+    /// Ex. 13.2's body, 5 communication points of 0.01 s, open loop.
+    const CAMPAIGN: &str = r#"
+name = "lockstep"
+scenario = "ex13_2"
+runs = 1
+seed = 1
+stop_time = 0.05
+step = 0.01
+"#;
+    const HANDLE: u64 = 0x5eed_0001;
+
+    /// Every point observed: k, the time [s], the inputs.
+    #[derive(Default)]
+    struct Points(Vec<(u64, f64, Vec<f64>)>);
+
+    impl Observer for Points {
+        fn observe(&mut self, k: u64, time: f64, _measured: &[f64], inputs: &[f64]) {
+            self.0.push((k, time, inputs.to_vec()));
+        }
+    }
+
+    fn campaign() -> Campaign {
+        Campaign::from_toml(CAMPAIGN, Path::new(".")).expect("the test campaign")
+    }
+
+    /// A request of `kind` for `handle` from `t_start_s`, carrying `inputs`.
+    fn request(kind: StepKind, t_start_s: f64, h_s: f64, inputs: &[f64]) -> StepRequest {
+        let mut r = StepRequest::new(kind);
+        r.handle = HANDLE;
+        r.t_start_s = t_start_s;
+        r.h_s = h_s;
+        r.n_inputs = inputs.len() as u32;
+        r.inputs[..inputs.len()].copy_from_slice(inputs);
+        r
+    }
+
+    /// Sends `r` to `lockstep`; the reply.
+    fn send(lockstep: &mut Lockstep<'_, '_>, r: &StepRequest) -> StepResponse {
+        let mut response = StepResponse::answering(r);
+        Answer::step(lockstep, r, &mut response);
+        response
+    }
+
+    /// Runs `test` on a fresh lockstep of the test campaign's plant, then returns
+    /// what was observed.
+    fn with_lockstep(test: impl FnOnce(&mut Lockstep<'_, '_>, usize)) -> Points {
+        let c = campaign();
+        let plant: Box<dyn Plant> = initial_plant(&c.scenario).expect("the scenario's plant");
+        let n_inputs = plant.description().inputs.len();
+        let mut points = Points::default();
+        let mut read_back = |_: &dyn Plant| Ok(());
+        let mut lockstep = Lockstep::new(&c, plant, HANDLE, &mut points, &mut read_back);
+        test(&mut lockstep, n_inputs);
+        drop(lockstep);
+        points
+    }
+
+    fn status(response: &StepResponse) -> Status {
+        Status::from_code(response.status).expect("a known status")
+    }
+
+    #[test]
+    fn a_controller_that_steps_right_is_observed_at_every_point() {
+        let points = with_lockstep(|l, n| {
+            let h = 0.01;
+            for k in 0..5 {
+                let r = send(l, &request(StepKind::Step, l.time(), h, &vec![k as f64; n]));
+                assert_eq!(status(&r), Status::Ok, "{}", r.message());
+            }
+            assert!(l.finished() && l.end.is_none());
+            assert_eq!(l.time(), 0.05);
+        });
+        let ks: Vec<u64> = points.0.iter().map(|p| p.0).collect();
+        assert_eq!(ks, [0, 1, 2, 3, 4, 5]);
+        assert_eq!(points.0[3].2, vec![3.0; points.0[3].2.len()]);
+        // The stop time is observed with the inputs last sent.
+        assert_eq!(points.0[5].2, points.0[4].2);
+    }
+
+    #[test]
+    fn a_step_that_carries_no_inputs_keeps_the_ones_set() {
+        let points = with_lockstep(|l, n| {
+            let torque: Vec<f64> = (1..=n).map(|i| i as f64).collect();
+            assert_eq!(
+                status(&send(l, &request(StepKind::SetInputs, 0.0, 0.0, &torque))),
+                Status::Ok
+            );
+            let r = send(l, &request(StepKind::Step, 0.0, 0.01, &[]));
+            assert_eq!(status(&r), Status::Ok, "{}", r.message());
+        });
+        let expected: Vec<f64> = (1..=points.0[0].2.len()).map(|i| i as f64).collect();
+        assert_eq!(points.0[0].2, expected);
+    }
+
+    /// Asserts that `r` was refused with `expected` and a sentence, the plant unmoved
+    /// and the run going on.
+    fn assert_refused_unchanged(l: &Lockstep<'_, '_>, r: &StepResponse, expected: Status) {
+        assert_eq!(status(r), expected, "{}", r.message());
+        assert!(!r.message().is_empty(), "a refusal says why");
+        assert_eq!((l.steps_taken(), l.time()), (0, 0.0));
+        assert!(l.end.is_none(), "{:?}", l.end);
+    }
+
+    #[test]
+    fn requests_for_another_plant_version_or_kind_are_refused_and_change_nothing() {
+        let points = with_lockstep(|l, n| {
+            let good = request(StepKind::Step, 0.0, 0.01, &vec![0.0; n]);
+            let mut wrong_version = good;
+            wrong_version.version = PROTOCOL_VERSION + 1;
+            assert_refused_unchanged(l, &send(l, &wrong_version), Status::WrongVersion);
+            let mut other_plant = good;
+            other_plant.handle = HANDLE + 2;
+            assert_refused_unchanged(l, &send(l, &other_plant), Status::UnknownPlant);
+            let mut unknown_kind = good;
+            unknown_kind.kind = 99;
+            assert_refused_unchanged(l, &send(l, &unknown_kind), Status::UnknownKind);
+        });
+        assert!(points.0.is_empty());
+    }
+
+    #[test]
+    fn a_wrong_input_count_is_refused_whatever_the_count_says() {
+        with_lockstep(|l, n| {
+            for count in [n as u32 - 1, n as u32 + 1, MAX_INPUTS as u32, u32::MAX] {
+                let mut r = request(StepKind::Step, 0.0, 0.01, &vec![0.0; n]);
+                r.n_inputs = count;
+                assert_refused_unchanged(l, &send(l, &r), Status::InvalidArgument);
+                r.kind = StepKind::SetInputs as u32;
+                assert_refused_unchanged(l, &send(l, &r), Status::InvalidArgument);
+            }
+        });
+    }
+
+    #[test]
+    fn a_step_from_another_time_is_refused_with_the_plants_time() {
+        with_lockstep(|l, n| {
+            for t in [0.01, -0.0, f64::NAN, f64::INFINITY] {
+                let r = send(l, &request(StepKind::Step, t, 0.01, &vec![0.0; n]));
+                assert_refused_unchanged(l, &r, Status::WrongStartTime);
+                assert_eq!(r.t_s, 0.0, "the reply says where the plant is");
+            }
+        });
+    }
+
+    #[test]
+    fn inputs_the_plant_refuses_keep_the_plant_as_it_was() {
+        with_lockstep(|l, n| {
+            let mut torque = vec![0.5; n];
+            assert_eq!(
+                status(&send(l, &request(StepKind::SetInputs, 0.0, 0.0, &torque))),
+                Status::Ok
+            );
+            torque[n - 1] = f64::NAN;
+            let r = send(l, &request(StepKind::SetInputs, 0.0, 0.0, &torque));
+            assert_refused_unchanged(l, &r, Status::InvalidArgument);
+            assert_eq!(l.plant.inputs(), vec![0.5; n].as_slice());
+        });
+    }
+
+    /// Sends `r` to a fresh lockstep after `before` good steps; the run's end.
+    fn ended_by(before: u64, r: impl Fn(f64, usize) -> StepRequest) -> (String, Status) {
+        let mut outcome = None;
+        with_lockstep(|l, n| {
+            for _ in 0..before {
+                send(l, &request(StepKind::Step, l.time(), 0.01, &vec![0.0; n]));
+            }
+            let reply = send(l, &r(l.time(), n));
+            // Whatever comes after the end is refused.
+            let after = send(l, &request(StepKind::GetOutputs, l.time(), 0.0, &[]));
+            assert_eq!(status(&after), Status::Internal);
+            let Some(End::Failed(why)) = l.end.clone() else {
+                panic!("the run goes on: {:?}", l.end)
+            };
+            outcome = Some((why, status(&reply)));
+        });
+        outcome.unwrap()
+    }
+
+    #[test]
+    fn a_step_of_another_length_ends_the_run_with_a_sentence() {
+        for h in [0.02, 0.0, -0.01, f64::NAN] {
+            let (why, status) = ended_by(2, |t, n| request(StepKind::Step, t, h, &vec![0.0; n]));
+            assert_eq!(status, Status::InvalidArgument);
+            assert!(why.starts_with("at t = 0.02 s: the controller stepped by"), "{why}");
+        }
+    }
+
+    #[test]
+    fn a_step_past_the_stop_time_ends_the_run() {
+        let (why, _) = ended_by(5, |t, n| request(StepKind::Step, t, 0.01, &vec![0.0; n]));
+        assert!(why.contains("stepped past the stop time 0.05 s"), "{why}");
+    }
+
+    #[test]
+    fn a_step_with_inputs_the_plant_refuses_ends_the_run() {
+        let (why, status) = ended_by(1, |t, n| request(StepKind::Step, t, 0.01, &vec![f64::INFINITY; n]));
+        assert_eq!(status, Status::InvalidArgument);
+        assert!(why.contains("the plant refused the controller's inputs"), "{why}");
+    }
+
+    #[test]
+    fn a_dispersion_that_did_not_reach_the_plant_stops_the_campaign() {
+        let c = campaign();
+        let plant: Box<dyn Plant> = initial_plant(&c.scenario).unwrap();
+        let n = plant.description().inputs.len();
+        let mut points = Points::default();
+        let mut read_back = |_: &dyn Plant| Err(RunError::Setup("not reached".into()));
+        let mut l = Lockstep::new(&c, plant, HANDLE, &mut points, &mut read_back);
+        let r = send(&mut l, &request(StepKind::Step, 0.0, 0.01, &vec![0.0; n]));
+        assert_eq!(status(&r), Status::InvalidArgument);
+        assert_eq!(l.end, Some(End::Campaign(RunError::Setup("not reached".into()))));
+        assert_eq!(l.time(), 0.0);
+    }
+
+    #[test]
+    fn the_control_service_answers_describe_only() {
+        with_lockstep(|l, _| {
+            let d = l.plant.description();
+            let mut describe = ControlRequest::new(ControlKind::Describe);
+            describe.model = encode_name(d.name).expect("a catalog name fits");
+            let mut response = ControlResponse::answering(&describe);
+            Answer::control(l, &describe, &mut response);
+            assert_eq!(response.status, Status::Ok as u32, "{}", response.message());
+            let first = d.parameters.first().or(d.inputs.first()).expect("a variable");
+            assert!(
+                response.message().starts_with(&format!("{}\t", first.name)),
+                "{}",
+                response.message()
+            );
+            let destroy = ControlRequest::new(ControlKind::Destroy);
+            let mut refused = ControlResponse::answering(&destroy);
+            Answer::control(l, &destroy, &mut refused);
+            assert_eq!(refused.status, Status::InvalidArgument as u32);
+            assert!(refused.message().contains("answers Describe only"));
+            assert_eq!((l.steps_taken(), l.time()), (0, 0.0));
+        });
     }
 }

@@ -33,6 +33,9 @@ const CLIENTS: usize = 4;
 const NODES: usize = 8;
 /// Wake events of blocking clients the service notifies.
 const WAKERS: usize = 4;
+/// Requests of each service answered in one turn: a controller that sends without
+/// pause cannot keep the run's loop from looking at its timeout and the stop flag.
+const TURN: usize = 64;
 
 /// What answers a run's requests.
 pub trait Answer {
@@ -101,10 +104,14 @@ impl PlantService {
         self.ports.as_mut().expect("the ports live as long as the service")
     }
 
-    /// Answers every request waiting on either service; returns whether there were any.
+    /// Answers the requests waiting on either service, at most [`TURN`] of each;
+    /// returns whether there were any.
     pub fn answer_waiting(&mut self, answer: &mut dyn Answer) -> bool {
         let mut any = false;
-        while let Ok(Some(active)) = self.ports().step.receive() {
+        for _ in 0..TURN {
+            let Ok(Some(active)) = self.ports().step.receive() else {
+                break;
+            };
             any = true;
             let Ok(mut loan) = active.loan_uninit() else { continue };
             let response = loan.payload_mut().write(StepResponse::answering(active.payload()));
@@ -114,7 +121,10 @@ impl PlantService {
             let _ = reply.send();
             self.wake(&active.payload().wake);
         }
-        while let Ok(Some(active)) = self.ports().control.receive() {
+        for _ in 0..TURN {
+            let Ok(Some(active)) = self.ports().control.receive() else {
+                break;
+            };
             any = true;
             let Ok(mut loan) = active.loan_uninit() else { continue };
             let response = loan.payload_mut().write(ControlResponse::answering(active.payload()));

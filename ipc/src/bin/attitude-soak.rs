@@ -12,6 +12,12 @@
 //! late counts as missed (the step is still done: none is skipped). The report ends
 //! with one line:
 //! `soak: P plants at R Hz by C controllers for D s: S steps of S scheduled, M missed ticks, ...`
+//!
+//! `--floor` measures what the machine itself allows: the same controller processes
+//! only sleep to their ticks, with no server, plants or twins, so their missed ticks
+//! and worst lateness are the operating system's and the hypervisor's, a floor no
+//! server or client design goes below. Its line is
+//! `soak floor: C processes sleeping to R Hz ticks for D s, nothing else: M missed ticks of T, worst lateness W us`.
 
 use std::io::{BufRead, BufReader, Read};
 use std::process::{Child, Command, ExitCode, Stdio};
@@ -52,6 +58,9 @@ struct Args {
     /// The model of every plant (a catalog name).
     #[arg(long, default_value = "RigidSpacecraft")]
     model: String,
+    /// Measure the machine's floor instead: the controllers only sleep to their ticks.
+    #[arg(long)]
+    floor: bool,
     /// Internal: run as controller number K on SERVICE.
     #[arg(long, num_args = 2, value_names = ["K", "SERVICE"], hide = true)]
     controller: Vec<String>,
@@ -113,8 +122,25 @@ struct Pair {
     twin_outputs: Vec<f64>,
 }
 
+/// The controller role of `--floor`: sleeps to every tick, doing nothing else.
+fn idle_controller(args: &Args, index: usize) -> String {
+    let period = Duration::from_secs_f64(1.0 / args.rate_hz);
+    let ticks = (args.duration * args.rate_hz).round() as u64;
+    let mut tally = Tally::default();
+    let start = Instant::now();
+    for k in 0..ticks {
+        let late = sleep_until(start + period * (k as u32));
+        tally.worst_late_us = tally.worst_late_us.max(late.as_micros() as u64);
+        tally.missed += u64::from(late > period);
+    }
+    tally.line(index)
+}
+
 /// The controller role: steps its share of the plants every period, each beside its twin.
 fn controller(args: &Args, index: usize, service: &str) -> Result<String, String> {
+    if args.floor {
+        return Ok(idle_controller(args, index));
+    }
     let options = ClientOptions {
         wait: args.wait,
         deadline: Duration::from_secs(2),
@@ -246,6 +272,9 @@ fn run(args: &Args) -> Result<String, String> {
     }
     let me = std::env::current_exe().map_err(|e| e.to_string())?;
     let service = format!("attitude/soak/{}", std::process::id());
+    if args.floor {
+        return floor(&me, args, &service);
+    }
     let server = start_server(&me, &service, args)?;
     drop(PlantClient::connect(&service).map_err(|e| e.to_string())?);
     let controllers = (0..args.controllers)
@@ -269,6 +298,28 @@ fn run(args: &Args) -> Result<String, String> {
     Ok(report(args, &tallies, (server_early, server_late)))
 }
 
+/// `--floor`: the controller processes alone, sleeping to their ticks.
+fn floor(me: &std::path::Path, args: &Args, service: &str) -> Result<String, String> {
+    let controllers = (0..args.controllers)
+        .map(|k| start_controller(me, args, k, service))
+        .collect::<Result<Vec<_>, _>>()?;
+    let tallies = controllers
+        .into_iter()
+        .enumerate()
+        .map(finish)
+        .collect::<Result<Vec<_>, _>>()?;
+    let ticks = (args.duration * args.rate_hz).round() as u64 * args.controllers as u64;
+    Ok(format!(
+        "soak floor: {} processes sleeping to {} Hz ticks for {} s, nothing else: {} missed ticks of {ticks}, \
+         worst lateness {} us",
+        args.controllers,
+        args.rate_hz,
+        args.duration,
+        tallies.iter().map(|t| t.missed).sum::<u64>(),
+        tallies.iter().map(|t| t.worst_late_us).max().unwrap_or(0),
+    ))
+}
+
 fn start_server(me: &std::path::Path, service: &str, args: &Args) -> Result<Killed, String> {
     let server_bin = me.with_file_name("attitude-plant-server");
     Command::new(&server_bin)
@@ -288,6 +339,7 @@ fn start_controller(me: &std::path::Path, args: &Args, k: usize, service: &str) 
         .args(["--duration", &duration, "--controllers", &controllers])
         .args(["--plants", &plants, "--rate-hz", &rate, "--model", &args.model])
         .args(["--wait", &wait_name(args.wait), "--controller", &k.to_string(), service])
+        .args(args.floor.then_some("--floor"))
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
