@@ -365,13 +365,16 @@ step = 0.01
             let good = request(StepKind::Step, 0.0, 0.01, &vec![0.0; n]);
             let mut wrong_version = good;
             wrong_version.version = PROTOCOL_VERSION + 1;
-            assert_refused_unchanged(l, &send(l, &wrong_version), Status::WrongVersion);
+            let reply = send(l, &wrong_version);
+            assert_refused_unchanged(l, &reply, Status::WrongVersion);
             let mut other_plant = good;
             other_plant.handle = HANDLE + 2;
-            assert_refused_unchanged(l, &send(l, &other_plant), Status::UnknownPlant);
+            let reply = send(l, &other_plant);
+            assert_refused_unchanged(l, &reply, Status::UnknownPlant);
             let mut unknown_kind = good;
             unknown_kind.kind = 99;
-            assert_refused_unchanged(l, &send(l, &unknown_kind), Status::UnknownKind);
+            let reply = send(l, &unknown_kind);
+            assert_refused_unchanged(l, &reply, Status::UnknownKind);
         });
         assert!(points.0.is_empty());
     }
@@ -382,9 +385,11 @@ step = 0.01
             for count in [n as u32 - 1, n as u32 + 1, MAX_INPUTS as u32, u32::MAX] {
                 let mut r = request(StepKind::Step, 0.0, 0.01, &vec![0.0; n]);
                 r.n_inputs = count;
-                assert_refused_unchanged(l, &send(l, &r), Status::InvalidArgument);
+                let reply = send(l, &r);
+                assert_refused_unchanged(l, &reply, Status::InvalidArgument);
                 r.kind = StepKind::SetInputs as u32;
-                assert_refused_unchanged(l, &send(l, &r), Status::InvalidArgument);
+                let reply = send(l, &r);
+                assert_refused_unchanged(l, &reply, Status::InvalidArgument);
             }
         });
     }
