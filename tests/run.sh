@@ -49,11 +49,14 @@ features=(--features attitude-ipc/zenoh)
 # Formatting and lints are gates like any test: rustfmt.toml's format, and clippy with
 # every warning an error (each allowed lint is justified where it is allowed), with the
 # feature and, for the plant server's library and binaries, without it.
+# A gate that fails is named again in the closing line, so it is not lost in the log.
 status=0
-cargo fmt --all --check || { echo "cargo fmt: the tree is not formatted (run cargo fmt --all)"; status=1; }
-cargo clippy --release --workspace --all-targets "${features[@]}" -- -D warnings || { echo "cargo clippy: warnings"; status=1; }
-cargo clippy --release -p attitude-ipc -- -D warnings || { echo "cargo clippy (attitude-ipc without zenoh): warnings"; status=1; }
-RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet "${features[@]}" || { echo "cargo doc: warnings"; status=1; }
+failed_gates=()
+gate_failed() { echo "$1"; failed_gates+=("$1"); status=1; }
+cargo fmt --all --check || gate_failed "cargo fmt: the tree is not formatted (run cargo fmt --all)"
+cargo clippy --release --workspace --all-targets "${features[@]}" -- -D warnings || gate_failed "cargo clippy: warnings"
+cargo clippy --release -p attitude-ipc -- -D warnings || gate_failed "cargo clippy (attitude-ipc without zenoh): warnings"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet "${features[@]}" || gate_failed "cargo doc: warnings"
 
 cargo build --release --workspace --all-targets "${features[@]}"
 log="$PWD/target/test-output.log"
@@ -72,4 +75,5 @@ awk '/^test result:/ { passed += $4; failed += $6 }
          }
      }
      END { printf "%d passed, %d failed\n", passed, failed }' "$log"
+for gate in "${failed_gates[@]}"; do echo "gate failed: $gate"; done
 exit "$status"

@@ -104,7 +104,7 @@ impl PlantService {
         self.ports.as_mut().expect("the ports live as long as the service")
     }
 
-    /// Answers the requests waiting on either service, at most [`TURN`] of each;
+    /// Answers the requests waiting on either service, at most 64 (`TURN`) of each;
     /// returns whether there were any.
     pub fn answer_waiting(&mut self, answer: &mut dyn Answer) -> bool {
         let mut any = false;

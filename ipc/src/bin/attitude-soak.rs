@@ -33,6 +33,9 @@ use clap::{Parser, ValueEnum};
 /// Soak the plant server: controllers stepping plants at a fixed rate.
 #[derive(Debug, Parser)]
 #[command(version)]
+// clap prints these doc comments as --help, where a unit in brackets ("[us]") must read
+// as written, not escaped for rustdoc, which takes it for a link.
+#[allow(rustdoc::broken_intra_doc_links)]
 struct Args {
     /// Seconds to run.
     #[arg(long, default_value_t = 600.0)]
