@@ -313,9 +313,12 @@ fn floor(me: &std::path::Path, args: &Args, service: &str) -> Result<String, Str
         .collect::<Result<Vec<_>, _>>()?;
     let ticks = (args.duration * args.rate_hz).round() as u64 * args.controllers as u64;
     Ok(format!(
-        "soak floor: {} processes sleeping to {} Hz ticks for {} s, nothing else: {} missed ticks of {ticks}, \
+        "soak floor: {} sleeping to {} Hz ticks for {} s, nothing else: {} missed ticks of {ticks}, \
          worst lateness {} us",
-        args.controllers,
+        match args.controllers {
+            1 => "1 process".to_string(),
+            n => format!("{n} processes"),
+        },
         args.rate_hz,
         args.duration,
         tallies.iter().map(|t| t.missed).sum::<u64>(),
