@@ -50,6 +50,41 @@ fn compile(compiler: &str, sources: &[&Path], name: &str, extra: &[&str]) -> Pat
     out
 }
 
+/// An error record for the calls to fill.
+fn no_error() -> attitude_error {
+    attitude_error {
+        status: 0,
+        message: [0; MESSAGE_LEN],
+    }
+}
+
+/// The sentence in an error record.
+fn message(e: &attitude_error) -> String {
+    unsafe { std::ffi::CStr::from_ptr(e.message.as_ptr()) }
+        .to_string_lossy()
+        .to_string()
+}
+
+/// A C client of the server on `service`, with the default options otherwise.
+fn c_client(service: &str) -> *mut attitude_client {
+    let service_c = std::ffi::CString::new(service).unwrap();
+    let mut options = attitude_client_options {
+        service: std::ptr::null(),
+        iox2_prefix: std::ptr::null(),
+        deadline_s: 0.0,
+        connect_timeout_s: 0.0,
+        wait_mode: 0,
+        spin_s: 0.0,
+    };
+    unsafe { attitude_client_options_default(&mut options) };
+    // The library copies the name when it connects.
+    options.service = service_c.as_ptr();
+    let (mut client, mut err) = (std::ptr::null_mut(), no_error());
+    let s = unsafe { attitude_client_connect(&options, &mut client, &mut err) };
+    assert_eq!(s, 0, "{}", message(&err));
+    client
+}
+
 macro_rules! rust_layout {
     ($($c:literal => $ty:ty { $($field:ident),* }),* $(,)?) => {{
         let mut v: Vec<(String, usize)> = Vec::new();
@@ -138,15 +173,7 @@ fn the_header_matches_payload_rs_field_by_field() {
 
 #[test]
 fn the_library_refuses_null_pointers_with_a_sentence() {
-    let mut err = attitude_error {
-        status: 0,
-        message: [0; MESSAGE_LEN],
-    };
-    let message = |e: &attitude_error| {
-        unsafe { std::ffi::CStr::from_ptr(e.message.as_ptr()) }
-            .to_string_lossy()
-            .to_string()
-    };
+    let mut err = no_error();
     let s = unsafe { attitude_client_connect(std::ptr::null(), std::ptr::null_mut(), &mut err) };
     assert_eq!((s, err.status), (ATTITUDE_ERROR_ARGUMENT, ATTITUDE_ERROR_ARGUMENT));
     assert!(
@@ -372,23 +399,8 @@ fn the_cpp_pitch_damper_closes_its_loop() {
 fn the_raw_calls_copy_every_response_out_and_refuse_null_pointers() {
     let service = unique_service("c-raw");
     let _server = ProcessGuard::server(&service);
-    let service_c = std::ffi::CString::new(service.as_str()).unwrap();
-    let mut options = attitude_client_options {
-        service: std::ptr::null(),
-        iox2_prefix: std::ptr::null(),
-        deadline_s: 0.0,
-        connect_timeout_s: 0.0,
-        wait_mode: 0,
-        spin_s: 0.0,
-    };
-    unsafe { attitude_client_options_default(&mut options) };
-    options.service = service_c.as_ptr();
-    let mut err = attitude_error {
-        status: 0,
-        message: [0; MESSAGE_LEN],
-    };
-    let mut client = std::ptr::null_mut();
-    assert_eq!(unsafe { attitude_client_connect(&options, &mut client, &mut err) }, 0);
+    let client = c_client(&service);
+    let mut err = no_error();
 
     let mut create = Box::new(ControlRequest::new(ControlKind::Create));
     create.model = encode_name("RigidSpacecraft").unwrap();
@@ -443,28 +455,8 @@ fn the_raw_calls_copy_every_response_out_and_refuse_null_pointers() {
 fn a_freed_object_is_refused_as_freed_and_a_second_free_is_detected() {
     let service = unique_service("c-freed");
     let _server = ProcessGuard::server(&service);
-    let service_c = std::ffi::CString::new(service.as_str()).unwrap();
-    let mut options = attitude_client_options {
-        service: std::ptr::null(),
-        iox2_prefix: std::ptr::null(),
-        deadline_s: 0.0,
-        connect_timeout_s: 0.0,
-        wait_mode: 0,
-        spin_s: 0.0,
-    };
-    unsafe { attitude_client_options_default(&mut options) };
-    options.service = service_c.as_ptr();
-    let mut err = attitude_error {
-        status: 0,
-        message: [0; MESSAGE_LEN],
-    };
-    let message = |e: &attitude_error| {
-        unsafe { std::ffi::CStr::from_ptr(e.message.as_ptr()) }
-            .to_string_lossy()
-            .to_string()
-    };
-    let mut client = std::ptr::null_mut();
-    assert_eq!(unsafe { attitude_client_connect(&options, &mut client, &mut err) }, 0);
+    let client = c_client(&service);
+    let mut err = no_error();
     let model = c"RigidSpacecraft";
     let mut plant = std::ptr::null_mut();
     let s = unsafe { attitude_plant_create(client, model.as_ptr(), std::ptr::null(), 0, 0.0, &mut plant, &mut err) };
@@ -522,28 +514,8 @@ fn a_freed_object_is_refused_as_freed_and_a_second_free_is_detected() {
 fn a_plant_is_attached_by_its_handle_and_no_plant_is_refused_with_the_servers_status() {
     let service = unique_service("c-attach");
     let _server = ProcessGuard::server(&service);
-    let service_c = std::ffi::CString::new(service.as_str()).unwrap();
-    let mut options = attitude_client_options {
-        service: std::ptr::null(),
-        iox2_prefix: std::ptr::null(),
-        deadline_s: 0.0,
-        connect_timeout_s: 0.0,
-        wait_mode: 0,
-        spin_s: 0.0,
-    };
-    unsafe { attitude_client_options_default(&mut options) };
-    options.service = service_c.as_ptr();
-    let mut err = attitude_error {
-        status: 0,
-        message: [0; MESSAGE_LEN],
-    };
-    let message = |e: &attitude_error| {
-        unsafe { std::ffi::CStr::from_ptr(e.message.as_ptr()) }
-            .to_string_lossy()
-            .to_string()
-    };
-    let mut client = std::ptr::null_mut();
-    assert_eq!(unsafe { attitude_client_connect(&options, &mut client, &mut err) }, 0);
+    let client = c_client(&service);
+    let mut err = no_error();
     let model = c"RigidSpacecraft";
     let omega = attitude_named_value {
         name: c"omega_z".as_ptr(),

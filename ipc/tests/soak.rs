@@ -7,16 +7,19 @@ use std::process::Command;
 
 const SOAK: &str = env!("CARGO_BIN_EXE_attitude-soak");
 
-#[test]
-fn sixteen_plants_at_one_kilohertz_by_four_controllers_for_thirty_seconds() {
-    let out = Command::new(SOAK)
-        .args(["--duration", "30", "--wait", "blocking", "--server-wait", "blocking"])
-        .output()
-        .unwrap();
+/// Runs the soak with `args`; its closing line, after it exited 0.
+fn soak(args: &[&str]) -> String {
+    let out = Command::new(SOAK).args(args).output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
-    let line = stdout.lines().last().unwrap();
+    let line = stdout.lines().last().unwrap().to_string();
     println!("{line}");
+    line
+}
+
+#[test]
+fn sixteen_plants_at_one_kilohertz_by_four_controllers_for_thirty_seconds() {
+    let line = soak(&["--duration", "30", "--wait", "blocking", "--server-wait", "blocking"]);
     let number_after = |key: &str| -> i64 {
         let rest = line.split(key).nth(1).unwrap_or_else(|| panic!("no {key:?} in {line}"));
         rest.trim_start()
@@ -41,14 +44,7 @@ fn sixteen_plants_at_one_kilohertz_by_four_controllers_for_thirty_seconds() {
 
 #[test]
 fn the_floor_counts_every_tick_of_processes_that_only_sleep() {
-    let out = Command::new(SOAK)
-        .args(["--floor", "--duration", "1", "--controllers", "3"])
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
-    let line = stdout.lines().last().unwrap();
-    println!("{line}");
+    let line = soak(&["--floor", "--duration", "1", "--controllers", "3"]);
     assert!(
         line.starts_with("soak floor: 3 processes sleeping to 1000 Hz ticks for 1 s, nothing else: "),
         "{line}"
