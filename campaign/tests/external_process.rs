@@ -240,6 +240,19 @@ fn what_a_controller_process_cannot_take_is_refused_when_read() {
     assert!(e.contains("{handle} is not a placeholder"), "{e}");
     let e = refuse("catalog = \"AttitudePdController\"\ntimeout = 3.0", "");
     assert!(e.contains("needs command"), "{e}");
+    for (timeout, shown) in [
+        ("0.0", "0.0"),
+        ("-1.0", "-1.0"),
+        ("nan", "NaN"),
+        ("1e300", "1e300"),
+        ("1e-300", "1e-300"),
+    ] {
+        let e = refuse(&format!("command = 'ctl'\ntimeout = {timeout}"), "");
+        assert!(
+            e.contains("controller.timeout must be from 0.001 s to 1e7 s") && e.ends_with(&format!("but is {shown}")),
+            "{e}"
+        );
+    }
 }
 
 #[test]
@@ -353,4 +366,43 @@ fn a_c_controller_attaches_through_the_c_abi_and_flies_its_runs() {
             o.run
         );
     }
+}
+
+/// The processes whose command line holds `marker`, wherever their parent is.
+fn processes_with(marker: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(line) = std::fs::read(entry.path().join("cmdline")) else {
+            continue;
+        };
+        let line = String::from_utf8_lossy(&line).replace('\0', " ");
+        // A zombie has an empty command line: it is gone but for its parent's reaping.
+        if line.contains(marker) {
+            found.push(format!("{}: {line}", entry.file_name().to_string_lossy()));
+        }
+    }
+    found
+}
+
+#[test]
+fn what_a_controller_started_does_not_outlive_its_run() {
+    // The controller starts a long sleep in the background (in its process group),
+    // then steps the plant to the stop time and exits 0: the run passes, and the
+    // sleep is killed with the group when the run ends.
+    let marker = format!("77.{}", std::process::id());
+    let command = format!(r#"command = 'sh -c "sleep {marker} & exec {}"'"#, pd_argv());
+    let c = campaign(&spec(2, &command));
+    let dir = out_dir("external-orphans");
+    run(&c, &dir, 2);
+    let done = records(&dir);
+    assert!(done.iter().all(|r| r.failure.is_none()), "{:?}", done[0].failure);
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while !processes_with(&marker).is_empty() && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        processes_with(&marker).is_empty(),
+        "left running: {:?}",
+        processes_with(&marker)
+    );
 }

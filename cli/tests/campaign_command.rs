@@ -232,3 +232,159 @@ fn a_campaign_that_cannot_be_read_is_refused_in_one_line() {
         "{stderr}"
     );
 }
+
+/// A campaign of 4 runs whose controller process only sleeps (marked by `marker` in
+/// its command line) and never steps: what a stop finds running.
+fn sleeping_controllers(marker: &str) -> String {
+    format!(
+        r#"
+name = "sleepers"
+scenario = "ex13_2"
+runs = 4
+seed = 1
+stop_time = 1.0
+step = 0.01
+
+[controller]
+command = "sleep {marker}"
+timeout = 60.0
+"#
+    )
+}
+
+/// The processes whose command line holds `marker`.
+fn processes_with(marker: &str) -> usize {
+    std::fs::read_dir("/proc")
+        .unwrap()
+        .flatten()
+        .filter(|e| {
+            std::fs::read(e.path().join("cmdline"))
+                .is_ok_and(|line| String::from_utf8_lossy(&line).replace('\0', " ").contains(marker))
+        })
+        .count()
+}
+
+/// The /dev/shm files of the run services of the campaign process `pid`.
+fn shm_files_of(pid: u32) -> Vec<String> {
+    let tag = format!("_c{pid:x}_");
+    std::fs::read_dir("/dev/shm")
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| n.starts_with("attitude_") && n.contains(&tag))
+        .collect()
+}
+
+/// Waits up to 10 s for `done`.
+fn eventually(mut done: impl FnMut() -> bool) -> bool {
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while !done() {
+        if Instant::now() > deadline {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    true
+}
+
+/// Starts the sleepers' campaign and waits for both of its controller processes.
+fn start_sleepers(dir: &Path, marker: &str) -> std::process::Child {
+    let path = dir.join("spec.toml");
+    std::fs::write(&path, sleeping_controllers(marker)).unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_attitude"))
+        .args(["campaign", path.to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .args(["--threads", "2"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    assert!(
+        eventually(|| processes_with(marker) == 2),
+        "the controllers did not start"
+    );
+    child
+}
+
+#[test]
+fn sigterm_and_sighup_stop_a_campaign_as_ctrl_c_does_and_sigkill_leaves_nothing_running() {
+    for (signal, n) in [("-TERM", 1), ("-HUP", 2)] {
+        let dir = folder(&format!("signal-{n}"));
+        let marker = format!("299.{}{n}", std::process::id());
+        let child = start_sleepers(&dir, &marker);
+        let pid = child.id();
+        assert!(
+            !shm_files_of(pid).is_empty(),
+            "the run services' files are where this test looks"
+        );
+        assert!(
+            Command::new("kill")
+                .args([signal, &pid.to_string()])
+                .status()
+                .unwrap()
+                .success()
+        );
+        let output = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        let line = stderr.lines().last().unwrap_or_default();
+        assert!(
+            line.starts_with("attitude: stopped after 0 of 4 runs"),
+            "{signal}: {stderr}"
+        );
+        assert!(
+            eventually(|| processes_with(&marker) == 0),
+            "{signal}: controllers left running"
+        );
+        assert_eq!(shm_files_of(pid), Vec::<String>::new(), "{signal}: files left");
+    }
+    // SIGKILL cannot be handled: the controllers die with the campaign (the kernel
+    // kills them), and the next campaign removes the files it left.
+    let dir = folder("signal-kill");
+    let marker = format!("299.{}9", std::process::id());
+    let mut child = start_sleepers(&dir, &marker);
+    let pid = child.id();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        eventually(|| processes_with(&marker) == 0),
+        "SIGKILL: controllers left running"
+    );
+    assert!(!shm_files_of(pid).is_empty(), "SIGKILL leaves the files");
+    let next = folder("signal-next");
+    let marker = format!("299.{}0", std::process::id());
+    let after = start_sleepers(&next, &marker);
+    assert_eq!(
+        shm_files_of(pid),
+        Vec::<String>::new(),
+        "the next campaign removed them"
+    );
+    assert!(
+        Command::new("kill")
+            .args(["-TERM", &after.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let _ = after.wait_with_output();
+    assert!(eventually(|| processes_with(&marker) == 0));
+}
+
+#[test]
+fn rerun_of_a_run_that_failed_before_its_first_point_says_why() {
+    let dir = folder("rerun-failed");
+    let path = dir.join("spec.toml");
+    let spec = sleeping_controllers("x").replace("command = \"sleep x\"", "command = \"false\"");
+    std::fs::write(&path, spec.replace("runs = 4", "runs = 2")).unwrap();
+    let out = dir.join("out");
+    let (ok, _, stderr) = attitude(&["campaign", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(ok, "a campaign whose runs fail still completes: {stderr}");
+    let (ok, _, stderr) = attitude(&["campaign", "rerun", out.to_str().unwrap(), "--run", "1"]);
+    assert!(!ok);
+    let line = stderr.lines().last().unwrap_or_default();
+    assert!(
+        line.starts_with(
+            "attitude: run 1 failed at t = 0 s: the controller process exited with status 1 after 0 of 100 steps"
+        ) && line.ends_with("it has no points to draw"),
+        "{stderr}"
+    );
+}

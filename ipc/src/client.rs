@@ -222,7 +222,19 @@ impl<T: Transport> Client<T> {
             start_values.push(r.values[0]);
         }
         let mut plant = PlantHandle::attached(handle, model, names, types, counts, start_values)?;
-        self.get_outputs(&mut plant)?;
+        let model_outputs = plant.layout().n_outputs();
+        match self.get_outputs(&mut plant) {
+            // The one thing a reply tells of the plant's model: how many outputs it has.
+            Err(RequestError::Transport(TransportError::Malformed))
+                if self.step_response.n_outputs as usize != model_outputs =>
+            {
+                return Err(RequestError::OtherModel {
+                    outputs: self.step_response.n_outputs as usize,
+                    model_outputs,
+                });
+            }
+            result => result?,
+        };
         plant.set_work_budget_steps(self.step_response.work_budget_steps);
         Ok(plant)
     }

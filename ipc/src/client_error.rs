@@ -341,6 +341,14 @@ pub enum RequestError {
     Transport(TransportError),
     /// The server refused it.
     Rejected(Rejection),
+    /// The plant attached to is not of the model named ([`crate::PlantClient::attach`]):
+    /// its outputs are not as many as the model's.
+    OtherModel {
+        /// The plant's outputs (states, then calculated outputs).
+        outputs: usize,
+        /// The named model's.
+        model_outputs: usize,
+    },
 }
 
 impl RequestError {
@@ -360,6 +368,10 @@ impl fmt::Display for RequestError {
             RequestError::NameTooLong { len } => write!(f, "a name of {len} bytes is longer than the protocol's 32"),
             RequestError::Transport(e) => write!(f, "{e}"),
             RequestError::Rejected(r) => write!(f, "{r}"),
+            RequestError::OtherModel { outputs, model_outputs } => write!(
+                f,
+                "the plant of that handle has {outputs} outputs but the model named has {model_outputs}: it is a plant of another model"
+            ),
         }
     }
 }

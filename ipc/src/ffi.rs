@@ -154,7 +154,9 @@ fn fill(err: *mut attitude_error, status: c_int, args: std::fmt::Arguments<'_>) 
 fn request_error(err: *mut attitude_error, e: &RequestError) -> c_int {
     let status = match e {
         RequestError::Rejected(r) => r.code as c_int,
-        RequestError::Count { .. } | RequestError::NameTooLong { .. } => ATTITUDE_ERROR_ARGUMENT,
+        RequestError::Count { .. } | RequestError::NameTooLong { .. } | RequestError::OtherModel { .. } => {
+            ATTITUDE_ERROR_ARGUMENT
+        }
         RequestError::Transport(TransportError::Deadline { .. }) => ATTITUDE_ERROR_DEADLINE,
         RequestError::Transport(TransportError::ServerGone | TransportError::NoServer) => ATTITUDE_ERROR_SERVER_GONE,
         RequestError::Transport(_) => ATTITUDE_ERROR_TRANSPORT,

@@ -255,6 +255,14 @@ pub fn make_segments_private(prefix: &str) {
     }
 }
 
+/// Shows only iceoryx2's errors unless `IOX2_LOG_LEVEL` asks for more. iceoryx2 warns
+/// on every start that no config file was loaded; the binaries, the C library and
+/// the Python package call this so that the warning does not end every controller's
+/// standard error (a campaign quotes its last lines when a run fails).
+pub fn quiet_iceoryx2_warnings() {
+    iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
+}
+
 /// Removes what iceoryx2 leaves of a prefix after its last process is gone (the
 /// management segment, which iceoryx2 keeps by design). Only call it when no process
 /// uses the prefix any more.

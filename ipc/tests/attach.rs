@@ -54,3 +54,21 @@ fn an_attached_handle_has_the_creators_layout_and_steps_the_same_plant() {
     }
     client.destroy(created).unwrap();
 }
+
+#[test]
+fn a_plant_attached_as_another_model_is_refused_with_a_sentence() {
+    let service = unique_service("attach-model");
+    let _server = ProcessGuard::server(&service);
+    let mut client = connect(&service);
+    let created = client.create_plant(&PlantSpec::model("RigidSpacecraft")).unwrap();
+    match client.attach(created.handle(), "ReactionWheelSpacecraft") {
+        Err(e @ RequestError::OtherModel { outputs, model_outputs }) => {
+            assert_eq!(outputs, created.layout().n_outputs());
+            assert_ne!(model_outputs, outputs);
+            assert!(e.to_string().ends_with("it is a plant of another model"), "{e}");
+        }
+        Err(e) => panic!("{e}"),
+        Ok(_) => panic!("attached as another model"),
+    }
+    client.destroy(created).unwrap();
+}

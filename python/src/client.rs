@@ -30,7 +30,9 @@ use crate::snapshot::Snapshot;
 /// status name (None when no usable response came).
 fn request_error(py: Python<'_>, e: RequestError) -> PyErr {
     match e {
-        RequestError::Count { .. } | RequestError::NameTooLong { .. } => PyValueError::new_err(e.to_string()),
+        RequestError::Count { .. } | RequestError::NameTooLong { .. } | RequestError::OtherModel { .. } => {
+            PyValueError::new_err(e.to_string())
+        }
         RequestError::Transport(_) | RequestError::Rejected(_) => {
             let err = PlantServerError::new_err(e.to_string());
             let status = e.status().map(|s| format!("{s:?}"));
@@ -85,6 +87,7 @@ impl PlantClient {
     #[new]
     #[pyo3(signature = (service="attitude/plant", *, prefix=None, deadline=1.0, connect_timeout=10.0, wait="busy-poll"))]
     fn new(service: &str, prefix: Option<String>, deadline: f64, connect_timeout: f64, wait: &str) -> PyResult<Self> {
+        attitude_ipc::session::quiet_iceoryx2_warnings();
         let options = ClientOptions {
             deadline: seconds("deadline", deadline)?,
             connect_timeout: seconds("connect timeout", connect_timeout)?,
@@ -471,6 +474,7 @@ impl TelemetryFeed {
     #[new]
     #[pyo3(signature = (service="attitude/plant", *, prefix=None, connect_timeout=10.0))]
     fn new(service: &str, prefix: Option<&str>, connect_timeout: f64) -> PyResult<Self> {
+        attitude_ipc::session::quiet_iceoryx2_warnings();
         let feed = CoreFeed::open(service, prefix, seconds("connect timeout", connect_timeout)?)
             .map_err(|e| PyConnectionError::new_err(e.to_string()))?;
         Ok(TelemetryFeed { feed })

@@ -1,6 +1,9 @@
 //! A run's controller process: started without a shell, its standard error kept
-//! (the last lines go into a failed run's sentence), killed when the run ends in any
-//! way (stopped, failed, an error or a panic of the campaign) by dropping it.
+//! (the last lines go into a failed run's sentence), killed with its process group
+//! when the run ends in any way (it exited, stopped, failed, an error or a panic of
+//! the campaign) by dropping it, so nothing it started outlives its run unless it
+//! left the group (`setsid`). If the campaign itself dies (SIGKILL), the kernel
+//! kills the process (`PR_SET_PDEATHSIG`).
 
 use std::io::Read;
 use std::os::unix::process::CommandExt;
@@ -37,6 +40,17 @@ impl ControllerProcess {
         // Its own process group, so that a kill reaches what it started (a shell
         // wrapper's children) and a terminal's Ctrl-C reaches the campaign only, which
         // stops and kills it.
+        // SAFETY: getpid, prctl and getppid are async-signal-safe system calls.
+        let campaign = unsafe { libc::getpid() };
+        unsafe {
+            command.pre_exec(move || {
+                // Dies with the campaign; if the campaign died already, do not start.
+                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) != 0 || libc::getppid() != campaign {
+                    return Err(std::io::Error::other("the campaign is gone"));
+                }
+                Ok(())
+            });
+        }
         command
             .process_group(0)
             .args(&argv[1..])
@@ -77,11 +91,14 @@ impl ControllerProcess {
         self.exited
     }
 
-    /// Kills it and its process group (if it still runs) and reaps it.
+    /// Kills its process group (what it started and left running, also after it
+    /// exited) and it, if it still runs, and reaps it.
     pub fn kill(&mut self) {
+        // SAFETY: kill has no memory preconditions. The group is the child's own: its
+        // id is not given to another process while the group has a member, and an
+        // empty group is refused (ESRCH).
+        unsafe { libc::kill(-(self.child.id() as libc::pid_t), libc::SIGKILL) };
         if self.exited().is_none() {
-            // SAFETY: kill has no memory preconditions; the group is the child's own.
-            unsafe { libc::kill(-(self.child.id() as libc::pid_t), libc::SIGKILL) };
             let _ = self.child.kill();
             self.exited = self.child.wait().ok();
         }
@@ -96,8 +113,24 @@ impl ControllerProcess {
         let t = self.tail.lock().unwrap_or_else(|p| p.into_inner());
         let text = String::from_utf8_lossy(&t.bytes);
         let lines: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
-        lines[lines.len().saturating_sub(STDERR_LINES)..].join(" / ")
+        let tail = lines[lines.len().saturating_sub(STDERR_LINES)..].join(" / ");
+        printable(&tail)
     }
+}
+
+/// `text` with every control character escaped (`\u{1b}`), tabs as spaces: what a
+/// process wrote goes into a sentence a terminal shows, where an escape sequence or a
+/// backspace could recolour or hide the rest.
+fn printable(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '\t' => out.push(' '),
+            c if c.is_control() => out.extend(c.escape_default()),
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 impl Drop for ControllerProcess {
@@ -113,5 +146,19 @@ pub fn describe_exit(status: ExitStatus) -> String {
         (Some(code), _) => format!("exited with status {code}"),
         (None, Some(signal)) => format!("was killed by signal {signal}"),
         (None, None) => "ended".to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::printable;
+
+    #[test]
+    fn control_characters_of_a_process_are_escaped() {
+        assert_eq!(
+            printable("\x1b[31mRED\x1b[0m\u{8}\u{8}EVIL\0\tend"),
+            "\\u{1b}[31mRED\\u{1b}[0m\\u{8}\\u{8}EVIL\\u{0} end"
+        );
+        assert_eq!(printable("plain words, Ünïcode"), "plain words, Ünïcode");
     }
 }

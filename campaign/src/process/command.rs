@@ -11,6 +11,10 @@ use crate::spec::SpecError;
 
 /// How long a controller process may take for its run when `timeout` is not given \[s\].
 pub const DEFAULT_TIMEOUT_S: f64 = 60.0;
+/// The shortest `[controller] timeout` \[s\]: a process needs about a millisecond to start.
+pub const MIN_TIMEOUT_S: f64 = 1e-3;
+/// The longest `[controller] timeout` \[s\], about 115 days: past it a timeout means none.
+pub const MAX_TIMEOUT_S: f64 = 1e7;
 
 /// Where a run's controller process meets its plant, as the placeholders and the
 /// environment hand it over.
@@ -87,14 +91,12 @@ impl CommandSpec {
             return Err(invalid("the command is empty".into()));
         }
         let timeout_s = timeout_s.unwrap_or(DEFAULT_TIMEOUT_S);
-        let timeout = Duration::try_from_secs_f64(timeout_s)
-            .ok()
-            .filter(|t| !t.is_zero())
-            .ok_or_else(|| {
-                SpecError::Invalid(format!(
-                    "controller.timeout must be a positive number of seconds but is {timeout_s}"
-                ))
-            })?;
+        if !(MIN_TIMEOUT_S..=MAX_TIMEOUT_S).contains(&timeout_s) {
+            return Err(SpecError::Invalid(format!(
+                "controller.timeout must be from {MIN_TIMEOUT_S} s to {MAX_TIMEOUT_S:e} s (a run's longest wall-clock time) but is {timeout_s:?}"
+            )));
+        }
+        let timeout = Duration::from_secs_f64(timeout_s);
         let spec = CommandSpec {
             text: text.to_string(),
             words,

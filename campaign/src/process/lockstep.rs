@@ -12,6 +12,12 @@
 //! controller last sent. GetOutputs and SetInputs are answered as the plant server
 //! answers them; on the control service only Describe (for [`attitude_ipc::Client::attach`]).
 //!
+//! The plant has one driver: the first client port whose step request names the
+//! plant's handle. Step requests of any other client (another process that learnt
+//! the handle, a second client of the controller) are refused and change nothing,
+//! so no other process can move a run's plant; a controller that reconnects is
+//! refused too, and its run fails when it gives up.
+//!
 //! What the controller does wrong ends the run with a sentence ([`Lockstep::end`]):
 //! a step of another length than the campaign's, a step past the stop time, inputs
 //! the plant refuses, a plant that fails to integrate.
@@ -54,6 +60,8 @@ pub struct Lockstep<'a, 'r> {
     measured: Vec<f64>,
     /// Answers Describe (it holds no plant).
     catalog: PlantTable,
+    /// The client port that drives the plant, once one has.
+    driver: Option<u128>,
     /// Why the run ended early, once it has.
     pub end: Option<End>,
 }
@@ -79,6 +87,7 @@ impl<'a, 'r> Lockstep<'a, 'r> {
             k: 0,
             measured,
             catalog: PlantTable::new(Limits::default()),
+            driver: None,
             end: None,
         }
     }
@@ -110,10 +119,10 @@ impl<'a, 'r> Lockstep<'a, 'r> {
         let c = self.campaign;
         let n = c.steps();
         if !((request.h_s - c.step).abs() <= 1e-9 * c.step) {
+            // Every digit: a step a little off must not read as the campaign's.
             let why = format!(
-                "the controller stepped by {} s, but the campaign's communication step is {} s",
-                Short(request.h_s),
-                Short(c.step)
+                "the controller stepped by {:?} s, but the campaign's communication step is {:?} s",
+                request.h_s, c.step
             );
             return self.fail(response, Status::InvalidArgument, why);
         }
@@ -177,7 +186,7 @@ fn refuse(response: &mut StepResponse, status: Status, why: &str) {
 }
 
 impl Answer for Lockstep<'_, '_> {
-    fn step(&mut self, request: &StepRequest, response: &mut StepResponse) {
+    fn step(&mut self, client: u128, request: &StepRequest, response: &mut StepResponse) {
         if self.end.is_some() {
             return refuse(response, Status::Internal, "the campaign ended this run");
         }
@@ -193,6 +202,13 @@ impl Answer for Lockstep<'_, '_> {
                 response,
                 Status::UnknownPlant,
                 "this campaign run's service has no plant of that handle",
+            );
+        }
+        if *self.driver.get_or_insert(client) != client {
+            return refuse(
+                response,
+                Status::UnknownPlant,
+                "this campaign run's plant is driven by another client: the first to step it",
             );
         }
         let n_inputs = self.plant.description().inputs.len();
@@ -231,15 +247,25 @@ impl Answer for Lockstep<'_, '_> {
     }
 
     fn control(&mut self, request: &ControlRequest, response: &mut ControlResponse) {
-        if ControlKind::from_code(request.kind) == Some(ControlKind::Describe) {
-            self.catalog.handle_control(0, request, response);
-            return;
-        }
-        response.status = Status::InvalidArgument as u32;
-        write_sentence(
-            &mut response.message,
-            format_args!("a campaign run's plant service answers Describe only: its one plant is the campaign's"),
-        );
+        let (status, why) = match ControlKind::from_code(request.kind) {
+            _ if request.version != PROTOCOL_VERSION => (
+                Status::WrongVersion,
+                "the request is of another protocol version".to_string(),
+            ),
+            Some(ControlKind::Describe) => return self.catalog.handle_control(0, request, response),
+            Some(kind) => (
+                Status::InvalidArgument,
+                format!(
+                    "a campaign run's plant service answers Describe only, not {kind:?}: its one plant is the campaign's"
+                ),
+            ),
+            None => (
+                Status::UnknownKind,
+                format!("there is no control request of kind {}", request.kind),
+            ),
+        };
+        response.status = status as u32;
+        write_sentence(&mut response.message, format_args!("{why}"));
     }
 }
 
@@ -292,10 +318,18 @@ step = 0.01
         r
     }
 
-    /// Sends `r` to `lockstep`; the reply.
+    /// The client port of the test's controller.
+    const CONTROLLER: u128 = 7;
+
+    /// Sends `r` to `lockstep` from [`CONTROLLER`]; the reply.
     fn send(lockstep: &mut Lockstep<'_, '_>, r: &StepRequest) -> StepResponse {
+        send_from(CONTROLLER, lockstep, r)
+    }
+
+    /// Sends `r` to `lockstep` from the client port `client`; the reply.
+    fn send_from(client: u128, lockstep: &mut Lockstep<'_, '_>, r: &StepRequest) -> StepResponse {
         let mut response = StepResponse::answering(r);
-        Answer::step(lockstep, r, &mut response);
+        Answer::step(lockstep, client, r, &mut response);
         response
     }
 
@@ -380,6 +414,35 @@ step = 0.01
     }
 
     #[test]
+    fn only_the_first_client_to_name_the_plant_drives_it() {
+        let points = with_lockstep(|l, n| {
+            // A request for another handle claims nothing.
+            let mut probe = request(StepKind::GetOutputs, 0.0, 0.0, &[]);
+            probe.handle = HANDLE + 2;
+            let reply = send_from(99, l, &probe);
+            assert_refused_unchanged(l, &reply, Status::UnknownPlant);
+            let first = send(l, &request(StepKind::GetOutputs, 0.0, 0.0, &[]));
+            assert_eq!(status(&first), Status::Ok);
+            for kind in [StepKind::Step, StepKind::SetInputs, StepKind::GetOutputs] {
+                let other = send_from(99, l, &request(kind, 0.0, 0.01, &vec![500.0; n]));
+                assert_refused_unchanged(l, &other, Status::UnknownPlant);
+                assert!(
+                    other.message().contains("driven by another client"),
+                    "{}",
+                    other.message()
+                );
+            }
+            let r = send(l, &request(StepKind::Step, 0.0, 0.01, &vec![0.0; n]));
+            assert_eq!(status(&r), Status::Ok, "{}", r.message());
+        });
+        assert_eq!(
+            points.0[0].2,
+            vec![0.0; points.0[0].2.len()],
+            "the other client's inputs never reached it"
+        );
+    }
+
+    #[test]
     fn a_wrong_input_count_is_refused_whatever_the_count_says() {
         with_lockstep(|l, n| {
             for count in [n as u32 - 1, n as u32 + 1, MAX_INPUTS as u32, u32::MAX] {
@@ -441,10 +504,13 @@ step = 0.01
 
     #[test]
     fn a_step_of_another_length_ends_the_run_with_a_sentence() {
-        for h in [0.02, 0.0, -0.01, f64::NAN] {
+        for h in [0.02, 0.0, -0.01, f64::NAN, 0.01 * (1.0 + 1e-9)] {
             let (why, status) = ended_by(2, |t, n| request(StepKind::Step, t, h, &vec![0.0; n]));
             assert_eq!(status, Status::InvalidArgument);
-            assert!(why.starts_with("at t = 0.02 s: the controller stepped by"), "{why}");
+            let said = format!(
+                "at t = 0.02 s: the controller stepped by {h:?} s, but the campaign's communication step is 0.01 s"
+            );
+            assert_eq!(why, said);
         }
     }
 
@@ -494,7 +560,21 @@ step = 0.01
             let mut refused = ControlResponse::answering(&destroy);
             Answer::control(l, &destroy, &mut refused);
             assert_eq!(refused.status, Status::InvalidArgument as u32);
-            assert!(refused.message().contains("answers Describe only"));
+            assert!(
+                refused.message().contains("answers Describe only, not Destroy"),
+                "{}",
+                refused.message()
+            );
+            let mut other_version = describe;
+            other_version.version = PROTOCOL_VERSION + 1;
+            let mut wrong = ControlResponse::answering(&other_version);
+            Answer::control(l, &other_version, &mut wrong);
+            assert_eq!(wrong.status, Status::WrongVersion as u32);
+            let mut unknown = describe;
+            unknown.kind = 77;
+            let mut none = ControlResponse::answering(&unknown);
+            Answer::control(l, &unknown, &mut none);
+            assert_eq!(none.status, Status::UnknownKind as u32, "{}", none.message());
             assert_eq!((l.steps_taken(), l.time()), (0, 0.0));
         });
     }

@@ -39,9 +39,9 @@ const TURN: usize = 64;
 
 /// What answers a run's requests.
 pub trait Answer {
-    /// Answers a step-service request; `response` comes filled by
-    /// [`StepResponse::answering`].
-    fn step(&mut self, request: &StepRequest, response: &mut StepResponse);
+    /// Answers a step-service request of the client port `client` (iceoryx2's id of
+    /// it); `response` comes filled by [`StepResponse::answering`].
+    fn step(&mut self, client: u128, request: &StepRequest, response: &mut StepResponse);
     /// Answers a control-service request; `response` comes filled by
     /// [`ControlResponse::answering`].
     fn control(&mut self, request: &ControlRequest, response: &mut ControlResponse);
@@ -60,6 +60,40 @@ pub fn unpredictable() -> u64 {
         std::process::id(),
         COUNTER.fetch_add(1, Ordering::Relaxed),
     ))
+}
+
+/// How the prefix of every campaign run's service of this user begins; the campaign's
+/// process id (in hex) and a random token of 8 hex digits follow, each ended by `_`.
+fn campaign_stem() -> String {
+    format!("attitude_{IOX2_VERSION_TAG}_u{}_c", euid())
+}
+
+/// Removes the /dev/shm files of run services whose campaign process is gone (killed
+/// with SIGKILL, say, so it could not remove them; its controllers died with it).
+fn remove_leftovers_of_dead_campaigns() {
+    let stem = campaign_stem();
+    let Ok(entries) = std::fs::read_dir("/dev/shm") else {
+        return;
+    };
+    let mut dead = std::collections::BTreeSet::new();
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        let Some((hex, _)) = name.strip_prefix(&stem).and_then(|rest| rest.split_once('_')) else {
+            continue;
+        };
+        let Ok(pid) = i32::from_str_radix(hex, 16) else {
+            continue;
+        };
+        // SAFETY: signal 0 only asks whether the process exists.
+        let gone =
+            unsafe { libc::kill(pid, 0) } != 0 && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH);
+        if gone && let Some(prefix) = name.get(..stem.len() + hex.len() + 1 + 8 + 1) {
+            dead.insert(prefix.to_string());
+        }
+    }
+    for prefix in dead {
+        remove_prefix_leftovers(&prefix);
+    }
 }
 
 /// What the service owns; dropped before the prefix's files are removed.
@@ -86,9 +120,14 @@ impl PlantService {
     pub fn open() -> Result<Self, String> {
         // iceoryx2 warns on every node that no config file exists, as the plant
         // server's binaries say: show only errors unless IOX2_LOG_LEVEL asks for more.
-        static QUIET: std::sync::Once = std::sync::Once::new();
-        QUIET.call_once(|| set_log_level_from_env_or(LogLevel::Error));
-        let prefix = format!("attitude_{IOX2_VERSION_TAG}_u{}_c{:016x}_", euid(), unpredictable());
+        static FIRST: std::sync::Once = std::sync::Once::new();
+        FIRST.call_once(|| {
+            set_log_level_from_env_or(LogLevel::Error);
+            remove_leftovers_of_dead_campaigns();
+        });
+        // Short: iceoryx2's socket paths must fit 107 bytes with the runtime directory.
+        let token = unpredictable() as u32;
+        let prefix = format!("{}{:x}_{token:08x}_", campaign_stem(), std::process::id());
         let service = format!("attitude-campaign/{:016x}", unpredictable());
         // Made now so that a failure below still removes what was created.
         let mut opened = PlantService {
@@ -115,7 +154,7 @@ impl PlantService {
             any = true;
             let Ok(mut loan) = active.loan_uninit() else { continue };
             let response = loan.payload_mut().write(StepResponse::answering(active.payload()));
-            answer.step(active.payload(), response);
+            answer.step(active.origin().value(), active.payload(), response);
             // SAFETY: the payload was fully written by `write` above.
             let reply = unsafe { loan.assume_init() };
             let _ = reply.send();

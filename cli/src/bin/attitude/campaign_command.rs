@@ -89,7 +89,7 @@ fn run_campaign(args: CampaignArgs) -> Result<(), String> {
     if let Some(address) = &args.dask {
         return run_on_dask(&spec, &out, address, args.resume);
     }
-    let stop = attitude_campaign::interrupt::stop_on_sigint();
+    let stop = attitude_campaign::interrupt::stop_on_signals();
     let terminal = std::io::stderr().is_terminal();
     let mut show = |p: &Progress| {
         if terminal {
@@ -190,6 +190,12 @@ fn run_rerun(args: RerunArgs) -> Result<(), String> {
             .and_then(|()| out.flush())
             .map_err(|e| format!("cannot write {csv}: {e}"))?;
         eprintln!("wrote {} rows to {csv}", trajectory.rows.len());
+    }
+    // A run that failed before its first point has nothing to draw: its reason is the news.
+    if trajectory.rows.is_empty()
+        && let Some(why) = &failure
+    {
+        return Err(format!("run {} failed {why}; it has no points to draw", args.run));
     }
     let title = format!("{}: run {}", campaign.name, args.run);
     plot_png(&plot, &title, &trajectory, &panels(&campaign))?;
