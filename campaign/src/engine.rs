@@ -68,11 +68,19 @@ pub struct Report {
 }
 
 /// Creates `dir` and keeps the spec beside the results, or (`resume`) checks that
-/// `dir` holds this campaign.
+/// `dir` holds this campaign. A `dir` that holds another campaign is refused either
+/// way: starting there would replace its results. This campaign's own results may be
+/// written again (the same spec writes the same bytes).
 pub fn prepare_dir(c: &Campaign, dir: &Path, resume: bool) -> Result<(), CampaignError> {
     let io = |e: std::io::Error| CampaignError::Io(format!("cannot write {}: {e}", dir.display()));
     std::fs::create_dir_all(dir).map_err(io)?;
     let copy = dir.join(SPEC_COPY);
+    if !resume && std::fs::read_to_string(&copy).is_ok_and(|before| before != c.text) {
+        return Err(CampaignError::OtherCampaign(format!(
+            "{} holds another campaign (its {SPEC_COPY} differs from this spec): choose another --out, or remove it to start again",
+            dir.display()
+        )));
+    }
     if resume {
         let before = std::fs::read_to_string(&copy)
             .map_err(|e| CampaignError::OtherCampaign(format!("{} holds no campaign to resume: {e}", dir.display())))?;

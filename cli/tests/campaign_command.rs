@@ -152,7 +152,7 @@ fn ctrl_c_stops_with_what_finished_and_resume_writes_what_one_go_writes() {
 }
 
 #[test]
-fn resume_refuses_another_campaigns_folder() {
+fn another_campaigns_folder_is_refused_with_and_without_resume() {
     let dir = folder("other");
     let (a, b) = (dir.join("a.toml"), dir.join("b.toml"));
     std::fs::write(&a, spec(4, 1.0)).unwrap();
@@ -169,6 +169,19 @@ fn resume_refuses_another_campaigns_folder() {
     ]);
     assert!(!ok);
     assert!(stderr.contains("holds another campaign"), "{stderr}");
+    // Starting there afresh would replace a's results: refused too, a's files kept.
+    let before = std::fs::read(out.join("runs.parquet")).unwrap();
+    let (ok, _, stderr) = attitude(&["campaign", b.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("holds another campaign") && stderr.contains("choose another --out"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(out.join("runs.parquet")).unwrap(), before);
+    // a itself may be written again: the same bytes.
+    let (ok, _, stderr) = attitude(&["campaign", a.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    assert_eq!(std::fs::read(out.join("runs.parquet")).unwrap(), before);
 }
 
 #[test]
