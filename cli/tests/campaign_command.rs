@@ -4,6 +4,7 @@
 
 mod support;
 
+use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -279,7 +280,7 @@ fn processes_with(marker: &str) -> usize {
 
 /// The /dev/shm files of the run services of the campaign process `pid`.
 fn shm_files_of(pid: u32) -> Vec<String> {
-    let tag = format!("_c{pid:x}_");
+    let tag = format!("_r{pid:x}_");
     std::fs::read_dir("/dev/shm")
         .unwrap()
         .flatten()
@@ -363,6 +364,13 @@ fn sigterm_and_sighup_stop_a_campaign_as_ctrl_c_does_and_sigkill_leaves_nothing_
         "SIGKILL: controllers left running"
     );
     assert!(!shm_files_of(pid).is_empty(), "SIGKILL leaves the files");
+    // A live plant server session of this user whose token begins with a hex digit
+    // that could read as a campaign's pid: the cleanup must never take its files.
+    let session_file = PathBuf::from(format!(
+        "/dev/shm/attitude_iox2v0_10_u{}_cfffffff_0badc0de_live",
+        std::fs::metadata("/proc/self").unwrap().uid()
+    ));
+    std::fs::write(&session_file, b"").unwrap();
     let next = folder("signal-next");
     let marker = format!("299.{}0", std::process::id());
     let after = start_sleepers(&next, &marker);
@@ -371,6 +379,9 @@ fn sigterm_and_sighup_stop_a_campaign_as_ctrl_c_does_and_sigkill_leaves_nothing_
         Vec::<String>::new(),
         "the next campaign removed them"
     );
+    let untouched = session_file.exists();
+    let _ = std::fs::remove_file(&session_file);
+    assert!(untouched, "the cleanup removed a plant server session's file");
     assert!(
         Command::new("kill")
             .args(["-TERM", &after.id().to_string()])

@@ -350,18 +350,14 @@ fn a_tls_session_is_had_with_the_servers_authority_and_refused_without_it() {
             .with_credentials(USER, PASSWORD)
             .with_tls_root_ca(ca.0.clone())
     };
-    let mut client = ZenohClient::connect_with(tls(&mine.ca)).expect("a TLS session with the right authority");
-    let model = "RigidSpacecraft";
-    let mut plant = client.create_plant(&PlantSpec::model(model)).unwrap();
-    let (mut twin, _) = reference_plant(model, &[]);
-    let mut y = vec![0.0; plant.outputs().len()];
-    for k in 0..20 {
-        let u = inputs(plant.layout().n_inputs(), k);
-        let got = client.step(&mut plant, &u, 0.01).unwrap().to_vec();
-        twin.set_inputs(&u).unwrap();
-        twin.step(0.01).unwrap();
-        twin.all_outputs(&mut y);
-        assert_bits_equal(&format!("step {k} over TLS"), &got, &y);
+    // Zenoh 1.10's TLS link now and then closes under a stream of requests
+    // (eclipse-zenoh/zenoh#2557, documented): the call fails with a transport error and
+    // the client reconnects, as the README tells users to. A session that drops is
+    // tried again, up to three; one of them must give its 20 steps bit for bit.
+    let mut dropped = Vec::new();
+    while let Err(drop) = twenty_steps_bit_for_bit(ZenohClient::connect_with(tls(&mine.ca))) {
+        dropped.push(drop);
+        assert!(dropped.len() < 3, "every TLS session dropped: {dropped:?}");
     }
     match ZenohClient::connect_with(tls(&foreign.ca)) {
         Err(ConnectError::ZenohRefused { .. }) => {}
@@ -374,6 +370,30 @@ fn a_tls_session_is_had_with_the_servers_authority_and_refused_without_it() {
         ..tls(&mine.ca)
     };
     assert!(ZenohClient::connect_with(plain).is_err(), "plain TCP to the TLS port");
+}
+
+/// Steps a RigidSpacecraft 20 times over `client`, each step equal bit for bit to the
+/// in-process twin's; a transport error (a dropped link) is returned, any other
+/// failure panics.
+fn twenty_steps_bit_for_bit(client: Result<ZenohClient, ConnectError>) -> Result<(), TransportError> {
+    let mut client = client.expect("a TLS session with the right authority");
+    let model = "RigidSpacecraft";
+    let dropped = |e: RequestError| match e {
+        RequestError::Transport(t) => t,
+        other => panic!("over TLS: {other}"),
+    };
+    let mut plant = client.create_plant(&PlantSpec::model(model)).map_err(dropped)?;
+    let (mut twin, _) = reference_plant(model, &[]);
+    let mut y = vec![0.0; plant.outputs().len()];
+    for k in 0..20 {
+        let u = inputs(plant.layout().n_inputs(), k);
+        let got = client.step(&mut plant, &u, 0.01).map_err(dropped)?.to_vec();
+        twin.set_inputs(&u).unwrap();
+        twin.step(0.01).unwrap();
+        twin.all_outputs(&mut y);
+        assert_bits_equal(&format!("step {k} over TLS"), &got, &y);
+    }
+    Ok(())
 }
 
 #[test]

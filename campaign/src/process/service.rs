@@ -64,8 +64,25 @@ pub fn unpredictable() -> u64 {
 
 /// How the prefix of every campaign run's service of this user begins; the campaign's
 /// process id (in hex) and a random token of 8 hex digits follow, each ended by `_`.
+/// The `r` (for run) is not a hex digit, so no plant server session prefix
+/// (`attitude_iox2v0_10_u<uid>_<8 hex digits>_`) can ever be taken for a campaign's.
 fn campaign_stem() -> String {
-    format!("attitude_{IOX2_VERSION_TAG}_u{}_c", euid())
+    format!("attitude_{IOX2_VERSION_TAG}_u{}_r", euid())
+}
+
+/// The campaign process id and the run prefix of /dev/shm file `name` when it has
+/// exactly the shape of a campaign run's (`stem`, 1 to 8 hex digits, `_`, 8 hex
+/// digits, `_`); any other file is not a campaign's and is never touched.
+fn campaign_prefix_of<'a>(name: &'a str, stem: &str) -> Option<(i32, &'a str)> {
+    let rest = name.strip_prefix(stem)?;
+    let (pid_hex, rest) = rest.split_once('_')?;
+    let token = rest.get(..9)?;
+    let hex = |s: &str| s.bytes().all(|b| b.is_ascii_hexdigit());
+    if !(1..=8).contains(&pid_hex.len()) || !hex(pid_hex) || !token.ends_with('_') || !hex(&token[..8]) {
+        return None;
+    }
+    let pid = i32::from_str_radix(pid_hex, 16).ok().filter(|&p| p > 0)?;
+    Some((pid, &name[..stem.len() + pid_hex.len() + 1 + 9]))
 }
 
 /// Removes the /dev/shm files of run services whose campaign process is gone (killed
@@ -78,16 +95,13 @@ fn remove_leftovers_of_dead_campaigns() {
     let mut dead = std::collections::BTreeSet::new();
     for e in entries.flatten() {
         let name = e.file_name().to_string_lossy().to_string();
-        let Some((hex, _)) = name.strip_prefix(&stem).and_then(|rest| rest.split_once('_')) else {
-            continue;
-        };
-        let Ok(pid) = i32::from_str_radix(hex, 16) else {
+        let Some((pid, prefix)) = campaign_prefix_of(&name, &stem) else {
             continue;
         };
         // SAFETY: signal 0 only asks whether the process exists.
         let gone =
             unsafe { libc::kill(pid, 0) } != 0 && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH);
-        if gone && let Some(prefix) = name.get(..stem.len() + hex.len() + 1 + 8 + 1) {
+        if gone {
             dead.insert(prefix.to_string());
         }
     }
@@ -259,4 +273,49 @@ fn request_response<Q: std::fmt::Debug + ZeroCopySend, R: std::fmt::Debug + Zero
         .server_builder()
         .create()
         .map_err(|e| format!("the server port of {service} could not be created ({e:?})"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const STEM: &str = "attitude_iox2v0_10_u1000_r";
+
+    #[test]
+    fn a_campaign_run_file_gives_its_pid_and_prefix() {
+        let name = format!("{STEM}1f2e_0badc0de_iox2_abc.service");
+        assert_eq!(
+            campaign_prefix_of(&name, STEM),
+            Some((0x1f2e, &name[..STEM.len() + 14]))
+        );
+    }
+
+    #[test]
+    fn no_plant_server_session_file_is_taken_for_a_campaigns() {
+        // Session tokens are 8 hex digits, the files' names go on after them: none
+        // of them may read as a campaign's, whatever digit the token begins with.
+        let stem = campaign_stem();
+        let session_stem = stem.strip_suffix('r').unwrap();
+        for token in ["c0ffee12", "cfffffff", "00000001", "abcdef01"] {
+            for rest in ["0badc0de_x", "12345678_iox2_node", "iox2_mgmt"] {
+                let name = format!("{session_stem}{token}_{rest}");
+                assert_eq!(campaign_prefix_of(&name, &stem), None, "{name}");
+            }
+        }
+    }
+
+    #[test]
+    fn files_of_another_shape_are_not_a_campaigns() {
+        for rest in [
+            "_0badc0de_x",
+            "12_0badc0d_x",
+            "12_0badc0dex",
+            "123456789_0badc0de_x",
+            "0_0badc0de_x",
+            "g1_0badc0de_",
+        ] {
+            let name = format!("{STEM}{rest}");
+            assert_eq!(campaign_prefix_of(&name, STEM), None, "{name}");
+        }
+    }
 }
