@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 
 use crate::journal::Journal;
 use crate::observe::{envelope_steps, run_record};
+use crate::out_dir::{self, DirLock};
 use crate::outputs::{OutputError, write_outputs};
 use crate::record::RunRecord;
 use crate::run::RunError;
@@ -68,12 +69,18 @@ pub struct Report {
 }
 
 /// Creates `dir` and keeps the spec beside the results, or (`resume`) checks that
-/// `dir` holds this campaign. A `dir` that holds another campaign is refused either
-/// way: starting there would replace its results. This campaign's own results may be
-/// written again (the same spec writes the same bytes).
-pub fn prepare_dir(c: &Campaign, dir: &Path, resume: bool) -> Result<(), CampaignError> {
+/// `dir` holds this campaign; returns its lock, to be held while the campaign writes
+/// there. A `dir` that holds another campaign is refused either way: starting there
+/// would replace its results. So is one another campaign is writing in now, one of
+/// another user or that anyone may write in, and one that is no campaign's folder
+/// but holds files of a campaign's names. This campaign's own results may be written
+/// again (the same spec writes the same bytes).
+pub fn prepare_dir(c: &Campaign, dir: &Path, resume: bool) -> Result<DirLock, CampaignError> {
     let io = |e: std::io::Error| CampaignError::Io(format!("cannot write {}: {e}", dir.display()));
     std::fs::create_dir_all(dir).map_err(io)?;
+    out_dir::check_owner(dir)?;
+    let lock = out_dir::lock(dir)?;
+    out_dir::check_nothing_replaced(dir)?;
     let copy = dir.join(SPEC_COPY);
     if !resume && std::fs::read_to_string(&copy).is_ok_and(|before| before != c.text) {
         return Err(CampaignError::OtherCampaign(format!(
@@ -90,12 +97,12 @@ pub fn prepare_dir(c: &Campaign, dir: &Path, resume: bool) -> Result<(), Campaig
                 dir.display()
             )));
         }
-        return Ok(());
+        return Ok(lock);
     }
     std::fs::write(&copy, &c.text).map_err(io)?;
     let base = std::path::absolute(&c.base_dir).unwrap_or_else(|_| c.base_dir.clone());
     std::fs::write(dir.join(BASE_DIR), base.to_string_lossy().as_bytes()).map_err(io)?;
-    Ok(())
+    Ok(lock)
 }
 
 /// The runs a journal's records leave to do, in order.
@@ -121,7 +128,7 @@ pub fn run_local(
     stop: &AtomicBool,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Report, CampaignError> {
-    prepare_dir(c, dir, resume)?;
+    let _lock = prepare_dir(c, dir, resume)?;
     let io = |e: std::io::Error| CampaignError::Io(format!("cannot write the journal in {}: {e}", dir.display()));
     let (mut journal, done) = Journal::open(dir, resume).map_err(io)?;
     let todo = pending(c, &done);

@@ -26,6 +26,7 @@ pub mod interrupt;
 pub mod journal;
 pub mod metric;
 pub mod observe;
+pub mod out_dir;
 pub mod outputs;
 pub mod parquet_out;
 pub mod plan;

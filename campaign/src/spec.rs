@@ -61,7 +61,7 @@
 //! file. In every word `{service}`, `{prefix}`, `{plant}` (the plant's handle),
 //! `{model}`, `{step}`, `{stop}` (the stop time), `{run}` and `{nominal:PARAMETER}`
 //! (a plant parameter's nominal value) are replaced, numbers written so they read
-//! back as the same f64; the process also finds them in its environment as
+//! back as the same f64 (`{{` and `}}` write a brace); the process also finds them in its environment as
 //! `ATTITUDE_SERVICE`, `ATTITUDE_IOX2_PREFIX`, `ATTITUDE_PLANT`, `ATTITUDE_MODEL`,
 //! `ATTITUDE_STEP`, `ATTITUDE_STOP` and `ATTITUDE_RUN`. It attaches to the plant
 //! (`attitude_ipc::Client::attach`, or `attitude-pd-controller --plant {plant}`),

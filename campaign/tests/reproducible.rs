@@ -19,7 +19,7 @@ fn outputs_are_the_same_bytes_on_one_thread_two_threads_and_from_chunks() {
     run(&c, &two, 2);
     // Chunks of uneven size, run apart and journaled last first, as a cluster's
     // workers may finish them.
-    prepare_dir(&c, &chunks, false).unwrap();
+    let _lock = prepare_dir(&c, &chunks, false).unwrap();
     let (mut journal, _) = Journal::open(&chunks, false).unwrap();
     for range in [17..24, 5..17, 0..5] {
         journal.append_frames(&run_chunk(&c, range).unwrap()).unwrap();

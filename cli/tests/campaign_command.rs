@@ -186,6 +186,39 @@ fn another_campaigns_folder_is_refused_with_and_without_resume() {
 }
 
 #[test]
+fn an_out_that_is_no_campaigns_folder_anyones_or_in_use_is_refused() {
+    let dir = folder("out-checks");
+    let a = dir.join("a.toml");
+    std::fs::write(&a, spec(4, 1.0)).unwrap();
+    let run = |out: &Path| attitude(&["campaign", a.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    // A folder of the user's own with a summary.json of theirs, and no spec.toml.
+    let theirs = dir.join("theirs");
+    std::fs::create_dir_all(&theirs).unwrap();
+    std::fs::write(theirs.join("summary.json"), b"{\"mine\": 1}").unwrap();
+    let (ok, _, stderr) = run(&theirs);
+    assert!(
+        !ok && stderr.contains("holds summary.json but no campaign's spec.toml"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(theirs.join("summary.json")).unwrap(), b"{\"mine\": 1}");
+    // A folder anyone may write in: links there could send the files elsewhere.
+    let open = dir.join("open");
+    std::fs::create_dir_all(&open).unwrap();
+    std::fs::set_permissions(&open, std::os::unix::fs::PermissionsExt::from_mode(0o777)).unwrap();
+    let (ok, _, stderr) = run(&open);
+    assert!(!ok && stderr.contains("anyone may write in it"), "{stderr}");
+    // A folder another campaign is writing in now.
+    let marker = format!("299.{}7", std::process::id());
+    let busy = folder("out-busy");
+    let mut first = start_sleepers(&busy, &marker);
+    let (ok, _, stderr) = run(&busy.join("out"));
+    let _ = first.kill();
+    let _ = first.wait();
+    assert!(!ok && stderr.contains("another campaign is writing in"), "{stderr}");
+    assert!(eventually(|| processes_with(&marker) == 0), "controllers left running");
+}
+
+#[test]
 fn rerun_writes_one_runs_trajectory_as_the_campaign_ran_it() {
     let dir = folder("rerun");
     let path = dir.join("spec.toml");

@@ -205,14 +205,15 @@ impl<T: Transport> Client<T> {
     /// values the plant was created with: its [`PlantHandle::start_values`] are the
     /// model's start values as Describe gives them.
     pub fn attach(&mut self, handle: u64, model: &str) -> Result<PlantHandle, RequestError> {
-        let first = self.describe_raw(model, 0)?;
+        // With the handle, the server refuses it unless the plant is of this model.
+        let first = self.describe_raw(model, 0, handle)?;
         let counts = [first.n_parameters, first.n_inputs, first.n_states, first.n_outputs].map(|n| n as usize);
         let n: usize = counts.iter().sum();
         let mut names = Vec::with_capacity(n);
         let mut types = Vec::with_capacity(n);
         let mut start_values = Vec::with_capacity(n);
         for index in 0..n {
-            let r = self.describe_raw(model, index as u32)?;
+            let r = self.describe_raw(model, index as u32, 0)?;
             names.push(
                 crate::payload::decode_name(&r.names[0])
                     .map_err(|_| TransportError::Malformed)?
@@ -239,10 +240,12 @@ impl<T: Transport> Client<T> {
         Ok(plant)
     }
 
-    /// A Describe request's reply, checked for its status only.
-    fn describe_raw(&mut self, model: &str, index: u32) -> Result<&ControlResponse, RequestError> {
+    /// A Describe request's reply, checked for its status only; a `handle` other than
+    /// 0 asks the server to refuse unless that plant is of `model`.
+    fn describe_raw(&mut self, model: &str, index: u32, handle: u64) -> Result<&ControlResponse, RequestError> {
         let r = &mut *self.control_request;
         *r = ControlRequest::new(ControlKind::Describe);
+        r.handle = handle;
         r.model = encode_name(model).map_err(|e| RequestError::NameTooLong { len: e.len })?;
         r.index = index;
         self.control_exchange()?;
@@ -434,7 +437,7 @@ impl<T: Transport> Client<T> {
     /// Describes variable `index` of `model` (parameters, inputs, states, outputs in
     /// that order).
     pub fn describe(&mut self, model: &str, index: u32) -> Result<VariableInfo, RequestError> {
-        let resp = self.describe_raw(model, index)?;
+        let resp = self.describe_raw(model, index, 0)?;
         let mut fields = resp.message().splitn(5, '\t');
         let mut next = || fields.next().unwrap_or("").to_string();
         let (name, unit, group, ty, description) = (next(), next(), next(), next(), next());

@@ -120,7 +120,8 @@ pub enum ControlKind {
     /// `names[0]` is its name, `types[0]` its type, `values[..3]` its start value,
     /// minimum and maximum (+-infinity when unbounded), `message` holds
     /// `name<TAB>unit<TAB>group<TAB>type<TAB>description` and `truncated` says if
-    /// that was cut.
+    /// that was cut. With `handle` other than 0, refused unless that plant is the
+    /// requester's and of `model` (a client attaching by handle checks the model).
     Describe = 4,
     /// Save everything that determines plant `handle`'s future into `values`
     /// (an opaque snapshot of `n_values` words, see [`crate::snapshot`]).
@@ -439,7 +440,7 @@ wire_struct! {
         pub kind: u32,
         /// Chosen by the client, echoed and checked as in [`StepRequest::seq`].
         pub seq: u64,
-        /// The plant (Destroy, Reset, Save, Restore).
+        /// The plant (Destroy, Reset, Save, Restore; Describe: 0, or a plant to check).
         pub handle: u64,
         /// Step length \[s\] (BatchStep).
         pub h_s: f64,

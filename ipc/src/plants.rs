@@ -429,13 +429,56 @@ impl PlantTable {
             ControlKind::Create => self.create(owner, request, response),
             ControlKind::Destroy => self.destroy(owner, request, response, now_ns),
             ControlKind::Reset => self.reset(owner, request, response, now_ns),
-            ControlKind::Describe => describe(request, response),
+            ControlKind::Describe => self.describe(owner, request, response, now_ns),
             ControlKind::Save => self.save(owner, request, response, now_ns),
             ControlKind::Restore => self.restore(owner, request, response, now_ns),
             ControlKind::BatchStep => return self.begin_batch(owner, request, response, now_ns),
         }
         .map(|()| None)
     }
+}
+
+impl PlantTable {
+    /// Describes a variable of the model the request names; with a handle, only if
+    /// that plant is the requester's and of that model (how a client attaching to a
+    /// plant by handle learns it named the plant's model, not only one of as many
+    /// outputs).
+    fn describe(
+        &mut self,
+        owner: u128,
+        request: &ControlRequest,
+        response: &mut ControlResponse,
+        now_ns: u64,
+    ) -> Result<(), Refused> {
+        if request.handle != 0 {
+            let entry = self.available(owner, request.handle, " to describe", now_ns, response)?;
+            let model = entry.plant.description().name;
+            check_model_of_plant(request, model, response)?;
+        }
+        describe(request, response)
+    }
+}
+
+/// Refuses, in `response`, a Describe request for a plant whose `model` is not the
+/// one the request names; returns whether it did. For a service that answers
+/// Describe for its own plants as this table does (a campaign run's).
+pub fn refuse_other_model(request: &ControlRequest, model: &str, response: &mut ControlResponse) -> bool {
+    check_model_of_plant(request, model, response).is_err()
+}
+
+/// Refuses a request naming a model other than `model`, the plant's.
+fn check_model_of_plant(request: &ControlRequest, model: &str, response: &mut ControlResponse) -> Result<(), Refused> {
+    let named = crate::payload::decode_name(&request.model).unwrap_or_default();
+    if named == model {
+        return Ok(());
+    }
+    reject!(
+        response,
+        Status::InvalidArgument,
+        "the plant {} is a {model}, not a {}",
+        request.handle,
+        Quoted(named)
+    )
 }
 
 /// A count of internal steps as the replies carry it (saturated at `u32::MAX`).

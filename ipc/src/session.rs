@@ -263,17 +263,47 @@ pub fn quiet_iceoryx2_warnings() {
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
 }
 
-/// Removes what iceoryx2 leaves of a prefix after its last process is gone (the
-/// management segment, which iceoryx2 keeps by design). Only call it when no process
-/// uses the prefix any more.
+/// Removes what iceoryx2 leaves of a prefix after its last process is gone: the
+/// management segment, which iceoryx2 keeps by design, and what a killed process
+/// leaves (its /dev/shm segments and, in this user's session directory, its event
+/// sockets, service records and node records). Only files of this user are removed,
+/// and symbolic links are removed, never followed. Only call it when no process uses
+/// the prefix any more.
 pub fn remove_prefix_leftovers(prefix: &str) {
+    remove_files_of_prefix(Path::new("/dev/shm"), prefix);
+    if let Ok(root) = default_root() {
+        remove_files_of_prefix(&root, prefix);
+        remove_files_of_prefix(&root.join("services"), prefix);
+        remove_node_records_of_prefix(&root.join("nodes"), prefix);
+    }
+}
+
+/// Removes this user's entries of `dir` whose names begin with `prefix`.
+fn remove_files_of_prefix(dir: &Path, prefix: &str) -> bool {
     let uid = euid();
-    let Ok(entries) = fs::read_dir("/dev/shm") else { return };
+    let Ok(entries) = fs::read_dir(dir) else { return false };
+    let mut removed = false;
     for e in entries.flatten() {
         if e.file_name().to_string_lossy().starts_with(prefix)
-            && fs::symlink_metadata(e.path()).is_ok_and(|m| m.uid() == uid)
+            && fs::symlink_metadata(e.path()).is_ok_and(|m| m.uid() == uid && !m.is_dir())
         {
-            let _ = fs::remove_file(e.path());
+            removed |= fs::remove_file(e.path()).is_ok();
+        }
+    }
+    removed
+}
+
+/// Removes the prefix's node records: `nodes/<prefix>*` and, in each node's
+/// directory `nodes/<id>/`, its `<prefix>*` files, with the directory once empty.
+fn remove_node_records_of_prefix(nodes: &Path, prefix: &str) {
+    remove_files_of_prefix(nodes, prefix);
+    let uid = euid();
+    let Ok(entries) = fs::read_dir(nodes) else { return };
+    for e in entries.flatten() {
+        let is_own_dir = fs::symlink_metadata(e.path()).is_ok_and(|m| m.is_dir() && m.uid() == uid);
+        if is_own_dir && remove_files_of_prefix(&e.path(), prefix) {
+            // Fails, as it should, while the directory holds another prefix's files.
+            let _ = fs::remove_dir(e.path());
         }
     }
 }
@@ -281,6 +311,41 @@ pub fn remove_prefix_leftovers(prefix: &str) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A killed process leaves event sockets, service and node records in the
+    /// session directory beside its /dev/shm segments: all of them go.
+    #[test]
+    fn a_dead_prefixs_files_go_from_dev_shm_and_from_the_session_directory() {
+        let root = default_root().unwrap();
+        ensure_private_dir(&root).unwrap();
+        let prefix = format!("attitude_leftovers_{}_", random_hex(4).unwrap());
+        let node_dir = root.join("nodes").join(format!("9{}", random_hex(4).unwrap()));
+        fs::create_dir_all(&node_dir).unwrap();
+        fs::create_dir_all(root.join("services")).unwrap();
+        let other = node_dir.join("attitude_someone_else_node.details");
+        let files = [
+            PathBuf::from(format!("/dev/shm/{prefix}mgmt")),
+            root.join(format!("{prefix}123.event")),
+            root.join("services").join(format!("{prefix}abc.service")),
+            root.join("nodes").join(format!("{prefix}1.node_monitor")),
+            node_dir.join(format!("{prefix}2.port_tag")),
+        ];
+        for f in &files {
+            fs::write(f, b"").unwrap();
+        }
+        remove_prefix_leftovers(&prefix);
+        let left: Vec<_> = files.iter().filter(|f| f.exists()).collect();
+        assert!(left.is_empty(), "left: {left:?}");
+        assert!(!node_dir.exists(), "the emptied node directory was left");
+        // A node directory that holds another prefix's files stays, with them.
+        fs::create_dir_all(&node_dir).unwrap();
+        fs::write(&other, b"").unwrap();
+        fs::write(&files[4], b"").unwrap();
+        remove_prefix_leftovers(&prefix);
+        let kept = other.exists() && !files[4].exists();
+        let _ = fs::remove_dir_all(&node_dir);
+        assert!(kept, "another prefix's node record was touched");
+    }
 
     #[test]
     fn the_session_is_private_and_stable() {

@@ -60,15 +60,22 @@ fn a_plant_attached_as_another_model_is_refused_with_a_sentence() {
     let service = unique_service("attach-model");
     let _server = ProcessGuard::server(&service);
     let mut client = connect(&service);
-    let created = client.create_plant(&PlantSpec::model("RigidSpacecraft")).unwrap();
-    match client.attach(created.handle(), "ReactionWheelSpacecraft") {
-        Err(e @ RequestError::OtherModel { outputs, model_outputs }) => {
-            assert_eq!(outputs, created.layout().n_outputs());
-            assert_ne!(model_outputs, outputs);
-            assert!(e.to_string().ends_with("it is a plant of another model"), "{e}");
+    // Another count of outputs, and the same (27 each): the server names the model.
+    for (model, named) in [
+        ("RigidSpacecraft", "ReactionWheelSpacecraft"),
+        ("VscmgSpacecraft", "DualSpinSpacecraft"),
+    ] {
+        let created = client.create_plant(&PlantSpec::model(model)).unwrap();
+        match client.attach(created.handle(), named) {
+            Err(RequestError::Rejected(r)) => {
+                assert_eq!(r.status(), Some(Status::InvalidArgument), "{r}");
+                let sentence = r.to_string();
+                assert!(sentence.contains(&format!("is a {model}, not a")), "{sentence}");
+                assert!(sentence.contains(named), "{sentence}");
+            }
+            Err(e) => panic!("{e}"),
+            Ok(_) => panic!("a {model} attached as a {named}"),
         }
-        Err(e) => panic!("{e}"),
-        Ok(_) => panic!("attached as another model"),
+        client.destroy(created).unwrap();
     }
-    client.destroy(created).unwrap();
 }

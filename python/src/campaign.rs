@@ -111,6 +111,8 @@ pub struct CampaignDriver {
     dir: PathBuf,
     journal: Mutex<Journal>,
     pending: Vec<u64>,
+    /// The directory's lock, held while the driver lives.
+    _lock: attitude_campaign::out_dir::DirLock,
 }
 
 #[pymethods]
@@ -122,7 +124,7 @@ impl CampaignDriver {
     fn new(spec: &str, is_path: bool, base_dir: &str, out: &str, resume: bool) -> PyResult<CampaignDriver> {
         let campaign = load(spec, is_path, base_dir)?;
         let dir = PathBuf::from(out);
-        prepare_dir(&campaign, &dir, resume).map_err(campaign_error)?;
+        let lock = prepare_dir(&campaign, &dir, resume).map_err(campaign_error)?;
         let (journal, done) = Journal::open(&dir, resume)
             .map_err(|e| PyOSError::new_err(format!("cannot write the journal in {out}: {e}")))?;
         let pending = pending(&campaign, &done);
@@ -131,6 +133,7 @@ impl CampaignDriver {
             dir,
             journal: Mutex::new(journal),
             pending,
+            _lock: lock,
         })
     }
 

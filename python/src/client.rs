@@ -356,9 +356,14 @@ impl RemotePlant {
 
     /// Destroys the plant on the server; the object can do nothing after.
     fn destroy(&self, py: Python<'_>) -> PyResult<()> {
-        let handle = self.handle.borrow_mut().take().ok_or_else(destroyed)?;
+        let handle = self.handle.borrow().clone().ok_or_else(destroyed)?;
         let client = self.client.bind(py).borrow();
         let result = client.client.borrow_mut().destroy(handle);
+        // A refused or lost destroy leaves the plant on the server, and this object
+        // able to reach it.
+        if result.is_ok() {
+            self.handle.borrow_mut().take();
+        }
         result.map_err(|e| request_error(py, e))
     }
 

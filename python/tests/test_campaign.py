@@ -233,3 +233,34 @@ def test_a_python_controller_that_fails_fails_its_run_with_its_stderr(tmp_path):
     assert len(reasons) == 2 and all(
         "exited with status 1 after 0 of 100 steps" in r and "no_such_gain" in r for r in reasons
     ), reasons
+
+
+DESTROY_THEN_FLY = '''
+import os, attitude
+env = os.environ
+client = attitude.PlantClient(env["ATTITUDE_SERVICE"], prefix=env["ATTITUDE_IOX2_PREFIX"], wait="hybrid")
+plant = client.attach(int(env["ATTITUDE_PLANT"]), env["ATTITUDE_MODEL"])
+try:
+    plant.destroy()
+    raise SystemExit("the run's service destroyed its plant")
+except attitude.PlantServerError:
+    pass
+h, stop = float(env["ATTITUDE_STEP"]), float(env["ATTITUDE_STOP"])
+for _ in range(round(stop / h)):
+    plant.step([0.0] * len(plant.input_names), h)
+'''
+
+
+def test_a_refused_destroy_leaves_the_plant_reachable(tmp_path):
+    # The run's plant service refuses Destroy; the Python object must still step the
+    # plant (it dropped its handle before the reply, so every later call said
+    # "the plant was destroyed").
+    script = tmp_path / "destroy_then_fly.py"
+    script.write_text(DESTROY_THEN_FLY)
+    text = (WORKSPACE / "campaigns/external_python.toml").read_text()
+    start, end = text.index("[controller]"), text.index("[[dispersion]]")
+    spec = (text[:start] + f'[controller]\ncommand = "{sys.executable} {script}"\n\n' + text[end:])
+    spec = spec.replace("runs = 100", "runs = 2").replace("stop_time = 60.0", "stop_time = 1.0")
+    (tmp_path / "spec.toml").write_text(spec)
+    result = attitude.campaign.run(tmp_path / "spec.toml", out=tmp_path / "out")
+    assert result.summary["runs_done"] == 2 and result.summary["failed_to_run"] == 0, result.text

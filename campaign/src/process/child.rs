@@ -3,7 +3,8 @@
 //! when the run ends in any way (it exited, stopped, failed, an error or a panic of
 //! the campaign) by dropping it, so nothing it started outlives its run unless it
 //! left the group (`setsid`). If the campaign itself dies (SIGKILL), the kernel
-//! kills the process (`PR_SET_PDEATHSIG`).
+//! kills the process (`PR_SET_PDEATHSIG`), but not the processes it started: no one
+//! is left to kill its group (a shell wrapper should `exec` its controller).
 
 use std::io::Read;
 use std::os::unix::process::CommandExt;

@@ -145,23 +145,38 @@ fn nominal_parameter(scenario: &Scenario, name: &str) -> Option<f64> {
     }
 }
 
-/// `word` with each `{name}` replaced by its value.
+/// `word` with each `{name}` replaced by its value, and `{{` and `}}` by a brace (so
+/// that an awk program or a JSON argument can be written in the command).
 fn substitute(word: &str, meeting: &Meeting, scenario: &Scenario) -> Result<String, String> {
     let mut out = String::new();
     let mut rest = word;
-    while let Some(open) = rest.find('{') {
-        out.push_str(&rest[..open]);
-        let Some(close) = rest[open..].find('}') else {
-            return Err(format!("\"{word}\" opens a placeholder with {{ that no }} closes"));
+    while let Some(at) = rest.find(['{', '}']) {
+        out.push_str(&rest[..at]);
+        let brace = rest.as_bytes()[at];
+        if rest[at + 1..].starts_with(brace as char) {
+            out.push(brace as char);
+            rest = &rest[at + 2..];
+            continue;
+        }
+        if brace == b'}' {
+            // A lone closing brace stands for itself.
+            out.push('}');
+            rest = &rest[at + 1..];
+            continue;
+        }
+        let Some(close) = rest[at..].find('}') else {
+            return Err(format!(
+                "\"{word}\" opens a placeholder with {{ that no }} closes (write {{{{ for a brace)"
+            ));
         };
-        let name = &rest[open + 1..open + close];
+        let name = &rest[at + 1..at + close];
         let value = meeting.value(name, scenario).ok_or_else(|| {
             format!(
-                "{{{name}}} is not a placeholder (service, plant, prefix, model, step, stop, run, or nominal:PARAMETER of the plant)"
+                "{{{name}}} is not a placeholder (service, plant, prefix, model, step, stop, run, or nominal:PARAMETER of the plant; write {{{{ and }}}} for braces)"
             )
         })?;
         out.push_str(&value);
-        rest = &rest[open + close + 1..];
+        rest = &rest[at + close + 1..];
     }
     out.push_str(rest);
     Ok(out)
@@ -240,6 +255,17 @@ mod tests {
         );
         let bad = CommandSpec::new("ctl {handle}", None, &scenario, Path::new(".")).unwrap_err();
         assert!(bad.to_string().contains("{handle} is not a placeholder"), "{bad}");
+        let braces = CommandSpec::new(
+            "awk 'BEGIN{{exit {run}}}' '{{\"a\": {plant}}}'",
+            None,
+            &scenario,
+            Path::new("/spec"),
+        )
+        .unwrap();
+        assert_eq!(
+            braces.argv(&m, &scenario).unwrap(),
+            vec!["awk", "BEGIN{exit 3}", "{\"a\": 42}"]
+        );
         let bad = CommandSpec::new("ctl", Some(0.0), &scenario, Path::new(".")).unwrap_err();
         assert!(bad.to_string().contains("controller.timeout"), "{bad}");
     }

@@ -28,7 +28,7 @@ use attitude_ipc::message::write_sentence;
 use attitude_ipc::payload::{
     ControlKind, ControlRequest, ControlResponse, PROTOCOL_VERSION, Status, StepKind, StepRequest, StepResponse,
 };
-use attitude_ipc::plants::{Limits, PlantTable};
+use attitude_ipc::plants::{Limits, PlantTable, refuse_other_model};
 
 use super::service::Answer;
 use crate::run::{Observer, RunError};
@@ -252,6 +252,21 @@ impl Answer for Lockstep<'_, '_> {
                 Status::WrongVersion,
                 "the request is of another protocol version".to_string(),
             ),
+            Some(ControlKind::Describe) if request.handle != 0 && request.handle != self.handle => (
+                Status::UnknownPlant,
+                "this campaign run's service has no plant of that handle".to_string(),
+            ),
+            // A client attaching by handle learns whether it named the plant's model.
+            Some(ControlKind::Describe)
+                if request.handle != 0 && refuse_other_model(request, self.plant.description().name, response) =>
+            {
+                return;
+            }
+            Some(ControlKind::Describe) if request.handle != 0 => {
+                // The model is the plant's: the catalog describes it (it holds no plant).
+                let model_only = ControlRequest { handle: 0, ..*request };
+                return self.catalog.handle_control(0, &model_only, response);
+            }
             Some(ControlKind::Describe) => return self.catalog.handle_control(0, request, response),
             Some(kind) => (
                 Status::InvalidArgument,
@@ -539,6 +554,39 @@ step = 0.01
         assert_eq!(status(&r), Status::InvalidArgument);
         assert_eq!(l.end, Some(End::Campaign(RunError::Setup("not reached".into()))));
         assert_eq!(l.time(), 0.0);
+    }
+
+    #[test]
+    fn describe_with_a_handle_refuses_another_plant_or_model() {
+        with_lockstep(|l, _| {
+            let d = l.plant.description();
+            let mut describe = ControlRequest::new(ControlKind::Describe);
+            describe.model = encode_name(d.name).expect("a catalog name fits");
+            describe.handle = HANDLE;
+            let mut ok = ControlResponse::answering(&describe);
+            Answer::control(l, &describe, &mut ok);
+            assert_eq!(ok.status, Status::Ok as u32, "{}", ok.message());
+            let other = if d.name == "DualSpinSpacecraft" {
+                "VscmgSpacecraft"
+            } else {
+                "DualSpinSpacecraft"
+            };
+            let mut wrong_model = describe;
+            wrong_model.model = encode_name(other).unwrap();
+            let mut refused = ControlResponse::answering(&wrong_model);
+            Answer::control(l, &wrong_model, &mut refused);
+            assert_eq!(refused.status, Status::InvalidArgument as u32);
+            assert!(
+                refused.message().contains(&format!("is a {}, not a", d.name)),
+                "{}",
+                refused.message()
+            );
+            let mut wrong_handle = describe;
+            wrong_handle.handle = HANDLE + 1;
+            let mut unknown = ControlResponse::answering(&wrong_handle);
+            Answer::control(l, &wrong_handle, &mut unknown);
+            assert_eq!(unknown.status, Status::UnknownPlant as u32, "{}", unknown.message());
+        });
     }
 
     #[test]

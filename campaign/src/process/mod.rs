@@ -10,6 +10,13 @@
 //! steps wrongly (see [`lockstep`]). The last lines of its standard error end the
 //! sentence. When the campaign is stopped, or the run ends in any other way, the
 //! process is killed.
+//!
+//! What a process of the same user can still do, and no campaign can prevent: read
+//! another run's handle and service from its process's environment and attach first
+//! (that run then fails: its own process is refused), or truncate the run's shared
+//! memory, which ends the campaign with SIGBUS (its journal keeps what finished, so
+//! `--resume` goes on). The isolation is against mistakes; run a controller you do
+//! not trust as another user.
 
 pub mod child;
 pub mod command;

@@ -70,10 +70,10 @@ fn campaign_stem() -> String {
     format!("attitude_{IOX2_VERSION_TAG}_u{}_r", euid())
 }
 
-/// The campaign process id and the run prefix of /dev/shm file `name` when it has
-/// exactly the shape of a campaign run's (`stem`, 1 to 8 hex digits, `_`, 8 hex
+/// The run prefix of /dev/shm file `name` when it has exactly the shape of a
+/// campaign run's (`stem`, 1 to 8 hex digits of the campaign's process id, `_`, 8 hex
 /// digits, `_`); any other file is not a campaign's and is never touched.
-fn campaign_prefix_of<'a>(name: &'a str, stem: &str) -> Option<(i32, &'a str)> {
+fn campaign_prefix_of<'a>(name: &'a str, stem: &str) -> Option<&'a str> {
     let rest = name.strip_prefix(stem)?;
     let (pid_hex, rest) = rest.split_once('_')?;
     let token = rest.get(..9)?;
@@ -81,31 +81,85 @@ fn campaign_prefix_of<'a>(name: &'a str, stem: &str) -> Option<(i32, &'a str)> {
     if !(1..=8).contains(&pid_hex.len()) || !hex(pid_hex) || !token.ends_with('_') || !hex(&token[..8]) {
         return None;
     }
-    let pid = i32::from_str_radix(pid_hex, 16).ok().filter(|&p| p > 0)?;
-    Some((pid, &name[..stem.len() + pid_hex.len() + 1 + 9]))
+    Some(&name[..stem.len() + pid_hex.len() + 1 + 9])
 }
 
-/// Removes the /dev/shm files of run services whose campaign process is gone (killed
-/// with SIGKILL, say, so it could not remove them; its controllers died with it).
-fn remove_leftovers_of_dead_campaigns() {
-    let stem = campaign_stem();
-    let Ok(entries) = std::fs::read_dir("/dev/shm") else {
-        return;
-    };
-    let mut dead = std::collections::BTreeSet::new();
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().to_string();
-        let Some((pid, prefix)) = campaign_prefix_of(&name, &stem) else {
-            continue;
-        };
-        // SAFETY: signal 0 only asks whether the process exists.
-        let gone =
-            unsafe { libc::kill(pid, 0) } != 0 && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH);
-        if gone {
-            dead.insert(prefix.to_string());
+/// The liveness lock of the run service of prefix `prefix`: the run holds a shared
+/// `flock` on it for as long as its service lives, so a cleanup that can take it
+/// exclusively knows the run is gone, in any PID namespace that shares this /dev/shm
+/// (a process id says nothing across namespaces: there it may be nobody's, or
+/// another campaign's).
+fn liveness_lock_path(prefix: &str) -> std::path::PathBuf {
+    std::path::PathBuf::from(format!("/dev/shm/{prefix}alive.lock"))
+}
+
+/// Opens a lock file of this user without following a link; `create` makes it 0600.
+fn open_lock(path: &std::path::Path, create: bool) -> std::io::Result<std::fs::File> {
+    use std::os::unix::fs::{MetadataExt, OpenOptionsExt};
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(create)
+        .mode(0o600)
+        .custom_flags(libc::O_NOFOLLOW)
+        .open(path)?;
+    if file.metadata()?.uid() != euid() {
+        return Err(std::io::Error::from(std::io::ErrorKind::PermissionDenied));
+    }
+    Ok(file)
+}
+
+fn flock(file: &std::fs::File, operation: libc::c_int) -> bool {
+    use std::os::fd::AsRawFd;
+    // SAFETY: flock on a descriptor this File owns.
+    unsafe { libc::flock(file.as_raw_fd(), operation) == 0 }
+}
+
+/// Takes the liveness lock of prefix `prefix` (shared), again if a cleanup removed
+/// its file meanwhile (the descriptor would then lock a file nobody else can open).
+fn hold_liveness_lock(prefix: &str) -> Result<std::fs::File, String> {
+    use std::os::unix::fs::MetadataExt;
+    let path = liveness_lock_path(prefix);
+    let failed = |e: std::io::Error| format!("the run's lock {} cannot be taken ({e})", path.display());
+    loop {
+        let file = open_lock(&path, true).map_err(failed)?;
+        if !flock(&file, libc::LOCK_SH) {
+            return Err(failed(std::io::Error::last_os_error()));
+        }
+        let held = file.metadata().map_err(failed)?;
+        if std::fs::symlink_metadata(&path).is_ok_and(|m| m.dev() == held.dev() && m.ino() == held.ino()) {
+            return Ok(file);
         }
     }
-    for prefix in dead {
+}
+
+/// Removes the files of run services that are gone (their campaign killed with
+/// SIGKILL, say, so it could not remove them; its controllers died with it): those
+/// whose liveness lock can be taken exclusively, or that have none (a run takes it
+/// before it makes any other file).
+fn remove_leftovers_of_dead_campaigns() {
+    let stem = campaign_stem();
+    // Where a run leaves files: /dev/shm, and the session directory's top, services
+    // and nodes (a prefix found in one place only is removed from all).
+    let mut places = vec![std::path::PathBuf::from("/dev/shm")];
+    if let Ok(root) = attitude_ipc::session::default_root() {
+        places.extend([root.join("services"), root.join("nodes"), root]);
+    }
+    let prefixes: std::collections::BTreeSet<String> = places
+        .iter()
+        .filter_map(|place| std::fs::read_dir(place).ok())
+        .flat_map(|entries| entries.flatten())
+        .filter_map(|e| campaign_prefix_of(&e.file_name().to_string_lossy(), &stem).map(str::to_string))
+        .collect();
+    for prefix in prefixes {
+        let path = liveness_lock_path(&prefix);
+        // Held while the files go, so that no run can take it meanwhile.
+        let _lock = match open_lock(&path, false) {
+            Ok(file) if flock(&file, libc::LOCK_EX | libc::LOCK_NB) => Some(file),
+            Ok(_) => continue, // the run is alive
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+            Err(_) => continue, // not this user's, or a link: not touched
+        };
         remove_prefix_leftovers(&prefix);
     }
 }
@@ -127,6 +181,8 @@ pub struct PlantService {
     pub service: String,
     /// Its iceoryx2 prefix.
     pub prefix: String,
+    /// Its liveness lock, held until its files are gone (fields drop after `drop`).
+    _alive: std::fs::File,
 }
 
 impl PlantService {
@@ -144,10 +200,13 @@ impl PlantService {
         let prefix = format!("{}{:x}_{token:08x}_", campaign_stem(), std::process::id());
         let service = format!("attitude-campaign/{:016x}", unpredictable());
         // Made now so that a failure below still removes what was created.
+        // Taken before any other file of the prefix exists (the cleanup relies on it).
+        let alive = hold_liveness_lock(&prefix)?;
         let mut opened = PlantService {
             ports: None,
             service,
             prefix,
+            _alive: alive,
         };
         opened.ports = Some(open_ports(&opened.service, &opened.prefix)?);
         Ok(opened)
@@ -284,10 +343,7 @@ mod tests {
     #[test]
     fn a_campaign_run_file_gives_its_pid_and_prefix() {
         let name = format!("{STEM}1f2e_0badc0de_iox2_abc.service");
-        assert_eq!(
-            campaign_prefix_of(&name, STEM),
-            Some((0x1f2e, &name[..STEM.len() + 14]))
-        );
+        assert_eq!(campaign_prefix_of(&name, STEM), Some(&name[..STEM.len() + 14]));
     }
 
     #[test]
@@ -304,6 +360,48 @@ mod tests {
         }
     }
 
+    /// The files of a fake run of prefix `prefix`, with its lock held if `alive`.
+    fn fake_run(prefix: &str, lock: Option<bool>) -> (Vec<std::path::PathBuf>, Option<std::fs::File>) {
+        let files: Vec<_> = ["iox2_a.shm", "iox2_b.dynamic"]
+            .iter()
+            .map(|rest| std::path::PathBuf::from(format!("/dev/shm/{prefix}{rest}")))
+            .collect();
+        let held = lock.map(|alive| {
+            let file = hold_liveness_lock(prefix).unwrap();
+            if !alive {
+                drop(file);
+                return None;
+            }
+            Some(file)
+        });
+        for f in &files {
+            std::fs::write(f, b"").unwrap();
+        }
+        (files, held.flatten())
+    }
+
+    /// A campaign in another PID namespace has a process id that is nobody's here:
+    /// its run must be taken for alive because its lock is held, whatever its id says.
+    #[test]
+    fn a_live_runs_files_are_kept_whatever_its_process_id_and_dead_ones_go() {
+        let stem = campaign_stem();
+        let token = |k: u64| format!("{:08x}", (unpredictable() as u32) ^ k as u32);
+        let alive_prefix = format!("{stem}fffffff0_{}_", token(1));
+        let dead_prefix = format!("{stem}fffffff1_{}_", token(2));
+        let lockless_prefix = format!("{stem}fffffff2_{}_", token(3));
+        let (alive, held) = fake_run(&alive_prefix, Some(true));
+        let (dead, _) = fake_run(&dead_prefix, Some(false));
+        let (lockless, _) = fake_run(&lockless_prefix, None);
+        remove_leftovers_of_dead_campaigns();
+        let kept = alive.iter().all(|f| f.exists()) && liveness_lock_path(&alive_prefix).exists();
+        drop(held);
+        remove_prefix_leftovers(&alive_prefix);
+        assert!(kept, "a live run's files were removed");
+        for f in dead.iter().chain(&lockless).chain([&liveness_lock_path(&dead_prefix)]) {
+            assert!(!f.exists(), "{} was left", f.display());
+        }
+    }
+
     #[test]
     fn files_of_another_shape_are_not_a_campaigns() {
         for rest in [
@@ -311,7 +409,6 @@ mod tests {
             "12_0badc0d_x",
             "12_0badc0dex",
             "123456789_0badc0de_x",
-            "0_0badc0de_x",
             "g1_0badc0de_",
         ] {
             let name = format!("{STEM}{rest}");
