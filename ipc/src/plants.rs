@@ -468,6 +468,8 @@ pub fn refuse_other_model(request: &ControlRequest, model: &str, response: &mut 
 
 /// Refuses a request naming a model other than `model`, the plant's.
 fn check_model_of_plant(request: &ControlRequest, model: &str, response: &mut ControlResponse) -> Result<(), Refused> {
+    // A name of no model is refused as that (UnknownModel), whatever the plant is.
+    create::catalog_entry(&request.model, response)?;
     let named = crate::payload::decode_name(&request.model).unwrap_or_default();
     if named == model {
         return Ok(());
