@@ -78,8 +78,9 @@ pub struct Report {
 pub fn prepare_dir(c: &Campaign, dir: &Path, resume: bool) -> Result<DirLock, CampaignError> {
     let io = |e: std::io::Error| CampaignError::Io(format!("cannot write {}: {e}", dir.display()));
     std::fs::create_dir_all(dir).map_err(io)?;
-    out_dir::check_owner(dir)?;
-    let lock = out_dir::lock(dir)?;
+    let lock = out_dir::lock(out_dir::private_dir(dir)?)?;
+    // From here on the directory without links, where everything is written.
+    let dir = lock.path();
     out_dir::check_nothing_replaced(dir)?;
     let copy = dir.join(SPEC_COPY);
     if !resume && std::fs::read_to_string(&copy).is_ok_and(|before| before != c.text) {
@@ -128,7 +129,8 @@ pub fn run_local(
     stop: &AtomicBool,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Report, CampaignError> {
-    let _lock = prepare_dir(c, dir, resume)?;
+    let lock = prepare_dir(c, dir, resume)?;
+    let dir = lock.path();
     let io = |e: std::io::Error| CampaignError::Io(format!("cannot write the journal in {}: {e}", dir.display()));
     let (mut journal, done) = Journal::open(dir, resume).map_err(io)?;
     let todo = pending(c, &done);

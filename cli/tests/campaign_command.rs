@@ -206,7 +206,33 @@ fn an_out_that_is_no_campaigns_folder_anyones_or_in_use_is_refused() {
     std::fs::create_dir_all(&open).unwrap();
     std::fs::set_permissions(&open, std::os::unix::fs::PermissionsExt::from_mode(0o777)).unwrap();
     let (ok, _, stderr) = run(&open);
-    assert!(!ok && stderr.contains("anyone may write in it"), "{stderr}");
+    assert!(!ok && stderr.contains("others may write in it"), "{stderr}");
+    // Group-writable too: a member could swap a file for a link while it runs.
+    std::fs::set_permissions(&open, std::os::unix::fs::PermissionsExt::from_mode(0o770)).unwrap();
+    let (ok, _, stderr) = run(&open);
+    assert!(!ok && stderr.contains("others may write in it"), "{stderr}");
+    // Under a directory others may write in (not sticky): it could be swapped.
+    std::fs::set_permissions(&open, std::os::unix::fs::PermissionsExt::from_mode(0o777)).unwrap();
+    let below = open.join("below");
+    std::fs::create_dir_all(&below).unwrap();
+    let (ok, _, stderr) = run(&below);
+    assert!(!ok && stderr.contains("which another user could change"), "{stderr}");
+    let (ok, _, stderr) = attitude(&["campaign", "rerun", below.to_str().unwrap(), "--run", "0"]);
+    assert!(!ok && stderr.contains("which another user could change"), "{stderr}");
+    // A spec of the user's own named spec.toml does not make a folder a campaign's.
+    let own = dir.join("own");
+    std::fs::create_dir_all(own.join("figures")).unwrap();
+    std::fs::write(own.join("spec.toml"), spec(4, 1.0)).unwrap();
+    let (ok, _, stderr) = attitude(&[
+        "campaign",
+        own.join("spec.toml").to_str().unwrap(),
+        "--out",
+        own.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && stderr.contains("holds figures but no campaign's spec.toml"),
+        "{stderr}"
+    );
     // A folder another campaign is writing in now.
     let marker = format!("299.{}7", std::process::id());
     let busy = folder("out-busy");

@@ -477,7 +477,7 @@ fn check_model_of_plant(request: &ControlRequest, model: &str, response: &mut Co
     reject!(
         response,
         Status::InvalidArgument,
-        "the plant {} is a {model}, not a {}",
+        "the plant {:#x} is a {model}, not a {}",
         request.handle,
         Quoted(named)
     )

@@ -125,6 +125,8 @@ impl CampaignDriver {
         let campaign = load(spec, is_path, base_dir)?;
         let dir = PathBuf::from(out);
         let lock = prepare_dir(&campaign, &dir, resume).map_err(campaign_error)?;
+        // Written where the lock is: the directory without links.
+        let dir = lock.path().to_path_buf();
         let (journal, done) = Journal::open(&dir, resume)
             .map_err(|e| PyOSError::new_err(format!("cannot write the journal in {out}: {e}")))?;
         let pending = pending(&campaign, &done);

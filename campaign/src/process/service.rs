@@ -134,21 +134,19 @@ fn hold_liveness_lock(prefix: &str) -> Result<std::fs::File, String> {
 }
 
 /// Removes the files of run services that are gone (their campaign killed with
-/// SIGKILL, say, so it could not remove them; its controllers died with it): those
-/// whose liveness lock can be taken exclusively, or that have none (a run takes it
-/// before it makes any other file).
+/// SIGKILL, say, so it could not remove them; its controllers died with it). A run
+/// is gone when its liveness lock can be taken exclusively; a run without a lock
+/// file (of an earlier version, or killed before it took one) when no process of its
+/// campaign's id lives. Only runs seen in /dev/shm are looked at, where their locks
+/// are: a session directory shared by a container with a /dev/shm of its own holds
+/// runs whose locks this process cannot see.
 fn remove_leftovers_of_dead_campaigns() {
     let stem = campaign_stem();
-    // Where a run leaves files: /dev/shm, and the session directory's top, services
-    // and nodes (a prefix found in one place only is removed from all).
-    let mut places = vec![std::path::PathBuf::from("/dev/shm")];
-    if let Ok(root) = attitude_ipc::session::default_root() {
-        places.extend([root.join("services"), root.join("nodes"), root]);
-    }
-    let prefixes: std::collections::BTreeSet<String> = places
-        .iter()
-        .filter_map(|place| std::fs::read_dir(place).ok())
-        .flat_map(|entries| entries.flatten())
+    let Ok(entries) = std::fs::read_dir("/dev/shm") else {
+        return;
+    };
+    let prefixes: std::collections::BTreeSet<String> = entries
+        .flatten()
         .filter_map(|e| campaign_prefix_of(&e.file_name().to_string_lossy(), &stem).map(str::to_string))
         .collect();
     for prefix in prefixes {
@@ -157,11 +155,23 @@ fn remove_leftovers_of_dead_campaigns() {
         let _lock = match open_lock(&path, false) {
             Ok(file) if flock(&file, libc::LOCK_EX | libc::LOCK_NB) => Some(file),
             Ok(_) => continue, // the run is alive
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
-            Err(_) => continue, // not this user's, or a link: not touched
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound && !campaign_process_lives(&prefix, &stem) => None,
+            Err(_) => continue, // alive, not this user's, or a link: not touched
         };
         remove_prefix_leftovers(&prefix);
     }
+}
+
+/// Whether a process of the id in run prefix `prefix` lives (in this PID namespace).
+fn campaign_process_lives(prefix: &str, stem: &str) -> bool {
+    let pid_hex = prefix[stem.len()..].split('_').next().unwrap_or_default();
+    let Ok(pid) = i32::from_str_radix(pid_hex, 16) else {
+        return true;
+    };
+    // SAFETY: signal 0 only asks whether the process exists.
+    pid <= 0
+        || unsafe { libc::kill(pid, 0) } == 0
+        || std::io::Error::last_os_error().raw_os_error() != Some(libc::ESRCH)
 }
 
 /// What the service owns; dropped before the prefix's files are removed.
@@ -388,15 +398,21 @@ mod tests {
         let token = |k: u64| format!("{:08x}", (unpredictable() as u32) ^ k as u32);
         let alive_prefix = format!("{stem}fffffff0_{}_", token(1));
         let dead_prefix = format!("{stem}fffffff1_{}_", token(2));
-        let lockless_prefix = format!("{stem}fffffff2_{}_", token(3));
+        let lockless_prefix = format!("{stem}7ffffff2_{}_", token(3));
         let (alive, held) = fake_run(&alive_prefix, Some(true));
         let (dead, _) = fake_run(&dead_prefix, Some(false));
         let (lockless, _) = fake_run(&lockless_prefix, None);
+        // A run of an earlier version (no lock) whose campaign lives: this process.
+        let earlier_prefix = format!("{stem}{:x}_{}_", std::process::id(), token(4));
+        let (earlier, _) = fake_run(&earlier_prefix, None);
         remove_leftovers_of_dead_campaigns();
         let kept = alive.iter().all(|f| f.exists()) && liveness_lock_path(&alive_prefix).exists();
+        let earlier_kept = earlier.iter().all(|f| f.exists());
         drop(held);
         remove_prefix_leftovers(&alive_prefix);
+        remove_prefix_leftovers(&earlier_prefix);
         assert!(kept, "a live run's files were removed");
+        assert!(earlier_kept, "a live lockless run's files were removed");
         for f in dead.iter().chain(&lockless).chain([&liveness_lock_path(&dead_prefix)]) {
             assert!(!f.exists(), "{} was left", f.display());
         }

@@ -166,7 +166,10 @@ fn panels(campaign: &Campaign) -> Vec<PlotPanel> {
     }]
 }
 
-fn run_rerun(args: RerunArgs) -> Result<(), String> {
+fn run_rerun(mut args: RerunArgs) -> Result<(), String> {
+    // The folder's command runs and its files are written as the caller: only in a
+    // folder nobody else can change.
+    args.dir = attitude_campaign::out_dir::private_dir(&args.dir).map_err(|e| e.to_string())?;
     let campaign = rerun::campaign_in(&args.dir).map_err(|e| format!("{}: {e}", args.dir.display()))?;
     let plot = args
         .plot
