@@ -224,7 +224,7 @@ fn start_server(ns: &Namespaces, wait: &str, listen: &[String], tls: &Certificat
     }
     let process = command.stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
     let server = Server {
-        _process: ProcessGuard::of(process),
+        _process: ProcessGuard::of_server_on(process, &prefix),
         service,
         prefix,
     };

@@ -48,9 +48,17 @@ pub fn unique_path(tag: &str, ext: &str) -> PathBuf {
 
 /// A child process that is stopped when the guard drops, even when the test panics:
 /// SIGTERM first (so a server removes its iceoryx2 resources), SIGKILL if that fails.
+/// The last guard of a server of a test's own `--iox2-prefix` to drop removes what
+/// iceoryx2 leaves of that prefix (its management segment stays by design), so the
+/// tests leave nothing in /dev/shm.
 pub struct ProcessGuard {
     pub child: Option<Child>,
+    prefix: Option<String>,
 }
+
+/// The `--iox2-prefix` of the servers of this test process that live, with how many.
+static SERVER_PREFIXES: std::sync::Mutex<std::collections::BTreeMap<String, usize>> =
+    std::sync::Mutex::new(std::collections::BTreeMap::new());
 
 impl ProcessGuard {
     /// Starts a plant server on `service`; it also exits by itself after 60 s idle,
@@ -69,12 +77,35 @@ impl ProcessGuard {
             .stderr(Stdio::piped())
             .spawn()
             .expect("the server starts");
-        ProcessGuard { child: Some(child) }
+        let prefix = extra
+            .iter()
+            .position(|a| *a == "--iox2-prefix")
+            .and_then(|i| extra.get(i + 1));
+        match prefix {
+            Some(prefix) => Self::of_server_on(child, prefix),
+            None => Self::of(child),
+        }
+    }
+
+    /// Wraps a server process started on iceoryx2 prefix `prefix`.
+    pub fn of_server_on(child: Child, prefix: &str) -> Self {
+        *SERVER_PREFIXES
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .entry(prefix.to_string())
+            .or_default() += 1;
+        ProcessGuard {
+            child: Some(child),
+            prefix: Some(prefix.to_string()),
+        }
     }
 
     /// Wraps any child process.
     pub fn of(child: Child) -> Self {
-        ProcessGuard { child: Some(child) }
+        ProcessGuard {
+            child: Some(child),
+            prefix: None,
+        }
     }
 
     /// The process id.
@@ -123,6 +154,16 @@ impl ProcessGuard {
 impl Drop for ProcessGuard {
     fn drop(&mut self) {
         self.terminate(Duration::from_secs(3));
+        let Some(prefix) = self.prefix.take() else { return };
+        let mut live = SERVER_PREFIXES.lock().unwrap_or_else(|e| e.into_inner());
+        let last = live.get_mut(&prefix).is_some_and(|n| {
+            *n -= 1;
+            *n == 0
+        });
+        if last {
+            live.remove(&prefix);
+            remove_prefix_leftovers(&prefix);
+        }
     }
 }
 
