@@ -24,6 +24,7 @@ pub mod figures;
 pub mod fmi;
 pub mod interrupt;
 pub mod journal;
+mod lock_file;
 pub mod metric;
 pub mod observe;
 pub mod out_dir;

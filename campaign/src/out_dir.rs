@@ -4,11 +4,12 @@
 //! campaign's folder.
 
 use std::fs::File;
-use std::os::unix::fs::{MetadataExt, OpenOptionsExt};
+use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
 use crate::engine::{BASE_DIR, CampaignError, SPEC_COPY};
 use crate::journal::JOURNAL;
+use crate::lock_file;
 use crate::outputs::{FIGURES, RUNS, SUMMARY};
 
 /// The lock file in a campaign's output directory.
@@ -64,25 +65,17 @@ pub fn private_dir(dir: &Path) -> Result<PathBuf, CampaignError> {
 /// Takes the lock of `dir` (a [`private_dir`]), or says that another campaign is
 /// writing in it.
 pub fn lock(dir: PathBuf) -> Result<DirLock, CampaignError> {
-    use std::os::fd::AsRawFd;
     let path = dir.join(LOCK);
-    let file = std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .mode(0o600)
-        .custom_flags(libc::O_NOFOLLOW)
-        .open(&path)
-        .map_err(|e| CampaignError::Io(format!("cannot take {}: {e}", path.display())))?;
-    // SAFETY: flock on a descriptor `file` owns.
-    if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
-        return Err(CampaignError::OtherCampaign(format!(
+    let cannot = |e: &dyn std::fmt::Display| CampaignError::Io(format!("cannot take {}: {e}", path.display()));
+    let file = lock_file::open(&path, true).map_err(|e| cannot(&e))?;
+    match file.try_lock() {
+        Ok(()) => Ok(DirLock { _file: file, path: dir }),
+        Err(std::fs::TryLockError::WouldBlock) => Err(CampaignError::OtherCampaign(format!(
             "another campaign is writing in {} now: wait for it to end, or choose another --out",
             dir.display()
-        )));
+        ))),
+        Err(std::fs::TryLockError::Error(e)) => Err(cannot(&e)),
     }
-    Ok(DirLock { _file: file, path: dir })
 }
 
 /// Refuses a directory that is no campaign's folder (it has no spec copy) but holds

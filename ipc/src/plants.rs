@@ -429,7 +429,7 @@ impl PlantTable {
             ControlKind::Create => self.create(owner, request, response),
             ControlKind::Destroy => self.destroy(owner, request, response, now_ns),
             ControlKind::Reset => self.reset(owner, request, response, now_ns),
-            ControlKind::Describe => self.describe(owner, request, response, now_ns),
+            ControlKind::Describe => self.describe_checking_plant(owner, request, response, now_ns),
             ControlKind::Save => self.save(owner, request, response, now_ns),
             ControlKind::Restore => self.restore(owner, request, response, now_ns),
             ControlKind::BatchStep => return self.begin_batch(owner, request, response, now_ns),
@@ -443,7 +443,7 @@ impl PlantTable {
     /// that plant is the requester's and of that model (how a client attaching to a
     /// plant by handle learns it named the plant's model, not only one of as many
     /// outputs).
-    fn describe(
+    fn describe_checking_plant(
         &mut self,
         owner: u128,
         request: &ControlRequest,

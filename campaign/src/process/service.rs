@@ -26,6 +26,8 @@ use attitude_ipc::service::{
 };
 use attitude_ipc::session::{IOX2_VERSION_TAG, euid, remove_prefix_leftovers, session_with_prefix};
 
+use crate::lock_file;
+
 /// Clients one run's service takes: the controller's (a step and a control port
 /// each), with room for a controller that reconnects.
 const CLIENTS: usize = 4;
@@ -93,28 +95,6 @@ fn liveness_lock_path(prefix: &str) -> std::path::PathBuf {
     std::path::PathBuf::from(format!("/dev/shm/{prefix}alive.lock"))
 }
 
-/// Opens a lock file of this user without following a link; `create` makes it 0600.
-fn open_lock(path: &std::path::Path, create: bool) -> std::io::Result<std::fs::File> {
-    use std::os::unix::fs::{MetadataExt, OpenOptionsExt};
-    let file = std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(create)
-        .mode(0o600)
-        .custom_flags(libc::O_NOFOLLOW)
-        .open(path)?;
-    if file.metadata()?.uid() != euid() {
-        return Err(std::io::Error::from(std::io::ErrorKind::PermissionDenied));
-    }
-    Ok(file)
-}
-
-fn flock(file: &std::fs::File, operation: libc::c_int) -> bool {
-    use std::os::fd::AsRawFd;
-    // SAFETY: flock on a descriptor this File owns.
-    unsafe { libc::flock(file.as_raw_fd(), operation) == 0 }
-}
-
 /// Takes the liveness lock of prefix `prefix` (shared), again if a cleanup removed
 /// its file meanwhile (the descriptor would then lock a file nobody else can open).
 fn hold_liveness_lock(prefix: &str) -> Result<std::fs::File, String> {
@@ -122,10 +102,8 @@ fn hold_liveness_lock(prefix: &str) -> Result<std::fs::File, String> {
     let path = liveness_lock_path(prefix);
     let failed = |e: std::io::Error| format!("the run's lock {} cannot be taken ({e})", path.display());
     loop {
-        let file = open_lock(&path, true).map_err(failed)?;
-        if !flock(&file, libc::LOCK_SH) {
-            return Err(failed(std::io::Error::last_os_error()));
-        }
+        let file = lock_file::open(&path, true).map_err(failed)?;
+        file.lock_shared().map_err(failed)?;
         let held = file.metadata().map_err(failed)?;
         if std::fs::symlink_metadata(&path).is_ok_and(|m| m.dev() == held.dev() && m.ino() == held.ino()) {
             return Ok(file);
@@ -152,8 +130,8 @@ fn remove_leftovers_of_dead_campaigns() {
     for prefix in prefixes {
         let path = liveness_lock_path(&prefix);
         // Held while the files go, so that no run can take it meanwhile.
-        let _lock = match open_lock(&path, false) {
-            Ok(file) if flock(&file, libc::LOCK_EX | libc::LOCK_NB) => Some(file),
+        let _lock = match lock_file::open(&path, false) {
+            Ok(file) if file.try_lock().is_ok() => Some(file),
             Ok(_) => continue, // the run is alive
             Err(e) if e.kind() == std::io::ErrorKind::NotFound && !campaign_process_lives(&prefix, &stem) => None,
             Err(_) => continue, // alive, not this user's, or a link: not touched
